@@ -1,0 +1,11 @@
+// The one list of fix styles this plugin adds to LIGGGHTS.
+// Each entry: HEARTH_FIX_STYLE("style/name", ClassName).
+#ifndef HEARTH_STYLES_H
+#define HEARTH_STYLES_H
+
+#include "fix_check_natoms.h"
+
+#define HEARTH_FIX_STYLES \
+  HEARTH_FIX_STYLE("check/natoms", LAMMPS_NS::FixCheckNatoms)
+
+#endif
