@@ -1,0 +1,163 @@
+// Contact heat transfer and intra-particle conduction: the physics of the
+// hearth plugin as stateless inline functions, each with its equation.
+//
+// Equation numbers refer to Hilse et al., Processes 11 (2023) 3257
+// (../shared/reference/paper.md), which uses the model of Vargas & McCarthy
+// (AIChE J. 47, 2001).  Readings the paper leaves open follow
+// ../shared/reference/conventions.md section 3.  SI units throughout.
+#ifndef HEARTH_HEAT_KERNELS_H
+#define HEARTH_HEAT_KERNELS_H
+
+#include <cmath>
+
+namespace hearth {
+
+const double kPi = 3.14159265358979323846;
+
+// ---------------------------------------------------------------- pair means
+
+// Eq. (6)-(8) share one form: 2 a b / (a + b).
+inline double pair_harmonic_mean(double a, double b) {
+  return 2.0 * a * b / (a + b);
+}
+
+// Eq. (6): effective Young's modulus of the pair [Pa].
+inline double effective_modulus(double E_i, double E_j) {
+  return pair_harmonic_mean(E_i, E_j);
+}
+
+// Eq. (7): effective radius of two spheres [m].
+inline double effective_radius(double r_i, double r_j) {
+  return pair_harmonic_mean(r_i, r_j);
+}
+
+// Eq. (7) with r_j -> infinity (flat or gently curved wall): r_eff = 2 r_i.
+inline double effective_radius_wall(double r_i) { return 2.0 * r_i; }
+
+// Eq. (8): harmonic-mean conductivity of the pair [W/(m K)].
+inline double harmonic_conductivity(double lambda_i, double lambda_j) {
+  return pair_harmonic_mean(lambda_i, lambda_j);
+}
+
+// ------------------------------------------------------- contact conductance
+
+// Eq. (5): contact radius [m] from the elastic normal force F_n [N]
+// (conventions 3: k_n * delta, not the overlap), the particle's Poisson
+// ratio nu, r_eff [m] and E_eff [Pa].
+inline double contact_radius(double F_n, double nu, double r_eff, double E_eff) {
+  if (F_n <= 0.0) return 0.0;
+  return std::cbrt(3.0 * (1.0 - nu * nu) * F_n * r_eff / (2.0 * E_eff));
+}
+
+// Eq. (4): solid contact conductance H_c [W/K].
+inline double solid_conductance(double lambda_harm, double a_c) {
+  return 2.0 * lambda_harm * a_c;
+}
+
+// Eq. (10): area of the gas layer around the contact [m^2]; r = r_eff.
+inline double gas_layer_area(double r, double a_c) {
+  const double q = a_c / r;
+  return 2.0 * kPi * r * r * (1.0 - 0.5 * q * q);
+}
+
+// Eq. (11): mean length of the heat path through the gas layer [m]; r = r_eff.
+inline double gas_layer_length(double r, double a_c) {
+  return r * r * (1.0 - 0.25 * kPi) / (r - a_c);
+}
+
+// Eq. (9): gas-layer conductance H_g [W/K].
+inline double gas_conductance(double lambda_gas, double r, double a_c) {
+  return lambda_gas * gas_layer_area(r, a_c) / gas_layer_length(r, a_c);
+}
+
+// Eq. (3): the two parts of one contact's conductance, H = H_c + H_g [W/K].
+struct ContactConductance {
+  double solid;  // H_c
+  double gas;    // H_g
+  double total() const { return solid + gas; }
+};
+
+// Eq. (3)-(11) for one contact.  Which parts count is chosen by the caller
+// (the paper's Fig. 11 switches); this returns both.
+inline ContactConductance contact_conductance(double F_n, double nu, double r_eff,
+                                              double E_eff, double lambda_harm,
+                                              double lambda_gas) {
+  const double a_c = contact_radius(F_n, nu, r_eff, E_eff);
+  ContactConductance h;
+  h.solid = solid_conductance(lambda_harm, a_c);
+  h.gas = gas_conductance(lambda_gas, r_eff, a_c);
+  return h;
+}
+
+// ------------------------------------------------------------------ heat loss
+
+// Eq. (12), loss part: one bed-wide alpha*A [W/K] shared equally by the
+// n_particles of the bed (conventions 3); returns the per-particle share.
+inline double heat_loss_conductance(double alpha_A_bed, long n_particles) {
+  return n_particles > 0 ? alpha_A_bed / static_cast<double>(n_particles) : 0.0;
+}
+
+// ------------------------------------------------------ radial shell model
+//
+// A sphere of radius R in n concentric shells of equal thickness dr = R/n,
+// shell k = 0 (core) ... n-1 (surface).  Each shell is one control volume
+// with its temperature at the mid radius m_k = (k + 1/2) dr; the surface
+// shell's temperature is the particle's surface temperature, and all
+// contact and loss heat enters and leaves through it (conventions 3).
+
+// Volume fraction of shell k: ((k+1)^3 - k^3) / n^3.
+inline double shell_volume_fraction(int k, int n) {
+  const double a = k, b = k + 1.0, nn = n;
+  return (b * b * b - a * a * a) / (nn * nn * nn);
+}
+
+// Conductance [W/K] between the mid radii of shells k and k+1: steady
+// conduction through a spherical shell between radii m_k < m_{k+1},
+// G = 4 pi lambda m_k m_{k+1} / (m_{k+1} - m_k).
+inline double shell_conductance(int k, int n, double R, double lambda) {
+  const double dr = R / n;
+  const double m_in = (k + 0.5) * dr, m_out = (k + 1.5) * dr;
+  return 4.0 * kPi * lambda * m_in * m_out / (m_out - m_in);
+}
+
+// One backward-Euler step of the shell temperatures T[0..n-1] over dt [s]:
+//   C_k (T_k' - T_k)/dt = G_{k-1}(T_{k-1}' - T_k') + G_k (T_{k+1}' - T_k')
+//                         + [k = n-1] (S - G_ext T_k' + Q_expl)
+// with C[k] [J/K] the shell heat capacities, G[k] (k < n-1) the inter-shell
+// conductances, G_ext [W/K] the sum of implicit boundary conductances (walls,
+// loss) acting on the surface shell, S [W] their source sum
+// (sum G_j T_j), Q_expl [W] an explicit surface heat flow (particle-particle
+// exchange, evaluated with old temperatures so the pair flux is
+// antisymmetric).  Unconditionally stable: the matrix is an M-matrix.
+// Thomas algorithm; work[] needs 2n doubles.  T is overwritten.
+inline void shell_implicit_step(int n, double dt, const double *C, const double *G,
+                                double G_ext, double S, double Q_expl, double *T,
+                                double *work) {
+  double *c_prime = work;      // modified super-diagonal
+  double *d_prime = work + n;  // modified right-hand side
+  for (int k = 0; k < n; k++) {
+    const double g_lo = k > 0 ? G[k - 1] : 0.0;
+    const double g_hi = k < n - 1 ? G[k] : 0.0;
+    double diag = C[k] / dt + g_lo + g_hi;
+    double rhs = C[k] / dt * T[k];
+    if (k == n - 1) {
+      diag += G_ext;
+      rhs += S + Q_expl;
+    }
+    const double sub = -g_lo, sup = -g_hi;
+    if (k == 0) {
+      c_prime[k] = sup / diag;
+      d_prime[k] = rhs / diag;
+    } else {
+      const double denom = diag - sub * c_prime[k - 1];
+      c_prime[k] = sup / denom;
+      d_prime[k] = (rhs - sub * d_prime[k - 1]) / denom;
+    }
+  }
+  T[n - 1] = d_prime[n - 1];
+  for (int k = n - 2; k >= 0; k--) T[k] = d_prime[k] - c_prime[k] * T[k + 1];
+}
+
+}  // namespace hearth
+
+#endif

@@ -1,0 +1,134 @@
+// Kernel tests: eqs. (3)-(12) and the shell step against hand-computed values.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "hearth_heat_kernels.h"
+
+using namespace hearth;
+
+namespace {
+// Table 1 of the paper (POM, aluminium) and conventions.md section 3.
+const double E_pom = 3.2e9, nu_pom = 0.44, lambda_pom = 0.292;
+const double E_al = 7.0e10, lambda_al = 237.0, lambda_air = 0.0262;
+const double r_p = 0.010;                     // 20 mm sphere
+const double F_weight = 0.05835;              // m g of one sphere [N]
+
+double rel(double a, double b) { return std::fabs(a - b) / std::fabs(b); }
+}  // namespace
+
+TEST(PairMeans, HarmonicForms) {
+  EXPECT_DOUBLE_EQ(effective_modulus(2.0, 2.0), 2.0);
+  // 2*3.2e9*7e10/(7.32e10) = 6.120218579e9
+  EXPECT_NEAR(effective_modulus(E_pom, E_al), 6.120218579e9, 1e0);
+  EXPECT_DOUBLE_EQ(effective_radius(r_p, r_p), r_p);
+  EXPECT_DOUBLE_EQ(effective_radius_wall(r_p), 0.02);
+  // 2*0.292*237/237.292 = 0.583281358
+  EXPECT_NEAR(harmonic_conductivity(lambda_pom, lambda_al), 0.583281358, 1e-9);
+}
+
+// conventions.md 3: one sphere resting on the aluminium floor.
+TEST(VargasMcCarthy, SphereOnFloorCheckValues) {
+  const double E_eff = effective_modulus(E_pom, E_al);
+  const double r_eff = effective_radius_wall(r_p);
+  const ContactConductance h = contact_conductance(
+      F_weight, nu_pom, r_eff, E_eff, harmonic_conductivity(lambda_pom, lambda_al),
+      lambda_air);
+  EXPECT_LT(rel(contact_radius(F_weight, nu_pom, r_eff, E_eff), 6.133e-5), 1e-4);
+  EXPECT_LT(rel(h.solid, 7.154e-5), 2e-4);
+  EXPECT_LT(rel(h.gas, 1.529e-2), 5e-4);
+  EXPECT_NEAR(h.gas / h.total(), 0.995, 5e-4);
+}
+
+// Two equal POM spheres pressed by one weight: r_eff = r = 0.01 m,
+// E_eff = E, a = (3*(1-0.1936)*0.05835*0.01/6.4e9)^(1/3) = 6.04196e-5 m,
+// H_c = 2*0.292*a = 3.52850e-5 W/K,
+// A_g = 2 pi 1e-4 (1 - a^2/2e-4) = 6.28307e-4 m^2,
+// l_g = 1e-4 * 0.2146018 / (0.01 - a) = 2.15906e-3 m, H_g = 7.62444e-3 W/K.
+TEST(VargasMcCarthy, EqualSpheres) {
+  const ContactConductance h = contact_conductance(
+      F_weight, nu_pom, effective_radius(r_p, r_p), effective_modulus(E_pom, E_pom),
+      harmonic_conductivity(lambda_pom, lambda_pom), lambda_air);
+  EXPECT_LT(rel(contact_radius(F_weight, nu_pom, r_p, E_pom), 6.04196e-5), 1e-5);
+  EXPECT_LT(rel(h.solid, 3.52850e-5), 1e-5);
+  EXPECT_LT(rel(gas_layer_area(r_p, 6.04196e-5), 6.28307e-4), 1e-5);
+  EXPECT_LT(rel(gas_layer_length(r_p, 6.04196e-5), 2.15906e-3), 1e-5);
+  EXPECT_LT(rel(h.gas, 7.62444e-3), 1e-5);
+}
+
+// Paper's lambda x 1000 case (292 W/(m K)) on aluminium:
+// lambda_harm = 2*292*237/529 = 261.6408 W/(m K), a as on the floor,
+// H_c = 2*261.6408*6.13268e-5 = 3.20911e-2 W/K: now a sizeable part of H.
+TEST(VargasMcCarthy, ThousandfoldConductivity) {
+  const double lh = harmonic_conductivity(1000 * lambda_pom, lambda_al);
+  EXPECT_NEAR(lh, 261.6408, 1e-4);
+  const ContactConductance h = contact_conductance(
+      F_weight, nu_pom, 0.02, effective_modulus(E_pom, E_al), lh, lambda_air);
+  EXPECT_LT(rel(h.solid, 3.20911e-2), 1e-5);
+  EXPECT_GT(h.solid / h.total(), 0.6);
+}
+
+TEST(VargasMcCarthy, NoForceNoSolidContact) {
+  EXPECT_EQ(contact_radius(0.0, nu_pom, 0.02, 1e9), 0.0);
+  EXPECT_EQ(contact_radius(-1.0, nu_pom, 0.02, 1e9), 0.0);
+  // a_c = 0: H_g = lambda_g 2 pi r^2 / (r (1 - pi/4)) = 2 pi lambda_g r / 0.2146018
+  EXPECT_NEAR(gas_conductance(lambda_air, 0.02, 0.0),
+              2 * kPi * lambda_air * 0.02 / (1 - kPi / 4), 1e-15);
+}
+
+TEST(HeatLoss, SharedByTheBed) {
+  // conventions.md 3: 4.04 W/K shared by 606 particles.
+  EXPECT_NEAR(heat_loss_conductance(4.04, 606), 6.6667e-3, 1e-7);
+  EXPECT_EQ(heat_loss_conductance(4.04, 0), 0.0);
+}
+
+TEST(Shells, VolumesAndConductances) {
+  for (int n : {1, 3, 10}) {
+    double sum = 0;
+    for (int k = 0; k < n; k++) sum += shell_volume_fraction(k, n);
+    EXPECT_NEAR(sum, 1.0, 1e-14);
+  }
+  // 10 shells of 1 mm: outer shell fraction (1000-729)/1000.
+  EXPECT_DOUBLE_EQ(shell_volume_fraction(9, 10), 0.271);
+  // between mid radii 8.5 mm and 9.5 mm: 4 pi 0.292 * 8.5e-3*9.5e-3/1e-3
+  EXPECT_NEAR(shell_conductance(8, 10, 0.01, 0.292), 0.29630, 1e-5);
+}
+
+TEST(Shells, SingleShellStepIsLumpedBackwardEuler) {
+  // n = 1: T' = (C/dt T + S) / (C/dt + G_ext)
+  double C = 8.7, T = 300.0, work[2];
+  const double G_ext = 0.015, T_w = 343.15, dt = 7.0;
+  shell_implicit_step(1, dt, &C, nullptr, G_ext, G_ext * T_w, 0.0, &T, work);
+  EXPECT_NEAR(T, (C / dt * 300.0 + G_ext * T_w) / (C / dt + G_ext), 1e-12);
+}
+
+TEST(Shells, ImplicitStepConservesEnergyAndIsStable) {
+  const int n = 10;
+  const double R = 0.01, rho_cp = 1420 * 1460, dt = 50.0;
+  std::vector<double> C(n), G(n - 1), T(n, 298.15), work(2 * n);
+  const double V = 4.0 / 3.0 * kPi * R * R * R;
+  for (int k = 0; k < n; k++) C[k] = rho_cp * V * shell_volume_fraction(k, n);
+  // metal-like conductivity: explicit stability would need dt < ~C/G ~ 1e-3 s
+  for (int k = 0; k < n - 1; k++) G[k] = shell_conductance(k, n, R, 292.0);
+  const double G_ext = 0.03, T_w = 343.15, Q_expl = 0.002;
+  for (int step = 0; step < 20; step++) {
+    double E0 = 0;
+    for (int k = 0; k < n; k++) E0 += C[k] * T[k];
+    shell_implicit_step(n, dt, C.data(), G.data(), G_ext, G_ext * T_w, Q_expl,
+                        T.data(), work.data());
+    double E1 = 0;
+    for (int k = 0; k < n; k++) E1 += C[k] * T[k];
+    const double in = dt * (G_ext * (T_w - T[n - 1]) + Q_expl);
+    EXPECT_NEAR(E1 - E0, in, 1e-9 * std::fabs(in) + 1e-9);
+    for (int k = 0; k < n; k++) {
+      EXPECT_GE(T[k], 298.15 - 1e-9);
+      EXPECT_LE(T[k], T_w + Q_expl / G_ext + 1e-9);
+    }
+  }
+  // Steady state of the implicit scheme: uniform at T_w + Q/G_ext.
+  for (int step = 0; step < 2000; step++)
+    shell_implicit_step(n, 1e4, C.data(), G.data(), G_ext, G_ext * T_w, Q_expl,
+                        T.data(), work.data());
+  for (int k = 0; k < n; k++) EXPECT_NEAR(T[k], T_w + Q_expl / G_ext, 1e-6);
+}
