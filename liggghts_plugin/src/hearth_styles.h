@@ -4,8 +4,10 @@
 #define HEARTH_STYLES_H
 
 #include "fix_check_natoms.h"
+#include "fix_heat_shells.h"
 
 #define HEARTH_FIX_STYLES \
-  HEARTH_FIX_STYLE("check/natoms", LAMMPS_NS::FixCheckNatoms)
+  HEARTH_FIX_STYLE("check/natoms", LAMMPS_NS::FixCheckNatoms) \
+  HEARTH_FIX_STYLE("heat/shells", LAMMPS_NS::FixHeatShells)
 
 #endif
