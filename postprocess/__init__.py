@@ -1,0 +1,1 @@
+"""Post-processing of hearth runs: reading (dumps), analysis, plotting."""

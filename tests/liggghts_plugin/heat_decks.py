@@ -1,0 +1,65 @@
+"""Building blocks of the small decks that test fix heat/shells."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from cases import parameters as p
+
+PARTICLE_RADIUS = p.PARTICLE_DIAMETER / 2
+
+
+def header(box: str = "-0.06 0.06 -0.06 0.06 -0.01 0.05", dt: float = 0.01,
+           conductivity_factor: float = 1.0, extra: str = "") -> str:
+    """Atom style, box, all four material types, granular pair style."""
+    return f"""
+atom_style granular
+atom_modify map array sort 0 0
+boundary f f f
+newton off
+communicate single vel yes
+units si
+hard_particles yes
+region box block {box} units box
+create_box 4 box
+neighbor 0.002 bin
+neigh_modify delay 0
+{p.materials_include(conductivity_factor)}
+pair_style gran model hooke/stiffness tangential history rolling_friction cdt absolute_damping on
+pair_coeff * *
+timestep {dt}
+{extra}
+"""
+
+
+def write_rectangle_stl(path: Path, x0: float, x1: float, y0: float, y1: float,
+                        z: float = 0.0, nx: int = 1) -> Path:
+    """A horizontal rectangle at height z, normals +z, split in nx strips."""
+    facets = []
+    xs = [x0 + (x1 - x0) * k / nx for k in range(nx + 1)]
+    for a, b in zip(xs[:-1], xs[1:]):
+        quad = [(a, y0), (b, y0), (b, y1), (a, y1)]
+        for tri in ((0, 1, 2), (0, 2, 3)):
+            v = "\n".join(f"   vertex {quad[t][0]:.9g} {quad[t][1]:.9g} {z:.9g}" for t in tri)
+            facets.append(f" facet normal 0 0 1\n  outer loop\n{v}\n  endloop\n endfacet")
+    path.write_text("solid rect\n" + "\n".join(facets) + "\nendsolid rect\n")
+    return path
+
+
+def mesh_wall(name: str, stl: str, atom_type: int, temperature: float | None) -> str:
+    temp = f" temperature {temperature}" if temperature is not None else ""
+    return f"fix {name} all mesh/surface file {stl} type {atom_type}{temp}\n"
+
+
+def wall_gran(meshes: list[str], fix_id: str = "walls") -> str:
+    return (f"fix {fix_id} all wall/gran model hooke/stiffness tangential history "
+            f"rolling_friction cdt mesh n_meshes {len(meshes)} meshes {' '.join(meshes)} "
+            f"absolute_damping on\n")
+
+
+def shell_columns(fix_id: str, nshells: int) -> str:
+    return " ".join(f"f_{fix_id}_shells[{k}]" for k in range(1, nshells + 1))
+
+
+def precise_format(n_float_columns: int, n_int_columns: int = 1) -> str:
+    """dump_modify format string: integer id columns, then full-precision floats."""
+    return '"' + " ".join(["%d"] * n_int_columns + ["%.12g"] * n_float_columns) + '"'
