@@ -50,7 +50,7 @@ def run_deck(deck: str, workdir: Path, nprocs: int = 1,
                "-np", str(nprocs)] + cmd
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1",
                OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True,
+    proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, errors="replace",
                           timeout=timeout, env=env)
     return DeckRun(proc.returncode, proc.stdout + proc.stderr, workdir)
 

@@ -8,6 +8,7 @@
 
 #include <mpi.h>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <string>
@@ -68,6 +69,9 @@ void install_signal_handlers() {
 }  // namespace
 
 int main(int argc, char **argv) {
+  // error->one() ends in MPI_Abort, which drops buffered output: keep the
+  // screen line-buffered so the error message reaches a pipe or log.
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   install_signal_handlers();
   MPI_Init(&argc, &argv);
   LAMMPS *lmp = new LAMMPS(argc, argv, MPI_COMM_WORLD);

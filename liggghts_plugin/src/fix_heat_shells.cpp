@@ -691,7 +691,7 @@ void FixHeatShells::restart(char *buf) {
 
 int FixHeatShells::pack_comm(int n, int *list, double *buf, int, int *) {
   for (int i = 0; i < n; i++) buf[i] = shells_[list[i]][nshells_ - 1];
-  return n;
+  return 1;  // LIGGGHTS 3.8: values per atom, not the buffer length
 }
 
 void FixHeatShells::unpack_comm(int n, int first, double *buf) {

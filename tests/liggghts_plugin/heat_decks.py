@@ -63,3 +63,21 @@ def shell_columns(fix_id: str, nshells: int) -> str:
 def precise_format(n_float_columns: int, n_int_columns: int = 1) -> str:
     """dump_modify format string: integer id columns, then full-precision floats."""
     return '"' + " ".join(["%d"] * n_int_columns + ["%.12g"] * n_float_columns) + '"'
+
+
+def restart_header(restart_file: str, dt: float, conductivity_factor: float = 1.0) -> str:
+    """Like :func:`header`, but the box and atoms come from a restart file."""
+    return f"""
+atom_modify map array sort 0 0
+communicate single vel yes
+newton off
+units si
+hard_particles yes
+read_restart {restart_file}
+neighbor 0.002 bin
+neigh_modify delay 0
+{p.materials_include(conductivity_factor)}
+pair_style gran model hooke/stiffness tangential history rolling_friction cdt absolute_damping on
+pair_coeff * *
+timestep {dt}
+"""
