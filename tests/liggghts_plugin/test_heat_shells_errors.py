@@ -1,0 +1,88 @@
+"""Bad input to fix heat/shells stops the run with a message that says why."""
+import pytest
+
+from cases import parameters as p
+from tests.liggghts_plugin import heat_decks as hd
+
+GOOD = "initial_temperature 298.15 gas_conductivity 0.0262"
+
+
+def deck(fix_args: str = GOOD, group: str = "all", edit=None) -> str:
+    text = hd.header() + f"""
+create_atoms 1 single 0 0 0.02 units box
+set atom 1 diameter 0.02 density {p.POM.density}
+group nothing type 3
+fix heat {group} heat/shells {fix_args}
+run 10
+"""
+    return edit(text) if edit else text
+
+
+def replace_line(word, new):
+    def edit(text):
+        lines = [new if word in l.split() else l for l in text.splitlines()]
+        return "\n".join(l for l in lines if l is not None)
+    return edit
+
+
+CASES = {
+    "unknown keyword": (deck(GOOD + " shels 10"), "unknown keyword 'shels'"),
+    "missing value": (deck(GOOD + " shells"), "keyword 'shells' needs 1 value(s)"),
+    "missing second value": (deck(GOOD + " heat_loss 4.04"),
+                             "keyword 'heat_loss' needs 2 value(s)"),
+    "shells < 1": (deck(GOOD + " shells 0"),
+                   "keyword 'shells' must be an integer number of shells in [1, 1000], got '0'"),
+    "every < 1": (deck(GOOD + " every 0"),
+                  "keyword 'every' must be an integer interval >= 1 time step, got '0'"),
+    "negative gas conductivity": (
+        deck("initial_temperature 298.15 gas_conductivity -0.1"),
+        "keyword 'gas_conductivity' must be a conductivity >= 0 W/(m K), got '-0.1'"),
+    "negative heat loss": (deck(GOOD + " heat_loss -1 298.15"),
+                           "must be a bed-wide alpha*A >= 0 W/K (first value), got '-1'"),
+    "bad switch": (deck(GOOD + " conductance both"),
+                   "keyword 'conductance' must be one of total (H_c+H_g), solid (H_c), gas (H_g), got 'both'"),
+    "no initial temperature": (deck("gas_conductivity 0.0262"),
+                               "keyword 'initial_temperature' (K) is required"),
+    "negative particle conductivity": (
+        deck(edit=replace_line("thermalConductivity",
+                               "fix m_lambda all property/global thermalConductivity "
+                               "peratomtype -0.292 237 50 50")),
+        "thermalConductivity of atom type 1 must be >= 0 W/(m K), got -0.292"),
+    "negative capacity": (
+        deck(edit=replace_line("thermalCapacity",
+                               "fix m_cp all property/global thermalCapacity "
+                               "peratomtype 1460 -900 466 466")),
+        "thermalCapacity of atom type 2 must be > 0 J/(kg K), got -900"),
+    "missing material property": (
+        deck(edit=replace_line("thermalCapacity", "# no capacity")),
+        "needs the material property 'thermalCapacity'"),
+    "group without atoms": (deck(group="nothing"), "group 'nothing' holds no atoms"),
+    "not a granular atom style": (
+        "atom_style atomic\nunits si\nregion b block 0 1 0 1 0 1\ncreate_box 1 b\n"
+        "fix heat all heat/shells " + GOOD + "\n",
+        "needs per-atom radius and mass: use atom_style granular"),
+}
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_bad_input_is_named(deck_runner, name):
+    text, message = CASES[name]
+    run = deck_runner(text)
+    assert run.returncode != 0, run.output
+    assert "heat/shells" in run.output
+    assert message in run.output, run.output[-2000:]
+
+
+def test_two_exporters_refused(deck_runner):
+    text = deck(edit=lambda t: t.replace(
+        "run 10", f"fix heat2 all heat/shells {GOOD}\nrun 10"))
+    run = deck_runner(text)
+    assert run.returncode != 0
+    assert "exports Temp as well; give 'export_temp no'" in run.output
+
+
+def test_second_instance_without_export_runs(deck_runner):
+    text = deck(edit=lambda t: t.replace(
+        "run 10", f"fix heat2 all heat/shells {GOOD} export_temp no shells 3\nrun 10"))
+    run = deck_runner(text)
+    assert run.returncode == 0, run.output[-2000:]
