@@ -165,3 +165,24 @@ def materials_include(thermal_conductivity_factor: float = 1.0) -> str:
         f"{per_pair(lambda i, j: _pair_contact(i, j).rolling_friction)}",
     ]
     return "\n".join(lines) + "\n"
+
+
+MATERIALS_INCLUDE = "materials.in"
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m cases.parameters`` rewrites cases/materials.in."""
+    import argparse
+    from pathlib import Path
+
+    ap = argparse.ArgumentParser(description=main.__doc__)
+    ap.add_argument("--out", default=str(Path(__file__).with_name(MATERIALS_INCLUDE)),
+                    help="include file to write (default: cases/materials.in)")
+    args = ap.parse_args(argv)
+    Path(args.out).write_text(materials_include())
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

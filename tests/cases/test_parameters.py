@@ -33,3 +33,10 @@ def test_include_scales_only_particle_conductivity():
     line = [l for l in x1000.splitlines() if "thermalConductivity" in l][0]
     assert line.split()[-4:] == ["292", "237", "50", "50"]
     assert len(base.splitlines()) == len(x1000.splitlines())
+
+
+def test_committed_materials_include_is_current():
+    """cases/materials.in is generated: it must match parameters.py."""
+    from pathlib import Path
+    committed = Path(p.__file__).with_name(p.MATERIALS_INCLUDE).read_text()
+    assert committed == p.materials_include(), "run: python -m cases.parameters"

@@ -136,3 +136,37 @@ run {nsteps}
     for a, b in zip(ns, ns[1:]):
         assert 0.4 < errors[b] / errors[a] < 0.6
     assert errors[40] < 0.3
+
+
+def test_instances_are_independent(tmp_path):
+    """A variant riding along gives the same result as when it runs alone."""
+    k_n = p.pair_spring_dashpot(1, FLOOR_TYPE).k_n
+    z0 = R - M * p.GRAVITY / k_n
+    variant = (f"initial_temperature {p.PARTICLE_INITIAL_TEMPERATURE} gas_conductivity "
+               f"{p.AIR_THERMAL_CONDUCTIVITY} conductance solid shells 4 every 7 "
+               f"heat_loss 0.01 {p.AMBIENT_TEMPERATURE}")
+    main = (f"initial_temperature {p.PARTICLE_INITIAL_TEMPERATURE} gas_conductivity "
+            f"{p.AIR_THERMAL_CONDUCTIVITY} every 10")
+    outputs = {}
+    for name, fixes in {
+        "alone": f"fix var all heat/shells {variant}\n",
+        "together": f"fix heat all heat/shells {main}\n"
+                    f"fix var all heat/shells {variant} export_temp no\n",
+    }.items():
+        wd = tmp_path / name
+        wd.mkdir()
+        hd.write_rectangle_stl(wd / "floor.stl", -0.05, 0.05, -0.05, 0.05)
+        deck = hd.header() + hd.mesh_wall("floor", "floor.stl", FLOOR_TYPE,
+                                          p.FLOOR_TEMPERATURE) + hd.wall_gran(["floor"]) + f"""
+create_atoms 1 single 0.013 -0.021 {z0:.12g} units box
+set atom 1 diameter {2 * R} density {p.POM.density}
+{fixes}
+dump d all custom 7000 shells.dump id {hd.shell_columns('var', 4)}
+dump_modify d format {hd.precise_format(4)}
+run 14000
+"""
+        run = run_deck(deck, wd)
+        assert run.returncode == 0, run.output
+        outputs[name] = shells_from_dump(wd / "shells.dump", "var", 4)[1]
+    assert outputs["alone"][-1, -1] > p.PARTICLE_INITIAL_TEMPERATURE + 0.05
+    assert np.array_equal(outputs["alone"], outputs["together"])
