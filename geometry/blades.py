@@ -1,0 +1,64 @@
+"""The blades: stadium prisms on the rabble arm (+x at t = 0), rotated by beta."""
+from __future__ import annotations
+
+import math
+
+import gmsh
+import meshio
+import numpy as np
+
+from geometry.meshing import check_triangles, gmsh_model, mesh_surfaces, to_mesh, triangle_normals
+from geometry.rig import GeometryError, RigParameters
+
+#: Largest triangle on a blade's flat faces [m].
+BLADE_SIZE_MAX = 0.015
+
+
+def blades_mesh(rig: RigParameters) -> meshio.Mesh:
+    """All blades in one closed mesh, outward normals.
+
+    Each blade: flat sides of length L - B joined by half-cylinders of radius
+    B/2, from z = clearance to clearance + height, its long axis rotated by
+    beta from the tangential direction about its own vertical centre axis.
+    """
+    half = (rig.blade_length - rig.blade_thickness) / 2
+    rad = rig.blade_end_radius
+    z0 = rig.blade_clearance
+    ux, uy = rig.blade_axis()
+    phi = math.atan2(uy, ux)
+    with gmsh_model("blades"):
+        occ = gmsh.model.occ
+        volumes = []
+        for xc in rig.blade_centres():
+            parts = [(2, occ.addDisk(-half, 0, z0, rad, rad)),
+                     (2, occ.addDisk(half, 0, z0, rad, rad))]
+            if half > 0:
+                parts.append((2, occ.addRectangle(-half, -rad, z0, 2 * half, 2 * rad)))
+            face, _ = occ.fuse(parts[:1], parts[1:]) if len(parts) > 1 else (parts, None)
+            ext = occ.extrude(face, 0, 0, rig.blade_height)
+            vols = [(d, t) for d, t in ext if d == 3]
+            occ.rotate(vols, 0, 0, 0, 0, 0, 1, phi)
+            occ.translate(vols, xc, 0, 0)
+            volumes += vols
+        occ.synchronize()
+        surfaces = [t for d, t in gmsh.model.getBoundary(volumes, oriented=False) if d == 2]
+        pts, tris = mesh_surfaces(sorted(set(surfaces)), rad, rig.chordal_tolerance, BLADE_SIZE_MAX)
+
+    def away_from_core(c: np.ndarray) -> np.ndarray:
+        """Direction from the nearest point of the blade's core (its centre
+        segment swept over the height) to c: outward on every face."""
+        centres = np.array(rig.blade_centres())
+        k = np.argmin(np.abs(c[:, 0][:, None] - centres[None, :]), axis=1)
+        rel = c.copy()
+        rel[:, 0] -= centres[k]
+        s = np.clip(rel[:, 0] * ux + rel[:, 1] * uy, -half, half)
+        core = np.stack([s * ux, s * uy, np.clip(rel[:, 2], z0 + 1e-9, z0 + rig.blade_height - 1e-9)], axis=1)
+        return rel - core
+
+    centroids = pts[tris].mean(axis=1)
+    flip = np.einsum("ij,ij->i", triangle_normals(pts, tris), away_from_core(centroids)) < 0
+    tris[flip] = tris[flip][:, [0, 2, 1]]
+    check_triangles(pts, tris, "blades")
+    if len(tris) == 0:
+        raise GeometryError("blades: no triangles")
+    return to_mesh(pts, tris)

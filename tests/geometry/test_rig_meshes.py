@@ -1,0 +1,205 @@
+"""Rig meshes checked from the written STL files against analytic values."""
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from geometry.build import build_rig
+from geometry.meshing import read_stl, surface_area, triangle_normals
+from geometry.passages import connected_components, measure_passages
+from geometry.rig import GeometryError, RigParameters
+from tests.conftest import REPO, run_deck
+
+ANGLES = [0, 15, 30, 45, 60, 75, 90]
+MM = 1e-3
+
+
+@pytest.fixture(scope="module")
+def rigs(tmp_path_factory):
+    root = tmp_path_factory.mktemp("rigs")
+    out = {}
+    for a in ANGLES:
+        build_rig(RigParameters(blade_angle=a), root / f"a{a}")
+        out[a] = root / f"a{a}"
+    return out
+
+
+@pytest.mark.parametrize("angle", ANGLES)
+def test_passages_match_conventions(rigs, angle):
+    got = measure_passages(rigs[angle])
+    beta = math.radians(angle)
+    # conventions.md 1, with s = 67.5, B = 10, L = 60, t = 57.5 mm
+    b = (67.5 - 10 - 50 * math.sin(beta)) * MM
+    t = (57.5 - 5 - 25 * math.sin(beta)) * MM
+    for gap in got.between_blades:
+        assert gap == pytest.approx(b, abs=0.2 * MM)
+    assert got.inner == pytest.approx(t, abs=0.2 * MM)
+    assert got.outer == pytest.approx(t, abs=0.2 * MM)
+
+
+def test_paper_passage_values(rigs):
+    """Section 3 of the paper: 57.5/52.5 mm at 0 deg, 7.5/27.5 mm at 90 deg."""
+    p0, p90 = measure_passages(rigs[0]), measure_passages(rigs[90])
+    assert min(p0.between_blades) == pytest.approx(57.5 * MM, abs=0.2 * MM)
+    assert p0.inner == pytest.approx(52.5 * MM, abs=0.2 * MM)
+    assert min(p90.between_blades) == pytest.approx(7.5 * MM, abs=0.2 * MM)
+    assert p90.outer == pytest.approx(27.5 * MM, abs=0.2 * MM)
+
+
+def radius_xy(p):
+    return np.hypot(p[:, 0], p[:, 1])
+
+
+def test_floor_area_extent_normals(rigs):
+    p, t = read_stl(rigs[0] / "floor.stl")
+    assert surface_area(p, t) == pytest.approx(math.pi * (0.275 ** 2 - 0.025 ** 2), rel=1e-3)
+    assert np.allclose(p[:, 2], 0.0)
+    assert radius_xy(p).max() == pytest.approx(0.275, abs=1e-9)
+    assert radius_xy(p).min() == pytest.approx(0.025, abs=1e-9)
+    assert np.all(triangle_normals(p, t)[:, 2] > 0)
+
+
+@pytest.mark.parametrize("name,radius,z0,z1,outward", [
+    ("shaft.stl", 0.025, 0.0, 0.150, True),
+    ("wall_zone1.stl", 0.275, 0.0, 0.020, False),
+    ("wall_zone2.stl", 0.275, 0.020, 0.040, False),
+    ("wall_zone3.stl", 0.275, 0.040, 0.060, False),
+    ("wall_zone4.stl", 0.275, 0.060, 0.150, False),
+])
+def test_cylinders(rigs, name, radius, z0, z1, outward):
+    p, t = read_stl(rigs[0] / name)
+    assert np.allclose(radius_xy(p), radius, atol=1e-9)       # vertices on the surface
+    assert p[:, 2].min() == pytest.approx(z0, abs=1e-9)
+    assert p[:, 2].max() == pytest.approx(z1, abs=1e-9)
+    assert surface_area(p, t) == pytest.approx(2 * math.pi * radius * (z1 - z0), rel=1e-3)
+    # chordal tolerance: facet midpoints stay within 0.1 mm of the cylinder
+    mids = p[t].mean(axis=1)
+    assert np.max(radius - radius_xy(mids)) < RigParameters().chordal_tolerance
+    c = mids.copy()
+    c[:, 2] = 0
+    dots = np.einsum("ij,ij->i", triangle_normals(p, t), c)
+    assert np.all(dots > 0) if outward else np.all(dots < 0)
+
+
+@pytest.mark.parametrize("angle", [0, 45, 90])
+def test_blades_closed_outward_volume(rigs, angle):
+    p, t = read_stl(rigs[angle] / "blades.stl")
+    comps = connected_components(t, len(p))
+    assert len(comps) == 3
+    # signed volume (divergence theorem) of outward-oriented closed surfaces
+    a, b, c = (p[t[:, k]] for k in range(3))
+    volume = np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6
+    stadium = (0.050 * 0.010 + math.pi * 0.005 ** 2) * 0.060
+    assert volume == pytest.approx(3 * stadium, rel=5e-3)   # chords on the caps
+    lateral = (2 * 0.050 + 2 * math.pi * 0.005) * 0.060
+    assert surface_area(p, t) == pytest.approx(3 * (lateral + 2 * stadium / 0.060), rel=5e-3)
+    assert p[:, 2].min() == pytest.approx(0.002, abs=1e-9)
+    assert p[:, 2].max() == pytest.approx(0.062, abs=1e-9)
+    # every edge shared by exactly two triangles: closed, no duplicates
+    edges = np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(edges, axis=0, return_counts=True)
+    assert np.all(counts == 2)
+
+
+def test_inclination_sense(tmp_path):
+    """inward: the trailing (+y) end of a blade is its inner (smaller r) end."""
+    for sense, inner_is_trailing in (("inward", True), ("outward", False)):
+        build_rig(RigParameters(blade_angle=45, inclination=sense), tmp_path / sense)
+        p, t = read_stl(tmp_path / sense / "blades.stl")
+        comp = sorted(connected_components(t, len(p)), key=lambda c: p[c, 0].mean())[0]
+        q = p[comp]
+        trailing = q[q[:, 1] > q[:, 1].mean()]
+        leading = q[q[:, 1] < q[:, 1].mean()]
+        assert (trailing[:, 0].mean() < leading[:, 0].mean()) == inner_is_trailing
+
+
+def test_metadata_records_parameters(rigs):
+    meta = json.loads((rigs[30] / "geometry.json").read_text())
+    assert meta["parameters"]["blade_angle"] == 30
+    assert meta["parameters"]["chordal_tolerance"] == RigParameters().chordal_tolerance
+    assert meta["derived"]["blade_centres"] == pytest.approx([0.0825, 0.150, 0.2175])
+    assert set(meta["files"]) == {"floor.stl", "shaft.stl", "blades.stl", "wall_zone1.stl",
+                                  "wall_zone2.stl", "wall_zone3.stl", "wall_zone4.stl"}
+
+
+def cli(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "geometry", *args], cwd=cwd or REPO,
+                          capture_output=True, text=True)
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--angle", "95"], "parameter 'blade_angle' must be in [0, 90]; got 95.0 deg"),
+    (["--angle", "-1"], "parameter 'blade_angle' must be in [0, 90]"),
+    (["--angle", "90", "--wall-spacing", "0.03"], "the inner blade cuts the shaft"),
+    (["--angle", "0", "--blade-spacing", "0.1"], "the outer blade cuts the outer wall"),
+    (["--angle", "30", "--blade-thickness", "0"], "parameter 'blade_thickness' must be > 0"),
+    (["--angle", "30", "--floor-diameter", "-0.5"], "parameter 'floor_diameter' must be > 0"),
+])
+def test_bad_input_writes_nothing(tmp_path, args, message):
+    out = tmp_path / "out"
+    proc = cli(*args, "--out", str(out))
+    assert proc.returncode == 2
+    assert message in proc.stderr
+    assert not out.exists()
+
+
+def test_help_lists_parameters_with_units():
+    proc = cli("--help")
+    assert proc.returncode == 0
+    for flag in ("--floor-diameter", "--blade-length", "--zone-heights", "--inclination",
+                 "--chordal-tolerance", "--png"):
+        assert flag in proc.stdout
+    assert "[m] (default: 0.55)" in proc.stdout
+
+
+def test_png_top_view(tmp_path):
+    png = tmp_path / "top.png"
+    proc = cli("--angle", "45", "--out", str(tmp_path / "g"), "--png", str(png))
+    assert proc.returncode == 0, proc.stderr
+    from PIL import Image
+    img = np.asarray(Image.open(png).convert("RGB")).astype(int)
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    blade_blue = (b > r + 40) & (b > g + 30)            # shaded blade colour
+    assert blade_blue.sum() > 500                       # the blades are drawn
+
+
+LOAD_DECK = """
+atom_style granular
+atom_modify map array sort 0 0
+boundary f f f
+newton off
+communicate single vel yes
+units si
+hard_particles yes
+region box block -0.28 0.28 -0.28 0.28 -0.005 0.16 units box
+create_box 4 box
+include {materials}
+pair_style gran model hooke/stiffness tangential history rolling_friction cdt absolute_damping on
+pair_coeff * *
+timestep 3e-5
+fix floor all mesh/surface file {g}/floor.stl type 2
+fix shaft all mesh/surface file {g}/shaft.stl type 4
+fix blades all mesh/surface file {g}/blades.stl type 4
+fix z1 all mesh/surface file {g}/wall_zone1.stl type 3
+fix z2 all mesh/surface file {g}/wall_zone2.stl type 3
+fix z3 all mesh/surface file {g}/wall_zone3.stl type 3
+fix z4 all mesh/surface file {g}/wall_zone4.stl type 3
+fix walls all wall/gran model hooke/stiffness tangential history rolling_friction cdt mesh n_meshes 7 meshes floor shaft blades z1 z2 z3 z4 absolute_damping on
+fix rot all move/mesh mesh blades rotate origin 0 0 0 axis 0 0 -1 period 7.5
+run 50
+"""
+
+
+@pytest.mark.parametrize("angle", ANGLES)
+def test_meshes_load_in_liggghts(rigs, tmp_path, angle):
+    deck = LOAD_DECK.format(g=rigs[angle], materials=REPO / "cases" / "materials.in")
+    run = run_deck(deck, tmp_path)
+    assert run.returncode == 0, run.output[-2000:]
+    assert run.output.count("successful") == 7
+    assert "ERROR" not in run.output
+    assert "WARNING: Mesh" not in run.output
