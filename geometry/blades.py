@@ -7,10 +7,12 @@ import gmsh
 import meshio
 import numpy as np
 
-from geometry.meshing import check_triangles, gmsh_model, mesh_surfaces, to_mesh, triangle_normals
+from geometry.meshing import (check_triangles, gmsh_model, mesh_surfaces, resolve_curves,
+                              to_mesh, triangle_normals)
 from geometry.rig import GeometryError, RigParameters
 
-#: Largest triangle on a blade's flat faces [m].
+#: Largest triangle edge on a blade's flat faces and layer height of its
+#: structured sides [m]: each blade is extruded from its stadium outline.
 BLADE_SIZE_MAX = 0.015
 
 
@@ -35,12 +37,16 @@ def blades_mesh(rig: RigParameters) -> meshio.Mesh:
             if half > 0:
                 parts.append((2, occ.addRectangle(-half, -rad, z0, 2 * half, 2 * rad)))
             face, _ = occ.fuse(parts[:1], parts[1:]) if len(parts) > 1 else (parts, None)
-            ext = occ.extrude(face, 0, 0, rig.blade_height)
+            # place the outline first: the extrusion keeps its structured layers
+            occ.rotate(face, 0, 0, 0, 0, 0, 1, phi)
+            occ.translate(face, xc, 0, 0)
+            layers = max(1, math.ceil(rig.blade_height / BLADE_SIZE_MAX))
+            ext = occ.extrude(face, 0, 0, rig.blade_height, numElements=[layers])
             vols = [(d, t) for d, t in ext if d == 3]
-            occ.rotate(vols, 0, 0, 0, 0, 0, 1, phi)
-            occ.translate(vols, xc, 0, 0)
             volumes += vols
         occ.synchronize()
+        # outline: arcs by the chordal tolerance, straight sides by the size
+        resolve_curves(rad, rig.chordal_tolerance, BLADE_SIZE_MAX, skip_vertical=True)
         surfaces = [t for d, t in gmsh.model.getBoundary(volumes, oriented=False) if d == 2]
         pts, tris = mesh_surfaces(sorted(set(surfaces)), rad, rig.chordal_tolerance, BLADE_SIZE_MAX)
 

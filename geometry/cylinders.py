@@ -5,10 +5,15 @@ import gmsh
 import meshio
 import numpy as np
 
-from geometry.meshing import check_triangles, gmsh_model, mesh_surfaces, orient, to_mesh
+import math
 
-#: Largest triangle on the cylinders [m].
-CYLINDER_SIZE_MAX = 0.015
+from geometry.meshing import (check_triangles, elements_per_turn, gmsh_model, mesh_surfaces,
+                              orient, to_mesh)
+
+#: Height of one structured layer of the cylinders [m].  The surface is
+#: extruded from its circle, so triangles are as wide as the chordal tolerance
+#: requires and as tall as this: few triangles, each exactly on the surface.
+CYLINDER_LAYER_HEIGHT = 0.015
 
 
 def open_cylinder(radius: float, z0: float, z1: float, chordal_tolerance: float,
@@ -17,9 +22,12 @@ def open_cylinder(radius: float, z0: float, z1: float, chordal_tolerance: float,
     with gmsh_model(name):
         occ = gmsh.model.occ
         circle = occ.addCircle(0, 0, z0, radius)
-        ext = occ.extrude([(1, circle)], 0, 0, z1 - z0)
+        layers = max(1, math.ceil((z1 - z0) / CYLINDER_LAYER_HEIGHT))
+        ext = occ.extrude([(1, circle)], 0, 0, z1 - z0, numElements=[layers])
         surfaces = [t for d, t in ext if d == 2]
-        pts, tris = mesh_surfaces(surfaces, radius, chordal_tolerance, CYLINDER_SIZE_MAX)
+        occ.synchronize()
+        gmsh.model.mesh.setTransfiniteCurve(circle, elements_per_turn(radius, chordal_tolerance) + 1)
+        pts, tris = mesh_surfaces(surfaces, radius, chordal_tolerance, CYLINDER_LAYER_HEIGHT)
     sign = 1.0 if normals_outward else -1.0
 
     def radial(c: np.ndarray) -> np.ndarray:

@@ -35,8 +35,32 @@ def elements_per_turn(radius: float, chordal_tolerance: float) -> int:
     return max(8, math.ceil(2.0 * math.pi / theta))
 
 
+def chord_length(radius: float, chordal_tolerance: float) -> float:
+    """Longest chord of a circle of this radius within the chordal tolerance [m]."""
+    return 2.0 * math.pi * radius / elements_per_turn(radius, chordal_tolerance)
+
+
+def resolve_curves(radius: float, chordal_tolerance: float, size_max: float,
+                   skip_vertical: bool = False) -> None:
+    """Fix the node count of every curve of the model (call after synchronize).
+
+    Curved edges (arcs of the given radius) get chords within the tolerance,
+    straight ones at most ``size_max``; vertical edges of extruded surfaces
+    are left to their extrusion layers when ``skip_vertical``.
+    """
+    for _, curve in gmsh.model.getEntities(1):
+        x0, y0, z0, x1, y1, z1 = gmsh.model.getBoundingBox(1, curve)
+        horizontal = abs(z1 - z0) < 1e-5
+        if skip_vertical and not horizontal:
+            continue
+        length = gmsh.model.occ.getMass(1, curve)
+        step = size_max if gmsh.model.getType(1, curve) == "Line" else \
+            chord_length(radius, chordal_tolerance)
+        gmsh.model.mesh.setTransfiniteCurve(curve, max(2, math.ceil(length / step - 1e-9) + 1))
+
+
 def mesh_surfaces(surfaces: list[int], curvature_radius: float, chordal_tolerance: float,
-                  size_max: float) -> tuple[np.ndarray, np.ndarray]:
+                  size_max: float, extend_from_boundary: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Mesh the current model's geometry; return (points, triangles) of the surfaces.
 
     Sizes follow the curvature (gmsh ``MeshSizeFromCurvature``) with the number
@@ -48,7 +72,7 @@ def mesh_surfaces(surfaces: list[int], curvature_radius: float, chordal_toleranc
     gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", n_turn)
     gmsh.option.setNumber("Mesh.MeshSizeMax", size_max)
     gmsh.option.setNumber("Mesh.MeshSizeMin", 0.0)
-    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 1)
+    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 1 if extend_from_boundary else 0)
     gmsh.option.setNumber("Mesh.Algorithm", 6)  # Frontal-Delaunay: well-shaped triangles
     gmsh.model.mesh.generate(2)
     tags, coords, _ = gmsh.model.mesh.getNodes()

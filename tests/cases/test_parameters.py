@@ -35,8 +35,14 @@ def test_include_scales_only_particle_conductivity():
     assert len(base.splitlines()) == len(x1000.splitlines())
 
 
-def test_committed_materials_include_is_current():
-    """cases/materials.in is generated: it must match parameters.py."""
+@pytest.mark.parametrize("name", sorted(p.GENERATED_INCLUDES))
+def test_committed_includes_are_current(name):
+    """cases/*.in includes are generated: they must match parameters.py."""
     from pathlib import Path
-    committed = Path(p.__file__).with_name(p.MATERIALS_INCLUDE).read_text()
-    assert committed == p.materials_include(), "run: python -m cases.parameters"
+    committed = Path(p.__file__).with_name(name).read_text()
+    assert committed == p.GENERATED_INCLUDES[name](), "run: python -m cases.parameters"
+
+
+def test_time_step_resolves_collision():
+    assert p.TIME_STEP == pytest.approx(3e-5)
+    assert p.ROTATION_PERIOD == pytest.approx(7.5)

@@ -58,6 +58,7 @@ def radius_xy(p):
 def test_floor_area_extent_normals(rigs):
     p, t = read_stl(rigs[0] / "floor.stl")
     assert surface_area(p, t) == pytest.approx(math.pi * (0.275 ** 2 - 0.025 ** 2), rel=1e-3)
+    assert len(t) < 2000                                  # flat: coarse triangles
     assert np.allclose(p[:, 2], 0.0)
     assert radius_xy(p).max() == pytest.approx(0.275, abs=1e-9)
     assert radius_xy(p).min() == pytest.approx(0.025, abs=1e-9)
@@ -76,7 +77,10 @@ def test_cylinders(rigs, name, radius, z0, z1, outward):
     assert np.allclose(radius_xy(p), radius, atol=1e-9)       # vertices on the surface
     assert p[:, 2].min() == pytest.approx(z0, abs=1e-9)
     assert p[:, 2].max() == pytest.approx(z1, abs=1e-9)
-    assert surface_area(p, t) == pytest.approx(2 * math.pi * radius * (z1 - z0), rel=1e-3)
+    # inscribed polygon: perimeter short by ~ tol/(3 R) < tol/R
+    tol = RigParameters().chordal_tolerance
+    assert surface_area(p, t) == pytest.approx(2 * math.pi * radius * (z1 - z0), rel=tol / radius)
+    assert surface_area(p, t) < 2 * math.pi * radius * (z1 - z0)
     # chordal tolerance: facet midpoints stay within 0.1 mm of the cylinder
     mids = p[t].mean(axis=1)
     assert np.max(radius - radius_xy(mids)) < RigParameters().chordal_tolerance

@@ -1,0 +1,96 @@
+"""Initial single layer of particles: a seeded, slightly jittered hexagonal lattice.
+
+conventions.md 2: 606 discs of 20 mm hide 80.8 % of the floor; a hexagonal
+lattice of 20 mm pitch offers only about 600-615 sites clear of the blades,
+so random sequential placement cannot reach that density.  The lattice is
+rotated and shifted by a seeded random amount (the jitter); sites touching the
+shaft, the outer wall or a blade are dropped; surplus sites are removed at
+random, and a shortfall goes into a second layer, which is reported.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from geometry.rig import RigParameters
+
+#: Lattice pitch over particle diameter: a hair above 1 so no pair overlaps.
+PITCH_FACTOR = 1.0005
+#: Gap kept to walls and blades at placement [m].
+WALL_GAP = 2e-4
+#: Drop height of the first layer's centres above resting [m].
+DROP_HEIGHT = 5e-5
+
+
+class PlacementError(ValueError):
+    """The requested bed does not fit the rig."""
+
+
+@dataclass
+class Placement:
+    positions: np.ndarray     # (n, 3) [m]
+    upper_layer: int          # particles that did not fit the first layer
+    sites: int                # lattice sites clear of walls and blades
+    seed: int
+
+
+def stadium_distance(xy: np.ndarray, centre: tuple[float, float], axis: tuple[float, float],
+                     half_length: float, radius: float) -> np.ndarray:
+    """Distance of points from a blade's footprint (negative inside)."""
+    rel = xy - np.asarray(centre)
+    u = np.asarray(axis)
+    s = np.clip(rel @ u, -half_length, half_length)
+    return np.linalg.norm(rel - s[:, None] * u[None, :], axis=1) - radius
+
+
+def lattice_sites(rig: RigParameters, particle_radius: float, rng: np.random.Generator) -> np.ndarray:
+    pitch = 2 * particle_radius * PITCH_FACTOR
+    theta = rng.uniform(0, math.pi / 3)
+    shift = rng.uniform(0, 1, size=2)
+    n = int(rig.floor_radius / pitch) + 3
+    i, j = np.meshgrid(np.arange(-n, n + 1), np.arange(-n, n + 1), indexing="ij")
+    a = (i + shift[0] + 0.5 * (j + shift[1])) * pitch
+    b = (j + shift[1]) * pitch * math.sqrt(3) / 2
+    c, s = math.cos(theta), math.sin(theta)
+    xy = np.stack([c * a - s * b, s * a + c * b], axis=-1).reshape(-1, 2)
+    rho = np.hypot(xy[:, 0], xy[:, 1])
+    keep = (rho >= rig.shaft_radius + particle_radius + WALL_GAP) & \
+           (rho <= rig.floor_radius - particle_radius - WALL_GAP)
+    half = (rig.blade_length - rig.blade_thickness) / 2
+    for xc in rig.blade_centres():
+        keep &= stadium_distance(xy, (xc, 0.0), rig.blade_axis(), half,
+                                 rig.blade_end_radius) >= particle_radius + WALL_GAP
+    return xy[keep]
+
+
+def place_bed(rig: RigParameters, count: int, particle_radius: float, seed: int) -> Placement:
+    """Positions of ``count`` spheres resting (almost) on the floor."""
+    if count < 1:
+        raise PlacementError(f"particle count must be >= 1, got {count}")
+    rng = np.random.default_rng(seed)
+    xy = lattice_sites(rig, particle_radius, rng)
+    sites = len(xy)
+    order = rng.permutation(sites)
+    first = xy[order[:min(count, sites)]]
+    z1 = particle_radius + DROP_HEIGHT
+    pos = [np.column_stack([first, np.full(len(first), z1)])]
+    extra = count - len(first)
+    if extra > 0:
+        if extra > len(first):
+            raise PlacementError(
+                f"{count} particles need more than two layers ({sites} sites per layer)")
+        # on top of random first-layer particles; they settle into the layer's hollows
+        top = first[rng.choice(len(first), size=extra, replace=False)]
+        pos.append(np.column_stack([top, np.full(extra, 3 * particle_radius + 2 * DROP_HEIGHT)]))
+    return Placement(np.vstack(pos), max(extra, 0), sites, seed)
+
+
+def create_atoms_include(placement: Placement, atom_type: int = 1) -> str:
+    """LIGGGHTS commands creating the bed, one sphere per line."""
+    lines = [f"# {len(placement.positions)} particles, seed {placement.seed}, "
+             f"{placement.sites} lattice sites, {placement.upper_layer} in a second layer"]
+    lines += [f"create_atoms {atom_type} single {x:.9f} {y:.9f} {z:.9f} units box"
+              for x, y, z in placement.positions]
+    return "\n".join(lines) + "\n"

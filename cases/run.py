@@ -1,0 +1,226 @@
+"""Run one case of the hearth study: geometry, bed, LIGGGHTS, summary.
+
+    python -m cases.run --angle 45 --mode loss --minutes 100 [--mpi 2] ...
+
+Results go to ``results/<case>/`` (outside the source tree): the LIGGGHTS log,
+particle dumps, a VTK series, the energy ledger, restart files, ``params.json``
+with every input and, only once the run has finished, ``summary.json``.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from cases import parameters as p
+from cases.placement import create_atoms_include, place_bed
+from geometry.build import build_rig
+from geometry.rig import GeometryError, RigParameters
+
+REPO = Path(__file__).resolve().parents[1]
+CASES = REPO / "cases"
+DECK = CASES / "hearth" / "in.hearth"
+LAUNCHER = REPO / "build" / "liggghts-hearth"
+TABLE_2 = REPO / "postprocess" / "data" / "paper_table_2.csv"
+MODES = ("adiabatic", "loss")
+SUMMARY = "summary.json"
+
+
+class CaseError(ValueError):
+    """A case cannot be set up or run (names the option and what is wrong)."""
+
+
+def read_csv_rows(path: Path) -> list[dict[str, str]]:
+    with open(path) as fh:
+        return list(csv.DictReader(line for line in fh if not line.startswith("#")))
+
+
+def paper_heat_loss_parameter(angle: float) -> float:
+    """alpha*A of Table 2 for a tabulated angle [W/K]."""
+    for row in read_csv_rows(TABLE_2):
+        if abs(float(row["angle_deg"]) - angle) < 1e-9:
+            return float(row["alpha_A_W_per_K"])
+    angles = ", ".join(r["angle_deg"] for r in read_csv_rows(TABLE_2))
+    raise CaseError(f"--mode loss: Table 2 has no alpha*A for angle {angle} deg "
+                    f"(has {angles}); give --alpha-A W/K")
+
+
+def case_name(args: argparse.Namespace) -> str:
+    name = f"beta{args.angle:g}_{args.mode}"
+    if args.conductance != "total":
+        name += f"_{args.conductance}"
+    if args.pp == "off":
+        name += "_nopp"
+    if args.lambda_factor != 1.0:
+        name += f"_lambda{args.lambda_factor:g}"
+    return name
+
+
+def latest_restart(out: Path) -> Path | None:
+    files = []
+    for f in (out / "restart").glob("hearth.*.restart"):
+        m = re.match(r"hearth\.(\d+)\.restart$", f.name)
+        if m:
+            files.append((int(m.group(1)), f))
+    return max(files)[1] if files else None
+
+
+def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
+    """Geometry, bed, includes and params.json; returns (out, params)."""
+    out = Path(args.out or REPO / "results" / case_name(args)).resolve()
+    if args.mode not in MODES:
+        raise CaseError(f"--mode must be one of {', '.join(MODES)}, got '{args.mode}'")
+    if args.minutes <= 0:
+        raise CaseError(f"--minutes must be > 0 (simulated minutes), got {args.minutes}")
+    alpha_A = 0.0
+    if args.mode == "loss":
+        alpha_A = args.alpha_A if args.alpha_A is not None else paper_heat_loss_parameter(args.angle)
+    resume = None
+    if args.resume:
+        resume = latest_restart(out)
+        if resume is None:
+            raise CaseError(f"--resume: no restart file in {out / 'restart'}")
+    else:
+        if out.exists():
+            shutil.rmtree(out)
+    for sub in ("dump", "vtk", "restart"):
+        (out / sub).mkdir(parents=True, exist_ok=True)
+    (out / SUMMARY).unlink(missing_ok=True)    # a run is complete only when this exists
+
+    rig = RigParameters(blade_angle=args.angle).validate()
+    if not resume:
+        build_rig(rig, out / "geometry")
+        placement = place_bed(rig, p.PARTICLE_COUNT, p.PARTICLE_DIAMETER / 2, args.seed)
+        (out / "bed.in").write_text(create_atoms_include(placement))
+        (out / "materials.in").write_text(p.materials_include(args.lambda_factor))
+    params_path = out / "params.json"
+    params = json.loads(params_path.read_text()) if resume and params_path.exists() else {}
+    if not resume:
+        params = {
+            "case": out.name, "angle_deg": args.angle, "mode": args.mode, "minutes": args.minutes,
+            "alpha_A_W_per_K": alpha_A, "settle_time_s": args.settle_time,
+            "every": args.every, "shells": args.shells, "conductance": args.conductance,
+            "particle_particle": args.pp, "lambda_factor": args.lambda_factor,
+            "seed": args.seed, "mpi_ranks": args.mpi,
+            "dump_seconds": args.dump_seconds, "vtk_seconds": args.vtk_seconds,
+            "restart_seconds": args.restart_seconds,
+            "bed": {"particles": p.PARTICLE_COUNT, "lattice_sites": placement.sites,
+                    "second_layer": placement.upper_layer},
+            "geometry": rig.to_dict(),
+            "conditions": {"time_step_s": p.TIME_STEP, "rotation_period_s": p.ROTATION_PERIOD,
+                           "T_floor_K": p.FLOOR_TEMPERATURE,
+                           "T_wall_zones_K": list(p.WALL_ZONE_TEMPERATURES),
+                           "T_blades_shaft_K": p.BLADE_SHAFT_TEMPERATURE,
+                           "T_initial_K": p.PARTICLE_INITIAL_TEMPERATURE,
+                           "T_ambient_K": p.AMBIENT_TEMPERATURE,
+                           "lambda_gas_W_per_mK": p.AIR_THERMAL_CONDUCTIVITY},
+        }
+    params["resumed_from"] = str(resume) if resume else None
+    params_path.write_text(json.dumps(params, indent=2) + "\n")
+    return out, params
+
+
+def command(args: argparse.Namespace, out: Path, params: dict) -> list[str]:
+    variables = {
+        "cases": CASES, "geom": out / "geometry", "bed": out / "bed.in", "out": out,
+        "materials": out / "materials.in", "alpha_A": params["alpha_A_W_per_K"],
+        "minutes": params["minutes"], "settle_time": params["settle_time_s"],
+        "every": params["every"], "shells": params["shells"],
+        "conductance": params["conductance"], "pp": params["particle_particle"],
+        "dump_seconds": params["dump_seconds"], "vtk_seconds": params["vtk_seconds"],
+        "restart_seconds": params["restart_seconds"], "thermo_steps": args.thermo_steps,
+    }
+    resume = params.get("resumed_from")
+    if resume:
+        variables["resuming"] = 1
+        variables["resume"] = resume
+    cmd = [str(LAUNCHER), "-in", str(DECK), "-log", str(out / "log.liggghts"), "-echo", "none"]
+    for k, v in variables.items():
+        cmd += ["-var", k, str(v)]
+    if args.mpi > 1:
+        cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(args.mpi)] + cmd
+    return cmd
+
+
+THERMO = re.compile(r"^\s*(\d+)\s+([-\d.eE+]+)\s+([-\d.eE+]+)\s+(\d+)\s+([-\d.eE+]+)")
+
+
+def run_liggghts(cmd: list[str], out: Path, minutes: float, quiet: bool) -> int:
+    """Run, keep the screen output in out/screen.txt, report progress."""
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    t0 = time.time()
+    heating = False
+    with open(out / "screen.txt", "a") as screen:
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                text=True, errors="replace", env=env, cwd=out)
+        for line in proc.stdout:
+            screen.write(line)
+            if "v_t_min" in line or line.split()[:2] == ["Step", "t_min"]:
+                heating = True
+            m = THERMO.match(line) if heating else None
+            if m and not quiet:
+                t_min, rev = float(m.group(2)), float(m.group(3))
+                elapsed = time.time() - t0
+                frac = t_min / minutes if minutes else 0
+                eta = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
+                print(f"[{out.name}] t = {t_min:7.2f} of {minutes:g} min, rev {rev:7.1f}, "
+                      f"T_mean {float(m.group(5)):.2f} K, elapsed {elapsed / 60:6.1f} min, "
+                      f"left ~{eta / 60:6.1f} min", flush=True)
+            elif line.startswith("ERROR") and not quiet:
+                print(f"[{out.name}] {line.rstrip()}", file=sys.stderr, flush=True)
+        return proc.wait()
+
+
+def parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="python -m cases.run", description=__doc__.splitlines()[0])
+    ap.add_argument("--angle", type=float, required=True, help="blade angle beta [deg], 0..90")
+    ap.add_argument("--mode", default="loss", help="adiabatic (no loss term) or loss (Table 2 alpha*A)")
+    ap.add_argument("--minutes", type=float, default=100.0, help="simulated heating time [min]")
+    ap.add_argument("--out", help="results directory (default results/<case>)")
+    ap.add_argument("--mpi", type=int, default=1, help="MPI ranks for this case")
+    ap.add_argument("--alpha-A", type=float, help="override bed-wide alpha*A [W/K] in loss mode")
+    ap.add_argument("--every", type=int, default=100, help="thermal sub-cycling interval [steps]")
+    ap.add_argument("--shells", type=int, default=p.SHELLS, help="radial shells per particle")
+    ap.add_argument("--conductance", default="total", choices=["total", "solid", "gas"])
+    ap.add_argument("--pp", default="on", choices=["on", "off"], help="particle-particle conduction")
+    ap.add_argument("--lambda-factor", type=float, default=1.0,
+                    help="scale the particle conductivity (paper: 1000)")
+    ap.add_argument("--settle-time", type=float, default=0.5, help="settling with the arm at rest [s]")
+    ap.add_argument("--seed", type=int, default=1, help="seed of the bed placement")
+    ap.add_argument("--dump-seconds", type=float, default=60.0, help="particle dump interval [s]")
+    ap.add_argument("--vtk-seconds", type=float, default=60.0, help="VTK output interval [s]")
+    ap.add_argument("--restart-seconds", type=float, default=60.0, help="restart file interval [s]")
+    ap.add_argument("--thermo-steps", type=int, default=10000, help="progress/ledger interval [steps]")
+    ap.add_argument("--resume", action="store_true", help="continue from the latest restart file")
+    ap.add_argument("--quiet", action="store_true", help="no progress lines")
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        out, params = prepare(args)
+    except (CaseError, GeometryError) as exc:
+        print(f"python -m cases.run: error: {exc}", file=sys.stderr)
+        return 2
+    t0 = time.time()
+    rc = run_liggghts(command(args, out, params), out, params["minutes"], args.quiet)
+    if rc != 0:
+        print(f"python -m cases.run: LIGGGHTS failed (exit {rc}); see {out / 'log.liggghts'}; "
+              f"resume with --resume", file=sys.stderr)
+        return rc
+    from postprocess.summary import write_summary
+    write_summary(out, wall_seconds=time.time() - t0)
+    print(f"[{out.name}] done: {out / SUMMARY}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

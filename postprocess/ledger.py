@@ -1,0 +1,50 @@
+"""Reading the energy ledger that cases/hearth/in.hearth writes (fix ave/time)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from postprocess.dumps import DumpFormatError
+
+#: Columns of ledger.txt after TimeStep (see cases/hearth/in.hearth).
+LEDGER_COLUMNS = ["t_min", "mean_surface_temperature_K",
+                  "E_floor_J", "E_shaft_J", "E_blades_J",
+                  "E_zone1_J", "E_zone2_J", "E_zone3_J", "E_zone4_J",
+                  "E_walls_solid_J", "E_walls_gas_J", "E_loss_J", "E_particles_net_J",
+                  "E_stored_J", "E_closure_J", "E_particles_gross_J"]
+
+
+def read_ledger(path: str | Path) -> dict[str, np.ndarray]:
+    """Columns of a ledger file by name (plus 'step')."""
+    path = Path(path)
+    if not path.is_file():
+        raise DumpFormatError(f"{path}: no such ledger file")
+    rows = [l.split() for l in path.read_text().splitlines() if l.strip() and not l.startswith("#")]
+    if not rows:
+        raise DumpFormatError(f"{path}: ledger has no rows")
+    want = 1 + len(LEDGER_COLUMNS)
+    bad = [k for k, r in enumerate(rows) if len(r) != want]
+    if bad:
+        raise DumpFormatError(f"{path}: row {bad[0] + 1} has {len(rows[bad[0]])} columns, "
+                              f"expected {want}")
+    data = np.array(rows, dtype=float)
+    out = {"step": data[:, 0]}
+    out.update({name: data[:, k + 1] for k, name in enumerate(LEDGER_COLUMNS)})
+    return out
+
+
+def energy_balance(ledger: dict[str, np.ndarray]) -> dict[str, float]:
+    """Final energy balance [J] and the closure error relative to the throughput."""
+    walls = sum(ledger[c][-1] for c in LEDGER_COLUMNS if c.startswith("E_") and
+                c[2:].split("_")[0] in ("floor", "shaft", "blades", "zone1", "zone2", "zone3", "zone4"))
+    stored, loss = ledger["E_stored_J"][-1], ledger["E_loss_J"][-1]
+    closure = ledger["E_closure_J"][-1]
+    throughput = abs(walls) + abs(loss) + abs(stored)
+    return {"E_walls_in_J": float(walls), "E_loss_J": float(loss), "E_stored_J": float(stored),
+            "E_particles_net_J": float(ledger["E_particles_net_J"][-1]),
+            "closure_J": float(closure),
+            "closure_relative": float(abs(closure) / throughput) if throughput > 0 else 0.0,
+            "gas_share_of_wall_heat": float(ledger["E_walls_gas_J"][-1] /
+                                            (ledger["E_walls_gas_J"][-1] + ledger["E_walls_solid_J"][-1]))
+            if (ledger["E_walls_gas_J"][-1] + ledger["E_walls_solid_J"][-1]) != 0 else float("nan")}
