@@ -1,0 +1,124 @@
+"""Relative free surface area, RFSA = (FA - FA_0) / A_fl (paper section 3, conventions 5).
+
+FA is the floor area not hidden by particles or blades seen from straight
+above, FA_0 the same before the arm moves, A_fl the floor (annulus) area.
+The one free parameter of an image pipeline is the smallest gap that counts
+as free floor: ``opening_radius`` (a morphological opening of the free-floor
+mask with a disc of that radius; 0 counts every visible pixel).
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy import ndimage
+
+from postprocess.topview import (PIXEL_SIZE, Grid, annulus_mask, disk_structure, paint_discs,
+                                 paint_stadiums)
+
+
+@dataclass(frozen=True)
+class Rig:
+    """What the top view needs of the geometry [m, rad/s]."""
+    floor_radius: float
+    shaft_radius: float
+    blade_centres: tuple[float, ...]
+    blade_axis: tuple[float, float]       # at t = 0
+    blade_half_length: float               # (L - B)/2
+    blade_end_radius: float                # B/2
+    angular_velocity: float                # about +z; negative: clockwise from above
+
+    @classmethod
+    def from_geometry_json(cls, path: str | Path, rotation_period: float) -> "Rig":
+        meta = json.loads(Path(path).read_text())
+        g, d = meta["parameters"], meta["derived"]
+        return cls(g["floor_diameter"] / 2, g["shaft_diameter"] / 2,
+                   tuple(d["blade_centres"]), tuple(d["blade_axis_to_trailing_end"]),
+                   (g["blade_length"] - g["blade_thickness"]) / 2, g["blade_thickness"] / 2,
+                   -2 * math.pi / rotation_period)
+
+    def blades_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Blade centres (k, 2) and long-axis unit vectors (k, 2) at time t [s]."""
+        a = self.angular_velocity * t
+        c, s = math.cos(a), math.sin(a)
+        centres = np.array([[r * c, r * s] for r in self.blade_centres])
+        ux, uy = self.blade_axis
+        axis = np.tile([c * ux - s * uy, s * ux + c * uy], (len(self.blade_centres), 1))
+        return centres, axis
+
+    @property
+    def floor_area(self) -> float:
+        return math.pi * (self.floor_radius ** 2 - self.shaft_radius ** 2)
+
+
+def free_floor_mask(rig: Rig, t: float, x: np.ndarray, y: np.ndarray, radius: np.ndarray,
+                    pixel: float = PIXEL_SIZE, opening_radius: float = 0.0) -> tuple[np.ndarray, Grid]:
+    """Pixels of visible floor at time t (particles at x, y with radii)."""
+    grid = Grid(rig.floor_radius * 1.01, pixel)
+    floor = annulus_mask(grid, rig.shaft_radius, rig.floor_radius)
+    covered = np.zeros_like(floor)
+    paint_discs(covered, grid, x, y, radius)
+    centres, axis = rig.blades_at(t)
+    paint_stadiums(covered, grid, centres, axis, rig.blade_half_length, rig.blade_end_radius)
+    free = floor & ~covered
+    if opening_radius > 0:
+        free = ndimage.binary_opening(free, structure=disk_structure(opening_radius / pixel))
+    return free, grid
+
+
+def free_area(rig: Rig, t: float, x, y, radius, pixel: float = PIXEL_SIZE,
+              opening_radius: float = 0.0) -> float:
+    """FA [m^2]."""
+    free, grid = free_floor_mask(rig, t, np.asarray(x), np.asarray(y), np.asarray(radius),
+                                 pixel, opening_radius)
+    return float(free.sum()) * grid.pixel ** 2
+
+
+def rfsa(fa: float, fa0: float, floor_area: float) -> float:
+    """RFSA [%]."""
+    return 100.0 * (fa - fa0) / floor_area
+
+
+@dataclass
+class RfsaSeries:
+    t_s: np.ndarray
+    rfsa_percent: np.ndarray
+    fa0_m2: float
+    floor_area_m2: float
+    opening_radius_m: float
+    pixel_m: float
+
+    def steady_state(self, last_revolutions: float, rotation_period: float) -> tuple[float, float]:
+        """Mean and standard deviation over the last revolutions [%]."""
+        sel = self.t_s >= self.t_s[-1] - last_revolutions * rotation_period
+        return float(np.mean(self.rfsa_percent[sel])), float(np.std(self.rfsa_percent[sel]))
+
+
+def rfsa_of_run(run_dir: str | Path, opening_radius: float = 0.0,
+                pixel: float = PIXEL_SIZE) -> RfsaSeries:
+    """RFSA of every particle dump of a run (FA_0 from the dump at t = 0)."""
+    from postprocess.dumps import DumpFormatError, read_dump
+    from postprocess.summary import dump_files
+
+    run_dir = Path(run_dir)
+    params = json.loads((run_dir / "params.json").read_text())
+    period = params["conditions"]["rotation_period_s"]
+    dt = params["conditions"]["time_step_s"]
+    rig = Rig.from_geometry_json(run_dir / "geometry" / "geometry.json", period)
+    files = dump_files(run_dir)
+    if not files:
+        raise DumpFormatError(f"{run_dir / 'dump'}: no particle dumps")
+    times, fas = [], []
+    for f in files:
+        frame = read_dump(f)[0]
+        t = frame.timestep * dt
+        times.append(t)
+        fas.append(free_area(rig, t, frame["x"], frame["y"], frame["radius"], pixel, opening_radius))
+    if times[0] != 0.0:
+        raise DumpFormatError(f"{files[0]}: first dump is at t = {times[0]} s, FA_0 needs t = 0")
+    fa = np.array(fas)
+    return RfsaSeries(np.array(times), rfsa(fa, fa[0], rig.floor_area), float(fa[0]),
+                      rig.floor_area, opening_radius, pixel)

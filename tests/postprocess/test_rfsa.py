@@ -1,0 +1,77 @@
+"""RFSA on arrangements whose free area is known analytically."""
+import math
+
+import numpy as np
+import pytest
+
+from postprocess.rfsa import Rig, free_area, rfsa
+
+R_FLOOR, R_SHAFT = 0.275, 0.025
+ANNULUS = math.pi * (R_FLOOR ** 2 - R_SHAFT ** 2)
+STADIUM = 0.050 * 0.010 + math.pi * 0.005 ** 2     # blade footprint (L-B) B + pi (B/2)^2
+
+
+def rig(blades=(0.0825, 0.150, 0.2175), axis=(0.0, 1.0)):
+    return Rig(R_FLOOR, R_SHAFT, tuple(blades), axis, 0.025, 0.005, -2 * math.pi / 7.5)
+
+
+def test_empty_floor_is_the_annulus():
+    fa = free_area(rig(blades=()), 0.0, [], [], [])
+    assert fa == pytest.approx(ANNULUS, rel=2e-3)
+
+
+def test_discs_and_blades_hide_their_area():
+    x = np.array([0.05, -0.1, 0.0])
+    y = np.array([0.05, 0.0, -0.2])
+    r = np.full(3, 0.01)
+    fa = free_area(rig(), 0.0, x, y, r)
+    assert fa == pytest.approx(ANNULUS - 3 * math.pi * 0.01 ** 2 - 3 * STADIUM, rel=2e-3)
+
+
+def test_blades_turn_clockwise():
+    """After a quarter turn the blades lie along -y: a disc there is hidden by one."""
+    r = rig()
+    centres, axis = r.blades_at(7.5 / 4)
+    assert centres[0] == pytest.approx([0.0, -0.0825], abs=1e-12)
+    assert axis[0] == pytest.approx([1.0, 0.0], abs=1e-12)     # tangential rotates too
+    # a disc sitting on the middle blade adds no hidden area beyond the overlap
+    fa_free = free_area(r, 7.5 / 4, [0.1], [0.1], [0.01])
+    fa_on_blade = free_area(r, 7.5 / 4, [0.0], [-0.150], [0.004])
+    assert fa_on_blade - fa_free == pytest.approx(math.pi * 0.01 ** 2, rel=0.02)
+
+
+def hex_pack(xmin, xmax, ymin, ymax, r):
+    pts = []
+    j = 0
+    y = ymin + r
+    while y <= ymax - r:
+        x = xmin + r + (r if j % 2 else 0)
+        while x <= xmax - r:
+            pts.append((x, y))
+            x += 2 * r
+        y += r * math.sqrt(3)
+        j += 1
+    return np.array(pts)
+
+
+def test_opening_removes_interstitial_gaps():
+    """A packed layer: gaps are free at opening 0, gone at opening 2 mm."""
+    r = 0.01
+    pts = hex_pack(-0.15, 0.15, 0.05, 0.25, r)
+    region = rig(blades=())
+    fa0 = free_area(region, 0.0, pts[:, 0], pts[:, 1], np.full(len(pts), r))
+    covered_exact = len(pts) * math.pi * r * r
+    assert fa0 == pytest.approx(ANNULUS - covered_exact, rel=2e-3)
+    fa_open = free_area(region, 0.0, pts[:, 0], pts[:, 1], np.full(len(pts), r),
+                        opening_radius=0.002)
+    # the hexagonal interstices (inscribed radius 0.155 r = 1.5 mm) vanish;
+    # wide free floor outside the pack keeps almost all its area
+    # per disc one hexagonal cell 2 sqrt(3) r^2 minus the disc pi r^2
+    interstices = len(pts) * (2 * math.sqrt(3) - math.pi) * r * r
+    removed = fa0 - fa_open
+    assert removed == pytest.approx(interstices, rel=0.15)   # + notches at the pack edge
+    assert removed > 0.9 * interstices
+
+
+def test_rfsa_formula():
+    assert rfsa(0.03, 0.02, 0.2) == pytest.approx(5.0)
