@@ -13,11 +13,30 @@ export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMPI_MCA_rmaps_base_oversubscribe := 1
 
-.PHONY: setup system-packages venv build test test-cpp test-python clean help
+.PHONY: setup system-packages venv build test test-cpp test-python clean help \
+        case study rfsa rfsa-table demo
+
+# One case: make case ANGLE=45 MODE=loss MINUTES=100 [MPI=1] [CASE_ARGS=...]
+ANGLE   ?= 45
+MODE    ?= loss
+MINUTES ?= 100
+MPI     ?= 1
+ANGLES  := 0 15 30 45 60 75 90
+MODES   := adiabatic loss
+CASE_ARGS ?=
+RUN     := $(PY) -m cases.run
+
+# RFSA sweep (mechanics-focused): the paper reads RFSA after 35 revolutions.
+RFSA_REVOLUTIONS ?= 35
+RFSA_MINUTES = $(shell $(PY) -c "from cases.parameters import ROTATION_PERIOD as T; print($(RFSA_REVOLUTIONS)*T/60)")
+RFSA_DIR ?= results/rfsa
 
 help:
 	@echo "make setup   install Debian packages, create .venv, build $(LAUNCHER)"
 	@echo "make test    setup if needed, then C++ unit tests (ctest) and pytest"
+	@echo "make demo    the main job: a default case with summary and plots in results/demo"
+	@echo "make case ANGLE=45 MODE=loss MINUTES=100 [MPI=n]   one run in results/beta<ANGLE>_<MODE>"
+	@echo "make study   all angles x both modes (use -j2); make rfsa: RFSA sweep + table"
 	@echo "make clean   remove build products and generated results"
 
 setup: system-packages venv build
@@ -44,6 +63,31 @@ test-cpp:
 
 test-python:
 	$(PY) -m pytest -q tests
+
+case: setup
+	$(RUN) --angle $(ANGLE) --mode $(MODE) --minutes $(MINUTES) --mpi $(MPI) $(CASE_ARGS)
+
+# Each case is its own file target, so `make -j2 study` runs two at a time and
+# a finished case (summary.json exists) is not run again.
+STUDY_CASES := $(foreach m,$(MODES),$(foreach a,$(ANGLES),results/beta$(a)_$(m)/summary.json))
+study: setup $(STUDY_CASES)
+results/beta%/summary.json:
+	$(RUN) --angle $(firstword $(subst _, ,$*)) --mode $(lastword $(subst _, ,$*)) \
+	    --minutes $(MINUTES) --mpi $(MPI) --quiet $(CASE_ARGS)
+
+RFSA_CASES := $(foreach a,$(ANGLES),$(RFSA_DIR)/beta$(a)/summary.json)
+rfsa: setup $(RFSA_CASES)
+	$(MAKE) --no-print-directory rfsa-table
+$(RFSA_DIR)/beta%/summary.json:
+	$(RUN) --angle $* --mode adiabatic --minutes $(RFSA_MINUTES) --mpi $(MPI) --quiet \
+	    --dump-seconds 1.875 --vtk-seconds 37.5 --restart-seconds 30 --out $(RFSA_DIR)/beta$* $(CASE_ARGS)
+rfsa-table:
+	$(PY) -m postprocess rfsa-table $(RFSA_DIR) --out $(RFSA_DIR)/rfsa_table.csv
+
+DEMO_ARGS ?= --angle 45 --mode loss --minutes 0.5 --mpi 2 --dump-seconds 3 --vtk-seconds 3
+demo: setup
+	$(RUN) $(DEMO_ARGS) --out results/demo
+	$(PY) -m postprocess report results/demo
 
 clean:
 	rm -rf $(BUILD) results .pytest_cache

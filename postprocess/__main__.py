@@ -1,0 +1,258 @@
+"""python -m postprocess <command> ...  (run `python -m postprocess -h`)"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from postprocess.dumps import DumpFormatError
+from postprocess.heat_loss import TableFormatError
+
+DEFAULT_TIMES = [10.0, 15.0, 30.0, 100.0]
+
+
+def cmd_temperatures(a) -> int:
+    from postprocess.plots import write_csv
+    from postprocess.temperatures import load_run, temperature_series
+    frames, params = load_run(a.run)
+    rows = temperature_series(frames, params["conditions"]["time_step_s"])
+    out = Path(a.out or Path(a.run) / "temperatures.csv")
+    write_csv(out, ["t_min", "mean_surface_temperature_K", "volume_mean_temperature_K",
+                    "min_K", "max_K", "sigma_K"],
+              [(r.t_min, r.mean_surface_K, r.volume_mean_K, r.min_K, r.max_K, r.sigma_K)
+               for r in rows])
+    print(out)
+    return 0
+
+
+def nearest_frames(frames, dt, times_min):
+    t = np.array([f.timestep * dt / 60 for f in frames])
+    picked = []
+    for tm in times_min:
+        if tm <= t[-1] + 1e-9:
+            picked.append(frames[int(np.argmin(np.abs(t - tm)))])
+    if not picked:                      # a short run: its last frame
+        picked.append(frames[-1])
+    return picked
+
+
+def cmd_distributions(a) -> int:
+    from postprocess.plots import plot_distributions
+    from postprocess.temperatures import (count_peaks, frequency_distribution, load_run,
+                                          surface_temperature)
+    dists = {}
+    for run in a.runs:
+        frames, params = load_run(run)
+        dt = params["conditions"]["time_step_s"]
+        entries = []
+        for f in nearest_frames(frames, dt, a.times):
+            T = surface_temperature(f)
+            c, d = frequency_distribution(T, a.bin_width)
+            entries.append((round(f.timestep * dt / 60, 3), c, d, float(T.std())))
+            print(f"{params['case']}: t = {f.timestep * dt / 60:.2f} min, sigma = {T.std():.3f} K, "
+                  f"peaks = {count_peaks(d)} (bins {a.bin_width} K)")
+        dists[params["case"]] = entries
+    out = Path(a.out or Path(a.runs[0]) / "distributions.png")
+    plot_distributions(dists, out)
+    print(out)
+    return 0
+
+
+def cmd_rfsa(a) -> int:
+    from postprocess.plots import write_csv
+    from postprocess.rfsa import rfsa_of_run
+    params = json.loads((Path(a.run) / "params.json").read_text())
+    period = params["conditions"]["rotation_period_s"]
+    res = {r: rfsa_of_run(a.run, r, a.pixel) for r in (0.0, a.opening_radius)}
+    base = res[0.0]
+    out = Path(a.out or Path(a.run) / "rfsa.csv")
+    write_csv(out, ["t_s", "revolutions", "rfsa_percent_opening_0",
+                    f"rfsa_percent_opening_{a.opening_radius * 1e3:g}mm"],
+              [(t, t / period, x, y) for t, x, y in
+               zip(base.t_s, base.rfsa_percent, res[a.opening_radius].rfsa_percent)])
+    for r, s in res.items():
+        m, sd = s.steady_state(a.last_revolutions, period)
+        print(f"opening {r * 1e3:g} mm: RFSA over the last {a.last_revolutions:g} revolutions "
+              f"= {m:.2f} ± {sd:.2f} % (FA_0 = {100 * s.fa0_m2 / s.floor_area_m2:.2f} % of the floor)")
+    print(out)
+    return 0
+
+
+def cmd_rfsa_table(a) -> int:
+    from postprocess.heat_loss import TABLE_A2, read_table
+    from postprocess.plots import plot_rfsa_vs_angle, write_csv
+    from postprocess.rfsa import rfsa_of_run
+    rows = []
+    for run in sorted(Path(a.sweep).glob("beta*"), key=lambda p: float(p.name[4:])):
+        if not (run / "summary.json").exists():
+            print(f"skipping {run}: no summary.json (unfinished)", file=sys.stderr)
+            continue
+        params = json.loads((run / "params.json").read_text())
+        period = params["conditions"]["rotation_period_s"]
+        s0 = rfsa_of_run(run, 0.0)
+        s2 = rfsa_of_run(run, a.opening_radius)
+        m0, sd0 = s0.steady_state(a.last_revolutions, period)
+        m2, sd2 = s2.steady_state(a.last_revolutions, period)
+        rows.append((params["angle_deg"], s0.t_s[-1] / period, m0, sd0, m2, sd2))
+    if not rows:
+        raise DumpFormatError(f"{a.sweep}: no finished runs")
+    paper = read_table(TABLE_A2, ["angle_deg", "rfsa_percent"])
+    out = Path(a.out or Path(a.sweep) / "rfsa_table.csv")
+    write_csv(out, ["angle_deg", "revolutions", "rfsa_percent", "sigma_percent",
+                    f"rfsa_percent_opening_{a.opening_radius * 1e3:g}mm", "sigma_opening_percent",
+                    "paper_rfsa_percent"],
+              [(*r, float(paper["rfsa_percent"][np.argmin(np.abs(paper["angle_deg"] - r[0]))]))
+               for r in rows])
+    ang = [r[0] for r in rows]
+    plot_rfsa_vs_angle(ang, [r[2] for r in rows], [r[3] for r in rows],
+                       paper["angle_deg"], paper["rfsa_percent"], out.with_suffix(".png"))
+    print(out)
+    return 0
+
+
+def cmd_heat_loss(a) -> int:
+    from postprocess.heat_loss import heat_loss_table
+    angles, alpha = heat_loss_table(a.table)
+    print("angle_deg,alpha_A_W_per_K")
+    for ang, v in zip(angles, alpha):
+        print(f"{ang:g},{v:.3f}")
+    return 0
+
+
+def cmd_energy(a) -> int:
+    from postprocess.ledger import energy_balance, read_ledger
+    bal = energy_balance(read_ledger(Path(a.run) / "ledger.txt"))
+    for k, v in bal.items():
+        print(f"{k},{v:.6g}")
+    return 0
+
+
+def cmd_topview(a) -> int:
+    from postprocess.plots import render_bed_top_view
+    from postprocess.temperatures import load_run, surface_temperature
+    frames, params = load_run(a.run)
+    dt, period = params["conditions"]["time_step_s"], params["conditions"]["rotation_period_s"]
+    f = nearest_frames(frames, dt, [a.time])[0] if a.time is not None else frames[-1]
+    t = f.timestep * dt
+    out = Path(a.out or Path(a.run) / f"topview_{t / 60:.2f}min.png")
+    render_bed_top_view(f["x"], f["y"], f["z"], f["radius"], surface_temperature(f),
+                        Path(a.run) / "geometry", -2 * math.pi * t / period, out)
+    print(out)
+    return 0
+
+
+def cmd_parity(a) -> int:
+    from postprocess.heat_loss import read_table
+    from postprocess.plots import plot_parity
+    from postprocess.temperatures import load_run, temperature_series
+    meas = read_table(a.measured, ["time_s", "temperature_K"])
+    frames, params = load_run(a.run)
+    rows = temperature_series(frames, params["conditions"]["time_step_s"])
+    t_sim = np.array([r.t_min * 60 for r in rows])
+    T_sim = np.array([r.mean_surface_K for r in rows])
+    keep = meas["time_s"] <= t_sim[-1]
+    sim_at = np.interp(meas["time_s"][keep], t_sim, T_sim)
+    out = Path(a.out or Path(a.run) / "parity.png")
+    plot_parity(sim_at, meas["temperature_K"][keep], out, f"{params['case']} vs {Path(a.measured).name}")
+    print(out)
+    return 0
+
+
+def cmd_report(a) -> int:
+    """Everything for one run: CSVs, figures, a short summary text."""
+    from postprocess.ledger import energy_balance, read_ledger
+    from postprocess.plots import plot_mean_temperature, plot_rfsa_series
+    from postprocess.rfsa import rfsa_of_run
+    from postprocess.temperatures import load_run, temperature_series
+    run = Path(a.run)
+    frames, params = load_run(run)
+    dt, period = params["conditions"]["time_step_s"], params["conditions"]["rotation_period_s"]
+    cmd_temperatures(argparse.Namespace(run=run, out=None))
+    rows = temperature_series(frames, dt)
+    plot_mean_temperature({params["case"]: (np.array([r.t_min for r in rows]),
+                                            np.array([r.mean_surface_K for r in rows]))},
+                          run / "mean_temperature.png")
+    cmd_distributions(argparse.Namespace(runs=[run], times=DEFAULT_TIMES, bin_width=0.25, out=None))
+    r0 = rfsa_of_run(run, 0.0)
+    r2 = rfsa_of_run(run, 0.002)
+    plot_rfsa_series(r0.t_s, {"opening 0 mm": r0.rfsa_percent, "opening 2 mm": r2.rfsa_percent},
+                     run / "rfsa.png", period)
+    cmd_topview(argparse.Namespace(run=run, time=None, out=run / "topview_final.png"))
+    bal = energy_balance(read_ledger(run / "ledger.txt"))
+    last = rows[-1]
+    text = [f"case {params['case']}: beta = {params['angle_deg']:g} deg, mode {params['mode']}, "
+            f"alpha*A = {params['alpha_A_W_per_K']:g} W/K",
+            f"simulated {last.t_min:.2f} min ({last.t_min * 60 / period:.1f} revolutions)",
+            f"mean surface temperature {last.mean_surface_K:.3f} K, sigma {last.sigma_K:.3f} K, "
+            f"min {last.min_K:.2f} K, max {last.max_K:.2f} K",
+            f"RFSA at the end: {r0.rfsa_percent[-1]:.2f} % (opening 0), "
+            f"{r2.rfsa_percent[-1]:.2f} % (opening 2 mm)",
+            f"energy: walls in {bal['E_walls_in_J']:.4g} J, loss {bal['E_loss_J']:.4g} J, "
+            f"stored {bal['E_stored_J']:.4g} J, closure {bal['closure_relative']:.2e} (relative), "
+            f"gas share of wall heat {100 * bal['gas_share_of_wall_heat']:.2f} %",
+            "figures: mean_temperature.png, distributions.png, rfsa.png, topview_final.png"]
+    (run / "summary.txt").write_text("\n".join(text) + "\n")
+    print("\n".join(text))
+    return 0
+
+
+def parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="python -m postprocess", description=__doc__)
+    sub = ap.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("temperatures", help="mean/volume-mean/min/max/sigma over time -> CSV")
+    p.add_argument("run"); p.add_argument("--out")
+    p.set_defaults(func=cmd_temperatures)
+    p = sub.add_parser("distributions", help="temperature frequency distributions (Fig. 12)")
+    p.add_argument("runs", nargs="+")
+    p.add_argument("--times", type=float, nargs="+", default=DEFAULT_TIMES, help="[min]")
+    p.add_argument("--bin-width", type=float, default=0.25, help="[K]")
+    p.add_argument("--out")
+    p.set_defaults(func=cmd_distributions)
+    p = sub.add_parser("rfsa", help="RFSA over time of a run, at opening 0 and --opening-radius")
+    p.add_argument("run")
+    p.add_argument("--opening-radius", type=float, default=0.002, help="[m]")
+    p.add_argument("--pixel", type=float, default=5e-4, help="[m]")
+    p.add_argument("--last-revolutions", type=float, default=5.0)
+    p.add_argument("--out")
+    p.set_defaults(func=cmd_rfsa)
+    p = sub.add_parser("rfsa-table", help="steady-state RFSA of a sweep vs Table A2 (Fig. 4)")
+    p.add_argument("sweep")
+    p.add_argument("--opening-radius", type=float, default=0.002, help="[m]")
+    p.add_argument("--last-revolutions", type=float, default=5.0)
+    p.add_argument("--out")
+    p.set_defaults(func=cmd_rfsa_table)
+    p = sub.add_parser("heat-loss", help="alpha*A per angle from eq. 13 (default: Table A2)")
+    from postprocess.heat_loss import TABLE_A2
+    p.add_argument("--table", default=str(TABLE_A2),
+                   help="CSV with angle_deg, rfsa_percent, final_temperature_adiabatic_K")
+    p.set_defaults(func=cmd_heat_loss)
+    p = sub.add_parser("energy", help="energy balance of a run from its ledger")
+    p.add_argument("run")
+    p.set_defaults(func=cmd_energy)
+    p = sub.add_parser("topview", help="top view coloured by surface temperature (Fig. 5/6)")
+    p.add_argument("run"); p.add_argument("--time", type=float, help="[min]"); p.add_argument("--out")
+    p.set_defaults(func=cmd_topview)
+    p = sub.add_parser("parity", help="simulated vs measured temperature (Fig. 10)")
+    p.add_argument("run"); p.add_argument("measured", help="CSV time_s,temperature_K"); p.add_argument("--out")
+    p.set_defaults(func=cmd_parity)
+    p = sub.add_parser("report", help="all CSVs, figures and summary.txt of one run")
+    p.add_argument("run")
+    p.set_defaults(func=cmd_report)
+    return ap
+
+
+def main(argv=None) -> int:
+    a = parser().parse_args(argv)
+    try:
+        return a.func(a)
+    except (DumpFormatError, TableFormatError) as exc:
+        print(f"python -m postprocess {a.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,147 @@
+"""Figures (PNG) from analysed data; each also writes the CSV behind it."""
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def write_csv(path: Path, header: list[str], rows) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        w.writerows(rows)
+    return path
+
+
+def plot_mean_temperature(series: dict[str, tuple[np.ndarray, np.ndarray]], png: Path,
+                          title: str = "mean particle surface temperature") -> Path:
+    """Fig. 9 style: label -> (t_min, T_mean_K)."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    rows = []
+    for label, (t, T) in series.items():
+        ax.plot(t, T, label=label)
+        rows += [(label, a, b) for a, b in zip(t, T)]
+    ax.set_xlabel("t [min]")
+    ax.set_ylabel("mean surface temperature [K]")
+    ax.set_title(title)
+    ax.legend()
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+    write_csv(png.with_suffix(".csv"), ["label", "t_min", "mean_surface_temperature_K"], rows)
+    return png
+
+
+def plot_distributions(dists: dict[str, list[tuple[float, np.ndarray, np.ndarray, float]]],
+                       png: Path) -> Path:
+    """Fig. 12 style: label -> [(t_min, bin centres, density, sigma)], one panel per time."""
+    times = sorted({d[0] for v in dists.values() for d in v})
+    fig, axes = plt.subplots(1, max(len(times), 1), figsize=(4 * max(len(times), 1), 3.5),
+                             squeeze=False)
+    rows = []
+    for k, t in enumerate(times):
+        ax = axes[0, k]
+        for label, entries in dists.items():
+            for (tm, c, d, s) in entries:
+                if tm == t:
+                    ax.step(c, d, where="mid", label=f"{label} (σ = {s:.2f} K)")
+                    rows += [(label, tm, a, b) for a, b in zip(c, d)]
+        ax.set_title(f"t = {t:g} min")
+        ax.set_xlabel("T [K]")
+        ax.set_ylabel("probability density [1/K]")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+    write_csv(png.with_suffix(".csv"), ["label", "t_min", "T_bin_centre_K", "density_per_K"], rows)
+    return png
+
+
+def plot_rfsa_series(t_s: np.ndarray, rfsa: dict[str, np.ndarray], png: Path,
+                     rotation_period: float) -> Path:
+    fig, ax = plt.subplots(figsize=(6, 4))
+    rows = []
+    for label, r in rfsa.items():
+        ax.plot(t_s / rotation_period, r, label=label)
+        rows += [(label, a, b) for a, b in zip(t_s, r)]
+    ax.set_xlabel("revolutions")
+    ax.set_ylabel("RFSA [%]")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+    write_csv(png.with_suffix(".csv"), ["label", "t_s", "rfsa_percent"], rows)
+    return png
+
+
+def plot_rfsa_vs_angle(angles, simulated, spread, paper_angles, paper_rfsa, png: Path) -> Path:
+    """Fig. 4 style: steady-state RFSA against the blade angle."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(paper_angles, paper_rfsa, "k--o", label="paper, Table A2 (DEM)")
+    ax.errorbar(angles, simulated, yerr=spread, fmt="s-", color="C0", capsize=3,
+                label="this project (mean ± σ, last revolutions)")
+    ax.set_xlabel("blade angle β [°]")
+    ax.set_ylabel("RFSA [%]")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+    write_csv(png.with_suffix(".csv"), ["angle_deg", "rfsa_percent", "rfsa_sigma_percent"],
+              zip(angles, simulated, spread))
+    return png
+
+
+def plot_parity(sim_T: np.ndarray, meas_T: np.ndarray, png: Path, label: str) -> Path:
+    """Fig. 10 style: simulated over measured temperature at equal times."""
+    fig, ax = plt.subplots(figsize=(4.5, 4.5))
+    lo, hi = min(sim_T.min(), meas_T.min()) - 1, max(sim_T.max(), meas_T.max()) + 1
+    ax.plot([lo, hi], [lo, hi], "k--", lw=1)
+    ax.plot(meas_T, sim_T, "o", ms=4, label=label)
+    ax.set_xlabel("measured T [K]")
+    ax.set_ylabel("simulated T [K]")
+    ax.set_xlim(lo, hi)
+    ax.set_ylim(lo, hi)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+    write_csv(png.with_suffix(".csv"), ["measured_K", "simulated_K"], zip(meas_T, sim_T))
+    return png
+
+
+def render_bed_top_view(x, y, z, radius, temperature, geometry_dir: Path, arm_angle: float,
+                        png: Path, size: int = 900, clim=None) -> Path:
+    """Fig. 5/6 style: particles coloured by surface temperature, blades at their angle."""
+    import pyvista as pv
+
+    plotter = pv.Plotter(off_screen=True, window_size=(size, size))
+    plotter.set_background("white")
+    plotter.add_mesh(pv.read(geometry_dir / "floor.stl"), color="#9a9a9a")
+    blades = pv.read(geometry_dir / "blades.stl")
+    blades.rotate_z(np.degrees(arm_angle), point=(0, 0, 0), inplace=True)
+    plotter.add_mesh(blades, color="#1f4e9c")
+    shaft = pv.read(geometry_dir / "shaft.stl")
+    r_s = float(np.hypot(shaft.points[:, 0], shaft.points[:, 1]).max())
+    plotter.add_mesh(pv.Disc(center=(0, 0, 0.16), inner=0, outer=r_s, c_res=60), color="#3a3a3a")
+    cloud = pv.PolyData(np.column_stack([x, y, z]))
+    cloud["surface temperature [K]"] = np.asarray(temperature)
+    cloud["r"] = np.asarray(radius)
+    glyphs = cloud.glyph(scale="r", geom=pv.Sphere(radius=1.0, theta_resolution=16,
+                                                   phi_resolution=16), orient=False)
+    plotter.add_mesh(glyphs, scalars="surface temperature [K]", cmap="inferno", clim=clim,
+                     scalar_bar_args={"color": "black", "title": "surface temperature [K]"})
+    plotter.view_xy()
+    plotter.enable_parallel_projection()
+    png.parent.mkdir(parents=True, exist_ok=True)
+    plotter.screenshot(str(png))
+    plotter.close()
+    return png
