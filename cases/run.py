@@ -122,6 +122,12 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
                            "T_ambient_K": p.AMBIENT_TEMPERATURE,
                            "lambda_gas_W_per_mK": p.AIR_THERMAL_CONDUCTIVITY},
         }
+    if resume:
+        params["minutes"] = args.minutes          # a resumed run may also be extended
+        # fix ave/time rewrites ledger.txt from the restart step on: keep the rows before
+        ledger = out / "ledger.txt"
+        if ledger.exists():
+            ledger.replace(out / "ledger.before_resume.txt")
     params["resumed_from"] = str(resume) if resume else None
     params_path.write_text(json.dumps(params, indent=2) + "\n")
     return out, params
@@ -178,6 +184,24 @@ def run_liggghts(cmd: list[str], out: Path, minutes: float, quiet: bool) -> int:
         return proc.wait()
 
 
+def merge_ledger(out: Path) -> None:
+    """Prepend the ledger rows written before a resume (cumulative values)."""
+    before = out / "ledger.before_resume.txt"
+    ledger = out / "ledger.txt"
+    if not before.exists():
+        return
+    new = ledger.read_text().splitlines()
+    header = [l for l in new if l.startswith("#")]
+    rows = [l for l in new if l.strip() and not l.startswith("#")]
+    first = int(rows[0].split()[0]) if rows else None
+    old = [l for l in before.read_text().splitlines() if l.strip() and not l.startswith("#")
+           and (first is None or int(l.split()[0]) < first)]
+    tmp = out / "ledger.txt.tmp"
+    tmp.write_text("\n".join(header + old + rows) + "\n")
+    tmp.replace(ledger)
+    before.unlink()
+
+
 def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m cases.run", description=__doc__.splitlines()[0])
     ap.add_argument("--angle", type=float, required=True, help="blade angle beta [deg], 0..90")
@@ -216,6 +240,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"python -m cases.run: LIGGGHTS failed (exit {rc}); see {out / 'log.liggghts'}; "
               f"resume with --resume", file=sys.stderr)
         return rc
+    merge_ledger(out)
     from postprocess.summary import write_summary
     write_summary(out, wall_seconds=time.time() - t0)
     print(f"[{out.name}] done: {out / SUMMARY}")

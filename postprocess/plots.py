@@ -138,7 +138,8 @@ def render_bed_top_view(x, y, z, radius, temperature, geometry_dir: Path, arm_an
     glyphs = cloud.glyph(scale="r", geom=pv.Sphere(radius=1.0, theta_resolution=16,
                                                    phi_resolution=16), orient=False)
     plotter.add_mesh(glyphs, scalars="surface temperature [K]", cmap="inferno", clim=clim,
-                     scalar_bar_args={"color": "black", "title": "surface temperature [K]"})
+                     scalar_bar_args={"color": "black", "title": "surface temperature [K]",
+                                      "fmt": "%.1f"})
     plotter.view_xy()
     plotter.enable_parallel_projection()
     png.parent.mkdir(parents=True, exist_ok=True)

@@ -1,0 +1,87 @@
+"""The real hearth deck, briefly: all walls, heat from the floor, ledger closes, resume."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from postprocess.ledger import energy_balance, read_ledger
+from postprocess.summary import dump_files
+from postprocess.dumps import read_dump
+from tests.conftest import REPO
+
+SHORT = ["--settle-time", "0.02", "--dump-seconds", "0.06", "--vtk-seconds", "0.12",
+         "--restart-seconds", "0.06", "--thermo-steps", "1000", "--quiet"]
+
+
+def run_case(*args):
+    return subprocess.run([sys.executable, "-m", "cases.run", *args], cwd=REPO,
+                          capture_output=True, text=True, timeout=900)
+
+
+@pytest.fixture(scope="module")
+def short_case(tmp_path_factory):
+    out = tmp_path_factory.mktemp("hearth") / "beta45"
+    # 0.0025 min = 0.15 s = 5000 steps: a fiftieth of a revolution
+    proc = run_case("--angle", "45", "--mode", "loss", "--minutes", "0.0025", "--out", str(out), *SHORT)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    return out
+
+
+def test_heat_arrives_and_ledger_closes(short_case):
+    led = read_ledger(short_case / "ledger.txt")
+    bal = energy_balance(led)
+    # upper bound: all 606 spheres on the floor for 0.15 s with H of one resting
+    # sphere (conventions 3: 7.154e-5 + 1.529e-2 W/K) across 343.15 - 298.15 K;
+    # the arm's start jostles the layer, so fewer touch at any instant
+    bound = 606 * (7.154e-5 + 1.529e-2) * 45.0 * 0.15
+    assert 0.6 * bound < led["E_floor_J"][-1] < 1.01 * bound
+    assert bal["closure_relative"] < 1e-3
+    assert 0.95 < bal["gas_share_of_wall_heat"] < 1.0   # paper: ~99 % through the gas layer
+    assert led["E_loss_J"][-1] > 0
+    summary = json.loads((short_case / "summary.json").read_text())
+    assert summary["particles"] == 606
+    assert summary["mean_surface_temperature_K"] > 298.15
+
+
+def test_outputs_complete(short_case):
+    params = json.loads((short_case / "params.json").read_text())
+    assert params["alpha_A_W_per_K"] == 2.66 and params["bed"]["particles"] == 606
+    frames = [read_dump(f)[0] for f in dump_files(short_case)]
+    assert [f.timestep for f in frames] == [0, 2000, 4000]
+    assert all(f.natoms == 606 for f in frames)
+    for col in ("x", "radius", "f_Temp", "f_heat_shells[1]", "f_heat_shells[10]"):
+        assert col in frames[-1].columns
+    assert np.all(frames[-1]["f_Temp"] >= 298.15 - 1e-9)
+    assert {"particles_0.vtk", "particles_4000.vtk"} <= \
+        {p.name for p in (short_case / "vtk").glob("particles_*.vtk")}
+    assert list((short_case / "vtk").glob("mesh_*.vtk"))
+    assert (short_case / "geometry" / "geometry.json").exists()
+
+
+def test_resume_continues_from_restart(short_case, tmp_path):
+    import shutil
+    out = tmp_path / "beta45"
+    shutil.copytree(short_case, out)
+    # forget the end: resume must start from the last periodic restart file
+    (out / "restart" / "hearth.final.restart").unlink()
+    proc = run_case("--angle", "45", "--mode", "loss", "--minutes", "0.004", "--out", str(out),
+                    "--resume", *SHORT)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    led = read_ledger(out / "ledger.txt")
+    assert led["step"][-1] == 8000
+    assert led["step"][0] == 1000                # rows from before the resume kept
+    assert np.all(np.diff(led["step"]) > 0)
+    assert led["E_floor_J"][-1] > read_ledger(short_case / "ledger.txt")["E_floor_J"][-1]
+    assert energy_balance(led)["closure_relative"] < 1e-3
+    assert json.loads((out / "params.json").read_text())["resumed_from"].endswith("hearth.4000.restart")
+
+
+def test_bad_case_options_are_named():
+    proc = run_case("--angle", "45", "--mode", "hot", "--minutes", "1")
+    assert proc.returncode == 2 and "--mode must be one of adiabatic, loss, got 'hot'" in proc.stderr
+    proc = run_case("--angle", "120", "--mode", "loss", "--alpha-A", "1", "--minutes", "1")
+    assert proc.returncode == 2 and "blade_angle" in proc.stderr
