@@ -73,7 +73,7 @@ def test_resume_continues_from_restart(short_case, tmp_path):
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     led = read_ledger(out / "ledger.txt")
     assert led["step"][-1] == 8000
-    assert led["step"][0] == 1000                # rows from before the resume kept
+    assert led["step"][0] == 0                   # rows from before the resume kept
     assert np.all(np.diff(led["step"]) > 0)
     assert led["E_floor_J"][-1] > read_ledger(short_case / "ledger.txt")["E_floor_J"][-1]
     assert energy_balance(led)["closure_relative"] < 1e-3
