@@ -108,7 +108,7 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
             "alpha_A_W_per_K": alpha_A, "settle_time_s": args.settle_time,
             "every": args.every, "shells": args.shells, "conductance": args.conductance,
             "particle_particle": args.pp, "lambda_factor": args.lambda_factor,
-            "seed": args.seed, "mpi_ranks": args.mpi,
+            "seed": args.seed, "mpi_ranks": args.mpi, "include": args.include,
             "dump_seconds": args.dump_seconds, "vtk_seconds": args.vtk_seconds,
             "restart_seconds": args.restart_seconds,
             "bed": {"particles": p.PARTICLE_COUNT, "lattice_sites": placement.sites,
@@ -143,6 +143,9 @@ def command(args: argparse.Namespace, out: Path, params: dict) -> list[str]:
         "dump_seconds": params["dump_seconds"], "vtk_seconds": params["vtk_seconds"],
         "restart_seconds": params["restart_seconds"], "thermo_steps": args.thermo_steps,
     }
+    if args.include:
+        variables["has_extra"] = 1
+        variables["extra"] = Path(args.include).resolve()
     resume = params.get("resumed_from")
     if resume:
         variables["resuming"] = 1
@@ -222,6 +225,8 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--vtk-seconds", type=float, default=60.0, help="VTK output interval [s]")
     ap.add_argument("--restart-seconds", type=float, default=60.0, help="restart file interval [s]")
     ap.add_argument("--thermo-steps", type=int, default=10000, help="progress/ledger interval [steps]")
+    ap.add_argument("--include", help="LIGGGHTS file included after fix heat (extra thermal "
+                                      "variants, diagnostics), e.g. cases/subcycling.in")
     ap.add_argument("--resume", action="store_true", help="continue from the latest restart file")
     ap.add_argument("--quiet", action="store_true", help="no progress lines")
     return ap
