@@ -9,12 +9,13 @@ import meshio
 
 from geometry.blades import blades_mesh
 from geometry.floor import floor_mesh
+from geometry.lid import lid_mesh
 from geometry.meshing import write_stl
 from geometry.outer_wall import outer_wall_zone_meshes
 from geometry.rig import RigParameters
 from geometry.shaft import shaft_mesh
 
-FLOOR, SHAFT, BLADES = "floor.stl", "shaft.stl", "blades.stl"
+FLOOR, SHAFT, BLADES, LID = "floor.stl", "shaft.stl", "blades.stl", "lid.stl"
 METADATA = "geometry.json"
 
 
@@ -29,6 +30,7 @@ def build_meshes(rig: RigParameters) -> dict[str, meshio.Mesh]:
     meshes = {FLOOR: floor_mesh(rig), SHAFT: shaft_mesh(rig), BLADES: blades_mesh(rig)}
     for k, m in enumerate(outer_wall_zone_meshes(rig), start=1):
         meshes[wall_zone_file(k)] = m
+    meshes[LID] = lid_mesh(rig)
     return meshes
 
 

@@ -162,6 +162,35 @@ def cmd_parity(a) -> int:
     return 0
 
 
+def cmd_subcycling(a) -> int:
+    """Mean and sigma of the surface temperature of every thermal instance."""
+    from postprocess.dumps import read_dump
+    run = Path(a.run)
+    files = sorted((run / "dump").glob("subcycling.*.txt"), key=lambda f: int(f.name.split(".")[1]))
+    if not files:
+        raise DumpFormatError(f"{run / 'dump'}: no subcycling.*.txt (run with --include cases/subcycling.in)")
+    params = json.loads((run / "params.json").read_text())
+    dt = params["conditions"]["time_step_s"]
+    cols = {"f_heat_e1_shells": "every 1", "f_heat_e10_shells": "every 10",
+            "f_Temp": f"every {params['every']} (fix heat)", "f_heat_e1000_shells": "every 1000"}
+    print("t_s,instance,mean_K,sigma_K,mean_minus_every1_K,sigma_minus_every1_K")
+    worst = 0.0
+    for f in files:
+        fr = read_dump(f)[0]
+        ref = next(c for c in fr.columns if c.startswith("f_heat_e1_shells"))
+        m0, s0 = fr[ref].mean(), fr[ref].std()
+        for c in fr.columns:
+            if c == "id":
+                continue
+            name = next((v for k, v in cols.items() if c.startswith(k)), c)
+            m, s = fr[c].mean(), fr[c].std()
+            print(f"{fr.timestep * dt:.3f},{name},{m:.5f},{s:.5f},{m - m0:+.5f},{s - s0:+.5f}")
+            if c == "f_Temp":
+                worst = max(worst, abs(m - m0), abs(s - s0))
+    print(f"# largest |difference| of fix heat (every {params['every']}) from every 1: {worst:.5f} K")
+    return 0
+
+
 def cmd_report(a) -> int:
     """Everything for one run: CSVs, figures, a short summary text."""
     from postprocess.ledger import energy_balance, read_ledger
@@ -239,6 +268,9 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("parity", help="simulated vs measured temperature (Fig. 10)")
     p.add_argument("run"); p.add_argument("measured", help="CSV time_s,temperature_K"); p.add_argument("--out")
     p.set_defaults(func=cmd_parity)
+    p = sub.add_parser("subcycling", help="compare thermal sub-cycling intervals of one run")
+    p.add_argument("run")
+    p.set_defaults(func=cmd_subcycling)
     p = sub.add_parser("report", help="all CSVs, figures and summary.txt of one run")
     p.add_argument("run")
     p.set_defaults(func=cmd_report)

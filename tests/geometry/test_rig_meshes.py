@@ -55,6 +55,13 @@ def radius_xy(p):
     return np.hypot(p[:, 0], p[:, 1])
 
 
+def test_lid_at_wall_top_facing_down(rigs):
+    p, t = read_stl(rigs[0] / "lid.stl")
+    assert np.allclose(p[:, 2], 0.150)
+    assert surface_area(p, t) == pytest.approx(math.pi * (0.275 ** 2 - 0.025 ** 2), rel=1e-3)
+    assert np.all(triangle_normals(p, t)[:, 2] < 0)
+
+
 def test_floor_area_extent_normals(rigs):
     p, t = read_stl(rigs[0] / "floor.stl")
     assert surface_area(p, t) == pytest.approx(math.pi * (0.275 ** 2 - 0.025 ** 2), rel=1e-3)
@@ -128,7 +135,7 @@ def test_metadata_records_parameters(rigs):
     assert meta["parameters"]["chordal_tolerance"] == RigParameters().chordal_tolerance
     assert meta["derived"]["blade_centres"] == pytest.approx([0.0825, 0.150, 0.2175])
     assert set(meta["files"]) == {"floor.stl", "shaft.stl", "blades.stl", "wall_zone1.stl",
-                                  "wall_zone2.stl", "wall_zone3.stl", "wall_zone4.stl"}
+                                  "wall_zone2.stl", "wall_zone3.stl", "wall_zone4.stl", "lid.stl"}
 
 
 def cli(*args, cwd=None):
@@ -193,7 +200,8 @@ fix z1 all mesh/surface file {g}/wall_zone1.stl type 3
 fix z2 all mesh/surface file {g}/wall_zone2.stl type 3
 fix z3 all mesh/surface file {g}/wall_zone3.stl type 3
 fix z4 all mesh/surface file {g}/wall_zone4.stl type 3
-fix walls all wall/gran model hooke/stiffness tangential history rolling_friction cdt mesh n_meshes 7 meshes floor shaft blades z1 z2 z3 z4 absolute_damping on
+fix lid all mesh/surface file {g}/lid.stl type 3
+fix walls all wall/gran model hooke/stiffness tangential history rolling_friction cdt mesh n_meshes 8 meshes floor shaft blades z1 z2 z3 z4 lid absolute_damping on
 fix rot all move/mesh mesh blades rotate origin 0 0 0 axis 0 0 -1 period 7.5
 run 50
 """
@@ -204,6 +212,6 @@ def test_meshes_load_in_liggghts(rigs, tmp_path, angle):
     deck = LOAD_DECK.format(g=rigs[angle], materials=REPO / "cases" / "materials.in")
     run = run_deck(deck, tmp_path)
     assert run.returncode == 0, run.output[-2000:]
-    assert run.output.count("successful") == 7
+    assert run.output.count("successful") == 8
     assert "ERROR" not in run.output
     assert "WARNING: Mesh" not in run.output
