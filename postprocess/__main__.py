@@ -109,7 +109,7 @@ def cmd_rfsa_table(a) -> int:
                for r in rows])
     ang = [r[0] for r in rows]
     plot_rfsa_vs_angle(ang, [r[2] for r in rows], [r[3] for r in rows],
-                       paper["angle_deg"], paper["rfsa_percent"], out.with_suffix(".png"))
+                       paper["angle_deg"], paper["rfsa_percent"], out.with_name("rfsa_vs_angle.png"))
     print(out)
     return 0
 

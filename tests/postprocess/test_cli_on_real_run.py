@@ -1,0 +1,124 @@
+"""Every postprocess command on the committed dumps of a real short run.
+
+tests/data/run_beta45: `python -m cases.run --angle 45 --mode loss --minutes 0.005
+--settle-time 0.2 --dump-seconds 0.15 --thermo-steps 1000` (3 dump frames,
+0.3 s of heating); the STL files are rebuilt from its geometry.json.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from geometry.build import build_rig
+from geometry.rig import RigParameters
+from tests.conftest import REPO
+
+DATA = REPO / "tests" / "data" / "run_beta45"
+SYNTHETIC = REPO / "postprocess" / "data" / "example_measured_curve_SYNTHETIC.csv"
+
+
+@pytest.fixture
+def run(tmp_path):
+    out = tmp_path / "run_beta45"
+    shutil.copytree(DATA, out)
+    meta = json.loads((out / "geometry" / "geometry.json").read_text())
+    params = dict(meta["parameters"])
+    params["zone_heights"] = tuple(params["zone_heights"])
+    build_rig(RigParameters(**params), out / "geometry")
+    return out
+
+
+def cli(*args):
+    return subprocess.run([sys.executable, "-m", "postprocess", *map(str, args)], cwd=REPO,
+                          capture_output=True, text=True)
+
+
+def rows(path):
+    with open(path) as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_temperatures(run):
+    proc = cli("temperatures", run)
+    assert proc.returncode == 0, proc.stderr
+    r = rows(run / "temperatures.csv")
+    assert [float(x["t_min"]) for x in r] == pytest.approx([0, 0.0025, 0.005])
+    assert float(r[0]["mean_surface_temperature_K"]) == pytest.approx(298.15)
+    assert float(r[-1]["mean_surface_temperature_K"]) > float(r[-1]["volume_mean_temperature_K"])
+
+
+def test_distributions_and_rfsa(run):
+    proc = cli("distributions", run, "--times", 0.005)
+    assert proc.returncode == 0, proc.stderr
+    assert "sigma" in proc.stdout and (run / "distributions.png").stat().st_size > 10000
+    proc = cli("rfsa", run, "--last-revolutions", 0.05)
+    assert proc.returncode == 0, proc.stderr
+    r = rows(run / "rfsa.csv")
+    assert float(r[0]["rfsa_percent_opening_0"]) == 0.0      # FA = FA_0 at t = 0
+    assert "FA_0 = 1" in proc.stdout                         # ~18-19 % of the floor visible
+
+
+def test_rfsa_resolution_converged(run):
+    """Halving the pixel changes RFSA by < 0.1 percentage point."""
+    from postprocess.rfsa import rfsa_of_run
+    coarse = rfsa_of_run(run, 0.0, pixel=5e-4).rfsa_percent
+    fine = rfsa_of_run(run, 0.0, pixel=2.5e-4).rfsa_percent
+    assert np.max(np.abs(coarse - fine)) < 0.1
+    fa0 = rfsa_of_run(run, 0.0, pixel=5e-4)
+    # conventions 2: 606 discs of 20 mm leave FA_0 ~ 18-19 % of the floor (blades included)
+    assert 0.17 < fa0.fa0_m2 / fa0.floor_area_m2 < 0.20
+
+
+def test_energy_topview_parity_report(run):
+    proc = cli("energy", run)
+    assert proc.returncode == 0, proc.stderr
+    bal = dict(l.split(",") for l in proc.stdout.splitlines())
+    assert float(bal["closure_relative"]) < 1e-6
+    proc = cli("topview", run)
+    assert proc.returncode == 0, proc.stderr
+    proc = cli("parity", run, SYNTHETIC)
+    assert proc.returncode == 0, proc.stderr
+    assert len(rows(run / "parity.csv")) == 1               # only t = 0 is inside 0.3 s
+    proc = cli("report", run)
+    assert proc.returncode == 0, proc.stderr
+    for f in ("mean_temperature.png", "distributions.png", "rfsa.png", "topview_final.png",
+              "summary.txt", "mean_temperature.csv"):
+        assert (run / f).exists(), f
+
+
+def test_rfsa_table_on_a_sweep(run, tmp_path):
+    sweep = tmp_path / "sweep"
+    sweep.mkdir()
+    shutil.copytree(run, sweep / "beta45")
+    proc = cli("rfsa-table", sweep, "--last-revolutions", 0.05)
+    assert proc.returncode == 0, proc.stderr
+    r = rows(sweep / "rfsa_table.csv")
+    assert r[0]["angle_deg"] == "45.0" and r[0]["paper_rfsa_percent"] == "16.8"
+
+
+@pytest.mark.parametrize("mutate,message", [
+    (lambda d: (d / "dump" / "particles.5000.txt").write_text(
+        (d / "dump" / "particles.5000.txt").read_text()[:5000]), "truncated frame"),
+    (lambda d: shutil.rmtree(d / "dump"), "no particle dumps"),
+    (lambda d: (d / "params.json").unlink(), "params.json: missing"),
+])
+def test_bad_run_directory_is_named(run, mutate, message):
+    mutate(run)
+    proc = cli("temperatures", run)
+    assert proc.returncode == 2
+    assert message in proc.stderr and str(run) in proc.stderr
+
+
+def test_measured_csv_with_wrong_columns(run, tmp_path):
+    bad = tmp_path / "m.csv"
+    bad.write_text("t,T\n0,298\n")
+    proc = cli("parity", run, bad)
+    assert proc.returncode == 2
+    assert str(bad) in proc.stderr and "missing column(s) time_s, temperature_K" in proc.stderr
