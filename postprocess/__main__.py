@@ -40,6 +40,24 @@ def nearest_frames(frames, dt, times_min):
     return picked
 
 
+def cmd_mean_temperature(a) -> int:
+    """Fig. 9 style for several runs."""
+    from postprocess.plots import plot_mean_temperature
+    from postprocess.temperatures import load_run, temperature_series
+    series = {}
+    for run in a.runs:
+        frames, params = load_run(run)
+        rows = temperature_series(frames, params["conditions"]["time_step_s"])
+        label = f"β = {params['angle_deg']:g}°, {params['mode']}"
+        if label in series:
+            label += f" ({Path(run).name})"
+        series[label] = (np.array([r.t_min for r in rows]), np.array([r.mean_surface_K for r in rows]))
+    out = Path(a.out or Path(a.runs[0]) / "mean_temperature.png")
+    plot_mean_temperature(series, out)
+    print(out)
+    return 0
+
+
 def cmd_distributions(a) -> int:
     from postprocess.plots import plot_distributions
     from postprocess.temperatures import (count_peaks, frequency_distribution, load_run,
@@ -235,6 +253,9 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("temperatures", help="mean/volume-mean/min/max/sigma over time -> CSV")
     p.add_argument("run"); p.add_argument("--out")
     p.set_defaults(func=cmd_temperatures)
+    p = sub.add_parser("mean-temperature", help="mean surface temperature vs time of runs (Fig. 9)")
+    p.add_argument("runs", nargs="+"); p.add_argument("--out")
+    p.set_defaults(func=cmd_mean_temperature)
     p = sub.add_parser("distributions", help="temperature frequency distributions (Fig. 12)")
     p.add_argument("runs", nargs="+")
     p.add_argument("--times", type=float, nargs="+", default=DEFAULT_TIMES, help="[min]")

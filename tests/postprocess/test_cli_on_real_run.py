@@ -54,6 +54,15 @@ def test_temperatures(run):
     assert float(r[-1]["mean_surface_temperature_K"]) > float(r[-1]["volume_mean_temperature_K"])
 
 
+def test_mean_temperature_of_runs(run, tmp_path):
+    other = tmp_path / "other"
+    shutil.copytree(run, other)
+    proc = cli("mean-temperature", run, other, "--out", tmp_path / "fig9.png")
+    assert proc.returncode == 0, proc.stderr
+    r = rows(tmp_path / "fig9.csv")
+    assert len(r) == 6 and r[0]["label"].startswith("β = 45°")
+
+
 def test_distributions_and_rfsa(run):
     proc = cli("distributions", run, "--times", 0.005)
     assert proc.returncode == 0, proc.stderr
