@@ -14,24 +14,28 @@ from geometry.rig import RigParameters
 FLOOR_SIZE_MAX = 0.05
 
 
-def floor_mesh(rig: RigParameters) -> meshio.Mesh:
-    """Annulus r_s <= r <= d_f/2 (the hole is the shaft's)."""
-    with gmsh_model("floor"):
+def annulus(r_in: float, r_out: float, z: float, normal_z: float, chordal_tolerance: float,
+            name: str) -> meshio.Mesh:
+    """Horizontal annulus r_in <= r <= r_out at height z, normals along normal_z."""
+    with gmsh_model(name):
         occ = gmsh.model.occ
-        outer = occ.addDisk(0, 0, 0, rig.floor_radius, rig.floor_radius)
-        inner = occ.addDisk(0, 0, 0, rig.shaft_radius, rig.shaft_radius)
+        outer = occ.addDisk(0, 0, z, r_out, r_out)
+        inner = occ.addDisk(0, 0, z, r_in, r_in)
         cut, _ = occ.cut([(2, outer)], [(2, inner)])
         occ.synchronize()
         # each rim within the chordal tolerance of its own radius
         for _, curve in gmsh.model.getEntities(1):
             x0, _, _, x1, _, _ = gmsh.model.getBoundingBox(1, curve)
-            radius = (x1 - x0) / 2
             gmsh.model.mesh.setTransfiniteCurve(
-                curve, elements_per_turn(radius, rig.chordal_tolerance) + 1)
-        pts, tris = mesh_surfaces([t for _, t in cut], rig.shaft_radius,
-                                  rig.chordal_tolerance, FLOOR_SIZE_MAX,
+                curve, elements_per_turn((x1 - x0) / 2, chordal_tolerance) + 1)
+        pts, tris = mesh_surfaces([t for _, t in cut], r_in, chordal_tolerance, FLOOR_SIZE_MAX,
                                   extend_from_boundary=False)
-    pts[:, 2] = 0.0
-    tris = orient(pts, tris, lambda c: np.tile([0.0, 0.0, 1.0], (len(c), 1)))
-    check_triangles(pts, tris, "floor")
+    pts[:, 2] = z
+    tris = orient(pts, tris, lambda c: np.tile([0.0, 0.0, normal_z], (len(c), 1)))
+    check_triangles(pts, tris, name)
     return to_mesh(pts, tris)
+
+
+def floor_mesh(rig: RigParameters) -> meshio.Mesh:
+    """Annulus r_s <= r <= d_f/2 (the hole is the shaft's)."""
+    return annulus(rig.shaft_radius, rig.floor_radius, 0.0, 1.0, rig.chordal_tolerance, "floor")

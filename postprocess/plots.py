@@ -19,24 +19,38 @@ def write_csv(path: Path, header: list[str], rows) -> Path:
     return path
 
 
+def save_figure(fig, png: Path, header: list[str], rows) -> Path:
+    """Write the PNG and, beside it, the CSV of the data it shows."""
+    fig.tight_layout()
+    png.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+    write_csv(png.with_suffix(".csv"), header, rows)
+    return png
+
+
+def line_plot(series: dict[str, tuple[np.ndarray, np.ndarray]], png: Path, xlabel: str,
+              ylabel: str, header: list[str], title: str = "", x_scale: float = 1.0) -> Path:
+    """One line per label; the CSV holds the unscaled x."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    rows = []
+    for label, (x, y) in series.items():
+        ax.plot(np.asarray(x) * x_scale, y, label=label)
+        rows += [(label, a, b) for a, b in zip(x, y)]
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title)
+    ax.legend()
+    ax.grid(alpha=0.3)
+    return save_figure(fig, png, header, rows)
+
+
 def plot_mean_temperature(series: dict[str, tuple[np.ndarray, np.ndarray]], png: Path,
                           title: str = "mean particle surface temperature") -> Path:
     """Fig. 9 style: label -> (t_min, T_mean_K)."""
-    fig, ax = plt.subplots(figsize=(6, 4))
-    rows = []
-    for label, (t, T) in series.items():
-        ax.plot(t, T, label=label)
-        rows += [(label, a, b) for a, b in zip(t, T)]
-    ax.set_xlabel("t [min]")
-    ax.set_ylabel("mean surface temperature [K]")
-    ax.set_title(title)
-    ax.legend()
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(png, dpi=120)
-    plt.close(fig)
-    write_csv(png.with_suffix(".csv"), ["label", "t_min", "mean_surface_temperature_K"], rows)
-    return png
+    return line_plot(series, png, "t [min]", "mean surface temperature [K]",
+                     ["label", "t_min", "mean_surface_temperature_K"], title)
 
 
 def plot_distributions(dists: dict[str, list[tuple[float, np.ndarray, np.ndarray, float]]],
@@ -57,29 +71,13 @@ def plot_distributions(dists: dict[str, list[tuple[float, np.ndarray, np.ndarray
         ax.set_xlabel("T [K]")
         ax.set_ylabel("probability density [1/K]")
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(png, dpi=120)
-    plt.close(fig)
-    write_csv(png.with_suffix(".csv"), ["label", "t_min", "T_bin_centre_K", "density_per_K"], rows)
-    return png
+    return save_figure(fig, png, ["label", "t_min", "T_bin_centre_K", "density_per_K"], rows)
 
 
 def plot_rfsa_series(t_s: np.ndarray, rfsa: dict[str, np.ndarray], png: Path,
                      rotation_period: float) -> Path:
-    fig, ax = plt.subplots(figsize=(6, 4))
-    rows = []
-    for label, r in rfsa.items():
-        ax.plot(t_s / rotation_period, r, label=label)
-        rows += [(label, a, b) for a, b in zip(t_s, r)]
-    ax.set_xlabel("revolutions")
-    ax.set_ylabel("RFSA [%]")
-    ax.legend()
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(png, dpi=120)
-    plt.close(fig)
-    write_csv(png.with_suffix(".csv"), ["label", "t_s", "rfsa_percent"], rows)
-    return png
+    return line_plot({k: (t_s, v) for k, v in rfsa.items()}, png, "revolutions", "RFSA [%]",
+                     ["label", "t_s", "rfsa_percent"], x_scale=1.0 / rotation_period)
 
 
 def plot_rfsa_vs_angle(angles, simulated, spread, paper_angles, paper_rfsa, png: Path) -> Path:
@@ -92,12 +90,8 @@ def plot_rfsa_vs_angle(angles, simulated, spread, paper_angles, paper_rfsa, png:
     ax.set_ylabel("RFSA [%]")
     ax.legend()
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(png, dpi=120)
-    plt.close(fig)
-    write_csv(png.with_suffix(".csv"), ["angle_deg", "rfsa_percent", "rfsa_sigma_percent"],
+    return save_figure(fig, png, ["angle_deg", "rfsa_percent", "rfsa_sigma_percent"],
               zip(angles, simulated, spread))
-    return png
 
 
 def plot_parity(sim_T: np.ndarray, meas_T: np.ndarray, png: Path, label: str) -> Path:
@@ -111,11 +105,7 @@ def plot_parity(sim_T: np.ndarray, meas_T: np.ndarray, png: Path, label: str) ->
     ax.set_xlim(lo, hi)
     ax.set_ylim(lo, hi)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(png, dpi=120)
-    plt.close(fig)
-    write_csv(png.with_suffix(".csv"), ["measured_K", "simulated_K"], zip(meas_T, sim_T))
-    return png
+    return save_figure(fig, png, ["measured_K", "simulated_K"], zip(meas_T, sim_T))
 
 
 def render_bed_top_view(x, y, z, radius, temperature, geometry_dir: Path, arm_angle: float,

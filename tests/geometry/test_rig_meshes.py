@@ -14,6 +14,7 @@ from geometry.meshing import read_stl, surface_area, triangle_normals
 from geometry.passages import connected_components, measure_passages
 from geometry.rig import GeometryError, RigParameters
 from tests.conftest import REPO, run_deck
+from tests.liggghts_plugin import heat_decks as hd
 
 ANGLES = [0, 15, 30, 45, 60, 75, 90]
 MM = 1e-3
@@ -179,20 +180,7 @@ def test_png_top_view(tmp_path):
     assert blade_blue.sum() > 500                       # the blades are drawn
 
 
-LOAD_DECK = """
-atom_style granular
-atom_modify map array sort 0 0
-boundary f f f
-newton off
-communicate single vel yes
-units si
-hard_particles yes
-region box block -0.28 0.28 -0.28 0.28 -0.005 0.16 units box
-create_box 4 box
-include {materials}
-pair_style gran model hooke/stiffness tangential history rolling_friction cdt absolute_damping on
-pair_coeff * *
-timestep 3e-5
+LOAD_DECK = hd.header(box="-0.28 0.28 -0.28 0.28 -0.005 0.16", dt=3e-5).replace("{", "{{").replace("}", "}}") + """
 fix floor all mesh/surface file {g}/floor.stl type 2
 fix shaft all mesh/surface file {g}/shaft.stl type 4
 fix blades all mesh/surface file {g}/blades.stl type 4
@@ -209,7 +197,7 @@ run 50
 
 @pytest.mark.parametrize("angle", ANGLES)
 def test_meshes_load_in_liggghts(rigs, tmp_path, angle):
-    deck = LOAD_DECK.format(g=rigs[angle], materials=REPO / "cases" / "materials.in")
+    deck = LOAD_DECK.format(g=rigs[angle])
     run = run_deck(deck, tmp_path)
     assert run.returncode == 0, run.output[-2000:]
     assert run.output.count("successful") == 8

@@ -8,9 +8,21 @@ from cases import parameters as p
 PARTICLE_RADIUS = p.PARTICLE_DIAMETER / 2
 
 
+def interactions(dt: float, conductivity_factor: float = 1.0) -> str:
+    """Neighbour settings, all four material types, the granular pair style."""
+    return f"""
+neighbor 0.002 bin
+neigh_modify delay 0
+{p.materials_include(conductivity_factor)}
+pair_style gran model hooke/stiffness tangential history rolling_friction cdt absolute_damping on
+pair_coeff * *
+timestep {dt}
+"""
+
+
 def header(box: str = "-0.06 0.06 -0.06 0.06 -0.01 0.05", dt: float = 0.01,
            conductivity_factor: float = 1.0, extra: str = "") -> str:
-    """Atom style, box, all four material types, granular pair style."""
+    """Atom style, box, then :func:`interactions`."""
     return f"""
 atom_style granular
 atom_modify map array sort 0 0
@@ -21,14 +33,7 @@ units si
 hard_particles yes
 region box block {box} units box
 create_box 4 box
-neighbor 0.002 bin
-neigh_modify delay 0
-{p.materials_include(conductivity_factor)}
-pair_style gran model hooke/stiffness tangential history rolling_friction cdt absolute_damping on
-pair_coeff * *
-timestep {dt}
-{extra}
-"""
+""" + interactions(dt, conductivity_factor) + extra + "\n"
 
 
 def write_rectangle_stl(path: Path, x0: float, x1: float, y0: float, y1: float,
@@ -74,10 +79,4 @@ newton off
 units si
 hard_particles yes
 read_restart {restart_file}
-neighbor 0.002 bin
-neigh_modify delay 0
-{p.materials_include(conductivity_factor)}
-pair_style gran model hooke/stiffness tangential history rolling_friction cdt absolute_damping on
-pair_coeff * *
-timestep {dt}
-"""
+""" + interactions(dt, conductivity_factor)
