@@ -14,7 +14,7 @@ export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMPI_MCA_rmaps_base_oversubscribe := 1
 
 .PHONY: setup system-packages venv build test test-cpp test-python clean help \
-        case study rfsa rfsa-table demo
+        case study rfsa rfsa-table demo bench
 
 # One case: make case ANGLE=45 MODE=loss MINUTES=100 [MPI=1] [CASE_ARGS=...]
 ANGLE   ?= 45
@@ -37,6 +37,7 @@ help:
 	@echo "make demo    the main job: a default case with summary and plots in results/demo"
 	@echo "make case ANGLE=45 MODE=loss MINUTES=100 [MPI=n]   one run in results/beta<ANGLE>_<MODE>"
 	@echo "make study   all angles x both modes (use -j2); make rfsa: RFSA sweep + table"
+	@echo "make bench   thermal-model cost ratios on the real deck (results/bench)"
 	@echo "make clean   remove build products and generated results"
 
 setup: system-packages venv build
@@ -83,6 +84,10 @@ $(RFSA_DIR)/beta%/summary.json:
 	    --dump-seconds 1.875 --vtk-seconds 37.5 --restart-seconds 30 --out $(RFSA_DIR)/beta$* $(CASE_ARGS)
 rfsa-table:
 	$(PY) -m postprocess rfsa-table $(RFSA_DIR) --out $(RFSA_DIR)/rfsa_table.csv
+
+BENCH_ARGS ?=
+bench: setup
+	$(PY) -m cases.bench $(BENCH_ARGS)
 
 DEMO_ARGS ?= --angle 45 --mode loss --minutes 0.5 --mpi 2 --dump-seconds 3 --vtk-seconds 3
 demo: setup

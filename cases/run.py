@@ -158,29 +158,32 @@ def command(args: argparse.Namespace, out: Path, params: dict) -> list[str]:
     return cmd
 
 
-THERMO = re.compile(r"^\s*(\d+)\s+([-\d.eE+]+)\s+([-\d.eE+]+)\s+(\d+)\s+([-\d.eE+]+)")
-
-
 def run_liggghts(cmd: list[str], out: Path, minutes: float, quiet: bool) -> int:
     """Run, keep the screen output in out/screen.txt, report progress."""
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     t0 = time.time()
-    heating = False
+    columns: list[str] = []        # header of the heating run's thermo table
     with open(out / "screen.txt", "a") as screen:
         proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                 text=True, errors="replace", env=env, cwd=out)
         for line in proc.stdout:
             screen.write(line)
-            if "v_t_min" in line or line.split()[:2] == ["Step", "t_min"]:
-                heating = True
-            m = THERMO.match(line) if heating else None
-            if m and not quiet:
-                t_min, rev = float(m.group(2)), float(m.group(3))
+            words = line.split()
+            if words[:2] == ["Step", "t_min"]:
+                columns = words
+                continue
+            if columns and len(words) == len(columns) and not quiet:
+                try:
+                    row = dict(zip(columns, map(float, words)))
+                except ValueError:
+                    continue
+                t_min = row["t_min"]
                 elapsed = time.time() - t0
                 frac = t_min / minutes if minutes else 0
                 eta = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
-                print(f"[{out.name}] t = {t_min:7.2f} of {minutes:g} min, rev {rev:7.1f}, "
-                      f"T_mean {float(m.group(5)):.2f} K, elapsed {elapsed / 60:6.1f} min, "
+                temp = next((f", T_mean {row[c]:.2f} K" for c in ("heat", "gran_heat") if c in row), "")
+                print(f"[{out.name}] t = {t_min:7.2f} of {minutes:g} min, rev "
+                      f"{row['rev']:7.1f}{temp}, elapsed {elapsed / 60:6.1f} min, "
                       f"left ~{eta / 60:6.1f} min", flush=True)
             elif line.startswith("ERROR") and not quiet:
                 print(f"[{out.name}] {line.rstrip()}", file=sys.stderr, flush=True)

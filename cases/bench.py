@@ -1,0 +1,91 @@
+"""make bench: the cost of the thermal models on the real hearth deck.
+
+In one invocation, on one prepared case (45 deg, loss mode), the heating run
+of cases/hearth/in.hearth is timed for: mechanics only, mechanics + fix
+heat/shells at its default sub-cycling, mechanics + LIGGGHTS'
+heat/gran/conduction, and fix heat/shells with 2 MPI ranks.  Variants are
+interleaved over the repetitions so drifts of the machine hit all alike; the
+time is LIGGGHTS' own "Loop time" of the heating run (settling excluded).
+Ratios, not absolute times, are the result.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import re
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+from cases.run import REPO, command, parser as run_parser, prepare
+
+LOOP = re.compile(r"Loop time of ([\d.eE+-]+) on (\d+) procs for (\d+) steps")
+VARIANTS = [  # name, thermal_model, ranks
+    ("mechanics", 0, 1),
+    ("heat_shells", 1, 1),
+    ("heat_gran_conduction", 2, 1),
+    ("heat_shells_2ranks", 1, 2),
+]
+
+
+def time_variant(base_args, out: Path, params: dict, model: int, ranks: int) -> tuple[float, int]:
+    args = run_parser().parse_args(base_args + ["--mpi", str(ranks)])
+    cmd = command(args, out, params) + ["-var", "thermal_model", str(model)]
+    proc = subprocess.run(cmd, cwd=out, capture_output=True, text=True, errors="replace",
+                          env=dict(__import__("os").environ, OMPI_ALLOW_RUN_AS_ROOT="1",
+                                   OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1"))
+    log = (out / "log.liggghts").read_text(errors="replace")
+    loops = LOOP.findall(log)
+    if proc.returncode != 0 or len(loops) < 2:
+        raise RuntimeError(f"benchmark run failed (thermal_model {model}, {ranks} ranks); "
+                           f"see {out / 'log.liggghts'}\n{proc.stdout[-1500:]}{proc.stderr[-1500:]}")
+    seconds, _, steps = loops[-1]
+    return float(seconds), int(steps)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m cases.bench", description=__doc__.splitlines()[0])
+    ap.add_argument("--repetitions", type=int, default=3)
+    ap.add_argument("--seconds", type=float, default=1.5, help="simulated heating time per run [s]")
+    ap.add_argument("--out", default=str(REPO / "results" / "bench"))
+    a = ap.parse_args(argv)
+    out = Path(a.out)
+    base = ["--angle", "45", "--mode", "loss", "--minutes", f"{a.seconds / 60:.8f}",
+            "--settle-time", "0.05", "--dump-seconds", "1000", "--vtk-seconds", "1000",
+            "--restart-seconds", "1000", "--thermo-steps", "100000", "--quiet",
+            "--out", str(out / "case")]
+    case, params = prepare(run_parser().parse_args(base))
+    rows = []
+    for rep in range(a.repetitions):
+        for name, model, ranks in VARIANTS:
+            seconds, steps = time_variant(base, case, params, model, ranks)
+            rows.append((name, rep, seconds, steps, steps / seconds))
+            print(f"rep {rep}: {name:22s} {seconds:8.2f} s for {steps} steps "
+                  f"({steps / seconds:7.0f} steps/s)", flush=True)
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "bench.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["variant", "repetition", "loop_seconds", "steps", "steps_per_second"])
+        w.writerows(rows)
+    by = {n: [r[2] for r in rows if r[0] == n] for n, _, _ in VARIANTS}
+    ratios = [
+        ("heat_shells / mechanics", "heat_shells", "mechanics"),
+        ("heat_gran_conduction / mechanics", "heat_gran_conduction", "mechanics"),
+        ("1 rank / 2 ranks (heat_shells)", "heat_shells", "heat_shells_2ranks"),
+    ]
+    with open(out / "ratios.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["ratio", "median", "min", "max"])
+        print("\nratio                                median    min     max  (per repetition)")
+        for label, num, den in ratios:
+            per_rep = [x / y for x, y in zip(by[num], by[den])]
+            med = statistics.median(per_rep)
+            w.writerow([label, f"{med:.4f}", f"{min(per_rep):.4f}", f"{max(per_rep):.4f}"])
+            print(f"{label:34s} {med:7.3f} {min(per_rep):7.3f} {max(per_rep):7.3f}")
+    print(f"\n{out / 'bench.csv'}\n{out / 'ratios.csv'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
