@@ -33,6 +33,8 @@ def write_summary(out: str | Path, wall_seconds: float | None = None) -> dict:
         "sigma_K": float(np.std(last["f_Temp"])),
         "min_K": float(np.min(last["f_Temp"])), "max_K": float(np.max(last["f_Temp"])),
         "particles": int(last.natoms),
+        # centre more than 1 mm above resting: not touching the floor
+        "particles_off_floor_at_start": int(np.sum(frames[0]["z"] > frames[0]["radius"] + 1e-3)),
         "particles_off_floor": int(np.sum(last["z"] > last["radius"] + 1e-3)),
         "energy_balance": energy_balance(read_ledger(out / "ledger.txt")),
         "series": series,

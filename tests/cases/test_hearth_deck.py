@@ -44,6 +44,7 @@ def test_heat_arrives_and_ledger_closes(short_case):
     assert led["E_loss_J"][-1] > 0
     summary = json.loads((short_case / "summary.json").read_text())
     assert summary["particles"] == 606
+    assert summary["particles_off_floor_at_start"] == 0      # one settled layer
     assert summary["mean_surface_temperature_K"] > 298.15
 
 
