@@ -149,6 +149,26 @@ def cmd_energy(a) -> int:
     return 0
 
 
+def cmd_mechanism(a) -> int:
+    """Section 4.2: gas-layer share of the wall heat; weight of particle-particle heat."""
+    from postprocess.ledger import energy_balance, read_ledger
+    from postprocess.temperatures import load_run, surface_temperature
+    led = read_ledger(Path(a.run) / "ledger.txt")
+    bal = energy_balance(led)
+    walls_in = led["E_walls_solid_J"][-1] + led["E_walls_gas_J"][-1]
+    print(f"gas-layer share of wall heat (H_g): {100 * bal['gas_share_of_wall_heat']:.2f} %")
+    print(f"solid-contact share of wall heat (H_c): {100 * (1 - bal['gas_share_of_wall_heat']):.2f} %")
+    print(f"particle-particle exchange / wall heat: "
+          f"{100 * led['E_particles_gross_J'][-1] / walls_in:.3f} % (gross)")
+    if a.compare:
+        fa, _ = load_run(a.run)
+        fb, pb = load_run(a.compare)
+        ta, tb = surface_temperature(fa[-1]).mean(), surface_temperature(fb[-1]).mean()
+        print(f"mean surface temperature {ta:.4f} K vs {tb:.4f} K ({pb['case']}): "
+              f"relative difference {100 * abs(ta - tb) / ta:.4f} %")
+    return 0
+
+
 def cmd_topview(a) -> int:
     from postprocess.plots import render_bed_top_view
     from postprocess.temperatures import load_run, surface_temperature
@@ -283,6 +303,9 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("energy", help="energy balance of a run from its ledger")
     p.add_argument("run")
     p.set_defaults(func=cmd_energy)
+    p = sub.add_parser("mechanism", help="H_g vs H_c share and particle-particle weight (section 4.2)")
+    p.add_argument("run"); p.add_argument("--compare", help="a run with another switch, e.g. --pp off")
+    p.set_defaults(func=cmd_mechanism)
     p = sub.add_parser("topview", help="top view coloured by surface temperature (Fig. 5/6)")
     p.add_argument("run"); p.add_argument("--time", type=float, help="[min]"); p.add_argument("--out")
     p.set_defaults(func=cmd_topview)

@@ -102,6 +102,16 @@ def test_energy_topview_parity_report(run):
         assert (run / f).exists(), f
 
 
+def test_mechanism(run, tmp_path):
+    other = tmp_path / "other"
+    shutil.copytree(run, other)
+    proc = cli("mechanism", run, "--compare", other)
+    assert proc.returncode == 0, proc.stderr
+    share = float(proc.stdout.split("(H_g): ")[1].split(" %")[0])
+    assert 99.0 < share < 100.0                        # paper: ~99 % through the gas layer
+    assert "relative difference 0.0000 %" in proc.stdout
+
+
 def test_rfsa_table_on_a_sweep(run, tmp_path):
     sweep = tmp_path / "sweep"
     sweep.mkdir()
