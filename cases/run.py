@@ -190,6 +190,15 @@ def run_liggghts(cmd: list[str], out: Path, minutes: float, quiet: bool) -> int:
         return proc.wait()
 
 
+END_LINE = re.compile(r"^hearth: heating ended at step (\d+) of (\d+)", re.M)
+
+
+def heating_end(screen: Path) -> tuple[int, int] | None:
+    """(step reached, steps asked) from the deck's last line, if it got there."""
+    found = END_LINE.findall(screen.read_text(errors="replace")) if screen.exists() else []
+    return (int(found[-1][0]), int(found[-1][1])) if found else None
+
+
 def merge_ledger(out: Path) -> None:
     """Prepend the ledger rows written before a resume (cumulative values)."""
     before = out / "ledger.before_resume.txt"
@@ -249,6 +258,12 @@ def main(argv: list[str] | None = None) -> int:
               f"resume with --resume", file=sys.stderr)
         return rc
     merge_ledger(out)
+    # LIGGGHTS ends a run stopped by SIGINT/SIGTERM without an error: check the end
+    end = heating_end(out / "screen.txt")
+    if end is None or end[0] < end[1]:
+        print(f"python -m cases.run: the run stopped early ({end or 'no end line'}); "
+              f"resume with --resume", file=sys.stderr)
+        return 1
     from postprocess.summary import write_summary
     write_summary(out, wall_seconds=time.time() - t0)
     print(f"[{out.name}] done: {out / SUMMARY}")

@@ -86,3 +86,29 @@ def test_bad_case_options_are_named():
     assert proc.returncode == 2 and "--mode must be one of adiabatic, loss, got 'hot'" in proc.stderr
     proc = run_case("--angle", "120", "--mode", "loss", "--alpha-A", "1", "--minutes", "1")
     assert proc.returncode == 2 and "blade_angle" in proc.stderr
+
+
+def test_stopped_run_does_not_look_complete(tmp_path):
+    """SIGTERM to LIGGGHTS mid-run: its clean exit must not yield a summary.json."""
+    import os
+    import signal
+    import time
+    out = tmp_path / "stopped"
+    proc = subprocess.Popen([sys.executable, "-m", "cases.run", "--angle", "0", "--mode",
+                             "adiabatic", "--minutes", "1", "--out", str(out), *SHORT],
+                            cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 300
+    while time.time() < deadline:
+        screen = out / "screen.txt"
+        if screen.exists() and "t_min" in screen.read_text(errors="replace"):
+            break
+        time.sleep(0.5)
+    pids = subprocess.run(["pgrep", "-f", f"liggghts-hearth.*{out}"], capture_output=True,
+                          text=True).stdout.split()
+    assert pids, "LIGGGHTS did not start"
+    for pid in pids:
+        os.kill(int(pid), signal.SIGTERM)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode != 0
+    assert not (out / "summary.json").exists()
+    assert "resume with --resume" in err
