@@ -30,6 +30,7 @@ RUN     := $(PY) -m cases.run
 RFSA_REVOLUTIONS ?= 35
 RFSA_MINUTES = $(shell $(PY) -c "from cases.parameters import ROTATION_PERIOD as T; print($(RFSA_REVOLUTIONS)*T/60)")
 RFSA_DIR ?= results/rfsa
+RFSA_LAST ?= 5
 
 help:
 	@echo "make setup   install Debian packages, create .venv, build $(LAUNCHER)"
@@ -83,7 +84,7 @@ $(RFSA_DIR)/beta%/summary.json:
 	$(RUN) --angle $* --mode adiabatic --minutes $(RFSA_MINUTES) --mpi $(MPI) --quiet \
 	    --dump-seconds 1.875 --vtk-seconds 37.5 --restart-seconds 30 --out $(RFSA_DIR)/beta$* $(CASE_ARGS)
 rfsa-table:
-	$(PY) -m postprocess rfsa-table $(RFSA_DIR) --out $(RFSA_DIR)/rfsa_table.csv
+	$(PY) -m postprocess rfsa-table $(RFSA_DIR) --last-revolutions $(RFSA_LAST) --out $(RFSA_DIR)/rfsa_table.csv
 
 BENCH_ARGS ?=
 bench: setup
