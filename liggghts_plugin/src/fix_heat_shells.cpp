@@ -613,6 +613,7 @@ void FixHeatShells::thermal_update(double dt) {
 /* ---------------------------------------------------------------------- */
 
 double FixHeatShells::compute_scalar() {
+  update_pointers();  // per-atom arrays move when atoms migrate or grow
   double local[2] = {0.0, 0.0}, total[2];
   for (int i = 0; i < atom->nlocal; i++)
     if (atom->mask[i] & groupbit) {
