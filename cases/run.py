@@ -60,6 +60,8 @@ def case_name(args: argparse.Namespace) -> str:
         name += "_nopp"
     if args.lambda_factor != 1.0:
         name += f"_lambda{args.lambda_factor:g}"
+    if args.inclination != "inward":
+        name += f"_{args.inclination}"
     return name
 
 
@@ -94,7 +96,7 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
         (out / sub).mkdir(parents=True, exist_ok=True)
     (out / SUMMARY).unlink(missing_ok=True)    # a run is complete only when this exists
 
-    rig = RigParameters(blade_angle=args.angle).validate()
+    rig = RigParameters(blade_angle=args.angle, inclination=args.inclination).validate()
     if not resume:
         build_rig(rig, out / "geometry")
         placement = place_bed(rig, p.PARTICLE_COUNT, p.PARTICLE_DIAMETER / 2, args.seed)
@@ -220,6 +222,8 @@ def merge_ledger(out: Path) -> None:
 def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m cases.run", description=__doc__.splitlines()[0])
     ap.add_argument("--angle", type=float, required=True, help="blade angle beta [deg], 0..90")
+    ap.add_argument("--inclination", default="inward", choices=["inward", "outward"],
+                    help="blade inclination sense (assumed; see geometry/README.md)")
     ap.add_argument("--mode", default="loss", help="adiabatic (no loss term) or loss (Table 2 alpha*A)")
     ap.add_argument("--minutes", type=float, default=100.0, help="simulated heating time [min]")
     ap.add_argument("--out", help="results directory (default results/<case>)")
