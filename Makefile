@@ -90,7 +90,7 @@ BENCH_ARGS ?=
 bench: setup
 	$(PY) -m cases.bench $(BENCH_ARGS)
 
-DEMO_ARGS ?= --angle 45 --mode loss --minutes 0.25 --mpi 2 --dump-seconds 1.5 --vtk-seconds 3
+DEMO_ARGS ?= --angle 45 --mode loss --minutes 0.5 --mpi 2 --dump-seconds 1.875 --vtk-seconds 3.75
 demo: setup
 	$(RUN) $(DEMO_ARGS) --out results/demo
 	$(PY) -m postprocess report results/demo
