@@ -127,7 +127,8 @@ def cmd_rfsa_table(a) -> int:
                for r in rows])
     ang = [r[0] for r in rows]
     plot_rfsa_vs_angle(ang, [r[2] for r in rows], [r[3] for r in rows],
-                       paper["angle_deg"], paper["rfsa_percent"], out.with_name("rfsa_vs_angle.png"))
+                       paper["angle_deg"], paper["rfsa_percent"], out.with_name("rfsa_vs_angle.png"),
+                       [r[4] for r in rows], [r[5] for r in rows], a.opening_radius * 1e3)
     print(out)
     return 0
 

@@ -80,12 +80,16 @@ def plot_rfsa_series(t_s: np.ndarray, rfsa: dict[str, np.ndarray], png: Path,
                      ["label", "t_s", "rfsa_percent"], x_scale=1.0 / rotation_period)
 
 
-def plot_rfsa_vs_angle(angles, simulated, spread, paper_angles, paper_rfsa, png: Path) -> Path:
+def plot_rfsa_vs_angle(angles, simulated, spread, paper_angles, paper_rfsa, png: Path,
+                       opened=None, opened_spread=None, opening_mm: float = 2.0) -> Path:
     """Fig. 4 style: steady-state RFSA against the blade angle."""
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(paper_angles, paper_rfsa, "k--o", label="paper, Table A2 (DEM)")
     ax.errorbar(angles, simulated, yerr=spread, fmt="s-", color="C0", capsize=3,
-                label="this project (mean ± σ, last revolutions)")
+                label="this project, opening 0 (mean ± σ, last revolutions)")
+    if opened is not None:
+        ax.errorbar(angles, opened, yerr=opened_spread, fmt="^-", color="C1", capsize=3,
+                    label=f"this project, opening {opening_mm:g} mm")
     ax.set_xlabel("blade angle β [°]")
     ax.set_ylabel("RFSA [%]")
     ax.legend()
