@@ -68,7 +68,7 @@ def test_resume_continues_from_restart(short_case, tmp_path):
     out = tmp_path / "beta45"
     shutil.copytree(short_case, out)
     # forget the end: resume must start from the last periodic restart file
-    (out / "restart" / "hearth.final.restart").unlink()
+    (out / "restart" / "hearth.5000.restart").unlink()
     proc = run_case("--angle", "45", "--mode", "loss", "--minutes", "0.004", "--out", str(out),
                     "--resume", *SHORT)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
