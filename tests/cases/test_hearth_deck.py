@@ -112,3 +112,20 @@ def test_stopped_run_does_not_look_complete(tmp_path):
     assert proc.returncode != 0
     assert not (out / "summary.json").exists()
     assert "resume with --resume" in err
+
+
+def test_variants_ride_on_one_mechanical_run(tmp_path):
+    """cases/variants.in: the loss variant equals the main instance; H_c alone heats ~1 %."""
+    out = tmp_path / "variants"
+    proc = run_case("--angle", "45", "--mode", "loss", "--minutes", "0.003", "--out", str(out),
+                    "--include", str(REPO / "cases" / "variants.in"), *SHORT)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    main = read_dump(out / "dump" / "particles.6000.txt")[0].sorted_by_id()
+    var = read_dump(out / "dump" / "variants.6000.txt")[0].sorted_by_id()
+    assert np.max(np.abs(main["f_Temp"] - var["f_heat_loss_shells[10]"])) < 1e-9
+    T0 = 298.15
+    gas = var["f_heat_gas_shells[10]"].mean() - T0
+    solid = var["f_heat_solid_shells[10]"].mean() - T0
+    assert gas > 0.02 and 0 < solid < 0.02 * gas      # paper: 99 % through the gas layer
+    # quasi-adiabatic heats a little more than with the loss term
+    assert var["f_heat_adiabatic_shells[10]"].mean() > var["f_heat_loss_shells[10]"].mean()
