@@ -22,8 +22,6 @@ TABLE_A2 = DATA / "paper_table_A2.csv"
 TABLE_2 = DATA / "paper_table_2.csv"
 #: k of eq. 13 [W/(K %)], see the module docstring.
 HEAT_LOSS_COEFFICIENT = 0.1
-#: alpha*A_0 of the 0 deg experiments, section 4.1 [W/K].
-ALPHA_A_0 = 4.04
 KELVIN = 273.15
 
 
@@ -46,6 +44,16 @@ def read_table(path: str | Path, columns: list[str]) -> dict[str, np.ndarray]:
         return {c: np.array([float(r[c]) for r in rows]) for c in columns}
     except (TypeError, ValueError) as exc:
         raise TableFormatError(f"{path}: non-numeric value ({exc})") from None
+
+
+def _reference_alpha_A() -> float:
+    """alpha*A_0 of the 0 deg experiments (section 4.1), the 0 deg row of Table 2 [W/K]."""
+    t = read_table(TABLE_2, ["angle_deg", "alpha_A_W_per_K"])
+    return float(t["alpha_A_W_per_K"][t["angle_deg"] == 0][0])
+
+
+#: alpha*A_0 [W/K], read once from data/paper_table_2.csv.
+ALPHA_A_0 = _reference_alpha_A()
 
 
 def bracket(T_i_K, T_0_K):
