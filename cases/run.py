@@ -96,7 +96,18 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
         (out / sub).mkdir(parents=True, exist_ok=True)
     (out / SUMMARY).unlink(missing_ok=True)    # a run is complete only when this exists
 
-    rig = RigParameters(blade_angle=args.angle, inclination=args.inclination).validate()
+    overrides = {}
+    for item in args.rig or []:
+        name, _, value = item.partition("=")
+        if name not in RigParameters.field_names() or name in ("blade_angle", "inclination") or not value:
+            raise CaseError(f"--rig expects NAME=VALUE with NAME one of "
+                            f"{', '.join(n for n in RigParameters.field_names() if n not in ('blade_angle', 'inclination'))}; "
+                            f"got '{item}'")
+        try:
+            overrides[name] = int(value) if name == "blade_count" else float(value)
+        except ValueError:
+            raise CaseError(f"--rig {name}: expected a number [m], got '{value}'") from None
+    rig = RigParameters(blade_angle=args.angle, inclination=args.inclination, **overrides).validate()
     if not resume:
         build_rig(rig, out / "geometry")
         placement = place_bed(rig, p.PARTICLE_COUNT, p.PARTICLE_DIAMETER / 2, args.seed)
@@ -224,6 +235,9 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--angle", type=float, required=True, help="blade angle beta [deg], 0..90")
     ap.add_argument("--inclination", default="inward", choices=["inward", "outward"],
                     help="blade inclination sense (assumed; see geometry/README.md)")
+    ap.add_argument("--rig", action="append", metavar="NAME=VALUE",
+                    help="override a geometry parameter (python -m geometry --help), e.g. "
+                         "--rig blade_height=0.1; repeatable")
     ap.add_argument("--mode", default="loss", help="adiabatic (no loss term) or loss (Table 2 alpha*A)")
     ap.add_argument("--minutes", type=float, default=100.0, help="simulated heating time [min]")
     ap.add_argument("--out", help="results directory (default results/<case>)")

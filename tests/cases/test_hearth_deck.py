@@ -86,6 +86,10 @@ def test_bad_case_options_are_named():
     assert proc.returncode == 2 and "--mode must be one of adiabatic, loss, got 'hot'" in proc.stderr
     proc = run_case("--angle", "120", "--mode", "loss", "--alpha-A", "1", "--minutes", "1")
     assert proc.returncode == 2 and "blade_angle" in proc.stderr
+    proc = run_case("--angle", "45", "--minutes", "1", "--rig", "blade_hight=0.1")
+    assert proc.returncode == 2 and "--rig expects NAME=VALUE" in proc.stderr and "blade_hight" in proc.stderr
+    proc = run_case("--angle", "45", "--minutes", "1", "--rig", "blade_height=-1")
+    assert proc.returncode == 2 and "parameter 'blade_height' must be > 0" in proc.stderr
 
 
 def test_stopped_run_does_not_look_complete(tmp_path):
