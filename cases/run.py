@@ -84,18 +84,6 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
     alpha_A = 0.0
     if args.mode == "loss":
         alpha_A = args.alpha_A if args.alpha_A is not None else paper_heat_loss_parameter(args.angle)
-    resume = None
-    if args.resume:
-        resume = latest_restart(out)
-        if resume is None:
-            raise CaseError(f"--resume: no restart file in {out / 'restart'}")
-    else:
-        if out.exists():
-            shutil.rmtree(out)
-    for sub in ("dump", "vtk", "restart"):
-        (out / sub).mkdir(parents=True, exist_ok=True)
-    (out / SUMMARY).unlink(missing_ok=True)    # a run is complete only when this exists
-
     overrides = {}
     for item in args.rig or []:
         name, _, value = item.partition("=")
@@ -108,6 +96,18 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
         except ValueError:
             raise CaseError(f"--rig {name}: expected a number [m], got '{value}'") from None
     rig = RigParameters(blade_angle=args.angle, inclination=args.inclination, **overrides).validate()
+    resume = None
+    if args.resume:
+        resume = latest_restart(out)
+        if resume is None:
+            raise CaseError(f"--resume: no restart file in {out / 'restart'}")
+    else:
+        if out.exists():
+            shutil.rmtree(out)
+    for sub in ("dump", "vtk", "restart"):
+        (out / sub).mkdir(parents=True, exist_ok=True)
+    (out / SUMMARY).unlink(missing_ok=True)    # a run is complete only when this exists
+
     if not resume:
         build_rig(rig, out / "geometry")
         placement = place_bed(rig, p.PARTICLE_COUNT, p.PARTICLE_DIAMETER / 2, args.seed)

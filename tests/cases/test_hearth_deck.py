@@ -81,6 +81,15 @@ def test_resume_continues_from_restart(short_case, tmp_path):
     assert json.loads((out / "params.json").read_text())["resumed_from"].endswith("hearth.4000.restart")
 
 
+def test_bad_input_keeps_earlier_results(tmp_path):
+    out = tmp_path / "earlier"
+    out.mkdir()
+    (out / "summary.json").write_text("{}")
+    proc = run_case("--angle", "95", "--mode", "loss", "--alpha-A", "1", "--out", str(out))
+    assert proc.returncode == 2
+    assert (out / "summary.json").exists()
+
+
 def test_bad_case_options_are_named():
     proc = run_case("--angle", "45", "--mode", "hot", "--minutes", "1")
     assert proc.returncode == 2 and "--mode must be one of adiabatic, loss, got 'hot'" in proc.stderr
