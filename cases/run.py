@@ -31,6 +31,9 @@ LAUNCHER = REPO / "build" / "liggghts-hearth"
 TABLE_2 = REPO / "postprocess" / "data" / "paper_table_2.csv"
 MODES = ("adiabatic", "loss")
 SUMMARY = "summary.json"
+#: Steps per second measured by `make bench` on the 2-core reference machine
+#: (cases/VALIDATION.md): one rank, two ranks.  Only for the start-up estimate.
+REFERENCE_STEPS_PER_SECOND = {1: 2240.0, 2: 3130.0}
 
 
 class CaseError(ValueError):
@@ -269,6 +272,11 @@ def main(argv: list[str] | None = None) -> int:
     except (CaseError, GeometryError) as exc:
         print(f"python -m cases.run: error: {exc}", file=sys.stderr)
         return 2
+    if not args.quiet:
+        steps = params["minutes"] * 60 / p.TIME_STEP
+        rate = REFERENCE_STEPS_PER_SECOND.get(args.mpi, REFERENCE_STEPS_PER_SECOND[2])
+        print(f"[{out.name}] {steps:.3g} steps; about {steps / rate / 3600:.2g} h at the reference "
+              f"machine's {rate:.0f} steps/s ({args.mpi} rank(s)); results in {out}", flush=True)
     t0 = time.time()
     rc = run_liggghts(command(args, out, params), out, params["minutes"], args.quiet)
     if rc != 0:
