@@ -49,7 +49,7 @@ FixHeatShells::FixHeatShells(LAMMPS *lmp, int narg, char **arg)
       particle_particle_(true),
       export_temp_(true),
       last_update_step_(-1),
-      restarted_(false),
+      ledger_dirty_(true),
       fix_shells_(NULL),
       fix_flows_(NULL),
       fix_temp_(NULL),
@@ -159,59 +159,44 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
 
 /* ---------------------------------------------------------------------- */
 
+// Adds an internal fix property/atom NAME (its ID too): a scalar, or a vector
+// with one value per entry of `defaults`; `restart` and `ghost` are its
+// restart and forward-communication flags.
+FixPropertyAtom *FixHeatShells::add_property_atom(const std::string &name, bool vector,
+                                                  const std::vector<std::string> &defaults,
+                                                  bool restart, bool ghost) {
+  std::vector<std::string> a;
+  a.push_back(name);
+  a.push_back("all");
+  a.push_back("property/atom");
+  a.push_back(name);
+  a.push_back(!vector ? "scalar" : defaults.size() == 1 ? "vector_one_entry" : "vector");
+  a.push_back(restart ? "yes" : "no");
+  a.push_back(ghost ? "yes" : "no");
+  a.push_back("no");
+  a.insert(a.end(), defaults.begin(), defaults.end());
+  std::vector<char *> argv;
+  for (size_t k = 0; k < a.size(); k++) argv.push_back(const_cast<char *>(a[k].c_str()));
+  return modify->add_fix_property_atom(static_cast<int>(argv.size()), argv.data(), style);
+}
+
 void FixHeatShells::post_create() {
+  char t0[64];
+  std::snprintf(t0, sizeof(t0), "%.17g", T0_);
   // Shell temperatures, inner (column 1) to surface (column N): restartable.
-  {
-    std::vector<std::string> a;
-    a.push_back(shells_id_);
-    a.push_back("all");
-    a.push_back("property/atom");
-    a.push_back(shells_id_);
-    a.push_back(nshells_ == 1 ? "vector_one_entry" : "vector");
-    a.push_back("yes");
-    a.push_back("no");
-    a.push_back("no");
-    char buf[64];
-    std::snprintf(buf, sizeof(buf), "%.17g", T0_);
-    for (int k = 0; k < nshells_; k++) a.push_back(buf);
-    std::vector<char *> argv;
-    for (size_t k = 0; k < a.size(); k++) argv.push_back(const_cast<char *>(a[k].c_str()));
-    fix_shells_ = modify->add_fix_property_atom(static_cast<int>(argv.size()), argv.data(), style);
-  }
+  fix_shells_ = add_property_atom(shells_id_, true, std::vector<std::string>(nshells_, t0), true, false);
   // Heat flows of the last thermal update: not restarted, not communicated.
-  {
-    std::vector<std::string> a;
-    a.push_back(flows_id_);
-    a.push_back("all");
-    a.push_back("property/atom");
-    a.push_back(flows_id_);
-    a.push_back("vector");
-    a.push_back("no");
-    a.push_back("no");
-    a.push_back("no");
-    for (int k = 0; k < nflow_cols_; k++) a.push_back("0");
-    std::vector<char *> argv;
-    for (size_t k = 0; k < a.size(); k++) argv.push_back(const_cast<char *>(a[k].c_str()));
-    fix_flows_ = modify->add_fix_property_atom(static_cast<int>(argv.size()), argv.data(), style);
-  }
+  fix_flows_ = add_property_atom(flows_id_, true, std::vector<std::string>(nflow_cols_, "0"), false,
+                                 false);
   // A mesh with a temperature switches on fix wall/gran's own (overlap-area)
   // wall heat flux, which then requires the per-atom properties Temp and
   // heatFlux.  Nothing integrates that heatFlux; this fix computes the wall
   // heat itself.  Temp carries the exporting instance's surface temperature.
   fix_temp_ = static_cast<FixPropertyAtom *>(
       modify->find_fix_property("Temp", "property/atom", "scalar", 0, 0, style, false));
-  if (!fix_temp_) {
-    char buf[64];
-    std::snprintf(buf, sizeof(buf), "%.17g", T0_);
-    const char *a[9] = {"Temp", "all", "property/atom", "Temp", "scalar",
-                        "yes",  "yes", "no",            buf};
-    fix_temp_ = modify->add_fix_property_atom(9, const_cast<char **>(a), style);
-  }
-  if (!modify->find_fix_property("heatFlux", "property/atom", "scalar", 0, 0, style, false)) {
-    const char *a[9] = {"heatFlux", "all", "property/atom", "heatFlux", "scalar",
-                        "no",       "no",  "no",            "0"};
-    modify->add_fix_property_atom(9, const_cast<char **>(a), style);
-  }
+  if (!fix_temp_) fix_temp_ = add_property_atom("Temp", false, std::vector<std::string>(1, t0), true, true);
+  if (!modify->find_fix_property("heatFlux", "property/atom", "scalar", 0, 0, style, false))
+    add_property_atom("heatFlux", false, std::vector<std::string>(1, "0"), false, false);
 }
 
 int FixHeatShells::setmask() { return END_OF_STEP; }
@@ -292,11 +277,6 @@ void FixHeatShells::collect_walls(bool at_init) {
   }
 }
 
-double FixHeatShells::type_property(FixPropertyGlobal *p, const char *name, int type) const {
-  (void)name;
-  return p->compute_vector(type - 1);
-}
-
 // Material data come from LIGGGHTS' own global properties, so a deck states
 // every number once (the same youngsModulus feeds the mechanics).
 void FixHeatShells::lookup_materials() {
@@ -324,7 +304,7 @@ void FixHeatShells::lookup_materials() {
       error->fix_error(FLERR, this, msg);
     }
     targets[p]->assign(ntypes + 1, 0.0);
-    for (int t = 1; t <= ntypes; t++) (*targets[p])[t] = type_property(prop, names[p], t);
+    for (int t = 1; t <= ntypes; t++) (*targets[p])[t] = prop->compute_vector(t - 1);
   }
   for (int t = 1; t <= ntypes; t++) {
     char msg[512];
@@ -405,7 +385,6 @@ void FixHeatShells::init() {
 
 void FixHeatShells::update_pointers() {
   shells_ = fix_shells_->array_atom;
-  if (nshells_ == 1 && !shells_) shells_ = NULL;
   flows_ = fix_flows_->array_atom;
   temp_ = export_temp_ ? fix_temp_->vector_atom : NULL;
 }
@@ -607,6 +586,7 @@ void FixHeatShells::thermal_update(double dt) {
     ledger_[L_PP_NET] += Q_expl * dt;
     ledger_[L_STORED] += E_new - E_old;
   }
+  ledger_dirty_ = true;
   export_temperature();
 }
 
@@ -624,16 +604,27 @@ double FixHeatShells::compute_scalar() {
   return total[1] > 0 ? total[0] / total[1] : 0.0;
 }
 
+// Global ledger totals: walls 0..M-1, then the LedgerSlot entries.  Reduced
+// once per thermal update (all ranks call the outputs collectively), not once
+// per vector element.
+const std::vector<double> &FixHeatShells::ledger_totals() {
+  if (!ledger_dirty_) return ledger_total_;
+  const int nwall = static_cast<int>(walls_.size());
+  std::vector<double> local(ledger_wall_);
+  local.insert(local.end(), ledger_, ledger_ + L_COUNT);
+  ledger_total_.assign(nwall + L_COUNT, 0.0);
+  MPI_Allreduce(local.data(), ledger_total_.data(), nwall + L_COUNT, MPI_DOUBLE, MPI_SUM, world);
+  ledger_dirty_ = false;
+  return ledger_total_;
+}
+
 // 1..M: energy in from wall m [J]; M+1, M+2: all walls through H_c, H_g;
 // M+3: energy lost by the loss term; M+4: net from particle-particle
 // conduction (~0); M+5: change of stored heat; M+6: closure error
 // (M+5) - (sum walls - loss + pp); M+7: gross particle-particle exchange.
 double FixHeatShells::compute_vector(int index) {
   const int nwall = static_cast<int>(walls_.size());
-  std::vector<double> local(nwall + L_COUNT), total(nwall + L_COUNT);
-  for (int w = 0; w < nwall; w++) local[w] = ledger_wall_[w];
-  for (int k = 0; k < L_COUNT; k++) local[nwall + k] = ledger_[k];
-  MPI_Allreduce(local.data(), total.data(), nwall + L_COUNT, MPI_DOUBLE, MPI_SUM, world);
+  const std::vector<double> &total = ledger_totals();
   if (index < nwall) return total[index];
   const double *L = total.data() + nwall;
   switch (index - nwall) {
@@ -655,14 +646,10 @@ double FixHeatShells::compute_vector(int index) {
 /* ---------------------------------------------------------------------- */
 
 void FixHeatShells::write_restart(FILE *fp) {
-  const int nwall = static_cast<int>(walls_.size());
-  std::vector<double> local(nwall + L_COUNT), total(nwall + L_COUNT);
-  for (int w = 0; w < nwall; w++) local[w] = ledger_wall_[w];
-  for (int k = 0; k < L_COUNT; k++) local[nwall + k] = ledger_[k];
-  MPI_Allreduce(local.data(), total.data(), nwall + L_COUNT, MPI_DOUBLE, MPI_SUM, world);
+  const std::vector<double> &total = ledger_totals();
   if (comm->me != 0) return;
   std::vector<double> list;
-  list.push_back(nwall);
+  list.push_back(static_cast<double>(walls_.size()));
   list.push_back(nshells_);
   list.push_back(static_cast<double>(last_update_step_));
   list.insert(list.end(), total.begin(), total.end());
@@ -687,7 +674,7 @@ void FixHeatShells::restart(char *buf) {
   const bool mine = comm->me == 0;
   for (int w = 0; w < nwall; w++) ledger_wall_[w] = mine ? list[3 + w] : 0.0;
   for (int k = 0; k < L_COUNT; k++) ledger_[k] = mine ? list[3 + nwall + k] : 0.0;
-  restarted_ = true;
+  ledger_dirty_ = true;
 }
 
 int FixHeatShells::pack_comm(int n, int *list, double *buf, int, int *) {

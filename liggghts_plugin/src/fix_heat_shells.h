@@ -51,7 +51,10 @@ class FixHeatShells : public Fix {
   void parse_arguments(int narg, char **arg);
   void collect_walls(bool at_init);
   void lookup_materials();
-  double type_property(class FixPropertyGlobal *, const char *name, int type) const;
+  class FixPropertyAtom *add_property_atom(const std::string &name, bool vector,
+                                           const std::vector<std::string> &defaults,
+                                           bool restart, bool ghost);
+  const std::vector<double> &ledger_totals();
   void update_pointers();
   void thermal_update(double dt);
   void sample_wall_contacts(int i, double *g_solid, double *g_gas, int &ncontacts);
@@ -72,9 +75,10 @@ class FixHeatShells : public Fix {
   // state
   std::vector<Wall> walls_;
   bigint last_update_step_;
-  bool restarted_;
   std::vector<double> ledger_wall_;   // per wall, cumulative [J]
   double ledger_[L_COUNT];
+  bool ledger_dirty_;                 // local sums changed since ledger_total_
+  std::vector<double> ledger_total_;  // global sums (ledger_totals)
 
   // properties (per atom type) and stiffness (per type pair)
   std::vector<double> lambda_, cp_, E_, nu_;
