@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import os
 import re
 import statistics
 import subprocess
@@ -33,7 +34,7 @@ def time_variant(base_args, out: Path, params: dict, model: int, ranks: int) -> 
     args = run_parser().parse_args(base_args + ["--mpi", str(ranks)])
     cmd = command(args, out, params) + ["-var", "thermal_model", str(model)]
     proc = subprocess.run(cmd, cwd=out, capture_output=True, text=True, errors="replace",
-                          env=dict(__import__("os").environ, OMPI_ALLOW_RUN_AS_ROOT="1",
+                          env=dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1",
                                    OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1"))
     log = (out / "log.liggghts").read_text(errors="replace")
     loops = LOOP.findall(log)

@@ -9,7 +9,6 @@ with every input and, only once the run has finished, ``summary.json``.
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import os
 import re
@@ -19,16 +18,18 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 from cases import parameters as p
 from cases.placement import create_atoms_include, place_bed
 from geometry.build import build_rig
 from geometry.rig import GeometryError, RigParameters
+from postprocess.heat_loss import TABLE_2, read_table
 
 REPO = Path(__file__).resolve().parents[1]
 CASES = REPO / "cases"
 DECK = CASES / "hearth" / "in.hearth"
 LAUNCHER = REPO / "build" / "liggghts-hearth"
-TABLE_2 = REPO / "postprocess" / "data" / "paper_table_2.csv"
 MODES = ("adiabatic", "loss")
 SUMMARY = "summary.json"
 #: Steps per second measured by `make bench` on the 2-core reference machine
@@ -40,17 +41,13 @@ class CaseError(ValueError):
     """A case cannot be set up or run (names the option and what is wrong)."""
 
 
-def read_csv_rows(path: Path) -> list[dict[str, str]]:
-    with open(path) as fh:
-        return list(csv.DictReader(line for line in fh if not line.startswith("#")))
-
-
 def paper_heat_loss_parameter(angle: float) -> float:
     """alpha*A of Table 2 for a tabulated angle [W/K]."""
-    for row in read_csv_rows(TABLE_2):
-        if abs(float(row["angle_deg"]) - angle) < 1e-9:
-            return float(row["alpha_A_W_per_K"])
-    angles = ", ".join(r["angle_deg"] for r in read_csv_rows(TABLE_2))
+    table = read_table(TABLE_2, ["angle_deg", "alpha_A_W_per_K"])
+    match = np.flatnonzero(np.abs(table["angle_deg"] - angle) < 1e-9)
+    if len(match):
+        return float(table["alpha_A_W_per_K"][match[0]])
+    angles = ", ".join(f"{a:g}" for a in table["angle_deg"])
     raise CaseError(f"--mode loss: Table 2 has no alpha*A for angle {angle} deg "
                     f"(has {angles}); give --alpha-A W/K")
 

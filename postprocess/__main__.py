@@ -82,10 +82,10 @@ def cmd_distributions(a) -> int:
 
 def cmd_rfsa(a) -> int:
     from postprocess.plots import write_csv
-    from postprocess.rfsa import rfsa_of_run
+    from postprocess.rfsa import rfsa_of_run_openings
     params = json.loads((Path(a.run) / "params.json").read_text())
     period = params["conditions"]["rotation_period_s"]
-    res = {r: rfsa_of_run(a.run, r, a.pixel) for r in (0.0, a.opening_radius)}
+    res = rfsa_of_run_openings(a.run, (0.0, a.opening_radius), a.pixel)
     base = res[0.0]
     out = Path(a.out or Path(a.run) / "rfsa.csv")
     write_csv(out, ["t_s", "revolutions", "rfsa_percent_opening_0",
@@ -103,7 +103,7 @@ def cmd_rfsa(a) -> int:
 def cmd_rfsa_table(a) -> int:
     from postprocess.heat_loss import TABLE_A2, read_table
     from postprocess.plots import plot_rfsa_vs_angle, write_csv
-    from postprocess.rfsa import rfsa_of_run
+    from postprocess.rfsa import rfsa_of_run_openings
     rows = []
     for run in sorted(Path(a.sweep).glob("beta*"), key=lambda p: float(p.name[4:])):
         if not (run / "summary.json").exists():
@@ -111,8 +111,8 @@ def cmd_rfsa_table(a) -> int:
             continue
         params = json.loads((run / "params.json").read_text())
         period = params["conditions"]["rotation_period_s"]
-        s0 = rfsa_of_run(run, 0.0)
-        s2 = rfsa_of_run(run, a.opening_radius)
+        res = rfsa_of_run_openings(run, (0.0, a.opening_radius))
+        s0, s2 = res[0.0], res[a.opening_radius]
         m0, sd0 = s0.steady_state(a.last_revolutions, period)
         m2, sd2 = s2.steady_state(a.last_revolutions, period)
         rows.append((params["angle_deg"], s0.t_s[-1] / period, m0, sd0, m2, sd2))
@@ -204,8 +204,9 @@ def cmd_parity(a) -> int:
 def cmd_subcycling(a) -> int:
     """Mean and sigma of the surface temperature of every thermal instance."""
     from postprocess.dumps import read_dump
+    from postprocess.summary import dump_files
     run = Path(a.run)
-    files = sorted((run / "dump").glob("subcycling.*.txt"), key=lambda f: int(f.name.split(".")[1]))
+    files = dump_files(run, "subcycling")
     if not files:
         raise DumpFormatError(f"{run / 'dump'}: no subcycling.*.txt (run with --include cases/subcycling.in)")
     params = json.loads((run / "params.json").read_text())
@@ -234,7 +235,7 @@ def cmd_report(a) -> int:
     """Everything for one run: CSVs, figures, a short summary text."""
     from postprocess.ledger import energy_balance, read_ledger
     from postprocess.plots import plot_mean_temperature, plot_rfsa_series
-    from postprocess.rfsa import rfsa_of_run
+    from postprocess.rfsa import rfsa_of_run_openings
     from postprocess.temperatures import load_run, temperature_series
     run = Path(a.run)
     frames, params = load_run(run)
@@ -245,8 +246,8 @@ def cmd_report(a) -> int:
                                             np.array([r.mean_surface_K for r in rows]))},
                           run / "mean_temperature.png")
     cmd_distributions(argparse.Namespace(runs=[run], times=DEFAULT_TIMES, bin_width=0.25, out=None))
-    r0 = rfsa_of_run(run, 0.0)
-    r2 = rfsa_of_run(run, 0.002)
+    res = rfsa_of_run_openings(run, (0.0, 0.002))
+    r0, r2 = res[0.0], res[0.002]
     plot_rfsa_series(r0.t_s, {"opening 0 mm": r0.rfsa_percent, "opening 2 mm": r2.rfsa_percent},
                      run / "rfsa.png", period)
     cmd_topview(argparse.Namespace(run=run, time=None, out=run / "topview_final.png"))

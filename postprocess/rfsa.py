@@ -63,10 +63,14 @@ def free_floor_mask(rig: Rig, t: float, x: np.ndarray, y: np.ndarray, radius: np
     paint_discs(covered, grid, x, y, radius)
     centres, axis = rig.blades_at(t)
     paint_stadiums(covered, grid, centres, axis, rig.blade_half_length, rig.blade_end_radius)
-    free = floor & ~covered
-    if opening_radius > 0:
-        free = ndimage.binary_opening(free, structure=disk_structure(opening_radius / pixel))
-    return free, grid
+    return open_gaps(floor & ~covered, pixel, opening_radius), grid
+
+
+def open_gaps(free: np.ndarray, pixel: float, opening_radius: float) -> np.ndarray:
+    """Drop free-floor gaps narrower than 2 * opening_radius (0: keep all)."""
+    if opening_radius <= 0:
+        return free
+    return ndimage.binary_opening(free, structure=disk_structure(opening_radius / pixel))
 
 
 def free_area(rig: Rig, t: float, x, y, radius, pixel: float = PIXEL_SIZE,
@@ -97,9 +101,12 @@ class RfsaSeries:
         return float(np.mean(self.rfsa_percent[sel])), float(np.std(self.rfsa_percent[sel]))
 
 
-def rfsa_of_run(run_dir: str | Path, opening_radius: float = 0.0,
-                pixel: float = PIXEL_SIZE) -> RfsaSeries:
-    """RFSA of every particle dump of a run (FA_0 from the dump at t = 0)."""
+def rfsa_of_run_openings(run_dir: str | Path, openings=(0.0,),
+                         pixel: float = PIXEL_SIZE) -> dict[float, RfsaSeries]:
+    """RFSA of every particle dump of a run for each opening radius [m].
+
+    Each dump is read and rasterised once; FA_0 is the dump at t = 0.
+    """
     from postprocess.dumps import DumpFormatError, read_dump
     from postprocess.summary import dump_files
 
@@ -111,14 +118,25 @@ def rfsa_of_run(run_dir: str | Path, opening_radius: float = 0.0,
     files = dump_files(run_dir)
     if not files:
         raise DumpFormatError(f"{run_dir / 'dump'}: no particle dumps")
-    times, fas = [], []
+    times, fas = [], {r: [] for r in openings}
     for f in files:
         frame = read_dump(f)[0]
         t = frame.timestep * dt
         times.append(t)
-        fas.append(free_area(rig, t, frame["x"], frame["y"], frame["radius"], pixel, opening_radius))
+        free, grid = free_floor_mask(rig, t, frame["x"], frame["y"], frame["radius"], pixel)
+        for r in openings:
+            fas[r].append(float(open_gaps(free, pixel, r).sum()) * grid.pixel ** 2)
     if times[0] != 0.0:
         raise DumpFormatError(f"{files[0]}: first dump is at t = {times[0]} s, FA_0 needs t = 0")
-    fa = np.array(fas)
-    return RfsaSeries(np.array(times), rfsa(fa, fa[0], rig.floor_area), float(fa[0]),
-                      rig.floor_area, opening_radius, pixel)
+    out = {}
+    for r in openings:
+        fa = np.array(fas[r])
+        out[r] = RfsaSeries(np.array(times), rfsa(fa, fa[0], rig.floor_area), float(fa[0]),
+                            rig.floor_area, r, pixel)
+    return out
+
+
+def rfsa_of_run(run_dir: str | Path, opening_radius: float = 0.0,
+                pixel: float = PIXEL_SIZE) -> RfsaSeries:
+    """RFSA of every particle dump of a run at one opening radius [m]."""
+    return rfsa_of_run_openings(run_dir, (opening_radius,), pixel)[opening_radius]

@@ -10,9 +10,9 @@ from postprocess.dumps import read_dump
 from postprocess.ledger import energy_balance, read_ledger
 
 
-def dump_files(out: Path) -> list[Path]:
-    """Per-frame dump files of a run, in time order."""
-    files = list((out / "dump").glob("particles.*.txt"))
+def dump_files(out: Path, stem: str = "particles") -> list[Path]:
+    """Per-frame dump files ``dump/<stem>.<step>.txt`` of a run, in time order."""
+    files = list((Path(out) / "dump").glob(f"{stem}.*.txt"))
     return sorted(files, key=lambda f: int(f.name.split(".")[1]))
 
 

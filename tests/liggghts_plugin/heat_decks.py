@@ -3,6 +3,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from cases import parameters as p
 
 PARTICLE_RADIUS = p.PARTICLE_DIAMETER / 2
@@ -36,18 +38,27 @@ create_box 4 box
 """ + interactions(dt, conductivity_factor) + extra + "\n"
 
 
+def write_quads_stl(path: Path, quads) -> Path:
+    """ASCII STL of planar quads (4 corners each, counter-clockwise), two triangles each."""
+    facets = []
+    for quad in quads:
+        q = np.asarray(quad, dtype=float)
+        n = np.cross(q[1] - q[0], q[2] - q[0])
+        n /= np.linalg.norm(n)
+        for tri in ((0, 1, 2), (0, 2, 3)):
+            v = "\n".join("   vertex %.9g %.9g %.9g" % tuple(q[t]) for t in tri)
+            facets.append(f" facet normal {n[0]:.9g} {n[1]:.9g} {n[2]:.9g}\n  outer loop\n{v}\n"
+                          "  endloop\n endfacet")
+    path.write_text("solid quads\n" + "\n".join(facets) + "\nendsolid quads\n")
+    return path
+
+
 def write_rectangle_stl(path: Path, x0: float, x1: float, y0: float, y1: float,
                         z: float = 0.0, nx: int = 1) -> Path:
     """A horizontal rectangle at height z, normals +z, split in nx strips."""
-    facets = []
     xs = [x0 + (x1 - x0) * k / nx for k in range(nx + 1)]
-    for a, b in zip(xs[:-1], xs[1:]):
-        quad = [(a, y0), (b, y0), (b, y1), (a, y1)]
-        for tri in ((0, 1, 2), (0, 2, 3)):
-            v = "\n".join(f"   vertex {quad[t][0]:.9g} {quad[t][1]:.9g} {z:.9g}" for t in tri)
-            facets.append(f" facet normal 0 0 1\n  outer loop\n{v}\n  endloop\n endfacet")
-    path.write_text("solid rect\n" + "\n".join(facets) + "\nendsolid rect\n")
-    return path
+    return write_quads_stl(path, [[(a, y0, z), (b, y0, z), (b, y1, z), (a, y1, z)]
+                                  for a, b in zip(xs[:-1], xs[1:])])
 
 
 def mesh_wall(name: str, stl: str, atom_type: int, temperature: float | None) -> str:

@@ -87,12 +87,9 @@ def bed_deck(tmp_path, nsteps: int, extra_fix: str = "", read_restart: str | Non
         "wy0": [(0.06, -0.04), (-0.06, -0.04)], "wy1": [(-0.06, 0.04), (0.06, 0.04)],
     }.items():
         (a, b) = verts
-        quad = [(a[0], a[1], 0.0), (b[0], b[1], 0.0), (b[0], b[1], 0.06), (a[0], a[1], 0.06)]
-        facets = []
-        for tri in ((0, 1, 2), (0, 2, 3)):
-            v = "\n".join("   vertex %.9g %.9g %.9g" % quad[t] for t in tri)
-            facets.append(f" facet normal 0 0 0\n  outer loop\n{v}\n  endloop\n endfacet")
-        (tmp_path / f"{name}.stl").write_text("solid w\n" + "\n".join(facets) + "\nendsolid w\n")
+        hd.write_quads_stl(tmp_path / f"{name}.stl",
+                           [[(a[0], a[1], 0.0), (b[0], b[1], 0.0), (b[0], b[1], 0.06),
+                             (a[0], a[1], 0.06)]])
         walls.append(name)
     if read_restart:
         start = hd.restart_header(read_restart, dt=3e-5)
