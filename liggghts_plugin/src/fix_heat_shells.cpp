@@ -1,5 +1,6 @@
 #include "fix_heat_shells.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -34,20 +35,25 @@ const int kDefaultShells = 10;  // conventions.md 3: 10 shells of 1 mm
 
 bool is_word(const char *a, const char *b) { return std::strcmp(a, b) == 0; }
 
+// A time-step count given as a number: -1 (rejected by the caller) unless a
+// whole number (force->numeric reads doubles; steps < 2^53 are exact).
+bigint step_value(double v) {
+  return v == std::floor(v) && std::fabs(v) < 9.0e15 ? static_cast<bigint>(v) : -1;
+}
+
 }  // namespace
 
 /* ---------------------------------------------------------------------- */
 
 FixHeatShells::FixHeatShells(LAMMPS *lmp, int narg, char **arg)
     : Fix(lmp, narg, arg),
-      nshells_(kDefaultShells),
       T0_(-1.0),
-      lambda_gas_(-1.0),
-      alpha_A_(0.0),
-      T_ambient_(0.0),
       conductance_(TOTAL),
-      particle_particle_(true),
       export_temp_(true),
+      record_start_(-1),
+      record_end_(-1),
+      record_positions_(0),
+      recording_now_(false),
       last_update_step_(-1),
       ledger_dirty_(true),
       fix_shells_(NULL),
@@ -57,8 +63,9 @@ FixHeatShells::FixHeatShells(LAMMPS *lmp, int narg, char **arg)
       flows_(NULL),
       temp_(NULL),
       nflow_cols_(0) {
-  for (int k = 0; k < L_COUNT; k++) ledger_[k] = 0.0;
   nevery = kDefaultEvery;
+  model_.nshells = kDefaultShells;
+  model_.lambda_gas = -1.0;
   parse_arguments(narg, arg);
 
   if (!atom->radius_flag || !atom->rmass_flag)
@@ -66,11 +73,11 @@ FixHeatShells::FixHeatShells(LAMMPS *lmp, int narg, char **arg)
                      "needs per-atom radius and mass: use atom_style granular (sphere)");
 
   collect_walls(false);
-  ledger_wall_.assign(walls_.size(), 0.0);
+  ledger_ = hearth::EnergyLedger(static_cast<int>(walls_.size()));
 
   shells_id_ = std::string(id) + "_shells";
   flows_id_ = std::string(id) + "_flows";
-  nflow_cols_ = 2 * static_cast<int>(walls_.size()) + 5;
+  nflow_cols_ = hearth::flow_columns(static_cast<int>(walls_.size()));
 
   restart_global = 1;
   scalar_flag = 1;
@@ -100,6 +107,7 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
     const char *key = arg[iarg];
     int nvalues = 1;
     if (is_word(key, "heat_loss")) nvalues = 2;
+    if (is_word(key, "record")) nvalues = 3;
     if (iarg + nvalues >= narg) {
       char msg[256];
       std::snprintf(msg, sizeof(msg), "keyword '%s' needs %d value(s)", key, nvalues);
@@ -110,31 +118,45 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
       T0_ = force->numeric(FLERR, v);
       if (!(T0_ > 0.0)) value_error(key, "a temperature > 0 K", v);
     } else if (is_word(key, "gas_conductivity")) {
-      lambda_gas_ = force->numeric(FLERR, v);
-      if (!(lambda_gas_ >= 0.0)) value_error(key, "a conductivity >= 0 W/(m K)", v);
+      model_.lambda_gas = force->numeric(FLERR, v);
+      if (!(model_.lambda_gas >= 0.0)) value_error(key, "a conductivity >= 0 W/(m K)", v);
     } else if (is_word(key, "shells")) {
-      nshells_ = force->inumeric(FLERR, v);
-      if (nshells_ < 1 || nshells_ > 1000)
+      model_.nshells = force->inumeric(FLERR, v);
+      if (model_.nshells < 1 || model_.nshells > 1000)
         value_error(key, "an integer number of shells in [1, 1000]", v);
     } else if (is_word(key, "every")) {
       nevery = force->inumeric(FLERR, v);
       if (nevery < 1) value_error(key, "an integer interval >= 1 time step", v);
     } else if (is_word(key, "heat_loss")) {
-      alpha_A_ = force->numeric(FLERR, v);
-      if (!(alpha_A_ >= 0.0))
+      model_.alpha_A = force->numeric(FLERR, v);
+      if (!(model_.alpha_A >= 0.0))
         value_error(key, "a bed-wide alpha*A >= 0 W/K (first value)", v);
-      T_ambient_ = force->numeric(FLERR, arg[iarg + 2]);
-      if (!(T_ambient_ > 0.0))
+      model_.T_ambient = force->numeric(FLERR, arg[iarg + 2]);
+      if (!(model_.T_ambient > 0.0))
         value_error(key, "an ambient temperature > 0 K (second value)", arg[iarg + 2]);
     } else if (is_word(key, "conductance")) {
       if (is_word(v, "total")) conductance_ = TOTAL;
       else if (is_word(v, "solid")) conductance_ = SOLID_ONLY;
       else if (is_word(v, "gas")) conductance_ = GAS_ONLY;
       else value_error(key, "one of total (H_c+H_g), solid (H_c), gas (H_g)", v);
+      model_.use_solid = conductance_ != GAS_ONLY;
+      model_.use_gas = conductance_ != SOLID_ONLY;
     } else if (is_word(key, "particle_particle")) {
-      if (is_word(v, "on")) particle_particle_ = true;
-      else if (is_word(v, "off")) particle_particle_ = false;
+      if (is_word(v, "on")) model_.particle_particle = true;
+      else if (is_word(v, "off")) model_.particle_particle = false;
       else value_error(key, "on or off", v);
+    } else if (is_word(key, "record")) {
+      record_prefix_ = v;
+      record_start_ = step_value(force->numeric(FLERR, arg[iarg + 2]));
+      record_end_ = step_value(force->numeric(FLERR, arg[iarg + 3]));
+      if (record_start_ < 0)
+        value_error(key, "a window start step >= 0 (second value)", arg[iarg + 2]);
+      if (record_end_ <= record_start_)
+        value_error(key, "a window end step > the start step (third value)", arg[iarg + 3]);
+    } else if (is_word(key, "record_positions")) {
+      record_positions_ = step_value(force->numeric(FLERR, v));
+      if (record_positions_ < 0)
+        value_error(key, "an interval >= 0 time steps (0: no positions)", v);
     } else if (is_word(key, "export_temp")) {
       if (is_word(v, "yes")) export_temp_ = true;
       else if (is_word(v, "no")) export_temp_ = false;
@@ -144,7 +166,7 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
       std::snprintf(msg, sizeof(msg),
                     "unknown keyword '%s' (accepted: initial_temperature, "
                     "gas_conductivity, shells, every, heat_loss, conductance, "
-                    "particle_particle, export_temp)",
+                    "particle_particle, export_temp, record, record_positions)",
                     key);
       error->fix_error(FLERR, this, msg);
     }
@@ -153,7 +175,22 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
   if (T0_ < 0.0)
     error->fix_error(FLERR, this,
                      "keyword 'initial_temperature' (K) is required");
-  if (lambda_gas_ < 0.0)
+  if (record_start_ >= 0 && (record_start_ % nevery || record_end_ % nevery)) {
+    char msg[256];
+    std::snprintf(msg, sizeof(msg),
+                  "keyword 'record': window steps %ld and %ld must be multiples of "
+                  "'every' (%d), so that thermal updates fall on them",
+                  static_cast<long>(record_start_), static_cast<long>(record_end_), nevery);
+    error->fix_error(FLERR, this, msg);
+  }
+  if (record_positions_ > 0 && record_positions_ % nevery) {
+    char msg[256];
+    std::snprintf(msg, sizeof(msg),
+                  "keyword 'record_positions' (%ld steps) must be a multiple of 'every' (%d)",
+                  static_cast<long>(record_positions_), nevery);
+    error->fix_error(FLERR, this, msg);
+  }
+  if (model_.lambda_gas < 0.0)
     error->fix_error(FLERR, this, "keyword 'gas_conductivity' (W/(m K)) is required");
 }
 
@@ -184,7 +221,7 @@ void FixHeatShells::post_create() {
   char t0[64];
   std::snprintf(t0, sizeof(t0), "%.17g", T0_);
   // Shell temperatures, inner (column 1) to surface (column N): restartable.
-  fix_shells_ = add_property_atom(shells_id_, true, std::vector<std::string>(nshells_, t0), true, false);
+  fix_shells_ = add_property_atom(shells_id_, true, std::vector<std::string>(model_.nshells, t0), true, false);
   // Heat flows of the last thermal update: not restarted, not communicated.
   fix_flows_ = add_property_atom(flows_id_, true, std::vector<std::string>(nflow_cols_, "0"), false,
                                  false);
@@ -225,9 +262,6 @@ void FixHeatShells::collect_walls(bool at_init) {
       Wall w;
       w.mesh_id = mesh->id;
       w.mesh = mesh;
-      w.type = mesh->atomTypeWall();
-      w.has_temperature = false;
-      w.temperature = 0.0;
       found.push_back(w);
     }
   }
@@ -252,14 +286,16 @@ void FixHeatShells::collect_walls(bool at_init) {
                   now.empty() ? " none" : now.c_str());
     error->fix_error(FLERR, this, msg);
   }
+  model_.walls.resize(found.size());
   for (size_t w = 0; w < found.size(); w++) {
     Wall &wall = walls_[w];
     wall.mesh = found[w].mesh;
-    wall.type = found[w].type;
     ScalarContainer<double> *temp =
         wall.mesh->triMesh()->prop().getGlobalProperty<ScalarContainer<double> >("Temp");
-    wall.has_temperature = temp != NULL;
-    wall.temperature = temp ? (*temp)(0) : 0.0;
+    hearth::ThermalWall &thermal = model_.walls[w];
+    thermal.type = wall.mesh->atomTypeWall();
+    thermal.heated = temp != NULL;
+    thermal.temperature = temp ? (*temp)(0) : 0.0;
     if (!temp && comm->me == 0) {
       char msg[512];
       std::snprintf(msg, sizeof(msg),
@@ -283,7 +319,8 @@ void FixHeatShells::lookup_materials() {
   const int ntypes = atom->ntypes;
   const char *names[4] = {"thermalConductivity", "thermalCapacity", "youngsModulus",
                           "poissonsRatio"};
-  std::vector<double> *targets[4] = {&lambda_, &cp_, &E_, &nu_};
+  std::vector<double> lambda, cp, E, nu;
+  std::vector<double> *targets[4] = {&lambda, &cp, &E, &nu};
   for (int p = 0; p < 4; p++) {
     FixPropertyGlobal *prop = static_cast<FixPropertyGlobal *>(modify->find_fix_property(
         names[p], "property/global", "peratomtype", 0, 0, style, false));
@@ -308,27 +345,27 @@ void FixHeatShells::lookup_materials() {
   }
   for (int t = 1; t <= ntypes; t++) {
     char msg[512];
-    if (!(lambda_[t] >= 0.0)) {
+    if (!(lambda[t] >= 0.0)) {
       std::snprintf(msg, sizeof(msg),
                     "thermalConductivity of atom type %d must be >= 0 W/(m K), got %g",
-                    t, lambda_[t]);
+                    t, lambda[t]);
       error->fix_error(FLERR, this, msg);
     }
-    if (!(cp_[t] > 0.0)) {
+    if (!(cp[t] > 0.0)) {
       std::snprintf(msg, sizeof(msg),
                     "thermalCapacity of atom type %d must be > 0 J/(kg K), got %g", t,
-                    cp_[t]);
+                    cp[t]);
       error->fix_error(FLERR, this, msg);
     }
-    if (!(E_[t] > 0.0)) {
+    if (!(E[t] > 0.0)) {
       std::snprintf(msg, sizeof(msg),
-                    "youngsModulus of atom type %d must be > 0 Pa, got %g", t, E_[t]);
+                    "youngsModulus of atom type %d must be > 0 Pa, got %g", t, E[t]);
       error->fix_error(FLERR, this, msg);
     }
-    if (!(nu_[t] > -1.0 && nu_[t] < 0.5)) {
+    if (!(nu[t] > -1.0 && nu[t] < 0.5)) {
       std::snprintf(msg, sizeof(msg),
                     "poissonsRatio of atom type %d must be in (-1, 0.5), got %g", t,
-                    nu_[t]);
+                    nu[t]);
       error->fix_error(FLERR, this, msg);
     }
   }
@@ -347,9 +384,14 @@ void FixHeatShells::lookup_materials() {
                   kn->size_array_rows, kn->size_array_cols, ntypes, ntypes);
     error->fix_error(FLERR, this, msg);
   }
-  kn_.assign(ntypes + 1, std::vector<double>(ntypes + 1, 0.0));
+  model_.kn.assign(ntypes + 1, std::vector<double>(ntypes + 1, 0.0));
   for (int a = 1; a <= ntypes; a++)
-    for (int b = 1; b <= ntypes; b++) kn_[a][b] = kn->compute_array(a - 1, b - 1);
+    for (int b = 1; b <= ntypes; b++) model_.kn[a][b] = kn->compute_array(a - 1, b - 1);
+  model_.material.assign(ntypes + 1, hearth::Material());
+  for (int t = 1; t <= ntypes; t++) {
+    hearth::Material m = {lambda[t], cp[t], E[t], nu[t]};
+    model_.material[t] = m;
+  }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -357,11 +399,12 @@ void FixHeatShells::lookup_materials() {
 void FixHeatShells::init() {
   lookup_materials();
   collect_walls(true);
-  if (particle_particle_) {
+  if (model_.particle_particle || record_start_ >= 0) {
     if (!force->pair_match("gran", 0))
       error->fix_error(FLERR, this,
                        "particle_particle on needs a granular pair style "
-                       "(pair_style gran ...), or set particle_particle off");
+                       "(pair_style gran ...), or set particle_particle off "
+                       "(and no record)");
     if (force->newton_pair)
       error->fix_error(FLERR, this, "needs newton off (granular pair styles use it)");
   }
@@ -408,11 +451,25 @@ void FixHeatShells::setup(int) {
   if (last_update_step_ < 0 || last_update_step_ > update->ntimestep)
     last_update_step_ = update->ntimestep;
   export_temperature();
+  if (record_start_ >= 0 && !recording_now_) {
+    const bigint now = update->ntimestep;
+    if (now > record_start_ && now < record_end_) {
+      char msg[512];
+      std::snprintf(msg, sizeof(msg),
+                    "keyword 'record': this run starts at step %ld, inside the window "
+                    "(%ld, %ld]; the window must start in this run (e.g. resume from "
+                    "the restart at step %ld or earlier)",
+                    static_cast<long>(now), static_cast<long>(record_start_),
+                    static_cast<long>(record_end_), static_cast<long>(record_start_));
+      error->fix_error(FLERR, this, msg);
+    }
+    if (now == record_start_) record_update();  // window opens at this run's start
+  }
 }
 
 void FixHeatShells::export_temperature() {
   if (!temp_) return;
-  const int n = nshells_;
+  const int n = model_.nshells;
   for (int i = 0; i < atom->nlocal; i++)
     if (atom->mask[i] & groupbit) temp_[i] = shells_[i][n - 1];
   fix_temp_->do_forward_comm();
@@ -422,6 +479,7 @@ void FixHeatShells::end_of_step() {
   const bigint steps = update->ntimestep - last_update_step_;
   if (steps <= 0) return;
   thermal_update(static_cast<double>(steps) * update->dt);
+  record_update();  // before last_update_step_ moves: a frame needs its dt
   last_update_step_ = update->ntimestep;
 }
 
@@ -430,6 +488,7 @@ void FixHeatShells::end_of_step() {
 // Conductances of particle i's current wall contacts, per wall, split into
 // H_c and H_g (switches applied).  Contacts are those LIGGGHTS' wall fix
 // resolved this step, after its own edge/corner/coplanar de-duplication.
+// While recording, each contact's normal force is kept for the replay.
 void FixHeatShells::sample_wall_contacts(int i, double *g_solid, double *g_gas,
                                          int &ncontacts) {
   const int itype = atom->type[i];
@@ -437,9 +496,8 @@ void FixHeatShells::sample_wall_contacts(int i, double *g_solid, double *g_gas,
   double *xi = atom->x[i];
   for (size_t w = 0; w < walls_.size(); w++) {
     g_solid[w] = g_gas[w] = 0.0;
-    const Wall &wall = walls_[w];
-    FixContactHistoryMesh *hist = wall.mesh->contactHistory();
-    TriMesh *mesh = wall.mesh->triMesh();
+    FixContactHistoryMesh *hist = walls_[w].mesh->contactHistory();
+    TriMesh *mesh = walls_[w].mesh->triMesh();
     const int slots = hist->nneighs(i);
     if (hist->n_partner(i) == 0) continue;
     for (int s = 0; s < slots; s++) {
@@ -452,15 +510,14 @@ void FixHeatShells::sample_wall_contacts(int i, double *g_solid, double *g_gas,
       const double dist = mesh->resolveTriSphereContact(i, itri, r, xi, delta, barysign);
       if (dist >= 0.0) continue;  // not overlapping
       ncontacts++;
-      if (!wall.has_temperature) continue;
-      const int wt = wall.type;
-      const double F_n = kn_[itype][wt] * (-dist);
-      const hearth::ContactConductance h = hearth::contact_conductance(
-          F_n, nu_[itype], hearth::effective_radius_wall(r),
-          hearth::effective_modulus(E_[itype], E_[wt]),
-          hearth::harmonic_conductivity(lambda_[itype], lambda_[wt]), lambda_gas_);
-      if (conductance_ != GAS_ONLY) g_solid[w] += h.solid;
-      if (conductance_ != SOLID_ONLY) g_gas[w] += h.gas;
+      const double F_n = model_.kn[itype][model_.walls[w].type] * (-dist);
+      if (recording_now_) {
+        hearth::WallContactEntry e = {atom->tag[i], static_cast<int32_t>(w), F_n};
+        rec_walls_.push_back(e);
+      }
+      const hearth::ContactConductance h = model_.wall_contact(itype, r, static_cast<int>(w), F_n);
+      g_solid[w] += h.solid;
+      g_gas[w] += h.gas;
     }
   }
 }
@@ -468,12 +525,18 @@ void FixHeatShells::sample_wall_contacts(int i, double *g_solid, double *g_gas,
 void FixHeatShells::thermal_update(double dt) {
   update_pointers();
   const int nlocal = atom->nlocal;
-  const int n = nshells_;
+  const int n = model_.nshells;
   const int nwall = static_cast<int>(walls_.size());
   const int *mask = atom->mask;
   const int *type = atom->type;
+  const int *tag = atom->tag;
   const double *radius = atom->radius;
   const double *rmass = atom->rmass;
+  const bigint now = update->ntimestep;
+  // this update belongs to the recorded window (record_start_, record_end_]
+  recording_now_ = recording_now_ && now > record_start_ && now <= record_end_;
+  rec_walls_.clear();
+  rec_pairs_.clear();
 
   comm->forward_comm_fix(this);  // surface temperatures of ghost atoms
 
@@ -483,7 +546,8 @@ void FixHeatShells::thermal_update(double dt) {
 
   // Particle-particle exchange, explicit in both temperatures so that the
   // pair flux is antisymmetric and an isolated group conserves energy.
-  if (particle_particle_) {
+  double gross = 0.0;
+  if (model_.particle_particle || recording_now_) {
     NeighList *list = force->pair->list;
     double **x = atom->x;
     for (int ii = 0; ii < list->inum; ii++) {
@@ -498,96 +562,201 @@ void FixHeatShells::thermal_update(double dt) {
         const double rsq = dx * dx + dy * dy + dz * dz;
         const double radsum = radius[i] + radius[j];
         if (rsq >= radsum * radsum) continue;
-        const double overlap = radsum - std::sqrt(rsq);
-        const int ti = type[i], tj = type[j];
-        // eq. 5 uses the particle's Poisson ratio; for two particle types the
-        // mean of the two (1 - nu^2) factors.
-        const double one_minus_nu2 =
-            0.5 * ((1.0 - nu_[ti] * nu_[ti]) + (1.0 - nu_[tj] * nu_[tj]));
-        const hearth::ContactConductance h = hearth::contact_conductance(
-            kn_[ti][tj] * overlap, std::sqrt(1.0 - one_minus_nu2),
-            hearth::effective_radius(radius[i], radius[j]),
-            hearth::effective_modulus(E_[ti], E_[tj]),
-            hearth::harmonic_conductivity(lambda_[ti], lambda_[tj]), lambda_gas_);
-        const double hs = conductance_ != GAS_ONLY ? h.solid : 0.0;
-        const double hg = conductance_ != SOLID_ONLY ? h.gas : 0.0;
-        const double dT = shells_[j][n - 1] - shells_[i][n - 1];
-        q_pp_solid_[i] += hs * dT;
-        q_pp_gas_[i] += hg * dT;
-        n_pp_[i]++;
-        double gross = 0.5 * std::fabs((hs + hg) * dT) * dt;
-        if (j < nlocal) {
-          q_pp_solid_[j] -= hs * dT;
-          q_pp_gas_[j] -= hg * dT;
-          n_pp_[j]++;
-          gross *= 2.0;
+        const double F_n = model_.kn[type[i]][type[j]] * (radsum - std::sqrt(rsq));
+        // a pair with a ghost partner is seen by both processes: record it once
+        if (recording_now_ && (j < nlocal || tag[i] < tag[j])) {
+          hearth::PairContactEntry e = {std::min(tag[i], tag[j]), std::max(tag[i], tag[j]), F_n};
+          rec_pairs_.push_back(e);
         }
-        ledger_[L_PP_GROSS] += gross;
+        if (!model_.particle_particle) continue;
+        const hearth::ContactConductance h =
+            model_.pair_contact(type[i], type[j], radius[i], radius[j], F_n);
+        const double dT = shells_[j][n - 1] - shells_[i][n - 1];
+        q_pp_solid_[i] += h.solid * dT;
+        q_pp_gas_[i] += h.gas * dT;
+        n_pp_[i]++;
+        double g = 0.5 * std::fabs(h.total() * dT) * dt;
+        if (j < nlocal) {
+          q_pp_solid_[j] -= h.solid * dT;
+          q_pp_gas_[j] -= h.gas * dT;
+          n_pp_[j]++;
+          g *= 2.0;
+        }
+        gross += g;
       }
     }
   }
+  ledger_.slot[hearth::EnergyLedger::PP_GROSS] += gross;
 
-  const double g_loss = alpha_A_ > 0.0 ? hearth::heat_loss_conductance(
-                                             alpha_A_, static_cast<long>(group_count()))
-                                       : 0.0;
+  const double g_loss =
+      model_.alpha_A > 0.0 ? model_.loss_conductance(static_cast<long>(group_count())) : 0.0;
   wall_g_.assign(2 * nwall, 0.0);
-  shell_C_.resize(n);
-  shell_G_.resize(n > 1 ? n - 1 : 1);
-  shell_work_.resize(2 * n);
   double *g_solid = wall_g_.data(), *g_gas = wall_g_.data() + nwall;
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const int ti = type[i];
     int nwc = 0;
     sample_wall_contacts(i, g_solid, g_gas, nwc);
-
-    double G_ext = g_loss, S = g_loss * T_ambient_;
-    for (int w = 0; w < nwall; w++) {
-      const double g = g_solid[w] + g_gas[w];
-      G_ext += g;
-      S += g * walls_[w].temperature;
-    }
-    const double Q_expl = q_pp_solid_[i] + q_pp_gas_[i];
-
-    const double C_total = rmass[i] * cp_[ti];
-    for (int k = 0; k < n; k++) shell_C_[k] = C_total * hearth::shell_volume_fraction(k, n);
-    for (int k = 0; k < n - 1; k++)
-      shell_G_[k] = hearth::shell_conductance(k, n, radius[i], lambda_[ti]);
-
-    double *T = shells_[i];
-    double E_old = 0.0;
-    for (int k = 0; k < n; k++) E_old += shell_C_[k] * T[k];
-    hearth::shell_implicit_step(n, dt, shell_C_.data(), shell_G_.data(), G_ext, S, Q_expl,
-                                T, shell_work_.data());
-    double E_new = 0.0;
-    for (int k = 0; k < n; k++) E_new += shell_C_[k] * T[k];
-
-    // Heat actually delivered over the step, with the new surface temperature
-    // (the implicit boundary terms): the ledger closes to round-off.
-    const double Ts = T[n - 1];
-    double *row = flows_[i];
-    for (int w = 0; w < nwall; w++) {
-      const double dTw = walls_[w].temperature - Ts;
-      const double qs = g_solid[w] * dTw, qg = g_gas[w] * dTw;
-      row[2 * w] = qs;
-      row[2 * w + 1] = qg;
-      ledger_wall_[w] += (qs + qg) * dt;
-      ledger_[L_WALL_SOLID] += qs * dt;
-      ledger_[L_WALL_GAS] += qg * dt;
-    }
-    const double q_loss = g_loss * (Ts - T_ambient_);
-    row[2 * nwall] = q_pp_solid_[i];
-    row[2 * nwall + 1] = q_pp_gas_[i];
-    row[2 * nwall + 2] = q_loss;
-    row[2 * nwall + 3] = nwc;
-    row[2 * nwall + 4] = n_pp_[i];
-    ledger_[L_LOSS] += q_loss * dt;
-    ledger_[L_PP_NET] += Q_expl * dt;
-    ledger_[L_STORED] += E_new - E_old;
+    hearth::particle_update(model_, dt, type[i], radius[i], rmass[i], g_solid, g_gas,
+                            q_pp_solid_[i], q_pp_gas_[i], g_loss, nwc, n_pp_[i], shells_[i],
+                            flows_[i], ledger_, scratch_);
   }
   ledger_dirty_ = true;
   export_temperature();
+}
+
+/* ------------------------------------------- steady-state replay recording */
+
+namespace {
+
+// Concatenation of every process's `local` on rank 0 (empty elsewhere).
+template <class T>
+std::vector<T> gather_to_root(MPI_Comm world, int me, int nprocs, const std::vector<T> &local) {
+  const int bytes = static_cast<int>(local.size() * sizeof(T));
+  std::vector<int> counts(nprocs, 0), displs(nprocs, 0);
+  MPI_Gather(const_cast<int *>(&bytes), 1, MPI_INT, counts.data(), 1, MPI_INT, 0, world);
+  std::vector<T> all;
+  if (me == 0) {
+    int total = 0;
+    for (int p = 0; p < nprocs; p++) {
+      displs[p] = total;
+      total += counts[p];
+    }
+    all.resize(total / sizeof(T));
+  }
+  MPI_Gatherv(local.empty() ? NULL : const_cast<T *>(local.data()), bytes, MPI_BYTE,
+              all.empty() ? NULL : all.data(), counts.data(), displs.data(), MPI_BYTE, 0, world);
+  return all;
+}
+
+struct TaggedPosition {
+  int32_t tag;
+  double x[3];
+};
+
+bool by_tag_wall(const hearth::WallContactEntry &a, const hearth::WallContactEntry &b) {
+  return a.tag != b.tag ? a.tag < b.tag : a.wall < b.wall;
+}
+bool by_tags(const hearth::PairContactEntry &a, const hearth::PairContactEntry &b) {
+  return a.tag_i != b.tag_i ? a.tag_i < b.tag_i : a.tag_j < b.tag_j;
+}
+bool by_tag_position(const TaggedPosition &a, const TaggedPosition &b) { return a.tag < b.tag; }
+bool by_tag_particle(const hearth::RecordedParticle &a, const hearth::RecordedParticle &b) {
+  return a.tag < b.tag;
+}
+
+}  // namespace
+
+void FixHeatShells::record_error(const std::string &what) const {
+  error->one(FLERR, ("fix heat/shells record: " + what).c_str());
+}
+
+// Shells of the whole group in tag order and the global ledger, on rank 0.
+hearth::ShellState FixHeatShells::gather_state() {
+  const int n = model_.nshells;
+  std::vector<double> local;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit)) continue;
+    local.push_back(atom->tag[i]);
+    local.insert(local.end(), shells_[i], shells_[i] + n);
+  }
+  hearth::ShellState st;
+  st.step = update->ntimestep;
+  st.nshells = n;
+  st.nwall = static_cast<int>(walls_.size());
+  st.ledger = ledger_totals();
+  std::vector<double> all = gather_to_root(world, comm->me, comm->nprocs, local);
+  if (comm->me != 0) return st;
+  const size_t count = all.size() / (n + 1);
+  std::vector<std::pair<int32_t, size_t> > order;
+  for (size_t k = 0; k < count; k++)
+    order.push_back(std::make_pair(static_cast<int32_t>(all[k * (n + 1)]), k));
+  std::sort(order.begin(), order.end());
+  for (size_t k = 0; k < count; k++) {
+    st.tags.push_back(order[k].first);
+    const double *T = &all[order[k].second * (n + 1) + 1];
+    st.T.insert(st.T.end(), T, T + n);
+  }
+  return st;
+}
+
+// Contacts of this update (and positions if asked) from all processes.
+void FixHeatShells::gather_frame(hearth::ContactFrame &frame, bool positions) {
+  frame.walls = gather_to_root(world, comm->me, comm->nprocs, rec_walls_);
+  frame.pairs = gather_to_root(world, comm->me, comm->nprocs, rec_pairs_);
+  std::sort(frame.walls.begin(), frame.walls.end(), by_tag_wall);
+  std::sort(frame.pairs.begin(), frame.pairs.end(), by_tags);
+  frame.x.clear();
+  if (!positions) return;
+  std::vector<TaggedPosition> local;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit)) continue;
+    TaggedPosition p = {atom->tag[i], {atom->x[i][0], atom->x[i][1], atom->x[i][2]}};
+    local.push_back(p);
+  }
+  std::vector<TaggedPosition> all = gather_to_root(world, comm->me, comm->nprocs, local);
+  std::sort(all.begin(), all.end(), by_tag_position);
+  for (size_t k = 0; k < all.size(); k++) frame.x.insert(frame.x.end(), all[k].x, all[k].x + 3);
+}
+
+// Called after every thermal update and at a run's setup: opens the window
+// at record_start_ (header + start state), writes one frame per update inside
+// it, closes it at record_end_ (end state; files renamed from .part).
+void FixHeatShells::record_update() {
+  if (record_start_ < 0) return;
+  const bigint now = update->ntimestep;
+  const std::string contacts = record_prefix_ + ".contacts";
+  if (now == record_start_ && !recording_now_) {
+    std::vector<hearth::RecordedParticle> local;
+    for (int i = 0; i < atom->nlocal; i++) {
+      if (!(atom->mask[i] & groupbit)) continue;
+      hearth::RecordedParticle p = {atom->tag[i], atom->type[i], atom->radius[i], atom->rmass[i]};
+      local.push_back(p);
+    }
+    hearth::ContactsHeader header;
+    header.model = model_;
+    header.timestep = update->dt;
+    header.window_start_step = record_start_;
+    header.particles = gather_to_root(world, comm->me, comm->nprocs, local);
+    std::sort(header.particles.begin(), header.particles.end(), by_tag_particle);
+    hearth::ShellState start = gather_state();
+    if (comm->me == 0) {
+      try {
+        record_file_.reset(new hearth::BinaryFile(contacts + ".part", "wb"));
+        hearth::write_contacts_header(*record_file_, header);
+        hearth::write_state(record_prefix_ + ".start.state", start);
+      } catch (const hearth::RecordError &e) {
+        record_error(e.what());
+      }
+    }
+    recording_now_ = true;
+    return;
+  }
+  if (!recording_now_ || now <= record_start_ || now > record_end_) return;
+  hearth::ContactFrame frame;
+  frame.step = now;
+  frame.dt = static_cast<double>(now - last_update_step_) * update->dt;
+  const bool positions =
+      now == record_end_ || (record_positions_ > 0 && now % record_positions_ == 0);
+  gather_frame(frame, positions);
+  const bool closing = now == record_end_;
+  hearth::ShellState end;
+  if (closing) end = gather_state();
+  if (comm->me == 0) {
+    try {
+      hearth::write_frame(*record_file_, frame);
+      if (closing) {
+        record_file_->close();
+        record_file_.reset();
+        if (std::rename((contacts + ".part").c_str(), contacts.c_str()) != 0)
+          throw hearth::RecordError(contacts + ": cannot rename from .part");
+        hearth::write_state(record_prefix_ + ".end.state", end);
+      }
+    } catch (const hearth::RecordError &e) {
+      record_error(e.what());
+    }
+  }
+  if (closing) recording_now_ = false;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -597,23 +766,22 @@ double FixHeatShells::compute_scalar() {
   double local[2] = {0.0, 0.0}, total[2];
   for (int i = 0; i < atom->nlocal; i++)
     if (atom->mask[i] & groupbit) {
-      local[0] += shells_[i][nshells_ - 1];
+      local[0] += shells_[i][model_.nshells - 1];
       local[1] += 1.0;
     }
   MPI_Allreduce(local, total, 2, MPI_DOUBLE, MPI_SUM, world);
   return total[1] > 0 ? total[0] / total[1] : 0.0;
 }
 
-// Global ledger totals: walls 0..M-1, then the LedgerSlot entries.  Reduced
+// Global ledger totals: walls 0..M-1, then the EnergyLedger slots.  Reduced
 // once per thermal update (all ranks call the outputs collectively), not once
 // per vector element.
 const std::vector<double> &FixHeatShells::ledger_totals() {
   if (!ledger_dirty_) return ledger_total_;
-  const int nwall = static_cast<int>(walls_.size());
-  std::vector<double> local(ledger_wall_);
-  local.insert(local.end(), ledger_, ledger_ + L_COUNT);
-  ledger_total_.assign(nwall + L_COUNT, 0.0);
-  MPI_Allreduce(local.data(), ledger_total_.data(), nwall + L_COUNT, MPI_DOUBLE, MPI_SUM, world);
+  const std::vector<double> local = ledger_.flat();
+  ledger_total_.assign(local.size(), 0.0);
+  MPI_Allreduce(const_cast<double *>(local.data()), ledger_total_.data(),
+                static_cast<int>(local.size()), MPI_DOUBLE, MPI_SUM, world);
   ledger_dirty_ = false;
   return ledger_total_;
 }
@@ -626,19 +794,20 @@ double FixHeatShells::compute_vector(int index) {
   const int nwall = static_cast<int>(walls_.size());
   const std::vector<double> &total = ledger_totals();
   if (index < nwall) return total[index];
-  const double *L = total.data() + nwall;
+  typedef hearth::EnergyLedger L;
+  const double *slot = total.data() + nwall;
   switch (index - nwall) {
-    case 0: return L[L_WALL_SOLID];
-    case 1: return L[L_WALL_GAS];
-    case 2: return L[L_LOSS];
-    case 3: return L[L_PP_NET];
-    case 4: return L[L_STORED];
+    case 0: return slot[L::WALL_SOLID];
+    case 1: return slot[L::WALL_GAS];
+    case 2: return slot[L::LOSS];
+    case 3: return slot[L::PP_NET];
+    case 4: return slot[L::STORED];
     case 5: {
-      double walls = 0.0;
-      for (int w = 0; w < nwall; w++) walls += total[w];
-      return L[L_STORED] - (walls - L[L_LOSS] + L[L_PP_NET]);
+      L global(nwall);
+      global.assign(total.data(), nwall);
+      return hearth::ledger_closure(global);
     }
-    case 6: return L[L_PP_GROSS];
+    case 6: return slot[L::PP_GROSS];
   }
   return 0.0;
 }
@@ -650,7 +819,7 @@ void FixHeatShells::write_restart(FILE *fp) {
   if (comm->me != 0) return;
   std::vector<double> list;
   list.push_back(static_cast<double>(walls_.size()));
-  list.push_back(nshells_);
+  list.push_back(model_.nshells);
   list.push_back(static_cast<double>(last_update_step_));
   list.insert(list.end(), total.begin(), total.end());
   const int size = static_cast<int>(list.size() * sizeof(double));
@@ -662,26 +831,25 @@ void FixHeatShells::restart(char *buf) {
   const double *list = reinterpret_cast<double *>(buf);
   const int nwall = static_cast<int>(list[0]);
   const int nsh = static_cast<int>(list[1]);
-  if (nwall != static_cast<int>(walls_.size()) || nsh != nshells_) {
+  if (nwall != static_cast<int>(walls_.size()) || nsh != model_.nshells) {
     char msg[256];
     std::snprintf(msg, sizeof(msg),
                   "restart file has %d wall(s) and %d shell(s), this fix %d and %d",
-                  nwall, nsh, static_cast<int>(walls_.size()), nshells_);
+                  nwall, nsh, static_cast<int>(walls_.size()), model_.nshells);
     error->fix_error(FLERR, this, msg);
   }
   last_update_step_ = static_cast<bigint>(list[2]);
   // The global totals live on rank 0; other ranks start their share at 0.
-  const bool mine = comm->me == 0;
-  for (int w = 0; w < nwall; w++) ledger_wall_[w] = mine ? list[3 + w] : 0.0;
-  for (int k = 0; k < L_COUNT; k++) ledger_[k] = mine ? list[3 + nwall + k] : 0.0;
+  ledger_ = hearth::EnergyLedger(nwall);
+  if (comm->me == 0) ledger_.assign(list + 3, nwall);
   ledger_dirty_ = true;
 }
 
 int FixHeatShells::pack_comm(int n, int *list, double *buf, int, int *) {
-  for (int i = 0; i < n; i++) buf[i] = shells_[list[i]][nshells_ - 1];
+  for (int i = 0; i < n; i++) buf[i] = shells_[list[i]][model_.nshells - 1];
   return 1;  // LIGGGHTS 3.8: values per atom, not the buffer length
 }
 
 void FixHeatShells::unpack_comm(int n, int first, double *buf) {
-  for (int i = 0; i < n; i++) shells_[first + i][nshells_ - 1] = buf[i];
+  for (int i = 0; i < n; i++) shells_[first + i][model_.nshells - 1] = buf[i];
 }

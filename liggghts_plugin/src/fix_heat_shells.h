@@ -9,10 +9,13 @@
 #ifndef LMP_FIX_HEAT_SHELLS_H
 #define LMP_FIX_HEAT_SHELLS_H
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "fix.h"
+#include "hearth_record.h"
+#include "hearth_thermal_step.h"
 
 namespace LAMMPS_NS {
 
@@ -36,17 +39,11 @@ class FixHeatShells : public Fix {
   enum Conductance { TOTAL, SOLID_ONLY, GAS_ONLY };
 
  private:
+  // A mesh wall; its thermal data are model_.walls[same index].
   struct Wall {
     std::string mesh_id;           // fix mesh/surface ID
     class FixMeshSurface *mesh;
-    int type;                      // wall material (atom type)
-    bool has_temperature;
-    double temperature;            // [K]
   };
-
-  // Cumulative energy ledger [J], local to this process (summed on output).
-  enum LedgerSlot { L_WALL_SOLID, L_WALL_GAS, L_LOSS, L_PP_NET, L_STORED, L_PP_GROSS,
-                    L_COUNT };
 
   void parse_arguments(int narg, char **arg);
   void collect_walls(bool at_init);
@@ -58,31 +55,37 @@ class FixHeatShells : public Fix {
   void update_pointers();
   void thermal_update(double dt);
   void sample_wall_contacts(int i, double *g_solid, double *g_gas, int &ncontacts);
+  void record_update();
+  void gather_frame(hearth::ContactFrame &frame, bool positions);
+  hearth::ShellState gather_state();
+  void record_error(const std::string &what) const;
   void export_temperature();
   bigint group_count() const;
   void value_error(const char *keyword, const char *range, const char *given) const;
 
   // parameters
-  int nshells_;
+  // model_ holds shells, gas conductivity, loss, switches, materials (per
+  // atom type, looked up at init), stiffness and the walls' thermal data.
+  hearth::ThermalModel model_;
   double T0_;                 // initial temperature [K]
-  double lambda_gas_;         // [W/(m K)]
-  double alpha_A_;            // bed-wide heat-loss parameter [W/K]
-  double T_ambient_;          // [K]
   Conductance conductance_;
-  bool particle_particle_;
   bool export_temp_;
+
+  // steady-state replay recording (keyword record): window of steps
+  // (record_start_, record_end_], positions every record_positions_ steps
+  std::string record_prefix_;
+  bigint record_start_, record_end_, record_positions_;
+  std::unique_ptr<hearth::BinaryFile> record_file_;  // rank 0 while recording
+  std::vector<hearth::WallContactEntry> rec_walls_;   // this update, local
+  std::vector<hearth::PairContactEntry> rec_pairs_;
+  bool recording_now_;
 
   // state
   std::vector<Wall> walls_;
   bigint last_update_step_;
-  std::vector<double> ledger_wall_;   // per wall, cumulative [J]
-  double ledger_[L_COUNT];
+  hearth::EnergyLedger ledger_;       // cumulative [J], local to this process
   bool ledger_dirty_;                 // local sums changed since ledger_total_
   std::vector<double> ledger_total_;  // global sums (ledger_totals)
-
-  // properties (per atom type) and stiffness (per type pair)
-  std::vector<double> lambda_, cp_, E_, nu_;
-  std::vector<std::vector<double> > kn_;
 
   // per-atom storage, owned by internal fix property/atom instances
   class FixPropertyAtom *fix_shells_, *fix_flows_, *fix_temp_;
@@ -92,7 +95,8 @@ class FixHeatShells : public Fix {
   int nflow_cols_;
 
   // scratch
-  std::vector<double> q_pp_solid_, q_pp_gas_, wall_g_, shell_work_, shell_C_, shell_G_;
+  std::vector<double> q_pp_solid_, q_pp_gas_, wall_g_;
+  hearth::ShellScratch scratch_;
   std::vector<int> n_pp_;
 };
 

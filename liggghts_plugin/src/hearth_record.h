@@ -1,0 +1,278 @@
+// File formats of the steady-state replay (fix heat/shells keyword `record`,
+// program hearth-replay), in one place for writer and reader.
+//
+// PREFIX.contacts: the thermal model, the particles and, for every thermal
+// update of the recorded window, each contact's normal force:
+//   magic "HEARTH-CONTACTS1" (16 bytes)
+//   int32 ntypes, nwall, nshells
+//   double lambda_gas, alpha_A, T_ambient; int32 use_solid, use_gas, pp
+//   per type 1..ntypes: double lambda, cp, E, nu
+//   double kn[ntypes][ntypes]
+//   per wall: int32 type, heated; double temperature
+//   double timestep [s]; int64 window_start_step
+//   int32 natoms; per atom in tag order: int32 tag, type; double radius, mass
+//   frames to the end of file:
+//     int64 step; double dt; int32 nwall_contacts, npairs, has_positions
+//     nwall_contacts x (int32 tag, int32 wall, double F_n)
+//     npairs x (int32 tag_i, int32 tag_j, double F_n)
+//     has_positions: natoms x 3 doubles (tag order)
+// PREFIX.start.state / PREFIX.end.state: the shells at the window's ends:
+//   magic "HEARTH-STATE-V1\0"; int64 step; int32 nshells, natoms, nwall
+//   double ledger[nwall + 6] (hearth::EnergyLedger::flat())
+//   per atom in tag order: int32 tag; double T[nshells] (core .. surface)
+// Both are written to NAME.part and renamed when complete, so a file under
+// its final name is never half-written.  Native byte order (same machine).
+#ifndef HEARTH_RECORD_H
+#define HEARTH_RECORD_H
+
+#include <cerrno>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "hearth_thermal_step.h"
+
+namespace hearth {
+
+const char kContactsMagic[17] = "HEARTH-CONTACTS1";
+const char kStateMagic[17] = "HEARTH-STATE-V1";
+
+class RecordError : public std::runtime_error {
+ public:
+  explicit RecordError(const std::string &what) : std::runtime_error(what) {}
+};
+
+struct WallContactEntry {
+  int32_t tag;
+  int32_t wall;  // index into ThermalModel::walls
+  double F_n;    // elastic normal force [N]
+};
+
+struct PairContactEntry {
+  int32_t tag_i, tag_j;
+  double F_n;
+};
+
+struct RecordedParticle {
+  int32_t tag, type;
+  double radius, mass;  // [m], [kg]
+};
+
+struct ContactFrame {
+  int64_t step;
+  double dt;  // thermal step ending at `step` [s]
+  std::vector<WallContactEntry> walls;
+  std::vector<PairContactEntry> pairs;
+  std::vector<double> x;  // 3 per particle in tag order, or empty
+};
+
+struct ContactsHeader {
+  ThermalModel model;
+  double timestep;
+  int64_t window_start_step;
+  std::vector<RecordedParticle> particles;  // tag order
+};
+
+struct ShellState {
+  int64_t step;
+  int nshells;
+  int nwall;
+  std::vector<double> ledger;        // EnergyLedger::flat()
+  std::vector<int32_t> tags;         // tag order
+  std::vector<double> T;             // natoms x nshells
+};
+
+// ------------------------------------------------------------ binary I/O
+
+class BinaryFile {
+ public:
+  BinaryFile(const std::string &path, const char *mode) : path_(path), fp_(std::fopen(path.c_str(), mode)) {
+    if (!fp_) throw RecordError(path + ": cannot open (" + std::strerror(errno) + ")");
+  }
+  ~BinaryFile() {
+    if (fp_) std::fclose(fp_);
+  }
+  void close() {
+    if (fp_ && std::fclose(fp_) != 0) {
+      fp_ = NULL;
+      throw RecordError(path_ + ": write failed on close");
+    }
+    fp_ = NULL;
+  }
+  template <class T>
+  void put(const T &v) { write(&v, sizeof(T)); }
+  template <class T>
+  void put_vector(const std::vector<T> &v) {
+    if (!v.empty()) write(v.data(), sizeof(T) * v.size());
+  }
+  void write(const void *p, size_t n) {
+    if (std::fwrite(p, 1, n, fp_) != n) throw RecordError(path_ + ": write failed (disk full?)");
+  }
+  template <class T>
+  T get() {
+    T v;
+    read(&v, sizeof(T));
+    return v;
+  }
+  template <class T>
+  void get_vector(std::vector<T> &v, size_t n) {
+    v.resize(n);
+    if (n) read(v.data(), sizeof(T) * n);
+  }
+  void read(void *p, size_t n) {
+    if (std::fread(p, 1, n, fp_) != n)
+      throw RecordError(path_ + ": truncated or not a hearth record file");
+  }
+  bool at_end() {
+    const int c = std::fgetc(fp_);
+    if (c == EOF) return true;
+    std::ungetc(c, fp_);
+    return false;
+  }
+  const std::string &path() const { return path_; }
+
+ private:
+  std::string path_;
+  FILE *fp_;
+};
+
+inline void check_magic(BinaryFile &f, const char *magic) {
+  char got[16];
+  f.read(got, 16);
+  if (std::memcmp(got, magic, 16) != 0)
+    throw RecordError(f.path() + ": not a " + std::string(magic, 15) + " file");
+}
+
+// ----------------------------------------------------------- contacts file
+
+inline void write_contacts_header(BinaryFile &f, const ContactsHeader &h) {
+  const ThermalModel &m = h.model;
+  const int32_t ntypes = static_cast<int32_t>(m.material.size()) - 1;
+  f.write(kContactsMagic, 16);
+  f.put<int32_t>(ntypes);
+  f.put<int32_t>(static_cast<int32_t>(m.walls.size()));
+  f.put<int32_t>(m.nshells);
+  f.put(m.lambda_gas);
+  f.put(m.alpha_A);
+  f.put(m.T_ambient);
+  f.put<int32_t>(m.use_solid);
+  f.put<int32_t>(m.use_gas);
+  f.put<int32_t>(m.particle_particle);
+  for (int t = 1; t <= ntypes; t++) f.put(m.material[t]);
+  for (int a = 1; a <= ntypes; a++)
+    for (int b = 1; b <= ntypes; b++) f.put(m.kn[a][b]);
+  for (size_t w = 0; w < m.walls.size(); w++) {
+    f.put<int32_t>(m.walls[w].type);
+    f.put<int32_t>(m.walls[w].heated);
+    f.put(m.walls[w].temperature);
+  }
+  f.put(h.timestep);
+  f.put(h.window_start_step);
+  f.put<int32_t>(static_cast<int32_t>(h.particles.size()));
+  f.put_vector(h.particles);
+}
+
+inline ContactsHeader read_contacts_header(BinaryFile &f) {
+  check_magic(f, kContactsMagic);
+  ContactsHeader h;
+  ThermalModel &m = h.model;
+  const int ntypes = f.get<int32_t>();
+  const int nwall = f.get<int32_t>();
+  m.nshells = f.get<int32_t>();
+  if (ntypes < 1 || ntypes > 1000 || nwall < 0 || nwall > 10000 || m.nshells < 1)
+    throw RecordError(f.path() + ": corrupt header");
+  m.lambda_gas = f.get<double>();
+  m.alpha_A = f.get<double>();
+  m.T_ambient = f.get<double>();
+  m.use_solid = f.get<int32_t>() != 0;
+  m.use_gas = f.get<int32_t>() != 0;
+  m.particle_particle = f.get<int32_t>() != 0;
+  m.material.resize(ntypes + 1);
+  for (int t = 1; t <= ntypes; t++) m.material[t] = f.get<Material>();
+  m.kn.assign(ntypes + 1, std::vector<double>(ntypes + 1, 0.0));
+  for (int a = 1; a <= ntypes; a++)
+    for (int b = 1; b <= ntypes; b++) m.kn[a][b] = f.get<double>();
+  m.walls.resize(nwall);
+  for (int w = 0; w < nwall; w++) {
+    m.walls[w].type = f.get<int32_t>();
+    m.walls[w].heated = f.get<int32_t>() != 0;
+    m.walls[w].temperature = f.get<double>();
+  }
+  h.timestep = f.get<double>();
+  h.window_start_step = f.get<int64_t>();
+  const int natoms = f.get<int32_t>();
+  if (natoms < 1) throw RecordError(f.path() + ": corrupt header (no particles)");
+  f.get_vector(h.particles, natoms);
+  return h;
+}
+
+inline void write_frame(BinaryFile &f, const ContactFrame &fr) {
+  f.put(fr.step);
+  f.put(fr.dt);
+  f.put<int32_t>(static_cast<int32_t>(fr.walls.size()));
+  f.put<int32_t>(static_cast<int32_t>(fr.pairs.size()));
+  f.put<int32_t>(fr.x.empty() ? 0 : 1);
+  f.put_vector(fr.walls);
+  f.put_vector(fr.pairs);
+  f.put_vector(fr.x);
+}
+
+inline bool read_frame(BinaryFile &f, size_t natoms, ContactFrame &fr) {
+  if (f.at_end()) return false;
+  fr.step = f.get<int64_t>();
+  fr.dt = f.get<double>();
+  const int nw = f.get<int32_t>(), np = f.get<int32_t>(), has_x = f.get<int32_t>();
+  if (nw < 0 || np < 0) throw RecordError(f.path() + ": corrupt frame");
+  f.get_vector(fr.walls, nw);
+  f.get_vector(fr.pairs, np);
+  f.get_vector(fr.x, has_x ? 3 * natoms : 0);
+  return true;
+}
+
+// -------------------------------------------------------------- state file
+
+inline void write_state(const std::string &path, const ShellState &s) {
+  const std::string part = path + ".part";
+  {
+    BinaryFile f(part, "wb");
+    f.write(kStateMagic, 16);
+    f.put(s.step);
+    f.put<int32_t>(s.nshells);
+    f.put<int32_t>(static_cast<int32_t>(s.tags.size()));
+    f.put<int32_t>(s.nwall);
+    f.put_vector(s.ledger);
+    for (size_t i = 0; i < s.tags.size(); i++) {
+      f.put(s.tags[i]);
+      f.write(&s.T[i * s.nshells], sizeof(double) * s.nshells);
+    }
+    f.close();
+  }
+  if (std::rename(part.c_str(), path.c_str()) != 0)
+    throw RecordError(path + ": cannot rename from " + part);
+}
+
+inline ShellState read_state(const std::string &path) {
+  BinaryFile f(path, "rb");
+  check_magic(f, kStateMagic);
+  ShellState s;
+  s.step = f.get<int64_t>();
+  s.nshells = f.get<int32_t>();
+  const int natoms = f.get<int32_t>();
+  s.nwall = f.get<int32_t>();
+  if (s.nshells < 1 || natoms < 1 || s.nwall < 0) throw RecordError(path + ": corrupt header");
+  f.get_vector(s.ledger, EnergyLedger::size(s.nwall));
+  s.tags.resize(natoms);
+  s.T.resize(static_cast<size_t>(natoms) * s.nshells);
+  for (int i = 0; i < natoms; i++) {
+    s.tags[i] = f.get<int32_t>();
+    f.read(&s.T[static_cast<size_t>(i) * s.nshells], sizeof(double) * s.nshells);
+  }
+  return s;
+}
+
+}  // namespace hearth
+
+#endif

@@ -1,0 +1,181 @@
+// One thermal update of the bed, shared by fix heat/shells (coupled to the
+// LIGGGHTS mechanics) and hearth-replay (recorded contacts replayed): the
+// material tables, the conductance of a contact from its normal force, one
+// particle's implicit shell step and the energy ledger.  No LIGGGHTS types
+// here, so both programs run literally the same code.
+//
+// Equations: hearth_heat_kernels.h (Hilse et al. 2023, eqs. 3-12).
+#ifndef HEARTH_THERMAL_STEP_H
+#define HEARTH_THERMAL_STEP_H
+
+#include <cmath>
+#include <vector>
+
+#include "hearth_heat_kernels.h"
+
+namespace hearth {
+
+// Thermal material data of one atom type.
+struct Material {
+  double lambda;  // thermal conductivity [W/(m K)]
+  double cp;      // specific heat capacity [J/(kg K)]
+  double E;       // Young's modulus [Pa]
+  double nu;      // Poisson ratio [-]
+};
+
+// A heat partner of the particles: one mesh wall.
+struct ThermalWall {
+  int type;            // wall material (atom type)
+  bool heated;         // has a temperature; otherwise adiabatic
+  double temperature;  // [K]
+};
+
+// Everything a thermal update needs besides the contacts.
+struct ThermalModel {
+  int nshells;
+  double lambda_gas;       // [W/(m K)]
+  double alpha_A;          // bed-wide heat-loss parameter [W/K] (eq. 12)
+  double T_ambient;        // [K]
+  bool use_solid, use_gas; // parts of H = H_c + H_g that count (eq. 3)
+  bool particle_particle;
+  std::vector<Material> material;          // per atom type, index 1..ntypes
+  std::vector<std::vector<double> > kn;    // normal stiffness per type pair [N/m]
+  std::vector<ThermalWall> walls;
+
+  ThermalModel()
+      : nshells(10), lambda_gas(0.0), alpha_A(0.0), T_ambient(0.0), use_solid(true),
+        use_gas(true), particle_particle(true) {}
+
+  // Eq. (3)-(11) for a particle of type ti, radius r [m] on wall w pressed
+  // with the elastic normal force F_n [N]; zero for an adiabatic wall.
+  ContactConductance wall_contact(int ti, double r, int w, double F_n) const {
+    ContactConductance h = {0.0, 0.0};
+    const ThermalWall &wall = walls[w];
+    if (!wall.heated) return h;
+    const Material &p = material[ti], &q = material[wall.type];
+    h = contact_conductance(F_n, p.nu, effective_radius_wall(r), effective_modulus(p.E, q.E),
+                            harmonic_conductivity(p.lambda, q.lambda), lambda_gas);
+    return switched(h);
+  }
+
+  // Eq. (3)-(11) for two particles (types ti, tj, radii ri, rj [m]).  Eq. (5)
+  // uses the particle's Poisson ratio; for two types the mean (1 - nu^2).
+  ContactConductance pair_contact(int ti, int tj, double ri, double rj, double F_n) const {
+    const Material &p = material[ti], &q = material[tj];
+    const double one_minus_nu2 = 0.5 * ((1.0 - p.nu * p.nu) + (1.0 - q.nu * q.nu));
+    const ContactConductance h = contact_conductance(
+        F_n, std::sqrt(1.0 - one_minus_nu2), effective_radius(ri, rj),
+        effective_modulus(p.E, q.E), harmonic_conductivity(p.lambda, q.lambda), lambda_gas);
+    return switched(h);
+  }
+
+  // Per-particle share of the bed-wide loss conductance (eq. 12).
+  double loss_conductance(long n_particles) const {
+    return alpha_A > 0.0 ? heat_loss_conductance(alpha_A, n_particles) : 0.0;
+  }
+
+ private:
+  ContactConductance switched(ContactConductance h) const {
+    if (!use_solid) h.solid = 0.0;
+    if (!use_gas) h.gas = 0.0;
+    return h;
+  }
+};
+
+// Cumulative energy ledger [J].  flat(): walls 0..M-1, then the slots below.
+struct EnergyLedger {
+  enum Slot { WALL_SOLID, WALL_GAS, LOSS, PP_NET, STORED, PP_GROSS, SLOTS };
+  std::vector<double> wall;  // energy in from each wall
+  double slot[SLOTS];
+
+  explicit EnergyLedger(int nwall = 0) : wall(nwall, 0.0) {
+    for (int k = 0; k < SLOTS; k++) slot[k] = 0.0;
+  }
+  std::vector<double> flat() const {
+    std::vector<double> v(wall);
+    v.insert(v.end(), slot, slot + SLOTS);
+    return v;
+  }
+  void assign(const double *flat_values, int nwall) {
+    wall.assign(flat_values, flat_values + nwall);
+    for (int k = 0; k < SLOTS; k++) slot[k] = flat_values[nwall + k];
+  }
+  static int size(int nwall) { return nwall + SLOTS; }
+};
+
+// Output columns of one particle's last update: per wall (H_c, H_g) heat
+// flows, then pp solid, pp gas, loss, wall contact count, pp contact count.
+inline int flow_columns(int nwall) { return 2 * nwall + 5; }
+
+// Scratch space of particle_update (reused to avoid allocation).
+struct ShellScratch {
+  std::vector<double> C, G, work;
+};
+
+// One backward-Euler step of particle shells T[0..n-1] over dt [s] (type ti,
+// radius [m], mass [kg]) with per-wall conductances g_solid/g_gas [W/K]
+// (implicit in the surface temperature), the explicit particle-particle
+// flows q_pp_solid/q_pp_gas [W] and the per-particle loss conductance g_loss
+// [W/K].  Writes the particle's flows (flow_columns) to row and books the
+// delivered heat, evaluated with the new surface temperature, so the ledger
+// closes to round-off.
+inline void particle_update(const ThermalModel &m, double dt, int ti, double radius,
+                            double mass, const double *g_solid, const double *g_gas,
+                            double q_pp_solid, double q_pp_gas, double g_loss, int n_wall_contacts,
+                            int n_pp_contacts, double *T, double *row, EnergyLedger &ledger,
+                            ShellScratch &s) {
+  const int n = m.nshells;
+  const int nwall = static_cast<int>(m.walls.size());
+  double G_ext = g_loss, S = g_loss * m.T_ambient;
+  for (int w = 0; w < nwall; w++) {
+    const double g = g_solid[w] + g_gas[w];
+    G_ext += g;
+    S += g * m.walls[w].temperature;
+  }
+  const double Q_expl = q_pp_solid + q_pp_gas;
+  const Material &mat = m.material[ti];
+  const double C_total = mass * mat.cp;
+  s.C.resize(n);
+  s.G.resize(n > 1 ? n - 1 : 1);
+  s.work.resize(2 * n);
+  for (int k = 0; k < n; k++) s.C[k] = C_total * shell_volume_fraction(k, n);
+  for (int k = 0; k < n - 1; k++) s.G[k] = shell_conductance(k, n, radius, mat.lambda);
+
+  double E_old = 0.0;
+  for (int k = 0; k < n; k++) E_old += s.C[k] * T[k];
+  shell_implicit_step(n, dt, s.C.data(), s.G.data(), G_ext, S, Q_expl, T, s.work.data());
+  double E_new = 0.0;
+  for (int k = 0; k < n; k++) E_new += s.C[k] * T[k];
+
+  const double Ts = T[n - 1];
+  for (int w = 0; w < nwall; w++) {
+    const double dTw = m.walls[w].temperature - Ts;
+    const double qs = g_solid[w] * dTw, qg = g_gas[w] * dTw;
+    row[2 * w] = qs;
+    row[2 * w + 1] = qg;
+    ledger.wall[w] += (qs + qg) * dt;
+    ledger.slot[EnergyLedger::WALL_SOLID] += qs * dt;
+    ledger.slot[EnergyLedger::WALL_GAS] += qg * dt;
+  }
+  const double q_loss = g_loss * (Ts - m.T_ambient);
+  row[2 * nwall] = q_pp_solid;
+  row[2 * nwall + 1] = q_pp_gas;
+  row[2 * nwall + 2] = q_loss;
+  row[2 * nwall + 3] = n_wall_contacts;
+  row[2 * nwall + 4] = n_pp_contacts;
+  ledger.slot[EnergyLedger::LOSS] += q_loss * dt;
+  ledger.slot[EnergyLedger::PP_NET] += Q_expl * dt;
+  ledger.slot[EnergyLedger::STORED] += E_new - E_old;
+}
+
+// Closure error of a ledger: stored - (walls - loss + pp net) [J].
+inline double ledger_closure(const EnergyLedger &L) {
+  double walls = 0.0;
+  for (size_t w = 0; w < L.wall.size(); w++) walls += L.wall[w];
+  return L.slot[EnergyLedger::STORED] -
+         (walls - L.slot[EnergyLedger::LOSS] + L.slot[EnergyLedger::PP_NET]);
+}
+
+}  // namespace hearth
+
+#endif
