@@ -38,6 +38,13 @@ add_executable(liggghts-hearth liggghts_plugin/launcher/liggghts_hearth.cpp)
 target_link_libraries(liggghts-hearth PRIVATE hearth_plugin)
 set_target_properties(liggghts-hearth PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
+# The steady-state replay: recorded contacts -> shell temperatures.  Shares
+# hearth_thermal_step.h and hearth_record.h with fix heat/shells; no LIGGGHTS.
+add_executable(hearth-replay liggghts_plugin/replay/hearth_replay.cpp)
+target_include_directories(hearth-replay PRIVATE ${CMAKE_SOURCE_DIR}/liggghts_plugin/src)
+target_compile_options(hearth-replay PRIVATE -Wall -Wextra -O2)
+set_target_properties(hearth-replay PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
 enable_testing()
 find_package(GTest REQUIRED)
 file(GLOB HEARTH_UNIT_TESTS CONFIGURE_DEPENDS

@@ -132,11 +132,15 @@ def _pair_contact(type_i: int, type_j: int) -> ContactParameters:
     return PAIR_CONTACT[(1, b)] if a != 1 else PAIR_CONTACT[(a, b)]
 
 
-def materials_include(thermal_conductivity_factor: float = 1.0) -> str:
+def materials_include(thermal_conductivity_factor: float = 1.0,
+                      heat_capacity_factor: float = 1.0) -> str:
     """LIGGGHTS commands defining every material and contact property.
 
     ``thermal_conductivity_factor`` scales the particle conductivity (the
-    paper's lambda x 1000 case, section 4.2); nothing else changes.
+    paper's lambda x 1000 case, section 4.2); ``heat_capacity_factor`` the
+    particle heat capacity (a numerical device: heating completes within a
+    short, affordable run, used to validate the steady-state replay).
+    Nothing else changes; the mechanics never see either.
     """
     ntypes = len(TYPE_MATERIAL)
     types = range(1, ntypes + 1)
@@ -157,7 +161,8 @@ def materials_include(thermal_conductivity_factor: float = 1.0) -> str:
         f"fix m_nu all property/global poissonsRatio peratomtype {per_type('poissons_ratio')}",
         f"fix m_lambda all property/global thermalConductivity peratomtype "
         f"{per_type('thermal_conductivity', thermal_conductivity_factor)}",
-        f"fix m_cp all property/global thermalCapacity peratomtype {per_type('heat_capacity')}",
+        f"fix m_cp all property/global thermalCapacity peratomtype "
+        f"{per_type('heat_capacity', heat_capacity_factor)}",
         f"fix m_kn all property/global kn peratomtypepair {ntypes} "
         f"{per_pair(lambda i, j: pair_spring_dashpot(i, j).k_n)}",
         f"fix m_kt all property/global kt peratomtypepair {ntypes} "

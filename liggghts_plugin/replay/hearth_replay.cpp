@@ -1,0 +1,401 @@
+// hearth-replay: the steady-state replay of fix heat/shells.
+//
+// Reads a window of contacts recorded by `fix heat/shells ... record PREFIX
+// START END` (hearth_record.h) and a shell state, then advances the shell
+// temperatures of every particle by replaying the window cyclically, with
+// the thermal update of the coupled fix (hearth_thermal_step.h) and its
+// energy ledger.  Writes LIGGGHTS-format particle dumps (positions from the
+// recorded frame of the same phase) and ledger rows in the deck's format.
+//
+//   hearth-replay --contacts PREFIX.contacts --state PREFIX.end.state
+//                 --until STEP --out DIR [options]   (--help lists them)
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "hearth_record.h"
+#include "hearth_thermal_step.h"
+
+namespace {
+
+using hearth::RecordError;
+
+struct Options {
+  std::string contacts, state, out, ledger, fix_id = "heat";
+  long long until = -1, dump_every = 0, ledger_every = 0, progress_every = 0;
+  bool have_alpha = false, have_ambient = false, have_lambda_gas = false;
+  double alpha_A = 0.0, T_ambient = 0.0, lambda_gas = 0.0;
+  std::string conductance, pp;
+};
+
+const char kUsage[] =
+    "usage: hearth-replay --contacts FILE --state FILE --until STEP --out DIR [options]\n"
+    "  --contacts FILE      PREFIX.contacts written by fix heat/shells ... record\n"
+    "  --state FILE         shell state to start from (PREFIX.start.state or .end.state)\n"
+    "  --until STEP         last time step to reach (> the state's step)\n"
+    "  --out DIR            dumps go to DIR/dump/particles.<step>.txt\n"
+    "  --ledger FILE        ledger rows (default DIR/ledger.replay.txt)\n"
+    "  --dump-every N       dump interval [steps] (0: none; default 0)\n"
+    "  --ledger-every N     ledger interval [steps] (default: one row per window)\n"
+    "  --fix-id ID          column names of the dump, f_ID_shells[k] (default heat)\n"
+    "  --alpha-A W/K        bed-wide heat-loss parameter (default: as recorded)\n"
+    "  --ambient K          ambient temperature of the loss term (default: as recorded)\n"
+    "  --gas-conductivity W/(m K)   (default: as recorded)\n"
+    "  --conductance total|solid|gas   (default: as recorded)\n"
+    "  --pp on|off          particle-particle conduction (default: as recorded)\n";
+
+[[noreturn]] void usage_error(const std::string &what) {
+  std::fprintf(stderr, "hearth-replay: error: %s\n%s", what.c_str(), kUsage);
+  std::exit(2);
+}
+
+double number(const char *option, const char *text, double lo, const char *range) {
+  char *end = NULL;
+  errno = 0;
+  const double v = std::strtod(text, &end);
+  if (errno || end == text || *end || !(v >= lo))
+    usage_error(std::string(option) + " must be " + range + ", got '" + text + "'");
+  return v;
+}
+
+long long steps(const char *option, const char *text, long long lo) {
+  char *end = NULL;
+  errno = 0;
+  const long long v = std::strtoll(text, &end, 10);
+  if (errno || end == text || *end || v < lo)
+    usage_error(std::string(option) + " must be an integer >= " + std::to_string(lo) +
+                " (time steps), got '" + text + "'");
+  return v;
+}
+
+Options parse(int argc, char **argv) {
+  Options o;
+  for (int i = 1; i < argc; i++) {
+    const std::string key = argv[i];
+    if (key == "--help" || key == "-h") {
+      std::fputs(kUsage, stdout);
+      std::exit(0);
+    }
+    if (i + 1 >= argc) usage_error(key + " needs a value");
+    const char *v = argv[++i];
+    if (key == "--contacts") o.contacts = v;
+    else if (key == "--state") o.state = v;
+    else if (key == "--out") o.out = v;
+    else if (key == "--ledger") o.ledger = v;
+    else if (key == "--fix-id") o.fix_id = v;
+    else if (key == "--until") o.until = steps("--until", v, 1);
+    else if (key == "--dump-every") o.dump_every = steps("--dump-every", v, 0);
+    else if (key == "--ledger-every") o.ledger_every = steps("--ledger-every", v, 1);
+    else if (key == "--progress-every") o.progress_every = steps("--progress-every", v, 1);
+    else if (key == "--alpha-A") {
+      o.alpha_A = number("--alpha-A", v, 0.0, "a bed-wide alpha*A >= 0 W/K");
+      o.have_alpha = true;
+    } else if (key == "--ambient") {
+      o.T_ambient = number("--ambient", v, 1e-300, "a temperature > 0 K");
+      o.have_ambient = true;
+    } else if (key == "--gas-conductivity") {
+      o.lambda_gas = number("--gas-conductivity", v, 0.0, "a conductivity >= 0 W/(m K)");
+      o.have_lambda_gas = true;
+    } else if (key == "--conductance") {
+      o.conductance = v;
+      if (o.conductance != "total" && o.conductance != "solid" && o.conductance != "gas")
+        usage_error(std::string("--conductance must be total, solid or gas, got '") + v + "'");
+    } else if (key == "--pp") {
+      o.pp = v;
+      if (o.pp != "on" && o.pp != "off")
+        usage_error(std::string("--pp must be on or off, got '") + v + "'");
+    } else {
+      usage_error("unknown option '" + key + "'");
+    }
+  }
+  if (o.contacts.empty()) usage_error("--contacts is required");
+  if (o.state.empty()) usage_error("--state is required");
+  if (o.out.empty()) usage_error("--out is required");
+  if (o.until < 0) usage_error("--until is required");
+  if (o.ledger.empty()) o.ledger = o.out + "/ledger.replay.txt";
+  return o;
+}
+
+// ------------------------------------------------------------------ replay
+
+struct Window {
+  hearth::ContactsHeader header;
+  std::vector<hearth::ContactFrame> frames;
+  long long start, end;  // steps: frames cover (start, end]
+};
+
+Window read_window(const std::string &path) {
+  hearth::BinaryFile f(path, "rb");
+  Window w;
+  w.header = hearth::read_contacts_header(f);
+  hearth::ContactFrame fr;
+  const size_t natoms = w.header.particles.size();
+  while (hearth::read_frame(f, natoms, fr)) w.frames.push_back(fr);
+  if (w.frames.empty()) throw RecordError(path + ": no frames (empty window)");
+  w.start = w.header.window_start_step;
+  w.end = w.frames.back().step;
+  long long prev = w.start;
+  for (size_t k = 0; k < w.frames.size(); k++) {
+    if (w.frames[k].step <= prev) throw RecordError(path + ": frames out of order");
+    prev = w.frames[k].step;
+  }
+  if (w.frames.back().x.empty())
+    throw RecordError(path + ": the last frame has no positions (window not closed?)");
+  return w;
+}
+
+class Replay {
+ public:
+  Replay(const Window &w, const hearth::ThermalModel &model, const hearth::ShellState &s)
+      : w_(w), m_(model), n_(model.nshells), nwall_(static_cast<int>(model.walls.size())),
+        ledger_(nwall_) {
+    const std::vector<hearth::RecordedParticle> &P = w.header.particles;
+    if (s.nshells != n_)
+      throw RecordError("state has " + std::to_string(s.nshells) + " shells, the recording " +
+                        std::to_string(n_));
+    if (s.nwall != nwall_)
+      throw RecordError("state has " + std::to_string(s.nwall) + " walls, the recording " +
+                        std::to_string(nwall_));
+    if (s.tags.size() != P.size())
+      throw RecordError("state has " + std::to_string(s.tags.size()) +
+                        " particles, the recording " + std::to_string(P.size()));
+    int32_t max_tag = 0;
+    for (size_t i = 0; i < P.size(); i++) {
+      if (P[i].tag != s.tags[i])
+        throw RecordError("state and recording hold different particles (tag " +
+                          std::to_string(s.tags[i]) + " vs " + std::to_string(P[i].tag) + ")");
+      max_tag = std::max(max_tag, P[i].tag);
+    }
+    index_.assign(max_tag + 1, -1);
+    for (size_t i = 0; i < P.size(); i++) index_[P[i].tag] = static_cast<int>(i);
+    T_ = s.T;
+    ledger_.assign(s.ledger.data(), nwall_);
+    step_ = s.step;
+    const long long W = w.end - w.start;
+    const long long phase = ((step_ - w.start) % W + W) % W;
+    next_ = 0;
+    while (next_ < w.frames.size() && w.frames[next_].step - w.start <= phase) next_++;
+    if (next_ == w.frames.size()) next_ = 0;
+    if (phase != 0 && (next_ == 0 ? w.end : w.frames[next_ - 1].step) - w.start != phase)
+      throw RecordError("state step " + std::to_string(step_) +
+                        " falls between two recorded thermal updates");
+    last_positions_ = &w.frames.back();
+    flows_.assign(P.size() * hearth::flow_columns(nwall_), 0.0);
+    g_.assign(2 * nwall_, 0.0);
+  }
+
+  long long step() const { return step_; }
+  const hearth::EnergyLedger &ledger() const { return ledger_; }
+
+  // One recorded thermal update; returns the step reached.
+  long long advance() {
+    const hearth::ContactFrame &fr = w_.frames[next_];
+    const long long prev = next_ == 0 ? w_.start : w_.frames[next_ - 1].step;
+    const double dt = fr.dt;
+    const std::vector<hearth::RecordedParticle> &P = w_.header.particles;
+    const size_t N = P.size();
+    q_solid_.assign(N, 0.0);
+    q_gas_.assign(N, 0.0);
+    n_pp_.assign(N, 0);
+    if (m_.particle_particle) {
+      double gross = 0.0;
+      for (size_t k = 0; k < fr.pairs.size(); k++) {
+        const hearth::PairContactEntry &e = fr.pairs[k];
+        const int i = lookup(e.tag_i), j = lookup(e.tag_j);
+        const hearth::ContactConductance h =
+            m_.pair_contact(P[i].type, P[j].type, P[i].radius, P[j].radius, e.F_n);
+        const double dT = T_[j * n_ + n_ - 1] - T_[i * n_ + n_ - 1];
+        q_solid_[i] += h.solid * dT;
+        q_gas_[i] += h.gas * dT;
+        q_solid_[j] -= h.solid * dT;
+        q_gas_[j] -= h.gas * dT;
+        n_pp_[i]++;
+        n_pp_[j]++;
+        gross += std::fabs(h.total() * dT) * dt;
+      }
+      ledger_.slot[hearth::EnergyLedger::PP_GROSS] += gross;
+    }
+    const double g_loss = m_.loss_conductance(static_cast<long>(N));
+    double *g_solid = g_.data(), *g_gas = g_.data() + nwall_;
+    const int cols = hearth::flow_columns(nwall_);
+    size_t e = 0;
+    for (size_t i = 0; i < N; i++) {
+      for (int w = 0; w < nwall_; w++) g_solid[w] = g_gas[w] = 0.0;
+      int nwc = 0;
+      for (; e < fr.walls.size() && fr.walls[e].tag == P[i].tag; e++) {
+        const hearth::WallContactEntry &c = fr.walls[e];
+        if (c.wall < 0 || c.wall >= nwall_) throw RecordError("wall index out of range");
+        const hearth::ContactConductance h = m_.wall_contact(P[i].type, P[i].radius, c.wall, c.F_n);
+        g_solid[c.wall] += h.solid;
+        g_gas[c.wall] += h.gas;
+        nwc++;
+      }
+      hearth::particle_update(m_, dt, P[i].type, P[i].radius, P[i].mass, g_solid, g_gas,
+                              q_solid_[i], q_gas_[i], g_loss, nwc, n_pp_[i], &T_[i * n_],
+                              &flows_[i * cols], ledger_, scratch_);
+    }
+    if (e != fr.walls.size())
+      throw RecordError("wall contacts of a particle not in the recording (frame at step " +
+                        std::to_string(fr.step) + ")");
+    if (!fr.x.empty()) last_positions_ = &fr;
+    step_ += fr.step - prev;
+    next_ = (next_ + 1) % w_.frames.size();
+    return step_;
+  }
+
+  double mean_surface_temperature() const {
+    double sum = 0.0;
+    const size_t N = w_.header.particles.size();
+    for (size_t i = 0; i < N; i++) sum += T_[i * n_ + n_ - 1];
+    return sum / static_cast<double>(N);
+  }
+
+  // LIGGGHTS `dump custom` layout of cases/hearth/in.hearth.
+  void write_dump(const std::string &dir, const std::string &fix_id) const {
+    const std::string path = dir + "/particles." + std::to_string(step_) + ".txt";
+    const std::string part = path + ".part";
+    FILE *fp = std::fopen(part.c_str(), "w");
+    if (!fp) throw RecordError(part + ": cannot write (" + std::strerror(errno) + ")");
+    const std::vector<hearth::RecordedParticle> &P = w_.header.particles;
+    const std::vector<double> &x = last_positions_->x;
+    std::fprintf(fp, "ITEM: TIMESTEP\n%lld\nITEM: NUMBER OF ATOMS\n%zu\n", step_, P.size());
+    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+    for (size_t i = 0; i < P.size(); i++)
+      for (int d = 0; d < 3; d++) {
+        lo[d] = std::min(lo[d], x[3 * i + d] - P[i].radius);
+        hi[d] = std::max(hi[d], x[3 * i + d] + P[i].radius);
+      }
+    std::fprintf(fp, "ITEM: BOX BOUNDS ff ff ff\n");
+    for (int d = 0; d < 3; d++) std::fprintf(fp, "%.9g %.9g\n", lo[d], hi[d]);
+    std::fprintf(fp, "ITEM: ATOMS id type x y z radius f_Temp");
+    for (int k = 1; k <= n_; k++) std::fprintf(fp, " f_%s_shells[%d]", fix_id.c_str(), k);
+    const int cols = hearth::flow_columns(nwall_);
+    std::vector<int> flow_cols;  // 1-based: floor H_c, H_g, then pp, loss, counts
+    flow_cols.push_back(1);
+    flow_cols.push_back(2);
+    for (int c = 2 * nwall_ + 1; c <= cols; c++) flow_cols.push_back(c);
+    for (size_t c = 0; c < flow_cols.size(); c++)
+      std::fprintf(fp, " f_%s_flows[%d]", fix_id.c_str(), flow_cols[c]);
+    std::fprintf(fp, "\n");
+    for (size_t i = 0; i < P.size(); i++) {
+      const double *T = &T_[i * n_];
+      std::fprintf(fp, "%d %d %.12g %.12g %.12g %.9g %.15g", P[i].tag, P[i].type, x[3 * i],
+                   x[3 * i + 1], x[3 * i + 2], P[i].radius, T[n_ - 1]);
+      for (int k = 0; k < n_; k++) std::fprintf(fp, " %.15g", T[k]);
+      for (size_t c = 0; c < flow_cols.size(); c++)
+        std::fprintf(fp, " %.9g", flows_[i * cols + flow_cols[c] - 1]);
+      std::fprintf(fp, "\n");
+    }
+    if (std::fclose(fp) != 0) throw RecordError(part + ": write failed");
+    if (std::rename(part.c_str(), path.c_str()) != 0)
+      throw RecordError(path + ": cannot rename from " + part);
+  }
+
+ private:
+  int lookup(int32_t tag) const {
+    if (tag < 0 || tag >= static_cast<int32_t>(index_.size()) || index_[tag] < 0)
+      throw RecordError("contact names particle " + std::to_string(tag) +
+                        ", which is not in the recording");
+    return index_[tag];
+  }
+
+  const Window &w_;
+  const hearth::ThermalModel m_;
+  const int n_, nwall_;
+  hearth::EnergyLedger ledger_;
+  std::vector<int> index_;
+  std::vector<double> T_, flows_, g_, q_solid_, q_gas_;
+  std::vector<int> n_pp_;
+  hearth::ShellScratch scratch_;
+  long long step_;
+  size_t next_;
+  const hearth::ContactFrame *last_positions_;
+};
+
+// A row of the deck's ledger (fix ave/time: step, t_min, mean T, vector).
+void write_ledger_row(FILE *fp, long long step, double timestep, double T_mean,
+                      const hearth::EnergyLedger &L) {
+  typedef hearth::EnergyLedger E;
+  std::fprintf(fp, "%lld %.10g %.15g", step, step * timestep / 60.0, T_mean);
+  for (size_t w = 0; w < L.wall.size(); w++) std::fprintf(fp, " %.15g", L.wall[w]);
+  const double v[7] = {L.slot[E::WALL_SOLID], L.slot[E::WALL_GAS], L.slot[E::LOSS],
+                       L.slot[E::PP_NET],     L.slot[E::STORED],   hearth::ledger_closure(L),
+                       L.slot[E::PP_GROSS]};
+  for (int k = 0; k < 7; k++) std::fprintf(fp, " %.15g", v[k]);
+  std::fprintf(fp, "\n");
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+  const Options o = parse(argc, argv);
+  try {
+    const Window w = read_window(o.contacts);
+    const hearth::ShellState state = hearth::read_state(o.state);
+    hearth::ThermalModel model = w.header.model;
+    if (o.have_alpha) model.alpha_A = o.alpha_A;
+    if (o.have_ambient) model.T_ambient = o.T_ambient;
+    if (o.have_lambda_gas) model.lambda_gas = o.lambda_gas;
+    if (!o.conductance.empty()) {
+      model.use_solid = o.conductance != "gas";
+      model.use_gas = o.conductance != "solid";
+    }
+    if (!o.pp.empty()) model.particle_particle = o.pp == "on";
+    if (model.alpha_A > 0.0 && !(model.T_ambient > 0.0))
+      usage_error("a loss term (alpha*A > 0) needs --ambient K (the recording has none)");
+    if (o.until <= state.step)
+      usage_error("--until " + std::to_string(o.until) + " must be after the state's step " +
+                  std::to_string(state.step));
+
+    Replay replay(w, model, state);
+    const long long window = w.end - w.start;
+    const long long ledger_every = o.ledger_every > 0 ? o.ledger_every : window;
+    const long long progress_every = o.progress_every > 0 ? o.progress_every : window;
+    const std::string dumps = o.out + "/dump";
+    FILE *ledger = std::fopen((o.ledger + ".part").c_str(), "w");
+    if (!ledger) throw RecordError(o.ledger + ".part: cannot write");
+    std::fprintf(ledger, "# hearth-replay of %s from %s (window steps %lld..%lld)\n",
+                 o.contacts.c_str(), o.state.c_str(), w.start, w.end);
+    std::printf("hearth-replay: %zu particles, window of %zu thermal updates (%lld steps), "
+                "from step %lld to %lld\n",
+                w.header.particles.size(), w.frames.size(), window,
+                static_cast<long long>(state.step), o.until);
+    std::fflush(stdout);
+    const auto t0 = std::chrono::steady_clock::now();
+    const long long first = state.step;
+    long long next_progress = first + progress_every;
+    while (replay.step() < o.until) {
+      const long long s = replay.advance();
+      if (o.dump_every > 0 && s % o.dump_every == 0) replay.write_dump(dumps, o.fix_id);
+      if (s % ledger_every == 0 || s >= o.until)
+        write_ledger_row(ledger, s, w.header.timestep, replay.mean_surface_temperature(),
+                         replay.ledger());
+      if (s >= next_progress || s >= o.until) {
+        const double elapsed =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double frac = double(s - first) / double(o.until - first);
+        std::printf("hearth-replay: step %lld (t = %.2f min), T_mean %.3f K, %.0f%%, "
+                    "elapsed %.1f s, left ~%.1f s\n",
+                    s, s * w.header.timestep / 60.0, replay.mean_surface_temperature(),
+                    100.0 * frac, elapsed, frac > 0 ? elapsed * (1.0 - frac) / frac : 0.0);
+        std::fflush(stdout);
+        next_progress += progress_every;
+      }
+    }
+    if (std::fclose(ledger) != 0) throw RecordError(o.ledger + ".part: write failed");
+    if (std::rename((o.ledger + ".part").c_str(), o.ledger.c_str()) != 0)
+      throw RecordError(o.ledger + ": cannot rename from .part");
+    std::printf("hearth-replay: reached step %lld, closure %.3g J of %.6g J stored\n",
+                replay.step(), hearth::ledger_closure(replay.ledger()),
+                replay.ledger().slot[hearth::EnergyLedger::STORED]);
+  } catch (const RecordError &e) {
+    std::fprintf(stderr, "hearth-replay: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

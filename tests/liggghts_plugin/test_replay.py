@@ -1,0 +1,219 @@
+"""Steady-state replay: fix heat/shells `record` and build/hearth-replay.
+
+The replay must reproduce the coupled fix exactly when it replays the very
+window it recorded, and follow the coupled run when the contacts repeat.
+"""
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cases import parameters as p
+from postprocess.dumps import read_dump
+from tests.conftest import REPO, run_deck
+from tests.liggghts_plugin import heat_decks as hd
+
+REPLAY = REPO / "build" / "hearth-replay"
+R = hd.PARTICLE_RADIUS
+N = p.SHELLS
+FLOOR_TYPE = p.ATOM_TYPES["floor"]
+HEAT = (f"initial_temperature {p.PARTICLE_INITIAL_TEMPERATURE} "
+        f"gas_conductivity {p.AIR_THERMAL_CONDUCTIVITY}")
+DT = 2e-5
+# Heat capacity / 10^4: heating is visible within a few thousand steps.
+CAPACITY_FACTOR = 1e-4
+
+
+def bed_deck(tmp: Path, wiggle: bool, settle_steps: int = 1000) -> str:
+    """2 x 2 spheres squeezed into a square box a little under 4R wide: pressed against
+    each other and the walls, the bed comes to rest with floor, wall and
+    pair contacts.  Heated floor, adiabatic box walls."""
+    hd.write_rectangle_stl(tmp / "floor.stl", -2 * R, 2 * R, -2 * R, 2 * R, nx=2)
+    h, s = 0.05, 2 * R * 0.999   # squeezed: contacts stay firmly closed
+    hd.write_quads_stl(tmp / "box.stl", [
+        [(-s, -s, 0), (s, -s, 0), (s, -s, h), (-s, -s, h)],
+        [(s, -s, 0), (s, s, 0), (s, s, h), (s, -s, h)],
+        [(s, s, 0), (-s, s, 0), (-s, s, h), (s, s, h)],
+        [(-s, s, 0), (-s, -s, 0), (-s, -s, h), (-s, s, h)]])
+    atoms = [(sx * R * 0.999, sy * R * 0.999, R * 1.001) for sx in (-1, 1) for sy in (-1, 1)]
+    create = "\n".join(f"create_atoms 1 single {x:.9g} {y:.9g} {z:.9g} units box"
+                       for x, y, z in atoms)
+    motion = ("fix shake all move/mesh mesh floor wiggle amplitude 0 0 5e-5 period 0.01\n"
+              if wiggle else "")
+    return hd.header(dt=DT, capacity_factor=CAPACITY_FACTOR) + hd.mesh_wall(
+        "floor", "floor.stl", FLOOR_TYPE, p.FLOOR_TEMPERATURE) + hd.mesh_wall(
+        "box", "box.stl", p.ATOM_TYPES["outer_wall"], None) + hd.wall_gran(["floor", "box"]) + f"""
+{create}
+set group all diameter {2 * R} density {p.POM.density}
+# a heated mesh makes wall/gran want Temp and heatFlux before heat/shells exists
+fix Temp all property/atom Temp scalar yes yes no {p.PARTICLE_INITIAL_TEMPERATURE}
+fix heatFlux all property/atom heatFlux scalar no no no 0
+fix grav all gravity 9.81 vector 0 0 -1
+fix integrate all nve/sphere
+run {settle_steps}
+{motion}"""
+
+
+def dump_cmd(fix_id: str, every: int, name: str) -> str:
+    cols = f"x y z {hd.shell_columns(fix_id, N)}"
+    return (f"dump {name} all custom {every} {name}.*.dump id {cols}\n"
+            f"dump_modify {name} format {hd.precise_format(3 + N)}\n")
+
+
+def replay(*args: str) -> subprocess.CompletedProcess:
+    if not REPLAY.exists():
+        pytest.fail(f"{REPLAY} missing: run `make build`")
+    return subprocess.run([str(REPLAY), *map(str, args)], capture_output=True, text=True)
+
+
+def frame(path: Path, fix_id: str):
+    f = read_dump(path)[-1].sorted_by_id()
+    shells = np.column_stack([f[f"f_{fix_id}_shells[{k}]"] for k in range(1, N + 1)])
+    return f, shells
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_replay_of_the_recorded_window_is_the_coupled_run(tmp_path, nprocs):
+    """Replaying (1010, 3000] from the start state gives the fix's shells and ledger."""
+    deck = bed_deck(tmp_path, wiggle=True) + f"""
+fix heat all heat/shells {HEAT} every 10 record rec 1010 3000 record_positions 500
+run 0
+set atom 1 property/atom heat_shells {' '.join(['340'] * N)}
+{dump_cmd('heat', 500, 'coupled')}
+thermo_style custom step f_heat {' '.join(f'f_heat[{k}]' for k in range(1, 10))}
+thermo_modify format float %.15g
+thermo 2000
+run 2000
+"""
+    run = run_deck(deck, tmp_path, nprocs=nprocs)
+    assert run.returncode == 0, run.output
+    for name in ("rec.contacts", "rec.start.state", "rec.end.state"):
+        assert (tmp_path / name).is_file(), name
+    assert not list(tmp_path.glob("*.part"))
+
+    out = tmp_path / "replay"
+    (out / "dump").mkdir(parents=True)
+    res = replay("--contacts", tmp_path / "rec.contacts", "--state", tmp_path / "rec.start.state",
+                 "--until", 3000, "--out", out, "--dump-every", 500, "--ledger-every", 1000)
+    assert res.returncode == 0, res.stdout + res.stderr
+    heated = 0.0
+    for step in (1500, 2000, 2500, 3000):
+        c, c_shells = frame(tmp_path / f"coupled.{step}.dump", "heat")
+        r, r_shells = frame(out / "dump" / f"particles.{step}.txt", "heat")
+        assert np.array_equal(c["id"], r["id"])
+        for axis in "xyz":                                   # recorded positions
+            assert np.allclose(c[axis], r[axis], rtol=0, atol=1e-8)
+        assert np.max(np.abs(c_shells - r_shells)) < 1e-8    # K
+        heated = max(heated, float(np.max(c_shells[:, -1])) - p.PARTICLE_INITIAL_TEMPERATURE)
+    assert heated > 0.5                                      # the floor really heated them
+    # the bed moved: contacts changed within the window
+    c0, _ = frame(tmp_path / "coupled.1500.dump", "heat")
+    c1, _ = frame(tmp_path / "coupled.2500.dump", "heat")
+    assert np.max(np.abs(c0["z"] - c1["z"])) > 1e-6
+
+    # ledger at 3000: the fix's vector (thermo) and the replay's row agree
+    thermo = [r for r in run.thermo_rows() if int(r[0]) == 3000][-1]
+    rows = [l.split() for l in (out / "ledger.replay.txt").read_text().splitlines()
+            if l.strip() and not l.startswith("#")]
+    last = np.array(rows[-1], dtype=float)
+    assert int(last[0]) == 3000
+    assert last[2] == pytest.approx(thermo[1], abs=1e-9)       # mean surface T
+    # replay row: step t T, then as the fix's vector (floor, box, H_c, H_g,
+    # loss, pp net, stored, closure, pp gross)
+    assert len(last) == 3 + 9 and len(thermo) == 1 + 1 + 9
+    assert last[3] == pytest.approx(thermo[2], rel=1e-9)       # from the floor
+    assert last[4] == 0.0 and thermo[3] == 0.0                 # adiabatic box
+    assert last[5] == pytest.approx(thermo[4], rel=1e-9)       # H_c
+    assert last[6] == pytest.approx(thermo[5], rel=1e-9)       # H_g
+    assert last[9] == pytest.approx(thermo[8], rel=1e-9)       # stored
+    assert last[11] == pytest.approx(thermo[10], rel=1e-9)     # pp gross
+    assert thermo[10] > 0.0
+    assert abs(last[10]) < 1e-9 * abs(last[9])                 # closure
+
+
+def test_cyclic_replay_follows_a_steady_bed_and_takes_new_loss(tmp_path):
+    """A bed at rest: the window (S, S + 500] replayed 3 times = coupled to S + 2000.
+
+    The second instance has a loss term; replaying the first instance's
+    contacts with --alpha-A from its state reproduces it too.
+    """
+    alpha_A = 0.05
+    S = 20010                    # long settling: the squeezed bed slides onto the floor
+    deck = bed_deck(tmp_path, wiggle=False, settle_steps=S - 10) + f"""
+fix heat all heat/shells {HEAT} every 10 record rec {S} {S + 500}
+fix heat_loss all heat/shells {HEAT} every 10 heat_loss {alpha_A} {p.AMBIENT_TEMPERATURE} export_temp no record loss {S} {S + 500}
+run 0
+# one hot particle: heat also flows between the particles
+set atom 1 property/atom heat_shells {' '.join(['340'] * N)}
+set atom 1 property/atom heat_loss_shells {' '.join(['340'] * N)}
+{dump_cmd('heat', 2000, 'plain')}
+{dump_cmd('heat_loss', 2000, 'lossy')}
+run 2000
+"""
+    run = run_deck(deck, tmp_path)
+    assert run.returncode == 0, run.output
+    for prefix, fix_id, extra in (("rec", "heat", []),
+                                  ("loss", "heat_loss",
+                                   ["--alpha-A", alpha_A, "--ambient", p.AMBIENT_TEMPERATURE])):
+        out = tmp_path / f"replay_{prefix}"
+        (out / "dump").mkdir(parents=True)
+        res = replay("--contacts", tmp_path / "rec.contacts", "--state",
+                     tmp_path / f"{prefix}.end.state", "--until", S + 1990, "--out", out,
+                     "--dump-every", S + 1990, "--fix-id", fix_id, *extra)
+        assert res.returncode == 0, res.stdout + res.stderr
+        c, c_shells = frame(tmp_path / f"{'plain' if prefix == 'rec' else 'lossy'}.{S + 1990}.dump",
+                            fix_id)
+        r, r_shells = frame(out / "dump" / f"particles.{S + 1990}.txt", fix_id)
+        assert c_shells[:, -1].mean() - p.PARTICLE_INITIAL_TEMPERATURE > 1.0
+        assert np.max(np.abs(c_shells - r_shells)) < 1e-4
+    # the loss really mattered: the two instances differ far beyond that
+    _, a = frame(tmp_path / f"plain.{S + 1990}.dump", "heat")
+    _, b = frame(tmp_path / f"lossy.{S + 1990}.dump", "heat_loss")
+    assert np.max(np.abs(a - b)) > 0.01
+
+
+def test_record_and_replay_errors(tmp_path):
+    deck = bed_deck(tmp_path, wiggle=False) + f"""
+fix heat all heat/shells {HEAT} every 10 record rec 1005 1500
+"""
+    run = run_deck(deck, tmp_path)
+    assert run.returncode != 0
+    assert "multiples of 'every' (10)" in run.output
+
+    deck = bed_deck(tmp_path, wiggle=False) + f"""
+fix heat all heat/shells {HEAT} every 10 record rec 500 1500
+run 100
+"""
+    run = run_deck(deck, tmp_path)
+    assert run.returncode != 0
+    assert "inside the window (500, 1500]" in run.output
+
+    # an unfinished window leaves only .part files
+    deck = bed_deck(tmp_path, wiggle=False) + f"""
+fix heat all heat/shells {HEAT} every 10 record cut 1000 1500
+run 200
+"""
+    run = run_deck(deck, tmp_path)
+    assert run.returncode == 0, run.output
+    assert (tmp_path / "cut.contacts.part").is_file()
+    assert not (tmp_path / "cut.contacts").exists()
+    assert not (tmp_path / "cut.end.state").exists()
+
+    res = replay("--contacts", tmp_path / "cut.contacts", "--state", tmp_path / "cut.start.state",
+                 "--until", 2000, "--out", tmp_path)
+    assert res.returncode == 1 and "cut.contacts: cannot open" in res.stderr
+    res = replay("--contacts", tmp_path / "cut.contacts.part", "--state",
+                 tmp_path / "cut.start.state", "--until", "soon", "--out", tmp_path)
+    assert res.returncode == 2 and "--until must be an integer >= 1 (time steps), got 'soon'" \
+        in res.stderr
+    res = replay("--contacts", tmp_path / "cut.start.state", "--state",
+                 tmp_path / "cut.start.state", "--until", 2000, "--out", tmp_path)
+    assert res.returncode == 1 and "not a HEARTH-CONTACTS" in res.stderr
+    res = replay("--contacts", tmp_path / "cut.contacts.part", "--state",
+                 tmp_path / "cut.start.state", "--until", 2000, "--out", tmp_path,
+                 "--conductance", "both")
+    assert res.returncode == 2 and "--conductance must be total, solid or gas, got 'both'" \
+        in res.stderr
