@@ -14,7 +14,7 @@ export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMPI_MCA_rmaps_base_oversubscribe := 1
 
 .PHONY: setup system-packages venv build test test-cpp test-python clean help \
-        case study rfsa rfsa-table demo bench
+        case study rfsa rfsa-table demo bench replay-validation
 
 # One case: make case ANGLE=45 MODE=loss MINUTES=100 [MPI=1] [CASE_ARGS=...]
 ANGLE   ?= 45
@@ -37,7 +37,8 @@ help:
 	@echo "make test    setup if needed, then C++ unit tests (ctest) and pytest"
 	@echo "make demo    the main job: a default case with summary and plots in results/demo"
 	@echo "make case ANGLE=45 MODE=loss MINUTES=100 [MPI=n]   one run in results/beta<ANGLE>_<MODE>"
-	@echo "make study   all angles x both modes (use -j2); make rfsa: RFSA sweep + table"
+	@echo "make study   all angles x both modes, 100 min, replay (use -j2); make rfsa: RFSA sweep + table"
+	@echo "make replay-validation   replay vs fully coupled at 0, 45, 90 deg (use -j2)"
 	@echo "make bench   thermal-model cost ratios on the real deck (results/bench)"
 	@echo "make clean   remove build products and generated results"
 
@@ -69,13 +70,18 @@ test-python:
 case: setup
 	$(RUN) --angle $(ANGLE) --mode $(MODE) --minutes $(MINUTES) --mpi $(MPI) $(CASE_ARGS)
 
+# The paper's study, 7 angles x 2 modes x 100 min, with the steady-state
+# replay (cases/replay.py; STUDY_ARGS= for brute force, about a day per case).
 # Each case is its own file target, so `make -j2 study` runs two at a time and
 # a finished case (summary.json exists) is not run again.
-STUDY_CASES := $(foreach m,$(MODES),$(foreach a,$(ANGLES),results/beta$(a)_$(m)/summary.json))
+STUDY_DIR  ?= results/study
+STUDY_ARGS ?= --replay
+STUDY_CASES := $(foreach m,$(MODES),$(foreach a,$(ANGLES),$(STUDY_DIR)/beta$(a)_$(m)/summary.json))
 study: setup $(STUDY_CASES)
-results/beta%/summary.json:
+	$(PY) -m postprocess study-table $(STUDY_DIR)
+$(STUDY_DIR)/beta%/summary.json:
 	$(RUN) --angle $(firstword $(subst _, ,$*)) --mode $(lastword $(subst _, ,$*)) \
-	    --minutes $(MINUTES) --mpi $(MPI) --quiet $(CASE_ARGS)
+	    --minutes $(MINUTES) --mpi $(MPI) --quiet --out $(STUDY_DIR)/beta$* $(STUDY_ARGS) $(CASE_ARGS)
 
 RFSA_CASES := $(foreach a,$(ANGLES),$(RFSA_DIR)/beta$(a)/summary.json)
 rfsa: setup $(RFSA_CASES)
@@ -86,11 +92,21 @@ $(RFSA_DIR)/beta%/summary.json:
 rfsa-table:
 	$(PY) -m postprocess rfsa-table $(RFSA_DIR) --last-revolutions $(RFSA_LAST) --out $(RFSA_DIR)/rfsa_table.csv
 
+# Replay vs fully coupled (scaled heat capacity), recorded in cases/VALIDATION.md.
+VALIDATION_DIR ?= results/replay_validation
+VALIDATION_ANGLES ?= 0 45 90
+VALIDATION_CASES := $(foreach a,$(VALIDATION_ANGLES),$(VALIDATION_DIR)/beta$(a)_coupled/summary.json)
+replay-validation: setup $(VALIDATION_CASES)
+	$(PY) -m cases.validate_replay table $(VALIDATION_DIR)
+$(VALIDATION_DIR)/beta%_coupled/summary.json:
+	$(PY) -m cases.validate_replay run --angle $* --out $(VALIDATION_DIR)
+
 BENCH_ARGS ?=
 bench: setup
 	$(PY) -m cases.bench $(BENCH_ARGS)
 
-DEMO_ARGS ?= --angle 45 --mode loss --minutes 0.5 --mpi 2 --dump-seconds 1.875 --vtk-seconds 3.75
+# The paper's main case over its full 100 minutes, with the steady-state replay.
+DEMO_ARGS ?= --angle 45 --mode loss --minutes 100 --mpi 2 --replay --dump-seconds 60 --vtk-seconds 3.75
 demo: setup
 	$(RUN) $(DEMO_ARGS) --out results/demo
 	$(PY) -m postprocess report results/demo

@@ -35,6 +35,9 @@ SUMMARY = "summary.json"
 #: Steps per second measured by `make bench` on the 2-core reference machine
 #: (cases/VALIDATION.md): one rank, two ranks.  Only for the start-up estimate.
 REFERENCE_STEPS_PER_SECOND = {1: 2240.0, 2: 3130.0}
+#: Fastest arm accepted [rpm], a range check at 7.5 times the paper's 8 rpm:
+#: the contact parameters (Table A1) were not chosen for faster blades.
+MAX_RPM = 60.0
 
 
 class CaseError(ValueError):
@@ -62,6 +65,12 @@ def case_name(args: argparse.Namespace) -> str:
         name += f"_lambda{args.lambda_factor:g}"
     if args.inclination != "inward":
         name += f"_{args.inclination}"
+    if args.rpm != p.ROTATION_RPM:
+        name += f"_rpm{args.rpm:g}"
+    if args.heat_capacity_factor != 1.0:
+        name += f"_cp{args.heat_capacity_factor:g}"
+    if args.replay:
+        name += "_replay"
     return name
 
 
@@ -81,6 +90,21 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
         raise CaseError(f"--mode must be one of {', '.join(MODES)}, got '{args.mode}'")
     if args.minutes <= 0:
         raise CaseError(f"--minutes must be > 0 (simulated minutes), got {args.minutes}")
+    if not 0 < args.rpm <= MAX_RPM:
+        raise CaseError(f"--rpm must be in (0, {MAX_RPM:g}] revolutions per minute, got {args.rpm}")
+    if not args.heat_capacity_factor > 0:
+        raise CaseError(f"--heat-capacity-factor must be > 0, got {args.heat_capacity_factor}")
+    if args.replay:
+        if args.window_revolutions < 1:
+            raise CaseError(f"--window-revolutions must be >= 1, got {args.window_revolutions}")
+        if args.min_revolutions < 1:
+            raise CaseError(f"--min-revolutions must be >= 1, got {args.min_revolutions}")
+        if args.max_revolutions < args.min_revolutions:
+            raise CaseError(f"--max-revolutions must be >= --min-revolutions "
+                            f"({args.min_revolutions}), got {args.max_revolutions}")
+        if not 0 < args.steady_tolerance < 1:
+            raise CaseError(f"--steady-tolerance must be in (0, 1) (relative change), "
+                            f"got {args.steady_tolerance}")
     alpha_A = 0.0
     if args.mode == "loss":
         alpha_A = args.alpha_A if args.alpha_A is not None else paper_heat_loss_parameter(args.angle)
@@ -112,7 +136,8 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
         build_rig(rig, out / "geometry")
         placement = place_bed(rig, p.PARTICLE_COUNT, p.PARTICLE_DIAMETER / 2, args.seed)
         (out / "bed.in").write_text(create_atoms_include(placement))
-        (out / "materials.in").write_text(p.materials_include(args.lambda_factor))
+        (out / "materials.in").write_text(p.materials_include(args.lambda_factor,
+                                                                   args.heat_capacity_factor))
     params_path = out / "params.json"
     params = json.loads(params_path.read_text()) if resume and params_path.exists() else {}
     if not resume:
@@ -121,13 +146,15 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
             "alpha_A_W_per_K": alpha_A, "settle_time_s": args.settle_time,
             "every": args.every, "shells": args.shells, "conductance": args.conductance,
             "particle_particle": args.pp, "lambda_factor": args.lambda_factor,
+            "heat_capacity_factor": args.heat_capacity_factor,
             "seed": args.seed, "mpi_ranks": args.mpi, "include": args.include,
             "dump_seconds": args.dump_seconds, "vtk_seconds": args.vtk_seconds,
             "restart_seconds": args.restart_seconds,
             "bed": {"particles": p.PARTICLE_COUNT, "lattice_sites": placement.sites,
                     "second_layer": placement.upper_layer},
             "geometry": rig.to_dict(),
-            "conditions": {"time_step_s": p.TIME_STEP, "rotation_period_s": p.ROTATION_PERIOD,
+            "conditions": {"time_step_s": p.TIME_STEP, "rotation_period_s": 60.0 / args.rpm,
+                           "rotation_rpm": args.rpm,
                            "T_floor_K": p.FLOOR_TEMPERATURE,
                            "T_wall_zones_K": list(p.WALL_ZONE_TEMPERATURES),
                            "T_blades_shaft_K": p.BLADE_SHAFT_TEMPERATURE,
@@ -137,10 +164,10 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
         }
     if resume:
         params["minutes"] = args.minutes          # a resumed run may also be extended
-        # fix ave/time rewrites ledger.txt from the restart step on: keep the rows before
-        ledger = out / "ledger.txt"
-        if ledger.exists():
-            ledger.replace(out / "ledger.before_resume.txt")
+        # fix ave/time rewrites these from the restart step on: keep the rows before
+        for name in RESUMED_FILES:
+            if (out / f"{name}.txt").exists():
+                (out / f"{name}.txt").replace(out / f"{name}.before_resume.txt")
     params["resumed_from"] = str(resume) if resume else None
     params_path.write_text(json.dumps(params, indent=2) + "\n")
     return out, params
@@ -155,10 +182,13 @@ def command(args: argparse.Namespace, out: Path, params: dict) -> list[str]:
         "conductance": params["conductance"], "pp": params["particle_particle"],
         "dump_seconds": params["dump_seconds"], "vtk_seconds": params["vtk_seconds"],
         "restart_seconds": params["restart_seconds"], "thermo_steps": args.thermo_steps,
+        "rotation_period": params["conditions"]["rotation_period_s"],
     }
     if args.include:
         variables["has_extra"] = 1
         variables["extra"] = Path(args.include).resolve()
+    if params.get("heat_keywords"):
+        variables["heat_keywords"] = params["heat_keywords"]
     resume = params.get("resumed_from")
     if resume:
         variables["resuming"] = 1
@@ -212,22 +242,28 @@ def heating_end(screen: Path) -> tuple[int, int] | None:
     return (int(found[-1][0]), int(found[-1][1])) if found else None
 
 
-def merge_ledger(out: Path) -> None:
-    """Prepend the ledger rows written before a resume (cumulative values)."""
-    before = out / "ledger.before_resume.txt"
-    ledger = out / "ledger.txt"
+def merge_rows(out: Path, name: str) -> None:
+    """NAME.txt after a resume: prepend the rows of NAME.before_resume.txt that
+    are older than its first row (fix ave/time rewrites the file)."""
+    before = out / f"{name}.before_resume.txt"
+    current = out / f"{name}.txt"
     if not before.exists():
         return
-    new = ledger.read_text().splitlines()
-    header = [l for l in new if l.startswith("#")]
+    new = current.read_text().splitlines() if current.exists() else []
+    old_lines = before.read_text().splitlines()
+    header = [l for l in new if l.startswith("#")] or [l for l in old_lines if l.startswith("#")]
     rows = [l for l in new if l.strip() and not l.startswith("#")]
     first = int(rows[0].split()[0]) if rows else None
-    old = [l for l in before.read_text().splitlines() if l.strip() and not l.startswith("#")
+    old = [l for l in old_lines if l.strip() and not l.startswith("#")
            and (first is None or int(l.split()[0]) < first)]
-    tmp = out / "ledger.txt.tmp"
+    tmp = out / f"{name}.txt.tmp"
     tmp.write_text("\n".join(header + old + rows) + "\n")
-    tmp.replace(ledger)
+    tmp.replace(current)
     before.unlink()
+
+
+#: Files that fix ave/time rewrites from the restart step on.
+RESUMED_FILES = ("ledger", "contact_stats")
 
 
 def parser() -> argparse.ArgumentParser:
@@ -249,6 +285,24 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--pp", default="on", choices=["on", "off"], help="particle-particle conduction")
     ap.add_argument("--lambda-factor", type=float, default=1.0,
                     help="scale the particle conductivity (paper: 1000)")
+    ap.add_argument("--rpm", type=float, default=p.ROTATION_RPM,
+                    help=f"arm speed [rpm], clockwise from above (paper: {p.ROTATION_RPM:g})")
+    ap.add_argument("--heat-capacity-factor", type=float, default=1.0,
+                    help="scale the particle heat capacity (numerical device for the replay "
+                         "validation: heating completes within a short run)")
+    ap.add_argument("--replay", action="store_true",
+                    help="steady-state replay: coupled until the contact statistics settle, "
+                         "record a window, replay it for the rest (cases/replay.py)")
+    ap.add_argument("--window-revolutions", type=int, default=2,
+                    help="--replay: revolutions of the recorded window")
+    ap.add_argument("--min-revolutions", type=int, default=2,
+                    help="--replay: coupled revolutions before the steady-state test")
+    ap.add_argument("--max-revolutions", type=int, default=12,
+                    help="--replay: record the window after this many revolutions even if "
+                         "the test still fails (a warning in replay.log and summary.json)")
+    ap.add_argument("--steady-tolerance", type=float, default=0.05,
+                    help="--replay: largest relative change of the revolution-mean wall and "
+                         "pair conductance that counts as steady")
     ap.add_argument("--settle-time", type=float, default=0.5, help="settling with the arm at rest [s]")
     ap.add_argument("--seed", type=int, default=1, help="seed of the bed placement")
     ap.add_argument("--dump-seconds", type=float, default=60.0, help="particle dump interval [s]")
@@ -274,13 +328,21 @@ def main(argv: list[str] | None = None) -> int:
         rate = REFERENCE_STEPS_PER_SECOND.get(args.mpi, REFERENCE_STEPS_PER_SECOND[2])
         print(f"[{out.name}] {steps:.3g} steps; about {steps / rate / 3600:.2g} h at the reference "
               f"machine's {rate:.0f} steps/s ({args.mpi} rank(s)); results in {out}", flush=True)
+    if args.replay:
+        from cases.replay import run_replayed
+        try:
+            return run_replayed(args, out, params)
+        except CaseError as exc:
+            print(f"python -m cases.run: error: {exc}", file=sys.stderr)
+            return 2
     t0 = time.time()
     rc = run_liggghts(command(args, out, params), out, params["minutes"], args.quiet)
     if rc != 0:
         print(f"python -m cases.run: LIGGGHTS failed (exit {rc}); see {out / 'log.liggghts'}; "
               f"resume with --resume", file=sys.stderr)
         return rc
-    merge_ledger(out)
+    for name in RESUMED_FILES:
+        merge_rows(out, name)
     # LIGGGHTS ends a run stopped by SIGINT/SIGTERM without an error: check the end
     end = heating_end(out / "screen.txt")
     if end is None or end[0] < end[1]:

@@ -133,6 +133,28 @@ def cmd_rfsa_table(a) -> int:
     return 0
 
 
+def cmd_study_table(a) -> int:
+    from postprocess.plots import write_csv
+    from postprocess.study import study_rows
+    rows = study_rows(a.study)
+    if not rows:
+        raise DumpFormatError(f"{a.study}: no finished cases with dumps at 10/15/30/100 min")
+    out = Path(a.out or Path(a.study) / "study_table.csv")
+    write_csv(out, ["angle_deg", "mode", "t_min", "mean_surface_temperature_K", "sigma_K",
+                    "paper_sigma_K", "paper_temperature_K", "replayed"],
+              [(r.angle_deg, r.mode, r.t_min, r.mean_surface_temperature_K, r.sigma_K,
+                r.paper_sigma_K, r.paper_temperature_K, int(r.replayed)) for r in rows])
+    print(f"{'mode':>9} {'angle':>5} {'t/min':>6} {'T_mean/K':>9} {'sigma/K':>8} "
+          f"{'paper sigma':>11} {'paper T':>8}")
+    for r in rows:
+        ps = "" if math.isnan(r.paper_sigma_K) else f"{r.paper_sigma_K:.1f}"
+        pt = "" if math.isnan(r.paper_temperature_K) else f"{r.paper_temperature_K:.2f}"
+        print(f"{r.mode:>9} {r.angle_deg:5g} {r.t_min:6g} {r.mean_surface_temperature_K:9.2f} "
+              f"{r.sigma_K:8.2f} {ps:>11} {pt:>8}")
+    print(out)
+    return 0
+
+
 def cmd_heat_loss(a) -> int:
     from postprocess.heat_loss import heat_loss_table
     angles, alpha = heat_loss_table(a.table)
@@ -297,6 +319,11 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--last-revolutions", type=float, default=5.0)
     p.add_argument("--out")
     p.set_defaults(func=cmd_rfsa_table)
+    p = sub.add_parser("study-table", help="T and sigma per angle/mode at 10/15/30/100 min "
+                                          "vs the paper (make study)")
+    p.add_argument("study", help="directory of the study's case directories")
+    p.add_argument("--out")
+    p.set_defaults(func=cmd_study_table)
     p = sub.add_parser("heat-loss", help="alpha*A per angle from eq. 13 (default: Table A2)")
     from postprocess.heat_loss import TABLE_A2
     p.add_argument("--table", default=str(TABLE_A2),

@@ -9,12 +9,14 @@
 //
 //   hearth-replay --contacts PREFIX.contacts --state PREFIX.end.state
 //                 --until STEP --out DIR [options]   (--help lists them)
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,7 @@ using hearth::RecordError;
 struct Options {
   std::string contacts, state, out, ledger, fix_id = "heat";
   long long until = -1, dump_every = 0, ledger_every = 0, progress_every = 0;
+  long long mix_seed = -1;  // >= 0: particles change places at each window start
   bool have_alpha = false, have_ambient = false, have_lambda_gas = false;
   double alpha_A = 0.0, T_ambient = 0.0, lambda_gas = 0.0;
   std::string conductance, pp;
@@ -47,7 +50,10 @@ const char kUsage[] =
     "  --ambient K          ambient temperature of the loss term (default: as recorded)\n"
     "  --gas-conductivity W/(m K)   (default: as recorded)\n"
     "  --conductance total|solid|gas   (default: as recorded)\n"
-    "  --pp on|off          particle-particle conduction (default: as recorded)\n";
+    "  --pp on|off          particle-particle conduction (default: as recorded)\n"
+    "  --mix SEED           at every window start, the particles take each other's\n"
+    "                       recorded histories in a random permutation (seeded);\n"
+    "                       default: each particle replays its own history\n";
 
 [[noreturn]] void usage_error(const std::string &what) {
   std::fprintf(stderr, "hearth-replay: error: %s\n%s", what.c_str(), kUsage);
@@ -92,6 +98,7 @@ Options parse(int argc, char **argv) {
     else if (key == "--dump-every") o.dump_every = steps("--dump-every", v, 0);
     else if (key == "--ledger-every") o.ledger_every = steps("--ledger-every", v, 1);
     else if (key == "--progress-every") o.progress_every = steps("--progress-every", v, 1);
+    else if (key == "--mix") o.mix_seed = steps("--mix", v, 0);
     else if (key == "--alpha-A") {
       o.alpha_A = number("--alpha-A", v, 0.0, "a bed-wide alpha*A >= 0 W/K");
       o.have_alpha = true;
@@ -185,11 +192,47 @@ class Replay {
       throw RecordError("state step " + std::to_string(step_) +
                         " falls between two recorded thermal updates");
     last_positions_ = &w.frames.back();
+    tag_in_slot_.resize(P.size());
+    for (size_t i = 0; i < P.size(); i++) tag_in_slot_[i] = P[i].tag;
     flows_.assign(P.size() * hearth::flow_columns(nwall_), 0.0);
     g_.assign(2 * nwall_, 0.0);
+    // The thermal parameters are fixed for the whole replay: each particle's
+    // shell properties and each recorded contact's conductance once.
+    shells_.resize(P.size());
+    for (size_t i = 0; i < P.size(); i++)
+      hearth::shell_properties(m_, P[i].type, P[i].radius, P[i].mass, shells_[i]);
+    work_.resize(2 * n_);
+    wall_h_.resize(w.frames.size());
+    pair_h_.resize(w.frames.size());
+    for (size_t f = 0; f < w.frames.size(); f++) {
+      const hearth::ContactFrame &fr = w.frames[f];
+      for (size_t k = 0; k < fr.walls.size(); k++) {
+        const hearth::WallContactEntry &c = fr.walls[k];
+        if (c.wall < 0 || c.wall >= nwall_) throw RecordError("wall index out of range");
+        const hearth::RecordedParticle &q = P[lookup(c.tag)];
+        wall_h_[f].push_back(m_.wall_contact(q.type, q.radius, c.wall, c.F_n));
+      }
+      if (!m_.particle_particle) continue;
+      for (size_t k = 0; k < fr.pairs.size(); k++) {
+        const hearth::PairContactEntry &e = fr.pairs[k];
+        const hearth::RecordedParticle &a = P[lookup(e.tag_i)], &b = P[lookup(e.tag_j)];
+        pair_h_[f].push_back(m_.pair_contact(a.type, b.type, a.radius, b.radius, e.F_n));
+      }
+    }
   }
 
   long long step() const { return step_; }
+
+  // Particles change places: the one replaying slot i's history moves to
+  // slot perm[i] for the next window (all particles must be alike).
+  void enable_mixing(unsigned long long seed) {
+    const std::vector<hearth::RecordedParticle> &P = w_.header.particles;
+    for (size_t i = 1; i < P.size(); i++)
+      if (P[i].type != P[0].type || P[i].radius != P[0].radius || P[i].mass != P[0].mass)
+        throw RecordError("--mix needs particles of one type, radius and mass");
+    rng_.seed(seed);
+    mixing_ = true;
+  }
   const hearth::EnergyLedger &ledger() const { return ledger_; }
 
   // One recorded thermal update; returns the step reached.
@@ -204,11 +247,11 @@ class Replay {
     n_pp_.assign(N, 0);
     if (m_.particle_particle) {
       double gross = 0.0;
+      const std::vector<hearth::ContactConductance> &H = pair_h_[next_];
       for (size_t k = 0; k < fr.pairs.size(); k++) {
         const hearth::PairContactEntry &e = fr.pairs[k];
         const int i = lookup(e.tag_i), j = lookup(e.tag_j);
-        const hearth::ContactConductance h =
-            m_.pair_contact(P[i].type, P[j].type, P[i].radius, P[j].radius, e.F_n);
+        const hearth::ContactConductance &h = H[k];
         const double dT = T_[j * n_ + n_ - 1] - T_[i * n_ + n_ - 1];
         q_solid_[i] += h.solid * dT;
         q_gas_[i] += h.gas * dT;
@@ -223,21 +266,20 @@ class Replay {
     const double g_loss = m_.loss_conductance(static_cast<long>(N));
     double *g_solid = g_.data(), *g_gas = g_.data() + nwall_;
     const int cols = hearth::flow_columns(nwall_);
+    const std::vector<hearth::ContactConductance> &H = wall_h_[next_];
     size_t e = 0;
     for (size_t i = 0; i < N; i++) {
       for (int w = 0; w < nwall_; w++) g_solid[w] = g_gas[w] = 0.0;
       int nwc = 0;
       for (; e < fr.walls.size() && fr.walls[e].tag == P[i].tag; e++) {
-        const hearth::WallContactEntry &c = fr.walls[e];
-        if (c.wall < 0 || c.wall >= nwall_) throw RecordError("wall index out of range");
-        const hearth::ContactConductance h = m_.wall_contact(P[i].type, P[i].radius, c.wall, c.F_n);
-        g_solid[c.wall] += h.solid;
-        g_gas[c.wall] += h.gas;
+        const int wall = fr.walls[e].wall;
+        g_solid[wall] += H[e].solid;
+        g_gas[wall] += H[e].gas;
         nwc++;
       }
-      hearth::particle_update(m_, dt, P[i].type, P[i].radius, P[i].mass, g_solid, g_gas,
-                              q_solid_[i], q_gas_[i], g_loss, nwc, n_pp_[i], &T_[i * n_],
-                              &flows_[i * cols], ledger_, scratch_);
+      hearth::particle_update(m_, dt, shells_[i], g_solid, g_gas, q_solid_[i], q_gas_[i], g_loss,
+                              nwc, n_pp_[i], &T_[i * n_], &flows_[i * cols], ledger_,
+                              work_.data());
     }
     if (e != fr.walls.size())
       throw RecordError("wall contacts of a particle not in the recording (frame at step " +
@@ -245,6 +287,7 @@ class Replay {
     if (!fr.x.empty()) last_positions_ = &fr;
     step_ += fr.step - prev;
     next_ = (next_ + 1) % w_.frames.size();
+    if (next_ == 0 && mixing_) permute();
     return step_;
   }
 
@@ -284,7 +327,7 @@ class Replay {
     std::fprintf(fp, "\n");
     for (size_t i = 0; i < P.size(); i++) {
       const double *T = &T_[i * n_];
-      std::fprintf(fp, "%d %d %.12g %.12g %.12g %.9g %.15g", P[i].tag, P[i].type, x[3 * i],
+      std::fprintf(fp, "%d %d %.12g %.12g %.12g %.9g %.15g", tag_in_slot_[i], P[i].type, x[3 * i],
                    x[3 * i + 1], x[3 * i + 2], P[i].radius, T[n_ - 1]);
       for (int k = 0; k < n_; k++) std::fprintf(fp, " %.15g", T[k]);
       for (size_t c = 0; c < flow_cols.size(); c++)
@@ -297,6 +340,21 @@ class Replay {
   }
 
  private:
+  void permute() {
+    const size_t N = tag_in_slot_.size();
+    std::vector<size_t> perm(N);
+    for (size_t i = 0; i < N; i++) perm[i] = i;
+    std::shuffle(perm.begin(), perm.end(), rng_);
+    std::vector<double> T(T_.size());
+    std::vector<int32_t> tags(N);
+    for (size_t i = 0; i < N; i++) {
+      std::copy(&T_[i * n_], &T_[i * n_] + n_, &T[perm[i] * n_]);
+      tags[perm[i]] = tag_in_slot_[i];
+    }
+    T_.swap(T);
+    tag_in_slot_.swap(tags);
+  }
+
   int lookup(int32_t tag) const {
     if (tag < 0 || tag >= static_cast<int32_t>(index_.size()) || index_[tag] < 0)
       throw RecordError("contact names particle " + std::to_string(tag) +
@@ -311,10 +369,16 @@ class Replay {
   std::vector<int> index_;
   std::vector<double> T_, flows_, g_, q_solid_, q_gas_;
   std::vector<int> n_pp_;
-  hearth::ShellScratch scratch_;
+  std::vector<hearth::ShellProperties> shells_;                  // per slot
+  std::vector<double> work_;
+  std::vector<std::vector<hearth::ContactConductance> > wall_h_;  // per frame, per entry
+  std::vector<std::vector<hearth::ContactConductance> > pair_h_;
   long long step_;
   size_t next_;
   const hearth::ContactFrame *last_positions_;
+  std::vector<int32_t> tag_in_slot_;  // which particle replays slot i's history
+  bool mixing_ = false;
+  std::mt19937_64 rng_;
 };
 
 // A row of the deck's ledger (fix ave/time: step, t_min, mean T, vector).
@@ -353,6 +417,7 @@ int main(int argc, char **argv) {
                   std::to_string(state.step));
 
     Replay replay(w, model, state);
+    if (o.mix_seed >= 0) replay.enable_mixing(static_cast<unsigned long long>(o.mix_seed));
     const long long window = w.end - w.start;
     const long long ledger_every = o.ledger_every > 0 ? o.ledger_every : window;
     const long long progress_every = o.progress_every > 0 ? o.progress_every : window;

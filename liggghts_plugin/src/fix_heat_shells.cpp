@@ -32,6 +32,9 @@ namespace {
 // "every": chosen from the measurement recorded there).
 const int kDefaultEvery = 100;
 const int kDefaultShells = 10;  // conventions.md 3: 10 shells of 1 mm
+// Contact statistics of the last update appended to the global vector:
+// wall conductance, pair conductance [W/K], wall contacts, pair contacts.
+const int kContactStats = 4;
 
 bool is_word(const char *a, const char *b) { return std::strcmp(a, b) == 0; }
 
@@ -64,6 +67,7 @@ FixHeatShells::FixHeatShells(LAMMPS *lmp, int narg, char **arg)
       temp_(NULL),
       nflow_cols_(0) {
   nevery = kDefaultEvery;
+  for (int k = 0; k < kContactStats; k++) stats_[k] = 0.0;
   model_.nshells = kDefaultShells;
   model_.lambda_gas = -1.0;
   parse_arguments(narg, arg);
@@ -83,7 +87,7 @@ FixHeatShells::FixHeatShells(LAMMPS *lmp, int narg, char **arg)
   scalar_flag = 1;
   extscalar = 0;
   vector_flag = 1;
-  size_vector = static_cast<int>(walls_.size()) + 7;
+  size_vector = static_cast<int>(walls_.size()) + 7 + kContactStats;
   extvector = 1;
   global_freq = 1;
   comm_forward = 1;
@@ -547,6 +551,7 @@ void FixHeatShells::thermal_update(double dt) {
   // Particle-particle exchange, explicit in both temperatures so that the
   // pair flux is antisymmetric and an isolated group conserves energy.
   double gross = 0.0;
+  for (int k = 0; k < kContactStats; k++) stats_[k] = 0.0;
   if (model_.particle_particle || recording_now_) {
     NeighList *list = force->pair->list;
     double **x = atom->x;
@@ -575,6 +580,9 @@ void FixHeatShells::thermal_update(double dt) {
         q_pp_solid_[i] += h.solid * dT;
         q_pp_gas_[i] += h.gas * dT;
         n_pp_[i]++;
+        const double share = j < nlocal ? 1.0 : 0.5;  // a ghost pair is seen twice
+        stats_[1] += share * h.total();
+        stats_[3] += share;
         double g = 0.5 * std::fabs(h.total() * dT) * dt;
         if (j < nlocal) {
           q_pp_solid_[j] -= h.solid * dT;
@@ -597,6 +605,8 @@ void FixHeatShells::thermal_update(double dt) {
     if (!(mask[i] & groupbit)) continue;
     int nwc = 0;
     sample_wall_contacts(i, g_solid, g_gas, nwc);
+    for (int w = 0; w < nwall; w++) stats_[0] += g_solid[w] + g_gas[w];
+    stats_[2] += nwc;
     hearth::particle_update(model_, dt, type[i], radius[i], rmass[i], g_solid, g_gas,
                             q_pp_solid_[i], q_pp_gas_[i], g_loss, nwc, n_pp_[i], shells_[i],
                             flows_[i], ledger_, scratch_);
@@ -665,6 +675,7 @@ hearth::ShellState FixHeatShells::gather_state() {
   st.nshells = n;
   st.nwall = static_cast<int>(walls_.size());
   st.ledger = ledger_totals();
+  st.ledger.resize(hearth::EnergyLedger::size(st.nwall));
   std::vector<double> all = gather_to_root(world, comm->me, comm->nprocs, local);
   if (comm->me != 0) return st;
   const size_t count = all.size() / (n + 1);
@@ -773,12 +784,14 @@ double FixHeatShells::compute_scalar() {
   return total[1] > 0 ? total[0] / total[1] : 0.0;
 }
 
-// Global ledger totals: walls 0..M-1, then the EnergyLedger slots.  Reduced
+// Global ledger totals: walls 0..M-1, then the EnergyLedger slots, then the
+// contact statistics of the last update (not cumulative).  Reduced
 // once per thermal update (all ranks call the outputs collectively), not once
 // per vector element.
 const std::vector<double> &FixHeatShells::ledger_totals() {
   if (!ledger_dirty_) return ledger_total_;
-  const std::vector<double> local = ledger_.flat();
+  std::vector<double> local = ledger_.flat();
+  local.insert(local.end(), stats_, stats_ + kContactStats);
   ledger_total_.assign(local.size(), 0.0);
   MPI_Allreduce(const_cast<double *>(local.data()), ledger_total_.data(),
                 static_cast<int>(local.size()), MPI_DOUBLE, MPI_SUM, world);
@@ -790,6 +803,8 @@ const std::vector<double> &FixHeatShells::ledger_totals() {
 // M+3: energy lost by the loss term; M+4: net from particle-particle
 // conduction (~0); M+5: change of stored heat; M+6: closure error
 // (M+5) - (sum walls - loss + pp); M+7: gross particle-particle exchange.
+// M+8..M+11 (last update, not cumulative): total wall conductance and pair
+// conductance [W/K], number of wall contacts and of particle pairs in contact.
 double FixHeatShells::compute_vector(int index) {
   const int nwall = static_cast<int>(walls_.size());
   const std::vector<double> &total = ledger_totals();
@@ -808,6 +823,7 @@ double FixHeatShells::compute_vector(int index) {
       return hearth::ledger_closure(global);
     }
     case 6: return slot[L::PP_GROSS];
+    default: return slot[L::SLOTS + index - nwall - 7];
   }
   return 0.0;
 }
@@ -821,7 +837,8 @@ void FixHeatShells::write_restart(FILE *fp) {
   list.push_back(static_cast<double>(walls_.size()));
   list.push_back(model_.nshells);
   list.push_back(static_cast<double>(last_update_step_));
-  list.insert(list.end(), total.begin(), total.end());
+  list.insert(list.end(), total.begin(),
+              total.begin() + hearth::EnergyLedger::size(static_cast<int>(walls_.size())));
   const int size = static_cast<int>(list.size() * sizeof(double));
   fwrite(&size, sizeof(int), 1, fp);
   fwrite(list.data(), sizeof(double), list.size(), fp);

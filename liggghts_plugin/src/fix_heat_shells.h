@@ -84,6 +84,7 @@ class FixHeatShells : public Fix {
   std::vector<Wall> walls_;
   bigint last_update_step_;
   hearth::EnergyLedger ledger_;       // cumulative [J], local to this process
+  double stats_[4];                   // contact statistics of the last update, local
   bool ledger_dirty_;                 // local sums changed since ledger_total_
   std::vector<double> ledger_total_;  // global sums (ledger_totals)
 

@@ -107,23 +107,35 @@ struct EnergyLedger {
 // flows, then pp solid, pp gas, loss, wall contact count, pp contact count.
 inline int flow_columns(int nwall) { return 2 * nwall + 5; }
 
-// Scratch space of particle_update (reused to avoid allocation).
-struct ShellScratch {
-  std::vector<double> C, G, work;
+// Heat capacities C[k] [J/K] of a particle's shells and the conductances
+// G[k] [W/K] between shells k and k+1 (hearth_heat_kernels.h).
+struct ShellProperties {
+  std::vector<double> C, G;
 };
 
-// One backward-Euler step of particle shells T[0..n-1] over dt [s] (type ti,
-// radius [m], mass [kg]) with per-wall conductances g_solid/g_gas [W/K]
+inline void shell_properties(const ThermalModel &m, int ti, double radius, double mass,
+                             ShellProperties &p) {
+  const int n = m.nshells;
+  const Material &mat = m.material[ti];
+  const double C_total = mass * mat.cp;
+  p.C.resize(n);
+  p.G.resize(n > 1 ? n - 1 : 1);
+  for (int k = 0; k < n; k++) p.C[k] = C_total * shell_volume_fraction(k, n);
+  for (int k = 0; k < n - 1; k++) p.G[k] = shell_conductance(k, n, radius, mat.lambda);
+}
+
+// One backward-Euler step of particle shells T[0..n-1] over dt [s] with
+// shell properties `shell`, per-wall conductances g_solid/g_gas [W/K]
 // (implicit in the surface temperature), the explicit particle-particle
 // flows q_pp_solid/q_pp_gas [W] and the per-particle loss conductance g_loss
 // [W/K].  Writes the particle's flows (flow_columns) to row and books the
 // delivered heat, evaluated with the new surface temperature, so the ledger
-// closes to round-off.
-inline void particle_update(const ThermalModel &m, double dt, int ti, double radius,
-                            double mass, const double *g_solid, const double *g_gas,
-                            double q_pp_solid, double q_pp_gas, double g_loss, int n_wall_contacts,
+// closes to round-off.  work: 2n doubles.
+inline void particle_update(const ThermalModel &m, double dt, const ShellProperties &shell,
+                            const double *g_solid, const double *g_gas, double q_pp_solid,
+                            double q_pp_gas, double g_loss, int n_wall_contacts,
                             int n_pp_contacts, double *T, double *row, EnergyLedger &ledger,
-                            ShellScratch &s) {
+                            double *work) {
   const int n = m.nshells;
   const int nwall = static_cast<int>(m.walls.size());
   double G_ext = g_loss, S = g_loss * m.T_ambient;
@@ -133,30 +145,26 @@ inline void particle_update(const ThermalModel &m, double dt, int ti, double rad
     S += g * m.walls[w].temperature;
   }
   const double Q_expl = q_pp_solid + q_pp_gas;
-  const Material &mat = m.material[ti];
-  const double C_total = mass * mat.cp;
-  s.C.resize(n);
-  s.G.resize(n > 1 ? n - 1 : 1);
-  s.work.resize(2 * n);
-  for (int k = 0; k < n; k++) s.C[k] = C_total * shell_volume_fraction(k, n);
-  for (int k = 0; k < n - 1; k++) s.G[k] = shell_conductance(k, n, radius, mat.lambda);
-
+  const double *C = shell.C.data();
   double E_old = 0.0;
-  for (int k = 0; k < n; k++) E_old += s.C[k] * T[k];
-  shell_implicit_step(n, dt, s.C.data(), s.G.data(), G_ext, S, Q_expl, T, s.work.data());
+  for (int k = 0; k < n; k++) E_old += C[k] * T[k];
+  shell_implicit_step(n, dt, C, shell.G.data(), G_ext, S, Q_expl, T, work);
   double E_new = 0.0;
-  for (int k = 0; k < n; k++) E_new += s.C[k] * T[k];
+  for (int k = 0; k < n; k++) E_new += C[k] * T[k];
 
   const double Ts = T[n - 1];
+  double in_solid = 0.0, in_gas = 0.0;
   for (int w = 0; w < nwall; w++) {
     const double dTw = m.walls[w].temperature - Ts;
     const double qs = g_solid[w] * dTw, qg = g_gas[w] * dTw;
     row[2 * w] = qs;
     row[2 * w + 1] = qg;
     ledger.wall[w] += (qs + qg) * dt;
-    ledger.slot[EnergyLedger::WALL_SOLID] += qs * dt;
-    ledger.slot[EnergyLedger::WALL_GAS] += qg * dt;
+    in_solid += qs;
+    in_gas += qg;
   }
+  ledger.slot[EnergyLedger::WALL_SOLID] += in_solid * dt;
+  ledger.slot[EnergyLedger::WALL_GAS] += in_gas * dt;
   const double q_loss = g_loss * (Ts - m.T_ambient);
   row[2 * nwall] = q_pp_solid;
   row[2 * nwall + 1] = q_pp_gas;
@@ -166,6 +174,25 @@ inline void particle_update(const ThermalModel &m, double dt, int ti, double rad
   ledger.slot[EnergyLedger::LOSS] += q_loss * dt;
   ledger.slot[EnergyLedger::PP_NET] += Q_expl * dt;
   ledger.slot[EnergyLedger::STORED] += E_new - E_old;
+}
+
+// Scratch space of the convenience form below (reused to avoid allocation).
+struct ShellScratch {
+  ShellProperties shell;
+  std::vector<double> work;
+};
+
+// The same step for a particle of type ti, radius [m] and mass [kg], its
+// shell properties computed on the spot.
+inline void particle_update(const ThermalModel &m, double dt, int ti, double radius,
+                            double mass, const double *g_solid, const double *g_gas,
+                            double q_pp_solid, double q_pp_gas, double g_loss, int n_wall_contacts,
+                            int n_pp_contacts, double *T, double *row, EnergyLedger &ledger,
+                            ShellScratch &s) {
+  shell_properties(m, ti, radius, mass, s.shell);
+  s.work.resize(2 * m.nshells);
+  particle_update(m, dt, s.shell, g_solid, g_gas, q_pp_solid, q_pp_gas, g_loss, n_wall_contacts,
+                  n_pp_contacts, T, row, ledger, s.work.data());
 }
 
 // Closure error of a ledger: stored - (walls - loss + pp net) [J].

@@ -1,0 +1,162 @@
+"""Validation of the steady-state replay against the fully coupled run.
+
+    python -m cases.validate_replay run --angle 45 [--minutes 2 --heat-capacity-factor 0.05]
+    python -m cases.validate_replay table [results/replay_validation]
+
+`run` makes, for one blade angle, (1) a replayed case (python -m cases.run
+--replay) and (2) its fully coupled twin: a copy of (1) cut back to the end of
+the recorded window and continued with the coupled deck from the restart
+written there, so both share the mechanics up to the window's end.  The
+particle heat capacity is scaled down (numerical device) so that heating
+completes within an affordable run.  (3) The same window replayed with
+``--mix`` (particles exchange histories at every window start).
+`table` compares mean surface temperature and sigma at every common output
+time after the window and writes replay_validation.csv next to the runs.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from cases import parameters as p
+from postprocess.dumps import read_dump
+from postprocess.summary import dump_files
+
+REPO = Path(__file__).resolve().parents[1]
+DEFAULT_OUT = REPO / "results" / "replay_validation"
+#: 0.3 K: the agreement asked of the replay (issue #6) at every output time.
+TOLERANCE_K = 0.3
+MIX_SEED = 12345
+
+
+def _cases_run(*args: str) -> None:
+    cmd = [sys.executable, "-m", "cases.run", *args]
+    print("+", " ".join(cmd), flush=True)
+    subprocess.run(cmd, cwd=REPO, check=True)
+
+
+def coupled_twin(replayed: Path, coupled: Path) -> None:
+    """Copy of a replayed run cut back to its window's end (restart there)."""
+    params = json.loads((replayed / "params.json").read_text())
+    end = params["replay"]["window"][1]
+    if coupled.exists():
+        shutil.rmtree(coupled)
+    shutil.copytree(replayed, coupled, ignore=shutil.ignore_patterns("window.contacts"))
+    for f in dump_files(coupled):
+        if int(f.name.split(".")[1]) > end:
+            f.unlink()
+    for f in (coupled / "restart").glob("hearth.*.restart"):
+        if int(f.name.split(".")[1]) > end:
+            f.unlink()
+    lines = (coupled / "ledger.txt").read_text().splitlines()
+    keep = [l for l in lines if l.startswith("#") or (l.strip() and int(l.split()[0]) <= end)]
+    (coupled / "ledger.txt").write_text("\n".join(keep) + "\n")
+    (coupled / "summary.json").unlink(missing_ok=True)
+    params.pop("replay")
+    params["case"] = coupled.name
+    params["coupled_twin_of"] = str(replayed)
+    (coupled / "params.json").write_text(json.dumps(params, indent=2) + "\n")
+
+
+def run_angle(args) -> None:
+    base = Path(args.out)
+    name = f"beta{args.angle:g}"
+    replayed, coupled, mixed = (base / f"{name}_replay", base / f"{name}_coupled",
+                                base / f"{name}_mixed")
+    common = ["--angle", f"{args.angle:g}", "--mode", args.mode, "--minutes", f"{args.minutes:g}",
+              "--heat-capacity-factor", f"{args.heat_capacity_factor:g}",
+              "--dump-seconds", f"{args.dump_seconds:g}", "--vtk-seconds", "60",
+              "--restart-seconds", "60", "--quiet"]
+    _cases_run(*common, "--replay", "--out", str(replayed))
+    params = json.loads((replayed / "params.json").read_text())
+    info = params["replay"]
+    total = round(args.minutes * 60 / p.TIME_STEP)
+    (mixed / "dump").mkdir(parents=True, exist_ok=True)
+    window = replayed / "replay" / "window"
+    subprocess.run([str(REPO / "build" / "hearth-replay"), "--contacts", f"{window}.contacts",
+                    "--state", f"{window}.end.state", "--until", str(total), "--out", str(mixed),
+                    "--dump-every", str(round(args.dump_seconds / p.TIME_STEP)),
+                    "--ledger", str(mixed / "ledger.replay.txt"), "--mix", str(MIX_SEED)],
+                   check=True, stdout=subprocess.DEVNULL)
+    (mixed / "params.json").write_text(json.dumps(dict(params, case=mixed.name), indent=2) + "\n")
+    coupled_twin(replayed, coupled)
+    _cases_run(*common, "--resume", "--out", str(coupled))
+    print(f"window {info['window']} (steady: {info['steady']})")
+
+
+def _stats(run: Path, after: int) -> dict[int, tuple[float, float]]:
+    out = {}
+    for f in dump_files(run):
+        step = int(f.name.split(".")[1])
+        if step > after:
+            T = read_dump(f)[0]["f_Temp"]
+            out[step] = (float(np.mean(T)), float(np.std(T)))
+    return out
+
+
+def table(base: Path) -> list[dict]:
+    rows = []
+    for replayed in sorted(base.glob("beta*_replay")):
+        angle = replayed.name[4:-len("_replay")]
+        coupled, mixed = base / f"beta{angle}_coupled", base / f"beta{angle}_mixed"
+        if not (coupled / "summary.json").exists():
+            continue
+        end = json.loads((replayed / "params.json").read_text())["replay"]["window"][1]
+        ref = _stats(coupled, end)
+        for variant, run in (("cyclic", replayed), ("mixed", mixed)):
+            got = _stats(run, end)
+            for step in sorted(set(ref) & set(got)):
+                rows.append({"angle_deg": float(angle), "replay": variant,
+                             "t_s": step * p.TIME_STEP,
+                             "coupled_mean_K": ref[step][0], "replay_mean_K": got[step][0],
+                             "coupled_sigma_K": ref[step][1], "replay_sigma_K": got[step][1],
+                             "d_mean_K": got[step][0] - ref[step][0],
+                             "d_sigma_K": got[step][1] - ref[step][1]})
+    if rows:
+        with open(base / "replay_validation.csv", "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m cases.validate_replay", description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="replayed run, its coupled twin and the mixed replay, one angle")
+    r.add_argument("--angle", type=float, required=True)
+    r.add_argument("--mode", default="loss")
+    r.add_argument("--minutes", type=float, default=2.0)
+    r.add_argument("--heat-capacity-factor", type=float, default=0.05)
+    r.add_argument("--dump-seconds", type=float, default=3.75)
+    r.add_argument("--out", default=str(DEFAULT_OUT))
+    t = sub.add_parser("table", help="compare mean and sigma; write replay_validation.csv")
+    t.add_argument("out", nargs="?", default=str(DEFAULT_OUT))
+    args = ap.parse_args(argv)
+    if args.command == "run":
+        run_angle(args)
+        return 0
+    rows = table(Path(args.out))
+    if not rows:
+        print(f"{args.out}: no finished validation runs", file=sys.stderr)
+        return 1
+    print(f"{'angle':>5} {'replay':>7} {'max|d mean| K':>14} {'max|d sigma| K':>15} "
+          f"{'within ' + str(TOLERANCE_K) + ' K':>12}")
+    for (angle, variant) in sorted({(r['angle_deg'], r['replay']) for r in rows}):
+        sel = [r for r in rows if r["angle_deg"] == angle and r["replay"] == variant]
+        dm = max(abs(r["d_mean_K"]) for r in sel)
+        ds = max(abs(r["d_sigma_K"]) for r in sel)
+        print(f"{angle:5g} {variant:>7} {dm:14.3f} {ds:15.3f} "
+              f"{'yes' if max(dm, ds) <= TOLERANCE_K else 'no':>12}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

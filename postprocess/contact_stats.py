@@ -1,0 +1,85 @@
+"""Contact statistics of a run and the replay's steady-state criterion.
+
+``contact_stats.txt`` (cases/hearth/in.hearth, fix ave/time of fix heat/shells'
+vector entries M+8..M+11) holds, per thermo interval, the averages of the bed's
+total wall conductance and pair conductance [W/K] and of its numbers of wall
+contacts and particle pairs in contact.  They depend on the mechanics only, so
+they settle when the bed does: the criterion compares whole revolutions.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from postprocess.dumps import DumpFormatError
+
+COLUMNS = ["step", "t_min", "wall_conductance_W_per_K", "pair_conductance_W_per_K",
+           "wall_contacts", "pair_contacts"]
+
+
+def read_contact_stats(path: str | Path) -> dict[str, np.ndarray]:
+    """Columns of a contact-statistics file by name."""
+    path = Path(path)
+    if not path.is_file():
+        raise DumpFormatError(f"{path}: no such contact-statistics file")
+    rows = [l.split() for l in path.read_text().splitlines() if l.strip() and not l.startswith("#")]
+    bad = [k for k, r in enumerate(rows) if len(r) != len(COLUMNS)]
+    if bad:
+        raise DumpFormatError(f"{path}: row {bad[0] + 1} has {len(rows[bad[0]])} columns, "
+                              f"expected {len(COLUMNS)}")
+    data = np.array(rows, dtype=float).reshape(-1, len(COLUMNS))
+    return {name: data[:, k] for k, name in enumerate(COLUMNS)}
+
+
+@dataclass(frozen=True)
+class RevolutionMeans:
+    revolution: int                   # 1 = the first turn of the arm
+    wall_conductance_W_per_K: float
+    pair_conductance_W_per_K: float
+    wall_contacts: float
+    pair_contacts: float
+
+
+def revolution_means(stats: dict[str, np.ndarray], steps_per_revolution: int) -> list[RevolutionMeans]:
+    """Means over each complete revolution ((k-1) P, k P] of the rows present."""
+    step = stats["step"]
+    out = []
+    k = 1
+    while k * steps_per_revolution <= step.max(initial=0):
+        sel = (step > (k - 1) * steps_per_revolution) & (step <= k * steps_per_revolution)
+        if sel.any():
+            out.append(RevolutionMeans(k, *(float(np.mean(stats[c][sel])) for c in COLUMNS[2:])))
+        k += 1
+    return out
+
+
+@dataclass(frozen=True)
+class SteadyVerdict:
+    steady: bool
+    revolution: int                  # last complete revolution examined
+    wall_change: float               # relative change from the revolution before
+    pair_change: float
+
+
+def steady_state(means: list[RevolutionMeans], tolerance: float,
+                 min_revolutions: int = 2) -> SteadyVerdict:
+    """Steady once the wall and the pair conductance of the last revolution
+    differ from the revolution before by less than ``tolerance`` (relative),
+    and at least ``min_revolutions`` revolutions are complete (the first one
+    holds the arm's start)."""
+    if not means:
+        return SteadyVerdict(False, 0, float("nan"), float("nan"))
+    last = means[-1]
+    if len(means) < 2:
+        return SteadyVerdict(False, last.revolution, float("nan"), float("nan"))
+    prev = means[-2]
+
+    def change(a: float, b: float) -> float:
+        return abs(a - b) / abs(a) if a != 0 else (0.0 if b == 0 else float("inf"))
+
+    wall = change(last.wall_conductance_W_per_K, prev.wall_conductance_W_per_K)
+    pair = change(last.pair_conductance_W_per_K, prev.pair_conductance_W_per_K)
+    ok = last.revolution >= min_revolutions and wall < tolerance and pair < tolerance
+    return SteadyVerdict(bool(ok), last.revolution, wall, pair)

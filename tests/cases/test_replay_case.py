@@ -1,0 +1,87 @@
+"""The replay pipeline of cases.run on the real deck, at a fast arm (40 rpm:
+one revolution = 50,000 steps) so that it fits in a test: coupled until the
+contact statistics settle, a recorded window, the replay, and a fully coupled
+twin continued from the window's end for comparison."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from cases.validate_replay import coupled_twin
+from postprocess.dumps import read_dump
+from postprocess.ledger import energy_balance, read_ledger
+from postprocess.summary import dump_files
+from tests.conftest import REPO
+
+P = 50000                                   # steps per revolution at 40 rpm
+FAST = ["--angle", "45", "--mode", "loss", "--rpm", "40", "--settle-time", "0.02",
+        "--heat-capacity-factor", "0.01", "--dump-seconds", "0.375", "--vtk-seconds", "1.5",
+        "--restart-seconds", "1.5", "--thermo-steps", "1000", "--quiet"]
+
+
+def run_case(*args):
+    return subprocess.run([sys.executable, "-m", "cases.run", *args], cwd=REPO,
+                          capture_output=True, text=True, timeout=1200)
+
+
+@pytest.fixture(scope="module")
+def replayed(tmp_path_factory):
+    out = tmp_path_factory.mktemp("replay") / "beta45"
+    proc = run_case(*FAST, "--minutes", "0.125", "--replay", "--min-revolutions", "2",
+                    "--window-revolutions", "1", "--steady-tolerance", "0.5", "--out", str(out))
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return out
+
+
+def test_stages_and_outputs(replayed):
+    params = json.loads((replayed / "params.json").read_text())
+    info = params["replay"]
+    assert info["window"] == [2 * P, 3 * P] and info["steady"]
+    assert (replayed / "replay" / "window.contacts").is_file()
+    log = (replayed / "replay.log").read_text()
+    assert "revolution 2: wall conductance changed" in log and "reached step 250000" in log
+    steps = [int(f.name.split(".")[1]) for f in dump_files(replayed)]
+    assert steps == list(range(0, 5 * P + 1, 12500))       # coupled, then replayed
+    frames = {s: read_dump(f)[0] for s, f in zip(steps, dump_files(replayed))}
+    assert all(f.natoms == 606 for f in frames.values())
+    # the replayed dumps carry positions of the recorded phase: RFSA and top
+    # views work; one revolution later the blades are back, so are the particles
+    a, b = frames[3 * P + 12500].sorted_by_id(), frames[4 * P + 12500].sorted_by_id()
+    assert np.allclose(a["x"], b["x"]) and not np.allclose(a["f_Temp"], b["f_Temp"])
+    summary = json.loads((replayed / "summary.json").read_text())
+    assert summary["final_time_min"] == pytest.approx(0.125)
+    led = read_ledger(replayed / "ledger.txt")
+    assert led["step"][-1] == 5 * P and np.all(np.diff(led["step"]) > 0)
+    assert np.all(np.diff(led["E_floor_J"]) > 0)             # heat keeps coming in
+    assert energy_balance(led)["closure_relative"] < 1e-6
+
+
+def test_replay_follows_the_coupled_twin(replayed, tmp_path):
+    twin = tmp_path / "beta45_coupled"
+    coupled_twin(replayed, twin)
+    proc = run_case(*FAST, "--minutes", "0.125", "--resume", "--out", str(twin))
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    worst = 0.0
+    for step in range(3 * P + 12500, 5 * P + 1, 12500):
+        T_r = read_dump(replayed / "dump" / f"particles.{step}.txt")[0]["f_Temp"]
+        T_c = read_dump(twin / "dump" / f"particles.{step}.txt")[0]["f_Temp"]
+        worst = max(worst, abs(T_r.mean() - T_c.mean()))
+    rise = T_c.mean() - read_dump(twin / "dump" / f"particles.{3 * P}.txt")[0]["f_Temp"].mean()
+    assert rise > 2.0              # heating goes on over the compared time
+    assert worst < 0.3             # K, the replay's requirement (issue #6)
+
+
+def test_replay_options_are_checked(tmp_path):
+    for bad, message in ((["--window-revolutions", "0"], "--window-revolutions must be >= 1, got 0"),
+                         (["--steady-tolerance", "2"], "--steady-tolerance must be in (0, 1)"),
+                         (["--max-revolutions", "1"], "--max-revolutions must be >= --min-revolutions")):
+        proc = run_case(*FAST, "--minutes", "1", "--replay", *bad, "--out", str(tmp_path / "x"))
+        assert proc.returncode == 2 and message in proc.stderr, proc.stderr
+        assert not (tmp_path / "x").exists()
+    proc = run_case(*FAST, "--minutes", "1", "--rpm", "100", "--out", str(tmp_path / "x"))
+    assert proc.returncode == 2 and "--rpm must be in (0, 60] revolutions per minute, got 100.0" \
+        in proc.stderr
