@@ -201,7 +201,7 @@ class Replay {
     shells_.resize(P.size());
     for (size_t i = 0; i < P.size(); i++)
       hearth::shell_properties(m_, P[i].type, P[i].radius, P[i].mass, shells_[i]);
-    work_.resize(2 * n_);
+    work_.resize(n_);
     wall_h_.resize(w.frames.size());
     pair_h_.resize(w.frames.size());
     for (size_t f = 0; f < w.frames.size(); f++) {

@@ -129,33 +129,47 @@ inline double shell_conductance(int k, int n, double R, double lambda) {
 // (sum G_j T_j), Q_expl [W] an explicit surface heat flow (particle-particle
 // exchange, evaluated with old temperatures so the pair flux is
 // antisymmetric).  Unconditionally stable: the matrix is an M-matrix.
-// Thomas algorithm; work[] needs 2n doubles.  T is overwritten.
+// Thomas algorithm in two parts: the elimination of rows 0..n-2 depends on
+// C, G and dt only (shell_factor, reusable while they stay), the rest on the
+// boundary terms (shell_solve).
+
+// c_prime[k], inv_denom[k] (k < n-1): the modified super-diagonal and the
+// inverse pivots of rows 0..n-2.
+inline void shell_factor(int n, double dt, const double *C, const double *G, double *c_prime,
+                         double *inv_denom) {
+  for (int k = 0; k < n - 1; k++) {
+    const double g_lo = k > 0 ? G[k - 1] : 0.0;
+    const double diag = C[k] / dt + g_lo + G[k];
+    const double denom = k == 0 ? diag : diag - (-g_lo) * c_prime[k - 1];
+    inv_denom[k] = 1.0 / denom;
+    c_prime[k] = -G[k] * inv_denom[k];
+  }
+}
+
+// The step itself with the factors of shell_factor; d_prime: n doubles of
+// scratch.  T is overwritten.
+inline void shell_solve(int n, double dt, const double *C, const double *G,
+                        const double *c_prime, const double *inv_denom, double G_ext, double S,
+                        double Q_expl, double *T, double *d_prime) {
+  for (int k = 0; k < n - 1; k++) {
+    const double rhs = C[k] / dt * T[k];
+    d_prime[k] = k == 0 ? rhs * inv_denom[0] : (rhs + G[k - 1] * d_prime[k - 1]) * inv_denom[k];
+  }
+  const int k = n - 1;
+  const double g_lo = k > 0 ? G[k - 1] : 0.0;
+  const double diag = C[k] / dt + g_lo + G_ext;
+  const double rhs = C[k] / dt * T[k] + S + Q_expl;
+  T[k] = k == 0 ? rhs / diag
+                : (rhs + g_lo * d_prime[k - 1]) / (diag + g_lo * c_prime[k - 1]);
+  for (int j = n - 2; j >= 0; j--) T[j] = d_prime[j] - c_prime[j] * T[j + 1];
+}
+
+// Both parts at once; work[] needs 3n doubles.
 inline void shell_implicit_step(int n, double dt, const double *C, const double *G,
                                 double G_ext, double S, double Q_expl, double *T,
                                 double *work) {
-  double *c_prime = work;      // modified super-diagonal
-  double *d_prime = work + n;  // modified right-hand side
-  for (int k = 0; k < n; k++) {
-    const double g_lo = k > 0 ? G[k - 1] : 0.0;
-    const double g_hi = k < n - 1 ? G[k] : 0.0;
-    double diag = C[k] / dt + g_lo + g_hi;
-    double rhs = C[k] / dt * T[k];
-    if (k == n - 1) {
-      diag += G_ext;
-      rhs += S + Q_expl;
-    }
-    const double sub = -g_lo, sup = -g_hi;
-    if (k == 0) {
-      c_prime[k] = sup / diag;
-      d_prime[k] = rhs / diag;
-    } else {
-      const double denom = diag - sub * c_prime[k - 1];
-      c_prime[k] = sup / denom;
-      d_prime[k] = (rhs - sub * d_prime[k - 1]) / denom;
-    }
-  }
-  T[n - 1] = d_prime[n - 1];
-  for (int k = n - 2; k >= 0; k--) T[k] = d_prime[k] - c_prime[k] * T[k + 1];
+  shell_factor(n, dt, C, G, work, work + n);
+  shell_solve(n, dt, C, G, work, work + n, G_ext, S, Q_expl, T, work + 2 * n);
 }
 
 }  // namespace hearth

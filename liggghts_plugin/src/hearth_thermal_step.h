@@ -108,9 +108,12 @@ struct EnergyLedger {
 inline int flow_columns(int nwall) { return 2 * nwall + 5; }
 
 // Heat capacities C[k] [J/K] of a particle's shells and the conductances
-// G[k] [W/K] between shells k and k+1 (hearth_heat_kernels.h).
+// G[k] [W/K] between shells k and k+1 (hearth_heat_kernels.h), and their
+// elimination factors for the step dt (shell_factor), kept while dt stays.
 struct ShellProperties {
-  std::vector<double> C, G;
+  std::vector<double> C, G, c_prime, inv_denom;
+  double factored_dt;
+  ShellProperties() : factored_dt(-1.0) {}
 };
 
 inline void shell_properties(const ThermalModel &m, int ti, double radius, double mass,
@@ -122,6 +125,9 @@ inline void shell_properties(const ThermalModel &m, int ti, double radius, doubl
   p.G.resize(n > 1 ? n - 1 : 1);
   for (int k = 0; k < n; k++) p.C[k] = C_total * shell_volume_fraction(k, n);
   for (int k = 0; k < n - 1; k++) p.G[k] = shell_conductance(k, n, radius, mat.lambda);
+  p.c_prime.resize(n);
+  p.inv_denom.resize(n);
+  p.factored_dt = -1.0;
 }
 
 // One backward-Euler step of particle shells T[0..n-1] over dt [s] with
@@ -130,8 +136,8 @@ inline void shell_properties(const ThermalModel &m, int ti, double radius, doubl
 // flows q_pp_solid/q_pp_gas [W] and the per-particle loss conductance g_loss
 // [W/K].  Writes the particle's flows (flow_columns) to row and books the
 // delivered heat, evaluated with the new surface temperature, so the ledger
-// closes to round-off.  work: 2n doubles.
-inline void particle_update(const ThermalModel &m, double dt, const ShellProperties &shell,
+// closes to round-off.  work: n doubles.
+inline void particle_update(const ThermalModel &m, double dt, ShellProperties &shell,
                             const double *g_solid, const double *g_gas, double q_pp_solid,
                             double q_pp_gas, double g_loss, int n_wall_contacts,
                             int n_pp_contacts, double *T, double *row, EnergyLedger &ledger,
@@ -146,9 +152,14 @@ inline void particle_update(const ThermalModel &m, double dt, const ShellPropert
   }
   const double Q_expl = q_pp_solid + q_pp_gas;
   const double *C = shell.C.data();
+  if (shell.factored_dt != dt) {
+    shell_factor(n, dt, C, shell.G.data(), shell.c_prime.data(), shell.inv_denom.data());
+    shell.factored_dt = dt;
+  }
   double E_old = 0.0;
   for (int k = 0; k < n; k++) E_old += C[k] * T[k];
-  shell_implicit_step(n, dt, C, shell.G.data(), G_ext, S, Q_expl, T, work);
+  shell_solve(n, dt, C, shell.G.data(), shell.c_prime.data(), shell.inv_denom.data(), G_ext, S,
+              Q_expl, T, work);
   double E_new = 0.0;
   for (int k = 0; k < n; k++) E_new += C[k] * T[k];
 
@@ -190,7 +201,7 @@ inline void particle_update(const ThermalModel &m, double dt, int ti, double rad
                             int n_pp_contacts, double *T, double *row, EnergyLedger &ledger,
                             ShellScratch &s) {
   shell_properties(m, ti, radius, mass, s.shell);
-  s.work.resize(2 * m.nshells);
+  s.work.resize(m.nshells);
   particle_update(m, dt, s.shell, g_solid, g_gas, q_pp_solid, q_pp_gas, g_loss, n_wall_contacts,
                   n_pp_contacts, T, row, ledger, s.work.data());
 }
