@@ -85,3 +85,13 @@ def test_replay_options_are_checked(tmp_path):
     proc = run_case(*FAST, "--minutes", "1", "--rpm", "100", "--out", str(tmp_path / "x"))
     assert proc.returncode == 2 and "--rpm must be in (0, 60] revolutions per minute, got 100.0" \
         in proc.stderr
+
+
+def test_study_table_marks_replayed_times(replayed):
+    from postprocess.study import study_rows
+    rows = study_rows(replayed.parent, times=(0.05, 0.1))     # steps 100000, 200000
+    assert [(r.t_min, r.replayed) for r in rows] == [(0.05, False), (0.1, True)]
+    T = read_dump(replayed / "dump" / "particles.200000.txt")[0]["f_Temp"]
+    assert rows[1].mean_surface_temperature_K == pytest.approx(T.mean(), abs=1e-9)
+    assert rows[1].sigma_K == pytest.approx(T.std(), abs=1e-9)
+    assert np.isnan(rows[1].paper_sigma_K) and rows[1].mode == "loss"
