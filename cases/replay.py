@@ -67,10 +67,11 @@ def run_replayed(args, out: Path, params: dict) -> int:
                     (out / f"{name}.txt").replace(out / f"{name}.before_resume.txt")
         if keywords:
             seg["heat_keywords"] = keywords
+        offset = runner.screen_size(out / "screen.txt")
         rc = runner.run_liggghts(runner.command(args, out, seg), out, seg["minutes"], args.quiet)
         for name in runner.RESUMED_FILES:
             runner.merge_rows(out, name)
-        end = runner.heating_end(out / "screen.txt")
+        end = runner.heating_end(out / "screen.txt", offset)
         if rc != 0 or end != (end_step, end_step):
             print(f"python -m cases.run: the coupled stage to step {end_step} failed "
                   f"(exit {rc}, {end or 'no end line'}); see {out / 'log.liggghts'}; "

@@ -236,9 +236,19 @@ def run_liggghts(cmd: list[str], out: Path, minutes: float, quiet: bool) -> int:
 END_LINE = re.compile(r"^hearth: heating ended at step (\d+) of (\d+)", re.M)
 
 
-def heating_end(screen: Path) -> tuple[int, int] | None:
-    """(step reached, steps asked) from the deck's last line, if it got there."""
-    found = END_LINE.findall(screen.read_text(errors="replace")) if screen.exists() else []
+def screen_size(screen: Path) -> int:
+    """Bytes in screen.txt now: heating_end reads only what a run adds after."""
+    return screen.stat().st_size if screen.exists() else 0
+
+
+def heating_end(screen: Path, offset: int = 0) -> tuple[int, int] | None:
+    """(step reached, steps asked) from the deck's last line, if this run got
+    there (screen.txt grows across resumes: only bytes after ``offset``)."""
+    if not screen.exists():
+        return None
+    with open(screen, "rb") as f:
+        f.seek(offset)
+        found = END_LINE.findall(f.read().decode(errors="replace"))
     return (int(found[-1][0]), int(found[-1][1])) if found else None
 
 
@@ -336,6 +346,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"python -m cases.run: error: {exc}", file=sys.stderr)
             return 2
     t0 = time.time()
+    offset = screen_size(out / "screen.txt")
     rc = run_liggghts(command(args, out, params), out, params["minutes"], args.quiet)
     if rc != 0:
         print(f"python -m cases.run: LIGGGHTS failed (exit {rc}); see {out / 'log.liggghts'}; "
@@ -344,7 +355,7 @@ def main(argv: list[str] | None = None) -> int:
     for name in RESUMED_FILES:
         merge_rows(out, name)
     # LIGGGHTS ends a run stopped by SIGINT/SIGTERM without an error: check the end
-    end = heating_end(out / "screen.txt")
+    end = heating_end(out / "screen.txt", offset)
     if end is None or end[0] < end[1]:
         print(f"python -m cases.run: the run stopped early ({end or 'no end line'}); "
               f"resume with --resume", file=sys.stderr)

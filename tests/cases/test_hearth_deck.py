@@ -101,19 +101,18 @@ def test_bad_case_options_are_named():
     assert proc.returncode == 2 and "parameter 'blade_height' must be > 0" in proc.stderr
 
 
-def test_stopped_run_does_not_look_complete(tmp_path):
-    """SIGTERM to LIGGGHTS mid-run: its clean exit must not yield a summary.json."""
+def stop_mid_run(out, *args):
+    """Start cases.run, SIGTERM its LIGGGHTS once the heating has begun; (rc, stderr)."""
     import os
     import signal
     import time
-    out = tmp_path / "stopped"
-    proc = subprocess.Popen([sys.executable, "-m", "cases.run", "--angle", "0", "--mode",
-                             "adiabatic", "--minutes", "1", "--out", str(out), *SHORT],
+    screen = out / "screen.txt"
+    before = screen.read_text(errors="replace").count("t_min") if screen.exists() else 0
+    proc = subprocess.Popen([sys.executable, "-m", "cases.run", *args, "--out", str(out), *SHORT],
                             cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 300
     while time.time() < deadline:
-        screen = out / "screen.txt"
-        if screen.exists() and "t_min" in screen.read_text(errors="replace"):
+        if screen.exists() and screen.read_text(errors="replace").count("t_min") > before:
             break
         time.sleep(0.5)
     pids = subprocess.run(["pgrep", "-f", f"liggghts-hearth.*{out}"], capture_output=True,
@@ -122,9 +121,27 @@ def test_stopped_run_does_not_look_complete(tmp_path):
     for pid in pids:
         os.kill(int(pid), signal.SIGTERM)
     _, err = proc.communicate(timeout=300)
-    assert proc.returncode != 0
+    return proc.returncode, err
+
+
+def test_stopped_run_does_not_look_complete(tmp_path):
+    """SIGTERM to LIGGGHTS mid-run: its clean exit must not yield a summary.json."""
+    out = tmp_path / "stopped"
+    rc, err = stop_mid_run(out, "--angle", "0", "--mode", "adiabatic", "--minutes", "1")
+    assert rc != 0
     assert not (out / "summary.json").exists()
     assert "resume with --resume" in err
+
+
+def test_stopped_extension_of_a_finished_run(short_case, tmp_path):
+    """A finished run extended with --resume and stopped: the first run's end
+    line in screen.txt must not make the extension look complete."""
+    import shutil
+    out = tmp_path / "extended"
+    shutil.copytree(short_case, out)
+    rc, err = stop_mid_run(out, "--angle", "45", "--mode", "loss", "--minutes", "1", "--resume")
+    assert rc != 0 and "the run stopped early" in err
+    assert not (out / "summary.json").exists()
 
 
 def test_variants_ride_on_one_mechanical_run(tmp_path):
