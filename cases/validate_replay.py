@@ -65,6 +65,22 @@ def coupled_twin(replayed: Path, coupled: Path) -> None:
     (coupled / "params.json").write_text(json.dumps(params, indent=2) + "\n")
 
 
+def mixed_replay(replayed: Path, mixed: Path, minutes: float, dump_seconds: float) -> None:
+    """The replayed run's window again, with hearth-replay --mix."""
+    params = json.loads((replayed / "params.json").read_text())
+    total = round(minutes * 60 / p.TIME_STEP)
+    if mixed.exists():
+        shutil.rmtree(mixed)
+    (mixed / "dump").mkdir(parents=True)
+    window = replayed / "replay" / "window"
+    subprocess.run([str(REPO / "build" / "hearth-replay"), "--contacts", f"{window}.contacts",
+                    "--state", f"{window}.end.state", "--until", str(total), "--out", str(mixed),
+                    "--dump-every", str(round(dump_seconds / p.TIME_STEP)),
+                    "--ledger", str(mixed / "ledger.replay.txt"), "--mix", str(MIX_SEED)],
+                   check=True, stdout=subprocess.DEVNULL)
+    (mixed / "params.json").write_text(json.dumps(dict(params, case=mixed.name), indent=2) + "\n")
+
+
 def run_angle(args) -> None:
     base = Path(args.out)
     name = f"beta{args.angle:g}"
@@ -77,15 +93,7 @@ def run_angle(args) -> None:
     _cases_run(*common, "--replay", "--out", str(replayed))
     params = json.loads((replayed / "params.json").read_text())
     info = params["replay"]
-    total = round(args.minutes * 60 / p.TIME_STEP)
-    (mixed / "dump").mkdir(parents=True, exist_ok=True)
-    window = replayed / "replay" / "window"
-    subprocess.run([str(REPO / "build" / "hearth-replay"), "--contacts", f"{window}.contacts",
-                    "--state", f"{window}.end.state", "--until", str(total), "--out", str(mixed),
-                    "--dump-every", str(round(args.dump_seconds / p.TIME_STEP)),
-                    "--ledger", str(mixed / "ledger.replay.txt"), "--mix", str(MIX_SEED)],
-                   check=True, stdout=subprocess.DEVNULL)
-    (mixed / "params.json").write_text(json.dumps(dict(params, case=mixed.name), indent=2) + "\n")
+    mixed_replay(replayed, mixed, args.minutes, args.dump_seconds)
     coupled_twin(replayed, coupled)
     _cases_run(*common, "--resume", "--out", str(coupled))
     print(f"window {info['window']} (steady: {info['steady']})")

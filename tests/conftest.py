@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import os
 import subprocess
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -10,6 +11,12 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 LAUNCHER = REPO / "build" / "liggghts-hearth"
+
+
+def run_case(*args: str, timeout: float = 1200) -> subprocess.CompletedProcess:
+    """`python -m cases.run ARGS` from the repository root, output captured."""
+    return subprocess.run([sys.executable, "-m", "cases.run", *map(str, args)], cwd=REPO,
+                          capture_output=True, text=True, timeout=timeout)
 
 
 @dataclass

@@ -51,7 +51,7 @@ const char kUsage[] =
     "  --gas-conductivity W/(m K)   (default: as recorded)\n"
     "  --conductance total|solid|gas   (default: as recorded)\n"
     "  --pp on|off          particle-particle conduction (default: as recorded)\n"
-    "  --mix SEED           at every window start, the particles take each other's\n"
+    "  --mix SEED           at every window start (the first included), the particles take each other's\n"
     "                       recorded histories in a random permutation (seeded);\n"
     "                       default: each particle replays its own history\n";
 
@@ -232,6 +232,7 @@ class Replay {
         throw RecordError("--mix needs particles of one type, radius and mass");
     rng_.seed(seed);
     mixing_ = true;
+    if (next_ == 0) permute();  // starting a cycle: the first one is mixed too
   }
   const hearth::EnergyLedger &ledger() const { return ledger_; }
 

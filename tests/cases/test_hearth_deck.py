@@ -11,15 +11,11 @@ import pytest
 from postprocess.ledger import energy_balance, read_ledger
 from postprocess.summary import dump_files
 from postprocess.dumps import read_dump
-from tests.conftest import REPO
+from tests.conftest import REPO, run_case
 
 SHORT = ["--settle-time", "0.02", "--dump-seconds", "0.06", "--vtk-seconds", "0.12",
          "--restart-seconds", "0.06", "--thermo-steps", "1000", "--quiet"]
 
-
-def run_case(*args):
-    return subprocess.run([sys.executable, "-m", "cases.run", *args], cwd=REPO,
-                          capture_output=True, text=True, timeout=900)
 
 
 @pytest.fixture(scope="module")

@@ -5,8 +5,6 @@ twin continued from the window's end for comparison."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -15,17 +13,13 @@ from cases.validate_replay import coupled_twin
 from postprocess.dumps import read_dump
 from postprocess.ledger import energy_balance, read_ledger
 from postprocess.summary import dump_files
-from tests.conftest import REPO
+from tests.conftest import run_case
 
 P = 50000                                   # steps per revolution at 40 rpm
 FAST = ["--angle", "45", "--mode", "loss", "--rpm", "40", "--settle-time", "0.02",
         "--heat-capacity-factor", "0.01", "--dump-seconds", "0.375", "--vtk-seconds", "1.5",
         "--restart-seconds", "1.5", "--thermo-steps", "1000", "--quiet"]
 
-
-def run_case(*args):
-    return subprocess.run([sys.executable, "-m", "cases.run", *args], cwd=REPO,
-                          capture_output=True, text=True, timeout=1200)
 
 
 @pytest.fixture(scope="module")

@@ -176,20 +176,15 @@ run 2000
 
 
 def test_record_and_replay_errors(tmp_path):
-    deck = bed_deck(tmp_path, wiggle=False) + f"""
-fix heat all heat/shells {HEAT} every 10 record rec 1005 1500
+    for keywords, extra, message in (("record rec 1005 1500", "", "multiples of 'every' (10)"),
+                                     ("record rec 500 1500", "run 100",
+                                      "inside the window (500, 1500]")):
+        deck = bed_deck(tmp_path, wiggle=False) + f"""
+fix heat all heat/shells {HEAT} every 10 {keywords}
+{extra}
 """
-    run = run_deck(deck, tmp_path)
-    assert run.returncode != 0
-    assert "multiples of 'every' (10)" in run.output
-
-    deck = bed_deck(tmp_path, wiggle=False) + f"""
-fix heat all heat/shells {HEAT} every 10 record rec 500 1500
-run 100
-"""
-    run = run_deck(deck, tmp_path)
-    assert run.returncode != 0
-    assert "inside the window (500, 1500]" in run.output
+        run = run_deck(deck, tmp_path)
+        assert run.returncode != 0 and message in run.output, run.output[-500:]
 
     # an unfinished window leaves only .part files
     deck = bed_deck(tmp_path, wiggle=False) + f"""
