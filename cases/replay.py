@@ -11,6 +11,12 @@
 3. ``build/hearth-replay`` advances the shells for the rest of the heating
    time by replaying that window cyclically, with the same thermal step and
    energy ledger, and writes dumps and ledger rows in the deck's format.
+   ``--replay-assignment`` says which recorded history a particle follows in
+   each cycle: ``matched`` (default) re-assigns them at every window start by
+   surface-temperature rank, so that the hottest particle continues as the
+   particle that was hottest at the window's start did; ``own`` keeps each
+   particle's own history (it then repeats its window exposure forever and
+   sigma grows too large); ``mixed`` assigns them at random (sigma too small).
 """
 from __future__ import annotations
 
@@ -30,6 +36,22 @@ WINDOW_PREFIX = "replay/window"
 
 def steps_per_revolution(params: dict) -> int:
     return round(params["conditions"]["rotation_period_s"] / p.TIME_STEP)
+
+
+#: How particles are assigned to the recorded histories at each window start
+#: (hearth-replay; measured in cases/VALIDATION.md): "matched" by
+#: surface-temperature rank, "own" each its own, "mixed" at random.
+ASSIGNMENTS = ("matched", "own", "mixed")
+MIX_SEED = 12345
+
+
+def assignment_options(assignment: str, prefix: Path) -> list[str]:
+    """hearth-replay options for an assignment of ASSIGNMENTS."""
+    if assignment == "matched":
+        return ["--match", f"{prefix}.start.state"]
+    if assignment == "mixed":
+        return ["--mix", str(MIX_SEED)]
+    return []
 
 
 def _log(out: Path, quiet: bool, message: str) -> None:
@@ -135,7 +157,8 @@ def run_replayed(args, out: Path, params: dict) -> int:
            "--state", str(out / f"{WINDOW_PREFIX}.end.state"), "--until", str(total),
            "--out", str(out), "--dump-every", str(dump_steps),
            "--ledger-every", str(args.thermo_steps), "--ledger", str(out / "ledger.replay.txt"),
-           "--progress-every", str(max(P, (total - end) // 20 // P * P))]
+           "--progress-every", str(max(P, (total - end) // 20 // P * P)),
+           *assignment_options(args.replay_assignment, out / WINDOW_PREFIX)]
     _log(out, args.quiet, "replaying: " + " ".join(cmd))
     t1 = time.time()
     with open(out / "replay.log", "a") as log:

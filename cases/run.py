@@ -22,6 +22,7 @@ import numpy as np
 
 from cases import parameters as p
 from cases.placement import create_atoms_include, place_bed
+from cases.replay import ASSIGNMENTS
 from geometry.build import build_rig
 from geometry.rig import GeometryError, RigParameters
 from postprocess.heat_loss import TABLE_2, read_table
@@ -303,6 +304,9 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--replay", action="store_true",
                     help="steady-state replay: coupled until the contact statistics settle, "
                          "record a window, replay it for the rest (cases/replay.py)")
+    ap.add_argument("--replay-assignment", default=ASSIGNMENTS[0], choices=ASSIGNMENTS,
+                    help="--replay: which recorded history each particle follows per cycle "
+                         "(cases/replay.py; matched = by surface-temperature rank)")
     ap.add_argument("--window-revolutions", type=int, default=2,
                     help="--replay: revolutions of the recorded window")
     ap.add_argument("--min-revolutions", type=int, default=2,

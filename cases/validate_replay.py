@@ -8,8 +8,8 @@
 the recorded window and continued with the coupled deck from the restart
 written there, so both share the mechanics up to the window's end.  The
 particle heat capacity is scaled down (numerical device) so that heating
-completes within an affordable run.  (3) The same window replayed with
-``--mix`` (particles exchange histories at every window start).
+completes within an affordable run.  (3) The same window replayed with the
+other assignments of particles to recorded histories (cases/replay.py).
 `table` compares mean surface temperature and sigma at every common output
 time after the window and writes replay_validation.csv next to the runs.
 """
@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from cases import parameters as p
+from cases.replay import assignment_options
 from postprocess.dumps import read_dump
 from postprocess.summary import dump_files
 
@@ -33,7 +34,8 @@ REPO = Path(__file__).resolve().parents[1]
 DEFAULT_OUT = REPO / "results" / "replay_validation"
 #: 0.3 K: the agreement asked of the replay (issue #6) at every output time.
 TOLERANCE_K = 0.3
-MIX_SEED = 12345
+#: The replayed run uses the default assignment; these are replayed besides.
+OTHER_ASSIGNMENTS = ("own", "mixed")
 
 
 def _cases_run(*args: str) -> None:
@@ -65,27 +67,29 @@ def coupled_twin(replayed: Path, coupled: Path) -> None:
     (coupled / "params.json").write_text(json.dumps(params, indent=2) + "\n")
 
 
-def mixed_replay(replayed: Path, mixed: Path, minutes: float, dump_seconds: float) -> None:
-    """The replayed run's window again, with hearth-replay --mix."""
+def other_replay(replayed: Path, assignment: str, minutes: float, dump_seconds: float) -> Path:
+    """The replayed run's window again with another assignment: NAME_<assignment>."""
     params = json.loads((replayed / "params.json").read_text())
     total = round(minutes * 60 / p.TIME_STEP)
-    if mixed.exists():
-        shutil.rmtree(mixed)
-    (mixed / "dump").mkdir(parents=True)
+    other = replayed.with_name(replayed.name.replace("_replay", f"_{assignment}"))
+    if other.exists():
+        shutil.rmtree(other)
+    (other / "dump").mkdir(parents=True)
     window = replayed / "replay" / "window"
     subprocess.run([str(REPO / "build" / "hearth-replay"), "--contacts", f"{window}.contacts",
-                    "--state", f"{window}.end.state", "--until", str(total), "--out", str(mixed),
+                    "--state", f"{window}.end.state", "--until", str(total), "--out", str(other),
                     "--dump-every", str(round(dump_seconds / p.TIME_STEP)),
-                    "--ledger", str(mixed / "ledger.replay.txt"), "--mix", str(MIX_SEED)],
+                    "--ledger", str(other / "ledger.replay.txt"),
+                    *assignment_options(assignment, window)],
                    check=True, stdout=subprocess.DEVNULL)
-    (mixed / "params.json").write_text(json.dumps(dict(params, case=mixed.name), indent=2) + "\n")
+    (other / "params.json").write_text(json.dumps(dict(params, case=other.name), indent=2) + "\n")
+    return other
 
 
 def run_angle(args) -> None:
     base = Path(args.out)
     name = f"beta{args.angle:g}"
-    replayed, coupled, mixed = (base / f"{name}_replay", base / f"{name}_coupled",
-                                base / f"{name}_mixed")
+    replayed, coupled = base / f"{name}_replay", base / f"{name}_coupled"
     common = ["--angle", f"{args.angle:g}", "--mode", args.mode, "--minutes", f"{args.minutes:g}",
               "--heat-capacity-factor", f"{args.heat_capacity_factor:g}",
               "--dump-seconds", f"{args.dump_seconds:g}", "--vtk-seconds", "60",
@@ -93,7 +97,8 @@ def run_angle(args) -> None:
     _cases_run(*common, "--replay", "--out", str(replayed))
     params = json.loads((replayed / "params.json").read_text())
     info = params["replay"]
-    mixed_replay(replayed, mixed, args.minutes, args.dump_seconds)
+    for assignment in OTHER_ASSIGNMENTS:
+        other_replay(replayed, assignment, args.minutes, args.dump_seconds)
     coupled_twin(replayed, coupled)
     _cases_run(*common, "--resume", "--out", str(coupled))
     print(f"window {info['window']} (steady: {info['steady']})")
@@ -113,12 +118,15 @@ def table(base: Path) -> list[dict]:
     rows = []
     for replayed in sorted(base.glob("beta*_replay")):
         angle = replayed.name[4:-len("_replay")]
-        coupled, mixed = base / f"beta{angle}_coupled", base / f"beta{angle}_mixed"
+        coupled = base / f"beta{angle}_coupled"
         if not (coupled / "summary.json").exists():
             continue
         end = json.loads((replayed / "params.json").read_text())["replay"]["window"][1]
         ref = _stats(coupled, end)
-        for variant, run in (("cyclic", replayed), ("mixed", mixed)):
+        variants = [("matched", replayed)] + [(a, base / f"beta{angle}_{a}") for a in OTHER_ASSIGNMENTS]
+        for variant, run in variants:
+            if not run.exists():
+                continue
             got = _stats(run, end)
             for step in sorted(set(ref) & set(got)):
                 rows.append({"angle_deg": float(angle), "replay": variant,
@@ -138,7 +146,7 @@ def table(base: Path) -> list[dict]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cases.validate_replay", description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="command", required=True)
-    r = sub.add_parser("run", help="replayed run, its coupled twin and the mixed replay, one angle")
+    r = sub.add_parser("run", help="replayed run, its other assignments and its coupled twin, one angle")
     r.add_argument("--angle", type=float, required=True)
     r.add_argument("--mode", default="loss")
     r.add_argument("--minutes", type=float, default=2.0)

@@ -31,6 +31,7 @@ struct Options {
   std::string contacts, state, out, ledger, fix_id = "heat";
   long long until = -1, dump_every = 0, ledger_every = 0, progress_every = 0;
   long long mix_seed = -1;  // >= 0: particles change places at each window start
+  std::string match_state;  // non-empty: rank-matched places at each window start
   bool have_alpha = false, have_ambient = false, have_lambda_gas = false;
   double alpha_A = 0.0, T_ambient = 0.0, lambda_gas = 0.0;
   std::string conductance, pp;
@@ -53,7 +54,11 @@ const char kUsage[] =
     "  --pp on|off          particle-particle conduction (default: as recorded)\n"
     "  --mix SEED           at every window start (the first included), the particles take each other's\n"
     "                       recorded histories in a random permutation (seeded);\n"
-    "                       default: each particle replays its own history\n";
+    "                       default: each particle replays its own history\n"
+    "  --match FILE         at every window start (the first included), the particle\n"
+    "                       with the k-th highest surface temperature takes the history\n"
+    "                       of the particle that had the k-th highest at the window's\n"
+    "                       start in the recording (FILE: PREFIX.start.state)\n";
 
 [[noreturn]] void usage_error(const std::string &what) {
   std::fprintf(stderr, "hearth-replay: error: %s\n%s", what.c_str(), kUsage);
@@ -99,6 +104,7 @@ Options parse(int argc, char **argv) {
     else if (key == "--ledger-every") o.ledger_every = steps("--ledger-every", v, 1);
     else if (key == "--progress-every") o.progress_every = steps("--progress-every", v, 1);
     else if (key == "--mix") o.mix_seed = steps("--mix", v, 0);
+    else if (key == "--match") o.match_state = v;
     else if (key == "--alpha-A") {
       o.alpha_A = number("--alpha-A", v, 0.0, "a bed-wide alpha*A >= 0 W/K");
       o.have_alpha = true;
@@ -125,6 +131,7 @@ Options parse(int argc, char **argv) {
   if (o.out.empty()) usage_error("--out is required");
   if (o.until < 0) usage_error("--until is required");
   if (o.ledger.empty()) o.ledger = o.out + "/ledger.replay.txt";
+  if (o.mix_seed >= 0 && !o.match_state.empty()) usage_error("--mix and --match exclude each other");
   return o;
 }
 
@@ -225,14 +232,35 @@ class Replay {
 
   // Particles change places: the one replaying slot i's history moves to
   // slot perm[i] for the next window (all particles must be alike).
-  void enable_mixing(unsigned long long seed) {
+  void check_alike(const char *option) const {
     const std::vector<hearth::RecordedParticle> &P = w_.header.particles;
     for (size_t i = 1; i < P.size(); i++)
       if (P[i].type != P[0].type || P[i].radius != P[0].radius || P[i].mass != P[0].mass)
-        throw RecordError("--mix needs particles of one type, radius and mass");
+        throw RecordError(std::string(option) + " needs particles of one type, radius and mass");
+  }
+
+  void enable_mixing(unsigned long long seed) {
+    check_alike("--mix");
     rng_.seed(seed);
     mixing_ = true;
     if (next_ == 0) permute();  // starting a cycle: the first one is mixed too
+  }
+
+  // Rank matching: slots ordered by their surface temperature at the
+  // window's start in the recording (`start`, a state of the same particles).
+  void enable_matching(const hearth::ShellState &start) {
+    const size_t N = tag_in_slot_.size();
+    if (start.tags.size() != N || start.nshells != n_)
+      throw RecordError("--match: the state does not belong to this recording");
+    check_alike("--match");
+    slot_rank_order_.resize(N);
+    for (size_t i = 0; i < N; i++) slot_rank_order_[i] = i;
+    const std::vector<double> &T = start.T;
+    const int n = n_;
+    std::stable_sort(slot_rank_order_.begin(), slot_rank_order_.end(),
+                     [&](size_t a, size_t b) { return T[a * n + n - 1] > T[b * n + n - 1]; });
+    matching_ = true;
+    if (next_ == 0) permute();
   }
   const hearth::EnergyLedger &ledger() const { return ledger_; }
 
@@ -288,7 +316,7 @@ class Replay {
     if (!fr.x.empty()) last_positions_ = &fr;
     step_ += fr.step - prev;
     next_ = (next_ + 1) % w_.frames.size();
-    if (next_ == 0 && mixing_) permute();
+    if (next_ == 0 && (mixing_ || matching_)) permute();
     return step_;
   }
 
@@ -341,11 +369,23 @@ class Replay {
   }
 
  private:
+  // The particle now in slot i moves to slot perm[i]: random (--mix) or by
+  // surface-temperature rank (--match).
   void permute() {
     const size_t N = tag_in_slot_.size();
     std::vector<size_t> perm(N);
     for (size_t i = 0; i < N; i++) perm[i] = i;
-    std::shuffle(perm.begin(), perm.end(), rng_);
+    if (mixing_) {
+      std::shuffle(perm.begin(), perm.end(), rng_);
+    } else {
+      std::vector<size_t> by_T(N);
+      for (size_t i = 0; i < N; i++) by_T[i] = i;
+      const std::vector<double> &T = T_;
+      const int n = n_;
+      std::stable_sort(by_T.begin(), by_T.end(),
+                       [&](size_t a, size_t b) { return T[a * n + n - 1] > T[b * n + n - 1]; });
+      for (size_t r = 0; r < N; r++) perm[by_T[r]] = slot_rank_order_[r];
+    }
     std::vector<double> T(T_.size());
     std::vector<int32_t> tags(N);
     for (size_t i = 0; i < N; i++) {
@@ -378,7 +418,8 @@ class Replay {
   size_t next_;
   const hearth::ContactFrame *last_positions_;
   std::vector<int32_t> tag_in_slot_;  // which particle replays slot i's history
-  bool mixing_ = false;
+  bool mixing_ = false, matching_ = false;
+  std::vector<size_t> slot_rank_order_;  // slots by recorded start temperature, hottest first
   std::mt19937_64 rng_;
 };
 
@@ -419,6 +460,7 @@ int main(int argc, char **argv) {
 
     Replay replay(w, model, state);
     if (o.mix_seed >= 0) replay.enable_mixing(static_cast<unsigned long long>(o.mix_seed));
+    if (!o.match_state.empty()) replay.enable_matching(hearth::read_state(o.match_state));
     const long long window = w.end - w.start;
     const long long ledger_every = o.ledger_every > 0 ? o.ledger_every : window;
     const long long progress_every = o.progress_every > 0 ? o.progress_every : window;
