@@ -75,6 +75,8 @@ def run_replayed(args, out: Path, params: dict) -> int:
             raise runner.CaseError(f"--replay: {name} ({value} steps) must divide one revolution "
                                    f"({P} steps)")
     (out / "replay").mkdir(exist_ok=True)
+    for name in runner.RESUMED_FILES:        # --resume set them aside for a deck run
+        runner.merge_rows(out, name)
     t0 = time.time()
 
     def segment(end_step: int, keywords: str | None = None) -> int:
