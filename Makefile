@@ -71,17 +71,21 @@ case: setup
 	$(RUN) --angle $(ANGLE) --mode $(MODE) --minutes $(MINUTES) --mpi $(MPI) $(CASE_ARGS)
 
 # The paper's study, 7 angles x 2 modes x 100 min, with the steady-state
-# replay (cases/replay.py; STUDY_ARGS= for brute force, about a day per case).
-# Each case is its own file target, so `make -j2 study` runs two at a time and
-# a finished case (summary.json exists) is not run again.
+# replay (cases/replay.py): each angle's loss case runs the mechanics (coupled
+# until steady, then the recorded window), its adiabatic case replays the same
+# recordings with no loss term (python -m cases.replay).  Brute force, about a
+# day per case: make case.  Each case is a file target, so `make -j2 study`
+# runs two angles at a time and a finished case is not run again.
 STUDY_DIR  ?= results/study
-STUDY_ARGS ?= --replay
 STUDY_CASES := $(foreach m,$(MODES),$(foreach a,$(ANGLES),$(STUDY_DIR)/beta$(a)_$(m)/summary.json))
 study: setup $(STUDY_CASES)
 	$(PY) -m postprocess study-table $(STUDY_DIR)
-$(STUDY_DIR)/beta%/summary.json:
-	$(RUN) --angle $(firstword $(subst _, ,$*)) --mode $(lastword $(subst _, ,$*)) \
-	    --minutes $(MINUTES) --mpi $(MPI) --quiet --out $(STUDY_DIR)/beta$* $(STUDY_ARGS) $(CASE_ARGS)
+$(STUDY_DIR)/beta%_loss/summary.json:
+	$(RUN) --angle $* --mode loss --minutes $(MINUTES) --mpi $(MPI) --quiet --replay \
+	    --out $(STUDY_DIR)/beta$*_loss $(CASE_ARGS)
+$(STUDY_DIR)/beta%_adiabatic/summary.json: $(STUDY_DIR)/beta%_loss/summary.json
+	$(PY) -m cases.replay --from $(STUDY_DIR)/beta$*_loss --mode adiabatic --quiet \
+	    --out $(STUDY_DIR)/beta$*_adiabatic
 
 RFSA_CASES := $(foreach a,$(ANGLES),$(RFSA_DIR)/beta$(a)/summary.json)
 rfsa: setup $(RFSA_CASES)

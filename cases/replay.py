@@ -21,6 +21,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 import time
@@ -31,7 +32,9 @@ from postprocess.contact_stats import read_contact_stats, revolution_means, stea
 
 REPO = Path(__file__).resolve().parents[1]
 REPLAY = REPO / "build" / "hearth-replay"
-WINDOW_PREFIX = "replay/window"
+WINDOW = "window"
+WINDOW_PREFIX = f"replay/{WINDOW}"
+SEGMENT = "segment"          # coupled segments before the window: replay/segment.<step>
 
 
 def steps_per_revolution(params: dict) -> int:
@@ -48,10 +51,17 @@ MIX_SEED = 12345
 def assignment_options(assignment: str, prefix: Path) -> list[str]:
     """hearth-replay options for an assignment of ASSIGNMENTS."""
     if assignment == "matched":
-        return ["--match", f"{prefix}.start.state"]
+        return ["--match", "self" if str(prefix) == "self" else f"{prefix}.start.state"]
     if assignment == "mixed":
         return ["--mix", str(MIX_SEED)]
     return []
+
+
+def recordings(out: Path) -> list[Path]:
+    """The contact recordings of a replayed case in time order, window last."""
+    segments = sorted((out / "replay").glob(f"{SEGMENT}.*.contacts"),
+                      key=lambda f: int(f.name.split(".")[1]))
+    return segments + [out / f"{WINDOW_PREFIX}.contacts"]
 
 
 def _log(out: Path, quiet: bool, message: str) -> None:
@@ -79,18 +89,23 @@ def run_replayed(args, out: Path, params: dict) -> int:
         runner.merge_rows(out, name)
     t0 = time.time()
 
-    def segment(end_step: int, keywords: str | None = None) -> int:
-        """Run (or continue) the coupled deck up to end_step."""
-        seg = dict(params, minutes=end_step * p.TIME_STEP / 60)
+    def segment(end_step: int, record: str | None = SEGMENT) -> int:
+        """Run (or continue) the coupled deck up to end_step, recording the
+        contacts of the segment under replay/<record>.<first step>."""
+        # no periodic restarts: a resume starts where a segment ended
+        seg = dict(params, minutes=end_step * p.TIME_STEP / 60,
+                   restart_seconds=2 * params["minutes"] * 60)
         restart = runner.latest_restart(out)
-        seg["resumed_from"] = str(restart) if restart and int(restart.name.split(".")[1]) > 0 \
-            else None
+        first = int(restart.name.split(".")[1]) if restart else 0
+        seg["resumed_from"] = str(restart) if first > 0 else None
         if seg["resumed_from"]:
             for name in runner.RESUMED_FILES:
                 if (out / f"{name}.txt").exists():
                     (out / f"{name}.txt").replace(out / f"{name}.before_resume.txt")
-        if keywords:
-            seg["heat_keywords"] = keywords
+        if record:
+            name = WINDOW_PREFIX if record == WINDOW else f"replay/{record}.{first}"
+            seg["heat_keywords"] = (f"record {out / name} {first} {end_step} "
+                                    f"record_positions {every}")
         offset = runner.screen_size(out / "screen.txt")
         rc = runner.run_liggghts(runner.command(args, out, seg), out, seg["minutes"], args.quiet)
         for name in runner.RESUMED_FILES:
@@ -115,18 +130,20 @@ def run_replayed(args, out: Path, params: dict) -> int:
             if (k + W) * P >= total:
                 _log(out, args.quiet, f"the heating ends within {k + W} revolutions: "
                                       f"fully coupled to the end")
-                return _finish(args, out, params, t0, segment(total), None)
+                return _finish(args, out, params, t0, segment(total, record=None), None)
             if k * P > done * P:
                 rc = segment(k * P)
                 if rc:
                     return rc
                 done = k
             means = revolution_means(read_contact_stats(out / "contact_stats.txt"), P)
-            verdict = steady_state(means, args.steady_tolerance, args.min_revolutions)
+            verdict = steady_state(means, args.steady_tolerance, args.min_revolutions,
+                                   args.pair_tolerance)
             _log(out, args.quiet,
                  f"revolution {verdict.revolution}: wall conductance changed "
-                 f"{100 * verdict.wall_change:.1f} %, pair conductance {100 * verdict.pair_change:.1f} %"
-                 f" (tolerance {100 * args.steady_tolerance:g} %): "
+                 f"{100 * verdict.wall_change:.1f} % (tolerance {100 * args.steady_tolerance:g} %), "
+                 f"pair conductance {100 * verdict.pair_change:.1f} % "
+                 f"({100 * args.pair_tolerance:g} %): "
                  f"{'steady' if verdict.steady else 'not steady'}")
             if verdict.steady or k >= args.max_revolutions:
                 break
@@ -136,17 +153,19 @@ def run_replayed(args, out: Path, params: dict) -> int:
                                   f"{args.max_revolutions}; recording the window anyway")
         # -------------------------------------------- 2. record the window
         start, end = k * P, (k + W) * P
-        prefix = out / WINDOW_PREFIX
         _log(out, args.quiet, f"recording the window: steps {start}..{end} "
                               f"(revolutions {k}..{k + W})")
-        rc = segment(end, f"record {prefix} {start} {end} record_positions {every}")
+        rc = segment(end, record=WINDOW)
         if rc:
             return rc
         replay_info = {"window": [start, end], "window_revolutions": W,
+                       "assignment": args.replay_assignment,
+                       "recordings": [str(f.relative_to(out)) for f in recordings(out)],
                        "steady": bool(verdict.steady), "steady_revolution": k,
                        "wall_conductance_change": verdict.wall_change,
                        "pair_conductance_change": verdict.pair_change,
                        "tolerance": args.steady_tolerance,
+                       "pair_tolerance": args.pair_tolerance,
                        "coupled_seconds": time.time() - t0}
         params["replay"] = replay_info
         (out / "params.json").write_text(json.dumps(params, indent=2) + "\n")
@@ -198,3 +217,94 @@ def _finish(args, out: Path, params: dict, t0: float, rc: int, replay_info) -> i
     write_summary(out, wall_seconds=time.time() - t0)
     print(f"[{out.name}] done: {out / 'summary.json'}", flush=True)
     return 0
+
+
+# ------------------------------------------------------- thermal variants
+
+def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = None,
+                   quiet: bool = False) -> int:
+    """Another thermal mode of a finished replayed case, from its recordings.
+
+    The recordings cover the coupled phase from t = 0 (segments) and the
+    window, so hearth-replay plays them once from the initial state with the
+    other loss term (exactly what the coupled deck would give: same contacts,
+    same thermal step) and then the window cyclically, as the case itself.
+    """
+    from cases import run as runner
+    from postprocess.summary import write_summary
+
+    source = Path(source).resolve()
+    out = Path(out).resolve()
+    params = json.loads((source / "params.json").read_text())
+    info = params.get("replay")
+    if not (source / "summary.json").exists() or not info:
+        raise runner.CaseError(f"--from {source}: not a finished replayed case "
+                               f"(python -m cases.run ... --replay)")
+    files = [source / r for r in info.get("recordings", [])]
+    first = source / "replay" / f"{SEGMENT}.0.start.state"
+    if not files or not all(f.exists() for f in files) or not first.exists():
+        raise runner.CaseError(f"--from {source}: its recordings from t = 0 are missing "
+                               f"(recorded by this version of cases/replay.py?)")
+    if mode not in runner.MODES:
+        raise runner.CaseError(f"--mode must be one of {', '.join(runner.MODES)}, got '{mode}'")
+    if mode == "adiabatic":
+        alpha_A = 0.0
+    elif alpha_A is None:
+        alpha_A = runner.paper_heat_loss_parameter(params["angle_deg"])
+    if out.exists():
+        shutil.rmtree(out)
+    (out / "dump").mkdir(parents=True)
+    shutil.copytree(source / "geometry", out / "geometry")
+    shutil.copy(source / "dump" / "particles.0.txt", out / "dump")   # t = 0: same for all modes
+    total = round(params["minutes"] * 60 / p.TIME_STEP)
+    dump_steps = round(params["dump_seconds"] / p.TIME_STEP)
+    P = steps_per_revolution(params)
+    window = source / WINDOW_PREFIX
+    cmd = [str(REPLAY)]
+    for f in files:
+        cmd += ["--contacts", str(f)]
+    cmd += ["--state", str(first), "--until", str(total), "--out", str(out),
+            "--dump-every", str(dump_steps), "--ledger-every", str(runner.DEFAULT_THERMO_STEPS),
+            "--ledger", str(out / "ledger.txt"), "--alpha-A", str(alpha_A),
+            "--ambient", str(p.AMBIENT_TEMPERATURE),
+            "--progress-every", str(max(P, total // 20 // P * P)),
+            *assignment_options(info.get("assignment", ASSIGNMENTS[0]), Path("self"))]
+    variant = dict(params, case=out.name, mode=mode, alpha_A_W_per_K=alpha_A,
+                   replay=dict(info, variant_of=str(source)))
+    (out / "params.json").write_text(json.dumps(variant, indent=2) + "\n")
+    t0 = time.time()
+    with open(out / "replay.log", "w") as log:
+        log.write("replaying: " + " ".join(cmd) + "\n")
+        log.flush()
+        rc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT).returncode
+    if rc != 0:
+        print(f"python -m cases.replay: hearth-replay failed (exit {rc}); see {out / 'replay.log'}",
+              file=sys.stderr)
+        return rc
+    write_summary(out, wall_seconds=time.time() - t0)
+    if not quiet:
+        print(f"[{out.name}] done: {out / 'summary.json'}", flush=True)
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    import argparse
+    from cases.run import CaseError
+    ap = argparse.ArgumentParser(prog="python -m cases.replay",
+                                 description="another thermal mode of a finished replayed case "
+                                             "(the same mechanics, from its recordings)")
+    ap.add_argument("--from", dest="source", required=True, help="finished case run with --replay")
+    ap.add_argument("--mode", required=True, help="adiabatic or loss")
+    ap.add_argument("--alpha-A", type=float, help="loss mode: alpha*A [W/K] (default: Table 2)")
+    ap.add_argument("--out", required=True, help="results directory of the variant")
+    ap.add_argument("--quiet", action="store_true")
+    args = ap.parse_args(argv)
+    try:
+        return replay_variant(Path(args.source), Path(args.out), args.mode, args.alpha_A, args.quiet)
+    except CaseError as exc:
+        print(f"python -m cases.replay: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

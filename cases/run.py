@@ -39,6 +39,8 @@ REFERENCE_STEPS_PER_SECOND = {1: 2240.0, 2: 3130.0}
 #: Fastest arm accepted [rpm], a range check at 7.5 times the paper's 8 rpm:
 #: the contact parameters (Table A1) were not chosen for faster blades.
 MAX_RPM = 60.0
+#: Ledger and progress interval [steps] (--thermo-steps).
+DEFAULT_THERMO_STEPS = 10000
 
 
 class CaseError(ValueError):
@@ -103,9 +105,10 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
         if args.max_revolutions < args.min_revolutions:
             raise CaseError(f"--max-revolutions must be >= --min-revolutions "
                             f"({args.min_revolutions}), got {args.max_revolutions}")
-        if not 0 < args.steady_tolerance < 1:
-            raise CaseError(f"--steady-tolerance must be in (0, 1) (relative change), "
-                            f"got {args.steady_tolerance}")
+        for name, value in (("--steady-tolerance", args.steady_tolerance),
+                            ("--pair-tolerance", args.pair_tolerance)):
+            if not 0 < value < 1:
+                raise CaseError(f"{name} must be in (0, 1) (relative change), got {value}")
     alpha_A = 0.0
     if args.mode == "loss":
         alpha_A = args.alpha_A if args.alpha_A is not None else paper_heat_loss_parameter(args.angle)
@@ -317,12 +320,16 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--steady-tolerance", type=float, default=0.05,
                     help="--replay: largest relative change of the revolution-mean wall and "
                          "pair conductance that counts as steady")
+    ap.add_argument("--pair-tolerance", type=float, default=0.15,
+                    help="--replay: the same for the pair conductance (looser: particle-particle "
+                         "conduction carries < 0.01 %% of the heat for POM, paper 4.2, and its "
+                         "revolution means scatter more)")
     ap.add_argument("--settle-time", type=float, default=0.5, help="settling with the arm at rest [s]")
     ap.add_argument("--seed", type=int, default=1, help="seed of the bed placement")
     ap.add_argument("--dump-seconds", type=float, default=60.0, help="particle dump interval [s]")
     ap.add_argument("--vtk-seconds", type=float, default=60.0, help="VTK output interval [s]")
     ap.add_argument("--restart-seconds", type=float, default=60.0, help="restart file interval [s]")
-    ap.add_argument("--thermo-steps", type=int, default=10000, help="progress/ledger interval [steps]")
+    ap.add_argument("--thermo-steps", type=int, default=DEFAULT_THERMO_STEPS, help="progress/ledger interval [steps]")
     ap.add_argument("--include", help="LIGGGHTS file included after fix heat (extra thermal "
                                       "variants, diagnostics), e.g. cases/subcycling.in")
     ap.add_argument("--resume", action="store_true", help="continue from the latest restart file")

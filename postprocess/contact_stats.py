@@ -64,11 +64,14 @@ class SteadyVerdict:
 
 
 def steady_state(means: list[RevolutionMeans], tolerance: float,
-                 min_revolutions: int = 2) -> SteadyVerdict:
-    """Steady once the wall and the pair conductance of the last revolution
-    differ from the revolution before by less than ``tolerance`` (relative),
+                 min_revolutions: int = 2, pair_tolerance: float | None = None) -> SteadyVerdict:
+    """Steady once the wall conductance of the last revolution differs from
+    the revolution before by less than ``tolerance`` and the pair conductance
+    by less than ``pair_tolerance`` (default: ``tolerance``), both relative,
     and at least ``min_revolutions`` revolutions are complete (the first one
     holds the arm's start)."""
+    if pair_tolerance is None:
+        pair_tolerance = tolerance
     if not means:
         return SteadyVerdict(False, 0, float("nan"), float("nan"))
     last = means[-1]
@@ -81,5 +84,5 @@ def steady_state(means: list[RevolutionMeans], tolerance: float,
 
     wall = change(last.wall_conductance_W_per_K, prev.wall_conductance_W_per_K)
     pair = change(last.pair_conductance_W_per_K, prev.pair_conductance_W_per_K)
-    ok = last.revolution >= min_revolutions and wall < tolerance and pair < tolerance
+    ok = last.revolution >= min_revolutions and wall < tolerance and pair < pair_tolerance
     return SteadyVerdict(bool(ok), last.revolution, wall, pair)

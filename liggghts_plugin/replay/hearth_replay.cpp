@@ -28,7 +28,8 @@ namespace {
 using hearth::RecordError;
 
 struct Options {
-  std::string contacts, state, out, ledger, fix_id = "heat";
+  std::vector<std::string> contacts;  // in time order; the last is the cycled window
+  std::string state, out, ledger, fix_id = "heat";
   long long until = -1, dump_every = 0, ledger_every = 0, progress_every = 0;
   long long mix_seed = -1;  // >= 0: particles change places at each window start
   std::string match_state;  // non-empty: rank-matched places at each window start
@@ -39,7 +40,9 @@ struct Options {
 
 const char kUsage[] =
     "usage: hearth-replay --contacts FILE --state FILE --until STEP --out DIR [options]\n"
-    "  --contacts FILE      PREFIX.contacts written by fix heat/shells ... record\n"
+    "  --contacts FILE      PREFIX.contacts written by fix heat/shells ... record;\n"
+    "                       repeat for consecutive recordings: all but the last are\n"
+    "                       played once, the last (the window) cyclically\n"
     "  --state FILE         shell state to start from (PREFIX.start.state or .end.state)\n"
     "  --until STEP         last time step to reach (> the state's step)\n"
     "  --out DIR            dumps go to DIR/dump/particles.<step>.txt\n"
@@ -55,10 +58,11 @@ const char kUsage[] =
     "  --mix SEED           at every window start (the first included), the particles take each other's\n"
     "                       recorded histories in a random permutation (seeded);\n"
     "                       default: each particle replays its own history\n"
-    "  --match FILE         at every window start (the first included), the particle\n"
-    "                       with the k-th highest surface temperature takes the history\n"
-    "                       of the particle that had the k-th highest at the window's\n"
-    "                       start in the recording (FILE: PREFIX.start.state)\n";
+    "  --match STATE        at every window start, the particle with the k-th highest\n"
+    "                       surface temperature takes the history of the particle that\n"
+    "                       had the k-th highest at the window's start: in STATE (a\n"
+    "                       state file), or 'self': this replay's own state there (it\n"
+    "                       must start at or before the window)\n";
 
 [[noreturn]] void usage_error(const std::string &what) {
   std::fprintf(stderr, "hearth-replay: error: %s\n%s", what.c_str(), kUsage);
@@ -94,7 +98,7 @@ Options parse(int argc, char **argv) {
     }
     if (i + 1 >= argc) usage_error(key + " needs a value");
     const char *v = argv[++i];
-    if (key == "--contacts") o.contacts = v;
+    if (key == "--contacts") o.contacts.push_back(v);
     else if (key == "--state") o.state = v;
     else if (key == "--out") o.out = v;
     else if (key == "--ledger") o.ledger = v;
@@ -139,27 +143,48 @@ Options parse(int argc, char **argv) {
 
 struct Window {
   hearth::ContactsHeader header;
-  std::vector<hearth::ContactFrame> frames;
-  long long start, end;  // steps: frames cover (start, end]
+  std::vector<hearth::ContactFrame> frames;  // prefix (played once), then the window
+  size_t cycle_begin;                        // index of the window's first frame
+  long long first;                           // step before the first frame
+  long long start, end;                      // the window (cycled) covers (start, end]
 };
 
-Window read_window(const std::string &path) {
-  hearth::BinaryFile f(path, "rb");
+// Consecutive recordings of the same particles; the last one is the window.
+Window read_window(const std::vector<std::string> &paths) {
   Window w;
-  w.header = hearth::read_contacts_header(f);
-  hearth::ContactFrame fr;
-  const size_t natoms = w.header.particles.size();
-  while (hearth::read_frame(f, natoms, fr)) w.frames.push_back(fr);
-  if (w.frames.empty()) throw RecordError(path + ": no frames (empty window)");
-  w.start = w.header.window_start_step;
-  w.end = w.frames.back().step;
-  long long prev = w.start;
-  for (size_t k = 0; k < w.frames.size(); k++) {
-    if (w.frames[k].step <= prev) throw RecordError(path + ": frames out of order");
-    prev = w.frames[k].step;
+  const hearth::ContactFrame *last = NULL;
+  for (size_t k = 0; k < paths.size(); k++) {
+    hearth::BinaryFile f(paths[k], "rb");
+    const hearth::ContactsHeader h = hearth::read_contacts_header(f);
+    if (k == 0) {
+      w.header = h;
+      w.first = h.window_start_step;
+    } else {
+      bool same = h.particles.size() == w.header.particles.size();
+      for (size_t i = 0; same && i < h.particles.size(); i++)
+        same = h.particles[i].tag == w.header.particles[i].tag;
+      if (!same) throw RecordError(paths[k] + ": other particles than " + paths[0]);
+      if (h.window_start_step != last->step)
+        throw RecordError(paths[k] + ": starts at step " + std::to_string(h.window_start_step) +
+                          ", the recording before ends at " + std::to_string(last->step));
+    }
+    w.cycle_begin = w.frames.size();
+    w.start = h.window_start_step;
+    hearth::ContactFrame fr;
+    const size_t natoms = h.particles.size();
+    long long prev = w.start;
+    const size_t before = w.frames.size();
+    while (hearth::read_frame(f, natoms, fr)) {
+      if (fr.step <= prev) throw RecordError(paths[k] + ": frames out of order");
+      prev = fr.step;
+      w.frames.push_back(fr);
+    }
+    if (w.frames.size() == before) throw RecordError(paths[k] + ": no frames (empty window)");
+    if (w.frames.back().x.empty())
+      throw RecordError(paths[k] + ": the last frame has no positions (window not closed?)");
+    last = &w.frames.back();
   }
-  if (w.frames.back().x.empty())
-    throw RecordError(path + ": the last frame has no positions (window not closed?)");
+  w.end = w.frames.back().step;
   return w;
 }
 
@@ -190,15 +215,32 @@ class Replay {
     T_ = s.T;
     ledger_.assign(s.ledger.data(), nwall_);
     step_ = s.step;
-    const long long W = w.end - w.start;
-    const long long phase = ((step_ - w.start) % W + W) % W;
-    next_ = 0;
-    while (next_ < w.frames.size() && w.frames[next_].step - w.start <= phase) next_++;
-    if (next_ == w.frames.size()) next_ = 0;
-    if (phase != 0 && (next_ == 0 ? w.end : w.frames[next_ - 1].step) - w.start != phase)
-      throw RecordError("state step " + std::to_string(step_) +
-                        " falls between two recorded thermal updates");
+    if (step_ < w.first)
+      throw RecordError("state step " + std::to_string(step_) + " is before the recordings (from " +
+                        std::to_string(w.first) + ")");
+    if (step_ < w.start) {                      // inside the prefix: play it on
+      next_ = 0;
+      while (next_ < w.cycle_begin && w.frames[next_].step <= step_) next_++;
+      if ((next_ == 0 ? w.first : w.frames[next_ - 1].step) != step_)
+        throw RecordError("state step " + std::to_string(step_) +
+                          " falls between two recorded thermal updates");
+    } else {
+      const long long W = w.end - w.start;
+      const long long phase = (step_ - w.start) % W;
+      next_ = w.cycle_begin;
+      while (next_ < w.frames.size() && w.frames[next_].step - w.start <= phase) next_++;
+      if (next_ == w.frames.size()) next_ = w.cycle_begin;
+      const long long at = next_ == w.cycle_begin ? w.end : w.frames[next_ - 1].step;
+      if (phase != 0 && at - w.start != phase)
+        throw RecordError("state step " + std::to_string(step_) +
+                          " falls between two recorded thermal updates");
+    }
     last_positions_ = &w.frames.back();
+    for (size_t k = next_; k-- > 0;)            // the latest positions up to the state
+      if (!w.frames[k].x.empty()) {
+        last_positions_ = &w.frames[k];
+        break;
+      }
     tag_in_slot_.resize(P.size());
     for (size_t i = 0; i < P.size(); i++) tag_in_slot_[i] = P[i].tag;
     flows_.assign(P.size() * hearth::flow_columns(nwall_), 0.0);
@@ -243,31 +285,39 @@ class Replay {
     check_alike("--mix");
     rng_.seed(seed);
     mixing_ = true;
-    if (next_ == 0) permute();  // starting a cycle: the first one is mixed too
+    if (at_cycle_start()) permute();  // starting a cycle: the first one is mixed too
   }
 
+  // At a window start (a cycle begins with the next update)?
+  bool at_cycle_start() const { return next_ == w_.cycle_begin && step_ >= w_.start; }
+
   // Rank matching: slots ordered by their surface temperature at the
-  // window's start in the recording (`start`, a state of the same particles).
-  void enable_matching(const hearth::ShellState &start) {
+  // window's start, from `start` (a state of the same particles) or, if
+  // NULL, from this replay's own state when it is there.
+  void enable_matching(const hearth::ShellState *start) {
     const size_t N = tag_in_slot_.size();
-    if (start.tags.size() != N || start.nshells != n_)
-      throw RecordError("--match: the state does not belong to this recording");
     check_alike("--match");
-    slot_rank_order_.resize(N);
-    for (size_t i = 0; i < N; i++) slot_rank_order_[i] = i;
-    const std::vector<double> &T = start.T;
-    const int n = n_;
-    std::stable_sort(slot_rank_order_.begin(), slot_rank_order_.end(),
-                     [&](size_t a, size_t b) { return T[a * n + n - 1] > T[b * n + n - 1]; });
     matching_ = true;
-    if (next_ == 0) permute();
+    if (!start) {
+      if (step_ > w_.start)
+        throw RecordError("--match self: the replay starts at step " + std::to_string(step_) +
+                          ", after the window's start " + std::to_string(w_.start) +
+                          "; give the state file of the window's start");
+      if (step_ == w_.start) rank_slots(T_);  // else: when the prefix reaches it
+      return;
+    }
+    if (start->tags.size() != N || start->nshells != n_)
+      throw RecordError("--match: the state does not belong to this recording");
+    rank_slots(start->T);
+    if (at_cycle_start()) permute();
   }
   const hearth::EnergyLedger &ledger() const { return ledger_; }
 
   // One recorded thermal update; returns the step reached.
   long long advance() {
     const hearth::ContactFrame &fr = w_.frames[next_];
-    const long long prev = next_ == 0 ? w_.start : w_.frames[next_ - 1].step;
+    const long long prev = next_ == 0 ? w_.first
+                           : next_ == w_.cycle_begin ? w_.start : w_.frames[next_ - 1].step;
     const double dt = fr.dt;
     const std::vector<hearth::RecordedParticle> &P = w_.header.particles;
     const size_t N = P.size();
@@ -315,8 +365,13 @@ class Replay {
                         std::to_string(fr.step) + ")");
     if (!fr.x.empty()) last_positions_ = &fr;
     step_ += fr.step - prev;
-    next_ = (next_ + 1) % w_.frames.size();
-    if (next_ == 0 && (mixing_ || matching_)) permute();
+    next_++;
+    if (next_ == w_.cycle_begin && matching_ && slot_rank_order_.empty()) {
+      rank_slots(T_);                        // the prefix reached the window: --match self
+    } else if (next_ == w_.frames.size()) {
+      next_ = w_.cycle_begin;
+      if (mixing_ || matching_) permute();
+    }
     return step_;
   }
 
@@ -369,6 +424,15 @@ class Replay {
   }
 
  private:
+  void rank_slots(const std::vector<double> &T) {
+    const size_t N = tag_in_slot_.size();
+    const int n = n_;
+    slot_rank_order_.resize(N);
+    for (size_t i = 0; i < N; i++) slot_rank_order_[i] = i;
+    std::stable_sort(slot_rank_order_.begin(), slot_rank_order_.end(),
+                     [&](size_t a, size_t b) { return T[a * n + n - 1] > T[b * n + n - 1]; });
+  }
+
   // The particle now in slot i moves to slot perm[i]: random (--mix) or by
   // surface-temperature rank (--match).
   void permute() {
@@ -460,7 +524,12 @@ int main(int argc, char **argv) {
 
     Replay replay(w, model, state);
     if (o.mix_seed >= 0) replay.enable_mixing(static_cast<unsigned long long>(o.mix_seed));
-    if (!o.match_state.empty()) replay.enable_matching(hearth::read_state(o.match_state));
+    if (o.match_state == "self") {
+      replay.enable_matching(NULL);
+    } else if (!o.match_state.empty()) {
+      const hearth::ShellState start = hearth::read_state(o.match_state);
+      replay.enable_matching(&start);
+    }
     const long long window = w.end - w.start;
     const long long ledger_every = o.ledger_every > 0 ? o.ledger_every : window;
     const long long progress_every = o.progress_every > 0 ? o.progress_every : window;
@@ -468,11 +537,11 @@ int main(int argc, char **argv) {
     FILE *ledger = std::fopen((o.ledger + ".part").c_str(), "w");
     if (!ledger) throw RecordError(o.ledger + ".part: cannot write");
     std::fprintf(ledger, "# hearth-replay of %s from %s (window steps %lld..%lld)\n",
-                 o.contacts.c_str(), o.state.c_str(), w.start, w.end);
-    std::printf("hearth-replay: %zu particles, window of %zu thermal updates (%lld steps), "
-                "from step %lld to %lld\n",
-                w.header.particles.size(), w.frames.size(), window,
-                static_cast<long long>(state.step), o.until);
+                 o.contacts.back().c_str(), o.state.c_str(), w.start, w.end);
+    std::printf("hearth-replay: %zu particles, %zu recorded updates played once, then a window "
+                "of %zu (%lld steps) cyclically; from step %lld to %lld\n",
+                w.header.particles.size(), w.cycle_begin, w.frames.size() - w.cycle_begin,
+                window, static_cast<long long>(state.step), o.until);
     std::fflush(stdout);
     const auto t0 = std::chrono::steady_clock::now();
     const long long first = state.step;

@@ -89,3 +89,28 @@ def test_study_table_marks_replayed_times(replayed):
     assert rows[1].mean_surface_temperature_K == pytest.approx(T.mean(), abs=1e-9)
     assert rows[1].sigma_K == pytest.approx(T.std(), abs=1e-9)
     assert np.isnan(rows[1].paper_sigma_K) and rows[1].mode == "loss"
+
+
+def test_adiabatic_variant_from_the_recordings(replayed, tmp_path):
+    """python -m cases.replay: the same mechanics, no loss term, from t = 0."""
+    import subprocess
+    import sys
+    from tests.conftest import REPO
+    out = tmp_path / "beta45_adiabatic"
+    proc = subprocess.run([sys.executable, "-m", "cases.replay", "--from", str(replayed),
+                           "--mode", "adiabatic", "--out", str(out), "--quiet"],
+                          cwd=REPO, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    params = json.loads((out / "params.json").read_text())
+    assert params["mode"] == "adiabatic" and params["alpha_A_W_per_K"] == 0.0
+    assert params["replay"]["recordings"] == ["replay/segment.0.contacts", "replay/window.contacts"]
+    assert [f.name for f in dump_files(out)] == [f.name for f in dump_files(replayed)]
+    led = read_ledger(out / "ledger.txt")
+    assert led["E_loss_J"][-1] == 0.0 and energy_balance(led)["closure_relative"] < 1e-6
+    T_a = read_dump(out / "dump" / f"particles.{5 * P}.txt")[0]["f_Temp"].mean()
+    T_l = read_dump(replayed / "dump" / f"particles.{5 * P}.txt")[0]["f_Temp"].mean()
+    assert T_a > T_l + 1.0                     # no loss: hotter
+    bad = subprocess.run([sys.executable, "-m", "cases.replay", "--from", str(tmp_path),
+                          "--mode", "adiabatic", "--out", str(tmp_path / "x")],
+                         cwd=REPO, capture_output=True, text=True)
+    assert bad.returncode == 2 and "not a finished replayed case" in bad.stderr

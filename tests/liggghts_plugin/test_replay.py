@@ -155,6 +155,41 @@ run 2000
     assert abs(last[10]) < 1e-9 * abs(last[9])                 # closure
 
 
+def test_recordings_played_in_a_row_give_another_loss_exactly(tmp_path):
+    """Two consecutive recordings (1000, 2000] and (2000, 3000] played from the
+    very first state with a loss term the recording instance did not have:
+    the coupled instance that had it, exactly (the study's adiabatic/loss pair)."""
+    alpha_A = 0.05
+    deck = bed_deck(tmp_path, wiggle=True) + f"""
+fix heat all heat/shells {HEAT} every 10 record rec1 1000 2000 record_positions 500
+fix heat_b all heat/shells {HEAT} every 10 export_temp no record rec2 2000 3000 record_positions 500
+fix heat_loss all heat/shells {HEAT} every 10 heat_loss {alpha_A} {p.AMBIENT_TEMPERATURE} export_temp no
+{dump_cmd('heat_loss', 500, 'lossy')}
+run 2000
+"""
+    run = run_deck(deck, tmp_path)
+    assert run.returncode == 0, run.output
+    out = tmp_path / "replay"
+    (out / "dump").mkdir(parents=True)
+    res = replay("--contacts", tmp_path / "rec1.contacts", "--contacts", tmp_path / "rec2.contacts",
+                 "--state", tmp_path / "rec1.start.state", "--until", 4000, "--out", out,
+                 "--dump-every", 500, "--fix-id", "heat_loss", "--alpha-A", alpha_A,
+                 "--ambient", p.AMBIENT_TEMPERATURE, "--match", "self")
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert "100 recorded updates played once, then a window of 100" in res.stdout
+    for step in (1500, 2500, 3000):
+        c, c_shells = frame(tmp_path / f"lossy.{step}.dump", "heat_loss")
+        r, r_shells = frame(out / "dump" / f"particles.{step}.txt", "heat_loss")
+        assert np.allclose(c["x"], r["x"], rtol=0, atol=1e-8)
+        assert np.max(np.abs(c_shells - r_shells)) < 1e-8
+    assert (out / "dump" / "particles.4000.txt").is_file()      # then the window, cyclically
+    # recordings that do not follow each other are refused
+    res = replay("--contacts", tmp_path / "rec2.contacts", "--contacts", tmp_path / "rec1.contacts",
+                 "--state", tmp_path / "rec1.start.state", "--until", 4000, "--out", out)
+    assert res.returncode == 1 and "starts at step 1000, the recording before ends at 3000" \
+        in res.stderr
+
+
 def test_cyclic_replay_follows_a_steady_bed_and_takes_new_loss(tmp_path):
     """A bed at rest: the window (S, S + 500] replayed 3 times = coupled to S + 2000.
 

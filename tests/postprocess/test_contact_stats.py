@@ -57,3 +57,13 @@ def test_bad_contact_stats_file(tmp_path):
     (tmp_path / "bad.txt").write_text("# header\n100 0.1 1 2 3\n")
     with pytest.raises(DumpFormatError, match="row 1 has 5 columns, expected 6"):
         read_contact_stats(tmp_path / "bad.txt")
+
+
+def test_pair_tolerance_is_separate(tmp_path):
+    steps = np.arange(25, 301, 25)
+    wall = np.full(12, 6.0)
+    pair = np.array([1, 1, 1, 1, 1, 1, 1, 1, 1.1, 1.1, 1.1, 1.1])     # +10 % in revolution 3
+    means = revolution_means(read_contact_stats(write_stats(tmp_path / "s.txt", steps, wall, pair)), P)
+    v = steady_state(means, tolerance=0.05)
+    assert not v.steady and v.pair_change == pytest.approx(0.1 / 1.1) and v.wall_change == 0.0
+    assert steady_state(means, tolerance=0.05, pair_tolerance=0.15).steady
