@@ -235,7 +235,8 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
 
     source = Path(source).resolve()
     out = Path(out).resolve()
-    params = json.loads((source / "params.json").read_text())
+    params_file = source / "params.json"
+    params = json.loads(params_file.read_text()) if params_file.exists() else {}
     info = params.get("replay")
     if not (source / "summary.json").exists() or not info:
         raise runner.CaseError(f"--from {source}: not a finished replayed case "

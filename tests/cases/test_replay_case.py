@@ -43,9 +43,11 @@ def test_stages_and_outputs(replayed):
     frames = {s: read_dump(f)[0] for s, f in zip(steps, dump_files(replayed))}
     assert all(f.natoms == 606 for f in frames.values())
     # the replayed dumps carry positions of the recorded phase: RFSA and top
-    # views work; one revolution later the blades are back, so are the particles
-    a, b = frames[3 * P + 12500].sorted_by_id(), frames[4 * P + 12500].sorted_by_id()
-    assert np.allclose(a["x"], b["x"]) and not np.allclose(a["f_Temp"], b["f_Temp"])
+    # views work; one revolution later the blades are back, and so are the
+    # recorded places (rows), taken by particles re-assigned by temperature rank
+    a, b = frames[3 * P + 12500], frames[4 * P + 12500]
+    assert np.allclose(a["x"], b["x"]) and np.allclose(a["y"], b["y"])
+    assert sorted(a["id"]) == sorted(b["id"]) and not np.array_equal(a["id"], b["id"])
     summary = json.loads((replayed / "summary.json").read_text())
     assert summary["final_time_min"] == pytest.approx(0.125)
     led = read_ledger(replayed / "ledger.txt")
