@@ -12,11 +12,13 @@
    time by replaying that window cyclically, with the same thermal step and
    energy ledger, and writes dumps and ledger rows in the deck's format.
    ``--replay-assignment`` says which recorded history a particle follows in
-   each cycle: ``matched`` (default) re-assigns them at every window start by
-   surface-temperature rank, so that the hottest particle continues as the
-   particle that was hottest at the window's start did; ``own`` keeps each
-   particle's own history (it then repeats its window exposure forever and
-   sigma grows too large); ``mixed`` assigns them at random (sigma too small).
+   each cycle: ``stitched`` (default) continues every particle at a window
+   start along the recorded trajectory that starts nearest to where it ends
+   (the arm is where it was: whole revolutions), one fixed least-squares
+   assignment; ``matched`` re-assigns by surface-temperature rank; ``own``
+   keeps each particle's own history (it then repeats its window exposure
+   forever and sigma grows too large); ``mixed`` assigns at random (sigma too
+   small).
 """
 from __future__ import annotations
 
@@ -42,14 +44,17 @@ def steps_per_revolution(params: dict) -> int:
 
 
 #: How particles are assigned to the recorded histories at each window start
-#: (hearth-replay; measured in cases/VALIDATION.md): "matched" by
+#: (hearth-replay; measured in cases/VALIDATION.md): "stitched" along the
+#: trajectory that starts nearest to where the particle is, "matched" by
 #: surface-temperature rank, "own" each its own, "mixed" at random.
-ASSIGNMENTS = ("matched", "own", "mixed")
+ASSIGNMENTS = ("stitched", "matched", "own", "mixed")
 MIX_SEED = 12345
 
 
 def assignment_options(assignment: str, prefix: Path) -> list[str]:
     """hearth-replay options for an assignment of ASSIGNMENTS."""
+    if assignment == "stitched":
+        return ["--stitch", "yes"]
     if assignment == "matched":
         return ["--match", "self" if str(prefix) == "self" else f"{prefix}.start.state"]
     if assignment == "mixed":
@@ -189,6 +194,7 @@ def run_replayed(args, out: Path, params: dict) -> int:
               file=sys.stderr)
         return rc
     replay_info["replay_seconds"] = time.time() - t1
+    replay_info["assignment"] = args.replay_assignment
     params["replay"] = replay_info
     (out / "params.json").write_text(json.dumps(params, indent=2) + "\n")
     _append_replay_ledger(out, end)

@@ -35,7 +35,7 @@ DEFAULT_OUT = REPO / "results" / "replay_validation"
 #: 0.3 K: the agreement asked of the replay (issue #6) at every output time.
 TOLERANCE_K = 0.3
 #: The replayed run uses the default assignment; these are replayed besides.
-OTHER_ASSIGNMENTS = ("own", "mixed")
+OTHER_ASSIGNMENTS = ("matched", "own", "mixed")
 
 
 def _cases_run(*args: str) -> None:
@@ -123,7 +123,8 @@ def table(base: Path) -> list[dict]:
             continue
         end = json.loads((replayed / "params.json").read_text())["replay"]["window"][1]
         ref = _stats(coupled, end)
-        variants = [("matched", replayed)] + [(a, base / f"beta{angle}_{a}") for a in OTHER_ASSIGNMENTS]
+        variants = [("stitched", replayed)] + [(a, base / f"beta{angle}_{a}")
+                                               for a in OTHER_ASSIGNMENTS]
         for variant, run in variants:
             if not run.exists():
                 continue

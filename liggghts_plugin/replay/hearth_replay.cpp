@@ -16,10 +16,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "hearth_assignment.h"
 #include "hearth_record.h"
 #include "hearth_thermal_step.h"
 
@@ -33,6 +35,8 @@ struct Options {
   long long until = -1, dump_every = 0, ledger_every = 0, progress_every = 0;
   long long mix_seed = -1;  // >= 0: particles change places at each window start
   std::string match_state;  // non-empty: rank-matched places at each window start
+  std::string match_on = "surface";
+  bool stitch = false;
   bool have_alpha = false, have_ambient = false, have_lambda_gas = false;
   double alpha_A = 0.0, T_ambient = 0.0, lambda_gas = 0.0;
   std::string conductance, pp;
@@ -62,7 +66,10 @@ const char kUsage[] =
     "                       surface temperature takes the history of the particle that\n"
     "                       had the k-th highest at the window's start: in STATE (a\n"
     "                       state file), or 'self': this replay's own state there (it\n"
-    "                       must start at or before the window)\n";
+    "                       must start at or before the window)\n"
+    "  --match-on surface|mean   rank by surface or volume-mean temperature (surface)\n"
+    "  --stitch yes         at every window start each particle continues along the\n"
+    "                       recorded trajectory that starts nearest to where it is\n";
 
 [[noreturn]] void usage_error(const std::string &what) {
   std::fprintf(stderr, "hearth-replay: error: %s\n%s", what.c_str(), kUsage);
@@ -109,6 +116,15 @@ Options parse(int argc, char **argv) {
     else if (key == "--progress-every") o.progress_every = steps("--progress-every", v, 1);
     else if (key == "--mix") o.mix_seed = steps("--mix", v, 0);
     else if (key == "--match") o.match_state = v;
+    else if (key == "--stitch") {
+      if (std::string(v) != "yes") usage_error(std::string("--stitch takes yes, got '") + v + "'");
+      o.stitch = true;
+    }
+    else if (key == "--match-on") {
+      o.match_on = v;
+      if (o.match_on != "surface" && o.match_on != "mean")
+        usage_error(std::string("--match-on must be surface or mean, got '") + v + "'");
+    }
     else if (key == "--alpha-A") {
       o.alpha_A = number("--alpha-A", v, 0.0, "a bed-wide alpha*A >= 0 W/K");
       o.have_alpha = true;
@@ -288,8 +304,37 @@ class Replay {
     if (at_cycle_start()) permute();  // starting a cycle: the first one is mixed too
   }
 
-  // At a window start (a cycle begins with the next update)?
-  bool at_cycle_start() const { return next_ == w_.cycle_begin && step_ >= w_.start; }
+  // Stitching: at every window start the particle in slot i continues as
+  // the slot whose recorded trajectory starts nearest to where slot i ends
+  // (the arm is back where it was): one fixed assignment, least total
+  // squared distance between the window's last and first positions.
+  void enable_stitching() {
+    check_alike("--stitch");
+    const hearth::ContactFrame &last = w_.frames.back();
+    const hearth::ContactFrame *first = NULL;
+    for (size_t k = w_.cycle_begin; k < w_.frames.size() && !first; k++)
+      if (!w_.frames[k].x.empty()) first = &w_.frames[k];
+    if (first == &last)
+      throw RecordError("--stitch needs positions early in the window (record_positions)");
+    const size_t N = tag_in_slot_.size();
+    std::vector<double> cost(N * N);
+    for (size_t i = 0; i < N; i++)
+      for (size_t j = 0; j < N; j++) {
+        double d2 = 0.0;
+        for (int c = 0; c < 3; c++) {
+          const double d = last.x[3 * i + c] - first->x[3 * j + c];
+          d2 += d * d;
+        }
+        cost[i * N + j] = d2;
+      }
+    stitch_ = hearth::min_cost_assignment(cost, N);
+    stitching_ = true;
+    if (at_cycle_start()) permute();
+  }
+
+  // At the end of a cycle (the window begins again with the next update)?
+  // Not at the window's own start: there the recorded histories continue.
+  bool at_cycle_start() const { return next_ == w_.cycle_begin && step_ > w_.start; }
 
   // Rank matching: slots ordered by their surface temperature at the
   // window's start, from `start` (a state of the same particles) or, if
@@ -370,7 +415,7 @@ class Replay {
       rank_slots(T_);                        // the prefix reached the window: --match self
     } else if (next_ == w_.frames.size()) {
       next_ = w_.cycle_begin;
-      if (mixing_ || matching_) permute();
+      if (mixing_ || matching_ || stitching_) permute();
     }
     return step_;
   }
@@ -423,14 +468,35 @@ class Replay {
       throw RecordError(path + ": cannot rename from " + part);
   }
 
+ public:
+  // What --match ranks by: the surface temperature, or the heat content
+  // (volume-mean temperature; shell capacities are volume fractions).
+  enum MatchKey { SURFACE, MEAN };
+  void set_match_key(MatchKey k) { match_key_ = k; }
+
  private:
+  std::vector<double> rank_keys(const std::vector<double> &T) const {
+    const size_t N = T.size() / n_;
+    std::vector<double> key(N);
+    for (size_t i = 0; i < N; i++) {
+      if (match_key_ == SURFACE) {
+        key[i] = T[i * n_ + n_ - 1];
+      } else {
+        double sum = 0.0;
+        for (int k = 0; k < n_; k++) sum += hearth::shell_volume_fraction(k, n_) * T[i * n_ + k];
+        key[i] = sum;
+      }
+    }
+    return key;
+  }
+
   void rank_slots(const std::vector<double> &T) {
     const size_t N = tag_in_slot_.size();
-    const int n = n_;
     slot_rank_order_.resize(N);
     for (size_t i = 0; i < N; i++) slot_rank_order_[i] = i;
+    const std::vector<double> key = rank_keys(T);
     std::stable_sort(slot_rank_order_.begin(), slot_rank_order_.end(),
-                     [&](size_t a, size_t b) { return T[a * n + n - 1] > T[b * n + n - 1]; });
+                     [&](size_t a, size_t b) { return key[a] > key[b]; });
   }
 
   // The particle now in slot i moves to slot perm[i]: random (--mix) or by
@@ -441,13 +507,14 @@ class Replay {
     for (size_t i = 0; i < N; i++) perm[i] = i;
     if (mixing_) {
       std::shuffle(perm.begin(), perm.end(), rng_);
+    } else if (stitching_) {
+      perm = stitch_;
     } else {
       std::vector<size_t> by_T(N);
       for (size_t i = 0; i < N; i++) by_T[i] = i;
-      const std::vector<double> &T = T_;
-      const int n = n_;
+      const std::vector<double> key = rank_keys(T_);
       std::stable_sort(by_T.begin(), by_T.end(),
-                       [&](size_t a, size_t b) { return T[a * n + n - 1] > T[b * n + n - 1]; });
+                       [&](size_t a, size_t b) { return key[a] > key[b]; });
       for (size_t r = 0; r < N; r++) perm[by_T[r]] = slot_rank_order_[r];
     }
     std::vector<double> T(T_.size());
@@ -482,7 +549,9 @@ class Replay {
   size_t next_;
   const hearth::ContactFrame *last_positions_;
   std::vector<int32_t> tag_in_slot_;  // which particle replays slot i's history
-  bool mixing_ = false, matching_ = false;
+  bool mixing_ = false, matching_ = false, stitching_ = false;
+  std::vector<size_t> stitch_;
+  MatchKey match_key_ = SURFACE;
   std::vector<size_t> slot_rank_order_;  // slots by recorded start temperature, hottest first
   std::mt19937_64 rng_;
 };
@@ -524,6 +593,8 @@ int main(int argc, char **argv) {
 
     Replay replay(w, model, state);
     if (o.mix_seed >= 0) replay.enable_mixing(static_cast<unsigned long long>(o.mix_seed));
+    replay.set_match_key(o.match_on == "mean" ? Replay::MEAN : Replay::SURFACE);
+    if (o.stitch) replay.enable_stitching();
     if (o.match_state == "self") {
       replay.enable_matching(NULL);
     } else if (!o.match_state.empty()) {

@@ -132,3 +132,48 @@ TEST(Shells, ImplicitStepConservesEnergyAndIsStable) {
                         T.data(), work.data());
   for (int k = 0; k < n; k++) EXPECT_NEAR(T[k], T_w + Q_expl / G_ext, 1e-6);
 }
+
+// ------------------------------------------------- replay: trajectory stitching
+
+#include <algorithm>
+#include <random>
+
+#include "hearth_assignment.h"
+
+TEST(Assignment, MatchesBruteForceOnRandomMatrices) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 50; trial++) {
+    const size_t N = 1 + trial % 7;
+    std::vector<double> cost(N * N);
+    for (double &c : cost) c = u(rng);
+    std::vector<size_t> perm(N);
+    for (size_t i = 0; i < N; i++) perm[i] = i;
+    double best = 1e300;
+    do {
+      double sum = 0.0;
+      for (size_t i = 0; i < N; i++) sum += cost[i * N + perm[i]];
+      best = std::min(best, sum);
+    } while (std::next_permutation(perm.begin(), perm.end()));
+    const std::vector<size_t> col = hearth::min_cost_assignment(cost, N);
+    std::vector<size_t> sorted(col);
+    std::sort(sorted.begin(), sorted.end());
+    for (size_t i = 0; i < N; i++) EXPECT_EQ(sorted[i], i);  // a permutation
+    double got = 0.0;
+    for (size_t i = 0; i < N; i++) got += cost[i * N + col[i]];
+    EXPECT_NEAR(got, best, 1e-12);
+  }
+}
+
+TEST(Assignment, ShiftedPointsFindTheirPartners) {
+  // points on a line, the second set shifted by less than half the spacing
+  const size_t N = 20;
+  std::vector<double> cost(N * N);
+  for (size_t i = 0; i < N; i++)
+    for (size_t j = 0; j < N; j++) {
+      const double d = (double(i) + 0.3) - double((j * 7) % N);
+      cost[i * N + j] = d * d;
+    }
+  const std::vector<size_t> col = hearth::min_cost_assignment(cost, N);
+  for (size_t i = 0; i < N; i++) EXPECT_EQ((col[i] * 7) % N, i);
+}

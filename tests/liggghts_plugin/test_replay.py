@@ -199,7 +199,7 @@ def test_cyclic_replay_follows_a_steady_bed_and_takes_new_loss(tmp_path):
     alpha_A = 0.05
     S = 20010                    # long settling: the squeezed bed slides onto the floor
     deck = bed_deck(tmp_path, wiggle=False, settle_steps=S - 10) + f"""
-fix heat all heat/shells {HEAT} every 10 record rec {S} {S + 500}
+fix heat all heat/shells {HEAT} every 10 record rec {S} {S + 500} record_positions 10
 fix heat_loss all heat/shells {HEAT} every 10 heat_loss {alpha_A} {p.AMBIENT_TEMPERATURE} export_temp no record loss {S} {S + 500}
 run 0
 # one hot particle: heat also flows between the particles
@@ -212,9 +212,10 @@ run 2000
     run = run_deck(deck, tmp_path)
     assert run.returncode == 0, run.output
     for prefix, fix_id, extra in (("rec", "heat", []),
+                                  ("rec", "heat", ["--stitch", "yes"]),   # at rest: identity
                                   ("loss", "heat_loss",
                                    ["--alpha-A", alpha_A, "--ambient", p.AMBIENT_TEMPERATURE])):
-        out = tmp_path / f"replay_{prefix}"
+        out = tmp_path / f"replay_{prefix}_{len(extra)}"
         (out / "dump").mkdir(parents=True)
         res = replay("--contacts", tmp_path / "rec.contacts", "--state",
                      tmp_path / f"{prefix}.end.state", "--until", S + 1990, "--out", out,
