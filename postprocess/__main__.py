@@ -286,6 +286,13 @@ def cmd_report(a) -> int:
             f"stored {bal['E_stored_J']:.4g} J, closure {bal['closure_relative']:.2e} (relative), "
             f"gas share of wall heat {100 * bal['gas_share_of_wall_heat']:.2f} %",
             "figures: mean_temperature.png, distributions.png, rfsa.png, topview_final.png"]
+    replay = params.get("replay")
+    if replay:
+        start, end = replay["window"]
+        text.insert(2, f"fully coupled to {end * dt / 60:.2f} min (steady after revolution "
+                       f"{replay['steady_revolution']}, window of revolutions "
+                       f"{round(start * dt / period)}-{round(end * dt / period)}), then replayed "
+                       f"({replay.get('assignment', 'own')} assignment)")
     (run / "summary.txt").write_text("\n".join(text) + "\n")
     print("\n".join(text))
     return 0
