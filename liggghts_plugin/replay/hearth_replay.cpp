@@ -37,6 +37,7 @@ struct Options {
   std::string match_state;  // non-empty: rank-matched places at each window start
   std::string match_on = "surface";
   bool stitch = false;
+  long long cycle = 1;      // how many of the last --contacts files form the window
   bool have_alpha = false, have_ambient = false, have_lambda_gas = false;
   double alpha_A = 0.0, T_ambient = 0.0, lambda_gas = 0.0;
   std::string conductance, pp;
@@ -47,6 +48,7 @@ const char kUsage[] =
     "  --contacts FILE      PREFIX.contacts written by fix heat/shells ... record;\n"
     "                       repeat for consecutive recordings: all but the last are\n"
     "                       played once, the last (the window) cyclically\n"
+    "  --cycle N            the last N --contacts files form the window (default 1)\n"
     "  --state FILE         shell state to start from (PREFIX.start.state or .end.state)\n"
     "  --until STEP         last time step to reach (> the state's step)\n"
     "  --out DIR            dumps go to DIR/dump/particles.<step>.txt\n"
@@ -69,7 +71,9 @@ const char kUsage[] =
     "                       must start at or before the window)\n"
     "  --match-on surface|mean   rank by surface or volume-mean temperature (surface)\n"
     "  --stitch yes         at every window start each particle continues along the\n"
-    "                       recorded trajectory that starts nearest to where it is\n";
+    "                       recorded trajectory that starts nearest to where it is;\n"
+    "                       with --match: nearest in place (diameters) and in\n"
+    "                       temperature (standard deviations) together\n";
 
 [[noreturn]] void usage_error(const std::string &what) {
   std::fprintf(stderr, "hearth-replay: error: %s\n%s", what.c_str(), kUsage);
@@ -115,6 +119,7 @@ Options parse(int argc, char **argv) {
     else if (key == "--ledger-every") o.ledger_every = steps("--ledger-every", v, 1);
     else if (key == "--progress-every") o.progress_every = steps("--progress-every", v, 1);
     else if (key == "--mix") o.mix_seed = steps("--mix", v, 0);
+    else if (key == "--cycle") o.cycle = steps("--cycle", v, 1);
     else if (key == "--match") o.match_state = v;
     else if (key == "--stitch") {
       if (std::string(v) != "yes") usage_error(std::string("--stitch takes yes, got '") + v + "'");
@@ -151,7 +156,8 @@ Options parse(int argc, char **argv) {
   if (o.out.empty()) usage_error("--out is required");
   if (o.until < 0) usage_error("--until is required");
   if (o.ledger.empty()) o.ledger = o.out + "/ledger.replay.txt";
-  if (o.mix_seed >= 0 && !o.match_state.empty()) usage_error("--mix and --match exclude each other");
+  if (o.mix_seed >= 0 && (!o.match_state.empty() || o.stitch))
+    usage_error("--mix excludes --match and --stitch");
   return o;
 }
 
@@ -166,7 +172,10 @@ struct Window {
 };
 
 // Consecutive recordings of the same particles; the last one is the window.
-Window read_window(const std::vector<std::string> &paths) {
+Window read_window(const std::vector<std::string> &paths, size_t cycled) {
+  if (cycled < 1 || cycled > paths.size())
+    usage_error("--cycle must be between 1 and the number of --contacts files (" +
+                std::to_string(paths.size()) + "), got " + std::to_string(cycled));
   Window w;
   const hearth::ContactFrame *last = NULL;
   for (size_t k = 0; k < paths.size(); k++) {
@@ -184,11 +193,13 @@ Window read_window(const std::vector<std::string> &paths) {
         throw RecordError(paths[k] + ": starts at step " + std::to_string(h.window_start_step) +
                           ", the recording before ends at " + std::to_string(last->step));
     }
-    w.cycle_begin = w.frames.size();
-    w.start = h.window_start_step;
+    if (k + cycled == paths.size()) {
+      w.cycle_begin = w.frames.size();      // the first of the cycled recordings
+      w.start = h.window_start_step;
+    }
     hearth::ContactFrame fr;
     const size_t natoms = h.particles.size();
-    long long prev = w.start;
+    long long prev = h.window_start_step;
     const size_t before = w.frames.size();
     while (hearth::read_frame(f, natoms, fr)) {
       if (fr.step <= prev) throw RecordError(paths[k] + ": frames out of order");
@@ -301,7 +312,12 @@ class Replay {
     check_alike("--mix");
     rng_.seed(seed);
     mixing_ = true;
-    if (at_cycle_start()) permute();  // starting a cycle: the first one is mixed too
+  }
+
+  // After the enable_* calls: a replay that starts at a window's end
+  // re-assigns the particles before its first cycle.
+  void begin() {
+    if (at_cycle_start() && (mixing_ || matching_ || stitching_)) permute();
   }
 
   // Stitching: at every window start the particle in slot i continues as
@@ -325,11 +341,12 @@ class Replay {
           const double d = last.x[3 * i + c] - first->x[3 * j + c];
           d2 += d * d;
         }
-        cost[i * N + j] = d2;
+        const double d = 2.0 * w_.header.particles[j].radius;  // one diameter
+        cost[i * N + j] = d2 / (d * d);
       }
+    stitch_cost_ = cost;
     stitch_ = hearth::min_cost_assignment(cost, N);
     stitching_ = true;
-    if (at_cycle_start()) permute();
   }
 
   // At the end of a cycle (the window begins again with the next update)?
@@ -354,7 +371,6 @@ class Replay {
     if (start->tags.size() != N || start->nshells != n_)
       throw RecordError("--match: the state does not belong to this recording");
     rank_slots(start->T);
-    if (at_cycle_start()) permute();
   }
   const hearth::EnergyLedger &ledger() const { return ledger_; }
 
@@ -490,11 +506,23 @@ class Replay {
     return key;
   }
 
+  // Keys standardised to mean 0, standard deviation 1 (all equal: 0).
+  static std::vector<double> standardised(std::vector<double> key) {
+    double mean = 0.0, var = 0.0;
+    for (size_t i = 0; i < key.size(); i++) mean += key[i];
+    mean /= key.size();
+    for (size_t i = 0; i < key.size(); i++) var += (key[i] - mean) * (key[i] - mean);
+    const double sd = std::sqrt(var / key.size());
+    for (size_t i = 0; i < key.size(); i++) key[i] = sd > 0.0 ? (key[i] - mean) / sd : 0.0;
+    return key;
+  }
+
   void rank_slots(const std::vector<double> &T) {
     const size_t N = tag_in_slot_.size();
     slot_rank_order_.resize(N);
     for (size_t i = 0; i < N; i++) slot_rank_order_[i] = i;
     const std::vector<double> key = rank_keys(T);
+    slot_start_z_ = standardised(key);
     std::stable_sort(slot_rank_order_.begin(), slot_rank_order_.end(),
                      [&](size_t a, size_t b) { return key[a] > key[b]; });
   }
@@ -507,6 +535,16 @@ class Replay {
     for (size_t i = 0; i < N; i++) perm[i] = i;
     if (mixing_) {
       std::shuffle(perm.begin(), perm.end(), rng_);
+    } else if (stitching_ && matching_) {
+      // where it is and how hot it is (standardised), one diameter ~ one sigma
+      const std::vector<double> z = standardised(rank_keys(T_));
+      std::vector<double> cost(stitch_cost_);
+      for (size_t i = 0; i < N; i++)
+        for (size_t j = 0; j < N; j++) {
+          const double dz = z[i] - slot_start_z_[j];
+          cost[i * N + j] += dz * dz;
+        }
+      perm = hearth::min_cost_assignment(cost, N);
     } else if (stitching_) {
       perm = stitch_;
     } else {
@@ -551,6 +589,8 @@ class Replay {
   std::vector<int32_t> tag_in_slot_;  // which particle replays slot i's history
   bool mixing_ = false, matching_ = false, stitching_ = false;
   std::vector<size_t> stitch_;
+  std::vector<double> stitch_cost_;   // (distance / diameter)^2, slot end -> slot start
+  std::vector<double> slot_start_z_;  // standardised match keys at the window's start
   MatchKey match_key_ = SURFACE;
   std::vector<size_t> slot_rank_order_;  // slots by recorded start temperature, hottest first
   std::mt19937_64 rng_;
@@ -574,7 +614,7 @@ void write_ledger_row(FILE *fp, long long step, double timestep, double T_mean,
 int main(int argc, char **argv) {
   const Options o = parse(argc, argv);
   try {
-    const Window w = read_window(o.contacts);
+    const Window w = read_window(o.contacts, static_cast<size_t>(o.cycle));
     const hearth::ShellState state = hearth::read_state(o.state);
     hearth::ThermalModel model = w.header.model;
     if (o.have_alpha) model.alpha_A = o.alpha_A;
@@ -601,6 +641,7 @@ int main(int argc, char **argv) {
       const hearth::ShellState start = hearth::read_state(o.match_state);
       replay.enable_matching(&start);
     }
+    replay.begin();
     const long long window = w.end - w.start;
     const long long ledger_every = o.ledger_every > 0 ? o.ledger_every : window;
     const long long progress_every = o.progress_every > 0 ? o.progress_every : window;
