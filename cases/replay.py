@@ -12,13 +12,15 @@
    time by replaying that window cyclically, with the same thermal step and
    energy ledger, and writes dumps and ledger rows in the deck's format.
    ``--replay-assignment`` says which recorded history a particle follows in
-   each cycle: ``stitched`` (default) continues every particle at a window
-   start along the recorded trajectory that starts nearest to where it ends
-   (the arm is where it was: whole revolutions), one fixed least-squares
-   assignment; ``matched`` re-assigns by surface-temperature rank; ``own``
+   each cycle: ``matched`` (default) re-assigns them at every window start by
+   surface-temperature rank, the k-th hottest continuing as the k-th hottest
+   of the window's start did; ``stitched`` continues every particle along the
+   recorded trajectory that starts nearest to where it ends (the arm is where
+   it was: whole revolutions), one fixed least-squares assignment; ``own``
    keeps each particle's own history (it then repeats its window exposure
    forever and sigma grows too large); ``mixed`` assigns at random (sigma too
-   small).
+   small).  Measured against coupled runs in cases/VALIDATION.md: matched has
+   the smallest worst case over 0, 45 and 90 degrees.
 """
 from __future__ import annotations
 
@@ -47,7 +49,7 @@ def steps_per_revolution(params: dict) -> int:
 #: (hearth-replay; measured in cases/VALIDATION.md): "stitched" along the
 #: trajectory that starts nearest to where the particle is, "matched" by
 #: surface-temperature rank, "own" each its own, "mixed" at random.
-ASSIGNMENTS = ("stitched", "matched", "own", "mixed")
+ASSIGNMENTS = ("matched", "stitched", "own", "mixed")
 MIX_SEED = 12345
 
 

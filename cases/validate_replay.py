@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from cases import parameters as p
-from cases.replay import assignment_options
+from cases.replay import ASSIGNMENTS, assignment_options
 from postprocess.dumps import read_dump
 from postprocess.summary import dump_files
 
@@ -35,7 +35,7 @@ DEFAULT_OUT = REPO / "results" / "replay_validation"
 #: 0.3 K: the agreement asked of the replay (issue #6) at every output time.
 TOLERANCE_K = 0.3
 #: The replayed run uses the default assignment; these are replayed besides.
-OTHER_ASSIGNMENTS = ("matched", "own", "mixed")
+OTHER_ASSIGNMENTS = ("stitched", "own", "mixed")
 
 
 def _cases_run(*args: str) -> None:
@@ -104,6 +104,58 @@ def run_angle(args) -> None:
     print(f"window {info['window']} (steady: {info['steady']})")
 
 
+def extend(args) -> None:
+    """A longer window for the same angle: the replayed run's coupled deck goes
+    on for --revolutions more from its window's end, recorded (betaA_longer),
+    and the window plus that recording is replayed cyclically with every
+    assignment (betaA_longer_<assignment>), from the state at its end."""
+    from cases import run as runner
+    from cases.replay import steps_per_revolution
+    base = Path(args.out)
+    src = base / f"beta{args.angle:g}_replay"
+    dst = base / f"beta{args.angle:g}_longer"
+    params = json.loads((src / "params.json").read_text())
+    start, end = params["replay"]["window"]
+    new_end = end + args.revolutions * steps_per_revolution(params)
+    if dst.exists():
+        shutil.rmtree(dst)
+    dst.mkdir(parents=True)
+    for sub in ("geometry", "restart"):
+        shutil.copytree(src / sub, dst / sub)
+    for f in ("bed.in", "materials.in"):
+        shutil.copy(src / f, dst / f)
+    for sub in ("dump", "vtk", "replay"):
+        (dst / sub).mkdir()
+    info = dict(params["replay"], window=[start, new_end],
+                window_revolutions=params["replay"]["window_revolutions"] + args.revolutions)
+    longer = dict(params, case=dst.name, replay=info)
+    (dst / "params.json").write_text(json.dumps(longer, indent=2) + "\n")
+    seg = dict(params, minutes=new_end * p.TIME_STEP / 60, restart_seconds=1e9,
+               resumed_from=str((dst / "restart" / f"hearth.{end}.restart").resolve()),
+               heat_keywords=f"record {(dst / 'replay' / 'ext').resolve()} {end} {new_end} "
+                             f"record_positions {params['every']}")
+    run_args = runner.parser().parse_args(["--angle", f"{args.angle:g}", "--quiet"])
+    rc = runner.run_liggghts(runner.command(run_args, dst.resolve(), seg), dst.resolve(),
+                             seg["minutes"], True)
+    if rc != 0 or runner.heating_end(dst / "screen.txt") != (new_end, new_end):
+        raise SystemExit(f"{dst}: the recording of the longer window failed; see log.liggghts")
+    total = round(params["minutes"] * 60 / p.TIME_STEP)
+    for assignment in ASSIGNMENTS:
+        other = base / f"{dst.name}_{assignment}"
+        if other.exists():
+            shutil.rmtree(other)
+        (other / "dump").mkdir(parents=True)
+        subprocess.run([str(REPO / "build" / "hearth-replay"),
+                        "--contacts", str(src / "replay" / "window.contacts"),
+                        "--contacts", str(dst / "replay" / "ext.contacts"), "--cycle", "2",
+                        "--state", str(dst / "replay" / "ext.end.state"), "--until", str(total),
+                        "--out", str(other), "--dump-every", str(round(params["dump_seconds"] / p.TIME_STEP)),
+                        "--ledger", str(other / "ledger.replay.txt"),
+                        *assignment_options(assignment, src / "replay" / "window")],
+                       check=True, stdout=subprocess.DEVNULL)
+        (other / "params.json").write_text(json.dumps(dict(longer, case=other.name), indent=2) + "\n")
+
+
 def _stats(run: Path, after: int) -> dict[int, tuple[float, float]]:
     out = {}
     for f in dump_files(run):
@@ -121,16 +173,18 @@ def table(base: Path) -> list[dict]:
         coupled = base / f"beta{angle}_coupled"
         if not (coupled / "summary.json").exists():
             continue
-        end = json.loads((replayed / "params.json").read_text())["replay"]["window"][1]
-        ref = _stats(coupled, end)
-        variants = [("stitched", replayed)] + [(a, base / f"beta{angle}_{a}")
+        variants = [(ASSIGNMENTS[0], replayed)] + [(a, base / f"beta{angle}_{a}")
                                                for a in OTHER_ASSIGNMENTS]
+        variants += [(a, base / f"beta{angle}_longer_{a}") for a in ASSIGNMENTS]
         for variant, run in variants:
-            if not run.exists():
+            if not (run / "params.json").exists():
                 continue
-            got = _stats(run, end)
+            info = json.loads((run / "params.json").read_text())["replay"]
+            end = info["window"][1]
+            ref, got = _stats(coupled, end), _stats(run, end)
             for step in sorted(set(ref) & set(got)):
                 rows.append({"angle_deg": float(angle), "replay": variant,
+                             "window_revolutions": info["window_revolutions"],
                              "t_s": step * p.TIME_STEP,
                              "coupled_mean_K": ref[step][0], "replay_mean_K": got[step][0],
                              "coupled_sigma_K": ref[step][1], "replay_sigma_K": got[step][1],
@@ -154,23 +208,33 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--heat-capacity-factor", type=float, default=0.05)
     r.add_argument("--dump-seconds", type=float, default=3.75)
     r.add_argument("--out", default=str(DEFAULT_OUT))
+    e = sub.add_parser("extend", help="a window longer by --revolutions, replayed with every "
+                                      "assignment (after `run` for the angle)")
+    e.add_argument("--angle", type=float, required=True)
+    e.add_argument("--revolutions", type=int, default=2)
+    e.add_argument("--out", default=str(DEFAULT_OUT))
     t = sub.add_parser("table", help="compare mean and sigma; write replay_validation.csv")
     t.add_argument("out", nargs="?", default=str(DEFAULT_OUT))
     args = ap.parse_args(argv)
     if args.command == "run":
         run_angle(args)
         return 0
+    if args.command == "extend":
+        extend(args)
+        return 0
     rows = table(Path(args.out))
     if not rows:
         print(f"{args.out}: no finished validation runs", file=sys.stderr)
         return 1
-    print(f"{'angle':>5} {'replay':>7} {'max|d mean| K':>14} {'max|d sigma| K':>15} "
+    print(f"{'angle':>5} {'window':>6} {'replay':>8} {'max|d mean| K':>14} {'max|d sigma| K':>15} "
           f"{'within ' + str(TOLERANCE_K) + ' K':>12}")
-    for (angle, variant) in sorted({(r['angle_deg'], r['replay']) for r in rows}):
-        sel = [r for r in rows if r["angle_deg"] == angle and r["replay"] == variant]
+    keys = sorted({(r["angle_deg"], r["window_revolutions"], r["replay"]) for r in rows})
+    for (angle, window, variant) in keys:
+        sel = [r for r in rows if (r["angle_deg"], r["window_revolutions"], r["replay"]) ==
+               (angle, window, variant)]
         dm = max(abs(r["d_mean_K"]) for r in sel)
         ds = max(abs(r["d_sigma_K"]) for r in sel)
-        print(f"{angle:5g} {variant:>7} {dm:14.3f} {ds:15.3f} "
+        print(f"{angle:5g} {window:6d} {variant:>8} {dm:14.3f} {ds:15.3f} "
               f"{'yes' if max(dm, ds) <= TOLERANCE_K else 'no':>12}")
     return 0
 
