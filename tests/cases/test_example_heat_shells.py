@@ -15,3 +15,5 @@ def test_example_deck_runs(tmp_path):
     assert t_full > 298.15 and t_gas > 298.15
     assert abs(closure) < 1e-6 * e_stored
     assert (tmp_path / "out" / "temperatures.dump").stat().st_size > 0
+    for name in ("window.contacts", "window.start.state", "window.end.state"):
+        assert (tmp_path / "out" / name).stat().st_size > 0
