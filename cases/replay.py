@@ -92,8 +92,7 @@ def run_replayed(args, out: Path, params: dict) -> int:
             raise runner.CaseError(f"--replay: {name} ({value} steps) must divide one revolution "
                                    f"({P} steps)")
     (out / "replay").mkdir(exist_ok=True)
-    for name in runner.RESUMED_FILES:        # --resume set them aside for a deck run
-        runner.merge_rows(out, name)
+    runner.merge_resumed(out)                # --resume set them aside for a deck run
     t0 = time.time()
 
     def segment(end_step: int, record: str | None = SEGMENT) -> int:
@@ -106,17 +105,14 @@ def run_replayed(args, out: Path, params: dict) -> int:
         first = int(restart.name.split(".")[1]) if restart else 0
         seg["resumed_from"] = str(restart) if first > 0 else None
         if seg["resumed_from"]:
-            for name in runner.RESUMED_FILES:
-                if (out / f"{name}.txt").exists():
-                    (out / f"{name}.txt").replace(out / f"{name}.before_resume.txt")
+            runner.set_aside_resumed(out)
         if record:
             name = WINDOW_PREFIX if record == WINDOW else f"replay/{record}.{first}"
             seg["heat_keywords"] = (f"record {out / name} {first} {end_step} "
                                     f"record_positions {every}")
         offset = runner.screen_size(out / "screen.txt")
         rc = runner.run_liggghts(runner.command(args, out, seg), out, seg["minutes"], args.quiet)
-        for name in runner.RESUMED_FILES:
-            runner.merge_rows(out, name)
+        runner.merge_resumed(out)
         end = runner.heating_end(out / "screen.txt", offset)
         if rc != 0 or end != (end_step, end_step):
             print(f"python -m cases.run: the coupled stage to step {end_step} failed "
@@ -137,7 +133,7 @@ def run_replayed(args, out: Path, params: dict) -> int:
             if (k + W) * P >= total:
                 _log(out, args.quiet, f"the heating ends within {k + W} revolutions: "
                                       f"fully coupled to the end")
-                return _finish(args, out, params, t0, segment(total, record=None), None)
+                return _finish(out, t0, segment(total, record=None))
             if k * P > done * P:
                 rc = segment(k * P)
                 if rc:
@@ -200,7 +196,7 @@ def run_replayed(args, out: Path, params: dict) -> int:
     params["replay"] = replay_info
     (out / "params.json").write_text(json.dumps(params, indent=2) + "\n")
     _append_replay_ledger(out, end)
-    return _finish(args, out, params, t0, 0, replay_info)
+    return _finish(out, t0, 0)
 
 
 def _append_replay_ledger(out: Path, window_end: int) -> None:
@@ -218,7 +214,7 @@ def _append_replay_ledger(out: Path, window_end: int) -> None:
     (out / "ledger.replay.txt").unlink()
 
 
-def _finish(args, out: Path, params: dict, t0: float, rc: int, replay_info) -> int:
+def _finish(out: Path, t0: float, rc: int) -> int:
     if rc:
         return rc
     from postprocess.summary import write_summary

@@ -168,10 +168,7 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
         }
     if resume:
         params["minutes"] = args.minutes          # a resumed run may also be extended
-        # fix ave/time rewrites these from the restart step on: keep the rows before
-        for name in RESUMED_FILES:
-            if (out / f"{name}.txt").exists():
-                (out / f"{name}.txt").replace(out / f"{name}.before_resume.txt")
+        set_aside_resumed(out)
     params["resumed_from"] = str(resume) if resume else None
     params_path.write_text(json.dumps(params, indent=2) + "\n")
     return out, params
@@ -280,6 +277,19 @@ def merge_rows(out: Path, name: str) -> None:
 RESUMED_FILES = ("ledger", "contact_stats")
 
 
+def set_aside_resumed(out: Path) -> None:
+    """Before a resumed deck run: keep RESUMED_FILES as NAME.before_resume.txt."""
+    for name in RESUMED_FILES:
+        if (out / f"{name}.txt").exists():
+            (out / f"{name}.txt").replace(out / f"{name}.before_resume.txt")
+
+
+def merge_resumed(out: Path) -> None:
+    """After it (or instead of it): merge_rows for every RESUMED_FILES entry."""
+    for name in RESUMED_FILES:
+        merge_rows(out, name)
+
+
 def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m cases.run", description=__doc__.splitlines()[0])
     ap.add_argument("--angle", type=float, required=True, help="blade angle beta [deg], 0..90")
@@ -363,8 +373,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"python -m cases.run: LIGGGHTS failed (exit {rc}); see {out / 'log.liggghts'}; "
               f"resume with --resume", file=sys.stderr)
         return rc
-    for name in RESUMED_FILES:
-        merge_rows(out, name)
+    merge_resumed(out)
     # LIGGGHTS ends a run stopped by SIGINT/SIGTERM without an error: check the end
     end = heating_end(out / "screen.txt", offset)
     if end is None or end[0] < end[1]:
