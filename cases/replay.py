@@ -64,6 +64,25 @@ def assignment_options(assignment: str, prefix: Path) -> list[str]:
     return []
 
 
+def replay_command(contacts: list[Path], state: Path, until: int, out: Path, *,
+                   dump_every: int, ledger: Path, options: list[str] = (), cycle: int = 1,
+                   ledger_every: int | None = None, progress_every: int | None = None) -> list[str]:
+    """The hearth-replay command line: ``contacts`` in time order (the last
+    ``cycle`` of them form the window), from ``state`` to step ``until``."""
+    cmd = [str(REPLAY)]
+    for f in contacts:
+        cmd += ["--contacts", str(f)]
+    if cycle != 1:
+        cmd += ["--cycle", str(cycle)]
+    cmd += ["--state", str(state), "--until", str(until), "--out", str(out),
+            "--dump-every", str(dump_every), "--ledger", str(ledger)]
+    if ledger_every:
+        cmd += ["--ledger-every", str(ledger_every)]
+    if progress_every:
+        cmd += ["--progress-every", str(progress_every)]
+    return cmd + list(options)
+
+
 def recordings(out: Path) -> list[Path]:
     """The contact recordings of a replayed case in time order, window last."""
     segments = sorted((out / "replay").glob(f"{SEGMENT}.*.contacts"),
@@ -177,12 +196,11 @@ def run_replayed(args, out: Path, params: dict) -> int:
     if not REPLAY.exists():
         raise runner.CaseError(f"{REPLAY} missing: run `make build`")
     dump_steps = round(params["dump_seconds"] / p.TIME_STEP)
-    cmd = [str(REPLAY), "--contacts", str(out / f"{WINDOW_PREFIX}.contacts"),
-           "--state", str(out / f"{WINDOW_PREFIX}.end.state"), "--until", str(total),
-           "--out", str(out), "--dump-every", str(dump_steps),
-           "--ledger-every", str(args.thermo_steps), "--ledger", str(out / "ledger.replay.txt"),
-           "--progress-every", str(max(P, (total - end) // 20 // P * P)),
-           *assignment_options(args.replay_assignment, out / WINDOW_PREFIX)]
+    cmd = replay_command([out / f"{WINDOW_PREFIX}.contacts"], out / f"{WINDOW_PREFIX}.end.state",
+                         total, out, dump_every=dump_steps, ledger=out / "ledger.replay.txt",
+                         ledger_every=args.thermo_steps,
+                         progress_every=max(P, (total - end) // 20 // P * P),
+                         options=assignment_options(args.replay_assignment, out / WINDOW_PREFIX))
     _log(out, args.quiet, "replaying: " + " ".join(cmd))
     t1 = time.time()
     with open(out / "replay.log", "a") as log:
@@ -264,16 +282,12 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
     total = round(params["minutes"] * 60 / p.TIME_STEP)
     dump_steps = round(params["dump_seconds"] / p.TIME_STEP)
     P = steps_per_revolution(params)
-    window = source / WINDOW_PREFIX
-    cmd = [str(REPLAY)]
-    for f in files:
-        cmd += ["--contacts", str(f)]
-    cmd += ["--state", str(first), "--until", str(total), "--out", str(out),
-            "--dump-every", str(dump_steps), "--ledger-every", str(runner.DEFAULT_THERMO_STEPS),
-            "--ledger", str(out / "ledger.txt"), "--alpha-A", str(alpha_A),
-            "--ambient", str(p.AMBIENT_TEMPERATURE),
-            "--progress-every", str(max(P, total // 20 // P * P)),
-            *assignment_options(info.get("assignment", ASSIGNMENTS[0]), Path("self"))]
+    cmd = replay_command(files, first, total, out, dump_every=dump_steps, ledger=out / "ledger.txt",
+                         ledger_every=runner.DEFAULT_THERMO_STEPS,
+                         progress_every=max(P, total // 20 // P * P),
+                         options=["--alpha-A", str(alpha_A), "--ambient", str(p.AMBIENT_TEMPERATURE),
+                                  *assignment_options(info.get("assignment", ASSIGNMENTS[0]),
+                                                      Path("self"))])
     variant = dict(params, case=out.name, mode=mode, alpha_A_W_per_K=alpha_A,
                    replay=dict(info, variant_of=str(source)))
     (out / "params.json").write_text(json.dumps(variant, indent=2) + "\n")

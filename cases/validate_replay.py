@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from cases import parameters as p
-from cases.replay import ASSIGNMENTS, assignment_options
+from cases.replay import ASSIGNMENTS, assignment_options, replay_command
 from postprocess.dumps import read_dump
 from postprocess.summary import dump_files
 
@@ -67,8 +67,10 @@ def coupled_twin(replayed: Path, coupled: Path) -> None:
     (coupled / "params.json").write_text(json.dumps(params, indent=2) + "\n")
 
 
-def other_replay(replayed: Path, assignment: str, minutes: float, dump_seconds: float) -> Path:
-    """The replayed run's window again with another assignment: NAME_<assignment>."""
+def other_replay(replayed: Path, assignment: str, minutes: float, dump_seconds: float,
+                 options: list[str] | None = None) -> Path:
+    """The replayed run's window again with another assignment, NAME_<assignment>
+    (or with the hearth-replay ``options`` given, under that name)."""
     params = json.loads((replayed / "params.json").read_text())
     total = round(minutes * 60 / p.TIME_STEP)
     other = replayed.with_name(replayed.name.replace("_replay", f"_{assignment}"))
@@ -76,11 +78,10 @@ def other_replay(replayed: Path, assignment: str, minutes: float, dump_seconds: 
         shutil.rmtree(other)
     (other / "dump").mkdir(parents=True)
     window = replayed / "replay" / "window"
-    subprocess.run([str(REPO / "build" / "hearth-replay"), "--contacts", f"{window}.contacts",
-                    "--state", f"{window}.end.state", "--until", str(total), "--out", str(other),
-                    "--dump-every", str(round(dump_seconds / p.TIME_STEP)),
-                    "--ledger", str(other / "ledger.replay.txt"),
-                    *assignment_options(assignment, window)],
+    subprocess.run(replay_command([window.with_suffix(".contacts")], window.with_suffix(".end.state"),
+                                  total, other, dump_every=round(dump_seconds / p.TIME_STEP),
+                                  ledger=other / "ledger.replay.txt",
+                                  options=options or assignment_options(assignment, window)),
                    check=True, stdout=subprocess.DEVNULL)
     (other / "params.json").write_text(json.dumps(dict(params, case=other.name), indent=2) + "\n")
     return other
@@ -102,6 +103,35 @@ def run_angle(args) -> None:
     coupled_twin(replayed, coupled)
     _cases_run(*common, "--resume", "--out", str(coupled))
     print(f"window {info['window']} (steady: {info['steady']})")
+
+
+def run_variant(args) -> None:
+    """The replayed run's window again with any hearth-replay options, as
+    betaA_<name> (compared by `table` like the assignments)."""
+    params = json.loads((Path(args.out) / f"beta{args.angle:g}_replay" / "params.json").read_text())
+    if not args.options:
+        raise SystemExit("variant: give the hearth-replay options after --")
+    other_replay(Path(args.out) / f"beta{args.angle:g}_replay", args.name, params["minutes"],
+                 params["dump_seconds"], options=args.options)
+
+
+def sister(args) -> None:
+    """A second fully coupled run from the same restart at the window's end,
+    on --mpi ranks: another domain decomposition changes the order of the
+    force sums, the mechanics diverge (they are chaotic) and the sister is
+    another realisation of the same bed.  How far two coupled runs differ is
+    the floor for any replay's agreement with one of them."""
+    base = Path(args.out)
+    name = f"beta{args.angle:g}"
+    replayed, twin = base / f"{name}_replay", base / f"{name}_sister"
+    params = json.loads((replayed / "params.json").read_text())
+    coupled_twin(replayed, twin)
+    common = ["--angle", f"{args.angle:g}", "--mode", params["mode"],
+              "--minutes", f"{params['minutes']:g}",
+              "--heat-capacity-factor", f"{params['heat_capacity_factor']:g}",
+              "--dump-seconds", f"{params['dump_seconds']:g}", "--vtk-seconds", "60",
+              "--restart-seconds", "60", "--quiet", "--mpi", str(args.mpi)]
+    _cases_run(*common, "--resume", "--out", str(twin))
 
 
 def extend(args) -> None:
@@ -145,13 +175,12 @@ def extend(args) -> None:
         if other.exists():
             shutil.rmtree(other)
         (other / "dump").mkdir(parents=True)
-        subprocess.run([str(REPO / "build" / "hearth-replay"),
-                        "--contacts", str(src / "replay" / "window.contacts"),
-                        "--contacts", str(dst / "replay" / "ext.contacts"), "--cycle", "2",
-                        "--state", str(dst / "replay" / "ext.end.state"), "--until", str(total),
-                        "--out", str(other), "--dump-every", str(round(params["dump_seconds"] / p.TIME_STEP)),
-                        "--ledger", str(other / "ledger.replay.txt"),
-                        *assignment_options(assignment, src / "replay" / "window")],
+        subprocess.run(replay_command([src / "replay" / "window.contacts",
+                                       dst / "replay" / "ext.contacts"],
+                                      dst / "replay" / "ext.end.state", total, other, cycle=2,
+                                      dump_every=round(params["dump_seconds"] / p.TIME_STEP),
+                                      ledger=other / "ledger.replay.txt",
+                                      options=assignment_options(assignment, src / "replay" / "window")),
                        check=True, stdout=subprocess.DEVNULL)
         (other / "params.json").write_text(json.dumps(dict(longer, case=other.name), indent=2) + "\n")
 
@@ -173,14 +202,22 @@ def table(base: Path) -> list[dict]:
         coupled = base / f"beta{angle}_coupled"
         if not (coupled / "summary.json").exists():
             continue
-        variants = [(ASSIGNMENTS[0], replayed)] + [(a, base / f"beta{angle}_{a}")
-                                               for a in OTHER_ASSIGNMENTS]
-        variants += [(a, base / f"beta{angle}_longer_{a}") for a in ASSIGNMENTS]
+        prefix = f"beta{angle}_"
+        variants = [(ASSIGNMENTS[0], replayed)]
+        for run in sorted(base.glob(prefix + "*")):
+            name = run.name[len(prefix):]
+            if name not in ("replay", "coupled", "longer") and (run / "params.json").exists():
+                variants.append((name.replace("longer_", ""), run))
+        window_end = json.loads((replayed / "params.json").read_text())["replay"]["window"][1]
         for variant, run in variants:
-            if not (run / "params.json").exists():
+            params = json.loads((run / "params.json").read_text())
+            if "replay" in params:
+                info = params["replay"]
+            elif (run / "summary.json").exists():          # a sister: coupled from the window's end
+                info = dict(json.loads((replayed / "params.json").read_text())["replay"])
+            else:
                 continue
-            info = json.loads((run / "params.json").read_text())["replay"]
-            end = info["window"][1]
+            end = max(info["window"][1], window_end)
             ref, got = _stats(coupled, end), _stats(run, end)
             for step in sorted(set(ref) & set(got)):
                 rows.append({"angle_deg": float(angle), "replay": variant,
@@ -213,11 +250,31 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--angle", type=float, required=True)
     e.add_argument("--revolutions", type=int, default=2)
     e.add_argument("--out", default=str(DEFAULT_OUT))
+    v = sub.add_parser("variant", help="the window replayed with other hearth-replay options, "
+                                       "e.g. variant --angle 90 --name spread0.5 -- --stitch yes "
+                                       "--spread 0.5")
+    v.add_argument("--angle", type=float, required=True)
+    v.add_argument("--name", required=True)
+    v.add_argument("options", nargs=argparse.REMAINDER)
+    v.add_argument("--out", default=str(DEFAULT_OUT))
+    s = sub.add_parser("sister", help="a second coupled run from the window's end on other "
+                                      "MPI ranks (after `run`): the realisations' spread")
+    s.add_argument("--angle", type=float, required=True)
+    s.add_argument("--mpi", type=int, default=2)
+    s.add_argument("--out", default=str(DEFAULT_OUT))
     t = sub.add_parser("table", help="compare mean and sigma; write replay_validation.csv")
     t.add_argument("out", nargs="?", default=str(DEFAULT_OUT))
     args = ap.parse_args(argv)
     if args.command == "run":
         run_angle(args)
+        return 0
+    if args.command == "variant":
+        if args.options[:1] == ["--"]:
+            args.options = args.options[1:]
+        run_variant(args)
+        return 0
+    if args.command == "sister":
+        sister(args)
         return 0
     if args.command == "extend":
         extend(args)

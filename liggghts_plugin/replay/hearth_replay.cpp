@@ -37,6 +37,8 @@ struct Options {
   std::string match_state;  // non-empty: rank-matched places at each window start
   std::string match_on = "surface";
   bool stitch = false;
+  double spread = 0.0;      // > 0: stochastic stitching, kernel width [diameters]
+  long long seed = 1;
   long long cycle = 1;      // how many of the last --contacts files form the window
   bool have_alpha = false, have_ambient = false, have_lambda_gas = false;
   double alpha_A = 0.0, T_ambient = 0.0, lambda_gas = 0.0;
@@ -73,7 +75,11 @@ const char kUsage[] =
     "  --stitch yes         at every window start each particle continues along the\n"
     "                       recorded trajectory that starts nearest to where it is;\n"
     "                       with --match: nearest in place (diameters) and in\n"
-    "                       temperature (standard deviations) together\n";
+    "                       temperature (standard deviations) together\n"
+    "  --spread L           with --stitch: draw the assignment anew at every window\n"
+    "                       start, slot i's particle taking slot j's history with weight\n"
+    "                       exp(-d^2/(2 L^2)), d the end-to-start distance in diameters\n"
+    "  --seed N             random seed of --spread (default 1)\n";
 
 [[noreturn]] void usage_error(const std::string &what) {
   std::fprintf(stderr, "hearth-replay: error: %s\n%s", what.c_str(), kUsage);
@@ -121,6 +127,13 @@ Options parse(int argc, char **argv) {
     else if (key == "--mix") o.mix_seed = steps("--mix", v, 0);
     else if (key == "--cycle") o.cycle = steps("--cycle", v, 1);
     else if (key == "--match") o.match_state = v;
+    else if (key == "--spread") {
+      char *end = NULL;
+      o.spread = std::strtod(v, &end);
+      if (!end || *end || !(o.spread > 0.0) || o.spread > 100.0)
+        usage_error(std::string("--spread must be a width in diameters in (0, 100], got '") + v + "'");
+    }
+    else if (key == "--seed") o.seed = steps("--seed", v, 0);
     else if (key == "--stitch") {
       if (std::string(v) != "yes") usage_error(std::string("--stitch takes yes, got '") + v + "'");
       o.stitch = true;
@@ -158,6 +171,8 @@ Options parse(int argc, char **argv) {
   if (o.ledger.empty()) o.ledger = o.out + "/ledger.replay.txt";
   if (o.mix_seed >= 0 && (!o.match_state.empty() || o.stitch))
     usage_error("--mix excludes --match and --stitch");
+  if (o.spread > 0.0 && (!o.stitch || !o.match_state.empty()))
+    usage_error("--spread needs --stitch yes and excludes --match");
   return o;
 }
 
@@ -323,8 +338,12 @@ class Replay {
   // Stitching: at every window start the particle in slot i continues as
   // the slot whose recorded trajectory starts nearest to where slot i ends
   // (the arm is back where it was): one fixed assignment, least total
-  // squared distance between the window's last and first positions.
-  void enable_stitching() {
+  // squared distance between the window's last and first positions.  With
+  // spread L > 0 [diameters] a new assignment is drawn at every window start
+  // instead, slot j following slot i with weight exp(-d_ij^2 / (2 L^2)).
+  void enable_stitching(double spread, unsigned long long seed) {
+    spread_ = spread;
+    rng_.seed(seed);
     check_alike("--stitch");
     const hearth::ContactFrame &last = w_.frames.back();
     const hearth::ContactFrame *first = NULL;
@@ -545,6 +564,13 @@ class Replay {
           cost[i * N + j] += dz * dz;
         }
       perm = hearth::min_cost_assignment(cost, N);
+    } else if (stitching_ && spread_ > 0.0) {
+      // perturb-and-MAP: a sample of P(i -> j) ~ exp(-d_ij^2 / (2 L^2)) among permutations
+      std::vector<double> cost(stitch_cost_);
+      std::uniform_real_distribution<double> U(1e-300, 1.0);
+      const double s = 0.5 / (spread_ * spread_);
+      for (size_t k = 0; k < cost.size(); k++) cost[k] = s * cost[k] + std::log(-std::log(U(rng_)));
+      perm = hearth::min_cost_assignment(cost, N);
     } else if (stitching_) {
       perm = stitch_;
     } else {
@@ -588,6 +614,7 @@ class Replay {
   const hearth::ContactFrame *last_positions_;
   std::vector<int32_t> tag_in_slot_;  // which particle replays slot i's history
   bool mixing_ = false, matching_ = false, stitching_ = false;
+  double spread_ = 0.0;               // stochastic stitching's kernel width [diameters]
   std::vector<size_t> stitch_;
   std::vector<double> stitch_cost_;   // (distance / diameter)^2, slot end -> slot start
   std::vector<double> slot_start_z_;  // standardised match keys at the window's start
@@ -634,7 +661,7 @@ int main(int argc, char **argv) {
     Replay replay(w, model, state);
     if (o.mix_seed >= 0) replay.enable_mixing(static_cast<unsigned long long>(o.mix_seed));
     replay.set_match_key(o.match_on == "mean" ? Replay::MEAN : Replay::SURFACE);
-    if (o.stitch) replay.enable_stitching();
+    if (o.stitch) replay.enable_stitching(o.spread, static_cast<unsigned long long>(o.seed));
     if (o.match_state == "self") {
       replay.enable_matching(NULL);
     } else if (!o.match_state.empty()) {

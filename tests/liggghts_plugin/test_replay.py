@@ -213,6 +213,8 @@ run 2000
     assert run.returncode == 0, run.output
     for prefix, fix_id, extra in (("rec", "heat", []),
                                   ("rec", "heat", ["--stitch", "yes"]),   # at rest: identity
+                                  # drawn anew per cycle, but 0.01 diameters: still the identity
+                                  ("rec", "heat", ["--stitch", "yes", "--spread", 0.01]),
                                   ("loss", "heat_loss",
                                    ["--alpha-A", alpha_A, "--ambient", p.AMBIENT_TEMPERATURE])):
         out = tmp_path / f"replay_{prefix}_{len(extra)}"
@@ -230,6 +232,20 @@ run 2000
     _, a = frame(tmp_path / f"plain.{S + 1990}.dump", "heat")
     _, b = frame(tmp_path / f"lossy.{S + 1990}.dump", "heat_loss")
     assert np.max(np.abs(a - b)) > 0.01
+    # a kernel 100 diameters wide: the particles swap histories at random each
+    # cycle, heat content is conserved but the hot particle's shells move
+    out = tmp_path / "replay_wide"
+    (out / "dump").mkdir(parents=True)
+    res = replay("--contacts", tmp_path / "rec.contacts", "--state", tmp_path / "rec.end.state",
+                 "--until", S + 1990, "--out", out, "--dump-every", S + 1990,
+                 "--stitch", "yes", "--spread", 100, "--seed", 3)
+    assert res.returncode == 0, res.stdout + res.stderr
+    _, wide = frame(out / "dump" / f"particles.{S + 1990}.txt", "heat")
+    assert np.max(np.abs(wide - a)) > 0.1
+    assert "closure" in res.stdout
+    closure, stored = (float(x) for x in
+                       res.stdout.split("closure ")[1].split(" J stored")[0].split(" J of "))
+    assert abs(closure) < 1e-9 * max(1.0, abs(stored))
 
 
 def test_record_and_replay_errors(tmp_path):
@@ -268,4 +284,12 @@ run 200
                  tmp_path / "cut.start.state", "--until", 2000, "--out", tmp_path,
                  "--conductance", "both")
     assert res.returncode == 2 and "--conductance must be total, solid or gas, got 'both'" \
+        in res.stderr
+    res = replay("--contacts", tmp_path / "cut.contacts.part", "--state",
+                 tmp_path / "cut.start.state", "--until", 2000, "--out", tmp_path, "--spread", 1)
+    assert res.returncode == 2 and "--spread needs --stitch yes" in res.stderr
+    res = replay("--contacts", tmp_path / "cut.contacts.part", "--state",
+                 tmp_path / "cut.start.state", "--until", 2000, "--out", tmp_path,
+                 "--stitch", "yes", "--spread", "0")
+    assert res.returncode == 2 and "--spread must be a width in diameters in (0, 100], got '0'" \
         in res.stderr
