@@ -12,15 +12,17 @@
    time by replaying that window cyclically, with the same thermal step and
    energy ledger, and writes dumps and ledger rows in the deck's format.
    ``--replay-assignment`` says which recorded history a particle follows in
-   each cycle: ``matched`` (default) re-assigns them at every window start by
-   surface-temperature rank, the k-th hottest continuing as the k-th hottest
-   of the window's start did; ``stitched`` continues every particle along the
-   recorded trajectory that starts nearest to where it ends (the arm is where
-   it was: whole revolutions), one fixed least-squares assignment; ``own``
-   keeps each particle's own history (it then repeats its window exposure
-   forever and sigma grows too large); ``mixed`` assigns at random (sigma too
-   small).  Measured against coupled runs in cases/VALIDATION.md: matched has
-   the smallest worst case over 0, 45 and 90 degrees.
+   each cycle: ``spread`` (default) draws, at every window start, an
+   assignment in which the particle ending at x continues the history of a
+   particle whose recorded trajectory started near x (Gaussian kernel of
+   STITCH_SPREAD_DIAMETERS), so histories mix as the bed does and no particle
+   is locked into one exposure; ``stitched`` is the same without the draw (one
+   fixed least-squares assignment: particles in short cycles of it repeat
+   their exposure forever); ``matched`` re-assigns by surface-temperature rank
+   (the coldest particle always continues the coldest history: sigma stays
+   high at long times); ``own`` keeps each particle's own history; ``mixed``
+   assigns at random.  Measured against coupled runs, and coupled runs
+   against each other, in cases/VALIDATION.md.
 """
 from __future__ import annotations
 
@@ -47,16 +49,25 @@ def steps_per_revolution(params: dict) -> int:
 
 #: How particles are assigned to the recorded histories at each window start
 #: (hearth-replay; measured in cases/VALIDATION.md): "stitched" along the
-#: trajectory that starts nearest to where the particle is, "matched" by
-#: surface-temperature rank, "own" each its own, "mixed" at random.
-ASSIGNMENTS = ("matched", "stitched", "own", "mixed")
+#: trajectory that starts nearest to where the particle is, "spread" likewise
+#: but drawn anew each cycle from a Gaussian kernel around that place,
+#: "matched" by surface-temperature rank, "own" each its own, "mixed" at random.
+ASSIGNMENTS = ("spread", "matched", "stitched", "own", "mixed")
 MIX_SEED = 12345
+#: Kernel width of "spread" [particle diameters]: about the median distance
+#: between a particle's place at the window's end and the nearest recorded
+#: start (0.39-0.42 d measured at 0, 45, 90 deg, cases/VALIDATION.md), below
+#: which the recording cannot tell which history continues a particle.
+STITCH_SPREAD_DIAMETERS = 0.5
+SPREAD_SEED = 7
 
 
 def assignment_options(assignment: str, prefix: Path) -> list[str]:
     """hearth-replay options for an assignment of ASSIGNMENTS."""
     if assignment == "stitched":
         return ["--stitch", "yes"]
+    if assignment == "spread":
+        return ["--stitch", "yes", "--spread", str(STITCH_SPREAD_DIAMETERS), "--seed", str(SPREAD_SEED)]
     if assignment == "matched":
         return ["--match", "self" if str(prefix) == "self" else f"{prefix}.start.state"]
     if assignment == "mixed":

@@ -319,7 +319,7 @@ def parser() -> argparse.ArgumentParser:
                          "record a window, replay it for the rest (cases/replay.py)")
     ap.add_argument("--replay-assignment", default=ASSIGNMENTS[0], choices=ASSIGNMENTS,
                     help="--replay: which recorded history each particle follows per cycle "
-                         "(cases/replay.py; matched = by surface-temperature rank)")
+                         "(cases/replay.py; spread = stitched along the nearest recorded trajectory, drawn anew each cycle)")
     ap.add_argument("--window-revolutions", type=int, default=2,
                     help="--replay: revolutions of the recorded window")
     ap.add_argument("--min-revolutions", type=int, default=2,

@@ -35,7 +35,7 @@ DEFAULT_OUT = REPO / "results" / "replay_validation"
 #: 0.3 K: the agreement asked of the replay (issue #6) at every output time.
 TOLERANCE_K = 0.3
 #: The replayed run uses the default assignment; these are replayed besides.
-OTHER_ASSIGNMENTS = ("stitched", "own", "mixed")
+OTHER_ASSIGNMENTS = ASSIGNMENTS[1:]
 
 
 def _cases_run(*args: str) -> None:
@@ -203,18 +203,19 @@ def table(base: Path) -> list[dict]:
         if not (coupled / "summary.json").exists():
             continue
         prefix = f"beta{angle}_"
-        variants = [(ASSIGNMENTS[0], replayed)]
+        own_info = json.loads((replayed / "params.json").read_text())["replay"]
+        variants = [(own_info.get("assignment", "matched"), replayed)]
         for run in sorted(base.glob(prefix + "*")):
             name = run.name[len(prefix):]
             if name not in ("replay", "coupled", "longer") and (run / "params.json").exists():
                 variants.append((name.replace("longer_", ""), run))
-        window_end = json.loads((replayed / "params.json").read_text())["replay"]["window"][1]
+        window_end = own_info["window"][1]
         for variant, run in variants:
             params = json.loads((run / "params.json").read_text())
             if "replay" in params:
                 info = params["replay"]
             elif (run / "summary.json").exists():          # a sister: coupled from the window's end
-                info = dict(json.loads((replayed / "params.json").read_text())["replay"])
+                info = own_info
             else:
                 continue
             end = max(info["window"][1], window_end)
