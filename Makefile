@@ -78,11 +78,18 @@ case: setup
 # runs two angles at a time and a finished case is not run again.
 STUDY_DIR  ?= results/study
 STUDY_CASES := $(foreach m,$(MODES),$(foreach a,$(ANGLES),$(STUDY_DIR)/beta$(a)_$(m)/summary.json))
+# ... and each loss case again with the rank-matched assignment of particles to
+# recorded histories: how much sigma depends on that modelling choice
+# (cases/VALIDATION.md), about 100 s each.
+STUDY_CASES += $(foreach a,$(ANGLES),$(STUDY_DIR)/beta$(a)_loss_matched/summary.json)
 study: setup $(STUDY_CASES)
 	$(PY) -m postprocess study-table $(STUDY_DIR)
 $(STUDY_DIR)/beta%_loss/summary.json:
 	$(RUN) --angle $* --mode loss --minutes $(MINUTES) --mpi $(MPI) --quiet --replay \
 	    --out $(STUDY_DIR)/beta$*_loss $(CASE_ARGS)
+$(STUDY_DIR)/beta%_loss_matched/summary.json: $(STUDY_DIR)/beta%_loss/summary.json
+	$(PY) -m cases.replay --from $(STUDY_DIR)/beta$*_loss --mode loss --assignment matched \
+	    --quiet --out $(STUDY_DIR)/beta$*_loss_matched
 $(STUDY_DIR)/beta%_adiabatic/summary.json: $(STUDY_DIR)/beta%_loss/summary.json
 	$(PY) -m cases.replay --from $(STUDY_DIR)/beta$*_loss --mode adiabatic --quiet \
 	    --out $(STUDY_DIR)/beta$*_adiabatic

@@ -255,7 +255,7 @@ def _finish(out: Path, t0: float, rc: int) -> int:
 # ------------------------------------------------------- thermal variants
 
 def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = None,
-                   quiet: bool = False) -> int:
+                   quiet: bool = False, assignment: str | None = None) -> int:
     """Another thermal mode of a finished replayed case, from its recordings.
 
     The recordings cover the coupled phase from t = 0 (segments) and the
@@ -279,6 +279,10 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
     if not files or not all(f.exists() for f in files) or not first.exists():
         raise runner.CaseError(f"--from {source}: its recordings from t = 0 are missing "
                                f"(recorded by this version of cases/replay.py?)")
+    assignment = assignment or info.get("assignment", ASSIGNMENTS[0])
+    if assignment not in ASSIGNMENTS:
+        raise runner.CaseError(f"--assignment must be one of {', '.join(ASSIGNMENTS)}, "
+                               f"got '{assignment}'")
     if mode not in runner.MODES:
         raise runner.CaseError(f"--mode must be one of {', '.join(runner.MODES)}, got '{mode}'")
     if mode == "adiabatic":
@@ -297,10 +301,9 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
                          ledger_every=runner.DEFAULT_THERMO_STEPS,
                          progress_every=max(P, total // 20 // P * P),
                          options=["--alpha-A", str(alpha_A), "--ambient", str(p.AMBIENT_TEMPERATURE),
-                                  *assignment_options(info.get("assignment", ASSIGNMENTS[0]),
-                                                      Path("self"))])
+                                  *assignment_options(assignment, Path("self"))])
     variant = dict(params, case=out.name, mode=mode, alpha_A_W_per_K=alpha_A,
-                   replay=dict(info, variant_of=str(source)))
+                   replay=dict(info, variant_of=str(source), assignment=assignment))
     (out / "params.json").write_text(json.dumps(variant, indent=2) + "\n")
     t0 = time.time()
     with open(out / "replay.log", "w") as log:
@@ -326,11 +329,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--from", dest="source", required=True, help="finished case run with --replay")
     ap.add_argument("--mode", required=True, help="adiabatic or loss")
     ap.add_argument("--alpha-A", type=float, help="loss mode: alpha*A [W/K] (default: Table 2)")
+    ap.add_argument("--assignment", help="particles to recorded histories (default: as the "
+                                         f"source case; one of {', '.join(ASSIGNMENTS)})")
     ap.add_argument("--out", required=True, help="results directory of the variant")
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
     try:
-        return replay_variant(Path(args.source), Path(args.out), args.mode, args.alpha_A, args.quiet)
+        return replay_variant(Path(args.source), Path(args.out), args.mode, args.alpha_A,
+                              args.quiet, args.assignment)
     except CaseError as exc:
         print(f"python -m cases.replay: error: {exc}", file=sys.stderr)
         return 2

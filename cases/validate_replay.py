@@ -115,6 +115,34 @@ def run_variant(args) -> None:
                  params["dump_seconds"], options=args.options)
 
 
+def persistence(args) -> None:
+    """Floor-contact autocorrelation after 1..--revolutions revolutions for
+    the twin, the sister and every replay of one angle (after the window)."""
+    from postprocess.persistence import floor_contact_autocorrelation, heights
+    base = Path(args.out)
+    name = f"beta{args.angle:g}"
+    params = json.loads((base / f"{name}_replay" / "params.json").read_text())
+    end = params["replay"]["window"][1]
+    per_rev = params["conditions"]["rotation_period_s"] / params["dump_seconds"]
+    if abs(per_rev - round(per_rev)) > 1e-9:
+        raise SystemExit(f"persistence: dumps every {params['dump_seconds']} s do not divide "
+                         f"a revolution")
+    per_rev = round(per_rev)
+    print(f"{'run':>22}  floor-contact autocorrelation after 1..{args.revolutions} revolutions")
+    for run in sorted(base.glob(f"{name}_*")):
+        if run.name.endswith("_longer") or not (run / "dump").is_dir():
+            continue
+        z = heights(run, end)
+        if z.shape[0] <= args.revolutions * per_rev:
+            continue
+        C = floor_contact_autocorrelation(z, p.PARTICLE_DIAMETER / 2, args.revolutions * per_rev)
+        label = run.name[len(name) + 1:]
+        if label == "replay":
+            label = params["replay"].get("assignment", "matched")
+        print(f"{label:>22}  " +
+              " ".join(f"{c:5.2f}" for c in C[per_rev::per_rev]))
+
+
 def sister(args) -> None:
     """A second fully coupled run from the same restart at the window's end,
     on --mpi ranks: another domain decomposition changes the order of the
@@ -251,6 +279,11 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--angle", type=float, required=True)
     e.add_argument("--revolutions", type=int, default=2)
     e.add_argument("--out", default=str(DEFAULT_OUT))
+    c = sub.add_parser("persistence", help="floor-contact autocorrelation of every run of "
+                                           "one angle")
+    c.add_argument("--angle", type=float, required=True)
+    c.add_argument("--revolutions", type=int, default=5)
+    c.add_argument("--out", default=str(DEFAULT_OUT))
     v = sub.add_parser("variant", help="the window replayed with other hearth-replay options, "
                                        "e.g. variant --angle 90 --name spread0.5 -- --stitch yes "
                                        "--spread 0.5")
@@ -268,6 +301,9 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.command == "run":
         run_angle(args)
+        return 0
+    if args.command == "persistence":
+        persistence(args)
         return 0
     if args.command == "variant":
         if args.options[:1] == ["--"]:

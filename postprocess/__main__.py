@@ -141,15 +141,16 @@ def cmd_study_table(a) -> int:
         raise DumpFormatError(f"{a.study}: no finished cases with dumps at 10/15/30/100 min")
     out = Path(a.out or Path(a.study) / "study_table.csv")
     write_csv(out, ["angle_deg", "mode", "t_min", "mean_surface_temperature_K", "sigma_K",
-                    "paper_sigma_K", "paper_temperature_K", "replayed"],
+                    "paper_sigma_K", "paper_temperature_K", "replayed", "assignment"],
               [(r.angle_deg, r.mode, r.t_min, r.mean_surface_temperature_K, r.sigma_K,
-                r.paper_sigma_K, r.paper_temperature_K, int(r.replayed)) for r in rows])
-    print(f"{'mode':>9} {'angle':>5} {'t/min':>6} {'T_mean/K':>9} {'sigma/K':>8} "
-          f"{'paper sigma':>11} {'paper T':>8}")
+                r.paper_sigma_K, r.paper_temperature_K, int(r.replayed), r.assignment)
+               for r in rows])
+    print(f"{'mode':>9} {'assignment':>10} {'angle':>5} {'t/min':>6} {'T_mean/K':>9} "
+          f"{'sigma/K':>8} {'paper sigma':>11} {'paper T':>8}")
     for r in rows:
         ps = "" if math.isnan(r.paper_sigma_K) else f"{r.paper_sigma_K:.1f}"
         pt = "" if math.isnan(r.paper_temperature_K) else f"{r.paper_temperature_K:.2f}"
-        print(f"{r.mode:>9} {r.angle_deg:5g} {r.t_min:6g} {r.mean_surface_temperature_K:9.2f} "
+        print(f"{r.mode:>9} {r.assignment:>10} {r.angle_deg:5g} {r.t_min:6g} {r.mean_surface_temperature_K:9.2f} "
               f"{r.sigma_K:8.2f} {ps:>11} {pt:>8}")
     print(out)
     return 0

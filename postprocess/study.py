@@ -27,6 +27,7 @@ class StudyRow:
     paper_sigma_K: float          # nan where the paper gives none
     paper_temperature_K: float    # Table A2, adiabatic at 100 min; else nan
     replayed: bool                # this time lies in the replayed phase
+    assignment: str = "coupled"   # the replay's assignment of particles to histories
 
 
 def paper_sigma(angle: float, t_min: float) -> float:
@@ -50,7 +51,9 @@ def study_rows(study_dir: str | Path, times=STUDY_TIMES_MIN) -> list[StudyRow]:
             continue
         params = json.loads((run / "params.json").read_text())
         dt = params["conditions"]["time_step_s"]
-        window_end = (params.get("replay") or {}).get("window", [0, float("inf")])[1]
+        replay = params.get("replay") or {}
+        window_end = replay.get("window", [0, float("inf")])[1]
+        assignment = replay.get("assignment", "matched") if replay else "coupled"
         by_step = {int(f.name.split(".")[1]): f for f in dump_files(run)}
         for t in times:
             step = round(t * 60 / dt)
@@ -62,5 +65,5 @@ def study_rows(study_dir: str | Path, times=STUDY_TIMES_MIN) -> list[StudyRow]:
                 params["angle_deg"], params["mode"], t, float(np.mean(T)), float(np.std(T)),
                 paper_sigma(params["angle_deg"], t) if params["mode"] == "loss" else float("nan"),
                 paper_adiabatic_temperature(params["angle_deg"]) if adiabatic else float("nan"),
-                step > window_end))
-    return sorted(rows, key=lambda r: (r.mode, r.angle_deg, r.t_min))
+                step > window_end, assignment))
+    return sorted(rows, key=lambda r: (r.mode, r.assignment, r.angle_deg, r.t_min))

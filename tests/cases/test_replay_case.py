@@ -44,7 +44,7 @@ def test_stages_and_outputs(replayed):
     assert all(f.natoms == 606 for f in frames.values())
     # the replayed dumps carry positions of the recorded phase: RFSA and top
     # views work; one revolution later the blades are back, and so are the
-    # recorded places (rows), taken by particles re-assigned by temperature rank
+    # recorded places (rows), taken by particles re-assigned at the window start
     a, b = frames[3 * P + 12500], frames[4 * P + 12500]
     assert np.allclose(a["x"], b["x"]) and np.allclose(a["y"], b["y"])
     assert sorted(a["id"]) == sorted(b["id"]) and not np.array_equal(a["id"], b["id"])
@@ -116,3 +116,36 @@ def test_adiabatic_variant_from_the_recordings(replayed, tmp_path):
                           "--mode", "adiabatic", "--out", str(tmp_path / "x")],
                          cwd=REPO, capture_output=True, text=True)
     assert bad.returncode == 2 and "not a finished replayed case" in bad.stderr
+
+
+def test_loss_variant_repeats_the_case_and_other_assignments_differ(replayed, tmp_path):
+    """python -m cases.replay --mode loss: from t = 0 the recordings give the
+    case itself (same contacts, loss term and random draws); with
+    --assignment matched the replayed phase differs, the coupled one not."""
+    import subprocess
+    import sys
+    from tests.conftest import REPO
+    runs = {}
+    for assignment in (None, "matched"):
+        out = tmp_path / f"beta45_loss_{assignment}"
+        extra = ["--assignment", assignment] if assignment else []
+        proc = subprocess.run([sys.executable, "-m", "cases.replay", "--from", str(replayed),
+                               "--mode", "loss", "--out", str(out), "--quiet", *extra],
+                              cwd=REPO, capture_output=True, text=True, timeout=600)
+        assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+        runs[assignment] = out
+    assert json.loads((runs["matched"] / "params.json").read_text())["replay"]["assignment"] \
+        == "matched"
+
+    def shells(run, step):
+        f = read_dump(run / "dump" / f"particles.{step}.txt")[0].sorted_by_id()
+        return f["f_Temp"]
+    for step in (3 * P, 5 * P):                      # window's end (coupled), end (replayed)
+        assert np.max(np.abs(shells(runs[None], step) - shells(replayed, step))) < 1e-6
+    assert np.max(np.abs(shells(runs["matched"], 3 * P) - shells(replayed, 3 * P))) < 1e-6
+    assert np.max(np.abs(shells(runs["matched"], 5 * P) - shells(replayed, 5 * P))) > 1e-3
+    bad = subprocess.run([sys.executable, "-m", "cases.replay", "--from", str(replayed),
+                          "--mode", "loss", "--assignment", "nearest", "--out", str(tmp_path / "x")],
+                         cwd=REPO, capture_output=True, text=True)
+    assert bad.returncode == 2 and "--assignment must be one of spread, matched" in bad.stderr
+    assert not (tmp_path / "x").exists()

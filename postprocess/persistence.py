@@ -1,0 +1,51 @@
+"""How long a particle keeps its exposure: the autocorrelation of "touches
+the floor" over the dumps of a run (the replay validation's persistence
+measure, cases/VALIDATION.md)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from postprocess.dumps import read_dump
+from postprocess.summary import dump_files
+
+#: A sphere touches the floor when its centre is below this many radii.
+FLOOR_CONTACT_RADII = 1.2
+
+
+def heights(run: str | Path, after_step: int = -1) -> np.ndarray:
+    """Particle centre heights z [m], (dumps, particles) by particle id, of the
+    dumps after ``after_step``."""
+    rows = []
+    for f in dump_files(Path(run)):
+        if int(f.name.split(".")[1]) > after_step:
+            rows.append(read_dump(f)[0].sorted_by_id()["z"])
+    return np.array(rows)
+
+
+def floor_contact_autocorrelation(z: np.ndarray, radius: float, max_lag: int) -> np.ndarray:
+    """Autocorrelation of the floor-contact indicator at lags 0..max_lag dumps.
+
+    Parameters
+    ----------
+    z : (n_dumps, n_particles) centre heights [m], equally spaced in time.
+    radius : particle radius [m].
+    max_lag : largest lag [dumps], < n_dumps.
+
+    Returns
+    -------
+    C[k] = <a(t) a(t+k)> / <a(t)^2>, a the indicator minus each dump's
+    bed-wide mean, averaged over particles and time origins; C[0] = 1.
+    """
+    z = np.asarray(z, dtype=float)
+    if z.ndim != 2 or not 0 <= max_lag < z.shape[0]:
+        raise ValueError(f"z must be (n_dumps, n_particles) with more than max_lag = {max_lag} "
+                         f"dumps, got shape {z.shape}")
+    a = (z < FLOOR_CONTACT_RADII * radius).astype(float)
+    a -= a.mean(axis=1, keepdims=True)
+    var = float(np.mean(a * a))
+    if var == 0.0:
+        raise ValueError("no particle changes its floor contact: the autocorrelation is undefined")
+    n = z.shape[0]
+    return np.array([np.mean(a[:n - k] * a[k:]) / var for k in range(max_lag + 1)])

@@ -1,0 +1,31 @@
+"""Floor-contact autocorrelation against hand-computed series."""
+import numpy as np
+import pytest
+
+from postprocess.persistence import floor_contact_autocorrelation
+
+R = 0.01
+ON, OFF = 0.5 * R, 3 * R
+
+
+def test_periodic_and_frozen_and_alternating_beds():
+    # two particles swapping floor contact every dump: a = +-1/2, C = 1, -1, 1, ...
+    z = np.array([[ON, OFF], [OFF, ON]] * 4)
+    assert np.allclose(floor_contact_autocorrelation(z, R, 3), [1, -1, 1, -1])
+    # one particle on, one off, for ever: C = 1 at every lag
+    z = np.array([[ON, OFF]] * 6)
+    assert np.allclose(floor_contact_autocorrelation(z, R, 4), 1.0)
+    # period 3 for particle 0 against a fixed particle 1: by hand
+    z = np.array([[ON, ON], [OFF, ON], [OFF, ON]] * 3)
+    a = np.array([[0, 0], [-0.5, 0.5], [-0.5, 0.5]] * 3)
+    var = np.mean(a * a)
+    want = [np.mean(a[:9 - k] * a[k:]) / var for k in range(4)]
+    got = floor_contact_autocorrelation(z, R, 3)
+    assert np.allclose(got, want) and got[3] == pytest.approx(1.0)
+
+
+def test_bad_input_is_named():
+    with pytest.raises(ValueError, match="more than max_lag = 5"):
+        floor_contact_autocorrelation(np.zeros((3, 2)), R, 5)
+    with pytest.raises(ValueError, match="undefined"):
+        floor_contact_autocorrelation(np.full((4, 3), ON), R, 2)
