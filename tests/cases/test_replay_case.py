@@ -140,9 +140,12 @@ def test_loss_variant_repeats_the_case_and_other_assignments_differ(replayed, tm
     def shells(run, step):
         f = read_dump(run / "dump" / f"particles.{step}.txt")[0].sorted_by_id()
         return f["f_Temp"]
-    for step in (3 * P, 5 * P):                      # window's end (coupled), end (replayed)
-        assert np.max(np.abs(shells(runs[None], step) - shells(replayed, step))) < 1e-6
-    assert np.max(np.abs(shells(runs["matched"], 3 * P) - shells(replayed, 3 * P))) < 1e-6
+    # the deck's dumps carry T to 1e-3 K; the replay's to 1e-12 K
+    at_window_end = 3 * P
+    assert np.max(np.abs(shells(runs[None], at_window_end) - shells(replayed, at_window_end))) < 6e-4
+    assert np.max(np.abs(shells(runs[None], 5 * P) - shells(replayed, 5 * P))) < 1e-6
+    assert np.max(np.abs(shells(runs["matched"], at_window_end) -
+                         shells(replayed, at_window_end))) < 6e-4
     assert np.max(np.abs(shells(runs["matched"], 5 * P) - shells(replayed, 5 * P))) > 1e-3
     bad = subprocess.run([sys.executable, "-m", "cases.replay", "--from", str(replayed),
                           "--mode", "loss", "--assignment", "nearest", "--out", str(tmp_path / "x")],
