@@ -87,14 +87,21 @@ def other_replay(replayed: Path, assignment: str, minutes: float, dump_seconds: 
     return other
 
 
+def _case_args(angle: float, mode: str, minutes: float, heat_capacity_factor: float,
+               dump_seconds: float) -> list[str]:
+    """cases.run arguments shared by a validation case and its coupled runs."""
+    return ["--angle", f"{angle:g}", "--mode", mode, "--minutes", f"{minutes:g}",
+            "--heat-capacity-factor", f"{heat_capacity_factor:g}",
+            "--dump-seconds", f"{dump_seconds:g}", "--vtk-seconds", "60",
+            "--restart-seconds", "60", "--quiet"]
+
+
 def run_angle(args) -> None:
     base = Path(args.out)
     name = f"beta{args.angle:g}"
     replayed, coupled = base / f"{name}_replay", base / f"{name}_coupled"
-    common = ["--angle", f"{args.angle:g}", "--mode", args.mode, "--minutes", f"{args.minutes:g}",
-              "--heat-capacity-factor", f"{args.heat_capacity_factor:g}",
-              "--dump-seconds", f"{args.dump_seconds:g}", "--vtk-seconds", "60",
-              "--restart-seconds", "60", "--quiet"]
+    common = _case_args(args.angle, args.mode, args.minutes, args.heat_capacity_factor,
+                        args.dump_seconds)
     _cases_run(*common, "--replay", "--out", str(replayed))
     params = json.loads((replayed / "params.json").read_text())
     info = params["replay"]
@@ -109,6 +116,8 @@ def run_variant(args) -> None:
     """The replayed run's window again with any hearth-replay options, as
     betaA_<name> (compared by `table` like the assignments)."""
     params = json.loads((Path(args.out) / f"beta{args.angle:g}_replay" / "params.json").read_text())
+    if args.options[:1] == ["--"]:
+        args.options = args.options[1:]
     if not args.options:
         raise SystemExit("variant: give the hearth-replay options after --")
     other_replay(Path(args.out) / f"beta{args.angle:g}_replay", args.name, params["minutes"],
@@ -154,12 +163,9 @@ def sister(args) -> None:
     replayed, twin = base / f"{name}_replay", base / f"{name}_sister"
     params = json.loads((replayed / "params.json").read_text())
     coupled_twin(replayed, twin)
-    common = ["--angle", f"{args.angle:g}", "--mode", params["mode"],
-              "--minutes", f"{params['minutes']:g}",
-              "--heat-capacity-factor", f"{params['heat_capacity_factor']:g}",
-              "--dump-seconds", f"{params['dump_seconds']:g}", "--vtk-seconds", "60",
-              "--restart-seconds", "60", "--quiet", "--mpi", str(args.mpi)]
-    _cases_run(*common, "--resume", "--out", str(twin))
+    common = _case_args(args.angle, params["mode"], params["minutes"],
+                        params["heat_capacity_factor"], params["dump_seconds"])
+    _cases_run(*common, "--mpi", str(args.mpi), "--resume", "--out", str(twin))
 
 
 def extend(args) -> None:
@@ -238,6 +244,7 @@ def table(base: Path) -> list[dict]:
             if name not in ("replay", "coupled", "longer") and (run / "params.json").exists():
                 variants.append((name.replace("longer_", ""), run))
         window_end = own_info["window"][1]
+        coupled_stats = _stats(coupled, window_end)
         for variant, run in variants:
             params = json.loads((run / "params.json").read_text())
             if "replay" in params:
@@ -247,7 +254,8 @@ def table(base: Path) -> list[dict]:
             else:
                 continue
             end = max(info["window"][1], window_end)
-            ref, got = _stats(coupled, end), _stats(run, end)
+            ref = {k: v for k, v in coupled_stats.items() if k > end}
+            got = _stats(run, end)
             for step in sorted(set(ref) & set(got)):
                 rows.append({"angle_deg": float(angle), "replay": variant,
                              "window_revolutions": info["window_revolutions"],
@@ -267,54 +275,39 @@ def table(base: Path) -> list[dict]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cases.validate_replay", description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="command", required=True)
-    r = sub.add_parser("run", help="replayed run, its other assignments and its coupled twin, one angle")
-    r.add_argument("--angle", type=float, required=True)
+
+    def angle_command(name: str, func, help: str) -> argparse.ArgumentParser:
+        c = sub.add_parser(name, help=help)
+        c.add_argument("--angle", type=float, required=True)
+        c.add_argument("--out", default=str(DEFAULT_OUT))
+        c.set_defaults(func=func)
+        return c
+
+    r = angle_command("run", run_angle,
+                      "replayed run, its other assignments and its coupled twin, one angle")
     r.add_argument("--mode", default="loss")
     r.add_argument("--minutes", type=float, default=2.0)
     r.add_argument("--heat-capacity-factor", type=float, default=0.05)
     r.add_argument("--dump-seconds", type=float, default=3.75)
-    r.add_argument("--out", default=str(DEFAULT_OUT))
-    e = sub.add_parser("extend", help="a window longer by --revolutions, replayed with every "
-                                      "assignment (after `run` for the angle)")
-    e.add_argument("--angle", type=float, required=True)
-    e.add_argument("--revolutions", type=int, default=2)
-    e.add_argument("--out", default=str(DEFAULT_OUT))
-    c = sub.add_parser("persistence", help="floor-contact autocorrelation of every run of "
-                                           "one angle")
-    c.add_argument("--angle", type=float, required=True)
-    c.add_argument("--revolutions", type=int, default=5)
-    c.add_argument("--out", default=str(DEFAULT_OUT))
-    v = sub.add_parser("variant", help="the window replayed with other hearth-replay options, "
-                                       "e.g. variant --angle 90 --name spread0.5 -- --stitch yes "
-                                       "--spread 0.5")
-    v.add_argument("--angle", type=float, required=True)
+    angle_command("extend", extend, "a window longer by --revolutions, replayed with every "
+                                    "assignment (after `run` for the angle)"
+                  ).add_argument("--revolutions", type=int, default=2)
+    angle_command("persistence", persistence, "floor-contact autocorrelation of every run of "
+                                              "one angle"
+                  ).add_argument("--revolutions", type=int, default=5)
+    v = angle_command("variant", run_variant, "the window replayed with other hearth-replay "
+                                              "options, e.g. variant --angle 90 --name spread0.5 "
+                                              "-- --stitch yes --spread 0.5")
     v.add_argument("--name", required=True)
     v.add_argument("options", nargs=argparse.REMAINDER)
-    v.add_argument("--out", default=str(DEFAULT_OUT))
-    s = sub.add_parser("sister", help="a second coupled run from the window's end on other "
-                                      "MPI ranks (after `run`): the realisations' spread")
-    s.add_argument("--angle", type=float, required=True)
-    s.add_argument("--mpi", type=int, default=2)
-    s.add_argument("--out", default=str(DEFAULT_OUT))
+    angle_command("sister", sister, "a second coupled run from the window's end on other MPI "
+                                    "ranks (after `run`): the realisations' spread"
+                  ).add_argument("--mpi", type=int, default=2)
     t = sub.add_parser("table", help="compare mean and sigma; write replay_validation.csv")
     t.add_argument("out", nargs="?", default=str(DEFAULT_OUT))
     args = ap.parse_args(argv)
-    if args.command == "run":
-        run_angle(args)
-        return 0
-    if args.command == "persistence":
-        persistence(args)
-        return 0
-    if args.command == "variant":
-        if args.options[:1] == ["--"]:
-            args.options = args.options[1:]
-        run_variant(args)
-        return 0
-    if args.command == "sister":
-        sister(args)
-        return 0
-    if args.command == "extend":
-        extend(args)
+    if args.command != "table":
+        args.func(args)
         return 0
     rows = table(Path(args.out))
     if not rows:
