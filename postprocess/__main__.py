@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from postprocess.dumps import DumpFormatError
+from postprocess.rfsa import CameraError
 from postprocess.heat_loss import TableFormatError
 
 DEFAULT_TIMES = [10.0, 15.0, 30.0, 100.0]
@@ -85,7 +86,7 @@ def cmd_rfsa(a) -> int:
     from postprocess.rfsa import rfsa_of_run_openings
     params = json.loads((Path(a.run) / "params.json").read_text())
     period = params["conditions"]["rotation_period_s"]
-    res = rfsa_of_run_openings(a.run, (0.0, a.opening_radius), a.pixel)
+    res = rfsa_of_run_openings(a.run, (0.0, a.opening_radius), a.pixel, a.camera_height)
     base = res[0.0]
     out = Path(a.out or Path(a.run) / "rfsa.csv")
     write_csv(out, ["t_s", "revolutions", "rfsa_percent_opening_0",
@@ -100,6 +101,10 @@ def cmd_rfsa(a) -> int:
     return 0
 
 
+CAMERA_HELP = ("[m] pinhole camera this high on the rotation axis (default: straight top view); "
+               "the paper does not state where its camera is")
+
+
 def cmd_rfsa_table(a) -> int:
     from postprocess.heat_loss import TABLE_A2, read_table
     from postprocess.plots import plot_rfsa_vs_angle, write_csv
@@ -111,7 +116,8 @@ def cmd_rfsa_table(a) -> int:
             continue
         params = json.loads((run / "params.json").read_text())
         period = params["conditions"]["rotation_period_s"]
-        res = rfsa_of_run_openings(run, (0.0, a.opening_radius))
+        res = rfsa_of_run_openings(run, (0.0, a.opening_radius), camera_height=a.camera_height,
+                                   last_revolutions=a.last_revolutions)
         s0, s2 = res[0.0], res[a.opening_radius]
         m0, sd0 = s0.steady_state(a.last_revolutions, period)
         m2, sd2 = s2.steady_state(a.last_revolutions, period)
@@ -122,9 +128,9 @@ def cmd_rfsa_table(a) -> int:
     out = Path(a.out or Path(a.sweep) / "rfsa_table.csv")
     write_csv(out, ["angle_deg", "revolutions", "rfsa_percent", "sigma_percent",
                     f"rfsa_percent_opening_{a.opening_radius * 1e3:g}mm", "sigma_opening_percent",
-                    "paper_rfsa_percent"],
-              [(*r, float(paper["rfsa_percent"][np.argmin(np.abs(paper["angle_deg"] - r[0]))]))
-               for r in rows])
+                    "paper_rfsa_percent", "camera_height_m"],
+              [(*r, float(paper["rfsa_percent"][np.argmin(np.abs(paper["angle_deg"] - r[0]))]),
+                "" if a.camera_height is None else a.camera_height) for r in rows])
     ang = [r[0] for r in rows]
     plot_rfsa_vs_angle(ang, [r[2] for r in rows], [r[3] for r in rows],
                        paper["angle_deg"], paper["rfsa_percent"], out.with_name("rfsa_vs_angle.png"),
@@ -319,12 +325,14 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--opening-radius", type=float, default=0.002, help="[m]")
     p.add_argument("--pixel", type=float, default=5e-4, help="[m]")
     p.add_argument("--last-revolutions", type=float, default=5.0)
+    p.add_argument("--camera-height", type=float, help=CAMERA_HELP)
     p.add_argument("--out")
     p.set_defaults(func=cmd_rfsa)
     p = sub.add_parser("rfsa-table", help="steady-state RFSA of a sweep vs Table A2 (Fig. 4)")
     p.add_argument("sweep")
     p.add_argument("--opening-radius", type=float, default=0.002, help="[m]")
     p.add_argument("--last-revolutions", type=float, default=5.0)
+    p.add_argument("--camera-height", type=float, help=CAMERA_HELP)
     p.add_argument("--out")
     p.set_defaults(func=cmd_rfsa_table)
     p = sub.add_parser("study-table", help="T and sigma per angle/mode at 10/15/30/100 min "
@@ -362,7 +370,7 @@ def main(argv=None) -> int:
     a = parser().parse_args(argv)
     try:
         return a.func(a)
-    except (DumpFormatError, TableFormatError) as exc:
+    except (DumpFormatError, TableFormatError, CameraError) as exc:
         print(f"python -m postprocess {a.command}: error: {exc}", file=sys.stderr)
         return 2
 

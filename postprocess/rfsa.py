@@ -2,9 +2,13 @@
 
 FA is the floor area not hidden by particles or blades seen from straight
 above, FA_0 the same before the arm moves, A_fl the floor (annulus) area.
-The one free parameter of an image pipeline is the smallest gap that counts
-as free floor: ``opening_radius`` (a morphological opening of the free-floor
-mask with a disc of that radius; 0 counts every visible pixel).
+An image pipeline has two parameters the paper does not state: the smallest
+gap that counts as free floor, ``opening_radius`` (a morphological opening of
+the free-floor mask with a disc of that radius; 0 counts every visible pixel),
+and where the camera is, ``camera_height`` (a pinhole camera on the rotation
+axis; None is the straight top view, the default).  A camera at finite height
+sees every body's central projection, so taller bodies (heaps, blades, shaft)
+hide more floor than their footprint.
 """
 from __future__ import annotations
 
@@ -17,7 +21,8 @@ import numpy as np
 from scipy import ndimage
 
 from postprocess.topview import (PIXEL_SIZE, Grid, annulus_mask, disk_structure, paint_discs,
-                                 paint_stadiums)
+                                 paint_prism_shadows, paint_sphere_shadows, paint_stadiums,
+                                 projection_scale)
 
 
 @dataclass(frozen=True)
@@ -30,6 +35,9 @@ class Rig:
     blade_half_length: float               # (L - B)/2
     blade_end_radius: float                # B/2
     angular_velocity: float                # about +z; negative: clockwise from above
+    blade_bottom: float = 0.0              # blade clearance above the floor
+    blade_top: float = 0.0                 # clearance + blade height
+    shaft_top: float = 0.0                 # shaft height (0: footprints only)
 
     @classmethod
     def from_geometry_json(cls, path: str | Path, rotation_period: float) -> "Rig":
@@ -38,7 +46,8 @@ class Rig:
         return cls(g["floor_diameter"] / 2, g["shaft_diameter"] / 2,
                    tuple(d["blade_centres"]), tuple(d["blade_axis_to_trailing_end"]),
                    (g["blade_length"] - g["blade_thickness"]) / 2, g["blade_thickness"] / 2,
-                   -2 * math.pi / rotation_period)
+                   -2 * math.pi / rotation_period, g["blade_clearance"],
+                   g["blade_clearance"] + g["blade_height"], g["shaft_height"])
 
     def blades_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Blade centres (k, 2) and long-axis unit vectors (k, 2) at time t [s]."""
@@ -54,15 +63,47 @@ class Rig:
         return math.pi * (self.floor_radius ** 2 - self.shaft_radius ** 2)
 
 
+class CameraError(ValueError):
+    """A camera height the top view cannot use."""
+
+
+def check_camera_height(camera_height: float | None, rig: Rig, z=None, radius=None) -> None:
+    """Raise CameraError unless the camera is above every body it must see over."""
+    if camera_height is None:
+        return
+    top = max(rig.blade_top, rig.shaft_top)
+    if z is not None and len(z):
+        top = max(top, float(np.max(np.asarray(z) + np.asarray(radius))))
+    if not camera_height > top:
+        raise CameraError(f"camera_height must be above the highest body in view "
+                          f"({top:.3f} m: particles, blades, shaft) [m], got {camera_height}")
+
+
 def free_floor_mask(rig: Rig, t: float, x: np.ndarray, y: np.ndarray, radius: np.ndarray,
-                    pixel: float = PIXEL_SIZE, opening_radius: float = 0.0) -> tuple[np.ndarray, Grid]:
-    """Pixels of visible floor at time t (particles at x, y with radii)."""
+                    pixel: float = PIXEL_SIZE, opening_radius: float = 0.0,
+                    z: np.ndarray | None = None,
+                    camera_height: float | None = None) -> tuple[np.ndarray, Grid]:
+    """Pixels of visible floor at time t (particles at x, y, z with radii) [m].
+
+    camera_height None: straight top view (footprints); otherwise a pinhole
+    camera at (0, 0, camera_height), which needs the particle heights z.
+    """
     grid = Grid(rig.floor_radius * 1.01, pixel)
     floor = annulus_mask(grid, rig.shaft_radius, rig.floor_radius)
     covered = np.zeros_like(floor)
-    paint_discs(covered, grid, x, y, radius)
     centres, axis = rig.blades_at(t)
-    paint_stadiums(covered, grid, centres, axis, rig.blade_half_length, rig.blade_end_radius)
+    if camera_height is None:
+        paint_discs(covered, grid, x, y, radius)
+        paint_stadiums(covered, grid, centres, axis, rig.blade_half_length, rig.blade_end_radius)
+    else:
+        if z is None:
+            raise CameraError("a camera at finite height needs the particle heights z")
+        check_camera_height(camera_height, rig, z, radius)
+        paint_sphere_shadows(covered, grid, x, y, z, radius, camera_height)
+        paint_prism_shadows(covered, grid, centres, axis, rig.blade_half_length,
+                            rig.blade_end_radius, rig.blade_bottom, rig.blade_top, camera_height)
+        shaft_shadow = rig.shaft_radius * projection_scale(rig.shaft_top, camera_height)
+        covered |= annulus_mask(grid, 0.0, shaft_shadow)
     return open_gaps(floor & ~covered, pixel, opening_radius), grid
 
 
@@ -74,10 +115,11 @@ def open_gaps(free: np.ndarray, pixel: float, opening_radius: float) -> np.ndarr
 
 
 def free_area(rig: Rig, t: float, x, y, radius, pixel: float = PIXEL_SIZE,
-              opening_radius: float = 0.0) -> float:
+              opening_radius: float = 0.0, z=None, camera_height: float | None = None) -> float:
     """FA [m^2]."""
     free, grid = free_floor_mask(rig, t, np.asarray(x), np.asarray(y), np.asarray(radius),
-                                 pixel, opening_radius)
+                                 pixel, opening_radius,
+                                 None if z is None else np.asarray(z), camera_height)
     return float(free.sum()) * grid.pixel ** 2
 
 
@@ -94,6 +136,7 @@ class RfsaSeries:
     floor_area_m2: float
     opening_radius_m: float
     pixel_m: float
+    camera_height_m: float | None = None
 
     def steady_state(self, last_revolutions: float, rotation_period: float) -> tuple[float, float]:
         """Mean and standard deviation over the last revolutions [%]."""
@@ -101,11 +144,15 @@ class RfsaSeries:
         return float(np.mean(self.rfsa_percent[sel])), float(np.std(self.rfsa_percent[sel]))
 
 
-def rfsa_of_run_openings(run_dir: str | Path, openings=(0.0,),
-                         pixel: float = PIXEL_SIZE) -> dict[float, RfsaSeries]:
+def rfsa_of_run_openings(run_dir: str | Path, openings=(0.0,), pixel: float = PIXEL_SIZE,
+                         camera_height: float | None = None,
+                         last_revolutions: float | None = None) -> dict[float, RfsaSeries]:
     """RFSA of every particle dump of a run for each opening radius [m].
 
     Each dump is read and rasterised once; FA_0 is the dump at t = 0.
+    camera_height [m]: None for the straight top view, else a pinhole camera
+    on the axis (free_floor_mask).  last_revolutions: only the dumps of the
+    run's last revolutions (and the one at t = 0), for steady-state means.
     """
     from postprocess.dumps import DumpFormatError, read_dump
     from postprocess.summary import dump_files
@@ -118,12 +165,17 @@ def rfsa_of_run_openings(run_dir: str | Path, openings=(0.0,),
     files = dump_files(run_dir)
     if not files:
         raise DumpFormatError(f"{run_dir / 'dump'}: no particle dumps")
+    if last_revolutions is not None:
+        step = [int(f.name.split(".")[1]) for f in files]
+        first = step[-1] - last_revolutions * period / dt - 0.5
+        files = [files[0]] + [f for f, n in zip(files[1:], step[1:]) if n >= first]
     times, fas = [], {r: [] for r in openings}
     for f in files:
         frame = read_dump(f)[0]
         t = frame.timestep * dt
         times.append(t)
-        free, grid = free_floor_mask(rig, t, frame["x"], frame["y"], frame["radius"], pixel)
+        free, grid = free_floor_mask(rig, t, frame["x"], frame["y"], frame["radius"], pixel,
+                                     z=frame["z"], camera_height=camera_height)
         for r in openings:
             fas[r].append(float(open_gaps(free, pixel, r).sum()) * grid.pixel ** 2)
     if times[0] != 0.0:
@@ -132,11 +184,11 @@ def rfsa_of_run_openings(run_dir: str | Path, openings=(0.0,),
     for r in openings:
         fa = np.array(fas[r])
         out[r] = RfsaSeries(np.array(times), rfsa(fa, fa[0], rig.floor_area), float(fa[0]),
-                            rig.floor_area, r, pixel)
+                            rig.floor_area, r, pixel, camera_height)
     return out
 
 
-def rfsa_of_run(run_dir: str | Path, opening_radius: float = 0.0,
-                pixel: float = PIXEL_SIZE) -> RfsaSeries:
+def rfsa_of_run(run_dir: str | Path, opening_radius: float = 0.0, pixel: float = PIXEL_SIZE,
+                camera_height: float | None = None) -> RfsaSeries:
     """RFSA of every particle dump of a run at one opening radius [m]."""
-    return rfsa_of_run_openings(run_dir, (opening_radius,), pixel)[opening_radius]
+    return rfsa_of_run_openings(run_dir, (opening_radius,), pixel, camera_height)[opening_radius]

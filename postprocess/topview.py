@@ -65,3 +65,79 @@ def disk_structure(radius_px: float) -> np.ndarray:
     r = int(math.floor(radius_px))
     i = np.arange(-r, r + 1)
     return (i[None, :] ** 2 + i[:, None] ** 2) <= radius_px * radius_px
+
+
+# ------------------------------------------------- a pinhole camera on the axis
+# A camera at height H above the floor centre sees a floor point q hidden when
+# the ray from q to the camera meets a body.  The point of that ray at height z
+# lies above q * (1 - z / H), so a body's shadow is its central projection
+# from the camera onto the floor; H -> infinity is the straight top view.
+
+def projection_scale(z: float, camera_height: float) -> float:
+    """Floor-plane magnification H / (H - z) of a point at height z [m]."""
+    return camera_height / (camera_height - z)
+
+
+def paint_sphere_shadows(mask: np.ndarray, grid: Grid, x: np.ndarray, y: np.ndarray,
+                         z: np.ndarray, radius: np.ndarray, camera_height: float) -> np.ndarray:
+    """Set the floor pixels whose line of sight to a camera at (0, 0, H) meets a sphere.
+
+    A pixel centre q is hidden when the distance from the sphere centre c to
+    the line through q and the camera C is at most the radius:
+    |w|^2 |d|^2 - (w . d)^2 <= r^2 |d|^2 with w = c - q, d = C - q.
+    """
+    H = camera_height
+    c = (np.arange(grid.n) + 0.5) * grid.pixel - grid.half_width
+    for xi, yi, zi, ri in zip(x, y, z, radius):
+        # the shadow lies inside the projection of the sphere's bounding box
+        s_lo, s_hi = projection_scale(zi - ri, H), projection_scale(zi + ri, H)
+        xs = [(xi - ri) * s_lo, (xi - ri) * s_hi, (xi + ri) * s_lo, (xi + ri) * s_hi]
+        ys = [(yi - ri) * s_lo, (yi - ri) * s_hi, (yi + ri) * s_lo, (yi + ri) * s_hi]
+        i0, i1 = max(grid.index(min(xs)), 0), min(grid.index(max(xs)) + 1, grid.n)
+        j0, j1 = max(grid.index(min(ys)), 0), min(grid.index(max(ys)) + 1, grid.n)
+        if i0 >= i1 or j0 >= j1:
+            continue
+        X = c[i0:i1][None, :]
+        Y = c[j0:j1][:, None]
+        wx, wy = xi - X, yi - Y
+        d2 = X * X + Y * Y + H * H
+        wd = -wx * X - wy * Y + zi * H
+        w2 = wx * wx + wy * wy + zi * zi
+        mask[j0:j1, i0:i1] |= w2 * d2 - wd * wd <= ri * ri * d2
+    return mask
+
+
+def paint_prism_shadows(mask: np.ndarray, grid: Grid, centres: np.ndarray, axis: np.ndarray,
+                        half_length: float, radius: float, bottom: float, top: float,
+                        camera_height: float) -> np.ndarray:
+    """Set the floor pixels hidden from a camera at (0, 0, H) by vertical stadium
+    prisms (blades) from height bottom to top [m].
+
+    The shadow is the union of the cross-sections projected from every height;
+    they are painted at heights whose projections differ by at most half a pixel.
+    """
+    H = camera_height
+    reach = float(np.max(np.hypot(centres[:, 0], centres[:, 1]))) + half_length + radius \
+        if len(centres) else 0.0
+    shift = reach * (projection_scale(top, H) - projection_scale(bottom, H))
+    levels = np.linspace(bottom, top, max(2, int(math.ceil(2 * shift / grid.pixel)) + 1))
+    c = (np.arange(grid.n) + 0.5) * grid.pixel - grid.half_width
+    for (cx, cy), (ux, uy) in zip(centres, axis):
+        ext = half_length + radius
+        s_hi = projection_scale(top, H)
+        i0 = max(grid.index(min(cx - ext, (cx - ext) * s_hi)), 0)
+        i1 = min(grid.index(max(cx + ext, (cx + ext) * s_hi)) + 1, grid.n)
+        j0 = max(grid.index(min(cy - ext, (cy - ext) * s_hi)), 0)
+        j1 = min(grid.index(max(cy + ext, (cy + ext) * s_hi)) + 1, grid.n)
+        if i0 >= i1 or j0 >= j1:
+            continue
+        X = c[i0:i1][None, :]
+        Y = c[j0:j1][:, None]
+        sub = mask[j0:j1, i0:i1]
+        for zl in levels:
+            # the ray from q is at q (1 - z/H) at height z: test that point
+            f = 1.0 - zl / H
+            rx, ry = X * f - cx, Y * f - cy
+            s = np.clip(rx * ux + ry * uy, -half_length, half_length)
+            sub |= (rx - s * ux) ** 2 + (ry - s * uy) ** 2 <= radius * radius
+    return mask

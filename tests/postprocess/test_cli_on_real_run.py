@@ -122,6 +122,18 @@ def test_rfsa_table_on_a_sweep(run, tmp_path):
     assert r[0]["angle_deg"] == "45.0" and r[0]["paper_rfsa_percent"] == "16.8"
 
 
+def test_rfsa_with_a_camera(run):
+    """A camera 1 m up hides more of the packed layer than the straight view."""
+    top = cli("rfsa", run)
+    cam = cli("rfsa", run, "--camera-height", 1.0, "--out", run / "rfsa_camera.csv")
+    assert top.returncode == 0 and cam.returncode == 0, cam.stderr
+    fa0 = [float(p.stdout.split("FA_0 = ")[1].split(" %")[0]) for p in (top, cam)]
+    assert 18.0 < fa0[0] < 19.0 and fa0[1] < fa0[0] - 2.0
+    low = cli("rfsa", run, "--camera-height", 0.1)
+    assert low.returncode == 2
+    assert "camera_height must be above the highest body" in low.stderr and "got 0.1" in low.stderr
+
+
 @pytest.mark.parametrize("mutate,message", [
     (lambda d: (d / "dump" / "particles.5000.txt").write_text(
         (d / "dump" / "particles.5000.txt").read_text()[:5000]), "truncated frame"),
