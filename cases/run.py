@@ -72,6 +72,8 @@ def case_name(args: argparse.Namespace) -> str:
         name += f"_rpm{args.rpm:g}"
     if args.heat_capacity_factor != 1.0:
         name += f"_cp{args.heat_capacity_factor:g}"
+    if args.rolling_torsion == "on":
+        name += "_torsion"
     if args.replay:
         name += "_replay"
     return name
@@ -166,6 +168,9 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
                            "T_ambient_K": p.AMBIENT_TEMPERATURE,
                            "lambda_gas_W_per_mK": p.AIR_THERMAL_CONDUCTIVITY},
         }
+    if args.rolling_torsion is not None:
+        params["rolling_torsion"] = args.rolling_torsion   # a resumed run may switch it
+    params.setdefault("rolling_torsion", "off")
     if resume:
         params["minutes"] = args.minutes          # a resumed run may also be extended
         set_aside_resumed(out)
@@ -184,6 +189,7 @@ def command(args: argparse.Namespace, out: Path, params: dict) -> list[str]:
         "dump_seconds": params["dump_seconds"], "vtk_seconds": params["vtk_seconds"],
         "restart_seconds": params["restart_seconds"], "thermo_steps": args.thermo_steps,
         "rotation_period": params["conditions"]["rotation_period_s"],
+        "rolling_torsion": params.get("rolling_torsion", "off"),
     }
     if args.include:
         variables["has_extra"] = 1
@@ -334,6 +340,9 @@ def parser() -> argparse.ArgumentParser:
                     help="--replay: the same for the pair conductance (looser: particle-particle "
                          "conduction carries < 0.01 %% of the heat for POM, paper 4.2, and its "
                          "revolution means scatter more)")
+    ap.add_argument("--rolling-torsion", choices=["on", "off"],
+                    help="rolling friction also about the contact normal (eq. A8 as printed); "
+                         "default off (LIGGGHTS' cdt); on --resume: switch it from the restart on")
     ap.add_argument("--settle-time", type=float, default=0.5, help="settling with the arm at rest [s]")
     ap.add_argument("--seed", type=int, default=1, help="seed of the bed placement")
     ap.add_argument("--dump-seconds", type=float, default=60.0, help="particle dump interval [s]")

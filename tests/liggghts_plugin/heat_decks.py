@@ -68,10 +68,11 @@ def mesh_wall(name: str, stl: str, atom_type: int, temperature: float | None) ->
     return f"fix {name} all mesh/surface file {stl} type {atom_type}{temp}\n"
 
 
-def wall_gran(meshes: list[str], fix_id: str = "walls") -> str:
+def wall_gran(meshes: list[str], fix_id: str = "walls", settings: str = "") -> str:
+    """The hearth deck's wall contact model; settings (e.g. torsionTorque on) go last."""
     return (f"fix {fix_id} all wall/gran model hooke/stiffness tangential history "
             f"rolling_friction cdt mesh n_meshes {len(meshes)} meshes {' '.join(meshes)} "
-            f"absolute_damping on\n")
+            f"absolute_damping on {settings}\n")
 
 
 def shell_columns(fix_id: str, nshells: int) -> str:
