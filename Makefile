@@ -31,6 +31,8 @@ RFSA_REVOLUTIONS ?= 35
 RFSA_MINUTES = $(shell $(PY) -c "from cases.parameters import ROTATION_PERIOD as T; print($(RFSA_REVOLUTIONS)*T/60)")
 RFSA_DIR ?= results/rfsa
 RFSA_LAST ?= 5
+# empty: straight top view; a height [m]: pinhole camera on the axis (postprocess/README.md)
+RFSA_CAMERA ?=
 
 help:
 	@echo "make setup   install Debian packages, create .venv, build $(LAUNCHER)"
@@ -101,7 +103,9 @@ $(RFSA_DIR)/beta%/summary.json:
 	$(RUN) --angle $* --mode adiabatic --minutes $(RFSA_MINUTES) --mpi $(MPI) --quiet \
 	    --dump-seconds 1.875 --vtk-seconds 37.5 --restart-seconds 30 --out $(RFSA_DIR)/beta$* $(CASE_ARGS)
 rfsa-table:
-	$(PY) -m postprocess rfsa-table $(RFSA_DIR) --last-revolutions $(RFSA_LAST) --out $(RFSA_DIR)/rfsa_table.csv
+	$(PY) -m postprocess rfsa-table $(RFSA_DIR) --last-revolutions $(RFSA_LAST) \
+	    $(if $(RFSA_CAMERA),--camera-height $(RFSA_CAMERA)) \
+	    --out $(RFSA_DIR)/rfsa_table$(if $(RFSA_CAMERA),_camera$(RFSA_CAMERA)).csv
 
 # Replay vs fully coupled (scaled heat capacity), recorded in cases/VALIDATION.md.
 VALIDATION_DIR ?= results/replay_validation

@@ -133,7 +133,7 @@ def cmd_rfsa_table(a) -> int:
                 "" if a.camera_height is None else a.camera_height) for r in rows])
     ang = [r[0] for r in rows]
     plot_rfsa_vs_angle(ang, [r[2] for r in rows], [r[3] for r in rows],
-                       paper["angle_deg"], paper["rfsa_percent"], out.with_name("rfsa_vs_angle.png"),
+                       paper["angle_deg"], paper["rfsa_percent"], out.with_name(out.stem.replace("rfsa_table", "rfsa_vs_angle", 1) + ".png"),
                        [r[4] for r in rows], [r[5] for r in rows], a.opening_radius * 1e3)
     print(out)
     return 0
