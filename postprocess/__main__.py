@@ -121,14 +121,15 @@ def cmd_rfsa_table(a) -> int:
         s0, s2 = res[0.0], res[a.opening_radius]
         m0, sd0 = s0.steady_state(a.last_revolutions, period)
         m2, sd2 = s2.steady_state(a.last_revolutions, period)
-        rows.append((params["angle_deg"], s0.t_s[-1] / period, m0, sd0, m2, sd2))
+        off = s0.steady_state(a.last_revolutions, period, s0.off_floor_percent)[0]
+        rows.append((params["angle_deg"], s0.t_s[-1] / period, m0, sd0, m2, sd2, off))
     if not rows:
         raise DumpFormatError(f"{a.sweep}: no finished runs")
     paper = read_table(TABLE_A2, ["angle_deg", "rfsa_percent"])
     out = Path(a.out or Path(a.sweep) / "rfsa_table.csv")
     write_csv(out, ["angle_deg", "revolutions", "rfsa_percent", "sigma_percent",
                     f"rfsa_percent_opening_{a.opening_radius * 1e3:g}mm", "sigma_opening_percent",
-                    "paper_rfsa_percent", "camera_height_m"],
+                    "off_floor_percent", "paper_rfsa_percent", "camera_height_m"],
               [(*r, float(paper["rfsa_percent"][np.argmin(np.abs(paper["angle_deg"] - r[0]))]),
                 "" if a.camera_height is None else a.camera_height) for r in rows])
     ang = [r[0] for r in rows]

@@ -24,6 +24,15 @@ def heights(run: str | Path, after_step: int = -1) -> np.ndarray:
     return np.array(rows)
 
 
+def off_floor_percent(z: np.ndarray, radius: np.ndarray | float) -> float:
+    """Share of particles not touching the floor [%]: the bed's upper layers
+    (heaps), which hide no floor of their own in a straight top view."""
+    z = np.asarray(z, dtype=float)
+    if z.size == 0:
+        raise ValueError("off_floor_percent: no particles")
+    return 100.0 * float(np.mean(z >= FLOOR_CONTACT_RADII * np.asarray(radius, dtype=float)))
+
+
 def floor_contact_autocorrelation(z: np.ndarray, radius: float, max_lag: int) -> np.ndarray:
     """Autocorrelation of the floor-contact indicator at lags 0..max_lag dumps.
 

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 from scipy import ndimage
 
+from postprocess.persistence import off_floor_percent
 from postprocess.topview import (PIXEL_SIZE, Grid, annulus_mask, disk_structure, paint_discs,
                                  paint_prism_shadows, paint_sphere_shadows, paint_stadiums,
                                  projection_scale)
@@ -137,11 +138,15 @@ class RfsaSeries:
     opening_radius_m: float
     pixel_m: float
     camera_height_m: float | None = None
+    off_floor_percent: np.ndarray | None = None   # particles not on the floor, per dump [%]
 
-    def steady_state(self, last_revolutions: float, rotation_period: float) -> tuple[float, float]:
-        """Mean and standard deviation over the last revolutions [%]."""
+    def steady_state(self, last_revolutions: float, rotation_period: float,
+                     values: np.ndarray | None = None) -> tuple[float, float]:
+        """Mean and standard deviation over the last revolutions [%] of RFSA
+        (or of ``values``, one per dump, e.g. off_floor_percent)."""
         sel = self.t_s >= self.t_s[-1] - last_revolutions * rotation_period
-        return float(np.mean(self.rfsa_percent[sel])), float(np.std(self.rfsa_percent[sel]))
+        v = self.rfsa_percent if values is None else np.asarray(values)
+        return float(np.mean(v[sel])), float(np.std(v[sel]))
 
 
 def rfsa_of_run_openings(run_dir: str | Path, openings=(0.0,), pixel: float = PIXEL_SIZE,
@@ -169,11 +174,12 @@ def rfsa_of_run_openings(run_dir: str | Path, openings=(0.0,), pixel: float = PI
         step = [int(f.name.split(".")[1]) for f in files]
         first = step[-1] - last_revolutions * period / dt - 0.5
         files = [files[0]] + [f for f, n in zip(files[1:], step[1:]) if n >= first]
-    times, fas = [], {r: [] for r in openings}
+    times, fas, off_floor = [], {r: [] for r in openings}, []
     for f in files:
         frame = read_dump(f)[0]
         t = frame.timestep * dt
         times.append(t)
+        off_floor.append(off_floor_percent(frame["z"], frame["radius"]))
         free, grid = free_floor_mask(rig, t, frame["x"], frame["y"], frame["radius"], pixel,
                                      z=frame["z"], camera_height=camera_height)
         for r in openings:
@@ -184,7 +190,7 @@ def rfsa_of_run_openings(run_dir: str | Path, openings=(0.0,), pixel: float = PI
     for r in openings:
         fa = np.array(fas[r])
         out[r] = RfsaSeries(np.array(times), rfsa(fa, fa[0], rig.floor_area), float(fa[0]),
-                            rig.floor_area, r, pixel, camera_height)
+                            rig.floor_area, r, pixel, camera_height, np.array(off_floor))
     return out
 
 

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from postprocess.persistence import floor_contact_autocorrelation
+from postprocess.persistence import floor_contact_autocorrelation, off_floor_percent
 
 R = 0.01
 ON, OFF = 0.5 * R, 3 * R
@@ -29,3 +29,13 @@ def test_bad_input_is_named():
         floor_contact_autocorrelation(np.zeros((3, 2)), R, 5)
     with pytest.raises(ValueError, match="undefined"):
         floor_contact_autocorrelation(np.full((4, 3), ON), R, 2)
+
+
+def test_off_floor_percent_counts_the_upper_layers():
+    r = 0.01
+    # on the floor (z = r, slightly pressed), in a hollow of three (2.63 r), on a blade edge
+    z = np.array([r, 0.99995 * r, 2.633 * r, 1.9 * r, r])
+    assert off_floor_percent(z, r) == pytest.approx(40.0)
+    assert off_floor_percent(z, np.full(5, r)) == pytest.approx(40.0)
+    with pytest.raises(ValueError, match="no particles"):
+        off_floor_percent(np.array([]), r)
