@@ -18,6 +18,7 @@ import pytest
 
 from geometry.build import build_rig
 from geometry.rig import RigParameters
+from postprocess.dumps import read_dump
 from tests.conftest import REPO
 
 DATA = REPO / "tests" / "data" / "run_beta45"
@@ -120,6 +121,13 @@ def test_rfsa_table_on_a_sweep(run, tmp_path):
     assert proc.returncode == 0, proc.stderr
     r = rows(sweep / "rfsa_table.csv")
     assert r[0]["angle_deg"] == "45.0" and r[0]["paper_rfsa_percent"] == "16.8"
+    # the arm's first push lifts a few spheres: count them from the dumps here
+    # (all dumps: 0.05 revolutions reach back past t = 0)
+    off = [100 * np.mean(read_dump(f)[0]["z"] > 1.2 * 0.01)
+           for f in (run / "dump").glob("particles.*.txt")]
+    assert float(r[0]["off_floor_percent"]) == pytest.approx(np.mean(off), abs=1e-9)
+    assert 0 < np.mean(off) < 5
+    assert r[0]["camera_height_m"] == ""
 
 
 def test_rfsa_with_a_camera(run):
