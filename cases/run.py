@@ -179,6 +179,16 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
     return out, params
 
 
+def deck_copy(out: Path) -> Path:
+    """The deck a run reads: a copy in its case directory.  LIGGGHTS reads its
+    input file line by line as it goes, so an edit of cases/hearth/in.hearth
+    while a case runs would derail that case after its `run` command; the copy
+    also keeps the deck that made the results."""
+    dst = out / DECK.name
+    shutil.copyfile(DECK, dst)
+    return dst
+
+
 def command(args: argparse.Namespace, out: Path, params: dict) -> list[str]:
     variables = {
         "cases": CASES, "geom": out / "geometry", "bed": out / "bed.in", "out": out,
@@ -200,7 +210,8 @@ def command(args: argparse.Namespace, out: Path, params: dict) -> list[str]:
     if resume:
         variables["resuming"] = 1
         variables["resume"] = resume
-    cmd = [str(LAUNCHER), "-in", str(DECK), "-log", str(out / "log.liggghts"), "-echo", "none"]
+    cmd = [str(LAUNCHER), "-in", str(deck_copy(out)), "-log", str(out / "log.liggghts"),
+           "-echo", "none"]
     for k, v in variables.items():
         cmd += ["-var", k, str(v)]
     if args.mpi > 1:

@@ -57,6 +57,12 @@ def test_outputs_complete(short_case):
         {p.name for p in (short_case / "vtk").glob("particles_*.vtk")}
     assert list((short_case / "vtk").glob("mesh_*.vtk"))
     assert (short_case / "geometry" / "geometry.json").exists()
+    # the run read its own copy of the deck, so editing the source cannot derail it
+    assert (short_case / "in.hearth").read_text() == (REPO / "cases/hearth/in.hearth").read_text()
+    from cases import run as runner
+    args = runner.parser().parse_args(["--angle", "45", "--out", str(short_case)])
+    cmd = runner.command(args, short_case, json.loads((short_case / "params.json").read_text()))
+    assert cmd[cmd.index("-in") + 1] == str(short_case / "in.hearth")
 
 
 def test_resume_continues_from_restart(short_case, tmp_path):
