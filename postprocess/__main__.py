@@ -135,7 +135,8 @@ def cmd_rfsa_table(a) -> int:
     ang = [r[0] for r in rows]
     plot_rfsa_vs_angle(ang, [r[2] for r in rows], [r[3] for r in rows],
                        paper["angle_deg"], paper["rfsa_percent"], out.with_name(out.stem.replace("rfsa_table", "rfsa_vs_angle", 1) + ".png"),
-                       [r[4] for r in rows], [r[5] for r in rows], a.opening_radius * 1e3)
+                       [r[4] for r in rows], [r[5] for r in rows], a.opening_radius * 1e3,
+                       a.camera_height)
     print(out)
     return 0
 

@@ -81,8 +81,10 @@ def plot_rfsa_series(t_s: np.ndarray, rfsa: dict[str, np.ndarray], png: Path,
 
 
 def plot_rfsa_vs_angle(angles, simulated, spread, paper_angles, paper_rfsa, png: Path,
-                       opened=None, opened_spread=None, opening_mm: float = 2.0) -> Path:
-    """Fig. 4 style: steady-state RFSA against the blade angle."""
+                       opened=None, opened_spread=None, opening_mm: float = 2.0,
+                       camera_height: float | None = None) -> Path:
+    """Fig. 4 style: steady-state RFSA against the blade angle (camera_height [m]:
+    the pinhole camera the top view was read with, None for the straight view)."""
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(paper_angles, paper_rfsa, "k--o", label="paper, Table A2 (DEM)")
     ax.errorbar(angles, simulated, yerr=spread, fmt="s-", color="C0", capsize=3,
@@ -92,7 +94,9 @@ def plot_rfsa_vs_angle(angles, simulated, spread, paper_angles, paper_rfsa, png:
                     label=f"this project, opening {opening_mm:g} mm")
     ax.set_xlabel("blade angle β [°]")
     ax.set_ylabel("RFSA [%]")
-    ax.legend()
+    ax.set_title("straight top view" if camera_height is None else
+                 f"camera {camera_height:g} m above the floor", fontsize=10)
+    ax.legend(loc="upper left", fontsize=8)
     ax.grid(alpha=0.3)
     return save_figure(fig, png, ["angle_deg", "rfsa_percent", "rfsa_sigma_percent"],
               zip(angles, simulated, spread))
