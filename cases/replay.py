@@ -35,6 +35,7 @@ from pathlib import Path
 
 from cases import parameters as p
 from postprocess.contact_stats import read_contact_stats, revolution_means, steady_state
+from postprocess.summary import file_step
 
 REPO = Path(__file__).resolve().parents[1]
 REPLAY = REPO / "build" / "hearth-replay"
@@ -97,7 +98,7 @@ def replay_command(contacts: list[Path], state: Path, until: int, out: Path, *,
 def recordings(out: Path) -> list[Path]:
     """The contact recordings of a replayed case in time order, window last."""
     segments = sorted((out / "replay").glob(f"{SEGMENT}.*.contacts"),
-                      key=lambda f: int(f.name.split(".")[1]))
+                      key=file_step)
     return segments + [out / f"{WINDOW_PREFIX}.contacts"]
 
 
@@ -132,7 +133,7 @@ def run_replayed(args, out: Path, params: dict) -> int:
         seg = dict(params, minutes=end_step * p.TIME_STEP / 60,
                    restart_seconds=2 * params["minutes"] * 60)
         restart = runner.latest_restart(out)
-        first = int(restart.name.split(".")[1]) if restart else 0
+        first = file_step(restart) if restart else 0
         seg["resumed_from"] = str(restart) if first > 0 else None
         if seg["resumed_from"]:
             runner.set_aside_resumed(out)
@@ -156,7 +157,7 @@ def run_replayed(args, out: Path, params: dict) -> int:
     if not (args.resume and all(f.exists() for f in window_files) and replay_info.get("window")):
         # -------------------------------------------- 1. until steady
         restart = runner.latest_restart(out) if args.resume else None
-        done = int(restart.name.split(".")[1]) // P if restart else 0
+        done = file_step(restart) // P if restart else 0
         k = max(args.min_revolutions, done)
         verdict = None
         while True:

@@ -28,7 +28,7 @@ import numpy as np
 from cases import parameters as p
 from cases.replay import ASSIGNMENTS, assignment_options, replay_command
 from postprocess.dumps import read_dump
-from postprocess.summary import dump_files
+from postprocess.summary import dump_files, file_step
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_OUT = REPO / "results" / "replay_validation"
@@ -52,10 +52,10 @@ def coupled_twin(replayed: Path, coupled: Path) -> None:
         shutil.rmtree(coupled)
     shutil.copytree(replayed, coupled, ignore=shutil.ignore_patterns("window.contacts"))
     for f in dump_files(coupled):
-        if int(f.name.split(".")[1]) > end:
+        if file_step(f) > end:
             f.unlink()
     for f in (coupled / "restart").glob("hearth.*.restart"):
-        if int(f.name.split(".")[1]) > end:
+        if file_step(f) > end:
             f.unlink()
     lines = (coupled / "ledger.txt").read_text().splitlines()
     keep = [l for l in lines if l.startswith("#") or (l.strip() and int(l.split()[0]) <= end)]
@@ -222,7 +222,7 @@ def extend(args) -> None:
 def _stats(run: Path, after: int) -> dict[int, tuple[float, float]]:
     out = {}
     for f in dump_files(run):
-        step = int(f.name.split(".")[1])
+        step = file_step(f)
         if step > after:
             T = read_dump(f)[0]["f_Temp"]
             out[step] = (float(np.mean(T)), float(np.std(T)))

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from postprocess.dumps import read_dump
-from postprocess.summary import dump_files
+from postprocess.summary import dump_files, file_step
 
 #: A sphere touches the floor when its centre is below this many radii.
 FLOOR_CONTACT_RADII = 1.2
@@ -19,7 +19,7 @@ def heights(run: str | Path, after_step: int = -1) -> np.ndarray:
     dumps after ``after_step``."""
     rows = []
     for f in dump_files(Path(run)):
-        if int(f.name.split(".")[1]) > after_step:
+        if file_step(f) > after_step:
             rows.append(read_dump(f)[0].sorted_by_id()["z"])
     return np.array(rows)
 

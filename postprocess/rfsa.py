@@ -68,12 +68,10 @@ class CameraError(ValueError):
     """A camera height the top view cannot use."""
 
 
-def check_camera_height(camera_height: float | None, rig: Rig, z=None, radius=None) -> None:
+def check_camera_height(camera_height: float, rig: Rig, z: np.ndarray, radius: np.ndarray) -> None:
     """Raise CameraError unless the camera is above every body it must see over."""
-    if camera_height is None:
-        return
     top = max(rig.blade_top, rig.shaft_top)
-    if z is not None and len(z):
+    if len(z):
         top = max(top, float(np.max(np.asarray(z) + np.asarray(radius))))
     if not camera_height > top:
         raise CameraError(f"camera_height must be above the highest body in view "
@@ -160,7 +158,7 @@ def rfsa_of_run_openings(run_dir: str | Path, openings=(0.0,), pixel: float = PI
     run's last revolutions (and the one at t = 0), for steady-state means.
     """
     from postprocess.dumps import DumpFormatError, read_dump
-    from postprocess.summary import dump_files
+    from postprocess.summary import dump_files, file_step
 
     run_dir = Path(run_dir)
     params = json.loads((run_dir / "params.json").read_text())
@@ -171,9 +169,8 @@ def rfsa_of_run_openings(run_dir: str | Path, openings=(0.0,), pixel: float = PI
     if not files:
         raise DumpFormatError(f"{run_dir / 'dump'}: no particle dumps")
     if last_revolutions is not None:
-        step = [int(f.name.split(".")[1]) for f in files]
-        first = step[-1] - last_revolutions * period / dt - 0.5
-        files = [files[0]] + [f for f, n in zip(files[1:], step[1:]) if n >= first]
+        first = file_step(files[-1]) - last_revolutions * period / dt - 0.5
+        files = [files[0]] + [f for f in files[1:] if file_step(f) >= first]
     times, fas, off_floor = [], {r: [] for r in openings}, []
     for f in files:
         frame = read_dump(f)[0]

@@ -11,7 +11,7 @@ import numpy as np
 
 from postprocess.dumps import read_dump
 from postprocess.heat_loss import DATA, TABLE_A2, read_table
-from postprocess.summary import dump_files
+from postprocess.summary import dump_files, file_step
 
 PAPER_SIGMA = DATA / "paper_sigma.csv"
 STUDY_TIMES_MIN = (10.0, 15.0, 30.0, 100.0)
@@ -54,7 +54,7 @@ def study_rows(study_dir: str | Path, times=STUDY_TIMES_MIN) -> list[StudyRow]:
         replay = params.get("replay") or {}
         window_end = replay.get("window", [0, float("inf")])[1]
         assignment = replay.get("assignment", "matched") if replay else "coupled"
-        by_step = {int(f.name.split(".")[1]): f for f in dump_files(run)}
+        by_step = {file_step(f): f for f in dump_files(run)}
         for t in times:
             step = round(t * 60 / dt)
             if step not in by_step:

@@ -10,10 +10,15 @@ from postprocess.dumps import read_dump
 from postprocess.ledger import energy_balance, read_ledger
 
 
+def file_step(f: Path) -> int:
+    """The time step in a file name ``<stem>.<step>.<ext>`` (dumps, restart
+    files, contact recordings)."""
+    return int(f.name.split(".")[1])
+
+
 def dump_files(out: Path, stem: str = "particles") -> list[Path]:
     """Per-frame dump files ``dump/<stem>.<step>.txt`` of a run, in time order."""
-    files = list((Path(out) / "dump").glob(f"{stem}.*.txt"))
-    return sorted(files, key=lambda f: int(f.name.split(".")[1]))
+    return sorted((Path(out) / "dump").glob(f"{stem}.*.txt"), key=file_step)
 
 
 def write_summary(out: str | Path, wall_seconds: float | None = None) -> dict:

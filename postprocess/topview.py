@@ -21,12 +21,27 @@ class Grid:
     def n(self) -> int:
         return int(math.ceil(2 * self.half_width / self.pixel))
 
+    def coordinates(self) -> np.ndarray:
+        """Pixel-centre coordinates along either axis [m]."""
+        return (np.arange(self.n) + 0.5) * self.pixel - self.half_width
+
     def centres(self) -> tuple[np.ndarray, np.ndarray]:
-        c = (np.arange(self.n) + 0.5) * self.pixel - self.half_width
+        c = self.coordinates()
         return np.meshgrid(c, c, indexing="xy")
 
     def index(self, v: float) -> int:
         return int(math.floor((v + self.half_width) / self.pixel))
+
+    def window(self, xmin: float, xmax: float, ymin: float, ymax: float):
+        """The pixels of a bounding box [m], clipped to the grid: (rows, columns)
+        slices and the pixel-centre coordinates X (1, nx) and Y (ny, 1), or None
+        if the box misses the grid."""
+        i0, i1 = max(self.index(xmin), 0), min(self.index(xmax) + 1, self.n)
+        j0, j1 = max(self.index(ymin), 0), min(self.index(ymax) + 1, self.n)
+        if i0 >= i1 or j0 >= j1:
+            return None
+        c = self.coordinates()
+        return (slice(j0, j1), slice(i0, i1)), c[i0:i1][None, :], c[j0:j1][:, None]
 
 
 def annulus_mask(grid: Grid, r_in: float, r_out: float) -> np.ndarray:
@@ -38,16 +53,21 @@ def annulus_mask(grid: Grid, r_in: float, r_out: float) -> np.ndarray:
 def paint_discs(mask: np.ndarray, grid: Grid, x: np.ndarray, y: np.ndarray,
                 radius: np.ndarray) -> np.ndarray:
     """Set the pixels whose centres lie inside any disc (particles from above)."""
-    c = (np.arange(grid.n) + 0.5) * grid.pixel - grid.half_width
     for xi, yi, ri in zip(x, y, radius):
-        i0, i1 = max(grid.index(xi - ri), 0), min(grid.index(xi + ri) + 1, grid.n)
-        j0, j1 = max(grid.index(yi - ri), 0), min(grid.index(yi + ri) + 1, grid.n)
-        if i0 >= i1 or j0 >= j1:
+        win = grid.window(xi - ri, xi + ri, yi - ri, yi + ri)
+        if win is None:
             continue
-        dx = c[i0:i1][None, :] - xi
-        dy = c[j0:j1][:, None] - yi
-        mask[j0:j1, i0:i1] |= dx * dx + dy * dy <= ri * ri
+        box, X, Y = win
+        mask[box] |= (X - xi) ** 2 + (Y - yi) ** 2 <= ri * ri
     return mask
+
+
+def in_stadium(rx: np.ndarray, ry: np.ndarray, ux: float, uy: float, half_length: float,
+               radius: float) -> np.ndarray:
+    """Points (rx, ry) from a stadium's centre within it: a segment of half length
+    half_length along (ux, uy), widened by radius [m]."""
+    s = np.clip(rx * ux + ry * uy, -half_length, half_length)
+    return (rx - s * ux) ** 2 + (ry - s * uy) ** 2 <= radius * radius
 
 
 def paint_stadiums(mask: np.ndarray, grid: Grid, centres: np.ndarray, axis: np.ndarray,
@@ -55,9 +75,7 @@ def paint_stadiums(mask: np.ndarray, grid: Grid, centres: np.ndarray, axis: np.n
     """Set the pixels covered by blade footprints (stadiums) seen from above."""
     X, Y = grid.centres()
     for (cx, cy), (ux, uy) in zip(centres, axis):
-        rx, ry = X - cx, Y - cy
-        s = np.clip(rx * ux + ry * uy, -half_length, half_length)
-        mask |= (rx - s * ux) ** 2 + (ry - s * uy) ** 2 <= radius * radius
+        mask |= in_stadium(X - cx, Y - cy, ux, uy, half_length, radius)
     return mask
 
 
@@ -87,23 +105,20 @@ def paint_sphere_shadows(mask: np.ndarray, grid: Grid, x: np.ndarray, y: np.ndar
     |w|^2 |d|^2 - (w . d)^2 <= r^2 |d|^2 with w = c - q, d = C - q.
     """
     H = camera_height
-    c = (np.arange(grid.n) + 0.5) * grid.pixel - grid.half_width
     for xi, yi, zi, ri in zip(x, y, z, radius):
         # the shadow lies inside the projection of the sphere's bounding box
         s_lo, s_hi = projection_scale(zi - ri, H), projection_scale(zi + ri, H)
         xs = [(xi - ri) * s_lo, (xi - ri) * s_hi, (xi + ri) * s_lo, (xi + ri) * s_hi]
         ys = [(yi - ri) * s_lo, (yi - ri) * s_hi, (yi + ri) * s_lo, (yi + ri) * s_hi]
-        i0, i1 = max(grid.index(min(xs)), 0), min(grid.index(max(xs)) + 1, grid.n)
-        j0, j1 = max(grid.index(min(ys)), 0), min(grid.index(max(ys)) + 1, grid.n)
-        if i0 >= i1 or j0 >= j1:
+        win = grid.window(min(xs), max(xs), min(ys), max(ys))
+        if win is None:
             continue
-        X = c[i0:i1][None, :]
-        Y = c[j0:j1][:, None]
+        box, X, Y = win
         wx, wy = xi - X, yi - Y
         d2 = X * X + Y * Y + H * H
         wd = -wx * X - wy * Y + zi * H
         w2 = wx * wx + wy * wy + zi * zi
-        mask[j0:j1, i0:i1] |= w2 * d2 - wd * wd <= ri * ri * d2
+        mask[box] |= w2 * d2 - wd * wd <= ri * ri * d2
     return mask
 
 
@@ -117,27 +132,20 @@ def paint_prism_shadows(mask: np.ndarray, grid: Grid, centres: np.ndarray, axis:
     they are painted at heights whose projections differ by at most half a pixel.
     """
     H = camera_height
-    reach = float(np.max(np.hypot(centres[:, 0], centres[:, 1]))) + half_length + radius \
-        if len(centres) else 0.0
-    shift = reach * (projection_scale(top, H) - projection_scale(bottom, H))
+    ext = half_length + radius
+    s_hi = projection_scale(top, H)
+    reach = float(np.max(np.hypot(centres[:, 0], centres[:, 1]))) + ext if len(centres) else 0.0
+    shift = reach * (s_hi - projection_scale(bottom, H))
     levels = np.linspace(bottom, top, max(2, int(math.ceil(2 * shift / grid.pixel)) + 1))
-    c = (np.arange(grid.n) + 0.5) * grid.pixel - grid.half_width
     for (cx, cy), (ux, uy) in zip(centres, axis):
-        ext = half_length + radius
-        s_hi = projection_scale(top, H)
-        i0 = max(grid.index(min(cx - ext, (cx - ext) * s_hi)), 0)
-        i1 = min(grid.index(max(cx + ext, (cx + ext) * s_hi)) + 1, grid.n)
-        j0 = max(grid.index(min(cy - ext, (cy - ext) * s_hi)), 0)
-        j1 = min(grid.index(max(cy + ext, (cy + ext) * s_hi)) + 1, grid.n)
-        if i0 >= i1 or j0 >= j1:
+        win = grid.window(min(cx - ext, (cx - ext) * s_hi), max(cx + ext, (cx + ext) * s_hi),
+                          min(cy - ext, (cy - ext) * s_hi), max(cy + ext, (cy + ext) * s_hi))
+        if win is None:
             continue
-        X = c[i0:i1][None, :]
-        Y = c[j0:j1][:, None]
-        sub = mask[j0:j1, i0:i1]
+        box, X, Y = win
+        sub = mask[box]
         for zl in levels:
             # the ray from q is at q (1 - z/H) at height z: test that point
             f = 1.0 - zl / H
-            rx, ry = X * f - cx, Y * f - cy
-            s = np.clip(rx * ux + ry * uy, -half_length, half_length)
-            sub |= (rx - s * ux) ** 2 + (ry - s * uy) ** 2 <= radius * radius
+            sub |= in_stadium(X * f - cx, Y * f - cy, ux, uy, half_length, radius)
     return mask
