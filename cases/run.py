@@ -173,6 +173,8 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
     params.setdefault("rolling_torsion", "off")
     if resume:
         params["minutes"] = args.minutes          # a resumed run may also be extended
+        if args.include:                          # e.g. a perturbation of the restart state
+            params["include_on_resume"] = str(Path(args.include).resolve())
         set_aside_resumed(out)
     params["resumed_from"] = str(resume) if resume else None
     params_path.write_text(json.dumps(params, indent=2) + "\n")

@@ -124,6 +124,22 @@ def run_variant(args) -> None:
                  params["dump_seconds"], options=args.options)
 
 
+def spread_draws(args) -> None:
+    """The default assignment with --count other seeds (betaA_spread_seedK):
+    the replay's own realisations, for the ensemble comparison of `table`."""
+    from cases.replay import STITCH_SPREAD_DIAMETERS
+    base = Path(args.out)
+    replayed = base / f"beta{args.angle:g}_replay"
+    params = json.loads((replayed / "params.json").read_text())
+    longer = (base / f"beta{args.angle:g}_longer" / "params.json").exists()
+    for seed in range(1, args.count + 1):
+        options = ["--stitch", "yes", "--spread", str(STITCH_SPREAD_DIAMETERS), "--seed", str(seed)]
+        other_replay(replayed, f"spread_seed{seed}", params["minutes"], params["dump_seconds"],
+                     options=options)
+        if longer:                               # the longer window of `extend` too
+            replay_longer(base, args.angle, f"spread_seed{seed}", options)
+
+
 def persistence(args) -> None:
     """Floor-contact autocorrelation after 1..--revolutions revolutions for
     the twin, the sister and every replay of one angle (after the window)."""
@@ -168,6 +184,45 @@ def sister(args) -> None:
     _cases_run(*common, "--mpi", str(args.mpi), "--resume", "--out", str(twin))
 
 
+#: Largest random velocity added to each particle, per horizontal component,
+#: to seed an ensemble member [m/s]: against the particles' own ~0.1 m/s
+#: mechanically nothing, but the bed's chaotic mechanics carry it to another
+#: realisation within revolutions.  (displace_atoms refuses to run after a
+#: restart with per-atom data; LIGGGHTS' velocity has no create.)
+MEMBER_KICK_VELOCITY = 1e-9
+
+
+def perturbation_include(path: Path, seed: int) -> Path:
+    """A LIGGGHTS include adding uniform random velocities in
+    [-MEMBER_KICK_VELOCITY, MEMBER_KICK_VELOCITY] to vx and vy of every
+    particle (atom-style variables, LIGGGHTS' random(lo,hi,seed))."""
+    if seed <= 10000 or any(seed % k == 0 for k in range(2, int(seed ** 0.5) + 1)):
+        raise SystemExit(f"member: --seed must be a prime above 10000 (LIGGGHTS' random()), "
+                         f"got {seed}")
+    v = f"{MEMBER_KICK_VELOCITY:g}"
+    path.write_text("# ensemble member: a mechanically negligible perturbation\n"
+                    f"variable member_kick_x atom random(-{v},{v},{seed})\n"
+                    f"variable member_kick_y atom random(-{v},{v},{seed})\n"
+                    "velocity all set v_member_kick_x v_member_kick_y NULL sum yes units box\n")
+    return path
+
+
+def member(args) -> None:
+    """Another coupled realisation from the window's end (betaA_memberSEED):
+    the velocities there kicked at random by up to 1e-9 m/s (MEMBER_KICK_VELOCITY), then the
+    coupled deck on one rank.  Twin, sister and members form the ensemble
+    that `table` compares the replay with."""
+    base = Path(args.out)
+    name = f"beta{args.angle:g}"
+    replayed, run = base / f"{name}_replay", base / f"{name}_member{args.seed}"
+    params = json.loads((replayed / "params.json").read_text())
+    coupled_twin(replayed, run)
+    include = perturbation_include(run / "perturbation.in", args.seed)
+    common = _case_args(args.angle, params["mode"], params["minutes"],
+                        params["heat_capacity_factor"], params["dump_seconds"])
+    _cases_run(*common, "--include", str(include), "--resume", "--out", str(run))
+
+
 def extend(args) -> None:
     """A longer window for the same angle: the replayed run's coupled deck goes
     on for --revolutions more from its window's end, recorded (betaA_longer),
@@ -203,20 +258,29 @@ def extend(args) -> None:
                              seg["minutes"], True)
     if rc != 0 or runner.heating_end(dst / "screen.txt") != (new_end, new_end):
         raise SystemExit(f"{dst}: the recording of the longer window failed; see log.liggghts")
-    total = round(params["minutes"] * 60 / p.TIME_STEP)
     for assignment in ASSIGNMENTS:
-        other = base / f"{dst.name}_{assignment}"
-        if other.exists():
-            shutil.rmtree(other)
-        (other / "dump").mkdir(parents=True)
-        subprocess.run(replay_command([src / "replay" / "window.contacts",
-                                       dst / "replay" / "ext.contacts"],
-                                      dst / "replay" / "ext.end.state", total, other, cycle=2,
-                                      dump_every=round(params["dump_seconds"] / p.TIME_STEP),
-                                      ledger=other / "ledger.replay.txt",
-                                      options=assignment_options(assignment, src / "replay" / "window")),
-                       check=True, stdout=subprocess.DEVNULL)
-        (other / "params.json").write_text(json.dumps(dict(longer, case=other.name), indent=2) + "\n")
+        replay_longer(base, args.angle, assignment,
+                      assignment_options(assignment, src / "replay" / "window"))
+
+
+def replay_longer(base: Path, angle: float, name: str, options: list[str]) -> Path:
+    """The longer window of `extend` (betaA_longer) replayed cyclically with
+    hearth-replay ``options`` from the state at its end, as betaA_longer_NAME."""
+    src, dst = base / f"beta{angle:g}_replay", base / f"beta{angle:g}_longer"
+    longer = json.loads((dst / "params.json").read_text())
+    total = round(longer["minutes"] * 60 / p.TIME_STEP)
+    other = base / f"{dst.name}_{name}"
+    if other.exists():
+        shutil.rmtree(other)
+    (other / "dump").mkdir(parents=True)
+    subprocess.run(replay_command([src / "replay" / "window.contacts",
+                                   dst / "replay" / "ext.contacts"],
+                                  dst / "replay" / "ext.end.state", total, other, cycle=2,
+                                  dump_every=round(longer["dump_seconds"] / p.TIME_STEP),
+                                  ledger=other / "ledger.replay.txt", options=options),
+                   check=True, stdout=subprocess.DEVNULL)
+    (other / "params.json").write_text(json.dumps(dict(longer, case=other.name), indent=2) + "\n")
+    return other
 
 
 def _stats(run: Path, after: int) -> dict[int, tuple[float, float]]:
@@ -227,6 +291,14 @@ def _stats(run: Path, after: int) -> dict[int, tuple[float, float]]:
             T = read_dump(f)[0]["f_Temp"]
             out[step] = (float(np.mean(T)), float(np.std(T)))
     return out
+
+
+def _label(run_name: str) -> str:
+    """A variant's label from its directory name after betaA_."""
+    name = run_name.replace("longer_", "")
+    if name.startswith("spread_seed"):
+        return f"spread draw {name[len('spread_seed'):]}"
+    return name
 
 
 def table(base: Path) -> list[dict]:
@@ -242,7 +314,7 @@ def table(base: Path) -> list[dict]:
         for run in sorted(base.glob(prefix + "*")):
             name = run.name[len(prefix):]
             if name not in ("replay", "coupled", "longer") and (run / "params.json").exists():
-                variants.append((name.replace("longer_", ""), run))
+                variants.append((_label(name), run))
         window_end = own_info["window"][1]
         coupled_stats = _stats(coupled, window_end)
         for variant, run in variants:
@@ -270,6 +342,114 @@ def table(base: Path) -> list[dict]:
             w.writeheader()
             w.writerows(rows)
     return rows
+
+
+def coupled_realisations(base: Path, angle: str) -> dict[str, Path]:
+    """The finished fully coupled runs of one angle from the same state at the
+    window's end: the twin, the sister and the members, by name."""
+    runs = {}
+    for run in sorted(base.glob(f"beta{angle}_*")):
+        label = run.name[len(f"beta{angle}_"):]
+        if (label in ("coupled", "sister") or label.startswith("member")) and \
+                (run / "summary.json").exists():
+            runs[label] = run
+    return runs
+
+
+def ensemble(stats: dict[str, dict[int, tuple[float, float]]]) -> dict[int, dict]:
+    """Per output step common to all realisations: their number K, the
+    ensemble mean of the mean surface temperature and of sigma [K], and the
+    standard deviation of each across the realisations (ddof 1) [K]."""
+    steps = sorted(set.intersection(*(set(s) for s in stats.values())))
+    out = {}
+    for step in steps:
+        m = np.array([s[step][0] for s in stats.values()])
+        sg = np.array([s[step][1] for s in stats.values()])
+        out[step] = {"members": len(m), "mean_K": float(m.mean()), "sigma_K": float(sg.mean()),
+                     "sd_mean_K": float(m.std(ddof=1)) if len(m) > 1 else float("nan"),
+                     "sd_sigma_K": float(sg.std(ddof=1)) if len(sg) > 1 else float("nan")}
+    return out
+
+
+def ensemble_table(base: Path) -> list[dict]:
+    """Every replay of an angle against the mean of its coupled realisations
+    (at least 3), and each realisation against the mean of the others; writes
+    replay_validation_ensemble.csv next to the runs."""
+    rows = []
+    for replayed in sorted(base.glob("beta*_replay")):
+        angle = replayed.name[4:-len("_replay")]
+        realisations = coupled_realisations(base, angle)
+        if len(realisations) < 3:
+            continue
+        own = json.loads((replayed / "params.json").read_text())["replay"]
+        end = own["window"][1]
+        stats = {name: _stats(run, end) for name, run in realisations.items()}
+        ens = ensemble(stats)
+        candidates = [(own.get("assignment", "matched"), own["window_revolutions"], replayed)]
+        for run in sorted(base.glob(f"beta{angle}_*")):
+            name = run.name[len(f"beta{angle}_"):]
+            if name in ("replay", "longer") or name in realisations or \
+                    not (run / "params.json").exists():
+                continue
+            info = json.loads((run / "params.json").read_text()).get("replay")
+            if info:
+                candidates.append((name.replace("longer_", ""), info["window_revolutions"], run))
+        compared = [(n, w, _stats(r, end), ens) for n, w, r in candidates]
+        for window in sorted({c[1] for c in compared}):   # the replay's ensemble mean
+            draws = [c for c in compared if c[0].startswith("spread_seed") and c[1] == window]
+            if len(draws) < 2:
+                continue
+            mean = ensemble({c[0]: c[2] for c in draws})
+            compared = [c for c in compared if not any(c is d for d in draws)]
+            compared.append((f"spread, mean of {len(draws)} draws", window,
+                             {k: (v["mean_K"], v["sigma_K"]) for k, v in mean.items()}, ens))
+            compared += [(_label(c[0]),) + c[1:] for c in draws]
+        for name in realisations:               # a realisation against the others' mean
+            others = ensemble({k: v for k, v in stats.items() if k != name})
+            compared.append((f"coupled:{name}", 0, stats[name], others))
+        for name, window, got, ref in compared:
+            for step in sorted(set(got) & set(ref)):
+                e = ref[step]
+                rows.append({"angle_deg": float(angle), "replay": name,
+                             "window_revolutions": window, "t_s": step * p.TIME_STEP,
+                             "members": e["members"], "ensemble_mean_K": e["mean_K"],
+                             "ensemble_sigma_K": e["sigma_K"], "sd_mean_K": e["sd_mean_K"],
+                             "sd_sigma_K": e["sd_sigma_K"],
+                             "replay_mean_K": got[step][0], "replay_sigma_K": got[step][1],
+                             "d_mean_K": got[step][0] - e["mean_K"],
+                             "d_sigma_K": got[step][1] - e["sigma_K"]})
+    if rows:
+        with open(base / "replay_validation_ensemble.csv", "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+    return rows
+
+
+def _print_worst(rows: list[dict], title: str) -> None:
+    """Largest |d mean| and |d sigma| per angle, window and replay; the single
+    spread draws in one line: the median of their largest deviations and how
+    many of them stay within TOLERANCE_K."""
+    print(title)
+    print(f"{'angle':>5} {'window':>6} {'replay':>26} {'max|d mean| K':>14} {'max|d sigma| K':>15} "
+          f"{'within ' + str(TOLERANCE_K) + ' K':>12}")
+    worst = {}
+    for r in rows:
+        key = (r["angle_deg"], r["window_revolutions"], r["replay"])
+        dm, ds = worst.get(key, (0.0, 0.0))
+        worst[key] = (max(dm, abs(r["d_mean_K"])), max(ds, abs(r["d_sigma_K"])))
+    draws = {}
+    for (angle, window, variant), d in sorted(worst.items()):
+        if variant.startswith("spread draw "):
+            draws.setdefault((angle, window), []).append(d)
+            continue
+        print(f"{angle:5g} {window:6d} {variant:>26} {d[0]:14.3f} {d[1]:15.3f} "
+              f"{'yes' if max(d) <= TOLERANCE_K else 'no':>12}")
+    for (angle, window), d in sorted(draws.items()):
+        d = np.array(d)
+        ok = int(np.sum(d.max(axis=1) <= TOLERANCE_K))
+        print(f"{angle:5g} {window:6d} {f'spread, {len(d)} draws, median':>26} "
+              f"{np.median(d[:, 0]):14.3f} {np.median(d[:, 1]):15.3f} {f'{ok} of {len(d)}':>12}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -303,6 +483,12 @@ def main(argv: list[str] | None = None) -> int:
     angle_command("sister", sister, "a second coupled run from the window's end on other MPI "
                                     "ranks (after `run`): the realisations' spread"
                   ).add_argument("--mpi", type=int, default=2)
+    angle_command("draws", spread_draws, "the default replay with --count other seeds of its "
+                                         "assignment draws, both windows (after `run`)"
+                  ).add_argument("--count", type=int, default=10)
+    angle_command("member", member, "one more coupled realisation from the window's end, "
+                                    "seeded by a ~1e-9 m/s random velocity (after `run`; --seed: a prime > 10000)"
+                  ).add_argument("--seed", type=int, required=True)
     t = sub.add_parser("table", help="compare mean and sigma; write replay_validation.csv")
     t.add_argument("out", nargs="?", default=str(DEFAULT_OUT))
     args = ap.parse_args(argv)
@@ -313,16 +499,12 @@ def main(argv: list[str] | None = None) -> int:
     if not rows:
         print(f"{args.out}: no finished validation runs", file=sys.stderr)
         return 1
-    print(f"{'angle':>5} {'window':>6} {'replay':>8} {'max|d mean| K':>14} {'max|d sigma| K':>15} "
-          f"{'within ' + str(TOLERANCE_K) + ' K':>12}")
-    keys = sorted({(r["angle_deg"], r["window_revolutions"], r["replay"]) for r in rows})
-    for (angle, window, variant) in keys:
-        sel = [r for r in rows if (r["angle_deg"], r["window_revolutions"], r["replay"]) ==
-               (angle, window, variant)]
-        dm = max(abs(r["d_mean_K"]) for r in sel)
-        ds = max(abs(r["d_sigma_K"]) for r in sel)
-        print(f"{angle:5g} {window:6d} {variant:>8} {dm:14.3f} {ds:15.3f} "
-              f"{'yes' if max(dm, ds) <= TOLERANCE_K else 'no':>12}")
+    _print_worst(rows, "against the coupled twin")
+    ens = ensemble_table(Path(args.out))
+    if ens:
+        print()
+        _print_worst(ens, "against the mean of the coupled realisations (twin, sister, members; "
+                          "window 0 = one realisation against the others)")
     return 0
 
 

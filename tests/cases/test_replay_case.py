@@ -56,11 +56,16 @@ def test_stages_and_outputs(replayed):
     assert energy_balance(led)["closure_relative"] < 1e-6
 
 
-def test_replay_follows_the_coupled_twin(replayed, tmp_path):
-    twin = tmp_path / "beta45_coupled"
-    coupled_twin(replayed, twin)
-    proc = run_case(*FAST, "--minutes", "0.125", "--resume", "--out", str(twin))
+@pytest.fixture(scope="module")
+def twin(replayed, tmp_path_factory):
+    out = tmp_path_factory.mktemp("twin") / "beta45_coupled"
+    coupled_twin(replayed, out)
+    proc = run_case(*FAST, "--minutes", "0.125", "--resume", "--out", str(out))
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return out
+
+
+def test_replay_follows_the_coupled_twin(replayed, twin):
     worst = 0.0
     for step in range(3 * P + 12500, 5 * P + 1, 12500):
         T_r = read_dump(replayed / "dump" / f"particles.{step}.txt")[0]["f_Temp"]
@@ -69,6 +74,42 @@ def test_replay_follows_the_coupled_twin(replayed, tmp_path):
     rise = T_c.mean() - read_dump(twin / "dump" / f"particles.{3 * P}.txt")[0]["f_Temp"].mean()
     assert rise > 2.0              # heating goes on over the compared time
     assert worst < 0.3             # K, the replay's requirement (issue #6)
+
+
+def test_ensemble_member_is_another_realisation(replayed, twin, tmp_path):
+    """A member starts from the twin's state with velocities kicked by at
+    most MEMBER_KICK_VELOCITY: the same bed (count, heating within the
+    replay tolerance), other trajectories."""
+    from cases.validate_replay import MEMBER_KICK_VELOCITY, perturbation_include
+    member = tmp_path / "beta45_member10007"
+    coupled_twin(replayed, member)
+    include = perturbation_include(member / "perturbation.in", 10007)
+    assert f"random(-{MEMBER_KICK_VELOCITY:g},{MEMBER_KICK_VELOCITY:g},10007)" in include.read_text()
+    proc = run_case(*FAST, "--minutes", "0.125", "--include", str(include), "--resume",
+                    "--out", str(member))
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    assert json.loads((member / "params.json").read_text())["include_on_resume"] == str(include)
+    end = read_dump(member / "dump" / f"particles.{5 * P}.txt")[0].sorted_by_id()
+    ref = read_dump(twin / "dump" / f"particles.{5 * P}.txt")[0].sorted_by_id()
+    assert end.natoms == ref.natoms == 606
+    moved = np.hypot(end["x"] - ref["x"], end["y"] - ref["y"])
+    assert np.max(moved) > 1e-4                   # m: the kick has grown, chaos
+    assert abs(end["f_Temp"].mean() - ref["f_Temp"].mean()) < 0.3
+    for bad in (11, 10001):                       # not above 10000; 73 x 137
+        with pytest.raises(SystemExit, match=f"--seed must be a prime above 10000 .*got {bad}"):
+            perturbation_include(tmp_path / "x.in", bad)
+
+
+def test_ensemble_statistics_by_hand():
+    from cases.validate_replay import ensemble
+    stats = {"a": {1: (300.0, 1.0), 2: (301.0, 2.0)},
+             "b": {1: (302.0, 3.0), 2: (303.0, 2.0), 3: (0.0, 0.0)},
+             "c": {1: (304.0, 2.0), 2: (305.0, 2.0)}}
+    e = ensemble(stats)
+    assert sorted(e) == [1, 2]                     # steps common to all
+    assert e[1] == pytest.approx({"members": 3, "mean_K": 302.0, "sigma_K": 2.0,
+                                  "sd_mean_K": 2.0, "sd_sigma_K": 1.0})
+    assert e[2]["sd_sigma_K"] == 0.0 and e[2]["mean_K"] == 303.0
 
 
 def test_replay_options_are_checked(tmp_path):
