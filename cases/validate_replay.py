@@ -293,6 +293,14 @@ def _stats(run: Path, after: int) -> dict[int, tuple[float, float]]:
     return out
 
 
+def _write_csv(path: Path, rows: list[dict]) -> None:
+    if rows:
+        with open(path, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+
+
 def _label(run_name: str) -> str:
     """A variant's label from its directory name after betaA_."""
     name = run_name.replace("longer_", "")
@@ -336,11 +344,7 @@ def table(base: Path) -> list[dict]:
                              "coupled_sigma_K": ref[step][1], "replay_sigma_K": got[step][1],
                              "d_mean_K": got[step][0] - ref[step][0],
                              "d_sigma_K": got[step][1] - ref[step][1]})
-    if rows:
-        with open(base / "replay_validation.csv", "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
+    _write_csv(base / "replay_validation.csv", rows)
     return rows
 
 
@@ -418,11 +422,7 @@ def ensemble_table(base: Path) -> list[dict]:
                              "replay_mean_K": got[step][0], "replay_sigma_K": got[step][1],
                              "d_mean_K": got[step][0] - e["mean_K"],
                              "d_sigma_K": got[step][1] - e["sigma_K"]})
-    if rows:
-        with open(base / "replay_validation_ensemble.csv", "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
+    _write_csv(base / "replay_validation_ensemble.csv", rows)
     return rows
 
 
