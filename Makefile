@@ -14,7 +14,7 @@ export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMPI_MCA_rmaps_base_oversubscribe := 1
 
 .PHONY: setup system-packages venv build test test-cpp test-python clean help \
-        case study rfsa rfsa-table demo bench replay-validation
+        case study rfsa rfsa-table demo bench replay-validation replay-ensemble
 
 # One case: make case ANGLE=45 MODE=loss MINUTES=100 [MPI=1] [CASE_ARGS=...]
 ANGLE   ?= 45
@@ -41,6 +41,7 @@ help:
 	@echo "make case ANGLE=45 MODE=loss MINUTES=100 [MPI=n]   one run in results/beta<ANGLE>_<MODE>"
 	@echo "make study   all angles x both modes, 100 min, replay (use -j2); make rfsa: RFSA sweep + table"
 	@echo "make replay-validation   replay vs fully coupled at 0, 45, 90 deg (use -j2)"
+	@echo "make replay-ensemble     more coupled realisations and replay draws, vs their mean"
 	@echo "make bench   thermal-model cost ratios on the real deck (results/bench)"
 	@echo "make clean   remove build products and generated results"
 
@@ -115,6 +116,20 @@ replay-validation: setup $(VALIDATION_CASES)
 	$(PY) -m cases.validate_replay table $(VALIDATION_DIR)
 $(VALIDATION_DIR)/beta%_coupled/summary.json:
 	$(PY) -m cases.validate_replay run --angle $* --out $(VALIDATION_DIR)
+# More coupled realisations (seeds: primes > 10000) and the replay's own draws,
+# then both tables: make -j2 replay-ensemble [ENSEMBLE_SEEDS="10007 10009"]
+ENSEMBLE_SEEDS ?= 10007 10009 10037
+ENSEMBLE_DRAWS ?= 12
+ENSEMBLE_CASES := $(foreach a,$(VALIDATION_ANGLES),$(foreach s,$(ENSEMBLE_SEEDS),\
+	$(VALIDATION_DIR)/beta$(a)_member$(s)/summary.json))
+replay-ensemble: setup $(VALIDATION_CASES) $(ENSEMBLE_CASES)
+	for a in $(VALIDATION_ANGLES); do \
+	    $(PY) -m cases.validate_replay draws --angle $$a --count $(ENSEMBLE_DRAWS) \
+	        --out $(VALIDATION_DIR) || exit 1; done
+	$(PY) -m cases.validate_replay table $(VALIDATION_DIR)
+$(ENSEMBLE_CASES): $(VALIDATION_DIR)/beta%/summary.json: | $(VALIDATION_CASES)
+	$(PY) -m cases.validate_replay member --angle $(word 1,$(subst _member, ,$*)) \
+	    --seed $(word 2,$(subst _member, ,$*)) --out $(VALIDATION_DIR)
 
 BENCH_ARGS ?=
 bench: setup

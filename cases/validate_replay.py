@@ -377,13 +377,13 @@ def ensemble(stats: dict[str, dict[int, tuple[float, float]]]) -> dict[int, dict
 
 def ensemble_table(base: Path) -> list[dict]:
     """Every replay of an angle against the mean of its coupled realisations
-    (at least 3), and each realisation against the mean of the others; writes
+    (at least 2), and each realisation against the mean of the others; writes
     replay_validation_ensemble.csv next to the runs."""
     rows = []
     for replayed in sorted(base.glob("beta*_replay")):
         angle = replayed.name[4:-len("_replay")]
         realisations = coupled_realisations(base, angle)
-        if len(realisations) < 3:
+        if len(realisations) < 2:
             continue
         own = json.loads((replayed / "params.json").read_text())["replay"]
         end = own["window"][1]
