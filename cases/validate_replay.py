@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -131,13 +132,12 @@ def spread_draws(args) -> None:
     base = Path(args.out)
     replayed = base / f"beta{args.angle:g}_replay"
     params = json.loads((replayed / "params.json").read_text())
-    longer = (base / f"beta{args.angle:g}_longer" / "params.json").exists()
     for seed in range(1, args.count + 1):
         options = ["--stitch", "yes", "--spread", str(STITCH_SPREAD_DIAMETERS), "--seed", str(seed)]
         other_replay(replayed, f"spread_seed{seed}", params["minutes"], params["dump_seconds"],
                      options=options)
-        if longer:                               # the longer window of `extend` too
-            replay_longer(base, args.angle, f"spread_seed{seed}", options)
+        for ext in extensions(base, f"{args.angle:g}"):   # the longer windows of `extend` too
+            replay_longer(ext, f"spread_seed{seed}", options)
 
 
 def persistence(args) -> None:
@@ -155,7 +155,7 @@ def persistence(args) -> None:
     per_rev = round(per_rev)
     print(f"{'run':>22}  floor-contact autocorrelation after 1..{args.revolutions} revolutions")
     for run in sorted(base.glob(f"{name}_*")):
-        if run.name.endswith("_longer") or not (run / "dump").is_dir():
+        if is_extension(run) or not (run / "dump").is_dir():
             continue
         z = heights(run, end)
         if z.shape[0] <= args.revolutions * per_rev:
@@ -225,14 +225,17 @@ def member(args) -> None:
 
 def extend(args) -> None:
     """A longer window for the same angle: the replayed run's coupled deck goes
-    on for --revolutions more from its window's end, recorded (betaA_longer),
-    and the window plus that recording is replayed cyclically with every
-    assignment (betaA_longer_<assignment>), from the state at its end."""
+    on for --revolutions more from its window's end, recorded (betaA_NAME,
+    NAME = --name, longer[N]), and the window plus that recording is replayed
+    cyclically with every assignment (betaA_NAME_<assignment>), from the
+    state at its end."""
     from cases import run as runner
     from cases.replay import steps_per_revolution
     base = Path(args.out)
     src = base / f"beta{args.angle:g}_replay"
-    dst = base / f"beta{args.angle:g}_longer"
+    if not EXTENSION_NAME.fullmatch(args.name):
+        raise SystemExit(f"extend: --name must be 'longer' with an optional number, got {args.name!r}")
+    dst = base / f"beta{args.angle:g}_{args.name}"
     params = json.loads((src / "params.json").read_text())
     start, end = params["replay"]["window"]
     new_end = end + args.revolutions * steps_per_revolution(params)
@@ -259,17 +262,30 @@ def extend(args) -> None:
     if rc != 0 or runner.heating_end(dst / "screen.txt") != (new_end, new_end):
         raise SystemExit(f"{dst}: the recording of the longer window failed; see log.liggghts")
     for assignment in ASSIGNMENTS:
-        replay_longer(base, args.angle, assignment,
+        replay_longer(dst, assignment,
                       assignment_options(assignment, src / "replay" / "window"))
 
 
-def replay_longer(base: Path, angle: float, name: str, options: list[str]) -> Path:
-    """The longer window of `extend` (betaA_longer) replayed cyclically with
-    hearth-replay ``options`` from the state at its end, as betaA_longer_NAME."""
-    src, dst = base / f"beta{angle:g}_replay", base / f"beta{angle:g}_longer"
+#: Names of the longer-window recordings of `extend` (betaA_longer, betaA_longer8).
+EXTENSION_NAME = re.compile(r"longer\d*")
+
+
+def is_extension(run: Path) -> bool:
+    """A longer-window recording of `extend` (not itself a replay)."""
+    return (run / "replay" / "ext.contacts").exists()
+
+
+def extensions(base: Path, angle: str) -> list[Path]:
+    return [run for run in sorted(base.glob(f"beta{angle}_longer*")) if is_extension(run)]
+
+
+def replay_longer(dst: Path, name: str, options: list[str]) -> Path:
+    """A longer window of `extend` (betaA_longer[N]) replayed cyclically with
+    hearth-replay ``options`` from the state at its end, as betaA_longer[N]_NAME."""
+    src = dst.with_name(dst.name.split("_")[0] + "_replay")
     longer = json.loads((dst / "params.json").read_text())
     total = round(longer["minutes"] * 60 / p.TIME_STEP)
-    other = base / f"{dst.name}_{name}"
+    other = dst.with_name(f"{dst.name}_{name}")
     if other.exists():
         shutil.rmtree(other)
     (other / "dump").mkdir(parents=True)
@@ -293,6 +309,45 @@ def _stats(run: Path, after: int) -> dict[int, tuple[float, float]]:
     return out
 
 
+def wall_conductance(run: Path, first: int, last: int) -> float:
+    """Mean wall conductance [W/K] of a coupled run over revolutions
+    first..last (contact_stats.txt): the quantity that drives the heating."""
+    from cases.replay import steps_per_revolution
+    from postprocess.contact_stats import read_contact_stats, revolution_means
+    P = steps_per_revolution(json.loads((run / "params.json").read_text()))
+    means = [m.wall_conductance_W_per_K for m in
+             revolution_means(read_contact_stats(run / "contact_stats.txt"), P)
+             if first <= m.revolution <= last]
+    return float(np.mean(means)) if means else float("nan")
+
+
+def print_wall_conductances(base: Path) -> None:
+    """Per angle: the recorded windows' wall conductance against each coupled
+    realisation's mean over the compared revolutions after the window."""
+    from cases.replay import steps_per_revolution
+    for replayed in sorted(base.glob("beta*_replay")):
+        angle = replayed.name[4:-len("_replay")]
+        realisations = coupled_realisations(base, angle)
+        if not realisations:
+            continue
+        params = json.loads((replayed / "params.json").read_text())
+        P = steps_per_revolution(params)
+        start, end = (s // P for s in params["replay"]["window"])
+        last = round(params["minutes"] * 60 / p.TIME_STEP) // P
+        window = {f"window {start}-{end}": wall_conductance(replayed, start + 1, end)}
+        for longer in extensions(base, angle):
+            e = json.loads((longer / "params.json").read_text())["replay"]["window"][1] // P
+            window[f"window {start}-{e}"] = (wall_conductance(replayed, start + 1, end) *
+                                             (end - start) + wall_conductance(longer, end + 1, e) *
+                                             (e - end)) / (e - start)
+        after = {name: wall_conductance(run, end + 1, last) for name, run in realisations.items()}
+        print(f"{angle:>5} deg wall conductance [W/K]: " +
+              ", ".join(f"{k} {v:.3f}" for k, v in window.items()) +
+              f"; coupled, revolutions {end + 1}-{last}: " +
+              ", ".join(f"{k} {v:.3f}" for k, v in after.items()) +
+              f" (mean {np.mean(list(after.values())):.3f})")
+
+
 def _write_csv(path: Path, rows: list[dict]) -> None:
     if rows:
         with open(path, "w", newline="") as f:
@@ -303,7 +358,7 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
 
 def _label(run_name: str) -> str:
     """A variant's label from its directory name after betaA_."""
-    name = run_name.replace("longer_", "")
+    name = re.sub(r"^longer\d*_", "", run_name)
     if name.startswith("spread_seed"):
         return f"spread draw {name[len('spread_seed'):]}"
     return name
@@ -321,7 +376,8 @@ def table(base: Path) -> list[dict]:
         variants = [(own_info.get("assignment", "matched"), replayed)]
         for run in sorted(base.glob(prefix + "*")):
             name = run.name[len(prefix):]
-            if name not in ("replay", "coupled", "longer") and (run / "params.json").exists():
+            if name not in ("replay", "coupled") and not is_extension(run) and \
+                    (run / "params.json").exists():
                 variants.append((_label(name), run))
         window_end = own_info["window"][1]
         coupled_stats = _stats(coupled, window_end)
@@ -392,12 +448,12 @@ def ensemble_table(base: Path) -> list[dict]:
         candidates = [(own.get("assignment", "matched"), own["window_revolutions"], replayed)]
         for run in sorted(base.glob(f"beta{angle}_*")):
             name = run.name[len(f"beta{angle}_"):]
-            if name in ("replay", "longer") or name in realisations or \
+            if name == "replay" or name in realisations or is_extension(run) or \
                     not (run / "params.json").exists():
                 continue
             info = json.loads((run / "params.json").read_text()).get("replay")
             if info:
-                candidates.append((name.replace("longer_", ""), info["window_revolutions"], run))
+                candidates.append((re.sub(r"^longer\d*_", "", name), info["window_revolutions"], run))
         compared = [(n, w, _stats(r, end), ens) for n, w, r in candidates]
         for window in sorted({c[1] for c in compared}):   # the replay's ensemble mean
             draws = [c for c in compared if c[0].startswith("spread_seed") and c[1] == window]
@@ -469,9 +525,10 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--minutes", type=float, default=2.0)
     r.add_argument("--heat-capacity-factor", type=float, default=0.05)
     r.add_argument("--dump-seconds", type=float, default=3.75)
-    angle_command("extend", extend, "a window longer by --revolutions, replayed with every "
-                                    "assignment (after `run` for the angle)"
-                  ).add_argument("--revolutions", type=int, default=2)
+    x = angle_command("extend", extend, "a window longer by --revolutions, replayed with every "
+                                        "assignment (after `run` for the angle)")
+    x.add_argument("--revolutions", type=int, default=2)
+    x.add_argument("--name", default="longer", help="longer[N]: betaA_NAME (default longer)")
     angle_command("persistence", persistence, "floor-contact autocorrelation of every run of "
                                               "one angle"
                   ).add_argument("--revolutions", type=int, default=5)
@@ -505,6 +562,8 @@ def main(argv: list[str] | None = None) -> int:
         print()
         _print_worst(ens, "against the mean of the coupled realisations (twin, sister, members; "
                           "window 0 = one realisation against the others)")
+        print()
+        print_wall_conductances(Path(args.out))
     return 0
 
 
