@@ -12,6 +12,14 @@ completes within an affordable run.  (3) The same window replayed with the
 other assignments of particles to recorded histories (cases/replay.py).
 `table` compares mean surface temperature and sigma at every common output
 time after the window and writes replay_validation.csv next to the runs.
+
+The coupled mechanics are chaotic: one coupled run is one realisation.
+`sister` (other MPI ranks) and `member --seed S` (velocities kicked by at most
+1e-9 m/s) are more realisations from the same state at the window's end;
+`draws` replays the window with other seeds of the default assignment's draw.
+`table` then also compares every replay with the mean of the coupled
+realisations, and each realisation with the mean of the others
+(replay_validation_ensemble.csv): the scale any replay can be held to.
 """
 from __future__ import annotations
 
