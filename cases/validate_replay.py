@@ -317,14 +317,18 @@ def _stats(run: Path, after: int) -> dict[int, tuple[float, float]]:
     return out
 
 
-def wall_conductance(run: Path, first: int, last: int) -> float:
-    """Mean wall conductance [W/K] of a coupled run over revolutions
-    first..last (contact_stats.txt): the quantity that drives the heating."""
+def _revolutions(run: Path) -> list:
+    """Revolution means of a coupled run's contact statistics."""
     from cases.replay import steps_per_revolution
     from postprocess.contact_stats import read_contact_stats, revolution_means
     P = steps_per_revolution(json.loads((run / "params.json").read_text()))
-    means = [m.wall_conductance_W_per_K for m in
-             revolution_means(read_contact_stats(run / "contact_stats.txt"), P)
+    return revolution_means(read_contact_stats(run / "contact_stats.txt"), P)
+
+
+def wall_conductance(run: Path, first: int, last: int) -> float:
+    """Mean wall conductance [W/K] of a coupled run over revolutions
+    first..last (contact_stats.txt): the quantity that drives the heating."""
+    means = [m.wall_conductance_W_per_K for m in _revolutions(run)
              if first <= m.revolution <= last]
     return float(np.mean(means)) if means else float("nan")
 
@@ -354,6 +358,16 @@ def print_wall_conductances(base: Path) -> None:
               f"; coupled, revolutions {end + 1}-{last}: " +
               ", ".join(f"{k} {v:.3f}" for k, v in after.items()) +
               f" (mean {np.mean(list(after.values())):.3f})")
+        if len(after) > 1:
+            # if the revolutions were independent, their n-revolution means
+            # would scatter by (revolution-to-revolution sd) / sqrt(n)
+            n = last - end
+            per_rev = [m.wall_conductance_W_per_K for run in realisations.values()
+                       for m in _revolutions(run) if end < m.revolution <= last]
+            rev_sd = float(np.std(per_rev, ddof=1))
+            print(f"      {n}-revolution means scatter by {np.std(list(after.values()), ddof=1):.3f}"
+                  f" W/K across the realisations; single revolutions by {rev_sd:.3f}, "
+                  f"independent ones would give {rev_sd / np.sqrt(n):.3f}")
 
 
 def _write_csv(path: Path, rows: list[dict]) -> None:
