@@ -501,7 +501,28 @@ def ensemble_table(base: Path) -> list[dict]:
                              "d_mean_K": got[step][0] - e["mean_K"],
                              "d_sigma_K": got[step][1] - e["sigma_K"]})
     _write_csv(base / "replay_validation_ensemble.csv", rows)
+    _plot_ensemble(base / "replay_validation_ensemble.png", rows)
     return rows
+
+
+def _plot_ensemble(png: Path, rows: list[dict]) -> None:
+    """The realisations' and the spread draws' mean deviations over time."""
+    from postprocess.plots import plot_replay_against_ensemble
+    panels = {}
+    for r in rows:
+        name, window = r["replay"], r["window_revolutions"]
+        if name.startswith("coupled:"):
+            label = f"coupled {name[len('coupled:'):]}"
+        elif name.startswith("spread, mean of"):
+            label = f"replay, {window}-revolution window ({name[len('spread, '):]})"
+        else:
+            continue
+        series = panels.setdefault(f"β = {r['angle_deg']:g}°", {}).setdefault(label, ([], [], []))
+        for k, key in enumerate(("t_s", "d_mean_K", "d_sigma_K")):
+            series[k].append(r[key])
+    if panels:
+        plot_replay_against_ensemble({p_: {k: tuple(np.array(v) for v in s) for k, s in d.items()}
+                                      for p_, d in panels.items()}, png, TOLERANCE_K)
 
 
 def _print_worst(rows: list[dict], title: str) -> None:

@@ -19,9 +19,11 @@ def write_csv(path: Path, header: list[str], rows) -> Path:
     return path
 
 
-def save_figure(fig, png: Path, header: list[str], rows) -> Path:
-    """Write the PNG and, beside it, the CSV of the data it shows."""
-    fig.tight_layout()
+def save_figure(fig, png: Path, header: list[str], rows,
+                rect: tuple[float, float, float, float] = (0, 0, 1, 1)) -> Path:
+    """Write the PNG and, beside it, the CSV of the data it shows (rect: the
+    part of the figure the axes fill, leaving room for a figure legend)."""
+    fig.tight_layout(rect=rect)
     png.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(png, dpi=120)
     plt.close(fig)
@@ -144,3 +146,42 @@ def render_bed_top_view(x, y, z, radius, temperature, geometry_dir: Path, arm_an
     plotter.screenshot(str(png))
     plotter.close()
     return png
+
+
+def plot_replay_against_ensemble(panels: dict[str, dict[str, tuple[np.ndarray, np.ndarray,
+                                                                 np.ndarray]]],
+                                 png: Path, tolerance_K: float) -> Path:
+    """Deviation of the mean surface temperature (top row) and of sigma
+    (bottom row) from the coupled ensemble's mean [K] against time [s], one
+    column per panel (blade angle).  Series whose label starts with
+    "coupled" (one realisation against the others) are drawn grey; the band
+    is +-tolerance_K.  One legend for all panels, one colour per label."""
+    fig, axes = plt.subplots(2, len(panels), figsize=(4.2 * len(panels), 6.6), squeeze=False,
+                             sharex="col")
+    labels = sorted({k for series in panels.values() for k in series if not k.startswith("coupled")})
+    colour = {k: f"C{i}" for i, k in enumerate(labels)}
+    handles = {}
+    rows = []
+    for col, (panel, series) in enumerate(panels.items()):
+        for row in (0, 1):
+            ax = axes[row, col]
+            ax.axhspan(-tolerance_K, tolerance_K, color="0.9")
+            for label, (t, d_mean, d_sigma) in series.items():
+                grey = label.startswith("coupled")
+                line, = ax.plot(t, d_mean if row == 0 else d_sigma,
+                                color="0.5" if grey else colour[label], lw=1 if grey else 1.8)
+                handles.setdefault("coupled realisations, each against the others" if grey
+                                   else label, line)
+            ax.axhline(0, color="k", lw=0.5)
+            ax.grid(alpha=0.3)
+            if row == 0:
+                ax.set_title(panel)
+            else:
+                ax.set_xlabel("t [s]")
+            if col == 0:
+                ax.set_ylabel(f"Δ {'mean' if row == 0 else 'σ'} from the coupled ensemble [K]")
+        for label, (t, d_mean, d_sigma) in series.items():
+            rows += [(panel, label, a, b, c) for a, b, c in zip(t, d_mean, d_sigma)]
+    fig.legend(list(handles.values()), list(handles), loc="lower center", ncol=2, fontsize=8)
+    return save_figure(fig, png, ["panel", "series", "t_s", "d_mean_K", "d_sigma_K"], rows,
+                       rect=(0, 0.08, 1, 1))
