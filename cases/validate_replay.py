@@ -501,7 +501,7 @@ def ensemble_table(base: Path) -> list[dict]:
                              "d_mean_K": got[step][0] - e["mean_K"],
                              "d_sigma_K": got[step][1] - e["sigma_K"]})
     _write_csv(base / "replay_validation_ensemble.csv", rows)
-    _plot_ensemble(base / "replay_validation_ensemble.png", rows)
+    _plot_ensemble(base / "replay_against_ensemble.png", rows)     # + .csv of the plotted lines
     return rows
 
 
