@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import functools
 import json
 import re
 import shutil
@@ -182,14 +183,20 @@ def sister(args) -> None:
     force sums, the mechanics diverge (they are chaotic) and the sister is
     another realisation of the same bed.  How far two coupled runs differ is
     the floor for any replay's agreement with one of them."""
-    base = Path(args.out)
-    name = f"beta{args.angle:g}"
-    replayed, twin = base / f"{name}_replay", base / f"{name}_sister"
+    _coupled_from_window_end(args, "sister", lambda run: ["--mpi", str(args.mpi)])
+
+
+def _coupled_from_window_end(args, label: str, extra) -> None:
+    """betaA_<label>: the replayed run cut back to its window's end
+    (coupled_twin) and continued with the coupled deck, with the cases.run
+    arguments extra(run directory)."""
+    replayed = Path(args.out) / f"beta{args.angle:g}_replay"
+    run = replayed.with_name(f"beta{args.angle:g}_{label}")
     params = json.loads((replayed / "params.json").read_text())
-    coupled_twin(replayed, twin)
+    coupled_twin(replayed, run)
     common = _case_args(args.angle, params["mode"], params["minutes"],
                         params["heat_capacity_factor"], params["dump_seconds"])
-    _cases_run(*common, "--mpi", str(args.mpi), "--resume", "--out", str(twin))
+    _cases_run(*common, *extra(run), "--resume", "--out", str(run))
 
 
 #: Largest random velocity added to each particle, per horizontal component,
@@ -200,13 +207,17 @@ def sister(args) -> None:
 MEMBER_KICK_VELOCITY = 1e-9
 
 
+def check_member_seed(seed: int) -> None:
+    if seed <= 10000 or any(seed % k == 0 for k in range(2, int(seed ** 0.5) + 1)):
+        raise SystemExit(f"member: --seed must be a prime above 10000 (LIGGGHTS' random()), "
+                         f"got {seed}")
+
+
 def perturbation_include(path: Path, seed: int) -> Path:
     """A LIGGGHTS include adding uniform random velocities in
     [-MEMBER_KICK_VELOCITY, MEMBER_KICK_VELOCITY] to vx and vy of every
     particle (atom-style variables, LIGGGHTS' random(lo,hi,seed))."""
-    if seed <= 10000 or any(seed % k == 0 for k in range(2, int(seed ** 0.5) + 1)):
-        raise SystemExit(f"member: --seed must be a prime above 10000 (LIGGGHTS' random()), "
-                         f"got {seed}")
+    check_member_seed(seed)
     v = f"{MEMBER_KICK_VELOCITY:g}"
     path.write_text("# ensemble member: a mechanically negligible perturbation\n"
                     f"variable member_kick_x atom random(-{v},{v},{seed})\n"
@@ -220,15 +231,9 @@ def member(args) -> None:
     the velocities there kicked at random by up to 1e-9 m/s (MEMBER_KICK_VELOCITY), then the
     coupled deck on one rank.  Twin, sister and members form the ensemble
     that `table` compares the replay with."""
-    base = Path(args.out)
-    name = f"beta{args.angle:g}"
-    replayed, run = base / f"{name}_replay", base / f"{name}_member{args.seed}"
-    params = json.loads((replayed / "params.json").read_text())
-    coupled_twin(replayed, run)
-    include = perturbation_include(run / "perturbation.in", args.seed)
-    common = _case_args(args.angle, params["mode"], params["minutes"],
-                        params["heat_capacity_factor"], params["dump_seconds"])
-    _cases_run(*common, "--include", str(include), "--resume", "--out", str(run))
+    check_member_seed(args.seed)                 # before anything is copied
+    _coupled_from_window_end(args, f"member{args.seed}", lambda run: [
+        "--include", str(perturbation_include(run / "perturbation.in", args.seed))])
 
 
 def extend(args) -> None:
@@ -307,18 +312,24 @@ def replay_longer(dst: Path, name: str, options: list[str]) -> Path:
     return other
 
 
-def _stats(run: Path, after: int) -> dict[int, tuple[float, float]]:
+@functools.lru_cache(maxsize=None)
+def _dump_stats(run: Path) -> dict[int, tuple[float, float]]:
+    """Mean surface temperature and sigma [K] of every dump of a run, by step
+    (read once: both tables compare the same runs)."""
     out = {}
     for f in dump_files(run):
-        step = file_step(f)
-        if step > after:
-            T = read_dump(f)[0]["f_Temp"]
-            out[step] = (float(np.mean(T)), float(np.std(T)))
+        T = read_dump(f)[0]["f_Temp"]
+        out[file_step(f)] = (float(np.mean(T)), float(np.std(T)))
     return out
 
 
+def _stats(run: Path, after: int) -> dict[int, tuple[float, float]]:
+    return {step: v for step, v in _dump_stats(run).items() if step > after}
+
+
+@functools.lru_cache(maxsize=None)
 def _revolutions(run: Path) -> list:
-    """Revolution means of a coupled run's contact statistics."""
+    """Revolution means of a coupled run's contact statistics (read once)."""
     from cases.replay import steps_per_revolution
     from postprocess.contact_stats import read_contact_stats, revolution_means
     P = steps_per_revolution(json.loads((run / "params.json").read_text()))
@@ -475,17 +486,15 @@ def ensemble_table(base: Path) -> list[dict]:
                 continue
             info = json.loads((run / "params.json").read_text()).get("replay")
             if info:
-                candidates.append((re.sub(r"^longer\d*_", "", name), info["window_revolutions"], run))
+                candidates.append((_label(name), info["window_revolutions"], run))
         compared = [(n, w, _stats(r, end), ens) for n, w, r in candidates]
         for window in sorted({c[1] for c in compared}):   # the replay's ensemble mean
-            draws = [c for c in compared if c[0].startswith("spread_seed") and c[1] == window]
-            if len(draws) < 2:
-                continue
-            mean = ensemble({c[0]: c[2] for c in draws})
-            compared = [c for c in compared if not any(c is d for d in draws)]
-            compared.append((f"spread, mean of {len(draws)} draws", window,
-                             {k: (v["mean_K"], v["sigma_K"]) for k, v in mean.items()}, ens))
-            compared += [(_label(c[0]),) + c[1:] for c in draws]
+            draws = {c[0]: c[2] for c in compared if c[0].startswith("spread draw ") and
+                     c[1] == window}
+            if len(draws) > 1:
+                mean = ensemble(draws)
+                compared.append((f"spread, mean of {len(draws)} draws", window,
+                                 {k: (v["mean_K"], v["sigma_K"]) for k, v in mean.items()}, ens))
         for name in realisations:               # a realisation against the others' mean
             others = ensemble({k: v for k, v in stats.items() if k != name})
             compared.append((f"coupled:{name}", 0, stats[name], others))
