@@ -30,7 +30,8 @@ file(GLOB HEARTH_PLUGIN_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_SOURCE_DIR}/liggghts_plugin/src/*.cpp)
 add_library(hearth_plugin STATIC ${HEARTH_PLUGIN_SOURCES})
 target_include_directories(hearth_plugin PUBLIC
-  ${CMAKE_SOURCE_DIR}/liggghts_plugin/src ${LIGGGHTS_INCLUDE_DIR} ${HEARTH_SHIM_DIR})
+  ${CMAKE_SOURCE_DIR}/liggghts_plugin/src ${CMAKE_SOURCE_DIR}/liggghts_plugin/physics
+  ${LIGGGHTS_INCLUDE_DIR} ${HEARTH_SHIM_DIR})
 target_link_libraries(hearth_plugin PUBLIC ${LIGGGHTS_LIBRARY} MPI::MPI_CXX)
 target_compile_options(hearth_plugin PRIVATE -Wall -Wextra -Wno-unused-parameter)
 
@@ -39,9 +40,10 @@ target_link_libraries(liggghts-hearth PRIVATE hearth_plugin)
 set_target_properties(liggghts-hearth PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # The steady-state replay: recorded contacts -> shell temperatures.  Shares
-# hearth_thermal_step.h and hearth_record.h with fix heat/shells; no LIGGGHTS.
+# liggghts_plugin/physics/ with fix heat/shells; no LIGGGHTS.
 add_executable(hearth-replay liggghts_plugin/replay/hearth_replay.cpp)
-target_include_directories(hearth-replay PRIVATE ${CMAKE_SOURCE_DIR}/liggghts_plugin/src)
+target_include_directories(hearth-replay PRIVATE ${CMAKE_SOURCE_DIR}/liggghts_plugin/physics
+  ${CMAKE_SOURCE_DIR}/liggghts_plugin/replay)
 target_compile_options(hearth-replay PRIVATE -Wall -Wextra -O2)
 set_target_properties(hearth-replay PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 

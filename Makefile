@@ -113,9 +113,9 @@ VALIDATION_DIR ?= results/replay_validation
 VALIDATION_ANGLES ?= 0 45 90
 VALIDATION_CASES := $(foreach a,$(VALIDATION_ANGLES),$(VALIDATION_DIR)/beta$(a)_coupled/summary.json)
 replay-validation: setup $(VALIDATION_CASES)
-	$(PY) -m cases.validate_replay table $(VALIDATION_DIR)
+	$(PY) -m cases.validation.replay table $(VALIDATION_DIR)
 $(VALIDATION_DIR)/beta%_coupled/summary.json:
-	$(PY) -m cases.validate_replay run --angle $* --out $(VALIDATION_DIR)
+	$(PY) -m cases.validation.replay run --angle $* --out $(VALIDATION_DIR)
 # More coupled realisations (seeds: primes > 10000) and the replay's own draws,
 # then both tables: make -j2 replay-ensemble [ENSEMBLE_SEEDS="10007 10009"]
 ENSEMBLE_SEEDS ?= 10007 10009 10037
@@ -124,16 +124,16 @@ ENSEMBLE_CASES := $(foreach a,$(VALIDATION_ANGLES),$(foreach s,$(ENSEMBLE_SEEDS)
 	$(VALIDATION_DIR)/beta$(a)_member$(s)/summary.json))
 replay-ensemble: setup $(VALIDATION_CASES) $(ENSEMBLE_CASES)
 	for a in $(VALIDATION_ANGLES); do \
-	    $(PY) -m cases.validate_replay draws --angle $$a --count $(ENSEMBLE_DRAWS) \
+	    $(PY) -m cases.validation.replay draws --angle $$a --count $(ENSEMBLE_DRAWS) \
 	        --out $(VALIDATION_DIR) || exit 1; done
-	$(PY) -m cases.validate_replay table $(VALIDATION_DIR)
+	$(PY) -m cases.validation.replay table $(VALIDATION_DIR)
 $(ENSEMBLE_CASES): $(VALIDATION_DIR)/beta%/summary.json: | $(VALIDATION_CASES)
-	$(PY) -m cases.validate_replay member --angle $(word 1,$(subst _member, ,$*)) \
+	$(PY) -m cases.validation.replay member --angle $(word 1,$(subst _member, ,$*)) \
 	    --seed $(word 2,$(subst _member, ,$*)) --out $(VALIDATION_DIR)
 
 BENCH_ARGS ?=
 bench: setup
-	$(PY) -m cases.bench $(BENCH_ARGS)
+	$(PY) -m cases.validation.bench $(BENCH_ARGS)
 
 # The paper's main case over its full 100 minutes, with the steady-state replay.
 DEMO_ARGS ?= --angle 45 --mode loss --minutes 100 --mpi 2 --replay --dump-seconds 60 --vtk-seconds 3.75

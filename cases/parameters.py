@@ -10,6 +10,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from postprocess.layout import outputs_include
+
 GRAVITY = 9.81  # m/s^2
 
 
@@ -207,11 +209,14 @@ def conditions_include() -> str:
     return "\n".join(lines) + "\n"
 
 
-GENERATED_INCLUDES = {MATERIALS_INCLUDE: materials_include, CONDITIONS_INCLUDE: conditions_include}
+#: The deck's output column lists, from the fix's one layout definition.
+OUTPUTS_INCLUDE = "outputs.in"
+GENERATED_INCLUDES = {MATERIALS_INCLUDE: materials_include, CONDITIONS_INCLUDE: conditions_include,
+                      OUTPUTS_INCLUDE: outputs_include}
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m cases.parameters`` rewrites cases/materials.in and conditions.in."""
+    """``python -m cases.parameters`` rewrites cases/materials.in, conditions.in and outputs.in."""
     import argparse
     from pathlib import Path
 

@@ -26,26 +26,22 @@
 """
 from __future__ import annotations
 
-import json
 import shutil
 import subprocess
 import sys
 import time
 from pathlib import Path
 
+from cases import casedir
 from cases import parameters as p
+from cases.casedir import (MODES, REPLAY, CaseError, paper_heat_loss_parameter, read_params,
+                           steps_of, steps_per_revolution, total_steps, write_params)
 from postprocess.contact_stats import read_contact_stats, revolution_means, steady_state
 from postprocess.summary import file_step
 
-REPO = Path(__file__).resolve().parents[1]
-REPLAY = REPO / "build" / "hearth-replay"
 WINDOW = "window"
 WINDOW_PREFIX = f"replay/{WINDOW}"
 SEGMENT = "segment"          # coupled segments before the window: replay/segment.<step>
-
-
-def steps_per_revolution(params: dict) -> int:
-    return round(params["conditions"]["rotation_period_s"] / p.TIME_STEP)
 
 
 #: How particles are assigned to the recorded histories at each window start
@@ -57,8 +53,8 @@ ASSIGNMENTS = ("spread", "matched", "stitched", "own", "mixed")
 MIX_SEED = 12345
 #: Kernel width of "spread" [particle diameters]: about the median distance
 #: between a particle's place at the window's end and the nearest recorded
-#: start (0.39-0.42 d measured at 0, 45, 90 deg, cases/VALIDATION.md), below
-#: which the recording cannot tell which history continues a particle.
+#: start, below which the recording cannot tell which history continues a
+#: particle (measured in cases/validation/VALIDATION.md, "spread").
 STITCH_SPREAD_DIAMETERS = 0.5
 SPREAD_SEED = 7
 
@@ -81,7 +77,7 @@ def replay_command(contacts: list[Path], state: Path, until: int, out: Path, *,
                    ledger_every: int | None = None, progress_every: int | None = None) -> list[str]:
     """The hearth-replay command line: ``contacts`` in time order (the last
     ``cycle`` of them form the window), from ``state`` to step ``until``."""
-    cmd = [str(REPLAY)]
+    cmd = []
     for f in contacts:
         cmd += ["--contacts", str(f)]
     if cycle != 1:
@@ -92,7 +88,7 @@ def replay_command(contacts: list[Path], state: Path, until: int, out: Path, *,
         cmd += ["--ledger-every", str(ledger_every)]
     if progress_every:
         cmd += ["--progress-every", str(progress_every)]
-    return cmd + list(options)
+    return casedir.launcher_command(cmd + list(options), program=REPLAY)
 
 
 def recordings(out: Path) -> list[Path]:
@@ -111,19 +107,18 @@ def _log(out: Path, quiet: bool, message: str) -> None:
 
 
 def run_replayed(args, out: Path, params: dict) -> int:
-    """Stages 1-3 above; returns an exit code (0: summary.json written)."""
-    from cases import run as runner            # late: cases.run imports this module
-
+    """Stages 1-3 above; returns an exit code (0: summary.json written).
+    ``args``: the options of python -m cases.run."""
     P = steps_per_revolution(params)
     every = params["every"]
-    total = round(params["minutes"] * 60 / p.TIME_STEP)
+    total = total_steps(params)
     W = args.window_revolutions
     for name, value in (("--every", every), ("--thermo-steps", args.thermo_steps)):
         if P % value:
-            raise runner.CaseError(f"--replay: {name} ({value} steps) must divide one revolution "
-                                   f"({P} steps)")
+            raise CaseError(f"--replay: {name} ({value} steps) must divide one revolution "
+                            f"({P} steps)")
     (out / "replay").mkdir(exist_ok=True)
-    runner.merge_resumed(out)                # --resume set them aside for a deck run
+    casedir.merge_resumed(out)               # --resume set them aside for a deck run
     t0 = time.time()
 
     def segment(end_step: int, record: str | None = SEGMENT) -> int:
@@ -132,19 +127,21 @@ def run_replayed(args, out: Path, params: dict) -> int:
         # no periodic restarts: a resume starts where a segment ended
         seg = dict(params, minutes=end_step * p.TIME_STEP / 60,
                    restart_seconds=2 * params["minutes"] * 60)
-        restart = runner.latest_restart(out)
+        restart = casedir.latest_restart(out)
         first = file_step(restart) if restart else 0
         seg["resumed_from"] = str(restart) if first > 0 else None
         if seg["resumed_from"]:
-            runner.set_aside_resumed(out)
+            casedir.set_aside_resumed(out)
         if record:
             name = WINDOW_PREFIX if record == WINDOW else f"replay/{record}.{first}"
             seg["heat_keywords"] = (f"record {out / name} {first} {end_step} "
                                     f"record_positions {every}")
-        offset = runner.screen_size(out / "screen.txt")
-        rc = runner.run_liggghts(runner.command(args, out, seg), out, seg["minutes"], args.quiet)
-        runner.merge_resumed(out)
-        end = runner.heating_end(out / "screen.txt", offset)
+        offset = casedir.screen_size(out / "screen.txt")
+        cmd = casedir.deck_command(out, seg, ranks=args.mpi, include=args.include,
+                                   thermo_steps=args.thermo_steps)
+        rc = casedir.run_liggghts(cmd, out, seg["minutes"], args.quiet)
+        casedir.merge_resumed(out)
+        end = casedir.heating_end(out / "screen.txt", offset)
         if rc != 0 or end != (end_step, end_step):
             print(f"python -m cases.run: the coupled stage to step {end_step} failed "
                   f"(exit {rc}, {end or 'no end line'}); see {out / 'log.liggghts'}; "
@@ -156,7 +153,7 @@ def run_replayed(args, out: Path, params: dict) -> int:
     replay_info = params.get("replay") or {}
     if not (args.resume and all(f.exists() for f in window_files) and replay_info.get("window")):
         # -------------------------------------------- 1. until steady
-        restart = runner.latest_restart(out) if args.resume else None
+        restart = casedir.latest_restart(out) if args.resume else None
         done = file_step(restart) // P if restart else 0
         k = max(args.min_revolutions, done)
         verdict = None
@@ -202,12 +199,12 @@ def run_replayed(args, out: Path, params: dict) -> int:
                        "pair_tolerance": args.pair_tolerance,
                        "coupled_seconds": time.time() - t0}
         params["replay"] = replay_info
-        (out / "params.json").write_text(json.dumps(params, indent=2) + "\n")
+        write_params(out, params)
     # -------------------------------------------------- 3. replay
     start, end = replay_info["window"]
     if not REPLAY.exists():
-        raise runner.CaseError(f"{REPLAY} missing: run `make build`")
-    dump_steps = round(params["dump_seconds"] / p.TIME_STEP)
+        raise CaseError(f"{REPLAY} missing: run `make build`")
+    dump_steps = steps_of(params["dump_seconds"])
     cmd = replay_command([out / f"{WINDOW_PREFIX}.contacts"], out / f"{WINDOW_PREFIX}.end.state",
                          total, out, dump_every=dump_steps, ledger=out / "ledger.replay.txt",
                          ledger_every=args.thermo_steps,
@@ -224,33 +221,16 @@ def run_replayed(args, out: Path, params: dict) -> int:
     replay_info["replay_seconds"] = time.time() - t1
     replay_info["assignment"] = args.replay_assignment
     params["replay"] = replay_info
-    (out / "params.json").write_text(json.dumps(params, indent=2) + "\n")
-    _append_replay_ledger(out, end)
+    write_params(out, params)
+    # ledger.txt = the coupled rows up to the window's end + the replay's rows
+    ledger = out / "ledger.txt"
+    casedir.splice_rows(ledger, ledger, end, out / "ledger.replay.txt", end)
+    (out / "ledger.replay.txt").unlink()
     return _finish(out, t0, 0)
 
 
-def _append_replay_ledger(out: Path, window_end: int) -> None:
-    """ledger.txt = coupled rows up to the window's end + the replay's rows."""
-    ledger = out / "ledger.txt"
-    lines = ledger.read_text().splitlines()
-    header = [l for l in lines if l.startswith("#")]
-    coupled = [l for l in lines if l.strip() and not l.startswith("#")
-               and int(l.split()[0]) <= window_end]
-    replayed = [l for l in (out / "ledger.replay.txt").read_text().splitlines()
-                if l.strip() and not l.startswith("#") and int(l.split()[0]) > window_end]
-    tmp = out / "ledger.txt.tmp"
-    tmp.write_text("\n".join(header + coupled + replayed) + "\n")
-    tmp.replace(ledger)
-    (out / "ledger.replay.txt").unlink()
-
-
 def _finish(out: Path, t0: float, rc: int) -> int:
-    if rc:
-        return rc
-    from postprocess.summary import write_summary
-    write_summary(out, wall_seconds=time.time() - t0)
-    print(f"[{out.name}] done: {out / 'summary.json'}", flush=True)
-    return 0
+    return rc or casedir.finish(out, t0)
 
 
 # ------------------------------------------------------- thermal variants
@@ -264,48 +244,46 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
     other loss term (exactly what the coupled deck would give: same contacts,
     same thermal step) and then the window cyclically, as the case itself.
     """
-    from cases import run as runner
     from postprocess.summary import write_summary
 
     source = Path(source).resolve()
     out = Path(out).resolve()
-    params_file = source / "params.json"
-    params = json.loads(params_file.read_text()) if params_file.exists() else {}
+    params = read_params(source) if (source / casedir.PARAMS).exists() else {}
     info = params.get("replay")
-    if not (source / "summary.json").exists() or not info:
-        raise runner.CaseError(f"--from {source}: not a finished replayed case "
+    if not (source / casedir.SUMMARY).exists() or not info:
+        raise CaseError(f"--from {source}: not a finished replayed case "
                                f"(python -m cases.run ... --replay)")
     files = [source / r for r in info.get("recordings", [])]
     first = source / "replay" / f"{SEGMENT}.0.start.state"
     if not files or not all(f.exists() for f in files) or not first.exists():
-        raise runner.CaseError(f"--from {source}: its recordings from t = 0 are missing "
+        raise CaseError(f"--from {source}: its recordings from t = 0 are missing "
                                f"(recorded by this version of cases/replay.py?)")
     assignment = assignment or info.get("assignment", ASSIGNMENTS[0])
     if assignment not in ASSIGNMENTS:
-        raise runner.CaseError(f"--assignment must be one of {', '.join(ASSIGNMENTS)}, "
+        raise CaseError(f"--assignment must be one of {', '.join(ASSIGNMENTS)}, "
                                f"got '{assignment}'")
-    if mode not in runner.MODES:
-        raise runner.CaseError(f"--mode must be one of {', '.join(runner.MODES)}, got '{mode}'")
+    if mode not in MODES:
+        raise CaseError(f"--mode must be one of {', '.join(MODES)}, got '{mode}'")
     if mode == "adiabatic":
         alpha_A = 0.0
     elif alpha_A is None:
-        alpha_A = runner.paper_heat_loss_parameter(params["angle_deg"])
+        alpha_A = paper_heat_loss_parameter(params["angle_deg"])
     if out.exists():
         shutil.rmtree(out)
     (out / "dump").mkdir(parents=True)
     shutil.copytree(source / "geometry", out / "geometry")
     shutil.copy(source / "dump" / "particles.0.txt", out / "dump")   # t = 0: same for all modes
-    total = round(params["minutes"] * 60 / p.TIME_STEP)
-    dump_steps = round(params["dump_seconds"] / p.TIME_STEP)
+    total = total_steps(params)
+    dump_steps = steps_of(params["dump_seconds"])
     P = steps_per_revolution(params)
     cmd = replay_command(files, first, total, out, dump_every=dump_steps, ledger=out / "ledger.txt",
-                         ledger_every=runner.DEFAULT_THERMO_STEPS,
+                         ledger_every=casedir.DEFAULT_THERMO_STEPS,
                          progress_every=max(P, total // 20 // P * P),
                          options=["--alpha-A", str(alpha_A), "--ambient", str(p.AMBIENT_TEMPERATURE),
                                   *assignment_options(assignment, Path("self"))])
     variant = dict(params, case=out.name, mode=mode, alpha_A_W_per_K=alpha_A,
                    replay=dict(info, variant_of=str(source), assignment=assignment))
-    (out / "params.json").write_text(json.dumps(variant, indent=2) + "\n")
+    write_params(out, variant)
     t0 = time.time()
     with open(out / "replay.log", "w") as log:
         log.write("replaying: " + " ".join(cmd) + "\n")
@@ -323,7 +301,6 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
 
 def main(argv: list[str] | None = None) -> int:
     import argparse
-    from cases.run import CaseError
     ap = argparse.ArgumentParser(prog="python -m cases.replay",
                                  description="another thermal mode of a finished replayed case "
                                              "(the same mechanics, from its recordings)")

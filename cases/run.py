@@ -9,53 +9,28 @@ with every input and, only once the run has finished, ``summary.json``.
 from __future__ import annotations
 
 import argparse
-import json
-import os
-import re
 import shutil
-import subprocess
 import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
+from cases import casedir
 from cases import parameters as p
+from cases.casedir import (DEFAULT_THERMO_STEPS, MODES, REPO, SUMMARY, CaseError,
+                           latest_restart, paper_heat_loss_parameter)
 from cases.placement import create_atoms_include, place_bed
-from cases.replay import ASSIGNMENTS
+from cases.replay import ASSIGNMENTS, run_replayed
 from geometry.build import build_rig
 from geometry.rig import GeometryError, RigParameters
-from postprocess.heat_loss import TABLE_2, read_table
-
-REPO = Path(__file__).resolve().parents[1]
-CASES = REPO / "cases"
-DECK = CASES / "hearth" / "in.hearth"
-LAUNCHER = REPO / "build" / "liggghts-hearth"
-MODES = ("adiabatic", "loss")
-SUMMARY = "summary.json"
 #: Steps per second measured by `make bench` on the 2-core reference machine
 #: (cases/VALIDATION.md): one rank, two ranks.  Only for the start-up estimate.
 REFERENCE_STEPS_PER_SECOND = {1: 2240.0, 2: 3130.0}
 #: Fastest arm accepted [rpm], a range check at 7.5 times the paper's 8 rpm:
 #: the contact parameters (Table A1) were not chosen for faster blades.
 MAX_RPM = 60.0
-#: Ledger and progress interval [steps] (--thermo-steps).
-DEFAULT_THERMO_STEPS = 10000
-
-
-class CaseError(ValueError):
-    """A case cannot be set up or run (names the option and what is wrong)."""
-
-
-def paper_heat_loss_parameter(angle: float) -> float:
-    """alpha*A of Table 2 for a tabulated angle [W/K]."""
-    table = read_table(TABLE_2, ["angle_deg", "alpha_A_W_per_K"])
-    match = np.flatnonzero(np.abs(table["angle_deg"] - angle) < 1e-9)
-    if len(match):
-        return float(table["alpha_A_W_per_K"][match[0]])
-    angles = ", ".join(f"{a:g}" for a in table["angle_deg"])
-    raise CaseError(f"--mode loss: Table 2 has no alpha*A for angle {angle} deg "
-                    f"(has {angles}); give --alpha-A W/K")
+#: Most MPI ranks accepted for one case: the bed holds 606 particles, and
+#: LIGGGHTS' sub-domains must stay wider than the neighbour cut-off.
+MAX_RANKS = 64
 
 
 def case_name(args: argparse.Namespace) -> str:
@@ -79,15 +54,6 @@ def case_name(args: argparse.Namespace) -> str:
     return name
 
 
-def latest_restart(out: Path) -> Path | None:
-    files = []
-    for f in (out / "restart").glob("hearth.*.restart"):
-        m = re.match(r"hearth\.(\d+)\.restart$", f.name)
-        if m:
-            files.append((int(m.group(1)), f))
-    return max(files)[1] if files else None
-
-
 def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
     """Geometry, bed, includes and params.json; returns (out, params)."""
     out = Path(args.out or REPO / "results" / case_name(args)).resolve()
@@ -95,6 +61,9 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
         raise CaseError(f"--mode must be one of {', '.join(MODES)}, got '{args.mode}'")
     if args.minutes <= 0:
         raise CaseError(f"--minutes must be > 0 (simulated minutes), got {args.minutes}")
+    if not 1 <= args.mpi <= MAX_RANKS:
+        raise CaseError(f"--mpi must be an integer number of MPI ranks in [1, {MAX_RANKS}], "
+                        f"got {args.mpi}")
     if not 0 < args.rpm <= MAX_RPM:
         raise CaseError(f"--rpm must be in (0, {MAX_RPM:g}] revolutions per minute, got {args.rpm}")
     if not args.heat_capacity_factor > 0:
@@ -144,8 +113,7 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
         (out / "bed.in").write_text(create_atoms_include(placement))
         (out / "materials.in").write_text(p.materials_include(args.lambda_factor,
                                                                    args.heat_capacity_factor))
-    params_path = out / "params.json"
-    params = json.loads(params_path.read_text()) if resume and params_path.exists() else {}
+    params = casedir.read_params(out) if resume and (out / casedir.PARAMS).exists() else {}
     if not resume:
         params = {
             "case": out.name, "angle_deg": args.angle, "mode": args.mode, "minutes": args.minutes,
@@ -175,138 +143,16 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
         params["minutes"] = args.minutes          # a resumed run may also be extended
         if args.include:                          # e.g. a perturbation of the restart state
             params["include_on_resume"] = str(Path(args.include).resolve())
-        set_aside_resumed(out)
+        casedir.set_aside_resumed(out)
     params["resumed_from"] = str(resume) if resume else None
-    params_path.write_text(json.dumps(params, indent=2) + "\n")
+    casedir.write_params(out, params)
     return out, params
 
 
-def deck_copy(out: Path) -> Path:
-    """The deck a run reads: a copy in its case directory.  LIGGGHTS reads its
-    input file line by line as it goes, so an edit of cases/hearth/in.hearth
-    while a case runs would derail that case after its `run` command; the copy
-    also keeps the deck that made the results."""
-    dst = out / DECK.name
-    shutil.copyfile(DECK, dst)
-    return dst
-
-
 def command(args: argparse.Namespace, out: Path, params: dict) -> list[str]:
-    variables = {
-        "cases": CASES, "geom": out / "geometry", "bed": out / "bed.in", "out": out,
-        "materials": out / "materials.in", "alpha_A": params["alpha_A_W_per_K"],
-        "minutes": params["minutes"], "settle_time": params["settle_time_s"],
-        "every": params["every"], "shells": params["shells"],
-        "conductance": params["conductance"], "pp": params["particle_particle"],
-        "dump_seconds": params["dump_seconds"], "vtk_seconds": params["vtk_seconds"],
-        "restart_seconds": params["restart_seconds"], "thermo_steps": args.thermo_steps,
-        "rotation_period": params["conditions"]["rotation_period_s"],
-        "rolling_torsion": params.get("rolling_torsion", "off"),
-    }
-    if args.include:
-        variables["has_extra"] = 1
-        variables["extra"] = Path(args.include).resolve()
-    if params.get("heat_keywords"):
-        variables["heat_keywords"] = params["heat_keywords"]
-    resume = params.get("resumed_from")
-    if resume:
-        variables["resuming"] = 1
-        variables["resume"] = resume
-    cmd = [str(LAUNCHER), "-in", str(deck_copy(out)), "-log", str(out / "log.liggghts"),
-           "-echo", "none"]
-    for k, v in variables.items():
-        cmd += ["-var", k, str(v)]
-    if args.mpi > 1:
-        cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(args.mpi)] + cmd
-    return cmd
-
-
-def run_liggghts(cmd: list[str], out: Path, minutes: float, quiet: bool) -> int:
-    """Run, keep the screen output in out/screen.txt, report progress."""
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    t0 = time.time()
-    columns: list[str] = []        # header of the heating run's thermo table
-    with open(out / "screen.txt", "a") as screen:
-        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                text=True, errors="replace", env=env, cwd=out)
-        for line in proc.stdout:
-            screen.write(line)
-            words = line.split()
-            if words[:2] == ["Step", "t_min"]:
-                columns = words
-                continue
-            if columns and len(words) == len(columns) and not quiet:
-                try:
-                    row = dict(zip(columns, map(float, words)))
-                except ValueError:
-                    continue
-                t_min = row["t_min"]
-                elapsed = time.time() - t0
-                frac = t_min / minutes if minutes else 0
-                eta = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
-                temp = next((f", T_mean {row[c]:.2f} K" for c in ("heat", "gran_heat") if c in row), "")
-                print(f"[{out.name}] t = {t_min:7.2f} of {minutes:g} min, rev "
-                      f"{row['rev']:7.1f}{temp}, elapsed {elapsed / 60:6.1f} min, "
-                      f"left ~{eta / 60:6.1f} min", flush=True)
-            elif line.startswith("ERROR") and not quiet:
-                print(f"[{out.name}] {line.rstrip()}", file=sys.stderr, flush=True)
-        return proc.wait()
-
-
-END_LINE = re.compile(r"^hearth: heating ended at step (\d+) of (\d+)", re.M)
-
-
-def screen_size(screen: Path) -> int:
-    """Bytes in screen.txt now: heating_end reads only what a run adds after."""
-    return screen.stat().st_size if screen.exists() else 0
-
-
-def heating_end(screen: Path, offset: int = 0) -> tuple[int, int] | None:
-    """(step reached, steps asked) from the deck's last line, if this run got
-    there (screen.txt grows across resumes: only bytes after ``offset``)."""
-    if not screen.exists():
-        return None
-    with open(screen, "rb") as f:
-        f.seek(offset)
-        found = END_LINE.findall(f.read().decode(errors="replace"))
-    return (int(found[-1][0]), int(found[-1][1])) if found else None
-
-
-def merge_rows(out: Path, name: str) -> None:
-    """NAME.txt after a resume: prepend the rows of NAME.before_resume.txt that
-    are older than its first row (fix ave/time rewrites the file)."""
-    before = out / f"{name}.before_resume.txt"
-    current = out / f"{name}.txt"
-    if not before.exists():
-        return
-    new = current.read_text().splitlines() if current.exists() else []
-    old_lines = before.read_text().splitlines()
-    header = [l for l in new if l.startswith("#")] or [l for l in old_lines if l.startswith("#")]
-    rows = [l for l in new if l.strip() and not l.startswith("#")]
-    first = int(rows[0].split()[0]) if rows else None
-    old = [l for l in old_lines if l.strip() and not l.startswith("#")
-           and (first is None or int(l.split()[0]) < first)]
-    tmp = out / f"{name}.txt.tmp"
-    tmp.write_text("\n".join(header + old + rows) + "\n")
-    tmp.replace(current)
-    before.unlink()
-
-
-#: Files that fix ave/time rewrites from the restart step on.
-RESUMED_FILES = ("ledger", "contact_stats")
-
-
-def set_aside_resumed(out: Path) -> None:
-    """Before a resumed deck run: keep RESUMED_FILES as NAME.before_resume.txt."""
-    for name in RESUMED_FILES:
-        if (out / f"{name}.txt").exists():
-            (out / f"{name}.txt").replace(out / f"{name}.before_resume.txt")
-
-
-def merge_resumed(out: Path) -> None:
-    """After it (or instead of it): merge_rows for every RESUMED_FILES entry."""
-    for name in RESUMED_FILES:
-        merge_rows(out, name)
+    """The launcher command of this case (casedir.deck_command with the options)."""
+    return casedir.deck_command(out, params, ranks=args.mpi, include=args.include,
+                                thermo_steps=args.thermo_steps)
 
 
 def parser() -> argparse.ArgumentParser:
@@ -320,7 +166,8 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--mode", default="loss", help="adiabatic (no loss term) or loss (Table 2 alpha*A)")
     ap.add_argument("--minutes", type=float, default=100.0, help="simulated heating time [min]")
     ap.add_argument("--out", help="results directory (default results/<case>)")
-    ap.add_argument("--mpi", type=int, default=1, help="MPI ranks for this case")
+    ap.add_argument("--mpi", type=int, default=1,
+                    help=f"MPI ranks for this case, 1..{MAX_RANKS}")
     ap.add_argument("--alpha-A", type=float, help="override bed-wide alpha*A [W/K] in loss mode")
     ap.add_argument("--every", type=int, default=100, help="thermal sub-cycling interval [steps]")
     ap.add_argument("--shells", type=int, default=p.SHELLS, help="radial shells per particle")
@@ -382,30 +229,26 @@ def main(argv: list[str] | None = None) -> int:
         print(f"[{out.name}] {steps:.3g} steps; about {steps / rate / 3600:.2g} h at the reference "
               f"machine's {rate:.0f} steps/s ({args.mpi} rank(s)); results in {out}", flush=True)
     if args.replay:
-        from cases.replay import run_replayed
         try:
             return run_replayed(args, out, params)
         except CaseError as exc:
             print(f"python -m cases.run: error: {exc}", file=sys.stderr)
             return 2
     t0 = time.time()
-    offset = screen_size(out / "screen.txt")
-    rc = run_liggghts(command(args, out, params), out, params["minutes"], args.quiet)
+    offset = casedir.screen_size(out / "screen.txt")
+    rc = casedir.run_liggghts(command(args, out, params), out, params["minutes"], args.quiet)
     if rc != 0:
         print(f"python -m cases.run: LIGGGHTS failed (exit {rc}); see {out / 'log.liggghts'}; "
               f"resume with --resume", file=sys.stderr)
         return rc
-    merge_resumed(out)
+    casedir.merge_resumed(out)
     # LIGGGHTS ends a run stopped by SIGINT/SIGTERM without an error: check the end
-    end = heating_end(out / "screen.txt", offset)
+    end = casedir.heating_end(out / "screen.txt", offset)
     if end is None or end[0] < end[1]:
         print(f"python -m cases.run: the run stopped early ({end or 'no end line'}); "
               f"resume with --resume", file=sys.stderr)
         return 1
-    from postprocess.summary import write_summary
-    write_summary(out, wall_seconds=time.time() - t0)
-    print(f"[{out.name}] done: {out / SUMMARY}")
-    return 0
+    return casedir.finish(out, t0)
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """Contact statistics of a run and the replay's steady-state criterion.
 
 ``contact_stats.txt`` (cases/hearth/in.hearth, fix ave/time of fix heat/shells'
-vector entries M+8..M+11) holds, per thermo interval, the averages of the bed's
+contact-statistics entries, postprocess/layout.py) holds, per thermo interval, the averages of the bed's
 total wall conductance and pair conductance [W/K] and of its numbers of wall
 contacts and particle pairs in contact.  They depend on the mechanics only, so
 they settle when the bed does: the criterion compares whole revolutions.
@@ -14,9 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from postprocess.dumps import DumpFormatError
-
-COLUMNS = ["step", "t_min", "wall_conductance_W_per_K", "pair_conductance_W_per_K",
-           "wall_contacts", "pair_contacts"]
+from postprocess.layout import CONTACT_STAT_COLUMNS as COLUMNS
 
 
 def read_contact_stats(path: str | Path) -> dict[str, np.ndarray]:

@@ -6,14 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from postprocess.dumps import DumpFormatError
-
-#: Energy in from each wall, in the deck's wall order (cases/hearth/in.hearth).
-WALL_COLUMNS = ["E_floor_J", "E_shaft_J", "E_blades_J",
-                "E_zone1_J", "E_zone2_J", "E_zone3_J", "E_zone4_J", "E_lid_J"]
-#: Columns of ledger.txt after TimeStep.
-LEDGER_COLUMNS = ["t_min", "mean_surface_temperature_K", *WALL_COLUMNS,
-                  "E_walls_solid_J", "E_walls_gas_J", "E_loss_J", "E_particles_net_J",
-                  "E_stored_J", "E_closure_J", "E_particles_gross_J"]
+from postprocess.layout import LEDGER_COLUMNS, WALL_COLUMNS  # noqa: F401  (re-exported)
 
 
 def read_ledger(path: str | Path) -> dict[str, np.ndarray]:

@@ -1,3 +1,7 @@
+// fix heat/shells: parsing, setup (walls, materials, per-atom storage), the
+// step hook, restart and communication.  The per-update loop over contacts is
+// in fix_heat_shells_update.cpp, the replay recording in
+// fix_heat_shells_record.cpp.
 #include "fix_heat_shells.h"
 
 #include <algorithm>
@@ -9,18 +13,14 @@
 #include "atom.h"
 #include "comm.h"
 #include "error.h"
-#include "fix_contact_history_mesh.h"
 #include "fix_mesh_surface.h"
 #include "fix_property_atom.h"
 #include "fix_property_global.h"
 #include "fix_wall_gran.h"
 #include "force.h"
 #include "group.h"
-#include "hearth_heat_kernels.h"
 #include "modify.h"
-#include "neigh_list.h"
 #include "pair.h"
-#include "tri_mesh.h"
 #include "update.h"
 
 using namespace LAMMPS_NS;
@@ -32,9 +32,6 @@ namespace {
 // "every": chosen from the measurement recorded there).
 const int kDefaultEvery = 100;
 const int kDefaultShells = 10;  // conventions.md 3: 10 shells of 1 mm
-// Contact statistics of the last update appended to the global vector:
-// wall conductance, pair conductance [W/K], wall contacts, pair contacts.
-const int kContactStats = 4;
 
 bool is_word(const char *a, const char *b) { return std::strcmp(a, b) == 0; }
 
@@ -67,7 +64,7 @@ FixHeatShells::FixHeatShells(LAMMPS *lmp, int narg, char **arg)
       temp_(NULL),
       nflow_cols_(0) {
   nevery = kDefaultEvery;
-  for (int k = 0; k < kContactStats; k++) stats_[k] = 0.0;
+  for (int k = 0; k < hearth::CONTACT_STATS; k++) stats_[k] = 0.0;
   model_.nshells = kDefaultShells;
   model_.lambda_gas = -1.0;
   parse_arguments(narg, arg);
@@ -87,7 +84,8 @@ FixHeatShells::FixHeatShells(LAMMPS *lmp, int narg, char **arg)
   scalar_flag = 1;
   extscalar = 0;
   vector_flag = 1;
-  size_vector = static_cast<int>(walls_.size()) + 7 + kContactStats;
+  // layout: hearth_outputs.def
+  size_vector = static_cast<int>(walls_.size()) + hearth::LEDGER_COLUMNS + hearth::CONTACT_STATS;
   extvector = 1;
   global_freq = 1;
   comm_forward = 1;
@@ -485,347 +483,6 @@ void FixHeatShells::end_of_step() {
   thermal_update(static_cast<double>(steps) * update->dt);
   record_update();  // before last_update_step_ moves: a frame needs its dt
   last_update_step_ = update->ntimestep;
-}
-
-/* ---------------------------------------------------------------------- */
-
-// Conductances of particle i's current wall contacts, per wall, split into
-// H_c and H_g (switches applied).  Contacts are those LIGGGHTS' wall fix
-// resolved this step, after its own edge/corner/coplanar de-duplication.
-// While recording, each contact's normal force is kept for the replay.
-void FixHeatShells::sample_wall_contacts(int i, double *g_solid, double *g_gas,
-                                         int &ncontacts) {
-  const int itype = atom->type[i];
-  const double r = atom->radius[i];
-  double *xi = atom->x[i];
-  for (size_t w = 0; w < walls_.size(); w++) {
-    g_solid[w] = g_gas[w] = 0.0;
-    FixContactHistoryMesh *hist = walls_[w].mesh->contactHistory();
-    TriMesh *mesh = walls_[w].mesh->triMesh();
-    const int slots = hist->nneighs(i);
-    if (hist->n_partner(i) == 0) continue;
-    for (int s = 0; s < slots; s++) {
-      const int id_tri = hist->partner(i, s);
-      if (id_tri < 0) continue;
-      const int itri = mesh->map(id_tri, 0);
-      if (itri < 0) continue;
-      double delta[3];
-      int barysign;
-      const double dist = mesh->resolveTriSphereContact(i, itri, r, xi, delta, barysign);
-      if (dist >= 0.0) continue;  // not overlapping
-      ncontacts++;
-      const double F_n = model_.kn[itype][model_.walls[w].type] * (-dist);
-      if (recording_now_) {
-        hearth::WallContactEntry e = {atom->tag[i], static_cast<int32_t>(w), F_n};
-        rec_walls_.push_back(e);
-      }
-      const hearth::ContactConductance h = model_.wall_contact(itype, r, static_cast<int>(w), F_n);
-      g_solid[w] += h.solid;
-      g_gas[w] += h.gas;
-    }
-  }
-}
-
-void FixHeatShells::thermal_update(double dt) {
-  update_pointers();
-  const int nlocal = atom->nlocal;
-  const int n = model_.nshells;
-  const int nwall = static_cast<int>(walls_.size());
-  const int *mask = atom->mask;
-  const int *type = atom->type;
-  const int *tag = atom->tag;
-  const double *radius = atom->radius;
-  const double *rmass = atom->rmass;
-  const bigint now = update->ntimestep;
-  // this update belongs to the recorded window (record_start_, record_end_]
-  recording_now_ = recording_now_ && now > record_start_ && now <= record_end_;
-  rec_walls_.clear();
-  rec_pairs_.clear();
-
-  comm->forward_comm_fix(this);  // surface temperatures of ghost atoms
-
-  q_pp_solid_.assign(nlocal, 0.0);
-  q_pp_gas_.assign(nlocal, 0.0);
-  n_pp_.assign(nlocal, 0);
-
-  // Particle-particle exchange, explicit in both temperatures so that the
-  // pair flux is antisymmetric and an isolated group conserves energy.
-  double gross = 0.0;
-  for (int k = 0; k < kContactStats; k++) stats_[k] = 0.0;
-  if (model_.particle_particle || recording_now_) {
-    NeighList *list = force->pair->list;
-    double **x = atom->x;
-    for (int ii = 0; ii < list->inum; ii++) {
-      const int i = list->ilist[ii];
-      if (!(mask[i] & groupbit)) continue;
-      const int *jlist = list->firstneigh[i];
-      for (int jj = 0; jj < list->numneigh[i]; jj++) {
-        const int j = jlist[jj] & NEIGHMASK;
-        if (!(mask[j] & groupbit)) continue;
-        const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1],
-                     dz = x[i][2] - x[j][2];
-        const double rsq = dx * dx + dy * dy + dz * dz;
-        const double radsum = radius[i] + radius[j];
-        if (rsq >= radsum * radsum) continue;
-        const double F_n = model_.kn[type[i]][type[j]] * (radsum - std::sqrt(rsq));
-        // a pair with a ghost partner is seen by both processes: record it once
-        if (recording_now_ && (j < nlocal || tag[i] < tag[j])) {
-          hearth::PairContactEntry e = {std::min(tag[i], tag[j]), std::max(tag[i], tag[j]), F_n};
-          rec_pairs_.push_back(e);
-        }
-        if (!model_.particle_particle) continue;
-        const hearth::ContactConductance h =
-            model_.pair_contact(type[i], type[j], radius[i], radius[j], F_n);
-        const double dT = shells_[j][n - 1] - shells_[i][n - 1];
-        q_pp_solid_[i] += h.solid * dT;
-        q_pp_gas_[i] += h.gas * dT;
-        n_pp_[i]++;
-        const double share = j < nlocal ? 1.0 : 0.5;  // a ghost pair is seen twice
-        stats_[1] += share * h.total();
-        stats_[3] += share;
-        double g = 0.5 * std::fabs(h.total() * dT) * dt;
-        if (j < nlocal) {
-          q_pp_solid_[j] -= h.solid * dT;
-          q_pp_gas_[j] -= h.gas * dT;
-          n_pp_[j]++;
-          g *= 2.0;
-        }
-        gross += g;
-      }
-    }
-  }
-  ledger_.slot[hearth::EnergyLedger::PP_GROSS] += gross;
-
-  const double g_loss =
-      model_.alpha_A > 0.0 ? model_.loss_conductance(static_cast<long>(group_count())) : 0.0;
-  wall_g_.assign(2 * nwall, 0.0);
-  double *g_solid = wall_g_.data(), *g_gas = wall_g_.data() + nwall;
-
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    int nwc = 0;
-    sample_wall_contacts(i, g_solid, g_gas, nwc);
-    for (int w = 0; w < nwall; w++) stats_[0] += g_solid[w] + g_gas[w];
-    stats_[2] += nwc;
-    hearth::particle_update(model_, dt, type[i], radius[i], rmass[i], g_solid, g_gas,
-                            q_pp_solid_[i], q_pp_gas_[i], g_loss, nwc, n_pp_[i], shells_[i],
-                            flows_[i], ledger_, scratch_);
-  }
-  ledger_dirty_ = true;
-  export_temperature();
-}
-
-/* ------------------------------------------- steady-state replay recording */
-
-namespace {
-
-// Concatenation of every process's `local` on rank 0 (empty elsewhere).
-template <class T>
-std::vector<T> gather_to_root(MPI_Comm world, int me, int nprocs, const std::vector<T> &local) {
-  const int bytes = static_cast<int>(local.size() * sizeof(T));
-  std::vector<int> counts(nprocs, 0), displs(nprocs, 0);
-  MPI_Gather(const_cast<int *>(&bytes), 1, MPI_INT, counts.data(), 1, MPI_INT, 0, world);
-  std::vector<T> all;
-  if (me == 0) {
-    int total = 0;
-    for (int p = 0; p < nprocs; p++) {
-      displs[p] = total;
-      total += counts[p];
-    }
-    all.resize(total / sizeof(T));
-  }
-  MPI_Gatherv(local.empty() ? NULL : const_cast<T *>(local.data()), bytes, MPI_BYTE,
-              all.empty() ? NULL : all.data(), counts.data(), displs.data(), MPI_BYTE, 0, world);
-  return all;
-}
-
-struct TaggedPosition {
-  int32_t tag;
-  double x[3];
-};
-
-bool by_tag_wall(const hearth::WallContactEntry &a, const hearth::WallContactEntry &b) {
-  return a.tag != b.tag ? a.tag < b.tag : a.wall < b.wall;
-}
-bool by_tags(const hearth::PairContactEntry &a, const hearth::PairContactEntry &b) {
-  return a.tag_i != b.tag_i ? a.tag_i < b.tag_i : a.tag_j < b.tag_j;
-}
-bool by_tag_position(const TaggedPosition &a, const TaggedPosition &b) { return a.tag < b.tag; }
-bool by_tag_particle(const hearth::RecordedParticle &a, const hearth::RecordedParticle &b) {
-  return a.tag < b.tag;
-}
-
-}  // namespace
-
-void FixHeatShells::record_error(const std::string &what) const {
-  error->one(FLERR, ("fix heat/shells record: " + what).c_str());
-}
-
-// Shells of the whole group in tag order and the global ledger, on rank 0.
-hearth::ShellState FixHeatShells::gather_state() {
-  const int n = model_.nshells;
-  std::vector<double> local;
-  for (int i = 0; i < atom->nlocal; i++) {
-    if (!(atom->mask[i] & groupbit)) continue;
-    local.push_back(atom->tag[i]);
-    local.insert(local.end(), shells_[i], shells_[i] + n);
-  }
-  hearth::ShellState st;
-  st.step = update->ntimestep;
-  st.nshells = n;
-  st.nwall = static_cast<int>(walls_.size());
-  st.ledger = ledger_totals();
-  st.ledger.resize(hearth::EnergyLedger::size(st.nwall));
-  std::vector<double> all = gather_to_root(world, comm->me, comm->nprocs, local);
-  if (comm->me != 0) return st;
-  const size_t count = all.size() / (n + 1);
-  std::vector<std::pair<int32_t, size_t> > order;
-  for (size_t k = 0; k < count; k++)
-    order.push_back(std::make_pair(static_cast<int32_t>(all[k * (n + 1)]), k));
-  std::sort(order.begin(), order.end());
-  for (size_t k = 0; k < count; k++) {
-    st.tags.push_back(order[k].first);
-    const double *T = &all[order[k].second * (n + 1) + 1];
-    st.T.insert(st.T.end(), T, T + n);
-  }
-  return st;
-}
-
-// Contacts of this update (and positions if asked) from all processes.
-void FixHeatShells::gather_frame(hearth::ContactFrame &frame, bool positions) {
-  frame.walls = gather_to_root(world, comm->me, comm->nprocs, rec_walls_);
-  frame.pairs = gather_to_root(world, comm->me, comm->nprocs, rec_pairs_);
-  std::sort(frame.walls.begin(), frame.walls.end(), by_tag_wall);
-  std::sort(frame.pairs.begin(), frame.pairs.end(), by_tags);
-  frame.x.clear();
-  if (!positions) return;
-  std::vector<TaggedPosition> local;
-  for (int i = 0; i < atom->nlocal; i++) {
-    if (!(atom->mask[i] & groupbit)) continue;
-    TaggedPosition p = {atom->tag[i], {atom->x[i][0], atom->x[i][1], atom->x[i][2]}};
-    local.push_back(p);
-  }
-  std::vector<TaggedPosition> all = gather_to_root(world, comm->me, comm->nprocs, local);
-  std::sort(all.begin(), all.end(), by_tag_position);
-  for (size_t k = 0; k < all.size(); k++) frame.x.insert(frame.x.end(), all[k].x, all[k].x + 3);
-}
-
-// Called after every thermal update and at a run's setup: opens the window
-// at record_start_ (header + start state), writes one frame per update inside
-// it, closes it at record_end_ (end state; files renamed from .part).
-void FixHeatShells::record_update() {
-  if (record_start_ < 0) return;
-  const bigint now = update->ntimestep;
-  const std::string contacts = record_prefix_ + ".contacts";
-  if (now == record_start_ && !recording_now_) {
-    std::vector<hearth::RecordedParticle> local;
-    for (int i = 0; i < atom->nlocal; i++) {
-      if (!(atom->mask[i] & groupbit)) continue;
-      hearth::RecordedParticle p = {atom->tag[i], atom->type[i], atom->radius[i], atom->rmass[i]};
-      local.push_back(p);
-    }
-    hearth::ContactsHeader header;
-    header.model = model_;
-    header.timestep = update->dt;
-    header.window_start_step = record_start_;
-    header.particles = gather_to_root(world, comm->me, comm->nprocs, local);
-    std::sort(header.particles.begin(), header.particles.end(), by_tag_particle);
-    hearth::ShellState start = gather_state();
-    if (comm->me == 0) {
-      try {
-        record_file_.reset(new hearth::BinaryFile(contacts + ".part", "wb"));
-        hearth::write_contacts_header(*record_file_, header);
-        hearth::write_state(record_prefix_ + ".start.state", start);
-      } catch (const hearth::RecordError &e) {
-        record_error(e.what());
-      }
-    }
-    recording_now_ = true;
-    return;
-  }
-  if (!recording_now_ || now <= record_start_ || now > record_end_) return;
-  hearth::ContactFrame frame;
-  frame.step = now;
-  frame.dt = static_cast<double>(now - last_update_step_) * update->dt;
-  const bool positions =
-      now == record_end_ || (record_positions_ > 0 && now % record_positions_ == 0);
-  gather_frame(frame, positions);
-  const bool closing = now == record_end_;
-  hearth::ShellState end;
-  if (closing) end = gather_state();
-  if (comm->me == 0) {
-    try {
-      hearth::write_frame(*record_file_, frame);
-      if (closing) {
-        record_file_->close();
-        record_file_.reset();
-        if (std::rename((contacts + ".part").c_str(), contacts.c_str()) != 0)
-          throw hearth::RecordError(contacts + ": cannot rename from .part");
-        hearth::write_state(record_prefix_ + ".end.state", end);
-      }
-    } catch (const hearth::RecordError &e) {
-      record_error(e.what());
-    }
-  }
-  if (closing) recording_now_ = false;
-}
-
-/* ---------------------------------------------------------------------- */
-
-double FixHeatShells::compute_scalar() {
-  update_pointers();  // per-atom arrays move when atoms migrate or grow
-  double local[2] = {0.0, 0.0}, total[2];
-  for (int i = 0; i < atom->nlocal; i++)
-    if (atom->mask[i] & groupbit) {
-      local[0] += shells_[i][model_.nshells - 1];
-      local[1] += 1.0;
-    }
-  MPI_Allreduce(local, total, 2, MPI_DOUBLE, MPI_SUM, world);
-  return total[1] > 0 ? total[0] / total[1] : 0.0;
-}
-
-// Global ledger totals: walls 0..M-1, then the EnergyLedger slots, then the
-// contact statistics of the last update (not cumulative).  Reduced
-// once per thermal update (all ranks call the outputs collectively), not once
-// per vector element.
-const std::vector<double> &FixHeatShells::ledger_totals() {
-  if (!ledger_dirty_) return ledger_total_;
-  std::vector<double> local = ledger_.flat();
-  local.insert(local.end(), stats_, stats_ + kContactStats);
-  ledger_total_.assign(local.size(), 0.0);
-  MPI_Allreduce(const_cast<double *>(local.data()), ledger_total_.data(),
-                static_cast<int>(local.size()), MPI_DOUBLE, MPI_SUM, world);
-  ledger_dirty_ = false;
-  return ledger_total_;
-}
-
-// 1..M: energy in from wall m [J]; M+1, M+2: all walls through H_c, H_g;
-// M+3: energy lost by the loss term; M+4: net from particle-particle
-// conduction (~0); M+5: change of stored heat; M+6: closure error
-// (M+5) - (sum walls - loss + pp); M+7: gross particle-particle exchange.
-// M+8..M+11 (last update, not cumulative): total wall conductance and pair
-// conductance [W/K], number of wall contacts and of particle pairs in contact.
-double FixHeatShells::compute_vector(int index) {
-  const int nwall = static_cast<int>(walls_.size());
-  const std::vector<double> &total = ledger_totals();
-  if (index < nwall) return total[index];
-  typedef hearth::EnergyLedger L;
-  const double *slot = total.data() + nwall;
-  switch (index - nwall) {
-    case 0: return slot[L::WALL_SOLID];
-    case 1: return slot[L::WALL_GAS];
-    case 2: return slot[L::LOSS];
-    case 3: return slot[L::PP_NET];
-    case 4: return slot[L::STORED];
-    case 5: {
-      L global(nwall);
-      global.assign(total.data(), nwall);
-      return hearth::ledger_closure(global);
-    }
-    case 6: return slot[L::PP_GROSS];
-    default: return slot[L::SLOTS + index - nwall - 7];
-  }
-  return 0.0;
 }
 
 /* ---------------------------------------------------------------------- */

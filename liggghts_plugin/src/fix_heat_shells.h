@@ -4,8 +4,11 @@
 // particles and between particles and mesh walls, radially resolved particles
 // (implicit shells) and a bed-wide heat-loss term: section 2.2 and eq. 12 of
 // Hilse et al. (2023).  Syntax and equations: liggghts_plugin/README.md.
-// The physics lives in hearth_heat_kernels.h; this class parses, looks up
-// materials and contacts, loops and communicates.
+// The physics lives in liggghts_plugin/physics/ (no LIGGGHTS types there);
+// this class parses, looks up materials and contacts, loops and communicates:
+//   fix_heat_shells.cpp         parsing, setup, restart, communication
+//   fix_heat_shells_update.cpp  one thermal update, the global outputs
+//   fix_heat_shells_record.cpp  the replay recording (keyword record)
 #ifndef LMP_FIX_HEAT_SHELLS_H
 #define LMP_FIX_HEAT_SHELLS_H
 
@@ -84,7 +87,7 @@ class FixHeatShells : public Fix {
   std::vector<Wall> walls_;
   bigint last_update_step_;
   hearth::EnergyLedger ledger_;       // cumulative [J], local to this process
-  double stats_[4];                   // contact statistics of the last update, local
+  double stats_[hearth::CONTACT_STATS];  // contact statistics of the last update, local
   bool ledger_dirty_;                 // local sums changed since ledger_total_
   std::vector<double> ledger_total_;  // global sums (ledger_totals)
 
@@ -96,9 +99,9 @@ class FixHeatShells : public Fix {
   int nflow_cols_;
 
   // scratch
-  std::vector<double> q_pp_solid_, q_pp_gas_, wall_g_;
+  std::vector<double> wall_g_;
+  hearth::PairFlows pair_flows_;
   hearth::ShellScratch scratch_;
-  std::vector<int> n_pp_;
 };
 
 }  // namespace LAMMPS_NS

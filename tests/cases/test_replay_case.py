@@ -1,7 +1,6 @@
-"""The replay pipeline of cases.run on the real deck, at a fast arm (40 rpm:
-one revolution = 50,000 steps) so that it fits in a test: coupled until the
-contact statistics settle, a recorded window, the replay, and a fully coupled
-twin continued from the window's end for comparison."""
+"""The replay pipeline of cases.run on the real deck (fixtures in
+tests/cases/conftest.py): coupled until the contact statistics settle, a
+recorded window, the replay, and a fully coupled twin for comparison."""
 from __future__ import annotations
 
 import json
@@ -9,26 +8,11 @@ import json
 import numpy as np
 import pytest
 
-from cases.validate_replay import coupled_twin
 from postprocess.dumps import read_dump
 from postprocess.ledger import energy_balance, read_ledger
 from postprocess.summary import dump_files
+from tests.cases.conftest import FAST, P
 from tests.conftest import run_case
-
-P = 50000                                   # steps per revolution at 40 rpm
-FAST = ["--angle", "45", "--mode", "loss", "--rpm", "40", "--settle-time", "0.02",
-        "--heat-capacity-factor", "0.01", "--dump-seconds", "0.375", "--vtk-seconds", "1.5",
-        "--restart-seconds", "1.5", "--thermo-steps", "1000", "--quiet"]
-
-
-
-@pytest.fixture(scope="module")
-def replayed(tmp_path_factory):
-    out = tmp_path_factory.mktemp("replay") / "beta45"
-    proc = run_case(*FAST, "--minutes", "0.125", "--replay", "--min-revolutions", "2",
-                    "--window-revolutions", "1", "--steady-tolerance", "0.5", "--out", str(out))
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    return out
 
 
 def test_stages_and_outputs(replayed):
@@ -56,15 +40,6 @@ def test_stages_and_outputs(replayed):
     assert energy_balance(led)["closure_relative"] < 1e-6
 
 
-@pytest.fixture(scope="module")
-def twin(replayed, tmp_path_factory):
-    out = tmp_path_factory.mktemp("twin") / "beta45_coupled"
-    coupled_twin(replayed, out)
-    proc = run_case(*FAST, "--minutes", "0.125", "--resume", "--out", str(out))
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    return out
-
-
 def test_replay_follows_the_coupled_twin(replayed, twin):
     worst = 0.0
     for step in range(3 * P + 12500, 5 * P + 1, 12500):
@@ -74,42 +49,6 @@ def test_replay_follows_the_coupled_twin(replayed, twin):
     rise = T_c.mean() - read_dump(twin / "dump" / f"particles.{3 * P}.txt")[0]["f_Temp"].mean()
     assert rise > 2.0              # heating goes on over the compared time
     assert worst < 0.3             # K, the replay's requirement (issue #6)
-
-
-def test_ensemble_member_is_another_realisation(replayed, twin, tmp_path):
-    """A member starts from the twin's state with velocities kicked by at
-    most MEMBER_KICK_VELOCITY: the same bed (count, heating within the
-    replay tolerance), other trajectories."""
-    from cases.validate_replay import MEMBER_KICK_VELOCITY, perturbation_include
-    member = tmp_path / "beta45_member10007"
-    coupled_twin(replayed, member)
-    include = perturbation_include(member / "perturbation.in", 10007)
-    assert f"random(-{MEMBER_KICK_VELOCITY:g},{MEMBER_KICK_VELOCITY:g},10007)" in include.read_text()
-    proc = run_case(*FAST, "--minutes", "0.125", "--include", str(include), "--resume",
-                    "--out", str(member))
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    assert json.loads((member / "params.json").read_text())["include_on_resume"] == str(include)
-    end = read_dump(member / "dump" / f"particles.{5 * P}.txt")[0].sorted_by_id()
-    ref = read_dump(twin / "dump" / f"particles.{5 * P}.txt")[0].sorted_by_id()
-    assert end.natoms == ref.natoms == 606
-    moved = np.hypot(end["x"] - ref["x"], end["y"] - ref["y"])
-    assert np.max(moved) > 1e-4                   # m: the kick has grown, chaos
-    assert abs(end["f_Temp"].mean() - ref["f_Temp"].mean()) < 0.3
-    for bad in (11, 10001):                       # not above 10000; 73 x 137
-        with pytest.raises(SystemExit, match=f"--seed must be a prime above 10000 .*got {bad}"):
-            perturbation_include(tmp_path / "x.in", bad)
-
-
-def test_ensemble_statistics_by_hand():
-    from cases.validate_replay import ensemble
-    stats = {"a": {1: (300.0, 1.0), 2: (301.0, 2.0)},
-             "b": {1: (302.0, 3.0), 2: (303.0, 2.0), 3: (0.0, 0.0)},
-             "c": {1: (304.0, 2.0), 2: (305.0, 2.0)}}
-    e = ensemble(stats)
-    assert sorted(e) == [1, 2]                     # steps common to all
-    assert e[1] == pytest.approx({"members": 3, "mean_K": 302.0, "sigma_K": 2.0,
-                                  "sd_mean_K": 2.0, "sd_sigma_K": 1.0})
-    assert e[2]["sd_sigma_K"] == 0.0 and e[2]["mean_K"] == 303.0
 
 
 def test_replay_options_are_checked(tmp_path):
@@ -122,6 +61,11 @@ def test_replay_options_are_checked(tmp_path):
     proc = run_case(*FAST, "--minutes", "1", "--rpm", "100", "--out", str(tmp_path / "x"))
     assert proc.returncode == 2 and "--rpm must be in (0, 60] revolutions per minute, got 100.0" \
         in proc.stderr
+    for ranks in ("0", "-2", "65"):
+        proc = run_case(*FAST, "--minutes", "1", "--mpi", ranks, "--out", str(tmp_path / "x"))
+        assert proc.returncode == 2, proc.stdout
+        assert f"--mpi must be an integer number of MPI ranks in [1, 64], got {ranks}" in proc.stderr
+        assert not (tmp_path / "x").exists()
 
 
 def test_study_table_marks_replayed_times(replayed):

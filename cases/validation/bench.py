@@ -11,15 +11,15 @@ Ratios, not absolute times, are the result.
 from __future__ import annotations
 
 import argparse
-import csv
 import os
 import re
 import statistics
 import subprocess
-import sys
 from pathlib import Path
 
-from cases.run import REPO, command, parser as run_parser, prepare
+from cases.casedir import MPI_ENV, REPO
+from cases.run import command, parser as run_parser, prepare
+from postprocess.plots import write_csv
 
 LOOP = re.compile(r"Loop time of ([\d.eE+-]+) on (\d+) procs for (\d+) steps")
 VARIANTS = [  # name, thermal_model, ranks
@@ -34,8 +34,7 @@ def time_variant(base_args, out: Path, params: dict, model: int, ranks: int) -> 
     args = run_parser().parse_args(base_args + ["--mpi", str(ranks)])
     cmd = command(args, out, params) + ["-var", "thermal_model", str(model)]
     proc = subprocess.run(cmd, cwd=out, capture_output=True, text=True, errors="replace",
-                          env=dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1",
-                                   OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1"))
+                          env=dict(os.environ, **MPI_ENV))
     log = (out / "log.liggghts").read_text(errors="replace")
     loops = LOOP.findall(log)
     if proc.returncode != 0 or len(loops) < 2:
@@ -46,7 +45,7 @@ def time_variant(base_args, out: Path, params: dict, model: int, ranks: int) -> 
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m cases.bench", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m cases.validation.bench", description=__doc__.splitlines()[0])
     ap.add_argument("--repetitions", type=int, default=3)
     ap.add_argument("--seconds", type=float, default=1.5, help="simulated heating time per run [s]")
     ap.add_argument("--out", default=str(REPO / "results" / "bench"))
@@ -64,26 +63,22 @@ def main(argv: list[str] | None = None) -> int:
             rows.append((name, rep, seconds, steps, steps / seconds))
             print(f"rep {rep}: {name:22s} {seconds:8.2f} s for {steps} steps "
                   f"({steps / seconds:7.0f} steps/s)", flush=True)
-    out.mkdir(parents=True, exist_ok=True)
-    with open(out / "bench.csv", "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["variant", "repetition", "loop_seconds", "steps", "steps_per_second"])
-        w.writerows(rows)
+    write_csv(out / "bench.csv", ["variant", "repetition", "loop_seconds", "steps",
+                                  "steps_per_second"], rows)
     by = {n: [r[2] for r in rows if r[0] == n] for n, _, _ in VARIANTS}
     ratios = [
         ("heat_shells / mechanics", "heat_shells", "mechanics"),
         ("heat_gran_conduction / mechanics", "heat_gran_conduction", "mechanics"),
         ("1 rank / 2 ranks (heat_shells)", "heat_shells", "heat_shells_2ranks"),
     ]
-    with open(out / "ratios.csv", "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["ratio", "median", "min", "max"])
-        print("\nratio                                median    min     max  (per repetition)")
-        for label, num, den in ratios:
-            per_rep = [x / y for x, y in zip(by[num], by[den])]
-            med = statistics.median(per_rep)
-            w.writerow([label, f"{med:.4f}", f"{min(per_rep):.4f}", f"{max(per_rep):.4f}"])
-            print(f"{label:34s} {med:7.3f} {min(per_rep):7.3f} {max(per_rep):7.3f}")
+    ratio_rows = []
+    print("\nratio                                median    min     max  (per repetition)")
+    for label, num, den in ratios:
+        per_rep = [x / y for x, y in zip(by[num], by[den])]
+        med = statistics.median(per_rep)
+        ratio_rows.append([label, f"{med:.4f}", f"{min(per_rep):.4f}", f"{max(per_rep):.4f}"])
+        print(f"{label:34s} {med:7.3f} {min(per_rep):7.3f} {max(per_rep):7.3f}")
+    write_csv(out / "ratios.csv", ["ratio", "median", "min", "max"], ratio_rows)
     print(f"\n{out / 'bench.csv'}\n{out / 'ratios.csv'}")
     return 0
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "hearth_heat_kernels.h"
+#include "hearth_outputs.h"
 
 namespace hearth {
 
@@ -103,9 +104,36 @@ struct EnergyLedger {
   static int size(int nwall) { return nwall + SLOTS; }
 };
 
-// Output columns of one particle's last update: per wall (H_c, H_g) heat
-// flows, then pp solid, pp gas, loss, wall contact count, pp contact count.
-inline int flow_columns(int nwall) { return 2 * nwall + 5; }
+// Particle-particle flows of one thermal update [W] and contact counts, per
+// particle (local index), accumulated pair by pair with add_pair_flow.
+struct PairFlows {
+  std::vector<double> solid, gas;
+  std::vector<int> count;
+  void reset(size_t n) {
+    solid.assign(n, 0.0);
+    gas.assign(n, 0.0);
+    count.assign(n, 0);
+  }
+};
+
+// One pair in contact with conductance h, explicit in both surface
+// temperatures (T_i, T_j) so that the pair flux is antisymmetric and an
+// isolated group conserves energy: adds to particle i and, when `both`, to
+// particle j (j's owner adds it otherwise).  Returns |H dT| [W], the pair's
+// gross exchange rate.
+inline double add_pair_flow(const ContactConductance &h, double T_i, double T_j, size_t i,
+                            size_t j, bool both, PairFlows &f) {
+  const double dT = T_j - T_i;
+  f.solid[i] += h.solid * dT;
+  f.gas[i] += h.gas * dT;
+  f.count[i]++;
+  if (both) {
+    f.solid[j] -= h.solid * dT;
+    f.gas[j] -= h.gas * dT;
+    f.count[j]++;
+  }
+  return std::fabs(h.total() * dT);
+}
 
 // Heat capacities C[k] [J/K] of a particle's shells and the conductances
 // G[k] [W/K] between shells k and k+1 (hearth_heat_kernels.h), and their
@@ -177,11 +205,11 @@ inline void particle_update(const ThermalModel &m, double dt, ShellProperties &s
   ledger.slot[EnergyLedger::WALL_SOLID] += in_solid * dt;
   ledger.slot[EnergyLedger::WALL_GAS] += in_gas * dt;
   const double q_loss = g_loss * (Ts - m.T_ambient);
-  row[2 * nwall] = q_pp_solid;
-  row[2 * nwall + 1] = q_pp_gas;
-  row[2 * nwall + 2] = q_loss;
-  row[2 * nwall + 3] = n_wall_contacts;
-  row[2 * nwall + 4] = n_pp_contacts;
+  row[flow_column(nwall, FLOW_PP_SOLID)] = q_pp_solid;
+  row[flow_column(nwall, FLOW_PP_GAS)] = q_pp_gas;
+  row[flow_column(nwall, FLOW_LOSS)] = q_loss;
+  row[flow_column(nwall, FLOW_WALL_CONTACTS)] = n_wall_contacts;
+  row[flow_column(nwall, FLOW_PAIR_CONTACTS)] = n_pp_contacts;
   ledger.slot[EnergyLedger::LOSS] += q_loss * dt;
   ledger.slot[EnergyLedger::PP_NET] += Q_expl * dt;
   ledger.slot[EnergyLedger::STORED] += E_new - E_old;
@@ -212,6 +240,28 @@ inline double ledger_closure(const EnergyLedger &L) {
   for (size_t w = 0; w < L.wall.size(); w++) walls += L.wall[w];
   return L.slot[EnergyLedger::STORED] -
          (walls - L.slot[EnergyLedger::LOSS] + L.slot[EnergyLedger::PP_NET]);
+}
+
+// One LedgerColumn (hearth_outputs.def) of a (global) ledger.
+inline double ledger_value(const EnergyLedger &L, int column) {
+  typedef EnergyLedger E;
+  switch (column) {
+    case LEDGER_WALLS_SOLID: return L.slot[E::WALL_SOLID];
+    case LEDGER_WALLS_GAS: return L.slot[E::WALL_GAS];
+    case LEDGER_LOSS: return L.slot[E::LOSS];
+    case LEDGER_PP_NET: return L.slot[E::PP_NET];
+    case LEDGER_STORED: return L.slot[E::STORED];
+    case LEDGER_CLOSURE: return ledger_closure(L);
+    case LEDGER_PP_GROSS: return L.slot[E::PP_GROSS];
+  }
+  return 0.0;
+}
+
+// The ledger part of the global vector: per wall, then every LedgerColumn.
+inline std::vector<double> ledger_values(const EnergyLedger &L) {
+  std::vector<double> v(L.wall);
+  for (int c = 0; c < LEDGER_COLUMNS; c++) v.push_back(ledger_value(L, c));
+  return v;
 }
 
 }  // namespace hearth

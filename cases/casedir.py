@@ -1,0 +1,262 @@
+"""One case directory (``results/<case>/``): what the runner, the replay and
+the validation all know about it, stated once.
+
+- ``params.json``: :func:`read_params`, :func:`write_params`;
+- the step arithmetic: :func:`total_steps`, :func:`steps_per_revolution`,
+  :func:`steps_of`;
+- restart files and resuming: :func:`latest_restart`, the files that fix
+  ave/time rewrites from a restart on (:func:`set_aside_resumed`,
+  :func:`merge_resumed`) and the splicing of ledger-like files
+  (:func:`splice_rows`);
+- the launcher command of the hearth deck with MPI (:func:`deck_command`,
+  :func:`launcher_command`) and running it (:func:`run_liggghts`,
+  :func:`heating_end`).
+"""
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from cases import parameters as p
+from postprocess.heat_loss import TABLE_2, read_table
+from postprocess.summary import file_step
+
+REPO = Path(__file__).resolve().parents[1]
+CASES = REPO / "cases"
+DECK = CASES / "hearth" / "in.hearth"
+LAUNCHER = REPO / "build" / "liggghts-hearth"
+REPLAY = REPO / "build" / "hearth-replay"
+PARAMS = "params.json"
+SUMMARY = "summary.json"
+MODES = ("adiabatic", "loss")
+#: Ledger and progress interval [steps] (--thermo-steps).
+DEFAULT_THERMO_STEPS = 10000
+#: Open MPI refuses to start as root without these (CI and the machines here run as root).
+MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1"}
+#: Files that fix ave/time rewrites from the restart step on.
+RESUMED_FILES = ("ledger", "contact_stats")
+
+
+class CaseError(ValueError):
+    """A case cannot be set up or run (names the option and what is wrong)."""
+
+
+# ----------------------------------------------------------------- params
+
+def read_params(out: Path) -> dict:
+    """``params.json`` of a case directory (CaseError if there is none)."""
+    path = Path(out) / PARAMS
+    if not path.is_file():
+        raise CaseError(f"{Path(out)}: no {PARAMS} (not a case directory of python -m cases.run)")
+    return json.loads(path.read_text())
+
+
+def write_params(out: Path, params: dict) -> None:
+    tmp = Path(out) / (PARAMS + ".tmp")
+    tmp.write_text(json.dumps(params, indent=2) + "\n")
+    tmp.replace(Path(out) / PARAMS)
+
+
+# ------------------------------------------------------------------ steps
+
+def steps_of(seconds: float) -> int:
+    """Simulated seconds as time steps of the deck (conditions.in's dt)."""
+    return round(seconds / p.TIME_STEP)
+
+
+def total_steps(params: dict) -> int:
+    """Steps of the whole heating run, ``params["minutes"]``."""
+    return steps_of(params["minutes"] * 60)
+
+
+def steps_per_revolution(params: dict) -> int:
+    return steps_of(params["conditions"]["rotation_period_s"])
+
+
+def paper_heat_loss_parameter(angle: float) -> float:
+    """alpha*A of Table 2 for a tabulated angle [W/K]."""
+    table = read_table(TABLE_2, ["angle_deg", "alpha_A_W_per_K"])
+    match = np.flatnonzero(np.abs(table["angle_deg"] - angle) < 1e-9)
+    if len(match):
+        return float(table["alpha_A_W_per_K"][match[0]])
+    angles = ", ".join(f"{a:g}" for a in table["angle_deg"])
+    raise CaseError(f"--mode loss: Table 2 has no alpha*A for angle {angle} deg "
+                    f"(has {angles}); give --alpha-A W/K")
+
+
+# ------------------------------------------------------ restarts, resuming
+
+def latest_restart(out: Path) -> Path | None:
+    files = [f for f in (Path(out) / "restart").glob("hearth.*.restart")
+             if re.fullmatch(r"hearth\.\d+\.restart", f.name)]
+    return max(files, key=file_step) if files else None
+
+
+def _rows(path: Path) -> tuple[list[str], list[str]]:
+    """(comment lines, data lines) of a ledger-like text file."""
+    lines = path.read_text().splitlines() if path.exists() else []
+    return ([l for l in lines if l.startswith("#")],
+            [l for l in lines if l.strip() and not l.startswith("#")])
+
+
+def _row_step(line: str) -> int:
+    return int(line.split()[0])
+
+
+def splice_rows(target: Path, first: Path | None, until: int | None,
+                second: Path | None = None, after: int | None = None,
+                header_from_second: bool = False) -> None:
+    """Rewrite ``target`` (a file of rows that start with a step) as: the rows
+    of ``first`` with step <= ``until`` (all if None), then the rows of
+    ``second`` with step > ``after`` (all if None).  The comment header is the
+    first file's (``header_from_second``: the second's), else the other's.
+    Written to a temporary file and renamed: a failure never leaves half a file."""
+    h1, r1 = _rows(first) if first else ([], [])
+    h2, r2 = _rows(second) if second else ([], [])
+    rows = [l for l in r1 if until is None or _row_step(l) <= until]
+    rows += [l for l in r2 if after is None or _row_step(l) > after]
+    header = (h2 or h1) if header_from_second else (h1 or h2)
+    tmp = target.with_name(target.name + ".tmp")
+    tmp.write_text("\n".join(header + rows) + "\n")
+    tmp.replace(target)
+
+
+def set_aside_resumed(out: Path) -> None:
+    """Before a resumed deck run: keep RESUMED_FILES as NAME.before_resume.txt."""
+    for name in RESUMED_FILES:
+        if (out / f"{name}.txt").exists():
+            (out / f"{name}.txt").replace(out / f"{name}.before_resume.txt")
+
+
+def merge_resumed(out: Path) -> None:
+    """After it (or instead of it): NAME.txt = the rows set aside that are older
+    than the new file's first row, then the new rows."""
+    for name in RESUMED_FILES:
+        before, current = out / f"{name}.before_resume.txt", out / f"{name}.txt"
+        if not before.exists():
+            continue
+        new = _rows(current)[1]
+        splice_rows(current, before, _row_step(new[0]) - 1 if new else None,
+                    current if current.exists() else None, header_from_second=True)
+        before.unlink()
+
+
+# ------------------------------------------------------------ the launcher
+
+def launcher_command(args: list[str], ranks: int = 1, program: Path = LAUNCHER) -> list[str]:
+    """``program ARGS``, under ``mpirun -np RANKS`` when RANKS > 1 (run with
+    :data:`MPI_ENV` in the environment)."""
+    if ranks < 1:
+        raise CaseError(f"MPI ranks must be an integer >= 1, got {ranks}")
+    cmd = [str(program), *map(str, args)]
+    if ranks > 1:
+        cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks)] + cmd
+    return cmd
+
+
+def deck_copy(out: Path) -> Path:
+    """The deck a run reads: a copy in its case directory.  LIGGGHTS reads its
+    input file line by line as it goes, so an edit of cases/hearth/in.hearth
+    while a case runs would derail that case after its `run` command; the copy
+    also keeps the deck that made the results."""
+    dst = out / DECK.name
+    shutil.copyfile(DECK, dst)
+    return dst
+
+
+def deck_command(out: Path, params: dict, *, ranks: int = 1, include: str | None = None,
+                 thermo_steps: int = DEFAULT_THERMO_STEPS,
+                 extra_variables: dict | None = None) -> list[str]:
+    """The launcher command that runs the hearth deck for the case in ``out``
+    as ``params`` describe it (``params["resumed_from"]``: from that restart)."""
+    variables = {
+        "cases": CASES, "geom": out / "geometry", "bed": out / "bed.in", "out": out,
+        "materials": out / "materials.in", "alpha_A": params["alpha_A_W_per_K"],
+        "minutes": params["minutes"], "settle_time": params["settle_time_s"],
+        "every": params["every"], "shells": params["shells"],
+        "conductance": params["conductance"], "pp": params["particle_particle"],
+        "dump_seconds": params["dump_seconds"], "vtk_seconds": params["vtk_seconds"],
+        "restart_seconds": params["restart_seconds"], "thermo_steps": thermo_steps,
+        "rotation_period": params["conditions"]["rotation_period_s"],
+        "rolling_torsion": params.get("rolling_torsion", "off"),
+    }
+    if include:
+        variables["has_extra"] = 1
+        variables["extra"] = Path(include).resolve()
+    if params.get("heat_keywords"):
+        variables["heat_keywords"] = params["heat_keywords"]
+    if params.get("resumed_from"):
+        variables["resuming"] = 1
+        variables["resume"] = params["resumed_from"]
+    variables.update(extra_variables or {})
+    args = ["-in", deck_copy(out), "-log", out / "log.liggghts", "-echo", "none"]
+    for k, v in variables.items():
+        args += ["-var", k, v]
+    return launcher_command(args, ranks)
+
+
+def run_liggghts(cmd: list[str], out: Path, minutes: float, quiet: bool) -> int:
+    """Run, keep the screen output in out/screen.txt, report progress."""
+    env = dict(os.environ, **MPI_ENV)
+    t0 = time.time()
+    columns: list[str] = []        # header of the heating run's thermo table
+    with open(out / "screen.txt", "a") as screen:
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                text=True, errors="replace", env=env, cwd=out)
+        for line in proc.stdout:
+            screen.write(line)
+            words = line.split()
+            if words[:2] == ["Step", "t_min"]:
+                columns = words
+                continue
+            if columns and len(words) == len(columns) and not quiet:
+                try:
+                    row = dict(zip(columns, map(float, words)))
+                except ValueError:
+                    continue
+                t_min = row["t_min"]
+                elapsed = time.time() - t0
+                frac = t_min / minutes if minutes else 0
+                eta = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
+                temp = next((f", T_mean {row[c]:.2f} K" for c in ("heat", "gran_heat") if c in row), "")
+                print(f"[{out.name}] t = {t_min:7.2f} of {minutes:g} min, rev "
+                      f"{row['rev']:7.1f}{temp}, elapsed {elapsed / 60:6.1f} min, "
+                      f"left ~{eta / 60:6.1f} min", flush=True)
+            elif line.startswith("ERROR") and not quiet:
+                print(f"[{out.name}] {line.rstrip()}", file=sys.stderr, flush=True)
+        return proc.wait()
+
+
+END_LINE = re.compile(r"^hearth: heating ended at step (\d+) of (\d+)", re.M)
+
+
+def screen_size(screen: Path) -> int:
+    """Bytes in screen.txt now: heating_end reads only what a run adds after."""
+    return screen.stat().st_size if screen.exists() else 0
+
+
+def heating_end(screen: Path, offset: int = 0) -> tuple[int, int] | None:
+    """(step reached, steps asked) from the deck's last line, if this run got
+    there (screen.txt grows across resumes: only bytes after ``offset``)."""
+    if not screen.exists():
+        return None
+    with open(screen, "rb") as f:
+        f.seek(offset)
+        found = END_LINE.findall(f.read().decode(errors="replace"))
+    return (int(found[-1][0]), int(found[-1][1])) if found else None
+
+
+def finish(out: Path, t0: float) -> int:
+    """summary.json for a run that reached its end: the mark of a complete run."""
+    from postprocess.summary import write_summary
+    write_summary(out, wall_seconds=time.time() - t0)
+    print(f"[{out.name}] done: {out / SUMMARY}", flush=True)
+    return 0

@@ -1,0 +1,399 @@
+// hearth-replay's state and its step: the shells of every particle, which
+// recorded history each follows (replay_assignment.h), one recorded thermal
+// update at a time with the thermal step of fix heat/shells
+// (hearth_thermal_step.h), and its outputs (dumps, ledger rows).
+#ifndef HEARTH_REPLAY_REPLAY_H
+#define HEARTH_REPLAY_REPLAY_H
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "hearth_record.h"
+#include "hearth_thermal_step.h"
+#include "replay_assignment.h"
+#include "replay_window.h"
+
+namespace hearth_replay {
+
+class Replay {
+ public:
+  Replay(const Window &w, const hearth::ThermalModel &model, const hearth::ShellState &s)
+      : w_(w), m_(model), n_(model.nshells), nwall_(static_cast<int>(model.walls.size())),
+        ledger_(nwall_) {
+    const std::vector<hearth::RecordedParticle> &P = w.header.particles;
+    if (s.nshells != n_)
+      throw RecordError("state has " + std::to_string(s.nshells) + " shells, the recording " +
+                        std::to_string(n_));
+    if (s.nwall != nwall_)
+      throw RecordError("state has " + std::to_string(s.nwall) + " walls, the recording " +
+                        std::to_string(nwall_));
+    if (s.tags.size() != P.size())
+      throw RecordError("state has " + std::to_string(s.tags.size()) +
+                        " particles, the recording " + std::to_string(P.size()));
+    int32_t max_tag = 0;
+    for (size_t i = 0; i < P.size(); i++) {
+      if (P[i].tag != s.tags[i])
+        throw RecordError("state and recording hold different particles (tag " +
+                          std::to_string(s.tags[i]) + " vs " + std::to_string(P[i].tag) + ")");
+      max_tag = std::max(max_tag, P[i].tag);
+    }
+    index_.assign(max_tag + 1, -1);
+    for (size_t i = 0; i < P.size(); i++) index_[P[i].tag] = static_cast<int>(i);
+    T_ = s.T;
+    ledger_.assign(s.ledger.data(), nwall_);
+    step_ = s.step;
+    if (step_ < w.first)
+      throw RecordError("state step " + std::to_string(step_) + " is before the recordings (from " +
+                        std::to_string(w.first) + ")");
+    if (step_ < w.start) {                      // inside the prefix: play it on
+      next_ = 0;
+      while (next_ < w.cycle_begin && w.frames[next_].step <= step_) next_++;
+      if ((next_ == 0 ? w.first : w.frames[next_ - 1].step) != step_)
+        throw RecordError("state step " + std::to_string(step_) +
+                          " falls between two recorded thermal updates");
+    } else {
+      const long long W = w.end - w.start;
+      const long long phase = (step_ - w.start) % W;
+      next_ = w.cycle_begin;
+      while (next_ < w.frames.size() && w.frames[next_].step - w.start <= phase) next_++;
+      if (next_ == w.frames.size()) next_ = w.cycle_begin;
+      const long long at = next_ == w.cycle_begin ? w.end : w.frames[next_ - 1].step;
+      if (phase != 0 && at - w.start != phase)
+        throw RecordError("state step " + std::to_string(step_) +
+                          " falls between two recorded thermal updates");
+    }
+    last_positions_ = &w.frames.back();
+    for (size_t k = next_; k-- > 0;)            // the latest positions up to the state
+      if (!w.frames[k].x.empty()) {
+        last_positions_ = &w.frames[k];
+        break;
+      }
+    tag_in_slot_.resize(P.size());
+    for (size_t i = 0; i < P.size(); i++) tag_in_slot_[i] = P[i].tag;
+    flows_.assign(P.size() * hearth::flow_columns(nwall_), 0.0);
+    g_.assign(2 * nwall_, 0.0);
+    // The thermal parameters are fixed for the whole replay: each particle's
+    // shell properties and each recorded contact's conductance once.
+    shells_.resize(P.size());
+    for (size_t i = 0; i < P.size(); i++)
+      hearth::shell_properties(m_, P[i].type, P[i].radius, P[i].mass, shells_[i]);
+    work_.resize(n_);
+    wall_h_.resize(w.frames.size());
+    pair_h_.resize(w.frames.size());
+    for (size_t f = 0; f < w.frames.size(); f++) {
+      const hearth::ContactFrame &fr = w.frames[f];
+      for (size_t k = 0; k < fr.walls.size(); k++) {
+        const hearth::WallContactEntry &c = fr.walls[k];
+        if (c.wall < 0 || c.wall >= nwall_) throw RecordError("wall index out of range");
+        const hearth::RecordedParticle &q = P[lookup(c.tag)];
+        wall_h_[f].push_back(m_.wall_contact(q.type, q.radius, c.wall, c.F_n));
+      }
+      if (!m_.particle_particle) continue;
+      for (size_t k = 0; k < fr.pairs.size(); k++) {
+        const hearth::PairContactEntry &e = fr.pairs[k];
+        const hearth::RecordedParticle &a = P[lookup(e.tag_i)], &b = P[lookup(e.tag_j)];
+        pair_h_[f].push_back(m_.pair_contact(a.type, b.type, a.radius, b.radius, e.F_n));
+      }
+    }
+  }
+
+  long long step() const { return step_; }
+
+  // Particles change places: the one replaying slot i's history moves to
+  // slot perm[i] for the next window (all particles must be alike).
+  void check_alike(const char *option) const {
+    const std::vector<hearth::RecordedParticle> &P = w_.header.particles;
+    for (size_t i = 1; i < P.size(); i++)
+      if (P[i].type != P[0].type || P[i].radius != P[0].radius || P[i].mass != P[0].mass)
+        throw RecordError(std::string(option) + " needs particles of one type, radius and mass");
+  }
+
+  void enable_mixing(unsigned long long seed) {
+    check_alike("--mix");
+    rng_.seed(seed);
+    mixing_ = true;
+  }
+
+  // After the enable_* calls: a replay that starts at a window's end
+  // re-assigns the particles before its first cycle.
+  void begin() {
+    if (at_cycle_start() && strategy() != OWN) permute();
+  }
+
+  // Stitching: at every window start the particle in slot i continues as
+  // the slot whose recorded trajectory starts nearest to where slot i ends
+  // (the arm is back where it was): one fixed assignment, least total
+  // squared distance between the window's last and first positions.  With
+  // spread L > 0 [diameters] a new assignment is drawn at every window start
+  // instead, slot j following slot i with weight exp(-d_ij^2 / (2 L^2)).
+  void enable_stitching(double spread, unsigned long long seed) {
+    spread_ = spread;
+    rng_.seed(seed);
+    check_alike("--stitch");
+    const hearth::ContactFrame &last = w_.frames.back();
+    const hearth::ContactFrame *first = NULL;
+    for (size_t k = w_.cycle_begin; k < w_.frames.size() && !first; k++)
+      if (!w_.frames[k].x.empty()) first = &w_.frames[k];
+    if (first == &last)
+      throw RecordError("--stitch needs positions early in the window (record_positions)");
+    const size_t N = tag_in_slot_.size();
+    std::vector<double> cost(N * N);
+    for (size_t i = 0; i < N; i++)
+      for (size_t j = 0; j < N; j++) {
+        double d2 = 0.0;
+        for (int c = 0; c < 3; c++) {
+          const double d = last.x[3 * i + c] - first->x[3 * j + c];
+          d2 += d * d;
+        }
+        const double d = 2.0 * w_.header.particles[j].radius;  // one diameter
+        cost[i * N + j] = d2 / (d * d);
+      }
+    stitch_cost_ = cost;
+    stitch_ = hearth::min_cost_assignment(cost, N);
+    stitching_ = true;
+  }
+
+  // At the end of a cycle (the window begins again with the next update)?
+  // Not at the window's own start: there the recorded histories continue.
+  bool at_cycle_start() const { return next_ == w_.cycle_begin && step_ > w_.start; }
+
+  // Rank matching: slots ordered by their surface temperature at the
+  // window's start, from `start` (a state of the same particles) or, if
+  // NULL, from this replay's own state when it is there.
+  void enable_matching(const hearth::ShellState *start) {
+    const size_t N = tag_in_slot_.size();
+    check_alike("--match");
+    matching_ = true;
+    if (!start) {
+      if (step_ > w_.start)
+        throw RecordError("--match self: the replay starts at step " + std::to_string(step_) +
+                          ", after the window's start " + std::to_string(w_.start) +
+                          "; give the state file of the window's start");
+      if (step_ == w_.start) rank_slots(T_);  // else: when the prefix reaches it
+      return;
+    }
+    if (start->tags.size() != N || start->nshells != n_)
+      throw RecordError("--match: the state does not belong to this recording");
+    rank_slots(start->T);
+  }
+  const hearth::EnergyLedger &ledger() const { return ledger_; }
+
+  // One recorded thermal update; returns the step reached.
+  long long advance() {
+    const hearth::ContactFrame &fr = w_.frames[next_];
+    const long long prev = next_ == 0 ? w_.first
+                           : next_ == w_.cycle_begin ? w_.start : w_.frames[next_ - 1].step;
+    const double dt = fr.dt;
+    const std::vector<hearth::RecordedParticle> &P = w_.header.particles;
+    const size_t N = P.size();
+    pair_flows_.reset(N);
+    if (m_.particle_particle) {
+      double gross = 0.0;
+      const std::vector<hearth::ContactConductance> &H = pair_h_[next_];
+      for (size_t k = 0; k < fr.pairs.size(); k++) {
+        const hearth::PairContactEntry &e = fr.pairs[k];
+        const int i = lookup(e.tag_i), j = lookup(e.tag_j);
+        gross += hearth::add_pair_flow(H[k], T_[i * n_ + n_ - 1], T_[j * n_ + n_ - 1], i, j,
+                                       true, pair_flows_) * dt;
+      }
+      ledger_.slot[hearth::EnergyLedger::PP_GROSS] += gross;
+    }
+    const double g_loss = m_.loss_conductance(static_cast<long>(N));
+    double *g_solid = g_.data(), *g_gas = g_.data() + nwall_;
+    const int cols = hearth::flow_columns(nwall_);
+    const std::vector<hearth::ContactConductance> &H = wall_h_[next_];
+    size_t e = 0;
+    for (size_t i = 0; i < N; i++) {
+      for (int w = 0; w < nwall_; w++) g_solid[w] = g_gas[w] = 0.0;
+      int nwc = 0;
+      for (; e < fr.walls.size() && fr.walls[e].tag == P[i].tag; e++) {
+        const int wall = fr.walls[e].wall;
+        g_solid[wall] += H[e].solid;
+        g_gas[wall] += H[e].gas;
+        nwc++;
+      }
+      hearth::particle_update(m_, dt, shells_[i], g_solid, g_gas, pair_flows_.solid[i],
+                              pair_flows_.gas[i], g_loss, nwc, pair_flows_.count[i], &T_[i * n_],
+                              &flows_[i * cols], ledger_, work_.data());
+    }
+    if (e != fr.walls.size())
+      throw RecordError("wall contacts of a particle not in the recording (frame at step " +
+                        std::to_string(fr.step) + ")");
+    if (!fr.x.empty()) last_positions_ = &fr;
+    step_ += fr.step - prev;
+    next_++;
+    if (next_ == w_.cycle_begin && matching_ && slot_rank_order_.empty()) {
+      rank_slots(T_);                        // the prefix reached the window: --match self
+    } else if (next_ == w_.frames.size()) {
+      next_ = w_.cycle_begin;
+      if (strategy() != OWN) permute();
+    }
+    return step_;
+  }
+
+  double mean_surface_temperature() const {
+    double sum = 0.0;
+    const size_t N = w_.header.particles.size();
+    for (size_t i = 0; i < N; i++) sum += T_[i * n_ + n_ - 1];
+    return sum / static_cast<double>(N);
+  }
+
+  // LIGGGHTS `dump custom` layout of cases/hearth/in.hearth (its flow
+  // columns: cases/hearth/outputs.in, from hearth_outputs.def).
+  void write_dump(const std::string &dir, const std::string &fix_id) const {
+    const std::string path = dir + "/particles." + std::to_string(step_) + ".txt";
+    const std::string part = path + ".part";
+    FILE *fp = std::fopen(part.c_str(), "w");
+    if (!fp) throw RecordError(part + ": cannot write (" + std::strerror(errno) + ")");
+    const std::vector<hearth::RecordedParticle> &P = w_.header.particles;
+    const std::vector<double> &x = last_positions_->x;
+    std::fprintf(fp, "ITEM: TIMESTEP\n%lld\nITEM: NUMBER OF ATOMS\n%zu\n", step_, P.size());
+    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+    for (size_t i = 0; i < P.size(); i++)
+      for (int d = 0; d < 3; d++) {
+        lo[d] = std::min(lo[d], x[3 * i + d] - P[i].radius);
+        hi[d] = std::max(hi[d], x[3 * i + d] + P[i].radius);
+      }
+    std::fprintf(fp, "ITEM: BOX BOUNDS ff ff ff\n");
+    for (int d = 0; d < 3; d++) std::fprintf(fp, "%.9g %.9g\n", lo[d], hi[d]);
+    std::fprintf(fp, "ITEM: ATOMS id type x y z radius f_Temp");
+    for (int k = 1; k <= n_; k++) std::fprintf(fp, " f_%s_shells[%d]", fix_id.c_str(), k);
+    const int cols = hearth::flow_columns(nwall_);
+    std::vector<int> flow_cols;  // 1-based: wall 0's H_c, H_g, then every FlowColumn
+    flow_cols.push_back(1);
+    flow_cols.push_back(2);
+    for (int c = 0; c < hearth::FLOW_TAIL; c++)
+      flow_cols.push_back(hearth::flow_column(nwall_, static_cast<hearth::FlowColumn>(c)) + 1);
+    for (size_t c = 0; c < flow_cols.size(); c++)
+      std::fprintf(fp, " f_%s_flows[%d]", fix_id.c_str(), flow_cols[c]);
+    std::fprintf(fp, "\n");
+    for (size_t i = 0; i < P.size(); i++) {
+      const double *T = &T_[i * n_];
+      std::fprintf(fp, "%d %d %.12g %.12g %.12g %.9g %.15g", tag_in_slot_[i], P[i].type, x[3 * i],
+                   x[3 * i + 1], x[3 * i + 2], P[i].radius, T[n_ - 1]);
+      for (int k = 0; k < n_; k++) std::fprintf(fp, " %.15g", T[k]);
+      for (size_t c = 0; c < flow_cols.size(); c++)
+        std::fprintf(fp, " %.9g", flows_[i * cols + flow_cols[c] - 1]);
+      std::fprintf(fp, "\n");
+    }
+    if (std::fclose(fp) != 0) throw RecordError(part + ": write failed");
+    if (std::rename(part.c_str(), path.c_str()) != 0)
+      throw RecordError(path + ": cannot rename from " + part);
+  }
+
+ public:
+  // What --match ranks by: the surface temperature, or the heat content
+  // (volume-mean temperature; shell capacities are volume fractions).
+  enum MatchKey { SURFACE, MEAN };
+  void set_match_key(MatchKey k) { match_key_ = k; }
+
+ private:
+  std::vector<double> rank_keys(const std::vector<double> &T) const {
+    const size_t N = T.size() / n_;
+    std::vector<double> key(N);
+    for (size_t i = 0; i < N; i++) {
+      if (match_key_ == SURFACE) {
+        key[i] = T[i * n_ + n_ - 1];
+      } else {
+        double sum = 0.0;
+        for (int k = 0; k < n_; k++) sum += hearth::shell_volume_fraction(k, n_) * T[i * n_ + k];
+        key[i] = sum;
+      }
+    }
+    return key;
+  }
+
+  void rank_slots(const std::vector<double> &T) {
+    const size_t N = tag_in_slot_.size();
+    slot_rank_order_.resize(N);
+    for (size_t i = 0; i < N; i++) slot_rank_order_[i] = i;
+    const std::vector<double> key = rank_keys(T);
+    slot_start_z_ = standardised(key);
+    slot_rank_order_ = by_descending(key);
+  }
+
+  // The assignment strategy the enable_* calls chose.
+  enum Strategy { OWN, MIXED, MATCHED, STITCHED, SPREAD, STITCHED_MATCHED };
+  Strategy strategy() const {
+    if (mixing_) return MIXED;
+    if (stitching_ && matching_) return STITCHED_MATCHED;
+    if (stitching_) return spread_ > 0.0 ? SPREAD : STITCHED;
+    return matching_ ? MATCHED : OWN;
+  }
+
+  // At a window start: the particle now in slot i moves to slot perm[i]
+  // (replay_assignment.h).
+  void permute() {
+    const size_t N = tag_in_slot_.size();
+    Permutation perm;
+    switch (strategy()) {
+      case MIXED: perm = assign_mixed(N, rng_); break;
+      case STITCHED_MATCHED:
+        perm = assign_stitched_matched(stitch_cost_, standardised(rank_keys(T_)), slot_start_z_);
+        break;
+      case SPREAD: perm = assign_spread(stitch_cost_, N, spread_, rng_); break;
+      case STITCHED: perm = assign_stitched(stitch_); break;
+      case MATCHED: perm = assign_matched(rank_keys(T_), slot_rank_order_); break;
+      case OWN: return;
+    }
+    std::vector<double> T(T_.size());
+    std::vector<int32_t> tags(N);
+    for (size_t i = 0; i < N; i++) {
+      std::copy(&T_[i * n_], &T_[i * n_] + n_, &T[perm[i] * n_]);
+      tags[perm[i]] = tag_in_slot_[i];
+    }
+    T_.swap(T);
+    tag_in_slot_.swap(tags);
+  }
+
+  int lookup(int32_t tag) const {
+    if (tag < 0 || tag >= static_cast<int32_t>(index_.size()) || index_[tag] < 0)
+      throw RecordError("contact names particle " + std::to_string(tag) +
+                        ", which is not in the recording");
+    return index_[tag];
+  }
+
+  const Window &w_;
+  const hearth::ThermalModel m_;
+  const int n_, nwall_;
+  hearth::EnergyLedger ledger_;
+  std::vector<int> index_;
+  std::vector<double> T_, flows_, g_;
+  hearth::PairFlows pair_flows_;
+  std::vector<hearth::ShellProperties> shells_;                  // per slot
+  std::vector<double> work_;
+  std::vector<std::vector<hearth::ContactConductance> > wall_h_;  // per frame, per entry
+  std::vector<std::vector<hearth::ContactConductance> > pair_h_;
+  long long step_;
+  size_t next_;
+  const hearth::ContactFrame *last_positions_;
+  std::vector<int32_t> tag_in_slot_;  // which particle replays slot i's history
+  bool mixing_ = false, matching_ = false, stitching_ = false;
+  double spread_ = 0.0;               // stochastic stitching's kernel width [diameters]
+  Permutation stitch_;
+  std::vector<double> stitch_cost_;   // (distance / diameter)^2, slot end -> slot start
+  std::vector<double> slot_start_z_;  // standardised match keys at the window's start
+  MatchKey match_key_ = SURFACE;
+  Permutation slot_rank_order_;  // slots by recorded start temperature, hottest first
+  std::mt19937_64 rng_;
+};
+
+// A row of the deck's ledger (fix ave/time: step, t_min, mean T, then the
+// ledger part of fix heat/shells' vector, hearth_outputs.def).
+inline void write_ledger_row(FILE *fp, long long step, double timestep, double T_mean,
+                             const hearth::EnergyLedger &L) {
+  std::fprintf(fp, "%lld %.10g %.15g", step, step * timestep / 60.0, T_mean);
+  const std::vector<double> v = hearth::ledger_values(L);
+  for (size_t k = 0; k < v.size(); k++) std::fprintf(fp, " %.15g", v[k]);
+  std::fprintf(fp, "\n");
+}
+
+}  // namespace hearth_replay
+
+#endif

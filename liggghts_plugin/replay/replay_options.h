@@ -1,0 +1,164 @@
+// hearth-replay's command line: the options, their checks and the usage
+// text (liggghts_plugin/replay/README.md documents every option).
+#ifndef HEARTH_REPLAY_OPTIONS_H
+#define HEARTH_REPLAY_OPTIONS_H
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+namespace hearth_replay {
+
+struct Options {
+  std::vector<std::string> contacts;  // in time order; the last is the cycled window
+  std::string state, out, ledger, fix_id = "heat";
+  long long until = -1, dump_every = 0, ledger_every = 0, progress_every = 0;
+  long long mix_seed = -1;  // >= 0: particles change places at each window start
+  std::string match_state;  // non-empty: rank-matched places at each window start
+  std::string match_on = "surface";
+  bool stitch = false;
+  double spread = 0.0;      // > 0: stochastic stitching, kernel width [diameters]
+  long long seed = 1;
+  long long cycle = 1;      // how many of the last --contacts files form the window
+  bool have_alpha = false, have_ambient = false, have_lambda_gas = false;
+  double alpha_A = 0.0, T_ambient = 0.0, lambda_gas = 0.0;
+  std::string conductance, pp;
+};
+
+static const char kUsage[] =
+    "usage: hearth-replay --contacts FILE --state FILE --until STEP --out DIR [options]\n"
+    "  --contacts FILE      PREFIX.contacts written by fix heat/shells ... record;\n"
+    "                       repeat for consecutive recordings: all but the last are\n"
+    "                       played once, the last (the window) cyclically\n"
+    "  --cycle N            the last N --contacts files form the window (default 1)\n"
+    "  --state FILE         shell state to start from (PREFIX.start.state or .end.state)\n"
+    "  --until STEP         last time step to reach (> the state's step)\n"
+    "  --out DIR            dumps go to DIR/dump/particles.<step>.txt\n"
+    "  --ledger FILE        ledger rows (default DIR/ledger.replay.txt)\n"
+    "  --dump-every N       dump interval [steps] (0: none; default 0)\n"
+    "  --ledger-every N     ledger interval [steps] (default: one row per window)\n"
+    "  --fix-id ID          column names of the dump, f_ID_shells[k] (default heat)\n"
+    "  --alpha-A W/K        bed-wide heat-loss parameter (default: as recorded)\n"
+    "  --ambient K          ambient temperature of the loss term (default: as recorded)\n"
+    "  --gas-conductivity W/(m K)   (default: as recorded)\n"
+    "  --conductance total|solid|gas   (default: as recorded)\n"
+    "  --pp on|off          particle-particle conduction (default: as recorded)\n"
+    "  --mix SEED           at every window start (the first included), the particles take each other's\n"
+    "                       recorded histories in a random permutation (seeded);\n"
+    "                       default: each particle replays its own history\n"
+    "  --match STATE        at every window start, the particle with the k-th highest\n"
+    "                       surface temperature takes the history of the particle that\n"
+    "                       had the k-th highest at the window's start: in STATE (a\n"
+    "                       state file), or 'self': this replay's own state there (it\n"
+    "                       must start at or before the window)\n"
+    "  --match-on surface|mean   rank by surface or volume-mean temperature (surface)\n"
+    "  --stitch yes         at every window start each particle continues along the\n"
+    "                       recorded trajectory that starts nearest to where it is;\n"
+    "                       with --match: nearest in place (diameters) and in\n"
+    "                       temperature (standard deviations) together\n"
+    "  --spread L           with --stitch: draw the assignment anew at every window\n"
+    "                       start, slot i's particle taking slot j's history with weight\n"
+    "                       exp(-d^2/(2 L^2)), d the end-to-start distance in diameters\n"
+    "  --seed N             random seed of --spread (default 1)\n";
+
+[[noreturn]] inline void usage_error(const std::string &what) {
+  std::fprintf(stderr, "hearth-replay: error: %s\n%s", what.c_str(), kUsage);
+  std::exit(2);
+}
+
+inline double number(const char *option, const char *text, double lo, const char *range) {
+  char *end = NULL;
+  errno = 0;
+  const double v = std::strtod(text, &end);
+  if (errno || end == text || *end || !(v >= lo))
+    usage_error(std::string(option) + " must be " + range + ", got '" + text + "'");
+  return v;
+}
+
+inline long long steps(const char *option, const char *text, long long lo) {
+  char *end = NULL;
+  errno = 0;
+  const long long v = std::strtoll(text, &end, 10);
+  if (errno || end == text || *end || v < lo)
+    usage_error(std::string(option) + " must be an integer >= " + std::to_string(lo) +
+                " (time steps), got '" + text + "'");
+  return v;
+}
+
+inline Options parse(int argc, char **argv) {
+  Options o;
+  for (int i = 1; i < argc; i++) {
+    const std::string key = argv[i];
+    if (key == "--help" || key == "-h") {
+      std::fputs(kUsage, stdout);
+      std::exit(0);
+    }
+    if (i + 1 >= argc) usage_error(key + " needs a value");
+    const char *v = argv[++i];
+    if (key == "--contacts") o.contacts.push_back(v);
+    else if (key == "--state") o.state = v;
+    else if (key == "--out") o.out = v;
+    else if (key == "--ledger") o.ledger = v;
+    else if (key == "--fix-id") o.fix_id = v;
+    else if (key == "--until") o.until = steps("--until", v, 1);
+    else if (key == "--dump-every") o.dump_every = steps("--dump-every", v, 0);
+    else if (key == "--ledger-every") o.ledger_every = steps("--ledger-every", v, 1);
+    else if (key == "--progress-every") o.progress_every = steps("--progress-every", v, 1);
+    else if (key == "--mix") o.mix_seed = steps("--mix", v, 0);
+    else if (key == "--cycle") o.cycle = steps("--cycle", v, 1);
+    else if (key == "--match") o.match_state = v;
+    else if (key == "--spread") {
+      char *end = NULL;
+      o.spread = std::strtod(v, &end);
+      if (!end || *end || !(o.spread > 0.0) || o.spread > 100.0)
+        usage_error(std::string("--spread must be a width in diameters in (0, 100], got '") + v + "'");
+    }
+    else if (key == "--seed") o.seed = steps("--seed", v, 0);
+    else if (key == "--stitch") {
+      if (std::string(v) != "yes") usage_error(std::string("--stitch takes yes, got '") + v + "'");
+      o.stitch = true;
+    }
+    else if (key == "--match-on") {
+      o.match_on = v;
+      if (o.match_on != "surface" && o.match_on != "mean")
+        usage_error(std::string("--match-on must be surface or mean, got '") + v + "'");
+    }
+    else if (key == "--alpha-A") {
+      o.alpha_A = number("--alpha-A", v, 0.0, "a bed-wide alpha*A >= 0 W/K");
+      o.have_alpha = true;
+    } else if (key == "--ambient") {
+      o.T_ambient = number("--ambient", v, 1e-300, "a temperature > 0 K");
+      o.have_ambient = true;
+    } else if (key == "--gas-conductivity") {
+      o.lambda_gas = number("--gas-conductivity", v, 0.0, "a conductivity >= 0 W/(m K)");
+      o.have_lambda_gas = true;
+    } else if (key == "--conductance") {
+      o.conductance = v;
+      if (o.conductance != "total" && o.conductance != "solid" && o.conductance != "gas")
+        usage_error(std::string("--conductance must be total, solid or gas, got '") + v + "'");
+    } else if (key == "--pp") {
+      o.pp = v;
+      if (o.pp != "on" && o.pp != "off")
+        usage_error(std::string("--pp must be on or off, got '") + v + "'");
+    } else {
+      usage_error("unknown option '" + key + "'");
+    }
+  }
+  if (o.contacts.empty()) usage_error("--contacts is required");
+  if (o.state.empty()) usage_error("--state is required");
+  if (o.out.empty()) usage_error("--out is required");
+  if (o.until < 0) usage_error("--until is required");
+  if (o.ledger.empty()) o.ledger = o.out + "/ledger.replay.txt";
+  if (o.mix_seed >= 0 && (!o.match_state.empty() || o.stitch))
+    usage_error("--mix excludes --match and --stitch");
+  if (o.spread > 0.0 && (!o.stitch || !o.match_state.empty()))
+    usage_error("--spread needs --stitch yes and excludes --match");
+  return o;
+}
+
+
+}  // namespace hearth_replay
+
+#endif

@@ -1,0 +1,177 @@
+// fix heat/shells: one thermal update (the loop over particle pairs and wall
+// contacts, the shell step of every particle) and the global outputs.
+#include <cmath>
+
+#include "atom.h"
+#include "comm.h"
+#include "fix_contact_history_mesh.h"
+#include "fix_heat_shells.h"
+#include "fix_mesh_surface.h"
+#include "force.h"
+#include "neigh_list.h"
+#include "pair.h"
+#include "tri_mesh.h"
+#include "update.h"
+
+using namespace LAMMPS_NS;
+
+/* ---------------------------------------------------------------------- */
+
+// Conductances of particle i's current wall contacts, per wall, split into
+// H_c and H_g (switches applied).  Contacts are those LIGGGHTS' wall fix
+// resolved this step, after its own edge/corner/coplanar de-duplication.
+// While recording, each contact's normal force is kept for the replay.
+void FixHeatShells::sample_wall_contacts(int i, double *g_solid, double *g_gas,
+                                         int &ncontacts) {
+  const int itype = atom->type[i];
+  const double r = atom->radius[i];
+  double *xi = atom->x[i];
+  for (size_t w = 0; w < walls_.size(); w++) {
+    g_solid[w] = g_gas[w] = 0.0;
+    FixContactHistoryMesh *hist = walls_[w].mesh->contactHistory();
+    TriMesh *mesh = walls_[w].mesh->triMesh();
+    const int slots = hist->nneighs(i);
+    if (hist->n_partner(i) == 0) continue;
+    for (int s = 0; s < slots; s++) {
+      const int id_tri = hist->partner(i, s);
+      if (id_tri < 0) continue;
+      const int itri = mesh->map(id_tri, 0);
+      if (itri < 0) continue;
+      double delta[3];
+      int barysign;
+      const double dist = mesh->resolveTriSphereContact(i, itri, r, xi, delta, barysign);
+      if (dist >= 0.0) continue;  // not overlapping
+      ncontacts++;
+      const double F_n = model_.kn[itype][model_.walls[w].type] * (-dist);
+      if (recording_now_) {
+        hearth::WallContactEntry e = {atom->tag[i], static_cast<int32_t>(w), F_n};
+        rec_walls_.push_back(e);
+      }
+      const hearth::ContactConductance h = model_.wall_contact(itype, r, static_cast<int>(w), F_n);
+      g_solid[w] += h.solid;
+      g_gas[w] += h.gas;
+    }
+  }
+}
+
+void FixHeatShells::thermal_update(double dt) {
+  update_pointers();
+  const int nlocal = atom->nlocal;
+  const int n = model_.nshells;
+  const int nwall = static_cast<int>(walls_.size());
+  const int *mask = atom->mask;
+  const int *type = atom->type;
+  const int *tag = atom->tag;
+  const double *radius = atom->radius;
+  const double *rmass = atom->rmass;
+  const bigint now = update->ntimestep;
+  // this update belongs to the recorded window (record_start_, record_end_]
+  recording_now_ = recording_now_ && now > record_start_ && now <= record_end_;
+  rec_walls_.clear();
+  rec_pairs_.clear();
+
+  comm->forward_comm_fix(this);  // surface temperatures of ghost atoms
+
+  pair_flows_.reset(nlocal);
+
+  // Particle-particle exchange (hearth::add_pair_flow).
+  double gross = 0.0;
+  for (int k = 0; k < hearth::CONTACT_STATS; k++) stats_[k] = 0.0;
+  if (model_.particle_particle || recording_now_) {
+    NeighList *list = force->pair->list;
+    double **x = atom->x;
+    for (int ii = 0; ii < list->inum; ii++) {
+      const int i = list->ilist[ii];
+      if (!(mask[i] & groupbit)) continue;
+      const int *jlist = list->firstneigh[i];
+      for (int jj = 0; jj < list->numneigh[i]; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        if (!(mask[j] & groupbit)) continue;
+        const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1],
+                     dz = x[i][2] - x[j][2];
+        const double rsq = dx * dx + dy * dy + dz * dz;
+        const double radsum = radius[i] + radius[j];
+        if (rsq >= radsum * radsum) continue;
+        const double F_n = model_.kn[type[i]][type[j]] * (radsum - std::sqrt(rsq));
+        // a pair with a ghost partner is seen by both processes: record it once
+        if (recording_now_ && (j < nlocal || tag[i] < tag[j])) {
+          hearth::PairContactEntry e = {std::min(tag[i], tag[j]), std::max(tag[i], tag[j]), F_n};
+          rec_pairs_.push_back(e);
+        }
+        if (!model_.particle_particle) continue;
+        const hearth::ContactConductance h =
+            model_.pair_contact(type[i], type[j], radius[i], radius[j], F_n);
+        const double q = hearth::add_pair_flow(h, shells_[i][n - 1], shells_[j][n - 1], i, j,
+                                               j < nlocal, pair_flows_);
+        const double share = j < nlocal ? 1.0 : 0.5;  // a ghost pair is seen twice
+        stats_[hearth::STAT_PAIR_CONDUCTANCE] += share * h.total();
+        stats_[hearth::STAT_PAIR_CONTACTS] += share;
+        double g = 0.5 * q * dt;
+        if (j < nlocal) g *= 2.0;
+        gross += g;
+      }
+    }
+  }
+  ledger_.slot[hearth::EnergyLedger::PP_GROSS] += gross;
+
+  const double g_loss =
+      model_.alpha_A > 0.0 ? model_.loss_conductance(static_cast<long>(group_count())) : 0.0;
+  wall_g_.assign(2 * nwall, 0.0);
+  double *g_solid = wall_g_.data(), *g_gas = wall_g_.data() + nwall;
+
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    int nwc = 0;
+    sample_wall_contacts(i, g_solid, g_gas, nwc);
+    for (int w = 0; w < nwall; w++) stats_[hearth::STAT_WALL_CONDUCTANCE] += g_solid[w] + g_gas[w];
+    stats_[hearth::STAT_WALL_CONTACTS] += nwc;
+    hearth::particle_update(model_, dt, type[i], radius[i], rmass[i], g_solid, g_gas,
+                            pair_flows_.solid[i], pair_flows_.gas[i], g_loss, nwc,
+                            pair_flows_.count[i], shells_[i], flows_[i], ledger_, scratch_);
+  }
+  ledger_dirty_ = true;
+  export_temperature();
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixHeatShells::compute_scalar() {
+  update_pointers();  // per-atom arrays move when atoms migrate or grow
+  double local[2] = {0.0, 0.0}, total[2];
+  for (int i = 0; i < atom->nlocal; i++)
+    if (atom->mask[i] & groupbit) {
+      local[0] += shells_[i][model_.nshells - 1];
+      local[1] += 1.0;
+    }
+  MPI_Allreduce(local, total, 2, MPI_DOUBLE, MPI_SUM, world);
+  return total[1] > 0 ? total[0] / total[1] : 0.0;
+}
+
+// Global ledger totals: walls 0..M-1, then the EnergyLedger slots, then the
+// contact statistics of the last update (not cumulative).  Reduced once per
+// thermal update (all ranks call the outputs collectively), not once per
+// vector element.
+const std::vector<double> &FixHeatShells::ledger_totals() {
+  if (!ledger_dirty_) return ledger_total_;
+  std::vector<double> local = ledger_.flat();
+  local.insert(local.end(), stats_, stats_ + hearth::CONTACT_STATS);
+  ledger_total_.assign(local.size(), 0.0);
+  MPI_Allreduce(const_cast<double *>(local.data()), ledger_total_.data(),
+                static_cast<int>(local.size()), MPI_DOUBLE, MPI_SUM, world);
+  ledger_dirty_ = false;
+  return ledger_total_;
+}
+
+// The global vector, laid out in hearth_outputs.def: per wall, the ledger
+// columns, the contact statistics.
+double FixHeatShells::compute_vector(int index) {
+  const int nwall = static_cast<int>(walls_.size());
+  const std::vector<double> &total = ledger_totals();
+  if (index < nwall) return total[index];
+  if (index < nwall + hearth::LEDGER_COLUMNS) {
+    hearth::EnergyLedger global(nwall);
+    global.assign(total.data(), nwall);
+    return hearth::ledger_value(global, index - nwall);
+  }
+  return total[hearth::EnergyLedger::size(nwall) + index - nwall - hearth::LEDGER_COLUMNS];
+}
