@@ -83,7 +83,7 @@ STUDY_DIR  ?= results/study
 STUDY_CASES := $(foreach m,$(MODES),$(foreach a,$(ANGLES),$(STUDY_DIR)/beta$(a)_$(m)/summary.json))
 # ... and each loss case again with the rank-matched assignment of particles to
 # recorded histories: how much sigma depends on that modelling choice
-# (cases/VALIDATION.md), about 100 s each.
+# (cases/validation/VALIDATION.md), about 100 s each.
 STUDY_CASES += $(foreach a,$(ANGLES),$(STUDY_DIR)/beta$(a)_loss_matched/summary.json)
 study: setup $(STUDY_CASES)
 	$(PY) -m postprocess study-table $(STUDY_DIR)
@@ -108,7 +108,7 @@ rfsa-table:
 	    $(if $(RFSA_CAMERA),--camera-height $(RFSA_CAMERA)) \
 	    --out $(RFSA_DIR)/rfsa_table$(if $(RFSA_CAMERA),_camera$(RFSA_CAMERA)).csv
 
-# Replay vs fully coupled (scaled heat capacity), recorded in cases/VALIDATION.md.
+# Replay vs fully coupled (scaled heat capacity), recorded in cases/validation/VALIDATION.md.
 VALIDATION_DIR ?= results/replay_validation
 VALIDATION_ANGLES ?= 0 45 90
 VALIDATION_CASES := $(foreach a,$(VALIDATION_ANGLES),$(VALIDATION_DIR)/beta$(a)_coupled/summary.json)

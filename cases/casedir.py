@@ -27,6 +27,7 @@ import numpy as np
 
 from cases import parameters as p
 from postprocess.heat_loss import TABLE_2, read_table
+from postprocess.layout import shell_columns
 from postprocess.summary import file_step
 
 REPO = Path(__file__).resolve().parents[1]
@@ -188,6 +189,8 @@ def deck_command(out: Path, params: dict, *, ranks: int = 1, include: str | None
         "rotation_period": params["conditions"]["rotation_period_s"],
         "rolling_torsion": params.get("rolling_torsion", "off"),
     }
+    if params["shells"] != p.SHELLS:             # outputs.in has the default's columns
+        variables["shell_columns"] = shell_columns(params["shells"])
     if include:
         variables["has_extra"] = 1
         variables["extra"] = Path(include).resolve()

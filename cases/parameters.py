@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from postprocess.layout import outputs_include
+from postprocess import layout
 
 GRAVITY = 9.81  # m/s^2
 
@@ -212,7 +212,7 @@ def conditions_include() -> str:
 #: The deck's output column lists, from the fix's one layout definition.
 OUTPUTS_INCLUDE = "outputs.in"
 GENERATED_INCLUDES = {MATERIALS_INCLUDE: materials_include, CONDITIONS_INCLUDE: conditions_include,
-                      OUTPUTS_INCLUDE: outputs_include}
+                      OUTPUTS_INCLUDE: lambda: layout.outputs_include(SHELLS)}
 
 
 def main(argv: list[str] | None = None) -> int:

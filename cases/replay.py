@@ -22,7 +22,7 @@
    (the coldest particle always continues the coldest history: sigma stays
    high at long times); ``own`` keeps each particle's own history; ``mixed``
    assigns at random.  Measured against coupled runs, and coupled runs
-   against each other, in cases/VALIDATION.md.
+   against each other, in cases/validation/VALIDATION.md.
 """
 from __future__ import annotations
 
@@ -45,7 +45,7 @@ SEGMENT = "segment"          # coupled segments before the window: replay/segmen
 
 
 #: How particles are assigned to the recorded histories at each window start
-#: (hearth-replay; measured in cases/VALIDATION.md): "stitched" along the
+#: (hearth-replay; measured in cases/validation/VALIDATION.md): "stitched" along the
 #: trajectory that starts nearest to where the particle is, "spread" likewise
 #: but drawn anew each cycle from a Gaussian kernel around that place,
 #: "matched" by surface-temperature rank, "own" each its own, "mixed" at random.

@@ -23,7 +23,7 @@ from cases.replay import ASSIGNMENTS, run_replayed
 from geometry.build import build_rig
 from geometry.rig import GeometryError, RigParameters
 #: Steps per second measured by `make bench` on the 2-core reference machine
-#: (cases/VALIDATION.md): one rank, two ranks.  Only for the start-up estimate.
+#: (cases/validation/VALIDATION.md): one rank, two ranks.  Only for the start-up estimate.
 REFERENCE_STEPS_PER_SECOND = {1: 2240.0, 2: 3130.0}
 #: Fastest arm accepted [rpm], a range check at 7.5 times the paper's 8 rpm:
 #: the contact parameters (Table A1) were not chosen for faster blades.
@@ -54,6 +54,31 @@ def case_name(args: argparse.Namespace) -> str:
     return name
 
 
+def check_options(args: argparse.Namespace) -> None:
+    """Ranges of the numeric options, checked before anything is written (the
+    deck would refuse most of them only after the geometry and the bed)."""
+    if not 0 <= args.angle <= 90:
+        raise CaseError(f"--angle must be a blade angle in [0, 90] deg, got {args.angle}")
+    if not 1 <= args.every <= 1_000_000:
+        raise CaseError(f"--every must be an integer in [1, 1000000] time steps, got {args.every}")
+    if not 1 <= args.shells <= 1000:
+        raise CaseError(f"--shells must be an integer in [1, 1000], got {args.shells}")
+    if args.thermo_steps < 1:
+        raise CaseError(f"--thermo-steps must be an integer >= 1 time step, got {args.thermo_steps}")
+    if not args.settle_time >= 0:
+        raise CaseError(f"--settle-time must be >= 0 s, got {args.settle_time}")
+    if not args.lambda_factor > 0:
+        raise CaseError(f"--lambda-factor must be > 0 (scales the particle conductivity), "
+                        f"got {args.lambda_factor}")
+    if args.alpha_A is not None and not args.alpha_A >= 0:
+        raise CaseError(f"--alpha-A must be >= 0 W/K, got {args.alpha_A}")
+    for name in ("dump_seconds", "vtk_seconds", "restart_seconds"):
+        value = getattr(args, name)
+        if not value >= p.TIME_STEP:
+            raise CaseError(f"--{name.replace('_', '-')} must be at least one time step "
+                            f"({p.TIME_STEP:g} s), got {value} s")
+
+
 def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
     """Geometry, bed, includes and params.json; returns (out, params)."""
     out = Path(args.out or REPO / "results" / case_name(args)).resolve()
@@ -61,6 +86,7 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
         raise CaseError(f"--mode must be one of {', '.join(MODES)}, got '{args.mode}'")
     if args.minutes <= 0:
         raise CaseError(f"--minutes must be > 0 (simulated minutes), got {args.minutes}")
+    check_options(args)
     if not 1 <= args.mpi <= MAX_RANKS:
         raise CaseError(f"--mpi must be an integer number of MPI ranks in [1, {MAX_RANKS}], "
                         f"got {args.mpi}")

@@ -88,9 +88,15 @@ def flow_index(column: str, nwall: int = len(HEARTH_WALLS)) -> int:
     return 2 * nwall + FLOW_TAIL.index(column) + 1
 
 
-def outputs_include(fix: str = "heat") -> str:
+def shell_columns(shells: int, fix: str = "heat") -> str:
+    """The dump columns of every shell, core first: f_ID_shells[1..N]."""
+    return " ".join(f"f_{fix}_shells[{k}]" for k in range(1, shells + 1))
+
+
+def outputs_include(shells: int, fix: str = "heat") -> str:
     """The deck's column lists for fix heat/shells ID ``fix`` (string
-    variables, substituted with ${name} in cases/hearth/in.hearth)."""
+    variables, substituted with ${name} in cases/hearth/in.hearth; the shell
+    columns an index variable, which -var replaces for another shell count)."""
     flows = [1, 2] + [flow_index(c) for c in FLOW_TAIL]   # the floor's H_c, H_g, then the rest
     values = {
         "wall_meshes": (" ".join(HEARTH_WALLS), "the walls, in fix wall/gran (= ledger) order"),
@@ -111,4 +117,6 @@ def outputs_include(fix: str = "heat") -> str:
     for name, (value, what) in values.items():
         lines.append(f"# {name}: {what}")
         lines.append(f'variable {name} string "{value}"')
+    lines.append(f"# shell_columns: every shell, core first (default shell count; -var overrides)")
+    lines.append(f'variable shell_columns index "{shell_columns(shells, fix)}"')
     return "\n".join(lines) + "\n"

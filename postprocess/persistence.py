@@ -1,6 +1,6 @@
 """How long a particle keeps its exposure: the autocorrelation of "touches
 the floor" over the dumps of a run (the replay validation's persistence
-measure, cases/VALIDATION.md)."""
+measure, cases/validation/VALIDATION.md)."""
 from __future__ import annotations
 
 from pathlib import Path

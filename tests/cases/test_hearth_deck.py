@@ -161,3 +161,38 @@ def test_variants_ride_on_one_mechanical_run(tmp_path):
     assert gas > 0.02 and 0 < solid < 0.02 * gas      # paper: 99 % through the gas layer
     # quasi-adiabatic heats a little more than with the loss term
     assert var["f_heat_adiabatic_shells[10]"].mean() > var["f_heat_loss_shells[10]"].mean()
+
+
+@pytest.mark.parametrize("option, value, message", [
+    ("--angle", "100", "--angle must be a blade angle in [0, 90] deg, got 100.0"),
+    ("--every", "0", "--every must be an integer in [1, 1000000] time steps, got 0"),
+    ("--shells", "0", "--shells must be an integer in [1, 1000], got 0"),
+    ("--dump-seconds", "0", "--dump-seconds must be at least one time step (3e-05 s), got 0.0 s"),
+    ("--settle-time", "-1", "--settle-time must be >= 0 s, got -1.0"),
+    ("--lambda-factor", "0", "--lambda-factor must be > 0"),
+    ("--alpha-A", "-1", "--alpha-A must be >= 0 W/K, got -1.0"),
+    ("--mpi", "0", "--mpi must be an integer number of MPI ranks in [1, 64], got 0"),
+])
+def test_bad_option_is_refused_before_anything_is_written(tmp_path, option, value, message):
+    args = ["--angle", "45", "--mode", "loss", "--minutes", "0.001", *SHORT]
+    if option in args:
+        args[args.index(option) + 1] = value
+    else:
+        args += [option, value]
+    proc = run_case(*args, "--out", str(tmp_path / "x"))
+    assert proc.returncode == 2 and message in proc.stderr, proc.stderr
+    assert not (tmp_path / "x").exists()
+
+
+def test_other_shell_count_dumps_every_shell(tmp_path):
+    """--shells 5: the deck's dump holds five shell columns (outputs.in's
+    default is overridden by the case), the surface one equal to f_Temp."""
+    out = tmp_path / "beta45"
+    proc = run_case("--angle", "45", "--mode", "loss", "--minutes", "0.002", "--shells", "5",
+                    "--out", str(out), *SHORT)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    frame = read_dump(dump_files(out)[-1])[0]
+    shells = [c for c in frame.columns if c.startswith("f_heat_shells")]
+    assert shells == [f"f_heat_shells[{k}]" for k in range(1, 6)]
+    assert np.allclose(frame["f_heat_shells[5]"], frame["f_Temp"], atol=1e-3)
+    assert frame["f_Temp"].max() > 298.15 + 1e-3          # heat arrived
