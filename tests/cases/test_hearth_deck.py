@@ -96,7 +96,8 @@ def test_bad_case_options_are_named():
     proc = run_case("--angle", "45", "--mode", "hot", "--minutes", "1")
     assert proc.returncode == 2 and "--mode must be one of adiabatic, loss, got 'hot'" in proc.stderr
     proc = run_case("--angle", "120", "--mode", "loss", "--alpha-A", "1", "--minutes", "1")
-    assert proc.returncode == 2 and "blade_angle" in proc.stderr
+    assert proc.returncode == 2 and "--angle must be a blade angle in [0, 90] deg, got 120.0" \
+        in proc.stderr
     proc = run_case("--angle", "45", "--minutes", "1", "--rig", "blade_hight=0.1")
     assert proc.returncode == 2 and "--rig expects NAME=VALUE" in proc.stderr and "blade_hight" in proc.stderr
     proc = run_case("--angle", "45", "--minutes", "1", "--rig", "blade_height=-1")
