@@ -38,6 +38,9 @@ REPLAY = REPO / "build" / "hearth-replay"
 PARAMS = "params.json"
 SUMMARY = "summary.json"
 MODES = ("adiabatic", "loss")
+#: The hearth deck's wall models (cases/hearth/in.hearth, variable walls):
+#: analytic floor, outer wall and lid (the default), or every part a mesh.
+WALLS = ("fast", "mesh")
 #: Ledger and progress interval [steps] (--thermo-steps).
 DEFAULT_THERMO_STEPS = 10000
 #: Open MPI refuses to start as root without these (CI and the machines here run as root).
@@ -173,6 +176,11 @@ def deck_copy(out: Path) -> Path:
     return dst
 
 
+def walls_of(params: dict) -> str:
+    """The case's wall model; runs prepared before it existed used meshes."""
+    return params.get("walls", "mesh")
+
+
 def deck_command(out: Path, params: dict, *, ranks: int = 1, include: str | None = None,
                  thermo_steps: int = DEFAULT_THERMO_STEPS,
                  extra_variables: dict | None = None) -> list[str]:
@@ -188,6 +196,7 @@ def deck_command(out: Path, params: dict, *, ranks: int = 1, include: str | None
         "restart_seconds": params["restart_seconds"], "thermo_steps": thermo_steps,
         "rotation_period": params["conditions"]["rotation_period_s"],
         "rolling_torsion": params.get("rolling_torsion", "off"),
+        "walls": walls_of(params),
     }
     if params["shells"] != p.SHELLS:             # outputs.in has the default's columns
         variables["shell_columns"] = shell_columns(params["shells"])

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from cases import casedir
 from cases import parameters as p
-from cases.casedir import (DEFAULT_THERMO_STEPS, MODES, REPO, SUMMARY, CaseError,
+from cases.casedir import (DEFAULT_THERMO_STEPS, MODES, REPO, SUMMARY, WALLS, CaseError,
                            latest_restart, paper_heat_loss_parameter)
 from cases.placement import create_atoms_include, place_bed
 from cases.replay import ASSIGNMENTS, run_replayed
@@ -49,6 +49,8 @@ def case_name(args: argparse.Namespace) -> str:
         name += f"_cp{args.heat_capacity_factor:g}"
     if args.rolling_torsion == "on":
         name += "_torsion"
+    if args.walls != WALLS[0]:
+        name += f"_{args.walls}walls"
     if args.replay:
         name += "_replay"
     return name
@@ -149,7 +151,7 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
             "heat_capacity_factor": args.heat_capacity_factor,
             "seed": args.seed, "mpi_ranks": args.mpi, "include": args.include,
             "dump_seconds": args.dump_seconds, "vtk_seconds": args.vtk_seconds,
-            "restart_seconds": args.restart_seconds,
+            "restart_seconds": args.restart_seconds, "walls": args.walls,
             "bed": {"particles": p.PARTICLE_COUNT, "lattice_sites": placement.sites,
                     "second_layer": placement.upper_layer},
             "geometry": rig.to_dict(),
@@ -229,6 +231,10 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--rolling-torsion", choices=["on", "off"],
                     help="rolling friction also about the contact normal (eq. A8 as printed); "
                          "default off (LIGGGHTS' cdt); on --resume: switch it from the restart on")
+    ap.add_argument("--walls", default=WALLS[0], choices=WALLS,
+                    help="fast: floor, outer wall and lid as LIGGGHTS' analytic walls, the "
+                         "shaft turning by its surface velocity (default); mesh: every part "
+                         "a mesh, about three times slower (cases/README.md)")
     ap.add_argument("--settle-time", type=float, default=0.5, help="settling with the arm at rest [s]")
     ap.add_argument("--seed", type=int, default=1, help="seed of the bed placement")
     ap.add_argument("--dump-seconds", type=float, default=60.0, help="particle dump interval [s]")

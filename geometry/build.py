@@ -7,6 +7,7 @@ from pathlib import Path
 
 import meshio
 
+from geometry.analytic_walls import WALLS_INCLUDE, analytic_walls_include
 from geometry.blades import blades_mesh
 from geometry.floor import floor_mesh
 from geometry.lid import lid_mesh
@@ -46,7 +47,8 @@ def build_rig(rig: RigParameters, out: str | Path) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     for name, mesh in meshes.items():
         write_stl(mesh, out / f".{name}.tmp")
-    for name in meshes:
+    (out / f".{WALLS_INCLUDE}.tmp").write_text(analytic_walls_include(rig))
+    for name in [*meshes, WALLS_INCLUDE]:
         (out / f".{name}.tmp").replace(out / name)
     meta = {
         "units": "m, deg",

@@ -31,8 +31,19 @@ inline double effective_radius(double r_i, double r_j) {
   return pair_harmonic_mean(r_i, r_j);
 }
 
-// Eq. (7) with r_j -> infinity (flat or gently curved wall): r_eff = 2 r_i.
+// Eq. (7) with r_j -> infinity (flat wall): r_eff = 2 r_i.
 inline double effective_radius_wall(double r_i) { return 2.0 * r_i; }
+
+// Eq. (7) for a curved wall of signed radius R_w [m]: R_w > 0 convex (the
+// particle outside, e.g. the shaft), r_eff = 2 r_i R_w / (r_i + R_w);
+// R_w < 0 concave (the particle inside, e.g. the outer wall), the same form
+// with the signed radius, r_eff = 2 r_i |R_w| / (|R_w| - r_i), which needs
+// |R_w| > r_i; R_w = 0 means flat.  A cylinder is curved in one direction
+// only; like the paper's eq. 7 for spheres, its radius of cross-section
+// curvature is used.
+inline double effective_radius_wall(double r_i, double R_w) {
+  return R_w == 0.0 ? effective_radius_wall(r_i) : 2.0 * r_i * R_w / (r_i + R_w);
+}
 
 // Eq. (8): harmonic-mean conductivity of the pair [W/(m K)].
 inline double harmonic_conductivity(double lambda_i, double lambda_j) {

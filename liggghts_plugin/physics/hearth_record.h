@@ -3,12 +3,12 @@
 //
 // PREFIX.contacts: the thermal model, the particles and, for every thermal
 // update of the recorded window, each contact's normal force:
-//   magic "HEARTH-CONTACTS1" (16 bytes)
+//   magic "HEARTH-CONTACTS2" (16 bytes; version 1 lacked the wall radius)
 //   int32 ntypes, nwall, nshells
 //   double lambda_gas, alpha_A, T_ambient; int32 use_solid, use_gas, pp
 //   per type 1..ntypes: double lambda, cp, E, nu
 //   double kn[ntypes][ntypes]
-//   per wall: int32 type, heated; double temperature
+//   per wall: int32 type, heated; double temperature, radius (eq. 7, signed)
 //   double timestep [s]; int64 window_start_step
 //   int32 natoms; per atom in tag order: int32 tag, type; double radius, mass
 //   frames to the end of file:
@@ -37,7 +37,7 @@
 
 namespace hearth {
 
-const char kContactsMagic[17] = "HEARTH-CONTACTS1";
+const char kContactsMagic[17] = "HEARTH-CONTACTS2";
 const char kStateMagic[17] = "HEARTH-STATE-V1";
 
 class RecordError : public std::runtime_error {
@@ -142,8 +142,13 @@ class BinaryFile {
 inline void check_magic(BinaryFile &f, const char *magic) {
   char got[16];
   f.read(got, 16);
-  if (std::memcmp(got, magic, 16) != 0)
-    throw RecordError(f.path() + ": not a " + std::string(magic, 15) + " file");
+  if (std::memcmp(got, magic, 16) == 0) return;
+  // same kind, other version: the last magic character is the version
+  if (std::memcmp(got, magic, 15) == 0)
+    throw RecordError(f.path() + ": format version '" + std::string(1, got[15]) +
+                      "', this program reads version '" + std::string(1, magic[15]) +
+                      "'; record the window again with this build");
+  throw RecordError(f.path() + ": not a " + std::string(magic, 15) + " file");
 }
 
 // ----------------------------------------------------------- contacts file
@@ -168,6 +173,7 @@ inline void write_contacts_header(BinaryFile &f, const ContactsHeader &h) {
     f.put<int32_t>(m.walls[w].type);
     f.put<int32_t>(m.walls[w].heated);
     f.put(m.walls[w].temperature);
+    f.put(m.walls[w].radius);
   }
   f.put(h.timestep);
   f.put(h.window_start_step);
@@ -200,6 +206,7 @@ inline ContactsHeader read_contacts_header(BinaryFile &f) {
     m.walls[w].type = f.get<int32_t>();
     m.walls[w].heated = f.get<int32_t>() != 0;
     m.walls[w].temperature = f.get<double>();
+    m.walls[w].radius = f.get<double>();
   }
   h.timestep = f.get<double>();
   h.window_start_step = f.get<int64_t>();

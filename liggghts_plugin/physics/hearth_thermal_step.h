@@ -24,11 +24,13 @@ struct Material {
   double nu;      // Poisson ratio [-]
 };
 
-// A heat partner of the particles: one mesh wall.
+// A heat partner of the particles: one mesh wall, or one primitive wall or
+// one height zone of it.
 struct ThermalWall {
   int type;            // wall material (atom type)
   bool heated;         // has a temperature; otherwise adiabatic
   double temperature;  // [K]
+  double radius;       // signed curvature radius of eq. 7 [m]: > 0 convex, < 0 concave, 0 flat
 };
 
 // Everything a thermal update needs besides the contacts.
@@ -54,7 +56,7 @@ struct ThermalModel {
     const ThermalWall &wall = walls[w];
     if (!wall.heated) return h;
     const Material &p = material[ti], &q = material[wall.type];
-    h = contact_conductance(F_n, p.nu, effective_radius_wall(r), effective_modulus(p.E, q.E),
+    h = contact_conductance(F_n, p.nu, effective_radius_wall(r, wall.radius), effective_modulus(p.E, q.E),
                             harmonic_conductivity(p.lambda, q.lambda), lambda_gas);
     return switched(h);
   }

@@ -21,6 +21,7 @@
 #include "group.h"
 #include "modify.h"
 #include "pair.h"
+#include "primitive_wall.h"
 #include "update.h"
 
 using namespace LAMMPS_NS;
@@ -110,6 +111,16 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
     int nvalues = 1;
     if (is_word(key, "heat_loss")) nvalues = 2;
     if (is_word(key, "record")) nvalues = 3;
+    if (is_word(key, "wall_temperature") || is_word(key, "wall_curvature")) nvalues = 2;
+    if (is_word(key, "wall_zones")) {
+      // ID N T_1 z_1 T_2 ... z_{N-1} T_N: the count depends on N
+      if (iarg + 2 >= narg)
+        error->fix_error(FLERR, this, "keyword 'wall_zones' needs a wall fix ID and a zone count");
+      const int nzones = force->inumeric(FLERR, arg[iarg + 2]);
+      if (nzones < 1 || nzones > 100)
+        value_error(key, "a zone count in [1, 100] (second value)", arg[iarg + 2]);
+      nvalues = 2 * nzones + 1;
+    }
     if (iarg + nvalues >= narg) {
       char msg[256];
       std::snprintf(msg, sizeof(msg), "keyword '%s' needs %d value(s)", key, nvalues);
@@ -159,6 +170,44 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
       record_positions_ = step_value(force->numeric(FLERR, v));
       if (record_positions_ < 0)
         value_error(key, "an interval >= 0 time steps (0: no positions)", v);
+    } else if (is_word(key, "wall_temperature") || is_word(key, "wall_zones")) {
+      PrimitiveTable t;
+      t.fix_id = v;
+      const bool zones = is_word(key, "wall_zones");
+      const int nzones = zones ? force->inumeric(FLERR, arg[iarg + 2]) : 1;
+      const int first = iarg + (zones ? 3 : 2);
+      for (int k = 0; k < 2 * nzones - 1; k++) {
+        const char *a = arg[first + k];
+        const double x = force->numeric(FLERR, a);
+        if (k % 2 == 0) {
+          if (!(x > 0.0)) value_error(key, "zone temperatures > 0 K", a);
+          t.temperatures.push_back(x);
+        } else {
+          if (!t.limits.empty() && !(x > t.limits.back()))
+            value_error(key, "zone limits [m] increasing bottom up", a);
+          t.limits.push_back(x);
+        }
+      }
+      for (size_t k = 0; k < primitive_tables_.size(); k++)
+        if (primitive_tables_[k].fix_id == t.fix_id) {
+          char msg[512];
+          std::snprintf(msg, sizeof(msg),
+                        "wall '%s' has a temperature table twice (keywords wall_temperature "
+                        "and wall_zones, once per wall)", v);
+          error->fix_error(FLERR, this, msg);
+        }
+      primitive_tables_.push_back(t);
+    } else if (is_word(key, "wall_curvature")) {
+      CurvatureEntry c;
+      c.id = v;
+      c.used = false;
+      const char *a = arg[iarg + 2];
+      c.radius = is_word(a, "flat") ? 0.0 : force->numeric(FLERR, a);
+      if (!std::isfinite(c.radius))
+        value_error(key, "a signed radius [m] (> 0 convex, < 0 concave) or flat", a);
+      for (size_t k = 0; k < curvatures_.size(); k++)
+        if (curvatures_[k].id == c.id) value_error(key, "given once per wall", v);
+      curvatures_.push_back(c);
     } else if (is_word(key, "export_temp")) {
       if (is_word(v, "yes")) export_temp_ = true;
       else if (is_word(v, "no")) export_temp_ = false;
@@ -168,7 +217,8 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
       std::snprintf(msg, sizeof(msg),
                     "unknown keyword '%s' (accepted: initial_temperature, "
                     "gas_conductivity, shells, every, heat_loss, conductance, "
-                    "particle_particle, export_temp, record, record_positions)",
+                    "particle_particle, export_temp, record, record_positions, "
+                    "wall_temperature, wall_zones, wall_curvature)",
                     key);
       error->fix_error(FLERR, this, msg);
     }
@@ -243,17 +293,34 @@ int FixHeatShells::setmask() { return END_OF_STEP; }
 /* ---------------------------------------------------------------------- */
 
 // Every mesh of every fix wall/gran is one heat partner with its own
-// temperature; the list is fixed when this fix is created (the global vector
-// has one entry per wall) and checked again at init.
+// temperature, and so is every primitive wall, or each height zone of it
+// (keyword wall_zones).  The list is fixed when this fix is created (the
+// global vector has one entry per wall) and checked again at init.
 void FixHeatShells::collect_walls(bool at_init) {
   std::vector<Wall> found;
-  bool primitive_seen = false;
   for (int ifix = 0; ifix < modify->nfix; ifix++) {
     Fix *f = modify->fix[ifix];
     if (std::strncmp(f->style, "wall/gran", 9) != 0) continue;
     FixWallGran *wall = static_cast<FixWallGran *>(f);
     if (!wall->is_mesh_wall()) {
-      primitive_seen = true;
+      const PrimitiveTable *table = NULL;
+      for (size_t k = 0; k < primitive_tables_.size(); k++)
+        if (primitive_tables_[k].fix_id == f->id) table = &primitive_tables_[k];
+      const int nzones = table ? static_cast<int>(table->temperatures.size()) : 1;
+      for (int z = 0; z < nzones; z++) {
+        Wall w;
+        w.name = f->id;
+        if (nzones > 1) {
+          char suffix[32];
+          std::snprintf(suffix, sizeof(suffix), " zone %d", z + 1);
+          w.name += suffix;
+        }
+        w.mesh = NULL;
+        w.primitive = wall;
+        w.z_low = z > 0 ? table->limits[z - 1] : -HUGE_VAL;
+        w.z_high = z < nzones - 1 ? table->limits[z] : HUGE_VAL;
+        found.push_back(w);
+      }
       continue;
     }
     for (int m = 0; m < wall->n_meshes(); m++) {
@@ -262,39 +329,72 @@ void FixHeatShells::collect_walls(bool at_init) {
       for (size_t w = 0; w < found.size(); w++) dup = dup || found[w].mesh == mesh;
       if (dup) continue;
       Wall w;
-      w.mesh_id = mesh->id;
+      w.name = mesh->id;
       w.mesh = mesh;
+      w.primitive = NULL;
+      w.z_low = -HUGE_VAL;
+      w.z_high = HUGE_VAL;
       found.push_back(w);
     }
   }
+  check_wall_keywords(found);
   if (!at_init) {
     walls_ = found;
     return;
   }
-  if (primitive_seen && comm->me == 0)
-    error->warning(FLERR, "fix heat/shells: primitive walls exchange no heat; "
-                          "use mesh walls (fix mesh/surface) for heated parts");
   bool same = found.size() == walls_.size();
-  for (size_t w = 0; same && w < found.size(); w++) same = found[w].mesh_id == walls_[w].mesh_id;
+  for (size_t w = 0; same && w < found.size(); w++) same = found[w].name == walls_[w].name;
   if (!same) {
     std::string before, now;
-    for (size_t w = 0; w < walls_.size(); w++) before += " " + walls_[w].mesh_id;
-    for (size_t w = 0; w < found.size(); w++) now += " " + found[w].mesh_id;
+    for (size_t w = 0; w < walls_.size(); w++) before += " '" + walls_[w].name + "'";
+    for (size_t w = 0; w < found.size(); w++) now += " '" + found[w].name + "'";
     char msg[1024];
     std::snprintf(msg, sizeof(msg),
-                  "the mesh walls changed since this fix was defined (then:%s; "
-                  "now:%s); define every fix wall/gran before fix heat/shells",
+                  "the walls changed since this fix was defined (then:%s; now:%s); "
+                  "define every fix wall/gran before fix heat/shells",
                   before.empty() ? " none" : before.c_str(),
                   now.empty() ? " none" : now.c_str());
     error->fix_error(FLERR, this, msg);
   }
+  walls_ = found;
   model_.walls.resize(found.size());
   for (size_t w = 0; w < found.size(); w++) {
     Wall &wall = walls_[w];
-    wall.mesh = found[w].mesh;
+    hearth::ThermalWall &thermal = model_.walls[w];
+    thermal.radius = wall_radius(wall);
+    if (wall.primitive) {
+      bool has_temp = false, unique = true;
+      double own = 0.0;
+      wall.primitive->wall_temperature_unique(has_temp, unique, own);
+      const PrimitiveTable *table = NULL;
+      for (size_t k = 0; k < primitive_tables_.size(); k++)
+        if (primitive_tables_[k].fix_id == wall.primitive->id) table = &primitive_tables_[k];
+      if (table && has_temp) {
+        char msg[512];
+        std::snprintf(msg, sizeof(msg),
+                      "primitive wall '%s' has a temperature of its own (fix wall/gran ... "
+                      "temperature %g) and one from this fix (wall_temperature or "
+                      "wall_zones); give it once",
+                      wall.primitive->id, own);
+        error->fix_error(FLERR, this, msg);
+      }
+      int zone = 0;  // zones of one primitive are consecutive walls
+      for (size_t v = 0; v < w; v++) zone += walls_[v].primitive == wall.primitive;
+      thermal.type = wall.primitive->atom_type_wall();
+      thermal.heated = table != NULL || has_temp;
+      thermal.temperature = table ? table->temperatures[zone] : has_temp ? own : 0.0;
+      if (!thermal.heated && comm->me == 0) {
+        char msg[512];
+        std::snprintf(msg, sizeof(msg),
+                      "fix heat/shells: primitive wall '%s' has no temperature (keyword "
+                      "wall_temperature or wall_zones); it is treated as adiabatic",
+                      wall.name.c_str());
+        error->warning(FLERR, msg);
+      }
+      continue;
+    }
     ScalarContainer<double> *temp =
         wall.mesh->triMesh()->prop().getGlobalProperty<ScalarContainer<double> >("Temp");
-    hearth::ThermalWall &thermal = model_.walls[w];
     thermal.type = wall.mesh->atomTypeWall();
     thermal.heated = temp != NULL;
     thermal.temperature = temp ? (*temp)(0) : 0.0;
@@ -303,16 +403,101 @@ void FixHeatShells::collect_walls(bool at_init) {
       std::snprintf(msg, sizeof(msg),
                     "fix heat/shells: mesh '%s' has no temperature (fix mesh/surface "
                     "... temperature T); it is treated as adiabatic",
-                    wall.mesh_id.c_str());
+                    wall.name.c_str());
       error->warning(FLERR, msg);
     }
     if (!wall.mesh->contactHistory()) {
       char msg[512];
       std::snprintf(msg, sizeof(msg), "mesh '%s' keeps no contact history",
-                    wall.mesh_id.c_str());
+                    wall.name.c_str());
       error->fix_error(FLERR, this, msg);
     }
   }
+}
+
+// The keywords wall_temperature, wall_zones and wall_curvature name walls
+// that exist, of the kind they apply to.
+void FixHeatShells::check_wall_keywords(const std::vector<Wall> &found) const {
+  std::string primitives, meshes;
+  for (size_t w = 0; w < found.size(); w++) {
+    if (found[w].primitive && (w == 0 || found[w - 1].primitive != found[w].primitive))
+      primitives += std::string(" ") + found[w].primitive->id;
+    if (found[w].mesh) meshes += " " + found[w].name;
+  }
+  if (primitives.empty()) primitives = " none";
+  if (meshes.empty()) meshes = " none";
+  char msg[1024];
+  for (size_t k = 0; k < primitive_tables_.size(); k++) {
+    const std::string &id = primitive_tables_[k].fix_id;
+    bool ok = false;
+    for (size_t w = 0; w < found.size(); w++)
+      ok = ok || (found[w].primitive && id == found[w].primitive->id);
+    if (ok) continue;
+    const int ifix = modify->find_fix(id.c_str());
+    if (ifix >= 0 && std::strncmp(modify->fix[ifix]->style, "wall/gran", 9) == 0)
+      std::snprintf(msg, sizeof(msg),
+                    "keyword wall_temperature/wall_zones: '%s' is a mesh wall; a mesh "
+                    "gets its temperature from fix mesh/surface ... temperature T",
+                    id.c_str());
+    else
+      std::snprintf(msg, sizeof(msg),
+                    "keyword wall_temperature/wall_zones: no primitive fix wall/gran "
+                    "'%s' defined before this fix (primitive walls:%s)",
+                    id.c_str(), primitives.c_str());
+    error->fix_error(FLERR, const_cast<FixHeatShells *>(this), msg);
+  }
+  for (size_t k = 0; k < curvatures_.size(); k++) {
+    const std::string &id = curvatures_[k].id;
+    bool ok = false;
+    for (size_t w = 0; w < found.size(); w++)
+      ok = ok || (found[w].mesh ? id == found[w].name : id == found[w].primitive->id);
+    if (ok) continue;
+    std::snprintf(msg, sizeof(msg),
+                  "keyword wall_curvature: no wall '%s' (meshes:%s; primitive walls:%s)",
+                  id.c_str(), meshes.c_str(), primitives.c_str());
+    error->fix_error(FLERR, const_cast<FixHeatShells *>(this), msg);
+  }
+}
+
+// Signed radius of eq. 7 for wall w: keyword wall_curvature, else flat for a
+// mesh or a plane; a primitive cylinder is curved by its own radius, concave
+// (the particles inside) unless wall_curvature gives +radius.
+double FixHeatShells::wall_radius(const Wall &w) {
+  const std::string id = w.mesh ? w.name : std::string(w.primitive->id);
+  const CurvatureEntry *given = NULL;
+  for (size_t k = 0; k < curvatures_.size(); k++)
+    if (curvatures_[k].id == id) given = &curvatures_[k];
+  if (w.mesh) return given ? given->radius : 0.0;
+  PrimitiveWall *pw = w.primitive->primitiveWall();
+  char msg[512];
+  if (pw->axis() < 0) {
+    if (given && given->radius != 0.0) {
+      std::snprintf(msg, sizeof(msg),
+                    "keyword wall_curvature: primitive wall '%s' is a plane (flat); "
+                    "got radius %g m", id.c_str(), given->radius);
+      error->fix_error(FLERR, this, msg);
+    }
+    return 0.0;
+  }
+  // The cylinder's radius, read through the public contact function: its
+  // axis passes through the point `centre`; a point 1 um off the axis
+  // (inside) lies R - 1 um from the surface.
+  double origin[3] = {0.0, 0.0, 0.0}, centre[3], delta[3];
+  pw->calcRadialDistance(origin, centre);
+  for (int d = 0; d < 3; d++) centre[d] = -centre[d];
+  const double eps = 1.0e-6;
+  double probe[3] = {centre[0], centre[1], centre[2]};
+  probe[(pw->axis() + 1) % 3] += eps;
+  const double R = pw->resolveContact(probe, 0.0, delta) + eps;
+  if (!given) return -R;
+  if (std::fabs(std::fabs(given->radius) - R) > 1.0e-9 * R) {
+    std::snprintf(msg, sizeof(msg),
+                  "keyword wall_curvature: primitive cylinder '%s' has radius %g m; got "
+                  "%g (give +%g for particles outside, -%g inside)",
+                  id.c_str(), R, given->radius, R, R);
+    error->fix_error(FLERR, this, msg);
+  }
+  return given->radius;
 }
 
 // Material data come from LIGGGHTS' own global properties, so a deck states
@@ -449,6 +634,22 @@ void FixHeatShells::setup(int) {
     char msg[256];
     std::snprintf(msg, sizeof(msg), "group '%s' holds no atoms", group->names[igroup]);
     error->fix_error(FLERR, this, msg);
+  }
+  // eq. 7 with a concave wall needs |R_w| > r_p
+  double r_local = 0.0, r_max = 0.0;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (atom->mask[i] & groupbit) r_local = std::max(r_local, atom->radius[i]);
+  MPI_Allreduce(&r_local, &r_max, 1, MPI_DOUBLE, MPI_MAX, world);
+  for (size_t w = 0; w < walls_.size(); w++) {
+    const double R = model_.walls[w].radius;
+    if (R < 0.0 && -R <= r_max) {
+      char msg[512];
+      std::snprintf(msg, sizeof(msg),
+                    "wall '%s' is concave with radius %g m, not larger than the largest "
+                    "particle radius %g m (eq. 7 needs |R_w| > r_p)",
+                    walls_[w].name.c_str(), -R, r_max);
+      error->fix_error(FLERR, this, msg);
+    }
   }
   if (last_update_step_ < 0 || last_update_step_ > update->ntimestep)
     last_update_step_ = update->ntimestep;

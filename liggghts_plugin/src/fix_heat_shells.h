@@ -42,14 +42,37 @@ class FixHeatShells : public Fix {
   enum Conductance { TOTAL, SOLID_ONLY, GAS_ONLY };
 
  private:
-  // A mesh wall; its thermal data are model_.walls[same index].
+  // A heat partner: a mesh wall, or a primitive wall (or one height zone of
+  // it); its thermal data are model_.walls[same index].
   struct Wall {
-    std::string mesh_id;           // fix mesh/surface ID
-    class FixMeshSurface *mesh;
+    std::string name;                 // mesh ID, or wall fix ID (+ " zone k")
+    class FixMeshSurface *mesh;       // a mesh wall, else NULL
+    class FixWallGran *primitive;     // a primitive wall's fix, else NULL
+    double z_low, z_high;             // contact-point heights of this zone [m]
+  };
+  // Temperatures of a primitive wall given to this fix (keywords
+  // wall_temperature, wall_zones): zone k takes contact points with
+  // limits[k-1] <= z < limits[k] (open-ended at both ends).
+  struct PrimitiveTable {
+    std::string fix_id;
+    std::vector<double> temperatures;  // [K], one per zone, bottom up
+    std::vector<double> limits;        // [m], the zones' upper edges (one fewer)
+  };
+  // Keyword wall_curvature: a wall's signed radius for eq. 7.
+  struct CurvatureEntry {
+    std::string id;   // mesh ID or primitive wall fix ID
+    double radius;    // [m], > 0 convex, < 0 concave, 0 flat
+    bool used;
   };
 
   void parse_arguments(int narg, char **arg);
   void collect_walls(bool at_init);
+  void check_wall_keywords(const std::vector<Wall> &found) const;
+  double wall_radius(const Wall &w);
+  void sample_primitive_contact(int i, int first_wall, double *g_solid, double *g_gas,
+                                int &ncontacts);
+  void add_wall_contact(int i, int w, double F_n, double *g_solid, double *g_gas,
+                        int &ncontacts);
   void lookup_materials();
   class FixPropertyAtom *add_property_atom(const std::string &name, bool vector,
                                            const std::vector<std::string> &defaults,
@@ -82,6 +105,9 @@ class FixHeatShells : public Fix {
   std::vector<hearth::WallContactEntry> rec_walls_;   // this update, local
   std::vector<hearth::PairContactEntry> rec_pairs_;
   bool recording_now_;
+
+  std::vector<PrimitiveTable> primitive_tables_;
+  std::vector<CurvatureEntry> curvatures_;
 
   // state
   std::vector<Wall> walls_;

@@ -9,7 +9,9 @@
 #include "fix_mesh_surface.h"
 #include "force.h"
 #include "neigh_list.h"
+#include "fix_wall_gran.h"
 #include "pair.h"
+#include "primitive_wall.h"
 #include "tri_mesh.h"
 #include "update.h"
 
@@ -19,15 +21,24 @@ using namespace LAMMPS_NS;
 
 // Conductances of particle i's current wall contacts, per wall, split into
 // H_c and H_g (switches applied).  Contacts are those LIGGGHTS' wall fix
-// resolved this step, after its own edge/corner/coplanar de-duplication.
-// While recording, each contact's normal force is kept for the replay.
+// resolved this step: for a mesh, its contact history after its own
+// edge/corner/coplanar de-duplication; for a primitive wall, the same signed
+// distance fix wall/gran computes.  While recording, each contact's normal
+// force is kept for the replay.
 void FixHeatShells::sample_wall_contacts(int i, double *g_solid, double *g_gas,
                                          int &ncontacts) {
   const int itype = atom->type[i];
   const double r = atom->radius[i];
   double *xi = atom->x[i];
-  for (size_t w = 0; w < walls_.size(); w++) {
-    g_solid[w] = g_gas[w] = 0.0;
+  const int nwall = static_cast<int>(walls_.size());
+  for (int w = 0; w < nwall; w++) g_solid[w] = g_gas[w] = 0.0;
+  for (int w = 0; w < nwall; w++) {
+    if (walls_[w].primitive) {
+      // a primitive's zones are consecutive walls: sample it once, at its first
+      if (w == 0 || walls_[w - 1].primitive != walls_[w].primitive)
+        sample_primitive_contact(i, w, g_solid, g_gas, ncontacts);
+      continue;
+    }
     FixContactHistoryMesh *hist = walls_[w].mesh->contactHistory();
     TriMesh *mesh = walls_[w].mesh->triMesh();
     const int slots = hist->nneighs(i);
@@ -41,17 +52,59 @@ void FixHeatShells::sample_wall_contacts(int i, double *g_solid, double *g_gas,
       int barysign;
       const double dist = mesh->resolveTriSphereContact(i, itri, r, xi, delta, barysign);
       if (dist >= 0.0) continue;  // not overlapping
-      ncontacts++;
-      const double F_n = model_.kn[itype][model_.walls[w].type] * (-dist);
-      if (recording_now_) {
-        hearth::WallContactEntry e = {atom->tag[i], static_cast<int32_t>(w), F_n};
-        rec_walls_.push_back(e);
-      }
-      const hearth::ContactConductance h = model_.wall_contact(itype, r, static_cast<int>(w), F_n);
-      g_solid[w] += h.solid;
-      g_gas[w] += h.gas;
+      add_wall_contact(i, w, model_.kn[itype][model_.walls[w].type] * (-dist), g_solid, g_gas,
+                       ncontacts);
     }
   }
+}
+
+// One primitive wall (walls first .. of its zones): fix wall/gran's signed
+// distance (PrimitiveWall::resolveContact, negative when overlapping), the
+// zone by the height of the contact point.
+void FixHeatShells::sample_primitive_contact(int i, int first, double *g_solid,
+                                             double *g_gas, int &ncontacts) {
+  FixWallGran *fix = walls_[first].primitive;
+  if (!(atom->mask[i] & fix->groupbit)) return;
+  PrimitiveWall *pw = fix->primitiveWall();
+  double *xi = atom->x[i];
+  double delta[3] = {0.0, 0.0, 0.0};
+  const double dist = pw->resolveContact(xi, atom->radius[i], delta);
+  if (dist >= 0.0) return;
+  const double z_contact = xi[2] + delta[2];
+  int w = first;
+  const int nwall = static_cast<int>(walls_.size());
+  while (w + 1 < nwall && walls_[w + 1].primitive == fix && z_contact >= walls_[w].z_high) w++;
+  const double R = model_.walls[w].radius;
+  if (R != 0.0) {
+    // a cylinder: the particle's side must match the curvature's sign
+    double radial[3];
+    const bool inside = pw->calcRadialDistance(xi, radial) < std::fabs(R);
+    if (inside != (R < 0.0)) {
+      char msg[512];
+      std::snprintf(msg, sizeof(msg),
+                    "particle %d touches primitive cylinder '%s' from the %s, but its "
+                    "curvature is %s (radius %g m); give wall_curvature %s %g",
+                    atom->tag[i], fix->id, inside ? "inside" : "outside",
+                    R < 0.0 ? "concave" : "convex", R, fix->id, -R);
+      error->one(FLERR, msg);
+    }
+  }
+  add_wall_contact(i, w, model_.kn[atom->type[i]][model_.walls[w].type] * (-dist), g_solid,
+                   g_gas, ncontacts);
+}
+
+// One contact of particle i with wall w at elastic normal force F_n [N].
+void FixHeatShells::add_wall_contact(int i, int w, double F_n, double *g_solid, double *g_gas,
+                                     int &ncontacts) {
+  ncontacts++;
+  if (recording_now_) {
+    hearth::WallContactEntry e = {atom->tag[i], static_cast<int32_t>(w), F_n};
+    rec_walls_.push_back(e);
+  }
+  const hearth::ContactConductance h =
+      model_.wall_contact(atom->type[i], atom->radius[i], w, F_n);
+  g_solid[w] += h.solid;
+  g_gas[w] += h.gas;
 }
 
 void FixHeatShells::thermal_update(double dt) {

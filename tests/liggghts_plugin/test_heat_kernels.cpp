@@ -28,6 +28,19 @@ TEST(PairMeans, HarmonicForms) {
   EXPECT_NEAR(harmonic_conductivity(lambda_pom, lambda_al), 0.583281358, 1e-9);
 }
 
+// Eq. 7 with a wall of signed radius R_w (issue 15): shaft R_w = 25 mm,
+// 2*10*25/35 = 14.2857 mm; blade end 5 mm, 2*10*5/15 = 6.6667 mm; the outer
+// wall from inside, R_w = -275 mm, 2*10*275/265 = 20.7547 mm; 0 is flat.
+TEST(PairMeans, CurvedWalls) {
+  EXPECT_NEAR(effective_radius_wall(r_p, 0.025), 0.0142857142857, 1e-12);
+  EXPECT_NEAR(effective_radius_wall(r_p, 0.005), 0.0066666666667, 1e-12);
+  EXPECT_NEAR(effective_radius_wall(r_p, -0.275), 0.0207547169811, 1e-12);
+  EXPECT_DOUBLE_EQ(effective_radius_wall(r_p, 0.0), 0.02);
+  // the flat limit from both sides
+  EXPECT_NEAR(effective_radius_wall(r_p, 1e6), 0.02, 1e-9);
+  EXPECT_NEAR(effective_radius_wall(r_p, -1e6), 0.02, 1e-9);
+}
+
 // conventions.md 3: one sphere resting on the aluminium floor.
 TEST(VargasMcCarthy, SphereOnFloorCheckValues) {
   const double E_eff = effective_modulus(E_pom, E_al);
