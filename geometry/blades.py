@@ -11,9 +11,11 @@ from geometry.meshing import (check_triangles, gmsh_model, mesh_surfaces, resolv
                               to_mesh, triangle_normals)
 from geometry.rig import GeometryError, RigParameters
 
-#: Largest triangle edge on a blade's flat faces and layer height of its
-#: structured sides [m]: each blade is extruded from its stadium outline.
-BLADE_SIZE_MAX = 0.015
+#: Triangles per flat side face of a blade: a rectangle needs two, so the
+#: straight outline edges and the extrusion are single segments; only the
+#: rounded ends are subdivided (by the chordal tolerance).  Fewer triangles
+#: make the moving mesh cheaper (860 -> 204 for three blades).
+FLAT_FACE_TRIANGLES = 2
 
 
 def blades_mesh(rig: RigParameters) -> meshio.Mesh:
@@ -40,15 +42,16 @@ def blades_mesh(rig: RigParameters) -> meshio.Mesh:
             # place the outline first: the extrusion keeps its structured layers
             occ.rotate(face, 0, 0, 0, 0, 0, 1, phi)
             occ.translate(face, xc, 0, 0)
-            layers = max(1, math.ceil(rig.blade_height / BLADE_SIZE_MAX))
-            ext = occ.extrude(face, 0, 0, rig.blade_height, numElements=[layers])
+            ext = occ.extrude(face, 0, 0, rig.blade_height, numElements=[FLAT_FACE_TRIANGLES // 2])
             vols = [(d, t) for d, t in ext if d == 3]
             volumes += vols
         occ.synchronize()
         # outline: arcs by the chordal tolerance, straight sides by the size
-        resolve_curves(rad, rig.chordal_tolerance, BLADE_SIZE_MAX, skip_vertical=True)
+        # the longest straight edge in one segment: no size limit below it
+        size = max(rig.blade_length, rig.blade_height)
+        resolve_curves(rad, rig.chordal_tolerance, size, skip_vertical=True)
         surfaces = [t for d, t in gmsh.model.getBoundary(volumes, oriented=False) if d == 2]
-        pts, tris = mesh_surfaces(sorted(set(surfaces)), rad, rig.chordal_tolerance, BLADE_SIZE_MAX)
+        pts, tris = mesh_surfaces(sorted(set(surfaces)), rad, rig.chordal_tolerance, size)
 
     def away_from_core(c: np.ndarray) -> np.ndarray:
         """Direction from the nearest point of the blade's core (its centre
