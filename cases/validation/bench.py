@@ -1,12 +1,14 @@
-"""make bench: the cost of the thermal models on the real hearth deck.
+"""make bench: the cost of the walls and of the thermal models on the real hearth deck.
 
 In one invocation, on one prepared case (45 deg, loss mode), the heating run
-of cases/hearth/in.hearth is timed for: mechanics only, mechanics + fix
-heat/shells at its default sub-cycling, mechanics + LIGGGHTS'
-heat/gran/conduction, and fix heat/shells with 2 MPI ranks.  Variants are
-interleaved over the repetitions so drifts of the machine hit all alike; the
-time is LIGGGHTS' own "Loop time" of the heating run (settling excluded).
-Ratios, not absolute times, are the result.
+of cases/hearth/in.hearth is timed for: the old deck's mechanics (every wall a
+mesh, --walls mesh), the default deck's mechanics (analytic floor, shaft,
+outer wall and lid, --walls fast), mechanics + fix heat/shells at its default
+sub-cycling on the default deck, the same with 2 MPI ranks, and LIGGGHTS'
+heat/gran/conduction on the mesh deck (it takes heat from meshes only).
+Variants are interleaved over the repetitions so drifts of the machine hit
+all alike; the time is LIGGGHTS' own "Loop time" of the heating run
+(settling excluded).  Ratios, not absolute times, are the result.
 """
 from __future__ import annotations
 
@@ -22,23 +24,35 @@ from cases.run import command, parser as run_parser, prepare
 from postprocess.plots import write_csv
 
 LOOP = re.compile(r"Loop time of ([\d.eE+-]+) on (\d+) procs for (\d+) steps")
-VARIANTS = [  # name, thermal_model, ranks
-    ("mechanics", 0, 1),
-    ("heat_shells", 1, 1),
-    ("heat_gran_conduction", 2, 1),
-    ("heat_shells_2ranks", 1, 2),
+VARIANTS = [  # name, thermal_model, ranks, walls
+    ("mechanics_mesh_walls", 0, 1, "mesh"),
+    ("mechanics", 0, 1, "fast"),
+    ("heat_shells", 1, 1, "fast"),
+    ("heat_shells_2ranks", 1, 2, "fast"),
+    ("mechanics_2ranks", 0, 2, "fast"),
+    ("heat_gran_conduction_mesh_walls", 2, 1, "mesh"),
+]
+RATIOS = [  # label, numerator, denominator
+    ("mesh walls / fast walls (mechanics, 1 rank)", "mechanics_mesh_walls", "mechanics"),
+    ("heat_shells / mechanics (fast walls)", "heat_shells", "mechanics"),
+    ("1 rank / 2 ranks (heat_shells)", "heat_shells", "heat_shells_2ranks"),
+    ("1 rank / 2 ranks (mechanics)", "mechanics", "mechanics_2ranks"),
+    ("heat_gran_conduction / mechanics (mesh walls)", "heat_gran_conduction_mesh_walls",
+     "mechanics_mesh_walls"),
 ]
 
 
-def time_variant(base_args, out: Path, params: dict, model: int, ranks: int) -> tuple[float, int]:
+def time_variant(base_args, out: Path, params: dict, model: int, ranks: int,
+                 walls: str) -> tuple[float, int]:
     args = run_parser().parse_args(base_args + ["--mpi", str(ranks)])
-    cmd = command(args, out, params) + ["-var", "thermal_model", str(model)]
+    cmd = command(args, out, dict(params, walls=walls)) + ["-var", "thermal_model", str(model)]
     proc = subprocess.run(cmd, cwd=out, capture_output=True, text=True, errors="replace",
                           env=dict(os.environ, **MPI_ENV))
     log = (out / "log.liggghts").read_text(errors="replace")
     loops = LOOP.findall(log)
     if proc.returncode != 0 or len(loops) < 2:
-        raise RuntimeError(f"benchmark run failed (thermal_model {model}, {ranks} ranks); "
+        raise RuntimeError(f"benchmark run failed (thermal_model {model}, {ranks} ranks, "
+                           f"{walls} walls); "
                            f"see {out / 'log.liggghts'}\n{proc.stdout[-1500:]}{proc.stderr[-1500:]}")
     seconds, _, steps = loops[-1]
     return float(seconds), int(steps)
@@ -58,26 +72,21 @@ def main(argv: list[str] | None = None) -> int:
     case, params = prepare(run_parser().parse_args(base))
     rows = []
     for rep in range(a.repetitions):
-        for name, model, ranks in VARIANTS:
-            seconds, steps = time_variant(base, case, params, model, ranks)
+        for name, model, ranks, walls in VARIANTS:
+            seconds, steps = time_variant(base, case, params, model, ranks, walls)
             rows.append((name, rep, seconds, steps, steps / seconds))
-            print(f"rep {rep}: {name:22s} {seconds:8.2f} s for {steps} steps "
+            print(f"rep {rep}: {name:32s} {seconds:8.2f} s for {steps} steps "
                   f"({steps / seconds:7.0f} steps/s)", flush=True)
     write_csv(out / "bench.csv", ["variant", "repetition", "loop_seconds", "steps",
                                   "steps_per_second"], rows)
-    by = {n: [r[2] for r in rows if r[0] == n] for n, _, _ in VARIANTS}
-    ratios = [
-        ("heat_shells / mechanics", "heat_shells", "mechanics"),
-        ("heat_gran_conduction / mechanics", "heat_gran_conduction", "mechanics"),
-        ("1 rank / 2 ranks (heat_shells)", "heat_shells", "heat_shells_2ranks"),
-    ]
+    by = {v[0]: [r[2] for r in rows if r[0] == v[0]] for v in VARIANTS}
     ratio_rows = []
-    print("\nratio                                median    min     max  (per repetition)")
-    for label, num, den in ratios:
+    print(f"\n{'ratio':48s} median    min     max  (per repetition)")
+    for label, num, den in RATIOS:
         per_rep = [x / y for x, y in zip(by[num], by[den])]
         med = statistics.median(per_rep)
         ratio_rows.append([label, f"{med:.4f}", f"{min(per_rep):.4f}", f"{max(per_rep):.4f}"])
-        print(f"{label:34s} {med:7.3f} {min(per_rep):7.3f} {max(per_rep):7.3f}")
+        print(f"{label:48s} {med:6.3f} {min(per_rep):7.3f} {max(per_rep):7.3f}")
     write_csv(out / "ratios.csv", ["ratio", "median", "min", "max"], ratio_rows)
     print(f"\n{out / 'bench.csv'}\n{out / 'ratios.csv'}")
     return 0

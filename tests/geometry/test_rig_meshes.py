@@ -139,6 +139,38 @@ def test_metadata_records_parameters(rigs):
                                   "wall_zone2.stl", "wall_zone3.stl", "wall_zone4.stl", "lid.stl"}
 
 
+def test_analytic_walls_match_the_meshes(rigs):
+    """walls.in: the primitive walls of the fast deck where the meshes are."""
+    values = {}
+    for line in (rigs[30] / "walls.in").read_text().splitlines():
+        words = line.split()
+        if words[:1] == ["variable"]:
+            assert words[2] == "index"
+            values[words[1]] = float(words[3])
+    rig = RigParameters(blade_angle=30)
+    p, _ = read_stl(rigs[30] / "wall_zone1.stl")
+    assert values["floor_radius"] == pytest.approx(np.hypot(p[:, 0], p[:, 1]).max(), abs=1e-9)
+    p, _ = read_stl(rigs[30] / "shaft.stl")
+    assert values["shaft_radius"] == pytest.approx(np.hypot(p[:, 0], p[:, 1]).max(), abs=1e-9)
+    p, _ = read_stl(rigs[30] / "lid.stl")
+    assert values["lid_height"] == pytest.approx(p[:, 2].mean(), abs=1e-12)
+    p, _ = read_stl(rigs[30] / "floor.stl")
+    assert values["floor_height"] == pytest.approx(p[:, 2].mean(), abs=1e-12)
+    assert values["zone_count"] == 4
+    for k in (1, 2, 3):
+        p, _ = read_stl(rigs[30] / f"wall_zone{k}.stl")
+        assert values[f"zone_limit{k}"] == pytest.approx(p[:, 2].max(), abs=1e-12)
+    assert values["zone_limit1"] == rig.zone_heights[0]
+
+
+def test_blade_flat_faces_are_two_triangles(rigs):
+    """Only the rounded ends are subdivided: 8 chords per half circle at the
+    0.1 mm tolerance (2 triangles each), 2 flat sides, 2 caps of 16."""
+    for angle in ANGLES:
+        _, t = read_stl(rigs[angle] / "blades.stl")
+        assert len(t) == 3 * (2 * 8 * 2 + 2 * 2 + 2 * 16)
+
+
 def cli(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "geometry", *args], cwd=cwd or REPO,
                           capture_output=True, text=True)
