@@ -74,6 +74,14 @@ FixHeatShells::FixHeatShells(LAMMPS *lmp, int narg, char **arg)
     error->fix_error(FLERR, this,
                      "needs per-atom radius and mass: use atom_style granular (sphere)");
 
+  // the walls' thermal data of every fix heat/walls defined so far
+  for (int ifix = 0; ifix < modify->nfix; ifix++)
+    if (is_word(modify->fix[ifix]->style, "heat/walls")) {
+      char where[256];
+      std::snprintf(where, sizeof(where), "again in fix heat/walls '%s'", modify->fix[ifix]->id);
+      wall_tables_.merge(static_cast<FixHeatWalls *>(modify->fix[ifix])->tables(), error, this,
+                         where);
+    }
   collect_walls(false);
   ledger_ = hearth::EnergyLedger(static_cast<int>(walls_.size()));
 
@@ -107,20 +115,15 @@ void FixHeatShells::value_error(const char *keyword, const char *range,
 void FixHeatShells::parse_arguments(int narg, char **arg) {
   int iarg = 3;
   while (iarg < narg) {
+    const int wall_args = FixHeatWalls::parse_keyword(lmp, this, iarg, narg, arg, wall_tables_);
+    if (wall_args > 0) {
+      iarg += wall_args;
+      continue;
+    }
     const char *key = arg[iarg];
     int nvalues = 1;
     if (is_word(key, "heat_loss")) nvalues = 2;
     if (is_word(key, "record")) nvalues = 3;
-    if (is_word(key, "wall_temperature") || is_word(key, "wall_curvature")) nvalues = 2;
-    if (is_word(key, "wall_zones")) {
-      // ID N T_1 z_1 T_2 ... z_{N-1} T_N: the count depends on N
-      if (iarg + 2 >= narg)
-        error->fix_error(FLERR, this, "keyword 'wall_zones' needs a wall fix ID and a zone count");
-      const int nzones = force->inumeric(FLERR, arg[iarg + 2]);
-      if (nzones < 1 || nzones > 100)
-        value_error(key, "a zone count in [1, 100] (second value)", arg[iarg + 2]);
-      nvalues = 2 * nzones + 1;
-    }
     if (iarg + nvalues >= narg) {
       char msg[256];
       std::snprintf(msg, sizeof(msg), "keyword '%s' needs %d value(s)", key, nvalues);
@@ -170,44 +173,6 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
       record_positions_ = step_value(force->numeric(FLERR, v));
       if (record_positions_ < 0)
         value_error(key, "an interval >= 0 time steps (0: no positions)", v);
-    } else if (is_word(key, "wall_temperature") || is_word(key, "wall_zones")) {
-      PrimitiveTable t;
-      t.fix_id = v;
-      const bool zones = is_word(key, "wall_zones");
-      const int nzones = zones ? force->inumeric(FLERR, arg[iarg + 2]) : 1;
-      const int first = iarg + (zones ? 3 : 2);
-      for (int k = 0; k < 2 * nzones - 1; k++) {
-        const char *a = arg[first + k];
-        const double x = force->numeric(FLERR, a);
-        if (k % 2 == 0) {
-          if (!(x > 0.0)) value_error(key, "zone temperatures > 0 K", a);
-          t.temperatures.push_back(x);
-        } else {
-          if (!t.limits.empty() && !(x > t.limits.back()))
-            value_error(key, "zone limits [m] increasing bottom up", a);
-          t.limits.push_back(x);
-        }
-      }
-      for (size_t k = 0; k < primitive_tables_.size(); k++)
-        if (primitive_tables_[k].fix_id == t.fix_id) {
-          char msg[512];
-          std::snprintf(msg, sizeof(msg),
-                        "wall '%s' has a temperature table twice (keywords wall_temperature "
-                        "and wall_zones, once per wall)", v);
-          error->fix_error(FLERR, this, msg);
-        }
-      primitive_tables_.push_back(t);
-    } else if (is_word(key, "wall_curvature")) {
-      CurvatureEntry c;
-      c.id = v;
-      c.used = false;
-      const char *a = arg[iarg + 2];
-      c.radius = is_word(a, "flat") ? 0.0 : force->numeric(FLERR, a);
-      if (!std::isfinite(c.radius))
-        value_error(key, "a signed radius [m] (> 0 convex, < 0 concave) or flat", a);
-      for (size_t k = 0; k < curvatures_.size(); k++)
-        if (curvatures_[k].id == c.id) value_error(key, "given once per wall", v);
-      curvatures_.push_back(c);
     } else if (is_word(key, "export_temp")) {
       if (is_word(v, "yes")) export_temp_ = true;
       else if (is_word(v, "no")) export_temp_ = false;
@@ -217,9 +182,8 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
       std::snprintf(msg, sizeof(msg),
                     "unknown keyword '%s' (accepted: initial_temperature, "
                     "gas_conductivity, shells, every, heat_loss, conductance, "
-                    "particle_particle, export_temp, record, record_positions, "
-                    "wall_temperature, wall_zones, wall_curvature)",
-                    key);
+                    "particle_particle, export_temp, record, record_positions, %s)",
+                    key, FixHeatWalls::keyword_list());
       error->fix_error(FLERR, this, msg);
     }
     iarg += 1 + nvalues;
@@ -303,9 +267,7 @@ void FixHeatShells::collect_walls(bool at_init) {
     if (std::strncmp(f->style, "wall/gran", 9) != 0) continue;
     FixWallGran *wall = static_cast<FixWallGran *>(f);
     if (!wall->is_mesh_wall()) {
-      const PrimitiveTable *table = NULL;
-      for (size_t k = 0; k < primitive_tables_.size(); k++)
-        if (primitive_tables_[k].fix_id == f->id) table = &primitive_tables_[k];
+      const FixHeatWalls::PrimitiveTable *table = wall_tables_.table(f->id);
       const int nzones = table ? static_cast<int>(table->temperatures.size()) : 1;
       for (int z = 0; z < nzones; z++) {
         Wall w;
@@ -366,9 +328,7 @@ void FixHeatShells::collect_walls(bool at_init) {
       bool has_temp = false, unique = true;
       double own = 0.0;
       wall.primitive->wall_temperature_unique(has_temp, unique, own);
-      const PrimitiveTable *table = NULL;
-      for (size_t k = 0; k < primitive_tables_.size(); k++)
-        if (primitive_tables_[k].fix_id == wall.primitive->id) table = &primitive_tables_[k];
+      const FixHeatWalls::PrimitiveTable *table = wall_tables_.table(wall.primitive->id);
       if (table && has_temp) {
         char msg[512];
         std::snprintf(msg, sizeof(msg),
@@ -427,8 +387,8 @@ void FixHeatShells::check_wall_keywords(const std::vector<Wall> &found) const {
   if (primitives.empty()) primitives = " none";
   if (meshes.empty()) meshes = " none";
   char msg[1024];
-  for (size_t k = 0; k < primitive_tables_.size(); k++) {
-    const std::string &id = primitive_tables_[k].fix_id;
+  for (size_t k = 0; k < wall_tables_.primitives.size(); k++) {
+    const std::string &id = wall_tables_.primitives[k].fix_id;
     bool ok = false;
     for (size_t w = 0; w < found.size(); w++)
       ok = ok || (found[w].primitive && id == found[w].primitive->id);
@@ -446,8 +406,8 @@ void FixHeatShells::check_wall_keywords(const std::vector<Wall> &found) const {
                     id.c_str(), primitives.c_str());
     error->fix_error(FLERR, const_cast<FixHeatShells *>(this), msg);
   }
-  for (size_t k = 0; k < curvatures_.size(); k++) {
-    const std::string &id = curvatures_[k].id;
+  for (size_t k = 0; k < wall_tables_.curvatures.size(); k++) {
+    const std::string &id = wall_tables_.curvatures[k].id;
     bool ok = false;
     for (size_t w = 0; w < found.size(); w++)
       ok = ok || (found[w].mesh ? id == found[w].name : id == found[w].primitive->id);
@@ -464,9 +424,7 @@ void FixHeatShells::check_wall_keywords(const std::vector<Wall> &found) const {
 // (the particles inside) unless wall_curvature gives +radius.
 double FixHeatShells::wall_radius(const Wall &w) {
   const std::string id = w.mesh ? w.name : std::string(w.primitive->id);
-  const CurvatureEntry *given = NULL;
-  for (size_t k = 0; k < curvatures_.size(); k++)
-    if (curvatures_[k].id == id) given = &curvatures_[k];
+  const FixHeatWalls::Curvature *given = wall_tables_.curvature(id);
   if (w.mesh) return given ? given->radius : 0.0;
   PrimitiveWall *pw = w.primitive->primitiveWall();
   char msg[512];

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "fix.h"
+#include "fix_heat_walls.h"
 #include "hearth_record.h"
 #include "hearth_thermal_step.h"
 
@@ -50,21 +51,6 @@ class FixHeatShells : public Fix {
     class FixWallGran *primitive;     // a primitive wall's fix, else NULL
     double z_low, z_high;             // contact-point heights of this zone [m]
   };
-  // Temperatures of a primitive wall given to this fix (keywords
-  // wall_temperature, wall_zones): zone k takes contact points with
-  // limits[k-1] <= z < limits[k] (open-ended at both ends).
-  struct PrimitiveTable {
-    std::string fix_id;
-    std::vector<double> temperatures;  // [K], one per zone, bottom up
-    std::vector<double> limits;        // [m], the zones' upper edges (one fewer)
-  };
-  // Keyword wall_curvature: a wall's signed radius for eq. 7.
-  struct CurvatureEntry {
-    std::string id;   // mesh ID or primitive wall fix ID
-    double radius;    // [m], > 0 convex, < 0 concave, 0 flat
-    bool used;
-  };
-
   void parse_arguments(int narg, char **arg);
   void collect_walls(bool at_init);
   void check_wall_keywords(const std::vector<Wall> &found) const;
@@ -106,8 +92,8 @@ class FixHeatShells : public Fix {
   std::vector<hearth::PairContactEntry> rec_pairs_;
   bool recording_now_;
 
-  std::vector<PrimitiveTable> primitive_tables_;
-  std::vector<CurvatureEntry> curvatures_;
+  // the walls' thermal data: this fix's wall keywords and every fix heat/walls
+  FixHeatWalls::Tables wall_tables_;
 
   // state
   std::vector<Wall> walls_;

@@ -65,6 +65,27 @@ def test_outputs_complete(short_case):
     assert cmd[cmd.index("-in") + 1] == str(short_case / "in.hearth")
 
 
+def test_mesh_walls_are_one_switch_away(short_case, tmp_path):
+    """--walls mesh: the same walls, columns and heat as the default fast walls,
+    from the same settled bed (the first 5000 steps differ only by the chaos
+    of the stirred layer)."""
+    out = tmp_path / "beta45_mesh"
+    proc = run_case("--angle", "45", "--mode", "loss", "--minutes", "0.0025", "--walls", "mesh",
+                    "--out", str(out), *SHORT)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    fast, mesh = read_ledger(short_case / "ledger.txt"), read_ledger(out / "ledger.txt")
+    assert list(fast) == list(mesh)
+    assert json.loads((short_case / "params.json").read_text())["walls"] == "fast"
+    assert json.loads((out / "params.json").read_text())["walls"] == "mesh"
+    start_fast = read_dump(short_case / "dump" / "particles.0.txt")[0].sorted_by_id()
+    start_mesh = read_dump(out / "dump" / "particles.0.txt")[0].sorted_by_id()
+    assert np.max(np.abs(start_fast["z"] - start_mesh["z"])) < 1e-6   # settled alike
+    assert mesh["E_floor_J"][-1] == pytest.approx(fast["E_floor_J"][-1], rel=0.03)
+    assert energy_balance(mesh)["closure_relative"] < 1e-3
+    # only the moving meshes are dumped as VTK: the fast deck has the blades only
+    assert len(list((out / "vtk").glob("mesh_*.vtk"))) == len(list((short_case / "vtk").glob("mesh_*.vtk")))
+
+
 def test_resume_continues_from_restart(short_case, tmp_path):
     import shutil
     out = tmp_path / "beta45"

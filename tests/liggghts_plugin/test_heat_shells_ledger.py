@@ -77,8 +77,12 @@ run 60000
 
 def bed_deck(tmp_path, nsteps: int, extra_fix: str = "", read_restart: str | None = None,
              write_restart: str | None = None, procs: str = "", seed: int = 1000,
-             heat_loss: float = 0.5) -> str:
-    """Thirty spheres tumbling on a heated floor between four cold walls."""
+             heat_loss: float = 0.5, walls_kind: str = "mesh") -> str:
+    """Thirty spheres tumbling on a heated floor between four cold walls:
+    meshes, or (walls_kind "primitive") LIGGGHTS' analytic planes, the walls
+    at x = -/+0.06 in two zones by height (below/above 20 mm)."""
+    if walls_kind == "primitive":
+        return primitive_bed_deck(tmp_path, nsteps, read_restart, write_restart, seed, heat_loss)
     hd.write_rectangle_stl(tmp_path / "floor.stl", -0.06, 0.06, -0.04, 0.04, nx=6)
     walls = []
     # four vertical walls, each its own mesh at its own temperature
@@ -137,6 +141,77 @@ run {nsteps}
     return deck
 
 
+PLANES = {  # fix ID: (LIGGGHTS primitive, zone table or one temperature)
+    "floor": ("zplane 0.0", f"wall_temperature floor {p.FLOOR_TEMPERATURE}"),
+    "wx0": ("xplane -0.06", f"wall_zones wx0 2 {p.WALL_ZONE_TEMPERATURES[0]} 0.02 "
+                            f"{p.WALL_ZONE_TEMPERATURES[1]}"),
+    "wx1": ("xplane 0.06", f"wall_zones wx1 2 {p.WALL_ZONE_TEMPERATURES[2]} 0.02 "
+                           f"{p.WALL_ZONE_TEMPERATURES[3]}"),
+    "wy0": ("yplane -0.04", f"wall_temperature wy0 {p.WALL_ZONE_TEMPERATURES[1]}"),
+    "wy1": ("yplane 0.04", ""),                       # adiabatic
+}
+
+
+def primitive_bed_deck(tmp_path, nsteps, read_restart, write_restart, seed, heat_loss) -> str:
+    start = hd.restart_header(read_restart, dt=3e-5) if read_restart else \
+        hd.header(box="-0.07 0.07 -0.05 0.05 -0.01 0.08", dt=3e-5)
+    deck = start + "".join(
+        f"fix {w} all wall/gran model hooke/stiffness tangential history rolling_friction cdt "
+        f"primitive type {p.ATOM_TYPES['floor' if w == 'floor' else 'outer_wall']} {prim} "
+        f"absolute_damping on\n" for w, (prim, _) in PLANES.items())
+    if not read_restart:
+        deck += f"""
+lattice sc 0.0205
+region fill block -0.05 0.05 -0.03 0.03 0.011 0.055 units box
+create_atoms 1 region fill
+set group all diameter {2 * R} density {p.POM.density}
+variable vxr atom 0.2*sin({seed}*x+700*y+300*z)
+variable vyr atom 0.2*cos(500*x+{seed}*y+900*z)
+velocity all set v_vxr v_vyr -0.05
+"""
+    tables = " ".join(t for _, t in PLANES.values())
+    nwall = 7                                   # floor, wx0 (2 zones), wx1 (2), wy0, wy1
+    deck += f"""
+fix grav all gravity 9.81 vector 0 0 -1
+fix nve all nve/sphere
+fix heat all heat/shells {HEAT} every 10 heat_loss {heat_loss} {p.AMBIENT_TEMPERATURE} {tables}
+"""
+    if not read_restart:
+        deck += f"""run 0
+region hot block 0 0.06 -0.04 0.04 0 0.1 units box
+{set_shells('region hot', 330.0)}
+"""
+    ledger = " ".join(f"f_heat[{k}]" for k in range(nwall + 1, nwall + 8))
+    walls = " ".join(f"f_heat[{k}]" for k in range(1, nwall + 1))
+    deck += f"""
+thermo_style custom step atoms f_heat {walls} {ledger}
+thermo_modify format float %.15g
+thermo {nsteps}
+dump d all custom {nsteps} shells.dump id x y z {hd.shell_columns('heat', N_SHELLS)}
+dump_modify d format {hd.precise_format(3 + N_SHELLS)}
+run {nsteps}
+"""
+    if write_restart:
+        deck += f"write_restart {write_restart}\n"
+    return deck
+
+
+def test_ledger_closes_with_primitive_walls(tmp_path):
+    """Every primitive wall and zone its own entry; the ledger closes to round-off."""
+    run = run_deck(bed_deck(tmp_path, 20000, walls_kind="primitive"), tmp_path)
+    assert run.returncode == 0, run.output
+    row = run.thermo_rows()[-1]
+    walls, ledger = row[3:10], row[10:17]
+    e_solid, e_gas, e_loss, e_pp, e_stored, closure, gross = ledger
+    assert row[1] == 30
+    assert walls[0] > 0.5                          # the floor heats
+    assert walls[6] == 0.0                         # wy1 is adiabatic
+    assert sum(w != 0.0 for w in walls[1:6]) >= 3  # spheres reached zones and walls
+    assert e_solid + e_gas == pytest.approx(sum(walls), rel=1e-12)
+    budget = abs(sum(walls)) + abs(e_loss) + gross
+    assert abs(closure) < 1e-9 * (abs(e_stored) + budget)
+
+
 def test_ledger_closes_with_moving_contacts(tmp_path):
     run = run_deck(bed_deck(tmp_path, 20000), tmp_path)
     assert run.returncode == 0, run.output
@@ -155,13 +230,14 @@ def test_ledger_closes_with_moving_contacts(tmp_path):
 
 
 @pytest.mark.mpi
-def test_one_and_two_ranks_agree(tmp_path):
+@pytest.mark.parametrize("walls_kind", ["mesh", "primitive"])
+def test_one_and_two_ranks_agree(tmp_path, walls_kind):
     """Same temperatures to 1e-6 K with 1 and 2 ranks (split at x = 0)."""
     results = {}
     for np_ in (1, 2):
         wd = tmp_path / f"np{np_}"
         wd.mkdir()
-        deck = bed_deck(wd, 400)   # 2 ranks split the long x axis: 2 by 1 by 1
+        deck = bed_deck(wd, 400, walls_kind=walls_kind)   # 2 ranks split the long x axis: 2 by 1 by 1
         run = run_deck(deck, wd, nprocs=np_)
         assert run.returncode == 0, run.output
         results[np_] = read_dump(wd / "shells.dump")[-1]
@@ -179,22 +255,23 @@ def test_one_and_two_ranks_agree(tmp_path):
     assert np.ptp(a["f_heat_shells[10]"]) > 1.0   # not trivially uniform
 
 
-def test_restart_continues_shell_state(tmp_path):
+@pytest.mark.parametrize("walls_kind", ["mesh", "primitive"])
+def test_restart_continues_shell_state(tmp_path, walls_kind):
     """N + N steps across write_restart/read_restart equal 2N steps."""
     n = 1000
     full = tmp_path / "full"
     full.mkdir()
-    run = run_deck(bed_deck(full, 2 * n), full)
+    run = run_deck(bed_deck(full, 2 * n, walls_kind=walls_kind), full)
     assert run.returncode == 0, run.output
     first = tmp_path / "first"
     first.mkdir()
-    run = run_deck(bed_deck(first, n, write_restart="bed.restart"), first)
+    run = run_deck(bed_deck(first, n, write_restart="bed.restart", walls_kind=walls_kind), first)
     assert run.returncode == 0, run.output
     second = tmp_path / "second"
     second.mkdir()
     for f in first.glob("*.stl"):
         (second / f.name).write_text(f.read_text())
-    deck = bed_deck(second, n, read_restart=str(first / "bed.restart"))
+    deck = bed_deck(second, n, read_restart=str(first / "bed.restart"), walls_kind=walls_kind)
     run2 = run_deck(deck, second)
     assert run2.returncode == 0, run2.output
     a = read_dump(full / "shells.dump")[-1].sorted_by_id()

@@ -77,7 +77,9 @@ ZONES = [(338.15, 0.02), (328.15, 0.04), (318.15, 0.06), (308.15, None)]
 HEIGHTS = [0.012, 0.03, 0.05, 0.09]   # one sphere per zone
 
 
-def zone_deck(extra_keywords: str = "", shaft_curvature: str = f"{R_SHAFT}") -> str:
+def zone_deck(extra_keywords: str = "", shaft_curvature: str = f"{R_SHAFT}",
+              walls_fix: bool = False) -> str:
+    """walls_fix: the wall keywords on a fix heat/walls instead of fix heat/shells."""
     table = " ".join(f"{t} {z}" if z is not None else f"{t}" for t, z in ZONES)
     atoms = "\n".join(
         f"create_atoms 1 single {(R_W - R + OVERLAP) * math.cos(k):.12g} "
@@ -89,8 +91,10 @@ def zone_deck(extra_keywords: str = "", shaft_curvature: str = f"{R_SHAFT}") -> 
 {atoms}
 create_atoms 1 single {-(R_SHAFT + R - OVERLAP):.12g} 0 0.05 units box
 set group all diameter {2 * R} density {p.POM.density}
-fix heat all heat/shells {HEAT} every 1 wall_zones outer 4 {table} &
+{"fix wall_heat all heat/walls" if walls_fix else "fix heat all heat/shells " + HEAT + " every 1"} &
+    wall_zones outer 4 {table} &
     wall_temperature shaft 313.15 wall_curvature shaft {shaft_curvature} {extra_keywords}
+{"fix heat all heat/shells " + HEAT + " every 1" if walls_fix else ""}
 variable closure equal f_heat[11]   # 5 walls, then the ledger: closure is its 6th column
 thermo_style custom step f_heat[1] f_heat[2] f_heat[3] f_heat[4] f_heat[5] v_closure
 thermo_modify format float %.12g
@@ -100,8 +104,9 @@ run 1
 """
 
 
-def test_zones_curvature_and_ledger_of_primitive_walls(tmp_path):
-    run = run_deck(zone_deck(), tmp_path)
+@pytest.mark.parametrize("walls_fix", [False, True])
+def test_zones_curvature_and_ledger_of_primitive_walls(tmp_path, walls_fix):
+    run = run_deck(zone_deck(walls_fix=walls_fix), tmp_path)
     assert run.returncode == 0, run.output
     flows = read_dump(tmp_path / "flows.dump")[-1]
     k_n = p.pair_spring_dashpot(1, OUTER).k_n
@@ -149,6 +154,19 @@ def test_primitive_wall_errors(tmp_path, name, keywords, message):
     run = run_deck(zone_deck(extra, shaft), tmp_path)
     assert run.returncode != 0
     assert message in run.output
+
+
+def test_wall_data_given_once(tmp_path):
+    """A wall's data in fix heat/walls and again in fix heat/shells is refused."""
+    deck = zone_deck(walls_fix=True).replace(
+        f"fix heat all heat/shells {HEAT} every 1",
+        f"fix heat all heat/shells {HEAT} every 1 wall_temperature outer 300")
+    run = run_deck(deck, tmp_path)
+    assert run.returncode != 0
+    assert ("wall 'outer' has a temperature table twice (again in fix heat/walls 'wall_heat'"
+            in run.output)
+    run = run_deck(hd.header() + "fix wall_heat all heat/walls\n", tmp_path / "empty")
+    assert "needs at least one wall keyword" in run.output
 
 
 def test_zone_table_and_concave_radius_checked(tmp_path):

@@ -1,0 +1,133 @@
+// fix heat/walls: parsing of the wall keywords, shared with fix heat/shells.
+#include "fix_heat_walls.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "error.h"
+#include "force.h"
+#include "lammps.h"
+
+using namespace LAMMPS_NS;
+
+namespace {
+
+bool is_word(const char *a, const char *b) { return std::strcmp(a, b) == 0; }
+
+void value_error(LAMMPS *lmp, Fix *owner, const char *keyword, const char *range,
+                 const char *given) {
+  char msg[512];
+  std::snprintf(msg, sizeof(msg), "keyword '%s' must be %s, got '%s'", keyword, range, given);
+  lmp->error->fix_error(FLERR, owner, msg);
+}
+
+}  // namespace
+
+const FixHeatWalls::PrimitiveTable *FixHeatWalls::Tables::table(const std::string &fix_id) const {
+  for (size_t k = 0; k < primitives.size(); k++)
+    if (primitives[k].fix_id == fix_id) return &primitives[k];
+  return NULL;
+}
+
+const FixHeatWalls::Curvature *FixHeatWalls::Tables::curvature(const std::string &id) const {
+  for (size_t k = 0; k < curvatures.size(); k++)
+    if (curvatures[k].id == id) return &curvatures[k];
+  return NULL;
+}
+
+void FixHeatWalls::Tables::merge(const Tables &more, Error *error, Fix *owner,
+                                 const char *where) {
+  char msg[512];
+  for (size_t k = 0; k < more.primitives.size(); k++) {
+    if (table(more.primitives[k].fix_id)) {
+      std::snprintf(msg, sizeof(msg),
+                    "wall '%s' has a temperature table twice (%s; keywords wall_temperature "
+                    "and wall_zones, once per wall)",
+                    more.primitives[k].fix_id.c_str(), where);
+      error->fix_error(FLERR, owner, msg);
+    }
+    primitives.push_back(more.primitives[k]);
+  }
+  for (size_t k = 0; k < more.curvatures.size(); k++) {
+    if (curvature(more.curvatures[k].id)) {
+      std::snprintf(msg, sizeof(msg),
+                    "keyword 'wall_curvature' must be given once per wall, got '%s' twice (%s)",
+                    more.curvatures[k].id.c_str(), where);
+      error->fix_error(FLERR, owner, msg);
+    }
+    curvatures.push_back(more.curvatures[k]);
+  }
+}
+
+int FixHeatWalls::parse_keyword(LAMMPS *lmp, Fix *owner, int iarg, int narg, char **arg,
+                                Tables &t) {
+  const char *key = arg[iarg];
+  const bool temperature = is_word(key, "wall_temperature"), zones = is_word(key, "wall_zones"),
+             curvature = is_word(key, "wall_curvature");
+  if (!temperature && !zones && !curvature) return 0;
+  char msg[512];
+  int nvalues = 2;
+  if (zones) {
+    // ID N T_1 z_1 T_2 ... z_{N-1} T_N: the count depends on N
+    if (iarg + 2 >= narg)
+      lmp->error->fix_error(FLERR, owner,
+                            "keyword 'wall_zones' needs a wall fix ID and a zone count");
+    const int nzones = lmp->force->inumeric(FLERR, arg[iarg + 2]);
+    if (nzones < 1 || nzones > 100)
+      value_error(lmp, owner, key, "a zone count in [1, 100] (second value)", arg[iarg + 2]);
+    nvalues = 2 * nzones + 1;
+  }
+  if (iarg + nvalues >= narg) {
+    std::snprintf(msg, sizeof(msg), "keyword '%s' needs %d value(s)", key, nvalues);
+    lmp->error->fix_error(FLERR, owner, msg);
+  }
+  const char *id = arg[iarg + 1];
+  Tables one;
+  if (curvature) {
+    Curvature c;
+    c.id = id;
+    const char *a = arg[iarg + 2];
+    c.radius = is_word(a, "flat") ? 0.0 : lmp->force->numeric(FLERR, a);
+    if (!std::isfinite(c.radius))
+      value_error(lmp, owner, key, "a signed radius [m] (> 0 convex, < 0 concave) or flat", a);
+    one.curvatures.push_back(c);
+  } else {
+    PrimitiveTable p;
+    p.fix_id = id;
+    const int nzones = zones ? lmp->force->inumeric(FLERR, arg[iarg + 2]) : 1;
+    const int first = iarg + (zones ? 3 : 2);
+    for (int k = 0; k < 2 * nzones - 1; k++) {
+      const char *a = arg[first + k];
+      const double x = lmp->force->numeric(FLERR, a);
+      if (k % 2 == 0) {
+        if (!(x > 0.0)) value_error(lmp, owner, key, "zone temperatures > 0 K", a);
+        p.temperatures.push_back(x);
+      } else {
+        if (!p.limits.empty() && !(x > p.limits.back()))
+          value_error(lmp, owner, key, "zone limits [m] increasing bottom up", a);
+        p.limits.push_back(x);
+      }
+    }
+    one.primitives.push_back(p);
+  }
+  t.merge(one, lmp->error, owner, "this fix");
+  return 1 + nvalues;
+}
+
+FixHeatWalls::FixHeatWalls(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg) {
+  int iarg = 3;
+  while (iarg < narg) {
+    const int used = parse_keyword(lmp, this, iarg, narg, arg, tables_);
+    if (used == 0) {
+      char msg[512];
+      std::snprintf(msg, sizeof(msg), "unknown keyword '%s' (accepted: %s)", arg[iarg],
+                    keyword_list());
+      error->fix_error(FLERR, this, msg);
+    }
+    iarg += used;
+  }
+  if (iarg == 3)
+    error->fix_error(FLERR, this, "needs at least one wall keyword (wall_temperature, "
+                                  "wall_zones or wall_curvature)");
+}
