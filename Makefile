@@ -14,7 +14,7 @@ export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMPI_MCA_rmaps_base_oversubscribe := 1
 
 .PHONY: setup system-packages venv build test test-cpp test-python clean help \
-        case study rfsa rfsa-table demo bench replay-validation replay-ensemble
+        case study rfsa rfsa-table demo bench replay-validation replay-ensemble walls-validation
 
 # One case: make case ANGLE=45 MODE=loss MINUTES=100 [MPI=1] [CASE_ARGS=...]
 ANGLE   ?= 45
@@ -42,7 +42,8 @@ help:
 	@echo "make study   all angles x both modes, 100 min, replay (use -j2); make rfsa: RFSA sweep + table"
 	@echo "make replay-validation   replay vs fully coupled at 0, 45, 90 deg (use -j2)"
 	@echo "make replay-ensemble     more coupled realisations and replay draws, vs their mean"
-	@echo "make bench   thermal-model cost ratios on the real deck (results/bench)"
+	@echo "make bench   wall and thermal-model cost ratios on the real deck (results/bench)"
+	@echo "make walls-validation    fast vs mesh walls: RFSA, contact statistics (use -j2)"
 	@echo "make clean   remove build products and generated results"
 
 setup: system-packages venv build
@@ -130,6 +131,16 @@ replay-ensemble: setup $(VALIDATION_CASES) $(ENSEMBLE_CASES)
 $(ENSEMBLE_CASES): $(VALIDATION_DIR)/beta%/summary.json: | $(VALIDATION_CASES)
 	$(PY) -m cases.validation.replay member --angle $(word 1,$(subst _member, ,$*)) \
 	    --seed $(word 2,$(subst _member, ,$*)) --out $(VALIDATION_DIR)
+
+# Fast walls against mesh walls (issue 15): 10 revolutions at 45 and 90 deg with
+# each deck, then results/walls/walls_comparison.csv (use -j2).
+WALLS_ANGLES ?= 45 90
+WALLS_CASES := $(foreach a,$(WALLS_ANGLES),$(foreach w,fast mesh,results/walls/$(w)_beta$(a)/summary.json))
+walls-validation: setup $(WALLS_CASES)
+	$(PY) -m cases.validation.walls table
+results/walls/%/summary.json:
+	$(PY) -m cases.validation.walls run --walls $(word 1,$(subst _beta, ,$*)) \
+	    --angle $(word 2,$(subst _beta, ,$*))
 
 BENCH_ARGS ?=
 bench: setup
