@@ -24,13 +24,20 @@ from cases.run import command, parser as run_parser, prepare
 from postprocess.plots import write_csv
 
 LOOP = re.compile(r"Loop time of ([\d.eE+-]+) on (\d+) procs for (\d+) steps")
-VARIANTS = [  # name, thermal_model, ranks, walls
-    ("mechanics_mesh_walls", 0, 1, "mesh"),
-    ("mechanics", 0, 1, "fast"),
-    ("heat_shells", 1, 1, "fast"),
-    ("heat_shells_2ranks", 1, 2, "fast"),
-    ("mechanics_2ranks", 0, 2, "fast"),
-    ("heat_gran_conduction_mesh_walls", 2, 1, "mesh"),
+VARIANTS = [  # name, thermal_model, ranks, walls, deck variables
+    ("mechanics_mesh_walls", 0, 1, "mesh", {}),
+    ("mechanics", 0, 1, "fast", {}),
+    ("heat_shells", 1, 1, "fast", {}),
+    ("heat_shells_2ranks", 1, 2, "fast", {}),
+    ("mechanics_2ranks", 0, 2, "fast", {}),
+    ("heat_gran_conduction_mesh_walls", 2, 1, "mesh", {}),
+]
+# --explore: what LIGGGHTS offers for a small bed, on the default deck
+EXPLORE = [
+    ("heat_shells_2ranks_grid_2x1x1", 1, 2, "fast", {"processor_grid": "2 1 1"}),
+    ("heat_shells_2ranks_grid_1x2x1", 1, 2, "fast", {"processor_grid": "1 2 1"}),
+    ("heat_shells_skin_2mm", 1, 1, "fast", {"neighbor_skin": "0.002"}),
+    ("heat_shells_skin_5mm", 1, 1, "fast", {"neighbor_skin": "0.005"}),
 ]
 RATIOS = [  # label, numerator, denominator
     ("mesh walls / fast walls (mechanics, 1 rank)", "mechanics_mesh_walls", "mechanics"),
@@ -40,20 +47,28 @@ RATIOS = [  # label, numerator, denominator
     ("heat_gran_conduction / mechanics (mesh walls)", "heat_gran_conduction_mesh_walls",
      "mechanics_mesh_walls"),
 ]
+EXPLORE_RATIOS = [
+    ("1 rank / 2 ranks, grid 2x1x1", "heat_shells", "heat_shells_2ranks_grid_2x1x1"),
+    ("1 rank / 2 ranks, grid 1x2x1", "heat_shells", "heat_shells_2ranks_grid_1x2x1"),
+    ("skin 3 mm / skin 2 mm (1 rank)", "heat_shells", "heat_shells_skin_2mm"),
+    ("skin 3 mm / skin 5 mm (1 rank)", "heat_shells", "heat_shells_skin_5mm"),
+]
 
 
 def time_variant(base_args, out: Path, params: dict, model: int, ranks: int,
-                 walls: str) -> tuple[float, int]:
+                 walls: str, variables: dict) -> tuple[float, int]:
     args = run_parser().parse_args(base_args + ["--mpi", str(ranks)])
     cmd = command(args, out, dict(params, walls=walls)) + ["-var", "thermal_model", str(model)]
+    for name, value in variables.items():
+        cmd += ["-var", name, value]
     proc = subprocess.run(cmd, cwd=out, capture_output=True, text=True, errors="replace",
                           env=dict(os.environ, **MPI_ENV))
     log = (out / "log.liggghts").read_text(errors="replace")
     loops = LOOP.findall(log)
     if proc.returncode != 0 or len(loops) < 2:
         raise RuntimeError(f"benchmark run failed (thermal_model {model}, {ranks} ranks, "
-                           f"{walls} walls); "
-                           f"see {out / 'log.liggghts'}\n{proc.stdout[-1500:]}{proc.stderr[-1500:]}")
+                           f"{walls} walls, {variables}); see {out / 'log.liggghts'}\n"
+                           f"{proc.stdout[-1500:]}{proc.stderr[-1500:]}")
     seconds, _, steps = loops[-1]
     return float(seconds), int(steps)
 
@@ -63,6 +78,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repetitions", type=int, default=3)
     ap.add_argument("--seconds", type=float, default=1.5, help="simulated heating time per run [s]")
     ap.add_argument("--out", default=str(REPO / "results" / "bench"))
+    ap.add_argument("--explore", action="store_true",
+                    help="also MPI processor grids and neighbour skins on the default deck")
     a = ap.parse_args(argv)
     out = Path(a.out)
     base = ["--angle", "45", "--mode", "loss", "--minutes", f"{a.seconds / 60:.8f}",
@@ -70,19 +87,20 @@ def main(argv: list[str] | None = None) -> int:
             "--restart-seconds", "1000", "--thermo-steps", "100000", "--quiet",
             "--out", str(out / "case")]
     case, params = prepare(run_parser().parse_args(base))
+    variants = VARIANTS + (EXPLORE if a.explore else [])
     rows = []
     for rep in range(a.repetitions):
-        for name, model, ranks, walls in VARIANTS:
-            seconds, steps = time_variant(base, case, params, model, ranks, walls)
+        for name, model, ranks, walls, variables in variants:
+            seconds, steps = time_variant(base, case, params, model, ranks, walls, variables)
             rows.append((name, rep, seconds, steps, steps / seconds))
             print(f"rep {rep}: {name:32s} {seconds:8.2f} s for {steps} steps "
                   f"({steps / seconds:7.0f} steps/s)", flush=True)
     write_csv(out / "bench.csv", ["variant", "repetition", "loop_seconds", "steps",
                                   "steps_per_second"], rows)
-    by = {v[0]: [r[2] for r in rows if r[0] == v[0]] for v in VARIANTS}
+    by = {v[0]: [r[2] for r in rows if r[0] == v[0]] for v in variants}
     ratio_rows = []
     print(f"\n{'ratio':48s} median    min     max  (per repetition)")
-    for label, num, den in RATIOS:
+    for label, num, den in RATIOS + (EXPLORE_RATIOS if a.explore else []):
         per_rep = [x / y for x, y in zip(by[num], by[den])]
         med = statistics.median(per_rep)
         ratio_rows.append([label, f"{med:.4f}", f"{min(per_rep):.4f}", f"{max(per_rep):.4f}"])
