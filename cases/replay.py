@@ -236,7 +236,8 @@ def _finish(out: Path, t0: float, rc: int) -> int:
 # ------------------------------------------------------- thermal variants
 
 def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = None,
-                   quiet: bool = False, assignment: str | None = None) -> int:
+                   quiet: bool = False, assignment: str | None = None,
+                   flat_walls: bool = False) -> int:
     """Another thermal mode of a finished replayed case, from its recordings.
 
     The recordings cover the coupled phase from t = 0 (segments) and the
@@ -280,9 +281,11 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
                          ledger_every=casedir.DEFAULT_THERMO_STEPS,
                          progress_every=max(P, total // 20 // P * P),
                          options=["--alpha-A", str(alpha_A), "--ambient", str(p.AMBIENT_TEMPERATURE),
-                                  *assignment_options(assignment, Path("self"))])
+                                  *assignment_options(assignment, Path("self")),
+                                  *(["--flat-walls", "yes"] if flat_walls else [])])
     variant = dict(params, case=out.name, mode=mode, alpha_A_W_per_K=alpha_A,
-                   replay=dict(info, variant_of=str(source), assignment=assignment))
+                   replay=dict(info, variant_of=str(source), assignment=assignment,
+                               flat_walls=flat_walls))
     write_params(out, variant)
     t0 = time.time()
     with open(out / "replay.log", "w") as log:
@@ -310,11 +313,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--assignment", help="particles to recorded histories (default: as the "
                                          f"source case; one of {', '.join(ASSIGNMENTS)})")
     ap.add_argument("--out", required=True, help="results directory of the variant")
+    ap.add_argument("--flat-walls", action="store_true",
+                    help="eq. 7 with every wall flat (r_eff = 2 r), the form before the walls' "
+                         "curvature counted: its effect on the same mechanics")
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
     try:
         return replay_variant(Path(args.source), Path(args.out), args.mode, args.alpha_A,
-                              args.quiet, args.assignment)
+                              args.quiet, args.assignment, args.flat_walls)
     except CaseError as exc:
         print(f"python -m cases.replay: error: {exc}", file=sys.stderr)
         return 2

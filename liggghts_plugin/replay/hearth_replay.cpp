@@ -39,6 +39,8 @@ int main(int argc, char **argv) {
       model.use_gas = o.conductance != "solid";
     }
     if (!o.pp.empty()) model.particle_particle = o.pp == "on";
+    if (o.flat_walls)
+      for (size_t w = 0; w < model.walls.size(); w++) model.walls[w].radius = 0.0;
     if (model.alpha_A > 0.0 && !(model.T_ambient > 0.0))
       usage_error("a loss term (alpha*A > 0) needs --ambient K (the recording has none)");
     if (o.until <= state.step)

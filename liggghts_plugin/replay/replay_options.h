@@ -25,6 +25,7 @@ struct Options {
   bool have_alpha = false, have_ambient = false, have_lambda_gas = false;
   double alpha_A = 0.0, T_ambient = 0.0, lambda_gas = 0.0;
   std::string conductance, pp;
+  bool flat_walls = false;  // eq. 7 with every wall flat (r_eff = 2 r), as before issue 15
 };
 
 static const char kUsage[] =
@@ -45,6 +46,8 @@ static const char kUsage[] =
     "  --gas-conductivity W/(m K)   (default: as recorded)\n"
     "  --conductance total|solid|gas   (default: as recorded)\n"
     "  --pp on|off          particle-particle conduction (default: as recorded)\n"
+    "  --flat-walls yes     eq. 7 with every wall flat, r_eff = 2 r (default: each\n"
+    "                       wall's recorded curvature)\n"
     "  --mix SEED           at every window start (the first included), the particles take each other's\n"
     "                       recorded histories in a random permutation (seeded);\n"
     "                       default: each particle replays its own history\n"
@@ -142,6 +145,9 @@ inline Options parse(int argc, char **argv) {
       o.pp = v;
       if (o.pp != "on" && o.pp != "off")
         usage_error(std::string("--pp must be on or off, got '") + v + "'");
+    } else if (key == "--flat-walls") {
+      if (std::string(v) != "yes") usage_error(std::string("--flat-walls takes yes, got '") + v + "'");
+      o.flat_walls = true;
     } else {
       usage_error("unknown option '" + key + "'");
     }

@@ -189,3 +189,37 @@ run 10
     mesh_named = deck.replace("wall_curvature floor -0.005", "wall_temperature walls 300")
     run = run_deck(mesh_named, tmp_path / "mesh")
     assert "'walls' is a mesh wall; a mesh gets its temperature from fix mesh/surface" in run.output
+
+
+def test_replay_keeps_the_wall_curvature(tmp_path):
+    """Recorded with curved primitive walls, the replay is the coupled run;
+    hearth-replay --flat-walls gives the shaft sphere the flat form's heat."""
+    from tests.liggghts_plugin.test_replay import replay
+    deck = zone_deck().replace(f"fix heat all heat/shells {HEAT} every 1",
+                               f"fix heat all heat/shells {HEAT} every 10 record rec 0 200")
+    deck = deck.replace("run 1\n", f"""dump s all custom 200 shells.*.dump id {hd.shell_columns('heat', p.SHELLS)}
+dump_modify s format {hd.precise_format(p.SHELLS)} sort id
+run 200
+""")
+    run = run_deck(deck, tmp_path)
+    assert run.returncode == 0, run.output
+    coupled = shells_of(tmp_path / "shells.200.dump")
+    results = {}
+    for name, extra in (("curved", []), ("flat", ["--flat-walls", "yes"])):
+        out = tmp_path / name
+        (out / "dump").mkdir(parents=True)
+        res = replay("--contacts", tmp_path / "rec.contacts", "--state", tmp_path / "rec.start.state",
+                     "--until", 200, "--out", out, "--dump-every", 200, *extra)
+        assert res.returncode == 0, res.stdout + res.stderr
+        results[name] = shells_of(out / "dump" / "particles.200.txt")
+    assert np.max(np.abs(results["curved"] - coupled)) < 1e-9
+    # the shaft sphere (id 5): energy gained scales with H (first order in 0.2 s)
+    F_n = p.pair_spring_dashpot(1, OUTER).k_n * OVERLAP
+    ratio = sum(conductance(F_n, p.STEEL)) / sum(conductance(F_n, p.STEEL, R_SHAFT))
+    gain = {k: v[4, -1] - T0 for k, v in results.items()}
+    assert gain["flat"] / gain["curved"] == pytest.approx(ratio, rel=2e-3)
+
+
+def shells_of(path) -> np.ndarray:
+    f = read_dump(path)[-1].sorted_by_id()
+    return np.column_stack([f[f"f_heat_shells[{k}]"] for k in range(1, p.SHELLS + 1)])
