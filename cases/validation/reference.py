@@ -1,0 +1,241 @@
+"""Fully coupled reference runs at the real heat capacity (issue 16), resumable
+across sessions and machines from what is committed.
+
+    python -m cases.validation.reference run --angle A --member K --minutes M [--segment-minutes S]
+    python -m cases.validation.reference collect --angle A --member K
+    python -m cases.validation.reference status
+
+A reference is a fully coupled loss-mode case of the default deck (fast
+walls, αA of Table 2, no replay) from t = 0, member K placed with seed K + 1,
+in ``results/reference/beta<A>_member<K>``.  ``run`` advances it in segments
+of S simulated minutes (``python -m cases.run --resume --minutes ...``);
+after each segment ``collect`` writes the committed data, and the latest
+restart file is kept compressed next to it, so that a new machine continues
+from there:
+
+- ``cases/validation/reference/beta<A>_member<K>.temperatures.csv``: per dump
+  (every 0.5 min) the mean, σ, min, max and 5/25/50/75/95th percentiles of
+  the surface temperature [K];
+- ``... .histogram.csv``: per dump, counts in 0.25 K bins;
+- ``... .contacts.csv``: per revolution, the bed's contact statistics;
+- ``state/beta<A>_member<K>/``: ``params.json``, ``restart.gz`` (the last
+  restart), to resume on a machine without ``results/``.
+
+Rows already committed are kept when a resumed run adds more (a new machine
+has no earlier dumps).
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import gzip
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from cases import casedir
+from cases import parameters as p
+from cases.casedir import REPO, CaseError
+from postprocess.contact_stats import read_contact_stats, revolution_means
+
+DATA = REPO / "cases" / "validation" / "reference"
+ROOT = REPO / "results" / "reference"
+#: Output interval of the references [s]: the issue asks for 0.5 min or finer.
+DUMP_SECONDS = 30.0
+#: Restart interval [s]: a run stopped by the end of a session loses at most this.
+RESTART_SECONDS = 60.0
+#: Histogram bins of the surface temperature [K].
+BIN_WIDTH, BIN_LOW, BIN_HIGH = 0.25, 298.0, 344.0
+PERCENTILES = (5, 25, 50, 75, 95)
+TEMPERATURE_COLUMNS = ["t_min", "step", "mean_K", "sigma_K", "min_K", "max_K",
+                       *(f"p{q}_K" for q in PERCENTILES)]
+
+
+def name(angle: float, member: int) -> str:
+    return f"beta{angle:g}_member{member}"
+
+
+def run_dir(angle: float, member: int) -> Path:
+    return ROOT / name(angle, member)
+
+
+def state_dir(angle: float, member: int) -> Path:
+    return DATA / "state" / name(angle, member)
+
+
+def case_args(angle: float, member: int, minutes: float, dump_seconds: float = DUMP_SECONDS,
+              restart_seconds: float = RESTART_SECONDS) -> list[str]:
+    return ["--angle", f"{angle:g}", "--mode", "loss", "--minutes", f"{minutes:.10g}",
+            "--seed", str(member + 1), "--dump-seconds", f"{dump_seconds:g}",
+            "--vtk-seconds", "600", "--restart-seconds", f"{restart_seconds:g}", "--quiet",
+            "--out", str(run_dir(angle, member))]
+
+
+def reached_minutes(out: Path) -> float:
+    """Simulated minutes of the latest restart file (0 if none)."""
+    restart = casedir.latest_restart(out)
+    return 0.0 if restart is None else casedir.file_step(restart) * p.TIME_STEP / 60.0
+
+
+def restore(angle: float, member: int) -> bool:
+    """Re-create the case directory from the committed state (geometry and
+    bed are rebuilt from params.json's seed and angle); True if restored."""
+    state = state_dir(angle, member)
+    out = run_dir(angle, member)
+    if casedir.latest_restart(out) is not None or not (state / "restart.gz").exists():
+        return False
+    params = json.loads((state / "params.json").read_text())
+    from cases.run import parser, prepare
+    prepare(parser().parse_args(case_args(angle, member, params["minutes"], params["dump_seconds"],
+                                          params["restart_seconds"])))
+    step = json.loads((state / "restart.json").read_text())["step"]
+    with gzip.open(state / "restart.gz", "rb") as src, \
+            open(out / "restart" / f"hearth.{step}.restart", "wb") as dst:
+        shutil.copyfileobj(src, dst)
+    print(f"[{out.name}] restored from {state} at step {step}", flush=True)
+    return True
+
+
+def checkpoint(angle: float, member: int) -> None:
+    """Keep the latest restart (compressed) and params.json in the committed state."""
+    out = run_dir(angle, member)
+    restart = casedir.latest_restart(out)
+    if restart is None:
+        return
+    state = state_dir(angle, member)
+    state.mkdir(parents=True, exist_ok=True)
+    tmp = state / "restart.gz.part"
+    with open(restart, "rb") as src, gzip.open(tmp, "wb", compresslevel=9) as dst:
+        shutil.copyfileobj(src, dst)
+    tmp.replace(state / "restart.gz")
+    (state / "restart.json").write_text(json.dumps({"step": casedir.file_step(restart)}) + "\n")
+    shutil.copy(out / casedir.PARAMS, state / "params.json")
+
+
+def _merge_csv(path: Path, header: list[str], rows: list[list], key: int = 0) -> None:
+    """Write rows into a CSV, keeping committed rows whose key is not among them."""
+    old = []
+    if path.exists():
+        with open(path) as f:
+            reader = csv.reader(f)
+            if next(reader, None) == header:
+                old = [r for r in reader]
+    new_keys = {f"{r[key]:.6f}" if isinstance(r[key], float) else str(r[key]) for r in rows}
+    kept = [r for r in old if f"{float(r[key]):.6f}" not in new_keys and str(r[key]) not in new_keys]
+    merged = kept + [[f"{v:.6f}" if isinstance(v, float) else v for v in r] for r in rows]
+    merged.sort(key=lambda r: float(r[key]))
+    tmp = path.with_suffix(".part")
+    with open(tmp, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows(merged)
+    tmp.replace(path)
+
+
+def temperature_rows(out: Path) -> tuple[list[list], list[list]]:
+    """Statistics and histogram rows of every particle dump of a run."""
+    from postprocess.dumps import read_dump
+    from postprocess.summary import dump_files
+    from postprocess.temperatures import surface_temperature
+    edges = np.arange(BIN_LOW, BIN_HIGH + BIN_WIDTH / 2, BIN_WIDTH)
+    stats, hist = [], []
+    for f in dump_files(out):
+        frame = read_dump(f)[0]
+        T = surface_temperature(frame)
+        t = frame.timestep * p.TIME_STEP / 60.0
+        stats.append([round(t, 6), frame.timestep, float(T.mean()), float(T.std()),
+                      float(T.min()), float(T.max()),
+                      *(float(v) for v in np.percentile(T, PERCENTILES))])
+        counts, _ = np.histogram(np.clip(T, BIN_LOW, BIN_HIGH - 1e-9), edges)
+        hist.append([round(t, 6), frame.timestep, *map(int, counts)])
+    return stats, hist
+
+
+def collect(angle: float, member: int) -> None:
+    out = run_dir(angle, member)
+    DATA.mkdir(parents=True, exist_ok=True)
+    stats, hist = temperature_rows(out)
+    base = DATA / name(angle, member)
+    _merge_csv(base.with_suffix(".temperatures.csv"), TEMPERATURE_COLUMNS, stats)
+    edges = np.arange(BIN_LOW, BIN_HIGH, BIN_WIDTH)
+    _merge_csv(base.with_suffix(".histogram.csv"),
+               ["t_min", "step", *(f"{e:.2f}" for e in edges)], hist)
+    if (out / "contact_stats.txt").exists():
+        params = casedir.read_params(out)
+        means = revolution_means(read_contact_stats(out / "contact_stats.txt"),
+                                 casedir.steps_per_revolution(params))
+        _merge_csv(base.with_suffix(".contacts.csv"),
+                   ["revolution", "wall_conductance_W_per_K", "pair_conductance_W_per_K",
+                    "wall_contacts", "pair_contacts"],
+                   [[m.revolution, m.wall_conductance_W_per_K, m.pair_conductance_W_per_K,
+                     m.wall_contacts, m.pair_contacts] for m in means])
+    checkpoint(angle, member)
+
+
+def cmd_run(a) -> int:
+    out = run_dir(a.angle, a.member)
+    restore(a.angle, a.member)
+    while True:
+        done = reached_minutes(out)
+        if done >= a.minutes - 1e-9:
+            print(f"[{out.name}] at {done:g} of {a.minutes:g} min: done", flush=True)
+            collect(a.angle, a.member)
+            return 0
+        target = min(a.minutes, (np.floor(done / a.segment_minutes + 1e-9) + 1) * a.segment_minutes)
+        args = case_args(a.angle, a.member, target, a.dump_seconds, a.restart_seconds)
+        if done > 0:
+            args.append("--resume")
+        print(f"[{out.name}] {done:g} -> {target:g} min", flush=True)
+        rc = subprocess.call([sys.executable, "-m", "cases.run", *args], cwd=REPO)
+        if rc != 0:
+            return rc
+        collect(a.angle, a.member)
+
+
+def cmd_collect(a) -> int:
+    collect(a.angle, a.member)
+    return 0
+
+
+def cmd_status(a) -> int:
+    for path in sorted(DATA.glob("*.temperatures.csv")):
+        with open(path) as f:
+            rows = list(csv.reader(f))[1:]
+        last = rows[-1] if rows else None
+        print(f"{path.name.split('.')[0]:22s} {len(rows):4d} output times, last t = "
+              f"{last[0] if last else '-'} min, mean {last[2] if last else '-'} K, "
+              f"sigma {last[3] if last else '-'} K")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m cases.validation.reference",
+                                 description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+    for cmd, func in (("run", cmd_run), ("collect", cmd_collect)):
+        s = sub.add_parser(cmd)
+        s.add_argument("--angle", type=float, required=True)
+        s.add_argument("--member", type=int, default=0, help="realisation: placement seed K + 1")
+        if cmd == "run":
+            s.add_argument("--minutes", type=float, default=10.0)
+            s.add_argument("--segment-minutes", type=float, default=1.0,
+                           help="simulated minutes between committed checkpoints")
+            s.add_argument("--dump-seconds", type=float, default=DUMP_SECONDS,
+                           help="output interval [s] (smaller only for tests)")
+            s.add_argument("--restart-seconds", type=float, default=RESTART_SECONDS)
+        s.set_defaults(func=func)
+    sub.add_parser("status").set_defaults(func=cmd_status)
+    a = ap.parse_args(argv)
+    try:
+        return a.func(a)
+    except CaseError as exc:
+        print(f"python -m cases.validation.reference: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,46 @@
+"""The coupled references resume on a new machine from what is committed."""
+from __future__ import annotations
+
+import csv
+import shutil
+
+import pytest
+
+from cases.validation import reference
+
+TINY = ["--angle", "45", "--member", "0", "--segment-minutes", "0.002",
+        "--dump-seconds", "0.03", "--restart-seconds", "0.06"]
+
+
+def rows(path):
+    with open(path) as f:
+        return list(csv.reader(f))
+
+
+@pytest.fixture
+def places(tmp_path, monkeypatch):
+    def use(label):
+        monkeypatch.setattr(reference, "ROOT", tmp_path / label / "results")
+        monkeypatch.setattr(reference, "DATA", tmp_path / label / "data")
+        return tmp_path / label
+    return use
+
+
+def test_reference_resumes_from_committed_state(places):
+    # straight through, in segments of 4000 steps
+    a = places("straight")
+    assert reference.main(["run", *TINY, "--minutes", "0.006"]) == 0
+    straight = rows(a / "data" / "beta45_member0.temperatures.csv")
+    # the same, but results/ is lost after 0.004 min: only data/ (committed) remains
+    b = places("moved")
+    assert reference.main(["run", *TINY, "--minutes", "0.004"]) == 0
+    assert (b / "data" / "state" / "beta45_member0" / "restart.gz").exists()
+    shutil.rmtree(b / "results")
+    assert reference.main(["run", *TINY, "--minutes", "0.006"]) == 0
+    moved = rows(b / "data" / "beta45_member0.temperatures.csv")
+    assert moved[0] == reference.TEMPERATURE_COLUMNS
+    steps = [int(r[1]) for r in moved[1:]]
+    assert steps == list(range(0, 12001, 1000))       # nothing lost, nothing twice
+    assert moved == straight                          # the restart continues exactly
+    hist = rows(b / "data" / "beta45_member0.histogram.csv")
+    assert all(sum(map(int, r[2:])) == 606 for r in hist[1:])
