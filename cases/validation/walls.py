@@ -3,6 +3,7 @@ the contact statistics per revolution.
 
     python -m cases.validation.walls run --angle A --walls fast|mesh [--revolutions 10]
     python -m cases.validation.walls table [--first 6]
+    python -m cases.validation.walls drag
 
 ``run`` is a quasi-adiabatic case of the hearth deck with four dumps per
 revolution (``python -m cases.run --mode adiabatic --dump-seconds T/4``) in
@@ -12,6 +13,11 @@ revolution: the mean of its dumps) and of the four contact statistics, and
 the mesh deck's revolution-to-revolution scatter (the standard deviation of
 its revolution means).  A quantity agrees when the two means differ by no
 more than twice that scatter.  Output: ``results/walls/walls_comparison.csv``.
+
+``drag`` presses one sphere (0.1 N toward the axis) against the shaft turning
+at 8 rpm for 1.5 s, three ways: the turning mesh (``--walls mesh``), a static
+mesh with LIGGGHTS' ``surface_ang_vel``, and the primitive cylinder with its
+wall velocity as the fast deck has it; it prints how fast the sphere orbits.
 """
 from __future__ import annotations
 
@@ -102,6 +108,80 @@ def cmd_table(a) -> int:
     return 0
 
 
+DRAG_SHAFTS = {  # how the shaft turns: its wall definition and motion
+    "turning mesh": ("fix shaft all mesh/surface file shaft.stl type 4\n"
+                     "fix walls all wall/gran {model} mesh n_meshes 1 meshes shaft absolute_damping on\n",
+                     "fix spin all move/mesh mesh shaft rotate origin 0 0 0 axis 0 0 -1 period {period}\n"),
+    "static mesh, surface_ang_vel": (
+        "fix shaft all mesh/surface file shaft.stl type 4 surface_ang_vel origin 0 0 0 "
+        "axis 0 0 -1 omega {omega}\n"
+        "fix walls all wall/gran {model} mesh n_meshes 1 meshes shaft absolute_damping on\n", ""),
+    "primitive, wall velocity (fast deck)": (
+        "fix walls all wall/gran {model} primitive type 4 zcylinder {R_s} 0 0 "
+        "shear x {shear} absolute_damping on\n", ""),
+}
+
+
+def cmd_drag(a) -> int:
+    import math
+    import re
+    import tempfile
+    from cases.casedir import MPI_ENV, LAUNCHER
+    from geometry.meshing import write_stl
+    from geometry.rig import RigParameters
+    from geometry.shaft import shaft_mesh
+    rig = RigParameters()
+    r, R_s, period = p.PARTICLE_DIAMETER / 2, rig.shaft_radius, p.ROTATION_PERIOD
+    omega = 2 * math.pi / period
+    steps = int(round(1.5 / p.TIME_STEP))
+    print(f"sphere pressed against the shaft, 8 rpm: omega = {omega:.4f} rad/s; a contact "
+          f"point moving at omega R_s carries the centre at {omega * R_s / (R_s + r):.4f} rad/s")
+    for label, (walls, motion) in DRAG_SHAFTS.items():
+        with tempfile.TemporaryDirectory() as tmp:
+            write_stl(shaft_mesh(rig), Path(tmp) / "shaft.stl")
+            fmt = dict(model="model hooke/stiffness tangential history rolling_friction cdt",
+                       period=period, omega=omega, R_s=R_s, shear=-omega * R_s / (R_s + r))
+            deck = f"""atom_style granular
+atom_modify map array sort 0 0
+boundary f f f
+newton off
+communicate single vel yes
+units si
+hard_particles yes
+region box block -0.1 0.1 -0.1 0.1 -0.01 0.16 units box
+create_box 4 box
+neighbor 0.002 bin
+neigh_modify delay 0
+{p.materials_include()}
+pair_style gran model hooke/stiffness tangential history rolling_friction cdt absolute_damping on
+pair_coeff * *
+timestep {p.TIME_STEP}
+{walls.format(**fmt)}create_atoms 1 single {R_s + r - 1e-5} 0 0.05 units box
+set group all diameter {2 * r} density {p.POM.density}
+variable fx atom -0.1*x/sqrt(x*x+y*y)
+variable fy atom -0.1*y/sqrt(x*x+y*y)
+fix press all addforce v_fx v_fy 0
+fix integrate all nve/sphere
+{motion.format(**fmt)}variable angle equal atan2(y[1],x[1])
+thermo_style custom step v_angle
+thermo_modify format float %.10g
+thermo {steps // 10}
+run {steps}
+"""
+            (Path(tmp) / "in.drag").write_text(deck)
+            proc = subprocess.run([str(LAUNCHER), "-in", "in.drag", "-log", "none"], cwd=tmp,
+                                  capture_output=True, text=True, env=dict(__import__("os").environ, **MPI_ENV))
+            rows = [l.split() for l in proc.stdout.splitlines() if re.fullmatch(r"\s*\d+\s+\S+\s*", l)]
+            angles = np.array([float(w[1]) for w in rows])
+            if proc.returncode != 0 or len(angles) < 11:
+                print(f"{label}: failed\n{proc.stdout[-1000:]}{proc.stderr[-1000:]}", file=sys.stderr)
+                return 1
+            rate = (angles[-1] - angles[5]) / (steps / 2 * p.TIME_STEP)
+            print(f"{label:40s} orbit {rate:+.4f} rad/s over the last 0.75 s; angle range "
+                  f"{angles.min():+.3f} .. {angles.max():+.3f} rad")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cases.validation.walls",
                                  description=__doc__.splitlines()[0])
@@ -114,6 +194,8 @@ def main(argv: list[str] | None = None) -> int:
     t = sub.add_parser("table", help="compare the decks at every angle run with both")
     t.add_argument("--first", type=int, default=6, help="first revolution of the means")
     t.set_defaults(func=cmd_table)
+    sub.add_parser("drag", help="one sphere pressed against the turning shaft, three ways"
+                   ).set_defaults(func=cmd_drag)
     a = ap.parse_args(argv)
     return a.func(a)
 
