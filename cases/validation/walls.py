@@ -129,6 +129,7 @@ def cmd_drag(a) -> int:
     from cases.casedir import MPI_ENV, LAUNCHER
     from geometry.meshing import write_stl
     from geometry.rig import RigParameters
+    from cases.small_deck import header
     from geometry.shaft import shaft_mesh
     rig = RigParameters()
     r, R_s, period = p.PARTICLE_DIAMETER / 2, rig.shaft_radius, p.ROTATION_PERIOD
@@ -141,21 +142,7 @@ def cmd_drag(a) -> int:
             write_stl(shaft_mesh(rig), Path(tmp) / "shaft.stl")
             fmt = dict(model="model hooke/stiffness tangential history rolling_friction cdt",
                        period=period, omega=omega, R_s=R_s, shear=-omega * R_s / (R_s + r))
-            deck = f"""atom_style granular
-atom_modify map array sort 0 0
-boundary f f f
-newton off
-communicate single vel yes
-units si
-hard_particles yes
-region box block -0.1 0.1 -0.1 0.1 -0.01 0.16 units box
-create_box 4 box
-neighbor 0.002 bin
-neigh_modify delay 0
-{p.materials_include()}
-pair_style gran model hooke/stiffness tangential history rolling_friction cdt absolute_damping on
-pair_coeff * *
-timestep {p.TIME_STEP}
+            deck = header(box="-0.1 0.1 -0.1 0.1 -0.01 0.16", dt=p.TIME_STEP) + f"""
 {walls.format(**fmt)}create_atoms 1 single {R_s + r - 1e-5} 0 0.05 units box
 set group all diameter {2 * r} density {p.POM.density}
 variable fx atom -0.1*x/sqrt(x*x+y*y)

@@ -343,14 +343,8 @@ void FixHeatShells::collect_walls(bool at_init) {
       thermal.type = wall.primitive->atom_type_wall();
       thermal.heated = table != NULL || has_temp;
       thermal.temperature = table ? table->temperatures[zone] : has_temp ? own : 0.0;
-      if (!thermal.heated && comm->me == 0) {
-        char msg[512];
-        std::snprintf(msg, sizeof(msg),
-                      "fix heat/shells: primitive wall '%s' has no temperature (keyword "
-                      "wall_temperature or wall_zones); it is treated as adiabatic",
-                      wall.name.c_str());
-        error->warning(FLERR, msg);
-      }
+      if (!thermal.heated)
+        warn_adiabatic("primitive wall", wall.name, "keyword wall_temperature or wall_zones");
       continue;
     }
     ScalarContainer<double> *temp =
@@ -358,14 +352,7 @@ void FixHeatShells::collect_walls(bool at_init) {
     thermal.type = wall.mesh->atomTypeWall();
     thermal.heated = temp != NULL;
     thermal.temperature = temp ? (*temp)(0) : 0.0;
-    if (!temp && comm->me == 0) {
-      char msg[512];
-      std::snprintf(msg, sizeof(msg),
-                    "fix heat/shells: mesh '%s' has no temperature (fix mesh/surface "
-                    "... temperature T); it is treated as adiabatic",
-                    wall.name.c_str());
-      error->warning(FLERR, msg);
-    }
+    if (!temp) warn_adiabatic("mesh", wall.name, "fix mesh/surface ... temperature T");
     if (!wall.mesh->contactHistory()) {
       char msg[512];
       std::snprintf(msg, sizeof(msg), "mesh '%s' keeps no contact history",
@@ -373,6 +360,17 @@ void FixHeatShells::collect_walls(bool at_init) {
       error->fix_error(FLERR, this, msg);
     }
   }
+}
+
+// A wall without a temperature exchanges no heat: say so once (rank 0).
+void FixHeatShells::warn_adiabatic(const char *kind, const std::string &name,
+                                   const char *how) const {
+  if (comm->me != 0) return;
+  char msg[512];
+  std::snprintf(msg, sizeof(msg),
+                "fix heat/shells: %s '%s' has no temperature (%s); it is treated as adiabatic",
+                kind, name.c_str(), how);
+  error->warning(FLERR, msg);
 }
 
 // The keywords wall_temperature, wall_zones and wall_curvature name walls

@@ -54,6 +54,7 @@ class FixHeatShells : public Fix {
   void parse_arguments(int narg, char **arg);
   void collect_walls(bool at_init);
   void check_wall_keywords(const std::vector<Wall> &found) const;
+  void warn_adiabatic(const char *kind, const std::string &name, const char *how) const;
   double wall_radius(const Wall &w);
   void sample_primitive_contact(int i, int first_wall, double *g_solid, double *g_gas,
                                 int &ncontacts);

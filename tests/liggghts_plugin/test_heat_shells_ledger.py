@@ -75,6 +75,27 @@ run 60000
     assert gross > 100.0                     # J actually exchanged
 
 
+def tumbling_atoms(seed: int) -> str:
+    """Thirty spheres on a cubic lattice with seeded random velocities."""
+    return f"""
+lattice sc 0.0205
+region fill block -0.05 0.05 -0.03 0.03 0.011 0.055 units box
+create_atoms 1 region fill
+set group all diameter {2 * R} density {p.POM.density}
+variable vxr atom 0.2*sin({seed}*x+700*y+300*z)
+variable vyr atom 0.2*cos(500*x+{seed}*y+900*z)
+velocity all set v_vxr v_vyr -0.05
+"""
+
+
+def hot_half() -> str:
+    """After setup: the shells of the particles at x > 0 at 330 K."""
+    return f"""run 0
+region hot block 0 0.06 -0.04 0.04 0 0.1 units box
+{set_shells('region hot', 330.0)}
+"""
+
+
 def bed_deck(tmp_path, nsteps: int, extra_fix: str = "", read_restart: str | None = None,
              write_restart: str | None = None, procs: str = "", seed: int = 1000,
              heat_loss: float = 0.5, walls_kind: str = "mesh") -> str:
@@ -106,15 +127,7 @@ def bed_deck(tmp_path, nsteps: int, extra_fix: str = "", read_restart: str | Non
                              p.WALL_ZONE_TEMPERATURES[k])
     deck += hd.wall_gran(["floor"] + walls)
     if not read_restart:
-        deck += f"""
-lattice sc 0.0205
-region fill block -0.05 0.05 -0.03 0.03 0.011 0.055 units box
-create_atoms 1 region fill
-set group all diameter {2 * R} density {p.POM.density}
-variable vxr atom 0.2*sin({seed}*x+700*y+300*z)
-variable vyr atom 0.2*cos(500*x+{seed}*y+900*z)
-velocity all set v_vxr v_vyr -0.05
-"""
+        deck += tumbling_atoms(seed)
     deck += f"""
 fix grav all gravity 9.81 vector 0 0 -1
 fix nve all nve/sphere
@@ -122,10 +135,7 @@ fix heat all heat/shells {HEAT} every 10 heat_loss {heat_loss} {p.AMBIENT_TEMPER
 {extra_fix}
 """
     if not read_restart:
-        deck += f"""run 0
-region hot block 0 0.06 -0.04 0.04 0 0.1 units box
-{set_shells('region hot', 330.0)}
-"""
+        deck += hot_half()
     deck += f"""
 variable vx atom vx
 compute vmax all reduce max v_vx
@@ -160,15 +170,7 @@ def primitive_bed_deck(tmp_path, nsteps, read_restart, write_restart, seed, heat
         f"primitive type {p.ATOM_TYPES['floor' if w == 'floor' else 'outer_wall']} {prim} "
         f"absolute_damping on\n" for w, (prim, _) in PLANES.items())
     if not read_restart:
-        deck += f"""
-lattice sc 0.0205
-region fill block -0.05 0.05 -0.03 0.03 0.011 0.055 units box
-create_atoms 1 region fill
-set group all diameter {2 * R} density {p.POM.density}
-variable vxr atom 0.2*sin({seed}*x+700*y+300*z)
-variable vyr atom 0.2*cos(500*x+{seed}*y+900*z)
-velocity all set v_vxr v_vyr -0.05
-"""
+        deck += tumbling_atoms(seed)
     tables = " ".join(t for _, t in PLANES.values())
     nwall = 7                                   # floor, wx0 (2 zones), wx1 (2), wy0, wy1
     deck += f"""
@@ -177,10 +179,7 @@ fix nve all nve/sphere
 fix heat all heat/shells {HEAT} every 10 heat_loss {heat_loss} {p.AMBIENT_TEMPERATURE} {tables}
 """
     if not read_restart:
-        deck += f"""run 0
-region hot block 0 0.06 -0.04 0.04 0 0.1 units box
-{set_shells('region hot', 330.0)}
-"""
+        deck += hot_half()
     ledger = " ".join(f"f_heat[{k}]" for k in range(nwall + 1, nwall + 8))
     walls = " ".join(f"f_heat[{k}]" for k in range(1, nwall + 1))
     deck += f"""
