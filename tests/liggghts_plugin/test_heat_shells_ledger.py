@@ -139,16 +139,9 @@ fix heat all heat/shells {HEAT} every 10 heat_loss {heat_loss} {p.AMBIENT_TEMPER
     deck += f"""
 variable vx atom vx
 compute vmax all reduce max v_vx
-thermo_style custom step atoms f_heat f_heat[1] f_heat[2] f_heat[6] f_heat[7] f_heat[8] f_heat[9] f_heat[10] f_heat[11] f_heat[12] c_vmax
-thermo_modify format float %.15g
-thermo {nsteps}
-dump d all custom {nsteps} shells.dump id x y z {hd.shell_columns('heat', N_SHELLS)}
-dump_modify d format {hd.precise_format(3 + N_SHELLS)}
-run {nsteps}
 """
-    if write_restart:
-        deck += f"write_restart {write_restart}\n"
-    return deck
+    return deck + run_and_dump("f_heat f_heat[1] f_heat[2] f_heat[6] f_heat[7] f_heat[8] f_heat[9] "
+                               "f_heat[10] f_heat[11] f_heat[12] c_vmax", nsteps, write_restart)
 
 
 PLANES = {  # fix ID: (LIGGGHTS primitive, zone table or one temperature)
@@ -182,8 +175,13 @@ fix heat all heat/shells {HEAT} every 10 heat_loss {heat_loss} {p.AMBIENT_TEMPER
         deck += hot_half()
     ledger = " ".join(f"f_heat[{k}]" for k in range(nwall + 1, nwall + 8))
     walls = " ".join(f"f_heat[{k}]" for k in range(1, nwall + 1))
-    deck += f"""
-thermo_style custom step atoms f_heat {walls} {ledger}
+    return deck + run_and_dump(f"f_heat {walls} {ledger}", nsteps, write_restart)
+
+
+def run_and_dump(thermo: str, nsteps: int, write_restart: str | None) -> str:
+    """Thermo columns (after step atoms), the shells dumped at the end, the run."""
+    deck = f"""
+thermo_style custom step atoms {thermo}
 thermo_modify format float %.15g
 thermo {nsteps}
 dump d all custom {nsteps} shells.dump id x y z {hd.shell_columns('heat', N_SHELLS)}
