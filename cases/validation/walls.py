@@ -1,7 +1,7 @@
 """The fast walls against the mesh walls on the real deck (issue 15): RFSA and
 the contact statistics per revolution.
 
-    python -m cases.validation.walls run --angle A --walls fast|mesh [--revolutions 10]
+    python -m cases.validation.walls run --angle A --walls fast|mesh [--revolutions 10] [--seed S]
     python -m cases.validation.walls table [--first 6]
     python -m cases.validation.walls drag
 
@@ -38,8 +38,8 @@ ROOT = REPO / "results" / "walls"
 STATS = COLUMNS[2:]                     # wall/pair conductance, wall/pair contacts
 
 
-def run_dir(walls: str, angle: float) -> Path:
-    return ROOT / f"{walls}_beta{angle:g}"
+def run_dir(walls: str, angle: float, seed: int = 1) -> Path:
+    return ROOT / (f"{walls}_beta{angle:g}" + (f"_seed{seed}" if seed != 1 else ""))
 
 
 def cmd_run(a) -> int:
@@ -47,7 +47,8 @@ def cmd_run(a) -> int:
     cmd = [sys.executable, "-m", "cases.run", "--angle", f"{a.angle:g}", "--mode", "adiabatic",
            "--minutes", f"{a.revolutions * period / 60:.10g}", "--walls", a.walls,
            "--dump-seconds", f"{period / 4:g}", "--vtk-seconds", f"{5 * period:g}",
-           "--restart-seconds", f"{4 * period:g}", "--quiet", "--out", str(run_dir(a.walls, a.angle))]
+           "--restart-seconds", f"{4 * period:g}", "--seed", str(a.seed), "--quiet",
+           "--out", str(run_dir(a.walls, a.angle, a.seed))]
     print(" ".join(cmd), flush=True)
     return subprocess.call(cmd, cwd=REPO)
 
@@ -85,23 +86,25 @@ def compare(mesh: dict[str, np.ndarray], fast: dict[str, np.ndarray], first: int
 
 def cmd_table(a) -> int:
     rows = []
-    for mesh_run in sorted(ROOT.glob("mesh_beta*")):
-        angle = float(mesh_run.name.split("beta")[1])
-        fast_run = run_dir("fast", angle)
+    for mesh_run in sorted(d for d in ROOT.glob("mesh_beta*") if d.is_dir()):
+        label = mesh_run.name.split("beta")[1]
+        angle = float(label.split("_seed")[0])
+        seed = int(label.split("_seed")[1]) if "_seed" in label else 1
+        fast_run = run_dir("fast", angle, seed)
         if not ((mesh_run / "summary.json").exists() and (fast_run / "summary.json").exists()):
             print(f"skipping {angle:g} deg: both decks must have finished", file=sys.stderr)
             continue
         mesh, fast = revolution_values(mesh_run), revolution_values(fast_run)
         last = int(min(mesh["revolution"][-1], fast["revolution"][-1]))
         for q, m, s, f, sf, d, ok in compare(mesh, fast, a.first):
-            rows.append((angle, a.first, last, q, m, s, f, sf, d, ok))
-            print(f"{angle:4g} deg revs {a.first}-{last} {q:28s} mesh {m:10.4g} +- {s:8.3g}  "
+            rows.append((angle, seed, a.first, last, q, m, s, f, sf, d, ok))
+            print(f"{angle:4g} deg seed {seed} revs {a.first}-{last} {q:28s} mesh {m:10.4g} +- {s:8.3g}  "
                   f"fast {f:10.4g} +- {sf:8.3g}  diff {d:+9.3g}  {'within' if ok else 'OUTSIDE'} 2 sigma")
     if not rows:
         print(f"no angle with both decks finished in {ROOT}", file=sys.stderr)
         return 1
     out = ROOT / "walls_comparison.csv"
-    write_csv(out, ["angle_deg", "first_revolution", "last_revolution", "quantity", "mesh_mean",
+    write_csv(out, ["angle_deg", "seed", "first_revolution", "last_revolution", "quantity", "mesh_mean",
                     "mesh_revolution_std", "fast_mean", "fast_revolution_std", "fast_minus_mesh",
                     "within_2_mesh_std"], rows)
     print(out)
@@ -177,6 +180,7 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--angle", type=float, required=True)
     r.add_argument("--walls", choices=WALLS, required=True)
     r.add_argument("--revolutions", type=int, default=10)
+    r.add_argument("--seed", type=int, default=1, help="placement seed (another realisation)")
     r.set_defaults(func=cmd_run)
     t = sub.add_parser("table", help="compare the decks at every angle run with both")
     t.add_argument("--first", type=int, default=6, help="first revolution of the means")
