@@ -22,9 +22,10 @@ from cases.placement import create_atoms_include, place_bed
 from cases.replay import ASSIGNMENTS, run_replayed
 from geometry.build import build_rig
 from geometry.rig import GeometryError, RigParameters
-#: Steps per second measured by `make bench` on the 2-core reference machine
-#: (cases/validation/VALIDATION.md): one rank, two ranks.  Only for the start-up estimate.
-REFERENCE_STEPS_PER_SECOND = {1: 2240.0, 2: 3130.0}
+#: Steps per second of the default deck (fast walls, fix heat/shells) measured
+#: by `make bench` on the 2-core reference machine (cases/validation/VALIDATION.md):
+#: one rank, two ranks.  Only for the start-up estimate.
+REFERENCE_STEPS_PER_SECOND = {1: 9700.0, 2: 14500.0}
 #: Fastest arm accepted [rpm], a range check at 7.5 times the paper's 8 rpm:
 #: the contact parameters (Table A1) were not chosen for faster blades.
 MAX_RPM = 60.0
