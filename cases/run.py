@@ -20,6 +20,7 @@ from cases.casedir import (DEFAULT_THERMO_STEPS, MODES, REPO, SUMMARY, WALLS, Ca
                            latest_restart, paper_heat_loss_parameter)
 from cases.placement import create_atoms_include, place_bed
 from cases.replay import ASSIGNMENTS, run_replayed
+from geometry.analytic_walls import WALLS_INCLUDE, analytic_walls_include
 from geometry.build import build_rig
 from geometry.rig import GeometryError, RigParameters
 #: Steps per second of the default deck (fast walls, fix heat/shells) measured
@@ -143,6 +144,10 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
         (out / "materials.in").write_text(p.materials_include(args.lambda_factor,
                                                                    args.heat_capacity_factor))
     params = casedir.read_params(out) if resume and (out / casedir.PARAMS).exists() else {}
+    walls_in = out / "geometry" / WALLS_INCLUDE
+    if resume and params.get("geometry") and not walls_in.exists():
+        # a case prepared before the analytic walls: the deck includes walls.in either way
+        walls_in.write_text(analytic_walls_include(RigParameters(**params["geometry"])))
     if not resume:
         params = {
             "case": out.name, "angle_deg": args.angle, "mode": args.mode, "minutes": args.minutes,

@@ -92,6 +92,8 @@ def test_resume_continues_from_restart(short_case, tmp_path):
     shutil.copytree(short_case, out)
     # forget the end: resume must start from the last periodic restart file
     (out / "restart" / "hearth.5000.restart").unlink()
+    # a case prepared before the analytic walls has no walls.in: it is written on resume
+    (out / "geometry" / "walls.in").unlink()
     proc = run_case("--angle", "45", "--mode", "loss", "--minutes", "0.004", "--out", str(out),
                     "--resume", *SHORT)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
