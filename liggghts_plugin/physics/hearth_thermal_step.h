@@ -217,10 +217,15 @@ inline void particle_update(const ThermalModel &m, double dt, ShellProperties &s
   ledger.slot[EnergyLedger::STORED] += E_new - E_old;
 }
 
-// Scratch space of the convenience form below (reused to avoid allocation).
+// Scratch space of the convenience form below (reused to avoid allocation):
+// the shell properties of the last particle, kept while the next has the same
+// type, radius and mass (a bed of equal spheres factors once per dt).
 struct ShellScratch {
   ShellProperties shell;
   std::vector<double> work;
+  int type;
+  double radius, mass;
+  ShellScratch() : type(-1), radius(0.0), mass(0.0) {}
 };
 
 // The same step for a particle of type ti, radius [m] and mass [kg], its
@@ -230,7 +235,13 @@ inline void particle_update(const ThermalModel &m, double dt, int ti, double rad
                             double q_pp_solid, double q_pp_gas, double g_loss, int n_wall_contacts,
                             int n_pp_contacts, double *T, double *row, EnergyLedger &ledger,
                             ShellScratch &s) {
-  shell_properties(m, ti, radius, mass, s.shell);
+  if (ti != s.type || radius != s.radius || mass != s.mass ||
+      static_cast<int>(s.shell.C.size()) != m.nshells) {
+    shell_properties(m, ti, radius, mass, s.shell);
+    s.type = ti;
+    s.radius = radius;
+    s.mass = mass;
+  }
   s.work.resize(m.nshells);
   particle_update(m, dt, s.shell, g_solid, g_gas, q_pp_solid, q_pp_gas, g_loss, n_wall_contacts,
                   n_pp_contacts, T, row, ledger, s.work.data());
