@@ -106,10 +106,7 @@ FixHeatShells::~FixHeatShells() {}
 
 void FixHeatShells::value_error(const char *keyword, const char *range,
                                 const char *given) const {
-  char msg[512];
-  std::snprintf(msg, sizeof(msg), "keyword '%s' must be %s, got '%s'", keyword,
-                range, given);
-  error->fix_error(FLERR, const_cast<FixHeatShells *>(this), msg);
+  FixHeatWalls::value_error(lmp, const_cast<FixHeatShells *>(this), keyword, range, given);
 }
 
 void FixHeatShells::parse_arguments(int narg, char **arg) {
@@ -281,6 +278,7 @@ void FixHeatShells::collect_walls(bool at_init) {
         w.primitive = wall;
         w.z_low = z > 0 ? table->limits[z - 1] : -HUGE_VAL;
         w.z_high = z < nzones - 1 ? table->limits[z] : HUGE_VAL;
+        w.zone = z;
         found.push_back(w);
       }
       continue;
@@ -296,6 +294,7 @@ void FixHeatShells::collect_walls(bool at_init) {
       w.primitive = NULL;
       w.z_low = -HUGE_VAL;
       w.z_high = HUGE_VAL;
+      w.zone = 0;
       found.push_back(w);
     }
   }
@@ -338,11 +337,9 @@ void FixHeatShells::collect_walls(bool at_init) {
                       wall.primitive->id, own);
         error->fix_error(FLERR, this, msg);
       }
-      int zone = 0;  // zones of one primitive are consecutive walls
-      for (size_t v = 0; v < w; v++) zone += walls_[v].primitive == wall.primitive;
       thermal.type = wall.primitive->atom_type_wall();
       thermal.heated = table != NULL || has_temp;
-      thermal.temperature = table ? table->temperatures[zone] : has_temp ? own : 0.0;
+      thermal.temperature = table ? table->temperatures[wall.zone] : has_temp ? own : 0.0;
       if (!thermal.heated)
         warn_adiabatic("primitive wall", wall.name, "keyword wall_temperature or wall_zones");
       continue;

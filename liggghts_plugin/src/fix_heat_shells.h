@@ -50,6 +50,7 @@ class FixHeatShells : public Fix {
     class FixMeshSurface *mesh;       // a mesh wall, else NULL
     class FixWallGran *primitive;     // a primitive wall's fix, else NULL
     double z_low, z_high;             // contact-point heights of this zone [m]
+    int zone;                         // zone index of a primitive (0: the first or only)
   };
   void parse_arguments(int narg, char **arg);
   void collect_walls(bool at_init);
@@ -58,7 +59,7 @@ class FixHeatShells : public Fix {
   double wall_radius(const Wall &w);
   void sample_primitive_contact(int i, int first_wall, double *g_solid, double *g_gas,
                                 int &ncontacts);
-  void add_wall_contact(int i, int w, double F_n, double *g_solid, double *g_gas,
+  void add_wall_contact(int i, int w, double delta, double *g_solid, double *g_gas,
                         int &ncontacts);
   void lookup_materials();
   class FixPropertyAtom *add_property_atom(const std::string &name, bool vector,

@@ -27,7 +27,6 @@ using namespace LAMMPS_NS;
 // force is kept for the replay.
 void FixHeatShells::sample_wall_contacts(int i, double *g_solid, double *g_gas,
                                          int &ncontacts) {
-  const int itype = atom->type[i];
   const double r = atom->radius[i];
   double *xi = atom->x[i];
   const int nwall = static_cast<int>(walls_.size());
@@ -52,8 +51,7 @@ void FixHeatShells::sample_wall_contacts(int i, double *g_solid, double *g_gas,
       int barysign;
       const double dist = mesh->resolveTriSphereContact(i, itri, r, xi, delta, barysign);
       if (dist >= 0.0) continue;  // not overlapping
-      add_wall_contact(i, w, model_.kn[itype][model_.walls[w].type] * (-dist), g_solid, g_gas,
-                       ncontacts);
+      add_wall_contact(i, w, -dist, g_solid, g_gas, ncontacts);
     }
   }
 }
@@ -89,13 +87,14 @@ void FixHeatShells::sample_primitive_contact(int i, int first, double *g_solid,
       error->one(FLERR, msg);
     }
   }
-  add_wall_contact(i, w, model_.kn[atom->type[i]][model_.walls[w].type] * (-dist), g_solid,
-                   g_gas, ncontacts);
+  add_wall_contact(i, w, -dist, g_solid, g_gas, ncontacts);
 }
 
-// One contact of particle i with wall w at elastic normal force F_n [N].
-void FixHeatShells::add_wall_contact(int i, int w, double F_n, double *g_solid, double *g_gas,
-                                     int &ncontacts) {
+// One contact of particle i with wall w at overlap delta [m]: the elastic
+// normal force F_n = k_n delta (conventions 3).
+void FixHeatShells::add_wall_contact(int i, int w, double delta, double *g_solid,
+                                     double *g_gas, int &ncontacts) {
+  const double F_n = model_.kn[atom->type[i]][model_.walls[w].type] * delta;
   ncontacts++;
   if (recording_now_) {
     hearth::WallContactEntry e = {atom->tag[i], static_cast<int32_t>(w), F_n};

@@ -15,14 +15,14 @@ namespace {
 
 bool is_word(const char *a, const char *b) { return std::strcmp(a, b) == 0; }
 
-void value_error(LAMMPS *lmp, Fix *owner, const char *keyword, const char *range,
-                 const char *given) {
+}  // namespace
+
+void FixHeatWalls::value_error(LAMMPS *lmp, Fix *owner, const char *keyword, const char *range,
+                               const char *given) {
   char msg[512];
   std::snprintf(msg, sizeof(msg), "keyword '%s' must be %s, got '%s'", keyword, range, given);
   lmp->error->fix_error(FLERR, owner, msg);
 }
-
-}  // namespace
 
 const FixHeatWalls::PrimitiveTable *FixHeatWalls::Tables::table(const std::string &fix_id) const {
   for (size_t k = 0; k < primitives.size(); k++)

@@ -49,6 +49,10 @@ class FixHeatWalls : public Fix {
   static int parse_keyword(class LAMMPS *lmp, Fix *owner, int iarg, int narg, char **arg,
                            Tables &t);
   static const char *keyword_list() { return "wall_temperature, wall_zones, wall_curvature"; }
+  // Stops with "keyword 'K' must be RANGE, got 'GIVEN'" for `owner` (also
+  // fix heat/shells' form of that error).
+  static void value_error(class LAMMPS *lmp, Fix *owner, const char *keyword, const char *range,
+                          const char *given);
 
  private:
   Tables tables_;
