@@ -124,8 +124,8 @@ def _merge_csv(path: Path, header: list[str], rows: list[list], key: int = 0) ->
             reader = csv.reader(f)
             if next(reader, None) == header:
                 old = [r for r in reader]
-    new_keys = {f"{r[key]:.6f}" if isinstance(r[key], float) else str(r[key]) for r in rows}
-    kept = [r for r in old if f"{float(r[key]):.6f}" not in new_keys and str(r[key]) not in new_keys]
+    new_keys = {round(float(r[key]), 6) for r in rows}
+    kept = [r for r in old if round(float(r[key]), 6) not in new_keys]
     merged = kept + [[f"{v:.6f}" if isinstance(v, float) else v for v in r] for r in rows]
     merged.sort(key=lambda r: float(r[key]))
     tmp = path.with_suffix(".part")

@@ -127,6 +127,7 @@ DRAG_SHAFTS = {  # how the shaft turns: its wall definition and motion
 
 def cmd_drag(a) -> int:
     import math
+    import os
     import re
     import tempfile
     from cases.casedir import MPI_ENV, LAUNCHER
@@ -160,7 +161,7 @@ run {steps}
 """
             (Path(tmp) / "in.drag").write_text(deck)
             proc = subprocess.run([str(LAUNCHER), "-in", "in.drag", "-log", "none"], cwd=tmp,
-                                  capture_output=True, text=True, env=dict(__import__("os").environ, **MPI_ENV))
+                                  capture_output=True, text=True, env=dict(os.environ, **MPI_ENV))
             rows = [l.split() for l in proc.stdout.splitlines() if re.fullmatch(r"\s*\d+\s+\S+\s*", l)]
             angles = np.array([float(w[1]) for w in rows])
             if proc.returncode != 0 or len(angles) < 11:
