@@ -4,6 +4,8 @@ across sessions and machines from what is committed.
     python -m cases.validation.reference run --angle A --member K --minutes M [--segment-minutes S]
     python -m cases.validation.reference collect --angle A --member K
     python -m cases.validation.reference status
+    python -m cases.validation.reference replays --angle A --member K [--minutes M]
+    python -m cases.validation.reference table [--until T]
 
 A reference is a fully coupled loss-mode case of the default deck (fast
 walls, αA of Table 2, no replay) from t = 0, member K placed with seed K + 1,
@@ -16,7 +18,7 @@ from there:
 - ``cases/validation/reference/beta<A>_member<K>.temperatures.csv``: per dump
   (every 0.5 min) the mean, σ, min, max and 5/25/50/75/95th percentiles of
   the surface temperature [K];
-- ``... .histogram.csv``: per dump, counts in 0.25 K bins;
+- ``... .histogram.csv``: per dump, counts in 0.1 K bins;
 - ``... .contacts.csv``: per revolution, the bed's contact statistics;
 - ``state/beta<A>_member<K>/``: ``params.json``, ``restart.gz`` (the last
   restart), to resume on a machine without ``results/``.
@@ -48,9 +50,18 @@ ROOT = REPO / "results" / "reference"
 DUMP_SECONDS = 30.0
 #: Restart interval [s]: a run stopped by the end of a session loses at most this.
 RESTART_SECONDS = 60.0
-#: Histogram bins of the surface temperature [K].
-BIN_WIDTH, BIN_LOW, BIN_HIGH = 0.25, 298.0, 344.0
+#: Histogram bins of the surface temperature [K]: 0.1 K keeps the binning's
+#: share of a Wasserstein distance below 0.05 K (it compares bin centres).
+BIN_WIDTH, BIN_LOW, BIN_HIGH = 0.1, 298.0, 344.0
 PERCENTILES = (5, 25, 50, 75, 95)
+
+
+def bin_edges() -> np.ndarray:
+    """Edges of the histogram bins [K] (linspace: no rounding drift)."""
+    return np.linspace(BIN_LOW, BIN_HIGH, round((BIN_HIGH - BIN_LOW) / BIN_WIDTH) + 1)
+
+
+HISTOGRAM_COLUMNS = ["t_min", "step", *(f"{e:.2f}" for e in bin_edges()[:-1])]
 TEMPERATURE_COLUMNS = ["t_min", "step", "mean_K", "sigma_K", "min_K", "max_K",
                        *(f"p{q}_K" for q in PERCENTILES)]
 
@@ -109,7 +120,8 @@ def checkpoint(angle: float, member: int) -> None:
     state = state_dir(angle, member)
     state.mkdir(parents=True, exist_ok=True)
     tmp = state / "restart.gz.part"
-    with open(restart, "rb") as src, gzip.open(tmp, "wb", compresslevel=9) as dst:
+    # mtime=0: the same restart compresses to the same bytes (no churn in git)
+    with open(restart, "rb") as src, gzip.GzipFile(tmp, "wb", compresslevel=9, mtime=0) as dst:
         shutil.copyfileobj(src, dst)
     tmp.replace(state / "restart.gz")
     (state / "restart.json").write_text(json.dumps({"step": casedir.file_step(restart)}) + "\n")
@@ -122,8 +134,12 @@ def _merge_csv(path: Path, header: list[str], rows: list[list], key: int = 0) ->
     if path.exists():
         with open(path) as f:
             reader = csv.reader(f)
-            if next(reader, None) == header:
-                old = [r for r in reader]
+            found = next(reader, None)
+            if found is not None and found != header:
+                raise CaseError(f"{path}: columns {found[:4]}... ({len(found)}) differ from "
+                                f"{header[:4]}... ({len(header)}) written now; its rows would be "
+                                f"lost (collect again from the run's dumps after moving it away)")
+            old = [r for r in reader]
     new_keys = {round(float(r[key]), 6) for r in rows}
     kept = [r for r in old if round(float(r[key]), 6) not in new_keys]
     merged = kept + [[f"{v:.6f}" if isinstance(v, float) else v for v in r] for r in rows]
@@ -141,7 +157,7 @@ def temperature_rows(out: Path) -> tuple[list[list], list[list]]:
     from postprocess.dumps import read_dump
     from postprocess.summary import dump_files
     from postprocess.temperatures import surface_temperature
-    edges = np.arange(BIN_LOW, BIN_HIGH + BIN_WIDTH / 2, BIN_WIDTH)
+    edges = bin_edges()
     stats, hist = [], []
     for f in dump_files(out):
         frame = read_dump(f)[0]
@@ -161,9 +177,7 @@ def collect(angle: float, member: int) -> None:
     stats, hist = temperature_rows(out)
     base = DATA / name(angle, member)
     _merge_csv(base.with_suffix(".temperatures.csv"), TEMPERATURE_COLUMNS, stats)
-    edges = np.arange(BIN_LOW, BIN_HIGH, BIN_WIDTH)
-    _merge_csv(base.with_suffix(".histogram.csv"),
-               ["t_min", "step", *(f"{e:.2f}" for e in edges)], hist)
+    _merge_csv(base.with_suffix(".histogram.csv"), HISTOGRAM_COLUMNS, hist)
     if (out / "contact_stats.txt").exists():
         params = casedir.read_params(out)
         means = revolution_means(read_contact_stats(out / "contact_stats.txt"),
@@ -212,6 +226,41 @@ def cmd_status(a) -> int:
     return 0
 
 
+def cmd_replays(a) -> int:
+    """Replays of one reference from its own mechanics, committed (reference_replays)."""
+    from cases.validation import reference_replays as rr
+    from cases.validation.naming import run_dir as variant_dir
+    base = rr.make(a.angle, a.member, a.minutes)
+    n, diff = rr.shared_rows(a.angle, a.member, variant_dir(base, a.angle, "replay"))
+    print(f"[{name(a.angle, a.member)}] replayed case against its reference before the window's "
+          f"end: {n} output times, largest difference {diff:.3g} K", flush=True)
+    print(f"[{name(a.angle, a.member)}] committed: {', '.join(rr.collect(a.angle, a.member))}")
+    return 0
+
+
+def cmd_table(a) -> int:
+    """Every committed replay variant against the references of its angle."""
+    from cases.validation.reference_tables import summarise
+    from postprocess.plots import write_csv
+    rows = summarise(DATA, a.until)
+    if not rows:
+        print(f"{DATA}: no replay with at least 2 references of its angle", file=sys.stderr)
+        return 1
+    print(f"{'beta':>4} {'variant':>14} {'n':>3} {'t':>5}   mean dev/scale/excess   "
+          f"sigma dev/scale/excess   p5 dev  p95 dev  W1/scale   pass")
+    for r in rows:
+        print(f"{r['angle']:4g} {r['variant']:>14} {r['replays']:>3} {r['last_t_min']:5.1f}   "
+              f"{r['mean_K_worst']:5.2f} {r['mean_K_scale']:5.2f} {r['mean_K_excess']:+6.2f}    "
+              f"{r['sigma_K_worst']:5.2f} {r['sigma_K_scale']:5.2f} {r['sigma_K_excess']:+6.2f}    "
+              f"{r['p5_K_worst']:5.2f}  {r['p95_K_worst']:5.2f}   {r['w1_worst_K']:4.2f}/"
+              f"{r['w1_scale_K']:4.2f}   {'yes' if r['passes'] else 'no'}")
+    out = REPO / "results" / "reference_validation.csv"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_csv(out, list(rows[0]), [list(r.values()) for r in rows])
+    print(f"-> {out}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cases.validation.reference",
                                  description=__doc__.splitlines()[0])
@@ -229,6 +278,16 @@ def main(argv: list[str] | None = None) -> int:
             s.add_argument("--restart-seconds", type=float, default=RESTART_SECONDS)
         s.set_defaults(func=func)
     sub.add_parser("status").set_defaults(func=cmd_status)
+    r = sub.add_parser("replays", help="replays of one reference from its own mechanics: every "
+                                       "assignment, windows of 2, 4, 8 revolutions; committed")
+    r.add_argument("--angle", type=float, required=True)
+    r.add_argument("--member", type=int, default=0)
+    r.add_argument("--minutes", type=float, default=10.0)
+    r.set_defaults(func=cmd_replays)
+    t = sub.add_parser("table", help="the committed replays against the committed references")
+    t.add_argument("--until", type=float, help="compare up to this time [min] (default: the "
+                                               "last time all runs of an angle reached)")
+    t.set_defaults(func=cmd_table)
     a = ap.parse_args(argv)
     try:
         return a.func(a)

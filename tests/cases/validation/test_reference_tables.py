@@ -1,0 +1,123 @@
+"""The comparison of replays with the coupled references: hand-computed
+cases, and the committed reference data read back consistently."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cases.casedir import CaseError
+from cases.validation import reference as ref
+from cases.validation import reference_tables as rt
+
+WIDTH = 0.1
+
+
+def test_wasserstein_of_point_masses_is_their_distance():
+    a, b = np.zeros(20), np.zeros(20)
+    a[3], b[11] = 5, 7                                 # counts, not normalised
+    assert rt.wasserstein_1(a, b, WIDTH)[0] == pytest.approx(0.8)
+    # half at bin 0 and half at bin 2 against all at bin 1: each half moves one bin
+    c, d = np.zeros(3), np.zeros(3)
+    c[[0, 2]] = 1
+    d[1] = 2
+    assert rt.wasserstein_1(c, d, WIDTH)[0] == pytest.approx(WIDTH)
+    assert rt.wasserstein_1(c, c, WIDTH)[0] == 0.0
+
+
+def series(name, t, mean, sigma, bins_at=None, n_bins=50):
+    """A Series whose every quantity is mean (σ: sigma), 10 particles in one bin per time."""
+    t = np.asarray(t, float)
+    stats = {q: np.asarray(mean, float) + 0 * t for q in rt.QUANTITIES}
+    stats["sigma_K"] = np.asarray(sigma, float) + 0 * t
+    counts = np.zeros((t.size, n_bins))
+    for i, b in enumerate(bins_at if bins_at is not None else [0] * t.size):
+        counts[i, b] = 10
+    return rt.Series(name, t, stats, 300 + WIDTH * np.arange(n_bins), counts)
+
+
+def test_scale_is_the_farthest_realisation_from_the_mean_of_the_others():
+    t = [0.5, 1.0]
+    refs = [series("beta45_member0", t, [310.0, 320.0], [1.0, 1.0], [0, 0]),
+            series("beta45_member1", t, [310.3, 320.0], [1.6, 1.0], [0, 0]),
+            series("beta45_member2", t, [310.6, 320.0], [1.0, 1.0], [0, 9])]
+    s = rt.ensemble_scale(refs, np.array(t))
+    assert s.mean["mean_K"] == pytest.approx([310.3, 320.0])
+    # member 0 against (310.3 + 310.6)/2 and member 2 against 310.15: 0.45 both
+    assert s.farthest["mean_K"] == pytest.approx([0.45, 0.0])
+    # sigma: member 1 is 0.6 from the others' 1.0
+    assert s.farthest["sigma_K"] == pytest.approx([0.6, 0.0])
+    # at t = 1 member 2 sits 9 bins from the pool of the others
+    assert s.farthest_w1_K == pytest.approx([0.0, 0.9])
+
+    inside = rt.compare_replay(series("r", t, [310.0, 320.25], [1.2, 1.25]), s)
+    assert inside.deviation["mean_K"] == pytest.approx([0.3, 0.25])
+    assert inside.allowed["mean_K"] == pytest.approx([0.45, rt.TOLERANCE_K])
+    assert inside.passes()
+    # sigma 0.31 K from the mean where the realisations agree: beyond 0.3 K
+    outside = rt.compare_replay(series("r", t, [310.3, 320.0], [1.2, 1.31]), s)
+    assert not outside.passes()
+    assert outside.worst_excess("sigma_K") == pytest.approx(0.01)
+    assert outside.worst_excess("mean_K") == pytest.approx(-0.3)
+
+
+def test_one_realisation_is_no_ensemble():
+    with pytest.raises(CaseError, match="at least 2"):
+        rt.ensemble_scale([series("beta0_member0", [1.0], [300.0], [0.5])], np.array([1.0]))
+
+
+def write(data, name, s):
+    base = data / name
+    stats = [[float(t), int(t * 2e6), *(float(s.stats[q][i]) for q in ("mean_K", "sigma_K")),
+              0.0, 0.0, *(float(s.stats[f"p{q}_K"][i]) for q in ref.PERCENTILES)]
+             for i, t in enumerate(s.t_min)]
+    full = np.zeros((s.t_min.size, len(ref.HISTOGRAM_COLUMNS) - 2), int)
+    full[:, :s.counts.shape[1]] = s.counts
+    hist = [[float(t), int(t * 2e6), *map(int, full[i])] for i, t in enumerate(s.t_min)]
+    ref._merge_csv(base.with_name(name + ".temperatures.csv"), ref.TEMPERATURE_COLUMNS, stats)
+    ref._merge_csv(base.with_name(name + ".histogram.csv"), ref.HISTOGRAM_COLUMNS, hist)
+
+
+def test_summary_of_committed_files(tmp_path):
+    (tmp_path / "replay").mkdir()
+    t = [0.5, 1.0, 1.5]
+    for k, m in enumerate([310.0, 310.2, 310.4]):
+        write(tmp_path, f"beta90_member{k}", series("", t, [m] * 3, [2.0, 2.0, 2.0]))
+    for k in range(3):   # good: at the mean; bad: sigma 0.5 K too high at the last time only
+        write(tmp_path / "replay", f"beta90_member{k}_spread_w2",
+              series("", t[1:], [310.2] * 2, [2.1, 2.1]))
+        write(tmp_path / "replay", f"beta90_member{k}_own_w2",
+              series("", t[1:], [310.2] * 2, [2.0, 2.5]))
+    write(tmp_path / "replay", "beta90_member5_own_w2", series("", t, [400.0] * 3, [9.0] * 3))
+    rows = {r["variant"]: r for r in rt.summarise(tmp_path)}
+    assert set(rows) == {"spread_w2", "own_w2"}
+    assert rows["spread_w2"]["passes"] and not rows["own_w2"]["passes"]
+    assert rows["own_w2"]["replays"] == 3          # member 5 has no reference: left out
+    assert rows["own_w2"]["times"] == 2 and rows["own_w2"]["last_t_min"] == 1.5
+    assert rows["own_w2"]["sigma_K_excess"] == pytest.approx(0.2)
+    assert rows["spread_w2"]["mean_K_scale"] == pytest.approx(0.3)
+    assert rt.summarise(tmp_path, until_min=1.0)[0]["times"] == 1
+
+
+def test_committed_references_are_consistent():
+    """Every committed reference: 606 particles per histogram, its mean and
+    percentiles inside the histogram's range, the mean of the bin centres
+    within half a bin of the committed mean."""
+    refs, _ = rt.find_runs(ref.DATA)
+    assert set(refs) >= {"0", "45", "90"}
+    for bases in refs.values():
+        for base in bases:
+            s = rt.read_series(base)
+            assert np.all(s.counts.sum(axis=1) == 606), base
+            centres = s.bin_low_K + s.bin_width_K / 2
+            from_hist = (s.counts * centres).sum(axis=1) / 606
+            assert np.all(np.abs(from_hist - s.stats["mean_K"]) <= s.bin_width_K / 2), base
+            assert np.all(np.diff(s.t_min) > 0)
+            assert np.all(s.stats["p5_K"] <= s.stats["p50_K"]) and \
+                np.all(s.stats["p50_K"] <= s.stats["p95_K"])
+
+
+def test_changed_columns_are_refused(tmp_path):
+    path = tmp_path / "x.histogram.csv"
+    path.write_text("t_min,step,298.00,298.25\n0.0,0,606,0\n")
+    with pytest.raises(CaseError, match="x.histogram.csv: columns .* would be lost"):
+        ref._merge_csv(path, ref.HISTOGRAM_COLUMNS, [])
