@@ -42,32 +42,14 @@ import numpy as np
 from cases import casedir
 from cases import parameters as p
 from cases.casedir import REPO, CaseError
+from cases.validation.reference_data import (DATA, DUMP_SECONDS, HISTOGRAM_COLUMNS,
+                                             TEMPERATURE_COLUMNS, merge_csv, name,
+                                             temperature_rows)
 from postprocess.contact_stats import read_contact_stats, revolution_means
 
-DATA = REPO / "cases" / "validation" / "reference"
 ROOT = REPO / "results" / "reference"
-#: Output interval of the references [s]: the issue asks for 0.5 min or finer.
-DUMP_SECONDS = 30.0
 #: Restart interval [s]: a run stopped by the end of a session loses at most this.
 RESTART_SECONDS = 60.0
-#: Histogram bins of the surface temperature [K]: 0.1 K keeps the binning's
-#: share of a Wasserstein distance below 0.05 K (it compares bin centres).
-BIN_WIDTH, BIN_LOW, BIN_HIGH = 0.1, 298.0, 344.0
-PERCENTILES = (5, 25, 50, 75, 95)
-
-
-def bin_edges() -> np.ndarray:
-    """Edges of the histogram bins [K] (linspace: no rounding drift)."""
-    return np.linspace(BIN_LOW, BIN_HIGH, round((BIN_HIGH - BIN_LOW) / BIN_WIDTH) + 1)
-
-
-HISTOGRAM_COLUMNS = ["t_min", "step", *(f"{e:.2f}" for e in bin_edges()[:-1])]
-TEMPERATURE_COLUMNS = ["t_min", "step", "mean_K", "sigma_K", "min_K", "max_K",
-                       *(f"p{q}_K" for q in PERCENTILES)]
-
-
-def name(angle: float, member: int) -> str:
-    return f"beta{angle:g}_member{member}"
 
 
 def run_dir(angle: float, member: int) -> Path:
@@ -128,61 +110,18 @@ def checkpoint(angle: float, member: int) -> None:
     shutil.copy(out / casedir.PARAMS, state / "params.json")
 
 
-def _merge_csv(path: Path, header: list[str], rows: list[list], key: int = 0) -> None:
-    """Write rows into a CSV, keeping committed rows whose key is not among them."""
-    old = []
-    if path.exists():
-        with open(path) as f:
-            reader = csv.reader(f)
-            found = next(reader, None)
-            if found is not None and found != header:
-                raise CaseError(f"{path}: columns {found[:4]}... ({len(found)}) differ from "
-                                f"{header[:4]}... ({len(header)}) written now; its rows would be "
-                                f"lost (collect again from the run's dumps after moving it away)")
-            old = [r for r in reader]
-    new_keys = {round(float(r[key]), 6) for r in rows}
-    kept = [r for r in old if round(float(r[key]), 6) not in new_keys]
-    merged = kept + [[f"{v:.6f}" if isinstance(v, float) else v for v in r] for r in rows]
-    merged.sort(key=lambda r: float(r[key]))
-    tmp = path.with_suffix(".part")
-    with open(tmp, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(header)
-        w.writerows(merged)
-    tmp.replace(path)
-
-
-def temperature_rows(out: Path) -> tuple[list[list], list[list]]:
-    """Statistics and histogram rows of every particle dump of a run."""
-    from postprocess.dumps import read_dump
-    from postprocess.summary import dump_files
-    from postprocess.temperatures import surface_temperature
-    edges = bin_edges()
-    stats, hist = [], []
-    for f in dump_files(out):
-        frame = read_dump(f)[0]
-        T = surface_temperature(frame)
-        t = frame.timestep * p.TIME_STEP / 60.0
-        stats.append([round(t, 6), frame.timestep, float(T.mean()), float(T.std()),
-                      float(T.min()), float(T.max()),
-                      *(float(v) for v in np.percentile(T, PERCENTILES))])
-        counts, _ = np.histogram(np.clip(T, BIN_LOW, BIN_HIGH - 1e-9), edges)
-        hist.append([round(t, 6), frame.timestep, *map(int, counts)])
-    return stats, hist
-
-
 def collect(angle: float, member: int) -> None:
     out = run_dir(angle, member)
     DATA.mkdir(parents=True, exist_ok=True)
     stats, hist = temperature_rows(out)
     base = DATA / name(angle, member)
-    _merge_csv(base.with_suffix(".temperatures.csv"), TEMPERATURE_COLUMNS, stats)
-    _merge_csv(base.with_suffix(".histogram.csv"), HISTOGRAM_COLUMNS, hist)
+    merge_csv(base.with_suffix(".temperatures.csv"), TEMPERATURE_COLUMNS, stats)
+    merge_csv(base.with_suffix(".histogram.csv"), HISTOGRAM_COLUMNS, hist)
     if (out / "contact_stats.txt").exists():
         params = casedir.read_params(out)
         means = revolution_means(read_contact_stats(out / "contact_stats.txt"),
                                  casedir.steps_per_revolution(params))
-        _merge_csv(base.with_suffix(".contacts.csv"),
+        merge_csv(base.with_suffix(".contacts.csv"),
                    ["revolution", "wall_conductance_W_per_K", "pair_conductance_W_per_K",
                     "wall_contacts", "pair_contacts"],
                    [[m.revolution, m.wall_conductance_W_per_K, m.pair_conductance_W_per_K,

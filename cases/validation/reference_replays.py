@@ -19,7 +19,8 @@ import numpy as np
 
 from cases.casedir import REPO, read_params
 from cases.replay import ASSIGNMENTS
-from cases.validation import reference as ref
+from cases import parameters as p
+from cases.validation import reference_data as ref
 from cases.validation.naming import is_extension, run_dir
 from cases.validation.replay_runs import _cases_run, extend, other_replay
 from cases.validation.replay_tables import _label
@@ -73,7 +74,7 @@ def shared_rows(angle: float, member: int, replayed: Path) -> tuple[int, float]:
     """Output times up to the window's end, shared by the replayed case and
     its reference, and the largest difference of any statistic there [K]
     (0 when both are the same run, as they should be)."""
-    end_min = read_params(replayed)["replay"]["window"][1] * ref.p.TIME_STEP / 60
+    end_min = read_params(replayed)["replay"]["window"][1] * p.TIME_STEP / 60
     mine = {round(r[0], 6): r for r in ref.temperature_rows(replayed)[0] if r[0] <= end_min + 1e-9}
     path = ref.DATA / f"{ref.name(angle, member)}.temperatures.csv"
     theirs = {}
@@ -95,7 +96,7 @@ def collect(angle: float, member: int) -> list[str]:
         stats, hist = ref.temperature_rows(run)
         stats, hist = [r for r in stats if r[1] >= end], [r for r in hist if r[1] >= end]
         base = replay_data(angle, member, variant)
-        ref._merge_csv(base.with_name(base.name + ".temperatures.csv"), ref.TEMPERATURE_COLUMNS, stats)
-        ref._merge_csv(base.with_name(base.name + ".histogram.csv"), ref.HISTOGRAM_COLUMNS, hist)
+        ref.merge_csv(base.with_name(base.name + ".temperatures.csv"), ref.TEMPERATURE_COLUMNS, stats)
+        ref.merge_csv(base.with_name(base.name + ".histogram.csv"), ref.HISTOGRAM_COLUMNS, hist)
         names.append(variant)
     return names

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from cases.casedir import CaseError
-from cases.validation import reference as ref
+from cases.validation import reference_data as ref
 from cases.validation import reference_tables as rt
 
 WIDTH = 0.1
@@ -73,8 +73,8 @@ def write(data, name, s):
     full = np.zeros((s.t_min.size, len(ref.HISTOGRAM_COLUMNS) - 2), int)
     full[:, :s.counts.shape[1]] = s.counts
     hist = [[float(t), int(t * 2e6), *map(int, full[i])] for i, t in enumerate(s.t_min)]
-    ref._merge_csv(base.with_name(name + ".temperatures.csv"), ref.TEMPERATURE_COLUMNS, stats)
-    ref._merge_csv(base.with_name(name + ".histogram.csv"), ref.HISTOGRAM_COLUMNS, hist)
+    ref.merge_csv(base.with_name(name + ".temperatures.csv"), ref.TEMPERATURE_COLUMNS, stats)
+    ref.merge_csv(base.with_name(name + ".histogram.csv"), ref.HISTOGRAM_COLUMNS, hist)
 
 
 def test_summary_of_committed_files(tmp_path):
@@ -120,4 +120,4 @@ def test_changed_columns_are_refused(tmp_path):
     path = tmp_path / "x.histogram.csv"
     path.write_text("t_min,step,298.00,298.25\n0.0,0,606,0\n")
     with pytest.raises(CaseError, match="x.histogram.csv: columns .* would be lost"):
-        ref._merge_csv(path, ref.HISTOGRAM_COLUMNS, [])
+        ref.merge_csv(path, ref.HISTOGRAM_COLUMNS, [])
