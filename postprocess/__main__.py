@@ -10,7 +10,10 @@ from pathlib import Path
 import numpy as np
 
 from postprocess.dumps import DumpFormatError
+from postprocess.camera import SceneError
+from postprocess.radiometry import RadiometryError
 from postprocess.rfsa import CameraError
+from postprocess.thermogram import ThermogramError
 from postprocess.heat_loss import TableFormatError
 
 DEFAULT_TIMES = [10.0, 15.0, 30.0, 100.0]
@@ -262,6 +265,78 @@ def cmd_subcycling(a) -> int:
     return 0
 
 
+def parse_resolution(text: str) -> tuple[int, int]:
+    """'640x512' -> (640, 512)."""
+    try:
+        nx, ny = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--resolution must be COLUMNSxROWS, e.g. 640x512, "
+                                         f"got {text!r}") from None
+    if not (1 <= nx <= 8192 and 1 <= ny <= 8192):
+        raise argparse.ArgumentTypeError(f"--resolution must be 1..8192 pixels each way, got {text!r}")
+    return nx, ny
+
+
+def cmd_thermogram(a) -> int:
+    """The synthetic infrared camera: images at --times, curves of every frame
+    with the arm at --arm-angle."""
+    from postprocess.camera import Camera
+    from postprocess.plots import (plot_camera_curves, plot_camera_parity, plot_thermogram,
+                                   write_animation, write_csv)
+    from postprocess.radiometry import Radiometer
+    from postprocess.thermogram import MeasuringPoints, evaluate_run, heating_deviation, write_vti
+    run = Path(a.run)
+    out = Path(a.out or run / "thermogram")
+    camera = Camera(a.camera_height, a.resolution)
+    radiometer = Radiometer(a.emissivity, a.reflected_temperature)
+    points = MeasuringPoints()
+
+    def progress(k, n, t):
+        if not a.quiet and (k == n or k % 10 == 0):
+            print(f"[thermogram] {run.name}: frame {k}/{n} (t = {t:.2f} min)", flush=True)
+
+    ev = evaluate_run(run, camera, radiometer, points, a.times, a.arm_angle, a.arm_tolerance,
+                      metal_emissivity=a.metal_emissivity, progress=progress)
+    t = np.array([r[0] for r in ev.rows])
+    cols = {name: np.array([r[k] for r in ev.rows]) for k, name in enumerate(ev.header)}
+    half_w = camera.resolution[0] / 2 * camera.pitch * camera.height
+    half_h = camera.resolution[1] / 2 * camera.pitch * camera.height
+    clim = (float(np.nanmin(cols["surface_mean_K"])) - 5.0,
+            max(float(np.nanmax(f.thermogram.temperature)) for f in ev.frames.values())
+            if ev.frames else float(np.nanmax(cols["surface_mean_K"])) + 5.0)
+    for tm, frame in ev.frames.items():
+        stem = f"thermogram_t{tm:g}min"       # not with_suffix: "0.5min" has a dot
+        xy = frame.point_positions
+        marks = [(n, float(x), float(y), float(v))
+                 for n, (x, y), v in zip(points.names, xy, frame.points)]
+        plot_thermogram(frame.reading, frame.thermogram.temperature, out / f"{stem}.png",
+                        half_w, half_h, marks, f"{run.name}: t = {tm:g} min, camera "
+                        f"{camera.height:g} m, emissivity {radiometer.emissivity:g}", clim)
+        np.savez_compressed(out / f"{stem}.npz", reading_K=frame.reading,
+                            temperature_K=frame.thermogram.temperature,
+                            kind=frame.thermogram.kind, particle=frame.thermogram.particle,
+                            height_m=frame.thermogram.height)
+        write_vti(out / f"{stem}.vti", frame, camera)
+    if a.animation and len(ev.frames) > 1:
+        write_animation([f.reading for f in ev.frames.values()], out / "thermogram.gif", clim)
+    label = run.name
+    plot_camera_curves({label: {"camera, P1–P8": (t, cols["points_mean_K"]),
+                                "camera, all particle pixels": (t, cols["particle_pixels_mean_K"]),
+                                "visible particles' surfaces": (t, cols["visible_surface_mean_K"]),
+                                "all particles' surfaces": (t, cols["surface_mean_K"])}},
+                       out / "camera_curves.png")
+    plot_camera_parity({label: (cols["points_mean_K"], cols["surface_mean_K"])},
+                       out / "camera_parity.png")
+    dev, at, end = heating_deviation(t, cols["points_mean_K"], cols["surface_mean_K"])
+    csv_path = write_csv(out / "camera_curves.csv.part", ev.header, ev.rows)
+    csv_path.replace(out / "camera_curves.csv")     # last: the CSV marks a finished evaluation
+    print(f"{run.name}: {len(ev.rows)} frames ({ev.skipped} with the arm elsewhere); camera P1–P8 "
+          f"minus all-particle mean: largest {dev:+.2f} K at {at:g} min, {end:+.2f} K at "
+          f"{t[-1]:g} min")
+    print(out / "camera_curves.csv")
+    return 0
+
+
 def cmd_report(a) -> int:
     """Everything for one run: CSVs, figures, a short summary text."""
     from postprocess.ledger import energy_balance, read_ledger
@@ -282,6 +357,7 @@ def cmd_report(a) -> int:
     plot_rfsa_series(r0.t_s, {"opening 0 mm": r0.rfsa_percent, "opening 2 mm": r2.rfsa_percent},
                      run / "rfsa.png", period)
     cmd_topview(argparse.Namespace(run=run, time=None, out=run / "topview_final.png"))
+    cmd_thermogram(parser().parse_args(["thermogram", str(run), "--quiet"]))
     bal = energy_balance(read_ledger(run / "ledger.txt"))
     last = rows[-1]
     text = [f"case {params['case']}: beta = {params['angle_deg']:g} deg, mode {params['mode']}, "
@@ -294,7 +370,8 @@ def cmd_report(a) -> int:
             f"energy: walls in {bal['E_walls_in_J']:.4g} J, loss {bal['E_loss_J']:.4g} J, "
             f"stored {bal['E_stored_J']:.4g} J, closure {bal['closure_relative']:.2e} (relative), "
             f"gas share of wall heat {100 * bal['gas_share_of_wall_heat']:.2f} %",
-            "figures: mean_temperature.png, distributions.png, rfsa.png, topview_final.png"]
+            "figures: mean_temperature.png, distributions.png, rfsa.png, topview_final.png, "
+            "thermogram/ (camera images and curves)"]
     replay = params.get("replay")
     if replay:
         start, end = replay["window"]
@@ -308,6 +385,9 @@ def cmd_report(a) -> int:
 
 
 def parser() -> argparse.ArgumentParser:
+    from postprocess.camera import CAMERA_HEIGHT, CAMERA_RESOLUTION
+    from postprocess.radiometry import POM_EMISSIVITY, REFLECTED_TEMPERATURE
+    from postprocess.thermogram import ARM_TOLERANCE_DEG, METAL_EMISSIVITY
     ap = argparse.ArgumentParser(prog="python -m postprocess", description=__doc__)
     sub = ap.add_subparsers(dest="command", required=True)
     p = sub.add_parser("temperatures", help="mean/volume-mean/min/max/sigma over time -> CSV")
@@ -362,6 +442,30 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("subcycling", help="compare thermal sub-cycling intervals of one run")
     p.add_argument("run")
     p.set_defaults(func=cmd_subcycling)
+    p = sub.add_parser("thermogram", help="synthetic infrared camera: thermograms and the "
+                                          "paper's P1-P8 evaluation (Fig. 6, 10)")
+    p.add_argument("run")
+    p.add_argument("--times", type=float, nargs="+", default=DEFAULT_TIMES,
+                   help="[min] images at the evaluated frames nearest these times")
+    p.add_argument("--camera-height", type=float, default=CAMERA_HEIGHT,
+                   help="[m] above the floor, on the axis")
+    p.add_argument("--resolution", type=parse_resolution, default=CAMERA_RESOLUTION,
+                   help="COLUMNSxROWS (default %(default)s)")
+    p.add_argument("--emissivity", type=float, default=POM_EMISSIVITY,
+                   help="camera setting (default: POM's, %(default)s)")
+    p.add_argument("--reflected-temperature", type=float, default=REFLECTED_TEMPERATURE,
+                   help="[K] (default %(default)s)")
+    p.add_argument("--metal-emissivity", type=float, default=METAL_EMISSIVITY,
+                   help="true emissivity of floor, blades, shaft, wall (default %(default)s: "
+                        "assumed blackened)")
+    p.add_argument("--arm-angle", type=float, default=0.0,
+                   help="[deg] evaluate the frames with the arm here (0: its position at t = 0)")
+    p.add_argument("--arm-tolerance", type=float, default=ARM_TOLERANCE_DEG,
+                   help="[deg] how far from --arm-angle a frame's arm may be")
+    p.add_argument("--animation", action="store_true", help="also thermogram.gif of the image frames")
+    p.add_argument("--quiet", action="store_true")
+    p.add_argument("--out", help="default RUN/thermogram")
+    p.set_defaults(func=cmd_thermogram)
     p = sub.add_parser("report", help="all CSVs, figures and summary.txt of one run")
     p.add_argument("run")
     p.set_defaults(func=cmd_report)
@@ -372,7 +476,8 @@ def main(argv=None) -> int:
     a = parser().parse_args(argv)
     try:
         return a.func(a)
-    except (DumpFormatError, TableFormatError, CameraError) as exc:
+    except (DumpFormatError, TableFormatError, CameraError, SceneError, RadiometryError,
+            ThermogramError) as exc:
         print(f"python -m postprocess {a.command}: error: {exc}", file=sys.stderr)
         return 2
 

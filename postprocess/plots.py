@@ -185,3 +185,77 @@ def plot_replay_against_ensemble(panels: dict[str, dict[str, tuple[np.ndarray, n
     fig.legend(list(handles.values()), list(handles), loc="lower center", ncol=2, fontsize=8)
     return save_figure(fig, png, ["panel", "series", "t_s", "d_mean_K", "d_sigma_K"], rows,
                        rect=(0, 0.08, 1, 1))
+
+
+def plot_thermogram(reading: np.ndarray, true: np.ndarray, png: Path, half_width_m: float,
+                    half_height_m: float, points: list[tuple[str, float, float, float]],
+                    title: str, clim: tuple[float, float] | None = None) -> Path:
+    """Fig. 6 style: the camera's radiometric reading and the true surface
+    temperatures side by side [K], floor-level extent [m]; ``points``:
+    (name, x, y, reading) of the measuring points, circled in the reading."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6))
+    extent = (-half_width_m, half_width_m, -half_height_m, half_height_m)
+    clim = clim or (float(np.nanmin(true)), float(np.nanmax(true)))
+    for ax, image, label in ((axes[0], reading, "camera reading"), (axes[1], true, "true surface")):
+        im = ax.imshow(image, cmap="inferno", extent=extent, vmin=clim[0], vmax=clim[1],
+                       interpolation="nearest")
+        ax.set_title(label, fontsize=10)
+        ax.set_xlabel("x [m]")
+        fig.colorbar(im, ax=ax, label="T [K]", fraction=0.046, pad=0.03)
+    axes[0].set_ylabel("y [m]")
+    for name, x, y, value in points:
+        axes[0].plot(x, y, "o", mfc="none", mec="cyan" if np.isfinite(value) else "0.6", ms=6)
+        axes[0].annotate(name, (x, y), color="cyan", fontsize=7, xytext=(3, 3),
+                         textcoords="offset points")
+    fig.suptitle(title, fontsize=10)
+    return save_figure(fig, png, ["point", "x_m", "y_m", "reading_K"], points)
+
+
+def plot_camera_curves(curves: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]],
+                       png: Path) -> Path:
+    """One panel per run: label -> {curve name: (t_min, T_K)}."""
+    fig, axes = plt.subplots(1, len(curves), figsize=(4.6 * len(curves), 4), squeeze=False)
+    rows = []
+    for ax, (panel, series) in zip(axes[0], curves.items()):
+        for name, (t, T) in series.items():
+            ax.plot(t, T, label=name, lw=1.5)
+            rows += [(panel, name, a, b) for a, b in zip(t, T)]
+        ax.set_title(panel, fontsize=10)
+        ax.set_xlabel("t [min]")
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_ylabel("temperature [K]")
+    axes[0, 0].legend(fontsize=7)
+    return save_figure(fig, png, ["run", "curve", "t_min", "T_K"], rows)
+
+
+def plot_camera_parity(pairs: dict[str, tuple[np.ndarray, np.ndarray]], png: Path) -> Path:
+    """Fig. 10 style: the camera-evaluated temperature (x) against the mean
+    over all particles' surfaces (y) at equal times, one marker set per run."""
+    fig, ax = plt.subplots(figsize=(4.8, 4.6))
+    rows = []
+    lo = min(np.nanmin(np.r_[c, a]) for c, a in pairs.values()) - 1
+    hi = max(np.nanmax(np.r_[c, a]) for c, a in pairs.values()) + 1
+    ax.plot([lo, hi], [lo, hi], "k--", lw=1)
+    for label, (cam, all_) in pairs.items():
+        ax.plot(cam, all_, "o", ms=3.5, label=label)
+        rows += [(label, a, b) for a, b in zip(cam, all_)]
+    ax.set_xlim(lo, hi)
+    ax.set_ylim(lo, hi)
+    ax.set_xlabel("camera, mean of P1–P8 [K]")
+    ax.set_ylabel("simulation, mean over all particle surfaces [K]")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return save_figure(fig, png, ["run", "camera_K", "all_particles_K"], rows)
+
+
+def write_animation(images: list[np.ndarray], gif: Path, clim: tuple[float, float],
+                    seconds_per_frame: float = 0.2) -> Path:
+    """The readings as an animated GIF (inferno colours, no axes)."""
+    from PIL import Image
+    cmap = plt.get_cmap("inferno")
+    frames = [Image.fromarray((cmap(np.clip((im - clim[0]) / (clim[1] - clim[0]), 0, 1))[..., :3]
+                               * 255).astype(np.uint8)) for im in images]
+    gif.parent.mkdir(parents=True, exist_ok=True)
+    frames[0].save(gif, save_all=True, append_images=frames[1:],
+                   duration=int(seconds_per_frame * 1000), loop=0)
+    return gif

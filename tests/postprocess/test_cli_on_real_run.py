@@ -99,7 +99,8 @@ def test_energy_topview_parity_report(run):
     proc = cli("report", run)
     assert proc.returncode == 0, proc.stderr
     for f in ("mean_temperature.png", "distributions.png", "rfsa.png", "topview_final.png",
-              "summary.txt", "mean_temperature.csv"):
+              "summary.txt", "mean_temperature.csv", "thermogram/camera_curves.csv",
+              "thermogram/thermogram_t0min.png"):
         assert (run / f).exists(), f
 
 
@@ -161,3 +162,33 @@ def test_measured_csv_with_wrong_columns(run, tmp_path):
     proc = cli("parity", run, bad)
     assert proc.returncode == 2
     assert str(bad) in proc.stderr and "missing column(s) time_s, temperature_K" in proc.stderr
+
+
+def test_thermogram(run):
+    from postprocess.temperatures import surface_temperature
+    out = run / "camera"
+    proc = cli("thermogram", run, "--resolution", "160x128", "--arm-tolerance", "20",
+               "--times", "0", "0.005", "--quiet", "--out", out)
+    assert proc.returncode == 0, proc.stderr
+    r = rows(out / "camera_curves.csv")
+    assert [float(x["t_min"]) for x in r] == pytest.approx([0, 0.0025, 0.005])
+    # the arm turns clockwise, 7.2 degrees per 0.15 s
+    assert [float(x["arm_angle_deg"]) for x in r] == pytest.approx([0, 352.8, 345.6])
+    for x, f in zip(r, sorted((run / "dump").glob("*.txt"), key=lambda f: int(f.name.split(".")[1]))):
+        assert float(x["surface_mean_K"]) == pytest.approx(surface_temperature(read_dump(f)[0]).mean())
+        assert 0.5 < float(x["visible_fraction"]) <= 1.0
+    assert float(r[0]["points_mean_K"]) == pytest.approx(298.15, abs=1e-6)
+    for stem in ("thermogram_t0min", "thermogram_t0.005min"):
+        assert (out / f"{stem}.png").stat().st_size > 0 and (out / f"{stem}.vti").exists()
+        with np.load(out / f"{stem}.npz") as z:
+            assert z["reading_K"].shape == (128, 160)
+            assert set(np.unique(z["kind"])) >= {1, 2}        # particles and floor in view
+    # the default: only frames with the arm where it was at t = 0
+    proc = cli("thermogram", run, "--resolution", "160x128", "--quiet", "--out", out)
+    assert proc.returncode == 0, proc.stderr
+    assert "1 frames (2 with the arm elsewhere)" in proc.stdout
+    assert len(rows(out / "camera_curves.csv")) == 1
+    proc = cli("thermogram", run, "--resolution", "160by128")
+    assert proc.returncode == 2 and "--resolution must be COLUMNSxROWS" in proc.stderr
+    proc = cli("thermogram", run, "--arm-angle", "90", "--quiet")
+    assert proc.returncode == 2 and "no dump with the arm within 5 deg of 90 deg" in proc.stderr

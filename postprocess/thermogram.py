@@ -1,0 +1,237 @@
+"""The paper's infrared evaluation taken in the simulation (section 4.1, Fig. 6).
+
+Every chosen dump is rendered by the synthetic camera (camera.py) and read
+radiometrically (radiometry.py).  The evaluation follows the experiment:
+frames with the arm at the same angle, eight measuring points fixed in the
+arm's frame (conventions §6: P1–P4 15° ahead of the arm in the sense of
+rotation, P5–P8 45° ahead, at 70/120/180/240 mm), each the mean reading over
+a disc of 5 mm radius where it shows a particle (a point on bare floor or a
+blade is skipped in that frame).  Beside it, per frame: the mean reading of
+all particle pixels, the mean surface temperature of all particles (the
+simulation's curve, Fig. 9) and of the particles the camera sees at all.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from postprocess.camera import PARTICLE, SURROUNDINGS, Camera, Scene, Thermogram, render
+from postprocess.radiometry import POM_EMISSIVITY, Radiometer, check_emissivity
+
+#: Measuring points (conventions §6): radii [m], lead ahead of the arm in the
+#: sense of rotation of P1–P4 and P5–P8 [deg], reading disc radius [m].
+POINT_RADII = (0.070, 0.120, 0.180, 0.240)
+POINT_LEADS_DEG = (15.0, 45.0)
+POINT_DISC_RADIUS = 0.005
+#: Emissivity of the floor, blades, shaft and wall: assumed as POM's (surfaces
+#: blackened for the thermography; bare aluminium would be about 0.1).
+METAL_EMISSIVITY = 0.95
+#: Frames count as "the arm at the same position" within this angle [deg].
+ARM_TOLERANCE_DEG = 5.0
+
+
+class ThermogramError(ValueError):
+    """A run or option the camera evaluation cannot use."""
+
+
+@dataclass(frozen=True)
+class MeasuringPoints:
+    """P1..P(n·m) in the arm's frame: every radius at every lead, leads outer."""
+    radii: tuple[float, ...] = POINT_RADII
+    leads_deg: tuple[float, ...] = POINT_LEADS_DEG
+    disc_radius: float = POINT_DISC_RADIUS
+    #: the height at which the points are marked: the top of a resting particle [m]
+    height: float = 0.02
+
+    @property
+    def names(self) -> list[str]:
+        return [f"P{k + 1}" for k in range(len(self.radii) * len(self.leads_deg))]
+
+    def positions(self, arm_angle: float, sense: float) -> np.ndarray:
+        """World (x, y) of every point [m] with the arm at ``arm_angle`` [rad];
+        sense: +1 anticlockwise, −1 clockwise rotation seen from above."""
+        out = []
+        for lead in self.leads_deg:
+            phi = arm_angle + math.copysign(math.radians(lead), sense)
+            out += [(r * math.cos(phi), r * math.sin(phi)) for r in self.radii]
+        return np.array(out)
+
+    def discs(self, camera: Camera, arm_angle: float, sense: float) -> list[np.ndarray]:
+        """Pixel masks of the reading discs (the disc projected at ``height``)."""
+        xy = self.positions(arm_angle, sense)
+        cols, rows = camera.project(xy[:, 0], xy[:, 1], np.full(len(xy), self.height))
+        radius_px = self.disc_radius / ((camera.height - self.height) * camera.pitch)
+        nx, ny = camera.resolution
+        C, R = np.meshgrid(np.arange(nx) + 0.5, np.arange(ny) + 0.5, indexing="xy")
+        return [(C - c) ** 2 + (R - r) ** 2 <= radius_px ** 2 for c, r in zip(cols, rows)]
+
+
+def emissivity_image(kind: np.ndarray, particle_emissivity: float = POM_EMISSIVITY,
+                     metal_emissivity: float = METAL_EMISSIVITY) -> np.ndarray:
+    """True emissivity of the surface in every pixel (the surroundings black)."""
+    check_emissivity("particle emissivity", particle_emissivity)
+    check_emissivity("metal emissivity", metal_emissivity)
+    eps = np.full(kind.shape, metal_emissivity)
+    eps[kind == PARTICLE] = particle_emissivity
+    eps[kind == SURROUNDINGS] = 1.0
+    return eps
+
+
+def read_points(reading: np.ndarray, thermogram: Thermogram, discs: list[np.ndarray]) -> np.ndarray:
+    """The mean reading over each disc's particle pixels [K]; NaN where the
+    disc shows no particle (skipped, as in the experiment)."""
+    on = thermogram.kind == PARTICLE
+    out = np.full(len(discs), np.nan)
+    for k, d in enumerate(discs):
+        sel = d & on
+        if sel.any():
+            out[k] = reading[sel].mean()
+    return out
+
+
+@dataclass
+class CameraFrame:
+    """A frame's evaluation: its thermogram, the radiometric reading [K], the
+    point readings [K] and the particle means [K]."""
+    thermogram: Thermogram
+    reading: np.ndarray
+    points: np.ndarray
+    particle_pixels_mean: float
+    surface_mean: float
+    visible_surface_mean: float
+    visible_fraction: float
+    point_positions: np.ndarray       # (x, y) of the measuring points [m]
+
+
+def evaluate(camera: Camera, scene: Scene, radiometer: Radiometer, points: MeasuringPoints,
+             t_s: float, x, y, z, radius, surface_temperature,
+             metal_emissivity: float = METAL_EMISSIVITY) -> CameraFrame:
+    """Render one frame and evaluate it as the experiment does."""
+    T = np.asarray(surface_temperature, dtype=float)
+    th = render(camera, scene, t_s, x, y, z, radius, T)
+    reading = radiometer.read(th.temperature, emissivity_image(th.kind, POM_EMISSIVITY,
+                                                               metal_emissivity))
+    sense = math.copysign(1.0, scene.rig.angular_velocity)
+    xy = points.positions(th.arm_angle, sense)
+    values = read_points(reading, th, points.discs(camera, th.arm_angle, sense))
+    seen = np.unique(th.particle[th.particle >= 0])
+    on = th.kind == PARTICLE
+    return CameraFrame(th, reading, values,
+                       float(reading[on].mean()) if on.any() else math.nan,
+                       float(T.mean()), float(T[seen].mean()) if seen.size else math.nan,
+                       seen.size / T.size if T.size else math.nan, xy)
+
+
+def arm_offset_deg(arm_angle: float, reference_deg: float) -> float:
+    """Smallest angle between the arm and a reference position [deg]."""
+    d = (math.degrees(arm_angle) - reference_deg + 180.0) % 360.0 - 180.0
+    return abs(d)
+
+
+CURVE_COLUMNS = ["t_min", "arm_angle_deg", "points_mean_K", "points_upstream_K",
+                 "points_ahead_K", "particle_pixels_mean_K", "surface_mean_K",
+                 "visible_surface_mean_K", "visible_fraction"]
+
+
+def curve_row(t_min: float, frame: CameraFrame, points: MeasuringPoints) -> list[float]:
+    """One CSV row of CURVE_COLUMNS + the points' names."""
+    n = len(points.radii)
+    v = frame.points
+
+    def mean(a):
+        return float(np.nanmean(a)) if np.isfinite(a).any() else math.nan
+
+    arm = math.degrees(frame.thermogram.arm_angle) % 360.0
+    return [t_min, arm, mean(v), mean(v[:n]), mean(v[n:]), frame.particle_pixels_mean,
+            frame.surface_mean, frame.visible_surface_mean, frame.visible_fraction, *v]
+
+
+def heating_deviation(t_min: np.ndarray, camera_K: np.ndarray, all_K: np.ndarray,
+                      end_min: float | None = None) -> tuple[float, float, float]:
+    """Largest |camera − all-particle mean| during heating, the time of it
+    [min], and the difference at the last time (or at ``end_min``) [K]
+    (camera − all; signed)."""
+    ok = np.isfinite(camera_K) & np.isfinite(all_K)
+    if not ok.any():
+        raise ThermogramError("no frame with both curves")
+    t, c, a = t_min[ok], camera_K[ok], all_K[ok]
+    k = int(np.argmax(np.abs(c - a)))
+    j = len(t) - 1 if end_min is None else int(np.argmin(np.abs(t - end_min)))
+    return float(c[k] - a[k]), float(t[k]), float(c[j] - a[j])
+
+
+def write_vti(path: Path, frame: CameraFrame, camera: Camera) -> Path:
+    """The frame as a VTK image (ParaView): reading, true temperature, kind."""
+    import pyvista as pv
+    nx, ny = camera.resolution
+    img = pv.ImageData(dimensions=(nx + 1, ny + 1, 1),
+                       spacing=(camera.pitch * camera.height,) * 2 + (1.0,),
+                       origin=(-nx / 2 * camera.pitch * camera.height,
+                               -ny / 2 * camera.pitch * camera.height, 0.0))
+    # image rows run downwards, VTK's y upwards
+    for name, a in (("reading_K", frame.reading), ("temperature_K", frame.thermogram.temperature),
+                    ("kind", frame.thermogram.kind), ("particle", frame.thermogram.particle)):
+        img.cell_data[name] = np.ascontiguousarray(a[::-1]).ravel()
+    img.save(path)
+    return path
+
+
+@dataclass
+class RunEvaluation:
+    """The camera curves of a run (one row per evaluated frame, CURVE_COLUMNS
+    + point names) and the frames kept for images, by time [min]."""
+    header: list[str]
+    rows: list[list[float]]
+    frames: dict[float, CameraFrame]
+    skipped: int              # dumps with the arm elsewhere
+
+
+def evaluate_run(run_dir: str | Path, camera: Camera, radiometer: Radiometer,
+                 points: MeasuringPoints, image_times_min: list[float] = (),
+                 arm_angle_deg: float = 0.0, arm_tolerance_deg: float = ARM_TOLERANCE_DEG,
+                 metal_emissivity: float = METAL_EMISSIVITY, progress=None) -> RunEvaluation:
+    """Every dump of a run with the arm within ``arm_tolerance_deg`` of
+    ``arm_angle_deg`` (the arm's angle from +x, 0 at t = 0), evaluated; the
+    frames nearest ``image_times_min`` kept."""
+    from postprocess.dumps import DumpFormatError, read_dump
+    from postprocess.summary import dump_files, file_step
+    from postprocess.temperatures import surface_temperature
+    run_dir = Path(run_dir)
+    params = json.loads((run_dir / "params.json").read_text())
+    dt = params["conditions"]["time_step_s"]
+    scene = Scene.of_run(run_dir)
+    files = dump_files(run_dir)
+    if not files:
+        raise DumpFormatError(f"{run_dir / 'dump'}: no particle dumps")
+    rows, kept, skipped = [], {}, 0
+    chosen = []
+    for f in files:
+        step = file_step(f)
+        arm = scene.rig.angular_velocity * step * dt
+        if arm_offset_deg(arm, arm_angle_deg) > arm_tolerance_deg:
+            skipped += 1
+            continue
+        chosen.append((step * dt / 60.0, f))
+    if not chosen:
+        raise ThermogramError(
+            f"{run_dir}: no dump with the arm within {arm_tolerance_deg:g} deg of "
+            f"{arm_angle_deg:g} deg (dumps every {params['dump_seconds']:g} s, one revolution "
+            f"{params['conditions']['rotation_period_s']:g} s): give --arm-angle or dump at a "
+            f"multiple of the revolution")
+    times = np.array([t for t, _ in chosen])
+    wanted = {int(np.argmin(np.abs(times - tm))) for tm in image_times_min
+              if tm <= times[-1] + 1e-9}
+    for k, (t_min, f) in enumerate(chosen):
+        fr = read_dump(f)[0]
+        frame = evaluate(camera, scene, radiometer, points, fr.timestep * dt, fr["x"], fr["y"],
+                         fr["z"], fr["radius"], surface_temperature(fr), metal_emissivity)
+        rows.append(curve_row(t_min, frame, points))
+        if k in wanted:
+            kept[round(t_min, 4)] = frame
+        if progress:
+            progress(k + 1, len(chosen), t_min)
+    return RunEvaluation(CURVE_COLUMNS + points.names, rows, kept, skipped)
