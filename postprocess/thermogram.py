@@ -196,7 +196,7 @@ def evaluate_run(run_dir: str | Path, camera: Camera, radiometer: Radiometer,
                  metal_emissivity: float = METAL_EMISSIVITY, progress=None) -> RunEvaluation:
     """Every dump of a run with the arm within ``arm_tolerance_deg`` of
     ``arm_angle_deg`` (the arm's angle from +x, 0 at t = 0), evaluated; the
-    frames nearest ``image_times_min`` kept."""
+    frames nearest ``image_times_min`` kept (the last if the run is shorter)."""
     from postprocess.dumps import DumpFormatError, read_dump
     from postprocess.summary import dump_files, file_step
     from postprocess.temperatures import surface_temperature
@@ -224,7 +224,7 @@ def evaluate_run(run_dir: str | Path, camera: Camera, radiometer: Radiometer,
             f"multiple of the revolution")
     times = np.array([t for t, _ in chosen])
     wanted = {int(np.argmin(np.abs(times - tm))) for tm in image_times_min
-              if tm <= times[-1] + 1e-9}
+              if tm <= times[-1] + 1e-9} or ({len(times) - 1} if len(image_times_min) else set())
     for k, (t_min, f) in enumerate(chosen):
         fr = read_dump(f)[0]
         frame = evaluate(camera, scene, radiometer, points, fr.timestep * dt, fr["x"], fr["y"],

@@ -100,7 +100,7 @@ def test_energy_topview_parity_report(run):
     assert proc.returncode == 0, proc.stderr
     for f in ("mean_temperature.png", "distributions.png", "rfsa.png", "topview_final.png",
               "summary.txt", "mean_temperature.csv", "thermogram/camera_curves.csv",
-              "thermogram/thermogram_t0min.png"):
+              "thermogram/thermogram_t0min.png"):   # the last evaluated frame
         assert (run / f).exists(), f
 
 
