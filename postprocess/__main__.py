@@ -337,6 +337,55 @@ def cmd_thermogram(a) -> int:
     return 0
 
 
+#: The paper's camera-against-simulation differences (section 4.1; conventions §5):
+#: beta [deg] -> (largest during heating, at the end) [K]; None: not stated.
+PAPER_CAMERA_DEVIATION_K = {0: (4.3, 0.5), 45: (6.0, 0.05), 90: (None, 1.2)}
+
+
+def cmd_camera_figures(a) -> int:
+    """The camera curves of several evaluated runs side by side, their
+    parity plot and the table of their largest differences."""
+    import csv as _csv
+    from postprocess.plots import plot_camera_curves, plot_camera_parity, write_csv
+    from postprocess.thermogram import heating_deviation
+    curves, pairs, table = {}, {}, []
+    for run in map(Path, a.runs):
+        path = run / "thermogram" / "camera_curves.csv"
+        if not path.is_file():
+            raise ThermogramError(f"{path}: missing (run python -m postprocess thermogram {run})")
+        with open(path) as fh:
+            rows = list(_csv.DictReader(fh))
+        col = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+        params = json.loads((run / "params.json").read_text())
+        label = f"β = {params['angle_deg']:g}°"
+        if label in curves:
+            label += f" ({run.name})"
+        t = col["t_min"]
+        curves[label] = {"camera, P1–P8": (t, col["points_mean_K"]),
+                         "camera, all particle pixels": (t, col["particle_pixels_mean_K"]),
+                         "all particles' surfaces": (t, col["surface_mean_K"])}
+        pairs[label] = (col["points_mean_K"], col["surface_mean_K"])
+        dev, at, end = heating_deviation(t, col["points_mean_K"], col["surface_mean_K"])
+        pix, pix_at, pix_end = heating_deviation(t, col["particle_pixels_mean_K"],
+                                                 col["surface_mean_K"])
+        paper = PAPER_CAMERA_DEVIATION_K.get(round(params["angle_deg"]), (None, None))
+        table.append([params["angle_deg"], run.name, dev, at, end, pix, pix_end,
+                      "" if paper[0] is None else paper[0], "" if paper[1] is None else paper[1]])
+    out = Path(a.out)
+    plot_camera_curves(curves, out / "camera_curves.png")
+    plot_camera_parity(pairs, out / "camera_parity.png")
+    header = ["angle_deg", "run", "points_minus_all_largest_K", "at_min", "points_minus_all_end_K",
+              "pixels_minus_all_largest_K", "pixels_minus_all_end_K",
+              "paper_largest_during_heating_K", "paper_end_K"]
+    write_csv(out / "camera_deviation.csv", header, table)
+    for r in table:
+        print(f"beta {r[0]:g}: P1-P8 minus all-particle mean {r[2]:+.2f} K at {r[3]:g} min, "
+              f"{r[4]:+.2f} K at the end; all particle pixels {r[5]:+.2f} / {r[6]:+.2f} K "
+              f"(paper: {r[7] or '-'} during heating, {r[8] or '-'} at the end, magnitudes)")
+    print(out / "camera_deviation.csv")
+    return 0
+
+
 def cmd_report(a) -> int:
     """Everything for one run: CSVs, figures, a short summary text."""
     from postprocess.ledger import energy_balance, read_ledger
@@ -466,6 +515,11 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true")
     p.add_argument("--out", help="default RUN/thermogram")
     p.set_defaults(func=cmd_thermogram)
+    p = sub.add_parser("camera-figures", help="camera curves and parity of several runs "
+                                              "(after thermogram) with the paper's differences")
+    p.add_argument("runs", nargs="+")
+    p.add_argument("--out", required=True, help="directory of the figures and camera_deviation.csv")
+    p.set_defaults(func=cmd_camera_figures)
     p = sub.add_parser("report", help="all CSVs, figures and summary.txt of one run")
     p.add_argument("run")
     p.set_defaults(func=cmd_report)
