@@ -73,6 +73,27 @@ def time_variant(base_args, out: Path, params: dict, model: int, ranks: int,
     return float(seconds), int(steps)
 
 
+def time_thermogram(case: Path, repetitions: int) -> float:
+    """Median seconds to render and evaluate one 640 x 512 camera frame of the
+    case's first dump (the settled bed, 606 particles; postprocess thermogram)."""
+    import time
+    from postprocess.camera import Camera, Scene
+    from postprocess.dumps import read_dump
+    from postprocess.radiometry import Radiometer
+    from postprocess.summary import dump_files
+    from postprocess.temperatures import surface_temperature
+    from postprocess.thermogram import MeasuringPoints, evaluate
+    frame = read_dump(dump_files(case)[0])[0]
+    camera, scene, radiometer, points = Camera(), Scene.of_run(case), Radiometer(), MeasuringPoints()
+    times = []
+    for _ in range(max(3, repetitions)):
+        t0 = time.perf_counter()
+        evaluate(camera, scene, radiometer, points, 0.0, frame["x"], frame["y"], frame["z"],
+                 frame["radius"], surface_temperature(frame))
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cases.validation.bench", description=__doc__.splitlines()[0])
     ap.add_argument("--repetitions", type=int, default=3)
@@ -105,6 +126,14 @@ def main(argv: list[str] | None = None) -> int:
         med = statistics.median(per_rep)
         ratio_rows.append([label, f"{med:.4f}", f"{min(per_rep):.4f}", f"{max(per_rep):.4f}"])
         print(f"{label:48s} {med:6.3f} {min(per_rep):7.3f} {max(per_rep):7.3f}")
+    frame_s = time_thermogram(case, a.repetitions)
+    steps_per_s = statistics.median(r[4] for r in rows if r[0] == "heat_shells")
+    revolution_s = params["conditions"]["rotation_period_s"] / params["conditions"]["time_step_s"] \
+        / steps_per_s
+    label = "thermogram frame (640x512) / one revolution (heat_shells)"
+    ratio_rows.append([label, f"{frame_s / revolution_s:.4f}", "", ""])
+    print(f"{label:48s} {frame_s / revolution_s:6.3f}   ({frame_s:.3f} s per frame, "
+          f"{revolution_s:.1f} s per revolution)")
     write_csv(out / "ratios.csv", ["ratio", "median", "min", "max"], ratio_rows)
     print(f"\n{out / 'bench.csv'}\n{out / 'ratios.csv'}")
     return 0
