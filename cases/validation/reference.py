@@ -43,21 +43,14 @@ from cases import casedir
 from cases import parameters as p
 from cases.casedir import REPO, CaseError
 from cases.validation.reference_data import (DATA, DUMP_SECONDS, HISTOGRAM_COLUMNS,
-                                             TEMPERATURE_COLUMNS, merge_csv, name,
+                                             TEMPERATURE_COLUMNS, WINDOW_START_RESTART,
+                                             merge_csv, name, run_dir, state_dir,
                                              temperature_rows)
+from cases.validation import reference_data
 from postprocess.contact_stats import read_contact_stats, revolution_means
 
-ROOT = REPO / "results" / "reference"
 #: Restart interval [s]: a run stopped by the end of a session loses at most this.
 RESTART_SECONDS = 60.0
-
-
-def run_dir(angle: float, member: int) -> Path:
-    return ROOT / name(angle, member)
-
-
-def state_dir(angle: float, member: int) -> Path:
-    return DATA / "state" / name(angle, member)
 
 
 def case_args(angle: float, member: int, minutes: float, dump_seconds: float = DUMP_SECONDS,
@@ -106,6 +99,14 @@ def checkpoint(angle: float, member: int) -> None:
     with open(restart, "rb") as src, gzip.GzipFile(tmp, "wb", compresslevel=9, mtime=0) as dst:
         shutil.copyfileobj(src, dst)
     tmp.replace(state / "restart.gz")
+    start = casedir.steps_of(reference_data.WINDOW_START_MINUTES * 60)
+    first = out / "restart" / f"hearth.{start}.restart"
+    if first.exists() and not (state / WINDOW_START_RESTART).exists():   # the replays start here
+        with open(first, "rb") as src, gzip.GzipFile(tmp, "wb", compresslevel=9, mtime=0) as dst:
+            shutil.copyfileobj(src, dst)
+        tmp.replace(state / WINDOW_START_RESTART)
+        (state / WINDOW_START_RESTART).with_suffix(".json").write_text(
+            json.dumps({"step": start}) + "\n")
     (state / "restart.json").write_text(json.dumps({"step": casedir.file_step(restart)}) + "\n")
     shutil.copy(out / casedir.PARAMS, state / "params.json")
 
@@ -115,15 +116,15 @@ def collect(angle: float, member: int) -> None:
     DATA.mkdir(parents=True, exist_ok=True)
     stats, hist = temperature_rows(out)
     base = DATA / name(angle, member)
-    merge_csv(base.with_suffix(".temperatures.csv"), TEMPERATURE_COLUMNS, stats)
-    merge_csv(base.with_suffix(".histogram.csv"), HISTOGRAM_COLUMNS, hist)
+    merge_csv(base.with_name(base.name + ".temperatures.csv"), TEMPERATURE_COLUMNS, stats)
+    merge_csv(base.with_name(base.name + ".histogram.csv"), HISTOGRAM_COLUMNS, hist)
     if (out / "contact_stats.txt").exists():
         params = casedir.read_params(out)
         means = revolution_means(read_contact_stats(out / "contact_stats.txt"),
                                  casedir.steps_per_revolution(params))
-        merge_csv(base.with_suffix(".contacts.csv"),
-                   ["revolution", "wall_conductance_W_per_K", "pair_conductance_W_per_K",
-                    "wall_contacts", "pair_contacts"],
+        merge_csv(base.with_name(base.name + ".contacts.csv"),
+                  ["revolution", "wall_conductance_W_per_K", "pair_conductance_W_per_K",
+                   "wall_contacts", "pair_contacts"],
                    [[m.revolution, m.wall_conductance_W_per_K, m.pair_conductance_W_per_K,
                      m.wall_contacts, m.pair_contacts] for m in means])
     checkpoint(angle, member)
@@ -168,11 +169,10 @@ def cmd_status(a) -> int:
 def cmd_replays(a) -> int:
     """Replays of one reference from its own mechanics, committed (reference_replays)."""
     from cases.validation import reference_replays as rr
-    from cases.validation.naming import run_dir as variant_dir
-    base = rr.make(a.angle, a.member, a.minutes)
-    n, diff = rr.shared_rows(a.angle, a.member, variant_dir(base, a.angle, "replay"))
-    print(f"[{name(a.angle, a.member)}] replayed case against its reference before the window's "
-          f"end: {n} output times, largest difference {diff:.3g} K", flush=True)
+    for w, n, diff in rr.make(a.angle, a.member, a.minutes):
+        print(f"[{name(a.angle, a.member)}] window of {w} revolutions recorded from the "
+              f"reference's restart at {reference_data.WINDOW_START_MINUTES:g} min: {n} dumps "
+              f"shared with the reference, largest difference {diff:.3g} K", flush=True)
     print(f"[{name(a.angle, a.member)}] committed: {', '.join(rr.collect(a.angle, a.member))}")
     return 0
 

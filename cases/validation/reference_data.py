@@ -20,8 +20,15 @@ from postprocess.summary import dump_files
 from postprocess.temperatures import surface_temperature
 
 DATA = REPO / "cases" / "validation" / "reference"
+#: Where the references run (not committed).
+ROOT = REPO / "results" / "reference"
 #: Output interval of the references [s]: the issue asks for 0.5 min or finer.
 DUMP_SECONDS = 30.0
+#: The replays' windows start at the reference's first restart [min] (after
+#: 8 revolutions, past the contact statistics' steady state at revolution
+#: 2-5); that restart is kept in the committed state as WINDOW_START_RESTART.
+WINDOW_START_MINUTES = 1.0
+WINDOW_START_RESTART = "window_start.restart.gz"
 #: Histogram bins of the surface temperature [K]: 0.1 K keeps the binning's
 #: share of a Wasserstein distance below 0.05 K (it compares bin centres).
 BIN_WIDTH, BIN_LOW, BIN_HIGH = 0.1, 298.0, 344.0
@@ -40,6 +47,15 @@ TEMPERATURE_COLUMNS = ["t_min", "step", "mean_K", "sigma_K", "min_K", "max_K",
 
 def name(angle: float, member: int) -> str:
     return f"beta{angle:g}_member{member}"
+
+
+def run_dir(angle: float, member: int) -> Path:
+    return ROOT / name(angle, member)
+
+
+def state_dir(angle: float, member: int) -> Path:
+    """The committed state of a reference: what resuming and replaying need."""
+    return DATA / "state" / name(angle, member)
 
 
 def merge_csv(path: Path, header: list[str], rows: list[list], key: int = 0) -> None:

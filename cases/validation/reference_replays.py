@@ -1,99 +1,155 @@
 """Replays from each coupled reference's own mechanics (issue 16).
 
-A reference (reference.py) is the default loss-mode deck from t = 0 with
-placement seed K + 1.  The mechanics do not depend on the temperatures, so
-the replayed case ``python -m cases.run ... --seed K+1 --replay`` is that
-same run up to the end of its recorded window (checked: shared_rows), and
-replays from there.  For every assignment (cases/replay.py) and windows of
-2, 4 and 8 revolutions (replay_runs.extend), its statistics are committed
-as ``cases/validation/reference/replay/beta<A>_member<K>_<assignment>_w<W>``
-(.temperatures.csv, .histogram.csv), the same columns as the references.
+The recorded window is cut from the reference's trajectory itself: the
+reference's restart at WINDOW_START_MINUTES (kept compressed in its
+committed state) is continued by the same deck for W revolutions with fix
+heat/shells recording (keyword ``record``), W in WINDOW_REVOLUTIONS, each in
+one LIGGGHTS run as the reference ran it, so the recorded mechanics and the
+state at the window's end are the reference's (checked: the recording run's
+dumps equal the reference's committed rows, `own_mechanics`).  Every
+assignment of cases/replay.py then replays that window from its end to the
+reference's last time.  The statistics are committed as
+``cases/validation/reference/replay/beta<A>_member<K>_<assignment>_w<W>``
+(.temperatures.csv, .histogram.csv), the columns of the references.
 """
 from __future__ import annotations
 
-import argparse
+import gzip
+import json
 import shutil
+import subprocess
 from pathlib import Path
 
 import numpy as np
 
-from cases.casedir import REPO, read_params
-from cases.replay import ASSIGNMENTS
+from cases import casedir
 from cases import parameters as p
+from cases.casedir import REPO, CaseError, read_params, steps_of, steps_per_revolution, write_params
+from cases.replay import ASSIGNMENTS, assignment_options, replay_command
 from cases.validation import reference_data as ref
-from cases.validation.naming import is_extension, run_dir
-from cases.validation.replay_runs import _cases_run, extend, other_replay
-from cases.validation.replay_tables import _label
 
 ROOT = REPO / "results" / "reference_replay"
-#: Windows longer than the default 2 revolutions, made by `extend`: (name, extra revolutions).
-LONGER_WINDOWS = (("longer", 2), ("longer8", 6))
+#: Window lengths replayed [revolutions].
+WINDOW_REVOLUTIONS = (2, 4, 8)
+WINDOW_PREFIX = "replay/window"
 
 
-def base_dir(member: int) -> Path:
-    return ROOT / f"member{member}"
+def base_dir(angle: float, member: int) -> Path:
+    return ROOT / ref.name(angle, member)
 
 
 def replay_data(angle: float, member: int, variant: str) -> Path:
     return ref.DATA / "replay" / f"{ref.name(angle, member)}_{variant}"
 
 
-def make(angle: float, member: int, minutes: float) -> Path:
-    """The replayed case of a reference, its other assignments and longer windows."""
-    base = base_dir(member)
-    replayed = run_dir(base, angle, "replay")
-    if replayed.exists():
-        shutil.rmtree(replayed)
-    _cases_run("--angle", f"{angle:g}", "--mode", "loss", "--minutes", f"{minutes:g}",
-               "--seed", str(member + 1), "--dump-seconds", f"{ref.DUMP_SECONDS:g}",
-               "--vtk-seconds", "600", "--restart-seconds", "60", "--quiet",
-               "--replay", "--out", str(replayed))
-    for assignment in ASSIGNMENTS:
-        if assignment != read_params(replayed)["replay"]["assignment"]:
-            other_replay(replayed, assignment, minutes, ref.DUMP_SECONDS)
-    for name, revolutions in LONGER_WINDOWS:
-        extend(argparse.Namespace(out=str(base), angle=angle, revolutions=revolutions, name=name))
-    return base
-
-
-def variants(base: Path, angle: float) -> dict[str, Path]:
-    """The replay folders of one angle by variant name <assignment>_w<W>."""
-    out = {}
-    prefix = f"beta{angle:g}_"
-    for run in sorted(base.glob(prefix + "*")):
-        if is_extension(run) or not (run / "dump").is_dir():
-            continue
-        params = read_params(run)
-        label = run.name[len(prefix):]
-        assignment = params["replay"]["assignment"] if label == "replay" else _label(label)
-        out[f"{assignment}_w{params['replay']['window_revolutions']}"] = run
+def window_start_restart(angle: float, member: int, into: Path) -> Path:
+    """The reference's restart at the window start: in its run directory, or
+    unpacked from its committed state into ``into``."""
+    step = steps_of(ref.WINDOW_START_MINUTES * 60)
+    local = ref.run_dir(angle, member) / "restart" / f"hearth.{step}.restart"
+    if local.exists():
+        return local
+    packed = ref.state_dir(angle, member) / ref.WINDOW_START_RESTART
+    packed_step = (json.loads(packed.with_suffix(".json").read_text())["step"]
+                   if packed.with_suffix(".json").exists() else None)
+    if packed_step != step:
+        raise CaseError(f"{ref.name(angle, member)}: no restart at {ref.WINDOW_START_MINUTES:g} min "
+                        f"({local} or {packed}); run the reference that far first")
+    into.mkdir(parents=True, exist_ok=True)
+    out = into / local.name
+    with gzip.open(packed, "rb") as src, open(out, "wb") as dst:
+        shutil.copyfileobj(src, dst)
     return out
 
 
-def shared_rows(angle: float, member: int, replayed: Path) -> tuple[int, float]:
-    """Output times up to the window's end, shared by the replayed case and
-    its reference, and the largest difference of any statistic there [K]
-    (0 when both are the same run, as they should be)."""
-    end_min = read_params(replayed)["replay"]["window"][1] * p.TIME_STEP / 60
-    mine = {round(r[0], 6): r for r in ref.temperature_rows(replayed)[0] if r[0] <= end_min + 1e-9}
+def record_window(angle: float, member: int, revolutions: int) -> Path:
+    """The reference continued from the window start for ``revolutions``,
+    recorded: betaA_memberK/window<W> with replay/window.{contacts,start.state,end.state}."""
+    src = ref.run_dir(angle, member)
+    if not (src / casedir.PARAMS).exists():     # a new machine: `run` rebuilds it from the state
+        raise CaseError(f"{src}: missing; `python -m cases.validation.reference run --angle "
+                        f"{angle:g} --member {member}` restores it from the committed state")
+    params = read_params(src)
+    out = base_dir(angle, member) / f"window{revolutions}"
+    if out.exists():
+        shutil.rmtree(out)
+    for sub in ("dump", "vtk", "replay", "restart"):
+        (out / sub).mkdir(parents=True)
+    shutil.copytree(src / "geometry", out / "geometry")
+    for f in ("bed.in", "materials.in"):
+        shutil.copy(src / f, out / f)
+    start = steps_of(ref.WINDOW_START_MINUTES * 60)
+    end = start + revolutions * steps_per_revolution(params)
+    restart = window_start_restart(angle, member, out / "restart")
+    prefix = (out / WINDOW_PREFIX).resolve()
+    seg = dict(params, minutes=end * p.TIME_STEP / 60, resumed_from=str(restart.resolve()),
+               heat_keywords=f"record {prefix} {start} {end} record_positions {params['every']}")
+    info = {"window": [start, end], "window_revolutions": revolutions, "recorded_from": str(src),
+            "assignment": None}
+    write_params(out, dict(params, case=out.name, replay=info))
+    rc = casedir.run_liggghts(casedir.deck_command(out.resolve(), seg), out.resolve(),
+                              seg["minutes"], True)
+    if rc != 0 or casedir.heating_end(out / "screen.txt") != (end, end):
+        raise CaseError(f"{out}: the recording failed; see {out / 'log.liggghts'}")
+    return out
+
+
+def own_mechanics(angle: float, member: int, recording: Path) -> tuple[int, float]:
+    """Dumps of the recording run after the window start that the reference
+    also has, and the largest difference of any statistic there [K]: 0 when
+    the recording is the reference's own trajectory."""
+    start = steps_of(ref.WINDOW_START_MINUTES * 60)
+    mine = {r[1]: r for r in ref.temperature_rows(recording)[0] if r[1] > start}
     path = ref.DATA / f"{ref.name(angle, member)}.temperatures.csv"
-    theirs = {}
-    if path.exists():
-        rows = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-        theirs = {round(r[0], 6): r for r in rows}
+    rows = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2) if path.exists() else np.empty((0, 11))
+    theirs = {int(r[1]): r for r in rows}
     common = sorted(set(mine) & set(theirs))
-    diff = max((float(np.max(np.abs(np.array(mine[t][2:], float) - theirs[t][2:])))
-                for t in common), default=float("nan"))
+    # as committed: 6 decimals
+    diff = max((float(np.max(np.abs(np.array([float(f"{v:.6f}") for v in mine[s][2:]])
+                                    - theirs[s][2:]))) for s in common), default=float("nan"))
     return len(common), diff
 
 
+def replay_window(recording: Path, assignment: str, until_step: int) -> Path:
+    """The recorded window replayed cyclically from its end with one assignment."""
+    params = read_params(recording)
+    out = recording.with_name(f"{recording.name}_{assignment}")
+    if out.exists():
+        shutil.rmtree(out)
+    (out / "dump").mkdir(parents=True)
+    window = recording / WINDOW_PREFIX
+    subprocess.run(replay_command([window.with_suffix(".contacts")], window.with_suffix(".end.state"),
+                                  until_step, out, dump_every=steps_of(params["dump_seconds"]),
+                                  ledger=out / "ledger.replay.txt",
+                                  options=assignment_options(assignment, window)),
+                   check=True, stdout=subprocess.DEVNULL)
+    write_params(out, dict(params, case=out.name,
+                           replay=dict(params["replay"], assignment=assignment)))
+    return out
+
+
+def make(angle: float, member: int, minutes: float) -> list[tuple[int, int, float]]:
+    """Every window length recorded from the reference and replayed with
+    every assignment to ``minutes``; returns (W, shared dumps, largest
+    difference [K]) of each recording against the reference."""
+    checks = []
+    for w in WINDOW_REVOLUTIONS:
+        rec = record_window(angle, member, w)
+        checks.append((w, *own_mechanics(angle, member, rec)))
+        for assignment in ASSIGNMENTS:
+            replay_window(rec, assignment, steps_of(minutes * 60))
+    return checks
+
+
 def collect(angle: float, member: int) -> list[str]:
-    """Commit the statistics of every replay of one reference."""
+    """Commit the statistics of every replay of one reference (from its window's end)."""
     (ref.DATA / "replay").mkdir(parents=True, exist_ok=True)
     names = []
-    for variant, run in variants(base_dir(member), angle).items():
-        end = read_params(run)["replay"]["window"][1]     # before it: the reference itself
+    for run in sorted(base_dir(angle, member).glob("window*_*")):
+        info = read_params(run)["replay"]
+        variant = f"{info['assignment']}_w{info['window_revolutions']}"
         stats, hist = ref.temperature_rows(run)
+        end = info["window"][1]
         stats, hist = [r for r in stats if r[1] >= end], [r for r in hist if r[1] >= end]
         base = replay_data(angle, member, variant)
         ref.merge_csv(base.with_name(base.name + ".temperatures.csv"), ref.TEMPERATURE_COLUMNS, stats)

@@ -4,8 +4,6 @@ from __future__ import annotations
 import csv
 import shutil
 
-import pytest
-
 from cases.validation import reference
 
 TINY = ["--angle", "45", "--member", "0", "--segment-minutes", "0.002",
@@ -15,15 +13,6 @@ TINY = ["--angle", "45", "--member", "0", "--segment-minutes", "0.002",
 def rows(path):
     with open(path) as f:
         return list(csv.reader(f))
-
-
-@pytest.fixture
-def places(tmp_path, monkeypatch):
-    def use(label):
-        monkeypatch.setattr(reference, "ROOT", tmp_path / label / "results")
-        monkeypatch.setattr(reference, "DATA", tmp_path / label / "data")
-        return tmp_path / label
-    return use
 
 
 def test_reference_resumes_from_committed_state(places):
