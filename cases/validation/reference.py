@@ -125,8 +125,8 @@ def collect(angle: float, member: int) -> None:
         merge_csv(base.with_name(base.name + ".contacts.csv"),
                   ["revolution", "wall_conductance_W_per_K", "pair_conductance_W_per_K",
                    "wall_contacts", "pair_contacts"],
-                   [[m.revolution, m.wall_conductance_W_per_K, m.pair_conductance_W_per_K,
-                     m.wall_contacts, m.pair_contacts] for m in means])
+                  [[m.revolution, m.wall_conductance_W_per_K, m.pair_conductance_W_per_K,
+                    m.wall_contacts, m.pair_contacts] for m in means])
     checkpoint(angle, member)
 
 
