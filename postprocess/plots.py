@@ -259,3 +259,28 @@ def write_animation(images: list[np.ndarray], gif: Path, clim: tuple[float, floa
     frames[0].save(gif, save_all=True, append_images=frames[1:],
                    duration=int(seconds_per_frame * 1000), loop=0)
     return gif
+
+
+def plot_distribution_grid(panels: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]],
+                           png: Path, columns: int, reference_prefix: str = "coupled") -> Path:
+    """Fig. 12 style on a grid: panel title -> {label: (bin centres [K],
+    density [1/K])}; labels starting with ``reference_prefix`` drawn black."""
+    rows_n = max(1, -(-len(panels) // columns))
+    fig, axes = plt.subplots(rows_n, columns, figsize=(3.6 * columns, 2.9 * rows_n),
+                             squeeze=False)
+    rows = []
+    for ax in axes.ravel()[len(panels):]:
+        ax.set_visible(False)
+    for ax, (title, series) in zip(axes.ravel(), panels.items()):
+        for k, (label, (c, d)) in enumerate(series.items()):
+            ref = label.startswith(reference_prefix)
+            ax.step(c, d, where="mid", label=label, color="k" if ref else f"C{k}",
+                    lw=2.0 if ref else 1.2)
+            rows += [(title, label, a, b) for a, b in zip(c, d)]
+        ax.set_title(title, fontsize=9)
+        ax.set_xlabel("surface temperature [K]", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.legend(fontsize=6)
+    for ax in axes[:, 0]:
+        ax.set_ylabel("density [1/K]", fontsize=8)
+    return save_figure(fig, png, ["panel", "series", "T_bin_centre_K", "density_per_K"], rows)

@@ -200,6 +200,60 @@ def cmd_table(a) -> int:
     return 0
 
 
+def cmd_figure(a) -> int:
+    """Fig. 12 style: per angle and time the study's distribution (its default
+    replay), the pooled coupled references where they reach that time and
+    the committed replays of --variants; the paper's sigma in the titles."""
+    from cases.validation.reference_tables import density, find_runs, read_series
+    from postprocess.plots import plot_distribution_grid
+    from postprocess.summary import dump_files
+    from postprocess.dumps import read_dump
+    from postprocess.temperatures import frequency_distribution, surface_temperature
+    from postprocess.heat_loss import read_table
+    paper = read_table(REPO / "postprocess" / "data" / "paper_sigma.csv",
+                       ["time_min", "sigma_0_K", "sigma_45_K", "sigma_90_K"])
+    refs, replays = find_runs(DATA)
+    panels = {}
+    for angle in a.angles:
+        key = f"{angle:g}"
+        references = [read_series(b) for b in refs.get(key, [])]
+        study = Path(a.study) / f"beta{key}_loss" if a.study else None
+        for t in a.times:
+            series, sig = {}, []
+            have = [r for r in references if np.any(np.abs(r.t_min - t) < 1e-6)]
+            if len(have) >= 1:
+                c, d = density(have, t)
+                sd = float(np.mean([r.stats["sigma_K"][np.abs(r.t_min - t) < 1e-6][0] for r in have]))
+                series[f"coupled, {len(have)} realisations"] = (c, d)
+                sig.append(f"coupled {sd:.2f}")
+            for variant in a.variants:
+                reps = [read_series(b) for b in replays.get((key, variant), [])]
+                reps = [r for r in reps if np.any(np.abs(r.t_min - t) < 1e-6)]
+                if reps:
+                    series[f"replay {variant}, {len(reps)}"] = density(reps, t)
+            if study is not None and study.is_dir():
+                frames = {round(read_dump(f)[0].timestep * p.TIME_STEP / 60, 6): f
+                          for f in dump_files(study)}
+                if round(t, 6) in frames:
+                    T = surface_temperature(read_dump(frames[round(t, 6)])[0])
+                    series["make study"] = frequency_distribution(T, 0.5)
+                    sig.append(f"study {T.std():.2f}")
+            if not series:
+                continue
+            col = f"sigma_{key}_K"
+            row = np.flatnonzero(np.abs(paper["time_min"] - t) < 1e-9)
+            if col in paper and row.size:
+                sig.append(f"paper {paper[col][row[0]]:.1f}")
+            panels[f"β = {key}°, t = {t:g} min; σ [K]: {', '.join(sig)}"] = series
+    if not panels:
+        print("no reference or study output at the times asked", file=sys.stderr)
+        return 1
+    out = Path(a.out)
+    plot_distribution_grid(panels, out, columns=len(a.times))
+    print(out)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cases.validation.reference",
                                  description=__doc__.splitlines()[0])
@@ -227,6 +281,13 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--until", type=float, help="compare up to this time [min] (default: the "
                                                "last time all runs of an angle reached)")
     t.set_defaults(func=cmd_table)
+    g = sub.add_parser("figure", help="distributions: the study, the references, the replays")
+    g.add_argument("--study", help="directory of make study's cases (betaA_loss)")
+    g.add_argument("--angles", type=float, nargs="+", default=[0.0, 45.0, 90.0])
+    g.add_argument("--times", type=float, nargs="+", default=[10.0, 15.0, 30.0, 100.0])
+    g.add_argument("--variants", nargs="*", default=[], help="committed replays, e.g. spread_w4")
+    g.add_argument("--out", default=str(REPO / "results" / "reference_distributions.png"))
+    g.set_defaults(func=cmd_figure)
     a = ap.parse_args(argv)
     try:
         return a.func(a)

@@ -233,3 +233,25 @@ def summarise(data: Path, until_min: float | None = None) -> list[dict]:
         row["passes"] = all(c.passes() for c in comps[:-1])
         rows.append(row)
     return rows
+
+
+def density(series: list[Series], t_min: float, bin_width: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
+    """Probability density [1/K] of the pooled histograms at one output time,
+    on bins of ``bin_width`` (a multiple of the committed bins): (centres, density)."""
+    width = series[0].bin_width_K
+    factor = int(round(bin_width / width))
+    if factor < 1 or abs(factor * width - bin_width) > 1e-9:
+        raise CaseError(f"bin width must be a multiple of {width:g} K, got {bin_width:g}")
+    counts = sum(s.counts[_index(s.t_min, t_min, s.name)] for s in series)
+    n = counts.size // factor * factor
+    coarse = counts[:n].reshape(-1, factor).sum(axis=1)
+    low = series[0].bin_low_K[:n:factor]
+    used = np.flatnonzero(coarse)
+    keep = slice(max(used[0] - 1, 0), used[-1] + 2)       # the occupied range and one bin each side
+    return (low + bin_width / 2)[keep], (coarse / (coarse.sum() * bin_width))[keep]
+
+
+def peak_count(series: list[Series], t_min: float, bin_width: float = 0.5) -> int:
+    """Peaks of the pooled density (postprocess.temperatures.count_peaks): 2 is bimodal."""
+    from postprocess.temperatures import count_peaks
+    return count_peaks(density(series, t_min, bin_width)[1])

@@ -121,3 +121,18 @@ def test_changed_columns_are_refused(tmp_path):
     path.write_text("t_min,step,298.00,298.25\n0.0,0,606,0\n")
     with pytest.raises(CaseError, match="x.histogram.csv: columns .* would be lost"):
         ref.merge_csv(path, ref.HISTOGRAM_COLUMNS, [])
+
+
+def test_density_of_pooled_histograms():
+    # 10 particles at bin 3 (300.3-300.4 K) in one run, 10 at bin 4 in the other
+    a = series("beta45_member0", [1.0], [300.0], [0.1], [3])
+    b = series("beta45_member1", [1.0], [300.0], [0.1], [4])
+    c, d = rt.density([a, b], 1.0, bin_width=0.5)
+    # 0.5 K bins from 300.0: both in the first (300.0-300.5 K), one empty bin after
+    assert c == pytest.approx([300.25, 300.75])
+    assert d == pytest.approx([2.0, 0.0])          # all mass in one 0.5 K bin: 1 / 0.5 K
+    assert rt.peak_count([a, b], 1.0) == 1
+    far = series("beta45_member1", [1.0], [300.0], [0.1], [40])
+    assert rt.peak_count([a, far], 1.0) == 2         # 300.3 and 304.0 K: bimodal
+    with pytest.raises(CaseError, match="multiple of 0.1 K"):
+        rt.density([a], 1.0, bin_width=0.25)
