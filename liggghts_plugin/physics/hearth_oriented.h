@@ -1,0 +1,204 @@
+// Orientation-resolved particles (issue 18): each particle's shells split
+// into the equal-area cells of hearth_sphere_cells.h, fixed in the body
+// frame, turned with the particle by a quaternion integrated from its
+// angular velocity.  Conduction radially (within a cell's column) and
+// tangentially (between neighbouring cells of a shell); contact heat enters
+// the surface cell under the contact point.  Stateless functions on plain
+// arrays, shared by fix heat/shells and hearth-replay.
+//
+// Discretisation: shell k (equal thickness dr = R/n_r, mid radius m_k) of
+// cell c holds C_k / n_c (C_k the shell's heat capacity, as in the radial
+// model); between shells k and k+1 of one cell G_k / n_c (the radial model's
+// spherical-shell conductance, shared equally); between neighbouring cells
+// a, b of shell k, a two-point flux through the face of area
+// dr m_k e_ab at the centroid distance m_k d_ab: lambda dr e_ab / d_ab.
+// With all cells of a shell equal this is the radial model exactly.
+//
+// Time stepping: explicit (forward Euler) in sub-steps no longer than
+// kStabilityMargin times the stability limit min_i C_i / sum_j G_ij
+// (Gershgorin bound of the conduction matrix, boundary conductances
+// included), so a thermal step of the sub-cycled deck is split only where
+// needed (e.g. lambda x 1000).  Pair fluxes are antisymmetric: the heat
+// inside a particle is conserved to round-off, and each sub-step books what
+// enters through the boundary.
+#ifndef HEARTH_ORIENTED_H
+#define HEARTH_ORIENTED_H
+
+#include <cmath>
+#include <vector>
+
+#include "hearth_heat_kernels.h"
+#include "hearth_sphere_cells.h"
+
+namespace hearth {
+
+// Largest sub-step as a share of the explicit stability limit.
+const double kStabilityMargin = 0.5;
+
+// ------------------------------------------------------------- quaternions
+// q = (w, x, y, z), unit; it turns body-frame vectors into the space frame:
+// v_space = q v_body q*.
+
+inline void quat_multiply(const double *a, const double *b, double *out) {
+  const double w = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
+  const double x = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
+  const double y = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
+  const double z = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
+  out[0] = w;
+  out[1] = x;
+  out[2] = y;
+  out[3] = z;
+}
+
+// Turn q by the space-frame angular velocity omega [rad/s] over dt [s]:
+// q <- exp(dt omega / 2) q, the exact rotation for constant omega; renormalised.
+inline void quat_advance(double *q, const double *omega, double dt) {
+  const double wx = omega[0], wy = omega[1], wz = omega[2];
+  const double rate = std::sqrt(wx * wx + wy * wy + wz * wz);
+  if (rate * dt == 0.0) return;
+  const double half = 0.5 * rate * dt, s = std::sin(half) / rate;
+  const double r[4] = {std::cos(half), s * wx, s * wy, s * wz};
+  double out[4];
+  quat_multiply(r, q, out);
+  const double n = std::sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2] + out[3] * out[3]);
+  for (int k = 0; k < 4; k++) q[k] = out[k] / n;
+}
+
+// The body-frame components of the space-frame vector v: q* v q.
+inline void space_to_body(const double *q, const double *v, double *out) {
+  const double w = q[0], x = -q[1], y = -q[2], z = -q[3];     // q*
+  // t = 2 (u x v), out = v + w t + u x t, u = vector part of q*
+  const double tx = 2 * (y * v[2] - z * v[1]), ty = 2 * (z * v[0] - x * v[2]),
+               tz = 2 * (x * v[1] - y * v[0]);
+  out[0] = v[0] + w * tx + (y * tz - z * ty);
+  out[1] = v[1] + w * ty + (z * tx - x * tz);
+  out[2] = v[2] + w * tz + (x * ty - y * tx);
+}
+
+// The same the other way: q v q*.
+inline void body_to_space(const double *q, const double *v, double *out) {
+  const double conj[4] = {q[0], -q[1], -q[2], -q[3]};
+  space_to_body(conj, v, out);
+}
+
+// ------------------------------------------------------ cell conduction
+
+// The conduction network of one particle: n_r shells x n_c cells, index
+// k * n_c + c (k = 0 core .. n_r - 1 surface).
+struct OrientedProperties {
+  int n_r, n_c;
+  std::vector<double> C;        // per shell: the heat capacity of one cell [J/K]
+  std::vector<double> G_r;      // per shell k < n_r - 1: one cell's radial conductance to k+1 [W/K]
+  std::vector<double> G_t;      // per shell: lambda dr [W/K], times e/d of each face
+  double limit_internal;        // min over cells of C / sum of internal G [s]
+};
+
+inline void oriented_properties(const SphereCells &cells, int n_r, double radius, double mass,
+                                double cp, double lambda, OrientedProperties &p) {
+  const int n_c = cells.size();
+  p.n_r = n_r;
+  p.n_c = n_c;
+  p.C.assign(n_r, 0.0);
+  p.G_r.assign(n_r > 1 ? n_r - 1 : 1, 0.0);
+  p.G_t.assign(n_r, 0.0);
+  const double dr = radius / n_r;
+  for (int k = 0; k < n_r; k++) {
+    p.C[k] = mass * cp * shell_volume_fraction(k, n_r) / n_c;
+    p.G_t[k] = lambda * dr;
+  }
+  for (int k = 0; k < n_r - 1; k++) p.G_r[k] = shell_conductance(k, n_r, radius, lambda) / n_c;
+  double limit = 1e300;
+  for (int k = 0; k < n_r; k++) {
+    for (int c = 0; c < n_c; c++) {
+      double g = 0.0;
+      if (k > 0) g += p.G_r[k - 1];
+      if (k < n_r - 1) g += p.G_r[k];
+      const std::vector<CellFace> &f = cells.faces(c);
+      for (size_t j = 0; j < f.size(); j++) g += p.G_t[k] * f[j].edge / f[j].distance;
+      if (g > 0.0) limit = std::fmin(limit, p.C[k] / g);
+    }
+  }
+  p.limit_internal = limit;
+}
+
+// Heat sources of the surface cells for one thermal step: per surface cell
+// an implicit-form conductance g[c] [W/K] to a source temperature sum
+// s[c] = sum g_j T_j [W] (walls, loss), and an explicit flow q[c] [W]
+// (particle-particle, fixed over the step).
+struct SurfaceSources {
+  std::vector<double> g, s, q;
+  void reset(int n_c) {
+    g.assign(n_c, 0.0);
+    s.assign(n_c, 0.0);
+    q.assign(n_c, 0.0);
+  }
+};
+
+// Sub-steps a step of dt [s] needs (explicit stability with kStabilityMargin).
+inline int oriented_substeps(const OrientedProperties &p, const SurfaceSources &src, double dt) {
+  double limit = p.limit_internal;
+  const double C = p.C[p.n_r - 1];
+  for (int c = 0; c < p.n_c; c++) {
+    if (src.g[c] > 0.0) {
+      // the surface cell's internal conductance is at most C / limit_internal
+      limit = std::fmin(limit, C / (C / p.limit_internal + src.g[c]));
+    }
+  }
+  const int n = static_cast<int>(std::ceil(dt / (kStabilityMargin * limit)));
+  return n < 1 ? 1 : n;
+}
+
+// One thermal step of dt [s] of the temperatures T[n_r * n_c] [K]; returns
+// the heat that entered through the sources [J], split into the implicit-form
+// part (walls and loss, heat_g) and the explicit part (heat_q).  work: n_r * n_c doubles.
+inline void oriented_step(const SphereCells &cells, const OrientedProperties &p,
+                          const SurfaceSources &src, double dt, double *T, double *work,
+                          double &heat_g, double &heat_q) {
+  const int n_r = p.n_r, n_c = p.n_c, surface = (n_r - 1) * n_c;
+  const int nsub = oriented_substeps(p, src, dt);
+  const double h = dt / nsub;
+  heat_g = heat_q = 0.0;
+  double *dQ = work;
+  for (int s = 0; s < nsub; s++) {
+    for (int i = 0; i < n_r * n_c; i++) dQ[i] = 0.0;
+    for (int k = 0; k < n_r; k++) {
+      const double *Tk = T + k * n_c;
+      double *dk = dQ + k * n_c;
+      for (int c = 0; c < n_c; c++) {
+        const std::vector<CellFace> &f = cells.faces(c);
+        for (size_t j = 0; j < f.size(); j++) {
+          if (f[j].other < c) continue;          // each face once, antisymmetric
+          const double flow = p.G_t[k] * f[j].edge / f[j].distance * (Tk[f[j].other] - Tk[c]);
+          dk[c] += flow;
+          dk[f[j].other] -= flow;
+        }
+        if (k < n_r - 1) {
+          const double flow = p.G_r[k] * (Tk[c + n_c] - Tk[c]);
+          dk[c] += flow;
+          dk[c + n_c] -= flow;
+        }
+      }
+    }
+    for (int c = 0; c < n_c; c++) {
+      const double in_g = src.s[c] - src.g[c] * T[surface + c];
+      dQ[surface + c] += in_g + src.q[c];
+      heat_g += in_g * h;
+      heat_q += src.q[c] * h;
+    }
+    for (int k = 0; k < n_r; k++) {
+      const double f = h / p.C[k];
+      for (int c = 0; c < n_c; c++) T[k * n_c + c] += f * dQ[k * n_c + c];
+    }
+  }
+}
+
+// Mean over the cells of one shell [K].
+inline double shell_mean(const OrientedProperties &p, const double *T, int k) {
+  double sum = 0.0;
+  for (int c = 0; c < p.n_c; c++) sum += T[k * p.n_c + c];
+  return sum / p.n_c;
+}
+
+}  // namespace hearth
+
+#endif

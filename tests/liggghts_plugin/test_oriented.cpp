@@ -1,0 +1,123 @@
+// Orientation-resolved particles (issue 18): quaternions and the cell step.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "hearth_oriented.h"
+
+using namespace hearth;
+
+namespace {
+// A 20 mm POM sphere (Table 1).
+const double kR = 0.01, kLambda = 0.292, kCp = 1460.0;
+const double kMass = 1420.0 * 4.0 / 3.0 * kPi * kR * kR * kR;
+}  // namespace
+
+TEST(Quaternion, QuarterTurnAboutZTakesXToY) {
+  double q[4] = {1, 0, 0, 0};
+  const double omega[3] = {0, 0, kPi / 2};
+  quat_advance(q, omega, 1.0);
+  const double x[3] = {1, 0, 0};
+  double v[3], back[3];
+  body_to_space(q, x, v);
+  EXPECT_NEAR(v[0], 0.0, 1e-15);
+  EXPECT_NEAR(v[1], 1.0, 1e-15);
+  EXPECT_NEAR(v[2], 0.0, 1e-15);
+  space_to_body(q, v, back);
+  for (int k = 0; k < 3; k++) EXPECT_NEAR(back[k], x[k], 1e-15);
+}
+
+// A sphere rolled through one circumference (omega = v / R about y for
+// 2 pi R / v) comes back to its starting orientation.
+TEST(Quaternion, RollingOneCircumferenceReturns) {
+  double q[4] = {std::cos(0.3), std::sin(0.3) * 0.6, 0.0, std::sin(0.3) * 0.8};
+  const double q0[4] = {q[0], q[1], q[2], q[3]};
+  const double v = 0.1, dt = 3e-5;
+  const int steps = static_cast<int>(std::round(2 * kPi * kR / v / dt));
+  const double omega[3] = {0, 2 * kPi / (steps * dt), 0};   // exactly one turn in `steps`
+  for (int s = 0; s < steps; s++) quat_advance(q, omega, dt);
+  // q and -q are the same orientation: one full turn gives -q0
+  double dot = 0.0;
+  for (int k = 0; k < 4; k++) dot += q[k] * q0[k];
+  EXPECT_NEAR(std::fabs(dot), 1.0, 1e-10);
+}
+
+// Cells of a shell at one temperature with equal sources: the radial model.
+TEST(OrientedStep, UniformCellsAreTheRadialModel) {
+  const int n_r = 10, n_c = 48;
+  SphereCells cells(n_c);
+  OrientedProperties p;
+  oriented_properties(cells, n_r, kR, kMass, kCp, kLambda, p);
+  std::vector<double> T(n_r * n_c, 298.15), work(n_r * n_c), Tr(n_r, 298.15), rw(3 * n_r);
+  std::vector<double> C(n_r), G(n_r - 1);
+  for (int k = 0; k < n_r; k++) C[k] = kMass * kCp * shell_volume_fraction(k, n_r);
+  for (int k = 0; k < n_r - 1; k++) G[k] = shell_conductance(k, n_r, kR, kLambda);
+  const double H = 0.02, T_f = 343.15, dt = 0.003;     // 0.02 W/K over the whole surface
+  SurfaceSources src;
+  src.reset(n_c);
+  for (int c = 0; c < n_c; c++) {
+    src.g[c] = H / n_c;
+    src.s[c] = H / n_c * T_f;
+  }
+  double E = 0.0;
+  for (int s = 0; s < 20000; s++) {       // 60 s
+    double hg, hq;
+    oriented_step(cells, p, src, dt, T.data(), work.data(), hg, hq);
+    E += hg + hq;
+    shell_implicit_step(n_r, dt, C.data(), G.data(), H, H * T_f, 0.0, Tr.data(), rw.data());
+  }
+  double stored = 0.0;
+  for (int k = 0; k < n_r; k++) {
+    for (int c = 0; c < n_c; c++) {
+      EXPECT_NEAR(T[k * n_c + c], T[k * n_c], 1e-9);      // stays uniform
+      stored += p.C[k] * (T[k * n_c + c] - 298.15);
+    }
+    // forward against backward Euler: O(dt) apart
+    EXPECT_NEAR(shell_mean(p, T.data(), k), Tr[k], 2e-3) << "shell " << k;
+  }
+  EXPECT_NEAR(stored, E, 1e-9 * E);
+  EXPECT_GT(Tr[n_r - 1], 305.0);
+}
+
+// Heat into one surface cell: it spreads, the energy is what entered, no
+// temperature leaves the range of the initial value and the source; with
+// lambda x 1000 the step is split into sub-steps and stays bounded.
+TEST(OrientedStep, OneCellHeatedSpreadsAndConserves) {
+  for (double factor : {1.0, 1000.0}) {
+    const int n_r = 6, n_c = 96;
+    SphereCells cells(n_c);
+    OrientedProperties p;
+    oriented_properties(cells, n_r, kR, kMass, kCp, kLambda * factor, p);
+    std::vector<double> T(n_r * n_c, 298.15), work(n_r * n_c);
+    SurfaceSources src;
+    src.reset(n_c);
+    const int hot = cells.cell_of(0, 0, -1);
+    src.g[hot] = 0.02;
+    src.s[hot] = 0.02 * 343.15;
+    src.q[5] = 1e-3;                        // and an explicit 1 mW elsewhere
+    const double dt = 0.003;
+    EXPECT_EQ(oriented_substeps(p, src, dt) > 1, factor > 1.0);
+    double E = 0.0;
+    for (int s = 0; s < 10000; s++) {
+      double hg, hq;
+      oriented_step(cells, p, src, dt, T.data(), work.data(), hg, hq);
+      E += hg + hq;
+    }
+    double stored = 0.0, lo = 1e9, hi = -1e9;
+    for (int i = 0; i < n_r * n_c; i++) {
+      stored += p.C[i / n_c] * (T[i] - 298.15);
+      lo = std::fmin(lo, T[i]);
+      hi = std::fmax(hi, T[i]);
+    }
+    EXPECT_NEAR(stored, E, 1e-9 * std::fabs(E));
+    EXPECT_GE(lo, 298.15 - 1e-9);
+    EXPECT_LE(hi, 343.15);
+    const double *top = T.data() + (n_r - 1) * n_c;
+    if (factor == 1.0) {
+      EXPECT_GT(top[hot] - top[cells.cell_of(0, 0, 1)], 10.0);   // POM: the far side stays cold
+    } else {
+      EXPECT_LT(hi - lo, 1.0);                                   // lambda x 1000: nearly uniform
+    }
+  }
+}
