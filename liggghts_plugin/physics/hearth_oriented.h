@@ -148,16 +148,17 @@ inline int oriented_substeps(const OrientedProperties &p, const SurfaceSources &
   return n < 1 ? 1 : n;
 }
 
-// One thermal step of dt [s] of the temperatures T[n_r * n_c] [K]; returns
-// the heat that entered through the sources [J], split into the implicit-form
-// part (walls and loss, heat_g) and the explicit part (heat_q).  work: n_r * n_c doubles.
+// One thermal step of dt [s] of the temperatures T[n_r * n_c] [K].  Adds to
+// T_dt[c] the time integral of surface cell c's temperature over the step
+// [K s], from which the caller books exactly what each source delivered:
+// g (T_j dt - T_dt) for an implicit-form source, q dt for an explicit one.
+// work: n_r * n_c doubles.
 inline void oriented_step(const SphereCells &cells, const OrientedProperties &p,
                           const SurfaceSources &src, double dt, double *T, double *work,
-                          double &heat_g, double &heat_q) {
+                          double *T_dt) {
   const int n_r = p.n_r, n_c = p.n_c, surface = (n_r - 1) * n_c;
   const int nsub = oriented_substeps(p, src, dt);
   const double h = dt / nsub;
-  heat_g = heat_q = 0.0;
   double *dQ = work;
   for (int s = 0; s < nsub; s++) {
     for (int i = 0; i < n_r * n_c; i++) dQ[i] = 0.0;
@@ -180,15 +181,24 @@ inline void oriented_step(const SphereCells &cells, const OrientedProperties &p,
       }
     }
     for (int c = 0; c < n_c; c++) {
-      const double in_g = src.s[c] - src.g[c] * T[surface + c];
-      dQ[surface + c] += in_g + src.q[c];
-      heat_g += in_g * h;
-      heat_q += src.q[c] * h;
+      dQ[surface + c] += src.s[c] - src.g[c] * T[surface + c] + src.q[c];
+      T_dt[c] += T[surface + c] * h;
     }
     for (int k = 0; k < n_r; k++) {
       const double f = h / p.C[k];
       for (int c = 0; c < n_c; c++) T[k * n_c + c] += f * dQ[k * n_c + c];
     }
+  }
+}
+
+// What the sources delivered over a step of dt with the time integrals T_dt
+// of oriented_step [J]: the implicit-form part (walls, loss) and the explicit part.
+inline void oriented_source_heat(const SurfaceSources &src, int n_c, double dt,
+                                 const double *T_dt, double &heat_g, double &heat_q) {
+  heat_g = heat_q = 0.0;
+  for (int c = 0; c < n_c; c++) {
+    heat_g += src.s[c] * dt - src.g[c] * T_dt[c];
+    heat_q += src.q[c] * dt;
   }
 }
 

@@ -63,7 +63,9 @@ TEST(OrientedStep, UniformCellsAreTheRadialModel) {
   double E = 0.0;
   for (int s = 0; s < 20000; s++) {       // 60 s
     double hg, hq;
-    oriented_step(cells, p, src, dt, T.data(), work.data(), hg, hq);
+    std::vector<double> T_dt(n_c, 0.0);
+    oriented_step(cells, p, src, dt, T.data(), work.data(), T_dt.data());
+    oriented_source_heat(src, n_c, dt, T_dt.data(), hg, hq);
     E += hg + hq;
     shell_implicit_step(n_r, dt, C.data(), G.data(), H, H * T_f, 0.0, Tr.data(), rw.data());
   }
@@ -101,7 +103,9 @@ TEST(OrientedStep, OneCellHeatedSpreadsAndConserves) {
     double E = 0.0;
     for (int s = 0; s < 10000; s++) {
       double hg, hq;
-      oriented_step(cells, p, src, dt, T.data(), work.data(), hg, hq);
+      std::vector<double> T_dt(n_c, 0.0);
+      oriented_step(cells, p, src, dt, T.data(), work.data(), T_dt.data());
+      oriented_source_heat(src, n_c, dt, T_dt.data(), hg, hq);
       E += hg + hq;
     }
     double stored = 0.0, lo = 1e9, hi = -1e9;
