@@ -51,14 +51,17 @@ class CapHeating:
     volume_mean_K: np.ndarray
     heat_in_J: np.ndarray
     stored_J: np.ndarray
+    probes_K: np.ndarray         # (times, probes): volume means over the probes' regions
 
 
 def cap_heating(sphere: Sphere, H: float, T_floor: float, cap_half_angle: float,
                 seconds: float, dt: float, n_r: int = 60, n_theta: int = 180,
                 g_loss: float = 0.0, T_ambient: float | None = None,
-                every: int = 1) -> CapHeating:
+                every: int = 1, probes=()) -> CapHeating:
     """The sphere heated through a polar cap of half-angle ``cap_half_angle``
-    [rad] (π: the whole surface) with conductance H [W/K] from T_floor [K]."""
+    [rad] (π: the whole surface) with conductance H [W/K] from T_floor [K].
+    probes: regions (r_low, r_high [m], θ_low, θ_high [rad], θ from the
+    contact) whose volume-mean temperature is reported."""
     if not 0 < cap_half_angle <= math.pi:
         raise ValueError(f"cap half-angle must be in (0, pi] rad, got {cap_half_angle}")
     R, lam = sphere.radius, sphere.conductivity
@@ -110,10 +113,17 @@ def cap_heating(sphere: Sphere, H: float, T_floor: float, cap_half_angle: float,
     src = np.zeros(idx.size)
     src[outer] += g_cap * T_floor + g_loss_cell * T_amb
 
+    # probe weights: each cell's volume inside the region (r^3 and cos theta overlaps)
+    weights = []
+    for r_lo, r_hi, t_lo, t_hi in probes:
+        fr = np.clip(np.minimum(r[1:], r_hi) ** 3 - np.maximum(r[:-1], r_lo) ** 3, 0, None)
+        ft = np.clip(np.cos(np.maximum(th[:-1], t_lo)) - np.cos(np.minimum(th[1:], t_hi)), 0, None)
+        wgt = np.outer(fr, ft)
+        weights.append(wgt.ravel() / wgt.sum())
     T = np.full(idx.size, sphere.T_initial)
     E0 = float((C.ravel() * T).sum())
     steps = int(round(seconds / dt))
-    out = {k: [] for k in ("t", "contact", "top", "surface", "volume", "heat", "stored")}
+    out = {k: [] for k in ("t", "contact", "top", "surface", "volume", "heat", "stored", "probes")}
     heat = 0.0
 
     def record(t):
@@ -128,6 +138,7 @@ def cap_heating(sphere: Sphere, H: float, T_floor: float, cap_half_angle: float,
         out["volume"].append(float((Tc * vol).sum() / vol.sum()))
         out["heat"].append(heat)
         out["stored"].append(float((C.ravel() * T).sum()) - E0)
+        out["probes"].append([float(wgt @ T) for wgt in weights])
 
     record(0.0)
     for n in range(1, steps + 1):
@@ -137,4 +148,4 @@ def cap_heating(sphere: Sphere, H: float, T_floor: float, cap_half_angle: float,
         if n % every == 0 or n == steps:
             record(n * dt)
     return CapHeating(*(np.array(out[k]) for k in ("t", "contact", "top", "surface", "volume",
-                                                   "heat", "stored")))
+                                                   "heat", "stored", "probes")))

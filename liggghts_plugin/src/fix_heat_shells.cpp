@@ -63,7 +63,15 @@ FixHeatShells::FixHeatShells(LAMMPS *lmp, int narg, char **arg)
       shells_(NULL),
       flows_(NULL),
       temp_(NULL),
-      nflow_cols_(0) {
+      nflow_cols_(0),
+      ncells_(0),
+      fix_cells_(NULL),
+      fix_orient_(NULL),
+      cellT_(NULL),
+      orient_(NULL),
+      oprops_type_(-1),
+      oprops_radius_(0.0),
+      oprops_mass_(0.0) {
   nevery = kDefaultEvery;
   for (int k = 0; k < hearth::CONTACT_STATS; k++) stats_[k] = 0.0;
   model_.nshells = kDefaultShells;
@@ -97,7 +105,8 @@ FixHeatShells::FixHeatShells(LAMMPS *lmp, int narg, char **arg)
   size_vector = static_cast<int>(walls_.size()) + hearth::LEDGER_COLUMNS + hearth::CONTACT_STATS;
   extvector = 1;
   global_freq = 1;
-  comm_forward = 1;
+  // the surface temperature; with cells also the surface cells and the orientation
+  comm_forward = 1 + (ncells_ > 0 ? ncells_ + 4 : 0);
 }
 
 FixHeatShells::~FixHeatShells() {}
@@ -170,6 +179,10 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
       record_positions_ = step_value(force->numeric(FLERR, v));
       if (record_positions_ < 0)
         value_error(key, "an interval >= 0 time steps (0: no positions)", v);
+    } else if (is_word(key, "cells")) {
+      ncells_ = force->inumeric(FLERR, v);
+      if (ncells_ < 0 || ncells_ == 3 || ncells_ > 10000)
+        value_error(key, "0 (the radial model), 1, 2 or 4..10000 surface cells per shell", v);
     } else if (is_word(key, "export_temp")) {
       if (is_word(v, "yes")) export_temp_ = true;
       else if (is_word(v, "no")) export_temp_ = false;
@@ -179,7 +192,7 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
       std::snprintf(msg, sizeof(msg),
                     "unknown keyword '%s' (accepted: initial_temperature, "
                     "gas_conductivity, shells, every, heat_loss, conductance, "
-                    "particle_particle, export_temp, record, record_positions, %s)",
+                    "particle_particle, export_temp, record, record_positions, cells, %s)",
                     key, FixHeatWalls::keyword_list());
       error->fix_error(FLERR, this, msg);
     }
@@ -205,6 +218,11 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
   }
   if (model_.lambda_gas < 0.0)
     error->fix_error(FLERR, this, "keyword 'gas_conductivity' (W/(m K)) is required");
+  if (ncells_ > 0 && record_start_ >= 0)
+    error->fix_error(FLERR, this,
+                     "keyword 'record' does not support 'cells' yet: hearth-replay replays "
+                     "the radial model (record without cells)");
+  if (ncells_ > 0) cells_.reset(new hearth::SphereCells(ncells_));
 }
 
 /* ---------------------------------------------------------------------- */
@@ -247,9 +265,13 @@ void FixHeatShells::post_create() {
   if (!fix_temp_) fix_temp_ = add_property_atom("Temp", false, std::vector<std::string>(1, t0), true, true);
   if (!modify->find_fix_property("heatFlux", "property/atom", "scalar", 0, 0, style, false))
     add_property_atom("heatFlux", false, std::vector<std::string>(1, "0"), false, false);
+  if (ncells_ > 0) cells_post_create(t0);
 }
 
-int FixHeatShells::setmask() { return END_OF_STEP; }
+int FixHeatShells::setmask() {
+  // with cells: the rotation of every step is accumulated for the orientation
+  return END_OF_STEP | (ncells_ > 0 ? FINAL_INTEGRATE : 0);
+}
 
 /* ---------------------------------------------------------------------- */
 
@@ -570,6 +592,10 @@ void FixHeatShells::update_pointers() {
   shells_ = fix_shells_->array_atom;
   flows_ = fix_flows_->array_atom;
   temp_ = export_temp_ ? fix_temp_->vector_atom : NULL;
+  if (ncells_ > 0) {
+    cellT_ = fix_cells_->array_atom;
+    orient_ = fix_orient_->array_atom;
+  }
 }
 
 bigint FixHeatShells::group_count() const {
@@ -646,8 +672,10 @@ void FixHeatShells::write_restart(FILE *fp) {
   if (comm->me != 0) return;
   std::vector<double> list;
   list.push_back(static_cast<double>(walls_.size()));
-  list.push_back(model_.nshells);
+  // the cell model marks itself by a negative shell count and adds its cell count
+  list.push_back(ncells_ > 0 ? -model_.nshells : model_.nshells);
   list.push_back(static_cast<double>(last_update_step_));
+  if (ncells_ > 0) list.push_back(ncells_);
   list.insert(list.end(), total.begin(),
               total.begin() + hearth::EnergyLedger::size(static_cast<int>(walls_.size())));
   const int size = static_cast<int>(list.size() * sizeof(double));
@@ -658,26 +686,33 @@ void FixHeatShells::write_restart(FILE *fp) {
 void FixHeatShells::restart(char *buf) {
   const double *list = reinterpret_cast<double *>(buf);
   const int nwall = static_cast<int>(list[0]);
-  const int nsh = static_cast<int>(list[1]);
-  if (nwall != static_cast<int>(walls_.size()) || nsh != model_.nshells) {
+  const int nsh = static_cast<int>(std::fabs(list[1]));
+  const int ncells = list[1] < 0 ? static_cast<int>(list[3]) : 0;
+  if (nwall != static_cast<int>(walls_.size()) || nsh != model_.nshells || ncells != ncells_) {
     char msg[256];
     std::snprintf(msg, sizeof(msg),
-                  "restart file has %d wall(s) and %d shell(s), this fix %d and %d",
-                  nwall, nsh, static_cast<int>(walls_.size()), model_.nshells);
+                  "restart file has %d wall(s), %d shell(s) and %d cell(s), this fix %d, %d "
+                  "and %d",
+                  nwall, nsh, ncells, static_cast<int>(walls_.size()), model_.nshells, ncells_);
     error->fix_error(FLERR, this, msg);
   }
   last_update_step_ = static_cast<bigint>(list[2]);
   // The global totals live on rank 0; other ranks start their share at 0.
   ledger_ = hearth::EnergyLedger(nwall);
-  if (comm->me == 0) ledger_.assign(list + 3, nwall);
+  if (comm->me == 0) ledger_.assign(list + (ncells > 0 ? 4 : 3), nwall);
   ledger_dirty_ = true;
 }
 
 int FixHeatShells::pack_comm(int n, int *list, double *buf, int, int *) {
+  if (ncells_ > 0) return cells_pack_comm(n, list, buf);
   for (int i = 0; i < n; i++) buf[i] = shells_[list[i]][model_.nshells - 1];
   return 1;  // LIGGGHTS 3.8: values per atom, not the buffer length
 }
 
 void FixHeatShells::unpack_comm(int n, int first, double *buf) {
+  if (ncells_ > 0) {
+    cells_unpack_comm(n, first, buf);
+    return;
+  }
   for (int i = 0; i < n; i++) shells_[first + i][model_.nshells - 1] = buf[i];
 }

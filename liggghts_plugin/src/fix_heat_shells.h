@@ -9,6 +9,7 @@
 //   fix_heat_shells.cpp         parsing, setup, restart, communication
 //   fix_heat_shells_update.cpp  one thermal update, the global outputs
 //   fix_heat_shells_record.cpp  the replay recording (keyword record)
+//   fix_heat_shells_cells.cpp   orientation-resolved particles (keyword cells)
 #ifndef LMP_FIX_HEAT_SHELLS_H
 #define LMP_FIX_HEAT_SHELLS_H
 
@@ -18,7 +19,9 @@
 
 #include "fix.h"
 #include "fix_heat_walls.h"
+#include "hearth_oriented.h"
 #include "hearth_record.h"
+#include "hearth_sphere_cells.h"
 #include "hearth_thermal_step.h"
 
 namespace LAMMPS_NS {
@@ -32,6 +35,7 @@ class FixHeatShells : public Fix {
   void init();
   void setup(int);
   void end_of_step();
+  void final_integrate();
   double compute_scalar();
   double compute_vector(int);
   void write_restart(FILE *);
@@ -59,8 +63,8 @@ class FixHeatShells : public Fix {
   double wall_radius(const Wall &w);
   void sample_primitive_contact(int i, int first_wall, double *g_solid, double *g_gas,
                                 int &ncontacts);
-  void add_wall_contact(int i, int w, double delta, double *g_solid, double *g_gas,
-                        int &ncontacts);
+  void add_wall_contact(int i, int w, double delta, const double *to_contact, double *g_solid,
+                        double *g_gas, int &ncontacts);
   void lookup_materials();
   class FixPropertyAtom *add_property_atom(const std::string &name, bool vector,
                                            const std::vector<std::string> &defaults,
@@ -74,6 +78,13 @@ class FixHeatShells : public Fix {
   hearth::ShellState gather_state();
   void record_error(const std::string &what) const;
   void export_temperature();
+  // orientation-resolved particles (fix_heat_shells_cells.cpp)
+  void cells_post_create(const char *t0);
+  void apply_rotations();
+  int contact_cell(int i, const double *to_contact_space) const;
+  void cells_thermal_update(double dt, double g_loss);
+  int cells_pack_comm(int n, int *list, double *buf) const;
+  void cells_unpack_comm(int n, int first, const double *buf);
   bigint group_count() const;
   void value_error(const char *keyword, const char *range, const char *given) const;
 
@@ -111,6 +122,26 @@ class FixHeatShells : public Fix {
   double *temp_;
   std::string shells_id_, flows_id_;
   int nflow_cols_;
+
+  // orientation-resolved particles (keyword cells): ncells_ surface cells per
+  // shell (0: the radial model), the temperatures shell-major per atom, the
+  // orientation quaternion and the rotation accumulated since the last update
+  int ncells_;
+  std::unique_ptr<hearth::SphereCells> cells_;
+  class FixPropertyAtom *fix_cells_, *fix_orient_;
+  double **cellT_, **orient_;
+  std::string cells_id_, orient_id_;
+  hearth::OrientedProperties oprops_;
+  int oprops_type_;
+  double oprops_radius_, oprops_mass_;
+  struct CellContact {
+    int cell, wall;
+    double solid, gas;  // conductance parts [W/K]
+  };
+  std::vector<CellContact> cell_contacts_;  // of the particle being updated
+  std::vector<double> cell_pp_solid_, cell_pp_gas_;  // per local atom and cell [W]
+  std::vector<double> cell_work_, cell_Tdt_;
+  hearth::SurfaceSources cell_src_;
 
   // scratch
   std::vector<double> wall_g_;

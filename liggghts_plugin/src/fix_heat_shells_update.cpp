@@ -51,7 +51,7 @@ void FixHeatShells::sample_wall_contacts(int i, double *g_solid, double *g_gas,
       int barysign;
       const double dist = mesh->resolveTriSphereContact(i, itri, r, xi, delta, barysign);
       if (dist >= 0.0) continue;  // not overlapping
-      add_wall_contact(i, w, -dist, g_solid, g_gas, ncontacts);
+      add_wall_contact(i, w, -dist, delta, g_solid, g_gas, ncontacts);
     }
   }
 }
@@ -87,13 +87,15 @@ void FixHeatShells::sample_primitive_contact(int i, int first, double *g_solid,
       error->one(FLERR, msg);
     }
   }
-  add_wall_contact(i, w, -dist, g_solid, g_gas, ncontacts);
+  add_wall_contact(i, w, -dist, delta, g_solid, g_gas, ncontacts);
 }
 
 // One contact of particle i with wall w at overlap delta [m]: the elastic
-// normal force F_n = k_n delta (conventions 3).
-void FixHeatShells::add_wall_contact(int i, int w, double delta, double *g_solid,
-                                     double *g_gas, int &ncontacts) {
+// normal force F_n = k_n delta (conventions 3).  to_contact: from the
+// particle's centre towards the contact point (LIGGGHTS' delta of both
+// contact kinds), the cell it enters with cells.
+void FixHeatShells::add_wall_contact(int i, int w, double delta, const double *to_contact,
+                                     double *g_solid, double *g_gas, int &ncontacts) {
   const double F_n = model_.kn[atom->type[i]][model_.walls[w].type] * delta;
   ncontacts++;
   if (recording_now_) {
@@ -104,6 +106,10 @@ void FixHeatShells::add_wall_contact(int i, int w, double delta, double *g_solid
       model_.wall_contact(atom->type[i], atom->radius[i], w, F_n);
   g_solid[w] += h.solid;
   g_gas[w] += h.gas;
+  if (ncells_ > 0) {
+    CellContact c = {contact_cell(i, to_contact), w, h.solid, h.gas};
+    cell_contacts_.push_back(c);
+  }
 }
 
 void FixHeatShells::thermal_update(double dt) {
@@ -122,9 +128,14 @@ void FixHeatShells::thermal_update(double dt) {
   rec_walls_.clear();
   rec_pairs_.clear();
 
-  comm->forward_comm_fix(this);  // surface temperatures of ghost atoms
+  if (ncells_ > 0) apply_rotations();
+  comm->forward_comm_fix(this);  // surface temperatures (cells, orientations) of ghost atoms
 
   pair_flows_.reset(nlocal);
+  if (ncells_ > 0) {
+    cell_pp_solid_.assign(static_cast<size_t>(nlocal) * ncells_, 0.0);
+    cell_pp_gas_.assign(static_cast<size_t>(nlocal) * ncells_, 0.0);
+  }
 
   // Particle-particle exchange (hearth::add_pair_flow).
   double gross = 0.0;
@@ -153,8 +164,30 @@ void FixHeatShells::thermal_update(double dt) {
         if (!model_.particle_particle) continue;
         const hearth::ContactConductance h =
             model_.pair_contact(type[i], type[j], radius[i], radius[j], F_n);
-        const double q = hearth::add_pair_flow(h, shells_[i][n - 1], shells_[j][n - 1], i, j,
-                                               j < nlocal, pair_flows_);
+        double q;
+        if (ncells_ > 0) {
+          // each side's surface cell under the contact point, from its own body frame
+          const double ij[3] = {-dx, -dy, -dz}, ji[3] = {dx, dy, dz};
+          const int ci = contact_cell(i, ij), cj = contact_cell(j, ji);
+          const int surface = (n - 1) * ncells_;
+          const double dT = cellT_[j][surface + cj] - cellT_[i][surface + ci];
+          cell_pp_solid_[i * ncells_ + ci] += h.solid * dT;
+          cell_pp_gas_[i * ncells_ + ci] += h.gas * dT;
+          pair_flows_.solid[i] += h.solid * dT;
+          pair_flows_.gas[i] += h.gas * dT;
+          pair_flows_.count[i]++;
+          if (j < nlocal) {
+            cell_pp_solid_[j * ncells_ + cj] -= h.solid * dT;
+            cell_pp_gas_[j * ncells_ + cj] -= h.gas * dT;
+            pair_flows_.solid[j] -= h.solid * dT;
+            pair_flows_.gas[j] -= h.gas * dT;
+            pair_flows_.count[j]++;
+          }
+          q = std::fabs(h.total() * dT);
+        } else {
+          q = hearth::add_pair_flow(h, shells_[i][n - 1], shells_[j][n - 1], i, j, j < nlocal,
+                                    pair_flows_);
+        }
         const double share = j < nlocal ? 1.0 : 0.5;  // a ghost pair is seen twice
         stats_[hearth::STAT_PAIR_CONDUCTANCE] += share * h.total();
         stats_[hearth::STAT_PAIR_CONTACTS] += share;
@@ -168,6 +201,12 @@ void FixHeatShells::thermal_update(double dt) {
 
   const double g_loss =
       model_.alpha_A > 0.0 ? model_.loss_conductance(static_cast<long>(group_count())) : 0.0;
+  if (ncells_ > 0) {
+    cells_thermal_update(dt, g_loss);
+    ledger_dirty_ = true;
+    export_temperature();
+    return;
+  }
   wall_g_.assign(2 * nwall, 0.0);
   double *g_solid = wall_g_.data(), *g_gas = wall_g_.data() + nwall;
 

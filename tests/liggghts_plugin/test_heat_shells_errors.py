@@ -32,6 +32,11 @@ CASES = {
                              "keyword 'heat_loss' needs 2 value(s)"),
     "shells < 1": (deck(GOOD + " shells 0"),
                    "keyword 'shells' must be an integer number of shells in [1, 1000], got '0'"),
+    "three cells": (deck(GOOD + " cells 3"),
+                    "keyword 'cells' must be 0 (the radial model), 1, 2 or 4..10000 surface "
+                    "cells per shell, got '3'"),
+    "cells with record": (deck(GOOD + " cells 12 record rec 0 100"),
+                          "keyword 'record' does not support 'cells' yet"),
     "every < 1": (deck(GOOD + " every 0"),
                   "keyword 'every' must be an integer interval >= 1 time step, got '0'"),
     "negative gas conductivity": (

@@ -1,0 +1,192 @@
+"""fix heat/shells ... cells N: orientation-resolved particles (issue 18) in
+real LIGGGHTS runs, against the independent axisymmetric solution."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from cases import parameters as p
+from cases.validation.axisymmetric import Sphere, cap_heating
+from postprocess.dumps import read_dump
+from tests.conftest import run_deck
+from tests.liggghts_plugin import heat_decks as hd
+from tests.liggghts_plugin.test_heat_shells_physics import vm_conductance_wall
+
+R = hd.PARTICLE_RADIUS
+M = p.sphere_mass()
+FLOOR_TYPE = p.ATOM_TYPES["floor"]
+N_SHELLS = p.SHELLS
+
+
+def resting_sphere_deck(cells: int, seconds: float, dt: float = 0.01, every: int = 10) -> str:
+    k_n = p.pair_spring_dashpot(1, FLOOR_TYPE).k_n
+    z0 = R - M * p.GRAVITY / k_n           # k_n delta = m g
+    surface = [(N_SHELLS - 1) * cells + c + 1 for c in range(cells)]
+    columns = " ".join(f"f_heat_cells[{k}]" for k in surface)
+    return hd.header(dt=dt) + hd.mesh_wall("floor", "floor.stl", FLOOR_TYPE,
+                                           p.FLOOR_TEMPERATURE) + hd.wall_gran(["floor"]) + f"""
+create_atoms 1 single 0.013 -0.021 {z0:.12g} units box
+set atom 1 diameter {2 * R} density {p.POM.density}
+fix heat all heat/shells initial_temperature {p.PARTICLE_INITIAL_TEMPERATURE} gas_conductivity {p.AIR_THERMAL_CONDUCTIVITY} every {every} cells {cells}
+dump d all custom {int(round(60 / dt))} cells.dump id {columns} {hd.shell_columns('heat', N_SHELLS)}
+dump_modify d format {hd.precise_format(cells + N_SHELLS)}
+run {int(round(seconds / dt))}
+"""
+
+
+@pytest.mark.parametrize("cells", [12, 48])
+def test_sphere_at_rest_on_the_floor_against_axisymmetric_conduction(tmp_path, cells):
+    """The floor's conductance enters the cell under the contact (the lower
+    polar cap); the reference spreads it over that cap.  Compared over 600 s:
+    the contact cell, the top cell and the mean of the surface shell, each as
+    the volume mean over the same region of the fine reference."""
+    hd.write_rectangle_stl(tmp_path / "floor.stl", -0.05, 0.05, -0.05, 0.05)
+    run = run_deck(resting_sphere_deck(cells, 600.0), tmp_path)
+    assert run.returncode == 0, run.output
+    frames = read_dump(tmp_path / "cells.dump")
+    t = np.array([f.timestep for f in frames]) * 0.01
+    surface = [(N_SHELLS - 1) * cells + c + 1 for c in range(cells)]
+    T = np.array([[f[f"f_heat_cells[{k}]"][0] for k in surface] for f in frames])
+    shells = np.array([[f[f"f_heat_shells[{k}]"][0] for k in range(1, N_SHELLS + 1)]
+                       for f in frames])
+    # the shell means the radial outputs see are the cell means
+    assert shells[:, -1] == pytest.approx(T.mean(axis=1), abs=1e-9)
+
+    H = vm_conductance_wall(M * p.GRAVITY, p.POM, p.ALUMINIUM, p.AIR_THERMAL_CONDUCTIVITY)
+    cap = math.acos(1 - 2 / cells)                 # the polar cap cell
+    dr = R / N_SHELLS
+    sphere = Sphere(R, p.POM.thermal_conductivity, p.POM.density, p.POM.heat_capacity,
+                    p.PARTICLE_INITIAL_TEMPERATURE)
+    ref = cap_heating(sphere, H, p.FLOOR_TEMPERATURE, cap, 600.0, 0.25, n_r=80, n_theta=240,
+                      every=240, probes=[(R - dr, R, 0.0, cap), (R - dr, R, math.pi - cap, math.pi),
+                                         (R - dr, R, 0.0, math.pi)])
+    contact, top, mean = ref.probes_K.T
+    assert ref.t_s == pytest.approx(t)
+    # body frame = space frame at rest: cell 0 is the upper cap, the last the lower
+    err = {"contact": np.abs(T[:, -1] - contact).max(), "top": np.abs(T[:, 0] - top).max(),
+           "mean": np.abs(T.mean(axis=1) - mean).max()}
+    print(f"cells {cells}: largest difference over 600 s [K]: " +
+          ", ".join(f"{k} {v:.3f}" for k, v in err.items()))
+    assert T[-1, -1] - T[-1, 0] > 10.0                # POM: hot below, cold on top
+    # measured (issue 18 note): 12 cells 7.07 / 2.11 / 3.05 K, 48 cells 8.84 / 0.85 / 1.66 K;
+    # the contact cell is 1 mm deep with 10 shells and carries the whole contact: the
+    # model's own discretisation error there.  Heat in the wrong cell would miss by ~40 K,
+    # no tangential conduction would leave the top cell at 298 K.
+    bound = {12: {"contact": 8.0, "top": 2.5, "mean": 3.5},
+             48: {"contact": 10.0, "top": 1.0, "mean": 2.0}}[cells]
+    for k, v in err.items():
+        assert v < bound[k], k
+
+
+# ------------------------------------------ moving beds: ledger, ranks, restart
+from tests.liggghts_plugin.test_heat_shells_ledger import bed_deck  # noqa: E402
+
+BED_CELLS = 24
+ORIENTATION = " ".join(f"f_heat_orientation[{k}]" for k in range(1, 5))
+SURFACE_CELLS = " ".join(f"f_heat_cells[{(N_SHELLS - 1) * BED_CELLS + c + 1}]"
+                         for c in range(BED_CELLS))
+
+
+def with_cells(deck: str) -> str:
+    """A bed deck of the ledger tests with cells, its dump with the
+    orientation and the surface cells."""
+    deck = deck.replace("fix heat all heat/shells ", f"fix heat all heat/shells cells {BED_CELLS} ")
+    lines = []
+    for line in deck.splitlines():
+        if line.startswith("dump d all custom") and "shells.dump id x y z" in line:
+            line = line.replace("shells.dump id x y z", f"shells.dump id x y z {ORIENTATION} {SURFACE_CELLS}")
+        if line.startswith("dump_modify d format"):
+            line = f"dump_modify d format {hd.precise_format(3 + 4 + BED_CELLS + N_SHELLS)}"
+        if "set_shells" in line or "f_heat_shells" in line and line.startswith("set "):
+            continue
+        lines.append(line)
+    assert f"cells {BED_CELLS}" in "\n".join(lines)
+    return "\n".join(lines) + "\n"
+
+
+def test_ledger_closes_with_cells_on_a_tumbling_bed(tmp_path):
+    run = run_deck(with_cells(bed_deck(tmp_path, 20000, walls_kind="primitive")), tmp_path)
+    assert run.returncode == 0, run.output
+    row = run.thermo_rows()[-1]
+    walls, ledger = row[3:10], row[10:17]
+    e_solid, e_gas, e_loss, e_pp, e_stored, closure, gross = ledger
+    assert walls[0] > 0.5 and e_loss > 0 and gross > 0
+    assert e_solid + e_gas == pytest.approx(sum(walls), rel=1e-12)
+    budget = abs(sum(walls)) + abs(e_loss) + gross
+    assert abs(closure) < 1e-9 * (abs(e_stored) + budget)
+    last = read_dump(tmp_path / "shells.dump")[-1]
+    q = np.column_stack([last[f"f_heat_orientation[{k}]"] for k in range(1, 5)])
+    assert np.abs(np.linalg.norm(q, axis=1) - 1).max() < 1e-12
+    assert np.abs(q[:, 0]).min() < 0.999                  # the spheres turned
+    cells = np.column_stack([last[f"f_heat_cells[{(N_SHELLS - 1) * BED_CELLS + c + 1}]"]
+                             for c in range(BED_CELLS)])
+    assert np.ptp(cells, axis=1).max() > 0.5              # hot spots on the surfaces
+
+
+def _matched(a, b):
+    ia = np.lexsort((np.round(a["z"], 5), np.round(a["y"], 5), np.round(a["x"], 5)))
+    ib = np.lexsort((np.round(b["z"], 5), np.round(b["y"], 5), np.round(b["x"], 5)))
+    return ({k: v[ia] for k, v in a.columns.items()}, {k: v[ib] for k, v in b.columns.items()})
+
+
+@pytest.mark.mpi
+def test_cells_and_orientations_agree_on_one_and_two_ranks(tmp_path):
+    results = {}
+    for np_ in (1, 2):
+        wd = tmp_path / f"np{np_}"
+        wd.mkdir()
+        run = run_deck(with_cells(bed_deck(wd, 400)), wd, nprocs=np_)
+        assert run.returncode == 0, run.output
+        results[np_] = read_dump(wd / "shells.dump")[-1]
+    a, b = _matched(results[1], results[2])
+    assert np.max(np.abs(a["x"] - b["x"])) < 1e-9
+    assert np.any(a["x"] < 0) and np.any(a["x"] > 0)
+    for col in [c for c in a if c.startswith(("f_heat_cells", "f_heat_shells", "f_heat_orientation"))]:
+        assert np.max(np.abs(a[col] - b[col])) < 1e-6, col
+    assert np.abs(a["f_heat_orientation[1]"]).min() < 0.9999
+
+
+def test_cells_and_orientations_continue_across_a_restart(tmp_path):
+    n = 1000
+    full, first, second = (tmp_path / d for d in ("full", "first", "second"))
+    for d in (full, first, second):
+        d.mkdir()
+    assert run_deck(with_cells(bed_deck(full, 2 * n)), full).returncode == 0
+    assert run_deck(with_cells(bed_deck(first, n, write_restart="bed.restart")), first).returncode == 0
+    for f in first.glob("*.stl"):
+        (second / f.name).write_text(f.read_text())
+    run = run_deck(with_cells(bed_deck(second, n, read_restart=str(first / "bed.restart"))), second)
+    assert run.returncode == 0, run.output
+    a = read_dump(full / "shells.dump")[-1].sorted_by_id()
+    b = read_dump(second / "shells.dump")[-1].sorted_by_id()
+    assert a.timestep == b.timestep == 2 * n
+    for col in [c for c in a.columns if c.startswith(("f_heat_cells", "f_heat_orientation"))]:
+        assert np.max(np.abs(a[col] - b[col])) < 1e-6, col
+
+
+def test_one_full_turn_returns_the_orientation(tmp_path):
+    """A sphere turned at omega = v / R = 10 rad/s about y (as rolling at
+    0.1 m/s would turn it; fix move rotate about its own centre sets omega)
+    for 2 pi / omega: back to its orientation (up to the quaternion's sign);
+    after half the time turned by pi."""
+    turn_steps = 62832
+    dt = 2 * math.pi / 10.0 / turn_steps
+    deck = hd.header(dt=dt) + f"""
+create_atoms 1 single 0 0 0.02 units box
+set atom 1 diameter {2 * R} density {p.POM.density}
+fix spin all move rotate 0 0 0.02 0 1 0 {2 * math.pi / 10.0!r}
+fix heat all heat/shells initial_temperature {p.PARTICLE_INITIAL_TEMPERATURE} gas_conductivity {p.AIR_THERMAL_CONDUCTIVITY} every 4 cells 12 particle_particle off
+dump d all custom {turn_steps // 2} turn.dump id omegay {ORIENTATION}
+dump_modify d format {hd.precise_format(5)}
+run {turn_steps}
+"""
+    run = run_deck(deck, tmp_path)
+    assert run.returncode == 0, run.output
+    frames = read_dump(tmp_path / "turn.dump")
+    q = [np.array([f[f"f_heat_orientation[{k}]"][0] for k in range(1, 5)]) for f in frames]
+    assert frames[1]["omegay"][0] == pytest.approx(10.0)
+    assert q[0] == pytest.approx([1, 0, 0, 0])
+    assert q[1] == pytest.approx([0, 0, 1, 0], abs=1e-9)      # half a turn about y
+    assert abs(q[2] @ q[0]) == pytest.approx(1.0, abs=1e-9)   # a full turn
