@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from postprocess.rfsa import Rig
+from postprocess.sphere_cells import SphereCells, space_to_body
 from postprocess.topview import in_stadium
 
 #: The camera of the paper (section 4.1, conventions §6): InfraTec ImageIR
@@ -112,10 +113,21 @@ class Thermogram:
     arm_angle: float          # rad, blade centres' direction from +x
 
 
+@dataclass(frozen=True)
+class SurfaceField:
+    """Orientation-resolved particles (fix heat/shells ... cells C): per
+    particle the surface cells' temperatures (n, C) [K] and the quaternion
+    (n, 4) turning the body frame into space."""
+    cells: "SphereCells"
+    temperatures: np.ndarray
+    orientation: np.ndarray
+
+
 def render(camera: Camera, scene: Scene, t_s: float, x, y, z, radius,
-           surface_temperature) -> Thermogram:
+           surface_temperature, field: SurfaceField | None = None) -> Thermogram:
     """What the camera sees at time t [s] of particles at x, y, z with radii [m]
-    and surface temperatures [K]."""
+    and surface temperatures [K]; with ``field``, each pixel of a particle
+    shows the temperature of the surface cell it meets."""
     x, y, z, radius, T = (np.asarray(a, dtype=float) for a in
                           (x, y, z, radius, surface_temperature))
     top = max(scene.wall_height, scene.rig.blade_top, scene.rig.shaft_top,
@@ -153,7 +165,7 @@ def render(camera: Camera, scene: Scene, t_s: float, x, y, z, radius,
     put((H - rig.shaft_top) * w <= rig.shaft_radius, np.full(shape, rig.shaft_top), SHAFT,
         scene.T_blades_shaft)
     _blades(camera, scene, t_s, U, V, put)
-    _spheres(camera, x, y, z, radius, T, U, V, height, kind, temp, particle)
+    _spheres(camera, x, y, z, radius, T, U, V, height, kind, temp, particle, field)
     arm = rig.angular_velocity * t_s
     return Thermogram(temp, kind, particle, height, t_s, arm)
 
@@ -201,7 +213,8 @@ def _window(c0: float, c1: float, r0: float, r1: float, shape) -> tuple[slice, s
     return slice(j0, j1), slice(i0, i1)
 
 
-def _spheres(camera: Camera, x, y, z, radius, T, U, V, height, kind, temp, particle) -> None:
+def _spheres(camera: Camera, x, y, z, radius, T, U, V, height, kind, temp, particle,
+             field: SurfaceField | None = None) -> None:
     """Exact ray–sphere intersections: ray (0, 0, H) + s (u, v, −1), nearest s."""
     H = camera.height
     for k in range(x.size):
@@ -228,5 +241,13 @@ def _spheres(camera: Camera, x, y, z, radius, T, U, V, height, kind, temp, parti
         hit &= zhit > sub_h
         sub_h[hit] = zhit[hit]
         kind[box][hit] = PARTICLE
-        temp[box][hit] = T[k]
         particle[box][hit] = k
+        if field is None:
+            temp[box][hit] = T[k]
+            continue
+        # the point met, from the centre, in the body frame: its cell's temperature
+        sh = s[hit]
+        to_point = np.stack([sh * u[hit] - mx, sh * v[hit] - my, -sh - mz], axis=-1)
+        body = space_to_body(np.broadcast_to(field.orientation[k], to_point.shape[:-1] + (4,)),
+                             to_point)
+        temp[box][hit] = field.temperatures[k][field.cells.cell_of(*body.T)]

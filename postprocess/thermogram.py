@@ -14,13 +14,16 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from postprocess.camera import PARTICLE, SURROUNDINGS, Camera, Scene, Thermogram, render
+from postprocess.camera import (PARTICLE, SURROUNDINGS, Camera, Scene, SurfaceField, Thermogram,
+                                render)
 from postprocess.radiometry import POM_EMISSIVITY, Radiometer, check_emissivity
+from postprocess.sphere_cells import SphereCells, upward_mean
 
 #: Measuring points (conventions §6): radii [m], lead ahead of the arm in the
 #: sense of rotation of P1–P4 and P5–P8 [deg], reading disc radius [m].
@@ -105,14 +108,17 @@ class CameraFrame:
     visible_surface_mean: float
     visible_fraction: float
     point_positions: np.ndarray       # (x, y) of the measuring points [m]
+    facing_surface_mean: float = math.nan   # with cells: the upward hemispheres' mean [K]
 
 
 def evaluate(camera: Camera, scene: Scene, radiometer: Radiometer, points: MeasuringPoints,
              t_s: float, x, y, z, radius, surface_temperature,
-             metal_emissivity: float = METAL_EMISSIVITY) -> CameraFrame:
-    """Render one frame and evaluate it as the experiment does."""
+             metal_emissivity: float = METAL_EMISSIVITY,
+             field: SurfaceField | None = None) -> CameraFrame:
+    """Render one frame and evaluate it as the experiment does (``field``:
+    orientation-resolved particles, each pixel at the temperature of its cell)."""
     T = np.asarray(surface_temperature, dtype=float)
-    th = render(camera, scene, t_s, x, y, z, radius, T)
+    th = render(camera, scene, t_s, x, y, z, radius, T, field)
     reading = radiometer.read(th.temperature, emissivity_image(th.kind, POM_EMISSIVITY,
                                                                metal_emissivity))
     sense = math.copysign(1.0, scene.rig.angular_velocity)
@@ -123,7 +129,9 @@ def evaluate(camera: Camera, scene: Scene, radiometer: Radiometer, points: Measu
     return CameraFrame(th, reading, values,
                        float(reading[on].mean()) if on.any() else math.nan,
                        float(T.mean()), float(T[seen].mean()) if seen.size else math.nan,
-                       seen.size / T.size if T.size else math.nan, xy)
+                       seen.size / T.size if T.size else math.nan, xy,
+                       float(upward_mean(field.cells, field.orientation, field.temperatures).mean())
+                       if field is not None else math.nan)
 
 
 def arm_offset_deg(arm_angle: float, reference_deg: float) -> float:
@@ -134,7 +142,7 @@ def arm_offset_deg(arm_angle: float, reference_deg: float) -> float:
 
 CURVE_COLUMNS = ["t_min", "arm_angle_deg", "points_mean_K", "points_upstream_K",
                  "points_ahead_K", "particle_pixels_mean_K", "surface_mean_K",
-                 "visible_surface_mean_K", "visible_fraction"]
+                 "visible_surface_mean_K", "visible_fraction", "facing_surface_mean_K"]
 
 
 def curve_row(t_min: float, frame: CameraFrame, points: MeasuringPoints) -> list[float]:
@@ -147,7 +155,8 @@ def curve_row(t_min: float, frame: CameraFrame, points: MeasuringPoints) -> list
 
     arm = math.degrees(frame.thermogram.arm_angle) % 360.0
     return [t_min, arm, mean(v), mean(v[:n]), mean(v[n:]), frame.particle_pixels_mean,
-            frame.surface_mean, frame.visible_surface_mean, frame.visible_fraction, *v]
+            frame.surface_mean, frame.visible_surface_mean, frame.visible_fraction,
+            frame.facing_surface_mean, *v]
 
 
 def heating_deviation(t_min: np.ndarray, camera_K: np.ndarray, all_K: np.ndarray,
@@ -162,6 +171,26 @@ def heating_deviation(t_min: np.ndarray, camera_K: np.ndarray, all_K: np.ndarray
     k = int(np.argmax(np.abs(c - a)))
     j = len(t) - 1 if end_min is None else int(np.argmin(np.abs(t - end_min)))
     return float(c[k] - a[k]), float(t[k]), float(c[j] - a[j])
+
+
+CELL_COLUMN = re.compile(r"f_(\w+)_cells\[(\d+)\]")
+
+
+def surface_field(frame) -> SurfaceField | None:
+    """The orientation-resolved surface of a dump frame: the dumped cell
+    columns f_ID_cells[k] (the surface shell's C cells) and f_ID_orientation[1..4];
+    None for the radial model."""
+    found = [(m[1], int(m[2]), c) for c in frame.columns if (m := CELL_COLUMN.fullmatch(c))]
+    if not found:
+        return None
+    fix = found[0][0]
+    cols = [c for _, _, c in sorted(found, key=lambda t: t[1])]
+    quat = [f"f_{fix}_orientation[{k}]" for k in range(1, 5)]
+    missing = [c for c in quat if c not in frame.columns]
+    if missing:
+        raise ThermogramError(f"dump at step {frame.timestep} has {cols[0]}... but not {missing}")
+    return SurfaceField(SphereCells.of(len(cols)), np.column_stack([frame[c] for c in cols]),
+                        np.column_stack([frame[c] for c in quat]))
 
 
 def write_vti(path: Path, frame: CameraFrame, camera: Camera) -> Path:
@@ -228,7 +257,8 @@ def evaluate_run(run_dir: str | Path, camera: Camera, radiometer: Radiometer,
     for k, (t_min, f) in enumerate(chosen):
         fr = read_dump(f)[0]
         frame = evaluate(camera, scene, radiometer, points, fr.timestep * dt, fr["x"], fr["y"],
-                         fr["z"], fr["radius"], surface_temperature(fr), metal_emissivity)
+                         fr["z"], fr["radius"], surface_temperature(fr), metal_emissivity,
+                         surface_field(fr))
         rows.append(curve_row(t_min, frame, points))
         if k in wanted:
             kept[round(t_min, 4)] = frame

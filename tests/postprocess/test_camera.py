@@ -110,3 +110,25 @@ def test_camera_must_be_above_everything():
         render(Camera(0.1, (8, 8)), SCENE, 0.0, *NONE)
     with pytest.raises(SceneError, match="resolution"):
         Camera(H, (0, 10))
+
+
+def test_orientation_resolved_particle_shows_the_cell_it_meets():
+    from postprocess.camera import SurfaceField
+    from postprocess.sphere_cells import SphereCells, centroids
+    camera = Camera(H, (640, 512))
+    cells = SphereCells.of(48)
+    hot_top = np.where(centroids(cells)[:, 2] > 0, 330.0, 300.0)
+    c, r = (0.05, -0.02, 0.01), 0.01
+    shown = {}
+    for name, q in (("upright", [1.0, 0, 0, 0]), ("flipped", [0.0, 1, 0, 0])):
+        field = SurfaceField(cells, hot_top[None, :], np.array([q]))
+        th = render(camera, SCENE, 0.0, *([v] for v in c), [r], [315.0], field)
+        seen = th.kind == PARTICLE
+        shown[name] = np.mean(th.temperature[seen] == 330.0)
+        # the pixel at the centre's projection meets the point facing the camera
+        col, row = camera.project(*c)
+        to_camera = np.array([0, 0, H]) - np.array(c)
+        facing = cells.cell_of(*to_camera)               # upright: body = space
+        if name == "upright":
+            assert th.temperature[int(row), int(col)] == hot_top[facing]
+    assert shown["upright"] > 0.95 and shown["flipped"] < 0.05
