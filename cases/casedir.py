@@ -27,7 +27,7 @@ import numpy as np
 
 from cases import parameters as p
 from postprocess.heat_loss import TABLE_2, read_table
-from postprocess.layout import shell_columns
+from postprocess.layout import cell_columns, shell_columns
 from postprocess.summary import file_step
 
 REPO = Path(__file__).resolve().parents[1]
@@ -198,13 +198,17 @@ def deck_command(out: Path, params: dict, *, ranks: int = 1, include: str | None
         "rolling_torsion": params.get("rolling_torsion", "off"),
         "walls": walls_of(params),
     }
-    if params["shells"] != p.SHELLS:             # outputs.in has the default's columns
-        variables["shell_columns"] = shell_columns(params["shells"])
+    cells = params.get("cells", 0)
+    if params["shells"] != p.SHELLS or cells:     # outputs.in has the default's columns
+        variables["shell_columns"] = shell_columns(params["shells"]) + (
+            " " + cell_columns(params["shells"], cells) if cells else "")
     if include:
         variables["has_extra"] = 1
         variables["extra"] = Path(include).resolve()
     if params.get("heat_keywords"):
         variables["heat_keywords"] = params["heat_keywords"]
+    if cells:
+        variables["heat_keywords"] = f"{variables.get('heat_keywords', 'export_temp yes')} cells {cells}"
     if params.get("resumed_from"):
         variables["resuming"] = 1
         variables["resume"] = params["resumed_from"]

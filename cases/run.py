@@ -67,6 +67,12 @@ def check_options(args: argparse.Namespace) -> None:
         raise CaseError(f"--every must be an integer in [1, 1000000] time steps, got {args.every}")
     if not 1 <= args.shells <= 1000:
         raise CaseError(f"--shells must be an integer in [1, 1000], got {args.shells}")
+    if args.cells < 0 or args.cells == 3 or args.cells > 10000:
+        raise CaseError(f"--cells must be 0 (the radial model), 1, 2 or 4..10000 surface cells "
+                        f"per shell, got {args.cells}")
+    if args.cells and args.replay:
+        raise CaseError("--cells does not work with --replay yet (hearth-replay replays the "
+                        "radial model); run the case fully coupled")
     if args.thermo_steps < 1:
         raise CaseError(f"--thermo-steps must be an integer >= 1 time step, got {args.thermo_steps}")
     if not args.settle_time >= 0:
@@ -152,7 +158,8 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
         params = {
             "case": out.name, "angle_deg": args.angle, "mode": args.mode, "minutes": args.minutes,
             "alpha_A_W_per_K": alpha_A, "settle_time_s": args.settle_time,
-            "every": args.every, "shells": args.shells, "conductance": args.conductance,
+            "every": args.every, "shells": args.shells, "cells": args.cells,
+            "conductance": args.conductance,
             "particle_particle": args.pp, "lambda_factor": args.lambda_factor,
             "heat_capacity_factor": args.heat_capacity_factor,
             "seed": args.seed, "mpi_ranks": args.mpi, "include": args.include,
@@ -205,6 +212,9 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--alpha-A", type=float, help="override bed-wide alpha*A [W/K] in loss mode")
     ap.add_argument("--every", type=int, default=100, help="thermal sub-cycling interval [steps]")
     ap.add_argument("--shells", type=int, default=p.SHELLS, help="radial shells per particle")
+    ap.add_argument("--cells", type=int, default=0,
+                    help="orientation-resolved particles: cells per shell in the body frame "
+                         "(0: the radial model; liggghts_plugin/README.md)")
     ap.add_argument("--conductance", default="total", choices=["total", "solid", "gas"])
     ap.add_argument("--pp", default="on", choices=["on", "off"], help="particle-particle conduction")
     ap.add_argument("--lambda-factor", type=float, default=1.0,

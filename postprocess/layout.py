@@ -93,6 +93,15 @@ def shell_columns(shells: int, fix: str = "heat") -> str:
     return " ".join(f"f_{fix}_shells[{k}]" for k in range(1, shells + 1))
 
 
+def cell_columns(shells: int, cells: int, fix: str = "heat") -> str:
+    """With ``cells`` (orientation-resolved particles): the surface shell's
+    cells f_ID_cells[(N-1)C+1 .. NC] and the orientation quaternion
+    f_ID_orientation[1..4] (liggghts_plugin/README.md)."""
+    first = (shells - 1) * cells
+    return " ".join([f"f_{fix}_cells[{first + c + 1}]" for c in range(cells)] +
+                    [f"f_{fix}_orientation[{k}]" for k in range(1, 5)])
+
+
 def outputs_include(shells: int, fix: str = "heat") -> str:
     """The deck's column lists for fix heat/shells ID ``fix`` (string
     variables, substituted with ${name} in cases/hearth/in.hearth; the shell

@@ -191,6 +191,8 @@ def test_variants_ride_on_one_mechanical_run(tmp_path):
     ("--angle", "100", "--angle must be a blade angle in [0, 90] deg, got 100.0"),
     ("--every", "0", "--every must be an integer in [1, 1000000] time steps, got 0"),
     ("--shells", "0", "--shells must be an integer in [1, 1000], got 0"),
+    ("--cells", "3", "--cells must be 0 (the radial model), 1, 2 or 4..10000 surface cells per "
+                     "shell, got 3"),
     ("--dump-seconds", "0", "--dump-seconds must be at least one time step (3e-05 s), got 0.0 s"),
     ("--settle-time", "-1", "--settle-time must be >= 0 s, got -1.0"),
     ("--lambda-factor", "0", "--lambda-factor must be > 0"),
@@ -220,3 +222,24 @@ def test_other_shell_count_dumps_every_shell(tmp_path):
     assert shells == [f"f_heat_shells[{k}]" for k in range(1, 6)]
     assert np.allclose(frame["f_heat_shells[5]"], frame["f_Temp"], atol=1e-3)
     assert frame["f_Temp"].max() > 298.15 + 1e-3          # heat arrived
+
+
+def test_cells_case_dumps_the_surface_field_and_the_camera_reads_it(tmp_path):
+    """--cells 12: the dump holds the surface cells and the orientation; their
+    mean is the surface shell; the thermogram colours the particles by cell."""
+    out = tmp_path / "beta45"
+    proc = run_case("--angle", "45", "--mode", "loss", "--minutes", "0.002", "--cells", "12",
+                    "--out", str(out), *SHORT)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    frame = read_dump(dump_files(out)[-1])[0]
+    cells = [c for c in frame.columns if c.startswith("f_heat_cells")]
+    assert cells == [f"f_heat_cells[{9 * 12 + k}]" for k in range(1, 13)]
+    mean = np.mean([frame[c] for c in cells], axis=0)
+    assert np.allclose(mean, frame["f_heat_shells[10]"], atol=1e-3)
+    assert np.max([frame[c] for c in cells]) > 298.15 + 1e-3          # heat arrived
+    from postprocess.camera import Camera
+    from postprocess.radiometry import Radiometer
+    from postprocess.thermogram import MeasuringPoints, evaluate_run
+    ev = evaluate_run(out, Camera(resolution=(160, 128)), Radiometer(), MeasuringPoints(),
+                      [0.002], arm_tolerance_deg=360)
+    assert all(np.isfinite(r[ev.header.index("facing_surface_mean_K")]) for r in ev.rows)
