@@ -4,8 +4,9 @@ In one invocation, on one prepared case (45 deg, loss mode), the heating run
 of cases/hearth/in.hearth is timed for: the old deck's mechanics (every wall a
 mesh, --walls mesh), the default deck's mechanics (analytic floor, shaft,
 outer wall and lid, --walls fast), mechanics + fix heat/shells at its default
-sub-cycling on the default deck, the same with 2 MPI ranks, and LIGGGHTS'
-heat/gran/conduction on the mesh deck (it takes heat from meshes only).
+sub-cycling on the default deck, the same with 2 MPI ranks, LIGGGHTS'
+heat/gran/conduction on the mesh deck (it takes heat from meshes only), and
+the orientation-resolved particles (cells 48) on the default deck.
 Variants are interleaved over the repetitions so drifts of the machine hit
 all alike; the time is LIGGGHTS' own "Loop time" of the heating run
 (settling excluded).  Ratios, not absolute times, are the result.
@@ -31,6 +32,8 @@ VARIANTS = [  # name, thermal_model, ranks, walls, deck variables
     ("heat_shells_2ranks", 1, 2, "fast", {}),
     ("mechanics_2ranks", 0, 2, "fast", {}),
     ("heat_gran_conduction_mesh_walls", 2, 1, "mesh", {}),
+    # orientation-resolved particles (issue 18) at 48 cells per shell
+    ("heat_shells_cells48", 1, 1, "fast", {"heat_keywords": "export_temp yes cells 48"}),
 ]
 # --explore: what LIGGGHTS offers for a small bed, on the default deck
 EXPLORE = [
@@ -46,6 +49,8 @@ RATIOS = [  # label, numerator, denominator
     ("1 rank / 2 ranks (mechanics)", "mechanics", "mechanics_2ranks"),
     ("heat_gran_conduction / mechanics (mesh walls)", "heat_gran_conduction_mesh_walls",
      "mechanics_mesh_walls"),
+    ("heat_shells cells 48 / mechanics (fast walls)", "heat_shells_cells48", "mechanics"),
+    ("heat_shells cells 48 / heat_shells radial", "heat_shells_cells48", "heat_shells"),
 ]
 EXPLORE_RATIOS = [
     ("1 rank / 2 ranks, grid 2x1x1", "heat_shells", "heat_shells_2ranks_grid_2x1x1"),
