@@ -22,10 +22,11 @@
 namespace hearth {
 
 // One face between two cells: the other cell, the length of the shared edge
-// on the unit sphere [rad] and the distance of the two cells' centroids
-// across it [rad]: their colatitude difference across a circle of latitude,
-// the arc between them along their circle across a meridian (the distance
-// normal to the edge, which keeps the two-point flux consistent).
+// on the unit sphere [rad] and the distance of the two cells across it
+// [rad], normal to the edge (which keeps the two-point flux consistent):
+// across a circle of latitude the difference of the zones' area-mean
+// colatitudes, across a meridian the arc between the sectors' middles
+// along the zone's mean colatitude.
 struct CellFace {
   int other;
   double edge;
@@ -132,8 +133,11 @@ class SphereCells {
         centre_.push_back(x / len);
         centre_.push_back(y / len);
         centre_.push_back(zz / len);
-        colatitude_[z] = std::acos(std::max(-1.0, std::min(1.0, zz / len)));
       }
+      // the zone's area-mean colatitude: where its temperature sits across a circle of
+      // latitude (for a cap 2/3 of its radius near the pole, not the pole itself)
+      colatitude_[z] = (std::sin(b) - b * std::cos(b) - std::sin(a) + a * std::cos(a)) /
+                       (std::cos(a) - std::cos(b));
     }
     faces_.assign(n, std::vector<CellFace>());
     for (int z = 0; z < zones; z++) {

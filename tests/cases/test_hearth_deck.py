@@ -210,14 +210,19 @@ def test_bad_option_is_refused_before_anything_is_written(tmp_path, option, valu
     assert not (tmp_path / "x").exists()
 
 
+def short_run_last_frame(tmp_path, *options):
+    """A 0.002-minute 45 deg loss case with options: its directory and last dump frame."""
+    out = tmp_path / "beta45"
+    proc = run_case("--angle", "45", "--mode", "loss", "--minutes", "0.002", *options,
+                    "--out", str(out), *SHORT)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    return out, read_dump(dump_files(out)[-1])[0]
+
+
 def test_other_shell_count_dumps_every_shell(tmp_path):
     """--shells 5: the deck's dump holds five shell columns (outputs.in's
     default is overridden by the case), the surface one equal to f_Temp."""
-    out = tmp_path / "beta45"
-    proc = run_case("--angle", "45", "--mode", "loss", "--minutes", "0.002", "--shells", "5",
-                    "--out", str(out), *SHORT)
-    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
-    frame = read_dump(dump_files(out)[-1])[0]
+    _, frame = short_run_last_frame(tmp_path, "--shells", "5")
     shells = [c for c in frame.columns if c.startswith("f_heat_shells")]
     assert shells == [f"f_heat_shells[{k}]" for k in range(1, 6)]
     assert np.allclose(frame["f_heat_shells[5]"], frame["f_Temp"], atol=1e-3)
@@ -227,11 +232,7 @@ def test_other_shell_count_dumps_every_shell(tmp_path):
 def test_cells_case_dumps_the_surface_field_and_the_camera_reads_it(tmp_path):
     """--cells 12: the dump holds the surface cells and the orientation; their
     mean is the surface shell; the thermogram colours the particles by cell."""
-    out = tmp_path / "beta45"
-    proc = run_case("--angle", "45", "--mode", "loss", "--minutes", "0.002", "--cells", "12",
-                    "--out", str(out), *SHORT)
-    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
-    frame = read_dump(dump_files(out)[-1])[0]
+    out, frame = short_run_last_frame(tmp_path, "--cells", "12")
     cells = [c for c in frame.columns if c.startswith("f_heat_cells")]
     assert cells == [f"f_heat_cells[{9 * 12 + k}]" for k in range(1, 13)]
     mean = np.mean([frame[c] for c in cells], axis=0)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from cases import parameters as p
-from cases.validation.axisymmetric import Sphere, cap_heating
+from cases.validation import orientation
 from postprocess.dumps import read_dump
 from tests.conftest import run_deck
 from tests.liggghts_plugin import heat_decks as hd
@@ -20,64 +20,47 @@ FLOOR_TYPE = p.ATOM_TYPES["floor"]
 N_SHELLS = p.SHELLS
 
 
-def resting_sphere_deck(cells: int, seconds: float, dt: float = 0.01, every: int = 10) -> str:
-    k_n = p.pair_spring_dashpot(1, FLOOR_TYPE).k_n
-    z0 = R - M * p.GRAVITY / k_n           # k_n delta = m g
-    surface = [(N_SHELLS - 1) * cells + c + 1 for c in range(cells)]
-    columns = " ".join(f"f_heat_cells[{k}]" for k in surface)
-    return hd.header(dt=dt) + hd.mesh_wall("floor", "floor.stl", FLOOR_TYPE,
-                                           p.FLOOR_TEMPERATURE) + hd.wall_gran(["floor"]) + f"""
-create_atoms 1 single 0.013 -0.021 {z0:.12g} units box
-set atom 1 diameter {2 * R} density {p.POM.density}
-fix heat all heat/shells initial_temperature {p.PARTICLE_INITIAL_TEMPERATURE} gas_conductivity {p.AIR_THERMAL_CONDUCTIVITY} every {every} cells {cells}
-dump d all custom {int(round(60 / dt))} cells.dump id {columns} {hd.shell_columns('heat', N_SHELLS)}
-dump_modify d format {hd.precise_format(cells + N_SHELLS)}
-run {int(round(seconds / dt))}
-"""
-
-
 @pytest.mark.parametrize("cells", [12, 48])
 def test_sphere_at_rest_on_the_floor_against_axisymmetric_conduction(tmp_path, cells):
     """The floor's conductance enters the cell under the contact (the lower
     polar cap); the reference spreads it over that cap.  Compared over 600 s:
     the contact cell, the top cell and the mean of the surface shell, each as
-    the volume mean over the same region of the fine reference."""
-    hd.write_rectangle_stl(tmp_path / "floor.stl", -0.05, 0.05, -0.05, 0.05)
-    run = run_deck(resting_sphere_deck(cells, 600.0), tmp_path)
-    assert run.returncode == 0, run.output
-    frames = read_dump(tmp_path / "cells.dump")
-    t = np.array([f.timestep for f in frames]) * 0.01
-    surface = [(N_SHELLS - 1) * cells + c + 1 for c in range(cells)]
-    T = np.array([[f[f"f_heat_cells[{k}]"][0] for k in surface] for f in frames])
-    shells = np.array([[f[f"f_heat_shells[{k}]"][0] for k in range(1, N_SHELLS + 1)]
-                       for f in frames])
-    # the shell means the radial outputs see are the cell means
-    assert shells[:, -1] == pytest.approx(T.mean(axis=1), abs=1e-9)
-
-    H = vm_conductance_wall(M * p.GRAVITY, p.POM, p.ALUMINIUM, p.AIR_THERMAL_CONDUCTIVITY)
-    cap = math.acos(1 - 2 / cells)                 # the polar cap cell
-    dr = R / N_SHELLS
-    sphere = Sphere(R, p.POM.thermal_conductivity, p.POM.density, p.POM.heat_capacity,
-                    p.PARTICLE_INITIAL_TEMPERATURE)
-    ref = cap_heating(sphere, H, p.FLOOR_TEMPERATURE, cap, 600.0, 0.25, n_r=80, n_theta=240,
-                      every=240, probes=[(R - dr, R, 0.0, cap), (R - dr, R, math.pi - cap, math.pi),
-                                         (R - dr, R, 0.0, math.pi)])
-    contact, top, mean = ref.probes_K.T
-    assert ref.t_s == pytest.approx(t)
-    # body frame = space frame at rest: cell 0 is the upper cap, the last the lower
-    err = {"contact": np.abs(T[:, -1] - contact).max(), "top": np.abs(T[:, 0] - top).max(),
-           "mean": np.abs(T.mean(axis=1) - mean).max()}
+    the volume mean over the same region of the fine reference
+    (cases/validation/orientation.py, which also tabulates more resolutions)."""
+    # the reference's conductance is the fix's (eqs. 3-11, the tests' own model)
+    assert orientation.contact_conductance() == pytest.approx(
+        vm_conductance_wall(M * p.GRAVITY, p.POM, p.ALUMINIUM, p.AIR_THERMAL_CONDUCTIVITY), rel=1e-12)
+    row = orientation.compare(N_SHELLS, cells, 600.0, tmp_path)
+    err = {k: row[f"{k}_error_K"] for k in ("contact", "top", "mean")}
     print(f"cells {cells}: largest difference over 600 s [K]: " +
           ", ".join(f"{k} {v:.3f}" for k, v in err.items()))
-    assert T[-1, -1] - T[-1, 0] > 10.0                # POM: hot below, cold on top
-    # measured (issue 18 note): 12 cells 7.07 / 2.11 / 3.05 K, 48 cells 8.84 / 0.85 / 1.66 K;
-    # the contact cell is 1 mm deep with 10 shells and carries the whole contact: the
-    # model's own discretisation error there.  Heat in the wrong cell would miss by ~40 K,
-    # no tangential conduction would leave the top cell at 298 K.
-    bound = {12: {"contact": 8.0, "top": 2.5, "mean": 3.5},
-             48: {"contact": 10.0, "top": 1.0, "mean": 2.0}}[cells]
+    assert row["contact_model_end_K"] - row["top_model_end_K"] > 10.0   # POM: hot below, cold on top
+    assert row["contact_model_end_K"] < p.FLOOR_TEMPERATURE
+    # measured (python -m cases.validation.orientation convergence): 12 cells 5.98 / 0.48 /
+    # 1.53 K, 48 cells 7.62 / 0.19 / 0.62 K.  The contact cell, 1 mm deep with 10 shells,
+    # carries the whole contact: the model's own discretisation error there.  Heat in the
+    # wrong cell would miss by ~40 K; no tangential conduction would leave the top at 298 K.
+    bound = {12: {"contact": 7.0, "top": 1.0, "mean": 2.0},
+             48: {"contact": 9.0, "top": 0.4, "mean": 1.0}}[cells]
     for k, v in err.items():
         assert v < bound[k], k
+
+
+def test_mesh_and_primitive_floors_heat_the_same_cell(tmp_path):
+    """The contact vector of a mesh and of a primitive wall point the same way:
+    the lower cap cell is the hot one with either floor."""
+    hd.write_rectangle_stl(tmp_path / "floor.stl", -0.05, 0.05, -0.05, 0.05)
+    deck = orientation.resting_sphere_deck(N_SHELLS, 12, 60.0).replace(
+        f"primitive type {FLOOR_TYPE} zplane 0.0", "mesh n_meshes 1 meshes floor").replace(
+        f" wall_temperature floor {p.FLOOR_TEMPERATURE}", "")
+    deck = deck.replace("fix floor all wall/gran",
+                        hd.mesh_wall("floor", "floor.stl", FLOOR_TYPE, p.FLOOR_TEMPERATURE) +
+                        "fix walls all wall/gran")
+    run = run_deck(deck, tmp_path)
+    assert run.returncode == 0, run.output
+    last = read_dump(tmp_path / "cells.dump")[-1]
+    T = np.array([last[f"f_heat_cells[{(N_SHELLS - 1) * 12 + c + 1}]"][0] for c in range(12)])
+    assert int(np.argmax(T)) == 11 and T[11] - T[0] > 10.0
 
 
 # ------------------------------------------ moving beds: ledger, ranks, restart

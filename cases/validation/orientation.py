@@ -1,0 +1,133 @@
+"""Orientation-resolved particles (issue 18) against the independent
+axisymmetric solution (cases/validation/axisymmetric.py).
+
+    python -m cases.validation.orientation convergence [--seconds 600]
+
+One 20 mm POM sphere at rest on the heated floor (a primitive plane at
+343.15 K, F_n = m g), fix heat/shells ... cells C with N shells, for 600 s;
+the floor's conductance enters the cell under the contact, the lower polar
+cap.  The reference spreads the same conductance evenly over that cap and
+resolves the sphere finely (80 x 240 cells).  Compared: the contact cell,
+the top cell and the mean of the surface shell, each against the reference's
+volume mean over the same region.  -> results/orientation/convergence.csv
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+from cases import casedir
+from cases import parameters as p
+from cases.casedir import REPO
+from cases.small_deck import header
+from cases.validation.axisymmetric import Sphere, cap_heating
+
+OUT = REPO / "results" / "orientation"
+#: (shells, cells) compared by `convergence`.
+RESOLUTIONS = ((10, 12), (10, 48), (10, 192), (20, 48), (20, 192))
+TIME_STEP = 0.01     # s: a resting sphere needs no collision resolution
+DUMP_SECONDS = 60.0
+
+
+def resting_sphere_deck(shells: int, cells: int, seconds: float, every: int = 10) -> str:
+    """The deck: one sphere resting on a heated primitive floor, its surface
+    cells dumped every DUMP_SECONDS."""
+    radius = p.PARTICLE_DIAMETER / 2
+    k_n = p.pair_spring_dashpot(1, p.ATOM_TYPES["floor"]).k_n
+    z0 = radius - p.sphere_mass() * p.GRAVITY / k_n          # k_n delta = m g
+    columns = " ".join(f"f_heat_cells[{(shells - 1) * cells + c + 1}]" for c in range(cells))
+    fmt = '"%d ' + " ".join(["%.12g"] * cells) + '"'
+    return header(dt=TIME_STEP) + f"""
+fix floor all wall/gran model hooke/stiffness tangential history rolling_friction cdt primitive type {p.ATOM_TYPES['floor']} zplane 0.0 absolute_damping on
+create_atoms 1 single 0.013 -0.021 {z0:.12g} units box
+set atom 1 diameter {2 * radius} density {p.POM.density}
+fix heat all heat/shells initial_temperature {p.PARTICLE_INITIAL_TEMPERATURE} gas_conductivity {p.AIR_THERMAL_CONDUCTIVITY} every {every} shells {shells} cells {cells} wall_temperature floor {p.FLOOR_TEMPERATURE}
+dump d all custom {int(round(DUMP_SECONDS / TIME_STEP))} cells.dump id {columns}
+dump_modify d format {fmt}
+run {int(round(seconds / TIME_STEP))}
+"""
+
+
+def run_resting_sphere(workdir: Path, shells: int, cells: int, seconds: float) -> tuple[np.ndarray, np.ndarray]:
+    """Times [s] and surface-cell temperatures (times, cells) [K] of the deck."""
+    from postprocess.dumps import read_dump
+    workdir.mkdir(parents=True, exist_ok=True)
+    (workdir / "in.sphere").write_text(resting_sphere_deck(shells, cells, seconds))
+    proc = subprocess.run(casedir.launcher_command(["-in", "in.sphere", "-log", "log.liggghts"]),
+                          cwd=workdir, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise casedir.CaseError(f"{workdir}: the resting-sphere deck failed:\n{proc.stdout[-1500:]}")
+    frames = read_dump(workdir / "cells.dump")
+    cols = [f"f_heat_cells[{(shells - 1) * cells + c + 1}]" for c in range(cells)]
+    return (np.array([f.timestep for f in frames]) * TIME_STEP,
+            np.array([[f[c][0] for c in cols] for f in frames]))
+
+
+def contact_conductance() -> float:
+    """Eqs. 3-11 of the resting sphere on the aluminium floor [W/K] (the fix's kernel inputs)."""
+    r_eff = p.PARTICLE_DIAMETER                       # 2 r on a flat wall (eq. 7)
+    F = p.sphere_mass() * p.GRAVITY
+    E = 2 * p.POM.youngs_modulus * p.ALUMINIUM.youngs_modulus / (
+        p.POM.youngs_modulus + p.ALUMINIUM.youngs_modulus)
+    a = (3 * (1 - p.POM.poissons_ratio ** 2) * F * r_eff / (2 * E)) ** (1 / 3)
+    lam = 2 * p.POM.thermal_conductivity * p.ALUMINIUM.thermal_conductivity / (
+        p.POM.thermal_conductivity + p.ALUMINIUM.thermal_conductivity)
+    gas = p.AIR_THERMAL_CONDUCTIVITY * 2 * math.pi * r_eff ** 2 * (1 - 0.5 * (a / r_eff) ** 2) / (
+        r_eff ** 2 * (1 - math.pi / 4) / (r_eff - a))
+    return 2 * lam * a + gas
+
+
+def compare(shells: int, cells: int, seconds: float, workdir: Path) -> dict:
+    """Largest differences over the run [K] and the values at the end."""
+    t, T = run_resting_sphere(workdir, shells, cells, seconds)
+    R = p.PARTICLE_DIAMETER / 2
+    cap, dr = math.acos(1 - 2 / cells), R / shells
+    sphere = Sphere(R, p.POM.thermal_conductivity, p.POM.density, p.POM.heat_capacity,
+                    p.PARTICLE_INITIAL_TEMPERATURE)
+    every = int(round(DUMP_SECONDS / 0.25))
+    ref = cap_heating(sphere, contact_conductance(), p.FLOOR_TEMPERATURE, cap, seconds, 0.25,
+                      n_r=80, n_theta=240, every=every,
+                      probes=[(R - dr, R, 0.0, cap), (R - dr, R, math.pi - cap, math.pi),
+                              (R - dr, R, 0.0, math.pi)])
+    contact, top, mean = ref.probes_K.T
+    model = {"contact": T[:, -1], "top": T[:, 0], "mean": T.mean(axis=1)}
+    refs = {"contact": contact, "top": top, "mean": mean}
+    row = {"shells": shells, "cells": cells, "cap_half_angle_deg": math.degrees(cap)}
+    for k in model:
+        row[f"{k}_error_K"] = float(np.abs(model[k] - refs[k]).max())
+        row[f"{k}_model_end_K"] = float(model[k][-1])
+        row[f"{k}_reference_end_K"] = float(refs[k][-1])
+    return row
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m cases.validation.orientation",
+                                 description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+    c = sub.add_parser("convergence", help="the resting sphere at several resolutions")
+    c.add_argument("--seconds", type=float, default=600.0)
+    c.add_argument("--out", default=str(OUT))
+    a = ap.parse_args(argv)
+    from postprocess.plots import write_csv
+    rows = []
+    print(f"{'shells':>6} {'cells':>5} {'cap':>6}  largest difference [K]: contact / top / mean"
+          f"   at the end, model (reference) [K]")
+    for shells, cells in RESOLUTIONS:
+        r = compare(shells, cells, a.seconds, Path(a.out) / f"s{shells}_c{cells}")
+        rows.append(r)
+        print(f"{shells:6d} {cells:5d} {r['cap_half_angle_deg']:5.1f}°  "
+              f"{r['contact_error_K']:6.2f} / {r['top_error_K']:5.2f} / {r['mean_error_K']:5.2f}"
+              f"   contact {r['contact_model_end_K']:.2f} ({r['contact_reference_end_K']:.2f}), "
+              f"top {r['top_model_end_K']:.2f} ({r['top_reference_end_K']:.2f}), "
+              f"mean {r['mean_model_end_K']:.2f} ({r['mean_reference_end_K']:.2f})", flush=True)
+    write_csv(Path(a.out) / "convergence.csv", list(rows[0]), [list(r.values()) for r in rows])
+    print(Path(a.out) / "convergence.csv")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
