@@ -173,3 +173,49 @@ run {turn_steps}
     assert q[0] == pytest.approx([1, 0, 0, 0])
     assert q[1] == pytest.approx([0, 0, 1, 0], abs=1e-9)      # half a turn about y
     assert abs(q[2] @ q[0]) == pytest.approx(1.0, abs=1e-9)   # a full turn
+
+
+def test_fast_uniform_turn_symmetrises_and_approaches_the_radial_model(tmp_path):
+    """A sphere on the hot floor turned about the horizontal y axis through
+    its centre at 2 revolutions per second (fix move rotate): the contact
+    sweeps a great circle of its surface, so the field becomes symmetric
+    about the axis, and the heat, no longer held in one cap, comes closer to
+    what the radial model (the whole surface at one temperature) takes in;
+    a fixed axis spreads it over a band only, not over the whole surface."""
+    from postprocess.sphere_cells import SphereCells, centroids
+    cells, seconds, dt = 48, 120.0, 0.001
+    surface_cols = [f"f_heat_cells[{(N_SHELLS - 1) * cells + c + 1}]" for c in range(cells)]
+    results = {}
+    for name, keyword, spin in (("turning", f" cells {cells}", True),
+                                ("resting", f" cells {cells}", False),
+                                ("radial", "", True)):
+        wd = tmp_path / name
+        wd.mkdir()
+        deck = orientation.resting_sphere_deck(N_SHELLS, cells, seconds, every=5)
+        z0 = deck.split("create_atoms 1 single 0.013 -0.021 ")[1].split()[0]
+        dump = deck[deck.index("dump d all custom"):deck.index("run ")]
+        columns = hd.shell_columns("heat", N_SHELLS) + (" " + " ".join(surface_cols) if keyword else "")
+        n_cols = N_SHELLS + (cells if keyword else 0)
+        deck = deck.replace(dump, f"dump d all custom {int(round(seconds / dt))} cells.dump id {columns}\n"
+                                  f"dump_modify d format {hd.precise_format(n_cols)}\n")
+        deck = deck.replace(f" cells {cells}", keyword).replace("timestep 0.01", f"timestep {dt}")
+        deck = deck.replace(f"run {int(round(seconds / 0.01))}",
+                            (f"fix spin all move rotate 0.013 -0.021 {z0} 0 1 0 0.5\n" if spin else "")
+                            + f"run {int(round(seconds / dt))}")
+        run = run_deck(deck, wd)
+        assert run.returncode == 0, run.output
+        results[name] = read_dump(wd / "cells.dump")[-1]
+    mean = {k: v[f"f_heat_shells[{N_SHELLS}]"][0] for k, v in results.items()}
+    print("surface-shell mean after 120 s [K]:", {k: round(v, 3) for k, v in mean.items()})
+    assert mean["resting"] < mean["turning"] < mean["radial"]
+    assert mean["radial"] - mean["turning"] < 0.6 * (mean["radial"] - mean["resting"])
+    surface = np.array([results["turning"][c][0] for c in surface_cols])
+    # symmetric about the axis: the temperature falls with the distance from the swept
+    # great circle (|y| of the cell), whatever the azimuth about y
+    y = np.abs(centroids(SphereCells.of(cells))[:, 1])
+    def rank(v):
+        return np.argsort(np.argsort(v))
+    assert np.corrcoef(rank(y), rank(surface))[0, 1] < -0.9
+    assert surface[y < 0.1].mean() - surface[y > 0.8].mean() > 10.0
+    on_circle = surface[y < 0.1]
+    assert np.ptp(on_circle) < 0.15 * (on_circle.mean() - surface[y > 0.8].mean())
