@@ -197,16 +197,19 @@ def member_of(name: str) -> str:
 
 def summarise(data: Path, until_min: float | None = None) -> list[dict]:
     """Every committed replay variant against the references of its angle,
-    up to the last time all of them reached (or ``until_min``).  One row per
+    up to the last time all of them reached (or up to ``until_min``, with the
+    references that reached it).  One row per
     (angle, variant): the worst deviation and the worst excess over the
     allowed one of each deciding quantity over members and times, the
     largest Wasserstein distance, whether it passes."""
     refs, replays = find_runs(data)
     rows = []
     for (angle, variant), bases in sorted(replays.items(), key=lambda kv: (float(kv[0][0]), kv[0][1])):
-        if len(refs.get(angle, [])) < 2:
+        references = [read_series(b) for b in refs.get(angle, [])]
+        if until_min is not None:       # only the realisations that got there
+            references = [r for r in references if r.t_min[-1] >= until_min - 1e-9]
+        if len(references) < 2:
             continue
-        references = [read_series(b) for b in refs[angle]]
         reps = [read_series(b) for b in bases]
         members = {member_of(r.name) for r in references}
         reps = [r for r in reps if member_of(r.name) in members]

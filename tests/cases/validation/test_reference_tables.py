@@ -96,6 +96,10 @@ def test_summary_of_committed_files(tmp_path):
     assert rows["own_w2"]["sigma_K_excess"] == pytest.approx(0.2)
     assert rows["spread_w2"]["mean_K_scale"] == pytest.approx(0.3)
     assert rt.summarise(tmp_path, until_min=1.0)[0]["times"] == 1
+    # a third realisation still running: left out when the table goes further than it
+    write(tmp_path, "beta90_member3", series("", [0.5, 1.0], [310.2] * 2, [2.0] * 2))
+    assert rt.summarise(tmp_path)[0]["last_t_min"] == 1.0
+    assert rt.summarise(tmp_path, until_min=1.5)[0]["references"] == 3
 
 
 def test_committed_references_are_consistent():
