@@ -201,14 +201,17 @@ def deck_command(out: Path, params: dict, *, ranks: int = 1, include: str | None
     cells = params.get("cells", 0)
     if params["shells"] != p.SHELLS or cells:     # outputs.in has the default's columns
         variables["shell_columns"] = shell_columns(params["shells"]) + (
-            " " + cell_columns(params["shells"], cells) if cells else "")
+            " " + cell_columns(params["shells"], cells, cell_shells=params.get("cell_shells"))
+            if cells else "")
     if include:
         variables["has_extra"] = 1
         variables["extra"] = Path(include).resolve()
     if params.get("heat_keywords"):
         variables["heat_keywords"] = params["heat_keywords"]
     if cells:
-        variables["heat_keywords"] = f"{variables.get('heat_keywords', 'export_temp yes')} cells {cells}"
+        variables["heat_keywords"] = (f"{variables.get('heat_keywords', 'export_temp yes')} "
+                                      f"cells {cells} cell_shells "
+                                      f"{params.get('cell_shells') or params['shells']}")
     if params.get("resumed_from"):
         variables["resuming"] = 1
         variables["resume"] = params["resumed_from"]

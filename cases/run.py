@@ -70,6 +70,9 @@ def check_options(args: argparse.Namespace) -> None:
     if args.cells < 0 or args.cells == 3 or args.cells > 10000:
         raise CaseError(f"--cells must be 0 (the radial model), 1, 2 or 4..10000 surface cells "
                         f"per shell, got {args.cells}")
+    if args.cell_shells is not None and not 1 <= args.cell_shells <= args.shells:
+        raise CaseError(f"--cell-shells must be an integer in [1, --shells = {args.shells}], "
+                        f"got {args.cell_shells}")
     if args.cells and args.replay:
         raise CaseError("--cells does not work with --replay yet (hearth-replay replays the "
                         "radial model); run the case fully coupled")
@@ -159,6 +162,7 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
             "case": out.name, "angle_deg": args.angle, "mode": args.mode, "minutes": args.minutes,
             "alpha_A_W_per_K": alpha_A, "settle_time_s": args.settle_time,
             "every": args.every, "shells": args.shells, "cells": args.cells,
+            "cell_shells": args.cell_shells,
             "conductance": args.conductance,
             "particle_particle": args.pp, "lambda_factor": args.lambda_factor,
             "heat_capacity_factor": args.heat_capacity_factor,
@@ -215,6 +219,8 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--cells", type=int, default=0,
                     help="orientation-resolved particles: cells per shell in the body frame "
                          "(0: the radial model; liggghts_plugin/README.md)")
+    ap.add_argument("--cell-shells", type=int,
+                    help="--cells: how many outer shells have cells (default: all)")
     ap.add_argument("--conductance", default="total", choices=["total", "solid", "gas"])
     ap.add_argument("--pp", default="on", choices=["on", "off"], help="particle-particle conduction")
     ap.add_argument("--lambda-factor", type=float, default=1.0,

@@ -93,11 +93,13 @@ def shell_columns(shells: int, fix: str = "heat") -> str:
     return " ".join(f"f_{fix}_shells[{k}]" for k in range(1, shells + 1))
 
 
-def cell_columns(shells: int, cells: int, fix: str = "heat") -> str:
+def cell_columns(shells: int, cells: int, fix: str = "heat", cell_shells: int | None = None) -> str:
     """With ``cells`` (orientation-resolved particles): the surface shell's
-    cells f_ID_cells[(N-1)C+1 .. NC] and the orientation quaternion
-    f_ID_orientation[1..4] (liggghts_plugin/README.md)."""
-    first = (shells - 1) * cells
+    cells and the orientation quaternion f_ID_orientation[1..4]
+    (liggghts_plugin/README.md: the inner shells - cell_shells one value
+    each, then the cell_shells outer shells' cells, the surface last)."""
+    outer = shells if cell_shells is None else cell_shells
+    first = (shells - outer) + (outer - 1) * cells
     return " ".join([f"f_{fix}_cells[{first + c + 1}]" for c in range(cells)] +
                     [f"f_{fix}_orientation[{k}]" for k in range(1, 5)])
 

@@ -27,42 +27,50 @@ from cases.small_deck import header
 from cases.validation.axisymmetric import Sphere, cap_heating
 
 OUT = REPO / "results" / "orientation"
-#: (shells, cells) compared by `convergence`.
-RESOLUTIONS = ((10, 12), (10, 48), (10, 192), (20, 48), (20, 192))
+#: (shells, cells, outer shells with cells) compared by `convergence`.
+RESOLUTIONS = ((10, 12, 10), (10, 48, 10), (10, 192, 10), (20, 48, 20), (20, 192, 20),
+               (10, 48, 3), (10, 48, 1), (20, 192, 6))
 TIME_STEP = 0.01     # s: a resting sphere needs no collision resolution
 DUMP_SECONDS = 60.0
 
 
-def resting_sphere_deck(shells: int, cells: int, seconds: float, every: int = 10) -> str:
+def resting_sphere_deck(shells: int, cells: int, seconds: float, every: int = 10,
+                        cell_shells: int | None = None) -> str:
     """The deck: one sphere resting on a heated primitive floor, its surface
     cells dumped every DUMP_SECONDS."""
     radius = p.PARTICLE_DIAMETER / 2
     k_n = p.pair_spring_dashpot(1, p.ATOM_TYPES["floor"]).k_n
     z0 = radius - p.sphere_mass() * p.GRAVITY / k_n          # k_n delta = m g
-    columns = " ".join(f"f_heat_cells[{(shells - 1) * cells + c + 1}]" for c in range(cells))
+    outer = shells if cell_shells is None else cell_shells
+    first = (shells - outer) + (outer - 1) * cells
+    columns = " ".join(f"f_heat_cells[{first + c + 1}]" for c in range(cells))
     fmt = '"%d ' + " ".join(["%.12g"] * cells) + '"'
     return header(dt=TIME_STEP) + f"""
 fix floor all wall/gran model hooke/stiffness tangential history rolling_friction cdt primitive type {p.ATOM_TYPES['floor']} zplane 0.0 absolute_damping on
 create_atoms 1 single 0.013 -0.021 {z0:.12g} units box
 set atom 1 diameter {2 * radius} density {p.POM.density}
-fix heat all heat/shells initial_temperature {p.PARTICLE_INITIAL_TEMPERATURE} gas_conductivity {p.AIR_THERMAL_CONDUCTIVITY} every {every} shells {shells} cells {cells} wall_temperature floor {p.FLOOR_TEMPERATURE}
+fix heat all heat/shells initial_temperature {p.PARTICLE_INITIAL_TEMPERATURE} gas_conductivity {p.AIR_THERMAL_CONDUCTIVITY} every {every} shells {shells} cells {cells} cell_shells {outer} wall_temperature floor {p.FLOOR_TEMPERATURE}
 dump d all custom {int(round(DUMP_SECONDS / TIME_STEP))} cells.dump id {columns}
 dump_modify d format {fmt}
 run {int(round(seconds / TIME_STEP))}
 """
 
 
-def run_resting_sphere(workdir: Path, shells: int, cells: int, seconds: float) -> tuple[np.ndarray, np.ndarray]:
+def run_resting_sphere(workdir: Path, shells: int, cells: int, seconds: float,
+                       cell_shells: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Times [s] and surface-cell temperatures (times, cells) [K] of the deck."""
     from postprocess.dumps import read_dump
     workdir.mkdir(parents=True, exist_ok=True)
-    (workdir / "in.sphere").write_text(resting_sphere_deck(shells, cells, seconds))
+    (workdir / "in.sphere").write_text(resting_sphere_deck(shells, cells, seconds,
+                                                           cell_shells=cell_shells))
     proc = subprocess.run(casedir.launcher_command(["-in", "in.sphere", "-log", "log.liggghts"]),
                           cwd=workdir, capture_output=True, text=True)
     if proc.returncode != 0:
         raise casedir.CaseError(f"{workdir}: the resting-sphere deck failed:\n{proc.stdout[-1500:]}")
     frames = read_dump(workdir / "cells.dump")
-    cols = [f"f_heat_cells[{(shells - 1) * cells + c + 1}]" for c in range(cells)]
+    outer = shells if cell_shells is None else cell_shells
+    first = (shells - outer) + (outer - 1) * cells
+    cols = [f"f_heat_cells[{first + c + 1}]" for c in range(cells)]
     return (np.array([f.timestep for f in frames]) * TIME_STEP,
             np.array([[f[c][0] for c in cols] for f in frames]))
 
@@ -81,9 +89,10 @@ def contact_conductance() -> float:
     return 2 * lam * a + gas
 
 
-def compare(shells: int, cells: int, seconds: float, workdir: Path) -> dict:
+def compare(shells: int, cells: int, seconds: float, workdir: Path,
+            cell_shells: int | None = None) -> dict:
     """Largest differences over the run [K] and the values at the end."""
-    t, T = run_resting_sphere(workdir, shells, cells, seconds)
+    t, T = run_resting_sphere(workdir, shells, cells, seconds, cell_shells)
     R = p.PARTICLE_DIAMETER / 2
     cap, dr = math.acos(1 - 2 / cells), R / shells
     sphere = Sphere(R, p.POM.thermal_conductivity, p.POM.density, p.POM.heat_capacity,
@@ -96,7 +105,8 @@ def compare(shells: int, cells: int, seconds: float, workdir: Path) -> dict:
     contact, top, mean = ref.probes_K.T
     model = {"contact": T[:, -1], "top": T[:, 0], "mean": T.mean(axis=1)}
     refs = {"contact": contact, "top": top, "mean": mean}
-    row = {"shells": shells, "cells": cells, "cap_half_angle_deg": math.degrees(cap)}
+    row = {"shells": shells, "cells": cells, "cell_shells": cell_shells or shells,
+           "cap_half_angle_deg": math.degrees(cap)}
     for k in model:
         row[f"{k}_error_K"] = float(np.abs(model[k] - refs[k]).max())
         row[f"{k}_model_end_K"] = float(model[k][-1])
@@ -114,12 +124,12 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     from postprocess.plots import write_csv
     rows = []
-    print(f"{'shells':>6} {'cells':>5} {'cap':>6}  largest difference [K]: contact / top / mean"
-          f"   at the end, model (reference) [K]")
-    for shells, cells in RESOLUTIONS:
-        r = compare(shells, cells, a.seconds, Path(a.out) / f"s{shells}_c{cells}")
+    print(f"{'shells':>6} {'cells':>5} {'in':>3} {'cap':>6}  largest difference [K]: contact / "
+          f"top / mean   at the end, model (reference) [K]")
+    for shells, cells, outer in RESOLUTIONS:
+        r = compare(shells, cells, a.seconds, Path(a.out) / f"s{shells}_c{cells}_o{outer}", outer)
         rows.append(r)
-        print(f"{shells:6d} {cells:5d} {r['cap_half_angle_deg']:5.1f}°  "
+        print(f"{shells:6d} {cells:5d} {outer:3d} {r['cap_half_angle_deg']:5.1f}°  "
               f"{r['contact_error_K']:6.2f} / {r['top_error_K']:5.2f} / {r['mean_error_K']:5.2f}"
               f"   contact {r['contact_model_end_K']:.2f} ({r['contact_reference_end_K']:.2f}), "
               f"top {r['top_model_end_K']:.2f} ({r['top_reference_end_K']:.2f}), "

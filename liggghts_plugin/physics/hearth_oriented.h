@@ -83,38 +83,51 @@ inline void body_to_space(const double *q, const double *v, double *out) {
 
 // ------------------------------------------------------ cell conduction
 
-// The conduction network of one particle: n_r shells x n_c cells, index
-// k * n_c + c (k = 0 core .. n_r - 1 surface).
+// The conduction network of one particle: n_r shells, the outer n_cs of them
+// split into n_c cells, the inner n_r - n_cs one node each (the direction
+// matters where the surface's hot spots reach, a diffusion length or so).
+// Node index: inner shell k (k < k0 = n_r - n_cs) at k; cell c of outer
+// shell k at k0 + (k - k0) n_c + c.  With n_cs = n_r every shell has cells.
 struct OrientedProperties {
-  int n_r, n_c;
-  std::vector<double> C;        // per shell: the heat capacity of one cell [J/K]
-  std::vector<double> G_r;      // per shell k < n_r - 1: one cell's radial conductance to k+1 [W/K]
+  int n_r, n_c, n_cs, k0;
+  std::vector<double> C;        // per shell: the heat capacity of one node (cell) [J/K]
+  std::vector<double> G_r;      // per shell k < n_r - 1: to shell k+1, per node of the outer one [W/K]
   std::vector<double> G_t;      // per shell: lambda dr [W/K], times e/d of each face
-  double limit_internal;        // min over cells of C / sum of internal G [s]
+  double limit_internal;        // min over nodes of C / sum of internal G [s]
+
+  int nodes() const { return k0 + n_cs * n_c; }
+  int node(int k, int c) const { return k < k0 ? k : k0 + (k - k0) * n_c + c; }
+  int surface(int c) const { return node(n_r - 1, c); }
 };
 
-inline void oriented_properties(const SphereCells &cells, int n_r, double radius, double mass,
-                                double cp, double lambda, OrientedProperties &p) {
+inline void oriented_properties(const SphereCells &cells, int n_r, int n_cs, double radius,
+                                double mass, double cp, double lambda, OrientedProperties &p) {
   const int n_c = cells.size();
   p.n_r = n_r;
   p.n_c = n_c;
+  p.n_cs = n_cs;
+  p.k0 = n_r - n_cs;
   p.C.assign(n_r, 0.0);
   p.G_r.assign(n_r > 1 ? n_r - 1 : 1, 0.0);
   p.G_t.assign(n_r, 0.0);
   const double dr = radius / n_r;
   for (int k = 0; k < n_r; k++) {
-    p.C[k] = mass * cp * shell_volume_fraction(k, n_r) / n_c;
-    p.G_t[k] = lambda * dr;
+    p.C[k] = mass * cp * shell_volume_fraction(k, n_r) / (k < p.k0 ? 1 : n_c);
+    p.G_t[k] = k < p.k0 ? 0.0 : lambda * dr;
   }
-  for (int k = 0; k < n_r - 1; k++) p.G_r[k] = shell_conductance(k, n_r, radius, lambda) / n_c;
+  for (int k = 0; k < n_r - 1; k++)
+    p.G_r[k] = shell_conductance(k, n_r, radius, lambda) / (k + 1 < p.k0 ? 1 : n_c);
   double limit = 1e300;
   for (int k = 0; k < n_r; k++) {
-    for (int c = 0; c < n_c; c++) {
+    const int width = k < p.k0 ? 1 : n_c;
+    for (int c = 0; c < width; c++) {
       double g = 0.0;
-      if (k > 0) g += p.G_r[k - 1];
-      if (k < n_r - 1) g += p.G_r[k];
-      const std::vector<CellFace> &f = cells.faces(c);
-      for (size_t j = 0; j < f.size(); j++) g += p.G_t[k] * f[j].edge / f[j].distance;
+      if (k > 0) g += p.G_r[k - 1];                          // one link to the node below
+      if (k < n_r - 1) g += p.G_r[k] * (k + 1 == p.k0 ? n_c : 1);  // the last inner: every cell
+      if (k >= p.k0) {
+        const std::vector<CellFace> &f = cells.faces(c);
+        for (size_t j = 0; j < f.size(); j++) g += p.G_t[k] * f[j].edge / f[j].distance;
+      }
       if (g > 0.0) limit = std::fmin(limit, p.C[k] / g);
     }
   }
@@ -148,45 +161,62 @@ inline int oriented_substeps(const OrientedProperties &p, const SurfaceSources &
   return n < 1 ? 1 : n;
 }
 
-// One thermal step of dt [s] of the temperatures T[n_r * n_c] [K].  Adds to
-// T_dt[c] the time integral of surface cell c's temperature over the step
-// [K s], from which the caller books exactly what each source delivered:
-// g (T_j dt - T_dt) for an implicit-form source, q dt for an explicit one.
-// work: n_r * n_c doubles.
+// One thermal step of dt [s] of the node temperatures T[p.nodes()] [K].
+// Adds to T_dt[c] the time integral of surface cell c's temperature over
+// the step [K s], from which the caller books exactly what each source
+// delivered: g (T_j dt - T_dt) for an implicit-form source, q dt for an
+// explicit one.  work: p.nodes() doubles.
 inline void oriented_step(const SphereCells &cells, const OrientedProperties &p,
                           const SurfaceSources &src, double dt, double *T, double *work,
                           double *T_dt) {
-  const int n_r = p.n_r, n_c = p.n_c, surface = (n_r - 1) * n_c;
+  const int n_r = p.n_r, n_c = p.n_c, k0 = p.k0, nodes = p.nodes();
   const int nsub = oriented_substeps(p, src, dt);
   const double h = dt / nsub;
   double *dQ = work;
   for (int s = 0; s < nsub; s++) {
-    for (int i = 0; i < n_r * n_c; i++) dQ[i] = 0.0;
-    for (int k = 0; k < n_r; k++) {
-      const double *Tk = T + k * n_c;
-      double *dk = dQ + k * n_c;
+    for (int i = 0; i < nodes; i++) dQ[i] = 0.0;
+    // the inner chain, and its link to every cell of the first outer shell
+    for (int k = 0; k + 1 < n_r; k++) {
+      if (k + 1 < k0) {
+        const double flow = p.G_r[k] * (T[k + 1] - T[k]);
+        dQ[k] += flow;
+        dQ[k + 1] -= flow;
+      } else if (k + 1 == k0) {
+        for (int c = 0; c < n_c; c++) {
+          const int o = p.node(k0, c);
+          const double flow = p.G_r[k] * (T[o] - T[k]);
+          dQ[k] += flow;
+          dQ[o] -= flow;
+        }
+      }
+    }
+    for (int k = k0; k < n_r; k++) {
+      const int base = p.node(k, 0);
       for (int c = 0; c < n_c; c++) {
         const std::vector<CellFace> &f = cells.faces(c);
         for (size_t j = 0; j < f.size(); j++) {
           if (f[j].other < c) continue;          // each face once, antisymmetric
-          const double flow = p.G_t[k] * f[j].edge / f[j].distance * (Tk[f[j].other] - Tk[c]);
-          dk[c] += flow;
-          dk[f[j].other] -= flow;
+          const double flow = p.G_t[k] * f[j].edge / f[j].distance *
+                              (T[base + f[j].other] - T[base + c]);
+          dQ[base + c] += flow;
+          dQ[base + f[j].other] -= flow;
         }
         if (k < n_r - 1) {
-          const double flow = p.G_r[k] * (Tk[c + n_c] - Tk[c]);
-          dk[c] += flow;
-          dk[c + n_c] -= flow;
+          const double flow = p.G_r[k] * (T[base + n_c + c] - T[base + c]);
+          dQ[base + c] += flow;
+          dQ[base + n_c + c] -= flow;
         }
       }
     }
     for (int c = 0; c < n_c; c++) {
-      dQ[surface + c] += src.s[c] - src.g[c] * T[surface + c] + src.q[c];
-      T_dt[c] += T[surface + c] * h;
+      const int i = p.surface(c);
+      dQ[i] += src.s[c] - src.g[c] * T[i] + src.q[c];
+      T_dt[c] += T[i] * h;
     }
     for (int k = 0; k < n_r; k++) {
       const double f = h / p.C[k];
-      for (int c = 0; c < n_c; c++) T[k * n_c + c] += f * dQ[k * n_c + c];
+      const int width = k < k0 ? 1 : n_c;
+      for (int c = 0; c < width; c++) T[p.node(k, c)] += f * dQ[p.node(k, c)];
     }
   }
 }
@@ -202,11 +232,19 @@ inline void oriented_source_heat(const SurfaceSources &src, int n_c, double dt,
   }
 }
 
-// Mean over the cells of one shell [K].
+// Mean over the nodes of one shell [K].
 inline double shell_mean(const OrientedProperties &p, const double *T, int k) {
+  if (k < p.k0) return T[k];
   double sum = 0.0;
-  for (int c = 0; c < p.n_c; c++) sum += T[k * p.n_c + c];
+  for (int c = 0; c < p.n_c; c++) sum += T[p.node(k, c)];
   return sum / p.n_c;
+}
+
+// Stored heat of a particle, sum C T over the nodes [J].
+inline double oriented_energy(const OrientedProperties &p, const double *T) {
+  double E = 0.0;
+  for (int k = 0; k < p.n_r; k++) E += p.C[k] * (k < p.k0 ? T[k] : shell_mean(p, T, k) * p.n_c);
+  return E;
 }
 
 }  // namespace hearth

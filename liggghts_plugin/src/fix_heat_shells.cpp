@@ -65,6 +65,7 @@ FixHeatShells::FixHeatShells(LAMMPS *lmp, int narg, char **arg)
       temp_(NULL),
       nflow_cols_(0),
       ncells_(0),
+      ncell_shells_(-1),
       fix_cells_(NULL),
       fix_orient_(NULL),
       cellT_(NULL),
@@ -183,6 +184,10 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
       ncells_ = force->inumeric(FLERR, v);
       if (ncells_ < 0 || ncells_ == 3 || ncells_ > 10000)
         value_error(key, "0 (the radial model), 1, 2 or 4..10000 surface cells per shell", v);
+    } else if (is_word(key, "cell_shells")) {
+      ncell_shells_ = force->inumeric(FLERR, v);
+      if (ncell_shells_ < 1 || ncell_shells_ > 1000)
+        value_error(key, "an integer number of outer shells with cells in [1, shells]", v);
     } else if (is_word(key, "export_temp")) {
       if (is_word(v, "yes")) export_temp_ = true;
       else if (is_word(v, "no")) export_temp_ = false;
@@ -192,7 +197,8 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
       std::snprintf(msg, sizeof(msg),
                     "unknown keyword '%s' (accepted: initial_temperature, "
                     "gas_conductivity, shells, every, heat_loss, conductance, "
-                    "particle_particle, export_temp, record, record_positions, cells, %s)",
+                    "particle_particle, export_temp, record, record_positions, cells, "
+                    "cell_shells, %s)",
                     key, FixHeatWalls::keyword_list());
       error->fix_error(FLERR, this, msg);
     }
@@ -222,6 +228,12 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
     error->fix_error(FLERR, this,
                      "keyword 'record' does not support 'cells' yet: hearth-replay replays "
                      "the radial model (record without cells)");
+  if (ncell_shells_ < 0) ncell_shells_ = model_.nshells;   // default: every shell
+  if (ncell_shells_ > model_.nshells) {
+    char given[32];
+    std::snprintf(given, sizeof(given), "%d", ncell_shells_);
+    value_error("cell_shells", "an integer number of outer shells with cells in [1, shells]", given);
+  }
   if (ncells_ > 0) cells_.reset(new hearth::SphereCells(ncells_));
 }
 
@@ -675,7 +687,10 @@ void FixHeatShells::write_restart(FILE *fp) {
   // the cell model marks itself by a negative shell count and adds its cell count
   list.push_back(ncells_ > 0 ? -model_.nshells : model_.nshells);
   list.push_back(static_cast<double>(last_update_step_));
-  if (ncells_ > 0) list.push_back(ncells_);
+  if (ncells_ > 0) {
+    list.push_back(ncells_);
+    list.push_back(ncell_shells_);
+  }
   list.insert(list.end(), total.begin(),
               total.begin() + hearth::EnergyLedger::size(static_cast<int>(walls_.size())));
   const int size = static_cast<int>(list.size() * sizeof(double));
@@ -688,18 +703,21 @@ void FixHeatShells::restart(char *buf) {
   const int nwall = static_cast<int>(list[0]);
   const int nsh = static_cast<int>(std::fabs(list[1]));
   const int ncells = list[1] < 0 ? static_cast<int>(list[3]) : 0;
-  if (nwall != static_cast<int>(walls_.size()) || nsh != model_.nshells || ncells != ncells_) {
+  const int ncs = list[1] < 0 ? static_cast<int>(list[4]) : 0;
+  if (nwall != static_cast<int>(walls_.size()) || nsh != model_.nshells || ncells != ncells_ ||
+      (ncells > 0 && ncs != ncell_shells_)) {
     char msg[256];
     std::snprintf(msg, sizeof(msg),
-                  "restart file has %d wall(s), %d shell(s) and %d cell(s), this fix %d, %d "
-                  "and %d",
-                  nwall, nsh, ncells, static_cast<int>(walls_.size()), model_.nshells, ncells_);
+                  "restart file has %d wall(s), %d shell(s) and %d cell(s) in %d shell(s), "
+                  "this fix %d, %d and %d in %d",
+                  nwall, nsh, ncells, ncs, static_cast<int>(walls_.size()), model_.nshells,
+                  ncells_, ncells_ > 0 ? ncell_shells_ : 0);
     error->fix_error(FLERR, this, msg);
   }
   last_update_step_ = static_cast<bigint>(list[2]);
   // The global totals live on rank 0; other ranks start their share at 0.
   ledger_ = hearth::EnergyLedger(nwall);
-  if (comm->me == 0) ledger_.assign(list + (ncells > 0 ? 4 : 3), nwall);
+  if (comm->me == 0) ledger_.assign(list + (ncells > 0 ? 5 : 3), nwall);
   ledger_dirty_ = true;
 }
 

@@ -84,6 +84,7 @@ class FixHeatShells : public Fix {
   int contact_cell(int i, const double *to_contact_space) const;
   void cells_thermal_update(double dt, double g_loss);
   int cells_pack_comm(int n, int *list, double *buf) const;
+  int surface_offset() const;   // index of the first surface cell in ID_cells
   void cells_unpack_comm(int n, int first, const double *buf);
   bigint group_count() const;
   void value_error(const char *keyword, const char *range, const char *given) const;
@@ -126,7 +127,7 @@ class FixHeatShells : public Fix {
   // orientation-resolved particles (keyword cells): ncells_ surface cells per
   // shell (0: the radial model), the temperatures shell-major per atom, the
   // orientation quaternion and the rotation accumulated since the last update
-  int ncells_;
+  int ncells_, ncell_shells_;     // cells per shell, outer shells with cells (keyword cell_shells)
   std::unique_ptr<hearth::SphereCells> cells_;
   class FixPropertyAtom *fix_cells_, *fix_orient_;
   double **cellT_, **orient_;

@@ -19,9 +19,10 @@ const int kQuat = 0, kTurn = 4, kOrientColumns = 7;
 void FixHeatShells::cells_post_create(const char *t0) {
   cells_id_ = std::string(id) + "_cells";
   orient_id_ = std::string(id) + "_orientation";
-  // cell temperatures, shell-major (shell k, cell c at k * cells + c): restartable
-  fix_cells_ = add_property_atom(cells_id_, true,
-                                 std::vector<std::string>(model_.nshells * ncells_, t0), true,
+  // node temperatures (hearth::OrientedProperties::node): the inner shells one
+  // value each, then the outer cell_shells shells' cells, shell-major: restartable
+  const int nodes = (model_.nshells - ncell_shells_) + ncell_shells_ * ncells_;
+  fix_cells_ = add_property_atom(cells_id_, true, std::vector<std::string>(nodes, t0), true,
                                  false);
   std::vector<std::string> q(kOrientColumns, "0");
   q[kQuat] = "1";  // body frame = space frame at the start
@@ -57,8 +58,12 @@ int FixHeatShells::contact_cell(int i, const double *to_contact) const {
   return cells_->cell_of(body[0], body[1], body[2]);
 }
 
+int FixHeatShells::surface_offset() const {
+  return (model_.nshells - ncell_shells_) + (ncell_shells_ - 1) * ncells_;
+}
+
 int FixHeatShells::cells_pack_comm(int n, int *list, double *buf) const {
-  const int surface = (model_.nshells - 1) * ncells_;
+  const int surface = surface_offset();
   int m = 0;
   for (int k = 0; k < n; k++) {
     const int i = list[k];
@@ -70,7 +75,7 @@ int FixHeatShells::cells_pack_comm(int n, int *list, double *buf) const {
 }
 
 void FixHeatShells::cells_unpack_comm(int n, int first, const double *buf) {
-  const int surface = (model_.nshells - 1) * ncells_;
+  const int surface = surface_offset();
   int m = 0;
   for (int k = 0; k < n; k++) {
     const int i = first + k;
@@ -93,7 +98,7 @@ void FixHeatShells::cells_thermal_update(double dt, double g_loss) {
   const int *type = atom->type;
   wall_g_.assign(2 * nwall, 0.0);
   double *g_solid = wall_g_.data(), *g_gas = wall_g_.data() + nwall;
-  cell_work_.resize(static_cast<size_t>(n) * N);
+  cell_work_.resize(static_cast<size_t>(n) * N);   // >= the nodes of any cell_shells
   cell_Tdt_.resize(N);
   typedef hearth::EnergyLedger E;
   for (int i = 0; i < nlocal; i++) {
@@ -101,8 +106,8 @@ void FixHeatShells::cells_thermal_update(double dt, double g_loss) {
     if (type[i] != oprops_type_ || atom->radius[i] != oprops_radius_ ||
         atom->rmass[i] != oprops_mass_) {
       const hearth::Material &mat = model_.material[type[i]];
-      hearth::oriented_properties(*cells_, n, atom->radius[i], atom->rmass[i], mat.cp,
-                                  mat.lambda, oprops_);
+      hearth::oriented_properties(*cells_, n, ncell_shells_, atom->radius[i], atom->rmass[i],
+                                  mat.cp, mat.lambda, oprops_);
       oprops_type_ = type[i];
       oprops_radius_ = atom->radius[i];
       oprops_mass_ = atom->rmass[i];
@@ -127,14 +132,10 @@ void FixHeatShells::cells_thermal_update(double dt, double g_loss) {
       cell_src_.q[c] = cell_pp_solid_[i * N + c] + cell_pp_gas_[i * N + c];
     }
     double *T = cellT_[i];
-    double E_old = 0.0;
-    for (int k = 0; k < n; k++)
-      for (int c = 0; c < N; c++) E_old += oprops_.C[k] * T[k * N + c];
+    const double E_old = hearth::oriented_energy(oprops_, T);
     for (int c = 0; c < N; c++) cell_Tdt_[c] = 0.0;
     hearth::oriented_step(*cells_, oprops_, cell_src_, dt, T, cell_work_.data(), cell_Tdt_.data());
-    double E_new = 0.0;
-    for (int k = 0; k < n; k++)
-      for (int c = 0; c < N; c++) E_new += oprops_.C[k] * T[k * N + c];
+    const double E_new = hearth::oriented_energy(oprops_, T);
 
     // what each source delivered, exactly (its conductance is fixed over the step)
     double *row = flows_[i];

@@ -169,7 +169,7 @@ void FixHeatShells::thermal_update(double dt) {
           // each side's surface cell under the contact point, from its own body frame
           const double ij[3] = {-dx, -dy, -dz}, ji[3] = {dx, dy, dz};
           const int ci = contact_cell(i, ij), cj = contact_cell(j, ji);
-          const int surface = (n - 1) * ncells_;
+          const int surface = surface_offset();
           const double dT = cellT_[j][surface + cj] - cellT_[i][surface + ci];
           cell_pp_solid_[i * ncells_ + ci] += h.solid * dT;
           cell_pp_gas_[i * ncells_ + ci] += h.gas * dT;

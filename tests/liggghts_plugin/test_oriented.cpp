@@ -1,6 +1,7 @@
 // Orientation-resolved particles (issue 18): quaternions and the cell step.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -48,7 +49,7 @@ TEST(OrientedStep, UniformCellsAreTheRadialModel) {
   const int n_r = 10, n_c = 48;
   SphereCells cells(n_c);
   OrientedProperties p;
-  oriented_properties(cells, n_r, kR, kMass, kCp, kLambda, p);
+  oriented_properties(cells, n_r, n_r, kR, kMass, kCp, kLambda, p);
   std::vector<double> T(n_r * n_c, 298.15), work(n_r * n_c), Tr(n_r, 298.15), rw(3 * n_r);
   std::vector<double> C(n_r), G(n_r - 1);
   for (int k = 0; k < n_r; k++) C[k] = kMass * kCp * shell_volume_fraction(k, n_r);
@@ -90,7 +91,7 @@ TEST(OrientedStep, OneCellHeatedSpreadsAndConserves) {
     const int n_r = 6, n_c = 96;
     SphereCells cells(n_c);
     OrientedProperties p;
-    oriented_properties(cells, n_r, kR, kMass, kCp, kLambda * factor, p);
+    oriented_properties(cells, n_r, n_r, kR, kMass, kCp, kLambda * factor, p);
     std::vector<double> T(n_r * n_c, 298.15), work(n_r * n_c);
     SurfaceSources src;
     src.reset(n_c);
@@ -123,5 +124,49 @@ TEST(OrientedStep, OneCellHeatedSpreadsAndConserves) {
     } else {
       EXPECT_LT(hi - lo, 1.0);                                   // lambda x 1000: nearly uniform
     }
+  }
+}
+
+// Cells in the outer shells only: still the radial model for uniform
+// sources, and energy-conserving for a hot spot, whatever the split.
+TEST(OrientedStep, CellsInTheOuterShellsOnly) {
+  const int n_r = 10, n_c = 48;
+  SphereCells cells(n_c);
+  const double H = 0.02, T_f = 343.15, dt = 0.003;
+  std::vector<double> C(n_r), G(n_r - 1), Tr(n_r, 298.15), rw(3 * n_r);
+  for (int k = 0; k < n_r; k++) C[k] = kMass * kCp * shell_volume_fraction(k, n_r);
+  for (int k = 0; k < n_r - 1; k++) G[k] = shell_conductance(k, n_r, kR, kLambda);
+  for (int s = 0; s < 20000; s++)
+    shell_implicit_step(n_r, dt, C.data(), G.data(), H, H * T_f, 0.0, Tr.data(), rw.data());
+  for (int n_cs : {1, 3, 9}) {
+    OrientedProperties p;
+    oriented_properties(cells, n_r, n_cs, kR, kMass, kCp, kLambda, p);
+    ASSERT_EQ(p.nodes(), (n_r - n_cs) + n_cs * n_c);
+    std::vector<double> T(p.nodes(), 298.15), work(p.nodes()), T_dt(n_c);
+    SurfaceSources src;
+    src.reset(n_c);
+    for (int c = 0; c < n_c; c++) {
+      src.g[c] = H / n_c;
+      src.s[c] = H / n_c * T_f;
+    }
+    for (int s = 0; s < 20000; s++) oriented_step(cells, p, src, dt, T.data(), work.data(), T_dt.data());
+    for (int k = 0; k < n_r; k++) EXPECT_NEAR(shell_mean(p, T.data(), k), Tr[k], 2e-3) << n_cs << " " << k;
+    // a hot spot: the heat that entered is what is stored
+    std::vector<double> U(p.nodes(), 298.15);
+    src.reset(n_c);
+    src.g[7] = 0.02;
+    src.s[7] = 0.02 * T_f;
+    const double E0 = oriented_energy(p, U.data());
+    double heat = 0.0;
+    for (int s = 0; s < 5000; s++) {
+      std::fill(T_dt.begin(), T_dt.end(), 0.0);
+      oriented_step(cells, p, src, dt, U.data(), work.data(), T_dt.data());
+      double hg, hq;
+      oriented_source_heat(src, n_c, dt, T_dt.data(), hg, hq);
+      heat += hg + hq;
+    }
+    EXPECT_NEAR(oriented_energy(p, U.data()) - E0, heat, 1e-9 * heat);
+    EXPECT_GT(U[p.surface(7)] - U[p.surface(cells.cell_of(-cells.centre(7)[0], -cells.centre(7)[1],
+                                                          -cells.centre(7)[2]))], 5.0);
   }
 }
