@@ -2,6 +2,8 @@
 cases, and the committed reference data read back consistently."""
 from __future__ import annotations
 
+import csv
+
 import numpy as np
 import pytest
 
@@ -140,3 +142,20 @@ def test_density_of_pooled_histograms():
     assert rt.peak_count([a, far], 1.0) == 2         # 300.3 and 304.0 K: bimodal
     with pytest.raises(CaseError, match="multiple of 0.1 K"):
         rt.density([a], 1.0, bin_width=0.25)
+
+
+def test_figure_of_committed_files(tmp_path, monkeypatch):
+    from cases.validation import reference
+    (tmp_path / "replay").mkdir()
+    for k, m in enumerate([310.0, 310.4]):
+        write(tmp_path, f"beta45_member{k}", series("", [10.0], [m], [1.0], [3 + 4 * k]))
+    write(tmp_path / "replay", "beta45_member0_spread_w2", series("", [10.0], [310.1], [1.0], [5]))
+    monkeypatch.setattr(reference, "DATA", tmp_path)
+    png = tmp_path / "dist.png"
+    assert reference.main(["figure", "--angles", "45", "--times", "10", "15",
+                           "--variants", "spread_w2", "--out", str(png)]) == 0
+    with open(png.with_suffix(".csv")) as f:
+        rows = list(csv.reader(f))[1:]
+    panels = {r[0] for r in rows}
+    assert len(panels) == 1 and "paper 2.8" in next(iter(panels))   # no output at 15 min: no panel
+    assert {r[1] for r in rows} == {"coupled, 2 realisations", "replay spread_w2, 1"}
