@@ -14,7 +14,8 @@ export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMPI_MCA_rmaps_base_oversubscribe := 1
 
 .PHONY: setup system-packages venv build test test-cpp test-python clean help \
-        case study rfsa rfsa-table demo bench replay-validation replay-ensemble walls-validation
+        case study rfsa rfsa-table demo bench replay-validation replay-ensemble walls-validation \
+        references
 
 # One case: make case ANGLE=45 MODE=loss MINUTES=100 [MPI=1] [CASE_ARGS=...]
 ANGLE   ?= 45
@@ -44,6 +45,7 @@ help:
 	@echo "make replay-ensemble     more coupled realisations and replay draws, vs their mean"
 	@echo "make bench   wall and thermal-model cost ratios on the real deck (results/bench)"
 	@echo "make walls-validation    fast vs mesh walls: RFSA, contact statistics (use -j2)"
+	@echo "make references   coupled real-time references, their replays, the table (use -j2; resumes)"
 	@echo "make clean   remove build products and generated results"
 
 setup: system-packages venv build
@@ -155,3 +157,20 @@ demo: setup
 clean:
 	rm -rf $(BUILD) results .pytest_cache
 	find . -name __pycache__ -type d -prune -not -path "./$(VENV)/*" -exec rm -rf {} +
+
+# Fully coupled references at the real heat capacity (issue 16), committed as
+# statistics in cases/validation/reference (resumable: each run continues from
+# its committed state), their replays from their own mechanics, the table:
+# make -j2 references [REF_ANGLES="0 45 90"] [REF_MEMBERS="0 1 2"] [REF_MINUTES=10]
+REF_ANGLES  ?= 0 45 90
+REF_MEMBERS ?= 0 1 2
+REF_MINUTES ?= 10
+REF_RUNS    := $(foreach a,$(REF_ANGLES),$(foreach k,$(REF_MEMBERS),ref-beta$(a)-member$(k)))
+.PHONY: $(REF_RUNS)
+references: setup $(REF_RUNS)
+	$(PY) -m cases.validation.reference table --until $(REF_MINUTES)
+$(REF_RUNS): ref-beta%: setup
+	$(PY) -m cases.validation.reference run --angle $(word 1,$(subst -member, ,$*)) \
+	    --member $(word 2,$(subst -member, ,$*)) --minutes $(REF_MINUTES)
+	$(PY) -m cases.validation.reference replays --angle $(word 1,$(subst -member, ,$*)) \
+	    --member $(word 2,$(subst -member, ,$*)) --minutes $(REF_MINUTES)
