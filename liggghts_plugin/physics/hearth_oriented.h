@@ -94,6 +94,9 @@ struct OrientedProperties {
   std::vector<double> G_r;      // per shell k < n_r - 1: to shell k+1, per node of the outer one [W/K]
   std::vector<double> G_t;      // per shell: lambda dr [W/K], times e/d of each face
   double limit_internal;        // min over nodes of C / sum of internal G [s]
+  // the network as a flat list of links a-b with conductance g [W/K], and 1/C per node
+  std::vector<int> link_a, link_b;
+  std::vector<double> link_g, inv_C;
 
   int nodes() const { return k0 + n_cs * n_c; }
   int node(int k, int c) const { return k < k0 ? k : k0 + (k - k0) * n_c + c; }
@@ -132,6 +135,33 @@ inline void oriented_properties(const SphereCells &cells, int n_r, int n_cs, dou
     }
   }
   p.limit_internal = limit;
+  // the links, once: the inner chain, inner to the first outer shell's cells,
+  // the outer shells' columns, and the faces within each outer shell
+  p.link_a.clear();
+  p.link_b.clear();
+  p.link_g.clear();
+  for (int k = 0; k + 1 < n_r; k++) {
+    const int width = k + 1 < p.k0 ? 1 : n_c;
+    for (int c = 0; c < width; c++) {
+      p.link_a.push_back(p.node(k, c));
+      p.link_b.push_back(p.node(k + 1, c));
+      p.link_g.push_back(p.G_r[k]);
+    }
+  }
+  for (int k = p.k0; k < n_r; k++) {
+    for (int c = 0; c < n_c; c++) {
+      const std::vector<CellFace> &f = cells.faces(c);
+      for (size_t j = 0; j < f.size(); j++) {
+        if (f[j].other < c) continue;   // each face once
+        p.link_a.push_back(p.node(k, c));
+        p.link_b.push_back(p.node(k, f[j].other));
+        p.link_g.push_back(p.G_t[k] * f[j].edge / f[j].distance);
+      }
+    }
+  }
+  p.inv_C.assign(p.nodes(), 0.0);
+  for (int k = 0; k < n_r; k++)
+    for (int c = 0; c < (k < p.k0 ? 1 : n_c); c++) p.inv_C[p.node(k, c)] = 1.0 / p.C[k];
 }
 
 // Heat sources of the surface cells for one thermal step: per surface cell
@@ -169,55 +199,28 @@ inline int oriented_substeps(const OrientedProperties &p, const SurfaceSources &
 inline void oriented_step(const SphereCells &cells, const OrientedProperties &p,
                           const SurfaceSources &src, double dt, double *T, double *work,
                           double *T_dt) {
-  const int n_r = p.n_r, n_c = p.n_c, k0 = p.k0, nodes = p.nodes();
+  (void)cells;      // the network is in p's links
+  const int n_c = p.n_c, nodes = p.nodes();
   const int nsub = oriented_substeps(p, src, dt);
   const double h = dt / nsub;
   double *dQ = work;
+  const int nlink = static_cast<int>(p.link_g.size());
+  const int *la = p.link_a.data(), *lb = p.link_b.data();
+  const double *lg = p.link_g.data(), *inv_C = p.inv_C.data();
+  const int surface = p.surface(0);
   for (int s = 0; s < nsub; s++) {
     for (int i = 0; i < nodes; i++) dQ[i] = 0.0;
-    // the inner chain, and its link to every cell of the first outer shell
-    for (int k = 0; k + 1 < n_r; k++) {
-      if (k + 1 < k0) {
-        const double flow = p.G_r[k] * (T[k + 1] - T[k]);
-        dQ[k] += flow;
-        dQ[k + 1] -= flow;
-      } else if (k + 1 == k0) {
-        for (int c = 0; c < n_c; c++) {
-          const int o = p.node(k0, c);
-          const double flow = p.G_r[k] * (T[o] - T[k]);
-          dQ[k] += flow;
-          dQ[o] -= flow;
-        }
-      }
-    }
-    for (int k = k0; k < n_r; k++) {
-      const int base = p.node(k, 0);
-      for (int c = 0; c < n_c; c++) {
-        const std::vector<CellFace> &f = cells.faces(c);
-        for (size_t j = 0; j < f.size(); j++) {
-          if (f[j].other < c) continue;          // each face once, antisymmetric
-          const double flow = p.G_t[k] * f[j].edge / f[j].distance *
-                              (T[base + f[j].other] - T[base + c]);
-          dQ[base + c] += flow;
-          dQ[base + f[j].other] -= flow;
-        }
-        if (k < n_r - 1) {
-          const double flow = p.G_r[k] * (T[base + n_c + c] - T[base + c]);
-          dQ[base + c] += flow;
-          dQ[base + n_c + c] -= flow;
-        }
-      }
+    for (int l = 0; l < nlink; l++) {         // antisymmetric: what leaves a enters b
+      const double flow = lg[l] * (T[lb[l]] - T[la[l]]);
+      dQ[la[l]] += flow;
+      dQ[lb[l]] -= flow;
     }
     for (int c = 0; c < n_c; c++) {
-      const int i = p.surface(c);
+      const int i = surface + c;
       dQ[i] += src.s[c] - src.g[c] * T[i] + src.q[c];
       T_dt[c] += T[i] * h;
     }
-    for (int k = 0; k < n_r; k++) {
-      const double f = h / p.C[k];
-      const int width = k < k0 ? 1 : n_c;
-      for (int c = 0; c < width; c++) T[p.node(k, c)] += f * dQ[p.node(k, c)];
-    }
+    for (int i = 0; i < nodes; i++) T[i] += h * inv_C[i] * dQ[i];
   }
 }
 
