@@ -198,6 +198,9 @@ def deck_command(out: Path, params: dict, *, ranks: int = 1, include: str | None
         "rolling_torsion": params.get("rolling_torsion", "off"),
         "walls": walls_of(params),
     }
+    particles = params.get("bed", {}).get("particles", p.PARTICLE_COUNT)
+    if particles != p.PARTICLE_COUNT:          # conditions.in has the paper's count
+        variables["particle_count"] = particles
     cells = params.get("cells", 0)
     if params["shells"] != p.SHELLS or cells:     # outputs.in has the default's columns
         variables["shell_columns"] = shell_columns(params["shells"]) + (

@@ -1,4 +1,5 @@
-"""Initial single layer of particles: a seeded, slightly jittered hexagonal lattice.
+"""Initial bed of particles: a seeded, slightly jittered hexagonal lattice,
+one layer or several (issue 19: multilayer batch beds).
 
 conventions.md 2: 606 discs of 20 mm hide 80.8 % of the floor; a hexagonal
 lattice of 20 mm pitch offers only about 600-615 sites clear of the blades,
@@ -45,7 +46,8 @@ def stadium_distance(xy: np.ndarray, centre: tuple[float, float], axis: tuple[fl
     return np.linalg.norm(rel - s[:, None] * u[None, :], axis=1) - radius
 
 
-def lattice_sites(rig: RigParameters, particle_radius: float, rng: np.random.Generator) -> np.ndarray:
+def lattice(rig: RigParameters, particle_radius: float, rng: np.random.Generator) -> tuple[np.ndarray, float]:
+    """All sites of the jittered hexagonal lattice over the floor and its rotation [rad]."""
     pitch = 2 * particle_radius * PITCH_FACTOR
     theta = rng.uniform(0, math.pi / 3)
     shift = rng.uniform(0, 1, size=2)
@@ -54,7 +56,11 @@ def lattice_sites(rig: RigParameters, particle_radius: float, rng: np.random.Gen
     a = (i + shift[0] + 0.5 * (j + shift[1])) * pitch
     b = (j + shift[1]) * pitch * math.sqrt(3) / 2
     c, s = math.cos(theta), math.sin(theta)
-    xy = np.stack([c * a - s * b, s * a + c * b], axis=-1).reshape(-1, 2)
+    return np.stack([c * a - s * b, s * a + c * b], axis=-1).reshape(-1, 2), theta
+
+
+def clear_of_walls(rig: RigParameters, xy: np.ndarray, particle_radius: float) -> np.ndarray:
+    """The sites whose sphere touches neither the shaft, the outer wall nor a blade."""
     rho = np.hypot(xy[:, 0], xy[:, 1])
     keep = (rho >= rig.shaft_radius + particle_radius + WALL_GAP) & \
            (rho <= rig.floor_radius - particle_radius - WALL_GAP)
@@ -63,6 +69,10 @@ def lattice_sites(rig: RigParameters, particle_radius: float, rng: np.random.Gen
         keep &= stadium_distance(xy, (xc, 0.0), rig.blade_axis(), half,
                                  rig.blade_end_radius) >= particle_radius + WALL_GAP
     return xy[keep]
+
+
+def lattice_sites(rig: RigParameters, particle_radius: float, rng: np.random.Generator) -> np.ndarray:
+    return clear_of_walls(rig, lattice(rig, particle_radius, rng)[0], particle_radius)
 
 
 def place_bed(rig: RigParameters, count: int, particle_radius: float, seed: int) -> Placement:
@@ -94,3 +104,40 @@ def create_atoms_include(placement: Placement, atom_type: int = 1) -> str:
     lines += [f"create_atoms {atom_type} single {x:.9f} {y:.9f} {z:.9f} units box"
               for x, y, z in placement.positions]
     return "\n".join(lines) + "\n"
+
+
+#: Vertical gap between stacked layers at placement [m]: each layer lies a
+#: diameter plus this above the one below (no overlap whatever the offsets)
+#: and settles into its hollows during settling.
+LAYER_GAP = 5e-4
+#: Draws of a layer's lattice jitter tried before giving up.
+LAYER_TRIES = 50
+
+
+def place_layers(rig: RigParameters, per_layer: int, layers: int, particle_radius: float,
+                 seed: int) -> Placement:
+    """``layers`` layers of ``per_layer`` spheres each: the first as
+    :func:`place_bed`, every further one on a lattice of its own jitter, one
+    diameter (plus LAYER_GAP) above the one below, to settle onto it."""
+    if not 1 <= layers <= 10:
+        raise PlacementError(f"layers must be an integer in [1, 10], got {layers}")
+    first = place_bed(rig, per_layer, particle_radius, seed)
+    if layers == 1:
+        return first
+    if first.upper_layer:
+        raise PlacementError(f"{per_layer} particles do not fit one layer ({first.sites} sites): "
+                             f"a multilayer bed needs full layers")
+    rng = np.random.default_rng(seed + 7919)      # independent of the first layer's draws
+    pos = [first.positions]
+    for k in range(1, layers):
+        for _ in range(LAYER_TRIES):
+            xy = lattice_sites(rig, particle_radius, rng)
+            if len(xy) >= per_layer:
+                break
+        else:
+            raise PlacementError(f"layer {k + 1}: no lattice of {LAYER_TRIES} draws holds "
+                                 f"{per_layer} particles")
+        chosen = xy[rng.permutation(len(xy))[:per_layer]]
+        z = particle_radius + DROP_HEIGHT + k * (2 * particle_radius + LAYER_GAP)
+        pos.append(np.column_stack([chosen, np.full(per_layer, z)]))
+    return Placement(np.vstack(pos), 0, first.sites, seed)

@@ -18,7 +18,7 @@ from cases import casedir
 from cases import parameters as p
 from cases.casedir import (DEFAULT_THERMO_STEPS, MODES, REPO, SUMMARY, WALLS, CaseError,
                            latest_restart, paper_heat_loss_parameter)
-from cases.placement import create_atoms_include, place_bed
+from cases.placement import PlacementError, create_atoms_include, place_layers
 from cases.replay import ASSIGNMENTS, run_replayed
 from geometry.analytic_walls import WALLS_INCLUDE, analytic_walls_include
 from geometry.build import build_rig
@@ -73,6 +73,9 @@ def check_options(args: argparse.Namespace) -> None:
     if args.cell_shells is not None and not 1 <= args.cell_shells <= args.shells:
         raise CaseError(f"--cell-shells must be an integer in [1, --shells = {args.shells}], "
                         f"got {args.cell_shells}")
+    if not 1 <= args.layers <= 10:
+        raise CaseError(f"--layers must be an integer in [1, 10] layers of "
+                        f"{p.PARTICLE_COUNT} particles, got {args.layers}")
     if args.cells and args.replay:
         raise CaseError("--cells does not work with --replay yet (hearth-replay replays the "
                         "radial model); run the case fully coupled")
@@ -148,7 +151,8 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
 
     if not resume:
         build_rig(rig, out / "geometry")
-        placement = place_bed(rig, p.PARTICLE_COUNT, p.PARTICLE_DIAMETER / 2, args.seed)
+        placement = place_layers(rig, p.PARTICLE_COUNT, args.layers, p.PARTICLE_DIAMETER / 2,
+                                 args.seed)
         (out / "bed.in").write_text(create_atoms_include(placement))
         (out / "materials.in").write_text(p.materials_include(args.lambda_factor,
                                                                    args.heat_capacity_factor))
@@ -169,7 +173,8 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
             "seed": args.seed, "mpi_ranks": args.mpi, "include": args.include,
             "dump_seconds": args.dump_seconds, "vtk_seconds": args.vtk_seconds,
             "restart_seconds": args.restart_seconds, "walls": args.walls,
-            "bed": {"particles": p.PARTICLE_COUNT, "lattice_sites": placement.sites,
+            "bed": {"particles": len(placement.positions), "layers": args.layers,
+                    "lattice_sites": placement.sites,
                     "second_layer": placement.upper_layer},
             "geometry": rig.to_dict(),
             "conditions": {"time_step_s": p.TIME_STEP, "rotation_period_s": 60.0 / args.rpm,
@@ -219,6 +224,9 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--cells", type=int, default=0,
                     help="orientation-resolved particles: cells per shell in the body frame "
                          "(0: the radial model; liggghts_plugin/README.md)")
+    ap.add_argument("--layers", type=int, default=1,
+                    help=f"the bed in this many layers of {p.PARTICLE_COUNT} particles "
+                         "(issue 19: multilayer batch beds; the loss term spread over all)")
     ap.add_argument("--cell-shells", type=int,
                     help="--cells: how many outer shells have cells (default: all)")
     ap.add_argument("--conductance", default="total", choices=["total", "solid", "gas"])
@@ -274,7 +282,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     try:
         out, params = prepare(args)
-    except (CaseError, GeometryError) as exc:
+    except (CaseError, GeometryError, PlacementError) as exc:
         print(f"python -m cases.run: error: {exc}", file=sys.stderr)
         return 2
     if not args.quiet:

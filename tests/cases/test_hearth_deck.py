@@ -193,6 +193,7 @@ def test_variants_ride_on_one_mechanical_run(tmp_path):
     ("--shells", "0", "--shells must be an integer in [1, 1000], got 0"),
     ("--cells", "3", "--cells must be 0 (the radial model), 1, 2 or 4..10000 surface cells per "
                      "shell, got 3"),
+    ("--layers", "0", "--layers must be an integer in [1, 10] layers of 606 particles, got 0"),
     ("--dump-seconds", "0", "--dump-seconds must be at least one time step (3e-05 s), got 0.0 s"),
     ("--settle-time", "-1", "--settle-time must be >= 0 s, got -1.0"),
     ("--lambda-factor", "0", "--lambda-factor must be > 0"),
@@ -244,3 +245,14 @@ def test_cells_case_dumps_the_surface_field_and_the_camera_reads_it(tmp_path):
     ev = evaluate_run(out, Camera(resolution=(160, 128)), Radiometer(), MeasuringPoints(),
                       [0.002], arm_tolerance_deg=360)
     assert all(np.isfinite(r[ev.header.index("facing_surface_mean_K")]) for r in ev.rows)
+
+
+def test_two_layer_bed_runs_with_every_particle(tmp_path):
+    """--layers 2: 1212 particles placed in two layers, counted by the deck's
+    check/natoms, heated from the floor, the upper layer above the lower."""
+    out, frame = short_run_last_frame(tmp_path, "--layers", "2")
+    assert frame.natoms == 1212
+    assert json.loads((out / "params.json").read_text())["bed"]["layers"] == 2
+    z = frame["z"]
+    assert (z > 0.025).sum() > 500 and (z < 0.0105).sum() > 500
+    assert frame["f_Temp"].max() > 298.15 + 1e-3
