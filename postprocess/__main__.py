@@ -386,6 +386,40 @@ def cmd_camera_figures(a) -> int:
     return 0
 
 
+def cmd_layers(a) -> int:
+    """Heating curves of a multilayer bed per layer, of the particles seen
+    from above and of all (issue 19): RUN/layers.csv and layers_curves.png."""
+    from postprocess.camera import Camera, Scene, render
+    from postprocess.layers import layer_index, layer_means
+    from postprocess.plots import line_plot, write_csv
+    from postprocess.temperatures import load_run, surface_temperature
+    run = Path(a.run)
+    frames, params = load_run(run)
+    dt = params["conditions"]["time_step_s"]
+    layers = a.layers or params.get("bed", {}).get("layers", 1)
+    scene, camera = Scene.of_run(run), Camera(resolution=(320, 256))
+    rows = []
+    for f in frames:
+        T = surface_temperature(f)
+        t_s = f.timestep * dt
+        th = render(camera, scene, t_s, f["x"], f["y"], f["z"], f["radius"], T)
+        seen = np.unique(th.particle[th.particle >= 0])
+        rows.append([t_s / 60, *layer_means(T, layer_index(f["z"], f["radius"]), layers),
+                     float(T[seen].mean()) if seen.size else math.nan, float(T.mean())])
+    header = ["t_min", *(f"layer{k + 1}_K" for k in range(layers)), "visible_from_above_K",
+              "all_K"]
+    out = Path(a.out or run / "layers.csv")
+    write_csv(out, header, rows)
+    t = np.array([r[0] for r in rows])
+    series = {name: (t, np.array([r[k] for r in rows])) for k, name in enumerate(header) if k}
+    # the figure's own CSV (long format) beside it, not over layers.csv
+    line_plot(series, out.with_name(out.stem + "_curves.png"), "t [min]",
+              "mean surface temperature [K]",
+              ["curve", "t_min", "T_K"], f"{run.name}: layers (1 at the floor)")
+    print(out)
+    return 0
+
+
 def cmd_report(a) -> int:
     """Everything for one run: CSVs, figures, a short summary text."""
     from postprocess.ledger import energy_balance, read_ledger
@@ -520,6 +554,11 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("runs", nargs="+")
     p.add_argument("--out", required=True, help="directory of the figures and camera_deviation.csv")
     p.set_defaults(func=cmd_camera_figures)
+    p = sub.add_parser("layers", help="multilayer bed: heating per layer and seen from above")
+    p.add_argument("run")
+    p.add_argument("--layers", type=int, help="layers to tell apart (default: the run's)")
+    p.add_argument("--out", help="default RUN/layers.csv")
+    p.set_defaults(func=cmd_layers)
     p = sub.add_parser("report", help="all CSVs, figures and summary.txt of one run")
     p.add_argument("run")
     p.set_defaults(func=cmd_report)

@@ -256,3 +256,18 @@ def test_two_layer_bed_runs_with_every_particle(tmp_path):
     z = frame["z"]
     assert (z > 0.025).sum() > 500 and (z < 0.0105).sum() > 500
     assert frame["f_Temp"].max() > 298.15 + 1e-3
+    proc = subprocess.run([sys.executable, "-m", "postprocess", "layers", str(out)], cwd=REPO,
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    import csv
+    with open(out / "layers.csv") as f:
+        rows = list(csv.DictReader(f))
+    last = rows[-1]
+    # the floor heats the lower layer first; what the camera sees lies between
+    # (0.002 min in, the upper layer has not settled and hides little)
+    assert float(last["layer1_K"]) > float(last["layer2_K"])
+    assert float(last["layer2_K"]) <= float(last["visible_from_above_K"]) <= float(last["layer1_K"])
+    assert float(last["layer2_K"]) < float(last["all_K"]) < float(last["layer1_K"])
+    from postprocess.layers import layer_index
+    counts = np.bincount(layer_index(frame["z"], frame["radius"]), minlength=2)
+    assert counts[0] > 560 and counts[1] > 560
