@@ -63,9 +63,9 @@ class MeasuringPoints:
             out += [(r * math.cos(phi), r * math.sin(phi)) for r in self.radii]
         return np.array(out)
 
-    def discs(self, camera: Camera, arm_angle: float, sense: float) -> list[np.ndarray]:
-        """Pixel masks of the reading discs (the disc projected at ``height``)."""
-        xy = self.positions(arm_angle, sense)
+    def discs(self, camera: Camera, xy: np.ndarray) -> list[np.ndarray]:
+        """Pixel masks of the reading discs around the points' positions xy
+        (:meth:`positions`), each disc projected at ``height``."""
         cols, rows = camera.project(xy[:, 0], xy[:, 1], np.full(len(xy), self.height))
         radius_px = self.disc_radius / ((camera.height - self.height) * camera.pitch)
         nx, ny = camera.resolution
@@ -123,7 +123,7 @@ def evaluate(camera: Camera, scene: Scene, radiometer: Radiometer, points: Measu
                                                                metal_emissivity))
     sense = math.copysign(1.0, scene.rig.angular_velocity)
     xy = points.positions(th.arm_angle, sense)
-    values = read_points(reading, th, points.discs(camera, th.arm_angle, sense))
+    values = read_points(reading, th, points.discs(camera, xy))
     seen = np.unique(th.particle[th.particle >= 0])
     on = th.kind == PARTICLE
     return CameraFrame(th, reading, values,

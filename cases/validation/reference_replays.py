@@ -148,9 +148,7 @@ def collect(angle: float, member: int) -> list[str]:
     for run in sorted(base_dir(angle, member).glob("window*_*")):
         info = read_params(run)["replay"]
         variant = f"{info['assignment']}_w{info['window_revolutions']}"
-        stats, hist = ref.temperature_rows(run)
-        end = info["window"][1]
-        stats, hist = [r for r in stats if r[1] >= end], [r for r in hist if r[1] >= end]
+        stats, hist = ref.temperature_rows(run)      # its dumps start after the window's end
         base = replay_data(angle, member, variant)
         ref.merge_csv(base.with_name(base.name + ".temperatures.csv"), ref.TEMPERATURE_COLUMNS, stats)
         ref.merge_csv(base.with_name(base.name + ".histogram.csv"), ref.HISTOGRAM_COLUMNS, hist)

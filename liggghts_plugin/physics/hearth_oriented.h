@@ -120,21 +120,6 @@ inline void oriented_properties(const SphereCells &cells, int n_r, int n_cs, dou
   }
   for (int k = 0; k < n_r - 1; k++)
     p.G_r[k] = shell_conductance(k, n_r, radius, lambda) / (k + 1 < p.k0 ? 1 : n_c);
-  double limit = 1e300;
-  for (int k = 0; k < n_r; k++) {
-    const int width = k < p.k0 ? 1 : n_c;
-    for (int c = 0; c < width; c++) {
-      double g = 0.0;
-      if (k > 0) g += p.G_r[k - 1];                          // one link to the node below
-      if (k < n_r - 1) g += p.G_r[k] * (k + 1 == p.k0 ? n_c : 1);  // the last inner: every cell
-      if (k >= p.k0) {
-        const std::vector<CellFace> &f = cells.faces(c);
-        for (size_t j = 0; j < f.size(); j++) g += p.G_t[k] * f[j].edge / f[j].distance;
-      }
-      if (g > 0.0) limit = std::fmin(limit, p.C[k] / g);
-    }
-  }
-  p.limit_internal = limit;
   // the links, once: the inner chain, inner to the first outer shell's cells,
   // the outer shells' columns, and the faces within each outer shell
   p.link_a.clear();
@@ -162,6 +147,15 @@ inline void oriented_properties(const SphereCells &cells, int n_r, int n_cs, dou
   p.inv_C.assign(p.nodes(), 0.0);
   for (int k = 0; k < n_r; k++)
     for (int c = 0; c < (k < p.k0 ? 1 : n_c); c++) p.inv_C[p.node(k, c)] = 1.0 / p.C[k];
+  // the stability limit from the same links: min over nodes of C / sum of their G
+  std::vector<double> g_sum(p.nodes(), 0.0);
+  for (size_t l = 0; l < p.link_g.size(); l++) {
+    g_sum[p.link_a[l]] += p.link_g[l];
+    g_sum[p.link_b[l]] += p.link_g[l];
+  }
+  p.limit_internal = 1e300;
+  for (int i = 0; i < p.nodes(); i++)
+    if (g_sum[i] > 0.0) p.limit_internal = std::fmin(p.limit_internal, 1.0 / (p.inv_C[i] * g_sum[i]));
 }
 
 // Heat sources of the surface cells for one thermal step: per surface cell
@@ -196,10 +190,8 @@ inline int oriented_substeps(const OrientedProperties &p, const SurfaceSources &
 // the step [K s], from which the caller books exactly what each source
 // delivered: g (T_j dt - T_dt) for an implicit-form source, q dt for an
 // explicit one.  work: p.nodes() doubles.
-inline void oriented_step(const SphereCells &cells, const OrientedProperties &p,
-                          const SurfaceSources &src, double dt, double *T, double *work,
-                          double *T_dt) {
-  (void)cells;      // the network is in p's links
+inline void oriented_step(const OrientedProperties &p, const SurfaceSources &src, double dt,
+                          double *T, double *work, double *T_dt) {
   const int n_c = p.n_c, nodes = p.nodes();
   const int nsub = oriented_substeps(p, src, dt);
   const double h = dt / nsub;

@@ -98,7 +98,6 @@ void FixHeatShells::cells_thermal_update(double dt, double g_loss) {
   const int *type = atom->type;
   wall_g_.assign(2 * nwall, 0.0);
   double *g_solid = wall_g_.data(), *g_gas = wall_g_.data() + nwall;
-  cell_work_.resize(static_cast<size_t>(n) * N);   // >= the nodes of any cell_shells
   cell_Tdt_.resize(N);
   typedef hearth::EnergyLedger E;
   for (int i = 0; i < nlocal; i++) {
@@ -108,6 +107,7 @@ void FixHeatShells::cells_thermal_update(double dt, double g_loss) {
       const hearth::Material &mat = model_.material[type[i]];
       hearth::oriented_properties(*cells_, n, ncell_shells_, atom->radius[i], atom->rmass[i],
                                   mat.cp, mat.lambda, oprops_);
+      cell_work_.resize(oprops_.nodes());
       oprops_type_ = type[i];
       oprops_radius_ = atom->radius[i];
       oprops_mass_ = atom->rmass[i];
@@ -134,7 +134,7 @@ void FixHeatShells::cells_thermal_update(double dt, double g_loss) {
     double *T = cellT_[i];
     const double E_old = hearth::oriented_energy(oprops_, T);
     for (int c = 0; c < N; c++) cell_Tdt_[c] = 0.0;
-    hearth::oriented_step(*cells_, oprops_, cell_src_, dt, T, cell_work_.data(), cell_Tdt_.data());
+    hearth::oriented_step(oprops_, cell_src_, dt, T, cell_work_.data(), cell_Tdt_.data());
     const double E_new = hearth::oriented_energy(oprops_, T);
 
     // what each source delivered, exactly (its conductance is fixed over the step)

@@ -65,7 +65,7 @@ TEST(OrientedStep, UniformCellsAreTheRadialModel) {
   for (int s = 0; s < 20000; s++) {       // 60 s
     double hg, hq;
     std::vector<double> T_dt(n_c, 0.0);
-    oriented_step(cells, p, src, dt, T.data(), work.data(), T_dt.data());
+    oriented_step(p, src, dt, T.data(), work.data(), T_dt.data());
     oriented_source_heat(src, n_c, dt, T_dt.data(), hg, hq);
     E += hg + hq;
     shell_implicit_step(n_r, dt, C.data(), G.data(), H, H * T_f, 0.0, Tr.data(), rw.data());
@@ -105,7 +105,7 @@ TEST(OrientedStep, OneCellHeatedSpreadsAndConserves) {
     for (int s = 0; s < 10000; s++) {
       double hg, hq;
       std::vector<double> T_dt(n_c, 0.0);
-      oriented_step(cells, p, src, dt, T.data(), work.data(), T_dt.data());
+      oriented_step(p, src, dt, T.data(), work.data(), T_dt.data());
       oriented_source_heat(src, n_c, dt, T_dt.data(), hg, hq);
       E += hg + hq;
     }
@@ -149,7 +149,7 @@ TEST(OrientedStep, CellsInTheOuterShellsOnly) {
       src.g[c] = H / n_c;
       src.s[c] = H / n_c * T_f;
     }
-    for (int s = 0; s < 20000; s++) oriented_step(cells, p, src, dt, T.data(), work.data(), T_dt.data());
+    for (int s = 0; s < 20000; s++) oriented_step(p, src, dt, T.data(), work.data(), T_dt.data());
     for (int k = 0; k < n_r; k++) EXPECT_NEAR(shell_mean(p, T.data(), k), Tr[k], 2e-3) << n_cs << " " << k;
     // a hot spot: the heat that entered is what is stored
     std::vector<double> U(p.nodes(), 298.15);
@@ -160,7 +160,7 @@ TEST(OrientedStep, CellsInTheOuterShellsOnly) {
     double heat = 0.0;
     for (int s = 0; s < 5000; s++) {
       std::fill(T_dt.begin(), T_dt.end(), 0.0);
-      oriented_step(cells, p, src, dt, U.data(), work.data(), T_dt.data());
+      oriented_step(p, src, dt, U.data(), work.data(), T_dt.data());
       double hg, hq;
       oriented_source_heat(src, n_c, dt, T_dt.data(), hg, hq);
       heat += hg + hq;
