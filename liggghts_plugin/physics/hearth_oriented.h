@@ -14,13 +14,17 @@
 // dr m_k e_ab at the centroid distance m_k d_ab: lambda dr e_ab / d_ab.
 // With all cells of a shell equal this is the radial model exactly.
 //
-// Time stepping: explicit (forward Euler) in sub-steps no longer than
-// kStabilityMargin times the stability limit min_i C_i / sum_j G_ij
-// (Gershgorin bound of the conduction matrix, boundary conductances
-// included), so a thermal step of the sub-cycled deck is split only where
-// needed (e.g. lambda x 1000).  Pair fluxes are antisymmetric: the heat
-// inside a particle is conserved to round-off, and each sub-step books what
-// enters through the boundary.
+// Time stepping, split (Lie): the sources act on the surface cells alone,
+// each cell by backward Euler over the thermal step (unconditionally stable,
+// and what it books is exactly what it added); the conduction inside the
+// particle then runs explicitly (forward Euler) in sub-steps no longer than
+// kStabilityMargin times its stability limit min_i C_i / sum_j G_ij
+// (Gershgorin bound of the internal conduction matrix). The conduction may
+// run less often than the sources, over the time since it last ran (fix
+// heat/shells `cell_every`): the time it lags is small against the surface
+// cell's own conduction time (C / G, about 10 s for POM at 48 cells). Pair
+// fluxes are antisymmetric: the heat inside a particle is conserved to
+// round-off, and each source step books what enters through the boundary.
 #ifndef HEARTH_ORIENTED_H
 #define HEARTH_ORIENTED_H
 
@@ -171,35 +175,40 @@ struct SurfaceSources {
   }
 };
 
-// Sub-steps a step of dt [s] needs (explicit stability with kStabilityMargin).
-inline int oriented_substeps(const OrientedProperties &p, const SurfaceSources &src, double dt) {
-  double limit = p.limit_internal;
-  const double C = p.C[p.n_r - 1];
-  for (int c = 0; c < p.n_c; c++) {
-    if (src.g[c] > 0.0) {
-      // the surface cell's internal conductance is at most C / limit_internal
-      limit = std::fmin(limit, C / (C / p.limit_internal + src.g[c]));
-    }
-  }
-  const int n = static_cast<int>(std::ceil(dt / (kStabilityMargin * limit)));
+// Sub-steps the internal conduction over dt [s] needs (explicit stability
+// with kStabilityMargin).
+inline int oriented_substeps(const OrientedProperties &p, double dt) {
+  const int n = static_cast<int>(std::ceil(dt / (kStabilityMargin * p.limit_internal)));
   return n < 1 ? 1 : n;
 }
 
-// One thermal step of dt [s] of the node temperatures T[p.nodes()] [K].
-// Adds to T_dt[c] the time integral of surface cell c's temperature over
-// the step [K s], from which the caller books exactly what each source
-// delivered: g (T_j dt - T_dt) for an implicit-form source, q dt for an
-// explicit one.  work: p.nodes() doubles.
-inline void oriented_step(const OrientedProperties &p, const SurfaceSources &src, double dt,
-                          double *T, double *work, double *T_dt) {
-  const int n_c = p.n_c, nodes = p.nodes();
-  const int nsub = oriented_substeps(p, src, dt);
+// The sources of one thermal step of dt [s] into the surface cells, each
+// cell on its own by backward Euler: T' = (C T + dt (s + q)) / (C + dt g).
+// Adds to T_dt[c] the time integral of surface cell c's temperature over the
+// step in the same scheme, T' dt [K s], from which the caller books exactly
+// what each source delivered: g (T_j dt - T_dt) for an implicit-form source,
+// q dt for an explicit one (their sum is C (T' - T)).
+inline void oriented_source_step(const OrientedProperties &p, const SurfaceSources &src,
+                                 double dt, double *T, double *T_dt) {
+  const int surface = p.surface(0);
+  const double C = p.C[p.n_r - 1];
+  for (int c = 0; c < p.n_c; c++) {
+    double &Ti = T[surface + c];
+    Ti = (C * Ti + dt * (src.s[c] + src.q[c])) / (C + dt * src.g[c]);
+    T_dt[c] += Ti * dt;
+  }
+}
+
+// Conduction inside the particle over dt [s], no sources: explicit sub-steps
+// (oriented_substeps) over the flat list of links. work: p.nodes() doubles.
+inline void oriented_conduct(const OrientedProperties &p, double dt, double *T, double *work) {
+  const int nodes = p.nodes();
+  const int nsub = oriented_substeps(p, dt);
   const double h = dt / nsub;
   double *dQ = work;
   const int nlink = static_cast<int>(p.link_g.size());
   const int *la = p.link_a.data(), *lb = p.link_b.data();
   const double *lg = p.link_g.data(), *inv_C = p.inv_C.data();
-  const int surface = p.surface(0);
   for (int s = 0; s < nsub; s++) {
     for (int i = 0; i < nodes; i++) dQ[i] = 0.0;
     for (int l = 0; l < nlink; l++) {         // antisymmetric: what leaves a enters b
@@ -207,13 +216,16 @@ inline void oriented_step(const OrientedProperties &p, const SurfaceSources &src
       dQ[la[l]] += flow;
       dQ[lb[l]] -= flow;
     }
-    for (int c = 0; c < n_c; c++) {
-      const int i = surface + c;
-      dQ[i] += src.s[c] - src.g[c] * T[i] + src.q[c];
-      T_dt[c] += T[i] * h;
-    }
     for (int i = 0; i < nodes; i++) T[i] += h * inv_C[i] * dQ[i];
   }
+}
+
+// One thermal step of dt [s] of the node temperatures T[p.nodes()] [K]: the
+// sources, then the conduction over the same dt.
+inline void oriented_step(const OrientedProperties &p, const SurfaceSources &src, double dt,
+                          double *T, double *work, double *T_dt) {
+  oriented_source_step(p, src, dt, T, T_dt);
+  oriented_conduct(p, dt, T, work);
 }
 
 // What the sources delivered over a step of dt with the time integrals T_dt
@@ -227,19 +239,39 @@ inline void oriented_source_heat(const SurfaceSources &src, int n_c, double dt,
   }
 }
 
+// Sum of x[0..n-1] in four interleaved partial sums (the sums below run
+// every update for every particle: one serial chain of additions would be
+// their cost).
+inline double sum4(const double *x, int n) {
+  double a = 0.0, b = 0.0, c = 0.0, d = 0.0;
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    a += x[i];
+    b += x[i + 1];
+    c += x[i + 2];
+    d += x[i + 3];
+  }
+  for (; i < n; i++) a += x[i];
+  return (a + b) + (c + d);
+}
+
 // Mean over the nodes of one shell [K].
 inline double shell_mean(const OrientedProperties &p, const double *T, int k) {
   if (k < p.k0) return T[k];
-  double sum = 0.0;
-  for (int c = 0; c < p.n_c; c++) sum += T[p.node(k, c)];
-  return sum / p.n_c;
+  return sum4(T + p.node(k, 0), p.n_c) / p.n_c;
 }
 
 // Stored heat of a particle, sum C T over the nodes [J].
 inline double oriented_energy(const OrientedProperties &p, const double *T) {
   double E = 0.0;
-  for (int k = 0; k < p.n_r; k++) E += p.C[k] * (k < p.k0 ? T[k] : shell_mean(p, T, k) * p.n_c);
+  for (int k = 0; k < p.n_r; k++)
+    E += p.C[k] * (k < p.k0 ? T[k] : sum4(T + p.node(k, 0), p.n_c));
   return E;
+}
+
+// Stored heat of the surface cells alone, C sum T [J] (what a source step changes).
+inline double surface_energy(const OrientedProperties &p, const double *T) {
+  return p.C[p.n_r - 1] * sum4(T + p.surface(0), p.n_c);
 }
 
 }  // namespace hearth

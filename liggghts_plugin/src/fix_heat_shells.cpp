@@ -33,6 +33,11 @@ namespace {
 // "every": chosen from the measurement recorded there).
 const int kDefaultEvery = 100;
 const int kDefaultShells = 10;  // conventions.md 3: 10 shells of 1 mm
+// With cells, by default the conduction inside a particle runs every as many
+// thermal updates as fit in 30 ms (the sources every update): 10 at the
+// hearth deck's every 100 x 3e-5 s, against the surface cell's own
+// conduction time of about 10 s (hearth_oriented.h).
+const double kDefaultCellConductionInterval = 0.03;  // s
 
 bool is_word(const char *a, const char *b) { return std::strcmp(a, b) == 0; }
 
@@ -66,6 +71,9 @@ FixHeatShells::FixHeatShells(LAMMPS *lmp, int narg, char **arg)
       nflow_cols_(0),
       ncells_(0),
       ncell_shells_(-1),
+      cell_every_(0),
+      cell_every_now_(1),
+      last_conduct_step_(-1),
       fix_cells_(NULL),
       fix_orient_(NULL),
       cellT_(NULL),
@@ -188,6 +196,11 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
       ncell_shells_ = force->inumeric(FLERR, v);
       if (ncell_shells_ < 1 || ncell_shells_ > 1000)
         value_error(key, "an integer number of outer shells with cells in [1, shells]", v);
+    } else if (is_word(key, "cell_every")) {
+      cell_every_ = force->inumeric(FLERR, v);
+      if (cell_every_ < 1 || cell_every_ > 1000000)
+        value_error(key, "an integer number of thermal updates in [1, 1000000] between the "
+                         "conduction steps inside the particles", v);
     } else if (is_word(key, "export_temp")) {
       if (is_word(v, "yes")) export_temp_ = true;
       else if (is_word(v, "no")) export_temp_ = false;
@@ -198,7 +211,7 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
                     "unknown keyword '%s' (accepted: initial_temperature, "
                     "gas_conductivity, shells, every, heat_loss, conductance, "
                     "particle_particle, export_temp, record, record_positions, cells, "
-                    "cell_shells, %s)",
+                    "cell_shells, cell_every, %s)",
                     key, FixHeatWalls::keyword_list());
       error->fix_error(FLERR, this, msg);
     }
@@ -621,6 +634,10 @@ bigint FixHeatShells::group_count() const {
 
 void FixHeatShells::setup(int) {
   update_pointers();
+  if (ncells_ > 0) {   // cell_every given, or the default: the updates that fit in 30 ms
+    const int fit = static_cast<int>(kDefaultCellConductionInterval / (nevery * update->dt) + 1e-9);
+    cell_every_now_ = cell_every_ > 0 ? cell_every_ : (fit > 1 ? fit : 1);
+  }
   if (group_count() == 0) {
     char msg[256];
     std::snprintf(msg, sizeof(msg), "group '%s' holds no atoms", group->names[igroup]);
@@ -644,6 +661,8 @@ void FixHeatShells::setup(int) {
   }
   if (last_update_step_ < 0 || last_update_step_ > update->ntimestep)
     last_update_step_ = update->ntimestep;
+  if (last_conduct_step_ < 0 || last_conduct_step_ > update->ntimestep)
+    last_conduct_step_ = last_update_step_;
   export_temperature();
   if (record_start_ >= 0 && !recording_now_) {
     const bigint now = update->ntimestep;
@@ -690,6 +709,7 @@ void FixHeatShells::write_restart(FILE *fp) {
   if (ncells_ > 0) {
     list.push_back(ncells_);
     list.push_back(ncell_shells_);
+    list.push_back(static_cast<double>(last_conduct_step_));   // the conduction's phase
   }
   list.insert(list.end(), total.begin(),
               total.begin() + hearth::EnergyLedger::size(static_cast<int>(walls_.size())));
@@ -715,9 +735,10 @@ void FixHeatShells::restart(char *buf) {
     error->fix_error(FLERR, this, msg);
   }
   last_update_step_ = static_cast<bigint>(list[2]);
+  if (ncells > 0) last_conduct_step_ = static_cast<bigint>(list[5]);
   // The global totals live on rank 0; other ranks start their share at 0.
   ledger_ = hearth::EnergyLedger(nwall);
-  if (comm->me == 0) ledger_.assign(list + (ncells > 0 ? 5 : 3), nwall);
+  if (comm->me == 0) ledger_.assign(list + (ncells > 0 ? 6 : 3), nwall);
   ledger_dirty_ = true;
 }
 

@@ -128,6 +128,9 @@ class FixHeatShells : public Fix {
   // shell (0: the radial model), the temperatures shell-major per atom, the
   // orientation quaternion and the rotation accumulated since the last update
   int ncells_, ncell_shells_;     // cells per shell, outer shells with cells (keyword cell_shells)
+  int cell_every_;                // thermal updates per conduction step inside the particles (0: default)
+  int cell_every_now_;            // the same, as used (setup)
+  bigint last_conduct_step_;      // time step of the last conduction step
   std::unique_ptr<hearth::SphereCells> cells_;
   class FixPropertyAtom *fix_cells_, *fix_orient_;
   double **cellT_, **orient_;

@@ -87,8 +87,9 @@ void FixHeatShells::cells_unpack_comm(int n, int first, const double *buf) {
 
 // The thermal step of every particle with cells: its wall contacts into the
 // cells under them, the pair flows of thermal_update per cell, the loss
-// spread evenly over the surface cells; the ledger booked from each
-// source's exact heat (hearth::oriented_step's time integrals); the shell
+// spread evenly over the surface cells (hearth::oriented_source_step); every
+// cell_every updates the conduction inside (hearth::oriented_conduct); the ledger booked from each
+// source's exact heat (the source step's time integrals); the shell
 // means kept in the radial model's per-atom array (f_Temp, the outputs).
 void FixHeatShells::cells_thermal_update(double dt, double g_loss) {
   const int nlocal = atom->nlocal;
@@ -99,6 +100,13 @@ void FixHeatShells::cells_thermal_update(double dt, double g_loss) {
   wall_g_.assign(2 * nwall, 0.0);
   double *g_solid = wall_g_.data(), *g_gas = wall_g_.data() + nwall;
   cell_Tdt_.resize(N);
+  // the conduction inside the particles: every cell_every updates, over the time since it last ran
+  double conduct_dt = 0.0;
+  const bigint now = update->ntimestep;
+  if (now - last_conduct_step_ >= static_cast<bigint>(cell_every_now_) * nevery) {
+    conduct_dt = static_cast<double>(now - last_conduct_step_) * update->dt;
+    last_conduct_step_ = now;
+  }
   typedef hearth::EnergyLedger E;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
@@ -132,10 +140,15 @@ void FixHeatShells::cells_thermal_update(double dt, double g_loss) {
       cell_src_.q[c] = cell_pp_solid_[i * N + c] + cell_pp_gas_[i * N + c];
     }
     double *T = cellT_[i];
-    const double E_old = hearth::oriented_energy(oprops_, T);
+    // the stored heat before and after, over the nodes the step changes
+    const double E_old = conduct_dt > 0.0 ? hearth::oriented_energy(oprops_, T)
+                                          : hearth::surface_energy(oprops_, T);
     for (int c = 0; c < N; c++) cell_Tdt_[c] = 0.0;
-    hearth::oriented_step(oprops_, cell_src_, dt, T, cell_work_.data(), cell_Tdt_.data());
-    const double E_new = hearth::oriented_energy(oprops_, T);
+    // the sources; the conduction (energy-conserving) at its own interval
+    hearth::oriented_source_step(oprops_, cell_src_, dt, T, cell_Tdt_.data());
+    if (conduct_dt > 0.0) hearth::oriented_conduct(oprops_, conduct_dt, T, cell_work_.data());
+    const double E_new = conduct_dt > 0.0 ? hearth::oriented_energy(oprops_, T)
+                                          : hearth::surface_energy(oprops_, T);
 
     // what each source delivered, exactly (its conductance is fixed over the step)
     double *row = flows_[i];
@@ -162,6 +175,8 @@ void FixHeatShells::cells_thermal_update(double dt, double g_loss) {
     row[hearth::flow_column(nwall, hearth::FLOW_LOSS)] = loss / dt;
     row[hearth::flow_column(nwall, hearth::FLOW_WALL_CONTACTS)] = nwc;
     row[hearth::flow_column(nwall, hearth::FLOW_PAIR_CONTACTS)] = pair_flows_.count[i];
-    for (int k = 0; k < n; k++) shells_[i][k] = hearth::shell_mean(oprops_, T, k);
+    // the shell means (the outputs); between conduction steps only the surface's change
+    for (int k = conduct_dt > 0.0 ? 0 : n - 1; k < n; k++)
+      shells_[i][k] = hearth::shell_mean(oprops_, T, k);
   }
 }

@@ -132,7 +132,9 @@ def test_cells_and_orientations_agree_on_one_and_two_ranks(tmp_path):
 
 
 def test_cells_and_orientations_continue_across_a_restart(tmp_path):
-    n = 1000
+    # 1500 steps: the restart falls between two conduction steps (every 1000
+    # steps by default on this deck, 30 ms), so the conduction's phase must travel
+    n = 1500
     full, first, second = (tmp_path / d for d in ("full", "first", "second"))
     for d in (full, first, second):
         d.mkdir()

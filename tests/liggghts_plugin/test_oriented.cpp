@@ -100,7 +100,7 @@ TEST(OrientedStep, OneCellHeatedSpreadsAndConserves) {
     src.s[hot] = 0.02 * 343.15;
     src.q[5] = 1e-3;                        // and an explicit 1 mW elsewhere
     const double dt = 0.003;
-    EXPECT_EQ(oriented_substeps(p, src, dt) > 1, factor > 1.0);
+    EXPECT_EQ(oriented_substeps(p, dt) > 1, factor > 1.0);
     double E = 0.0;
     for (int s = 0; s < 10000; s++) {
       double hg, hq;
@@ -169,4 +169,40 @@ TEST(OrientedStep, CellsInTheOuterShellsOnly) {
     EXPECT_GT(U[p.surface(7)] - U[p.surface(cells.cell_of(-cells.centre(7)[0], -cells.centre(7)[1],
                                                           -cells.centre(7)[2]))], 5.0);
   }
+}
+
+// The conduction run every N source steps over N dt (fix heat/shells
+// cell_every): a hot spot's field stays within 0.1 K
+// of conducting every step, and the heat stays what entered. Dropping the
+// lagged time (conducting over dt) would leave the contact cell tens of
+// kelvin hotter.
+TEST(OrientedStep, ConductionEveryTenStepsFollowsEveryStep) {
+  const int n_r = 10, n_c = 48;
+  SphereCells cells(n_c);
+  OrientedProperties p;
+  oriented_properties(cells, n_r, n_r, kR, kMass, kCp, kLambda, p);
+  SurfaceSources src;
+  src.reset(n_c);
+  const int hot = cells.cell_of(0, 0, -1), top = cells.cell_of(0, 0, 1);
+  src.g[hot] = 0.0154;
+  src.s[hot] = 0.0154 * 343.15;
+  const double dt = 0.003;
+  std::vector<double> A(p.nodes(), 298.15), B(p.nodes(), 298.15), work(p.nodes()), T_dt(n_c);
+  double heat = 0.0, worst = 0.0;
+  for (int s = 1; s <= 200000; s++) {        // 600 s
+    oriented_step(p, src, dt, A.data(), work.data(), T_dt.data());
+    std::fill(T_dt.begin(), T_dt.end(), 0.0);
+    oriented_source_step(p, src, dt, B.data(), T_dt.data());
+    double hg, hq;
+    oriented_source_heat(src, n_c, dt, T_dt.data(), hg, hq);
+    heat += hg + hq;
+    if (s % 10 == 0) {
+      oriented_conduct(p, 10 * dt, B.data(), work.data());
+      for (int c : {hot, top}) worst = std::fmax(worst, std::fabs(A[p.surface(c)] - B[p.surface(c)]));
+    }
+  }
+  EXPECT_LT(worst, 0.1);       // measured 0.057 K (the contact cell)
+  EXPECT_NEAR(oriented_energy(p, B.data()) - oriented_energy(p, std::vector<double>(p.nodes(), 298.15).data()),
+              heat, 1e-9 * heat);
+  EXPECT_GT(A[p.surface(hot)] - A[p.surface(top)], 20.0);
 }
