@@ -76,9 +76,6 @@ def check_options(args: argparse.Namespace) -> None:
     if not 1 <= args.layers <= 10:
         raise CaseError(f"--layers must be an integer in [1, 10] layers of "
                         f"{p.PARTICLE_COUNT} particles, got {args.layers}")
-    if args.cells and args.replay:
-        raise CaseError("--cells does not work with --replay yet (hearth-replay replays the "
-                        "radial model); run the case fully coupled")
     if args.thermo_steps < 1:
         raise CaseError(f"--thermo-steps must be an integer >= 1 time step, got {args.thermo_steps}")
     if not args.settle_time >= 0:

@@ -3,7 +3,8 @@
 //
 // PREFIX.contacts: the thermal model, the particles and, for every thermal
 // update of the recorded window, each contact's normal force:
-//   magic "HEARTH-CONTACTS2" (16 bytes; version 1 lacked the wall radius)
+//   magic "HEARTH-CONTACTS3" (16 bytes; version 1 lacked the wall radius,
+//   version 2 the cells)
 //   int32 ntypes, nwall, nshells
 //   double lambda_gas, alpha_A, T_ambient; int32 use_solid, use_gas, pp
 //   per type 1..ntypes: double lambda, cp, E, nu
@@ -11,15 +12,24 @@
 //   per wall: int32 type, heated; double temperature, radius (eq. 7, signed)
 //   double timestep [s]; int64 window_start_step
 //   int32 natoms; per atom in tag order: int32 tag, type; double radius, mass
+//   int32 ncells, ncell_shells (0 0: the radial model); int64 the conduction
+//   interval inside the particles [steps] (cells: every cell_every updates)
 //   frames to the end of file:
 //     int64 step; double dt; int32 nwall_contacts, npairs, has_positions
 //     nwall_contacts x (int32 tag, int32 wall, double F_n)
 //     npairs x (int32 tag_i, int32 tag_j, double F_n)
 //     has_positions: natoms x 3 doubles (tag order)
+//     with cells, float32 unit vectors in the space frame: per wall contact
+//     from the centre to the contact point (3), per pair from tag_i to
+//     tag_j (3); per atom in tag order the rotation vector applied at this
+//     update, the sum of omega dt since the last one [rad] (3)
 // PREFIX.start.state / PREFIX.end.state: the shells at the window's ends:
-//   magic "HEARTH-STATE-V1\0"; int64 step; int32 nshells, natoms, nwall
+//   magic "HEARTH-STATE-V2\0"; int64 step; int32 nshells, natoms, nwall
+//   int32 nodes (cells: the nodes per particle, hearth_oriented.h; 0 radial)
+//   int64 last conduction step (cells)
 //   double ledger[nwall + 6] (hearth::EnergyLedger::flat())
-//   per atom in tag order: int32 tag; double T[nshells] (core .. surface)
+//   per atom in tag order: int32 tag; double T[nshells] (core .. surface);
+//   with cells also double node T[nodes], quaternion[4] (w, x, y, z)
 // Both are written to NAME.part and renamed when complete, so a file under
 // its final name is never half-written.  Native byte order (same machine).
 #ifndef HEARTH_RECORD_H
@@ -37,8 +47,8 @@
 
 namespace hearth {
 
-const char kContactsMagic[17] = "HEARTH-CONTACTS2";
-const char kStateMagic[17] = "HEARTH-STATE-V1";
+const char kContactsMagic[17] = "HEARTH-CONTACTS3";
+const char kStateMagic[17] = "HEARTH-STATE-V2";
 
 class RecordError : public std::runtime_error {
  public:
@@ -67,6 +77,9 @@ struct ContactFrame {
   std::vector<WallContactEntry> walls;
   std::vector<PairContactEntry> pairs;
   std::vector<double> x;  // 3 per particle in tag order, or empty
+  // with cells: contact directions (3 per wall contact, 3 per pair) and the
+  // rotation of every particle (3 per particle in tag order)
+  std::vector<float> wall_u, pair_u, turn;
 };
 
 struct ContactsHeader {
@@ -74,6 +87,8 @@ struct ContactsHeader {
   double timestep;
   int64_t window_start_step;
   std::vector<RecordedParticle> particles;  // tag order
+  int32_t ncells = 0, ncell_shells = 0;     // the cell model (0: radial)
+  int64_t conduct_interval = 0;             // [steps], with cells
 };
 
 struct ShellState {
@@ -83,6 +98,10 @@ struct ShellState {
   std::vector<double> ledger;        // EnergyLedger::flat()
   std::vector<int32_t> tags;         // tag order
   std::vector<double> T;             // natoms x nshells
+  int nodes = 0;                     // with cells: per particle
+  int64_t last_conduct_step = 0;
+  std::vector<double> cellT;         // natoms x nodes
+  std::vector<double> q;             // natoms x 4
 };
 
 // ------------------------------------------------------------ binary I/O
@@ -179,6 +198,9 @@ inline void write_contacts_header(BinaryFile &f, const ContactsHeader &h) {
   f.put(h.window_start_step);
   f.put<int32_t>(static_cast<int32_t>(h.particles.size()));
   f.put_vector(h.particles);
+  f.put(h.ncells);
+  f.put(h.ncell_shells);
+  f.put(h.conduct_interval);
 }
 
 inline ContactsHeader read_contacts_header(BinaryFile &f) {
@@ -213,10 +235,16 @@ inline ContactsHeader read_contacts_header(BinaryFile &f) {
   const int natoms = f.get<int32_t>();
   if (natoms < 1) throw RecordError(f.path() + ": corrupt header (no particles)");
   f.get_vector(h.particles, natoms);
+  h.ncells = f.get<int32_t>();
+  h.ncell_shells = f.get<int32_t>();
+  h.conduct_interval = f.get<int64_t>();
+  if (h.ncells < 0 || h.ncell_shells < 0 || h.ncell_shells > m.nshells ||
+      (h.ncells > 0 && (h.ncell_shells < 1 || h.conduct_interval < 1)))
+    throw RecordError(f.path() + ": corrupt header (cells)");
   return h;
 }
 
-inline void write_frame(BinaryFile &f, const ContactFrame &fr) {
+inline void write_frame(BinaryFile &f, const ContactFrame &fr, bool cells) {
   f.put(fr.step);
   f.put(fr.dt);
   f.put<int32_t>(static_cast<int32_t>(fr.walls.size()));
@@ -225,9 +253,15 @@ inline void write_frame(BinaryFile &f, const ContactFrame &fr) {
   f.put_vector(fr.walls);
   f.put_vector(fr.pairs);
   f.put_vector(fr.x);
+  if (!cells) return;
+  if (fr.wall_u.size() != 3 * fr.walls.size() || fr.pair_u.size() != 3 * fr.pairs.size())
+    throw RecordError(f.path() + ": contact directions do not match the contacts");
+  f.put_vector(fr.wall_u);
+  f.put_vector(fr.pair_u);
+  f.put_vector(fr.turn);
 }
 
-inline bool read_frame(BinaryFile &f, size_t natoms, ContactFrame &fr) {
+inline bool read_frame(BinaryFile &f, size_t natoms, bool cells, ContactFrame &fr) {
   if (f.at_end()) return false;
   fr.step = f.get<int64_t>();
   fr.dt = f.get<double>();
@@ -236,6 +270,9 @@ inline bool read_frame(BinaryFile &f, size_t natoms, ContactFrame &fr) {
   f.get_vector(fr.walls, nw);
   f.get_vector(fr.pairs, np);
   f.get_vector(fr.x, has_x ? 3 * natoms : 0);
+  f.get_vector(fr.wall_u, cells ? 3 * nw : 0);
+  f.get_vector(fr.pair_u, cells ? 3 * np : 0);
+  f.get_vector(fr.turn, cells ? 3 * natoms : 0);
   return true;
 }
 
@@ -250,10 +287,15 @@ inline void write_state(const std::string &path, const ShellState &s) {
     f.put<int32_t>(s.nshells);
     f.put<int32_t>(static_cast<int32_t>(s.tags.size()));
     f.put<int32_t>(s.nwall);
+    f.put<int32_t>(s.nodes);
+    f.put(s.last_conduct_step);
     f.put_vector(s.ledger);
     for (size_t i = 0; i < s.tags.size(); i++) {
       f.put(s.tags[i]);
       f.write(&s.T[i * s.nshells], sizeof(double) * s.nshells);
+      if (s.nodes == 0) continue;
+      f.write(&s.cellT[i * s.nodes], sizeof(double) * s.nodes);
+      f.write(&s.q[i * 4], sizeof(double) * 4);
     }
     f.close();
   }
@@ -269,13 +311,21 @@ inline ShellState read_state(const std::string &path) {
   s.nshells = f.get<int32_t>();
   const int natoms = f.get<int32_t>();
   s.nwall = f.get<int32_t>();
-  if (s.nshells < 1 || natoms < 1 || s.nwall < 0) throw RecordError(path + ": corrupt header");
+  s.nodes = f.get<int32_t>();
+  s.last_conduct_step = f.get<int64_t>();
+  if (s.nshells < 1 || natoms < 1 || s.nwall < 0 || s.nodes < 0)
+    throw RecordError(path + ": corrupt header");
   f.get_vector(s.ledger, EnergyLedger::size(s.nwall));
   s.tags.resize(natoms);
   s.T.resize(static_cast<size_t>(natoms) * s.nshells);
   for (int i = 0; i < natoms; i++) {
     s.tags[i] = f.get<int32_t>();
     f.read(&s.T[static_cast<size_t>(i) * s.nshells], sizeof(double) * s.nshells);
+    if (s.nodes == 0) continue;
+    s.cellT.resize(static_cast<size_t>(natoms) * s.nodes);
+    s.q.resize(static_cast<size_t>(natoms) * 4);
+    f.read(&s.cellT[static_cast<size_t>(i) * s.nodes], sizeof(double) * s.nodes);
+    f.read(&s.q[static_cast<size_t>(i) * 4], sizeof(double) * 4);
   }
   return s;
 }

@@ -10,10 +10,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "hearth_oriented_update.h"
 #include "hearth_record.h"
 #include "hearth_thermal_step.h"
 #include "replay_assignment.h"
@@ -84,6 +86,7 @@ class Replay {
     for (size_t i = 0; i < P.size(); i++)
       hearth::shell_properties(m_, P[i].type, P[i].radius, P[i].mass, shells_[i]);
     work_.resize(n_);
+    setup_cells(s);
     wall_h_.resize(w.frames.size());
     pair_h_.resize(w.frames.size());
     for (size_t f = 0; f < w.frames.size(); f++) {
@@ -193,38 +196,42 @@ class Replay {
     const std::vector<hearth::RecordedParticle> &P = w_.header.particles;
     const size_t N = P.size();
     pair_flows_.reset(N);
-    if (m_.particle_particle) {
-      double gross = 0.0;
-      const std::vector<hearth::ContactConductance> &H = pair_h_[next_];
-      for (size_t k = 0; k < fr.pairs.size(); k++) {
-        const hearth::PairContactEntry &e = fr.pairs[k];
-        const int i = lookup(e.tag_i), j = lookup(e.tag_j);
-        gross += hearth::add_pair_flow(H[k], T_[i * n_ + n_ - 1], T_[j * n_ + n_ - 1], i, j,
-                                       true, pair_flows_) * dt;
+    if (ncells_ > 0) {
+      advance_cells(fr, dt, step_ + (fr.step - prev));
+    } else {
+      if (m_.particle_particle) {
+        double gross = 0.0;
+        const std::vector<hearth::ContactConductance> &H = pair_h_[next_];
+        for (size_t k = 0; k < fr.pairs.size(); k++) {
+          const hearth::PairContactEntry &e = fr.pairs[k];
+          const int i = lookup(e.tag_i), j = lookup(e.tag_j);
+          gross += hearth::add_pair_flow(H[k], T_[i * n_ + n_ - 1], T_[j * n_ + n_ - 1], i, j,
+                                         true, pair_flows_) * dt;
+        }
+        ledger_.slot[hearth::EnergyLedger::PP_GROSS] += gross;
       }
-      ledger_.slot[hearth::EnergyLedger::PP_GROSS] += gross;
-    }
-    const double g_loss = m_.loss_conductance(static_cast<long>(N));
-    double *g_solid = g_.data(), *g_gas = g_.data() + nwall_;
-    const int cols = hearth::flow_columns(nwall_);
-    const std::vector<hearth::ContactConductance> &H = wall_h_[next_];
-    size_t e = 0;
-    for (size_t i = 0; i < N; i++) {
-      for (int w = 0; w < nwall_; w++) g_solid[w] = g_gas[w] = 0.0;
-      int nwc = 0;
-      for (; e < fr.walls.size() && fr.walls[e].tag == P[i].tag; e++) {
-        const int wall = fr.walls[e].wall;
-        g_solid[wall] += H[e].solid;
-        g_gas[wall] += H[e].gas;
-        nwc++;
+      const double g_loss = m_.loss_conductance(static_cast<long>(N));
+      double *g_solid = g_.data(), *g_gas = g_.data() + nwall_;
+      const int cols = hearth::flow_columns(nwall_);
+      const std::vector<hearth::ContactConductance> &H = wall_h_[next_];
+      size_t e = 0;
+      for (size_t i = 0; i < N; i++) {
+        for (int w = 0; w < nwall_; w++) g_solid[w] = g_gas[w] = 0.0;
+        int nwc = 0;
+        for (; e < fr.walls.size() && fr.walls[e].tag == P[i].tag; e++) {
+          const int wall = fr.walls[e].wall;
+          g_solid[wall] += H[e].solid;
+          g_gas[wall] += H[e].gas;
+          nwc++;
+        }
+        hearth::particle_update(m_, dt, shells_[i], g_solid, g_gas, pair_flows_.solid[i],
+                                pair_flows_.gas[i], g_loss, nwc, pair_flows_.count[i], &T_[i * n_],
+                                &flows_[i * cols], ledger_, work_.data());
       }
-      hearth::particle_update(m_, dt, shells_[i], g_solid, g_gas, pair_flows_.solid[i],
-                              pair_flows_.gas[i], g_loss, nwc, pair_flows_.count[i], &T_[i * n_],
-                              &flows_[i * cols], ledger_, work_.data());
+      if (e != fr.walls.size())
+        throw RecordError("wall contacts of a particle not in the recording (frame at step " +
+                          std::to_string(fr.step) + ")");
     }
-    if (e != fr.walls.size())
-      throw RecordError("wall contacts of a particle not in the recording (frame at step " +
-                        std::to_string(fr.step) + ")");
     if (!fr.x.empty()) last_positions_ = &fr;
     step_ += fr.step - prev;
     next_++;
@@ -264,6 +271,12 @@ class Replay {
     for (int d = 0; d < 3; d++) std::fprintf(fp, "%.9g %.9g\n", lo[d], hi[d]);
     std::fprintf(fp, "ITEM: ATOMS id type x y z radius f_Temp");
     for (int k = 1; k <= n_; k++) std::fprintf(fp, " f_%s_shells[%d]", fix_id.c_str(), k);
+    const int surface = ncells_ > 0 ? oprops_[0].surface(0) : 0;
+    if (ncells_ > 0) {   // as cases/hearth/in.hearth dumps them (postprocess/layout.py cell_columns)
+      for (int c = 0; c < ncells_; c++)
+        std::fprintf(fp, " f_%s_cells[%d]", fix_id.c_str(), surface + c + 1);
+      for (int k = 1; k <= 4; k++) std::fprintf(fp, " f_%s_orientation[%d]", fix_id.c_str(), k);
+    }
     const int cols = hearth::flow_columns(nwall_);
     std::vector<int> flow_cols;  // 1-based: wall 0's H_c, H_g, then every FlowColumn
     flow_cols.push_back(1);
@@ -278,6 +291,11 @@ class Replay {
       std::fprintf(fp, "%d %d %.12g %.12g %.12g %.9g %.15g", tag_in_slot_[i], P[i].type, x[3 * i],
                    x[3 * i + 1], x[3 * i + 2], P[i].radius, T[n_ - 1]);
       for (int k = 0; k < n_; k++) std::fprintf(fp, " %.15g", T[k]);
+      if (ncells_ > 0) {
+        const double *cell = &cellT_[i * nodes_ + surface];
+        for (int c = 0; c < ncells_; c++) std::fprintf(fp, " %.15g", cell[c]);
+        for (int k = 0; k < 4; k++) std::fprintf(fp, " %.15g", q_[4 * i + k]);
+      }
       for (size_t c = 0; c < flow_cols.size(); c++)
         std::fprintf(fp, " %.9g", flows_[i * cols + flow_cols[c] - 1]);
       std::fprintf(fp, "\n");
@@ -342,14 +360,122 @@ class Replay {
       case MATCHED: perm = assign_matched(rank_keys(T_), slot_rank_order_); break;
       case OWN: return;
     }
-    std::vector<double> T(T_.size());
+    std::vector<double> T(T_.size()), cellT(cellT_.size()), q(q_.size());
     std::vector<int32_t> tags(N);
     for (size_t i = 0; i < N; i++) {
       std::copy(&T_[i * n_], &T_[i * n_] + n_, &T[perm[i] * n_]);
       tags[perm[i]] = tag_in_slot_[i];
+      if (ncells_ == 0) continue;     // a particle's cells and orientation are its own
+      std::copy(&cellT_[i * nodes_], &cellT_[i * nodes_] + nodes_, &cellT[perm[i] * nodes_]);
+      std::copy(&q_[4 * i], &q_[4 * i] + 4, &q[4 * perm[i]]);
     }
     T_.swap(T);
+    cellT_.swap(cellT);
+    q_.swap(q);
     tag_in_slot_.swap(tags);
+  }
+
+  // With cells (the recording's header): the node temperatures and
+  // orientations of the state, each slot's network.
+  void setup_cells(const hearth::ShellState &s) {
+    ncells_ = w_.header.ncells;
+    if (ncells_ == 0) {
+      if (s.nodes > 0) throw RecordError("the state has cells, the recording has none");
+      return;
+    }
+    const std::vector<hearth::RecordedParticle> &P = w_.header.particles;
+    geometry_.reset(new hearth::SphereCells(ncells_));
+    // one network per kind of particle (type, radius, mass), one index per slot
+    oprop_of_.resize(P.size());
+    for (size_t i = 0; i < P.size(); i++) {
+      if (i > 0 && P[i].type == P[i - 1].type && P[i].radius == P[i - 1].radius &&
+          P[i].mass == P[i - 1].mass) {
+        oprop_of_[i] = oprop_of_[i - 1];
+        continue;
+      }
+      oprops_.push_back(hearth::OrientedProperties());
+      const hearth::Material &mat = m_.material[P[i].type];
+      hearth::oriented_properties(*geometry_, n_, w_.header.ncell_shells, P[i].radius, P[i].mass,
+                                  mat.cp, mat.lambda, oprops_.back());
+      oprop_of_[i] = static_cast<int>(oprops_.size()) - 1;
+    }
+    nodes_ = oprops_[0].nodes();
+    if (s.nodes != nodes_)
+      throw RecordError("the state has " + std::to_string(s.nodes) + " nodes per particle, the "
+                        "recording's cells " + std::to_string(nodes_));
+    cellT_ = s.cellT;
+    q_ = s.q;
+    last_conduct_ = s.last_conduct_step;
+    cell_pp_solid_.assign(P.size() * ncells_, 0.0);
+    cell_pp_gas_.assign(P.size() * ncells_, 0.0);
+  }
+
+  // One recorded update with cells, as fix heat/shells does it
+  // (fix_heat_shells_update.cpp, _cells.cpp): every slot turned by its
+  // recorded rotation, the pair flows between the cells under each contact,
+  // the sources and, when due, the conduction (hearth::cells_particle_update).
+  void advance_cells(const hearth::ContactFrame &fr, double dt, long long step_new) {
+    const std::vector<hearth::RecordedParticle> &P = w_.header.particles;
+    const size_t N = P.size();
+    for (size_t i = 0; i < N; i++) {
+      const double turn[3] = {fr.turn[3 * i], fr.turn[3 * i + 1], fr.turn[3 * i + 2]};
+      hearth::quat_advance(&q_[4 * i], turn, 1.0);
+    }
+    std::fill(cell_pp_solid_.begin(), cell_pp_solid_.end(), 0.0);
+    std::fill(cell_pp_gas_.begin(), cell_pp_gas_.end(), 0.0);
+    const int surface = oprops_[0].surface(0);
+    if (m_.particle_particle) {
+      double gross = 0.0;
+      const std::vector<hearth::ContactConductance> &H = pair_h_[next_];
+      for (size_t k = 0; k < fr.pairs.size(); k++) {
+        const hearth::PairContactEntry &e = fr.pairs[k];
+        const int i = lookup(e.tag_i), j = lookup(e.tag_j);
+        const double u[3] = {fr.pair_u[3 * k], fr.pair_u[3 * k + 1], fr.pair_u[3 * k + 2]};
+        const double v[3] = {-u[0], -u[1], -u[2]};
+        const int ci = hearth::contact_cell_of(*geometry_, &q_[4 * i], u);
+        const int cj = hearth::contact_cell_of(*geometry_, &q_[4 * j], v);
+        const double dT = cellT_[j * nodes_ + surface + cj] - cellT_[i * nodes_ + surface + ci];
+        const double qs = H[k].solid * dT, qg = H[k].gas * dT;
+        cell_pp_solid_[i * ncells_ + ci] += qs;
+        cell_pp_gas_[i * ncells_ + ci] += qg;
+        cell_pp_solid_[j * ncells_ + cj] -= qs;
+        cell_pp_gas_[j * ncells_ + cj] -= qg;
+        pair_flows_.solid[i] += qs;
+        pair_flows_.gas[i] += qg;
+        pair_flows_.solid[j] -= qs;
+        pair_flows_.gas[j] -= qg;
+        pair_flows_.count[i]++;
+        pair_flows_.count[j]++;
+        gross += std::fabs(qs + qg) * dt;
+      }
+      ledger_.slot[hearth::EnergyLedger::PP_GROSS] += gross;
+    }
+    double conduct_dt = 0.0;
+    if (step_new - last_conduct_ >= w_.header.conduct_interval) {
+      conduct_dt = static_cast<double>(step_new - last_conduct_) * w_.header.timestep;
+      last_conduct_ = step_new;
+    }
+    const double g_loss = m_.loss_conductance(static_cast<long>(N));
+    const int cols = hearth::flow_columns(nwall_);
+    const std::vector<hearth::ContactConductance> &H = wall_h_[next_];
+    size_t e = 0;
+    for (size_t i = 0; i < N; i++) {
+      contacts_.clear();
+      for (; e < fr.walls.size() && fr.walls[e].tag == P[i].tag; e++) {
+        const double u[3] = {fr.wall_u[3 * e], fr.wall_u[3 * e + 1], fr.wall_u[3 * e + 2]};
+        const hearth::CellContact c = {hearth::contact_cell_of(*geometry_, &q_[4 * i], u),
+                                       fr.walls[e].wall, H[e].solid, H[e].gas};
+        contacts_.push_back(c);
+      }
+      hearth::cells_particle_update(m_, oprops_[oprop_of_[i]], dt, conduct_dt, contacts_,
+                                    &cell_pp_solid_[i * ncells_], &cell_pp_gas_[i * ncells_],
+                                    pair_flows_.solid[i], pair_flows_.gas[i], pair_flows_.count[i],
+                                    g_loss, &cellT_[i * nodes_], &T_[i * n_], &flows_[i * cols],
+                                    ledger_, cell_scratch_);
+    }
+    if (e != fr.walls.size())
+      throw RecordError("wall contacts of a particle not in the recording (frame at step " +
+                        std::to_string(fr.step) + ")");
   }
 
   int lookup(int32_t tag) const {
@@ -382,6 +508,16 @@ class Replay {
   MatchKey match_key_ = SURFACE;
   Permutation slot_rank_order_;  // slots by recorded start temperature, hottest first
   std::mt19937_64 rng_;
+  // with cells (issue 18): per slot the node temperatures, the orientation
+  // and the network; the pair flows per surface cell of the update
+  int ncells_ = 0, nodes_ = 0;
+  long long last_conduct_ = 0;
+  std::unique_ptr<hearth::SphereCells> geometry_;
+  std::vector<hearth::OrientedProperties> oprops_;   // per kind of particle
+  std::vector<int> oprop_of_;                        // per slot
+  std::vector<double> cellT_, q_, cell_pp_solid_, cell_pp_gas_;
+  std::vector<hearth::CellContact> contacts_;
+  hearth::CellScratch cell_scratch_;
 };
 
 // A row of the deck's ledger (fix ave/time: step, t_min, mean T, then the

@@ -237,10 +237,6 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
   }
   if (model_.lambda_gas < 0.0)
     error->fix_error(FLERR, this, "keyword 'gas_conductivity' (W/(m K)) is required");
-  if (ncells_ > 0 && record_start_ >= 0)
-    error->fix_error(FLERR, this,
-                     "keyword 'record' does not support 'cells' yet: hearth-replay replays "
-                     "the radial model (record without cells)");
   if (ncell_shells_ < 0) ncell_shells_ = model_.nshells;   // default: every shell
   if (ncell_shells_ > model_.nshells) {
     char given[32];

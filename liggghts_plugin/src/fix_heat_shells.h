@@ -19,8 +19,8 @@
 
 #include "fix.h"
 #include "fix_heat_walls.h"
-#include "hearth_oriented.h"
 #include "hearth_record.h"
+#include "hearth_oriented_update.h"
 #include "hearth_sphere_cells.h"
 #include "hearth_thermal_step.h"
 
@@ -75,6 +75,7 @@ class FixHeatShells : public Fix {
   void sample_wall_contacts(int i, double *g_solid, double *g_gas, int &ncontacts);
   void record_update();
   void gather_frame(hearth::ContactFrame &frame, bool positions);
+  static void push_direction(std::vector<float> &out, const double *v, double sign);
   hearth::ShellState gather_state();
   void record_error(const std::string &what) const;
   void export_temperature();
@@ -104,6 +105,10 @@ class FixHeatShells : public Fix {
   std::unique_ptr<hearth::BinaryFile> record_file_;  // rank 0 while recording
   std::vector<hearth::WallContactEntry> rec_walls_;   // this update, local
   std::vector<hearth::PairContactEntry> rec_pairs_;
+  // with cells: the contacts' directions (3 each, in rec_walls_/rec_pairs_
+  // order) and each atom's rotation at this update (tag, then 3)
+  std::vector<float> rec_wall_u_, rec_pair_u_;
+  std::vector<double> rec_turn_;
   bool recording_now_;
 
   // the walls' thermal data: this fix's wall keywords and every fix heat/walls
@@ -138,14 +143,9 @@ class FixHeatShells : public Fix {
   hearth::OrientedProperties oprops_;
   int oprops_type_;
   double oprops_radius_, oprops_mass_;
-  struct CellContact {
-    int cell, wall;
-    double solid, gas;  // conductance parts [W/K]
-  };
-  std::vector<CellContact> cell_contacts_;  // of the particle being updated
+  std::vector<hearth::CellContact> cell_contacts_;  // of the particle being updated
   std::vector<double> cell_pp_solid_, cell_pp_gas_;  // per local atom and cell [W]
-  std::vector<double> cell_work_, cell_Tdt_;
-  hearth::SurfaceSources cell_src_;
+  hearth::CellScratch cell_scratch_;
 
   // scratch
   std::vector<double> wall_g_;

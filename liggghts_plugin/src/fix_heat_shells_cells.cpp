@@ -47,15 +47,17 @@ void FixHeatShells::final_integrate() {
 void FixHeatShells::apply_rotations() {
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & groupbit)) continue;
+    if (recording_now_) {   // the replay turns its particles by the same rotations
+      rec_turn_.push_back(atom->tag[i]);
+      rec_turn_.insert(rec_turn_.end(), orient_[i] + kTurn, orient_[i] + kTurn + 3);
+    }
     hearth::quat_advance(orient_[i] + kQuat, orient_[i] + kTurn, 1.0);
     for (int d = 0; d < 3; d++) orient_[i][kTurn + d] = 0.0;
   }
 }
 
 int FixHeatShells::contact_cell(int i, const double *to_contact) const {
-  double body[3];
-  hearth::space_to_body(orient_[i] + kQuat, to_contact, body);
-  return cells_->cell_of(body[0], body[1], body[2]);
+  return hearth::contact_cell_of(*cells_, orient_[i] + kQuat, to_contact);
 }
 
 int FixHeatShells::surface_offset() const {
@@ -86,11 +88,9 @@ void FixHeatShells::cells_unpack_comm(int n, int first, const double *buf) {
 }
 
 // The thermal step of every particle with cells: its wall contacts into the
-// cells under them, the pair flows of thermal_update per cell, the loss
-// spread evenly over the surface cells (hearth::oriented_source_step); every
-// cell_every updates the conduction inside (hearth::oriented_conduct); the ledger booked from each
-// source's exact heat (the source step's time integrals); the shell
-// means kept in the radial model's per-atom array (f_Temp, the outputs).
+// cells under them, the pair flows of thermal_update per cell
+// (hearth::cells_particle_update, shared with hearth-replay); the conduction
+// inside every cell_every updates, over the time since it last ran.
 void FixHeatShells::cells_thermal_update(double dt, double g_loss) {
   const int nlocal = atom->nlocal;
   const int n = model_.nshells, N = ncells_;
@@ -99,15 +99,12 @@ void FixHeatShells::cells_thermal_update(double dt, double g_loss) {
   const int *type = atom->type;
   wall_g_.assign(2 * nwall, 0.0);
   double *g_solid = wall_g_.data(), *g_gas = wall_g_.data() + nwall;
-  cell_Tdt_.resize(N);
-  // the conduction inside the particles: every cell_every updates, over the time since it last ran
   double conduct_dt = 0.0;
   const bigint now = update->ntimestep;
   if (now - last_conduct_step_ >= static_cast<bigint>(cell_every_now_) * nevery) {
     conduct_dt = static_cast<double>(now - last_conduct_step_) * update->dt;
     last_conduct_step_ = now;
   }
-  typedef hearth::EnergyLedger E;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     if (type[i] != oprops_type_ || atom->radius[i] != oprops_radius_ ||
@@ -115,7 +112,6 @@ void FixHeatShells::cells_thermal_update(double dt, double g_loss) {
       const hearth::Material &mat = model_.material[type[i]];
       hearth::oriented_properties(*cells_, n, ncell_shells_, atom->radius[i], atom->rmass[i],
                                   mat.cp, mat.lambda, oprops_);
-      cell_work_.resize(oprops_.nodes());
       oprops_type_ = type[i];
       oprops_radius_ = atom->radius[i];
       oprops_mass_ = atom->rmass[i];
@@ -125,58 +121,10 @@ void FixHeatShells::cells_thermal_update(double dt, double g_loss) {
     sample_wall_contacts(i, g_solid, g_gas, nwc);
     for (int w = 0; w < nwall; w++) stats_[hearth::STAT_WALL_CONDUCTANCE] += g_solid[w] + g_gas[w];
     stats_[hearth::STAT_WALL_CONTACTS] += nwc;
-
-    cell_src_.reset(N);
-    for (size_t k = 0; k < cell_contacts_.size(); k++) {
-      const CellContact &c = cell_contacts_[k];
-      const double g = c.solid + c.gas;
-      cell_src_.g[c.cell] += g;
-      cell_src_.s[c.cell] += g * model_.walls[c.wall].temperature;
-    }
-    const double g_loss_cell = g_loss / N;
-    for (int c = 0; c < N; c++) {
-      cell_src_.g[c] += g_loss_cell;
-      cell_src_.s[c] += g_loss_cell * model_.T_ambient;
-      cell_src_.q[c] = cell_pp_solid_[i * N + c] + cell_pp_gas_[i * N + c];
-    }
-    double *T = cellT_[i];
-    // the stored heat before and after, over the nodes the step changes
-    const double E_old = conduct_dt > 0.0 ? hearth::oriented_energy(oprops_, T)
-                                          : hearth::surface_energy(oprops_, T);
-    for (int c = 0; c < N; c++) cell_Tdt_[c] = 0.0;
-    // the sources; the conduction (energy-conserving) at its own interval
-    hearth::oriented_source_step(oprops_, cell_src_, dt, T, cell_Tdt_.data());
-    if (conduct_dt > 0.0) hearth::oriented_conduct(oprops_, conduct_dt, T, cell_work_.data());
-    const double E_new = conduct_dt > 0.0 ? hearth::oriented_energy(oprops_, T)
-                                          : hearth::surface_energy(oprops_, T);
-
-    // what each source delivered, exactly (its conductance is fixed over the step)
-    double *row = flows_[i];
-    for (int w = 0; w < 2 * nwall; w++) row[w] = 0.0;
-    for (size_t k = 0; k < cell_contacts_.size(); k++) {
-      const CellContact &c = cell_contacts_[k];
-      const double drive = model_.walls[c.wall].temperature * dt - cell_Tdt_[c.cell];  // [K s]
-      ledger_.wall[c.wall] += (c.solid + c.gas) * drive;
-      ledger_.slot[E::WALL_SOLID] += c.solid * drive;
-      ledger_.slot[E::WALL_GAS] += c.gas * drive;
-      row[2 * c.wall] += c.solid * drive / dt;
-      row[2 * c.wall + 1] += c.gas * drive / dt;
-    }
-    double loss = 0.0, pp = 0.0;
-    for (int c = 0; c < N; c++) {
-      loss += g_loss_cell * (cell_Tdt_[c] - model_.T_ambient * dt);
-      pp += cell_src_.q[c] * dt;
-    }
-    ledger_.slot[E::LOSS] += loss;
-    ledger_.slot[E::PP_NET] += pp;
-    ledger_.slot[E::STORED] += E_new - E_old;
-    row[hearth::flow_column(nwall, hearth::FLOW_PP_SOLID)] = pair_flows_.solid[i];
-    row[hearth::flow_column(nwall, hearth::FLOW_PP_GAS)] = pair_flows_.gas[i];
-    row[hearth::flow_column(nwall, hearth::FLOW_LOSS)] = loss / dt;
-    row[hearth::flow_column(nwall, hearth::FLOW_WALL_CONTACTS)] = nwc;
-    row[hearth::flow_column(nwall, hearth::FLOW_PAIR_CONTACTS)] = pair_flows_.count[i];
-    // the shell means (the outputs); between conduction steps only the surface's change
-    for (int k = conduct_dt > 0.0 ? 0 : n - 1; k < n; k++)
-      shells_[i][k] = hearth::shell_mean(oprops_, T, k);
+    hearth::cells_particle_update(model_, oprops_, dt, conduct_dt, cell_contacts_,
+                                  &cell_pp_solid_[static_cast<size_t>(i) * N],
+                                  &cell_pp_gas_[static_cast<size_t>(i) * N], pair_flows_.solid[i],
+                                  pair_flows_.gas[i], pair_flows_.count[i], g_loss, cellT_[i],
+                                  shells_[i], flows_[i], ledger_, cell_scratch_);
   }
 }

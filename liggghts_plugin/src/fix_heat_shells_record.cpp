@@ -58,42 +58,86 @@ void FixHeatShells::record_error(const std::string &what) const {
   error->one(FLERR, ("fix heat/shells record: " + what).c_str());
 }
 
-// Shells of the whole group in tag order and the global ledger, on rank 0.
+// Shells of the whole group in tag order and the global ledger, on rank 0;
+// with cells also every node and the orientation.
 hearth::ShellState FixHeatShells::gather_state() {
   const int n = model_.nshells;
+  const int nodes = ncells_ > 0 ? (n - ncell_shells_) + ncell_shells_ * ncells_ : 0;
+  const int width = 1 + n + (ncells_ > 0 ? nodes + 4 : 0);   // tag, shells, nodes, q
   std::vector<double> local;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & groupbit)) continue;
     local.push_back(atom->tag[i]);
     local.insert(local.end(), shells_[i], shells_[i] + n);
+    if (ncells_ == 0) continue;
+    local.insert(local.end(), cellT_[i], cellT_[i] + nodes);
+    local.insert(local.end(), orient_[i], orient_[i] + 4);
   }
   hearth::ShellState st;
   st.step = update->ntimestep;
   st.nshells = n;
   st.nwall = static_cast<int>(walls_.size());
+  st.nodes = nodes;
+  st.last_conduct_step = ncells_ > 0 ? last_conduct_step_ : 0;
   st.ledger = ledger_totals();
   st.ledger.resize(hearth::EnergyLedger::size(st.nwall));
   std::vector<double> all = gather_to_root(world, comm->me, comm->nprocs, local);
   if (comm->me != 0) return st;
-  const size_t count = all.size() / (n + 1);
+  const size_t count = all.size() / width;
   std::vector<std::pair<int32_t, size_t> > order;
   for (size_t k = 0; k < count; k++)
-    order.push_back(std::make_pair(static_cast<int32_t>(all[k * (n + 1)]), k));
+    order.push_back(std::make_pair(static_cast<int32_t>(all[k * width]), k));
   std::sort(order.begin(), order.end());
   for (size_t k = 0; k < count; k++) {
     st.tags.push_back(order[k].first);
-    const double *T = &all[order[k].second * (n + 1) + 1];
-    st.T.insert(st.T.end(), T, T + n);
+    const double *row = &all[order[k].second * width + 1];
+    st.T.insert(st.T.end(), row, row + n);
+    if (ncells_ == 0) continue;
+    st.cellT.insert(st.cellT.end(), row + n, row + n + nodes);
+    st.q.insert(st.q.end(), row + n + nodes, row + n + nodes + 4);
   }
   return st;
 }
 
-// Contacts of this update (and positions if asked) from all processes.
+namespace {
+// The entries sorted by `less` and their 3-float directions (empty: none) in the same order.
+template <class T, class Less>
+void sort_with_directions(std::vector<T> &entries, std::vector<float> &u, Less less) {
+  std::vector<size_t> order(entries.size());
+  for (size_t k = 0; k < order.size(); k++) order[k] = k;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return less(entries[a], entries[b]); });
+  std::vector<T> sorted(entries.size());
+  std::vector<float> su(u.size());
+  for (size_t k = 0; k < order.size(); k++) {
+    sorted[k] = entries[order[k]];
+    if (!u.empty())
+      for (int d = 0; d < 3; d++) su[3 * k + d] = u[3 * order[k] + d];
+  }
+  entries.swap(sorted);
+  u.swap(su);
+}
+}  // namespace
+
+// Contacts of this update (and positions if asked) from all processes; with
+// cells their directions and every atom's rotation.
 void FixHeatShells::gather_frame(hearth::ContactFrame &frame, bool positions) {
   frame.walls = gather_to_root(world, comm->me, comm->nprocs, rec_walls_);
   frame.pairs = gather_to_root(world, comm->me, comm->nprocs, rec_pairs_);
-  std::sort(frame.walls.begin(), frame.walls.end(), by_tag_wall);
-  std::sort(frame.pairs.begin(), frame.pairs.end(), by_tags);
+  if (ncells_ > 0) {
+    frame.wall_u = gather_to_root(world, comm->me, comm->nprocs, rec_wall_u_);
+    frame.pair_u = gather_to_root(world, comm->me, comm->nprocs, rec_pair_u_);
+    std::vector<double> turns = gather_to_root(world, comm->me, comm->nprocs, rec_turn_);
+    std::vector<std::pair<int32_t, size_t> > order;
+    for (size_t k = 0; k < turns.size() / 4; k++)
+      order.push_back(std::make_pair(static_cast<int32_t>(turns[4 * k]), k));
+    std::sort(order.begin(), order.end());
+    frame.turn.clear();
+    for (size_t k = 0; k < order.size(); k++)
+      for (int d = 1; d < 4; d++) frame.turn.push_back(static_cast<float>(turns[4 * order[k].second + d]));
+  }
+  sort_with_directions(frame.walls, frame.wall_u, by_tag_wall);
+  sort_with_directions(frame.pairs, frame.pair_u, by_tags);
   frame.x.clear();
   if (!positions) return;
   std::vector<TaggedPosition> local;
@@ -125,6 +169,9 @@ void FixHeatShells::record_update() {
     header.model = model_;
     header.timestep = update->dt;
     header.window_start_step = record_start_;
+    header.ncells = ncells_;
+    header.ncell_shells = ncells_ > 0 ? ncell_shells_ : 0;
+    header.conduct_interval = ncells_ > 0 ? static_cast<int64_t>(cell_every_now_) * nevery : 0;
     header.particles = gather_to_root(world, comm->me, comm->nprocs, local);
     std::sort(header.particles.begin(), header.particles.end(), by_tag_particle);
     hearth::ShellState start = gather_state();
@@ -152,7 +199,7 @@ void FixHeatShells::record_update() {
   if (closing) end = gather_state();
   if (comm->me == 0) {
     try {
-      hearth::write_frame(*record_file_, frame);
+      hearth::write_frame(*record_file_, frame, ncells_ > 0);
       if (closing) {
         record_file_->close();
         record_file_.reset();

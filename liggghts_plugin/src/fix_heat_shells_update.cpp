@@ -101,15 +101,22 @@ void FixHeatShells::add_wall_contact(int i, int w, double delta, const double *t
   if (recording_now_) {
     hearth::WallContactEntry e = {atom->tag[i], static_cast<int32_t>(w), F_n};
     rec_walls_.push_back(e);
+    if (ncells_ > 0) push_direction(rec_wall_u_, to_contact, 1.0);
   }
   const hearth::ContactConductance h =
       model_.wall_contact(atom->type[i], atom->radius[i], w, F_n);
   g_solid[w] += h.solid;
   g_gas[w] += h.gas;
   if (ncells_ > 0) {
-    CellContact c = {contact_cell(i, to_contact), w, h.solid, h.gas};
+    hearth::CellContact c = {contact_cell(i, to_contact), w, h.solid, h.gas};
     cell_contacts_.push_back(c);
   }
+}
+
+// The unit vector sign * v / |v| as three floats (the replay's contact directions).
+void FixHeatShells::push_direction(std::vector<float> &out, const double *v, double sign) {
+  const double norm = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  for (int d = 0; d < 3; d++) out.push_back(static_cast<float>(sign * v[d] / norm));
 }
 
 void FixHeatShells::thermal_update(double dt) {
@@ -127,6 +134,9 @@ void FixHeatShells::thermal_update(double dt) {
   recording_now_ = recording_now_ && now > record_start_ && now <= record_end_;
   rec_walls_.clear();
   rec_pairs_.clear();
+  rec_wall_u_.clear();
+  rec_pair_u_.clear();
+  rec_turn_.clear();
 
   if (ncells_ > 0) apply_rotations();
   comm->forward_comm_fix(this);  // surface temperatures (cells, orientations) of ghost atoms
@@ -160,6 +170,9 @@ void FixHeatShells::thermal_update(double dt) {
         if (recording_now_ && (j < nlocal || tag[i] < tag[j])) {
           hearth::PairContactEntry e = {std::min(tag[i], tag[j]), std::max(tag[i], tag[j]), F_n};
           rec_pairs_.push_back(e);
+          // the direction from the lower tag to the higher
+          const double ij[3] = {-dx, -dy, -dz};
+          if (ncells_ > 0) push_direction(rec_pair_u_, ij, tag[i] < tag[j] ? 1.0 : -1.0);
         }
         if (!model_.particle_particle) continue;
         const hearth::ContactConductance h =

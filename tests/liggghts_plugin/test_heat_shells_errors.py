@@ -38,8 +38,6 @@ CASES = {
     "cell_every zero": (deck(GOOD + " cells 12 cell_every 0"),
                         "keyword 'cell_every' must be an integer number of thermal updates in "
                         "[1, 1000000] between the conduction steps inside the particles, got '0'"),
-    "cells with record": (deck(GOOD + " cells 12 record rec 0 100"),
-                          "keyword 'record' does not support 'cells' yet"),
     "every < 1": (deck(GOOD + " every 0"),
                   "keyword 'every' must be an integer interval >= 1 time step, got '0'"),
     "negative gas conductivity": (

@@ -293,3 +293,59 @@ run 200
                  "--stitch", "yes", "--spread", "0")
     assert res.returncode == 2 and "--spread must be a width in diameters in (0, 100], got '0'" \
         in res.stderr
+
+
+CELLS = 12
+CELL_COLUMNS = " ".join(f"f_heat_cells[{(N - 1) * CELLS + c + 1}]" for c in range(CELLS))
+ORIENTATION = " ".join(f"f_heat_orientation[{k}]" for k in range(1, 5))
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_replay_with_cells_is_the_coupled_run(tmp_path, nprocs):
+    """Orientation-resolved particles (issue 18): the recording carries every
+    contact's direction and every particle's rotation, the states the cells
+    and orientations; replaying the recorded window from its start state
+    gives the fix's surface cells, orientations and shells (conduction every
+    20 updates, so its phase must travel with the state).  The box turns
+    about the vertical, carrying the bed round: the particles roll on the
+    floor."""
+    deck = bed_deck(tmp_path, wiggle=True) + f"""
+fix heat all heat/shells {HEAT} every 10 cells {CELLS} cell_every 20 record rec 1010 3000 record_positions 500
+fix turn all move/mesh mesh box rotate origin 0 0 0 axis 0 0 1 period 0.05
+run 0
+dump coupled all custom 500 coupled.*.dump id x y z {hd.shell_columns('heat', N)} {CELL_COLUMNS} {ORIENTATION}
+dump_modify coupled format {hd.precise_format(3 + N + CELLS + 4)}
+thermo_style custom step f_heat {' '.join(f'f_heat[{k}]' for k in range(1, 10))}
+thermo_modify format float %.15g
+thermo 2000
+run 2000
+"""
+    run = run_deck(deck, tmp_path, nprocs=nprocs)
+    assert run.returncode == 0, run.output
+    out = tmp_path / "replay"
+    (out / "dump").mkdir(parents=True)
+    res = replay("--contacts", tmp_path / "rec.contacts", "--state", tmp_path / "rec.start.state",
+                 "--until", 3000, "--out", out, "--dump-every", 500, "--ledger-every", 1000)
+    assert res.returncode == 0, res.stdout + res.stderr
+    cols = ([f"f_heat_shells[{k}]" for k in range(1, N + 1)] + CELL_COLUMNS.split() +
+            ORIENTATION.split())
+    spread = 0.0
+    for step in (1500, 2000, 2500, 3000):
+        c = read_dump(tmp_path / f"coupled.{step}.dump")[-1].sorted_by_id()
+        r = read_dump(out / "dump" / f"particles.{step}.txt")[-1].sorted_by_id()
+        assert np.array_equal(c["id"], r["id"])
+        for col in cols:
+            # measured 2.5e-9 (the recorded rotations are float32); without them 3.7e-4
+            assert np.max(np.abs(c[col] - r[col])) < 1e-6, (step, col)
+        cells = np.column_stack([c[k] for k in CELL_COLUMNS.split()])
+        spread = max(spread, float(np.ptp(cells, axis=1).max()))
+    assert spread > 0.5                                       # hot spots under the contacts
+    q = np.column_stack([c[k] for k in ORIENTATION.split()])
+    assert np.abs(q[:, 0]).min() < 0.99                      # the spheres turned (> 16 deg)
+    thermo = [r for r in run.thermo_rows() if int(r[0]) == 3000][-1]
+    rows = [l.split() for l in (out / "ledger.replay.txt").read_text().splitlines()
+            if l.strip() and not l.startswith("#")]
+    last = np.array(rows[-1], dtype=float)
+    assert last[3] == pytest.approx(thermo[2], rel=1e-7)       # from the floor
+    assert last[9] == pytest.approx(thermo[8], rel=1e-7)       # stored
+    assert abs(last[10]) < 1e-9 * abs(last[9])                 # closure

@@ -1,0 +1,106 @@
+// One thermal update of an orientation-resolved particle (issue 18), shared
+// by fix heat/shells (coupled) and hearth-replay (recorded contacts), as
+// particle_update of hearth_thermal_step.h is for the radial model: the
+// contacts' heat into the surface cells under them, the pair flows per cell,
+// the loss spread evenly over the surface cells, the conduction inside when
+// it is due (hearth_oriented.h), the ledger booked from each source's exact
+// heat, the shell means for the outputs.
+#ifndef HEARTH_ORIENTED_UPDATE_H
+#define HEARTH_ORIENTED_UPDATE_H
+
+#include <cmath>
+#include <vector>
+
+#include "hearth_oriented.h"
+#include "hearth_thermal_step.h"
+
+namespace hearth {
+
+// One wall contact of a particle: the surface cell it enters, the wall, and
+// its conductance parts [W/K].
+struct CellContact {
+  int cell, wall;
+  double solid, gas;
+};
+
+// The surface cell under the contact in the space-frame direction u (from
+// the particle's centre towards the contact) of a particle with orientation q.
+inline int contact_cell_of(const SphereCells &cells, const double *q, const double *u) {
+  double body[3];
+  space_to_body(q, u, body);
+  return cells.cell_of(body[0], body[1], body[2]);
+}
+
+// Scratch of cells_particle_update, reused between particles.
+struct CellScratch {
+  SurfaceSources src;
+  std::vector<double> work, T_dt;
+};
+
+// The update of one particle over dt [s] with node temperatures T
+// (p.nodes()) and conduction over conduct_dt [s] (0: not this update).
+// contacts: its wall contacts; pp_solid/pp_gas: the pair flows into each
+// surface cell [W] (p.n_c each), pp totals and counts for the flow row;
+// g_loss: the particle's loss conductance [W/K].  Writes the shell means
+// (n_r) to shells and the flows (flow_columns) to row; books the ledger.
+inline void cells_particle_update(const ThermalModel &m, const OrientedProperties &p, double dt,
+                                  double conduct_dt, const std::vector<CellContact> &contacts,
+                                  const double *pp_solid, const double *pp_gas,
+                                  double pp_solid_total, double pp_gas_total, int n_pair_contacts,
+                                  double g_loss, double *T, double *shells, double *row,
+                                  EnergyLedger &ledger, CellScratch &s) {
+  typedef EnergyLedger E;
+  const int N = p.n_c, n = p.n_r;
+  const int nwall = static_cast<int>(m.walls.size());
+  s.src.reset(N);
+  s.T_dt.assign(N, 0.0);
+  s.work.resize(p.nodes());
+  for (size_t k = 0; k < contacts.size(); k++) {
+    const CellContact &c = contacts[k];
+    const double g = c.solid + c.gas;
+    s.src.g[c.cell] += g;
+    s.src.s[c.cell] += g * m.walls[c.wall].temperature;
+  }
+  const double g_loss_cell = g_loss / N;
+  for (int c = 0; c < N; c++) {
+    s.src.g[c] += g_loss_cell;
+    s.src.s[c] += g_loss_cell * m.T_ambient;
+    s.src.q[c] = pp_solid[c] + pp_gas[c];
+  }
+  // the stored heat before and after, over the nodes the step changes
+  const double E_old = conduct_dt > 0.0 ? oriented_energy(p, T) : surface_energy(p, T);
+  oriented_source_step(p, s.src, dt, T, s.T_dt.data());
+  if (conduct_dt > 0.0) oriented_conduct(p, conduct_dt, T, s.work.data());
+  const double E_new = conduct_dt > 0.0 ? oriented_energy(p, T) : surface_energy(p, T);
+
+  // what each source delivered, exactly (its conductance is fixed over the step)
+  for (int w = 0; w < 2 * nwall; w++) row[w] = 0.0;
+  for (size_t k = 0; k < contacts.size(); k++) {
+    const CellContact &c = contacts[k];
+    const double drive = m.walls[c.wall].temperature * dt - s.T_dt[c.cell];  // [K s]
+    ledger.wall[c.wall] += (c.solid + c.gas) * drive;
+    ledger.slot[E::WALL_SOLID] += c.solid * drive;
+    ledger.slot[E::WALL_GAS] += c.gas * drive;
+    row[2 * c.wall] += c.solid * drive / dt;
+    row[2 * c.wall + 1] += c.gas * drive / dt;
+  }
+  double loss = 0.0, pp = 0.0;
+  for (int c = 0; c < N; c++) {
+    loss += g_loss_cell * (s.T_dt[c] - m.T_ambient * dt);
+    pp += s.src.q[c] * dt;
+  }
+  ledger.slot[E::LOSS] += loss;
+  ledger.slot[E::PP_NET] += pp;
+  ledger.slot[E::STORED] += E_new - E_old;
+  row[flow_column(nwall, FLOW_PP_SOLID)] = pp_solid_total;
+  row[flow_column(nwall, FLOW_PP_GAS)] = pp_gas_total;
+  row[flow_column(nwall, FLOW_LOSS)] = loss / dt;
+  row[flow_column(nwall, FLOW_WALL_CONTACTS)] = static_cast<double>(contacts.size());
+  row[flow_column(nwall, FLOW_PAIR_CONTACTS)] = n_pair_contacts;
+  // the shell means (the outputs); between conduction steps only the surface's change
+  for (int k = conduct_dt > 0.0 ? 0 : n - 1; k < n; k++) shells[k] = shell_mean(p, T, k);
+}
+
+}  // namespace hearth
+
+#endif
