@@ -57,6 +57,11 @@ MIX_SEED = 12345
 #: particle (measured in cases/validation/VALIDATION.md, "spread").
 STITCH_SPREAD_DIAMETERS = 0.5
 SPREAD_SEED = 7
+#: Revolutions of the recorded window by default: the shortest of 2, 4 and 8
+#: with which the default assignment meets the criterion of issue 16 against
+#: the fully coupled real-time references at 0, 45 and 90 deg (2 misses at
+#: 90 deg on sigma; cases/validation/VALIDATION.md, "Fully coupled references").
+WINDOW_REVOLUTIONS = 4
 
 
 def assignment_options(assignment: str, prefix: Path) -> list[str]:
