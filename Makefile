@@ -81,7 +81,8 @@ case: setup
 # until steady, then the recorded window), its adiabatic case replays the same
 # recordings with no loss term (python -m cases.replay).  Brute force, about a
 # day per case: make case.  Each case is a file target, so `make -j2 study`
-# runs two angles at a time and a finished case is not run again.
+# runs two angles at a time and a finished case is not run again. Every case
+# waits for setup (| setup): with -j2 it would otherwise start before the build.
 STUDY_DIR  ?= results/study
 STUDY_CASES := $(foreach m,$(MODES),$(foreach a,$(ANGLES),$(STUDY_DIR)/beta$(a)_$(m)/summary.json))
 # ... and each loss case again with the rank-matched assignment of particles to
@@ -90,7 +91,7 @@ STUDY_CASES := $(foreach m,$(MODES),$(foreach a,$(ANGLES),$(STUDY_DIR)/beta$(a)_
 STUDY_CASES += $(foreach a,$(ANGLES),$(STUDY_DIR)/beta$(a)_loss_matched/summary.json)
 study: setup $(STUDY_CASES)
 	$(PY) -m postprocess study-table $(STUDY_DIR)
-$(STUDY_DIR)/beta%_loss/summary.json:
+$(STUDY_DIR)/beta%_loss/summary.json: | setup
 	$(RUN) --angle $* --mode loss --minutes $(MINUTES) --mpi $(MPI) --quiet --replay \
 	    --out $(STUDY_DIR)/beta$*_loss $(CASE_ARGS)
 $(STUDY_DIR)/beta%_loss_matched/summary.json: $(STUDY_DIR)/beta%_loss/summary.json
@@ -103,7 +104,7 @@ $(STUDY_DIR)/beta%_adiabatic/summary.json: $(STUDY_DIR)/beta%_loss/summary.json
 RFSA_CASES := $(foreach a,$(ANGLES),$(RFSA_DIR)/beta$(a)/summary.json)
 rfsa: setup $(RFSA_CASES)
 	$(MAKE) --no-print-directory rfsa-table
-$(RFSA_DIR)/beta%/summary.json:
+$(RFSA_DIR)/beta%/summary.json: | setup
 	$(RUN) --angle $* --mode adiabatic --minutes $(RFSA_MINUTES) --mpi $(MPI) --quiet \
 	    --dump-seconds 1.875 --vtk-seconds 37.5 --restart-seconds 30 --out $(RFSA_DIR)/beta$* $(CASE_ARGS)
 rfsa-table:
@@ -117,7 +118,7 @@ VALIDATION_ANGLES ?= 0 45 90
 VALIDATION_CASES := $(foreach a,$(VALIDATION_ANGLES),$(VALIDATION_DIR)/beta$(a)_coupled/summary.json)
 replay-validation: setup $(VALIDATION_CASES)
 	$(PY) -m cases.validation.replay table $(VALIDATION_DIR)
-$(VALIDATION_DIR)/beta%_coupled/summary.json:
+$(VALIDATION_DIR)/beta%_coupled/summary.json: | setup
 	$(PY) -m cases.validation.replay run --angle $* --out $(VALIDATION_DIR)
 # More coupled realisations (seeds: primes > 10000) and the replay's own draws,
 # then both tables: make -j2 replay-ensemble [ENSEMBLE_SEEDS="10007 10009"]
@@ -140,7 +141,7 @@ WALLS_ANGLES ?= 45 90
 WALLS_CASES := $(foreach a,$(WALLS_ANGLES),$(foreach w,fast mesh,results/walls/$(w)_beta$(a)/summary.json))
 walls-validation: setup $(WALLS_CASES)
 	$(PY) -m cases.validation.walls table
-results/walls/%/summary.json:
+results/walls/%/summary.json: | setup
 	$(PY) -m cases.validation.walls run --walls $(word 1,$(subst _beta, ,$*)) \
 	    --angle $(word 2,$(subst _beta, ,$*))
 
