@@ -25,10 +25,14 @@ def cmd_temperatures(a) -> int:
     frames, params = load_run(a.run)
     rows = temperature_series(frames, params["conditions"]["time_step_s"])
     out = Path(a.out or Path(a.run) / "temperatures.csv")
-    write_csv(out, ["t_min", "mean_surface_temperature_K", "volume_mean_temperature_K",
-                    "min_K", "max_K", "sigma_K"],
-              [(r.t_min, r.mean_surface_K, r.volume_mean_K, r.min_K, r.max_K, r.sigma_K)
-               for r in rows])
+    header = ["t_min", "mean_surface_temperature_K", "volume_mean_temperature_K",
+              "min_K", "max_K", "sigma_K"]
+    values = [[r.t_min, r.mean_surface_K, r.volume_mean_K, r.min_K, r.max_K, r.sigma_K]
+              for r in rows]
+    if params.get("cells"):          # orientation-resolved: the camera-facing hemispheres too
+        header += ["facing_mean_temperature_K", "facing_sigma_K"]
+        values = [v + [r.facing_mean_K, r.facing_sigma_K] for v, r in zip(values, rows)]
+    write_csv(out, header, values)
     print(out)
     return 0
 
@@ -64,21 +68,23 @@ def cmd_mean_temperature(a) -> int:
 
 def cmd_distributions(a) -> int:
     from postprocess.plots import plot_distributions
-    from postprocess.temperatures import (count_peaks, frequency_distribution, load_run,
-                                          surface_temperature)
+    from postprocess.temperatures import (count_peaks, facing_temperature,
+                                          frequency_distribution, load_run, surface_temperature)
     dists = {}
+    temperature = facing_temperature if getattr(a, "facing", False) else surface_temperature
     for run in a.runs:
         frames, params = load_run(run)
         dt = params["conditions"]["time_step_s"]
         entries = []
         for f in nearest_frames(frames, dt, a.times):
-            T = surface_temperature(f)
+            T = temperature(f)
             c, d = frequency_distribution(T, a.bin_width)
             entries.append((round(f.timestep * dt / 60, 3), c, d, float(T.std())))
             print(f"{params['case']}: t = {f.timestep * dt / 60:.2f} min, sigma = {T.std():.3f} K, "
                   f"peaks = {count_peaks(d)} (bins {a.bin_width} K)")
         dists[params["case"]] = entries
-    out = Path(a.out or Path(a.runs[0]) / "distributions.png")
+    out = Path(a.out or Path(a.runs[0]) / ("distributions_facing.png" if getattr(a, "facing", False)
+                                            else "distributions.png"))
     plot_distributions(dists, out)
     print(out)
     return 0
@@ -206,13 +212,15 @@ def cmd_mechanism(a) -> int:
 
 def cmd_topview(a) -> int:
     from postprocess.plots import render_bed_top_view
-    from postprocess.temperatures import load_run, surface_temperature
+    from postprocess.temperatures import facing_temperature, load_run, surface_temperature
     frames, params = load_run(a.run)
     dt, period = params["conditions"]["time_step_s"], params["conditions"]["rotation_period_s"]
     f = nearest_frames(frames, dt, [a.time])[0] if a.time is not None else frames[-1]
     t = f.timestep * dt
-    out = Path(a.out or Path(a.run) / f"topview_{t / 60:.2f}min.png")
-    render_bed_top_view(f["x"], f["y"], f["z"], f["radius"], surface_temperature(f),
+    facing = getattr(a, "facing", False)
+    out = Path(a.out or Path(a.run) / f"topview{'_facing' if facing else ''}_{t / 60:.2f}min.png")
+    render_bed_top_view(f["x"], f["y"], f["z"], f["radius"],
+                        facing_temperature(f) if facing else surface_temperature(f),
                         Path(a.run) / "geometry", -2 * math.pi * t / period, out)
     print(out)
     return 0
@@ -431,15 +439,25 @@ def cmd_report(a) -> int:
     dt, period = params["conditions"]["time_step_s"], params["conditions"]["rotation_period_s"]
     cmd_temperatures(argparse.Namespace(run=run, out=None))
     rows = temperature_series(frames, dt)
-    plot_mean_temperature({params["case"]: (np.array([r.t_min for r in rows]),
-                                            np.array([r.mean_surface_K for r in rows]))},
-                          run / "mean_temperature.png")
+    t_min = np.array([r.t_min for r in rows])
+    curves = {params["case"]: (t_min, np.array([r.mean_surface_K for r in rows]))}
+    cells = bool(params.get("cells"))
+    if cells:                        # orientation-resolved: what a camera above sees of each
+        curves[f"{params['case']}, camera-facing hemispheres"] = (
+            t_min, np.array([r.facing_mean_K for r in rows]))
+    plot_mean_temperature(curves, run / "mean_temperature.png")
     cmd_distributions(argparse.Namespace(runs=[run], times=DEFAULT_TIMES, bin_width=0.25, out=None))
+    if cells:
+        cmd_distributions(argparse.Namespace(runs=[run], times=DEFAULT_TIMES, bin_width=0.25,
+                                             out=None, facing=True))
     res = rfsa_of_run_openings(run, (0.0, 0.002))
     r0, r2 = res[0.0], res[0.002]
     plot_rfsa_series(r0.t_s, {"opening 0 mm": r0.rfsa_percent, "opening 2 mm": r2.rfsa_percent},
                      run / "rfsa.png", period)
     cmd_topview(argparse.Namespace(run=run, time=None, out=run / "topview_final.png"))
+    if cells:
+        cmd_topview(argparse.Namespace(run=run, time=None, out=run / "topview_facing_final.png",
+                                       facing=True))
     cmd_thermogram(parser().parse_args(["thermogram", str(run), "--quiet"]))
     bal = energy_balance(read_ledger(run / "ledger.txt"))
     last = rows[-1]
@@ -448,13 +466,16 @@ def cmd_report(a) -> int:
             f"simulated {last.t_min:.2f} min ({last.t_min * 60 / period:.1f} revolutions)",
             f"mean surface temperature {last.mean_surface_K:.3f} K, sigma {last.sigma_K:.3f} K, "
             f"min {last.min_K:.2f} K, max {last.max_K:.2f} K",
+            *([f"camera-facing hemispheres: mean {last.facing_mean_K:.3f} K, sigma "
+               f"{last.facing_sigma_K:.3f} K (cells {params['cells']})"] if cells else []),
             f"RFSA at the end: {r0.rfsa_percent[-1]:.2f} % (opening 0), "
             f"{r2.rfsa_percent[-1]:.2f} % (opening 2 mm)",
             f"energy: walls in {bal['E_walls_in_J']:.4g} J, loss {bal['E_loss_J']:.4g} J, "
             f"stored {bal['E_stored_J']:.4g} J, closure {bal['closure_relative']:.2e} (relative), "
             f"gas share of wall heat {100 * bal['gas_share_of_wall_heat']:.2f} %",
             "figures: mean_temperature.png, distributions.png, rfsa.png, topview_final.png, "
-            "thermogram/ (camera images and curves)"]
+            + ("distributions_facing.png, topview_facing_final.png, " if cells else "")
+            + "thermogram/ (camera images and curves)"]
     replay = params.get("replay")
     if replay:
         start, end = replay["window"]
@@ -483,6 +504,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("runs", nargs="+")
     p.add_argument("--times", type=float, nargs="+", default=DEFAULT_TIMES, help="[min]")
     p.add_argument("--bin-width", type=float, default=0.25, help="[K]")
+    p.add_argument("--facing", action="store_true",
+                   help="the camera-facing (upward) hemispheres' temperature (runs with --cells)")
     p.add_argument("--out")
     p.set_defaults(func=cmd_distributions)
     p = sub.add_parser("rfsa", help="RFSA over time of a run, at opening 0 and --opening-radius")
@@ -518,6 +541,8 @@ def parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_mechanism)
     p = sub.add_parser("topview", help="top view coloured by surface temperature (Fig. 5/6)")
     p.add_argument("run"); p.add_argument("--time", type=float, help="[min]"); p.add_argument("--out")
+    p.add_argument("--facing", action="store_true",
+                   help="coloured by the camera-facing (upward) hemispheres (runs with --cells)")
     p.set_defaults(func=cmd_topview)
     p = sub.add_parser("parity", help="simulated vs measured temperature (Fig. 10)")
     p.add_argument("run"); p.add_argument("measured", help="CSV time_s,temperature_K"); p.add_argument("--out")

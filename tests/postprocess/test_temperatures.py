@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from postprocess.dumps import DumpFormatError, DumpFrame, read_dump
-from postprocess.temperatures import (count_peaks, frequency_distribution, surface_temperature,
+from postprocess.temperatures import (count_peaks, facing_temperature, frequency_distribution,
+                                      has_cells, surface_temperature, temperature_series,
                                       volume_mean_temperature)
 
 
@@ -55,3 +56,36 @@ def test_truncated_dump_is_named(tmp_path):
 def test_missing_dump_is_named(tmp_path):
     with pytest.raises(DumpFormatError, match="no such dump file"):
         read_dump(tmp_path / "none.txt")
+
+
+def test_camera_facing_temperature_follows_the_orientation():
+    """Three particles with 12 surface cells, the body's +z half at 330 K and
+    the -z half at 300 K: upright it shows 330 K, upside down 300 K, turned
+    90 deg about y the upward hemisphere holds half of each (the cells whose
+    centroid points up, counted by hand from the centroids)."""
+    import math
+    from postprocess.sphere_cells import SphereCells, body_to_space, centroids
+    n = 12
+    c = centroids(SphereCells.of(n))
+    hot = np.where(c[:, 2] > 0, 330.0, 300.0)
+    quats = np.array([[1.0, 0, 0, 0], [0.0, 1, 0, 0],
+                      [math.cos(math.pi / 4), 0, math.sin(math.pi / 4), 0]])
+    cols = {"id": np.arange(1, 4), "f_Temp": np.full(3, 315.0)}
+    for k in range(n):
+        cols[f"f_heat_cells[{90 + k + 1}]"] = np.full(3, hot[k])
+    for k in range(4):
+        cols[f"f_heat_orientation[{k + 1}]"] = quats[:, k]
+    frame = DumpFrame(100, np.zeros((3, 2)), cols)
+    assert has_cells(frame)
+    T = facing_temperature(frame)
+    up = body_to_space(quats[2], c)[:, 2] > 0               # turned: which cells face up
+    assert T[0] == pytest.approx(330.0) and T[1] == pytest.approx(300.0)
+    assert T[2] == pytest.approx(hot[up].mean())
+    assert 300.0 < T[2] < 330.0
+    row = temperature_series([frame], 1e-3)[0]
+    assert row.facing_mean_K == pytest.approx(T.mean())
+    plain = DumpFrame(100, np.zeros((3, 2)), {"id": np.arange(1, 4), "f_Temp": np.full(3, 315.0)})
+    assert not has_cells(plain)
+    assert math.isnan(temperature_series([plain], 1e-3)[0].facing_mean_K)
+    with pytest.raises(DumpFormatError, match="needs a run with --cells"):
+        facing_temperature(plain)
