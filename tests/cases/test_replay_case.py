@@ -137,3 +137,44 @@ def test_loss_variant_repeats_the_case_and_other_assignments_differ(replayed, tm
                          cwd=REPO, capture_output=True, text=True)
     assert bad.returncode == 2 and "--assignment must be one of spread, matched" in bad.stderr
     assert not (tmp_path / "x").exists()
+
+
+def test_replayed_case_with_cells_and_its_report(tmp_path):
+    """Orientation-resolved particles through the whole pipeline (issue 18):
+    the coupled phase and the window record the cells, the replay carries
+    them on (its dumps have the surface cells and orientations, and the
+    rotations go on), and the report adds the camera-facing curve and figures."""
+    from postprocess.temperatures import facing_temperature, surface_temperature
+    out = tmp_path / "cells"
+    proc = run_case(*FAST, "--minutes", "0.1", "--replay", "--min-revolutions", "2",
+                    "--window-revolutions", "1", "--steady-tolerance", "0.99",
+                    "--pair-tolerance", "0.99", "--cells", "12", "--out", str(out))
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    params = json.loads((out / "params.json").read_text())
+    assert params["cells"] == 12 and params["replay"]["window"] == [2 * P, 3 * P]
+    files = dump_files(out)
+    last = read_dump(files[-1])[0]
+    assert last.timestep == 4 * P                           # replayed from 3 P on
+    assert "f_heat_cells[109]" in last.columns and "f_heat_cells[120]" in last.columns
+    T_face, T_surf = facing_temperature(last), surface_temperature(last)
+    assert np.all(np.isfinite(T_face)) and abs(T_face.mean() - T_surf.mean()) < 5.0
+    assert T_face.mean() < T_surf.mean()                    # the floor heats the lower sides
+    q_mid = read_dump(next(f for f in files if f.name == f"particles.{3 * P}.txt"))[0]
+    assert not np.allclose(q_mid.sorted_by_id()["f_heat_orientation[1]"],
+                           last.sorted_by_id()["f_heat_orientation[1]"])  # still turning
+    led = energy_balance(read_ledger(out / "ledger.txt"))
+    assert led["closure_relative"] < 1e-6
+    report = run_case_report(out)
+    assert report.returncode == 0, report.stdout[-2000:] + report.stderr[-2000:]
+    for name in ("distributions_facing.png", "topview_facing_final.png"):
+        assert (out / name).is_file(), name
+    assert "camera-facing hemispheres: mean" in (out / "summary.txt").read_text()
+    header = (out / "temperatures.csv").read_text().splitlines()[0]
+    assert header.endswith("facing_mean_temperature_K,facing_sigma_K")
+
+
+def run_case_report(run):
+    import subprocess
+    import sys
+    return subprocess.run([sys.executable, "-m", "postprocess", "report", str(run)],
+                          capture_output=True, text=True)
