@@ -215,6 +215,9 @@ def deck_command(out: Path, params: dict, *, ranks: int = 1, include: str | None
         variables["heat_keywords"] = (f"{variables.get('heat_keywords', 'export_temp yes')} "
                                       f"cells {cells} cell_shells "
                                       f"{params.get('cell_shells') or params['shells']}")
+    if params.get("loss_share", "all") != "all":
+        variables["heat_keywords"] = (f"{variables.get('heat_keywords', 'export_temp yes')} "
+                                      f"heat_loss_share {params['loss_share']}")
     if params.get("resumed_from"):
         variables["resuming"] = 1
         variables["resume"] = params["resumed_from"]

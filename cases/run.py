@@ -164,6 +164,7 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
             "alpha_A_W_per_K": alpha_A, "settle_time_s": args.settle_time,
             "every": args.every, "shells": args.shells, "cells": args.cells,
             "cell_shells": args.cell_shells,
+            "loss_share": args.loss_share,
             "conductance": args.conductance,
             "particle_particle": args.pp, "lambda_factor": args.lambda_factor,
             "heat_capacity_factor": args.heat_capacity_factor,
@@ -223,7 +224,10 @@ def parser() -> argparse.ArgumentParser:
                          "(0: the radial model; liggghts_plugin/README.md)")
     ap.add_argument("--layers", type=int, default=1,
                     help=f"the bed in this many layers of {p.PARTICLE_COUNT} particles "
-                         "(issue 19: multilayer batch beds; the loss term spread over all)")
+                         "(issue 19: multilayer batch beds)")
+    ap.add_argument("--loss-share", default="all", choices=["all", "exposed"],
+                    help="the bed-wide alpha*A over every particle (the paper's one layer) or "
+                         "over those no other particle covers (fix heat/shells heat_loss_share)")
     ap.add_argument("--cell-shells", type=int,
                     help="--cells: how many outer shells have cells (default: all)")
     ap.add_argument("--conductance", default="total", choices=["total", "solid", "gas"])

@@ -108,6 +108,19 @@ inline double heat_loss_conductance(double alpha_A_bed, long n_particles) {
   return n_particles > 0 ? alpha_A_bed / static_cast<double>(n_particles) : 0.0;
 }
 
+// Multilayer beds (issue 19, our reading; the paper's bed is one layer):
+// with heat_loss_share exposed the bed-wide alpha*A goes to the particles
+// exposed to the gas above the bed only.  Particle j covers particle i, in
+// contact, when the line from i's centre to j's rises more than
+// kCoverElevationDeg above the horizontal: dz > sin(30 deg) (r_i + r_j).
+// A particle nested on a layer below rises 45-55 deg, a neighbour in the
+// same layer about 0 deg.
+const double kCoverElevationDeg = 30.0;
+
+inline bool covers(double dz, double r_i, double r_j) {
+  return dz > std::sin(kCoverElevationDeg * kPi / 180.0) * (r_i + r_j);
+}
+
 // ------------------------------------------------------ radial shell model
 //
 // A sphere of radius R in n concentric shells of equal thickness dr = R/n,

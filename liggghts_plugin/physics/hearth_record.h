@@ -6,7 +6,8 @@
 //   magic "HEARTH-CONTACTS3" (16 bytes; version 1 lacked the wall radius,
 //   version 2 the cells)
 //   int32 ntypes, nwall, nshells
-//   double lambda_gas, alpha_A, T_ambient; int32 use_solid, use_gas, pp
+//   double lambda_gas, alpha_A, T_ambient; int32 use_solid, use_gas, pp,
+//   loss_exposed_only
 //   per type 1..ntypes: double lambda, cp, E, nu
 //   double kn[ntypes][ntypes]
 //   per wall: int32 type, heated; double temperature, radius (eq. 7, signed)
@@ -23,6 +24,8 @@
 //     from the centre to the contact point (3), per pair from tag_i to
 //     tag_j (3); per atom in tag order the rotation vector applied at this
 //     update, the sum of omega dt since the last one [rad] (3)
+//     with loss_exposed_only: per atom in tag order uint8 covered (1) or
+//     exposed (0) at this update
 // PREFIX.start.state / PREFIX.end.state: the shells at the window's ends:
 //   magic "HEARTH-STATE-V2\0"; int64 step; int32 nshells, natoms, nwall
 //   int32 nodes (cells: the nodes per particle, hearth_oriented.h; 0 radial)
@@ -80,6 +83,7 @@ struct ContactFrame {
   // with cells: contact directions (3 per wall contact, 3 per pair) and the
   // rotation of every particle (3 per particle in tag order)
   std::vector<float> wall_u, pair_u, turn;
+  std::vector<uint8_t> covered;   // with loss_exposed_only: per particle in tag order
 };
 
 struct ContactsHeader {
@@ -185,6 +189,7 @@ inline void write_contacts_header(BinaryFile &f, const ContactsHeader &h) {
   f.put<int32_t>(m.use_solid);
   f.put<int32_t>(m.use_gas);
   f.put<int32_t>(m.particle_particle);
+  f.put<int32_t>(m.loss_exposed_only);
   for (int t = 1; t <= ntypes; t++) f.put(m.material[t]);
   for (int a = 1; a <= ntypes; a++)
     for (int b = 1; b <= ntypes; b++) f.put(m.kn[a][b]);
@@ -218,6 +223,7 @@ inline ContactsHeader read_contacts_header(BinaryFile &f) {
   m.use_solid = f.get<int32_t>() != 0;
   m.use_gas = f.get<int32_t>() != 0;
   m.particle_particle = f.get<int32_t>() != 0;
+  m.loss_exposed_only = f.get<int32_t>() != 0;
   m.material.resize(ntypes + 1);
   for (int t = 1; t <= ntypes; t++) m.material[t] = f.get<Material>();
   m.kn.assign(ntypes + 1, std::vector<double>(ntypes + 1, 0.0));
@@ -244,7 +250,7 @@ inline ContactsHeader read_contacts_header(BinaryFile &f) {
   return h;
 }
 
-inline void write_frame(BinaryFile &f, const ContactFrame &fr, bool cells) {
+inline void write_frame(BinaryFile &f, const ContactFrame &fr, bool cells, bool exposure) {
   f.put(fr.step);
   f.put(fr.dt);
   f.put<int32_t>(static_cast<int32_t>(fr.walls.size()));
@@ -253,6 +259,7 @@ inline void write_frame(BinaryFile &f, const ContactFrame &fr, bool cells) {
   f.put_vector(fr.walls);
   f.put_vector(fr.pairs);
   f.put_vector(fr.x);
+  if (exposure) f.put_vector(fr.covered);
   if (!cells) return;
   if (fr.wall_u.size() != 3 * fr.walls.size() || fr.pair_u.size() != 3 * fr.pairs.size())
     throw RecordError(f.path() + ": contact directions do not match the contacts");
@@ -261,7 +268,8 @@ inline void write_frame(BinaryFile &f, const ContactFrame &fr, bool cells) {
   f.put_vector(fr.turn);
 }
 
-inline bool read_frame(BinaryFile &f, size_t natoms, bool cells, ContactFrame &fr) {
+inline bool read_frame(BinaryFile &f, size_t natoms, bool cells, bool exposure,
+                       ContactFrame &fr) {
   if (f.at_end()) return false;
   fr.step = f.get<int64_t>();
   fr.dt = f.get<double>();
@@ -270,6 +278,7 @@ inline bool read_frame(BinaryFile &f, size_t natoms, bool cells, ContactFrame &f
   f.get_vector(fr.walls, nw);
   f.get_vector(fr.pairs, np);
   f.get_vector(fr.x, has_x ? 3 * natoms : 0);
+  f.get_vector(fr.covered, exposure ? natoms : 0);
   f.get_vector(fr.wall_u, cells ? 3 * nw : 0);
   f.get_vector(fr.pair_u, cells ? 3 * np : 0);
   f.get_vector(fr.turn, cells ? 3 * natoms : 0);

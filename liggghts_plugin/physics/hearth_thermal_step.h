@@ -41,13 +41,14 @@ struct ThermalModel {
   double T_ambient;        // [K]
   bool use_solid, use_gas; // parts of H = H_c + H_g that count (eq. 3)
   bool particle_particle;
+  bool loss_exposed_only;  // alpha*A over the exposed particles only (heat_loss_share exposed)
   std::vector<Material> material;          // per atom type, index 1..ntypes
   std::vector<std::vector<double> > kn;    // normal stiffness per type pair [N/m]
   std::vector<ThermalWall> walls;
 
   ThermalModel()
       : nshells(10), lambda_gas(0.0), alpha_A(0.0), T_ambient(0.0), use_solid(true),
-        use_gas(true), particle_particle(true) {}
+        use_gas(true), particle_particle(true), loss_exposed_only(false) {}
 
   // Eq. (3)-(11) for a particle of type ti, radius r [m] on wall w pressed
   // with the elastic normal force F_n [N]; zero for an adiabatic wall.
@@ -75,6 +76,14 @@ struct ThermalModel {
   // Per-particle share of the bed-wide loss conductance (eq. 12).
   double loss_conductance(long n_particles) const {
     return alpha_A > 0.0 ? heat_loss_conductance(alpha_A, n_particles) : 0.0;
+  }
+
+  // The same with heat_loss_share exposed: a covered particle none, an
+  // exposed one its share among the n_exposed (all of them if none is exposed).
+  double loss_conductance(long n_particles, long n_exposed, bool covered) const {
+    if (!loss_exposed_only) return loss_conductance(n_particles);
+    if (n_exposed == 0) return loss_conductance(n_particles);
+    return covered ? 0.0 : loss_conductance(n_exposed);
   }
 
  private:

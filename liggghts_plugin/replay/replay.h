@@ -210,7 +210,7 @@ class Replay {
         }
         ledger_.slot[hearth::EnergyLedger::PP_GROSS] += gross;
       }
-      const double g_loss = m_.loss_conductance(static_cast<long>(N));
+      loss_shares(fr);
       double *g_solid = g_.data(), *g_gas = g_.data() + nwall_;
       const int cols = hearth::flow_columns(nwall_);
       const std::vector<hearth::ContactConductance> &H = wall_h_[next_];
@@ -225,7 +225,7 @@ class Replay {
           nwc++;
         }
         hearth::particle_update(m_, dt, shells_[i], g_solid, g_gas, pair_flows_.solid[i],
-                                pair_flows_.gas[i], g_loss, nwc, pair_flows_.count[i], &T_[i * n_],
+                                pair_flows_.gas[i], loss_share_[i], nwc, pair_flows_.count[i], &T_[i * n_],
                                 &flows_[i * cols], ledger_, work_.data());
       }
       if (e != fr.walls.size())
@@ -375,6 +375,22 @@ class Replay {
     tag_in_slot_.swap(tags);
   }
 
+  // Each slot's loss conductance at this update: alpha*A over all, or with
+  // loss_exposed_only over the slots the frame records as exposed.
+  void loss_shares(const hearth::ContactFrame &fr) {
+    const size_t N = w_.header.particles.size();
+    long exposed = static_cast<long>(N);
+    if (m_.loss_exposed_only) {
+      if (fr.covered.size() != N) throw RecordError("the recording has no exposure flags");
+      exposed = 0;
+      for (size_t i = 0; i < N; i++) exposed += fr.covered[i] ? 0 : 1;
+    }
+    loss_share_.resize(N);
+    for (size_t i = 0; i < N; i++)
+      loss_share_[i] = m_.loss_conductance(static_cast<long>(N), exposed,
+                                           m_.loss_exposed_only && fr.covered[i]);
+  }
+
   // With cells (the recording's header): the node temperatures and
   // orientations of the state, each slot's network.
   void setup_cells(const hearth::ShellState &s) {
@@ -455,7 +471,7 @@ class Replay {
       conduct_dt = static_cast<double>(step_new - last_conduct_) * w_.header.timestep;
       last_conduct_ = step_new;
     }
-    const double g_loss = m_.loss_conductance(static_cast<long>(N));
+    loss_shares(fr);
     const int cols = hearth::flow_columns(nwall_);
     const std::vector<hearth::ContactConductance> &H = wall_h_[next_];
     size_t e = 0;
@@ -470,7 +486,8 @@ class Replay {
       hearth::cells_particle_update(m_, oprops_[oprop_of_[i]], dt, conduct_dt, contacts_,
                                     &cell_pp_solid_[i * ncells_], &cell_pp_gas_[i * ncells_],
                                     pair_flows_.solid[i], pair_flows_.gas[i], pair_flows_.count[i],
-                                    g_loss, &cellT_[i * nodes_], &T_[i * n_], &flows_[i * cols],
+                                    loss_share_[i], &cellT_[i * nodes_], &T_[i * n_],
+                                    &flows_[i * cols],
                                     ledger_, cell_scratch_);
     }
     if (e != fr.walls.size())
@@ -518,6 +535,7 @@ class Replay {
   std::vector<double> cellT_, q_, cell_pp_solid_, cell_pp_gas_;
   std::vector<hearth::CellContact> contacts_;
   hearth::CellScratch cell_scratch_;
+  std::vector<double> loss_share_;   // per slot, this update [W/K]
 };
 
 // A row of the deck's ledger (fix ave/time: step, t_min, mean T, then the

@@ -51,7 +51,7 @@ inline Window read_window(const std::vector<std::string> &paths, size_t cycled) 
     const size_t natoms = h.particles.size();
     long long prev = h.window_start_step;
     const size_t before = w.frames.size();
-    while (hearth::read_frame(f, natoms, h.ncells > 0, fr)) {
+    while (hearth::read_frame(f, natoms, h.ncells > 0, h.model.loss_exposed_only, fr)) {
       if (fr.step <= prev) throw RecordError(paths[k] + ": frames out of order");
       prev = fr.step;
       w.frames.push_back(fr);

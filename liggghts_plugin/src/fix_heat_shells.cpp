@@ -196,6 +196,11 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
       ncell_shells_ = force->inumeric(FLERR, v);
       if (ncell_shells_ < 1 || ncell_shells_ > 1000)
         value_error(key, "an integer number of outer shells with cells in [1, shells]", v);
+    } else if (is_word(key, "heat_loss_share")) {
+      if (is_word(v, "all")) model_.loss_exposed_only = false;
+      else if (is_word(v, "exposed")) model_.loss_exposed_only = true;
+      else value_error(key, "all (alpha*A over every particle) or exposed (over the particles "
+                            "no other particle covers)", v);
     } else if (is_word(key, "cell_every")) {
       cell_every_ = force->inumeric(FLERR, v);
       if (cell_every_ < 1 || cell_every_ > 1000000)
@@ -211,7 +216,7 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
                     "unknown keyword '%s' (accepted: initial_temperature, "
                     "gas_conductivity, shells, every, heat_loss, conductance, "
                     "particle_particle, export_temp, record, record_positions, cells, "
-                    "cell_shells, cell_every, %s)",
+                    "cell_shells, cell_every, heat_loss_share, %s)",
                     key, FixHeatWalls::keyword_list());
       error->fix_error(FLERR, this, msg);
     }

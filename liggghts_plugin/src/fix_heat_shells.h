@@ -76,6 +76,7 @@ class FixHeatShells : public Fix {
   void record_update();
   void gather_frame(hearth::ContactFrame &frame, bool positions);
   static void push_direction(std::vector<float> &out, const double *v, double sign);
+  void count_exposed(bool exposure, long &n_particles, long &n_exposed) const;
   hearth::ShellState gather_state();
   void record_error(const std::string &what) const;
   void export_temperature();
@@ -83,7 +84,7 @@ class FixHeatShells : public Fix {
   void cells_post_create(const char *t0);
   void apply_rotations();
   int contact_cell(int i, const double *to_contact_space) const;
-  void cells_thermal_update(double dt, double g_loss);
+  void cells_thermal_update(double dt);
   int cells_pack_comm(int n, int *list, double *buf) const;
   int surface_offset() const;   // index of the first surface cell in ID_cells
   void cells_unpack_comm(int n, int first, const double *buf);
@@ -146,6 +147,11 @@ class FixHeatShells : public Fix {
   std::vector<hearth::CellContact> cell_contacts_;  // of the particle being updated
   std::vector<double> cell_pp_solid_, cell_pp_gas_;  // per local atom and cell [W]
   hearth::CellScratch cell_scratch_;
+
+  // the loss term of this update: per local atom covered (heat_loss_share
+  // exposed) and its loss conductance [W/K]
+  std::vector<char> covered_;
+  std::vector<double> loss_share_;
 
   // scratch
   std::vector<double> wall_g_;

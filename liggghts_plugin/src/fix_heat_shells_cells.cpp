@@ -91,7 +91,7 @@ void FixHeatShells::cells_unpack_comm(int n, int first, const double *buf) {
 // cells under them, the pair flows of thermal_update per cell
 // (hearth::cells_particle_update, shared with hearth-replay); the conduction
 // inside every cell_every updates, over the time since it last ran.
-void FixHeatShells::cells_thermal_update(double dt, double g_loss) {
+void FixHeatShells::cells_thermal_update(double dt) {
   const int nlocal = atom->nlocal;
   const int n = model_.nshells, N = ncells_;
   const int nwall = static_cast<int>(walls_.size());
@@ -124,7 +124,7 @@ void FixHeatShells::cells_thermal_update(double dt, double g_loss) {
     hearth::cells_particle_update(model_, oprops_, dt, conduct_dt, cell_contacts_,
                                   &cell_pp_solid_[static_cast<size_t>(i) * N],
                                   &cell_pp_gas_[static_cast<size_t>(i) * N], pair_flows_.solid[i],
-                                  pair_flows_.gas[i], pair_flows_.count[i], g_loss, cellT_[i],
+                                  pair_flows_.gas[i], pair_flows_.count[i], loss_share_[i], cellT_[i],
                                   shells_[i], flows_[i], ledger_, cell_scratch_);
   }
 }

@@ -2,6 +2,7 @@
 // thermal updates, gathered on rank 0 and written in the formats of
 // hearth_record.h for hearth-replay.
 #include <algorithm>
+#include <cstdlib>
 #include <cstdio>
 
 #include "atom.h"
@@ -136,6 +137,16 @@ void FixHeatShells::gather_frame(hearth::ContactFrame &frame, bool positions) {
     for (size_t k = 0; k < order.size(); k++)
       for (int d = 1; d < 4; d++) frame.turn.push_back(static_cast<float>(turns[4 * order[k].second + d]));
   }
+  frame.covered.clear();
+  if (model_.loss_exposed_only) {   // who was covered, in tag order
+    std::vector<int32_t> local;
+    for (int i = 0; i < atom->nlocal; i++)
+      if (atom->mask[i] & groupbit) local.push_back(covered_[i] ? -atom->tag[i] : atom->tag[i]);
+    std::vector<int32_t> all = gather_to_root(world, comm->me, comm->nprocs, local);
+    std::sort(all.begin(), all.end(),
+              [](int32_t a, int32_t b) { return std::abs(a) < std::abs(b); });
+    for (size_t k = 0; k < all.size(); k++) frame.covered.push_back(all[k] < 0 ? 1 : 0);
+  }
   sort_with_directions(frame.walls, frame.wall_u, by_tag_wall);
   sort_with_directions(frame.pairs, frame.pair_u, by_tags);
   frame.x.clear();
@@ -199,7 +210,8 @@ void FixHeatShells::record_update() {
   if (closing) end = gather_state();
   if (comm->me == 0) {
     try {
-      hearth::write_frame(*record_file_, frame, ncells_ > 0);
+      hearth::write_frame(*record_file_, frame, ncells_ > 0,
+                          model_.loss_exposed_only);
       if (closing) {
         record_file_->close();
         record_file_.reset();

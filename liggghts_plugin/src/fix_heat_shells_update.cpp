@@ -113,6 +113,20 @@ void FixHeatShells::add_wall_contact(int i, int w, double delta, const double *t
   }
 }
 
+// The group's particles and, with heat_loss_share exposed, how many of them
+// no particle covers (one reduction for both).
+void FixHeatShells::count_exposed(bool exposure, long &n_particles, long &n_exposed) const {
+  long local[2] = {0, 0}, total[2];
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit)) continue;
+    local[0]++;
+    if (exposure && !covered_[i]) local[1]++;
+  }
+  MPI_Allreduce(local, total, 2, MPI_LONG, MPI_SUM, world);
+  n_particles = total[0];
+  n_exposed = exposure ? total[1] : total[0];
+}
+
 // The unit vector sign * v / |v| as three floats (the replay's contact directions).
 void FixHeatShells::push_direction(std::vector<float> &out, const double *v, double sign) {
   const double norm = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
@@ -142,6 +156,8 @@ void FixHeatShells::thermal_update(double dt) {
   comm->forward_comm_fix(this);  // surface temperatures (cells, orientations) of ghost atoms
 
   pair_flows_.reset(nlocal);
+  const bool exposure = model_.loss_exposed_only;
+  if (exposure) covered_.assign(nlocal, 0);
   if (ncells_ > 0) {
     cell_pp_solid_.assign(static_cast<size_t>(nlocal) * ncells_, 0.0);
     cell_pp_gas_.assign(static_cast<size_t>(nlocal) * ncells_, 0.0);
@@ -150,7 +166,7 @@ void FixHeatShells::thermal_update(double dt) {
   // Particle-particle exchange (hearth::add_pair_flow).
   double gross = 0.0;
   for (int k = 0; k < hearth::CONTACT_STATS; k++) stats_[k] = 0.0;
-  if (model_.particle_particle || recording_now_) {
+  if (model_.particle_particle || recording_now_ || exposure) {
     NeighList *list = force->pair->list;
     double **x = atom->x;
     for (int ii = 0; ii < list->inum; ii++) {
@@ -173,6 +189,10 @@ void FixHeatShells::thermal_update(double dt) {
           // the direction from the lower tag to the higher
           const double ij[3] = {-dx, -dy, -dz};
           if (ncells_ > 0) push_direction(rec_pair_u_, ij, tag[i] < tag[j] ? 1.0 : -1.0);
+        }
+        if (exposure) {   // who lies on whom (hearth::covers)
+          if (hearth::covers(-dz, radius[i], radius[j])) covered_[i] = 1;
+          if (j < nlocal && hearth::covers(dz, radius[j], radius[i])) covered_[j] = 1;
         }
         if (!model_.particle_particle) continue;
         const hearth::ContactConductance h =
@@ -212,10 +232,15 @@ void FixHeatShells::thermal_update(double dt) {
   }
   ledger_.slot[hearth::EnergyLedger::PP_GROSS] += gross;
 
-  const double g_loss =
-      model_.alpha_A > 0.0 ? model_.loss_conductance(static_cast<long>(group_count())) : 0.0;
+  // the loss: alpha*A over all particles, or over the exposed ones only
+  long n_particles = 0, n_exposed = 0;
+  if (model_.alpha_A > 0.0) count_exposed(exposure, n_particles, n_exposed);
+  loss_share_.assign(nlocal, 0.0);
+  for (int i = 0; i < nlocal; i++)
+    if (mask[i] & groupbit)
+      loss_share_[i] = model_.loss_conductance(n_particles, n_exposed, exposure && covered_[i]);
   if (ncells_ > 0) {
-    cells_thermal_update(dt, g_loss);
+    cells_thermal_update(dt);
     ledger_dirty_ = true;
     export_temperature();
     return;
@@ -230,7 +255,7 @@ void FixHeatShells::thermal_update(double dt) {
     for (int w = 0; w < nwall; w++) stats_[hearth::STAT_WALL_CONDUCTANCE] += g_solid[w] + g_gas[w];
     stats_[hearth::STAT_WALL_CONTACTS] += nwc;
     hearth::particle_update(model_, dt, type[i], radius[i], rmass[i], g_solid, g_gas,
-                            pair_flows_.solid[i], pair_flows_.gas[i], g_loss, nwc,
+                            pair_flows_.solid[i], pair_flows_.gas[i], loss_share_[i], nwc,
                             pair_flows_.count[i], shells_[i], flows_[i], ledger_, scratch_);
   }
   ledger_dirty_ = true;

@@ -35,6 +35,9 @@ CASES = {
     "three cells": (deck(GOOD + " cells 3"),
                     "keyword 'cells' must be 0 (the radial model), 1, 2 or 4..10000 surface "
                     "cells per shell, got '3'"),
+    "heat_loss_share": (deck(GOOD + " heat_loss_share top"),
+                        "keyword 'heat_loss_share' must be all (alpha*A over every particle) or "
+                        "exposed (over the particles no other particle covers), got 'top'"),
     "cell_every zero": (deck(GOOD + " cells 12 cell_every 0"),
                         "keyword 'cell_every' must be an integer number of thermal updates in "
                         "[1, 1000000] between the conduction steps inside the particles, got '0'"),
