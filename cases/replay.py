@@ -62,6 +62,13 @@ SPREAD_SEED = 7
 #: the fully coupled real-time references at 0, 45 and 90 deg (2 misses at
 #: 90 deg on sigma; cases/validation/VALIDATION.md, "Fully coupled references").
 WINDOW_REVOLUTIONS = 4
+#: Coupled revolutions before the window at the earliest, by default: 8
+#: (1 min at 8 rpm), where the real-time references' replays start their
+#: windows (cases/validation/reference_data.py WINDOW_START_MINUTES), the
+#: configuration held to them; the contact statistics settle by revolution
+#: 2-5 already, but windows from there gave sigma at 10 min a quarter below
+#: the references' (cases/validation/VALIDATION.md).
+MIN_REVOLUTIONS = 8
 
 
 def assignment_options(assignment: str, prefix: Path) -> list[str]:

@@ -19,7 +19,7 @@ from cases import parameters as p
 from cases.casedir import (DEFAULT_THERMO_STEPS, MODES, REPO, SUMMARY, WALLS, CaseError,
                            latest_restart, paper_heat_loss_parameter)
 from cases.placement import PlacementError, create_atoms_include, place_layers
-from cases.replay import ASSIGNMENTS, WINDOW_REVOLUTIONS, run_replayed
+from cases.replay import ASSIGNMENTS, MIN_REVOLUTIONS, WINDOW_REVOLUTIONS, run_replayed
 from geometry.analytic_walls import WALLS_INCLUDE, analytic_walls_include
 from geometry.build import build_rig
 from geometry.rig import GeometryError, RigParameters
@@ -247,8 +247,9 @@ def parser() -> argparse.ArgumentParser:
                          "(cases/replay.py; spread = stitched along the nearest recorded trajectory, drawn anew each cycle)")
     ap.add_argument("--window-revolutions", type=int, default=WINDOW_REVOLUTIONS,
                     help=f"--replay: revolutions of the recorded window (default {WINDOW_REVOLUTIONS})")
-    ap.add_argument("--min-revolutions", type=int, default=2,
-                    help="--replay: coupled revolutions before the steady-state test")
+    ap.add_argument("--min-revolutions", type=int, default=MIN_REVOLUTIONS,
+                    help=f"--replay: coupled revolutions before the steady-state test "
+                         f"(default {MIN_REVOLUTIONS})")
     ap.add_argument("--max-revolutions", type=int, default=12,
                     help="--replay: record the window after this many revolutions even if "
                          "the test still fails (a warning in replay.log and summary.json)")
