@@ -193,44 +193,11 @@ class Replay {
     const long long prev = next_ == 0 ? w_.first
                            : next_ == w_.cycle_begin ? w_.start : w_.frames[next_ - 1].step;
     const double dt = fr.dt;
-    const std::vector<hearth::RecordedParticle> &P = w_.header.particles;
-    const size_t N = P.size();
-    pair_flows_.reset(N);
+    pair_flows_.reset(w_.header.particles.size());
     if (ncells_ > 0) {
       advance_cells(fr, dt, step_ + (fr.step - prev));
     } else {
-      if (m_.particle_particle) {
-        double gross = 0.0;
-        const std::vector<hearth::ContactConductance> &H = pair_h_[next_];
-        for (size_t k = 0; k < fr.pairs.size(); k++) {
-          const hearth::PairContactEntry &e = fr.pairs[k];
-          const int i = lookup(e.tag_i), j = lookup(e.tag_j);
-          gross += hearth::add_pair_flow(H[k], T_[i * n_ + n_ - 1], T_[j * n_ + n_ - 1], i, j,
-                                         true, pair_flows_) * dt;
-        }
-        ledger_.slot[hearth::EnergyLedger::PP_GROSS] += gross;
-      }
-      loss_shares(fr);
-      double *g_solid = g_.data(), *g_gas = g_.data() + nwall_;
-      const int cols = hearth::flow_columns(nwall_);
-      const std::vector<hearth::ContactConductance> &H = wall_h_[next_];
-      size_t e = 0;
-      for (size_t i = 0; i < N; i++) {
-        for (int w = 0; w < nwall_; w++) g_solid[w] = g_gas[w] = 0.0;
-        int nwc = 0;
-        for (; e < fr.walls.size() && fr.walls[e].tag == P[i].tag; e++) {
-          const int wall = fr.walls[e].wall;
-          g_solid[wall] += H[e].solid;
-          g_gas[wall] += H[e].gas;
-          nwc++;
-        }
-        hearth::particle_update(m_, dt, shells_[i], g_solid, g_gas, pair_flows_.solid[i],
-                                pair_flows_.gas[i], loss_share_[i], nwc, pair_flows_.count[i], &T_[i * n_],
-                                &flows_[i * cols], ledger_, work_.data());
-      }
-      if (e != fr.walls.size())
-        throw RecordError("wall contacts of a particle not in the recording (frame at step " +
-                          std::to_string(fr.step) + ")");
+      advance_radial(fr, dt);
     }
     if (!fr.x.empty()) last_positions_ = &fr;
     step_ += fr.step - prev;
@@ -389,6 +356,45 @@ class Replay {
     for (size_t i = 0; i < N; i++)
       loss_share_[i] = m_.loss_conductance(static_cast<long>(N), exposed,
                                            m_.loss_exposed_only && fr.covered[i]);
+  }
+
+  // One recorded update of the radial model: the pair flows between the
+  // surface shells, then every slot's shell step (hearth::particle_update).
+  void advance_radial(const hearth::ContactFrame &fr, double dt) {
+    const std::vector<hearth::RecordedParticle> &P = w_.header.particles;
+    const size_t N = P.size();
+    if (m_.particle_particle) {
+      double gross = 0.0;
+      const std::vector<hearth::ContactConductance> &H = pair_h_[next_];
+      for (size_t k = 0; k < fr.pairs.size(); k++) {
+        const hearth::PairContactEntry &e = fr.pairs[k];
+        const int i = lookup(e.tag_i), j = lookup(e.tag_j);
+        gross += hearth::add_pair_flow(H[k], T_[i * n_ + n_ - 1], T_[j * n_ + n_ - 1], i, j,
+                                       true, pair_flows_) * dt;
+      }
+      ledger_.slot[hearth::EnergyLedger::PP_GROSS] += gross;
+    }
+    loss_shares(fr);
+    double *g_solid = g_.data(), *g_gas = g_.data() + nwall_;
+    const int cols = hearth::flow_columns(nwall_);
+    const std::vector<hearth::ContactConductance> &H = wall_h_[next_];
+    size_t e = 0;
+    for (size_t i = 0; i < N; i++) {
+      for (int w = 0; w < nwall_; w++) g_solid[w] = g_gas[w] = 0.0;
+      int nwc = 0;
+      for (; e < fr.walls.size() && fr.walls[e].tag == P[i].tag; e++) {
+        const int wall = fr.walls[e].wall;
+        g_solid[wall] += H[e].solid;
+        g_gas[wall] += H[e].gas;
+        nwc++;
+      }
+      hearth::particle_update(m_, dt, shells_[i], g_solid, g_gas, pair_flows_.solid[i],
+                              pair_flows_.gas[i], loss_share_[i], nwc, pair_flows_.count[i],
+                              &T_[i * n_], &flows_[i * cols], ledger_, work_.data());
+    }
+    if (e != fr.walls.size())
+      throw RecordError("wall contacts of a particle not in the recording (frame at step " +
+                        std::to_string(fr.step) + ")");
   }
 
   // With cells (the recording's header): the node temperatures and
