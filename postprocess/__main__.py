@@ -398,7 +398,7 @@ def cmd_layers(a) -> int:
     """Heating curves of a multilayer bed per layer, of the particles seen
     from above and of all (issue 19): RUN/layers.csv and layers_curves.png."""
     from postprocess.camera import Camera, Scene, render
-    from postprocess.layers import layer_index, layer_means
+    from postprocess.layers import covered, layer_index, layer_means
     from postprocess.plots import line_plot, write_csv
     from postprocess.temperatures import load_run, surface_temperature
     run = Path(a.run)
@@ -412,14 +412,19 @@ def cmd_layers(a) -> int:
         t_s = f.timestep * dt
         th = render(camera, scene, t_s, f["x"], f["y"], f["z"], f["radius"], T)
         seen = np.unique(th.particle[th.particle >= 0])
+        visible = np.zeros(len(T), dtype=bool)
+        visible[seen] = True
+        exposed = ~covered(f["x"], f["y"], f["z"], f["radius"])
         rows.append([t_s / 60, *layer_means(T, layer_index(f["z"], f["radius"]), layers),
-                     float(T[seen].mean()) if seen.size else math.nan, float(T.mean())])
+                     float(T[seen].mean()) if seen.size else math.nan, float(T.mean()),
+                     int(visible.sum()), int(exposed.sum()), int((visible & exposed).sum())])
     header = ["t_min", *(f"layer{k + 1}_K" for k in range(layers)), "visible_from_above_K",
-              "all_K"]
+              "all_K", "visible_count", "exposed_count", "visible_and_exposed_count"]
     out = Path(a.out or run / "layers.csv")
     write_csv(out, header, rows)
     t = np.array([r[0] for r in rows])
-    series = {name: (t, np.array([r[k] for r in rows])) for k, name in enumerate(header) if k}
+    series = {name: (t, np.array([r[k] for r in rows])) for k, name in enumerate(header)
+              if k and name.endswith("_K")}
     # the figure's own CSV (long format) beside it, not over layers.csv
     line_plot(series, out.with_name(out.stem + "_curves.png"), "t [min]",
               "mean surface temperature [K]",

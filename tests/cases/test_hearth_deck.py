@@ -271,3 +271,5 @@ def test_two_layer_bed_runs_with_every_particle(tmp_path):
     from postprocess.layers import layer_index
     counts = np.bincount(layer_index(frame["z"], frame["radius"]), minlength=2)
     assert counts[0] > 560 and counts[1] > 560
+    exposed, visible = int(last["exposed_count"]), int(last["visible_count"])
+    assert 0 < int(last["visible_and_exposed_count"]) <= min(exposed, visible) <= 1212
