@@ -124,7 +124,7 @@ void FixHeatShells::cells_thermal_update(double dt) {
     hearth::cells_particle_update(model_, oprops_, dt, conduct_dt, cell_contacts_,
                                   &cell_pp_solid_[static_cast<size_t>(i) * N],
                                   &cell_pp_gas_[static_cast<size_t>(i) * N], pair_flows_.solid[i],
-                                  pair_flows_.gas[i], pair_flows_.count[i], loss_share_[i], cellT_[i],
-                                  shells_[i], flows_[i], ledger_, cell_scratch_);
+                                  pair_flows_.gas[i], pair_flows_.count[i], loss_share_[i],
+                                  cellT_[i], shells_[i], flows_[i], ledger_, cell_scratch_);
   }
 }
