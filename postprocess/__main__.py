@@ -376,20 +376,27 @@ def cmd_camera_figures(a) -> int:
         dev, at, end = heating_deviation(t, col["points_mean_K"], col["surface_mean_K"])
         pix, pix_at, pix_end = heating_deviation(t, col["particle_pixels_mean_K"],
                                                  col["surface_mean_K"])
+        face, face_end = math.nan, math.nan      # orientation-resolved runs only
+        if np.isfinite(col["facing_surface_mean_K"]).any():
+            face, _, face_end = heating_deviation(t, col["facing_surface_mean_K"],
+                                                  col["surface_mean_K"])
         paper = PAPER_CAMERA_DEVIATION_K.get(round(params["angle_deg"]), (None, None))
-        table.append([params["angle_deg"], run.name, dev, at, end, pix, pix_end,
+        table.append([params["angle_deg"], run.name, dev, at, end, pix, pix_end, face, face_end,
                       "" if paper[0] is None else paper[0], "" if paper[1] is None else paper[1]])
     out = Path(a.out)
     plot_camera_curves(curves, out / "camera_curves.png")
     plot_camera_parity(pairs, out / "camera_parity.png")
     header = ["angle_deg", "run", "points_minus_all_largest_K", "at_min", "points_minus_all_end_K",
               "pixels_minus_all_largest_K", "pixels_minus_all_end_K",
+              "facing_minus_all_largest_K", "facing_minus_all_end_K",
               "paper_largest_during_heating_K", "paper_end_K"]
     write_csv(out / "camera_deviation.csv", header, table)
     for r in table:
+        facing = (f"; camera-facing hemispheres {r[7]:+.2f} / {r[8]:+.2f} K"
+                  if math.isfinite(r[7]) else "")
         print(f"beta {r[0]:g}: P1-P8 minus all-particle mean {r[2]:+.2f} K at {r[3]:g} min, "
-              f"{r[4]:+.2f} K at the end; all particle pixels {r[5]:+.2f} / {r[6]:+.2f} K "
-              f"(paper: {r[7] or '-'} during heating, {r[8] or '-'} at the end, magnitudes)")
+              f"{r[4]:+.2f} K at the end; all particle pixels {r[5]:+.2f} / {r[6]:+.2f} K{facing} "
+              f"(paper: {r[9] or '-'} during heating, {r[10] or '-'} at the end, magnitudes)")
     print(out / "camera_deviation.csv")
     return 0
 

@@ -192,3 +192,24 @@ def test_thermogram(run):
     assert proc.returncode == 2 and "--resolution must be COLUMNSxROWS" in proc.stderr
     proc = cli("thermogram", run, "--arm-angle", "90", "--quiet")
     assert proc.returncode == 2 and "no dump with the arm within 5 deg of 90 deg" in proc.stderr
+
+
+def test_camera_figures(run, tmp_path):
+    """camera-figures on an evaluated run: the table's largest difference is
+    the curves' own (recomputed here), the facing columns empty (radial run)."""
+    proc = cli("thermogram", run, "--resolution", "160x128", "--arm-tolerance", "20",
+               "--times", "0.005", "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    out = tmp_path / "figures"
+    proc = cli("camera-figures", run, "--out", out)
+    assert proc.returncode == 0, proc.stderr
+    (row,) = rows(out / "camera_deviation.csv")
+    curve = rows(run / "thermogram" / "camera_curves.csv")
+    d = [float(x["points_mean_K"]) - float(x["surface_mean_K"]) for x in curve]
+    k = int(np.argmax(np.abs(d)))
+    assert float(row["points_minus_all_largest_K"]) == pytest.approx(d[k])
+    assert float(row["points_minus_all_end_K"]) == pytest.approx(d[-1])
+    assert row["facing_minus_all_largest_K"] == "nan"
+    assert (out / "camera_curves.png").stat().st_size > 0
+    proc = cli("camera-figures", tmp_path, "--out", out)
+    assert proc.returncode == 2 and "missing (run python -m postprocess thermogram" in proc.stderr
