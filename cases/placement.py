@@ -65,8 +65,8 @@ def clear_of_walls(rig: RigParameters, xy: np.ndarray, particle_radius: float) -
     keep = (rho >= rig.shaft_radius + particle_radius + WALL_GAP) & \
            (rho <= rig.floor_radius - particle_radius - WALL_GAP)
     half = (rig.blade_length - rig.blade_thickness) / 2
-    for xc in rig.blade_centres():
-        keep &= stadium_distance(xy, (xc, 0.0), rig.blade_axis(), half,
+    for xc, yc, bx, by in rig.blade_placements():
+        keep &= stadium_distance(xy, (xc, yc), (bx, by), half,
                                  rig.blade_end_radius) >= particle_radius + WALL_GAP
     return xy[keep]
 

@@ -130,7 +130,7 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
                             f"{', '.join(n for n in RigParameters.field_names() if n not in ('blade_angle', 'inclination'))}; "
                             f"got '{item}'")
         try:
-            overrides[name] = int(value) if name == "blade_count" else float(value)
+            overrides[name] = int(value) if name in ("blade_count", "arm_count") else float(value)
         except ValueError:
             raise CaseError(f"--rig {name}: expected a number [m], got '{value}'") from None
     rig = RigParameters(blade_angle=args.angle, inclination=args.inclination, **overrides).validate()

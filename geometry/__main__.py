@@ -9,13 +9,14 @@ from dataclasses import fields
 from geometry.build import build_rig
 from geometry.rig import GeometryError, RigParameters
 
-UNITS = {"blade_angle": "deg", "blade_count": "-", "inclination": "-"}
+UNITS = {"blade_angle": "deg", "blade_count": "-", "arm_count": "-", "inclination": "-"}
 HELP = {
     "floor_diameter": "floor diameter d_f", "shaft_diameter": "shaft diameter d_s",
     "blade_length": "blade length L, end to end", "blade_thickness": "blade thickness B",
     "blade_spacing": "blade spacing s (centre to centre)",
     "wall_spacing": "spacing t (shaft surface to inner blade centre, outer centre to wall)",
-    "blade_count": "number of blades", "blade_height": "blade height (assumed)",
+    "blade_count": "number of blades per arm", "arm_count": "rabble arms, evenly spaced",
+    "blade_height": "blade height (assumed)",
     "blade_clearance": "gap between blade and floor (assumed)",
     "wall_height": "outer wall height (assumed)",
     "zone_heights": "upper limits of outer-wall zones 1..3 (assumed)",
@@ -44,7 +45,7 @@ def parser() -> argparse.ArgumentParser:
                   help=f"{HELP[f.name]} [{unit}] (default: {default})")
         if f.name == "zone_heights":
             kw.update(type=float, nargs=3)
-        elif f.name == "blade_count":
+        elif f.name in ("blade_count", "arm_count"):
             kw.update(type=int)
         elif f.name == "inclination":
             kw.update(choices=["inward", "outward"])

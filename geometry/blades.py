@@ -1,4 +1,4 @@
-"""The blades: stadium prisms on the rabble arm (+x at t = 0), rotated by beta."""
+"""The blades: stadium prisms on the rabble arms (the first along +x at t = 0), rotated by beta."""
 from __future__ import annotations
 
 import math
@@ -28,20 +28,18 @@ def blades_mesh(rig: RigParameters) -> meshio.Mesh:
     half = (rig.blade_length - rig.blade_thickness) / 2
     rad = rig.blade_end_radius
     z0 = rig.blade_clearance
-    ux, uy = rig.blade_axis()
-    phi = math.atan2(uy, ux)
     with gmsh_model("blades"):
         occ = gmsh.model.occ
         volumes = []
-        for xc in rig.blade_centres():
+        for xc, yc, bx, by in rig.blade_placements():
             parts = [(2, occ.addDisk(-half, 0, z0, rad, rad)),
                      (2, occ.addDisk(half, 0, z0, rad, rad))]
             if half > 0:
                 parts.append((2, occ.addRectangle(-half, -rad, z0, 2 * half, 2 * rad)))
             face, _ = occ.fuse(parts[:1], parts[1:]) if len(parts) > 1 else (parts, None)
             # place the outline first: the extrusion keeps its structured layers
-            occ.rotate(face, 0, 0, 0, 0, 0, 1, phi)
-            occ.translate(face, xc, 0, 0)
+            occ.rotate(face, 0, 0, 0, 0, 0, 1, math.atan2(by, bx))
+            occ.translate(face, xc, yc, 0)
             ext = occ.extrude(face, 0, 0, rig.blade_height, numElements=[FLAT_FACE_TRIANGLES // 2])
             vols = [(d, t) for d, t in ext if d == 3]
             volumes += vols
@@ -56,12 +54,14 @@ def blades_mesh(rig: RigParameters) -> meshio.Mesh:
     def away_from_core(c: np.ndarray) -> np.ndarray:
         """Direction from the nearest point of the blade's core (its centre
         segment swept over the height) to c: outward on every face."""
-        centres = np.array(rig.blade_centres())
-        k = np.argmin(np.abs(c[:, 0][:, None] - centres[None, :]), axis=1)
+        blades = np.array(rig.blade_placements())
+        k = np.argmin(np.hypot(c[:, 0][:, None] - blades[None, :, 0],
+                               c[:, 1][:, None] - blades[None, :, 1]), axis=1)
         rel = c.copy()
-        rel[:, 0] -= centres[k]
-        s = np.clip(rel[:, 0] * ux + rel[:, 1] * uy, -half, half)
-        core = np.stack([s * ux, s * uy, np.clip(rel[:, 2], z0 + 1e-9, z0 + rig.blade_height - 1e-9)], axis=1)
+        rel[:, :2] -= blades[k, :2]
+        bx, by = blades[k, 2], blades[k, 3]
+        s = np.clip(rel[:, 0] * bx + rel[:, 1] * by, -half, half)
+        core = np.stack([s * bx, s * by, np.clip(rel[:, 2], z0 + 1e-9, z0 + rig.blade_height - 1e-9)], axis=1)
         return rel - core
 
     centroids = pts[tris].mean(axis=1)

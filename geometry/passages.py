@@ -1,6 +1,8 @@
 """Passage widths along the arm, measured from written STL files alone."""
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -38,7 +40,11 @@ def measure_passages(directory: str | Path) -> Passages:
     """Project the blades on the arm (x axis at t = 0) and measure the gaps."""
     d = Path(directory)
     bp, bt = read_stl(d / "blades.stl")
-    blades = sorted((bp[c, 0].min(), bp[c, 0].max()) for c in connected_components(bt, len(bp)))
+    # the first arm's blades: their centres lie on +x (another arm's at least
+    # 30 deg away, geometry/rig.py arm_count <= 12)
+    first = [c for c in connected_components(bt, len(bp))
+             if abs(math.atan2(bp[c, 1].mean(), bp[c, 0].mean())) < math.radians(5)]
+    blades = sorted((bp[c, 0].min(), bp[c, 0].max()) for c in first)
     sp, _ = read_stl(d / "shaft.stl")
     shaft_r = float(np.hypot(sp[:, 0], sp[:, 1]).max())
     walls = sorted(d.glob("wall_zone*.stl"))

@@ -23,6 +23,7 @@ class RigParameters:
     blade_spacing: float = 0.0675       # s, centre to centre along the arm (stated)
     wall_spacing: float = 0.0575        # t, shaft surface -> inner centre, outer centre -> wall (stated)
     blade_count: int = 3                # (stated)
+    arm_count: int = 1                  # rabble arms, evenly spaced (the paper's rig: one)
     blade_height: float = 0.060         # assumed
     blade_clearance: float = 0.002      # gap blade-floor, assumed (< particle radius)
     wall_height: float = 0.150          # outer wall (steel blanket), assumed
@@ -48,6 +49,19 @@ class RigParameters:
         """Radii of the blade centres on the arm [m] (82.5, 150, 217.5 mm by default)."""
         r0 = self.shaft_radius + self.wall_spacing
         return [r0 + k * self.blade_spacing for k in range(self.blade_count)]
+
+    def blade_placements(self) -> list[tuple[float, float, float, float]]:
+        """Every blade of every arm at t = 0: (x, y) of its centre and its long
+        axis (towards the trailing end); arm k lies at 360 k / arm_count deg
+        from +x, each a copy of the first turned about the axis."""
+        ux, uy = self.blade_axis()
+        out = []
+        for k in range(self.arm_count):
+            a = 2 * math.pi * k / self.arm_count
+            c, s = math.cos(a), math.sin(a)
+            for r in self.blade_centres():
+                out.append((r * c, r * s, c * ux - s * uy, s * ux + c * uy))
+        return out
 
     def blade_axis(self) -> tuple[float, float]:
         """Unit vector of a blade's long axis, pointing to its trailing end.
@@ -96,6 +110,8 @@ class RigParameters:
         need(self.blade_clearance >= 0, "blade_clearance", ">= 0")
         need(isinstance(self.blade_count, int) and self.blade_count >= 1, "blade_count",
              "an integer >= 1", "")
+        need(isinstance(self.arm_count, int) and 1 <= self.arm_count <= 12, "arm_count",
+             "an integer in [1, 12]", "")
         need(self.inclination in ("inward", "outward"), "inclination", "'inward' or 'outward'", "")
         need(self.blade_length >= self.blade_thickness, "blade_length",
              f">= blade_thickness ({self.blade_thickness} m)")
@@ -120,6 +136,15 @@ class RigParameters:
             raise GeometryError(
                 f"neighbouring blades overlap: passage b = {self.passage_between_blades():.6g} m "
                 f"(blade_angle {self.blade_angle} deg, blade_spacing {self.blade_spacing} m)")
+        if self.arm_count > 1:
+            # blades of neighbouring arms: centres farther apart than a blade
+            # length cannot touch (a sufficient check)
+            inner = 2 * self.blade_centres()[0] * math.sin(math.pi / self.arm_count)
+            if inner <= self.blade_length:
+                raise GeometryError(
+                    f"parameter 'arm_count' {self.arm_count}: the inner blades of neighbouring "
+                    f"arms lie {inner:.6g} m apart, not more than blade_length "
+                    f"{self.blade_length} m; use fewer arms or a larger wall_spacing")
         if self.blade_clearance + self.blade_height > self.wall_height:
             raise GeometryError(
                 f"parameter 'blade_height' must be <= wall_height - blade_clearance "

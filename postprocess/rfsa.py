@@ -39,6 +39,7 @@ class Rig:
     blade_bottom: float = 0.0              # blade clearance above the floor
     blade_top: float = 0.0                 # clearance + blade height
     shaft_top: float = 0.0                 # shaft height (0: footprints only)
+    arm_count: int = 1                     # arms, evenly spaced (blade_centres on each)
 
     @classmethod
     def from_geometry_json(cls, path: str | Path, rotation_period: float) -> "Rig":
@@ -48,16 +49,19 @@ class Rig:
                    tuple(d["blade_centres"]), tuple(d["blade_axis_to_trailing_end"]),
                    (g["blade_length"] - g["blade_thickness"]) / 2, g["blade_thickness"] / 2,
                    -2 * math.pi / rotation_period, g["blade_clearance"],
-                   g["blade_clearance"] + g["blade_height"], g["shaft_height"])
+                   g["blade_clearance"] + g["blade_height"], g["shaft_height"],
+                   int(g.get("arm_count", 1)))
 
     def blades_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Blade centres (k, 2) and long-axis unit vectors (k, 2) at time t [s]."""
-        a = self.angular_velocity * t
-        c, s = math.cos(a), math.sin(a)
-        centres = np.array([[r * c, r * s] for r in self.blade_centres])
+        centres, axes = [], []
         ux, uy = self.blade_axis
-        axis = np.tile([c * ux - s * uy, s * ux + c * uy], (len(self.blade_centres), 1))
-        return centres, axis
+        for k in range(self.arm_count):
+            a = self.angular_velocity * t + 2 * math.pi * k / self.arm_count
+            c, s = math.cos(a), math.sin(a)
+            centres += [[r * c, r * s] for r in self.blade_centres]
+            axes += [[c * ux - s * uy, s * ux + c * uy]] * len(self.blade_centres)
+        return np.array(centres), np.array(axes)
 
     @property
     def floor_area(self) -> float:

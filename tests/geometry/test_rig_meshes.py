@@ -235,3 +235,31 @@ def test_meshes_load_in_liggghts(rigs, tmp_path, angle):
     assert run.output.count("successful") == 8
     assert "ERROR" not in run.output
     assert "WARNING: Mesh" not in run.output
+
+
+def test_several_arms(tmp_path):
+    """arm_count 3 (issue 19, larger floors): three copies of the arm, 120 deg
+    apart: nine closed blades of the single arm's total volume three times,
+    each copy the first turned about the axis; passages measured on the first
+    arm as for one; too many arms for the inner blades are refused."""
+    one, three = tmp_path / "one", tmp_path / "three"
+    build_rig(RigParameters(blade_angle=45), one)
+    build_rig(RigParameters(blade_angle=45, arm_count=3), three)
+    p1, t1 = read_stl(one / "blades.stl")
+    p3, t3 = read_stl(three / "blades.stl")
+
+    def volume(p, t):
+        a, b, c = (p[t[:, k]] for k in range(3))
+        return np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6
+    comps = connected_components(t3, len(p3))
+    assert len(comps) == 9
+    assert volume(p3, t3) == pytest.approx(3 * volume(p1, t1), rel=1e-9)
+    centres = np.array(sorted((round(math.degrees(math.atan2(p3[c, 1].mean(), p3[c, 0].mean()))) % 360,
+                               round(float(np.hypot(p3[c, 0].mean(), p3[c, 1].mean())), 4))
+                              for c in comps))
+    assert sorted(set(centres[:, 0])) == [0, 120, 240]
+    assert sorted(set(centres[:, 1])) == pytest.approx([0.0825, 0.150, 0.2175], abs=2e-4)
+    a, b = measure_passages(one), measure_passages(three)
+    assert b.inner == pytest.approx(a.inner) and b.between_blades == pytest.approx(a.between_blades)
+    with pytest.raises(GeometryError, match="arm_count"):
+        RigParameters(arm_count=12).validate()

@@ -75,3 +75,16 @@ def test_opening_removes_interstitial_gaps():
 
 def test_rfsa_formula():
     assert rfsa(0.03, 0.02, 0.2) == pytest.approx(5.0)
+
+
+def test_two_arms_hide_twice_the_blades():
+    """arm_count 2: every blade again on the opposite side; at t = 0 the
+    second arm's blades lie at (-x, -y) of the first's with the axis turned."""
+    two = Rig(R_FLOOR, R_SHAFT, (0.0825, 0.150, 0.2175), (0.0, 1.0), 0.025, 0.005,
+              -2 * math.pi / 7.5, arm_count=2)
+    centres, axes = two.blades_at(0.0)
+    assert centres[:3] == pytest.approx(np.array([[0.0825, 0], [0.150, 0], [0.2175, 0]]), abs=1e-12)
+    assert centres[3:] == pytest.approx(-centres[:3], abs=1e-12)
+    assert axes[3:] == pytest.approx(-axes[:3], abs=1e-12)
+    fa = free_area(two, 0.0, [], [], [])
+    assert fa == pytest.approx(ANNULUS - 6 * STADIUM, rel=2e-3)
