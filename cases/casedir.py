@@ -155,6 +155,10 @@ def merge_resumed(out: Path) -> None:
 
 # ------------------------------------------------------------ the launcher
 
+#: The simulation box beyond the floor's rim and above the outer wall [m].
+BOX_MARGIN, BOX_TOP_MARGIN = 0.010, 0.005
+
+
 def launcher_command(args: list[str], ranks: int = 1, program: Path = LAUNCHER) -> list[str]:
     """``program ARGS``, under ``mpirun -np RANKS`` when RANKS > 1 (run with
     :data:`MPI_ENV` in the environment)."""
@@ -201,6 +205,13 @@ def deck_command(out: Path, params: dict, *, ranks: int = 1, include: str | None
     particles = params.get("bed", {}).get("particles", p.PARTICLE_COUNT)
     if particles != p.PARTICLE_COUNT:          # conditions.in has the paper's count
         variables["particle_count"] = particles
+    g = params.get("geometry", {})
+    if g:                                      # the box around the rig
+        variables["box_xy"] = f"{g['floor_diameter'] / 2 + BOX_MARGIN:.6g}"
+        variables["box_top"] = f"{g['wall_height'] + BOX_TOP_MARGIN:.6g}"
+    diameter = params.get("bed", {}).get("particle_diameter_m", p.PARTICLE_DIAMETER)
+    if diameter != p.PARTICLE_DIAMETER:        # ... and the paper's diameter
+        variables["particle_diameter"] = diameter
     cells = params.get("cells", 0)
     if params["shells"] != p.SHELLS or cells:     # outputs.in has the default's columns
         variables["shell_columns"] = shell_columns(params["shells"]) + (

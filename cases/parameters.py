@@ -116,14 +116,17 @@ def spring_dashpot(contact: ContactParameters, m_eff: float, kappa: float) -> Sp
     return SpringDashpot(k_n, gamma_n, k_t, kappa)
 
 
-def pair_spring_dashpot(type_i: int, type_j: int) -> SpringDashpot:
-    """Spring-dashpot of a particle (type 1) with a particle or a wall type."""
+def pair_spring_dashpot(type_i: int, type_j: int,
+                        diameter: float = PARTICLE_DIAMETER) -> SpringDashpot:
+    """Spring-dashpot of a particle (type 1) of ``diameter`` [m] with a
+    particle or a wall type: the same collision time and restitution for any
+    size (Table A1), so the stiffness follows the mass."""
     if type_i > type_j:
         type_i, type_j = type_j, type_i
     if type_i != ATOM_TYPES["particle"]:
         # wall-wall pairs never touch; LIGGGHTS only needs a symmetric entry
         type_i, type_j = 1, type_j
-    m = sphere_mass()
+    m = sphere_mass(diameter)
     m_eff = effective_mass(m, m if type_j == 1 else None)
     kappa = stiffness_ratio(TYPE_MATERIAL[type_i], TYPE_MATERIAL[type_j])
     return spring_dashpot(PAIR_CONTACT[(type_i, type_j)], m_eff, kappa)
@@ -135,7 +138,8 @@ def _pair_contact(type_i: int, type_j: int) -> ContactParameters:
 
 
 def materials_include(thermal_conductivity_factor: float = 1.0,
-                      heat_capacity_factor: float = 1.0) -> str:
+                      heat_capacity_factor: float = 1.0,
+                      particle_diameter: float = PARTICLE_DIAMETER) -> str:
     """LIGGGHTS commands defining every material and contact property.
 
     ``thermal_conductivity_factor`` scales the particle conductivity (the
@@ -143,6 +147,7 @@ def materials_include(thermal_conductivity_factor: float = 1.0,
     particle heat capacity (a numerical device: heating completes within a
     short, affordable run, used to validate the steady-state replay).
     Nothing else changes; the mechanics never see either.
+    ``particle_diameter`` [m] sets the stiffnesses (same collision time).
     """
     ntypes = len(TYPE_MATERIAL)
     types = range(1, ntypes + 1)
@@ -166,11 +171,11 @@ def materials_include(thermal_conductivity_factor: float = 1.0,
         f"fix m_cp all property/global thermalCapacity peratomtype "
         f"{per_type('heat_capacity', heat_capacity_factor)}",
         f"fix m_kn all property/global kn peratomtypepair {ntypes} "
-        f"{per_pair(lambda i, j: pair_spring_dashpot(i, j).k_n)}",
+        f"{per_pair(lambda i, j: pair_spring_dashpot(i, j, particle_diameter).k_n)}",
         f"fix m_kt all property/global kt peratomtypepair {ntypes} "
-        f"{per_pair(lambda i, j: pair_spring_dashpot(i, j).k_t)}",
+        f"{per_pair(lambda i, j: pair_spring_dashpot(i, j, particle_diameter).k_t)}",
         f"fix m_gn all property/global gamman_abs peratomtypepair {ntypes} "
-        f"{per_pair(lambda i, j: pair_spring_dashpot(i, j).gamma_n)}",
+        f"{per_pair(lambda i, j: pair_spring_dashpot(i, j, particle_diameter).gamma_n)}",
         # eq. A7 has no tangential dashpot
         f"fix m_gt all property/global gammat_abs peratomtypepair {ntypes} "
         f"{per_pair(lambda i, j: 0.0)}",

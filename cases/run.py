@@ -73,9 +73,14 @@ def check_options(args: argparse.Namespace) -> None:
     if args.cell_shells is not None and not 1 <= args.cell_shells <= args.shells:
         raise CaseError(f"--cell-shells must be an integer in [1, --shells = {args.shells}], "
                         f"got {args.cell_shells}")
+    if not 0.002 <= args.particle_diameter <= 0.1:
+        raise CaseError(f"--particle-diameter must be in [0.002, 0.1] m, got {args.particle_diameter}")
+    if not 1 <= args.particles <= 10_000_000:
+        raise CaseError(f"--particles must be an integer in [1, 10000000] per layer, "
+                        f"got {args.particles}")
     if not 1 <= args.layers <= 10:
-        raise CaseError(f"--layers must be an integer in [1, 10] layers of "
-                        f"{p.PARTICLE_COUNT} particles, got {args.layers}")
+        raise CaseError(f"--layers must be an integer in [1, 10] layers of --particles, "
+                        f"got {args.layers}")
     if args.thermo_steps < 1:
         raise CaseError(f"--thermo-steps must be an integer >= 1 time step, got {args.thermo_steps}")
     if not args.settle_time >= 0:
@@ -148,11 +153,11 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
 
     if not resume:
         build_rig(rig, out / "geometry")
-        placement = place_layers(rig, p.PARTICLE_COUNT, args.layers, p.PARTICLE_DIAMETER / 2,
+        placement = place_layers(rig, args.particles, args.layers, args.particle_diameter / 2,
                                  args.seed)
         (out / "bed.in").write_text(create_atoms_include(placement))
-        (out / "materials.in").write_text(p.materials_include(args.lambda_factor,
-                                                                   args.heat_capacity_factor))
+        (out / "materials.in").write_text(p.materials_include(
+            args.lambda_factor, args.heat_capacity_factor, args.particle_diameter))
     params = casedir.read_params(out) if resume and (out / casedir.PARAMS).exists() else {}
     walls_in = out / "geometry" / WALLS_INCLUDE
     if resume and params.get("geometry") and not walls_in.exists():
@@ -172,6 +177,7 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
             "dump_seconds": args.dump_seconds, "vtk_seconds": args.vtk_seconds,
             "restart_seconds": args.restart_seconds, "walls": args.walls,
             "bed": {"particles": len(placement.positions), "layers": args.layers,
+                    "particle_diameter_m": args.particle_diameter,
                     "lattice_sites": placement.sites,
                     "second_layer": placement.upper_layer},
             "geometry": rig.to_dict(),
@@ -223,8 +229,13 @@ def parser() -> argparse.ArgumentParser:
                     help="orientation-resolved particles: cells per shell in the body frame "
                          "(0: the radial model; liggghts_plugin/README.md)")
     ap.add_argument("--layers", type=int, default=1,
-                    help=f"the bed in this many layers of {p.PARTICLE_COUNT} particles "
+                    help="the bed in this many layers of --particles each "
                          "(issue 19: multilayer batch beds)")
+    ap.add_argument("--particles", type=int, default=p.PARTICLE_COUNT,
+                    help=f"particles per layer (paper: {p.PARTICLE_COUNT})")
+    ap.add_argument("--particle-diameter", type=float, default=p.PARTICLE_DIAMETER,
+                    help=f"[m] (paper: {p.PARTICLE_DIAMETER:g}); the stiffnesses follow the mass "
+                         f"(the same collision time, so the same time step)")
     ap.add_argument("--loss-share", default="all", choices=["all", "exposed"],
                     help="the bed-wide alpha*A over every particle (the paper's one layer) or "
                          "over those no other particle covers (fix heat/shells heat_loss_share)")

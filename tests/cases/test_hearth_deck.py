@@ -193,7 +193,9 @@ def test_variants_ride_on_one_mechanical_run(tmp_path):
     ("--shells", "0", "--shells must be an integer in [1, 1000], got 0"),
     ("--cells", "3", "--cells must be 0 (the radial model), 1, 2 or 4..10000 surface cells per "
                      "shell, got 3"),
-    ("--layers", "0", "--layers must be an integer in [1, 10] layers of 606 particles, got 0"),
+    ("--layers", "0", "--layers must be an integer in [1, 10] layers of --particles, got 0"),
+    ("--particle-diameter", "0.5", "--particle-diameter must be in [0.002, 0.1] m, got 0.5"),
+    ("--particles", "0", "--particles must be an integer in [1, 10000000] per layer, got 0"),
     ("--dump-seconds", "0", "--dump-seconds must be at least one time step (3e-05 s), got 0.0 s"),
     ("--settle-time", "-1", "--settle-time must be >= 0 s, got -1.0"),
     ("--lambda-factor", "0", "--lambda-factor must be > 0"),
@@ -273,3 +275,24 @@ def test_two_layer_bed_runs_with_every_particle(tmp_path):
     assert counts[0] > 560 and counts[1] > 560
     exposed, visible = int(last["exposed_count"]), int(last["visible_count"])
     assert 0 < int(last["visible_and_exposed_count"]) <= min(exposed, visible) <= 1212
+
+
+def test_larger_floor_with_two_arms_and_smaller_particles(tmp_path):
+    """A larger rig (issue 19): an 0.8 m floor, two arms of four blades,
+    10 mm spheres; the deck takes the count and diameter, the stiffnesses
+    follow the mass (k_n of a pair: 1/8 of the 20 mm pair's, same collision
+    time), the floor heats them."""
+    from cases import parameters as p
+    out, frame = short_run_last_frame(tmp_path, "--rig", "floor_diameter=0.8", "--rig",
+                                      "arm_count=2", "--rig", "blade_count=4",
+                                      "--particle-diameter", "0.01", "--particles", "3000")
+    assert frame.natoms == 3000
+    assert np.allclose(frame["radius"], 0.005)
+    assert frame["f_Temp"].max() > 298.15 + 1e-3
+    k_small = p.pair_spring_dashpot(1, 1, 0.01).k_n
+    assert k_small == pytest.approx(p.pair_spring_dashpot(1, 1).k_n / 8, rel=1e-12)
+    assert f"{k_small:.10g}" in (out / "materials.in").read_text()
+    meta = json.loads((out / "geometry" / "geometry.json").read_text())
+    assert meta["parameters"]["arm_count"] == 2 and meta["parameters"]["blade_count"] == 4
+    r = np.hypot(frame["x"], frame["y"])
+    assert r.max() > 0.3                                     # the bed fills the larger floor
