@@ -6,7 +6,9 @@ mesh, --walls mesh), the default deck's mechanics (analytic floor, shaft,
 outer wall and lid, --walls fast), mechanics + fix heat/shells at its default
 sub-cycling on the default deck, the same with 2 MPI ranks, LIGGGHTS'
 heat/gran/conduction on the mesh deck (it takes heat from meshes only), and
-the orientation-resolved particles (cells 48) on the default deck.
+the orientation-resolved particles (cells 48) on the default deck; and
+fix heat/shells on a floor of industrial size (INDUSTRIAL) at 1 and 2 ranks,
+as particle-steps per second.
 Variants are interleaved over the repetitions so drifts of the machine hit
 all alike; the time is LIGGGHTS' own "Loop time" of the heating run
 (settling excluded).  Ratios, not absolute times, are the result.
@@ -52,6 +54,17 @@ RATIOS = [  # label, numerator, denominator
     ("heat_shells cells 48 / mechanics (fast walls)", "heat_shells_cells48", "mechanics"),
     ("heat_shells cells 48 / heat_shells radial", "heat_shells_cells48", "heat_shells"),
 ]
+#: A floor of industrial size (issue 19; our assumptions, not a furnace's
+#: drawing): 2 m across, a 0.2 m shaft, four arms of six blades 120 mm long
+#: and 20 mm thick, 10 mm spheres covering the floor as the paper's 606 cover
+#: its 550 mm one (30,000 in one layer), walls 0.3 m high.
+INDUSTRIAL = ["--rig", "floor_diameter=2.0", "--rig", "shaft_diameter=0.2",
+              "--rig", "blade_length=0.12", "--rig", "blade_thickness=0.02",
+              "--rig", "blade_spacing=0.135", "--rig", "wall_spacing=0.1",
+              "--rig", "blade_count=6", "--rig", "arm_count=4", "--rig", "blade_height=0.1",
+              "--rig", "wall_height=0.3", "--rig", "shaft_height=0.3",
+              "--particle-diameter", "0.01", "--particles", "30000"]
+INDUSTRIAL_RANKS = (1, 2)
 EXPLORE_RATIOS = [
     ("1 rank / 2 ranks, grid 2x1x1", "heat_shells", "heat_shells_2ranks_grid_2x1x1"),
     ("1 rank / 2 ranks, grid 1x2x1", "heat_shells", "heat_shells_2ranks_grid_1x2x1"),
@@ -99,11 +112,35 @@ def time_thermogram(case: Path, repetitions: int) -> float:
     return statistics.median(times)
 
 
+def time_industrial(out: Path, repetitions: int, seconds: float) -> list[tuple]:
+    """The default deck with fix heat/shells on the INDUSTRIAL floor, at 1 and
+    2 ranks, interleaved: (ranks, repetition, seconds, steps, particles,
+    particle-steps per second) of the heating run."""
+    base = ["--angle", "45", "--mode", "loss", "--minutes", f"{seconds / 60:.8f}",
+            "--settle-time", "0.05", "--dump-seconds", "1000", "--vtk-seconds", "1000",
+            "--restart-seconds", "1000", "--thermo-steps", "100000", "--quiet",
+            "--out", str(out / "industrial"), *INDUSTRIAL]
+    case, params = prepare(run_parser().parse_args(base))
+    n = params["bed"]["particles"]
+    rows = []
+    for rep in range(repetitions):
+        for ranks in INDUSTRIAL_RANKS:
+            seconds_, steps = time_variant(base, case, params, 1, ranks, "fast", {})
+            rows.append((ranks, rep, seconds_, steps, n, n * steps / seconds_))
+            print(f"rep {rep}: industrial floor, {ranks} rank(s) {seconds_:8.2f} s for {steps} "
+                  f"steps ({n * steps / seconds_:,.0f} particle-steps/s)", flush=True)
+    return rows
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cases.validation.bench", description=__doc__.splitlines()[0])
     ap.add_argument("--repetitions", type=int, default=3)
     ap.add_argument("--seconds", type=float, default=1.5, help="simulated heating time per run [s]")
     ap.add_argument("--out", default=str(REPO / "results" / "bench"))
+    ap.add_argument("--industrial", action=argparse.BooleanOptionalAction, default=True,
+                    help="also the industrial-size floor (INDUSTRIAL) at 1 and 2 ranks")
+    ap.add_argument("--industrial-seconds", type=float, default=0.03,
+                    help="simulated heating time of the industrial runs [s]")
     ap.add_argument("--explore", action="store_true",
                     help="also MPI processor grids and neighbour skins on the default deck")
     a = ap.parse_args(argv)
@@ -139,6 +176,16 @@ def main(argv: list[str] | None = None) -> int:
     ratio_rows.append([label, f"{frame_s / revolution_s:.4f}", "", ""])
     print(f"{label:48s} {frame_s / revolution_s:6.3f}   ({frame_s:.3f} s per frame, "
           f"{revolution_s:.1f} s per revolution)")
+    if a.industrial:
+        rows_i = time_industrial(out, a.repetitions, a.industrial_seconds)
+        write_csv(out / "industrial.csv", ["ranks", "repetition", "loop_seconds", "steps",
+                                           "particles", "particle_steps_per_second"], rows_i)
+        rate = {k: statistics.median(r[5] for r in rows_i if r[0] == k) for k in INDUSTRIAL_RANKS}
+        for k in INDUSTRIAL_RANKS:
+            print(f"industrial floor (30,000 particles), {k} rank(s): {rate[k]:,.0f} particle-steps/s")
+        label = "industrial floor: 2 ranks / 1 rank (particle-steps per second)"
+        ratio_rows.append([label, f"{rate[2] / rate[1]:.4f}", "", ""])
+        print(f"{label:48s} {rate[2] / rate[1]:6.3f}")
     write_csv(out / "ratios.csv", ["ratio", "median", "min", "max"], ratio_rows)
     print(f"\n{out / 'bench.csv'}\n{out / 'ratios.csv'}")
     return 0
