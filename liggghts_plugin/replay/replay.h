@@ -358,6 +358,14 @@ class Replay {
                                            m_.loss_exposed_only && fr.covered[i]);
   }
 
+  // fn(k, i, j) for every recorded pair k of frame fr, i and j the slots of
+  // its two particles.
+  template <class Fn>
+  void for_each_pair(const hearth::ContactFrame &fr, Fn fn) const {
+    for (size_t k = 0; k < fr.pairs.size(); k++)
+      fn(k, lookup(fr.pairs[k].tag_i), lookup(fr.pairs[k].tag_j));
+  }
+
   // One recorded update of the radial model: the pair flows between the
   // surface shells, then every slot's shell step (hearth::particle_update).
   void advance_radial(const hearth::ContactFrame &fr, double dt) {
@@ -366,12 +374,10 @@ class Replay {
     if (m_.particle_particle) {
       double gross = 0.0;
       const std::vector<hearth::ContactConductance> &H = pair_h_[next_];
-      for (size_t k = 0; k < fr.pairs.size(); k++) {
-        const hearth::PairContactEntry &e = fr.pairs[k];
-        const int i = lookup(e.tag_i), j = lookup(e.tag_j);
+      for_each_pair(fr, [&](size_t k, int i, int j) {
         gross += hearth::add_pair_flow(H[k], T_[i * n_ + n_ - 1], T_[j * n_ + n_ - 1], i, j,
                                        true, pair_flows_) * dt;
-      }
+      });
       ledger_.slot[hearth::EnergyLedger::PP_GROSS] += gross;
     }
     loss_shares(fr);
@@ -449,9 +455,7 @@ class Replay {
     if (m_.particle_particle) {
       double gross = 0.0;
       const std::vector<hearth::ContactConductance> &H = pair_h_[next_];
-      for (size_t k = 0; k < fr.pairs.size(); k++) {
-        const hearth::PairContactEntry &e = fr.pairs[k];
-        const int i = lookup(e.tag_i), j = lookup(e.tag_j);
+      for_each_pair(fr, [&](size_t k, int i, int j) {
         const double u[3] = {fr.pair_u[3 * k], fr.pair_u[3 * k + 1], fr.pair_u[3 * k + 2]};
         const double v[3] = {-u[0], -u[1], -u[2]};
         const int ci = hearth::contact_cell_of(*geometry_, &q_[4 * i], u);
@@ -469,7 +473,7 @@ class Replay {
         pair_flows_.count[i]++;
         pair_flows_.count[j]++;
         gross += std::fabs(qs + qg) * dt;
-      }
+      });
       ledger_.slot[hearth::EnergyLedger::PP_GROSS] += gross;
     }
     double conduct_dt = 0.0;

@@ -27,6 +27,11 @@ DT = 2e-5
 CAPACITY_FACTOR = 1e-4
 
 
+# The fix's ledger every 2000 steps, at full precision.
+THERMO_LEDGER = (f"thermo_style custom step f_heat {' '.join(f'f_heat[{k}]' for k in range(1, 10))}\n"
+                 "thermo_modify format float %.15g\nthermo 2000")
+
+
 def bed_deck(tmp: Path, wiggle: bool, settle_steps: int = 1000) -> str:
     """2 x 2 spheres squeezed into a square box a little under 4R wide: pressed against
     each other and the walls, the bed comes to rest with floor, wall and
@@ -83,9 +88,7 @@ fix heat all heat/shells {HEAT} every 10 record rec 1010 3000 record_positions 5
 run 0
 set atom 1 property/atom heat_shells {' '.join(['340'] * N)}
 {dump_cmd('heat', 500, 'coupled')}
-thermo_style custom step f_heat {' '.join(f'f_heat[{k}]' for k in range(1, 10))}
-thermo_modify format float %.15g
-thermo 2000
+{THERMO_LEDGER}
 run 2000
 """
     run = run_deck(deck, tmp_path, nprocs=nprocs)
@@ -315,9 +318,7 @@ fix turn all move/mesh mesh box rotate origin 0 0 0 axis 0 0 1 period 0.05
 run 0
 dump coupled all custom 500 coupled.*.dump id x y z {hd.shell_columns('heat', N)} {CELL_COLUMNS} {ORIENTATION}
 dump_modify coupled format {hd.precise_format(3 + N + CELLS + 4)}
-thermo_style custom step f_heat {' '.join(f'f_heat[{k}]' for k in range(1, 10))}
-thermo_modify format float %.15g
-thermo 2000
+{THERMO_LEDGER}
 run 2000
 """
     run = run_deck(deck, tmp_path, nprocs=nprocs)
