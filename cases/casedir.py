@@ -220,15 +220,16 @@ def deck_command(out: Path, params: dict, *, ranks: int = 1, include: str | None
     if include:
         variables["has_extra"] = 1
         variables["extra"] = Path(include).resolve()
-    if params.get("heat_keywords"):
-        variables["heat_keywords"] = params["heat_keywords"]
+    # fix heat/shells keywords beyond the deck's: the case's own, then the models'
+    keywords = [params["heat_keywords"]] if params.get("heat_keywords") else []
     if cells:
-        variables["heat_keywords"] = (f"{variables.get('heat_keywords', 'export_temp yes')} "
-                                      f"cells {cells} cell_shells "
-                                      f"{params.get('cell_shells') or params['shells']}")
+        keywords.append(f"cells {cells} cell_shells {params.get('cell_shells') or params['shells']}")
     if params.get("loss_share", "all") != "all":
-        variables["heat_keywords"] = (f"{variables.get('heat_keywords', 'export_temp yes')} "
-                                      f"heat_loss_share {params['loss_share']}")
+        keywords.append(f"heat_loss_share {params['loss_share']}")
+    if keywords:
+        if not params.get("heat_keywords"):
+            keywords.insert(0, "export_temp yes")     # the deck's default, kept
+        variables["heat_keywords"] = " ".join(keywords)
     if params.get("resumed_from"):
         variables["resuming"] = 1
         variables["resume"] = params["resumed_from"]

@@ -19,12 +19,9 @@ from postprocess.heat_loss import TableFormatError
 DEFAULT_TIMES = [10.0, 15.0, 30.0, 100.0]
 
 
-def cmd_temperatures(a) -> int:
+def write_temperatures(out: Path, rows, params: dict) -> Path:
+    """temperatures.csv of a run's temperature_series rows."""
     from postprocess.plots import write_csv
-    from postprocess.temperatures import load_run, temperature_series
-    frames, params = load_run(a.run)
-    rows = temperature_series(frames, params["conditions"]["time_step_s"])
-    out = Path(a.out or Path(a.run) / "temperatures.csv")
     header = ["t_min", "mean_surface_temperature_K", "volume_mean_temperature_K",
               "min_K", "max_K", "sigma_K"]
     values = [[r.t_min, r.mean_surface_K, r.volume_mean_K, r.min_K, r.max_K, r.sigma_K]
@@ -33,7 +30,14 @@ def cmd_temperatures(a) -> int:
         header += ["facing_mean_temperature_K", "facing_sigma_K"]
         values = [v + [r.facing_mean_K, r.facing_sigma_K] for v, r in zip(values, rows)]
     write_csv(out, header, values)
-    print(out)
+    return out
+
+
+def cmd_temperatures(a) -> int:
+    from postprocess.temperatures import load_run, temperature_series
+    frames, params = load_run(a.run)
+    rows = temperature_series(frames, params["conditions"]["time_step_s"])
+    print(write_temperatures(Path(a.out or Path(a.run) / "temperatures.csv"), rows, params))
     return 0
 
 
@@ -449,8 +453,8 @@ def cmd_report(a) -> int:
     run = Path(a.run)
     frames, params = load_run(run)
     dt, period = params["conditions"]["time_step_s"], params["conditions"]["rotation_period_s"]
-    cmd_temperatures(argparse.Namespace(run=run, out=None))
     rows = temperature_series(frames, dt)
+    print(write_temperatures(run / "temperatures.csv", rows, params))
     t_min = np.array([r.t_min for r in rows])
     curves = {params["case"]: (t_min, np.array([r.mean_surface_K for r in rows]))}
     cells = bool(params.get("cells"))

@@ -29,30 +29,31 @@ def surface_temperature(frame: DumpFrame) -> np.ndarray:
     return frame[cols[-1]]
 
 
-CELL_PREFIX, ORIENTATION_PREFIX = "f_heat_cells[", "f_heat_orientation["
-
-
 def has_cells(frame: DumpFrame) -> bool:
     """Whether the dump has an orientation-resolved surface (fix heat/shells ... cells C)."""
-    return (any(c.startswith(CELL_PREFIX) for c in frame.columns) and
-            all(f"{ORIENTATION_PREFIX}{k}]" in frame.columns for k in range(1, 5)))
+    from postprocess.thermogram import surface_field
+    return surface_field(frame) is not None
+
+
+def _facing_or_none(frame: DumpFrame) -> np.ndarray | None:
+    from postprocess.sphere_cells import upward_mean
+    from postprocess.thermogram import surface_field
+    field = surface_field(frame)
+    return None if field is None else upward_mean(field.cells, field.orientation,
+                                                  field.temperatures)
 
 
 def facing_temperature(frame: DumpFrame) -> np.ndarray:
     """Camera-facing temperature of every particle [K]: the mean over the
     surface cells whose centroid points upwards in space (the hemisphere a
     camera above the floor sees), from the dumped surface cells and
-    orientation (postprocess/layout.py cell_columns)."""
-    from postprocess.sphere_cells import SphereCells, upward_mean
-    if not has_cells(frame):
+    orientation (read as the camera reads them, thermogram.surface_field)."""
+    T = _facing_or_none(frame)
+    if T is None:
         raise DumpFormatError(f"dump at step {frame.timestep} has no surface cells and "
                               f"orientations (f_heat_cells[..], f_heat_orientation[1..4]): "
                               f"the camera-facing temperature needs a run with --cells")
-    cols = sorted((c for c in frame.columns if c.startswith(CELL_PREFIX)),
-                  key=lambda c: int(c.split("[")[1].rstrip("]")))
-    surface = np.column_stack([frame[c] for c in cols])
-    q = np.column_stack([frame[f"{ORIENTATION_PREFIX}{k}]"] for k in range(1, 5)])
-    return upward_mean(SphereCells.of(len(cols)), q, surface)
+    return T
 
 
 def volume_mean_temperature(frame: DumpFrame) -> np.ndarray:
@@ -85,8 +86,8 @@ def temperature_series(frames: list[DumpFrame], dt: float) -> list[TemperatureRo
         vm = volume_mean_temperature(f) if shell_columns(f) else ts
         row = TemperatureRow(f.timestep * dt / 60, float(ts.mean()), float(vm.mean()),
                              float(ts.min()), float(ts.max()), float(ts.std()))
-        if has_cells(f):
-            tf = facing_temperature(f)
+        tf = _facing_or_none(f)
+        if tf is not None:
             row.facing_mean_K, row.facing_sigma_K = float(tf.mean()), float(tf.std())
         rows.append(row)
     return rows

@@ -73,6 +73,15 @@ EXPLORE_RATIOS = [
 ]
 
 
+def case_args(seconds: float, out: Path) -> list[str]:
+    """cases.run options of a timed case: 45 deg, loss mode, ``seconds`` of
+    heating after a short settling, no output worth writing."""
+    return ["--angle", "45", "--mode", "loss", "--minutes", f"{seconds / 60:.8f}",
+            "--settle-time", "0.05", "--dump-seconds", "1000", "--vtk-seconds", "1000",
+            "--restart-seconds", "1000", "--thermo-steps", "100000", "--quiet",
+            "--out", str(out)]
+
+
 def time_variant(base_args, out: Path, params: dict, model: int, ranks: int,
                  walls: str, variables: dict) -> tuple[float, int]:
     args = run_parser().parse_args(base_args + ["--mpi", str(ranks)])
@@ -116,10 +125,7 @@ def time_industrial(out: Path, repetitions: int, seconds: float) -> list[tuple]:
     """The default deck with fix heat/shells on the INDUSTRIAL floor, at 1 and
     2 ranks, interleaved: (ranks, repetition, seconds, steps, particles,
     particle-steps per second) of the heating run."""
-    base = ["--angle", "45", "--mode", "loss", "--minutes", f"{seconds / 60:.8f}",
-            "--settle-time", "0.05", "--dump-seconds", "1000", "--vtk-seconds", "1000",
-            "--restart-seconds", "1000", "--thermo-steps", "100000", "--quiet",
-            "--out", str(out / "industrial"), *INDUSTRIAL]
+    base = case_args(seconds, out / "industrial") + INDUSTRIAL
     case, params = prepare(run_parser().parse_args(base))
     n = params["bed"]["particles"]
     rows = []
@@ -145,10 +151,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="also MPI processor grids and neighbour skins on the default deck")
     a = ap.parse_args(argv)
     out = Path(a.out)
-    base = ["--angle", "45", "--mode", "loss", "--minutes", f"{a.seconds / 60:.8f}",
-            "--settle-time", "0.05", "--dump-seconds", "1000", "--vtk-seconds", "1000",
-            "--restart-seconds", "1000", "--thermo-steps", "100000", "--quiet",
-            "--out", str(out / "case")]
+    base = case_args(a.seconds, out / "case")
     case, params = prepare(run_parser().parse_args(base))
     variants = VARIANTS + (EXPLORE if a.explore else [])
     rows = []

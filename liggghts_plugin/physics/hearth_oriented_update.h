@@ -31,6 +31,42 @@ inline int contact_cell_of(const SphereCells &cells, const double *q, const doub
   return cells.cell_of(body[0], body[1], body[2]);
 }
 
+// One pair in contact between surface cell ci of particle i and cell cj of
+// particle j (local indices, n_c cells each), explicit in both cells'
+// temperatures, as add_pair_flow is for the radial model: adds H dT into
+// i's cell and totals and, when `both`, the opposite into j's (j's owner
+// adds it otherwise).  cell_solid/cell_gas: per particle and cell [W].
+// Returns |H dT| [W], the pair's gross exchange rate.
+inline double add_cell_pair_flow(const ContactConductance &h, double T_ci, double T_cj, size_t i,
+                                 int ci, size_t j, int cj, bool both, int n_c, double *cell_solid,
+                                 double *cell_gas, PairFlows &f) {
+  const double dT = T_cj - T_ci;
+  cell_solid[i * n_c + ci] += h.solid * dT;
+  cell_gas[i * n_c + ci] += h.gas * dT;
+  f.solid[i] += h.solid * dT;
+  f.gas[i] += h.gas * dT;
+  f.count[i]++;
+  if (both) {
+    cell_solid[j * n_c + cj] -= h.solid * dT;
+    cell_gas[j * n_c + cj] -= h.gas * dT;
+    f.solid[j] -= h.solid * dT;
+    f.gas[j] -= h.gas * dT;
+    f.count[j]++;
+  }
+  return std::fabs(h.total() * dT);
+}
+
+// The time to conduct over at step `now` [s], 0 if the conduction is not due
+// yet: due once `interval` steps have passed since `last`, which then moves
+// to now (fix heat/shells cell_every, the replay's recorded interval).
+inline double conduction_due(long long now, long long &last, long long interval,
+                             double timestep) {
+  if (now - last < interval) return 0.0;
+  const double dt = static_cast<double>(now - last) * timestep;
+  last = now;
+  return dt;
+}
+
 // Scratch of cells_particle_update, reused between particles.
 struct CellScratch {
   SurfaceSources src;

@@ -20,12 +20,12 @@
 //     nwall_contacts x (int32 tag, int32 wall, double F_n)
 //     npairs x (int32 tag_i, int32 tag_j, double F_n)
 //     has_positions: natoms x 3 doubles (tag order)
+//     with loss_exposed_only: per atom in tag order uint8 covered (1) or
+//     exposed (0) at this update
 //     with cells, float32 unit vectors in the space frame: per wall contact
 //     from the centre to the contact point (3), per pair from tag_i to
 //     tag_j (3); per atom in tag order the rotation vector applied at this
 //     update, the sum of omega dt since the last one [rad] (3)
-//     with loss_exposed_only: per atom in tag order uint8 covered (1) or
-//     exposed (0) at this update
 // PREFIX.start.state / PREFIX.end.state: the shells at the window's ends:
 //   magic "HEARTH-STATE-V2\0"; int64 step; int32 nshells, natoms, nwall
 //   int32 nodes (cells: the nodes per particle, hearth_oriented.h; 0 radial)

@@ -460,27 +460,16 @@ class Replay {
         const double v[3] = {-u[0], -u[1], -u[2]};
         const int ci = hearth::contact_cell_of(*geometry_, &q_[4 * i], u);
         const int cj = hearth::contact_cell_of(*geometry_, &q_[4 * j], v);
-        const double dT = cellT_[j * nodes_ + surface + cj] - cellT_[i * nodes_ + surface + ci];
-        const double qs = H[k].solid * dT, qg = H[k].gas * dT;
-        cell_pp_solid_[i * ncells_ + ci] += qs;
-        cell_pp_gas_[i * ncells_ + ci] += qg;
-        cell_pp_solid_[j * ncells_ + cj] -= qs;
-        cell_pp_gas_[j * ncells_ + cj] -= qg;
-        pair_flows_.solid[i] += qs;
-        pair_flows_.gas[i] += qg;
-        pair_flows_.solid[j] -= qs;
-        pair_flows_.gas[j] -= qg;
-        pair_flows_.count[i]++;
-        pair_flows_.count[j]++;
-        gross += std::fabs(qs + qg) * dt;
+        gross += hearth::add_cell_pair_flow(H[k], cellT_[i * nodes_ + surface + ci],
+                                            cellT_[j * nodes_ + surface + cj], i, ci, j, cj, true,
+                                            ncells_, cell_pp_solid_.data(), cell_pp_gas_.data(),
+                                            pair_flows_) * dt;
       });
       ledger_.slot[hearth::EnergyLedger::PP_GROSS] += gross;
     }
-    double conduct_dt = 0.0;
-    if (step_new - last_conduct_ >= w_.header.conduct_interval) {
-      conduct_dt = static_cast<double>(step_new - last_conduct_) * w_.header.timestep;
-      last_conduct_ = step_new;
-    }
+    const double conduct_dt = hearth::conduction_due(step_new, last_conduct_,
+                                                     w_.header.conduct_interval,
+                                                     w_.header.timestep);
     loss_shares(fr);
     const int cols = hearth::flow_columns(nwall_);
     const std::vector<hearth::ContactConductance> &H = wall_h_[next_];

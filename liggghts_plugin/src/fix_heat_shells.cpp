@@ -625,12 +625,9 @@ void FixHeatShells::update_pointers() {
 }
 
 bigint FixHeatShells::group_count() const {
-  bigint local = 0;
-  for (int i = 0; i < atom->nlocal; i++)
-    if (atom->mask[i] & groupbit) local++;
-  bigint total = 0;
-  MPI_Allreduce(&local, &total, 1, MPI_LMP_BIGINT, MPI_SUM, world);
-  return total;
+  long n_particles = 0, n_exposed = 0;
+  count_exposed(false, n_particles, n_exposed);
+  return n_particles;
 }
 
 void FixHeatShells::setup(int) {

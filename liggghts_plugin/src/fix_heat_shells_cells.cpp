@@ -99,12 +99,10 @@ void FixHeatShells::cells_thermal_update(double dt) {
   const int *type = atom->type;
   wall_g_.assign(2 * nwall, 0.0);
   double *g_solid = wall_g_.data(), *g_gas = wall_g_.data() + nwall;
-  double conduct_dt = 0.0;
-  const bigint now = update->ntimestep;
-  if (now - last_conduct_step_ >= static_cast<bigint>(cell_every_now_) * nevery) {
-    conduct_dt = static_cast<double>(now - last_conduct_step_) * update->dt;
-    last_conduct_step_ = now;
-  }
+  long long last = last_conduct_step_;
+  const double conduct_dt = hearth::conduction_due(
+      update->ntimestep, last, static_cast<long long>(cell_every_now_) * nevery, update->dt);
+  last_conduct_step_ = last;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     if (type[i] != oprops_type_ || atom->radius[i] != oprops_radius_ ||

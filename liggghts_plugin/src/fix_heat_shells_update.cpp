@@ -182,12 +182,12 @@ void FixHeatShells::thermal_update(double dt) {
         const double radsum = radius[i] + radius[j];
         if (rsq >= radsum * radsum) continue;
         const double F_n = model_.kn[type[i]][type[j]] * (radsum - std::sqrt(rsq));
+        const double ij[3] = {-dx, -dy, -dz};   // from i towards j
         // a pair with a ghost partner is seen by both processes: record it once
         if (recording_now_ && (j < nlocal || tag[i] < tag[j])) {
           hearth::PairContactEntry e = {std::min(tag[i], tag[j]), std::max(tag[i], tag[j]), F_n};
           rec_pairs_.push_back(e);
           // the direction from the lower tag to the higher
-          const double ij[3] = {-dx, -dy, -dz};
           if (ncells_ > 0) push_direction(rec_pair_u_, ij, tag[i] < tag[j] ? 1.0 : -1.0);
         }
         if (exposure) {   // who lies on whom (hearth::covers)
@@ -200,23 +200,12 @@ void FixHeatShells::thermal_update(double dt) {
         double q;
         if (ncells_ > 0) {
           // each side's surface cell under the contact point, from its own body frame
-          const double ij[3] = {-dx, -dy, -dz}, ji[3] = {dx, dy, dz};
+          const double ji[3] = {dx, dy, dz};
           const int ci = contact_cell(i, ij), cj = contact_cell(j, ji);
           const int surface = surface_offset();
-          const double dT = cellT_[j][surface + cj] - cellT_[i][surface + ci];
-          cell_pp_solid_[i * ncells_ + ci] += h.solid * dT;
-          cell_pp_gas_[i * ncells_ + ci] += h.gas * dT;
-          pair_flows_.solid[i] += h.solid * dT;
-          pair_flows_.gas[i] += h.gas * dT;
-          pair_flows_.count[i]++;
-          if (j < nlocal) {
-            cell_pp_solid_[j * ncells_ + cj] -= h.solid * dT;
-            cell_pp_gas_[j * ncells_ + cj] -= h.gas * dT;
-            pair_flows_.solid[j] -= h.solid * dT;
-            pair_flows_.gas[j] -= h.gas * dT;
-            pair_flows_.count[j]++;
-          }
-          q = std::fabs(h.total() * dT);
+          q = hearth::add_cell_pair_flow(h, cellT_[i][surface + ci], cellT_[j][surface + cj], i,
+                                         ci, j, cj, j < nlocal, ncells_, cell_pp_solid_.data(),
+                                         cell_pp_gas_.data(), pair_flows_);
         } else {
           q = hearth::add_pair_flow(h, shells_[i][n - 1], shells_[j][n - 1], i, j, j < nlocal,
                                     pair_flows_);
