@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from postprocess.rfsa import Rig
-from postprocess.sphere_cells import SphereCells, space_to_body
+from postprocess.sphere_cells import SurfaceField, space_to_body
 from postprocess.topview import in_stadium
 
 #: The camera of the paper (section 4.1, conventions §6): InfraTec ImageIR
@@ -111,16 +111,6 @@ class Thermogram:
     height: np.ndarray
     t_s: float
     arm_angle: float          # rad, blade centres' direction from +x
-
-
-@dataclass(frozen=True)
-class SurfaceField:
-    """Orientation-resolved particles (fix heat/shells ... cells C): per
-    particle the surface cells' temperatures (n, C) [K] and the quaternion
-    (n, 4) turning the body frame into space."""
-    cells: "SphereCells"
-    temperatures: np.ndarray
-    orientation: np.ndarray
 
 
 def render(camera: Camera, scene: Scene, t_s: float, x, y, z, radius,

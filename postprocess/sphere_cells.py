@@ -2,14 +2,19 @@
 heat/shells ... cells C lays them out (liggghts_plugin/physics/hearth_sphere_cells.h):
 two polar caps and collars of equal sectors, Leopardi's zonal partition.
 Here only what reading a dump needs: which cell a body-frame direction falls
-in, and body frame <-> space frame by the dumped quaternion.
+in, body frame <-> space frame by the dumped quaternion, and a dump frame's
+surface cells and orientations (surface_field), for the camera and the
+camera-facing temperature alike.
 """
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 import numpy as np
+
+from postprocess.dumps import DumpFormatError
 
 
 class CellsError(ValueError):
@@ -107,3 +112,33 @@ def upward_mean(cells: SphereCells, q: np.ndarray, surface: np.ndarray) -> np.nd
     c = centroids(cells)
     up = body_to_space(q[:, None, :], c[None, :, :])[..., 2] > 0
     return np.where(up, surface, 0.0).sum(axis=1) / np.maximum(up.sum(axis=1), 1)
+
+
+@dataclass(frozen=True)
+class SurfaceField:
+    """Orientation-resolved particles (fix heat/shells ... cells C): per
+    particle the surface cells' temperatures (n, C) [K] and the quaternion
+    (n, 4) turning the body frame into space."""
+    cells: SphereCells
+    temperatures: np.ndarray
+    orientation: np.ndarray
+
+
+CELL_COLUMN = re.compile(r"f_(\w+)_cells\[(\d+)\]")
+
+
+def surface_field(frame) -> SurfaceField | None:
+    """The orientation-resolved surface of a dump frame: the dumped cell
+    columns f_ID_cells[k] (the surface shell's C cells) and f_ID_orientation[1..4];
+    None for the radial model."""
+    found = [(m[1], int(m[2]), c) for c in frame.columns if (m := CELL_COLUMN.fullmatch(c))]
+    if not found:
+        return None
+    fix = found[0][0]
+    cols = [c for _, _, c in sorted(found, key=lambda t: t[1])]
+    quat = [f"f_{fix}_orientation[{k}]" for k in range(1, 5)]
+    missing = [c for c in quat if c not in frame.columns]
+    if missing:
+        raise DumpFormatError(f"dump at step {frame.timestep} has {cols[0]}... but not {missing}")
+    return SurfaceField(SphereCells.of(len(cols)), np.column_stack([frame[c] for c in cols]),
+                        np.column_stack([frame[c] for c in quat]))

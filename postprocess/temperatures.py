@@ -31,13 +31,12 @@ def surface_temperature(frame: DumpFrame) -> np.ndarray:
 
 def has_cells(frame: DumpFrame) -> bool:
     """Whether the dump has an orientation-resolved surface (fix heat/shells ... cells C)."""
-    from postprocess.thermogram import surface_field
+    from postprocess.sphere_cells import surface_field
     return surface_field(frame) is not None
 
 
 def _facing_or_none(frame: DumpFrame) -> np.ndarray | None:
-    from postprocess.sphere_cells import upward_mean
-    from postprocess.thermogram import surface_field
+    from postprocess.sphere_cells import surface_field, upward_mean
     field = surface_field(frame)
     return None if field is None else upward_mean(field.cells, field.orientation,
                                                   field.temperatures)
@@ -47,7 +46,7 @@ def facing_temperature(frame: DumpFrame) -> np.ndarray:
     """Camera-facing temperature of every particle [K]: the mean over the
     surface cells whose centroid points upwards in space (the hemisphere a
     camera above the floor sees), from the dumped surface cells and
-    orientation (read as the camera reads them, thermogram.surface_field)."""
+    orientation (read as the camera reads them, sphere_cells.surface_field)."""
     T = _facing_or_none(frame)
     if T is None:
         raise DumpFormatError(f"dump at step {frame.timestep} has no surface cells and "

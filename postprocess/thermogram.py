@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import json
 import math
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,7 +22,7 @@ import numpy as np
 from postprocess.camera import (PARTICLE, SURROUNDINGS, Camera, Scene, SurfaceField, Thermogram,
                                 render)
 from postprocess.radiometry import POM_EMISSIVITY, Radiometer, check_emissivity
-from postprocess.sphere_cells import SphereCells, upward_mean
+from postprocess.sphere_cells import surface_field, upward_mean
 
 #: Measuring points (conventions §6): radii [m], lead ahead of the arm in the
 #: sense of rotation of P1–P4 and P5–P8 [deg], reading disc radius [m].
@@ -171,26 +170,6 @@ def heating_deviation(t_min: np.ndarray, camera_K: np.ndarray, all_K: np.ndarray
     k = int(np.argmax(np.abs(c - a)))
     j = len(t) - 1 if end_min is None else int(np.argmin(np.abs(t - end_min)))
     return float(c[k] - a[k]), float(t[k]), float(c[j] - a[j])
-
-
-CELL_COLUMN = re.compile(r"f_(\w+)_cells\[(\d+)\]")
-
-
-def surface_field(frame) -> SurfaceField | None:
-    """The orientation-resolved surface of a dump frame: the dumped cell
-    columns f_ID_cells[k] (the surface shell's C cells) and f_ID_orientation[1..4];
-    None for the radial model."""
-    found = [(m[1], int(m[2]), c) for c in frame.columns if (m := CELL_COLUMN.fullmatch(c))]
-    if not found:
-        return None
-    fix = found[0][0]
-    cols = [c for _, _, c in sorted(found, key=lambda t: t[1])]
-    quat = [f"f_{fix}_orientation[{k}]" for k in range(1, 5)]
-    missing = [c for c in quat if c not in frame.columns]
-    if missing:
-        raise ThermogramError(f"dump at step {frame.timestep} has {cols[0]}... but not {missing}")
-    return SurfaceField(SphereCells.of(len(cols)), np.column_stack([frame[c] for c in cols]),
-                        np.column_stack([frame[c] for c in quat]))
 
 
 def write_vti(path: Path, frame: CameraFrame, camera: Camera) -> Path:
