@@ -28,7 +28,7 @@ using namespace hearth_replay;
 int main(int argc, char **argv) {
   const Options o = parse(argc, argv);
   try {
-    const Window w = read_window(o.contacts, static_cast<size_t>(o.cycle));
+    const Window w = read_window(o.contacts, static_cast<size_t>(o.cycle), o.windows);
     const hearth::ShellState state = hearth::read_state(o.state);
     hearth::ThermalModel model = w.header.model;
     if (o.have_alpha) model.alpha_A = o.alpha_A;
@@ -58,18 +58,24 @@ int main(int argc, char **argv) {
       replay.enable_matching(&start);
     }
     replay.begin();
-    const long long window = w.end - w.start;
+    const long long window = w.cycle_length();
     const long long ledger_every = o.ledger_every > 0 ? o.ledger_every : window;
     const long long progress_every = o.progress_every > 0 ? o.progress_every : window;
     const std::string dumps = o.out + "/dump";
     FILE *ledger = std::fopen((o.ledger + ".part").c_str(), "w");
     if (!ledger) throw RecordError(o.ledger + ".part: cannot write");
-    std::fprintf(ledger, "# hearth-replay of %s from %s (window steps %lld..%lld)\n",
-                 o.contacts.back().c_str(), o.state.c_str(), w.start, w.end);
-    std::printf("hearth-replay: %zu particles, %zu recorded updates played once, then a window "
-                "of %zu (%lld steps) cyclically; from step %lld to %lld\n",
-                w.header.particles.size(), w.cycle_begin, w.frames.size() - w.cycle_begin,
-                window, static_cast<long long>(state.step), o.until);
+    std::fprintf(ledger, "# hearth-replay of %s from %s (window steps %lld..%lld",
+                 o.contacts.back().c_str(), o.state.c_str(), w.start, w.segments[0].stop);
+    for (size_t s = 1; s < w.segments.size(); s++)
+      std::fprintf(ledger, ", then %s", w.segments[s].path.c_str());
+    std::fprintf(ledger, ")\n");
+    const std::string windows = w.segments.size() == 1 ? std::string("a window") :
+        std::to_string(w.segments.size()) + " windows in turn,";
+    std::printf("hearth-replay: %zu particles, %zu recorded updates played once, then %s of "
+                "%zu updates (%lld steps) cyclically; from step %lld to %lld\n",
+                w.header.particles.size(), w.cycle_begin, windows.c_str(),
+                w.frames.size() - w.cycle_begin, window, static_cast<long long>(state.step),
+                o.until);
     std::fflush(stdout);
     const auto t0 = std::chrono::steady_clock::now();
     const long long first = state.step;

@@ -53,23 +53,7 @@ class Replay {
     if (step_ < w.first)
       throw RecordError("state step " + std::to_string(step_) + " is before the recordings (from " +
                         std::to_string(w.first) + ")");
-    if (step_ < w.start) {                      // inside the prefix: play it on
-      next_ = 0;
-      while (next_ < w.cycle_begin && w.frames[next_].step <= step_) next_++;
-      if ((next_ == 0 ? w.first : w.frames[next_ - 1].step) != step_)
-        throw RecordError("state step " + std::to_string(step_) +
-                          " falls between two recorded thermal updates");
-    } else {
-      const long long W = w.end - w.start;
-      const long long phase = (step_ - w.start) % W;
-      next_ = w.cycle_begin;
-      while (next_ < w.frames.size() && w.frames[next_].step - w.start <= phase) next_++;
-      if (next_ == w.frames.size()) next_ = w.cycle_begin;
-      const long long at = next_ == w.cycle_begin ? w.end : w.frames[next_ - 1].step;
-      if (phase != 0 && at - w.start != phase)
-        throw RecordError("state step " + std::to_string(step_) +
-                          " falls between two recorded thermal updates");
-    }
+    w.locate(step_, next_, segment_);
     last_positions_ = &w.frames.back();
     for (size_t k = next_; k-- > 0;)            // the latest positions up to the state
       if (!w.frames[k].x.empty()) {
@@ -139,32 +123,47 @@ class Replay {
     spread_ = spread;
     rng_.seed(seed);
     check_alike("--stitch");
-    const hearth::ContactFrame &last = w_.frames.back();
-    const hearth::ContactFrame *first = NULL;
-    for (size_t k = w_.cycle_begin; k < w_.frames.size() && !first; k++)
-      if (!w_.frames[k].x.empty()) first = &w_.frames[k];
-    if (first == &last)
-      throw RecordError("--stitch needs positions early in the window (record_positions)");
+    const size_t K = w_.segments.size();
+    stitch_cost_.resize(K);
+    stitch_.resize(K);
+    for (size_t s = 0; s < K; s++) {   // into window s from the end of the one before it
+      const Segment &from = w_.segments[(s + K - 1) % K], &into = w_.segments[s];
+      const hearth::ContactFrame &last = w_.frames[from.end - 1];
+      const hearth::ContactFrame *first = NULL;
+      for (size_t k = into.begin; k < into.end && !first; k++)
+        if (!w_.frames[k].x.empty()) first = &w_.frames[k];
+      if (first == &w_.frames[into.end - 1])
+        throw RecordError("--stitch needs positions early in the window (record_positions): " +
+                          into.path);
+      stitch_cost_[s] = squared_distances(last, *first);
+      stitch_[s] = hearth::min_cost_assignment(stitch_cost_[s], tag_in_slot_.size());
+    }
+    stitching_ = true;
+  }
+
+  // (distance / diameter)^2 from each slot's place in `a` to each slot's in `b`.
+  std::vector<double> squared_distances(const hearth::ContactFrame &a,
+                                        const hearth::ContactFrame &b) const {
     const size_t N = tag_in_slot_.size();
     std::vector<double> cost(N * N);
     for (size_t i = 0; i < N; i++)
       for (size_t j = 0; j < N; j++) {
         double d2 = 0.0;
         for (int c = 0; c < 3; c++) {
-          const double d = last.x[3 * i + c] - first->x[3 * j + c];
+          const double d = a.x[3 * i + c] - b.x[3 * j + c];
           d2 += d * d;
         }
         const double d = 2.0 * w_.header.particles[j].radius;  // one diameter
         cost[i * N + j] = d2 / (d * d);
       }
-    stitch_cost_ = cost;
-    stitch_ = hearth::min_cost_assignment(cost, N);
-    stitching_ = true;
+    return cost;
   }
 
   // At the end of a cycle (the window begins again with the next update)?
   // Not at the window's own start: there the recorded histories continue.
-  bool at_cycle_start() const { return next_ == w_.cycle_begin && step_ > w_.start; }
+  bool at_cycle_start() const {
+    return segment_ >= 0 && next_ == w_.segments[segment_].begin && step_ > w_.start;
+  }
 
   // Rank matching: slots ordered by their surface temperature at the
   // window's start, from `start` (a state of the same particles) or, if
@@ -172,6 +171,9 @@ class Replay {
   void enable_matching(const hearth::ShellState *start) {
     const size_t N = tag_in_slot_.size();
     check_alike("--match");
+    if (w_.segments.size() > 1)
+      throw RecordError("--match ranks by the temperatures at the window's start, which only "
+                        "the replay's own window has: it excludes --window");
     matching_ = true;
     if (!start) {
       if (step_ > w_.start)
@@ -190,8 +192,7 @@ class Replay {
   // One recorded thermal update; returns the step reached.
   long long advance() {
     const hearth::ContactFrame &fr = w_.frames[next_];
-    const long long prev = next_ == 0 ? w_.first
-                           : next_ == w_.cycle_begin ? w_.start : w_.frames[next_ - 1].step;
+    const long long prev = w_.prev_step[next_];
     const double dt = fr.dt;
     pair_flows_.reset(w_.header.particles.size());
     if (ncells_ > 0) {
@@ -202,10 +203,13 @@ class Replay {
     if (!fr.x.empty()) last_positions_ = &fr;
     step_ += fr.step - prev;
     next_++;
-    if (next_ == w_.cycle_begin && matching_ && slot_rank_order_.empty()) {
-      rank_slots(T_);                        // the prefix reached the window: --match self
-    } else if (next_ == w_.frames.size()) {
-      next_ = w_.cycle_begin;
+    if (segment_ < 0) {
+      if (next_ < w_.cycle_begin) return step_;
+      segment_ = 0;                          // the prefix reached the window
+      if (matching_ && slot_rank_order_.empty()) rank_slots(T_);   // --match self
+    } else if (next_ == w_.segments[segment_].end) {
+      segment_ = (segment_ + 1) % static_cast<int>(w_.segments.size());
+      next_ = w_.segments[segment_].begin;
       if (strategy() != OWN) permute();
     }
     return step_;
@@ -320,10 +324,11 @@ class Replay {
     switch (strategy()) {
       case MIXED: perm = assign_mixed(N, rng_); break;
       case STITCHED_MATCHED:
-        perm = assign_stitched_matched(stitch_cost_, standardised(rank_keys(T_)), slot_start_z_);
+        perm = assign_stitched_matched(stitch_cost_[segment_], standardised(rank_keys(T_)),
+                                       slot_start_z_);
         break;
-      case SPREAD: perm = assign_spread(stitch_cost_, N, spread_, rng_); break;
-      case STITCHED: perm = assign_stitched(stitch_); break;
+      case SPREAD: perm = assign_spread(stitch_cost_[segment_], N, spread_, rng_); break;
+      case STITCHED: perm = assign_stitched(stitch_[segment_]); break;
       case MATCHED: perm = assign_matched(rank_keys(T_), slot_rank_order_); break;
       case OWN: return;
     }
@@ -514,12 +519,14 @@ class Replay {
   std::vector<std::vector<hearth::ContactConductance> > pair_h_;
   long long step_;
   size_t next_;
+  int segment_;                       // the window being played (-1: the prefix)
   const hearth::ContactFrame *last_positions_;
   std::vector<int32_t> tag_in_slot_;  // which particle replays slot i's history
   bool mixing_ = false, matching_ = false, stitching_ = false;
   double spread_ = 0.0;               // stochastic stitching's kernel width [diameters]
-  Permutation stitch_;
-  std::vector<double> stitch_cost_;   // (distance / diameter)^2, slot end -> slot start
+  // per window s, into it from the end of the window before:
+  std::vector<Permutation> stitch_;               // the least-squares assignment
+  std::vector<std::vector<double> > stitch_cost_; // (distance / diameter)^2, slot end -> slot start
   std::vector<double> slot_start_z_;  // standardised match keys at the window's start
   MatchKey match_key_ = SURFACE;
   Permutation slot_rank_order_;  // slots by recorded start temperature, hottest first

@@ -13,6 +13,7 @@ namespace hearth_replay {
 
 struct Options {
   std::vector<std::string> contacts;  // in time order; the last is the cycled window
+  std::vector<std::string> windows;   // further windows (other realisations), cycled after it
   std::string state, out, ledger, fix_id = "heat";
   long long until = -1, dump_every = 0, ledger_every = 0, progress_every = 0;
   long long mix_seed = -1;  // >= 0: particles change places at each window start
@@ -34,6 +35,10 @@ static const char kUsage[] =
     "                       repeat for consecutive recordings: all but the last are\n"
     "                       played once, the last (the window) cyclically\n"
     "  --cycle N            the last N --contacts files form the window (default 1)\n"
+    "  --window FILE        a further window: a recording of the same particles and\n"
+    "                       model from another realisation of the bed, played after\n"
+    "                       the window of --contacts; repeat for more, each cycle\n"
+    "                       plays every window once in the order given (not with --match)\n"
     "  --state FILE         shell state to start from (PREFIX.start.state or .end.state)\n"
     "  --until STEP         last time step to reach (> the state's step)\n"
     "  --out DIR            dumps go to DIR/dump/particles.<step>.txt\n"
@@ -101,6 +106,7 @@ inline Options parse(int argc, char **argv) {
     if (i + 1 >= argc) usage_error(key + " needs a value");
     const char *v = argv[++i];
     if (key == "--contacts") o.contacts.push_back(v);
+    else if (key == "--window") o.windows.push_back(v);
     else if (key == "--state") o.state = v;
     else if (key == "--out") o.out = v;
     else if (key == "--ledger") o.ledger = v;
@@ -159,6 +165,9 @@ inline Options parse(int argc, char **argv) {
   if (o.ledger.empty()) o.ledger = o.out + "/ledger.replay.txt";
   if (o.mix_seed >= 0 && (!o.match_state.empty() || o.stitch))
     usage_error("--mix excludes --match and --stitch");
+  if (!o.windows.empty() && !o.match_state.empty())
+    usage_error("--match ranks by the temperatures at the window's start, which only the "
+                "replay's own window has: it excludes --window");
   if (o.spread > 0.0 && (!o.stitch || !o.match_state.empty()))
     usage_error("--spread needs --stitch yes and excludes --match");
   return o;

@@ -193,6 +193,70 @@ run 2000
         in res.stderr
 
 
+def test_windows_of_other_recordings_are_cycled_in_turn(tmp_path):
+    """--window: windows cycled one after the other (issue 16's windows from
+    several realisations).  Two consecutive recordings given as two windows
+    (--contacts rec1 --window rec2) play exactly as the one window they make
+    together (--contacts rec1 --contacts rec2 --cycle 2): the coupled run to
+    3000, then rec1 and rec2 again.  A state at any window boundary continues
+    the same replay."""
+    deck = bed_deck(tmp_path, wiggle=True) + f"""
+fix heat all heat/shells {HEAT} every 10 record rec1 1000 2000 record_positions 500
+fix heat_b all heat/shells {HEAT} every 10 export_temp no record rec2 2000 3000 record_positions 500
+fix heat_c all heat/shells {HEAT} every 10 export_temp no cells 12 record rec3 2000 3000 record_positions 500
+{dump_cmd('heat', 500, 'coupled')}
+run 2000
+"""
+    run = run_deck(deck, tmp_path)
+    assert run.returncode == 0, run.output
+
+    def play(name, state, *contacts):
+        out = tmp_path / name
+        (out / "dump").mkdir(parents=True)
+        res = replay(*contacts, "--state", tmp_path / state, "--until", 5000, "--out", out,
+                     "--dump-every", 500)
+        assert res.returncode == 0, res.stdout + res.stderr
+        return res, out
+
+    res, two = play("two_windows", "rec1.start.state", "--contacts", tmp_path / "rec1.contacts",
+                    "--window", tmp_path / "rec2.contacts")
+    assert "then 2 windows in turn, of 200 updates (2000 steps)" in res.stdout
+    _, one = play("one_window", "rec1.start.state", "--contacts", tmp_path / "rec1.contacts",
+                  "--contacts", tmp_path / "rec2.contacts", "--cycle", 2)
+    # from each window boundary of the cycle: 2000 (into rec2), 3000 (into rec1)
+    _, mid = play("from_2000", "rec1.end.state", "--contacts", tmp_path / "rec1.contacts",
+                  "--window", tmp_path / "rec2.contacts")
+    _, end = play("from_3000", "rec2.end.state", "--contacts", tmp_path / "rec1.contacts",
+                  "--window", tmp_path / "rec2.contacts")
+    heated = 0.0
+    for step in (1500, 2500, 3000, 3500, 4000, 4500, 5000):
+        r, r_shells = frame(two / "dump" / f"particles.{step}.txt", "heat")
+        for other in (one, mid, end):
+            f = other / "dump" / f"particles.{step}.txt"
+            if not f.exists():
+                assert other is not one and step <= 3000
+                continue
+            o, o_shells = frame(f, "heat")
+            assert np.allclose(o["x"], r["x"], rtol=0, atol=1e-12), (other.name, step)
+            assert np.max(np.abs(o_shells - r_shells)) < 1e-10, (other.name, step)
+        if step <= 3000:                                # the recorded mechanics: coupled
+            c, c_shells = frame(tmp_path / f"coupled.{step}.dump", "heat")
+            assert np.max(np.abs(c_shells - r_shells)) < 1e-8, step
+        heated = max(heated, float(r_shells[:, -1].mean()) - p.PARTICLE_INITIAL_TEMPERATURE)
+    assert heated > 0.5
+    # rec1 again after rec2: positions of step 1500 at 3500
+    a, _ = frame(two / "dump" / "particles.1500.txt", "heat")
+    b, _ = frame(two / "dump" / "particles.3500.txt", "heat")
+    assert np.allclose(a["z"], b["z"], rtol=0, atol=1e-12)
+
+    for extra, message in (
+            (["--window", tmp_path / "rec3.contacts"], "recorded with another model"),
+            (["--window", tmp_path / "rec2.contacts", "--match", "self"], "excludes --window")):
+        res = replay("--contacts", tmp_path / "rec1.contacts", *extra, "--state",
+                     tmp_path / "rec1.start.state", "--until", 5000, "--out", tmp_path)
+        assert res.returncode in (1, 2) and message in res.stderr, res.stderr
+
+
 def test_cyclic_replay_follows_a_steady_bed_and_takes_new_loss(tmp_path):
     """A bed at rest: the window (S, S + 500] replayed 3 times = coupled to S + 2000.
 
