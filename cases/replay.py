@@ -86,12 +86,16 @@ def assignment_options(assignment: str, prefix: Path) -> list[str]:
 
 def replay_command(contacts: list[Path], state: Path, until: int, out: Path, *,
                    dump_every: int, ledger: Path, options: list[str] = (), cycle: int = 1,
-                   ledger_every: int | None = None, progress_every: int | None = None) -> list[str]:
+                   ledger_every: int | None = None, progress_every: int | None = None,
+                   windows: list[Path] = ()) -> list[str]:
     """The hearth-replay command line: ``contacts`` in time order (the last
-    ``cycle`` of them form the window), from ``state`` to step ``until``."""
+    ``cycle`` of them form the window), then ``windows`` (recordings of other
+    realisations, cycled after it in turn), from ``state`` to step ``until``."""
     cmd = []
     for f in contacts:
         cmd += ["--contacts", str(f)]
+    for f in windows:
+        cmd += ["--window", str(f)]
     if cycle != 1:
         cmd += ["--cycle", str(cycle)]
     cmd += ["--state", str(state), "--until", str(until), "--out", str(out),

@@ -5,6 +5,7 @@ across sessions and machines from what is committed.
     python -m cases.validation.reference collect --angle A --member K
     python -m cases.validation.reference status
     python -m cases.validation.reference replays --angle A --member K [--minutes M]
+    python -m cases.validation.reference ensemble --angle A [--members 0 1 2] [--minutes M]
     python -m cases.validation.reference table [--until T]
 
 A reference is a fully coupled loss-mode case of the default deck (fast
@@ -42,6 +43,7 @@ import numpy as np
 from cases import casedir
 from cases import parameters as p
 from cases.casedir import REPO, CaseError
+from cases.replay import ASSIGNMENTS
 from cases.validation.reference_data import (DATA, DUMP_SECONDS, HISTOGRAM_COLUMNS,
                                              TEMPERATURE_COLUMNS, WINDOW_START_RESTART,
                                              merge_csv, name, run_dir, state_dir,
@@ -177,6 +179,16 @@ def cmd_replays(a) -> int:
     return 0
 
 
+def cmd_ensemble(a) -> int:
+    """Replays with the windows of every realisation of an angle, committed."""
+    from cases.validation import reference_replays as rr
+    runs = rr.ensemble(a.angle, a.members, a.minutes, a.window_revolutions, a.assignment)
+    for m in a.members:
+        rr.collect(a.angle, m)
+    print(f"[beta{a.angle:g}] committed: {', '.join(r.name for r in runs)}")
+    return 0
+
+
 def cmd_table(a) -> int:
     """Every committed replay variant against the references of its angle."""
     from cases.validation.reference_tables import summarise
@@ -277,6 +289,16 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--member", type=int, default=0)
     r.add_argument("--minutes", type=float, default=10.0)
     r.set_defaults(func=cmd_replays)
+    e = sub.add_parser("ensemble", help="replays of every member with the windows of all members "
+                                        "cycled in turn (hearth-replay --window); committed")
+    e.add_argument("--angle", type=float, required=True)
+    e.add_argument("--members", type=int, nargs="+", default=[0, 1, 2])
+    e.add_argument("--minutes", type=float, default=10.0)
+    e.add_argument("--window-revolutions", type=int, default=4)
+    e.add_argument("--assignment", default="spread",
+                   choices=[x for x in ASSIGNMENTS if x != "matched"],
+                   help="matched ranks by the window's own start temperatures: one window only")
+    e.set_defaults(func=cmd_ensemble)
     t = sub.add_parser("table", help="the committed replays against the committed references")
     t.add_argument("--until", type=float, help="compare up to this time [min] (default: the "
                                                "last time all runs of an angle reached)")

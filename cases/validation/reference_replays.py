@@ -11,6 +11,11 @@ assignment of cases/replay.py then replays that window from its end to the
 reference's last time.  The statistics are committed as
 ``cases/validation/reference/replay/beta<A>_member<K>_<assignment>_w<W>``
 (.temperatures.csv, .histogram.csv), the columns of the references.
+
+Windows from several realisations (``ensemble``): each reference's replay
+plays its own window, then the same window of the other realisations of its
+angle (hearth-replay --window), in turn; committed as
+``..._<assignment>_w<W>_r<R>``, R the number of realisations cycled.
 """
 from __future__ import annotations
 
@@ -110,21 +115,29 @@ def own_mechanics(angle: float, member: int, recording: Path) -> tuple[int, floa
     return len(common), diff
 
 
-def replay_window(recording: Path, assignment: str, until_step: int) -> Path:
-    """The recorded window replayed cyclically from its end with one assignment."""
+def replay_window(recording: Path, assignment: str, until_step: int,
+                  others: list[Path] = ()) -> Path:
+    """The recorded window replayed cyclically from its end with one
+    assignment; with ``others`` (recordings of other realisations) their
+    windows are cycled after it, in turn."""
     params = read_params(recording)
-    out = recording.with_name(f"{recording.name}_{assignment}")
+    suffix = f"_r{1 + len(others)}" if others else ""
+    out = recording.with_name(f"{recording.name}_{assignment}{suffix}")
     if out.exists():
         shutil.rmtree(out)
     (out / "dump").mkdir(parents=True)
     window = recording / WINDOW_PREFIX
+    more = [(o / WINDOW_PREFIX).with_suffix(".contacts") for o in others]
     subprocess.run(replay_command([window.with_suffix(".contacts")], window.with_suffix(".end.state"),
                                   until_step, out, dump_every=steps_of(params["dump_seconds"]),
-                                  ledger=out / "ledger.replay.txt",
+                                  ledger=out / "ledger.replay.txt", windows=more,
                                   options=assignment_options(assignment, window)),
                    check=True, stdout=subprocess.DEVNULL)
-    write_params(out, dict(params, case=out.name,
-                           replay=dict(params["replay"], assignment=assignment)))
+    info = dict(params["replay"], assignment=assignment)
+    if others:
+        info["realisations"] = 1 + len(others)
+        info["other_windows"] = [str(m) for m in more]
+    write_params(out, dict(params, case=out.name, replay=info))
     return out
 
 
@@ -141,6 +154,38 @@ def make(angle: float, member: int, minutes: float) -> list[tuple[int, int, floa
     return checks
 
 
+#: The contact recordings this build's hearth-replay reads
+#: (liggghts_plugin/physics/hearth_record.h kContactsMagic).
+CONTACTS_MAGIC = b"HEARTH-CONTACTS3"
+
+
+def recording(angle: float, member: int, revolutions: int) -> Path:
+    """The window of ``revolutions`` recorded from one reference: the one
+    already there if this build reads it, else recorded now (restoring the
+    reference's directory from its committed state on a new machine)."""
+    rec = base_dir(angle, member) / f"window{revolutions}"
+    window = rec / WINDOW_PREFIX
+    if window.with_suffix(".end.state").exists():
+        with open(window.with_suffix(".contacts"), "rb") as f:
+            if f.read(len(CONTACTS_MAGIC)) == CONTACTS_MAGIC:
+                return rec
+    if not (ref.run_dir(angle, member) / casedir.PARAMS).exists():
+        from cases.validation.reference import restore
+        restore(angle, member)
+    return record_window(angle, member, revolutions)
+
+
+def ensemble(angle: float, members: list[int], minutes: float, revolutions: int,
+             assignment: str) -> list[Path]:
+    """Each member's window replayed with the others' windows cycled after it."""
+    recs = {m: recording(angle, m, revolutions) for m in members}
+    out = []
+    for k, m in enumerate(members):
+        others = [recs[o] for o in members[k + 1:] + members[:k]]
+        out.append(replay_window(recs[m], assignment, steps_of(minutes * 60), others))
+    return out
+
+
 def collect(angle: float, member: int) -> list[str]:
     """Commit the statistics of every replay of one reference (from its window's end)."""
     (ref.DATA / "replay").mkdir(parents=True, exist_ok=True)
@@ -148,6 +193,8 @@ def collect(angle: float, member: int) -> list[str]:
     for run in sorted(base_dir(angle, member).glob("window*_*")):
         info = read_params(run)["replay"]
         variant = f"{info['assignment']}_w{info['window_revolutions']}"
+        if info.get("realisations"):
+            variant += f"_r{info['realisations']}"
         stats, hist = ref.temperature_rows(run)      # its dumps start after the window's end
         base = replay_data(angle, member, variant)
         ref.merge_csv(base.with_name(base.name + ".temperatures.csv"), ref.TEMPERATURE_COLUMNS, stats)
