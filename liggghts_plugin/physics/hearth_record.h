@@ -30,7 +30,8 @@
 //   magic "HEARTH-STATE-V2\0"; int64 step; int32 nshells, natoms, nwall
 //   int32 nodes (cells: the nodes per particle, hearth_oriented.h; 0 radial)
 //   int64 last conduction step (cells)
-//   double ledger[nwall + 6] (hearth::EnergyLedger::flat())
+//   double ledger[nwall + 6] (the batch part of hearth::EnergyLedger::flat():
+//   a recording holds one fixed set of particles, none charged or gone)
 //   per atom in tag order: int32 tag; double T[nshells] (core .. surface);
 //   with cells also double node T[nodes], quaternion[4] (w, x, y, z)
 // Both are written to NAME.part and renamed when complete, so a file under
@@ -324,7 +325,7 @@ inline ShellState read_state(const std::string &path) {
   s.last_conduct_step = f.get<int64_t>();
   if (s.nshells < 1 || natoms < 1 || s.nwall < 0 || s.nodes < 0)
     throw RecordError(path + ": corrupt header");
-  f.get_vector(s.ledger, EnergyLedger::size(s.nwall));
+  f.get_vector(s.ledger, EnergyLedger::batch_size(s.nwall));
   s.tags.resize(natoms);
   s.T.resize(static_cast<size_t>(natoms) * s.nshells);
   for (int i = 0; i < natoms; i++) {

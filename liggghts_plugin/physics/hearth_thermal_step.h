@@ -96,7 +96,11 @@ struct ThermalModel {
 
 // Cumulative energy ledger [J].  flat(): walls 0..M-1, then the slots below.
 struct EnergyLedger {
-  enum Slot { WALL_SOLID, WALL_GAS, LOSS, PP_NET, STORED, PP_GROSS, SLOTS };
+  // CHARGED / GONE: heat content of the particles that joined / left the
+  // group, relative to the reference temperature; N_*: their number.  Old
+  // restarts hold the slots before CHARGED (BATCH_SLOTS).
+  enum Slot { WALL_SOLID, WALL_GAS, LOSS, PP_NET, STORED, PP_GROSS, CHARGED, GONE, N_CHARGED,
+              N_GONE, SLOTS, BATCH_SLOTS = CHARGED };
   std::vector<double> wall;  // energy in from each wall
   double slot[SLOTS];
 
@@ -108,11 +112,14 @@ struct EnergyLedger {
     v.insert(v.end(), slot, slot + SLOTS);
     return v;
   }
-  void assign(const double *flat_values, int nwall) {
+  // From flat(): the walls, then the first `nslots` slots (the rest 0).
+  void assign(const double *flat_values, int nwall, int nslots = SLOTS) {
     wall.assign(flat_values, flat_values + nwall);
-    for (int k = 0; k < SLOTS; k++) slot[k] = flat_values[nwall + k];
+    for (int k = 0; k < SLOTS; k++) slot[k] = k < nslots ? flat_values[nwall + k] : 0.0;
   }
   static int size(int nwall) { return nwall + SLOTS; }
+  // The part a recording's state holds: a recording has a fixed set of particles.
+  static int batch_size(int nwall) { return nwall + BATCH_SLOTS; }
 };
 
 // Particle-particle flows of one thermal update [W] and contact counts, per
@@ -256,12 +263,29 @@ inline void particle_update(const ThermalModel &m, double dt, int ti, double rad
                   n_pp_contacts, T, row, ledger, s.work.data());
 }
 
-// Closure error of a ledger: stored - (walls - loss + pp net) [J].
+// Closure error of a ledger: stored - (walls - loss + pp net + charged -
+// gone) [J].
 inline double ledger_closure(const EnergyLedger &L) {
+  typedef EnergyLedger E;
   double walls = 0.0;
   for (size_t w = 0; w < L.wall.size(); w++) walls += L.wall[w];
-  return L.slot[EnergyLedger::STORED] -
-         (walls - L.slot[EnergyLedger::LOSS] + L.slot[EnergyLedger::PP_NET]);
+  return L.slot[E::STORED] - (walls - L.slot[E::LOSS] + L.slot[E::PP_NET] + L.slot[E::CHARGED] -
+                              L.slot[E::GONE]);
+}
+
+// Heat content of a particle's shells relative to T_ref [J]: sum over k of
+// C_k (T_k - T_ref), C_k = m c_p times the shell's volume fraction.
+inline double shell_heat_content(int n, double mass, double cp, const double *T, double T_ref) {
+  double E = 0.0;
+  for (int k = 0; k < n; k++) E += shell_volume_fraction(k, n) * (T[k] - T_ref);
+  return mass * cp * E;
+}
+
+// Volume-mean temperature of a particle's shells [K].
+inline double shell_mean_temperature(int n, const double *T) {
+  double sum = 0.0;
+  for (int k = 0; k < n; k++) sum += shell_volume_fraction(k, n) * T[k];
+  return sum;
 }
 
 // One LedgerColumn (hearth_outputs.def) of a (global) ledger.
@@ -275,6 +299,10 @@ inline double ledger_value(const EnergyLedger &L, int column) {
     case LEDGER_STORED: return L.slot[E::STORED];
     case LEDGER_CLOSURE: return ledger_closure(L);
     case LEDGER_PP_GROSS: return L.slot[E::PP_GROSS];
+    case LEDGER_CHARGED: return L.slot[E::CHARGED];
+    case LEDGER_GONE: return L.slot[E::GONE];
+    case LEDGER_N_CHARGED: return L.slot[E::N_CHARGED];
+    case LEDGER_N_GONE: return L.slot[E::N_GONE];
   }
   return 0.0;
 }

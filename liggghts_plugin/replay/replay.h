@@ -48,7 +48,7 @@ class Replay {
     index_.assign(max_tag + 1, -1);
     for (size_t i = 0; i < P.size(); i++) index_[P[i].tag] = static_cast<int>(i);
     T_ = s.T;
-    ledger_.assign(s.ledger.data(), nwall_);
+    ledger_.assign(s.ledger.data(), nwall_, hearth::EnergyLedger::BATCH_SLOTS);
     step_ = s.step;
     if (step_ < w.first)
       throw RecordError("state step " + std::to_string(step_) + " is before the recordings (from " +

@@ -80,7 +80,16 @@ FixHeatShells::FixHeatShells(LAMMPS *lmp, int narg, char **arg)
       orient_(NULL),
       oprops_type_(-1),
       oprops_radius_(0.0),
-      oprops_mass_(0.0) {
+      oprops_mass_(0.0),
+      T_feed_(-1.0),
+      discharge_z_(0.0),
+      discharge_fp_(NULL),
+      fix_feed_(NULL),
+      feed_(NULL),
+      started_(false),
+      content_total_(0.0),
+      count_total_(0.0),
+      discharged_(0.0) {
   nevery = kDefaultEvery;
   for (int k = 0; k < hearth::CONTACT_STATS; k++) stats_[k] = 0.0;
   model_.nshells = kDefaultShells;
@@ -118,7 +127,9 @@ FixHeatShells::FixHeatShells(LAMMPS *lmp, int narg, char **arg)
   comm_forward = 1 + (ncells_ > 0 ? ncells_ + 4 : 0);
 }
 
-FixHeatShells::~FixHeatShells() {}
+FixHeatShells::~FixHeatShells() {
+  if (discharge_fp_) std::fclose(discharge_fp_);
+}
 
 /* ---------------------------------------------------------------------- */
 
@@ -139,6 +150,7 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
     int nvalues = 1;
     if (is_word(key, "heat_loss")) nvalues = 2;
     if (is_word(key, "record")) nvalues = 3;
+    if (is_word(key, "discharge_log")) nvalues = 2;
     if (iarg + nvalues >= narg) {
       char msg[256];
       std::snprintf(msg, sizeof(msg), "keyword '%s' needs %d value(s)", key, nvalues);
@@ -206,6 +218,15 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
       if (cell_every_ < 1 || cell_every_ > 1000000)
         value_error(key, "an integer number of thermal updates in [1, 1000000] between the "
                          "conduction steps inside the particles", v);
+    } else if (is_word(key, "feed_temperature")) {
+      T_feed_ = force->numeric(FLERR, v);
+      if (!(T_feed_ > 0.0)) value_error(key, "a temperature > 0 K of the particles that join", v);
+    } else if (is_word(key, "discharge_log")) {
+      discharge_path_ = v;
+      discharge_z_ = force->numeric(FLERR, arg[iarg + 2]);
+      if (!std::isfinite(discharge_z_))
+        value_error(key, "a file, then a height [m] below which a particle is discharged "
+                         "(second value)", arg[iarg + 2]);
     } else if (is_word(key, "export_temp")) {
       if (is_word(v, "yes")) export_temp_ = true;
       else if (is_word(v, "no")) export_temp_ = false;
@@ -216,7 +237,8 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
                     "unknown keyword '%s' (accepted: initial_temperature, "
                     "gas_conductivity, shells, every, heat_loss, conductance, "
                     "particle_particle, export_temp, record, record_positions, cells, "
-                    "cell_shells, cell_every, heat_loss_share, %s)",
+                    "cell_shells, cell_every, heat_loss_share, feed_temperature, "
+                    "discharge_log, %s)",
                     key, FixHeatWalls::keyword_list());
       error->fix_error(FLERR, this, msg);
     }
@@ -225,6 +247,7 @@ void FixHeatShells::parse_arguments(int narg, char **arg) {
   if (T0_ < 0.0)
     error->fix_error(FLERR, this,
                      "keyword 'initial_temperature' (K) is required");
+  if (T_feed_ < 0.0) T_feed_ = T0_;   // default: joining particles as the initial bed
   if (record_start_ >= 0 && (record_start_ % nevery || record_end_ % nevery)) {
     char msg[256];
     std::snprintf(msg, sizeof(msg),
@@ -292,6 +315,7 @@ void FixHeatShells::post_create() {
   if (!modify->find_fix_property("heatFlux", "property/atom", "scalar", 0, 0, style, false))
     add_property_atom("heatFlux", false, std::vector<std::string>(1, "0"), false, false);
   if (ncells_ > 0) cells_post_create(t0);
+  feed_post_create();
 }
 
 int FixHeatShells::setmask() {
@@ -618,6 +642,7 @@ void FixHeatShells::update_pointers() {
   shells_ = fix_shells_->array_atom;
   flows_ = fix_flows_->array_atom;
   temp_ = export_temp_ ? fix_temp_->vector_atom : NULL;
+  feed_ = fix_feed_->array_atom;
   if (ncells_ > 0) {
     cellT_ = fix_cells_->array_atom;
     orient_ = fix_orient_->array_atom;
@@ -661,6 +686,7 @@ void FixHeatShells::setup(int) {
     last_update_step_ = update->ntimestep;
   if (last_conduct_step_ < 0 || last_conduct_step_ > update->ntimestep)
     last_conduct_step_ = last_update_step_;
+  feed_setup();
   export_temperature();
   if (record_start_ >= 0 && !recording_now_) {
     const bigint now = update->ntimestep;
@@ -696,11 +722,18 @@ void FixHeatShells::end_of_step() {
 
 /* ---------------------------------------------------------------------- */
 
+// Restart layout: -(walls + 1) (a negative first value: the layout with the
+// turnover, issue 19), the shell count (negative with cells), the last
+// update's step, [cells: cell count, cell shells, last conduction step], the
+// ledger (EnergyLedger::flat), then the turnover state (started, the group's
+// content and count after the last update, the particles logged).  A file
+// with a positive first value is the layout before: its ledger lacks the
+// turnover slots and the atoms present at the first setup are the initial bed.
 void FixHeatShells::write_restart(FILE *fp) {
   const std::vector<double> &total = ledger_totals();
   if (comm->me != 0) return;
   std::vector<double> list;
-  list.push_back(static_cast<double>(walls_.size()));
+  list.push_back(-static_cast<double>(walls_.size() + 1));
   // the cell model marks itself by a negative shell count and adds its cell count
   list.push_back(ncells_ > 0 ? -model_.nshells : model_.nshells);
   list.push_back(static_cast<double>(last_update_step_));
@@ -711,6 +744,10 @@ void FixHeatShells::write_restart(FILE *fp) {
   }
   list.insert(list.end(), total.begin(),
               total.begin() + hearth::EnergyLedger::size(static_cast<int>(walls_.size())));
+  list.push_back(started_ ? 1.0 : 0.0);
+  list.push_back(content_total_);
+  list.push_back(count_total_);
+  list.push_back(discharged_);
   const int size = static_cast<int>(list.size() * sizeof(double));
   fwrite(&size, sizeof(int), 1, fp);
   fwrite(list.data(), sizeof(double), list.size(), fp);
@@ -718,7 +755,8 @@ void FixHeatShells::write_restart(FILE *fp) {
 
 void FixHeatShells::restart(char *buf) {
   const double *list = reinterpret_cast<double *>(buf);
-  const int nwall = static_cast<int>(list[0]);
+  const bool turnover = list[0] < 0.0;
+  const int nwall = static_cast<int>(turnover ? -list[0] - 1 : list[0]);
   const int nsh = static_cast<int>(std::fabs(list[1]));
   const int ncells = list[1] < 0 ? static_cast<int>(list[3]) : 0;
   const int ncs = list[1] < 0 ? static_cast<int>(list[4]) : 0;
@@ -734,10 +772,19 @@ void FixHeatShells::restart(char *buf) {
   }
   last_update_step_ = static_cast<bigint>(list[2]);
   if (ncells > 0) last_conduct_step_ = static_cast<bigint>(list[5]);
+  const double *ledger = list + (ncells > 0 ? 6 : 3);
+  const int nslots = turnover ? hearth::EnergyLedger::SLOTS : hearth::EnergyLedger::BATCH_SLOTS;
   // The global totals live on rank 0; other ranks start their share at 0.
   ledger_ = hearth::EnergyLedger(nwall);
-  if (comm->me == 0) ledger_.assign(list + (ncells > 0 ? 6 : 3), nwall);
+  if (comm->me == 0) ledger_.assign(ledger, nwall, nslots);
   ledger_dirty_ = true;
+  if (turnover) {
+    const double *t = ledger + nwall + nslots;
+    started_ = t[0] != 0.0;
+    content_total_ = t[1];
+    count_total_ = t[2];
+    discharged_ = t[3];
+  }
 }
 
 int FixHeatShells::pack_comm(int n, int *list, double *buf, int, int *) {

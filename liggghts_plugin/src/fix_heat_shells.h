@@ -10,6 +10,7 @@
 //   fix_heat_shells_update.cpp  one thermal update, the global outputs
 //   fix_heat_shells_record.cpp  the replay recording (keyword record)
 //   fix_heat_shells_cells.cpp   orientation-resolved particles (keyword cells)
+//   fix_heat_shells_feed.cpp    particles that join and leave (charge, discharge)
 #ifndef LMP_FIX_HEAT_SHELLS_H
 #define LMP_FIX_HEAT_SHELLS_H
 
@@ -46,6 +47,14 @@ class FixHeatShells : public Fix {
   // Which parts of H = H_c + H_g (eq. 3) transfer heat.
   enum Conductance { TOTAL, SOLID_ONLY, GAS_ONLY };
 
+  // The group's turnover so far (global; collective): particles charged
+  // (joined after the start), gone (left the group: discharged or lost) and
+  // written to the discharge log (fell below its height).
+  struct Turnover {
+    double charged, gone, discharged;
+  };
+  Turnover turnover();
+
  private:
   // A heat partner: a mesh wall, or a primitive wall (or one height zone of
   // it); its thermal data are model_.walls[same index].
@@ -72,6 +81,7 @@ class FixHeatShells : public Fix {
   const std::vector<double> &ledger_totals();
   void update_pointers();
   void thermal_update(double dt);
+  void radial_thermal_update(double dt);
   void sample_wall_contacts(int i, double *g_solid, double *g_gas, int &ncontacts);
   void record_update();
   void gather_frame(hearth::ContactFrame &frame, bool positions);
@@ -85,10 +95,18 @@ class FixHeatShells : public Fix {
   void apply_rotations();
   int contact_cell(int i, const double *to_contact_space) const;
   void cells_thermal_update(double dt);
+  void cells_properties(int i);
   int cells_pack_comm(int n, int *list, double *buf) const;
   int surface_offset() const;   // index of the first surface cell in ID_cells
   void cells_unpack_comm(int n, int first, const double *buf);
   bigint group_count() const;
+  // particles that join and leave (fix_heat_shells_feed.cpp)
+  void feed_post_create();
+  void feed_setup();
+  void feed_before_update();
+  void feed_after_update();
+  void open_discharge_log();
+  double heat_content(int i);
   void value_error(const char *keyword, const char *range, const char *given) const;
 
   // parameters
@@ -152,6 +170,21 @@ class FixHeatShells : public Fix {
   // exposed) and its loss conductance [W/K]
   std::vector<char> covered_;
   std::vector<double> loss_share_;
+
+  // particles that join and leave (keywords feed_temperature, discharge_log):
+  // per atom the step it was first seen (-1: not yet), its heat content at the
+  // last update relative to T0_ [J] and whether it is in the discharge log
+  double T_feed_;                  // [K] of a particle that joins
+  std::string discharge_path_;     // empty: no log
+  double discharge_z_;             // [m] a particle below it is written to the log
+  FILE *discharge_fp_;             // rank 0
+  class FixPropertyAtom *fix_feed_;
+  double **feed_;
+  std::string feed_id_;
+  bool started_;                   // the initial bed is known (at the first setup)
+  double content_total_;           // the group's heat content after the last update [J]
+  double count_total_;             // the group's particles then
+  double discharged_;              // particles written to the discharge log
 
   // scratch
   std::vector<double> wall_g_;

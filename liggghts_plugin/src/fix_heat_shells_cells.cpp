@@ -87,16 +87,30 @@ void FixHeatShells::cells_unpack_comm(int n, int first, const double *buf) {
   }
 }
 
+// The network of atom i's kind (type, radius, mass) in oprops_, kept while
+// the next atom is of the same kind.
+void FixHeatShells::cells_properties(int i) {
+  const int *type = atom->type;
+  if (type[i] == oprops_type_ && atom->radius[i] == oprops_radius_ &&
+      atom->rmass[i] == oprops_mass_)
+    return;
+  const hearth::Material &mat = model_.material[type[i]];
+  hearth::oriented_properties(*cells_, model_.nshells, ncell_shells_, atom->radius[i],
+                              atom->rmass[i], mat.cp, mat.lambda, oprops_);
+  oprops_type_ = type[i];
+  oprops_radius_ = atom->radius[i];
+  oprops_mass_ = atom->rmass[i];
+}
+
 // The thermal step of every particle with cells: its wall contacts into the
 // cells under them, the pair flows of thermal_update per cell
 // (hearth::cells_particle_update, shared with hearth-replay); the conduction
 // inside every cell_every updates, over the time since it last ran.
 void FixHeatShells::cells_thermal_update(double dt) {
   const int nlocal = atom->nlocal;
-  const int n = model_.nshells, N = ncells_;
+  const int N = ncells_;
   const int nwall = static_cast<int>(walls_.size());
   const int *mask = atom->mask;
-  const int *type = atom->type;
   wall_g_.assign(2 * nwall, 0.0);
   double *g_solid = wall_g_.data(), *g_gas = wall_g_.data() + nwall;
   long long last = last_conduct_step_;
@@ -105,15 +119,7 @@ void FixHeatShells::cells_thermal_update(double dt) {
   last_conduct_step_ = last;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    if (type[i] != oprops_type_ || atom->radius[i] != oprops_radius_ ||
-        atom->rmass[i] != oprops_mass_) {
-      const hearth::Material &mat = model_.material[type[i]];
-      hearth::oriented_properties(*cells_, n, ncell_shells_, atom->radius[i], atom->rmass[i],
-                                  mat.cp, mat.lambda, oprops_);
-      oprops_type_ = type[i];
-      oprops_radius_ = atom->radius[i];
-      oprops_mass_ = atom->rmass[i];
-    }
+    cells_properties(i);
     cell_contacts_.clear();
     int nwc = 0;
     sample_wall_contacts(i, g_solid, g_gas, nwc);

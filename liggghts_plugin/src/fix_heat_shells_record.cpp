@@ -81,7 +81,7 @@ hearth::ShellState FixHeatShells::gather_state() {
   st.nodes = nodes;
   st.last_conduct_step = ncells_ > 0 ? last_conduct_step_ : 0;
   st.ledger = ledger_totals();
-  st.ledger.resize(hearth::EnergyLedger::size(st.nwall));
+  st.ledger.resize(hearth::EnergyLedger::batch_size(st.nwall));
   std::vector<double> all = gather_to_root(world, comm->me, comm->nprocs, local);
   if (comm->me != 0) return st;
   const size_t count = all.size() / width;

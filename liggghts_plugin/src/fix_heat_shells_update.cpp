@@ -137,12 +137,10 @@ void FixHeatShells::thermal_update(double dt) {
   update_pointers();
   const int nlocal = atom->nlocal;
   const int n = model_.nshells;
-  const int nwall = static_cast<int>(walls_.size());
   const int *mask = atom->mask;
   const int *type = atom->type;
   const int *tag = atom->tag;
   const double *radius = atom->radius;
-  const double *rmass = atom->rmass;
   const bigint now = update->ntimestep;
   // this update belongs to the recorded window (record_start_, record_end_]
   recording_now_ = recording_now_ && now > record_start_ && now <= record_end_;
@@ -152,6 +150,7 @@ void FixHeatShells::thermal_update(double dt) {
   rec_pair_u_.clear();
   rec_turn_.clear();
 
+  feed_before_update();          // joined at the feed temperature, before their ghosts go out
   if (ncells_ > 0) apply_rotations();
   comm->forward_comm_fix(this);  // surface temperatures (cells, orientations) of ghost atoms
 
@@ -230,10 +229,22 @@ void FixHeatShells::thermal_update(double dt) {
       loss_share_[i] = model_.loss_conductance(n_particles, n_exposed, exposure && covered_[i]);
   if (ncells_ > 0) {
     cells_thermal_update(dt);
-    ledger_dirty_ = true;
-    export_temperature();
-    return;
+  } else {
+    radial_thermal_update(dt);
   }
+  feed_after_update();
+  ledger_dirty_ = true;
+  export_temperature();
+}
+
+// The shell step of every particle with the radial model.
+void FixHeatShells::radial_thermal_update(double dt) {
+  const int nlocal = atom->nlocal;
+  const int nwall = static_cast<int>(walls_.size());
+  const int *mask = atom->mask;
+  const int *type = atom->type;
+  const double *radius = atom->radius;
+  const double *rmass = atom->rmass;
   wall_g_.assign(2 * nwall, 0.0);
   double *g_solid = wall_g_.data(), *g_gas = wall_g_.data() + nwall;
 
@@ -247,8 +258,6 @@ void FixHeatShells::thermal_update(double dt) {
                             pair_flows_.solid[i], pair_flows_.gas[i], loss_share_[i], nwc,
                             pair_flows_.count[i], shells_[i], flows_[i], ledger_, scratch_);
   }
-  ledger_dirty_ = true;
-  export_temperature();
 }
 
 /* ---------------------------------------------------------------------- */

@@ -55,7 +55,8 @@ def precise_format(n_float_columns: int, n_int_columns: int = 1) -> str:
     return '"' + " ".join(["%d"] * n_int_columns + ["%.12g"] * n_float_columns) + '"'
 
 
-def restart_header(restart_file: str, dt: float, conductivity_factor: float = 1.0) -> str:
+def restart_header(restart_file: str, dt: float, conductivity_factor: float = 1.0,
+                   capacity_factor: float = 1.0) -> str:
     """Like :func:`header`, but the box and atoms come from a restart file."""
     return f"""
 atom_modify map array sort 0 0
@@ -64,4 +65,4 @@ newton off
 units si
 hard_particles yes
 read_restart {restart_file}
-""" + interactions(dt, conductivity_factor)
+""" + interactions(dt, conductivity_factor, capacity_factor)
