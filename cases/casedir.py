@@ -180,6 +180,12 @@ def deck_copy(out: Path) -> Path:
     return dst
 
 
+#: A fed floor's discharge log (fix heat/shells discharge_log), in the case directory.
+DISCHARGE_LOG = "discharged.txt"
+#: The box reaches this far below a fed floor's outlet [m].
+BOX_BOTTOM_MARGIN = 0.01
+
+
 def walls_of(params: dict) -> str:
     """The case's wall model; runs prepared before it existed used meshes."""
     return params.get("walls", "mesh")
@@ -226,6 +232,12 @@ def deck_command(out: Path, params: dict, *, ranks: int = 1, include: str | None
         keywords.append(f"cells {cells} cell_shells {params.get('cell_shells') or params['shells']}")
     if params.get("loss_share", "all") != "all":
         keywords.append(f"heat_loss_share {params['loss_share']}")
+    feed = params.get("feed")
+    if feed:                                   # continuous operation (issue 19)
+        keywords.append(f"feed_temperature {feed['temperature_K']} discharge_log "
+                        f"{out / DISCHARGE_LOG} {feed['discharge_z_m']}")
+        variables["feed_rate"] = feed["rate_per_s"]
+        variables["box_bottom"] = f"{-g['outlet_depth'] - BOX_BOTTOM_MARGIN:.6g}"
     if keywords:
         if not params.get("heat_keywords"):
             keywords.insert(0, "export_temp yes")     # the deck's default, kept

@@ -70,6 +70,12 @@ AMBIENT_TEMPERATURE = 298.15   # T_P0 of eq. 12
 
 #: Radial shells per particle (section 2.2: 10 shells of 1 mm).
 SHELLS = 10
+# Continuous operation (issue 19), assumed: the floor's opening (wider than a
+# particle, narrower than the room to the nearest blade) and the height below
+# the floor at which a particle counts as discharged (its centre a diameter
+# under the floor: through the opening, no longer on it).
+DISCHARGE_GAP = 0.025              # m
+DISCHARGE_DEPTH_DIAMETERS = 1.0
 
 #: Rabble arm speed (section 4.1): 8 rpm, clockwise seen from above.
 ROTATION_RPM = 8.0

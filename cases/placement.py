@@ -60,10 +60,12 @@ def lattice(rig: RigParameters, particle_radius: float, rng: np.random.Generator
 
 
 def clear_of_walls(rig: RigParameters, xy: np.ndarray, particle_radius: float) -> np.ndarray:
-    """The sites whose sphere touches neither the shaft, the outer wall nor a blade."""
+    """The sites whose sphere touches neither the shaft, the outer wall nor a
+    blade, and (a fed floor) lies wholly over the floor, not its opening."""
     rho = np.hypot(xy[:, 0], xy[:, 1])
-    keep = (rho >= rig.shaft_radius + particle_radius + WALL_GAP) & \
-           (rho <= rig.floor_radius - particle_radius - WALL_GAP)
+    r_in, r_out = rig.heated_floor()
+    keep = (rho >= r_in + particle_radius + WALL_GAP) & \
+           (rho <= r_out - particle_radius - WALL_GAP)
     half = (rig.blade_length - rig.blade_thickness) / 2
     for xc, yc, bx, by in rig.blade_placements():
         keep &= stadium_distance(xy, (xc, yc), (bx, by), half,

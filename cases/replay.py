@@ -8,9 +8,13 @@
 2. It runs ``--window-revolutions`` more, still fully coupled, while fix
    heat/shells records every contact's normal force and every position at
    each thermal update (keyword ``record``).
+   With ``--window-realisations R`` (default WINDOW_REALISATIONS) R - 1 more
+   beds (placement seeds SEED + 1, ...) run the same coupled deck to the
+   window's end and record the same revolutions (replay/realisation<k>/).
 3. ``build/hearth-replay`` advances the shells for the rest of the heating
-   time by replaying that window cyclically, with the same thermal step and
-   energy ledger, and writes dumps and ledger rows in the deck's format.
+   time by replaying the windows cyclically, the case's own first, then each
+   other bed's in turn (--window), with the same thermal step and energy
+   ledger, and writes dumps and ledger rows in the deck's format.
    ``--replay-assignment`` says which recorded history a particle follows in
    each cycle: ``spread`` (default) draws, at every window start, an
    assignment in which the particle ending at x continues the history of a
@@ -69,6 +73,14 @@ WINDOW_REVOLUTIONS = 4
 #: 2-5 already, but windows from there gave sigma at 10 min a quarter below
 #: the references' (cases/validation/VALIDATION.md).
 MIN_REVOLUTIONS = 8
+#: Beds whose windows the replay cycles, by default: the case's own and two
+#: more placements.  One window samples the exposures of one realisation of
+#: the bed; at 90 deg one 4-revolution window missed the references' sigma,
+#: three (one per realisation) meet it at 0, 45 and 90 deg
+#: (cases/validation/VALIDATION.md, "Windows from several realisations").
+WINDOW_REALISATIONS = 3
+MAX_WINDOW_REALISATIONS = 8
+REALISATION = "realisation"   # replay/realisation<k>: the other beds
 
 
 def assignment_options(assignment: str, prefix: Path) -> list[str]:
@@ -105,6 +117,51 @@ def replay_command(contacts: list[Path], state: Path, until: int, out: Path, *,
     if progress_every:
         cmd += ["--progress-every", str(progress_every)]
     return casedir.launcher_command(cmd + list(options), program=REPLAY)
+
+
+def realisation_windows(out: Path, params: dict) -> list[Path]:
+    """The windows of the other beds of a replayed case (their contacts)."""
+    info = params.get("replay") or {}
+    return [out / w for w in info.get("realisation_windows", [])]
+
+
+def record_realisation(args, out: Path, params: dict, k: int, start: int, end: int) -> Path:
+    """Bed k (placement seed + k) through the coupled deck to step ``end``,
+    recording (start, end] as the case's own window: its contacts."""
+    from cases.run import parser, prepare
+    sub = out / "replay" / f"{REALISATION}{k}"
+    contacts = sub / f"{WINDOW_PREFIX}.contacts"
+    if (sub / f"{WINDOW_PREFIX}.end.state").exists():
+        return contacts                            # recorded before a resume
+    argv = ["--angle", f"{params['angle_deg']:g}", "--mode", params["mode"],
+            "--minutes", f"{end * p.TIME_STEP / 60:.10g}", "--seed", str(params["seed"] + k),
+            "--out", str(sub), "--quiet", "--restart-seconds", f"{2 * params['minutes'] * 60:g}",
+            "--dump-seconds", f"{params['dump_seconds']:g}", "--vtk-seconds", "1e9"]
+    for key in ("rig",):
+        for item in getattr(args, key) or []:
+            argv += [f"--{key}", item]
+    for option in ("inclination", "every", "shells", "cells", "layers", "particles",
+                   "particle_diameter", "loss_share", "cell_shells", "conductance", "pp",
+                   "lambda_factor", "rpm", "heat_capacity_factor", "rolling_torsion", "walls",
+                   "settle_time", "alpha_A"):
+        value = getattr(args, option)
+        if value is not None:
+            argv += [f"--{option.replace('_', '-')}", str(value)]
+    sub_args = parser().parse_args(argv)
+    sub_dir, sub_params = prepare(sub_args)
+    (sub_dir / "replay").mkdir(exist_ok=True)
+    seg = dict(sub_params, heat_keywords=f"record {sub_dir / WINDOW_PREFIX} {start} {end} "
+                                         f"record_positions {params['every']}")
+    rc = casedir.run_liggghts(casedir.deck_command(sub_dir, seg, ranks=args.mpi,
+                                                   thermo_steps=args.thermo_steps),
+                              sub_dir, seg["minutes"], True)
+    if rc != 0 or casedir.heating_end(sub_dir / "screen.txt") != (end, end):
+        raise CaseError(f"bed {k} of --window-realisations: the coupled run to step {end} "
+                        f"failed (exit {rc}); see {sub_dir / 'log.liggghts'}")
+    # only the recording is needed: the dumps and restarts of bed k go
+    for junk in ("dump", "vtk", "restart"):
+        shutil.rmtree(sub_dir / junk, ignore_errors=True)
+    return contacts
 
 
 def recordings(out: Path) -> list[Path]:
@@ -206,6 +263,7 @@ def run_replayed(args, out: Path, params: dict) -> int:
         if rc:
             return rc
         replay_info = {"window": [start, end], "window_revolutions": W,
+                       "realisations": args.window_realisations, "realisation_windows": [],
                        "assignment": args.replay_assignment,
                        "recordings": [str(f.relative_to(out)) for f in recordings(out)],
                        "steady": bool(verdict.steady), "steady_revolution": k,
@@ -216,14 +274,24 @@ def run_replayed(args, out: Path, params: dict) -> int:
                        "coupled_seconds": time.time() - t0}
         params["replay"] = replay_info
         write_params(out, params)
-    # -------------------------------------------------- 3. replay
+    # ------------------------ 2b. the other beds' windows (resumable, one by one)
     start, end = replay_info["window"]
+    R = replay_info.get("realisations", 1)
+    for k in range(len(replay_info.get("realisation_windows", [])) + 1, R):
+        _log(out, args.quiet, f"bed {k} of {R - 1} more (seed {params['seed'] + k}): "
+                              f"recording steps {start}..{end}")
+        window = record_realisation(args, out, params, k, start, end)
+        replay_info["realisation_windows"].append(str(window.relative_to(out)))
+        params["replay"] = replay_info
+        write_params(out, params)
+    # -------------------------------------------------- 3. replay
     if not REPLAY.exists():
         raise CaseError(f"{REPLAY} missing: run `make build`")
     dump_steps = steps_of(params["dump_seconds"])
     cmd = replay_command([out / f"{WINDOW_PREFIX}.contacts"], out / f"{WINDOW_PREFIX}.end.state",
                          total, out, dump_every=dump_steps, ledger=out / "ledger.replay.txt",
                          ledger_every=args.thermo_steps,
+                         windows=windows_for(args.replay_assignment, realisation_windows(out, params)),
                          progress_every=max(P, (total - end) // 20 // P * P),
                          options=assignment_options(args.replay_assignment, out / WINDOW_PREFIX))
     _log(out, args.quiet, "replaying: " + " ".join(cmd))
@@ -243,6 +311,12 @@ def run_replayed(args, out: Path, params: dict) -> int:
     casedir.splice_rows(ledger, ledger, end, out / "ledger.replay.txt", end)
     (out / "ledger.replay.txt").unlink()
     return _finish(out, t0, 0)
+
+
+def windows_for(assignment: str, windows: list[Path]) -> list[Path]:
+    """The other beds' windows an assignment plays: all but with ``matched``,
+    which ranks by the own window's start temperatures (one window only)."""
+    return [] if assignment == "matched" else windows
 
 
 def _finish(out: Path, t0: float, rc: int) -> int:
@@ -293,15 +367,20 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
     total = total_steps(params)
     dump_steps = steps_of(params["dump_seconds"])
     P = steps_per_revolution(params)
+    windows = windows_for(assignment, realisation_windows(source, params))
+    if not all(w.exists() for w in windows):
+        raise CaseError(f"--from {source}: the other beds' windows are missing: "
+                        f"{', '.join(str(w) for w in windows if not w.exists())}")
     cmd = replay_command(files, first, total, out, dump_every=dump_steps, ledger=out / "ledger.txt",
-                         ledger_every=casedir.DEFAULT_THERMO_STEPS,
+                         ledger_every=casedir.DEFAULT_THERMO_STEPS, windows=windows,
                          progress_every=max(P, total // 20 // P * P),
                          options=["--alpha-A", str(alpha_A), "--ambient", str(p.AMBIENT_TEMPERATURE),
                                   *assignment_options(assignment, Path("self")),
                                   *(["--flat-walls", "yes"] if flat_walls else [])])
     variant = dict(params, case=out.name, mode=mode, alpha_A_W_per_K=alpha_A,
                    replay=dict(info, variant_of=str(source), assignment=assignment,
-                               flat_walls=flat_walls))
+                               flat_walls=flat_walls,
+                               realisation_windows=[str(w) for w in windows]))
     write_params(out, variant)
     t0 = time.time()
     with open(out / "replay.log", "w") as log:

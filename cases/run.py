@@ -19,7 +19,8 @@ from cases import parameters as p
 from cases.casedir import (DEFAULT_THERMO_STEPS, MODES, REPO, SUMMARY, WALLS, CaseError,
                            latest_restart, paper_heat_loss_parameter)
 from cases.placement import PlacementError, create_atoms_include, place_layers
-from cases.replay import ASSIGNMENTS, MIN_REVOLUTIONS, WINDOW_REVOLUTIONS, run_replayed
+from cases.replay import (ASSIGNMENTS, MAX_WINDOW_REALISATIONS, MIN_REVOLUTIONS, WINDOW_REALISATIONS,
+                          WINDOW_REVOLUTIONS, run_replayed)
 from geometry.analytic_walls import WALLS_INCLUDE, analytic_walls_include
 from geometry.build import build_rig
 from geometry.rig import GeometryError, RigParameters
@@ -30,6 +31,8 @@ REFERENCE_STEPS_PER_SECOND = {1: 9700.0, 2: 14500.0}
 #: Fastest arm accepted [rpm], a range check at 7.5 times the paper's 8 rpm:
 #: the contact parameters (Table A1) were not chosen for faster blades.
 MAX_RPM = 60.0
+#: Largest charge rate [particles/s]: one per 100 time steps at most.
+MAX_FEED_RATE = 500.0
 #: Most MPI ranks accepted for one case: the bed holds 606 particles, and
 #: LIGGGHTS' sub-domains must stay wider than the neighbour cut-off.
 MAX_RANKS = 64
@@ -117,6 +120,10 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
             raise CaseError(f"--window-revolutions must be >= 1, got {args.window_revolutions}")
         if args.min_revolutions < 1:
             raise CaseError(f"--min-revolutions must be >= 1, got {args.min_revolutions}")
+        if not 1 <= args.window_realisations <= MAX_WINDOW_REALISATIONS:
+            raise CaseError(f"--window-realisations must be an integer in "
+                            f"[1, {MAX_WINDOW_REALISATIONS}] (beds whose windows are cycled), "
+                            f"got {args.window_realisations}")
         if args.max_revolutions < args.min_revolutions:
             raise CaseError(f"--max-revolutions must be >= --min-revolutions "
                             f"({args.min_revolutions}), got {args.max_revolutions}")
@@ -138,7 +145,23 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
             overrides[name] = int(value) if name in ("blade_count", "arm_count") else float(value)
         except ValueError:
             raise CaseError(f"--rig {name}: expected a number [m], got '{value}'") from None
+    if not (0.0 <= args.feed_rate <= MAX_FEED_RATE):
+        raise CaseError(f"--feed-rate must be in [0, {MAX_FEED_RATE:g}] particles per second "
+                        f"(0: batch), got {args.feed_rate:g}")
+    if args.feed_rate > 0:
+        overrides.setdefault("discharge_gap", p.DISCHARGE_GAP)
+        if not 0 < args.feed_temperature < 2000:
+            raise CaseError(f"--feed-temperature must be in (0, 2000) K, got "
+                            f"{args.feed_temperature:g}")
+        if args.replay:
+            raise CaseError("--feed-rate: the replay needs one fixed set of particles; run a "
+                            "fed floor fully coupled (without --replay)")
+    elif overrides.get("discharge_gap", 0) > 0:
+        raise CaseError("--rig discharge_gap > 0 opens the floor: give --feed-rate too")
     rig = RigParameters(blade_angle=args.angle, inclination=args.inclination, **overrides).validate()
+    if rig.fed and rig.discharge_gap <= args.particle_diameter:
+        raise CaseError(f"--rig discharge_gap must be wider than a particle "
+                        f"({args.particle_diameter} m), got {rig.discharge_gap} m")
     resume = None
     if args.resume:
         resume = latest_restart(out)
@@ -176,6 +199,9 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
             "seed": args.seed, "mpi_ranks": args.mpi, "include": args.include,
             "dump_seconds": args.dump_seconds, "vtk_seconds": args.vtk_seconds,
             "restart_seconds": args.restart_seconds, "walls": args.walls,
+            "feed": ({"rate_per_s": args.feed_rate, "temperature_K": args.feed_temperature,
+                      "discharge_z_m": -p.DISCHARGE_DEPTH_DIAMETERS * args.particle_diameter}
+                     if args.feed_rate > 0 else None),
             "bed": {"particles": len(placement.positions), "layers": args.layers,
                     "particle_diameter_m": args.particle_diameter,
                     "lattice_sites": placement.sites,
@@ -236,6 +262,12 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--particle-diameter", type=float, default=p.PARTICLE_DIAMETER,
                     help=f"[m] (paper: {p.PARTICLE_DIAMETER:g}); the stiffnesses follow the mass "
                          f"(the same collision time, so the same time step)")
+    ap.add_argument("--feed-rate", type=float, default=0.0,
+                    help="continuous operation (issue 19): particles charged per second "
+                         f"(0: the batch floor); the floor gets an opening of --rig "
+                         f"discharge_gap (default {p.DISCHARGE_GAP} m)")
+    ap.add_argument("--feed-temperature", type=float, default=p.PARTICLE_INITIAL_TEMPERATURE,
+                    help=f"[K] of the charged particles (default {p.PARTICLE_INITIAL_TEMPERATURE})")
     ap.add_argument("--loss-share", default="all", choices=["all", "exposed"],
                     help="the bed-wide alpha*A over every particle (the paper's one layer) or "
                          "over those no other particle covers (fix heat/shells heat_loss_share)")
@@ -258,6 +290,10 @@ def parser() -> argparse.ArgumentParser:
                          "(cases/replay.py; spread = stitched along the nearest recorded trajectory, drawn anew each cycle)")
     ap.add_argument("--window-revolutions", type=int, default=WINDOW_REVOLUTIONS,
                     help=f"--replay: revolutions of the recorded window (default {WINDOW_REVOLUTIONS})")
+    ap.add_argument("--window-realisations", type=int, default=WINDOW_REALISATIONS,
+                    help=f"--replay: beds (placement seeds SEED, SEED+1, ...) whose recorded "
+                         f"windows the replay cycles in turn (default {WINDOW_REALISATIONS}; "
+                         f"cases/replay.py)")
     ap.add_argument("--min-revolutions", type=int, default=MIN_REVOLUTIONS,
                     help=f"--replay: coupled revolutions before the steady-state test "
                          f"(default {MIN_REVOLUTIONS})")

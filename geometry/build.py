@@ -9,7 +9,7 @@ import meshio
 
 from geometry.analytic_walls import WALLS_INCLUDE, analytic_walls_include
 from geometry.blades import blades_mesh
-from geometry.floor import floor_mesh
+from geometry.floor import floor_mesh, outlet_mesh
 from geometry.lid import lid_mesh
 from geometry.meshing import write_stl
 from geometry.outer_wall import outer_wall_zone_meshes
@@ -17,6 +17,7 @@ from geometry.rig import RigParameters
 from geometry.shaft import shaft_mesh
 
 FLOOR, SHAFT, BLADES, LID = "floor.stl", "shaft.stl", "blades.stl", "lid.stl"
+OUTLET = "outlet.stl"      # a fed floor's (issue 19)
 METADATA = "geometry.json"
 
 
@@ -32,6 +33,8 @@ def build_meshes(rig: RigParameters) -> dict[str, meshio.Mesh]:
     for k, m in enumerate(outer_wall_zone_meshes(rig), start=1):
         meshes[wall_zone_file(k)] = m
     meshes[LID] = lid_mesh(rig)
+    if rig.fed:
+        meshes[OUTLET] = outlet_mesh(rig)
     return meshes
 
 

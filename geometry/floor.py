@@ -37,5 +37,15 @@ def annulus(r_in: float, r_out: float, z: float, normal_z: float, chordal_tolera
 
 
 def floor_mesh(rig: RigParameters) -> meshio.Mesh:
-    """Annulus r_s <= r <= d_f/2 (the hole is the shaft's)."""
-    return annulus(rig.shaft_radius, rig.floor_radius, 0.0, 1.0, rig.chordal_tolerance, "floor")
+    """Annulus r_s <= r <= d_f/2 (the hole is the shaft's); on a fed floor
+    without its opening (RigParameters.heated_floor)."""
+    r_in, r_out = rig.heated_floor()
+    return annulus(r_in, r_out, 0.0, 1.0, rig.chordal_tolerance, "floor")
+
+
+def outlet_mesh(rig: RigParameters) -> meshio.Mesh:
+    """Where a fed floor's particles are removed: a square at outlet_depth
+    below the floor covering the whole rig, normals up (two triangles)."""
+    r, z = rig.floor_radius, -rig.outlet_depth
+    pts = np.array([[-r, -r, z], [r, -r, z], [r, r, z], [-r, r, z]])
+    return to_mesh(pts, np.array([[0, 1, 2], [0, 2, 3]]))

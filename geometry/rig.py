@@ -30,6 +30,12 @@ class RigParameters:
     zone_heights: tuple[float, ...] = (0.020, 0.040, 0.060)  # wall zone limits, assumed (conventions 4)
     shaft_height: float = 0.150         # assumed equal to the wall height
     inclination: str = "inward"         # trailing blade end is the inner end (assumed)
+    # continuous operation (issue 19): an annular opening of this width in the
+    # floor, at the shaft for an inward-conveying floor, at the rim for an
+    # outward one, where particles fall through (0: the batch floor, no opening)
+    discharge_gap: float = 0.0
+    feed_size: float = 0.030           # charge box: radial and tangential extent, assumed
+    outlet_depth: float = 0.050         # particles are removed this far below the floor, assumed
     chordal_tolerance: float = 1e-4     # max facet-to-surface distance on curved parts (1 % of a particle radius)
 
     # --------------------------------------------------------------- derived
@@ -44,6 +50,33 @@ class RigParameters:
     @property
     def blade_end_radius(self) -> float:
         return self.blade_thickness / 2
+
+    @property
+    def fed(self) -> bool:
+        """A floor with an opening: charged and discharged (issue 19)."""
+        return self.discharge_gap > 0
+
+    def heated_floor(self) -> tuple[float, float]:
+        """(inner, outer) radius of the floor annulus [m]: the opening is at
+        the shaft when the blades convey inward, at the rim when outward."""
+        gap_in = self.discharge_gap if self.inclination == "inward" else 0.0
+        gap_out = self.discharge_gap if self.inclination == "outward" else 0.0
+        return self.shaft_radius + gap_in, self.floor_radius - gap_out
+
+    def feed_box(self) -> tuple[float, float, float, float, float, float]:
+        """(x0, x1, y0, y1, z0, z1) of the charge region [m]: above the
+        blades on the side opposite the opening (the rim for inward
+        conveying, the shaft for outward), on -x, where the arm is half a
+        turn away at t = 0."""
+        h = self.feed_size
+        if self.inclination == "inward":
+            r1 = self.floor_radius - h / 3
+            r0 = r1 - h
+        else:
+            r0 = self.shaft_radius + h / 3
+            r1 = r0 + h
+        z0 = self.blade_clearance + self.blade_height + h / 3
+        return (-r1, -r0, -h / 2, h / 2, z0, min(z0 + 2 * h, self.wall_height - h / 3))
 
     def blade_centres(self) -> list[float]:
         """Radii of the blade centres on the arm [m] (82.5, 150, 217.5 mm by default)."""
@@ -108,6 +141,13 @@ class RigParameters:
                      "shaft_height", "chordal_tolerance"):
             need(getattr(self, name) > 0, name, "> 0")
         need(self.blade_clearance >= 0, "blade_clearance", ">= 0")
+        need(self.discharge_gap >= 0, "discharge_gap", ">= 0 (0: no opening)")
+        need(self.feed_size > 0 and self.outlet_depth > 0, "feed_size", "> 0 (and outlet_depth)")
+        if self.fed:
+            room = self.wall_spacing if self.inclination == "inward" else self.passage_outer()
+            need(self.discharge_gap < room, "discharge_gap",
+                 f"< the room between the {'shaft' if self.inclination == 'inward' else 'wall'} "
+                 f"and the nearest blade centre ({room:.6g} m)")
         need(isinstance(self.blade_count, int) and self.blade_count >= 1, "blade_count",
              "an integer >= 1", "")
         need(isinstance(self.arm_count, int) and 1 <= self.arm_count <= 12, "arm_count",

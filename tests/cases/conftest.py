@@ -19,9 +19,10 @@ FAST = ["--angle", "45", "--mode", "loss", "--rpm", "40", "--settle-time", "0.02
 @pytest.fixture(scope="session")
 def replayed(tmp_path_factory):
     out = tmp_path_factory.mktemp("replay") / "beta45"
+    # the case's own bed only: the coupled twin below follows exactly its mechanics
     proc = run_case(*FAST, "--minutes", "0.125", "--replay", "--min-revolutions", "2",
                     "--window-revolutions", "1", "--steady-tolerance", "0.5", "--pair-tolerance", "0.5",
-                    "--out", str(out))
+                    "--window-realisations", "1", "--out", str(out))
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     return out
 

@@ -4,6 +4,8 @@ recorded window, the replay, and a fully coupled twin for comparison."""
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -12,7 +14,7 @@ from postprocess.dumps import read_dump
 from postprocess.ledger import energy_balance, read_ledger
 from postprocess.summary import dump_files
 from tests.cases.conftest import FAST, P
-from tests.conftest import run_case
+from tests.conftest import REPO, run_case
 
 
 def test_stages_and_outputs(replayed):
@@ -51,6 +53,38 @@ def test_replay_follows_the_coupled_twin(replayed, twin):
     assert worst < 0.3             # K, the replay's requirement (issue #6)
 
 
+def test_windows_of_other_beds(tmp_path):
+    """--window-realisations 2: a second bed (seed + 1) records the same
+    revolutions; the replay cycles both windows; a variant plays them too,
+    the matched assignment only its own."""
+    out = tmp_path / "beds"
+    proc = run_case(*FAST, "--minutes", "0.1", "--replay", "--min-revolutions", "2",
+                    "--window-revolutions", "1", "--steady-tolerance", "0.99",
+                    "--pair-tolerance", "0.99", "--window-realisations", "2", "--out", str(out))
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    info = json.loads((out / "params.json").read_text())["replay"]
+    assert info["realisations"] == 2
+    assert info["realisation_windows"] == ["replay/realisation1/replay/window.contacts"]
+    bed = out / "replay" / "realisation1"
+    assert json.loads((bed / "params.json").read_text())["seed"] == 2
+    assert (bed / "replay" / "window.end.state").is_file()
+    assert not (bed / "dump").exists() and not (bed / "restart").exists()   # only the recording
+    log = (out / "replay.log").read_text()
+    assert "--window " + str(bed / "replay" / "window.contacts") in log
+    assert "then 2 windows in turn" in log
+    # the other bed's mechanics differ from the case's own
+    own = (out / "replay" / "window.contacts").read_bytes()
+    assert own[:16] == (bed / "replay" / "window.contacts").read_bytes()[:16]
+    assert own != (bed / "replay" / "window.contacts").read_bytes()
+    for assignment, windows in (("spread", 1), ("matched", 0)):
+        variant = tmp_path / f"adiabatic_{assignment}"
+        proc = subprocess.run([sys.executable, "-m", "cases.replay", "--from", str(out), "--mode",
+                               "adiabatic", "--assignment", assignment, "--quiet", "--out",
+                               str(variant)], cwd=REPO, capture_output=True, text=True)
+        assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+        assert (variant / "replay.log").read_text().count("--window ") == windows
+
+
 def test_replay_options_are_checked(tmp_path):
     for bad, message in ((["--window-revolutions", "0"], "--window-revolutions must be >= 1, got 0"),
                          (["--steady-tolerance", "2"], "--steady-tolerance must be in (0, 1)"),
@@ -80,9 +114,6 @@ def test_study_table_marks_replayed_times(replayed):
 
 def test_adiabatic_variant_from_the_recordings(replayed, tmp_path):
     """python -m cases.replay: the same mechanics, no loss term, from t = 0."""
-    import subprocess
-    import sys
-    from tests.conftest import REPO
     out = tmp_path / "beta45_adiabatic"
     proc = subprocess.run([sys.executable, "-m", "cases.replay", "--from", str(replayed),
                            "--mode", "adiabatic", "--out", str(out), "--quiet"],
@@ -107,9 +138,6 @@ def test_loss_variant_repeats_the_case_and_other_assignments_differ(replayed, tm
     """python -m cases.replay --mode loss: from t = 0 the recordings give the
     case itself (same contacts, loss term and random draws); with
     --assignment matched the replayed phase differs, the coupled one not."""
-    import subprocess
-    import sys
-    from tests.conftest import REPO
     runs = {}
     for assignment in (None, "matched"):
         out = tmp_path / f"beta45_loss_{assignment}"
@@ -148,6 +176,7 @@ def test_replayed_case_with_cells_and_its_report(tmp_path):
     out = tmp_path / "cells"
     proc = run_case(*FAST, "--minutes", "0.1", "--replay", "--min-revolutions", "2",
                     "--window-revolutions", "1", "--steady-tolerance", "0.99",
+                    "--window-realisations", "1",
                     "--pair-tolerance", "0.99", "--cells", "12", "--out", str(out))
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     params = json.loads((out / "params.json").read_text())
@@ -174,7 +203,5 @@ def test_replayed_case_with_cells_and_its_report(tmp_path):
 
 
 def run_case_report(run):
-    import subprocess
-    import sys
     return subprocess.run([sys.executable, "-m", "postprocess", "report", str(run)],
                           capture_output=True, text=True)
