@@ -27,6 +27,7 @@ import numpy as np
 
 from cases import parameters as p
 from postprocess.heat_loss import TABLE_2, read_table
+from postprocess.discharge import DISCHARGE_LOG
 from postprocess.layout import cell_columns, shell_columns
 from postprocess.summary import file_step
 
@@ -180,8 +181,6 @@ def deck_copy(out: Path) -> Path:
     return dst
 
 
-#: A fed floor's discharge log (fix heat/shells discharge_log), in the case directory.
-DISCHARGE_LOG = "discharged.txt"
 #: The box reaches this far below a fed floor's outlet [m].
 BOX_BOTTOM_MARGIN = 0.01
 
@@ -235,7 +234,7 @@ def deck_command(out: Path, params: dict, *, ranks: int = 1, include: str | None
     feed = params.get("feed")
     if feed:                                   # continuous operation (issue 19)
         keywords.append(f"feed_temperature {feed['temperature_K']} discharge_log "
-                        f"{out / DISCHARGE_LOG} {feed['discharge_z_m']}")
+                        f"{out / DISCHARGE_LOG} {feed['discharge_z_m']}")   # postprocess.discharge
         variables["feed_rate"] = feed["rate_per_s"]
         variables["box_bottom"] = f"{-g['outlet_depth'] - BOX_BOTTOM_MARGIN:.6g}"
     if keywords:

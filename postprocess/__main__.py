@@ -444,6 +444,55 @@ def cmd_layers(a) -> int:
     return 0
 
 
+def cmd_continuous(a) -> int:
+    """A fed floor (issue 19): RUN/continuous.csv (the steady window's
+    averages and Little's law), holdup.csv/.png, residence.csv/.png."""
+    from postprocess.continuous import read_run, residence_histogram, steady_state
+    from postprocess.plots import line_plot, write_csv
+    run = Path(a.run)
+    ledger, log, initial, params = read_run(run)
+    t_end = float(ledger["t_min"][-1] * 60)
+    t0 = a.from_min * 60 if a.from_min is not None else t_end / 2
+    st = steady_state(ledger, log, initial, t0, t_end)
+    row = st.row()
+    write_csv(run / "continuous.csv", ["case", "angle_deg", "feed_rate_per_s", *row],
+              [[run.name, params["angle_deg"], params["feed"]["rate_per_s"], *row.values()]])
+    from postprocess.continuous import hold_up
+    h = hold_up(ledger, initial)
+    line_plot({"particles on the floor": (h.t_s / 60, h.particles)}, run / "holdup.png",
+              "t [min]", "hold-up [particles]", ["curve", "t_min", "particles"],
+              f"{run.name}: hold-up (feed {params['feed']['rate_per_s']:g}/s)")
+    window = log.select((log.time_s > t0) & (log.time_s <= t_end))
+    edges, counts = residence_histogram(window, a.bin_seconds)
+    write_csv(run / "residence.csv", ["residence_from_s", "residence_to_s", "particles"],
+              [[e, e + a.bin_seconds, int(c)] for e, c in zip(edges, counts)])
+    line_plot({f"discharged after {t0 / 60:.3g} min": (edges + a.bin_seconds / 2, counts)},
+              run / "residence.png", "residence time [s]", "particles per bin",
+              ["curve", "residence_s", "particles"], f"{run.name}: residence times")
+    print(f"{run.name}: hold-up {st.hold_up_mean:.1f} (drift {100 * st.hold_up_drift:+.1f} %), "
+          f"throughput {st.throughput_per_s:.3f}/s, W = {st.residence_mean_s:.1f} "
+          f"± {st.residence_se_s:.1f} s, L/lambda = {st.little_s:.1f} ± {st.little_se_s:.1f} s "
+          f"({st.littles_law_sigmas:+.2f} sigma), discharge T_mean {st.discharge_T_mean_mean_K:.2f}"
+          f" ± {st.discharge_T_mean_sd_K:.2f} K, heat duty {st.heat_duty_W:.1f} W")
+    print(run / "continuous.csv")
+    return 0
+
+
+def cmd_continuous_table(a) -> int:
+    """The continuous.csv rows of several fed runs in one table."""
+    import csv
+    rows, header = [], None
+    for run in a.runs:
+        with open(Path(run) / "continuous.csv") as f:
+            r = list(csv.reader(f))
+        header = header or r[0]
+        rows.append(r[1])
+    from postprocess.plots import write_csv
+    write_csv(Path(a.out), header, rows)
+    print(a.out)
+    return 0
+
+
 def cmd_report(a) -> int:
     """Everything for one run: CSVs, figures, a short summary text."""
     from postprocess.ledger import energy_balance, read_ledger
@@ -600,6 +649,17 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--layers", type=int, help="layers to tell apart (default: the run's)")
     p.add_argument("--out", help="default RUN/layers.csv")
     p.set_defaults(func=cmd_layers)
+    p = sub.add_parser("continuous", help="fed floor: hold-up, residence times, discharge "
+                                          "temperatures, heat duty, Little's law")
+    p.add_argument("run")
+    p.add_argument("--from-min", type=float,
+                   help="start of the steady window [min] (default: half the run)")
+    p.add_argument("--bin-seconds", type=float, default=5.0, help="residence histogram bins [s]")
+    p.set_defaults(func=cmd_continuous)
+    p = sub.add_parser("continuous-table", help="the continuous.csv of several fed runs")
+    p.add_argument("runs", nargs="+")
+    p.add_argument("--out", required=True)
+    p.set_defaults(func=cmd_continuous_table)
     p = sub.add_parser("report", help="all CSVs, figures and summary.txt of one run")
     p.add_argument("run")
     p.set_defaults(func=cmd_report)

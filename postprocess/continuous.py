@@ -1,0 +1,120 @@
+"""Continuous operation of a fed floor (issue 19): hold-up, throughput,
+residence times, discharge temperatures, the floor's heat duty and Little's
+law, from the ledger (fix heat/shells' turnover columns) and the discharge
+log (postprocess.discharge)."""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from postprocess.discharge import DischargeLog
+from postprocess.ledger import WALL_COLUMNS
+
+
+@dataclass
+class HoldUp:
+    """Particles on the floor over time: initial + charged - gone."""
+    t_s: np.ndarray
+    particles: np.ndarray
+
+
+def hold_up(ledger: dict[str, np.ndarray], initial: int) -> HoldUp:
+    """The hold-up at every ledger row (``initial``: the bed at t = 0)."""
+    n = initial + ledger["particles_charged"] - ledger["particles_gone"]
+    return HoldUp(ledger["t_min"] * 60.0, n)
+
+
+@dataclass
+class SteadyState:
+    """Time averages over the window (t0_s, t1_s] of a fed floor, and
+    Little's law: the mean residence time W of the particles discharged in
+    the window against hold-up / throughput, with their sampling errors."""
+    t0_s: float
+    t1_s: float
+    hold_up_mean: float              # particles, time-mean
+    hold_up_drift: float             # (last - first) / mean over the window
+    throughput_per_s: float          # particles discharged per second
+    discharged: int                  # in the window
+    initial_discharged: int          # of them from the initial bed (seen at t = 0)
+    residence_mean_s: float          # W
+    residence_sd_s: float
+    residence_se_s: float            # standard error of W
+    little_s: float                  # hold-up / throughput
+    little_se_s: float               # its error from the Poisson count of the throughput
+    littles_law_sigmas: float        # (W - L/lambda) in combined standard errors
+    discharge_T_surface_mean_K: float
+    discharge_T_surface_sd_K: float
+    discharge_T_mean_mean_K: float
+    discharge_T_mean_sd_K: float
+    heat_duty_W: float               # walls' heat into the particles, per second
+    loss_W: float
+    enthalpy_out_minus_in_W: float   # (gone - charged) per second
+
+    def row(self) -> dict:
+        return asdict(self)
+
+
+def _rate(t: np.ndarray, y: np.ndarray, t0: float, t1: float) -> float:
+    """(y(t1) - y(t0)) / (t1 - t0), y interpolated linearly in t."""
+    return float((np.interp(t1, t, y) - np.interp(t0, t, y)) / (t1 - t0))
+
+
+def steady_state(ledger: dict[str, np.ndarray], log: DischargeLog, initial: int,
+                 t0_s: float, t1_s: float | None = None) -> SteadyState:
+    """Averages over (t0_s, t1_s] (t1: the ledger's last time)."""
+    h = hold_up(ledger, initial)
+    t1_s = float(h.t_s[-1]) if t1_s is None else t1_s
+    if not (h.t_s[0] <= t0_s < t1_s <= h.t_s[-1] + 1e-9):
+        raise ValueError(f"steady window ({t0_s:g}, {t1_s:g}] s must lie inside the run "
+                         f"({h.t_s[0]:g}, {h.t_s[-1]:g}] s")
+    inside = (h.t_s >= t0_s) & (h.t_s <= t1_s)
+    # time-mean of the hold-up: trapezoids on the ledger rows inside
+    ts, ns = h.t_s[inside], h.particles[inside]
+    L = float(np.trapezoid(ns, ts) / (ts[-1] - ts[0])) if ts.size > 1 else float(ns.mean())
+    drift = float((ns[-1] - ns[0]) / L) if L > 0 else 0.0
+    out = log.select((log.time_s > t0_s) & (log.time_s <= t1_s))
+    T = t1_s - t0_s
+    n = len(out)
+    lam = n / T
+    W = float(out.residence_s.mean()) if n else float("nan")
+    sd = float(out.residence_s.std(ddof=1)) if n > 1 else float("nan")
+    se = sd / np.sqrt(n) if n > 1 else float("nan")
+    little = L / lam if lam > 0 else float("inf")
+    little_se = little / np.sqrt(n) if n else float("nan")     # Poisson count of lambda
+    sigmas = float((W - little) / np.hypot(se, little_se)) if n > 1 else float("nan")
+    walls = sum(ledger[c] for c in WALL_COLUMNS)
+    t = ledger["t_min"] * 60.0
+    return SteadyState(
+        t0_s, t1_s, L, drift, lam, n, int(np.sum(out.step_seen == 0)), W, sd, se, little,
+        little_se, sigmas,
+        float(out.T_surface_K.mean()) if n else float("nan"),
+        float(out.T_surface_K.std()) if n else float("nan"),
+        float(out.T_mean_K.mean()) if n else float("nan"),
+        float(out.T_mean_K.std()) if n else float("nan"),
+        _rate(t, walls, t0_s, t1_s), _rate(t, ledger["E_loss_J"], t0_s, t1_s),
+        _rate(t, ledger["E_gone_J"] - ledger["E_charged_J"], t0_s, t1_s))
+
+
+def residence_histogram(log: DischargeLog, bin_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """(left edges [s], counts) of the residence times in bins of ``bin_s``."""
+    if len(log) == 0:
+        return np.zeros(0), np.zeros(0, dtype=int)
+    top = np.ceil(log.residence_s.max() / bin_s) * bin_s
+    edges = np.arange(0.0, top + bin_s / 2, bin_s)
+    counts, _ = np.histogram(log.residence_s, bins=edges)
+    return edges[:-1], counts
+
+
+def read_run(run: str | Path) -> tuple[dict[str, np.ndarray], DischargeLog, int, dict]:
+    """The ledger, the discharge log, the initial bed and params.json of a fed case."""
+    import json
+    from postprocess.discharge import DISCHARGE_LOG, read_discharge_log
+    from postprocess.ledger import read_ledger
+    run = Path(run)
+    params = json.loads((run / "params.json").read_text())
+    if not params.get("feed"):
+        raise ValueError(f"{run}: not a fed case (python -m cases.run ... --feed-rate R)")
+    return (read_ledger(run / "ledger.txt"), read_discharge_log(run / DISCHARGE_LOG),
+            int(params["bed"]["particles"]), params)
