@@ -7,6 +7,7 @@ across sessions and machines from what is committed.
     python -m cases.validation.reference replays --angle A --member K [--minutes M]
     python -m cases.validation.reference ensemble --angle A [--members 0 1 2] [--minutes M]
     python -m cases.validation.reference table [--until T]
+    python -m cases.validation.reference single [--after T] [--until T]
 
 A reference is a fully coupled loss-mode case of the default deck (fast
 walls, αA of Table 2, no replay) from t = 0, member K placed with seed K + 1,
@@ -212,6 +213,24 @@ def cmd_table(a) -> int:
     return 0
 
 
+def cmd_single(a) -> int:
+    """Beyond the times two realisations reach: each replay against its own reference."""
+    from cases.validation.reference_tables import summarise_single
+    rows = summarise_single(DATA, a.after, a.until)
+    if not rows:
+        print(f"{DATA}: no replay reaches past {a.after:g} min beside its reference",
+              file=sys.stderr)
+        return 1
+    print(f"{'beta':>4} {'variant':>14} {'K':>2} {'t':>11}   mean dev   sigma dev   p5 dev  "
+          f"p95 dev   W1   pass (within 0.3 K)")
+    for r in rows:
+        print(f"{r['angle']:4g} {r['variant']:>14} {r['member']:>2} {r['first_t_min']:5.1f}-"
+              f"{r['last_t_min']:<5.1f}   {r['mean_K_worst']:6.2f}   {r['sigma_K_worst']:8.2f}   "
+              f"{r['p5_K_worst']:6.2f}  {r['p95_K_worst']:6.2f}   {r['w1_worst_K']:4.2f}   "
+              f"{'yes' if r['passes'] else 'no'}")
+    return 0
+
+
 def cmd_figure(a) -> int:
     """Fig. 12 style: per angle and time the study's distribution (its default
     replay), the pooled coupled references where they reach that time and
@@ -303,6 +322,11 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--until", type=float, help="compare up to this time [min] (default: the "
                                                "last time all runs of an angle reached)")
     t.set_defaults(func=cmd_table)
+    s1 = sub.add_parser("single", help="past the times two realisations reach: each replay "
+                                       "against its own reference (within 0.3 K)")
+    s1.add_argument("--after", type=float, default=10.0, help="[min]")
+    s1.add_argument("--until", type=float, help="[min] (default: the last common time)")
+    s1.set_defaults(func=cmd_single)
     g = sub.add_parser("figure", help="distributions: the study, the references, the replays")
     g.add_argument("--study", help="directory of make study's cases (betaA_loss)")
     g.add_argument("--angles", type=float, nargs="+", default=[0.0, 45.0, 90.0])

@@ -258,3 +258,36 @@ def peak_count(series: list[Series], t_min: float, bin_width: float = 0.5) -> in
     """Peaks of the pooled density (postprocess.temperatures.count_peaks): 2 is bimodal."""
     from postprocess.temperatures import count_peaks
     return count_peaks(density(series, t_min, bin_width)[1])
+
+
+def summarise_single(data: Path, after_min: float, until_min: float | None = None) -> list[dict]:
+    """Beyond the times that at least two realisations reach: each replay
+    against its own reference alone, at their common output times in
+    (after_min, until_min], allowed TOLERANCE_K (one realisation has no
+    spread of its own to measure).  One row per (angle, variant, member)."""
+    refs, replays = find_runs(data)
+    own = {(a, member_of(b.name)): b for a, bases in refs.items() for b in bases}
+    rows = []
+    for (angle, variant), bases in sorted(replays.items(), key=lambda kv: (float(kv[0][0]), kv[0][1])):
+        for base in bases:
+            member = REPLAY_NAME.fullmatch(base.name)["member"]
+            if (angle, member) not in own:
+                continue
+            ref, rep = read_series(own[(angle, member)]), read_series(base)
+            times = common_times([ref, rep], after_min)
+            if until_min is not None:
+                times = times[times <= until_min + 1e-9]
+            if times.size == 0:
+                continue
+            r, p = ref.at(times), rep.at(times)
+            row = {"angle": float(angle), "variant": variant, "member": int(member),
+                   "first_t_min": float(times[0]), "last_t_min": float(times[-1]),
+                   "times": int(times.size)}
+            for q in QUANTITIES:
+                dev = np.abs(p.stats[q] - r.stats[q])
+                row[f"{q}_worst"] = float(dev.max())
+                row[f"{q}_excess"] = float(dev.max() - TOLERANCE_K)
+            row["w1_worst_K"] = float(wasserstein_1(p.counts, r.counts, r.bin_width_K).max())
+            row["passes"] = all(row[f"{q}_excess"] <= 1e-12 for q in DECIDING)
+            rows.append(row)
+    return rows

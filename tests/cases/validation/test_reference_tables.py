@@ -104,6 +104,28 @@ def test_summary_of_committed_files(tmp_path):
     assert rt.summarise(tmp_path, until_min=1.5)[0]["references"] == 3
 
 
+def test_past_the_ensemble_each_replay_against_its_own_reference(tmp_path):
+    """One realisation continued further: beyond --after its replays are held
+    to it alone within 0.3 K; the others' replays have no reference there."""
+    (tmp_path / "replay").mkdir()
+    t = [10.0, 10.5, 11.0, 11.5]
+    write(tmp_path, "beta45_member0", series("", t, [320.0, 320.5, 321.0, 321.4], [1.0] * 4))
+    write(tmp_path, "beta45_member1", series("", t[:1], [320.1], [1.1]))
+    write(tmp_path / "replay", "beta45_member0_spread_w4",
+          series("", t, [320.0, 320.6, 321.2, 321.4], [1.0, 1.0, 1.25, 1.0]))
+    write(tmp_path / "replay", "beta45_member0_own_w4",
+          series("", t, [320.0, 320.5, 321.0, 321.4], [1.0, 1.4, 1.0, 1.0]))
+    write(tmp_path / "replay", "beta45_member1_spread_w4", series("", t, [320.0] * 4, [1.0] * 4))
+    rows = {(r["variant"], r["member"]): r for r in rt.summarise_single(tmp_path, after_min=10.0)}
+    assert set(rows) == {("spread_w4", 0), ("own_w4", 0)}
+    good, bad = rows[("spread_w4", 0)], rows[("own_w4", 0)]
+    assert good["first_t_min"] == 10.5 and good["last_t_min"] == 11.5 and good["times"] == 3
+    assert good["mean_K_worst"] == pytest.approx(0.2) and good["sigma_K_worst"] == pytest.approx(0.25)
+    assert good["passes"] and not bad["passes"]
+    assert bad["sigma_K_excess"] == pytest.approx(0.1)
+    assert rt.summarise_single(tmp_path, after_min=10.0, until_min=10.5)[0]["times"] == 1
+
+
 def test_committed_references_are_consistent():
     """Every committed reference: 606 particles per histogram, its mean and
     percentiles inside the histogram's range, the mean of the bin centres
