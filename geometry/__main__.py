@@ -23,6 +23,10 @@ HELP = {
     "shaft_height": "shaft height (assumed)",
     "inclination": "inward: trailing blade end is the inner end; or outward",
     "chordal_tolerance": "max distance of a facet from the curved surface",
+    "discharge_gap": "width of a fed floor's opening, at the shaft (inward) or the rim "
+                     "(outward); 0: the batch floor",
+    "feed_size": "a fed floor's charge region: radial and tangential extent (assumed)",
+    "outlet_depth": "a fed floor's outlet, this far below the floor (assumed)",
 }
 
 

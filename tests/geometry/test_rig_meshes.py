@@ -118,6 +118,36 @@ def test_blades_closed_outward_volume(rigs, angle):
     assert np.all(counts == 2)
 
 
+@pytest.mark.parametrize("sense,r_in,r_out", [("inward", 0.025 + 0.03, 0.275),
+                                               ("outward", 0.025, 0.275 - 0.03)])
+def test_fed_floor_opening_outlet_and_charge_region(tmp_path, sense, r_in, r_out):
+    """A 30 mm opening at the shaft (inward conveying) or the rim (outward):
+    the floor's annulus, the outlet below, the charge region over the other
+    end of the floor, inside the wall and above the blades."""
+    rig = RigParameters(blade_angle=45, inclination=sense, discharge_gap=0.03)
+    build_rig(rig, tmp_path)
+    p, t = read_stl(tmp_path / "floor.stl")
+    assert surface_area(p, t) == pytest.approx(math.pi * (r_out ** 2 - r_in ** 2), rel=1e-3)
+    assert radius_xy(p).min() == pytest.approx(r_in, abs=1e-9)
+    assert radius_xy(p).max() == pytest.approx(r_out, abs=1e-9)
+    q, u = read_stl(tmp_path / "outlet.stl")
+    assert np.allclose(q[:, 2], -0.05) and surface_area(q, u) == pytest.approx(0.55 ** 2)
+    x0, x1, y0, y1, z0, z1 = rig.feed_box()
+    corners = np.hypot([x0, x1], [y1, y1])
+    assert corners.max() < 0.275 and z0 > 0.062 and z1 <= 0.150 and x1 < 0
+    far = r_out if sense == "inward" else r_in     # charged at the end away from the opening
+    assert np.abs(np.hypot((x0 + x1) / 2, 0) - far) < 0.03
+    walls = (tmp_path / "walls.in").read_text()
+    assert "variable fed index 1" in walls and "variable outlet_z index -0.05" in walls
+    with pytest.raises(GeometryError, match="parameter 'discharge_gap' must be < the room"):
+        RigParameters(blade_angle=45, inclination=sense, discharge_gap=0.06).validate()
+
+
+def test_batch_floor_has_no_outlet(rigs):
+    assert not (rigs[0] / "outlet.stl").exists()
+    assert "fed" not in (rigs[0] / "walls.in").read_text()
+
+
 def test_inclination_sense(tmp_path):
     """inward: the trailing (+y) end of a blade is its inner (smaller r) end."""
     for sense, inner_is_trailing in (("inward", True), ("outward", False)):

@@ -1,0 +1,68 @@
+"""A fed floor through cases.run (issue 19): the real deck with its opening,
+charge and discharge; the ledger and the hold-up monitor on the way."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from cases import parameters as p
+from postprocess.discharge import read_discharge_log
+from postprocess.ledger import read_ledger
+from tests.cases.conftest import FAST
+from tests.conftest import REPO, run_case
+
+FEED = 20.0            # particles/s
+
+
+@pytest.fixture(scope="module")
+def fed(tmp_path_factory):
+    out = tmp_path_factory.mktemp("fed") / "beta45_fed"
+    proc = run_case(*FAST, "--minutes", "0.05", "--feed-rate", str(FEED),
+                    "--feed-temperature", "300", "--out", str(out))
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return out
+
+
+def test_charge_discharge_and_the_ledger(fed):
+    params = json.loads((fed / "params.json").read_text())
+    assert params["feed"] == {"rate_per_s": FEED, "temperature_K": 300.0,
+                              "discharge_z_m": -p.PARTICLE_DIAMETER}
+    assert params["geometry"]["discharge_gap"] == p.DISCHARGE_GAP
+    ledger = read_ledger(fed / "ledger.txt")
+    t_s = ledger["t_min"] * 60
+    # one particle every 1/FEED s (rounded to whole steps) from the first step on
+    assert np.all(np.abs(ledger["particles_charged"] - t_s * FEED) <= 2)
+    assert ledger["particles_charged"][-1] >= 55
+    log = read_discharge_log(fed / "discharged.txt")
+    assert ledger["particles_gone"][-1] > 0
+    assert len(log) >= ledger["particles_gone"][-1]          # every one gone was logged first
+    # the charged at the feed temperature, relative to the initial 298.15 K
+    c = p.sphere_mass() * p.POM.heat_capacity * params["heat_capacity_factor"]
+    assert ledger["E_charged_J"][-1] == pytest.approx(ledger["particles_charged"][-1] * c
+                                                      * (300.0 - p.PARTICLE_INITIAL_TEMPERATURE),
+                                                      rel=1e-5)   # ledger.txt: 6 digits
+    stored = ledger["E_stored_J"][-1]
+    assert abs(ledger["E_closure_J"][-1]) < 1e-9 * abs(stored) + 1e-9
+    gone_initial = log.select(log.step_seen == 0)
+    assert np.all(gone_initial.tag <= params["bed"]["particles"])
+    proc = subprocess.run([sys.executable, "-m", "postprocess", "continuous", str(fed),
+                           "--from-min", "0.01"], cwd=REPO, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert (fed / "continuous.csv").is_file() and (fed / "holdup.png").is_file()
+    assert "Little" not in proc.stderr
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--feed-rate", "-1"], "--feed-rate must be in [0, 500] particles per second (0: batch), got -1"),
+    (["--feed-rate", "2", "--replay"], "--feed-rate: the replay needs one fixed set of particles"),
+    (["--feed-rate", "2", "--rig", "discharge_gap=0.015"],
+     "--rig discharge_gap must be wider than a particle (0.02 m), got 0.015 m"),
+    (["--rig", "discharge_gap=0.03"], "--rig discharge_gap > 0 opens the floor: give --feed-rate"),
+])
+def test_fed_options_are_checked(tmp_path, args, message):
+    proc = run_case(*FAST, "--minutes", "0.01", *args, "--out", str(tmp_path / "x"))
+    assert proc.returncode == 2 and message in proc.stderr, proc.stderr
