@@ -15,7 +15,7 @@ export OMPI_MCA_rmaps_base_oversubscribe := 1
 
 .PHONY: setup system-packages venv build test test-cpp test-python clean help \
         case study rfsa rfsa-table demo bench replay-validation replay-ensemble walls-validation \
-        references
+        references continuous
 
 # One case: make case ANGLE=45 MODE=loss MINUTES=100 [MPI=1] [CASE_ARGS=...]
 ANGLE   ?= 45
@@ -45,6 +45,7 @@ help:
 	@echo "make replay-ensemble     more coupled realisations and replay draws, vs their mean"
 	@echo "make bench   wall and thermal-model cost ratios on the real deck (results/bench)"
 	@echo "make walls-validation    fast vs mesh walls: RFSA, contact statistics (use -j2)"
+	@echo "make continuous   fed floors (issue 19): hold-up, residence times, discharge temperatures (use -j2)"
 	@echo "make references   coupled real-time references, their replays, the table (use -j2; resumes)"
 	@echo "make clean   remove build products and generated results"
 
@@ -158,6 +159,24 @@ demo: setup
 clean:
 	rm -rf $(BUILD) results .pytest_cache
 	find . -name __pycache__ -type d -prune -not -path "./$(VENV)/*" -exec rm -rf {} +
+
+# Continuous operation (issue 19): fed floors, fully coupled, one per angle:
+# make -j2 continuous [FED_ANGLES="30 45 60 90"] [FEED_RATE=5] [FED_MINUTES=4]
+# then per run continuous.csv, holdup.png, residence.png, and the table
+FED_DIR     ?= results/continuous
+FED_ANGLES  ?= 30 45 60 90
+FEED_RATE   ?= 5
+FED_MINUTES ?= 4
+FED_CASES   := $(foreach a,$(FED_ANGLES),$(FED_DIR)/beta$(a)_feed$(FEED_RATE)/continuous.csv)
+continuous: setup $(FED_CASES)
+	$(PY) -m postprocess continuous-table $(foreach a,$(FED_ANGLES),$(FED_DIR)/beta$(a)_feed$(FEED_RATE)) \
+	    --out $(FED_DIR)/continuous_table_feed$(FEED_RATE).csv
+$(FED_DIR)/beta%_feed$(FEED_RATE)/continuous.csv: | setup
+	$(RUN) --angle $* --mode loss --minutes $(FED_MINUTES) --feed-rate $(FEED_RATE) --quiet \
+	    --dump-seconds 30 --vtk-seconds 600 --restart-seconds 30 \
+	    $(if $(wildcard $(FED_DIR)/beta$*_feed$(FEED_RATE)/restart/*.restart),--resume) \
+	    --out $(FED_DIR)/beta$*_feed$(FEED_RATE) $(CASE_ARGS)
+	$(PY) -m postprocess continuous $(FED_DIR)/beta$*_feed$(FEED_RATE)
 
 # Fully coupled references at the real heat capacity (issue 16), committed as
 # statistics in cases/validation/reference (resumable: each run continues from
