@@ -125,10 +125,11 @@ def realisation_windows(out: Path, params: dict) -> list[Path]:
     return [out / w for w in info.get("realisation_windows", [])]
 
 
-def record_realisation(args, out: Path, params: dict, k: int, start: int, end: int) -> Path:
+def record_realisation(args, out: Path, params: dict, k: int, start: int, end: int,
+                       prepare_case) -> Path:
     """Bed k (placement seed + k) through the coupled deck to step ``end``,
-    recording (start, end] as the case's own window: its contacts."""
-    from cases.run import parser, prepare
+    recording (start, end] as the case's own window: its contacts.
+    ``prepare_case(argv)``: cases.run's preparation of a case from its options."""
     sub = out / "replay" / f"{REALISATION}{k}"
     contacts = sub / f"{WINDOW_PREFIX}.contacts"
     if (sub / f"{WINDOW_PREFIX}.end.state").exists():
@@ -147,8 +148,7 @@ def record_realisation(args, out: Path, params: dict, k: int, start: int, end: i
         value = getattr(args, option)
         if value is not None:
             argv += [f"--{option.replace('_', '-')}", str(value)]
-    sub_args = parser().parse_args(argv)
-    sub_dir, sub_params = prepare(sub_args)
+    sub_dir, sub_params = prepare_case(argv)
     (sub_dir / "replay").mkdir(exist_ok=True)
     seg = dict(sub_params, heat_keywords=f"record {sub_dir / WINDOW_PREFIX} {start} {end} "
                                          f"record_positions {params['every']}")
@@ -179,9 +179,10 @@ def _log(out: Path, quiet: bool, message: str) -> None:
         print(line, flush=True)
 
 
-def run_replayed(args, out: Path, params: dict) -> int:
+def run_replayed(args, out: Path, params: dict, prepare_case) -> int:
     """Stages 1-3 above; returns an exit code (0: summary.json written).
-    ``args``: the options of python -m cases.run."""
+    ``args``: the options of python -m cases.run; ``prepare_case(argv)``: its
+    preparation of a case (the other beds), returning (out, params)."""
     P = steps_per_revolution(params)
     every = params["every"]
     total = total_steps(params)
@@ -280,7 +281,7 @@ def run_replayed(args, out: Path, params: dict) -> int:
     for k in range(len(replay_info.get("realisation_windows", [])) + 1, R):
         _log(out, args.quiet, f"bed {k} of {R - 1} more (seed {params['seed'] + k}): "
                               f"recording steps {start}..{end}")
-        window = record_realisation(args, out, params, k, start, end)
+        window = record_realisation(args, out, params, k, start, end, prepare_case)
         replay_info["realisation_windows"].append(str(window.relative_to(out)))
         params["replay"] = replay_info
         write_params(out, params)

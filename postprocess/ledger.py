@@ -9,8 +9,14 @@ from postprocess.dumps import DumpFormatError
 from postprocess.layout import LEDGER_COLUMNS, WALL_COLUMNS  # noqa: F401  (re-exported)
 
 
+#: Ledger columns a batch run's file may lack: written before fix heat/shells
+#: booked particles that join and leave (issue 19); read as 0.
+TURNOVER_COLUMNS = ("E_charged_J", "E_gone_J", "particles_charged", "particles_gone")
+
+
 def read_ledger(path: str | Path) -> dict[str, np.ndarray]:
-    """Columns of a ledger file by name (plus 'step')."""
+    """Columns of a ledger file by name (plus 'step'); a file without the
+    turnover columns (an earlier batch run) reads them as 0."""
     path = Path(path)
     if not path.is_file():
         raise DumpFormatError(f"{path}: no such ledger file")
@@ -18,13 +24,19 @@ def read_ledger(path: str | Path) -> dict[str, np.ndarray]:
     if not rows:
         raise DumpFormatError(f"{path}: ledger has no rows")
     want = 1 + len(LEDGER_COLUMNS)
+    names = list(LEDGER_COLUMNS)
+    if all(len(r) == want - len(TURNOVER_COLUMNS) for r in rows):
+        names = [c for c in names if c not in TURNOVER_COLUMNS]
+        want -= len(TURNOVER_COLUMNS)
     bad = [k for k, r in enumerate(rows) if len(r) != want]
     if bad:
         raise DumpFormatError(f"{path}: row {bad[0] + 1} has {len(rows[bad[0]])} columns, "
                               f"expected {want}")
     data = np.array(rows, dtype=float)
     out = {"step": data[:, 0]}
-    out.update({name: data[:, k + 1] for k, name in enumerate(LEDGER_COLUMNS)})
+    out.update({name: data[:, k + 1] for k, name in enumerate(names)})
+    for c in TURNOVER_COLUMNS:
+        out.setdefault(c, np.zeros(len(rows)))
     return out
 
 

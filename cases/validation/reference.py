@@ -183,6 +183,8 @@ def cmd_replays(a) -> int:
 def cmd_ensemble(a) -> int:
     """Replays with the windows of every realisation of an angle, committed."""
     from cases.validation import reference_replays as rr
+    for m in a.members:         # a new machine: the references' directories from their state
+        restore(a.angle, m)
     runs = rr.ensemble(a.angle, a.members, a.minutes, a.window_revolutions, a.assignment)
     for m in a.members:
         rr.collect(a.angle, m)

@@ -161,17 +161,14 @@ CONTACTS_MAGIC = b"HEARTH-CONTACTS3"
 
 def recording(angle: float, member: int, revolutions: int) -> Path:
     """The window of ``revolutions`` recorded from one reference: the one
-    already there if this build reads it, else recorded now (restoring the
-    reference's directory from its committed state on a new machine)."""
+    already there if this build reads it, else recorded now (on a new
+    machine the reference's directory must be restored first: reference.restore)."""
     rec = base_dir(angle, member) / f"window{revolutions}"
     window = rec / WINDOW_PREFIX
     if window.with_suffix(".end.state").exists():
         with open(window.with_suffix(".contacts"), "rb") as f:
             if f.read(len(CONTACTS_MAGIC)) == CONTACTS_MAGIC:
                 return rec
-    if not (ref.run_dir(angle, member) / casedir.PARAMS).exists():
-        from cases.validation.reference import restore
-        restore(angle, member)
     return record_window(angle, member, revolutions)
 
 
