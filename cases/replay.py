@@ -30,6 +30,7 @@
 """
 from __future__ import annotations
 
+import argparse
 import shutil
 import subprocess
 import sys
@@ -129,26 +130,17 @@ def record_realisation(args, out: Path, params: dict, k: int, start: int, end: i
                        prepare_case) -> Path:
     """Bed k (placement seed + k) through the coupled deck to step ``end``,
     recording (start, end] as the case's own window: its contacts.
-    ``prepare_case(argv)``: cases.run's preparation of a case from its options."""
+    ``prepare_case(args)``: cases.run's preparation of a case (cases.run.prepare)."""
     sub = out / "replay" / f"{REALISATION}{k}"
     contacts = sub / f"{WINDOW_PREFIX}.contacts"
     if (sub / f"{WINDOW_PREFIX}.end.state").exists():
         return contacts                            # recorded before a resume
-    argv = ["--angle", f"{params['angle_deg']:g}", "--mode", params["mode"],
-            "--minutes", f"{end * p.TIME_STEP / 60:.10g}", "--seed", str(params["seed"] + k),
-            "--out", str(sub), "--quiet", "--restart-seconds", f"{2 * params['minutes'] * 60:g}",
-            "--dump-seconds", f"{params['dump_seconds']:g}", "--vtk-seconds", "1e9"]
-    for key in ("rig",):
-        for item in getattr(args, key) or []:
-            argv += [f"--{key}", item]
-    for option in ("inclination", "every", "shells", "cells", "layers", "particles",
-                   "particle_diameter", "loss_share", "cell_shells", "conductance", "pp",
-                   "lambda_factor", "rpm", "heat_capacity_factor", "rolling_torsion", "walls",
-                   "settle_time", "alpha_A"):
-        value = getattr(args, option)
-        if value is not None:
-            argv += [f"--{option.replace('_', '-')}", str(value)]
-    sub_dir, sub_params = prepare_case(argv)
+    # the case's own options, another placement, coupled to the window's end
+    bed = argparse.Namespace(**vars(args))
+    bed.seed, bed.out, bed.minutes = params["seed"] + k, str(sub), end * p.TIME_STEP / 60
+    bed.quiet, bed.replay, bed.resume = True, False, False
+    bed.restart_seconds, bed.vtk_seconds = 2 * params["minutes"] * 60, 1e9
+    sub_dir, sub_params = prepare_case(bed)
     (sub_dir / "replay").mkdir(exist_ok=True)
     seg = dict(sub_params, heat_keywords=f"record {sub_dir / WINDOW_PREFIX} {start} {end} "
                                          f"record_positions {params['every']}")
@@ -181,7 +173,7 @@ def _log(out: Path, quiet: bool, message: str) -> None:
 
 def run_replayed(args, out: Path, params: dict, prepare_case) -> int:
     """Stages 1-3 above; returns an exit code (0: summary.json written).
-    ``args``: the options of python -m cases.run; ``prepare_case(argv)``: its
+    ``args``: the options of python -m cases.run; ``prepare_case(args)``: its
     preparation of a case (the other beds), returning (out, params)."""
     P = steps_per_revolution(params)
     every = params["every"]

@@ -341,8 +341,7 @@ def main(argv: list[str] | None = None) -> int:
               f"machine's {rate:.0f} steps/s ({args.mpi} rank(s)); results in {out}", flush=True)
     if args.replay:
         try:
-            return run_replayed(args, out, params,
-                                lambda argv: prepare(parser().parse_args(argv)))
+            return run_replayed(args, out, params, prepare)
         except CaseError as exc:
             print(f"python -m cases.run: error: {exc}", file=sys.stderr)
             return 2

@@ -447,7 +447,7 @@ def cmd_layers(a) -> int:
 def cmd_continuous(a) -> int:
     """A fed floor (issue 19): RUN/continuous.csv (the steady window's
     averages and Little's law), holdup.csv/.png, residence.csv/.png."""
-    from postprocess.continuous import read_run, residence_histogram, steady_state
+    from postprocess.continuous import hold_up, read_run, residence_histogram, steady_state
     from postprocess.plots import line_plot, write_csv
     run = Path(a.run)
     ledger, log, initial, params = read_run(run)
@@ -457,7 +457,6 @@ def cmd_continuous(a) -> int:
     row = st.row()
     write_csv(run / "continuous.csv", ["case", "angle_deg", "feed_rate_per_s", *row],
               [[run.name, params["angle_deg"], params["feed"]["rate_per_s"], *row.values()]])
-    from postprocess.continuous import hold_up
     h = hold_up(ledger, initial)
     line_plot({"particles on the floor": (h.t_s / 60, h.particles)}, run / "holdup.png",
               "t [min]", "hold-up [particles]", ["curve", "t_min", "particles"],
