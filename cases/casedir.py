@@ -39,6 +39,9 @@ REPLAY = REPO / "build" / "hearth-replay"
 PARAMS = "params.json"
 SUMMARY = "summary.json"
 MODES = ("adiabatic", "loss")
+#: fix heat/shells heat_loss_share: alpha*A over every particle (the paper's
+#: one layer) or over those no other particle covers (issue 19).
+LOSS_SHARES = ("all", "exposed")
 #: The hearth deck's wall models (cases/hearth/in.hearth, variable walls):
 #: analytic floor, outer wall and lid (the default), or every part a mesh.
 WALLS = ("fast", "mesh")

@@ -39,8 +39,8 @@ from pathlib import Path
 
 from cases import casedir
 from cases import parameters as p
-from cases.casedir import (MODES, REPLAY, CaseError, paper_heat_loss_parameter, read_params,
-                           steps_of, steps_per_revolution, total_steps, write_params)
+from cases.casedir import (LOSS_SHARES, MODES, REPLAY, CaseError, paper_heat_loss_parameter,
+                           read_params, steps_of, steps_per_revolution, total_steps, write_params)
 from postprocess.contact_stats import read_contact_stats, revolution_means, steady_state
 from postprocess.summary import file_step
 
@@ -320,13 +320,16 @@ def _finish(out: Path, t0: float, rc: int) -> int:
 
 def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = None,
                    quiet: bool = False, assignment: str | None = None,
-                   flat_walls: bool = False) -> int:
+                   flat_walls: bool = False, loss_share: str | None = None) -> int:
     """Another thermal mode of a finished replayed case, from its recordings.
 
     The recordings cover the coupled phase from t = 0 (segments) and the
     window, so hearth-replay plays them once from the initial state with the
     other loss term (exactly what the coupled deck would give: same contacts,
     same thermal step) and then the window cyclically, as the case itself.
+    ``loss_share`` reads the loss term over every particle ('all') or the
+    exposed ones; a case recorded with 'exposed' holds the exposure of every
+    update and so gives both.
     """
     from postprocess.summary import write_summary
 
@@ -348,6 +351,13 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
                                f"got '{assignment}'")
     if mode not in MODES:
         raise CaseError(f"--mode must be one of {', '.join(MODES)}, got '{mode}'")
+    recorded_share = params.get("loss_share", "all")
+    loss_share = loss_share or recorded_share
+    if loss_share not in LOSS_SHARES:
+        raise CaseError(f"--loss-share must be one of {', '.join(LOSS_SHARES)}, got '{loss_share}'")
+    if loss_share == "exposed" and recorded_share != "exposed":
+        raise CaseError(f"--loss-share exposed: {source} was run with --loss-share "
+                        f"{recorded_share}, its recordings hold no exposure")
     if mode == "adiabatic":
         alpha_A = 0.0
     elif alpha_A is None:
@@ -368,9 +378,10 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
                          ledger_every=casedir.DEFAULT_THERMO_STEPS, windows=windows,
                          progress_every=max(P, total // 20 // P * P),
                          options=["--alpha-A", str(alpha_A), "--ambient", str(p.AMBIENT_TEMPERATURE),
+                                  "--loss-share", loss_share,
                                   *assignment_options(assignment, Path("self")),
                                   *(["--flat-walls", "yes"] if flat_walls else [])])
-    variant = dict(params, case=out.name, mode=mode, alpha_A_W_per_K=alpha_A,
+    variant = dict(params, case=out.name, mode=mode, alpha_A_W_per_K=alpha_A, loss_share=loss_share,
                    replay=dict(info, variant_of=str(source), assignment=assignment,
                                flat_walls=flat_walls,
                                realisation_windows=[str(w) for w in windows]))
@@ -404,11 +415,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--flat-walls", action="store_true",
                     help="eq. 7 with every wall flat (r_eff = 2 r), the form before the walls' "
                          "curvature counted: its effect on the same mechanics")
+    ap.add_argument("--loss-share", choices=LOSS_SHARES,
+                    help="alpha*A over every particle (all) or the exposed ones (default: as "
+                         "the source; exposed needs a source run with --loss-share exposed)")
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
     try:
         return replay_variant(Path(args.source), Path(args.out), args.mode, args.alpha_A,
-                              args.quiet, args.assignment, args.flat_walls)
+                              args.quiet, args.assignment, args.flat_walls, args.loss_share)
     except CaseError as exc:
         print(f"python -m cases.replay: error: {exc}", file=sys.stderr)
         return 2

@@ -268,7 +268,7 @@ def parser() -> argparse.ArgumentParser:
                          f"discharge_gap (default {p.DISCHARGE_GAP} m)")
     ap.add_argument("--feed-temperature", type=float, default=p.PARTICLE_INITIAL_TEMPERATURE,
                     help=f"[K] of the charged particles (default {p.PARTICLE_INITIAL_TEMPERATURE})")
-    ap.add_argument("--loss-share", default="all", choices=["all", "exposed"],
+    ap.add_argument("--loss-share", default="all", choices=casedir.LOSS_SHARES,
                     help="the bed-wide alpha*A over every particle (the paper's one layer) or "
                          "over those no other particle covers (fix heat/shells heat_loss_share)")
     ap.add_argument("--cell-shells", type=int,

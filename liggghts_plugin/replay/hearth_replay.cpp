@@ -39,6 +39,10 @@ int main(int argc, char **argv) {
       model.use_gas = o.conductance != "solid";
     }
     if (!o.pp.empty()) model.particle_particle = o.pp == "on";
+    if (o.loss_share == "exposed" && !model.loss_exposed_only)
+      usage_error("--loss-share exposed: " + o.contacts[0] + " was recorded with heat_loss_share "
+                  "all and holds no exposure; record with heat_loss_share exposed");
+    if (!o.loss_share.empty()) model.loss_exposed_only = o.loss_share == "exposed";
     if (o.flat_walls)
       for (size_t w = 0; w < model.walls.size(); w++) model.walls[w].radius = 0.0;
     if (model.alpha_A > 0.0 && !(model.T_ambient > 0.0))

@@ -26,6 +26,7 @@ struct Options {
   bool have_alpha = false, have_ambient = false, have_lambda_gas = false;
   double alpha_A = 0.0, T_ambient = 0.0, lambda_gas = 0.0;
   std::string conductance, pp;
+  std::string loss_share;   // empty: as recorded
   bool flat_walls = false;  // eq. 7 with every wall flat (r_eff = 2 r), as before issue 15
 };
 
@@ -51,6 +52,9 @@ static const char kUsage[] =
     "  --gas-conductivity W/(m K)   (default: as recorded)\n"
     "  --conductance total|solid|gas   (default: as recorded)\n"
     "  --pp on|off          particle-particle conduction (default: as recorded)\n"
+    "  --loss-share all|exposed   alpha*A over every particle or over the exposed\n"
+    "                       ones (default: as recorded); exposed needs a recording\n"
+    "                       made with heat_loss_share exposed (it holds the exposure)\n"
     "  --flat-walls yes     eq. 7 with every wall flat, r_eff = 2 r (default: each\n"
     "                       wall's recorded curvature)\n"
     "  --mix SEED           at every window start (the first included), the particles take each other's\n"
@@ -151,6 +155,10 @@ inline Options parse(int argc, char **argv) {
       o.pp = v;
       if (o.pp != "on" && o.pp != "off")
         usage_error(std::string("--pp must be on or off, got '") + v + "'");
+    } else if (key == "--loss-share") {
+      o.loss_share = v;
+      if (o.loss_share != "all" && o.loss_share != "exposed")
+        usage_error(std::string("--loss-share must be all or exposed, got '") + v + "'");
     } else if (key == "--flat-walls") {
       if (std::string(v) != "yes") usage_error(std::string("--flat-walls takes yes, got '") + v + "'");
       o.flat_walls = true;

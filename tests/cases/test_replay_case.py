@@ -132,6 +132,12 @@ def test_adiabatic_variant_from_the_recordings(replayed, tmp_path):
                           "--mode", "adiabatic", "--out", str(tmp_path / "x")],
                          cwd=REPO, capture_output=True, text=True)
     assert bad.returncode == 2 and "not a finished replayed case" in bad.stderr
+    no_exposure = subprocess.run([sys.executable, "-m", "cases.replay", "--from", str(replayed),
+                                  "--mode", "loss", "--loss-share", "exposed",
+                                  "--out", str(tmp_path / "y")],
+                                 cwd=REPO, capture_output=True, text=True)
+    assert no_exposure.returncode == 2 and "hold no exposure" in no_exposure.stderr
+    assert not (tmp_path / "y").exists()
 
 
 def test_loss_variant_repeats_the_case_and_other_assignments_differ(replayed, tmp_path):
