@@ -455,8 +455,9 @@ def cmd_continuous(a) -> int:
     t0 = a.from_min * 60 if a.from_min is not None else t_end / 2
     st = steady_state(ledger, log, initial, t0, t_end)
     row = st.row()
-    write_csv(run / "continuous.csv", ["case", "angle_deg", "feed_rate_per_s", *row],
-              [[run.name, params["angle_deg"], params["feed"]["rate_per_s"], *row.values()]])
+    write_csv(run / "continuous.csv", ["case", "angle_deg", "feed_rate_per_s", "rpm", *row],
+              [[run.name, params["angle_deg"], params["feed"]["rate_per_s"],
+                params["conditions"]["rotation_rpm"], *row.values()]])
     h = hold_up(ledger, initial)
     line_plot({"particles on the floor": (h.t_s / 60, h.particles)}, run / "holdup.png",
               "t [min]", "hold-up [particles]", ["curve", "t_min", "particles"],
@@ -478,17 +479,36 @@ def cmd_continuous(a) -> int:
 
 
 def cmd_continuous_table(a) -> int:
-    """The continuous.csv rows of several fed runs in one table."""
+    """The continuous.csv rows of several fed runs in one table, and beside it
+    (STEM_figure.png, its data STEM_figure.csv) their hold-up, residence times and discharge
+    temperatures over each run's steady window."""
     import csv
-    rows, header = [], None
-    for run in a.runs:
-        with open(Path(run) / "continuous.csv") as f:
+    from postprocess.continuous import density, hold_up, read_run
+    from postprocess.plots import plot_continuous_sweep, write_csv
+    rows, header, sweep = [], None, {}
+    for run in map(Path, a.runs):
+        with open(run / "continuous.csv") as f:
             r = list(csv.reader(f))
+        if header and r[0] != header:
+            raise ValueError(f"{run / 'continuous.csv'}: other columns than {a.runs[0]}'s "
+                             f"(written by another version: run postprocess continuous again)")
         header = header or r[0]
         rows.append(r[1])
-    from postprocess.plots import write_csv
-    write_csv(Path(a.out), header, rows)
-    print(a.out)
+        got = dict(zip(r[0], r[1]))
+        ledger, log, initial, params = read_run(run)
+        t0, t1 = float(got["t0_s"]), float(got["t1_s"])
+        window = log.select((log.time_s > t0) & (log.time_s <= t1))
+        h = hold_up(ledger, initial)
+        label = (f"β {float(got['angle_deg']):g}°, {float(got['feed_rate_per_s']):g}/s, "
+                 f"{float(got['rpm']):g} rpm")
+        sweep[label] = {"hold-up": (h.t_s / 60, h.particles),
+                        "residence": density(window.residence_s, a.bin_seconds),
+                        "discharge": density(window.T_mean_K, a.bin_kelvin)}
+    out = Path(a.out)
+    write_csv(out, header, rows)
+    figure = plot_continuous_sweep(sweep, out.with_name(out.stem + "_figure.png"))
+    print(out)
+    print(figure)
     return 0
 
 
@@ -655,9 +675,12 @@ def parser() -> argparse.ArgumentParser:
                    help="start of the steady window [min] (default: half the run)")
     p.add_argument("--bin-seconds", type=float, default=5.0, help="residence histogram bins [s]")
     p.set_defaults(func=cmd_continuous)
-    p = sub.add_parser("continuous-table", help="the continuous.csv of several fed runs")
+    p = sub.add_parser("continuous-table", help="the continuous.csv of several fed runs and "
+                                                "their figure (hold-up, residence, discharge T)")
     p.add_argument("runs", nargs="+")
-    p.add_argument("--out", required=True)
+    p.add_argument("--out", required=True, help="the table (.csv); the figure beside it (STEM_figure.png)")
+    p.add_argument("--bin-seconds", type=float, default=5.0, help="residence time bins [s]")
+    p.add_argument("--bin-kelvin", type=float, default=0.5, help="discharge temperature bins [K]")
     p.set_defaults(func=cmd_continuous_table)
     p = sub.add_parser("report", help="all CSVs, figures and summary.txt of one run")
     p.add_argument("run")

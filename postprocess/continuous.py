@@ -107,6 +107,19 @@ def residence_histogram(log: DischargeLog, bin_s: float) -> tuple[np.ndarray, np
     return edges[:-1], counts
 
 
+def density(values: np.ndarray, bin_width: float) -> tuple[np.ndarray, np.ndarray]:
+    """(bin centres, density per unit of ``values``) in bins of ``bin_width``
+    aligned at its multiples; empty input gives empty arrays."""
+    values = np.asarray(values, dtype=float)
+    if values.size == 0:
+        return np.zeros(0), np.zeros(0)
+    lo = np.floor(values.min() / bin_width) * bin_width
+    hi = (np.floor(values.max() / bin_width) + 1) * bin_width
+    edges = np.arange(lo, hi + bin_width / 2, bin_width)
+    counts, _ = np.histogram(values, bins=edges)
+    return edges[:-1] + bin_width / 2, counts / (values.size * bin_width)
+
+
 def read_run(run: str | Path) -> tuple[dict[str, np.ndarray], DischargeLog, int, dict]:
     """The ledger, the discharge log, the initial bed and params.json of a fed case."""
     import json

@@ -284,3 +284,30 @@ def plot_distribution_grid(panels: dict[str, dict[str, tuple[np.ndarray, np.ndar
     for ax in axes[:, 0]:
         ax.set_ylabel("density [1/K]", fontsize=8)
     return save_figure(fig, png, ["panel", "series", "T_bin_centre_K", "density_per_K"], rows)
+
+
+def plot_continuous_sweep(runs: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]],
+                          png: Path) -> Path:
+    """Fed floors side by side (issue 19): label -> {"hold-up": (t [min],
+    particles), "residence": (bin centres [s], density [1/s]), "discharge":
+    (bin centres [K], density [1/K])}, one panel each."""
+    panels = (("hold-up", "t [min]", "particles on the floor"),
+              ("residence", "residence time [s]", "density [1/s]"),
+              ("discharge", "discharge volume-mean temperature [K]", "density [1/K]"))
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    rows = []
+    for ax, (key, xlabel, ylabel) in zip(axes, panels):
+        for k, (label, series) in enumerate(runs.items()):
+            x, y = series[key]
+            if key == "hold-up":
+                ax.plot(x, y, label=label, color=f"C{k}", lw=1.0)
+            else:
+                ax.step(x, y, where="mid", label=label, color=f"C{k}", lw=1.2)
+            rows += [(key, label, a, b) for a, b in zip(x, y)]
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    axes[1].set_title("discharged in the steady window", fontsize=9)
+    axes[2].set_title("discharged in the steady window", fontsize=9)
+    return save_figure(fig, png, ["panel", "series", "x", "y"], rows)

@@ -54,6 +54,18 @@ def test_charge_discharge_and_the_ledger(fed):
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert (fed / "continuous.csv").is_file() and (fed / "holdup.png").is_file()
     assert "Little" not in proc.stderr
+    row = dict(zip(*[r.split(",") for r in (fed / "continuous.csv").read_text().split()]))
+    assert float(row["rpm"]) == p.ROTATION_RPM and float(row["feed_rate_per_s"]) == FEED
+    table = fed.parent / "sweep.csv"
+    proc = subprocess.run([sys.executable, "-m", "postprocess", "continuous-table", str(fed),
+                           str(fed), "--out", str(table)], cwd=REPO, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    lines = table.read_text().splitlines()
+    assert len(lines) == 3 and lines[1] == lines[2] and lines[0].startswith("case,angle_deg")
+    figure = fed.parent / "sweep_figure.csv"           # the figure's data, beside its PNG
+    assert figure.with_suffix(".png").is_file()
+    panels = {line.split(",")[0] for line in figure.read_text().splitlines()[1:]}
+    assert panels == {"hold-up", "residence", "discharge"}
 
 
 @pytest.mark.parametrize("args,message", [

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from postprocess.continuous import hold_up, residence_histogram, steady_state
+from postprocess.continuous import density, hold_up, residence_histogram, steady_state
 from postprocess.discharge import DischargeLog, DischargeLogError, read_discharge_log
 from postprocess.ledger import WALL_COLUMNS
 
@@ -93,3 +93,12 @@ def test_discharge_log_rows_and_errors(tmp_path):
         read_discharge_log(path)
     with pytest.raises(DischargeLogError, match="no such discharge log"):
         read_discharge_log(tmp_path / "missing.txt")
+
+
+def test_density_by_hand():
+    """Bins at multiples of the width; the density integrates to one."""
+    c, d = density(np.array([300.1, 300.2, 300.7, 301.6]), 0.5)
+    assert list(c) == pytest.approx([300.25, 300.75, 301.25, 301.75])
+    assert list(d) == pytest.approx([2 / 2.0, 1 / 2.0, 0.0, 1 / 2.0])   # counts / (4 * 0.5)
+    assert np.sum(d) * 0.5 == pytest.approx(1.0)
+    assert density(np.array([]), 1.0)[0].size == 0
