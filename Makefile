@@ -15,7 +15,7 @@ export OMPI_MCA_rmaps_base_oversubscribe := 1
 
 .PHONY: setup system-packages venv build test test-cpp test-python clean help \
         case study rfsa rfsa-table demo bench replay-validation replay-ensemble walls-validation \
-        references continuous
+        references continuous multilayer
 
 # One case: make case ANGLE=45 MODE=loss MINUTES=100 [MPI=1] [CASE_ARGS=...]
 ANGLE   ?= 45
@@ -46,6 +46,7 @@ help:
 	@echo "make bench   wall and thermal-model cost ratios on the real deck (results/bench)"
 	@echo "make walls-validation    fast vs mesh walls: RFSA, contact statistics (use -j2)"
 	@echo "make continuous   fed floors (issue 19): hold-up, residence times, discharge temperatures (use -j2)"
+	@echo "make multilayer   1-3 layer beds (issue 19), loss over all / exposed particles, curves per layer"
 	@echo "make references   coupled real-time references, their replays, the table (use -j2; resumes)"
 	@echo "make clean   remove build products and generated results"
 
@@ -161,22 +162,47 @@ clean:
 	find . -name __pycache__ -type d -prune -not -path "./$(VENV)/*" -exec rm -rf {} +
 
 # Continuous operation (issue 19): fed floors, fully coupled, one per angle:
-# make -j2 continuous [FED_ANGLES="30 45 60 90"] [FEED_RATE=5] [FED_MINUTES=4]
-# then per run continuous.csv, holdup.png, residence.png, and the table
+# make -j2 continuous [FED_ANGLES="30 45 60 90"] [FEED_RATE=5] [FED_RPM=8] [FED_MINUTES=4]
+# then per run continuous.csv, holdup.png, residence.png, and the table with
+# its figure (continuous_table_<tag>.csv, _figure.png); FED_RPM names the run
+# only when given (beta45_feed5_rpm12)
 FED_DIR     ?= results/continuous
 FED_ANGLES  ?= 30 45 60 90
 FEED_RATE   ?= 5
+FED_RPM     ?=
 FED_MINUTES ?= 4
-FED_CASES   := $(foreach a,$(FED_ANGLES),$(FED_DIR)/beta$(a)_feed$(FEED_RATE)/continuous.csv)
-continuous: setup $(FED_CASES)
-	$(PY) -m postprocess continuous-table $(foreach a,$(FED_ANGLES),$(FED_DIR)/beta$(a)_feed$(FEED_RATE)) \
-	    --out $(FED_DIR)/continuous_table_feed$(FEED_RATE).csv
-$(FED_DIR)/beta%_feed$(FEED_RATE)/continuous.csv: | setup
+FED_TAG     := feed$(FEED_RATE)$(if $(FED_RPM),_rpm$(FED_RPM))
+FED_RUNS    := $(foreach a,$(FED_ANGLES),$(FED_DIR)/beta$(a)_$(FED_TAG))
+continuous: setup $(addsuffix /continuous.csv,$(FED_RUNS))
+	$(PY) -m postprocess continuous-table $(FED_RUNS) --out $(FED_DIR)/continuous_table_$(FED_TAG).csv
+$(FED_DIR)/beta%_$(FED_TAG)/continuous.csv: | setup
 	$(RUN) --angle $* --mode loss --minutes $(FED_MINUTES) --feed-rate $(FEED_RATE) --quiet \
-	    --dump-seconds 30 --vtk-seconds 600 --restart-seconds 30 \
-	    $(if $(wildcard $(FED_DIR)/beta$*_feed$(FEED_RATE)/restart/*.restart),--resume) \
-	    --out $(FED_DIR)/beta$*_feed$(FEED_RATE) $(CASE_ARGS)
-	$(PY) -m postprocess continuous $(FED_DIR)/beta$*_feed$(FEED_RATE)
+	    $(if $(FED_RPM),--rpm $(FED_RPM)) --dump-seconds 30 --vtk-seconds 600 --restart-seconds 30 \
+	    $(if $(wildcard $(FED_DIR)/beta$*_$(FED_TAG)/restart/*.restart),--resume) \
+	    --out $(FED_DIR)/beta$*_$(FED_TAG) $(CASE_ARGS)
+	$(PY) -m postprocess continuous $(FED_DIR)/beta$*_$(FED_TAG)
+
+# Multilayer batch beds (issue 19): per layer count one replayed case with the
+# loss term over the exposed particles (its recordings hold the exposure), the
+# same mechanics replayed with the loss over all, each with its layer curves:
+# make -j2 multilayer [ML_LAYERS="1 2 3"] [ML_ANGLE=45] [ML_MINUTES=100]
+ML_DIR     ?= results/multilayer
+ML_LAYERS  ?= 1 2 3
+ML_ANGLE   ?= 45
+ML_MINUTES ?= 100
+ML_RUNS    := $(foreach l,$(ML_LAYERS),$(ML_DIR)/beta$(ML_ANGLE)_layers$(l))
+multilayer: setup $(foreach r,$(ML_RUNS),$(r)_exposed/layers.csv $(r)_all/layers.csv)
+	$(PY) -m postprocess layers-figure $(foreach r,$(ML_RUNS),$(r)_all $(r)_exposed) \
+	    --out $(ML_DIR)/multilayer_beta$(ML_ANGLE).png
+$(ML_DIR)/beta$(ML_ANGLE)_layers%_exposed/summary.json: | setup
+	$(RUN) --angle $(ML_ANGLE) --mode loss --minutes $(ML_MINUTES) --replay --layers $* \
+	    --loss-share exposed --quiet --out $(ML_DIR)/beta$(ML_ANGLE)_layers$*_exposed $(CASE_ARGS)
+$(ML_DIR)/beta$(ML_ANGLE)_layers%_all/summary.json: $(ML_DIR)/beta$(ML_ANGLE)_layers%_exposed/summary.json
+	$(PY) -m cases.replay --from $(ML_DIR)/beta$(ML_ANGLE)_layers$*_exposed --mode loss \
+	    --loss-share all --quiet --out $(ML_DIR)/beta$(ML_ANGLE)_layers$*_all
+.SECONDARY: $(foreach r,$(ML_RUNS),$(r)_exposed/summary.json $(r)_all/summary.json)
+$(ML_DIR)/%/layers.csv: $(ML_DIR)/%/summary.json
+	$(PY) -m postprocess layers $(ML_DIR)/$*
 
 # Fully coupled references at the real heat capacity (issue 16), committed as
 # statistics in cases/validation/reference (resumable: each run continues from

@@ -444,6 +444,30 @@ def cmd_layers(a) -> int:
     return 0
 
 
+def cmd_layers_figure(a) -> int:
+    """The layer curves (RUN/layers.csv of postprocess layers) of several
+    runs, one panel each, in columns of the same layer count."""
+    import csv
+    from postprocess.plots import plot_curve_grid
+    panels = {}
+    for run in map(Path, a.runs):
+        path = run / "layers.csv"
+        if not path.is_file():
+            raise FileNotFoundError(f"{path}: missing (python -m postprocess layers {run})")
+        with open(path) as f:
+            table = list(csv.DictReader(f))
+        params = json.loads((run / "params.json").read_text())
+        t = np.array([float(r["t_min"]) for r in table])
+        curves = {name[:-2].replace("layer", "layer ").replace("_", " "):
+                  (t, np.array([float(r[name]) for r in table]))
+                  for name in table[0] if name.endswith("_K")}
+        panels[f"{run.name}: {params.get('bed', {}).get('layers', 1)} layer(s), "
+               f"loss over {params.get('loss_share', 'all')}"] = curves
+    plot_curve_grid(panels, Path(a.out), a.columns, "t [min]", "mean surface temperature [K]")
+    print(a.out)
+    return 0
+
+
 def cmd_continuous(a) -> int:
     """A fed floor (issue 19): RUN/continuous.csv (the steady window's
     averages and Little's law), holdup.csv/.png, residence.csv/.png."""
@@ -490,7 +514,7 @@ def cmd_continuous_table(a) -> int:
         with open(run / "continuous.csv") as f:
             r = list(csv.reader(f))
         if header and r[0] != header:
-            raise ValueError(f"{run / 'continuous.csv'}: other columns than {a.runs[0]}'s "
+            raise TableFormatError(f"{run / 'continuous.csv'}: other columns than {a.runs[0]}'s "
                              f"(written by another version: run postprocess continuous again)")
         header = header or r[0]
         rows.append(r[1])
@@ -668,6 +692,11 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--layers", type=int, help="layers to tell apart (default: the run's)")
     p.add_argument("--out", help="default RUN/layers.csv")
     p.set_defaults(func=cmd_layers)
+    p = sub.add_parser("layers-figure", help="the layer curves of several runs (after layers)")
+    p.add_argument("runs", nargs="+")
+    p.add_argument("--out", required=True, help="the figure (.png); its data beside it (.csv)")
+    p.add_argument("--columns", type=int, default=2, help="panels per row")
+    p.set_defaults(func=cmd_layers_figure)
     p = sub.add_parser("continuous", help="fed floor: hold-up, residence times, discharge "
                                           "temperatures, heat duty, Little's law")
     p.add_argument("run")
@@ -693,7 +722,7 @@ def main(argv=None) -> int:
     try:
         return a.func(a)
     except (DumpFormatError, TableFormatError, CameraError, SceneError, RadiometryError,
-            ThermogramError) as exc:
+            ThermogramError, FileNotFoundError) as exc:
         print(f"python -m postprocess {a.command}: error: {exc}", file=sys.stderr)
         return 2
 

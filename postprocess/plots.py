@@ -311,3 +311,30 @@ def plot_continuous_sweep(runs: dict[str, dict[str, tuple[np.ndarray, np.ndarray
     axes[1].set_title("discharged in the steady window", fontsize=9)
     axes[2].set_title("discharged in the steady window", fontsize=9)
     return save_figure(fig, png, ["panel", "series", "x", "y"], rows)
+
+
+def plot_curve_grid(panels: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]], png: Path,
+                    columns: int, xlabel: str, ylabel: str) -> Path:
+    """One panel per title, one line per label (the same label, the same
+    colour in every panel); the CSV holds panel, curve, x, y."""
+    rows_n = max(1, -(-len(panels) // columns))
+    fig, axes = plt.subplots(rows_n, columns, figsize=(3.8 * columns, 3.0 * rows_n),
+                             squeeze=False, sharex=True, sharey=True)
+    colours: dict[str, str] = {}
+    rows = []
+    for ax in axes.ravel()[len(panels):]:
+        ax.set_visible(False)
+    for ax, (title, series) in zip(axes.ravel(), panels.items()):
+        for label, (x, y) in series.items():
+            colour = colours.setdefault(label, f"C{len(colours) % 10}")
+            ax.plot(x, y, label=label, color=colour, lw=1.2)
+            rows += [(title, label, a, b) for a, b in zip(x, y)]
+        ax.set_title(title, fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.tick_params(labelsize=7)
+        ax.legend(fontsize=6)
+    for ax in axes[-1, :]:
+        ax.set_xlabel(xlabel, fontsize=8)
+    for ax in axes[:, 0]:
+        ax.set_ylabel(ylabel, fontsize=8)
+    return save_figure(fig, png, ["panel", "curve", "x", "y"], rows)

@@ -55,7 +55,9 @@ def test_charge_discharge_and_the_ledger(fed):
     assert (fed / "continuous.csv").is_file() and (fed / "holdup.png").is_file()
     assert "Little" not in proc.stderr
     row = dict(zip(*[r.split(",") for r in (fed / "continuous.csv").read_text().split()]))
-    assert float(row["rpm"]) == p.ROTATION_RPM and float(row["feed_rate_per_s"]) == FEED
+    rpm = float(FAST[FAST.index("--rpm") + 1])
+    assert float(row["rpm"]) == params["conditions"]["rotation_rpm"] == rpm
+    assert float(row["feed_rate_per_s"]) == FEED
     table = fed.parent / "sweep.csv"
     proc = subprocess.run([sys.executable, "-m", "postprocess", "continuous-table", str(fed),
                            str(fed), "--out", str(table)], cwd=REPO, capture_output=True, text=True)

@@ -275,6 +275,16 @@ def test_two_layer_bed_runs_with_every_particle(tmp_path):
     assert counts[0] > 560 and counts[1] > 560
     exposed, visible = int(last["exposed_count"]), int(last["visible_count"])
     assert 0 < int(last["visible_and_exposed_count"]) <= min(exposed, visible) <= 1212
+    png = tmp_path / "layers_figure.png"
+    proc = subprocess.run([sys.executable, "-m", "postprocess", "layers-figure", str(out),
+                           "--out", str(png)], cwd=REPO, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    with open(png.with_suffix(".csv")) as f:
+        shown = [r for r in csv.DictReader(f) if r["curve"] == "layer 2"]
+    assert [float(r["y"]) for r in shown] == pytest.approx([float(r["layer2_K"]) for r in rows])
+    missing = subprocess.run([sys.executable, "-m", "postprocess", "layers-figure", str(tmp_path),
+                              "--out", str(png)], cwd=REPO, capture_output=True, text=True)
+    assert missing.returncode != 0 and "python -m postprocess layers" in missing.stderr
 
 
 def test_larger_floor_with_two_arms_and_smaller_particles(tmp_path):
