@@ -98,6 +98,7 @@ class FixHeatShells : public Fix {
   void cells_properties(int i);
   int cells_pack_comm(int n, int *list, double *buf) const;
   int surface_offset() const;   // index of the first surface cell in ID_cells
+  int cell_nodes() const;       // node temperatures per atom in ID_cells (0: no cells)
   void cells_unpack_comm(int n, int first, const double *buf);
   bigint group_count() const;
   // particles that join and leave (fix_heat_shells_feed.cpp)

@@ -21,9 +21,8 @@ void FixHeatShells::cells_post_create(const char *t0) {
   orient_id_ = std::string(id) + "_orientation";
   // node temperatures (hearth::OrientedProperties::node): the inner shells one
   // value each, then the outer cell_shells shells' cells, shell-major: restartable
-  const int nodes = (model_.nshells - ncell_shells_) + ncell_shells_ * ncells_;
-  fix_cells_ = add_property_atom(cells_id_, true, std::vector<std::string>(nodes, t0), true,
-                                 false);
+  fix_cells_ = add_property_atom(cells_id_, true, std::vector<std::string>(cell_nodes(), t0),
+                                 true, false);
   std::vector<std::string> q(kOrientColumns, "0");
   q[kQuat] = "1";  // body frame = space frame at the start
   fix_orient_ = add_property_atom(orient_id_, true, q, true, false);
@@ -58,6 +57,10 @@ void FixHeatShells::apply_rotations() {
 
 int FixHeatShells::contact_cell(int i, const double *to_contact) const {
   return hearth::contact_cell_of(*cells_, orient_[i] + kQuat, to_contact);
+}
+
+int FixHeatShells::cell_nodes() const {
+  return ncells_ > 0 ? (model_.nshells - ncell_shells_) + ncell_shells_ * ncells_ : 0;
 }
 
 int FixHeatShells::surface_offset() const {

@@ -88,10 +88,7 @@ void FixHeatShells::feed_before_update() {
       continue;
     }
     for (int k = 0; k < n; k++) shells_[i][k] = T_feed_;
-    if (ncells_ > 0) {
-      const int nodes = (n - ncell_shells_) + ncell_shells_ * ncells_;
-      for (int k = 0; k < nodes; k++) cellT_[i][k] = T_feed_;
-    }
+    for (int k = 0; k < cell_nodes(); k++) cellT_[i][k] = T_feed_;
     feed_[i][kSeen] = static_cast<double>(update->ntimestep);
     feed_[i][kLogged] = 0.0;
     feed_[i][kContent] = heat_content(i);

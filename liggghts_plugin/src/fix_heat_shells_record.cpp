@@ -63,7 +63,7 @@ void FixHeatShells::record_error(const std::string &what) const {
 // with cells also every node and the orientation.
 hearth::ShellState FixHeatShells::gather_state() {
   const int n = model_.nshells;
-  const int nodes = ncells_ > 0 ? (n - ncell_shells_) + ncell_shells_ * ncells_ : 0;
+  const int nodes = cell_nodes();
   const int width = 1 + n + (ncells_ > 0 ? nodes + 4 : 0);   // tag, shells, nodes, q
   std::vector<double> local;
   for (int i = 0; i < atom->nlocal; i++) {
