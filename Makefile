@@ -185,18 +185,22 @@ $(FED_DIR)/beta%_$(FED_TAG)/continuous.csv: | setup
 # Multilayer batch beds (issue 19): per layer count one replayed case with the
 # loss term over the exposed particles (its recordings hold the exposure), the
 # same mechanics replayed with the loss over all, each with its layer curves:
-# make -j2 multilayer [ML_LAYERS="1 2 3"] [ML_ANGLE=45] [ML_MINUTES=100]
+# make -j2 multilayer [ML_LAYERS="1 2 3"] [ML_ANGLE=45] [ML_MINUTES=100] [ML_REALISATIONS=1]
+# One bed's window (not the study's three): 1,818 spheres run about 1,800
+# steps/s on one core, so each further bed costs about half an hour.
 ML_DIR     ?= results/multilayer
 ML_LAYERS  ?= 1 2 3
 ML_ANGLE   ?= 45
 ML_MINUTES ?= 100
+ML_REALISATIONS ?= 1
 ML_RUNS    := $(foreach l,$(ML_LAYERS),$(ML_DIR)/beta$(ML_ANGLE)_layers$(l))
 multilayer: setup $(foreach r,$(ML_RUNS),$(r)_exposed/layers.csv $(r)_all/layers.csv)
 	$(PY) -m postprocess layers-figure $(foreach r,$(ML_RUNS),$(r)_all $(r)_exposed) \
 	    --out $(ML_DIR)/multilayer_beta$(ML_ANGLE).png
 $(ML_DIR)/beta$(ML_ANGLE)_layers%_exposed/summary.json: | setup
 	$(RUN) --angle $(ML_ANGLE) --mode loss --minutes $(ML_MINUTES) --replay --layers $* \
-	    --loss-share exposed --quiet --out $(ML_DIR)/beta$(ML_ANGLE)_layers$*_exposed $(CASE_ARGS)
+	    --loss-share exposed --window-realisations $(ML_REALISATIONS) --quiet \
+	    --out $(ML_DIR)/beta$(ML_ANGLE)_layers$*_exposed $(CASE_ARGS)
 $(ML_DIR)/beta$(ML_ANGLE)_layers%_all/summary.json: $(ML_DIR)/beta$(ML_ANGLE)_layers%_exposed/summary.json
 	$(PY) -m cases.replay --from $(ML_DIR)/beta$(ML_ANGLE)_layers$*_exposed --mode loss \
 	    --loss-share all --quiet --out $(ML_DIR)/beta$(ML_ANGLE)_layers$*_all
