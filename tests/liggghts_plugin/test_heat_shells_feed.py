@@ -49,14 +49,14 @@ def geometry(tmp) -> None:
     hd.write_rectangle_stl(tmp / "outlet.stl", -0.1, 0.2, -0.1, 0.1, z=-0.05)
 
 
-def fixes(z_discharge: float = Z_DISCHARGE) -> str:
+def fixes(z_discharge: float = Z_DISCHARGE, heat_extra: str = "") -> str:
     """The plate, the outlet, the feed and fix heat/shells (after a restart too)."""
     return hd.mesh_wall("plate", "plate.stl", p.ATOM_TYPES["floor"], p.FLOOR_TEMPERATURE) + \
         hd.wall_gran(["plate"]) + f"""
 fix outlet all mesh/surface file outlet.stl type {p.ATOM_TYPES['floor']}
 fix grav all gravity 9.81 vector 0 0 -1
 fix integrate all nve/sphere
-fix heat all heat/shells initial_temperature {T0} gas_conductivity {p.AIR_THERMAL_CONDUCTIVITY} every 10 feed_temperature {T_FEED} discharge_log discharged.txt {z_discharge}
+fix heat all heat/shells initial_temperature {T0} gas_conductivity {p.AIR_THERMAL_CONDUCTIVITY} every 10 feed_temperature {T_FEED} discharge_log discharged.txt {z_discharge}{heat_extra}
 fix pts all particletemplate/sphere 15485863 atom_type 1 density constant {p.POM.density} radius constant {R}
 fix pdd all particledistribution/discrete 32452843 1 pts 1.0
 region feed block -0.055 -0.035 -0.012 0.012 0.042 0.062 units box
@@ -70,7 +70,7 @@ dump_modify d format {hd.precise_format(5 + N)}
 
 
 def fed_deck(tmp, steps: int = STEPS, restart_at: int | None = None,
-             z_discharge: float = Z_DISCHARGE) -> str:
+             z_discharge: float = Z_DISCHARGE, heat_extra: str = "", extra: str = "") -> str:
     geometry(tmp)
     deck = hd.header(box="-0.08 0.2 -0.05 0.05 -0.07 0.12", dt=DT,
                      capacity_factor=CAPACITY_FACTOR) + f"""
@@ -79,7 +79,7 @@ create_atoms 1 single 0.01 0 {0.0083 + R * 1.05} units box
 set group all diameter {2 * R} density {p.POM.density}
 fix Temp all property/atom Temp scalar yes yes no {T0}
 fix heatFlux all property/atom heatFlux scalar no no no 0
-""" + fixes(z_discharge)
+""" + fixes(z_discharge, heat_extra) + extra
     if restart_at is None:
         return deck + f"run {steps}\n"
     return deck + f"run {restart_at}\nwrite_restart fed.restart\n"
@@ -203,3 +203,29 @@ def test_the_hold_up_monitor_stops_a_run_that_loses_particles(tmp_path):
     deck = fed_deck(tmp_path).replace("hold_up heat inserted ins", "inserted ins")
     run = run_deck(deck, tmp_path)
     assert run.returncode != 0 and "keyword 'inserted' needs 'hold_up HEAT-ID'" in run.output
+
+
+def test_charged_particles_with_cells_start_at_the_feed_temperature_in_every_cell(tmp_path):
+    """Orientation-resolved particles (cells 4 in the outer 2 shells: 8 + 2 x 4
+    nodes): a charged particle's first dump holds the feed temperature in
+    every node, while the initial bed has heated on the plate."""
+    cells, cell_shells = 4, 2
+    nodes = (N - cell_shells) + cell_shells * cells
+    columns = " ".join(f"f_heat_cells[{k}]" for k in range(1, nodes + 1))
+    deck = fed_deck(tmp_path, steps=6000, heat_extra=f" cells {cells} cell_shells {cell_shells}",
+                    extra=f"dump c all custom {EVERY} cells.*.dump id {columns}\n"
+                          f"dump_modify c format {hd.precise_format(nodes)}\n")
+    run = run_deck(deck, tmp_path)
+    assert run.returncode == 0, run.output[-3000:]
+    seen, new = set(), 0
+    for path in sorted(tmp_path.glob("cells.*.dump"), key=lambda f: int(f.name.split(".")[1])):
+        f = read_dump(path)[0].sorted_by_id()
+        T = np.column_stack([f[f"f_heat_cells[{k}]"] for k in range(1, nodes + 1)])
+        for k, tag in enumerate(f["id"]):
+            if tag not in seen and tag > N0:
+                assert np.all(T[k] == pytest.approx(T_FEED, abs=1e-9)), (tag, T[k])
+                new += 1
+            seen.add(tag)
+    assert new >= 2
+    last = read_dump(tmp_path / "cells.6000.dump")[0].sorted_by_id()
+    assert max(last["f_heat_cells[" + str(nodes) + "]"][:N0]) > T0 + 1e-3   # the bed heats
