@@ -471,7 +471,8 @@ def cmd_layers_figure(a) -> int:
 def cmd_continuous(a) -> int:
     """A fed floor (issue 19): RUN/continuous.csv (the steady window's
     averages and Little's law), holdup.csv/.png, residence.csv/.png."""
-    from postprocess.continuous import hold_up, read_run, residence_histogram, steady_state
+    from postprocess.continuous import (APPROACH_BAND, hold_up, read_run, residence_histogram,
+                                        steady_state)
     from postprocess.plots import line_plot, write_csv
     run = Path(a.run)
     ledger, log, initial, params = read_run(run)
@@ -493,7 +494,8 @@ def cmd_continuous(a) -> int:
     line_plot({f"discharged after {t0 / 60:.3g} min": (edges + a.bin_seconds / 2, counts)},
               run / "residence.png", "residence time [s]", "particles per bin",
               ["curve", "residence_s", "particles"], f"{run.name}: residence times")
-    print(f"{run.name}: hold-up {st.hold_up_mean:.1f} (drift {100 * st.hold_up_drift:+.1f} %), "
+    print(f"{run.name}: hold-up {st.hold_up_mean:.1f} (drift {100 * st.hold_up_drift:+.1f} %, "
+          f"within {100 * APPROACH_BAND:g} % from {st.approach_s:.0f} s), "
           f"throughput {st.throughput_per_s:.3f}/s, W = {st.residence_mean_s:.1f} "
           f"± {st.residence_se_s:.1f} s, L/lambda = {st.little_s:.1f} ± {st.little_se_s:.1f} s "
           f"({st.littles_law_sigmas:+.2f} sigma), discharge T_mean {st.discharge_T_mean_mean_K:.2f}"

@@ -12,6 +12,10 @@ import numpy as np
 from postprocess.discharge import DischargeLog
 from postprocess.ledger import WALL_COLUMNS
 
+#: the band around the steady window's mean hold-up that counts as arrived
+#: (SteadyState.approach_s), relative
+APPROACH_BAND = 0.10
+
 
 @dataclass
 class HoldUp:
@@ -35,6 +39,7 @@ class SteadyState:
     t1_s: float
     hold_up_mean: float              # particles, time-mean
     hold_up_drift: float             # (last - first) / mean over the window
+    approach_s: float                # from when on the hold-up stays within the band of its mean
     throughput_per_s: float          # particles discharged per second
     discharged: int                  # in the window
     initial_discharged: int          # of them from the initial bed (seen at t = 0)
@@ -62,8 +67,11 @@ def _rate(t: np.ndarray, y: np.ndarray, t0: float, t1: float) -> float:
 
 
 def steady_state(ledger: dict[str, np.ndarray], log: DischargeLog, initial: int,
-                 t0_s: float, t1_s: float | None = None) -> SteadyState:
-    """Averages over (t0_s, t1_s] (t1: the ledger's last time)."""
+                 t0_s: float, t1_s: float | None = None,
+                 band: float = APPROACH_BAND) -> SteadyState:
+    """Averages over (t0_s, t1_s] (t1: the ledger's last time); the approach:
+    the first ledger time from which on, to t1, the hold-up stays within
+    ``band`` (relative) of its window mean."""
     h = hold_up(ledger, initial)
     t1_s = float(h.t_s[-1]) if t1_s is None else t1_s
     if not (h.t_s[0] <= t0_s < t1_s <= h.t_s[-1] + 1e-9):
@@ -74,6 +82,9 @@ def steady_state(ledger: dict[str, np.ndarray], log: DischargeLog, initial: int,
     ts, ns = h.t_s[inside], h.particles[inside]
     L = float(np.trapezoid(ns, ts) / (ts[-1] - ts[0])) if ts.size > 1 else float(ns.mean())
     drift = float((ns[-1] - ns[0]) / L) if L > 0 else 0.0
+    upto = h.t_s <= t1_s
+    outside = np.flatnonzero(np.abs(h.particles[upto] - L) > band * L)
+    approach = float(h.t_s[outside[-1] + 1]) if outside.size else float(h.t_s[0])
     out = log.select((log.time_s > t0_s) & (log.time_s <= t1_s))
     T = t1_s - t0_s
     n = len(out)
@@ -87,7 +98,7 @@ def steady_state(ledger: dict[str, np.ndarray], log: DischargeLog, initial: int,
     walls = sum(ledger[c] for c in WALL_COLUMNS)
     t = ledger["t_min"] * 60.0
     return SteadyState(
-        t0_s, t1_s, L, drift, lam, n, int(np.sum(out.step_seen == 0)), W, sd, se, little,
+        t0_s, t1_s, L, drift, approach, lam, n, int(np.sum(out.step_seen == 0)), W, sd, se, little,
         little_se, sigmas,
         float(out.T_surface_K.mean()) if n else float("nan"),
         float(out.T_surface_K.std()) if n else float("nan"),

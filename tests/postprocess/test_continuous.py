@@ -49,6 +49,9 @@ def test_a_fixed_residence_gives_hold_up_and_littles_law_exactly():
     assert st.little_s == pytest.approx(30.0, abs=0.01)
     assert abs(st.littles_law_sigmas) < 0.01
     assert st.discharged == 300 and st.initial_discharged == 0
+    # filling from t = 1 s: 29 on the floor (within 5 % of 30) from t = 29 s on
+    assert steady_state(ledger, log, 0, 300.0, 600.0, band=0.05).approach_s == 29.0
+    assert steady_state(ledger, log, 0, 300.0, 600.0, band=0.25).approach_s == 23.0
     assert st.heat_duty_W == pytest.approx(50.0)
     assert st.loss_W == pytest.approx(0.1)
     assert st.enthalpy_out_minus_in_W == pytest.approx(3.0 * 1.0 - 2.0 * 1.0, abs=0.02)
