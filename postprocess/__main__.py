@@ -446,10 +446,10 @@ def cmd_layers(a) -> int:
 
 def cmd_layers_figure(a) -> int:
     """The layer curves (RUN/layers.csv of postprocess layers) of several
-    runs, one panel each, in columns of the same layer count."""
+    runs, one panel each, and a last panel with every run's mean over all."""
     import csv
     from postprocess.plots import plot_curve_grid
-    panels = {}
+    panels, every_run = {}, {}
     for run in map(Path, a.runs):
         path = run / "layers.csv"
         if not path.is_file():
@@ -463,6 +463,8 @@ def cmd_layers_figure(a) -> int:
                   for name in table[0] if name.endswith("_K")}
         panels[f"{run.name}: {params.get('bed', {}).get('layers', 1)} layer(s), "
                f"loss over {params.get('loss_share', 'all')}"] = curves
+        every_run[run.name] = curves["all"]
+    panels["every run: all particles"] = every_run      # the layer counts beside each other
     plot_curve_grid(panels, Path(a.out), a.columns, "t [min]", "mean surface temperature [K]")
     print(a.out)
     return 0

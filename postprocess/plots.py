@@ -331,9 +331,8 @@ def plot_curve_grid(panels: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]],
             rows += [(title, label, a, b) for a, b in zip(x, y)]
         ax.set_title(title, fontsize=9)
         ax.grid(alpha=0.3)
-        ax.tick_params(labelsize=7)
+        ax.tick_params(labelsize=7, labelbottom=True)   # also above an empty panel
         ax.legend(fontsize=6)
-    for ax in axes[-1, :]:
         ax.set_xlabel(xlabel, fontsize=8)
     for ax in axes[:, 0]:
         ax.set_ylabel(ylabel, fontsize=8)

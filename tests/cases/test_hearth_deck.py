@@ -282,6 +282,10 @@ def test_two_layer_bed_runs_with_every_particle(tmp_path):
     with open(png.with_suffix(".csv")) as f:
         shown = [r for r in csv.DictReader(f) if r["curve"] == "layer 2"]
     assert [float(r["y"]) for r in shown] == pytest.approx([float(r["layer2_K"]) for r in rows])
+    with open(png.with_suffix(".csv")) as f:
+        beside = [r for r in csv.DictReader(f) if r["panel"] == "every run: all particles"]
+    assert {r["curve"] for r in beside} == {out.name}
+    assert [float(r["y"]) for r in beside] == pytest.approx([float(r["all_K"]) for r in rows])
     missing = subprocess.run([sys.executable, "-m", "postprocess", "layers-figure", str(tmp_path),
                               "--out", str(png)], cwd=REPO, capture_output=True, text=True)
     assert missing.returncode != 0 and "python -m postprocess layers" in missing.stderr
