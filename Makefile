@@ -187,7 +187,7 @@ $(FED_DIR)/beta%_$(FED_TAG)/continuous.csv: | setup
 # same mechanics replayed with the loss over all, each with its layer curves:
 # make -j2 multilayer [ML_LAYERS="1 2 3"] [ML_ANGLE=45] [ML_MINUTES=100] [ML_REALISATIONS=1]
 # One bed's window (not the study's three): 1,818 spheres run about 1,800
-# steps/s on one core, so each further bed costs about half an hour.
+# steps/s on one core, so each further bed costs about 20 minutes.
 ML_DIR     ?= results/multilayer
 ML_LAYERS  ?= 1 2 3
 ML_ANGLE   ?= 45
