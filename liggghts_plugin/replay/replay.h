@@ -191,6 +191,12 @@ class Replay {
 
   // One recorded thermal update; returns the step reached.
   long long advance() {
+    // the draw for this cycle, due since the last one ended: outputs at a
+    // window boundary (dumps) show each particle where its history ended
+    if (permute_due_) {
+      permute();
+      permute_due_ = false;
+    }
     const hearth::ContactFrame &fr = w_.frames[next_];
     const long long prev = w_.prev_step[next_];
     const double dt = fr.dt;
@@ -210,7 +216,7 @@ class Replay {
     } else if (next_ == w_.segments[segment_].end) {
       segment_ = (segment_ + 1) % static_cast<int>(w_.segments.size());
       next_ = w_.segments[segment_].begin;
-      if (strategy() != OWN) permute();
+      permute_due_ = strategy() != OWN;
     }
     return step_;
   }
@@ -522,6 +528,7 @@ class Replay {
   int segment_;                       // the window being played (-1: the prefix)
   const hearth::ContactFrame *last_positions_;
   std::vector<int32_t> tag_in_slot_;  // which particle replays slot i's history
+  bool permute_due_ = false;          // a window ended: re-assign before the next update
   bool mixing_ = false, matching_ = false, stitching_ = false;
   double spread_ = 0.0;               // stochastic stitching's kernel width [diameters]
   // per window s, into it from the end of the window before:

@@ -113,24 +113,29 @@ run 2000
         heated = max(heated, float(np.max(c_shells[:, -1])) - p.PARTICLE_INITIAL_TEMPERATURE)
     assert heated > 0.5                                      # the floor really heated them
     # --match from the window's own start state: every rank matches itself, so
-    # it is the coupled run again; --mix deals the histories out anew
+    # its first cycle is the coupled run; --mix deals the histories out anew at the
+    # next window start. The dump at the window's end (3000) still shows every
+    # particle where its history ended, with its own temperature: the first
+    # cycle is the coupled run, the new places only after it (4000).
     for option, same in ((["--match", tmp_path / "rec.start.state"], True),
                          (["--mix", 3], False)):
         other = tmp_path / f"replay_{option[0][2:]}"
         (other / "dump").mkdir(parents=True)
         res = replay("--contacts", tmp_path / "rec.contacts", "--state",
-                     tmp_path / "rec.start.state", "--until", 3000, "--out", other,
+                     tmp_path / "rec.start.state", "--until", 4000, "--out", other,
                      "--dump-every", 1000, *option)
         assert res.returncode == 0, res.stdout + res.stderr
         c, c_shells = frame(tmp_path / "coupled.3000.dump", "heat")
         o = read_dump(other / "dump" / "particles.3000.txt")[0]
         assert sorted(o["id"]) == sorted(c["id"])
-        if same:
-            o = o.sorted_by_id()
-            shells = np.column_stack([o[f"f_heat_shells[{k}]"] for k in range(1, N + 1)])
-            assert np.max(np.abs(shells - c_shells)) < 1e-8
-        else:
-            assert not np.array_equal(o["id"], np.sort(o["id"]))   # places exchanged
+        o = o.sorted_by_id()
+        shells = np.column_stack([o[f"f_heat_shells[{k}]"] for k in range(1, N + 1)])
+        assert np.max(np.abs(shells - c_shells)) < 1e-8
+        for axis in "xyz":
+            assert np.allclose(o[axis], c[axis], rtol=0, atol=1e-8)
+        if not same:
+            later = read_dump(other / "dump" / "particles.4000.txt")[0]
+            assert not np.array_equal(later["id"], np.sort(later["id"]))   # places exchanged
         assert "closure" in res.stdout
 
     # the bed moved: contacts changed within the window
