@@ -508,8 +508,8 @@ def cmd_continuous(a) -> int:
 
 def cmd_continuous_table(a) -> int:
     """The continuous.csv rows of several fed runs in one table, and beside it
-    (STEM_figure.png, its data STEM_figure.csv) their hold-up, residence times and discharge
-    temperatures over each run's steady window."""
+    (STEM_figure.png, its data STEM_figure.csv) their hold-up, residence times
+    and discharge temperatures over each run's steady window."""
     import csv
     from postprocess.continuous import density, hold_up, read_run
     from postprocess.plots import plot_continuous_sweep, write_csv
@@ -519,7 +519,8 @@ def cmd_continuous_table(a) -> int:
             r = list(csv.reader(f))
         if header and r[0] != header:
             raise TableFormatError(f"{run / 'continuous.csv'}: other columns than {a.runs[0]}'s "
-                             f"(written by another version: run postprocess continuous again)")
+                                   f"(written by another version: run postprocess continuous "
+                                   f"again)")
         header = header or r[0]
         rows.append(r[1])
         got = dict(zip(r[0], r[1]))
@@ -711,7 +712,8 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("continuous-table", help="the continuous.csv of several fed runs and "
                                                 "their figure (hold-up, residence, discharge T)")
     p.add_argument("runs", nargs="+")
-    p.add_argument("--out", required=True, help="the table (.csv); the figure beside it (STEM_figure.png)")
+    p.add_argument("--out", required=True,
+                   help="the table (.csv); the figure beside it (STEM_figure.png)")
     p.add_argument("--bin-seconds", type=float, default=5.0, help="residence time bins [s]")
     p.add_argument("--bin-kelvin", type=float, default=0.5, help="discharge temperature bins [K]")
     p.set_defaults(func=cmd_continuous_table)

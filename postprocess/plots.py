@@ -308,8 +308,8 @@ def plot_continuous_sweep(runs: dict[str, dict[str, tuple[np.ndarray, np.ndarray
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
-    axes[1].set_title("discharged in the steady window", fontsize=9)
-    axes[2].set_title("discharged in the steady window", fontsize=9)
+    for ax in axes[1:]:
+        ax.set_title("discharged in the steady window", fontsize=9)
     return save_figure(fig, png, ["panel", "series", "x", "y"], rows)
 
 

@@ -108,10 +108,8 @@ class Replay {
   }
 
   // After the enable_* calls: a replay that starts at a window's end
-  // re-assigns the particles before its first cycle.
-  void begin() {
-    if (at_cycle_start() && strategy() != OWN) permute();
-  }
+  // re-assigns the particles with its first update, as at every window end.
+  void begin() { permute_due_ = at_cycle_start() && strategy() != OWN; }
 
   // Stitching: at every window start the particle in slot i continues as
   // the slot whose recorded trajectory starts nearest to where slot i ends

@@ -79,7 +79,7 @@ void FixHeatShells::feed_setup() {
 // parts are summed over the ranks.
 void FixHeatShells::feed_before_update() {
   double local[4] = {0.0, 0.0, 0.0, 0.0}, total[4];
-  const int n = model_.nshells;
+  const int n = model_.nshells, nodes = cell_nodes();
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & groupbit)) continue;
     if (feed_[i][kSeen] >= 0.0) {
@@ -88,7 +88,7 @@ void FixHeatShells::feed_before_update() {
       continue;
     }
     for (int k = 0; k < n; k++) shells_[i][k] = T_feed_;
-    for (int k = 0; k < cell_nodes(); k++) cellT_[i][k] = T_feed_;
+    for (int k = 0; k < nodes; k++) cellT_[i][k] = T_feed_;
     feed_[i][kSeen] = static_cast<double>(update->ntimestep);
     feed_[i][kLogged] = 0.0;
     feed_[i][kContent] = heat_content(i);
