@@ -1,9 +1,9 @@
 """One case directory (``results/<case>/``): what the runner, the replay and
 the validation all know about it, stated once.
 
-- ``params.json``: :func:`read_params`, :func:`write_params`;
-- the step arithmetic: :func:`total_steps`, :func:`steps_per_revolution`,
-  :func:`steps_of`;
+- its record, ``params.json``: :mod:`postprocess.case` (read_case,
+  write_case), the one reader and writer;
+- simulated seconds as steps of the deck: :func:`steps_of`;
 - restart files and resuming: :func:`latest_restart`, the files that fix
   ave/time rewrites from a restart on (:func:`set_aside_resumed`,
   :func:`merge_resumed`) and the splicing of ledger-like files
@@ -14,7 +14,6 @@ the validation all know about it, stated once.
 """
 from __future__ import annotations
 
-import json
 import os
 import re
 import shutil
@@ -29,6 +28,8 @@ from cases import parameters as p
 from postprocess.heat_loss import TABLE_2, read_table
 from postprocess.discharge import DISCHARGE_LOG
 from postprocess.layout import cell_columns, shell_columns
+from postprocess.case import PARAMS, CaseSpec
+from postprocess.errors import HearthError
 from postprocess.summary import file_step
 
 REPO = Path(__file__).resolve().parents[1]
@@ -36,7 +37,6 @@ CASES = REPO / "cases"
 DECK = CASES / "hearth" / "in.hearth"
 LAUNCHER = REPO / "build" / "liggghts-hearth"
 REPLAY = REPO / "build" / "hearth-replay"
-PARAMS = "params.json"
 SUMMARY = "summary.json"
 MODES = ("adiabatic", "loss")
 #: fix heat/shells heat_loss_share: alpha*A over every particle (the paper's
@@ -53,24 +53,8 @@ MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1"}
 RESUMED_FILES = ("ledger", "contact_stats")
 
 
-class CaseError(ValueError):
+class CaseError(HearthError, ValueError):
     """A case cannot be set up or run (names the option and what is wrong)."""
-
-
-# ----------------------------------------------------------------- params
-
-def read_params(out: Path) -> dict:
-    """``params.json`` of a case directory (CaseError if there is none)."""
-    path = Path(out) / PARAMS
-    if not path.is_file():
-        raise CaseError(f"{Path(out)}: no {PARAMS} (not a case directory of python -m cases.run)")
-    return json.loads(path.read_text())
-
-
-def write_params(out: Path, params: dict) -> None:
-    tmp = Path(out) / (PARAMS + ".tmp")
-    tmp.write_text(json.dumps(params, indent=2) + "\n")
-    tmp.replace(Path(out) / PARAMS)
 
 
 # ------------------------------------------------------------------ steps
@@ -78,15 +62,6 @@ def write_params(out: Path, params: dict) -> None:
 def steps_of(seconds: float) -> int:
     """Simulated seconds as time steps of the deck (conditions.in's dt)."""
     return round(seconds / p.TIME_STEP)
-
-
-def total_steps(params: dict) -> int:
-    """Steps of the whole heating run, ``params["minutes"]``."""
-    return steps_of(params["minutes"] * 60)
-
-
-def steps_per_revolution(params: dict) -> int:
-    return steps_of(params["conditions"]["rotation_period_s"])
 
 
 def paper_heat_loss_parameter(angle: float) -> float:
@@ -188,65 +163,60 @@ def deck_copy(out: Path) -> Path:
 BOX_BOTTOM_MARGIN = 0.01
 
 
-def walls_of(params: dict) -> str:
-    """The case's wall model; runs prepared before it existed used meshes."""
-    return params.get("walls", "mesh")
-
-
-def deck_command(out: Path, params: dict, *, ranks: int = 1, include: str | None = None,
-                 thermo_steps: int = DEFAULT_THERMO_STEPS,
+def deck_command(out: Path, spec: CaseSpec, *, ranks: int = 1, include: str | None = None,
+                 thermo_steps: int = DEFAULT_THERMO_STEPS, heat_keywords: str | None = None,
                  extra_variables: dict | None = None) -> list[str]:
     """The launcher command that runs the hearth deck for the case in ``out``
-    as ``params`` describe it (``params["resumed_from"]``: from that restart)."""
+    as ``spec`` describes it (``spec.resumed_from``: from that restart);
+    ``heat_keywords``: fix heat/shells keywords of this run only (recording)."""
     variables = {
         "cases": CASES, "geom": out / "geometry", "bed": out / "bed.in", "out": out,
-        "materials": out / "materials.in", "alpha_A": params["alpha_A_W_per_K"],
-        "minutes": params["minutes"], "settle_time": params["settle_time_s"],
-        "every": params["every"], "shells": params["shells"],
-        "conductance": params["conductance"], "pp": params["particle_particle"],
-        "dump_seconds": params["dump_seconds"], "vtk_seconds": params["vtk_seconds"],
-        "restart_seconds": params["restart_seconds"], "thermo_steps": thermo_steps,
-        "rotation_period": params["conditions"]["rotation_period_s"],
-        "rolling_torsion": params.get("rolling_torsion", "off"),
-        "walls": walls_of(params),
+        "materials": out / "materials.in", "alpha_A": spec.alpha_A_W_per_K,
+        "minutes": spec.minutes, "settle_time": spec.settle_time_s,
+        "every": spec.every, "shells": spec.shells,
+        "conductance": spec.conductance, "pp": spec.particle_particle,
+        "dump_seconds": spec.dump_seconds, "vtk_seconds": spec.vtk_seconds,
+        "restart_seconds": spec.restart_seconds, "thermo_steps": thermo_steps,
+        "rotation_period": spec.rotation_period_s,
+        "rolling_torsion": spec.rolling_torsion,
+        "walls": spec.walls,
     }
-    particles = params.get("bed", {}).get("particles", p.PARTICLE_COUNT)
-    if particles != p.PARTICLE_COUNT:          # conditions.in has the paper's count
-        variables["particle_count"] = particles
-    g = params.get("geometry", {})
+    if spec.bed.particles != p.PARTICLE_COUNT:   # conditions.in has the paper's count
+        variables["particle_count"] = spec.bed.particles
+    g = spec.geometry
     if g:                                      # the box around the rig
         variables["box_xy"] = f"{g['floor_diameter'] / 2 + BOX_MARGIN:.6g}"
         variables["box_top"] = f"{g['wall_height'] + BOX_TOP_MARGIN:.6g}"
-    diameter = params.get("bed", {}).get("particle_diameter_m", p.PARTICLE_DIAMETER)
+    diameter = spec.bed.particle_diameter_m or p.PARTICLE_DIAMETER
     if diameter != p.PARTICLE_DIAMETER:        # ... and the paper's diameter
         variables["particle_diameter"] = diameter
-    cells = params.get("cells", 0)
-    if params["shells"] != p.SHELLS or cells:     # outputs.in has the default's columns
-        variables["shell_columns"] = shell_columns(params["shells"]) + (
-            " " + cell_columns(params["shells"], cells, cell_shells=params.get("cell_shells"))
+    cells = spec.cells
+    if spec.shells != p.SHELLS or cells:       # outputs.in has the default's columns
+        variables["shell_columns"] = shell_columns(spec.shells) + (
+            " " + cell_columns(spec.shells, cells, cell_shells=spec.cell_shells)
             if cells else "")
     if include:
         variables["has_extra"] = 1
         variables["extra"] = Path(include).resolve()
-    # fix heat/shells keywords beyond the deck's: the case's own, then the models'
-    keywords = [params["heat_keywords"]] if params.get("heat_keywords") else []
+    # fix heat/shells keywords beyond the deck's: this run's, then the models'
+    keywords = [heat_keywords] if heat_keywords else []
     if cells:
-        keywords.append(f"cells {cells} cell_shells {params.get('cell_shells') or params['shells']}")
-    if params.get("loss_share", "all") != "all":
-        keywords.append(f"heat_loss_share {params['loss_share']}")
-    feed = params.get("feed")
-    if feed:                                   # continuous operation (issue 19)
-        keywords.append(f"feed_temperature {feed['temperature_K']} discharge_log "
-                        f"{out / DISCHARGE_LOG} {feed['discharge_z_m']}")   # postprocess.discharge
-        variables["feed_rate"] = feed["rate_per_s"]
+        keywords.append(f"cells {cells} cell_shells {spec.cell_shells or spec.shells}")
+    if spec.loss_share != "all":
+        keywords.append(f"heat_loss_share {spec.loss_share}")
+    feed = spec.feed
+    if feed:                                   # a fed floor: charge and discharge
+        keywords.append(f"feed_temperature {feed.temperature_K} discharge_log "
+                        f"{out / DISCHARGE_LOG} {feed.discharge_z_m}")   # postprocess.discharge
+        variables["feed_rate"] = feed.rate_per_s
         variables["box_bottom"] = f"{-g['outlet_depth'] - BOX_BOTTOM_MARGIN:.6g}"
     if keywords:
-        if not params.get("heat_keywords"):
+        if not heat_keywords:
             keywords.insert(0, "export_temp yes")     # the deck's default, kept
         variables["heat_keywords"] = " ".join(keywords)
-    if params.get("resumed_from"):
+    if spec.resumed_from:
         variables["resuming"] = 1
-        variables["resume"] = params["resumed_from"]
+        variables["resume"] = spec.resumed_from
     variables.update(extra_variables or {})
     args = ["-in", deck_copy(out), "-log", out / "log.liggghts", "-echo", "none"]
     for k, v in variables.items():

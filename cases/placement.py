@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from geometry.rig import RigParameters
+from postprocess.errors import HearthError
 
 #: Lattice pitch over particle diameter: a hair above 1 so no pair overlaps.
 PITCH_FACTOR = 1.0005
@@ -25,7 +26,7 @@ WALL_GAP = 2e-4
 DROP_HEIGHT = 5e-5
 
 
-class PlacementError(ValueError):
+class PlacementError(HearthError, ValueError):
     """The requested bed does not fit the rig."""
 
 
@@ -92,7 +93,9 @@ def place_bed(rig: RigParameters, count: int, particle_radius: float, seed: int)
     if extra > 0:
         if extra > len(first):
             raise PlacementError(
-                f"{count} particles need more than two layers ({sites} sites per layer)")
+                f"--particles: {count} particles do not fit this floor's bed, which takes at "
+                f"most {2 * sites} ({sites} lattice sites and as many resting on them); "
+                f"give --particles <= {2 * sites}, or --layers N with <= {sites} per layer")
         # on top of random first-layer particles; they settle into the layer's hollows
         top = first[rng.choice(len(first), size=extra, replace=False)]
         pos.append(np.column_stack([top, np.full(extra, 3 * particle_radius + 2 * DROP_HEIGHT)]))

@@ -30,7 +30,6 @@
 """
 from __future__ import annotations
 
-import argparse
 import shutil
 import subprocess
 import sys
@@ -39,8 +38,10 @@ from pathlib import Path
 
 from cases import casedir
 from cases import parameters as p
-from cases.casedir import (LOSS_SHARES, MODES, REPLAY, CaseError, paper_heat_loss_parameter,
-                           read_params, steps_of, steps_per_revolution, total_steps, write_params)
+from cases.casedir import LOSS_SHARES, MODES, REPLAY, CaseError, paper_heat_loss_parameter
+from cases.stages import RunOptions, prepare_case
+from postprocess.case import CaseSpec, ReplayRecord, is_case, read_case, write_case
+from postprocess.errors import HearthError
 from postprocess.contact_stats import read_contact_stats, revolution_means, steady_state
 from postprocess.summary import file_step
 
@@ -120,33 +121,38 @@ def replay_command(contacts: list[Path], state: Path, until: int, out: Path, *,
     return casedir.launcher_command(cmd + list(options), program=REPLAY)
 
 
-def realisation_windows(out: Path, params: dict) -> list[Path]:
+def realisation_windows(out: Path, spec: CaseSpec) -> list[Path]:
     """The windows of the other beds of a replayed case (their contacts)."""
-    info = params.get("replay") or {}
-    return [out / w for w in info.get("realisation_windows", [])]
+    info = spec.replay or ReplayRecord()
+    return [out / w for w in info.realisation_windows or []]
 
 
-def record_realisation(args, out: Path, params: dict, k: int, start: int, end: int,
-                       prepare_case) -> Path:
+def record_realisation(out: Path, spec: CaseSpec, options: RunOptions, k: int, start: int,
+                       end: int) -> Path:
     """Bed k (placement seed + k) through the coupled deck to step ``end``,
-    recording (start, end] as the case's own window: its contacts.
-    ``prepare_case(args)``: cases.run's preparation of a case (cases.run.prepare)."""
+    recording (start, end] as the case's own window: its contacts."""
     sub = out / "replay" / f"{REALISATION}{k}"
     contacts = sub / f"{WINDOW_PREFIX}.contacts"
     if (sub / f"{WINDOW_PREFIX}.end.state").exists():
         return contacts                            # recorded before a resume
-    # the case's own options, another placement, coupled to the window's end
-    bed = argparse.Namespace(**vars(args))
-    bed.seed, bed.out, bed.minutes = params["seed"] + k, str(sub), end * p.TIME_STEP / 60
-    bed.quiet, bed.replay, bed.resume = True, False, False
-    bed.restart_seconds, bed.vtk_seconds = 2 * params["minutes"] * 60, 1e9
-    sub_dir, sub_params = prepare_case(bed)
+    # the case's own record, another placement, coupled to the window's end
+    bed = spec.replace(case=sub.name, seed=spec.seed + k, minutes=end * p.TIME_STEP / 60,
+                       restart_seconds=2 * spec.minutes * 60, vtk_seconds=1e9, replay=None,
+                       resumed_from=None)
+    bed_options = RunOptions(out=sub, ranks=options.ranks, include=options.include,
+                             thermo_steps=options.thermo_steps, quiet=True)
+    import dataclasses
+    from cases.stages import placement_of
+    placement = placement_of(bed)
+    bed = bed.replace(bed=dataclasses.replace(bed.bed, lattice_sites=placement.sites,
+                                              second_layer=placement.upper_layer))
+    sub_dir, sub_spec = prepare_case(bed, bed_options, placement)
     (sub_dir / "replay").mkdir(exist_ok=True)
-    seg = dict(sub_params, heat_keywords=f"record {sub_dir / WINDOW_PREFIX} {start} {end} "
-                                         f"record_positions {params['every']}")
-    rc = casedir.run_liggghts(casedir.deck_command(sub_dir, seg, ranks=args.mpi,
-                                                   thermo_steps=args.thermo_steps),
-                              sub_dir, seg["minutes"], True)
+    rc = casedir.run_liggghts(casedir.deck_command(
+        sub_dir, sub_spec, ranks=options.ranks, thermo_steps=options.thermo_steps,
+        heat_keywords=f"record {sub_dir / WINDOW_PREFIX} {start} {end} "
+                      f"record_positions {spec.every}"),
+        sub_dir, sub_spec.minutes, True)
     if rc != 0 or casedir.heating_end(sub_dir / "screen.txt") != (end, end):
         raise CaseError(f"bed {k} of --window-realisations: the coupled run to step {end} "
                         f"failed (exit {rc}); see {sub_dir / 'log.liggghts'}")
@@ -171,15 +177,15 @@ def _log(out: Path, quiet: bool, message: str) -> None:
         print(line, flush=True)
 
 
-def run_replayed(args, out: Path, params: dict, prepare_case) -> int:
-    """Stages 1-3 above; returns an exit code (0: summary.json written).
-    ``args``: the options of python -m cases.run; ``prepare_case(args)``: its
-    preparation of a case (the other beds), returning (out, params)."""
-    P = steps_per_revolution(params)
-    every = params["every"]
-    total = total_steps(params)
-    W = args.window_revolutions
-    for name, value in (("--every", every), ("--thermo-steps", args.thermo_steps)):
+def run_replayed(out: Path, spec: CaseSpec, options: RunOptions) -> int:
+    """Stages 1-3 above, each skipped where a resumed case has done it;
+    returns an exit code (0: summary.json written)."""
+    settings = options.replay
+    P = spec.steps_per_revolution
+    every = spec.every
+    total = spec.total_steps
+    W = settings.window_revolutions
+    for name, value in (("--every", every), ("--thermo-steps", options.thermo_steps)):
         if P % value:
             raise CaseError(f"--replay: {name} ({value} steps) must divide one revolution "
                             f"({P} steps)")
@@ -191,21 +197,21 @@ def run_replayed(args, out: Path, params: dict, prepare_case) -> int:
         """Run (or continue) the coupled deck up to end_step, recording the
         contacts of the segment under replay/<record>.<first step>."""
         # no periodic restarts: a resume starts where a segment ended
-        seg = dict(params, minutes=end_step * p.TIME_STEP / 60,
-                   restart_seconds=2 * params["minutes"] * 60)
         restart = casedir.latest_restart(out)
         first = file_step(restart) if restart else 0
-        seg["resumed_from"] = str(restart) if first > 0 else None
-        if seg["resumed_from"]:
+        seg = spec.replace(minutes=end_step * p.TIME_STEP / 60,
+                           restart_seconds=2 * spec.minutes * 60,
+                           resumed_from=str(restart) if first > 0 else None)
+        if seg.resumed_from:
             casedir.set_aside_resumed(out)
+        keywords = None
         if record:
             name = WINDOW_PREFIX if record == WINDOW else f"replay/{record}.{first}"
-            seg["heat_keywords"] = (f"record {out / name} {first} {end_step} "
-                                    f"record_positions {every}")
+            keywords = f"record {out / name} {first} {end_step} record_positions {every}"
         offset = casedir.screen_size(out / "screen.txt")
-        cmd = casedir.deck_command(out, seg, ranks=args.mpi, include=args.include,
-                                   thermo_steps=args.thermo_steps)
-        rc = casedir.run_liggghts(cmd, out, seg["minutes"], args.quiet)
+        cmd = casedir.deck_command(out, seg, ranks=options.ranks, include=options.include,
+                                   thermo_steps=options.thermo_steps, heat_keywords=keywords)
+        rc = casedir.run_liggghts(cmd, out, seg.minutes, options.quiet)
         casedir.merge_resumed(out)
         end = casedir.heating_end(out / "screen.txt", offset)
         if rc != 0 or end != (end_step, end_step):
@@ -216,17 +222,17 @@ def run_replayed(args, out: Path, params: dict, prepare_case) -> int:
         return 0
 
     window_files = [out / f"{WINDOW_PREFIX}.{s}" for s in ("contacts", "end.state")]
-    replay_info = params.get("replay") or {}
-    if not (args.resume and all(f.exists() for f in window_files) and replay_info.get("window")):
+    info = spec.replay
+    if not (options.resume and all(f.exists() for f in window_files) and info and info.window):
         # -------------------------------------------- 1. until steady
-        restart = casedir.latest_restart(out) if args.resume else None
+        restart = casedir.latest_restart(out) if options.resume else None
         done = file_step(restart) // P if restart else 0
-        k = max(args.min_revolutions, done)
+        k = max(settings.min_revolutions, done)
         verdict = None
         while True:
             if (k + W) * P >= total:
-                _log(out, args.quiet, f"the heating ends within {k + W} revolutions: "
-                                      f"fully coupled to the end")
+                _log(out, options.quiet, f"the heating ends within {k + W} revolutions: "
+                                         f"fully coupled to the end")
                 return _finish(out, t0, segment(total, record=None))
             if k * P > done * P:
                 rc = segment(k * P)
@@ -234,60 +240,59 @@ def run_replayed(args, out: Path, params: dict, prepare_case) -> int:
                     return rc
                 done = k
             means = revolution_means(read_contact_stats(out / "contact_stats.txt"), P)
-            verdict = steady_state(means, args.steady_tolerance, args.min_revolutions,
-                                   args.pair_tolerance)
-            _log(out, args.quiet,
+            verdict = steady_state(means, settings.steady_tolerance, settings.min_revolutions,
+                                   settings.pair_tolerance)
+            _log(out, options.quiet,
                  f"revolution {verdict.revolution}: wall conductance changed "
-                 f"{100 * verdict.wall_change:.1f} % (tolerance {100 * args.steady_tolerance:g} %), "
+                 f"{100 * verdict.wall_change:.1f} % (tolerance {100 * settings.steady_tolerance:g} %), "
                  f"pair conductance {100 * verdict.pair_change:.1f} % "
-                 f"({100 * args.pair_tolerance:g} %): "
+                 f"({100 * settings.pair_tolerance:g} %): "
                  f"{'steady' if verdict.steady else 'not steady'}")
-            if verdict.steady or k >= args.max_revolutions:
+            if verdict.steady or k >= settings.max_revolutions:
                 break
             k += 1
         if not verdict.steady:
-            _log(out, args.quiet, f"WARNING: not steady after --max-revolutions "
-                                  f"{args.max_revolutions}; recording the window anyway")
+            _log(out, options.quiet, f"WARNING: not steady after --max-revolutions "
+                                     f"{settings.max_revolutions}; recording the window anyway")
         # -------------------------------------------- 2. record the window
         start, end = k * P, (k + W) * P
-        _log(out, args.quiet, f"recording the window: steps {start}..{end} "
-                              f"(revolutions {k}..{k + W})")
+        _log(out, options.quiet, f"recording the window: steps {start}..{end} "
+                                 f"(revolutions {k}..{k + W})")
         rc = segment(end, record=WINDOW)
         if rc:
             return rc
-        replay_info = {"window": [start, end], "window_revolutions": W,
-                       "realisations": args.window_realisations, "realisation_windows": [],
-                       "assignment": args.replay_assignment,
-                       "recordings": [str(f.relative_to(out)) for f in recordings(out)],
-                       "steady": bool(verdict.steady), "steady_revolution": k,
-                       "wall_conductance_change": verdict.wall_change,
-                       "pair_conductance_change": verdict.pair_change,
-                       "tolerance": args.steady_tolerance,
-                       "pair_tolerance": args.pair_tolerance,
-                       "coupled_seconds": time.time() - t0}
-        params["replay"] = replay_info
-        write_params(out, params)
+        info = ReplayRecord(window=[start, end], window_revolutions=W,
+                            realisations=settings.window_realisations, realisation_windows=[],
+                            assignment=settings.assignment,
+                            recordings=[str(f.relative_to(out)) for f in recordings(out)],
+                            steady=bool(verdict.steady), steady_revolution=k,
+                            wall_conductance_change=verdict.wall_change,
+                            pair_conductance_change=verdict.pair_change,
+                            tolerance=settings.steady_tolerance,
+                            pair_tolerance=settings.pair_tolerance,
+                            coupled_seconds=time.time() - t0)
+        spec = spec.replace(replay=info)
+        write_case(out, spec)
     # ------------------------ 2b. the other beds' windows (resumable, one by one)
-    start, end = replay_info["window"]
-    R = replay_info.get("realisations", 1)
-    for k in range(len(replay_info.get("realisation_windows", [])) + 1, R):
-        _log(out, args.quiet, f"bed {k} of {R - 1} more (seed {params['seed'] + k}): "
-                              f"recording steps {start}..{end}")
-        window = record_realisation(args, out, params, k, start, end, prepare_case)
-        replay_info["realisation_windows"].append(str(window.relative_to(out)))
-        params["replay"] = replay_info
-        write_params(out, params)
+    start, end = info.window
+    R = info.realisations or 1
+    for k in range(len(info.realisation_windows or []) + 1, R):
+        _log(out, options.quiet, f"bed {k} of {R - 1} more (seed {spec.seed + k}): "
+                                 f"recording steps {start}..{end}")
+        window = record_realisation(out, spec, options, k, start, end)
+        info.realisation_windows.append(str(window.relative_to(out)))
+        write_case(out, spec)
     # -------------------------------------------------- 3. replay
     if not REPLAY.exists():
         raise CaseError(f"{REPLAY} missing: run `make build`")
-    dump_steps = steps_of(params["dump_seconds"])
+    dump_steps = spec.steps_of(spec.dump_seconds)
     cmd = replay_command([out / f"{WINDOW_PREFIX}.contacts"], out / f"{WINDOW_PREFIX}.end.state",
                          total, out, dump_every=dump_steps, ledger=out / "ledger.replay.txt",
-                         ledger_every=args.thermo_steps,
-                         windows=windows_for(args.replay_assignment, realisation_windows(out, params)),
+                         ledger_every=options.thermo_steps,
+                         windows=windows_for(settings.assignment, realisation_windows(out, spec)),
                          progress_every=max(P, (total - end) // 20 // P * P),
-                         options=assignment_options(args.replay_assignment, out / WINDOW_PREFIX))
-    _log(out, args.quiet, "replaying: " + " ".join(cmd))
+                         options=assignment_options(settings.assignment, out / WINDOW_PREFIX))
+    _log(out, options.quiet, "replaying: " + " ".join(cmd))
     t1 = time.time()
     with open(out / "replay.log", "a") as log:
         rc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT).returncode
@@ -295,10 +300,9 @@ def run_replayed(args, out: Path, params: dict, prepare_case) -> int:
         print(f"python -m cases.run: hearth-replay failed (exit {rc}); see {out / 'replay.log'}",
               file=sys.stderr)
         return rc
-    replay_info["replay_seconds"] = time.time() - t1
-    replay_info["assignment"] = args.replay_assignment
-    params["replay"] = replay_info
-    write_params(out, params)
+    info.replay_seconds = time.time() - t1
+    info.assignment = settings.assignment
+    write_case(out, spec)
     # ledger.txt = the coupled rows up to the window's end + the replay's rows
     ledger = out / "ledger.txt"
     casedir.splice_rows(ledger, ledger, end, out / "ledger.replay.txt", end)
@@ -335,23 +339,23 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
 
     source = Path(source).resolve()
     out = Path(out).resolve()
-    params = read_params(source) if (source / casedir.PARAMS).exists() else {}
-    info = params.get("replay")
+    spec = read_case(source) if is_case(source) else None
+    info = spec.replay if spec else None
     if not (source / casedir.SUMMARY).exists() or not info:
         raise CaseError(f"--from {source}: not a finished replayed case "
                                f"(python -m cases.run ... --replay)")
-    files = [source / r for r in info.get("recordings", [])]
+    files = [source / r for r in info.recordings or []]
     first = source / "replay" / f"{SEGMENT}.0.start.state"
     if not files or not all(f.exists() for f in files) or not first.exists():
         raise CaseError(f"--from {source}: its recordings from t = 0 are missing "
                                f"(recorded by this version of cases/replay.py?)")
-    assignment = assignment or info.get("assignment", ASSIGNMENTS[0])
+    assignment = assignment or info.assignment or ASSIGNMENTS[0]
     if assignment not in ASSIGNMENTS:
         raise CaseError(f"--assignment must be one of {', '.join(ASSIGNMENTS)}, "
                                f"got '{assignment}'")
     if mode not in MODES:
         raise CaseError(f"--mode must be one of {', '.join(MODES)}, got '{mode}'")
-    recorded_share = params.get("loss_share", "all")
+    recorded_share = spec.loss_share
     loss_share = loss_share or recorded_share
     if loss_share not in LOSS_SHARES:
         raise CaseError(f"--loss-share must be one of {', '.join(LOSS_SHARES)}, got '{loss_share}'")
@@ -361,16 +365,16 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
     if mode == "adiabatic":
         alpha_A = 0.0
     elif alpha_A is None:
-        alpha_A = paper_heat_loss_parameter(params["angle_deg"])
+        alpha_A = paper_heat_loss_parameter(spec.angle_deg)
     if out.exists():
         shutil.rmtree(out)
     (out / "dump").mkdir(parents=True)
     shutil.copytree(source / "geometry", out / "geometry")
     shutil.copy(source / "dump" / "particles.0.txt", out / "dump")   # t = 0: same for all modes
-    total = total_steps(params)
-    dump_steps = steps_of(params["dump_seconds"])
-    P = steps_per_revolution(params)
-    windows = windows_for(assignment, realisation_windows(source, params))
+    total = spec.total_steps
+    dump_steps = spec.steps_of(spec.dump_seconds)
+    P = spec.steps_per_revolution
+    windows = windows_for(assignment, realisation_windows(source, spec))
     if not all(w.exists() for w in windows):
         raise CaseError(f"--from {source}: the other beds' windows are missing: "
                         f"{', '.join(str(w) for w in windows if not w.exists())}")
@@ -381,11 +385,13 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
                                   "--loss-share", loss_share,
                                   *assignment_options(assignment, Path("self")),
                                   *(["--flat-walls", "yes"] if flat_walls else [])])
-    variant = dict(params, case=out.name, mode=mode, alpha_A_W_per_K=alpha_A, loss_share=loss_share,
-                   replay=dict(info, variant_of=str(source), assignment=assignment,
+    import dataclasses
+    variant = spec.replace(case=out.name, mode=mode, alpha_A_W_per_K=alpha_A, loss_share=loss_share,
+                           replay=dataclasses.replace(
+                               info, variant_of=str(source), assignment=assignment,
                                flat_walls=flat_walls,
                                realisation_windows=[str(w) for w in windows]))
-    write_params(out, variant)
+    write_case(out, variant)
     t0 = time.time()
     with open(out / "replay.log", "w") as log:
         log.write("replaying: " + " ".join(cmd) + "\n")
@@ -423,7 +429,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return replay_variant(Path(args.source), Path(args.out), args.mode, args.alpha_A,
                               args.quiet, args.assignment, args.flat_walls, args.loss_share)
-    except CaseError as exc:
+    except HearthError as exc:
         print(f"python -m cases.replay: error: {exc}", file=sys.stderr)
         return 2
 

@@ -9,21 +9,19 @@ with every input and, only once the run has finished, ``summary.json``.
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
-import time
 from pathlib import Path
 
 from cases import casedir
 from cases import parameters as p
-from cases.casedir import (DEFAULT_THERMO_STEPS, MODES, REPO, SUMMARY, WALLS, CaseError,
-                           latest_restart, paper_heat_loss_parameter)
-from cases.placement import PlacementError, create_atoms_include, place_layers
+from cases.casedir import DEFAULT_THERMO_STEPS, MODES, REPO, WALLS, CaseError, paper_heat_loss_parameter
+from cases.placement import Placement, place_layers
 from cases.replay import (ASSIGNMENTS, MAX_WINDOW_REALISATIONS, MIN_REVOLUTIONS, WINDOW_REALISATIONS,
                           WINDOW_REVOLUTIONS, run_replayed)
-from geometry.analytic_walls import WALLS_INCLUDE, analytic_walls_include
-from geometry.build import build_rig
-from geometry.rig import GeometryError, RigParameters
+from cases.stages import ReplaySettings, RunOptions, coupled_stage, prepare_case
+from geometry.rig import RigParameters
+from postprocess.case import PARAMS, Bed, CaseSpec, Conditions, Feed, is_case, read_case, run_name
+from postprocess.errors import HearthError
 #: Steps per second of the default deck (fast walls, fix heat/shells) measured
 #: by `make bench` on the 2-core reference machine (cases/validation/VALIDATION.md):
 #: one rank, two ranks.  Only for the start-up estimate.
@@ -39,26 +37,28 @@ MAX_RANKS = 64
 
 
 def case_name(args: argparse.Namespace) -> str:
-    name = f"beta{args.angle:g}_{args.mode}"
+    """The run folder's name: the angle, the mode and every option that differs
+    from the paper's case."""
+    labels = [args.mode]
     if args.conductance != "total":
-        name += f"_{args.conductance}"
+        labels.append(args.conductance)
     if args.pp == "off":
-        name += "_nopp"
+        labels.append("nopp")
     if args.lambda_factor != 1.0:
-        name += f"_lambda{args.lambda_factor:g}"
+        labels.append(f"lambda{args.lambda_factor:g}")
     if args.inclination != "inward":
-        name += f"_{args.inclination}"
+        labels.append(args.inclination)
     if args.rpm != p.ROTATION_RPM:
-        name += f"_rpm{args.rpm:g}"
+        labels.append(f"rpm{args.rpm:g}")
     if args.heat_capacity_factor != 1.0:
-        name += f"_cp{args.heat_capacity_factor:g}"
+        labels.append(f"cp{args.heat_capacity_factor:g}")
     if args.rolling_torsion == "on":
-        name += "_torsion"
+        labels.append("torsion")
     if args.walls != WALLS[0]:
-        name += f"_{args.walls}walls"
+        labels.append(f"{args.walls}walls")
     if args.replay:
-        name += "_replay"
-    return name
+        labels.append("replay")
+    return run_name(args.angle, *labels)
 
 
 def check_options(args: argparse.Namespace) -> None:
@@ -100,8 +100,9 @@ def check_options(args: argparse.Namespace) -> None:
                             f"({p.TIME_STEP:g} s), got {value} s")
 
 
-def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
-    """Geometry, bed, includes and params.json; returns (out, params)."""
+def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Placement | None]:
+    """The record, the run options and the bed's placement (None on --resume)
+    of the command line, every value checked before anything is written."""
     out = Path(args.out or REPO / "results" / case_name(args)).resolve()
     if args.mode not in MODES:
         raise CaseError(f"--mode must be one of {', '.join(MODES)}, got '{args.mode}'")
@@ -115,6 +116,7 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
         raise CaseError(f"--rpm must be in (0, {MAX_RPM:g}] revolutions per minute, got {args.rpm}")
     if not args.heat_capacity_factor > 0:
         raise CaseError(f"--heat-capacity-factor must be > 0, got {args.heat_capacity_factor}")
+    replay = None
     if args.replay:
         if args.window_revolutions < 1:
             raise CaseError(f"--window-revolutions must be >= 1, got {args.window_revolutions}")
@@ -131,6 +133,12 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
                             ("--pair-tolerance", args.pair_tolerance)):
             if not 0 < value < 1:
                 raise CaseError(f"{name} must be in (0, 1) (relative change), got {value}")
+        replay = ReplaySettings(args.replay_assignment, args.window_revolutions,
+                                args.window_realisations, args.min_revolutions,
+                                args.max_revolutions, args.steady_tolerance, args.pair_tolerance)
+    options = RunOptions(out=out, ranks=args.mpi, include=args.include,
+                         thermo_steps=args.thermo_steps, resume=args.resume, quiet=args.quiet,
+                         replay=replay)
     alpha_A = 0.0
     if args.mode == "loss":
         alpha_A = args.alpha_A if args.alpha_A is not None else paper_heat_loss_parameter(args.angle)
@@ -148,6 +156,9 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
     if not (0.0 <= args.feed_rate <= MAX_FEED_RATE):
         raise CaseError(f"--feed-rate must be in [0, {MAX_FEED_RATE:g}] particles per second "
                         f"(0: batch), got {args.feed_rate:g}")
+    if args.feed_temperature != p.PARTICLE_INITIAL_TEMPERATURE and args.feed_rate == 0:
+        raise CaseError(f"--feed-temperature {args.feed_temperature:g} K: a batch floor charges "
+                        f"nothing; give --feed-rate too (particles per second)")
     if args.feed_rate > 0:
         overrides.setdefault("discharge_gap", p.DISCHARGE_GAP)
         if not 0 < args.feed_temperature < 2000:
@@ -162,77 +173,53 @@ def prepare(args: argparse.Namespace) -> tuple[Path, dict]:
     if rig.fed and rig.discharge_gap <= args.particle_diameter:
         raise CaseError(f"--rig discharge_gap must be wider than a particle "
                         f"({args.particle_diameter} m), got {rig.discharge_gap} m")
-    resume = None
     if args.resume:
-        resume = latest_restart(out)
-        if resume is None:
-            raise CaseError(f"--resume: no restart file in {out / 'restart'}")
-    else:
-        if out.exists():
-            shutil.rmtree(out)
-    for sub in ("dump", "vtk", "restart"):
-        (out / sub).mkdir(parents=True, exist_ok=True)
-    (out / SUMMARY).unlink(missing_ok=True)    # a run is complete only when this exists
-
-    if not resume:
-        build_rig(rig, out / "geometry")
-        placement = place_layers(rig, args.particles, args.layers, args.particle_diameter / 2,
-                                 args.seed)
-        (out / "bed.in").write_text(create_atoms_include(placement))
-        (out / "materials.in").write_text(p.materials_include(
-            args.lambda_factor, args.heat_capacity_factor, args.particle_diameter))
-    params = casedir.read_params(out) if resume and (out / casedir.PARAMS).exists() else {}
-    walls_in = out / "geometry" / WALLS_INCLUDE
-    if resume and params.get("geometry") and not walls_in.exists():
-        # a case prepared before the analytic walls: the deck includes walls.in either way
-        walls_in.write_text(analytic_walls_include(RigParameters(**params["geometry"])))
-    if not resume:
-        params = {
-            "case": out.name, "angle_deg": args.angle, "mode": args.mode, "minutes": args.minutes,
-            "alpha_A_W_per_K": alpha_A, "settle_time_s": args.settle_time,
-            "every": args.every, "shells": args.shells, "cells": args.cells,
-            "cell_shells": args.cell_shells,
-            "loss_share": args.loss_share,
-            "conductance": args.conductance,
-            "particle_particle": args.pp, "lambda_factor": args.lambda_factor,
-            "heat_capacity_factor": args.heat_capacity_factor,
-            "seed": args.seed, "mpi_ranks": args.mpi, "include": args.include,
-            "dump_seconds": args.dump_seconds, "vtk_seconds": args.vtk_seconds,
-            "restart_seconds": args.restart_seconds, "walls": args.walls,
-            "feed": ({"rate_per_s": args.feed_rate, "temperature_K": args.feed_temperature,
-                      "discharge_z_m": -p.DISCHARGE_DEPTH_DIAMETERS * args.particle_diameter}
-                     if args.feed_rate > 0 else None),
-            "bed": {"particles": len(placement.positions), "layers": args.layers,
-                    "particle_diameter_m": args.particle_diameter,
-                    "lattice_sites": placement.sites,
-                    "second_layer": placement.upper_layer},
-            "geometry": rig.to_dict(),
-            "conditions": {"time_step_s": p.TIME_STEP, "rotation_period_s": 60.0 / args.rpm,
-                           "rotation_rpm": args.rpm,
-                           "T_floor_K": p.FLOOR_TEMPERATURE,
-                           "T_wall_zones_K": list(p.WALL_ZONE_TEMPERATURES),
-                           "T_blades_shaft_K": p.BLADE_SHAFT_TEMPERATURE,
-                           "T_initial_K": p.PARTICLE_INITIAL_TEMPERATURE,
-                           "T_ambient_K": p.AMBIENT_TEMPERATURE,
-                           "lambda_gas_W_per_mK": p.AIR_THERMAL_CONDUCTIVITY},
-        }
-    if args.rolling_torsion is not None:
-        params["rolling_torsion"] = args.rolling_torsion   # a resumed run may switch it
-    params.setdefault("rolling_torsion", "off")
-    if resume:
-        params["minutes"] = args.minutes          # a resumed run may also be extended
-        if args.include:                          # e.g. a perturbation of the restart state
-            params["include_on_resume"] = str(Path(args.include).resolve())
-        casedir.set_aside_resumed(out)
-    params["resumed_from"] = str(resume) if resume else None
-    casedir.write_params(out, params)
-    return out, params
+        # the record as it was prepared; a resumed run may be extended, switch
+        # the rolling torsion and include a perturbation of the restart state
+        spec = read_case(out) if is_case(out) else None
+        if spec is None:
+            raise CaseError(f"--resume: {out} holds no case record ({PARAMS})")
+        spec = spec.replace(minutes=args.minutes)
+        if args.rolling_torsion is not None:
+            spec = spec.replace(rolling_torsion=args.rolling_torsion)
+        if args.include:
+            spec = spec.replace(include_on_resume=str(Path(args.include).resolve()))
+        return spec, options, None
+    placement = place_layers(rig, args.particles, args.layers, args.particle_diameter / 2,
+                             args.seed)
+    spec = CaseSpec(
+        case=out.name, angle_deg=args.angle, mode=args.mode, minutes=args.minutes,
+        alpha_A_W_per_K=alpha_A, settle_time_s=args.settle_time,
+        every=args.every, shells=args.shells, cells=args.cells, cell_shells=args.cell_shells,
+        loss_share=args.loss_share, conductance=args.conductance,
+        particle_particle=args.pp, lambda_factor=args.lambda_factor,
+        heat_capacity_factor=args.heat_capacity_factor,
+        seed=args.seed, mpi_ranks=args.mpi, include=args.include,
+        dump_seconds=args.dump_seconds, vtk_seconds=args.vtk_seconds,
+        restart_seconds=args.restart_seconds, walls=args.walls,
+        feed=(Feed(rate_per_s=args.feed_rate, temperature_K=args.feed_temperature,
+                   discharge_z_m=-p.DISCHARGE_DEPTH_DIAMETERS * args.particle_diameter)
+              if args.feed_rate > 0 else None),
+        bed=Bed(particles=len(placement.positions), layers=args.layers,
+                particle_diameter_m=args.particle_diameter, lattice_sites=placement.sites,
+                second_layer=placement.upper_layer),
+        geometry=rig.to_dict(),
+        conditions=Conditions(time_step_s=p.TIME_STEP, rotation_period_s=60.0 / args.rpm,
+                              rotation_rpm=args.rpm, T_floor_K=p.FLOOR_TEMPERATURE,
+                              T_wall_zones_K=list(p.WALL_ZONE_TEMPERATURES),
+                              T_blades_shaft_K=p.BLADE_SHAFT_TEMPERATURE,
+                              T_initial_K=p.PARTICLE_INITIAL_TEMPERATURE,
+                              T_ambient_K=p.AMBIENT_TEMPERATURE,
+                              lambda_gas_W_per_mK=p.AIR_THERMAL_CONDUCTIVITY),
+        rolling_torsion=args.rolling_torsion or "off")
+    return spec, options, placement
 
 
-def command(args: argparse.Namespace, out: Path, params: dict) -> list[str]:
-    """The launcher command of this case (casedir.deck_command with the options)."""
-    return casedir.deck_command(out, params, ranks=args.mpi, include=args.include,
-                                thermo_steps=args.thermo_steps)
+def prepare(args: argparse.Namespace) -> tuple[Path, CaseSpec, RunOptions]:
+    """The case directory of the command line: (out, record, run options)."""
+    spec, options, placement = case_from_args(args)
+    out, spec = prepare_case(spec, options, placement)
+    return out, spec, options
 
 
 def parser() -> argparse.ArgumentParser:
@@ -330,36 +317,31 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     try:
-        out, params = prepare(args)
-    except (CaseError, GeometryError, PlacementError) as exc:
+        out, spec, options = prepare(args)
+        if not args.quiet:
+            print(f"[{out.name}] {start_estimate(spec, options)}; results in {out}", flush=True)
+        if options.replay:
+            return run_replayed(out, spec, options)
+        return coupled_stage(out, spec, options)
+    except HearthError as exc:
         print(f"python -m cases.run: error: {exc}", file=sys.stderr)
         return 2
-    if not args.quiet:
-        steps = params["minutes"] * 60 / p.TIME_STEP
-        rate = REFERENCE_STEPS_PER_SECOND.get(args.mpi, REFERENCE_STEPS_PER_SECOND[2])
-        print(f"[{out.name}] {steps:.3g} steps; about {steps / rate / 3600:.2g} h at the reference "
-              f"machine's {rate:.0f} steps/s ({args.mpi} rank(s)); results in {out}", flush=True)
-    if args.replay:
-        try:
-            return run_replayed(args, out, params, prepare)
-        except CaseError as exc:
-            print(f"python -m cases.run: error: {exc}", file=sys.stderr)
-            return 2
-    t0 = time.time()
-    offset = casedir.screen_size(out / "screen.txt")
-    rc = casedir.run_liggghts(command(args, out, params), out, params["minutes"], args.quiet)
-    if rc != 0:
-        print(f"python -m cases.run: LIGGGHTS failed (exit {rc}); see {out / 'log.liggghts'}; "
-              f"resume with --resume", file=sys.stderr)
-        return rc
-    casedir.merge_resumed(out)
-    # LIGGGHTS ends a run stopped by SIGINT/SIGTERM without an error: check the end
-    end = casedir.heating_end(out / "screen.txt", offset)
-    if end is None or end[0] < end[1]:
-        print(f"python -m cases.run: the run stopped early ({end or 'no end line'}); "
-              f"resume with --resume", file=sys.stderr)
-        return 1
-    return casedir.finish(out, t0)
+
+
+def start_estimate(spec: CaseSpec, options: RunOptions) -> str:
+    """What the run will simulate and about how long it takes here."""
+    rate = REFERENCE_STEPS_PER_SECOND.get(options.ranks, REFERENCE_STEPS_PER_SECOND[2])
+    if options.replay is None:
+        steps = spec.total_steps
+        return (f"{steps:.3g} coupled steps; about {steps / rate / 3600:.2g} h at the reference "
+                f"machine's {rate:.0f} steps/s ({options.ranks} rank(s))")
+    r = options.replay
+    per_bed = (r.min_revolutions + r.window_revolutions) * spec.steps_per_revolution
+    steps = spec.total_steps if per_bed >= spec.total_steps else r.window_realisations * per_bed
+    return (f"{spec.minutes:g} min replayed: about {steps:.3g} coupled steps "
+            f"({r.window_realisations} bed(s) of at least {r.min_revolutions} + "
+            f"{r.window_revolutions} revolutions), about {steps / rate / 60:.2g} min at the "
+            f"reference machine's {rate:.0f} steps/s ({options.ranks} rank(s)), then the replay")
 
 
 if __name__ == "__main__":

@@ -1,7 +1,6 @@
 """Writing a full rig: one STL per part plus geometry.json."""
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 
@@ -15,10 +14,10 @@ from geometry.meshing import write_stl
 from geometry.outer_wall import outer_wall_zone_meshes
 from geometry.rig import RigParameters
 from geometry.shaft import shaft_mesh
+from postprocess.case import GEOMETRY as METADATA, write_geometry
 
 FLOOR, SHAFT, BLADES, LID = "floor.stl", "shaft.stl", "blades.stl", "lid.stl"
 OUTLET = "outlet.stl"      # a fed floor's (issue 19)
-METADATA = "geometry.json"
 
 
 def wall_zone_file(k: int) -> str:
@@ -68,5 +67,5 @@ def build_rig(rig: RigParameters, out: str | Path) -> dict:
                   for name, m in meshes.items()},
         "seconds": round(time.perf_counter() - t0, 3),
     }
-    (out / METADATA).write_text(json.dumps(meta, indent=2) + "\n")
+    write_geometry(out, meta)
     return meta

@@ -4,8 +4,10 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, fields
 
+from postprocess.errors import HearthError
 
-class GeometryError(ValueError):
+
+class GeometryError(HearthError, ValueError):
     """Parameters that describe no buildable rig (names the parameter and range)."""
 
 

@@ -22,8 +22,11 @@ import statistics
 import subprocess
 from pathlib import Path
 
+from cases import casedir
 from cases.casedir import MPI_ENV, REPO
-from cases.run import command, parser as run_parser, prepare
+from cases.run import parser as run_parser, prepare
+from cases.stages import RunOptions
+from postprocess.case import CaseSpec
 from postprocess.plots import write_csv
 
 LOOP = re.compile(r"Loop time of ([\d.eE+-]+) on (\d+) procs for (\d+) steps")
@@ -82,10 +85,11 @@ def case_args(seconds: float, out: Path) -> list[str]:
             "--out", str(out)]
 
 
-def time_variant(base_args, out: Path, params: dict, model: int, ranks: int,
+def time_variant(out: Path, spec: CaseSpec, options: RunOptions, model: int, ranks: int,
                  walls: str, variables: dict) -> tuple[float, int]:
-    args = run_parser().parse_args(base_args + ["--mpi", str(ranks)])
-    cmd = command(args, out, dict(params, walls=walls)) + ["-var", "thermal_model", str(model)]
+    cmd = casedir.deck_command(out, spec.replace(walls=walls), ranks=ranks,
+                               thermo_steps=options.thermo_steps) + [
+        "-var", "thermal_model", str(model)]
     for name, value in variables.items():
         cmd += ["-var", name, value]
     proc = subprocess.run(cmd, cwd=out, capture_output=True, text=True, errors="replace",
@@ -126,12 +130,12 @@ def time_industrial(out: Path, repetitions: int, seconds: float) -> list[tuple]:
     2 ranks, interleaved: (ranks, repetition, seconds, steps, particles,
     particle-steps per second) of the heating run."""
     base = case_args(seconds, out / "industrial") + INDUSTRIAL
-    case, params = prepare(run_parser().parse_args(base))
-    n = params["bed"]["particles"]
+    case, spec, options = prepare(run_parser().parse_args(base))
+    n = spec.bed.particles
     rows = []
     for rep in range(repetitions):
         for ranks in INDUSTRIAL_RANKS:
-            seconds_, steps = time_variant(base, case, params, 1, ranks, "fast", {})
+            seconds_, steps = time_variant(case, spec, options, 1, ranks, "fast", {})
             rows.append((ranks, rep, seconds_, steps, n, n * steps / seconds_))
             print(f"rep {rep}: industrial floor, {ranks} rank(s) {seconds_:8.2f} s for {steps} "
                   f"steps ({n * steps / seconds_:,.0f} particle-steps/s)", flush=True)
@@ -152,12 +156,12 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     out = Path(a.out)
     base = case_args(a.seconds, out / "case")
-    case, params = prepare(run_parser().parse_args(base))
+    case, spec, options = prepare(run_parser().parse_args(base))
     variants = VARIANTS + (EXPLORE if a.explore else [])
     rows = []
     for rep in range(a.repetitions):
         for name, model, ranks, walls, variables in variants:
-            seconds, steps = time_variant(base, case, params, model, ranks, walls, variables)
+            seconds, steps = time_variant(case, spec, options, model, ranks, walls, variables)
             rows.append((name, rep, seconds, steps, steps / seconds))
             print(f"rep {rep}: {name:32s} {seconds:8.2f} s for {steps} steps "
                   f"({steps / seconds:7.0f} steps/s)", flush=True)
@@ -173,8 +177,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{label:48s} {med:6.3f} {min(per_rep):7.3f} {max(per_rep):7.3f}")
     frame_s = time_thermogram(case, a.repetitions)
     steps_per_s = statistics.median(r[4] for r in rows if r[0] == "heat_shells")
-    revolution_s = params["conditions"]["rotation_period_s"] / params["conditions"]["time_step_s"] \
-        / steps_per_s
+    revolution_s = spec.steps_per_revolution / steps_per_s
     label = "thermogram frame (640x512) / one revolution (heat_shells)"
     ratio_rows.append([label, f"{frame_s / revolution_s:.4f}", "", ""])
     print(f"{label:48s} {frame_s / revolution_s:6.3f}   ({frame_s:.3f} s per frame, "

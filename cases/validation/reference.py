@@ -50,6 +50,8 @@ from cases.validation.reference_data import (DATA, DUMP_SECONDS, HISTOGRAM_COLUM
                                              merge_csv, name, run_dir, state_dir,
                                              temperature_rows)
 from cases.validation import reference_data
+from cases.stages import RunOptions, prepare_case
+from postprocess.case import read_case, write_case
 from postprocess.contact_stats import read_contact_stats, revolution_means
 
 #: Restart interval [s]: a run stopped by the end of a session loses at most this.
@@ -77,10 +79,9 @@ def restore(angle: float, member: int) -> bool:
     out = run_dir(angle, member)
     if casedir.latest_restart(out) is not None or not (state / "restart.gz").exists():
         return False
-    params = json.loads((state / "params.json").read_text())
-    from cases.run import parser, prepare
-    prepare(parser().parse_args(case_args(angle, member, params["minutes"], params["dump_seconds"],
-                                          params["restart_seconds"])))
+    spec = read_case(state)
+    prepare_case(spec.replace(case=out.name, resumed_from=None),
+                 RunOptions(out=out, quiet=True))
     step = json.loads((state / "restart.json").read_text())["step"]
     with gzip.open(state / "restart.gz", "rb") as src, \
             open(out / "restart" / f"hearth.{step}.restart", "wb") as dst:
@@ -111,7 +112,7 @@ def checkpoint(angle: float, member: int) -> None:
         (state / WINDOW_START_RESTART).with_suffix(".json").write_text(
             json.dumps({"step": start}) + "\n")
     (state / "restart.json").write_text(json.dumps({"step": casedir.file_step(restart)}) + "\n")
-    shutil.copy(out / casedir.PARAMS, state / "params.json")
+    write_case(state, read_case(out))
 
 
 def collect(angle: float, member: int) -> None:
@@ -122,9 +123,8 @@ def collect(angle: float, member: int) -> None:
     merge_csv(base.with_name(base.name + ".temperatures.csv"), TEMPERATURE_COLUMNS, stats)
     merge_csv(base.with_name(base.name + ".histogram.csv"), HISTOGRAM_COLUMNS, hist)
     if (out / "contact_stats.txt").exists():
-        params = casedir.read_params(out)
         means = revolution_means(read_contact_stats(out / "contact_stats.txt"),
-                                 casedir.steps_per_revolution(params))
+                                 read_case(out).steps_per_revolution)
         merge_csv(base.with_name(base.name + ".contacts.csv"),
                   ["revolution", "wall_conductance_W_per_K", "pair_conductance_W_per_K",
                    "wall_contacts", "pair_contacts"],
@@ -135,7 +135,11 @@ def collect(angle: float, member: int) -> None:
 
 def cmd_run(a) -> int:
     out = run_dir(a.angle, a.member)
-    restore(a.angle, a.member)
+    if a.from_start:
+        if out.exists():
+            shutil.rmtree(out)
+    else:
+        restore(a.angle, a.member)
     while True:
         done = reached_minutes(out)
         if done >= a.minutes - 1e-9:
@@ -302,6 +306,9 @@ def main(argv: list[str] | None = None) -> int:
             s.add_argument("--dump-seconds", type=float, default=DUMP_SECONDS,
                            help="output interval [s] (smaller only for tests)")
             s.add_argument("--restart-seconds", type=float, default=RESTART_SECONDS)
+            s.add_argument("--from-start", action="store_true",
+                           help="begin again at t = 0 (the run directory is wiped; the "
+                                "committed state is overwritten at the first checkpoint)")
         s.set_defaults(func=func)
     sub.add_parser("status").set_defaults(func=cmd_status)
     r = sub.add_parser("replays", help="replays of one reference from its own mechanics: every "

@@ -20,6 +20,7 @@ angle (hearth-replay --window), in turn; committed as
 from __future__ import annotations
 
 import gzip
+import dataclasses
 import json
 import shutil
 import subprocess
@@ -29,7 +30,8 @@ import numpy as np
 
 from cases import casedir
 from cases import parameters as p
-from cases.casedir import REPO, CaseError, read_params, steps_of, steps_per_revolution, write_params
+from cases.casedir import REPO, CaseError, steps_of
+from postprocess.case import ReplayRecord, is_case, read_case, write_case
 from cases.replay import ASSIGNMENTS, assignment_options, replay_command
 from cases.validation import reference_data as ref
 
@@ -71,10 +73,10 @@ def record_window(angle: float, member: int, revolutions: int) -> Path:
     """The reference continued from the window start for ``revolutions``,
     recorded: betaA_memberK/window<W> with replay/window.{contacts,start.state,end.state}."""
     src = ref.run_dir(angle, member)
-    if not (src / casedir.PARAMS).exists():     # a new machine: `run` rebuilds it from the state
+    if not is_case(src):     # a new machine: `run` rebuilds it from the state
         raise CaseError(f"{src}: missing; `python -m cases.validation.reference run --angle "
                         f"{angle:g} --member {member}` restores it from the committed state")
-    params = read_params(src)
+    spec = read_case(src)
     out = base_dir(angle, member) / f"window{revolutions}"
     if out.exists():
         shutil.rmtree(out)
@@ -84,16 +86,17 @@ def record_window(angle: float, member: int, revolutions: int) -> Path:
     for f in ("bed.in", "materials.in"):
         shutil.copy(src / f, out / f)
     start = steps_of(ref.WINDOW_START_MINUTES * 60)
-    end = start + revolutions * steps_per_revolution(params)
+    end = start + revolutions * spec.steps_per_revolution
     restart = window_start_restart(angle, member, out / "restart")
     prefix = (out / WINDOW_PREFIX).resolve()
-    seg = dict(params, minutes=end * p.TIME_STEP / 60, resumed_from=str(restart.resolve()),
-               heat_keywords=f"record {prefix} {start} {end} record_positions {params['every']}")
-    info = {"window": [start, end], "window_revolutions": revolutions, "recorded_from": str(src),
-            "assignment": None}
-    write_params(out, dict(params, case=out.name, replay=info))
-    rc = casedir.run_liggghts(casedir.deck_command(out.resolve(), seg), out.resolve(),
-                              seg["minutes"], True)
+    seg = spec.replace(minutes=end * p.TIME_STEP / 60, resumed_from=str(restart.resolve()))
+    info = ReplayRecord(window=[start, end], window_revolutions=revolutions,
+                        recorded_from=str(src))
+    write_case(out, spec.replace(case=out.name, replay=info))
+    rc = casedir.run_liggghts(
+        casedir.deck_command(out.resolve(), seg, heat_keywords=f"record {prefix} {start} {end} "
+                                                               f"record_positions {spec.every}"),
+        out.resolve(), seg.minutes, True)
     if rc != 0 or casedir.heating_end(out / "screen.txt") != (end, end):
         raise CaseError(f"{out}: the recording failed; see {out / 'log.liggghts'}")
     return out
@@ -120,7 +123,7 @@ def replay_window(recording: Path, assignment: str, until_step: int,
     """The recorded window replayed cyclically from its end with one
     assignment; with ``others`` (recordings of other realisations) their
     windows are cycled after it, in turn."""
-    params = read_params(recording)
+    spec = read_case(recording)
     suffix = f"_r{1 + len(others)}" if others else ""
     out = recording.with_name(f"{recording.name}_{assignment}{suffix}")
     if out.exists():
@@ -129,15 +132,15 @@ def replay_window(recording: Path, assignment: str, until_step: int,
     window = recording / WINDOW_PREFIX
     more = [(o / WINDOW_PREFIX).with_suffix(".contacts") for o in others]
     subprocess.run(replay_command([window.with_suffix(".contacts")], window.with_suffix(".end.state"),
-                                  until_step, out, dump_every=steps_of(params["dump_seconds"]),
+                                  until_step, out, dump_every=steps_of(spec.dump_seconds),
                                   ledger=out / "ledger.replay.txt", windows=more,
                                   options=assignment_options(assignment, window)),
                    check=True, stdout=subprocess.DEVNULL)
-    info = dict(params["replay"], assignment=assignment)
+    info = dataclasses.replace(spec.replay, assignment=assignment)
     if others:
-        info["realisations"] = 1 + len(others)
-        info["other_windows"] = [str(m) for m in more]
-    write_params(out, dict(params, case=out.name, replay=info))
+        info.realisations = 1 + len(others)
+        info.other_windows = [str(m) for m in more]
+    write_case(out, spec.replace(case=out.name, replay=info))
     return out
 
 
@@ -188,10 +191,10 @@ def collect(angle: float, member: int) -> list[str]:
     (ref.DATA / "replay").mkdir(parents=True, exist_ok=True)
     names = []
     for run in sorted(base_dir(angle, member).glob("window*_*")):
-        info = read_params(run)["replay"]
-        variant = f"{info['assignment']}_w{info['window_revolutions']}"
-        if info.get("realisations"):
-            variant += f"_r{info['realisations']}"
+        info = read_case(run).replay
+        variant = f"{info.assignment}_w{info.window_revolutions}"
+        if info.realisations:
+            variant += f"_r{info.realisations}"
         stats, hist = ref.temperature_rows(run)      # its dumps start after the window's end
         base = replay_data(angle, member, variant)
         ref.merge_csv(base.with_name(base.name + ".temperatures.csv"), ref.TEMPERATURE_COLUMNS, stats)

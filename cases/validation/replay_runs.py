@@ -17,15 +17,17 @@ assignment's draw; `extend` records a longer window.
 from __future__ import annotations
 
 import shutil
+import dataclasses
 import subprocess
 import sys
 from pathlib import Path
 
 from cases import casedir
 from cases import parameters as p
-from cases.casedir import REPO, read_params, steps_of, steps_per_revolution, total_steps, write_params
+from cases.casedir import REPO, steps_of
 from cases.replay import ASSIGNMENTS, STITCH_SPREAD_DIAMETERS, assignment_options, replay_command
 from cases.validation.naming import EXTENSION_NAME, extensions, run_dir
+from postprocess.case import read_case, write_case
 from postprocess.summary import dump_files, file_step
 
 #: The replayed run uses the default assignment; these are replayed besides.
@@ -40,8 +42,8 @@ def _cases_run(*args: str) -> None:
 
 def coupled_twin(replayed: Path, coupled: Path) -> None:
     """Copy of a replayed run cut back to its window's end (restart there)."""
-    params = read_params(replayed)
-    end = params["replay"]["window"][1]
+    spec = read_case(replayed)
+    end = spec.replay.window[1]
     if coupled.exists():
         shutil.rmtree(coupled)
     shutil.copytree(replayed, coupled, ignore=shutil.ignore_patterns("window.contacts"))
@@ -53,17 +55,15 @@ def coupled_twin(replayed: Path, coupled: Path) -> None:
             f.unlink()
     casedir.splice_rows(coupled / "ledger.txt", coupled / "ledger.txt", end)
     (coupled / casedir.SUMMARY).unlink(missing_ok=True)
-    params.pop("replay")
-    params["case"] = coupled.name
-    params["coupled_twin_of"] = str(replayed)
-    write_params(coupled, params)
+    write_case(coupled, spec.replace(replay=None, case=coupled.name,
+                                     coupled_twin_of=str(replayed)))
 
 
 def other_replay(replayed: Path, assignment: str, minutes: float, dump_seconds: float,
                  options: list[str] | None = None) -> Path:
     """The replayed run's window again with another assignment, NAME_<assignment>
     (or with the hearth-replay ``options`` given, under that name)."""
-    params = read_params(replayed)
+    spec = read_case(replayed)
     total = steps_of(minutes * 60)
     other = replayed.with_name(replayed.name.replace("_replay", f"_{assignment}"))
     if other.exists():
@@ -75,7 +75,7 @@ def other_replay(replayed: Path, assignment: str, minutes: float, dump_seconds: 
                                   ledger=other / "ledger.replay.txt",
                                   options=options or assignment_options(assignment, window)),
                    check=True, stdout=subprocess.DEVNULL)
-    write_params(other, dict(params, case=other.name))
+    write_case(other, spec.replace(case=other.name))
     return other
 
 
@@ -94,25 +94,24 @@ def run_angle(args) -> None:
     common = _case_args(args.angle, args.mode, args.minutes, args.heat_capacity_factor,
                         args.dump_seconds)
     _cases_run(*common, "--replay", "--out", str(replayed))
-    info = read_params(replayed)["replay"]
+    info = read_case(replayed).replay
     for assignment in OTHER_ASSIGNMENTS:
         other_replay(replayed, assignment, args.minutes, args.dump_seconds)
     coupled_twin(replayed, coupled)
     _cases_run(*common, "--resume", "--out", str(coupled))
-    print(f"window {info['window']} (steady: {info['steady']})")
+    print(f"window {info.window} (steady: {info.steady})")
 
 
 def run_variant(args) -> None:
     """The replayed run's window again with any hearth-replay options, as
     betaA_<name> (compared by `table` like the assignments)."""
     replayed = run_dir(args.out, args.angle, "replay")
-    params = read_params(replayed)
+    spec = read_case(replayed)
     if args.options[:1] == ["--"]:
         args.options = args.options[1:]
     if not args.options:
         raise SystemExit("variant: give the hearth-replay options after --")
-    other_replay(replayed, args.name, params["minutes"],
-                 params["dump_seconds"], options=args.options)
+    other_replay(replayed, args.name, spec.minutes, spec.dump_seconds, options=args.options)
 
 
 def spread_draws(args) -> None:
@@ -120,10 +119,10 @@ def spread_draws(args) -> None:
     the replay's own realisations, for the ensemble comparison of `table`."""
     base = Path(args.out)
     replayed = run_dir(base, args.angle, "replay")
-    params = read_params(replayed)
+    spec = read_case(replayed)
     for seed in range(1, args.count + 1):
         options = ["--stitch", "yes", "--spread", str(STITCH_SPREAD_DIAMETERS), "--seed", str(seed)]
-        other_replay(replayed, f"spread_seed{seed}", params["minutes"], params["dump_seconds"],
+        other_replay(replayed, f"spread_seed{seed}", spec.minutes, spec.dump_seconds,
                      options=options)
         for ext in extensions(base, f"{args.angle:g}"):   # the longer windows of `extend` too
             replay_longer(ext, f"spread_seed{seed}", options)
@@ -145,10 +144,10 @@ def _coupled_from_window_end(args, label: str, extra) -> None:
     arguments extra(run directory)."""
     replayed = run_dir(args.out, args.angle, "replay")
     run = run_dir(args.out, args.angle, label)
-    params = read_params(replayed)
+    spec = read_case(replayed)
     coupled_twin(replayed, run)
-    common = _case_args(args.angle, params["mode"], params["minutes"],
-                        params["heat_capacity_factor"], params["dump_seconds"])
+    common = _case_args(args.angle, spec.mode, spec.minutes, spec.heat_capacity_factor,
+                        spec.dump_seconds)
     _cases_run(*common, *extra(run), "--resume", "--out", str(run))
 
 
@@ -200,9 +199,9 @@ def extend(args) -> None:
     if not EXTENSION_NAME.fullmatch(args.name):
         raise SystemExit(f"extend: --name must be 'longer' with an optional number, got {args.name!r}")
     dst = run_dir(base, args.angle, args.name)
-    params = read_params(src)
-    start, end = params["replay"]["window"]
-    new_end = end + args.revolutions * steps_per_revolution(params)
+    spec = read_case(src)
+    start, end = spec.replay.window
+    new_end = end + args.revolutions * spec.steps_per_revolution
     if dst.exists():
         shutil.rmtree(dst)
     dst.mkdir(parents=True)
@@ -212,16 +211,15 @@ def extend(args) -> None:
         shutil.copy(src / f, dst / f)
     for sub in ("dump", "vtk", "replay"):
         (dst / sub).mkdir()
-    info = dict(params["replay"], window=[start, new_end],
-                window_revolutions=params["replay"]["window_revolutions"] + args.revolutions)
-    longer = dict(params, case=dst.name, replay=info)
-    write_params(dst, longer)
-    seg = dict(params, minutes=new_end * p.TIME_STEP / 60, restart_seconds=1e9,
-               resumed_from=str((dst / "restart" / f"hearth.{end}.restart").resolve()),
-               heat_keywords=f"record {(dst / 'replay' / 'ext').resolve()} {end} {new_end} "
-                             f"record_positions {params['every']}")
-    rc = casedir.run_liggghts(casedir.deck_command(dst.resolve(), seg), dst.resolve(),
-                              seg["minutes"], True)
+    info = dataclasses.replace(spec.replay, window=[start, new_end],
+                               window_revolutions=spec.replay.window_revolutions + args.revolutions)
+    write_case(dst, spec.replace(case=dst.name, replay=info))
+    seg = spec.replace(minutes=new_end * p.TIME_STEP / 60, restart_seconds=1e9,
+                       resumed_from=str((dst / "restart" / f"hearth.{end}.restart").resolve()))
+    keywords = (f"record {(dst / 'replay' / 'ext').resolve()} {end} {new_end} "
+                f"record_positions {spec.every}")
+    rc = casedir.run_liggghts(casedir.deck_command(dst.resolve(), seg, heat_keywords=keywords),
+                              dst.resolve(), seg.minutes, True)
     if rc != 0 or casedir.heating_end(dst / "screen.txt") != (new_end, new_end):
         raise SystemExit(f"{dst}: the recording of the longer window failed; see log.liggghts")
     for assignment in ASSIGNMENTS:
@@ -234,8 +232,8 @@ def replay_longer(dst: Path, name: str, options: list[str]) -> Path:
     """A longer window of `extend` (betaA_longer[N]) replayed cyclically with
     hearth-replay ``options`` from the state at its end, as betaA_longer[N]_NAME."""
     src = dst.with_name(dst.name.split("_")[0] + "_replay")
-    longer = read_params(dst)
-    total = total_steps(longer)
+    longer = read_case(dst)
+    total = longer.total_steps
     other = dst.with_name(f"{dst.name}_{name}")
     if other.exists():
         shutil.rmtree(other)
@@ -243,8 +241,8 @@ def replay_longer(dst: Path, name: str, options: list[str]) -> Path:
     subprocess.run(replay_command([src / "replay" / "window.contacts",
                                    dst / "replay" / "ext.contacts"],
                                   dst / "replay" / "ext.end.state", total, other, cycle=2,
-                                  dump_every=steps_of(longer["dump_seconds"]),
+                                  dump_every=steps_of(longer.dump_seconds),
                                   ledger=other / "ledger.replay.txt", options=options),
                    check=True, stdout=subprocess.DEVNULL)
-    write_params(other, dict(longer, case=other.name))
+    write_case(other, longer.replace(case=other.name))
     return other

@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 
 from cases import parameters as p
-from cases.casedir import SUMMARY, read_params, steps_per_revolution, total_steps
+from cases.casedir import SUMMARY
+from postprocess.case import is_case, read_case
 from cases.validation.naming import _label, coupled_realisations, extensions, is_extension, run_dir
 from postprocess.dumps import read_dump
 from postprocess.plots import write_csv
@@ -28,11 +29,11 @@ def persistence(args) -> None:
     from postprocess.persistence import floor_contact_autocorrelation, heights
     base = Path(args.out)
     name = f"beta{args.angle:g}"
-    params = read_params(run_dir(base, args.angle, "replay"))
-    end = params["replay"]["window"][1]
-    per_rev = params["conditions"]["rotation_period_s"] / params["dump_seconds"]
+    spec = read_case(run_dir(base, args.angle, "replay"))
+    end = spec.replay.window[1]
+    per_rev = spec.rotation_period_s / spec.dump_seconds
     if abs(per_rev - round(per_rev)) > 1e-9:
-        raise SystemExit(f"persistence: dumps every {params['dump_seconds']} s do not divide "
+        raise SystemExit(f"persistence: dumps every {spec.dump_seconds} s do not divide "
                          f"a revolution")
     per_rev = round(per_rev)
     print(f"{'run':>22}  floor-contact autocorrelation after 1..{args.revolutions} revolutions")
@@ -45,7 +46,7 @@ def persistence(args) -> None:
         C = floor_contact_autocorrelation(z, p.PARTICLE_DIAMETER / 2, args.revolutions * per_rev)
         label = run.name[len(name) + 1:]
         if label == "replay":
-            label = params["replay"].get("assignment", "matched")
+            label = spec.replay.assignment or "matched"
         print(f"{label:>22}  " +
               " ".join(f"{c:5.2f}" for c in C[per_rev::per_rev]))
 
@@ -70,7 +71,7 @@ def _stats(run: Path, after: int) -> dict[int, tuple[float, float]]:
 def _revolutions(run: Path) -> list:
     """Revolution means of a coupled run's contact statistics (read once)."""
     from postprocess.contact_stats import read_contact_stats, revolution_means
-    P = steps_per_revolution(read_params(run))
+    P = read_case(run).steps_per_revolution
     return revolution_means(read_contact_stats(run / "contact_stats.txt"), P)
 
 
@@ -90,13 +91,13 @@ def print_wall_conductances(base: Path) -> None:
         realisations = coupled_realisations(base, angle)
         if not realisations:
             continue
-        params = read_params(replayed)
-        P = steps_per_revolution(params)
-        start, end = (s // P for s in params["replay"]["window"])
-        last = total_steps(params) // P
+        spec = read_case(replayed)
+        P = spec.steps_per_revolution
+        start, end = (s // P for s in spec.replay.window)
+        last = spec.total_steps // P
         window = {f"window {start}-{end}": wall_conductance(replayed, start + 1, end)}
         for longer in extensions(base, angle):
-            e = read_params(longer)["replay"]["window"][1] // P
+            e = read_case(longer).replay.window[1] // P
             window[f"window {start}-{e}"] = (wall_conductance(replayed, start + 1, end) *
                                              (end - start) + wall_conductance(longer, end + 1, e) *
                                              (e - end)) / (e - start)
@@ -132,29 +133,27 @@ def table(base: Path) -> list[dict]:
         if not (coupled / SUMMARY).exists():
             continue
         prefix = f"beta{angle}_"
-        own_info = read_params(replayed)["replay"]
-        variants = [(own_info.get("assignment", "matched"), replayed)]
+        own_info = read_case(replayed).replay
+        variants = [(own_info.assignment or "matched", replayed)]
         for run in sorted(base.glob(prefix + "*")):
             name = run.name[len(prefix):]
             if name not in ("replay", "coupled") and not is_extension(run) and \
-                    (run / "params.json").exists():
+                    is_case(run):
                 variants.append((_label(name), run))
-        window_end = own_info["window"][1]
+        window_end = own_info.window[1]
         coupled_stats = _stats(coupled, window_end)
         for variant, run in variants:
-            params = read_params(run)
-            if "replay" in params:
-                info = params["replay"]
-            elif (run / SUMMARY).exists():          # a sister: coupled from the window's end
-                info = own_info
-            else:
-                continue
-            end = max(info["window"][1], window_end)
+            info = read_case(run).replay
+            if info is None:
+                if not (run / SUMMARY).exists():
+                    continue
+                info = own_info                     # a sister: coupled from the window's end
+            end = max(info.window[1], window_end)
             ref = {k: v for k, v in coupled_stats.items() if k > end}
             got = _stats(run, end)
             for step in sorted(set(ref) & set(got)):
                 rows.append({"angle_deg": float(angle), "replay": variant,
-                             "window_revolutions": info["window_revolutions"],
+                             "window_revolutions": info.window_revolutions,
                              "t_s": step * p.TIME_STEP,
                              "coupled_mean_K": ref[step][0], "replay_mean_K": got[step][0],
                              "coupled_sigma_K": ref[step][1], "replay_sigma_K": got[step][1],
@@ -190,19 +189,19 @@ def ensemble_table(base: Path) -> list[dict]:
         realisations = coupled_realisations(base, angle)
         if len(realisations) < 2:
             continue
-        own = read_params(replayed)["replay"]
+        own = read_case(replayed).replay
         end = own["window"][1]
         stats = {name: _stats(run, end) for name, run in realisations.items()}
         ens = ensemble(stats)
-        candidates = [(own.get("assignment", "matched"), own["window_revolutions"], replayed)]
+        candidates = [(own.assignment or "matched", own.window_revolutions, replayed)]
         for run in sorted(base.glob(f"beta{angle}_*")):
             name = run.name[len(f"beta{angle}_"):]
             if name == "replay" or name in realisations or is_extension(run) or \
-                    not (run / "params.json").exists():
+                    not is_case(run):
                 continue
-            info = read_params(run).get("replay")
+            info = read_case(run).replay
             if info:
-                candidates.append((_label(name), info["window_revolutions"], run))
+                candidates.append((_label(name), info.window_revolutions, run))
         compared = [(n, w, _stats(r, end), ens) for n, w, r in candidates]
         for window in sorted({c[1] for c in compared}):   # the replay's ensemble mean
             draws = {c[0]: c[2] for c in compared if c[0].startswith("spread draw ") and

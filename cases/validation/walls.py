@@ -22,7 +22,6 @@ wall velocity as the fast deck has it; it prints how fast the sphere orbits.
 from __future__ import annotations
 
 import argparse
-import json
 import subprocess
 import sys
 from pathlib import Path
@@ -31,6 +30,7 @@ import numpy as np
 
 from cases import parameters as p
 from cases.casedir import REPO, WALLS
+from postprocess.case import read_case
 from postprocess.contact_stats import COLUMNS, read_contact_stats, revolution_means
 from postprocess.plots import write_csv
 
@@ -56,9 +56,9 @@ def cmd_run(a) -> int:
 def revolution_values(run: Path) -> dict[str, np.ndarray]:
     """Per complete revolution: RFSA [%] (mean of its dumps) and the contact statistics."""
     from postprocess.rfsa import rfsa_of_run
-    params = json.loads((run / "params.json").read_text())
-    period = params["conditions"]["rotation_period_s"]
-    dt = params["conditions"]["time_step_s"]
+    spec = read_case(run)
+    period = spec.rotation_period_s
+    dt = spec.time_step_s
     series = rfsa_of_run(run)
     revs = np.ceil(series.t_s / period - 1e-9).astype(int)   # dump at t in ((k-1)T, kT] -> k
     means = revolution_means(read_contact_stats(run / "contact_stats.txt"),

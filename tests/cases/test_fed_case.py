@@ -2,7 +2,6 @@
 charge and discharge; the ledger and the hold-up monitor on the way."""
 from __future__ import annotations
 
-import json
 import subprocess
 import sys
 
@@ -14,6 +13,7 @@ from postprocess.discharge import read_discharge_log
 from postprocess.ledger import read_ledger
 from tests.cases.conftest import FAST
 from tests.conftest import REPO, run_case
+from postprocess.case import read_case
 
 FEED = 20.0            # particles/s
 
@@ -28,7 +28,7 @@ def fed(tmp_path_factory):
 
 
 def test_charge_discharge_and_the_ledger(fed):
-    params = json.loads((fed / "params.json").read_text())
+    params = read_case(fed).to_dict()
     assert params["feed"] == {"rate_per_s": FEED, "temperature_K": 300.0,
                               "discharge_z_m": -p.PARTICLE_DIAMETER}
     assert params["geometry"]["discharge_gap"] == p.DISCHARGE_GAP

@@ -12,6 +12,8 @@ from postprocess.ledger import energy_balance, read_ledger
 from postprocess.summary import dump_files
 from postprocess.dumps import read_dump
 from tests.conftest import REPO, run_case
+from cases import casedir
+from postprocess.case import PARAMS, read_case, read_geometry
 
 SHORT = ["--settle-time", "0.02", "--dump-seconds", "0.06", "--vtk-seconds", "0.12",
          "--restart-seconds", "0.06", "--thermo-steps", "1000", "--quiet"]
@@ -45,7 +47,7 @@ def test_heat_arrives_and_ledger_closes(short_case):
 
 
 def test_outputs_complete(short_case):
-    params = json.loads((short_case / "params.json").read_text())
+    params = read_case(short_case).to_dict()
     assert params["alpha_A_W_per_K"] == 2.66 and params["bed"]["particles"] == 606
     frames = [read_dump(f)[0] for f in dump_files(short_case)]
     assert [f.timestep for f in frames] == [0, 2000, 4000]
@@ -59,9 +61,7 @@ def test_outputs_complete(short_case):
     assert (short_case / "geometry" / "geometry.json").exists()
     # the run read its own copy of the deck, so editing the source cannot derail it
     assert (short_case / "in.hearth").read_text() == (REPO / "cases/hearth/in.hearth").read_text()
-    from cases import run as runner
-    args = runner.parser().parse_args(["--angle", "45", "--out", str(short_case)])
-    cmd = runner.command(args, short_case, json.loads((short_case / "params.json").read_text()))
+    cmd = casedir.deck_command(short_case, read_case(short_case))
     assert cmd[cmd.index("-in") + 1] == str(short_case / "in.hearth")
 
 
@@ -75,8 +75,8 @@ def test_mesh_walls_are_one_switch_away(short_case, tmp_path):
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     fast, mesh = read_ledger(short_case / "ledger.txt"), read_ledger(out / "ledger.txt")
     assert list(fast) == list(mesh)
-    assert json.loads((short_case / "params.json").read_text())["walls"] == "fast"
-    assert json.loads((out / "params.json").read_text())["walls"] == "mesh"
+    assert read_case(short_case).to_dict()["walls"] == "fast"
+    assert read_case(out).to_dict()["walls"] == "mesh"
     start_fast = read_dump(short_case / "dump" / "particles.0.txt")[0].sorted_by_id()
     start_mesh = read_dump(out / "dump" / "particles.0.txt")[0].sorted_by_id()
     assert np.max(np.abs(start_fast["z"] - start_mesh["z"])) < 1e-6   # settled alike
@@ -103,7 +103,7 @@ def test_resume_continues_from_restart(short_case, tmp_path):
     assert np.all(np.diff(led["step"]) > 0)
     assert led["E_floor_J"][-1] > read_ledger(short_case / "ledger.txt")["E_floor_J"][-1]
     assert energy_balance(led)["closure_relative"] < 1e-3
-    assert json.loads((out / "params.json").read_text())["resumed_from"].endswith("hearth.4000.restart")
+    assert read_case(out).to_dict()["resumed_from"].endswith("hearth.4000.restart")
 
 
 def test_bad_input_keeps_earlier_results(tmp_path):
@@ -201,6 +201,11 @@ def test_variants_ride_on_one_mechanical_run(tmp_path):
     ("--lambda-factor", "0", "--lambda-factor must be > 0"),
     ("--alpha-A", "-1", "--alpha-A must be >= 0 W/K, got -1.0"),
     ("--mpi", "0", "--mpi must be an integer number of MPI ranks in [1, 64], got 0"),
+    # more than the floor's bed takes: refused from the placement, before the geometry
+    ("--particles", "100000", "--particles: 100000 particles do not fit this floor's bed, "
+                              "which takes at most 1226 (613 lattice sites"),
+    # a batch floor charges nothing: a feed temperature alone would be ignored
+    ("--feed-temperature", "-5", "--feed-temperature -5 K: a batch floor charges nothing"),
 ])
 def test_bad_option_is_refused_before_anything_is_written(tmp_path, option, value, message):
     args = ["--angle", "45", "--mode", "loss", "--minutes", "0.001", *SHORT]
@@ -210,7 +215,20 @@ def test_bad_option_is_refused_before_anything_is_written(tmp_path, option, valu
         args += [option, value]
     proc = run_case(*args, "--out", str(tmp_path / "x"))
     assert proc.returncode == 2 and message in proc.stderr, proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr      # one line, no traceback
     assert not (tmp_path / "x").exists()
+
+
+def test_a_damaged_record_on_resume_is_one_line_naming_the_file(short_case, tmp_path):
+    import shutil
+    out = tmp_path / "damaged"
+    shutil.copytree(short_case, out)
+    record = out / PARAMS
+    record.write_text(record.read_text()[:-40])          # cut short: no longer JSON
+    proc = run_case("--angle", "45", "--minutes", "1", "--resume", "--out", str(out))
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == [proc.stderr.strip()]
+    assert str(record) in proc.stderr and "not valid JSON" in proc.stderr
 
 
 def short_run_last_frame(tmp_path, *options):
@@ -254,7 +272,7 @@ def test_two_layer_bed_runs_with_every_particle(tmp_path):
     check/natoms, heated from the floor, the upper layer above the lower."""
     out, frame = short_run_last_frame(tmp_path, "--layers", "2")
     assert frame.natoms == 1212
-    assert json.loads((out / "params.json").read_text())["bed"]["layers"] == 2
+    assert read_case(out).to_dict()["bed"]["layers"] == 2
     z = frame["z"]
     assert (z > 0.025).sum() > 500 and (z < 0.0105).sum() > 500
     assert frame["f_Temp"].max() > 298.15 + 1e-3
@@ -306,7 +324,7 @@ def test_larger_floor_with_two_arms_and_smaller_particles(tmp_path):
     k_small = p.pair_spring_dashpot(1, 1, 0.01).k_n
     assert k_small == pytest.approx(p.pair_spring_dashpot(1, 1).k_n / 8, rel=1e-12)
     assert f"{k_small:.10g}" in (out / "materials.in").read_text()
-    meta = json.loads((out / "geometry" / "geometry.json").read_text())
+    meta = read_geometry(out)
     assert meta["parameters"]["arm_count"] == 2 and meta["parameters"]["blade_count"] == 4
     r = np.hypot(frame["x"], frame["y"])
     assert r.max() > 0.3                                     # the bed fills the larger floor

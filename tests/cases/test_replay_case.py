@@ -15,10 +15,11 @@ from postprocess.ledger import energy_balance, read_ledger
 from postprocess.summary import dump_files
 from tests.cases.conftest import FAST, P
 from tests.conftest import REPO, run_case
+from postprocess.case import read_case
 
 
 def test_stages_and_outputs(replayed):
-    params = json.loads((replayed / "params.json").read_text())
+    params = read_case(replayed).to_dict()
     info = params["replay"]
     assert info["window"] == [2 * P, 3 * P] and info["steady"]
     assert (replayed / "replay" / "window.contacts").is_file()
@@ -62,11 +63,11 @@ def test_windows_of_other_beds(tmp_path):
                     "--window-revolutions", "1", "--steady-tolerance", "0.99",
                     "--pair-tolerance", "0.99", "--window-realisations", "2", "--out", str(out))
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    info = json.loads((out / "params.json").read_text())["replay"]
+    info = read_case(out).to_dict()["replay"]
     assert info["realisations"] == 2
     assert info["realisation_windows"] == ["replay/realisation1/replay/window.contacts"]
     bed = out / "replay" / "realisation1"
-    assert json.loads((bed / "params.json").read_text())["seed"] == 2
+    assert read_case(bed).to_dict()["seed"] == 2
     assert (bed / "replay" / "window.end.state").is_file()
     assert not (bed / "dump").exists() and not (bed / "restart").exists()   # only the recording
     log = (out / "replay.log").read_text()
@@ -119,7 +120,7 @@ def test_adiabatic_variant_from_the_recordings(replayed, tmp_path):
                            "--mode", "adiabatic", "--out", str(out), "--quiet"],
                           cwd=REPO, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
-    params = json.loads((out / "params.json").read_text())
+    params = read_case(out).to_dict()
     assert params["mode"] == "adiabatic" and params["alpha_A_W_per_K"] == 0.0
     assert params["replay"]["recordings"] == ["replay/segment.0.contacts", "replay/window.contacts"]
     assert [f.name for f in dump_files(out)] == [f.name for f in dump_files(replayed)]
@@ -153,7 +154,7 @@ def test_loss_variant_repeats_the_case_and_other_assignments_differ(replayed, tm
                               cwd=REPO, capture_output=True, text=True, timeout=600)
         assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
         runs[assignment] = out
-    assert json.loads((runs["matched"] / "params.json").read_text())["replay"]["assignment"] \
+    assert read_case(runs["matched"]).to_dict()["replay"]["assignment"] \
         == "matched"
 
     def shells(run, step):
@@ -185,7 +186,7 @@ def test_replayed_case_with_cells_and_its_report(tmp_path):
                     "--window-realisations", "1",
                     "--pair-tolerance", "0.99", "--cells", "12", "--out", str(out))
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    params = json.loads((out / "params.json").read_text())
+    params = read_case(out).to_dict()
     assert params["cells"] == 12 and params["replay"]["window"] == [2 * P, 3 * P]
     files = dump_files(out)
     last = read_dump(files[-1])[0]

@@ -1,7 +1,6 @@
 """Rig meshes checked from the written STL files against analytic values."""
 from __future__ import annotations
 
-import json
 import math
 import subprocess
 import sys
@@ -15,6 +14,7 @@ from geometry.passages import connected_components, measure_passages
 from geometry.rig import GeometryError, RigParameters
 from tests.conftest import REPO, run_deck
 from tests.liggghts_plugin import heat_decks as hd
+from postprocess.case import read_geometry
 
 ANGLES = [0, 15, 30, 45, 60, 75, 90]
 MM = 1e-3
@@ -161,7 +161,7 @@ def test_inclination_sense(tmp_path):
 
 
 def test_metadata_records_parameters(rigs):
-    meta = json.loads((rigs[30] / "geometry.json").read_text())
+    meta = read_geometry(rigs[30])
     assert meta["parameters"]["blade_angle"] == 30
     assert meta["parameters"]["chordal_tolerance"] == RigParameters().chordal_tolerance
     assert meta["derived"]["blade_centres"] == pytest.approx([0.0825, 0.150, 0.2175])

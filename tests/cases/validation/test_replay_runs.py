@@ -2,7 +2,6 @@
 replay fixture (tests/cases/conftest.py)."""
 from __future__ import annotations
 
-import json
 
 import numpy as np
 import pytest
@@ -12,6 +11,7 @@ from cases.validation.replay_runs import (MEMBER_KICK_VELOCITY, coupled_twin,
 from postprocess.dumps import read_dump
 from tests.cases.conftest import FAST, P
 from tests.conftest import run_case
+from postprocess.case import read_case
 
 
 def test_ensemble_member_is_another_realisation(replayed, twin, tmp_path):
@@ -25,7 +25,7 @@ def test_ensemble_member_is_another_realisation(replayed, twin, tmp_path):
     proc = run_case(*FAST, "--minutes", "0.125", "--include", str(include), "--resume",
                     "--out", str(member))
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    assert json.loads((member / "params.json").read_text())["include_on_resume"] == str(include)
+    assert read_case(member).to_dict()["include_on_resume"] == str(include)
     end = read_dump(member / "dump" / f"particles.{5 * P}.txt")[0].sorted_by_id()
     ref = read_dump(twin / "dump" / f"particles.{5 * P}.txt")[0].sorted_by_id()
     assert end.natoms == ref.natoms == 606

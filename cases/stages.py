@@ -1,0 +1,153 @@
+"""A case as stages of its record: each stage writes its files into the case
+directory and knows from them whether it is done.
+
+- :func:`geometry_stage`: the rig's meshes, ``walls.in`` and ``geometry.json``;
+- :func:`bed_stage`: the particles' start positions (``bed.in``) and the
+  materials (``materials.in``);
+- :func:`prepare_case`: a case directory from its record (both stages and
+  ``params.json``), fresh or resumed; cases.run, the replay's other beds and
+  the validation all prepare cases through it;
+- the coupled deck, the other beds' windows and the replay: cases/replay.py;
+  the run to the end without the replay: :func:`coupled_stage`;
+- the report: ``python -m postprocess report`` on the finished case.
+"""
+from __future__ import annotations
+
+import shutil
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from cases import casedir
+from cases import parameters as p
+from cases.casedir import DEFAULT_THERMO_STEPS, SUMMARY, CaseError
+from cases.placement import Placement, create_atoms_include, place_layers
+from geometry.analytic_walls import WALLS_INCLUDE, analytic_walls_include
+from geometry.build import build_rig
+from geometry.rig import RigParameters
+from postprocess.case import GEOMETRY, CaseSpec, write_case
+
+
+@dataclass
+class ReplaySettings:
+    """How ``--replay`` runs a case (cases/replay.py): not part of the
+    physics, so not in the record but in the run's options."""
+    assignment: str
+    window_revolutions: int
+    window_realisations: int
+    min_revolutions: int
+    max_revolutions: int
+    steady_tolerance: float
+    pair_tolerance: float
+
+
+@dataclass
+class RunOptions:
+    """How one run of a case is carried out: where, on how many ranks, what it
+    prints.  What the case is lives in :class:`postprocess.case.CaseSpec`."""
+    out: Path
+    ranks: int = 1
+    include: str | None = None        # LIGGGHTS file included after fix heat
+    thermo_steps: int = DEFAULT_THERMO_STEPS
+    resume: bool = False
+    quiet: bool = False
+    replay: ReplaySettings | None = None
+    extra: dict = field(default_factory=dict)   # more deck variables (the bench)
+
+
+def rig_of(spec: CaseSpec) -> RigParameters:
+    return RigParameters(**spec.geometry)
+
+
+def particle_radius(spec: CaseSpec) -> float:
+    return (spec.bed.particle_diameter_m or p.PARTICLE_DIAMETER) / 2
+
+
+def placement_of(spec: CaseSpec) -> Placement:
+    """The bed's start positions: a pure function of rig, count, layers and seed."""
+    layers = spec.bed.layers or 1
+    return place_layers(rig_of(spec), spec.bed.particles // layers, layers,
+                        particle_radius(spec), spec.seed)
+
+
+# ------------------------------------------------------------------ stages
+
+def geometry_done(out: Path) -> bool:
+    return (out / "geometry" / GEOMETRY).is_file() and (out / "geometry" / WALLS_INCLUDE).is_file()
+
+
+def geometry_stage(out: Path, spec: CaseSpec) -> None:
+    """The rig's meshes and metadata in ``out/geometry`` (a case prepared
+    before the analytic walls gets its walls.in only)."""
+    if geometry_done(out):
+        return
+    if (out / "geometry" / GEOMETRY).is_file():
+        (out / "geometry" / WALLS_INCLUDE).write_text(analytic_walls_include(rig_of(spec)))
+        return
+    build_rig(rig_of(spec), out / "geometry")
+
+
+def bed_done(out: Path) -> bool:
+    return (out / "bed.in").is_file() and (out / "materials.in").is_file()
+
+
+def bed_stage(out: Path, spec: CaseSpec, placement: Placement | None = None) -> None:
+    """``bed.in`` (create_atoms at the placement) and ``materials.in``."""
+    if bed_done(out):
+        return
+    placement = placement or placement_of(spec)
+    (out / "bed.in").write_text(create_atoms_include(placement))
+    (out / "materials.in").write_text(p.materials_include(
+        spec.lambda_factor, spec.heat_capacity_factor,
+        spec.bed.particle_diameter_m or p.PARTICLE_DIAMETER))
+
+
+def prepare_case(spec: CaseSpec, options: RunOptions,
+                 placement: Placement | None = None) -> tuple[Path, CaseSpec]:
+    """The case directory ``options.out`` for ``spec``: wiped and made anew, or
+    (``options.resume``) continued from its latest restart with ``spec``'s
+    minutes, include and rolling torsion.  Returns (out, the record written)."""
+    out = Path(options.out).resolve()
+    resume = None
+    if options.resume:
+        resume = casedir.latest_restart(out)
+        if resume is None:
+            raise CaseError(f"--resume: no restart file in {out / 'restart'}")
+    elif out.exists():
+        shutil.rmtree(out)
+    for sub in ("dump", "vtk", "restart"):
+        (out / sub).mkdir(parents=True, exist_ok=True)
+    (out / SUMMARY).unlink(missing_ok=True)    # a run is complete only when this exists
+    if resume:
+        casedir.set_aside_resumed(out)
+    else:
+        geometry_stage(out, spec)
+        bed_stage(out, spec, placement)
+    if resume and (out / "geometry" / GEOMETRY).is_file():
+        geometry_stage(out, spec)              # walls.in of a case from before the analytic walls
+    spec = spec.replace(resumed_from=str(resume) if resume else None)
+    write_case(out, spec)
+    return out, spec
+
+
+def coupled_stage(out: Path, spec: CaseSpec, options: RunOptions) -> int:
+    """The coupled deck to the end of the heating, then summary.json: an exit
+    code (0: done)."""
+    import sys
+    t0 = time.time()
+    offset = casedir.screen_size(out / "screen.txt")
+    cmd = casedir.deck_command(out, spec, ranks=options.ranks, include=options.include,
+                               thermo_steps=options.thermo_steps, extra_variables=options.extra)
+    rc = casedir.run_liggghts(cmd, out, spec.minutes, options.quiet)
+    if rc != 0:
+        print(f"python -m cases.run: LIGGGHTS failed (exit {rc}); see {out / 'log.liggghts'}; "
+              f"resume with --resume", file=sys.stderr)
+        return rc
+    casedir.merge_resumed(out)
+    # LIGGGHTS ends a run stopped by SIGINT/SIGTERM without an error: check the end
+    end = casedir.heating_end(out / "screen.txt", offset)
+    if end is None or end[0] < end[1]:
+        print(f"python -m cases.run: the run stopped early ({end or 'no end line'}); "
+              f"resume with --resume", file=sys.stderr)
+        return 1
+    return casedir.finish(out, t0)
