@@ -1,5 +1,7 @@
 # Thermal DEM of a multiple-hearth-furnace floor on Debian's LIGGGHTS 3.8.0.
 # `make test` and `make demo` install what they need (see README.md).
+# This file holds the product's targets; the validation campaigns (how the
+# project checks itself) are in cases/validation/validation.mk, included below.
 
 SHELL      := /bin/bash
 PYTHON_SYS ?= python3
@@ -13,9 +15,8 @@ export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMPI_MCA_rmaps_base_oversubscribe := 1
 
-.PHONY: setup system-packages venv build test test-cpp test-python clean help \
-        case study rfsa rfsa-table demo bench replay-validation replay-ensemble walls-validation \
-        references continuous multilayer
+.PHONY: setup system-packages venv build test test-cpp test-python lint format-check clean help \
+        case study rfsa rfsa-table demo continuous multilayer
 
 # One case: make case ANGLE=45 MODE=loss MINUTES=100 [MPI=1] [CASE_ARGS=...]
 ANGLE   ?= 45
@@ -37,7 +38,9 @@ RFSA_CAMERA ?=
 
 help:
 	@echo "make setup   install Debian packages, create .venv, build $(LAUNCHER)"
-	@echo "make test    setup if needed, then C++ unit tests (ctest) and pytest"
+	@echo "make test    setup if needed, then lint (ruff, clang-format), C++ unit tests (ctest) and pytest"
+	@echo "make lint    ruff over the Python sources (pyproject.toml [tool.ruff])"
+	@echo "make format-check   clang-format --dry-run --Werror over liggghts_plugin (.clang-format)"
 	@echo "make demo    the main job: a default case with summary and plots in results/demo"
 	@echo "make case ANGLE=45 MODE=loss MINUTES=100 [MPI=n]   one run in results/beta<ANGLE>_<MODE>"
 	@echo "make study   all angles x both modes, 100 min, replay (use -j2); make rfsa: RFSA sweep + table"
@@ -45,10 +48,11 @@ help:
 	@echo "make replay-ensemble     more coupled realisations and replay draws, vs their mean"
 	@echo "make bench   wall and thermal-model cost ratios on the real deck (results/bench)"
 	@echo "make walls-validation    fast vs mesh walls: RFSA, contact statistics (use -j2)"
-	@echo "make continuous   fed floors (issue 19): hold-up, residence times, discharge temperatures (use -j2)"
-	@echo "make multilayer   1-3 layer beds (issue 19), loss over all / exposed particles, curves per layer"
+	@echo "make continuous   fed floors: hold-up, residence times, discharge temperatures (use -j2)"
+	@echo "make multilayer   1-3 layer beds, loss over all / exposed particles, curves per layer"
 	@echo "make references   coupled real-time references, their replays, the table (use -j2; resumes)"
-	@echo "make clean   remove build products and generated results"
+	@echo "make clean   remove build/ and the product's results; keeps the validation campaigns' results"
+	@echo "make clean-validation   remove the validation campaigns' results (results/replay_validation, walls, bench, reference*, orientation)"
 
 setup: system-packages venv build
 
@@ -67,13 +71,28 @@ build: system-packages
 	@cmake --build $(BUILD) --parallel $(NPROC)
 
 test: setup
-	$(MAKE) --no-print-directory test-cpp test-python
+	$(MAKE) --no-print-directory lint format-check test-cpp test-python
 
 test-cpp:
 	cd $(BUILD) && ctest --output-on-failure
 
 test-python:
 	$(PY) -m pytest -q tests
+
+# Python lint: ruff (pinned in requirements.lock) with the configuration in
+# pyproject.toml, over every Python file of the repository (ruff skips what
+# .gitignore names: .venv, build/, results/).
+RUFF := $(VENV)/bin/ruff
+lint: venv
+	$(RUFF) check
+
+# C++ format: the style of .clang-format; clang-format comes from
+# tools/system-packages.txt.
+CLANG_FORMAT ?= clang-format
+FORMAT_SOURCES = $(shell find liggghts_plugin -name '*.h' -o -name '*.cpp' | LC_ALL=C sort)
+format-check: system-packages
+	@test -f .clang-format || { echo "format-check: no .clang-format at the top level"; exit 1; }
+	$(CLANG_FORMAT) --dry-run --Werror $(FORMAT_SOURCES)
 
 case: setup
 	$(RUN) --angle $(ANGLE) --mode $(MODE) --minutes $(MINUTES) --mpi $(MPI) $(CASE_ARGS)
@@ -114,54 +133,24 @@ rfsa-table:
 	    $(if $(RFSA_CAMERA),--camera-height $(RFSA_CAMERA)) \
 	    --out $(RFSA_DIR)/rfsa_table$(if $(RFSA_CAMERA),_camera$(RFSA_CAMERA)).csv
 
-# Replay vs fully coupled (scaled heat capacity), recorded in cases/validation/VALIDATION.md.
-VALIDATION_DIR ?= results/replay_validation
-VALIDATION_ANGLES ?= 0 45 90
-VALIDATION_CASES := $(foreach a,$(VALIDATION_ANGLES),$(VALIDATION_DIR)/beta$(a)_coupled/summary.json)
-replay-validation: setup $(VALIDATION_CASES)
-	$(PY) -m cases.validation.replay table $(VALIDATION_DIR)
-$(VALIDATION_DIR)/beta%_coupled/summary.json: | setup
-	$(PY) -m cases.validation.replay run --angle $* --out $(VALIDATION_DIR)
-# More coupled realisations (seeds: primes > 10000) and the replay's own draws,
-# then both tables: make -j2 replay-ensemble [ENSEMBLE_SEEDS="10007 10009"]
-ENSEMBLE_SEEDS ?= 10007 10009 10037
-ENSEMBLE_DRAWS ?= 12
-ENSEMBLE_CASES := $(foreach a,$(VALIDATION_ANGLES),$(foreach s,$(ENSEMBLE_SEEDS),\
-	$(VALIDATION_DIR)/beta$(a)_member$(s)/summary.json))
-replay-ensemble: setup $(VALIDATION_CASES) $(ENSEMBLE_CASES)
-	for a in $(VALIDATION_ANGLES); do \
-	    $(PY) -m cases.validation.replay draws --angle $$a --count $(ENSEMBLE_DRAWS) \
-	        --out $(VALIDATION_DIR) || exit 1; done
-	$(PY) -m cases.validation.replay table $(VALIDATION_DIR)
-$(ENSEMBLE_CASES): $(VALIDATION_DIR)/beta%/summary.json: | $(VALIDATION_CASES)
-	$(PY) -m cases.validation.replay member --angle $(word 1,$(subst _member, ,$*)) \
-	    --seed $(word 2,$(subst _member, ,$*)) --out $(VALIDATION_DIR)
-
-# Fast walls against mesh walls (issue 15): 10 revolutions at 45 and 90 deg with
-# each deck, then results/walls/walls_comparison.csv (use -j2).
-WALLS_ANGLES ?= 45 90
-WALLS_CASES := $(foreach a,$(WALLS_ANGLES),$(foreach w,fast mesh,results/walls/$(w)_beta$(a)/summary.json))
-walls-validation: setup $(WALLS_CASES)
-	$(PY) -m cases.validation.walls table
-results/walls/%/summary.json: | setup
-	$(PY) -m cases.validation.walls run --walls $(word 1,$(subst _beta, ,$*)) \
-	    --angle $(word 2,$(subst _beta, ,$*))
-
-BENCH_ARGS ?=
-bench: setup
-	$(PY) -m cases.validation.bench $(BENCH_ARGS)
-
 # The paper's main case over its full 100 minutes, with the steady-state replay.
 DEMO_ARGS ?= --angle 45 --mode loss --minutes 100 --mpi 2 --replay --dump-seconds 60 --vtk-seconds 3.75
 demo: setup
 	$(RUN) $(DEMO_ARGS) --out results/demo
 	$(PY) -m postprocess report results/demo
 
+# Everything in results/ but the validation campaigns' results
+# (VALIDATION_RESULTS, cases/validation/validation.mk: make clean-validation).
 clean:
-	rm -rf $(BUILD) results .pytest_cache
+	rm -rf $(BUILD) .pytest_cache
+	@if [ -d results ]; then \
+	    find results -mindepth 1 -maxdepth 1 $(foreach p,$(VALIDATION_RESULTS),-not -path '$(p:%/=%)') \
+	        -exec rm -rf {} + ; \
+	    rmdir results 2>/dev/null || echo "clean: kept validation results in results/ (make clean-validation)"; \
+	fi
 	find . -name __pycache__ -type d -prune -not -path "./$(VENV)/*" -exec rm -rf {} +
 
-# Continuous operation (issue 19): fed floors, fully coupled, one per angle:
+# Continuous operation: fed floors, fully coupled, one per angle:
 # make -j2 continuous [FED_ANGLES="30 45 60 90"] [FEED_RATE=5] [FED_RPM=8] [FED_MINUTES=4]
 # then per run continuous.csv, holdup.png, residence.png, and the table with
 # its figure (continuous_table_<tag>.csv, _figure.png); FED_RPM names the run
@@ -182,7 +171,7 @@ $(FED_DIR)/beta%_$(FED_TAG)/continuous.csv: | setup
 	    --out $(FED_DIR)/beta$*_$(FED_TAG) $(CASE_ARGS)
 	$(PY) -m postprocess continuous $(FED_DIR)/beta$*_$(FED_TAG)
 
-# Multilayer batch beds (issue 19): per layer count one replayed case with the
+# Multilayer batch beds: per layer count one replayed case with the
 # loss term over the exposed particles (its recordings hold the exposure), the
 # same mechanics replayed with the loss over all, each with its layer curves:
 # make -j2 multilayer [ML_LAYERS="1 2 3"] [ML_ANGLE=45] [ML_MINUTES=100] [ML_REALISATIONS=1]
@@ -208,19 +197,6 @@ $(ML_DIR)/beta$(ML_ANGLE)_layers%_all/summary.json: $(ML_DIR)/beta$(ML_ANGLE)_la
 $(ML_DIR)/%/layers.csv: $(ML_DIR)/%/summary.json
 	$(PY) -m postprocess layers $(ML_DIR)/$*
 
-# Fully coupled references at the real heat capacity (issue 16), committed as
-# statistics in cases/validation/reference (resumable: each run continues from
-# its committed state), their replays from their own mechanics, the table:
-# make -j2 references [REF_ANGLES="0 45 90"] [REF_MEMBERS="0 1 2"] [REF_MINUTES=10]
-REF_ANGLES  ?= 0 45 90
-REF_MEMBERS ?= 0 1 2
-REF_MINUTES ?= 10
-REF_RUNS    := $(foreach a,$(REF_ANGLES),$(foreach k,$(REF_MEMBERS),ref-beta$(a)-member$(k)))
-.PHONY: $(REF_RUNS)
-references: setup $(REF_RUNS)
-	$(PY) -m cases.validation.reference table --until $(REF_MINUTES)
-$(REF_RUNS): ref-beta%: setup
-	$(PY) -m cases.validation.reference run --angle $(word 1,$(subst -member, ,$*)) \
-	    --member $(word 2,$(subst -member, ,$*)) --minutes $(REF_MINUTES)
-	$(PY) -m cases.validation.reference replays --angle $(word 1,$(subst -member, ,$*)) \
-	    --member $(word 2,$(subst -member, ,$*)) --minutes $(REF_MINUTES)
+# The validation campaigns: replay-validation, replay-ensemble, walls-validation,
+# bench, references, clean-validation.
+include cases/validation/validation.mk

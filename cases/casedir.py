@@ -25,11 +25,11 @@ from pathlib import Path
 import numpy as np
 
 from cases import parameters as p
-from postprocess.heat_loss import TABLE_2, read_table
+from postprocess.case import CaseSpec
 from postprocess.discharge import DISCHARGE_LOG
-from postprocess.layout import cell_columns, shell_columns
-from postprocess.case import PARAMS, CaseSpec
 from postprocess.errors import HearthError
+from postprocess.heat_loss import TABLE_2, read_table
+from postprocess.layout import cell_columns, dump_columns, shell_columns
 from postprocess.summary import file_step
 
 REPO = Path(__file__).resolve().parents[1]
@@ -40,7 +40,7 @@ REPLAY = REPO / "build" / "hearth-replay"
 SUMMARY = "summary.json"
 MODES = ("adiabatic", "loss")
 #: fix heat/shells heat_loss_share: alpha*A over every particle (the paper's
-#: one layer) or over those no other particle covers (issue 19).
+#: one layer) or over those no other particle covers.
 LOSS_SHARES = ("all", "exposed")
 #: The hearth deck's wall models (cases/hearth/in.hearth, variable walls):
 #: analytic floor, outer wall and lid (the default), or every part a mesh.
@@ -86,8 +86,8 @@ def latest_restart(out: Path) -> Path | None:
 def _rows(path: Path) -> tuple[list[str], list[str]]:
     """(comment lines, data lines) of a ledger-like text file."""
     lines = path.read_text().splitlines() if path.exists() else []
-    return ([l for l in lines if l.startswith("#")],
-            [l for l in lines if l.strip() and not l.startswith("#")])
+    return ([line for line in lines if line.startswith("#")],
+            [line for line in lines if line.strip() and not line.startswith("#")])
 
 
 def _row_step(line: str) -> int:
@@ -104,8 +104,8 @@ def splice_rows(target: Path, first: Path | None, until: int | None,
     Written to a temporary file and renamed: a failure never leaves half a file."""
     h1, r1 = _rows(first) if first else ([], [])
     h2, r2 = _rows(second) if second else ([], [])
-    rows = [l for l in r1 if until is None or _row_step(l) <= until]
-    rows += [l for l in r2 if after is None or _row_step(l) > after]
+    rows = [row for row in r1 if until is None or _row_step(row) <= until]
+    rows += [row for row in r2 if after is None or _row_step(row) > after]
     header = (h2 or h1) if header_from_second else (h1 or h2)
     tmp = target.with_name(target.name + ".tmp")
     tmp.write_text("\n".join(header + rows) + "\n")
@@ -192,9 +192,9 @@ def deck_command(out: Path, spec: CaseSpec, *, ranks: int = 1, include: str | No
         variables["particle_diameter"] = diameter
     cells = spec.cells
     if spec.shells != p.SHELLS or cells:       # outputs.in has the default's columns
-        variables["shell_columns"] = shell_columns(spec.shells) + (
+        variables["dump_columns"] = dump_columns(shell_columns(spec.shells) + (
             " " + cell_columns(spec.shells, cells, cell_shells=spec.cell_shells)
-            if cells else "")
+            if cells else ""))
     if include:
         variables["has_extra"] = 1
         variables["extra"] = Path(include).resolve()

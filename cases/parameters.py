@@ -70,7 +70,7 @@ AMBIENT_TEMPERATURE = 298.15   # T_P0 of eq. 12
 
 #: Radial shells per particle (section 2.2: 10 shells of 1 mm).
 SHELLS = 10
-# Continuous operation (issue 19), assumed: the floor's opening (wider than a
+# Continuous operation, assumed: the floor's opening (wider than a
 # particle, narrower than the room to the nearest blade) and the height below
 # the floor at which a particle counts as discharged (its centre a diameter
 # under the floor: through the opening, no longer on it).
@@ -242,4 +242,5 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    from postprocess.errors import command_line
+    raise SystemExit(command_line("python -m cases.parameters", main))

@@ -1,5 +1,5 @@
 """Initial bed of particles: a seeded, slightly jittered hexagonal lattice,
-one layer or several (issue 19: multilayer batch beds).
+one layer or several.
 
 conventions.md 2: 606 discs of 20 mm hide 80.8 % of the floor; a hexagonal
 lattice of 20 mm pitch offers only about 600-615 sites clear of the blades,

@@ -1,6 +1,9 @@
 """A case with the steady-state replay (``python -m cases.run ... --replay``).
 
-1. The coupled deck (mechanics + fix heat/shells) runs whole revolutions of
+Its stages, each known to be done from the case directory and its record, so
+that ``--resume`` continues with the first that is not:
+
+1. (window_stage) The coupled deck (mechanics + fix heat/shells) runs whole revolutions of
    the arm, one more at a time from ``--min-revolutions`` on, until the bed's
    contact statistics have settled (postprocess.contact_stats.steady_state:
    the revolution means of the wall and the pair conductance change by less
@@ -8,10 +11,10 @@
 2. It runs ``--window-revolutions`` more, still fully coupled, while fix
    heat/shells records every contact's normal force and every position at
    each thermal update (keyword ``record``).
-   With ``--window-realisations R`` (default WINDOW_REALISATIONS) R - 1 more
+   (beds_stage) With ``--window-realisations R`` (default WINDOW_REALISATIONS) R - 1 more
    beds (placement seeds SEED + 1, ...) run the same coupled deck to the
    window's end and record the same revolutions (replay/realisation<k>/).
-3. ``build/hearth-replay`` advances the shells for the rest of the heating
+3. (replay_stage) ``build/hearth-replay`` advances the shells for the rest of the heating
    time by replaying the windows cyclically, the case's own first, then each
    other bed's in turn (--window), with the same thermal step and energy
    ledger, and writes dumps and ledger rows in the deck's format.
@@ -41,8 +44,8 @@ from cases import parameters as p
 from cases.casedir import LOSS_SHARES, MODES, REPLAY, CaseError, paper_heat_loss_parameter
 from cases.stages import RunOptions, prepare_case
 from postprocess.case import CaseSpec, ReplayRecord, is_case, read_case, write_case
-from postprocess.errors import HearthError
 from postprocess.contact_stats import read_contact_stats, revolution_means, steady_state
+from postprocess.errors import HearthError, report
 from postprocess.summary import file_step
 
 WINDOW = "window"
@@ -64,7 +67,7 @@ MIX_SEED = 12345
 STITCH_SPREAD_DIAMETERS = 0.5
 SPREAD_SEED = 7
 #: Revolutions of the recorded window by default: the shortest of 2, 4 and 8
-#: with which the default assignment meets the criterion of issue 16 against
+#: with which the default assignment meets the ensemble criterion against
 #: the fully coupled real-time references at 0, 45 and 90 deg (2 misses at
 #: 90 deg on sigma; cases/validation/VALIDATION.md, "Fully coupled references").
 WINDOW_REVOLUTIONS = 4
@@ -142,6 +145,7 @@ def record_realisation(out: Path, spec: CaseSpec, options: RunOptions, k: int, s
     bed_options = RunOptions(out=sub, ranks=options.ranks, include=options.include,
                              thermo_steps=options.thermo_steps, quiet=True)
     import dataclasses
+
     from cases.stages import placement_of
     placement = placement_of(bed)
     bed = bed.replace(bed=dataclasses.replace(bed.bed, lattice_sites=placement.sites,
@@ -177,112 +181,131 @@ def _log(out: Path, quiet: bool, message: str) -> None:
         print(line, flush=True)
 
 
-def run_replayed(out: Path, spec: CaseSpec, options: RunOptions) -> int:
-    """Stages 1-3 above, each skipped where a resumed case has done it;
-    returns an exit code (0: summary.json written)."""
+def coupled_segment(out: Path, spec: CaseSpec, options: RunOptions, end_step: int,
+                    record: str | None = SEGMENT) -> int:
+    """Run (or continue) the coupled deck up to ``end_step``, recording the
+    contacts of the segment under replay/<record>.<first step> (the window:
+    replay/window); an exit code."""
+    # no periodic restarts: a resume starts where a segment ended
+    restart = casedir.latest_restart(out)
+    first = file_step(restart) if restart else 0
+    seg = spec.replace(minutes=end_step * p.TIME_STEP / 60,
+                       restart_seconds=2 * spec.minutes * 60,
+                       resumed_from=str(restart) if first > 0 else None)
+    if seg.resumed_from:
+        casedir.set_aside_resumed(out)
+    keywords = None
+    if record:
+        name = WINDOW_PREFIX if record == WINDOW else f"replay/{record}.{first}"
+        keywords = f"record {out / name} {first} {end_step} record_positions {spec.every}"
+    offset = casedir.screen_size(out / "screen.txt")
+    cmd = casedir.deck_command(out, seg, ranks=options.ranks, include=options.include,
+                               thermo_steps=options.thermo_steps, heat_keywords=keywords)
+    rc = casedir.run_liggghts(cmd, out, seg.minutes, options.quiet)
+    casedir.merge_resumed(out)
+    end = casedir.heating_end(out / "screen.txt", offset)
+    if rc != 0 or end != (end_step, end_step):
+        print(f"python -m cases.run: the coupled stage to step {end_step} failed "
+              f"(exit {rc}, {end or 'no end line'}); see {out / 'log.liggghts'}; "
+              f"resume with --resume", file=sys.stderr)
+        return rc or 1
+    return 0
+
+
+# ------------------------------------------------------------------ stages
+# Each stage of a replayed case knows from the case directory and its record
+# whether it is done, so that --resume continues with the first that is not.
+
+def window_done(out: Path, spec: CaseSpec) -> bool:
+    """Stages 1-2: the bed is steady and its window recorded."""
+    files = [out / f"{WINDOW_PREFIX}.{s}" for s in ("contacts", "end.state")]
+    return bool(spec.replay and spec.replay.window) and all(f.exists() for f in files)
+
+
+def window_stage(out: Path, spec: CaseSpec, options: RunOptions) -> tuple[int, CaseSpec | None]:
+    """Coupled revolutions until the contact statistics settle, then the
+    recorded window: (exit code, the record with its replay part; None when
+    the heating ended within the coupled revolutions, summary.json written)."""
     settings = options.replay
-    P = spec.steps_per_revolution
-    every = spec.every
-    total = spec.total_steps
-    W = settings.window_revolutions
-    for name, value in (("--every", every), ("--thermo-steps", options.thermo_steps)):
-        if P % value:
-            raise CaseError(f"--replay: {name} ({value} steps) must divide one revolution "
-                            f"({P} steps)")
-    (out / "replay").mkdir(exist_ok=True)
-    casedir.merge_resumed(out)               # --resume set them aside for a deck run
+    P, total, W = spec.steps_per_revolution, spec.total_steps, settings.window_revolutions
     t0 = time.time()
+    restart = casedir.latest_restart(out) if options.resume else None
+    done = file_step(restart) // P if restart else 0
+    k = max(settings.min_revolutions, done)
+    verdict = None
+    while True:
+        if (k + W) * P >= total:
+            _log(out, options.quiet, f"the heating ends within {k + W} revolutions: "
+                                     f"fully coupled to the end")
+            return _finish(out, t0, coupled_segment(out, spec, options, total, record=None)), None
+        if k * P > done * P:
+            rc = coupled_segment(out, spec, options, k * P)
+            if rc:
+                return rc, spec
+            done = k
+        means = revolution_means(read_contact_stats(out / "contact_stats.txt"), P)
+        verdict = steady_state(means, settings.steady_tolerance, settings.min_revolutions,
+                               settings.pair_tolerance)
+        _log(out, options.quiet,
+             f"revolution {verdict.revolution}: wall conductance changed "
+             f"{100 * verdict.wall_change:.1f} % (tolerance {100 * settings.steady_tolerance:g} %), "
+             f"pair conductance {100 * verdict.pair_change:.1f} % "
+             f"({100 * settings.pair_tolerance:g} %): "
+             f"{'steady' if verdict.steady else 'not steady'}")
+        if verdict.steady or k >= settings.max_revolutions:
+            break
+        k += 1
+    if not verdict.steady:
+        _log(out, options.quiet, f"WARNING: not steady after --max-revolutions "
+                                 f"{settings.max_revolutions}; recording the window anyway")
+    start, end = k * P, (k + W) * P
+    _log(out, options.quiet, f"recording the window: steps {start}..{end} "
+                             f"(revolutions {k}..{k + W})")
+    rc = coupled_segment(out, spec, options, end, record=WINDOW)
+    if rc:
+        return rc, spec
+    info = ReplayRecord(window=[start, end], window_revolutions=W,
+                        realisations=settings.window_realisations, realisation_windows=[],
+                        assignment=settings.assignment,
+                        recordings=[str(f.relative_to(out)) for f in recordings(out)],
+                        steady=bool(verdict.steady), steady_revolution=k,
+                        wall_conductance_change=verdict.wall_change,
+                        pair_conductance_change=verdict.pair_change,
+                        tolerance=settings.steady_tolerance,
+                        pair_tolerance=settings.pair_tolerance,
+                        coupled_seconds=time.time() - t0)
+    spec = spec.replace(replay=info)
+    write_case(out, spec)
+    return 0, spec
 
-    def segment(end_step: int, record: str | None = SEGMENT) -> int:
-        """Run (or continue) the coupled deck up to end_step, recording the
-        contacts of the segment under replay/<record>.<first step>."""
-        # no periodic restarts: a resume starts where a segment ended
-        restart = casedir.latest_restart(out)
-        first = file_step(restart) if restart else 0
-        seg = spec.replace(minutes=end_step * p.TIME_STEP / 60,
-                           restart_seconds=2 * spec.minutes * 60,
-                           resumed_from=str(restart) if first > 0 else None)
-        if seg.resumed_from:
-            casedir.set_aside_resumed(out)
-        keywords = None
-        if record:
-            name = WINDOW_PREFIX if record == WINDOW else f"replay/{record}.{first}"
-            keywords = f"record {out / name} {first} {end_step} record_positions {every}"
-        offset = casedir.screen_size(out / "screen.txt")
-        cmd = casedir.deck_command(out, seg, ranks=options.ranks, include=options.include,
-                                   thermo_steps=options.thermo_steps, heat_keywords=keywords)
-        rc = casedir.run_liggghts(cmd, out, seg.minutes, options.quiet)
-        casedir.merge_resumed(out)
-        end = casedir.heating_end(out / "screen.txt", offset)
-        if rc != 0 or end != (end_step, end_step):
-            print(f"python -m cases.run: the coupled stage to step {end_step} failed "
-                  f"(exit {rc}, {end or 'no end line'}); see {out / 'log.liggghts'}; "
-                  f"resume with --resume", file=sys.stderr)
-            return rc or 1
-        return 0
 
-    window_files = [out / f"{WINDOW_PREFIX}.{s}" for s in ("contacts", "end.state")]
+def beds_done(spec: CaseSpec) -> bool:
+    """Stage 2b: every other bed's window recorded."""
     info = spec.replay
-    if not (options.resume and all(f.exists() for f in window_files) and info and info.window):
-        # -------------------------------------------- 1. until steady
-        restart = casedir.latest_restart(out) if options.resume else None
-        done = file_step(restart) // P if restart else 0
-        k = max(settings.min_revolutions, done)
-        verdict = None
-        while True:
-            if (k + W) * P >= total:
-                _log(out, options.quiet, f"the heating ends within {k + W} revolutions: "
-                                         f"fully coupled to the end")
-                return _finish(out, t0, segment(total, record=None))
-            if k * P > done * P:
-                rc = segment(k * P)
-                if rc:
-                    return rc
-                done = k
-            means = revolution_means(read_contact_stats(out / "contact_stats.txt"), P)
-            verdict = steady_state(means, settings.steady_tolerance, settings.min_revolutions,
-                                   settings.pair_tolerance)
-            _log(out, options.quiet,
-                 f"revolution {verdict.revolution}: wall conductance changed "
-                 f"{100 * verdict.wall_change:.1f} % (tolerance {100 * settings.steady_tolerance:g} %), "
-                 f"pair conductance {100 * verdict.pair_change:.1f} % "
-                 f"({100 * settings.pair_tolerance:g} %): "
-                 f"{'steady' if verdict.steady else 'not steady'}")
-            if verdict.steady or k >= settings.max_revolutions:
-                break
-            k += 1
-        if not verdict.steady:
-            _log(out, options.quiet, f"WARNING: not steady after --max-revolutions "
-                                     f"{settings.max_revolutions}; recording the window anyway")
-        # -------------------------------------------- 2. record the window
-        start, end = k * P, (k + W) * P
-        _log(out, options.quiet, f"recording the window: steps {start}..{end} "
-                                 f"(revolutions {k}..{k + W})")
-        rc = segment(end, record=WINDOW)
-        if rc:
-            return rc
-        info = ReplayRecord(window=[start, end], window_revolutions=W,
-                            realisations=settings.window_realisations, realisation_windows=[],
-                            assignment=settings.assignment,
-                            recordings=[str(f.relative_to(out)) for f in recordings(out)],
-                            steady=bool(verdict.steady), steady_revolution=k,
-                            wall_conductance_change=verdict.wall_change,
-                            pair_conductance_change=verdict.pair_change,
-                            tolerance=settings.steady_tolerance,
-                            pair_tolerance=settings.pair_tolerance,
-                            coupled_seconds=time.time() - t0)
-        spec = spec.replace(replay=info)
-        write_case(out, spec)
-    # ------------------------ 2b. the other beds' windows (resumable, one by one)
+    return len(info.realisation_windows or []) + 1 >= (info.realisations or 1)
+
+
+def beds_stage(out: Path, spec: CaseSpec, options: RunOptions) -> None:
+    """The other beds' windows, one by one, each booked in the record as it ends."""
+    info = spec.replay
     start, end = info.window
     R = info.realisations or 1
-    for k in range(len(info.realisation_windows or []) + 1, R):
+    if info.realisation_windows is None:        # a record from before the other beds
+        info.realisation_windows = []
+    for k in range(len(info.realisation_windows) + 1, R):
         _log(out, options.quiet, f"bed {k} of {R - 1} more (seed {spec.seed + k}): "
                                  f"recording steps {start}..{end}")
         window = record_realisation(out, spec, options, k, start, end)
         info.realisation_windows.append(str(window.relative_to(out)))
         write_case(out, spec)
-    # -------------------------------------------------- 3. replay
+
+
+def replay_stage(out: Path, spec: CaseSpec, options: RunOptions) -> int:
+    """hearth-replay from the window's end to the end of the heating, then the
+    ledger spliced and summary.json: an exit code."""
+    t0 = time.time()
+    settings, info = options.replay, spec.replay
+    P, total, end = spec.steps_per_revolution, spec.total_steps, info.window[1]
     if not REPLAY.exists():
         raise CaseError(f"{REPLAY} missing: run `make build`")
     dump_steps = spec.steps_of(spec.dump_seconds)
@@ -293,21 +316,41 @@ def run_replayed(out: Path, spec: CaseSpec, options: RunOptions) -> int:
                          progress_every=max(P, (total - end) // 20 // P * P),
                          options=assignment_options(settings.assignment, out / WINDOW_PREFIX))
     _log(out, options.quiet, "replaying: " + " ".join(cmd))
-    t1 = time.time()
     with open(out / "replay.log", "a") as log:
         rc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT).returncode
     if rc != 0:
         print(f"python -m cases.run: hearth-replay failed (exit {rc}); see {out / 'replay.log'}",
               file=sys.stderr)
         return rc
-    info.replay_seconds = time.time() - t1
+    info.replay_seconds = time.time() - t0
     info.assignment = settings.assignment
     write_case(out, spec)
     # ledger.txt = the coupled rows up to the window's end + the replay's rows
     ledger = out / "ledger.txt"
     casedir.splice_rows(ledger, ledger, end, out / "ledger.replay.txt", end)
     (out / "ledger.replay.txt").unlink()
-    return _finish(out, t0, 0)
+    return 0
+
+
+def run_replayed(out: Path, spec: CaseSpec, options: RunOptions) -> int:
+    """The stages above in turn, each skipped where a resumed case has done
+    it; returns an exit code (0: summary.json written)."""
+    P = spec.steps_per_revolution
+    for name, value in (("--every", spec.every), ("--thermo-steps", options.thermo_steps)):
+        if P % value:
+            raise CaseError(f"--replay: {name} ({value} steps) must divide one revolution "
+                            f"({P} steps)")
+    (out / "replay").mkdir(exist_ok=True)
+    casedir.merge_resumed(out)               # --resume set them aside for a deck run
+    t0 = time.time()
+    if not (options.resume and window_done(out, spec)):
+        rc, spec = window_stage(out, spec, options)
+        if rc or spec is None:
+            return rc
+    if not beds_done(spec):
+        beds_stage(out, spec, options)
+    rc = replay_stage(out, spec, options)
+    return _finish(out, t0, rc)
 
 
 def windows_for(assignment: str, windows: list[Path]) -> list[Path]:
@@ -430,8 +473,7 @@ def main(argv: list[str] | None = None) -> int:
         return replay_variant(Path(args.source), Path(args.out), args.mode, args.alpha_A,
                               args.quiet, args.assignment, args.flat_walls, args.loss_share)
     except HearthError as exc:
-        print(f"python -m cases.replay: error: {exc}", file=sys.stderr)
-        return 2
+        return report("python -m cases.replay", exc)
 
 
 if __name__ == "__main__":

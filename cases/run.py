@@ -9,19 +9,25 @@ with every input and, only once the run has finished, ``summary.json``.
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 from cases import casedir
 from cases import parameters as p
 from cases.casedir import DEFAULT_THERMO_STEPS, MODES, REPO, WALLS, CaseError, paper_heat_loss_parameter
 from cases.placement import Placement, place_layers
-from cases.replay import (ASSIGNMENTS, MAX_WINDOW_REALISATIONS, MIN_REVOLUTIONS, WINDOW_REALISATIONS,
-                          WINDOW_REVOLUTIONS, run_replayed)
+from cases.replay import (
+    ASSIGNMENTS,
+    MAX_WINDOW_REALISATIONS,
+    MIN_REVOLUTIONS,
+    WINDOW_REALISATIONS,
+    WINDOW_REVOLUTIONS,
+    run_replayed,
+)
 from cases.stages import ReplaySettings, RunOptions, coupled_stage, prepare_case
 from geometry.rig import RigParameters
 from postprocess.case import PARAMS, Bed, CaseSpec, Conditions, Feed, is_case, read_case, run_name
-from postprocess.errors import HearthError
+from postprocess.errors import HearthError, report
+
 #: Steps per second of the default deck (fast walls, fix heat/shells) measured
 #: by `make bench` on the 2-core reference machine (cases/validation/VALIDATION.md):
 #: one rank, two ranks.  Only for the start-up estimate.
@@ -145,9 +151,9 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
     overrides = {}
     for item in args.rig or []:
         name, _, value = item.partition("=")
-        if name not in RigParameters.field_names() or name in ("blade_angle", "inclination") or not value:
-            raise CaseError(f"--rig expects NAME=VALUE with NAME one of "
-                            f"{', '.join(n for n in RigParameters.field_names() if n not in ('blade_angle', 'inclination'))}; "
+        settable = [n for n in RigParameters.field_names() if n not in ("blade_angle", "inclination")]
+        if name not in settable or not value:
+            raise CaseError(f"--rig expects NAME=VALUE with NAME one of {', '.join(settable)}; "
                             f"got '{item}'")
         try:
             overrides[name] = int(value) if name in ("blade_count", "arm_count") else float(value)
@@ -243,14 +249,14 @@ def parser() -> argparse.ArgumentParser:
                          "(0: the radial model; liggghts_plugin/README.md)")
     ap.add_argument("--layers", type=int, default=1,
                     help="the bed in this many layers of --particles each "
-                         "(issue 19: multilayer batch beds)")
+                         "(multilayer batch beds)")
     ap.add_argument("--particles", type=int, default=p.PARTICLE_COUNT,
                     help=f"particles per layer (paper: {p.PARTICLE_COUNT})")
     ap.add_argument("--particle-diameter", type=float, default=p.PARTICLE_DIAMETER,
                     help=f"[m] (paper: {p.PARTICLE_DIAMETER:g}); the stiffnesses follow the mass "
                          f"(the same collision time, so the same time step)")
     ap.add_argument("--feed-rate", type=float, default=0.0,
-                    help="continuous operation (issue 19): particles charged per second "
+                    help="continuous operation: particles charged per second "
                          f"(0: the batch floor); the floor gets an opening of --rig "
                          f"discharge_gap (default {p.DISCHARGE_GAP} m)")
     ap.add_argument("--feed-temperature", type=float, default=p.PARTICLE_INITIAL_TEMPERATURE,
@@ -274,7 +280,8 @@ def parser() -> argparse.ArgumentParser:
                          "record a window, replay it for the rest (cases/replay.py)")
     ap.add_argument("--replay-assignment", default=ASSIGNMENTS[0], choices=ASSIGNMENTS,
                     help="--replay: which recorded history each particle follows per cycle "
-                         "(cases/replay.py; spread = stitched along the nearest recorded trajectory, drawn anew each cycle)")
+                         "(cases/replay.py; spread = stitched along the nearest recorded "
+                         "trajectory, drawn anew each cycle)")
     ap.add_argument("--window-revolutions", type=int, default=WINDOW_REVOLUTIONS,
                     help=f"--replay: revolutions of the recorded window (default {WINDOW_REVOLUTIONS})")
     ap.add_argument("--window-realisations", type=int, default=WINDOW_REALISATIONS,
@@ -306,7 +313,8 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--dump-seconds", type=float, default=60.0, help="particle dump interval [s]")
     ap.add_argument("--vtk-seconds", type=float, default=60.0, help="VTK output interval [s]")
     ap.add_argument("--restart-seconds", type=float, default=60.0, help="restart file interval [s]")
-    ap.add_argument("--thermo-steps", type=int, default=DEFAULT_THERMO_STEPS, help="progress/ledger interval [steps]")
+    ap.add_argument("--thermo-steps", type=int, default=DEFAULT_THERMO_STEPS,
+                    help="progress/ledger interval [steps]")
     ap.add_argument("--include", help="LIGGGHTS file included after fix heat (extra thermal "
                                       "variants, diagnostics), e.g. cases/subcycling.in")
     ap.add_argument("--resume", action="store_true", help="continue from the latest restart file")
@@ -324,8 +332,7 @@ def main(argv: list[str] | None = None) -> int:
             return run_replayed(out, spec, options)
         return coupled_stage(out, spec, options)
     except HearthError as exc:
-        print(f"python -m cases.run: error: {exc}", file=sys.stderr)
-        return 2
+        return report("python -m cases.run", exc)
 
 
 def start_estimate(spec: CaseSpec, options: RunOptions) -> str:

@@ -3,11 +3,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from dataclasses import fields
 
 from geometry.build import build_rig
-from geometry.rig import GeometryError, RigParameters
+from geometry.rig import RigParameters
+from postprocess.errors import HearthError, report
 
 UNITS = {"blade_angle": "deg", "blade_count": "-", "arm_count": "-", "inclination": "-"}
 HELP = {
@@ -66,9 +66,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         rig = RigParameters(blade_angle=args.angle, **values)
         meta = build_rig(rig, args.out)
-    except GeometryError as exc:
-        print(f"python -m geometry: error: {exc}; no files written", file=sys.stderr)
-        return 2
+    except HearthError as exc:
+        return report("python -m geometry", f"{exc}; no files written")
     if args.png:
         from geometry.render import render_top_view
         render_top_view(args.out, args.png)

@@ -28,7 +28,7 @@ def analytic_walls_include(rig: RigParameters) -> str:
     ]
     for k, z in enumerate(rig.zone_heights, start=1):
         lines.append(f"variable zone_limit{k} index {z!r}  # m, top of zone {k}")
-    if rig.fed:    # continuous operation (issue 19): the floor is a mesh with its opening
+    if rig.fed:    # continuous operation: the floor is a mesh with its opening
         lines.append("variable fed index 1  # the floor has an opening: charge and discharge")
         for name, v in zip(("x0", "x1", "y0", "y1", "z0", "z1"), rig.feed_box()):
             lines.append(f"variable feed_{name} index {v!r}  # m, charge region")

@@ -7,8 +7,14 @@ import gmsh
 import meshio
 import numpy as np
 
-from geometry.meshing import (check_triangles, gmsh_model, mesh_surfaces, resolve_curves,
-                              to_mesh, triangle_normals)
+from geometry.meshing import (
+    check_triangles,
+    gmsh_model,
+    mesh_surfaces,
+    resolve_curves,
+    to_mesh,
+    triangle_normals,
+)
 from geometry.rig import GeometryError, RigParameters
 
 #: Triangles per flat side face of a blade: a rectangle needs two, so the

@@ -14,10 +14,10 @@ from geometry.meshing import write_stl
 from geometry.outer_wall import outer_wall_zone_meshes
 from geometry.rig import RigParameters
 from geometry.shaft import shaft_mesh
-from postprocess.case import GEOMETRY as METADATA, write_geometry
+from postprocess.case import write_geometry
 
 FLOOR, SHAFT, BLADES, LID = "floor.stl", "shaft.stl", "blades.stl", "lid.stl"
-OUTLET = "outlet.stl"      # a fed floor's (issue 19)
+OUTLET = "outlet.stl"      # a fed floor's
 
 
 def wall_zone_file(k: int) -> str:

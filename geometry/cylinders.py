@@ -1,14 +1,13 @@
 """Open vertical cylinders about the z axis (shaft, outer-wall zones)."""
 from __future__ import annotations
 
+import math
+
 import gmsh
 import meshio
 import numpy as np
 
-import math
-
-from geometry.meshing import (check_triangles, elements_per_turn, gmsh_model, mesh_surfaces,
-                              orient, to_mesh)
+from geometry.meshing import check_triangles, elements_per_turn, gmsh_model, mesh_surfaces, orient, to_mesh
 
 #: Height of one structured layer of the cylinders [m].  The surface is
 #: extruded from its circle, so triangles are as wide as the chordal tolerance

@@ -32,13 +32,13 @@ class RigParameters:
     zone_heights: tuple[float, ...] = (0.020, 0.040, 0.060)  # wall zone limits, assumed (conventions 4)
     shaft_height: float = 0.150         # assumed equal to the wall height
     inclination: str = "inward"         # trailing blade end is the inner end (assumed)
-    # continuous operation (issue 19): an annular opening of this width in the
+    # continuous operation: an annular opening of this width in the
     # floor, at the shaft for an inward-conveying floor, at the rim for an
     # outward one, where particles fall through (0: the batch floor, no opening)
     discharge_gap: float = 0.0
     feed_size: float = 0.030           # charge box: radial and tangential extent, assumed
     outlet_depth: float = 0.050         # particles are removed this far below the floor, assumed
-    chordal_tolerance: float = 1e-4     # max facet-to-surface distance on curved parts (1 % of a particle radius)
+    chordal_tolerance: float = 1e-4     # max facet-to-surface distance on curved parts (1 % of r_p)
 
     # --------------------------------------------------------------- derived
     @property
@@ -55,7 +55,7 @@ class RigParameters:
 
     @property
     def fed(self) -> bool:
-        """A floor with an opening: charged and discharged (issue 19)."""
+        """A floor with an opening: charged and discharged."""
         return self.discharge_gap > 0
 
     def heated_floor(self) -> tuple[float, float]:

@@ -13,14 +13,15 @@ is a mechanical stand-in the real, open rig does not have; it is not drawn.
 """
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from postprocess.rfsa import Rig
+from postprocess.case import read_case, read_geometry
+from postprocess.errors import HearthError
+from postprocess.rig import Rig
 from postprocess.sphere_cells import SurfaceField, space_to_body
 from postprocess.topview import in_stadium
 
@@ -35,7 +36,7 @@ SURROUNDINGS, PARTICLE, FLOOR, BLADE, SHAFT, WALL = range(6)
 KIND_NAMES = ("surroundings", "particle", "floor", "blade", "shaft", "wall")
 
 
-class SceneError(ValueError):
+class SceneError(HearthError, ValueError):
     """A camera or scene the renderer cannot use."""
 
 
@@ -53,15 +54,13 @@ class Scene:
     @classmethod
     def of_run(cls, run_dir: str | Path) -> "Scene":
         run_dir = Path(run_dir)
-        params = json.loads((run_dir / "params.json").read_text())
-        c = params["conditions"]
-        meta = json.loads((run_dir / "geometry" / "geometry.json").read_text())
+        spec = read_case(run_dir)
+        c = spec.conditions
+        meta = read_geometry(run_dir)
         zones = meta["derived"]["wall_zones"]
-        return cls(Rig.from_geometry_json(run_dir / "geometry" / "geometry.json",
-                                          c["rotation_period_s"]),
+        return cls(Rig.from_geometry(meta, c.rotation_period_s),
                    meta["parameters"]["wall_height"], tuple(z[1] for z in zones),
-                   c["T_floor_K"], tuple(c["T_wall_zones_K"]), c["T_blades_shaft_K"],
-                   c["T_ambient_K"])
+                   c.T_floor_K, tuple(c.T_wall_zones_K), c.T_blades_shaft_K, c.T_ambient_K)
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -379,9 +379,30 @@ def write_case(run_dir: str | Path, spec: CaseSpec) -> Path:
     return path
 
 
-def read_geometry(path: str | Path) -> dict:
+class Metadata(dict):
+    """A JSON object read from a file whose missing key raises CaseRecordError
+    naming the file and the key's path (``parameters.floor_diameter``)."""
+
+    def __init__(self, data: dict, path: Path, prefix: str = ""):
+        super().__init__({k: _checked(v, path, f"{prefix}{k}.") for k, v in data.items()})
+        self.path, self.prefix = path, prefix
+
+    def __missing__(self, key):
+        raise CaseRecordError(f"{self.path}: no key '{self.prefix}{key}'")
+
+
+def _checked(value, path: Path, prefix: str):
+    if isinstance(value, dict):
+        return Metadata(value, path, prefix)
+    if isinstance(value, list):
+        return [_checked(v, path, prefix) for v in value]
+    return value
+
+
+def read_geometry(path: str | Path) -> Metadata:
     """``geometry.json`` (a file, or a case or geometry directory holding it):
-    ``{"units", "parameters", "derived", "files", "seconds"}``."""
+    ``{"units", "parameters", "derived", "files", "seconds"}``; a missing key
+    names the file and the key."""
     path = Path(path)
     if path.is_dir():
         path = path / GEOMETRY if (path / GEOMETRY).is_file() else path / "geometry" / GEOMETRY
@@ -389,7 +410,7 @@ def read_geometry(path: str | Path) -> dict:
     for key in ("parameters", "derived"):
         if not isinstance(meta, dict) or not isinstance(meta.get(key), dict):
             raise CaseRecordError(f"{path}: key '{key}' missing or not an object")
-    return meta
+    return Metadata(meta, path)
 
 
 def write_geometry(directory: str | Path, meta: dict) -> Path:

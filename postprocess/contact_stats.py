@@ -22,7 +22,8 @@ def read_contact_stats(path: str | Path) -> dict[str, np.ndarray]:
     path = Path(path)
     if not path.is_file():
         raise DumpFormatError(f"{path}: no such contact-statistics file")
-    rows = [l.split() for l in path.read_text().splitlines() if l.strip() and not l.startswith("#")]
+    rows = [line.split() for line in path.read_text().splitlines()
+            if line.strip() and not line.startswith("#")]
     bad = [k for k, r in enumerate(rows) if len(r) != len(COLUMNS)]
     if bad:
         raise DumpFormatError(f"{path}: row {bad[0] + 1} has {len(rows[bad[0]])} columns, "

@@ -1,4 +1,5 @@
-"""Continuous operation of a fed floor (issue 19): hold-up, throughput,
+"""Continuous operation of a fed floor (particles charged at the rim and
+discharged at the shaft): hold-up, throughput,
 residence times, discharge temperatures, the floor's heat duty and Little's
 law, from the ledger (fix heat/shells' turnover columns) and the discharge
 log (postprocess.discharge)."""
@@ -9,12 +10,19 @@ from pathlib import Path
 
 import numpy as np
 
-from postprocess.discharge import DischargeLog
-from postprocess.ledger import WALL_COLUMNS
+from postprocess.case import PARAMS, CaseSpec, read_case
+from postprocess.discharge import DISCHARGE_LOG, DischargeLog, read_discharge_log
+from postprocess.errors import HearthError
+from postprocess.ledger import WALL_COLUMNS, read_ledger
+from postprocess.tables import TableFormatError, write_csv
 
 #: the band around the steady window's mean hold-up that counts as arrived
 #: (SteadyState.approach_s), relative
 APPROACH_BAND = 0.10
+
+
+class FedRunError(HearthError, ValueError):
+    """A run that is not a fed case, or a steady window outside the run."""
 
 
 @dataclass
@@ -75,7 +83,7 @@ def steady_state(ledger: dict[str, np.ndarray], log: DischargeLog, initial: int,
     h = hold_up(ledger, initial)
     t1_s = float(h.t_s[-1]) if t1_s is None else t1_s
     if not (h.t_s[0] <= t0_s < t1_s <= h.t_s[-1] + 1e-9):
-        raise ValueError(f"steady window ({t0_s:g}, {t1_s:g}] s must lie inside the run "
+        raise FedRunError(f"steady window ({t0_s:g}, {t1_s:g}] s must lie inside the run "
                          f"({h.t_s[0]:g}, {h.t_s[-1]:g}] s")
     inside = (h.t_s >= t0_s) & (h.t_s <= t1_s)
     # time-mean of the hold-up: trapezoids on the ledger rows inside
@@ -131,14 +139,85 @@ def density(values: np.ndarray, bin_width: float) -> tuple[np.ndarray, np.ndarra
     return edges[:-1] + bin_width / 2, counts / (values.size * bin_width)
 
 
-def read_run(run: str | Path) -> tuple[dict[str, np.ndarray], DischargeLog, int, dict]:
-    """The ledger, the discharge log, the initial bed and params.json of a fed case."""
-    import json
-    from postprocess.discharge import DISCHARGE_LOG, read_discharge_log
-    from postprocess.ledger import read_ledger
+def read_run(run: str | Path) -> tuple[dict[str, np.ndarray], DischargeLog, int, CaseSpec]:
+    """The ledger, the discharge log, the initial bed and the record of a fed case."""
     run = Path(run)
-    params = json.loads((run / "params.json").read_text())
-    if not params.get("feed"):
-        raise ValueError(f"{run}: not a fed case (python -m cases.run ... --feed-rate R)")
+    spec = read_case(run)
+    if not spec.feed:
+        raise FedRunError(f"{run / PARAMS}: no 'feed', not a fed case "
+                          f"(python -m cases.run ... --feed-rate R)")
     return (read_ledger(run / "ledger.txt"), read_discharge_log(run / DISCHARGE_LOG),
-            int(params["bed"]["particles"]), params)
+            spec.bed.particles, spec)
+
+
+def continuous_of_run(run_dir: str | Path, from_min: float | None = None,
+                      bin_seconds: float = 5.0) -> Path:
+    """A fed floor's steady window from ``from_min`` [min] (default half the
+    run) to its end: RUN/continuous.csv (the window's averages and Little's
+    law), holdup.csv/.png, residence.csv/.png (bins of ``bin_seconds``);
+    prints a summary line and continuous.csv's path."""
+    from postprocess.plots import line_plot
+    run = Path(run_dir)
+    ledger, log, initial, spec = read_run(run)
+    t_end = float(ledger["t_min"][-1] * 60)
+    t0 = from_min * 60 if from_min is not None else t_end / 2
+    st = steady_state(ledger, log, initial, t0, t_end)
+    row = st.row()
+    write_csv(run / "continuous.csv", ["case", "angle_deg", "feed_rate_per_s", "rpm", *row],
+              [[run.name, spec.angle_deg, spec.feed.rate_per_s,
+                spec.conditions.rotation_rpm, *row.values()]])
+    h = hold_up(ledger, initial)
+    line_plot({"particles on the floor": (h.t_s / 60, h.particles)}, run / "holdup.png",
+              "t [min]", "hold-up [particles]", ["curve", "t_min", "particles"],
+              f"{run.name}: hold-up (feed {spec.feed.rate_per_s:g}/s)")
+    window = log.select((log.time_s > t0) & (log.time_s <= t_end))
+    edges, counts = residence_histogram(window, bin_seconds)
+    write_csv(run / "residence.csv", ["residence_from_s", "residence_to_s", "particles"],
+              [[e, e + bin_seconds, int(c)] for e, c in zip(edges, counts)])
+    line_plot({f"discharged after {t0 / 60:.3g} min": (edges + bin_seconds / 2, counts)},
+              run / "residence.png", "residence time [s]", "particles per bin",
+              ["curve", "residence_s", "particles"], f"{run.name}: residence times")
+    print(f"{run.name}: hold-up {st.hold_up_mean:.1f} (drift {100 * st.hold_up_drift:+.1f} %, "
+          f"within {100 * APPROACH_BAND:g} % from {st.approach_s:.0f} s), "
+          f"throughput {st.throughput_per_s:.3f}/s, W = {st.residence_mean_s:.1f} "
+          f"± {st.residence_se_s:.1f} s, L/lambda = {st.little_s:.1f} ± {st.little_se_s:.1f} s "
+          f"({st.littles_law_sigmas:+.2f} sigma), discharge T_mean {st.discharge_T_mean_mean_K:.2f}"
+          f" ± {st.discharge_T_mean_sd_K:.2f} K, heat duty {st.heat_duty_W:.1f} W")
+    print(run / "continuous.csv")
+    return run / "continuous.csv"
+
+
+def continuous_table(runs, out: str | Path, bin_seconds: float = 5.0,
+                     bin_kelvin: float = 0.5) -> tuple[Path, Path]:
+    """The continuous.csv rows of several fed runs in one table, and beside it
+    (STEM_figure.png, its data STEM_figure.csv) their hold-up, residence times
+    and discharge temperatures over each run's steady window; prints both paths."""
+    import csv
+
+    from postprocess.plots import plot_continuous_sweep
+    rows, header, sweep = [], None, {}
+    for run in map(Path, runs):
+        with open(run / "continuous.csv") as f:
+            r = list(csv.reader(f))
+        if header and r[0] != header:
+            raise TableFormatError(f"{run / 'continuous.csv'}: other columns than {runs[0]}'s "
+                                   f"(written by another version: run postprocess continuous "
+                                   f"again)")
+        header = header or r[0]
+        rows.append(r[1])
+        got = dict(zip(r[0], r[1]))
+        ledger, log, initial, spec = read_run(run)
+        t0, t1 = float(got["t0_s"]), float(got["t1_s"])
+        window = log.select((log.time_s > t0) & (log.time_s <= t1))
+        h = hold_up(ledger, initial)
+        label = (f"β {float(got['angle_deg']):g}°, {float(got['feed_rate_per_s']):g}/s, "
+                 f"{float(got['rpm']):g} rpm")
+        sweep[label] = {"hold-up": (h.t_s / 60, h.particles),
+                        "residence": density(window.residence_s, bin_seconds),
+                        "discharge": density(window.T_mean_K, bin_kelvin)}
+    path = Path(out)
+    write_csv(path, header, rows)
+    figure = plot_continuous_sweep(sweep, path.with_name(path.stem + "_figure.png"))
+    print(path)
+    print(figure)
+    return path, figure

@@ -1,12 +1,15 @@
-"""Reading a fed floor's discharge log (fix heat/shells ``discharge_log``,
-issue 19): one row per particle, when its centre first fell below the
-discharge height, with its residence time and temperatures."""
+"""Reading a fed floor's discharge log (fix heat/shells ``discharge_log``, a
+floor charged at the rim and discharged at the shaft): one row per particle,
+when its centre first fell below the discharge height, with its residence
+time and temperatures."""
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from postprocess.errors import HearthError
 
 #: A fed case's discharge log in its directory (cases/casedir.py passes it).
 DISCHARGE_LOG = "discharged.txt"
@@ -15,7 +18,7 @@ COLUMNS = ("step", "time_s", "tag", "step_seen", "residence_s", "T_surface_K", "
            "mass_kg")
 
 
-class DischargeLogError(ValueError):
+class DischargeLogError(HearthError, ValueError):
     """A discharge log that cannot be read (names the file and the row)."""
 
 

@@ -6,8 +6,10 @@ from pathlib import Path
 
 import numpy as np
 
+from postprocess.errors import HearthError
 
-class DumpFormatError(ValueError):
+
+class DumpFormatError(HearthError, ValueError):
     """A dump file is missing, truncated or lacks a required column."""
 
 
@@ -17,13 +19,20 @@ class DumpFrame:
     timestep: int
     box: np.ndarray                      # (3, 2) [m]
     columns: dict[str, np.ndarray] = field(default_factory=dict)
+    path: Path | None = None             # the file it was read from, for messages
+
+    @property
+    def where(self) -> str:
+        """The frame in an error message: its file and step."""
+        return (f"{self.path} (step {self.timestep})" if self.path is not None
+                else f"dump at step {self.timestep}")
 
     def __getitem__(self, name: str) -> np.ndarray:
         try:
             return self.columns[name]
         except KeyError:
-            raise DumpFormatError(
-                f"column '{name}' not in dump (has: {', '.join(self.columns)})") from None
+            raise DumpFormatError(f"{self.where}: column '{name}' not in dump "
+                                  f"(has: {', '.join(self.columns)})") from None
 
     @property
     def natoms(self) -> int:
@@ -32,7 +41,7 @@ class DumpFrame:
     def sorted_by_id(self) -> "DumpFrame":
         order = np.argsort(self["id"])
         return DumpFrame(self.timestep, self.box,
-                         {k: v[order] for k, v in self.columns.items()})
+                         {k: v[order] for k, v in self.columns.items()}, self.path)
 
 
 def read_dump(path: str | Path) -> list[DumpFrame]:
@@ -86,7 +95,7 @@ def read_dump(path: str | Path) -> list[DumpFrame]:
             raise DumpFormatError(
                 f"{path}: frame at step {timestep} has rows that do not match "
                 f"its {len(names)} columns") from None
-        frames.append(DumpFrame(timestep, box, {n: data[:, k] for k, n in enumerate(names)}))
+        frames.append(DumpFrame(timestep, box, {n: data[:, k] for k, n in enumerate(names)}, path))
         i += natoms
     if not frames:
         raise DumpFormatError(f"{path}: no frames")

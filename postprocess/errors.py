@@ -7,3 +7,30 @@ class HearthError(Exception):
     a file that cannot be read as what it should be, a parameter out of range,
     a run directory of the wrong kind.  The message names the file, and where
     it applies the key or column and the value."""
+
+
+#: Exit status of a command line stopped by a HearthError or an unreadable
+#: file (argparse's usage errors keep their own, 2).
+EXIT_ERROR = 1
+
+
+def one_line(exc: BaseException) -> str:
+    """A HearthError's message, or an OSError's file and reason, on one line."""
+    if isinstance(exc, OSError) and exc.filename is not None:
+        return f"{exc.filename}: {exc.strerror or exc}"
+    return " ".join(str(exc).splitlines()) or type(exc).__name__
+
+
+def report(prog: str, exc: BaseException | str) -> int:
+    """Print ``PROG: error: MESSAGE`` to stderr; the exit status to return."""
+    import sys
+    print(f"{prog}: error: {one_line(exc)}", file=sys.stderr)
+    return EXIT_ERROR
+
+
+def command_line(prog: str, main, argv: list[str] | None = None) -> int:
+    """``main(argv)``, with a HearthError reported as one line (:func:`report`)."""
+    try:
+        return main(argv)
+    except HearthError as exc:
+        return report(prog, exc)

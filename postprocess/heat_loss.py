@@ -12,10 +12,12 @@ k * RFSA_0 = 0.25 W/K, and Table 2 lists 4.04 W/K, so the paper does not.
 """
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import numpy as np
+
+# read_table and TableFormatError moved to tables.py; still importable from here
+from postprocess.tables import TableFormatError, read_table  # noqa: F401
 
 DATA = Path(__file__).with_name("data")
 TABLE_A2 = DATA / "paper_table_A2.csv"
@@ -23,27 +25,6 @@ TABLE_2 = DATA / "paper_table_2.csv"
 #: k of eq. 13 [W/(K %)], see the module docstring.
 HEAT_LOSS_COEFFICIENT = 0.1
 KELVIN = 273.15
-
-
-class TableFormatError(ValueError):
-    """A table file lacks a column or a value."""
-
-
-def read_table(path: str | Path, columns: list[str]) -> dict[str, np.ndarray]:
-    path = Path(path)
-    if not path.is_file():
-        raise TableFormatError(f"{path}: no such file")
-    with open(path) as fh:
-        reader = csv.DictReader(l for l in fh if not l.startswith("#"))
-        missing = [c for c in columns if c not in (reader.fieldnames or [])]
-        if missing:
-            raise TableFormatError(f"{path}: missing column(s) {', '.join(missing)} "
-                                   f"(has {', '.join(reader.fieldnames or [])})")
-        rows = list(reader)
-    try:
-        return {c: np.array([float(r[c]) for r in rows]) for c in columns}
-    except (TypeError, ValueError) as exc:
-        raise TableFormatError(f"{path}: non-numeric value ({exc})") from None
 
 
 def _reference_alpha_A() -> float:
@@ -85,3 +66,11 @@ def heat_loss_table(table_a2: str | Path = TABLE_A2) -> tuple[np.ndarray, np.nda
     alpha = heat_loss_parameter(t["rfsa_percent"], t["final_temperature_adiabatic_K"], T_0)
     alpha[zero[0]] = ALPHA_A_0          # the reference: measured, not from eq. 13
     return t["angle_deg"], alpha
+
+
+def print_heat_loss_table(table_a2: str | Path = TABLE_A2) -> None:
+    """heat_loss_table printed as CSV: angle_deg,alpha_A_W_per_K."""
+    angles, alpha = heat_loss_table(table_a2)
+    print("angle_deg,alpha_A_W_per_K")
+    for ang, v in zip(angles, alpha):
+        print(f"{ang:g},{v:.3f}")

@@ -1,5 +1,6 @@
-"""Heating of a multilayer bed (issue 19): each layer's mean surface
-temperature, and the particles seen from above.
+"""Heating of a multilayer bed (particles stacked in more than one layer,
+beyond the paper's single layer): each layer's mean surface temperature, and
+the particles seen from above.
 
 A particle's layer is its height band: layer k (0 at the floor) holds the
 centres within half a layer pitch of r + k p, p = d sqrt(2/3) the rise of a
@@ -14,6 +15,7 @@ covers), recomputed here from the dumped positions.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -60,3 +62,73 @@ def layer_means(T: np.ndarray, layer: np.ndarray, layers: int) -> np.ndarray:
         if sel.any():
             out[k] = T[sel].mean()
     return out
+
+
+def layers_csv(run_dir: str | Path, layers: int | None = None, out: str | Path | None = None) -> Path:
+    """Heating curves of a multilayer bed per layer, of the particles seen
+    from above and of all: RUN/layers.csv (or ``out``) and, beside it,
+    layers_curves.png with its own CSV; ``layers`` defaults to the run's
+    layer count. Prints the table's path."""
+    from postprocess.camera import Camera, Scene, render
+    from postprocess.plots import line_plot
+    from postprocess.tables import write_csv
+    from postprocess.temperatures import load_run, surface_temperature
+    run = Path(run_dir)
+    frames, spec = load_run(run)
+    dt = spec.time_step_s
+    layers = layers or (spec.bed.layers or 1)
+    scene, camera = Scene.of_run(run), Camera(resolution=(320, 256))
+    rows = []
+    for f in frames:
+        T = surface_temperature(f)
+        t_s = f.timestep * dt
+        th = render(camera, scene, t_s, f["x"], f["y"], f["z"], f["radius"], T)
+        seen = np.unique(th.particle[th.particle >= 0])
+        visible = np.zeros(len(T), dtype=bool)
+        visible[seen] = True
+        exposed = ~covered(f["x"], f["y"], f["z"], f["radius"])
+        rows.append([t_s / 60, *layer_means(T, layer_index(f["z"], f["radius"]), layers),
+                     float(T[seen].mean()) if seen.size else math.nan, float(T.mean()),
+                     int(visible.sum()), int(exposed.sum()), int((visible & exposed).sum())])
+    header = ["t_min", *(f"layer{k + 1}_K" for k in range(layers)), "visible_from_above_K",
+              "all_K", "visible_count", "exposed_count", "visible_and_exposed_count"]
+    path = Path(out or run / "layers.csv")
+    write_csv(path, header, rows)
+    t = np.array([r[0] for r in rows])
+    series = {name: (t, np.array([r[k] for r in rows])) for k, name in enumerate(header)
+              if k and name.endswith("_K")}
+    # the figure's own CSV (long format) beside it, not over layers.csv
+    line_plot(series, path.with_name(path.stem + "_curves.png"), "t [min]",
+              "mean surface temperature [K]",
+              ["curve", "t_min", "T_K"], f"{run.name}: layers (1 at the floor)")
+    print(path)
+    return path
+
+
+def layers_figure(runs, out: str | Path, columns: int = 2) -> Path:
+    """The layer curves (RUN/layers.csv of layers_csv) of several runs, one
+    panel each, and a last panel with every run's mean over all; prints its
+    path."""
+    import csv
+
+    from postprocess.case import read_case
+    from postprocess.plots import plot_curve_grid
+    panels, every_run = {}, {}
+    for run in map(Path, runs):
+        path = run / "layers.csv"
+        if not path.is_file():
+            raise FileNotFoundError(f"{path}: missing (python -m postprocess layers {run})")
+        with open(path) as f:
+            table = list(csv.DictReader(f))
+        spec = read_case(run)
+        t = np.array([float(r["t_min"]) for r in table])
+        curves = {name[:-2].replace("layer", "layer ").replace("_", " "):
+                  (t, np.array([float(r[name]) for r in table]))
+                  for name in table[0] if name.endswith("_K")}
+        panels[f"{run.name}: {(spec.bed.layers or 1)} layer(s), "
+               f"loss over {spec.loss_share}"] = curves
+        every_run[run.name] = curves["all"]
+    panels["every run: all particles"] = every_run      # the layer counts beside each other
+    plot_curve_grid(panels, Path(out), columns, "t [min]", "mean surface temperature [K]")
+    print(out)
+    return Path(out)

@@ -8,9 +8,9 @@ import numpy as np
 from postprocess.dumps import DumpFormatError
 from postprocess.layout import LEDGER_COLUMNS, WALL_COLUMNS  # noqa: F401  (re-exported)
 
-
 #: Ledger columns a batch run's file may lack: written before fix heat/shells
-#: booked particles that join and leave (issue 19); read as 0.
+#: booked particles that join and leave (charge and discharge of a fed floor);
+#: read as 0.
 TURNOVER_COLUMNS = ("E_charged_J", "E_gone_J", "particles_charged", "particles_gone")
 
 
@@ -20,7 +20,8 @@ def read_ledger(path: str | Path) -> dict[str, np.ndarray]:
     path = Path(path)
     if not path.is_file():
         raise DumpFormatError(f"{path}: no such ledger file")
-    rows = [l.split() for l in path.read_text().splitlines() if l.strip() and not l.startswith("#")]
+    rows = [line.split() for line in path.read_text().splitlines()
+            if line.strip() and not line.startswith("#")]
     if not rows:
         raise DumpFormatError(f"{path}: ledger has no rows")
     want = 1 + len(LEDGER_COLUMNS)
@@ -52,3 +53,32 @@ def energy_balance(ledger: dict[str, np.ndarray]) -> dict[str, float]:
             "closure_J": float(closure),
             "closure_relative": float(abs(closure) / throughput) if throughput > 0 else 0.0,
             "gas_share_of_wall_heat": float(gas / (gas + solid)) if gas + solid != 0 else float("nan")}
+
+
+def print_energy_balance(run: str | Path) -> dict[str, float]:
+    """The energy balance of RUN/ledger.txt, printed as name,value lines."""
+    bal = energy_balance(read_ledger(Path(run) / "ledger.txt"))
+    for k, v in bal.items():
+        print(f"{k},{v:.6g}")
+    return bal
+
+
+def print_mechanism(run: str | Path, compare: str | Path | None = None) -> None:
+    """Section 4.2, printed: the gas layer's share of the wall heat, the weight
+    of particle-particle exchange, and with ``compare`` (a run with another
+    switch, e.g. --pp off) the relative difference of the final mean surface
+    temperature."""
+    led = read_ledger(Path(run) / "ledger.txt")
+    bal = energy_balance(led)
+    walls_in = led["E_walls_solid_J"][-1] + led["E_walls_gas_J"][-1]
+    print(f"gas-layer share of wall heat (H_g): {100 * bal['gas_share_of_wall_heat']:.2f} %")
+    print(f"solid-contact share of wall heat (H_c): {100 * (1 - bal['gas_share_of_wall_heat']):.2f} %")
+    print(f"particle-particle exchange / wall heat: "
+          f"{100 * led['E_particles_gross_J'][-1] / walls_in:.3f} % (gross)")
+    if compare:
+        from postprocess.temperatures import load_run, surface_temperature
+        fa, _ = load_run(run)
+        fb, pb = load_run(compare)
+        ta, tb = surface_temperature(fa[-1]).mean(), surface_temperature(fb[-1]).mean()
+        print(f"mean surface temperature {ta:.4f} K vs {tb:.4f} K ({pb.case}): "
+              f"relative difference {100 * abs(ta - tb) / ta:.4f} %")

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from postprocess.dumps import read_dump
-from postprocess.summary import dump_files, file_step
+from postprocess.runfiles import dump_files, file_step
 
 #: A sphere touches the floor when its centre is below this many radii.
 FLOOR_CONTACT_RADII = 1.2
@@ -24,13 +24,19 @@ def heights(run: str | Path, after_step: int = -1) -> np.ndarray:
     return np.array(rows)
 
 
+def off_floor(z: np.ndarray, radius: np.ndarray | float) -> np.ndarray:
+    """Whether each particle is off the floor (in a heap): its centre at or
+    above FLOOR_CONTACT_RADII radii.  The project's one such test."""
+    return np.asarray(z, dtype=float) >= FLOOR_CONTACT_RADII * np.asarray(radius, dtype=float)
+
+
 def off_floor_percent(z: np.ndarray, radius: np.ndarray | float) -> float:
     """Share of particles not touching the floor [%]: the bed's upper layers
     (heaps), which hide no floor of their own in a straight top view."""
     z = np.asarray(z, dtype=float)
     if z.size == 0:
         raise ValueError("off_floor_percent: no particles")
-    return 100.0 * float(np.mean(z >= FLOOR_CONTACT_RADII * np.asarray(radius, dtype=float)))
+    return 100.0 * float(np.mean(off_floor(z, radius)))
 
 
 def floor_contact_autocorrelation(z: np.ndarray, radius: float, max_lag: int) -> np.ndarray:

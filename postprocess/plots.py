@@ -1,22 +1,16 @@
 """Figures (PNG) from analysed data; each also writes the CSV behind it."""
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import matplotlib
+
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-
-def write_csv(path: Path, header: list[str], rows) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(header)
-        w.writerows(rows)
-    return path
+# write_csv moved to tables.py; still importable from here
+from postprocess.tables import write_csv  # noqa: E402,F401
 
 
 def save_figure(fig, png: Path, header: list[str], rows,
@@ -288,9 +282,10 @@ def plot_distribution_grid(panels: dict[str, dict[str, tuple[np.ndarray, np.ndar
 
 def plot_continuous_sweep(runs: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]],
                           png: Path) -> Path:
-    """Fed floors side by side (issue 19): label -> {"hold-up": (t [min],
-    particles), "residence": (bin centres [s], density [1/s]), "discharge":
-    (bin centres [K], density [1/K])}, one panel each."""
+    """Fed floors (charged at the rim, discharged at the shaft) side by side:
+    label -> {"hold-up": (t [min], particles), "residence": (bin centres [s],
+    density [1/s]), "discharge": (bin centres [K], density [1/K])}, one panel
+    each."""
     panels = (("hold-up", "t [min]", "particles on the floor"),
               ("residence", "residence time [s]", "density [1/s]"),
               ("discharge", "discharge volume-mean temperature [K]", "density [1/K]"))

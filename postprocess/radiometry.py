@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from postprocess.errors import HearthError
+
 PLANCK = 6.62607015e-34         # J s
 LIGHT_SPEED = 299792458.0       # m/s
 BOLTZMANN = 1.380649e-23        # J/K
@@ -34,7 +36,7 @@ REFLECTED_TEMPERATURE = 298.15
 TABLE_RANGE = (200.0, 600.0)
 
 
-class RadiometryError(ValueError):
+class RadiometryError(HearthError, ValueError):
     """An emissivity or temperature the reading cannot use."""
 
 

@@ -12,63 +12,34 @@ hide more floor than their footprint.
 """
 from __future__ import annotations
 
-import json
-import math
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from scipy import ndimage
 
+from postprocess.case import read_case, read_geometry
+from postprocess.dumps import DumpFormatError, read_dump
+from postprocess.errors import HearthError
 from postprocess.persistence import off_floor_percent
-from postprocess.topview import (PIXEL_SIZE, Grid, annulus_mask, disk_structure, paint_discs,
-                                 paint_prism_shadows, paint_sphere_shadows, paint_stadiums,
-                                 projection_scale)
+from postprocess.rig import Rig
+from postprocess.runfiles import dump_files, file_step
+from postprocess.tables import read_table, write_csv
+from postprocess.topview import (
+    PIXEL_SIZE,
+    Grid,
+    annulus_mask,
+    disk_structure,
+    paint_discs,
+    paint_prism_shadows,
+    paint_sphere_shadows,
+    paint_stadiums,
+    projection_scale,
+)
 
 
-@dataclass(frozen=True)
-class Rig:
-    """What the top view needs of the geometry [m, rad/s]."""
-    floor_radius: float
-    shaft_radius: float
-    blade_centres: tuple[float, ...]
-    blade_axis: tuple[float, float]       # at t = 0
-    blade_half_length: float               # (L - B)/2
-    blade_end_radius: float                # B/2
-    angular_velocity: float                # about +z; negative: clockwise from above
-    blade_bottom: float = 0.0              # blade clearance above the floor
-    blade_top: float = 0.0                 # clearance + blade height
-    shaft_top: float = 0.0                 # shaft height (0: footprints only)
-    arm_count: int = 1                     # arms, evenly spaced (blade_centres on each)
-
-    @classmethod
-    def from_geometry_json(cls, path: str | Path, rotation_period: float) -> "Rig":
-        meta = json.loads(Path(path).read_text())
-        g, d = meta["parameters"], meta["derived"]
-        return cls(g["floor_diameter"] / 2, g["shaft_diameter"] / 2,
-                   tuple(d["blade_centres"]), tuple(d["blade_axis_to_trailing_end"]),
-                   (g["blade_length"] - g["blade_thickness"]) / 2, g["blade_thickness"] / 2,
-                   -2 * math.pi / rotation_period, g["blade_clearance"],
-                   g["blade_clearance"] + g["blade_height"], g["shaft_height"],
-                   int(g.get("arm_count", 1)))
-
-    def blades_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """Blade centres (k, 2) and long-axis unit vectors (k, 2) at time t [s]."""
-        centres, axes = [], []
-        ux, uy = self.blade_axis
-        for k in range(self.arm_count):
-            a = self.angular_velocity * t + 2 * math.pi * k / self.arm_count
-            c, s = math.cos(a), math.sin(a)
-            centres += [[r * c, r * s] for r in self.blade_centres]
-            axes += [[c * ux - s * uy, s * ux + c * uy]] * len(self.blade_centres)
-        return np.array(centres), np.array(axes)
-
-    @property
-    def floor_area(self) -> float:
-        return math.pi * (self.floor_radius ** 2 - self.shaft_radius ** 2)
-
-
-class CameraError(ValueError):
+class CameraError(HearthError, ValueError):
     """A camera height the top view cannot use."""
 
 
@@ -161,14 +132,11 @@ def rfsa_of_run_openings(run_dir: str | Path, openings=(0.0,), pixel: float = PI
     on the axis (free_floor_mask).  last_revolutions: only the dumps of the
     run's last revolutions (and the one at t = 0), for steady-state means.
     """
-    from postprocess.dumps import DumpFormatError, read_dump
-    from postprocess.summary import dump_files, file_step
-
     run_dir = Path(run_dir)
-    params = json.loads((run_dir / "params.json").read_text())
-    period = params["conditions"]["rotation_period_s"]
-    dt = params["conditions"]["time_step_s"]
-    rig = Rig.from_geometry_json(run_dir / "geometry" / "geometry.json", period)
+    spec = read_case(run_dir)
+    period = spec.rotation_period_s
+    dt = spec.time_step_s
+    rig = Rig.from_geometry(read_geometry(run_dir), period)
     files = dump_files(run_dir)
     if not files:
         raise DumpFormatError(f"{run_dir / 'dump'}: no particle dumps")
@@ -199,3 +167,66 @@ def rfsa_of_run(run_dir: str | Path, opening_radius: float = 0.0, pixel: float =
                 camera_height: float | None = None) -> RfsaSeries:
     """RFSA of every particle dump of a run at one opening radius [m]."""
     return rfsa_of_run_openings(run_dir, (opening_radius,), pixel, camera_height)[opening_radius]
+
+
+def rfsa_csv(run_dir: str | Path, opening_radius: float = 0.002, pixel: float = PIXEL_SIZE,
+             last_revolutions: float = 5.0, camera_height: float | None = None,
+             out: str | Path | None = None) -> Path:
+    """RFSA over time at opening 0 and ``opening_radius`` [m]: RUN/rfsa.csv
+    (or ``out``); prints each one's steady state over the last revolutions,
+    then the path."""
+    spec = read_case(run_dir)
+    period = spec.rotation_period_s
+    res = rfsa_of_run_openings(run_dir, (0.0, opening_radius), pixel, camera_height)
+    base = res[0.0]
+    path = Path(out or Path(run_dir) / "rfsa.csv")
+    write_csv(path, ["t_s", "revolutions", "rfsa_percent_opening_0",
+                     f"rfsa_percent_opening_{opening_radius * 1e3:g}mm"],
+              [(t, t / period, x, y) for t, x, y in
+               zip(base.t_s, base.rfsa_percent, res[opening_radius].rfsa_percent)])
+    for r, s in res.items():
+        m, sd = s.steady_state(last_revolutions, period)
+        print(f"opening {r * 1e3:g} mm: RFSA over the last {last_revolutions:g} revolutions "
+              f"= {m:.2f} ± {sd:.2f} % (FA_0 = {100 * s.fa0_m2 / s.floor_area_m2:.2f} % of the floor)")
+    print(path)
+    return path
+
+
+def rfsa_table(sweep: str | Path, opening_radius: float = 0.002, last_revolutions: float = 5.0,
+               camera_height: float | None = None, out: str | Path | None = None) -> Path:
+    """Fig. 4 and Table A2: the steady-state RFSA of every finished run
+    SWEEP/beta<angle> against the paper's, SWEEP/rfsa_table.csv (or ``out``)
+    and rfsa_vs_angle.png beside it; prints the table's path."""
+    from postprocess.heat_loss import TABLE_A2
+    from postprocess.plots import plot_rfsa_vs_angle
+    rows = []
+    for run in sorted(Path(sweep).glob("beta*"), key=lambda p: float(p.name[4:])):
+        if not (run / "summary.json").exists():
+            print(f"skipping {run}: no summary.json (unfinished)", file=sys.stderr)
+            continue
+        spec = read_case(run)
+        period = spec.rotation_period_s
+        res = rfsa_of_run_openings(run, (0.0, opening_radius), camera_height=camera_height,
+                                   last_revolutions=last_revolutions)
+        s0, s2 = res[0.0], res[opening_radius]
+        m0, sd0 = s0.steady_state(last_revolutions, period)
+        m2, sd2 = s2.steady_state(last_revolutions, period)
+        off = s0.steady_state(last_revolutions, period, s0.off_floor_percent)[0]
+        rows.append((spec.angle_deg, s0.t_s[-1] / period, m0, sd0, m2, sd2, off))
+    if not rows:
+        raise DumpFormatError(f"{sweep}: no finished runs")
+    paper = read_table(TABLE_A2, ["angle_deg", "rfsa_percent"])
+    path = Path(out or Path(sweep) / "rfsa_table.csv")
+    write_csv(path, ["angle_deg", "revolutions", "rfsa_percent", "sigma_percent",
+                     f"rfsa_percent_opening_{opening_radius * 1e3:g}mm", "sigma_opening_percent",
+                     "off_floor_percent", "paper_rfsa_percent", "camera_height_m"],
+              [(*r, float(paper["rfsa_percent"][np.argmin(np.abs(paper["angle_deg"] - r[0]))]),
+                "" if camera_height is None else camera_height) for r in rows])
+    ang = [r[0] for r in rows]
+    plot_rfsa_vs_angle(ang, [r[2] for r in rows], [r[3] for r in rows],
+                       paper["angle_deg"], paper["rfsa_percent"],
+                       path.with_name(path.stem.replace("rfsa_table", "rfsa_vs_angle", 1) + ".png"),
+                       [r[4] for r in rows], [r[5] for r in rows], opening_radius * 1e3,
+                       camera_height)
+    print(path)
+    return path

@@ -15,9 +15,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from postprocess.dumps import DumpFormatError
+from postprocess.errors import HearthError
 
 
-class CellsError(ValueError):
+class CellsError(HearthError, ValueError):
     """A cell count the partition does not have."""
 
 
@@ -139,6 +140,11 @@ def surface_field(frame) -> SurfaceField | None:
     quat = [f"f_{fix}_orientation[{k}]" for k in range(1, 5)]
     missing = [c for c in quat if c not in frame.columns]
     if missing:
-        raise DumpFormatError(f"dump at step {frame.timestep} has {cols[0]}... but not {missing}")
-    return SurfaceField(SphereCells.of(len(cols)), np.column_stack([frame[c] for c in cols]),
+        raise DumpFormatError(f"{frame.where} has {cols[0]}... but not {missing}")
+    try:
+        cells = SphereCells.of(len(cols))
+    except CellsError as exc:
+        raise CellsError(f"{frame.where}: {len(cols)} surface cell columns "
+                         f"f_{fix}_cells[k]: {exc}") from None
+    return SurfaceField(cells, np.column_stack([frame[c] for c in cols]),
                         np.column_stack([frame[c] for c in quat]))

@@ -3,15 +3,17 @@ the paper's times (10, 15, 30, 100 min), next to the paper's values
 (sigma with heat loss, section 4.2; quasi-adiabatic temperature, Table A2)."""
 from __future__ import annotations
 
-import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from postprocess.dumps import read_dump
-from postprocess.heat_loss import DATA, TABLE_A2, read_table
-from postprocess.summary import dump_files, file_step
+from postprocess.case import read_case
+from postprocess.dumps import DumpFormatError, read_dump
+from postprocess.heat_loss import DATA, TABLE_A2
+from postprocess.runfiles import dump_files, file_step
+from postprocess.tables import read_table, write_csv
 
 PAPER_SIGMA = DATA / "paper_sigma.csv"
 STUDY_TIMES_MIN = (10.0, 15.0, 30.0, 100.0)
@@ -49,21 +51,44 @@ def study_rows(study_dir: str | Path, times=STUDY_TIMES_MIN) -> list[StudyRow]:
     for run in sorted(Path(study_dir).glob("beta*")):
         if not (run / "summary.json").exists():
             continue
-        params = json.loads((run / "params.json").read_text())
-        dt = params["conditions"]["time_step_s"]
-        replay = params.get("replay") or {}
-        window_end = replay.get("window", [0, float("inf")])[1]
-        assignment = replay.get("assignment", "matched") if replay else "coupled"
+        spec = read_case(run)
+        dt = spec.time_step_s
+        replay = spec.replay
+        window_end = replay.window[1] if replay and replay.window else float("inf")
+        assignment = (replay.assignment or "matched") if replay else "coupled"
         by_step = {file_step(f): f for f in dump_files(run)}
         for t in times:
             step = round(t * 60 / dt)
             if step not in by_step:
                 continue
             T = read_dump(by_step[step])[0]["f_Temp"]
-            adiabatic = params["mode"] == "adiabatic" and abs(t - 100.0) < 1e-9
+            adiabatic = spec.mode == "adiabatic" and abs(t - 100.0) < 1e-9
             rows.append(StudyRow(
-                params["angle_deg"], params["mode"], t, float(np.mean(T)), float(np.std(T)),
-                paper_sigma(params["angle_deg"], t) if params["mode"] == "loss" else float("nan"),
-                paper_adiabatic_temperature(params["angle_deg"]) if adiabatic else float("nan"),
+                spec.angle_deg, spec.mode, t, float(np.mean(T)), float(np.std(T)),
+                paper_sigma(spec.angle_deg, t) if spec.mode == "loss" else float("nan"),
+                paper_adiabatic_temperature(spec.angle_deg) if adiabatic else float("nan"),
                 step > window_end, assignment))
     return sorted(rows, key=lambda r: (r.mode, r.assignment, r.angle_deg, r.t_min))
+
+
+def study_table(study_dir: str | Path, out: str | Path | None = None) -> Path:
+    """make study's table: STUDY_DIR/study_table.csv (or ``out``), printed as
+    a fixed-width table, then its path."""
+    rows = study_rows(study_dir)
+    if not rows:
+        raise DumpFormatError(f"{study_dir}: no finished cases with dumps at 10/15/30/100 min")
+    path = Path(out or Path(study_dir) / "study_table.csv")
+    write_csv(path, ["angle_deg", "mode", "t_min", "mean_surface_temperature_K", "sigma_K",
+                     "paper_sigma_K", "paper_temperature_K", "replayed", "assignment"],
+              [(r.angle_deg, r.mode, r.t_min, r.mean_surface_temperature_K, r.sigma_K,
+                r.paper_sigma_K, r.paper_temperature_K, int(r.replayed), r.assignment)
+               for r in rows])
+    print(f"{'mode':>9} {'assignment':>10} {'angle':>5} {'t/min':>6} {'T_mean/K':>9} "
+          f"{'sigma/K':>8} {'paper sigma':>11} {'paper T':>8}")
+    for r in rows:
+        ps = "" if math.isnan(r.paper_sigma_K) else f"{r.paper_sigma_K:.1f}"
+        pt = "" if math.isnan(r.paper_temperature_K) else f"{r.paper_temperature_K:.2f}"
+        print(f"{r.mode:>9} {r.assignment:>10} {r.angle_deg:5g} {r.t_min:6g} "
+              f"{r.mean_surface_temperature_K:9.2f} {r.sigma_K:8.2f} {ps:>11} {pt:>8}")
+    print(path)
+    return path

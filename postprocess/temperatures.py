@@ -1,15 +1,20 @@
 """Temperature statistics of a run: the paper's Fig. 9 and Fig. 12 quantities."""
 from __future__ import annotations
 
-import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from postprocess.case import PARAMS, CaseSpec, is_case, read_case
 from postprocess.dumps import DumpFormatError, DumpFrame, read_dump
+from postprocess.runfiles import dump_files
+from postprocess.tables import read_table, write_csv
 
 SURFACE = "f_Temp"
+#: The paper's evaluation times [min] (Fig. 12, section 4.2).
+DEFAULT_TIMES = [10.0, 15.0, 30.0, 100.0]
 
 
 def shell_columns(frame: DumpFrame) -> list[str]:
@@ -24,7 +29,7 @@ def surface_temperature(frame: DumpFrame) -> np.ndarray:
         return frame[SURFACE]
     cols = shell_columns(frame)
     if not cols:
-        raise DumpFormatError(f"dump at step {frame.timestep} has no temperatures "
+        raise DumpFormatError(f"{frame.where} has no temperatures "
                               f"(needs {SURFACE} or f_heat_shells[k])")
     return frame[cols[-1]]
 
@@ -49,7 +54,7 @@ def facing_temperature(frame: DumpFrame) -> np.ndarray:
     orientation (read as the camera reads them, sphere_cells.surface_field)."""
     T = _facing_or_none(frame)
     if T is None:
-        raise DumpFormatError(f"dump at step {frame.timestep} has no surface cells and "
+        raise DumpFormatError(f"{frame.where} has no surface cells and "
                               f"orientations (f_heat_cells[..], f_heat_orientation[1..4]): "
                               f"the camera-facing temperature needs a run with --cells")
     return T
@@ -59,7 +64,7 @@ def volume_mean_temperature(frame: DumpFrame) -> np.ndarray:
     """Volume-weighted mean over each particle's shells [K] (equal-thickness shells)."""
     cols = shell_columns(frame)
     if not cols:
-        raise DumpFormatError(f"dump at step {frame.timestep} has no shell temperatures")
+        raise DumpFormatError(f"{frame.where} has no shell temperatures")
     n = len(cols)
     k = np.arange(n)
     w = ((k + 1) ** 3 - k ** 3) / n ** 3
@@ -126,14 +131,158 @@ def count_peaks(density: np.ndarray, min_prominence: float = 0.2) -> int:
     return kept
 
 
-def load_run(run_dir: str | Path) -> tuple[list[DumpFrame], dict]:
-    from postprocess.summary import dump_files
+def load_run(run_dir: str | Path) -> tuple[list[DumpFrame], CaseSpec]:
+    """The run's particle dumps in time order and its record."""
     run_dir = Path(run_dir)
-    params_file = run_dir / "params.json"
-    if not params_file.is_file():
-        raise DumpFormatError(f"{params_file}: missing (not a run directory)")
-    params = json.loads(params_file.read_text())
+    if not is_case(run_dir):
+        raise DumpFormatError(f"{run_dir / PARAMS}: missing (not a run directory)")
+    spec = read_case(run_dir)
     files = dump_files(run_dir)
     if not files:
         raise DumpFormatError(f"{run_dir / 'dump'}: no particle dumps")
-    return [read_dump(f)[0] for f in files], params
+    return [read_dump(f)[0] for f in files], spec
+
+
+def nearest_frames(frames: list[DumpFrame], dt: float, times_min) -> list[DumpFrame]:
+    """The frame nearest each of ``times_min`` within the run; a run shorter
+    than all of them: its last frame."""
+    t = np.array([f.timestep * dt / 60 for f in frames])
+    picked = []
+    for tm in times_min:
+        if tm <= t[-1] + 1e-9:
+            picked.append(frames[int(np.argmin(np.abs(t - tm)))])
+    if not picked:                      # a short run: its last frame
+        picked.append(frames[-1])
+    return picked
+
+
+def write_temperatures(out: Path, rows: list[TemperatureRow], spec: CaseSpec) -> Path:
+    """temperatures.csv of a run's temperature_series rows."""
+    header = ["t_min", "mean_surface_temperature_K", "volume_mean_temperature_K",
+              "min_K", "max_K", "sigma_K"]
+    values = [[r.t_min, r.mean_surface_K, r.volume_mean_K, r.min_K, r.max_K, r.sigma_K]
+              for r in rows]
+    if spec.cells:          # orientation-resolved: the camera-facing hemispheres too
+        header += ["facing_mean_temperature_K", "facing_sigma_K"]
+        values = [v + [r.facing_mean_K, r.facing_sigma_K] for v, r in zip(values, rows)]
+    write_csv(out, header, values)
+    return out
+
+
+def temperatures_csv(run: str | Path, out: str | Path | None = None) -> Path:
+    """Mean, volume mean, min, max and sigma over time: RUN/temperatures.csv
+    (or ``out``); prints its path."""
+    frames, spec = load_run(run)
+    rows = temperature_series(frames, spec.time_step_s)
+    path = write_temperatures(Path(out or Path(run) / "temperatures.csv"), rows, spec)
+    print(path)
+    return path
+
+
+def mean_temperature_figure(runs, out: str | Path | None = None) -> Path:
+    """Fig. 9 style: the mean surface temperature of several runs over time
+    (default RUNS[0]/mean_temperature.png); prints its path."""
+    from postprocess.plots import plot_mean_temperature
+    series = {}
+    for run in runs:
+        frames, spec = load_run(run)
+        rows = temperature_series(frames, spec.time_step_s)
+        label = f"β = {spec.angle_deg:g}°, {spec.mode}"
+        if label in series:
+            label += f" ({Path(run).name})"
+        series[label] = (np.array([r.t_min for r in rows]), np.array([r.mean_surface_K for r in rows]))
+    path = Path(out or Path(runs[0]) / "mean_temperature.png")
+    plot_mean_temperature(series, path)
+    print(path)
+    return path
+
+
+def distributions_figure(runs, times=DEFAULT_TIMES, bin_width: float = 0.25,
+                         out: str | Path | None = None, facing: bool = False) -> Path:
+    """Fig. 12 style: frequency distributions of several runs at ``times``
+    [min], of the surface or (``facing``) camera-facing temperature; prints
+    sigma and the peak count of each, then the figure's path."""
+    from postprocess.plots import plot_distributions
+    dists = {}
+    temperature = facing_temperature if facing else surface_temperature
+    for run in runs:
+        frames, spec = load_run(run)
+        dt = spec.time_step_s
+        entries = []
+        for f in nearest_frames(frames, dt, times):
+            T = temperature(f)
+            c, d = frequency_distribution(T, bin_width)
+            entries.append((round(f.timestep * dt / 60, 3), c, d, float(T.std())))
+            print(f"{spec.case}: t = {f.timestep * dt / 60:.2f} min, sigma = {T.std():.3f} K, "
+                  f"peaks = {count_peaks(d)} (bins {bin_width} K)")
+        dists[spec.case] = entries
+    path = Path(out or Path(runs[0]) / ("distributions_facing.png" if facing
+                                        else "distributions.png"))
+    plot_distributions(dists, path)
+    print(path)
+    return path
+
+
+def parity_figure(run: str | Path, measured: str | Path, out: str | Path | None = None) -> Path:
+    """Fig. 10 style: simulated over measured mean temperature (CSV
+    time_s,temperature_K) at the measured times within the run; prints its path."""
+    from postprocess.plots import plot_parity
+    meas = read_table(measured, ["time_s", "temperature_K"])
+    frames, spec = load_run(run)
+    rows = temperature_series(frames, spec.time_step_s)
+    t_sim = np.array([r.t_min * 60 for r in rows])
+    T_sim = np.array([r.mean_surface_K for r in rows])
+    keep = meas["time_s"] <= t_sim[-1]
+    sim_at = np.interp(meas["time_s"][keep], t_sim, T_sim)
+    path = Path(out or Path(run) / "parity.png")
+    plot_parity(sim_at, meas["temperature_K"][keep], path, f"{spec.case} vs {Path(measured).name}")
+    print(path)
+    return path
+
+
+def subcycling_table(run: str | Path) -> float:
+    """Mean and sigma of the surface temperature of every thermal instance of
+    cases/subcycling.in, printed as CSV against the instance updated every
+    step; returns the largest difference of fix heat's [K]."""
+    run = Path(run)
+    files = dump_files(run, "subcycling")
+    if not files:
+        raise DumpFormatError(f"{run / 'dump'}: no subcycling.*.txt (run with --include cases/subcycling.in)")
+    spec = read_case(run)
+    dt = spec.time_step_s
+    cols = {"f_heat_e1_shells": "every 1", "f_heat_e10_shells": "every 10",
+            "f_Temp": f"every {spec.every} (fix heat)", "f_heat_e1000_shells": "every 1000"}
+    print("t_s,instance,mean_K,sigma_K,mean_minus_every1_K,sigma_minus_every1_K")
+    worst = 0.0
+    for f in files:
+        fr = read_dump(f)[0]
+        ref = next(c for c in fr.columns if c.startswith("f_heat_e1_shells"))
+        m0, s0 = fr[ref].mean(), fr[ref].std()
+        for c in fr.columns:
+            if c == "id":
+                continue
+            name = next((v for k, v in cols.items() if c.startswith(k)), c)
+            m, s = fr[c].mean(), fr[c].std()
+            print(f"{fr.timestep * dt:.3f},{name},{m:.5f},{s:.5f},{m - m0:+.5f},{s - s0:+.5f}")
+            if c == "f_Temp":
+                worst = max(worst, abs(m - m0), abs(s - s0))
+    print(f"# largest |difference| of fix heat (every {spec.every}) from every 1: {worst:.5f} K")
+    return worst
+
+
+def topview_figure(run: str | Path, time: float | None = None, out: str | Path | None = None,
+                   facing: bool = False) -> Path:
+    """Fig. 5/6 style: the bed from above at the dump nearest ``time`` [min]
+    (default the last), particles coloured by surface or (``facing``)
+    camera-facing temperature, blades at their angle; prints its path."""
+    from postprocess.plots import render_bed_top_view
+    frames, spec = load_run(run)
+    dt, period = spec.time_step_s, spec.rotation_period_s
+    f = nearest_frames(frames, dt, [time])[0] if time is not None else frames[-1]
+    t = f.timestep * dt
+    path = Path(out or Path(run) / f"topview{'_facing' if facing else ''}_{t / 60:.2f}min.png")
+    render_bed_top_view(f["x"], f["y"], f["z"], f["radius"],
+                        facing_temperature(f) if facing else surface_temperature(f),
+                        Path(run) / "geometry", -2 * math.pi * t / period, path)
+    print(path)
+    return path

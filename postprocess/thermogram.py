@@ -12,17 +12,30 @@ simulation's curve, Fig. 9) and of the particles the camera sees at all.
 """
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from postprocess.camera import (PARTICLE, SURROUNDINGS, Camera, Scene, SurfaceField, Thermogram,
-                                render)
-from postprocess.radiometry import POM_EMISSIVITY, Radiometer, check_emissivity
+from postprocess.camera import (
+    CAMERA_HEIGHT,
+    CAMERA_RESOLUTION,
+    PARTICLE,
+    SURROUNDINGS,
+    Camera,
+    Scene,
+    SurfaceField,
+    Thermogram,
+    render,
+)
+from postprocess.case import read_case
+from postprocess.errors import HearthError
+from postprocess.radiometry import POM_EMISSIVITY, REFLECTED_TEMPERATURE, Radiometer, check_emissivity
+from postprocess.runfiles import dump_files, file_step
 from postprocess.sphere_cells import surface_field, upward_mean
+from postprocess.tables import write_csv
+from postprocess.temperatures import DEFAULT_TIMES
 
 #: Measuring points (conventions §6): radii [m], lead ahead of the arm in the
 #: sense of rotation of P1–P4 and P5–P8 [deg], reading disc radius [m].
@@ -36,7 +49,7 @@ METAL_EMISSIVITY = 0.95
 ARM_TOLERANCE_DEG = 5.0
 
 
-class ThermogramError(ValueError):
+class ThermogramError(HearthError, ValueError):
     """A run or option the camera evaluation cannot use."""
 
 
@@ -206,11 +219,10 @@ def evaluate_run(run_dir: str | Path, camera: Camera, radiometer: Radiometer,
     ``arm_angle_deg`` (the arm's angle from +x, 0 at t = 0), evaluated; the
     frames nearest ``image_times_min`` kept (the last if the run is shorter)."""
     from postprocess.dumps import DumpFormatError, read_dump
-    from postprocess.summary import dump_files, file_step
     from postprocess.temperatures import surface_temperature
     run_dir = Path(run_dir)
-    params = json.loads((run_dir / "params.json").read_text())
-    dt = params["conditions"]["time_step_s"]
+    spec = read_case(run_dir)
+    dt = spec.time_step_s
     scene = Scene.of_run(run_dir)
     files = dump_files(run_dir)
     if not files:
@@ -227,8 +239,8 @@ def evaluate_run(run_dir: str | Path, camera: Camera, radiometer: Radiometer,
     if not chosen:
         raise ThermogramError(
             f"{run_dir}: no dump with the arm within {arm_tolerance_deg:g} deg of "
-            f"{arm_angle_deg:g} deg (dumps every {params['dump_seconds']:g} s, one revolution "
-            f"{params['conditions']['rotation_period_s']:g} s): give --arm-angle or dump at a "
+            f"{arm_angle_deg:g} deg (dumps every {spec.dump_seconds:g} s, one revolution "
+            f"{spec.rotation_period_s:g} s): give --arm-angle or dump at a "
             f"multiple of the revolution")
     times = np.array([t for t, _ in chosen])
     wanted = {int(np.argmin(np.abs(times - tm))) for tm in image_times_min
@@ -244,3 +256,132 @@ def evaluate_run(run_dir: str | Path, camera: Camera, radiometer: Radiometer,
         if progress:
             progress(k + 1, len(chosen), t_min)
     return RunEvaluation(CURVE_COLUMNS + points.names, rows, kept, skipped)
+
+
+def thermogram_of_run(run_dir: str | Path, times=DEFAULT_TIMES, camera_height: float = CAMERA_HEIGHT,
+                      resolution: tuple[int, int] = CAMERA_RESOLUTION,
+                      emissivity: float = POM_EMISSIVITY,
+                      reflected_temperature: float = REFLECTED_TEMPERATURE,
+                      metal_emissivity: float = METAL_EMISSIVITY, arm_angle: float = 0.0,
+                      arm_tolerance: float = ARM_TOLERANCE_DEG, animation: bool = False,
+                      quiet: bool = False, out: str | Path | None = None) -> Path:
+    """The synthetic infrared camera on a run: images (PNG, .npz, .vti) at the
+    evaluated frames nearest ``times`` [min], the curves of every frame with
+    the arm at ``arm_angle`` (camera_curves.csv, written last) and their
+    figures, in RUN/thermogram (or ``out``); prints progress (unless
+    ``quiet``), the largest camera difference and the CSV's path."""
+    from postprocess.plots import plot_camera_curves, plot_camera_parity, plot_thermogram, write_animation
+    run = Path(run_dir)
+    out = Path(out or run / "thermogram")
+    camera = Camera(camera_height, resolution)
+    radiometer = Radiometer(emissivity, reflected_temperature)
+    points = MeasuringPoints()
+
+    def progress(k, n, t):
+        if not quiet and (k == n or k % 10 == 0):
+            print(f"[thermogram] {run.name}: frame {k}/{n} (t = {t:.2f} min)", flush=True)
+
+    ev = evaluate_run(run, camera, radiometer, points, times, arm_angle, arm_tolerance,
+                      metal_emissivity=metal_emissivity, progress=progress)
+    t = np.array([r[0] for r in ev.rows])
+    cols = {name: np.array([r[k] for r in ev.rows]) for k, name in enumerate(ev.header)}
+    half_w = camera.resolution[0] / 2 * camera.pitch * camera.height
+    half_h = camera.resolution[1] / 2 * camera.pitch * camera.height
+    clim = (float(np.nanmin(cols["surface_mean_K"])) - 5.0,
+            max(float(np.nanmax(f.thermogram.temperature)) for f in ev.frames.values())
+            if ev.frames else float(np.nanmax(cols["surface_mean_K"])) + 5.0)
+    for tm, frame in ev.frames.items():
+        stem = f"thermogram_t{tm:g}min"       # not with_suffix: "0.5min" has a dot
+        xy = frame.point_positions
+        marks = [(n, float(x), float(y), float(v))
+                 for n, (x, y), v in zip(points.names, xy, frame.points)]
+        plot_thermogram(frame.reading, frame.thermogram.temperature, out / f"{stem}.png",
+                        half_w, half_h, marks, f"{run.name}: t = {tm:g} min, camera "
+                        f"{camera.height:g} m, emissivity {radiometer.emissivity:g}", clim)
+        np.savez_compressed(out / f"{stem}.npz", reading_K=frame.reading,
+                            temperature_K=frame.thermogram.temperature,
+                            kind=frame.thermogram.kind, particle=frame.thermogram.particle,
+                            height_m=frame.thermogram.height)
+        write_vti(out / f"{stem}.vti", frame, camera)
+    if animation and len(ev.frames) > 1:
+        write_animation([f.reading for f in ev.frames.values()], out / "thermogram.gif", clim)
+    label = run.name
+    plot_camera_curves({label: {"camera, P1–P8": (t, cols["points_mean_K"]),
+                                "camera, all particle pixels": (t, cols["particle_pixels_mean_K"]),
+                                "visible particles' surfaces": (t, cols["visible_surface_mean_K"]),
+                                "all particles' surfaces": (t, cols["surface_mean_K"])}},
+                       out / "camera_curves.png")
+    plot_camera_parity({label: (cols["points_mean_K"], cols["surface_mean_K"])},
+                       out / "camera_parity.png")
+    try:
+        dev, at, end = heating_deviation(t, cols["points_mean_K"], cols["surface_mean_K"])
+    except ThermogramError as exc:
+        raise ThermogramError(f"{run}: {exc}") from None
+    csv_path = write_csv(out / "camera_curves.csv.part", ev.header, ev.rows)
+    csv_path.replace(out / "camera_curves.csv")     # last: the CSV marks a finished evaluation
+    print(f"{run.name}: {len(ev.rows)} frames ({ev.skipped} with the arm elsewhere); camera P1–P8 "
+          f"minus all-particle mean: largest {dev:+.2f} K at {at:g} min, {end:+.2f} K at "
+          f"{t[-1]:g} min")
+    print(out / "camera_curves.csv")
+    return out / "camera_curves.csv"
+
+
+#: The paper's camera-against-simulation differences (section 4.1; conventions §5):
+#: beta [deg] -> (largest during heating, at the end) [K]; None: not stated.
+PAPER_CAMERA_DEVIATION_K = {0: (4.3, 0.5), 45: (6.0, 0.05), 90: (None, 1.2)}
+
+
+def camera_figures(runs, out: str | Path) -> Path:
+    """The camera curves of several evaluated runs (after thermogram_of_run)
+    side by side, their parity plot and the table of their largest
+    differences beside the paper's (OUT/camera_deviation.csv); prints each
+    run's line and the table's path."""
+    import csv
+
+    from postprocess.plots import plot_camera_curves, plot_camera_parity
+    curves, pairs, table = {}, {}, []
+    for run in map(Path, runs):
+        path = run / "thermogram" / "camera_curves.csv"
+        if not path.is_file():
+            raise ThermogramError(f"{path}: missing (run python -m postprocess thermogram {run})")
+        with open(path) as fh:
+            rows = list(csv.DictReader(fh))
+        col = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+        spec = read_case(run)
+        label = f"β = {spec.angle_deg:g}°"
+        if label in curves:
+            label += f" ({run.name})"
+        t = col["t_min"]
+        curves[label] = {"camera, P1–P8": (t, col["points_mean_K"]),
+                         "camera, all particle pixels": (t, col["particle_pixels_mean_K"]),
+                         "all particles' surfaces": (t, col["surface_mean_K"])}
+        pairs[label] = (col["points_mean_K"], col["surface_mean_K"])
+        try:
+            dev, at, end = heating_deviation(t, col["points_mean_K"], col["surface_mean_K"])
+            pix, pix_at, pix_end = heating_deviation(t, col["particle_pixels_mean_K"],
+                                                     col["surface_mean_K"])
+        except ThermogramError as exc:
+            raise ThermogramError(f"{path}: {exc}") from None
+        face, face_end = math.nan, math.nan      # orientation-resolved runs only
+        if np.isfinite(col["facing_surface_mean_K"]).any():
+            face, _, face_end = heating_deviation(t, col["facing_surface_mean_K"],
+                                                  col["surface_mean_K"])
+        paper = PAPER_CAMERA_DEVIATION_K.get(round(spec.angle_deg), (None, None))
+        table.append([spec.angle_deg, run.name, dev, at, end, pix, pix_end, face, face_end,
+                      "" if paper[0] is None else paper[0], "" if paper[1] is None else paper[1]])
+    out = Path(out)
+    plot_camera_curves(curves, out / "camera_curves.png")
+    plot_camera_parity(pairs, out / "camera_parity.png")
+    header = ["angle_deg", "run", "points_minus_all_largest_K", "at_min", "points_minus_all_end_K",
+              "pixels_minus_all_largest_K", "pixels_minus_all_end_K",
+              "facing_minus_all_largest_K", "facing_minus_all_end_K",
+              "paper_largest_during_heating_K", "paper_end_K"]
+    write_csv(out / "camera_deviation.csv", header, table)
+    for r in table:
+        facing = (f"; camera-facing hemispheres {r[7]:+.2f} / {r[8]:+.2f} K"
+                  if math.isfinite(r[7]) else "")
+        print(f"beta {r[0]:g}: P1-P8 minus all-particle mean {r[2]:+.2f} K at {r[3]:g} min, "
+              f"{r[4]:+.2f} K at the end; all particle pixels {r[5]:+.2f} / {r[6]:+.2f} K{facing} "
+              f"(paper: {r[9] or '-'} during heating, {r[10] or '-'} at the end, magnitudes)")
+    print(out / "camera_deviation.csv")
+    return out / "camera_deviation.csv"

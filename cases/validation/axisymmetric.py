@@ -1,12 +1,12 @@
-"""An independent reference for orientation-resolved particles (issue 18):
+"""An independent reference for orientation-resolved particles:
 transient conduction in a sphere heated through a polar cap, axisymmetric.
 
 A sphere of radius R at T_0 rests on a floor at T_f.  The contact's
 conductance H [W/K] (Vargas-McCarthy, as in the DEM) is spread evenly over a
 polar cap of half-angle θ_f around the contact point: per unit area
 h = H / A_cap, the local flux h (T_f − T_s(θ)); a bed-wide loss share
-g_loss [W/K] may act likewise over the whole surface against T_amb.  Inside, ρ c ∂T/∂t = λ ∇²T in (r, θ), θ = 0 at
-the contact.
+g_loss [W/K] may act likewise over the whole surface against T_amb.
+Inside, ρ c ∂T/∂t = λ ∇²T in (r, θ), θ = 0 at the contact.
 
 Finite volumes on a uniform (r, θ) grid, backward Euler, the sparse matrix
 factorised once (scipy.sparse.linalg.splu).  The surface of an

@@ -24,7 +24,8 @@ from pathlib import Path
 
 from cases import casedir
 from cases.casedir import MPI_ENV, REPO
-from cases.run import parser as run_parser, prepare
+from cases.run import parser as run_parser
+from cases.run import prepare
 from cases.stages import RunOptions
 from postprocess.case import CaseSpec
 from postprocess.plots import write_csv
@@ -37,7 +38,7 @@ VARIANTS = [  # name, thermal_model, ranks, walls, deck variables
     ("heat_shells_2ranks", 1, 2, "fast", {}),
     ("mechanics_2ranks", 0, 2, "fast", {}),
     ("heat_gran_conduction_mesh_walls", 2, 1, "mesh", {}),
-    # orientation-resolved particles (issue 18) at 48 cells per shell
+    # orientation-resolved particles at 48 cells per shell
     ("heat_shells_cells48", 1, 1, "fast", {"heat_keywords": "export_temp yes cells 48"}),
 ]
 # --explore: what LIGGGHTS offers for a small bed, on the default deck
@@ -57,7 +58,7 @@ RATIOS = [  # label, numerator, denominator
     ("heat_shells cells 48 / mechanics (fast walls)", "heat_shells_cells48", "mechanics"),
     ("heat_shells cells 48 / heat_shells radial", "heat_shells_cells48", "heat_shells"),
 ]
-#: A floor of industrial size (issue 19; our assumptions, not a furnace's
+#: A floor of industrial size (our assumptions, not a furnace's
 #: drawing): 2 m across, a 0.2 m shaft, four arms of six blades 120 mm long
 #: and 20 mm thick, 10 mm spheres covering the floor as the paper's 606 cover
 #: its 550 mm one (30,000 in one layer), walls 0.3 m high.
@@ -108,6 +109,7 @@ def time_thermogram(case: Path, repetitions: int) -> float:
     """Median seconds to render and evaluate one 640 x 512 camera frame of the
     case's first dump (the settled bed, 606 particles; postprocess thermogram)."""
     import time
+
     from postprocess.camera import Camera, Scene
     from postprocess.dumps import read_dump
     from postprocess.radiometry import Radiometer
@@ -198,4 +200,5 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    from postprocess.errors import command_line
+    raise SystemExit(command_line("python -m cases.validation.bench", main))

@@ -1,4 +1,4 @@
-"""Orientation-resolved particles (issue 18) against the independent
+"""Orientation-resolved particles against the independent
 axisymmetric solution (cases/validation/axisymmetric.py).
 
     python -m cases.validation.orientation convergence [--seconds 600]
@@ -140,4 +140,5 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    from postprocess.errors import command_line
+    raise SystemExit(command_line("python -m cases.validation.orientation", main))

@@ -1,4 +1,4 @@
-"""Fully coupled reference runs at the real heat capacity (issue 16), resumable
+"""Fully coupled reference runs at the real heat capacity, resumable
 across sessions and machines from what is committed.
 
     python -m cases.validation.reference run --angle A --member K --minutes M [--segment-minutes S]
@@ -43,16 +43,25 @@ import numpy as np
 
 from cases import casedir
 from cases import parameters as p
-from cases.casedir import REPO, CaseError
+from cases.casedir import REPO
 from cases.replay import ASSIGNMENTS
-from cases.validation.reference_data import (DATA, DUMP_SECONDS, HISTOGRAM_COLUMNS,
-                                             TEMPERATURE_COLUMNS, WINDOW_START_RESTART,
-                                             merge_csv, name, run_dir, state_dir,
-                                             temperature_rows)
-from cases.validation import reference_data
 from cases.stages import RunOptions, prepare_case
+from cases.validation import reference_data
+from cases.validation.reference_data import (
+    DATA,
+    DUMP_SECONDS,
+    HISTOGRAM_COLUMNS,
+    TEMPERATURE_COLUMNS,
+    WINDOW_START_RESTART,
+    merge_csv,
+    name,
+    run_dir,
+    state_dir,
+    temperature_rows,
+)
 from postprocess.case import read_case, write_case
 from postprocess.contact_stats import read_contact_stats, revolution_means
+from postprocess.errors import HearthError, report
 
 #: Restart interval [s]: a run stopped by the end of a session loses at most this.
 RESTART_SECONDS = 60.0
@@ -242,11 +251,11 @@ def cmd_figure(a) -> int:
     replay), the pooled coupled references where they reach that time and
     the committed replays of --variants; the paper's sigma in the titles."""
     from cases.validation.reference_tables import density, find_runs, read_series
+    from postprocess.dumps import read_dump
+    from postprocess.heat_loss import read_table
     from postprocess.plots import plot_distribution_grid
     from postprocess.summary import dump_files
-    from postprocess.dumps import read_dump
     from postprocess.temperatures import frequency_distribution, surface_temperature
-    from postprocess.heat_loss import read_table
     paper = read_table(REPO / "postprocess" / "data" / "paper_sigma.csv",
                        ["time_min", "sigma_0_K", "sigma_45_K", "sigma_90_K"])
     refs, replays = find_runs(DATA)
@@ -346,9 +355,8 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     try:
         return a.func(a)
-    except CaseError as exc:
-        print(f"python -m cases.validation.reference: error: {exc}", file=sys.stderr)
-        return 2
+    except HearthError as exc:
+        return report("python -m cases.validation.reference", exc)
 
 
 if __name__ == "__main__":

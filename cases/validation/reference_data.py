@@ -1,4 +1,4 @@
-"""The committed form of a run's temperature statistics (issue 16): the
+"""The committed form of a run's temperature statistics: the
 references (reference.py) and their replays (reference_replays.py) write it,
 the comparison (reference_tables.py) reads it.
 

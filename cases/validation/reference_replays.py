@@ -1,4 +1,4 @@
-"""Replays from each coupled reference's own mechanics (issue 16).
+"""Replays from each coupled reference's own mechanics.
 
 The recorded window is cut from the reference's trajectory itself: the
 reference's restart at WINDOW_START_MINUTES (kept compressed in its
@@ -19,8 +19,8 @@ angle (hearth-replay --window), in turn; committed as
 """
 from __future__ import annotations
 
-import gzip
 import dataclasses
+import gzip
 import json
 import shutil
 import subprocess
@@ -31,9 +31,9 @@ import numpy as np
 from cases import casedir
 from cases import parameters as p
 from cases.casedir import REPO, CaseError, steps_of
-from postprocess.case import ReplayRecord, is_case, read_case, write_case
 from cases.replay import ASSIGNMENTS, assignment_options, replay_command
 from cases.validation import reference_data as ref
+from postprocess.case import ReplayRecord, is_case, read_case, write_case
 
 ROOT = REPO / "results" / "reference_replay"
 #: Window lengths replayed [revolutions].
@@ -69,6 +69,11 @@ def window_start_restart(angle: float, member: int, into: Path) -> Path:
     return out
 
 
+def revolution_steps(spec) -> int:
+    """Steps of one revolution of the reference (a test shortens them)."""
+    return spec.steps_per_revolution
+
+
 def record_window(angle: float, member: int, revolutions: int) -> Path:
     """The reference continued from the window start for ``revolutions``,
     recorded: betaA_memberK/window<W> with replay/window.{contacts,start.state,end.state}."""
@@ -86,7 +91,7 @@ def record_window(angle: float, member: int, revolutions: int) -> Path:
     for f in ("bed.in", "materials.in"):
         shutil.copy(src / f, out / f)
     start = steps_of(ref.WINDOW_START_MINUTES * 60)
-    end = start + revolutions * spec.steps_per_revolution
+    end = start + revolutions * revolution_steps(spec)
     restart = window_start_restart(angle, member, out / "restart")
     prefix = (out / WINDOW_PREFIX).resolve()
     seg = spec.replace(minutes=end * p.TIME_STEP / 60, resumed_from=str(restart.resolve()))

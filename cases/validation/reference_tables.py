@@ -1,7 +1,7 @@
-"""Holding replays to the fully coupled references (issue 16), from the
+"""Holding replays to the fully coupled references, from the
 committed statistics alone (cases/validation/reference/*.csv).
 
-The criterion (issue 16, after issue 6): at every output time, a replay's
+The criterion (the ensemble's, after the replay's 0.3 K): at every output time, a replay's
 mean and σ of the surface temperature lie no farther from the mean of the
 coupled realisations than the farthest realisation lies from the mean of the
 others, or within TOLERANCE_K of it, whichever is larger.  The percentiles

@@ -17,16 +17,21 @@ import sys
 from pathlib import Path
 
 from cases.casedir import REPO
-from cases.validation.replay_runs import (extend, member, run_angle, run_variant, sister,
-                                          spread_draws)
-from cases.validation.replay_tables import (ensemble_table, persistence, print_wall_conductances,
-                                            print_worst, table)
+from cases.validation.replay_runs import extend, member, run_angle, run_variant, sister, spread_draws
+from cases.validation.replay_tables import (
+    ensemble_table,
+    persistence,
+    print_wall_conductances,
+    print_worst,
+    table,
+)
 
 DEFAULT_OUT = REPO / "results" / "replay_validation"
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m cases.validation.replay", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m cases.validation.replay",
+                                 description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="command", required=True)
 
     def angle_command(name: str, func, help: str) -> argparse.ArgumentParser:
@@ -61,7 +66,8 @@ def main(argv: list[str] | None = None) -> int:
                                          "assignment draws, both windows (after `run`)"
                   ).add_argument("--count", type=int, default=10)
     angle_command("member", member, "one more coupled realisation from the window's end, "
-                                    "seeded by a ~1e-9 m/s random velocity (after `run`; --seed: a prime > 10000)"
+                                    "seeded by a ~1e-9 m/s random velocity "
+                                    "(after `run`; --seed: a prime > 10000)"
                   ).add_argument("--seed", type=int, required=True)
     t = sub.add_parser("table", help="compare mean and sigma; write replay_validation.csv")
     t.add_argument("out", nargs="?", default=str(DEFAULT_OUT))
@@ -85,4 +91,5 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    from postprocess.errors import command_line
+    raise SystemExit(command_line("python -m cases.validation.replay", main))

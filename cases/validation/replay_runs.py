@@ -16,8 +16,8 @@ assignment's draw; `extend` records a longer window.
 """
 from __future__ import annotations
 
-import shutil
 import dataclasses
+import shutil
 import subprocess
 import sys
 from pathlib import Path

@@ -12,14 +12,14 @@ import numpy as np
 
 from cases import parameters as p
 from cases.casedir import SUMMARY
-from postprocess.case import is_case, read_case
 from cases.validation.naming import _label, coupled_realisations, extensions, is_extension, run_dir
+from postprocess.case import is_case, read_case
 from postprocess.dumps import read_dump
 from postprocess.plots import write_csv
 from postprocess.summary import dump_files, file_step
 
-#: 0.3 K: the agreement asked of the replay at every output time (issue #6;
-#: against the ensemble, issue #16).
+#: 0.3 K: the agreement asked of the replay at every output time, against one
+#: coupled run and against the ensemble of coupled realisations.
 TOLERANCE_K = 0.3
 
 

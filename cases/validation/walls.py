@@ -1,4 +1,4 @@
-"""The fast walls against the mesh walls on the real deck (issue 15): RFSA and
+"""The fast walls against the mesh walls on the real deck: RFSA and
 the contact statistics per revolution.
 
     python -m cases.validation.walls run --angle A --walls fast|mesh [--revolutions 10] [--seed S]
@@ -130,10 +130,11 @@ def cmd_drag(a) -> int:
     import os
     import re
     import tempfile
-    from cases.casedir import MPI_ENV, LAUNCHER
+
+    from cases.casedir import LAUNCHER, MPI_ENV
+    from cases.small_deck import header
     from geometry.meshing import write_stl
     from geometry.rig import RigParameters
-    from cases.small_deck import header
     from geometry.shaft import shaft_mesh
     rig = RigParameters()
     r, R_s, period = p.PARTICLE_DIAMETER / 2, rig.shaft_radius, p.ROTATION_PERIOD
@@ -162,7 +163,8 @@ run {steps}
             (Path(tmp) / "in.drag").write_text(deck)
             proc = subprocess.run([str(LAUNCHER), "-in", "in.drag", "-log", "none"], cwd=tmp,
                                   capture_output=True, text=True, env=dict(os.environ, **MPI_ENV))
-            rows = [l.split() for l in proc.stdout.splitlines() if re.fullmatch(r"\s*\d+\s+\S+\s*", l)]
+            rows = [line.split() for line in proc.stdout.splitlines()
+                    if re.fullmatch(r"\s*\d+\s+\S+\s*", line)]
             angles = np.array([float(w[1]) for w in rows])
             if proc.returncode != 0 or len(angles) < 11:
                 print(f"{label}: failed\n{proc.stdout[-1000:]}{proc.stderr[-1000:]}", file=sys.stderr)
@@ -193,4 +195,5 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    from postprocess.errors import command_line
+    raise SystemExit(command_line("python -m cases.validation.walls", main))

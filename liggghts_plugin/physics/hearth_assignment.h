@@ -47,7 +47,7 @@ inline std::vector<size_t> min_cost_assignment(const std::vector<double> &cost, 
       }
       j0 = j1;
     } while (row_of[j0] != 0);
-    do {                                  // augment along the path
+    do {  // augment along the path
       const size_t j1 = prev[j0];
       row_of[j0] = row_of[j1];
       j0 = j1;

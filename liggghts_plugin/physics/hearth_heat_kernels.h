@@ -17,19 +17,13 @@ const double kPi = 3.14159265358979323846;
 // ---------------------------------------------------------------- pair means
 
 // Eq. (6)-(8) share one form: 2 a b / (a + b).
-inline double pair_harmonic_mean(double a, double b) {
-  return 2.0 * a * b / (a + b);
-}
+inline double pair_harmonic_mean(double a, double b) { return 2.0 * a * b / (a + b); }
 
 // Eq. (6): effective Young's modulus of the pair [Pa].
-inline double effective_modulus(double E_i, double E_j) {
-  return pair_harmonic_mean(E_i, E_j);
-}
+inline double effective_modulus(double E_i, double E_j) { return pair_harmonic_mean(E_i, E_j); }
 
 // Eq. (7): effective radius of two spheres [m].
-inline double effective_radius(double r_i, double r_j) {
-  return pair_harmonic_mean(r_i, r_j);
-}
+inline double effective_radius(double r_i, double r_j) { return pair_harmonic_mean(r_i, r_j); }
 
 // Eq. (7) with r_j -> infinity (flat wall): r_eff = 2 r_i.
 inline double effective_radius_wall(double r_i) { return 2.0 * r_i; }
@@ -61,9 +55,7 @@ inline double contact_radius(double F_n, double nu, double r_eff, double E_eff) 
 }
 
 // Eq. (4): solid contact conductance H_c [W/K].
-inline double solid_conductance(double lambda_harm, double a_c) {
-  return 2.0 * lambda_harm * a_c;
-}
+inline double solid_conductance(double lambda_harm, double a_c) { return 2.0 * lambda_harm * a_c; }
 
 // Eq. (10): area of the gas layer around the contact [m^2]; r = r_eff.
 inline double gas_layer_area(double r, double a_c) {
@@ -90,9 +82,8 @@ struct ContactConductance {
 
 // Eq. (3)-(11) for one contact.  Which parts count is chosen by the caller
 // (the paper's Fig. 11 switches); this returns both.
-inline ContactConductance contact_conductance(double F_n, double nu, double r_eff,
-                                              double E_eff, double lambda_harm,
-                                              double lambda_gas) {
+inline ContactConductance contact_conductance(double F_n, double nu, double r_eff, double E_eff,
+                                              double lambda_harm, double lambda_gas) {
   const double a_c = contact_radius(F_n, nu, r_eff, E_eff);
   ContactConductance h;
   h.solid = solid_conductance(lambda_harm, a_c);
@@ -108,7 +99,7 @@ inline double heat_loss_conductance(double alpha_A_bed, long n_particles) {
   return n_particles > 0 ? alpha_A_bed / static_cast<double>(n_particles) : 0.0;
 }
 
-// Multilayer beds (issue 19, our reading; the paper's bed is one layer):
+// Multilayer beds (our reading; the paper's bed is one layer, where every particle is exposed):
 // with heat_loss_share exposed the bed-wide alpha*A goes to the particles
 // exposed to the gas above the bed only.  Particle j covers particle i, in
 // contact, when the line from i's centre to j's rises more than
@@ -172,9 +163,9 @@ inline void shell_factor(int n, double dt, const double *C, const double *G, dou
 
 // The step itself with the factors of shell_factor; d_prime: n doubles of
 // scratch.  T is overwritten.
-inline void shell_solve(int n, double dt, const double *C, const double *G,
-                        const double *c_prime, const double *inv_denom, double G_ext, double S,
-                        double Q_expl, double *T, double *d_prime) {
+inline void shell_solve(int n, double dt, const double *C, const double *G, const double *c_prime,
+                        const double *inv_denom, double G_ext, double S, double Q_expl, double *T,
+                        double *d_prime) {
   for (int k = 0; k < n - 1; k++) {
     const double rhs = C[k] / dt * T[k];
     d_prime[k] = k == 0 ? rhs * inv_denom[0] : (rhs + G[k - 1] * d_prime[k - 1]) * inv_denom[k];
@@ -183,15 +174,13 @@ inline void shell_solve(int n, double dt, const double *C, const double *G,
   const double g_lo = k > 0 ? G[k - 1] : 0.0;
   const double diag = C[k] / dt + g_lo + G_ext;
   const double rhs = C[k] / dt * T[k] + S + Q_expl;
-  T[k] = k == 0 ? rhs / diag
-                : (rhs + g_lo * d_prime[k - 1]) / (diag + g_lo * c_prime[k - 1]);
+  T[k] = k == 0 ? rhs / diag : (rhs + g_lo * d_prime[k - 1]) / (diag + g_lo * c_prime[k - 1]);
   for (int j = n - 2; j >= 0; j--) T[j] = d_prime[j] - c_prime[j] * T[j + 1];
 }
 
 // Both parts at once; work[] needs 3n doubles.
-inline void shell_implicit_step(int n, double dt, const double *C, const double *G,
-                                double G_ext, double S, double Q_expl, double *T,
-                                double *work) {
+inline void shell_implicit_step(int n, double dt, const double *C, const double *G, double G_ext,
+                                double S, double Q_expl, double *T, double *work) {
   shell_factor(n, dt, C, G, work, work + n);
   shell_solve(n, dt, C, G, work, work + n, G_ext, S, Q_expl, T, work + 2 * n);
 }

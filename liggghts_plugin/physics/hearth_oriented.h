@@ -1,10 +1,9 @@
-// Orientation-resolved particles (issue 18): each particle's shells split
-// into the equal-area cells of hearth_sphere_cells.h, fixed in the body
-// frame, turned with the particle by a quaternion integrated from its
-// angular velocity.  Conduction radially (within a cell's column) and
-// tangentially (between neighbouring cells of a shell); contact heat enters
-// the surface cell under the contact point.  Stateless functions on plain
-// arrays, shared by fix heat/shells and hearth-replay.
+// Orientation-resolved particles (a contact heats the side it touches): each particle's shells
+// split into the equal-area cells of hearth_sphere_cells.h, fixed in the body frame, turned with
+// the particle by a quaternion integrated from its angular velocity.  Conduction radially (within a
+// cell's column) and tangentially (between neighbouring cells of a shell); contact heat enters the
+// surface cell under the contact point.  Stateless functions on plain arrays, shared by fix
+// heat/shells and hearth-replay.
 //
 // Discretisation: shell k (equal thickness dr = R/n_r, mid radius m_k) of
 // cell c holds C_k / n_c (C_k the shell's heat capacity, as in the radial
@@ -70,7 +69,7 @@ inline void quat_advance(double *q, const double *omega, double dt) {
 
 // The body-frame components of the space-frame vector v: q* v q.
 inline void space_to_body(const double *q, const double *v, double *out) {
-  const double w = q[0], x = -q[1], y = -q[2], z = -q[3];     // q*
+  const double w = q[0], x = -q[1], y = -q[2], z = -q[3];  // q*
   // t = 2 (u x v), out = v + w t + u x t, u = vector part of q*
   const double tx = 2 * (y * v[2] - z * v[1]), ty = 2 * (z * v[0] - x * v[2]),
                tz = 2 * (x * v[1] - y * v[0]);
@@ -94,10 +93,10 @@ inline void body_to_space(const double *q, const double *v, double *out) {
 // shell k at k0 + (k - k0) n_c + c.  With n_cs = n_r every shell has cells.
 struct OrientedProperties {
   int n_r, n_c, n_cs, k0;
-  std::vector<double> C;        // per shell: the heat capacity of one node (cell) [J/K]
-  std::vector<double> G_r;      // per shell k < n_r - 1: to shell k+1, per node of the outer one [W/K]
-  std::vector<double> G_t;      // per shell: lambda dr [W/K], times e/d of each face
-  double limit_internal;        // min over nodes of C / sum of internal G [s]
+  std::vector<double> C;    // per shell: the heat capacity of one node (cell) [J/K]
+  std::vector<double> G_r;  // per shell k < n_r - 1: to shell k+1, per node of the outer one [W/K]
+  std::vector<double> G_t;  // per shell: lambda dr [W/K], times e/d of each face
+  double limit_internal;    // min over nodes of C / sum of internal G [s]
   // the network as a flat list of links a-b with conductance g [W/K], and 1/C per node
   std::vector<int> link_a, link_b;
   std::vector<double> link_g, inv_C;
@@ -141,7 +140,7 @@ inline void oriented_properties(const SphereCells &cells, int n_r, int n_cs, dou
     for (int c = 0; c < n_c; c++) {
       const std::vector<CellFace> &f = cells.faces(c);
       for (size_t j = 0; j < f.size(); j++) {
-        if (f[j].other < c) continue;   // each face once
+        if (f[j].other < c) continue;  // each face once
         p.link_a.push_back(p.node(k, c));
         p.link_b.push_back(p.node(k, f[j].other));
         p.link_g.push_back(p.G_t[k] * f[j].edge / f[j].distance);
@@ -159,7 +158,8 @@ inline void oriented_properties(const SphereCells &cells, int n_r, int n_cs, dou
   }
   p.limit_internal = 1e300;
   for (int i = 0; i < p.nodes(); i++)
-    if (g_sum[i] > 0.0) p.limit_internal = std::fmin(p.limit_internal, 1.0 / (p.inv_C[i] * g_sum[i]));
+    if (g_sum[i] > 0.0)
+      p.limit_internal = std::fmin(p.limit_internal, 1.0 / (p.inv_C[i] * g_sum[i]));
 }
 
 // Heat sources of the surface cells for one thermal step: per surface cell
@@ -188,8 +188,8 @@ inline int oriented_substeps(const OrientedProperties &p, double dt) {
 // step in the same scheme, T' dt [K s], from which the caller books exactly
 // what each source delivered: g (T_j dt - T_dt) for an implicit-form source,
 // q dt for an explicit one (their sum is C (T' - T)).
-inline void oriented_source_step(const OrientedProperties &p, const SurfaceSources &src,
-                                 double dt, double *T, double *T_dt) {
+inline void oriented_source_step(const OrientedProperties &p, const SurfaceSources &src, double dt,
+                                 double *T, double *T_dt) {
   const int surface = p.surface(0);
   const double C = p.C[p.n_r - 1];
   for (int c = 0; c < p.n_c; c++) {
@@ -211,7 +211,7 @@ inline void oriented_conduct(const OrientedProperties &p, double dt, double *T, 
   const double *lg = p.link_g.data(), *inv_C = p.inv_C.data();
   for (int s = 0; s < nsub; s++) {
     for (int i = 0; i < nodes; i++) dQ[i] = 0.0;
-    for (int l = 0; l < nlink; l++) {         // antisymmetric: what leaves a enters b
+    for (int l = 0; l < nlink; l++) {  // antisymmetric: what leaves a enters b
       const double flow = lg[l] * (T[lb[l]] - T[la[l]]);
       dQ[la[l]] += flow;
       dQ[lb[l]] -= flow;
@@ -230,8 +230,8 @@ inline void oriented_step(const OrientedProperties &p, const SurfaceSources &src
 
 // What the sources delivered over a step of dt with the time integrals T_dt
 // of oriented_step [J]: the implicit-form part (walls, loss) and the explicit part.
-inline void oriented_source_heat(const SurfaceSources &src, int n_c, double dt,
-                                 const double *T_dt, double &heat_g, double &heat_q) {
+inline void oriented_source_heat(const SurfaceSources &src, int n_c, double dt, const double *T_dt,
+                                 double &heat_g, double &heat_q) {
   heat_g = heat_q = 0.0;
   for (int c = 0; c < n_c; c++) {
     heat_g += src.s[c] * dt - src.g[c] * T_dt[c];
@@ -264,8 +264,7 @@ inline double shell_mean(const OrientedProperties &p, const double *T, int k) {
 // Stored heat of a particle, sum C T over the nodes [J].
 inline double oriented_energy(const OrientedProperties &p, const double *T) {
   double E = 0.0;
-  for (int k = 0; k < p.n_r; k++)
-    E += p.C[k] * (k < p.k0 ? T[k] : sum4(T + p.node(k, 0), p.n_c));
+  for (int k = 0; k < p.n_r; k++) E += p.C[k] * (k < p.k0 ? T[k] : sum4(T + p.node(k, 0), p.n_c));
   return E;
 }
 

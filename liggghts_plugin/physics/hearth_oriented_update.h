@@ -1,4 +1,5 @@
-// One thermal update of an orientation-resolved particle (issue 18), shared
+// One thermal update of an orientation-resolved particle (a contact heats the
+// side it touches, not the whole surface shell), shared
 // by fix heat/shells (coupled) and hearth-replay (recorded contacts), as
 // particle_update of hearth_thermal_step.h is for the radial model: the
 // contacts' heat into the surface cells under them, the pair flows per cell,
@@ -59,8 +60,7 @@ inline double add_cell_pair_flow(const ContactConductance &h, double T_ci, doubl
 // The time to conduct over at step `now` [s], 0 if the conduction is not due
 // yet: due once `interval` steps have passed since `last`, which then moves
 // to now (fix heat/shells cell_every, the replay's recorded interval).
-inline double conduction_due(long long now, long long &last, long long interval,
-                             double timestep) {
+inline double conduction_due(long long now, long long &last, long long interval, double timestep) {
   if (now - last < interval) return 0.0;
   const double dt = static_cast<double>(now - last) * timestep;
   last = now;

@@ -84,7 +84,7 @@ struct ContactFrame {
   // with cells: contact directions (3 per wall contact, 3 per pair) and the
   // rotation of every particle (3 per particle in tag order)
   std::vector<float> wall_u, pair_u, turn;
-  std::vector<uint8_t> covered;   // with loss_exposed_only: per particle in tag order
+  std::vector<uint8_t> covered;  // with loss_exposed_only: per particle in tag order
 };
 
 struct ContactsHeader {
@@ -94,26 +94,36 @@ struct ContactsHeader {
   std::vector<RecordedParticle> particles;  // tag order
   int32_t ncells = 0, ncell_shells = 0;     // the cell model (0: radial)
   int64_t conduct_interval = 0;             // [steps], with cells
+  // whether the frames hold contact directions and rotations (the cell model)
+  bool directions() const { return ncells > 0; }
+  // recorded with the same model (cells, shells, walls, time step, loss share)
+  bool same_model(const ContactsHeader &o) const {
+    return ncells == o.ncells && ncell_shells == o.ncell_shells &&
+           conduct_interval == o.conduct_interval && timestep == o.timestep &&
+           model.walls.size() == o.model.walls.size() && model.nshells == o.model.nshells &&
+           model.loss_exposed_only == o.model.loss_exposed_only;
+  }
 };
 
 struct ShellState {
   int64_t step;
   int nshells;
   int nwall;
-  std::vector<double> ledger;        // EnergyLedger::flat()
-  std::vector<int32_t> tags;         // tag order
-  std::vector<double> T;             // natoms x nshells
-  int nodes = 0;                     // with cells: per particle
+  std::vector<double> ledger;  // EnergyLedger::flat()
+  std::vector<int32_t> tags;   // tag order
+  std::vector<double> T;       // natoms x nshells
+  int nodes = 0;               // with cells: per particle
   int64_t last_conduct_step = 0;
-  std::vector<double> cellT;         // natoms x nodes
-  std::vector<double> q;             // natoms x 4
+  std::vector<double> cellT;  // natoms x nodes
+  std::vector<double> q;      // natoms x 4
 };
 
 // ------------------------------------------------------------ binary I/O
 
 class BinaryFile {
  public:
-  BinaryFile(const std::string &path, const char *mode) : path_(path), fp_(std::fopen(path.c_str(), mode)) {
+  BinaryFile(const std::string &path, const char *mode)
+      : path_(path), fp_(std::fopen(path.c_str(), mode)) {
     if (!fp_) throw RecordError(path + ": cannot open (" + std::strerror(errno) + ")");
   }
   ~BinaryFile() {
@@ -127,7 +137,9 @@ class BinaryFile {
     fp_ = NULL;
   }
   template <class T>
-  void put(const T &v) { write(&v, sizeof(T)); }
+  void put(const T &v) {
+    write(&v, sizeof(T));
+  }
   template <class T>
   void put_vector(const std::vector<T> &v) {
     if (!v.empty()) write(v.data(), sizeof(T) * v.size());
@@ -269,8 +281,7 @@ inline void write_frame(BinaryFile &f, const ContactFrame &fr, bool cells, bool 
   f.put_vector(fr.turn);
 }
 
-inline bool read_frame(BinaryFile &f, size_t natoms, bool cells, bool exposure,
-                       ContactFrame &fr) {
+inline bool read_frame(BinaryFile &f, size_t natoms, bool cells, bool exposure, ContactFrame &fr) {
   if (f.at_end()) return false;
   fr.step = f.get<int64_t>();
   fr.dt = f.get<double>();

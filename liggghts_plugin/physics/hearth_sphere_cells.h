@@ -1,5 +1,5 @@
 // The surface of a particle split into cells of equal area, for
-// orientation-resolved particles (issue 18): which cell a body-frame
+// orientation-resolved particles (a contact heats the side it touches): which cell a body-frame
 // direction falls in, and the cells' neighbours for tangential conduction.
 //
 // The partition is zonal, after Leopardi's recursive zonal equal-area
@@ -51,7 +51,8 @@ class SphereCells {
     const double r = std::sqrt(x * x + y * y + z * z);
     const double theta = std::acos(std::max(-1.0, std::min(1.0, z / r)));
     int zone = static_cast<int>(std::upper_bound(limit_.begin() + 1, limit_.end() - 1, theta) -
-                                limit_.begin()) - 1;
+                                limit_.begin()) -
+               1;
     const int m = zone_cells_[zone];
     if (m == 1) return zone_first_[zone];
     double phi = std::atan2(y, x) - offset_[zone];
@@ -62,19 +63,20 @@ class SphereCells {
   }
 
  private:
-  std::vector<double> limit_;        // zone colatitude limits, size zones + 1
+  std::vector<double> limit_;  // zone colatitude limits, size zones + 1
   std::vector<int> zone_cells_, zone_first_;
-  std::vector<double> offset_;       // azimuth of each zone's first sector boundary
+  std::vector<double> offset_;  // azimuth of each zone's first sector boundary
   std::vector<int> cell_zone_;
-  std::vector<double> colatitude_;   // of each zone's centroids
+  std::vector<double> colatitude_;  // of each zone's centroids
   std::vector<double> centre_;
-  std::vector<std::vector<CellFace> > faces_;
+  std::vector<std::vector<CellFace>> faces_;
 
   void build(int n) {
     if (n < 1 || n == 3)
-      throw std::invalid_argument("sphere cells: the cell count must be 1, 2 or >= 4 "
-                                  "(3 would leave a ring-shaped cell)");
-    std::vector<int> cells;      // per zone, pole to pole
+      throw std::invalid_argument(
+          "sphere cells: the cell count must be 1, 2 or >= 4 "
+          "(3 would leave a ring-shaped cell)");
+    std::vector<int> cells;  // per zone, pole to pole
     if (n == 1) {
       cells.push_back(1);
     } else if (n == 2) {
@@ -83,7 +85,8 @@ class SphereCells {
     } else {
       const double area = 4.0 * kPi / n;
       const double cap = std::acos(1.0 - 2.0 / n);
-      const int collars = std::max(1, static_cast<int>(std::floor((kPi - 2.0 * cap) / std::sqrt(area) + 0.5)));
+      const int collars =
+          std::max(1, static_cast<int>(std::floor((kPi - 2.0 * cap) / std::sqrt(area) + 0.5)));
       const double fit = (kPi - 2.0 * cap) / collars;
       cells.push_back(1);
       double carry = 0.0;
@@ -97,7 +100,7 @@ class SphereCells {
       cells.push_back(1);
       int total = 0;
       for (size_t z = 0; z < cells.size(); z++) total += cells[z];
-      cells[cells.size() - 2] += n - total;       // rounding leftovers (0 in exact arithmetic)
+      cells[cells.size() - 2] += n - total;  // rounding leftovers (0 in exact arithmetic)
     }
     const int zones = static_cast<int>(cells.size());
     limit_.assign(zones + 1, 0.0);
@@ -128,7 +131,7 @@ class SphereCells {
         double x = cells[z] > 1 ? (std::sin(p1) - std::sin(p0)) * sin2 : 0.0;
         double y = cells[z] > 1 ? (std::cos(p0) - std::cos(p1)) * sin2 : 0.0;
         double zz = w * sincos;
-        if (zones == 1) zz = 1.0;        // one cell, the whole sphere: no direction of its own
+        if (zones == 1) zz = 1.0;  // one cell, the whole sphere: no direction of its own
         const double len = std::sqrt(x * x + y * y + zz * zz);
         centre_.push_back(x / len);
         centre_.push_back(y / len);
@@ -171,7 +174,8 @@ class SphereCells {
   static double arc_overlap(double a, double wa, double b, double wb) {
     double total = 0.0;
     for (int k = -1; k <= 1; k++) {
-      const double lo = std::max(a, b + 2.0 * kPi * k), hi = std::min(a + wa, b + wb + 2.0 * kPi * k);
+      const double lo = std::max(a, b + 2.0 * kPi * k),
+                   hi = std::min(a + wa, b + wb + 2.0 * kPi * k);
       if (hi > lo) total += hi - lo;
     }
     return std::min(total, std::min(wa, wb));
@@ -180,7 +184,7 @@ class SphereCells {
   void add_face(int a, int b, double edge, double distance) {
     if (a == b) return;
     for (size_t k = 0; k < faces_[a].size(); k++) {
-      if (faces_[a][k].other == b) {      // two sectors of a zone of two share both meridians
+      if (faces_[a][k].other == b) {  // two sectors of a zone of two share both meridians
         faces_[a][k].edge += edge;
         for (size_t j = 0; j < faces_[b].size(); j++)
           if (faces_[b][j].other == a) faces_[b][j].edge += edge;

@@ -36,19 +36,25 @@ struct ThermalWall {
 // Everything a thermal update needs besides the contacts.
 struct ThermalModel {
   int nshells;
-  double lambda_gas;       // [W/(m K)]
-  double alpha_A;          // bed-wide heat-loss parameter [W/K] (eq. 12)
-  double T_ambient;        // [K]
-  bool use_solid, use_gas; // parts of H = H_c + H_g that count (eq. 3)
+  double lambda_gas;        // [W/(m K)]
+  double alpha_A;           // bed-wide heat-loss parameter [W/K] (eq. 12)
+  double T_ambient;         // [K]
+  bool use_solid, use_gas;  // parts of H = H_c + H_g that count (eq. 3)
   bool particle_particle;
   bool loss_exposed_only;  // alpha*A over the exposed particles only (heat_loss_share exposed)
-  std::vector<Material> material;          // per atom type, index 1..ntypes
-  std::vector<std::vector<double> > kn;    // normal stiffness per type pair [N/m]
+  std::vector<Material> material;       // per atom type, index 1..ntypes
+  std::vector<std::vector<double>> kn;  // normal stiffness per type pair [N/m]
   std::vector<ThermalWall> walls;
 
   ThermalModel()
-      : nshells(10), lambda_gas(0.0), alpha_A(0.0), T_ambient(0.0), use_solid(true),
-        use_gas(true), particle_particle(true), loss_exposed_only(false) {}
+      : nshells(10),
+        lambda_gas(0.0),
+        alpha_A(0.0),
+        T_ambient(0.0),
+        use_solid(true),
+        use_gas(true),
+        particle_particle(true),
+        loss_exposed_only(false) {}
 
   // Eq. (3)-(11) for a particle of type ti, radius r [m] on wall w pressed
   // with the elastic normal force F_n [N]; zero for an adiabatic wall.
@@ -57,8 +63,9 @@ struct ThermalModel {
     const ThermalWall &wall = walls[w];
     if (!wall.heated) return h;
     const Material &p = material[ti], &q = material[wall.type];
-    h = contact_conductance(F_n, p.nu, effective_radius_wall(r, wall.radius), effective_modulus(p.E, q.E),
-                            harmonic_conductivity(p.lambda, q.lambda), lambda_gas);
+    h = contact_conductance(F_n, p.nu, effective_radius_wall(r, wall.radius),
+                            effective_modulus(p.E, q.E), harmonic_conductivity(p.lambda, q.lambda),
+                            lambda_gas);
     return switched(h);
   }
 
@@ -68,8 +75,8 @@ struct ThermalModel {
     const Material &p = material[ti], &q = material[tj];
     const double one_minus_nu2 = 0.5 * ((1.0 - p.nu * p.nu) + (1.0 - q.nu * q.nu));
     const ContactConductance h = contact_conductance(
-        F_n, std::sqrt(1.0 - one_minus_nu2), effective_radius(ri, rj),
-        effective_modulus(p.E, q.E), harmonic_conductivity(p.lambda, q.lambda), lambda_gas);
+        F_n, std::sqrt(1.0 - one_minus_nu2), effective_radius(ri, rj), effective_modulus(p.E, q.E),
+        harmonic_conductivity(p.lambda, q.lambda), lambda_gas);
     return switched(h);
   }
 
@@ -99,8 +106,20 @@ struct EnergyLedger {
   // CHARGED / GONE: heat content of the particles that joined / left the
   // group, relative to the reference temperature; N_*: their number.  Old
   // restarts hold the slots before CHARGED (BATCH_SLOTS).
-  enum Slot { WALL_SOLID, WALL_GAS, LOSS, PP_NET, STORED, PP_GROSS, CHARGED, GONE, N_CHARGED,
-              N_GONE, SLOTS, BATCH_SLOTS = CHARGED };
+  enum Slot {
+    WALL_SOLID,
+    WALL_GAS,
+    LOSS,
+    PP_NET,
+    STORED,
+    PP_GROSS,
+    CHARGED,
+    GONE,
+    N_CHARGED,
+    N_GONE,
+    SLOTS,
+    BATCH_SLOTS = CHARGED
+  };
   std::vector<double> wall;  // energy in from each wall
   double slot[SLOTS];
 
@@ -139,8 +158,8 @@ struct PairFlows {
 // isolated group conserves energy: adds to particle i and, when `both`, to
 // particle j (j's owner adds it otherwise).  Returns |H dT| [W], the pair's
 // gross exchange rate.
-inline double add_pair_flow(const ContactConductance &h, double T_i, double T_j, size_t i,
-                            size_t j, bool both, PairFlows &f) {
+inline double add_pair_flow(const ContactConductance &h, double T_i, double T_j, size_t i, size_t j,
+                            bool both, PairFlows &f) {
   const double dT = T_j - T_i;
   f.solid[i] += h.solid * dT;
   f.gas[i] += h.gas * dT;
@@ -185,9 +204,8 @@ inline void shell_properties(const ThermalModel &m, int ti, double radius, doubl
 // closes to round-off.  work: n doubles.
 inline void particle_update(const ThermalModel &m, double dt, ShellProperties &shell,
                             const double *g_solid, const double *g_gas, double q_pp_solid,
-                            double q_pp_gas, double g_loss, int n_wall_contacts,
-                            int n_pp_contacts, double *T, double *row, EnergyLedger &ledger,
-                            double *work) {
+                            double q_pp_gas, double g_loss, int n_wall_contacts, int n_pp_contacts,
+                            double *T, double *row, EnergyLedger &ledger, double *work) {
   const int n = m.nshells;
   const int nwall = static_cast<int>(m.walls.size());
   double G_ext = g_loss, S = g_loss * m.T_ambient;
@@ -246,11 +264,10 @@ struct ShellScratch {
 
 // The same step for a particle of type ti, radius [m] and mass [kg], its
 // shell properties computed on the spot.
-inline void particle_update(const ThermalModel &m, double dt, int ti, double radius,
-                            double mass, const double *g_solid, const double *g_gas,
-                            double q_pp_solid, double q_pp_gas, double g_loss, int n_wall_contacts,
-                            int n_pp_contacts, double *T, double *row, EnergyLedger &ledger,
-                            ShellScratch &s) {
+inline void particle_update(const ThermalModel &m, double dt, int ti, double radius, double mass,
+                            const double *g_solid, const double *g_gas, double q_pp_solid,
+                            double q_pp_gas, double g_loss, int n_wall_contacts, int n_pp_contacts,
+                            double *T, double *row, EnergyLedger &ledger, ShellScratch &s) {
   if (ti != s.type || radius != s.radius || mass != s.mass ||
       static_cast<int>(s.shell.C.size()) != m.nshells) {
     shell_properties(m, ti, radius, mass, s.shell);
@@ -269,8 +286,8 @@ inline double ledger_closure(const EnergyLedger &L) {
   typedef EnergyLedger E;
   double walls = 0.0;
   for (size_t w = 0; w < L.wall.size(); w++) walls += L.wall[w];
-  return L.slot[E::STORED] - (walls - L.slot[E::LOSS] + L.slot[E::PP_NET] + L.slot[E::CHARGED] -
-                              L.slot[E::GONE]);
+  return L.slot[E::STORED] -
+         (walls - L.slot[E::LOSS] + L.slot[E::PP_NET] + L.slot[E::CHARGED] - L.slot[E::GONE]);
 }
 
 // Heat content of a particle's shells relative to T_ref [J]: sum over k of
@@ -292,17 +309,28 @@ inline double shell_mean_temperature(int n, const double *T) {
 inline double ledger_value(const EnergyLedger &L, int column) {
   typedef EnergyLedger E;
   switch (column) {
-    case LEDGER_WALLS_SOLID: return L.slot[E::WALL_SOLID];
-    case LEDGER_WALLS_GAS: return L.slot[E::WALL_GAS];
-    case LEDGER_LOSS: return L.slot[E::LOSS];
-    case LEDGER_PP_NET: return L.slot[E::PP_NET];
-    case LEDGER_STORED: return L.slot[E::STORED];
-    case LEDGER_CLOSURE: return ledger_closure(L);
-    case LEDGER_PP_GROSS: return L.slot[E::PP_GROSS];
-    case LEDGER_CHARGED: return L.slot[E::CHARGED];
-    case LEDGER_GONE: return L.slot[E::GONE];
-    case LEDGER_N_CHARGED: return L.slot[E::N_CHARGED];
-    case LEDGER_N_GONE: return L.slot[E::N_GONE];
+    case LEDGER_WALLS_SOLID:
+      return L.slot[E::WALL_SOLID];
+    case LEDGER_WALLS_GAS:
+      return L.slot[E::WALL_GAS];
+    case LEDGER_LOSS:
+      return L.slot[E::LOSS];
+    case LEDGER_PP_NET:
+      return L.slot[E::PP_NET];
+    case LEDGER_STORED:
+      return L.slot[E::STORED];
+    case LEDGER_CLOSURE:
+      return ledger_closure(L);
+    case LEDGER_PP_GROSS:
+      return L.slot[E::PP_GROSS];
+    case LEDGER_CHARGED:
+      return L.slot[E::CHARGED];
+    case LEDGER_GONE:
+      return L.slot[E::GONE];
+    case LEDGER_N_CHARGED:
+      return L.slot[E::N_CHARGED];
+    case LEDGER_N_GONE:
+      return L.slot[E::N_GONE];
   }
   return 0.0;
 }

@@ -15,8 +15,13 @@
 //   replay_assignment.h  one function per assignment strategy
 //   replay.h             the state, its step and its outputs
 // Every option: liggghts_plugin/replay/README.md.
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <string>
 
 #include "replay.h"
@@ -25,9 +30,30 @@
 
 using namespace hearth_replay;
 
+namespace {
+
+// The directory `path` (given by `option`) exists and is writable: created
+// if missing (its parent must exist), else a RecordError naming the path
+// and the reason.  Checked at start-up, before any update.
+void writable_directory(const std::string &path, const char *option) {
+  if (mkdir(path.c_str(), 0777) != 0 && errno != EEXIST)
+    throw RecordError(std::string(option) + ": cannot create directory '" + path + "' (" +
+                      std::strerror(errno) + ")");
+  struct stat st;
+  if (stat(path.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+    throw RecordError(std::string(option) + ": '" + path + "' is not a directory");
+  if (access(path.c_str(), W_OK | X_OK) != 0)
+    throw RecordError(std::string(option) + ": cannot write in '" + path + "' (" +
+                      std::strerror(errno) + ")");
+}
+
+}  // namespace
+
 int main(int argc, char **argv) {
   const Options o = parse(argc, argv);
   try {
+    writable_directory(o.out, "--out");
+    if (o.dump_every > 0) writable_directory(o.out + "/dump", "--out (its dumps)");
     const Window w = read_window(o.contacts, static_cast<size_t>(o.cycle), o.windows);
     const hearth::ShellState state = hearth::read_state(o.state);
     hearth::ThermalModel model = w.header.model;
@@ -40,7 +66,8 @@ int main(int argc, char **argv) {
     }
     if (!o.pp.empty()) model.particle_particle = o.pp == "on";
     if (o.loss_share == "exposed" && !model.loss_exposed_only)
-      usage_error("--loss-share exposed: " + o.contacts[0] + " was recorded with heat_loss_share "
+      usage_error("--loss-share exposed: " + o.contacts[0] +
+                  " was recorded with heat_loss_share "
                   "all and holds no exposure; record with heat_loss_share exposed");
     if (!o.loss_share.empty()) model.loss_exposed_only = o.loss_share == "exposed";
     if (o.flat_walls)
@@ -67,19 +94,20 @@ int main(int argc, char **argv) {
     const long long progress_every = o.progress_every > 0 ? o.progress_every : window;
     const std::string dumps = o.out + "/dump";
     FILE *ledger = std::fopen((o.ledger + ".part").c_str(), "w");
-    if (!ledger) throw RecordError(o.ledger + ".part: cannot write");
+    if (!ledger) throw RecordError(o.ledger + ".part: cannot write (" + std::strerror(errno) + ")");
     std::fprintf(ledger, "# hearth-replay of %s from %s (window steps %lld..%lld",
                  o.contacts.back().c_str(), o.state.c_str(), w.start, w.segments[0].stop);
     for (size_t s = 1; s < w.segments.size(); s++)
       std::fprintf(ledger, ", then %s", w.segments[s].path.c_str());
     std::fprintf(ledger, ")\n");
-    const std::string windows = w.segments.size() == 1 ? std::string("a window") :
-        std::to_string(w.segments.size()) + " windows in turn,";
-    std::printf("hearth-replay: %zu particles, %zu recorded updates played once, then %s of "
-                "%zu updates (%lld steps) cyclically; from step %lld to %lld\n",
-                w.header.particles.size(), w.cycle_begin, windows.c_str(),
-                w.frames.size() - w.cycle_begin, window, static_cast<long long>(state.step),
-                o.until);
+    const std::string windows = w.segments.size() == 1
+                                    ? std::string("a window")
+                                    : std::to_string(w.segments.size()) + " windows in turn,";
+    std::printf(
+        "hearth-replay: %zu particles, %zu recorded updates played once, then %s of "
+        "%zu updates (%lld steps) cyclically; from step %lld to %lld\n",
+        w.header.particles.size(), w.cycle_begin, windows.c_str(), w.frames.size() - w.cycle_begin,
+        window, static_cast<long long>(state.step), o.until);
     std::fflush(stdout);
     const auto t0 = std::chrono::steady_clock::now();
     const long long first = state.step;
@@ -94,10 +122,11 @@ int main(int argc, char **argv) {
         const double elapsed =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const double frac = double(s - first) / double(o.until - first);
-        std::printf("hearth-replay: step %lld (t = %.2f min), T_mean %.3f K, %.0f%%, "
-                    "elapsed %.1f s, left ~%.1f s\n",
-                    s, s * w.header.timestep / 60.0, replay.mean_surface_temperature(),
-                    100.0 * frac, elapsed, frac > 0 ? elapsed * (1.0 - frac) / frac : 0.0);
+        std::printf(
+            "hearth-replay: step %lld (t = %.2f min), T_mean %.3f K, %.0f%%, "
+            "elapsed %.1f s, left ~%.1f s\n",
+            s, s * w.header.timestep / 60.0, replay.mean_surface_temperature(), 100.0 * frac,
+            elapsed, frac > 0 ? elapsed * (1.0 - frac) / frac : 0.0);
         std::fflush(stdout);
         next_progress += progress_every;
       }

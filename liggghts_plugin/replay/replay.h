@@ -15,7 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "hearth_oriented_update.h"
+#include "hearth_bed_step.h"
+#include "hearth_model_state.h"
 #include "hearth_record.h"
 #include "hearth_thermal_step.h"
 #include "replay_assignment.h"
@@ -26,7 +27,10 @@ namespace hearth_replay {
 class Replay {
  public:
   Replay(const Window &w, const hearth::ThermalModel &model, const hearth::ShellState &s)
-      : w_(w), m_(model), n_(model.nshells), nwall_(static_cast<int>(model.walls.size())),
+      : w_(w),
+        m_(model),
+        n_(model.nshells),
+        nwall_(static_cast<int>(model.walls.size())),
         ledger_(nwall_) {
     const std::vector<hearth::RecordedParticle> &P = w.header.particles;
     if (s.nshells != n_)
@@ -55,7 +59,7 @@ class Replay {
                         std::to_string(w.first) + ")");
     w.locate(step_, next_, segment_);
     last_positions_ = &w.frames.back();
-    for (size_t k = next_; k-- > 0;)            // the latest positions up to the state
+    for (size_t k = next_; k-- > 0;)  // the latest positions up to the state
       if (!w.frames[k].x.empty()) {
         last_positions_ = &w.frames[k];
         break;
@@ -63,14 +67,11 @@ class Replay {
     tag_in_slot_.resize(P.size());
     for (size_t i = 0; i < P.size(); i++) tag_in_slot_[i] = P[i].tag;
     flows_.assign(P.size() * hearth::flow_columns(nwall_), 0.0);
-    g_.assign(2 * nwall_, 0.0);
-    // The thermal parameters are fixed for the whole replay: each particle's
-    // shell properties and each recorded contact's conductance once.
-    shells_.resize(P.size());
-    for (size_t i = 0; i < P.size(); i++)
-      hearth::shell_properties(m_, P[i].type, P[i].radius, P[i].mass, shells_[i]);
-    work_.resize(n_);
-    setup_cells(s);
+    members_.resize(P.size());
+    for (size_t i = 0; i < P.size(); i++) members_[i] = static_cast<int>(i);
+    particle_model_.reset(hearth::ModelState::create(m_, w.header, s));
+    // The thermal parameters are fixed for the whole replay: each recorded
+    // contact's conductance once.
     wall_h_.resize(w.frames.size());
     pair_h_.resize(w.frames.size());
     for (size_t f = 0; f < w.frames.size(); f++) {
@@ -124,7 +125,7 @@ class Replay {
     const size_t K = w_.segments.size();
     stitch_cost_.resize(K);
     stitch_.resize(K);
-    for (size_t s = 0; s < K; s++) {   // into window s from the end of the one before it
+    for (size_t s = 0; s < K; s++) {  // into window s from the end of the one before it
       const Segment &from = w_.segments[(s + K - 1) % K], &into = w_.segments[s];
       const hearth::ContactFrame &last = w_.frames[from.end - 1];
       const hearth::ContactFrame *first = NULL;
@@ -170,8 +171,9 @@ class Replay {
     const size_t N = tag_in_slot_.size();
     check_alike("--match");
     if (w_.segments.size() > 1)
-      throw RecordError("--match ranks by the temperatures at the window's start, which only "
-                        "the replay's own window has: it excludes --window");
+      throw RecordError(
+          "--match ranks by the temperatures at the window's start, which only "
+          "the replay's own window has: it excludes --window");
     matching_ = true;
     if (!start) {
       if (step_ > w_.start)
@@ -197,20 +199,14 @@ class Replay {
     }
     const hearth::ContactFrame &fr = w_.frames[next_];
     const long long prev = w_.prev_step[next_];
-    const double dt = fr.dt;
-    pair_flows_.reset(w_.header.particles.size());
-    if (ncells_ > 0) {
-      advance_cells(fr, dt, step_ + (fr.step - prev));
-    } else {
-      advance_radial(fr, dt);
-    }
+    play(fr, step_ + (fr.step - prev));
     if (!fr.x.empty()) last_positions_ = &fr;
     step_ += fr.step - prev;
     next_++;
     if (segment_ < 0) {
       if (next_ < w_.cycle_begin) return step_;
-      segment_ = 0;                          // the prefix reached the window
-      if (matching_ && slot_rank_order_.empty()) rank_slots(T_);   // --match self
+      segment_ = 0;                                               // the prefix reached the window
+      if (matching_ && slot_rank_order_.empty()) rank_slots(T_);  // --match self
     } else if (next_ == w_.segments[segment_].end) {
       segment_ = (segment_ + 1) % static_cast<int>(w_.segments.size());
       next_ = w_.segments[segment_].begin;
@@ -226,8 +222,9 @@ class Replay {
     return sum / static_cast<double>(N);
   }
 
-  // LIGGGHTS `dump custom` layout of cases/hearth/in.hearth (its flow
-  // columns: cases/hearth/outputs.in, from hearth_outputs.def).
+  // LIGGGHTS `dump custom` layout of cases/hearth/in.hearth: the
+  // HEARTH_DUMP columns of hearth_outputs.def (the deck's lists,
+  // cases/outputs.in, are generated from the same entries).
   void write_dump(const std::string &dir, const std::string &fix_id) const {
     const std::string path = dir + "/particles." + std::to_string(step_) + ".txt";
     const std::string part = path + ".part";
@@ -244,35 +241,51 @@ class Replay {
       }
     std::fprintf(fp, "ITEM: BOX BOUNDS ff ff ff\n");
     for (int d = 0; d < 3; d++) std::fprintf(fp, "%.9g %.9g\n", lo[d], hi[d]);
-    std::fprintf(fp, "ITEM: ATOMS id type x y z radius f_Temp");
-    for (int k = 1; k <= n_; k++) std::fprintf(fp, " f_%s_shells[%d]", fix_id.c_str(), k);
-    const int surface = ncells_ > 0 ? oprops_[0].surface(0) : 0;
-    if (ncells_ > 0) {   // as cases/hearth/in.hearth dumps them (postprocess/layout.py cell_columns)
-      for (int c = 0; c < ncells_; c++)
-        std::fprintf(fp, " f_%s_cells[%d]", fix_id.c_str(), surface + c + 1);
-      for (int k = 1; k <= 4; k++) std::fprintf(fp, " f_%s_orientation[%d]", fix_id.c_str(), k);
+    const std::vector<int> flow_cols = hearth::dump_flow_columns(nwall_);
+    std::fprintf(fp, "ITEM: ATOMS");
+    for (int c = 0; c < hearth::DUMP_COLUMNS; c++) {
+      if (c == hearth::DUMP_MODEL) {
+        particle_model_->dump_header(fp, fix_id, n_);
+      } else if (c == hearth::DUMP_FLOWS) {
+        for (size_t k = 0; k < flow_cols.size(); k++)
+          std::fprintf(fp, " f_%s_flows[%d]", fix_id.c_str(), flow_cols[k]);
+      } else {
+        std::fprintf(fp, " %s", hearth::dump_column_name(c));
+      }
     }
-    const int cols = hearth::flow_columns(nwall_);
-    std::vector<int> flow_cols;  // 1-based: wall 0's H_c, H_g, then every FlowColumn
-    flow_cols.push_back(1);
-    flow_cols.push_back(2);
-    for (int c = 0; c < hearth::FLOW_TAIL; c++)
-      flow_cols.push_back(hearth::flow_column(nwall_, static_cast<hearth::FlowColumn>(c)) + 1);
-    for (size_t c = 0; c < flow_cols.size(); c++)
-      std::fprintf(fp, " f_%s_flows[%d]", fix_id.c_str(), flow_cols[c]);
     std::fprintf(fp, "\n");
+    const int cols = hearth::flow_columns(nwall_);
     for (size_t i = 0; i < P.size(); i++) {
       const double *T = &T_[i * n_];
-      std::fprintf(fp, "%d %d %.12g %.12g %.12g %.9g %.15g", tag_in_slot_[i], P[i].type, x[3 * i],
-                   x[3 * i + 1], x[3 * i + 2], P[i].radius, T[n_ - 1]);
-      for (int k = 0; k < n_; k++) std::fprintf(fp, " %.15g", T[k]);
-      if (ncells_ > 0) {
-        const double *cell = &cellT_[i * nodes_ + surface];
-        for (int c = 0; c < ncells_; c++) std::fprintf(fp, " %.15g", cell[c]);
-        for (int k = 0; k < 4; k++) std::fprintf(fp, " %.15g", q_[4 * i + k]);
+      for (int c = 0; c < hearth::DUMP_COLUMNS; c++) {
+        const char *sep = c == 0 ? "" : " ";
+        switch (c) {
+          case hearth::DUMP_ID:
+            std::fprintf(fp, "%s%d", sep, tag_in_slot_[i]);
+            break;
+          case hearth::DUMP_TYPE:
+            std::fprintf(fp, "%s%d", sep, P[i].type);
+            break;
+          case hearth::DUMP_X:
+          case hearth::DUMP_Y:
+          case hearth::DUMP_Z:
+            std::fprintf(fp, "%s%.12g", sep, x[3 * i + (c - hearth::DUMP_X)]);
+            break;
+          case hearth::DUMP_RADIUS:
+            std::fprintf(fp, "%s%.9g", sep, P[i].radius);
+            break;
+          case hearth::DUMP_TEMP:
+            std::fprintf(fp, "%s%.15g", sep, T[n_ - 1]);
+            break;
+          case hearth::DUMP_MODEL:
+            particle_model_->dump_values(fp, i, T, n_);
+            break;
+          case hearth::DUMP_FLOWS:
+            for (size_t k = 0; k < flow_cols.size(); k++)
+              std::fprintf(fp, " %.9g", flows_[i * cols + flow_cols[k] - 1]);
+            break;
+        }
       }
-      for (size_t c = 0; c < flow_cols.size(); c++)
-        std::fprintf(fp, " %.9g", flows_[i * cols + flow_cols[c] - 1]);
       std::fprintf(fp, "\n");
     }
     if (std::fclose(fp) != 0) throw RecordError(part + ": write failed");
@@ -303,9 +316,6 @@ class Replay {
   }
 
   void rank_slots(const std::vector<double> &T) {
-    const size_t N = tag_in_slot_.size();
-    slot_rank_order_.resize(N);
-    for (size_t i = 0; i < N; i++) slot_rank_order_[i] = i;
     const std::vector<double> key = rank_keys(T);
     slot_start_z_ = standardised(key);
     slot_rank_order_ = by_descending(key);
@@ -326,29 +336,34 @@ class Replay {
     const size_t N = tag_in_slot_.size();
     Permutation perm;
     switch (strategy()) {
-      case MIXED: perm = assign_mixed(N, rng_); break;
+      case MIXED:
+        perm = assign_mixed(N, rng_);
+        break;
       case STITCHED_MATCHED:
         perm = assign_stitched_matched(stitch_cost_[segment_], standardised(rank_keys(T_)),
                                        slot_start_z_);
         break;
-      case SPREAD: perm = assign_spread(stitch_cost_[segment_], N, spread_, rng_); break;
-      case STITCHED: perm = assign_stitched(stitch_[segment_]); break;
-      case MATCHED: perm = assign_matched(rank_keys(T_), slot_rank_order_); break;
-      case OWN: return;
+      case SPREAD:
+        perm = assign_spread(stitch_cost_[segment_], N, spread_, rng_);
+        break;
+      case STITCHED:
+        perm = assign_stitched(stitch_[segment_]);
+        break;
+      case MATCHED:
+        perm = assign_matched(rank_keys(T_), slot_rank_order_);
+        break;
+      case OWN:
+        return;
     }
-    std::vector<double> T(T_.size()), cellT(cellT_.size()), q(q_.size());
+    std::vector<double> T(T_.size());
     std::vector<int32_t> tags(N);
     for (size_t i = 0; i < N; i++) {
       std::copy(&T_[i * n_], &T_[i * n_] + n_, &T[perm[i] * n_]);
       tags[perm[i]] = tag_in_slot_[i];
-      if (ncells_ == 0) continue;     // a particle's cells and orientation are its own
-      std::copy(&cellT_[i * nodes_], &cellT_[i * nodes_] + nodes_, &cellT[perm[i] * nodes_]);
-      std::copy(&q_[4 * i], &q_[4 * i] + 4, &q[4 * perm[i]]);
     }
     T_.swap(T);
-    cellT_.swap(cellT);
-    q_.swap(q);
     tag_in_slot_.swap(tags);
+    particle_model_->permute(perm);  // the model's own values go with the particle
   }
 
   // Each slot's loss conductance at this update: alpha*A over all, or with
@@ -363,8 +378,8 @@ class Replay {
     }
     loss_share_.resize(N);
     for (size_t i = 0; i < N; i++)
-      loss_share_[i] = m_.loss_conductance(static_cast<long>(N), exposed,
-                                           m_.loss_exposed_only && fr.covered[i]);
+      loss_share_[i] =
+          m_.loss_conductance(static_cast<long>(N), exposed, m_.loss_exposed_only && fr.covered[i]);
   }
 
   // fn(k, i, j) for every recorded pair k of frame fr, i and j the slots of
@@ -375,130 +390,45 @@ class Replay {
       fn(k, lookup(fr.pairs[k].tag_i), lookup(fr.pairs[k].tag_j));
   }
 
-  // One recorded update of the radial model: the pair flows between the
-  // surface shells, then every slot's shell step (hearth::particle_update).
-  void advance_radial(const hearth::ContactFrame &fr, double dt) {
+  // One recorded update, as fix heat/shells makes it: every slot turned by
+  // its recorded rotation first (the model that has them); then the
+  // recorded contacts into the bed step (hearth::bed_step, the fix's own).
+  // step_new: the step it reaches.
+  void play(const hearth::ContactFrame &fr, long long step_new) {
     const std::vector<hearth::RecordedParticle> &P = w_.header.particles;
     const size_t N = P.size();
+    const bool directions = particle_model_->directions();
+    particle_model_->turn(fr);
+    hearth::ParticleStep &step_model = particle_model_->step();
+    step_model.begin(N, step_new, w_.header.timestep);
+    const int cols = hearth::flow_columns(nwall_);
+    bed_.resize(N);
+    for (size_t i = 0; i < N; i++) {
+      hearth::BedParticle b = {P[i].type, P[i].radius, P[i].mass,        &T_[i * n_],
+                               NULL,      NULL,        &flows_[i * cols]};
+      particle_model_->views(i, b);
+      bed_[i] = b;
+    }
+    contacts_.clear();
     if (m_.particle_particle) {
-      double gross = 0.0;
       const std::vector<hearth::ContactConductance> &H = pair_h_[next_];
       for_each_pair(fr, [&](size_t k, int i, int j) {
-        gross += hearth::add_pair_flow(H[k], T_[i * n_ + n_ - 1], T_[j * n_ + n_ - 1], i, j,
-                                       true, pair_flows_) * dt;
+        hearth::BedPair p = {i, j, true, H[k], {0.0, 0.0, 0.0}};
+        for (int d = 0; directions && d < 3; d++) p.u[d] = fr.pair_u[3 * k + d];
+        contacts_.pairs.push_back(p);
       });
-      ledger_.slot[hearth::EnergyLedger::PP_GROSS] += gross;
     }
     loss_shares(fr);
-    double *g_solid = g_.data(), *g_gas = g_.data() + nwall_;
-    const int cols = hearth::flow_columns(nwall_);
     const std::vector<hearth::ContactConductance> &H = wall_h_[next_];
-    size_t e = 0;
-    for (size_t i = 0; i < N; i++) {
-      for (int w = 0; w < nwall_; w++) g_solid[w] = g_gas[w] = 0.0;
-      int nwc = 0;
-      for (; e < fr.walls.size() && fr.walls[e].tag == P[i].tag; e++) {
-        const int wall = fr.walls[e].wall;
-        g_solid[wall] += H[e].solid;
-        g_gas[wall] += H[e].gas;
-        nwc++;
-      }
-      hearth::particle_update(m_, dt, shells_[i], g_solid, g_gas, pair_flows_.solid[i],
-                              pair_flows_.gas[i], loss_share_[i], nwc, pair_flows_.count[i],
-                              &T_[i * n_], &flows_[i * cols], ledger_, work_.data());
+    for (size_t e = 0; e < fr.walls.size(); e++) {
+      hearth::BedWallContact c = {lookup(fr.walls[e].tag), fr.walls[e].wall, H[e], {0.0, 0.0, 0.0}};
+      for (int d = 0; directions && d < 3; d++) c.u[d] = fr.wall_u[3 * e + d];
+      contacts_.walls.push_back(c);
     }
-    if (e != fr.walls.size())
-      throw RecordError("wall contacts of a particle not in the recording (frame at step " +
-                        std::to_string(fr.step) + ")");
-  }
-
-  // With cells (the recording's header): the node temperatures and
-  // orientations of the state, each slot's network.
-  void setup_cells(const hearth::ShellState &s) {
-    ncells_ = w_.header.ncells;
-    if (ncells_ == 0) {
-      if (s.nodes > 0) throw RecordError("the state has cells, the recording has none");
-      return;
-    }
-    const std::vector<hearth::RecordedParticle> &P = w_.header.particles;
-    geometry_.reset(new hearth::SphereCells(ncells_));
-    // one network per kind of particle (type, radius, mass), one index per slot
-    oprop_of_.resize(P.size());
-    for (size_t i = 0; i < P.size(); i++) {
-      if (i > 0 && P[i].type == P[i - 1].type && P[i].radius == P[i - 1].radius &&
-          P[i].mass == P[i - 1].mass) {
-        oprop_of_[i] = oprop_of_[i - 1];
-        continue;
-      }
-      oprops_.push_back(hearth::OrientedProperties());
-      const hearth::Material &mat = m_.material[P[i].type];
-      hearth::oriented_properties(*geometry_, n_, w_.header.ncell_shells, P[i].radius, P[i].mass,
-                                  mat.cp, mat.lambda, oprops_.back());
-      oprop_of_[i] = static_cast<int>(oprops_.size()) - 1;
-    }
-    nodes_ = oprops_[0].nodes();
-    if (s.nodes != nodes_)
-      throw RecordError("the state has " + std::to_string(s.nodes) + " nodes per particle, the "
-                        "recording's cells " + std::to_string(nodes_));
-    cellT_ = s.cellT;
-    q_ = s.q;
-    last_conduct_ = s.last_conduct_step;
-    cell_pp_solid_.assign(P.size() * ncells_, 0.0);
-    cell_pp_gas_.assign(P.size() * ncells_, 0.0);
-  }
-
-  // One recorded update with cells, as fix heat/shells does it
-  // (fix_heat_shells_update.cpp, _cells.cpp): every slot turned by its
-  // recorded rotation, the pair flows between the cells under each contact,
-  // the sources and, when due, the conduction (hearth::cells_particle_update).
-  void advance_cells(const hearth::ContactFrame &fr, double dt, long long step_new) {
-    const std::vector<hearth::RecordedParticle> &P = w_.header.particles;
-    const size_t N = P.size();
-    for (size_t i = 0; i < N; i++) {
-      const double turn[3] = {fr.turn[3 * i], fr.turn[3 * i + 1], fr.turn[3 * i + 2]};
-      hearth::quat_advance(&q_[4 * i], turn, 1.0);
-    }
-    std::fill(cell_pp_solid_.begin(), cell_pp_solid_.end(), 0.0);
-    std::fill(cell_pp_gas_.begin(), cell_pp_gas_.end(), 0.0);
-    const int surface = oprops_[0].surface(0);
-    if (m_.particle_particle) {
-      double gross = 0.0;
-      const std::vector<hearth::ContactConductance> &H = pair_h_[next_];
-      for_each_pair(fr, [&](size_t k, int i, int j) {
-        const double u[3] = {fr.pair_u[3 * k], fr.pair_u[3 * k + 1], fr.pair_u[3 * k + 2]};
-        const double v[3] = {-u[0], -u[1], -u[2]};
-        const int ci = hearth::contact_cell_of(*geometry_, &q_[4 * i], u);
-        const int cj = hearth::contact_cell_of(*geometry_, &q_[4 * j], v);
-        gross += hearth::add_cell_pair_flow(H[k], cellT_[i * nodes_ + surface + ci],
-                                            cellT_[j * nodes_ + surface + cj], i, ci, j, cj, true,
-                                            ncells_, cell_pp_solid_.data(), cell_pp_gas_.data(),
-                                            pair_flows_) * dt;
-      });
-      ledger_.slot[hearth::EnergyLedger::PP_GROSS] += gross;
-    }
-    const double conduct_dt = hearth::conduction_due(step_new, last_conduct_,
-                                                     w_.header.conduct_interval,
-                                                     w_.header.timestep);
-    loss_shares(fr);
-    const int cols = hearth::flow_columns(nwall_);
-    const std::vector<hearth::ContactConductance> &H = wall_h_[next_];
-    size_t e = 0;
-    for (size_t i = 0; i < N; i++) {
-      contacts_.clear();
-      for (; e < fr.walls.size() && fr.walls[e].tag == P[i].tag; e++) {
-        const double u[3] = {fr.wall_u[3 * e], fr.wall_u[3 * e + 1], fr.wall_u[3 * e + 2]};
-        const hearth::CellContact c = {hearth::contact_cell_of(*geometry_, &q_[4 * i], u),
-                                       fr.walls[e].wall, H[e].solid, H[e].gas};
-        contacts_.push_back(c);
-      }
-      hearth::cells_particle_update(m_, oprops_[oprop_of_[i]], dt, conduct_dt, contacts_,
-                                    &cell_pp_solid_[i * ncells_], &cell_pp_gas_[i * ncells_],
-                                    pair_flows_.solid[i], pair_flows_.gas[i], pair_flows_.count[i],
-                                    loss_share_[i], &cellT_[i * nodes_], &T_[i * n_],
-                                    &flows_[i * cols],
-                                    ledger_, cell_scratch_);
-    }
-    if (e != fr.walls.size())
+    for (int k = 0; k < hearth::CONTACT_STATS; k++) stats_[k] = 0.0;
+    const size_t used = hearth::bed_step(m_, step_model, fr.dt, bed_, members_, contacts_,
+                                         loss_share_, ledger_, stats_, g_);
+    if (used != fr.walls.size())
       throw RecordError("wall contacts of a particle not in the recording (frame at step " +
                         std::to_string(fr.step) + ")");
   }
@@ -516,37 +446,31 @@ class Replay {
   hearth::EnergyLedger ledger_;
   std::vector<int> index_;
   std::vector<double> T_, flows_, g_;
-  hearth::PairFlows pair_flows_;
-  std::vector<hearth::ShellProperties> shells_;                  // per slot
-  std::vector<double> work_;
-  std::vector<std::vector<hearth::ContactConductance> > wall_h_;  // per frame, per entry
-  std::vector<std::vector<hearth::ContactConductance> > pair_h_;
+  // the bed step: the particle model (its step and its values beside the
+  // shells), this update's particles and contacts
+  std::unique_ptr<hearth::ModelState> particle_model_;
+  std::vector<hearth::BedParticle> bed_;
+  std::vector<int> members_;  // every slot
+  hearth::BedContacts contacts_;
+  double stats_[hearth::CONTACT_STATS];  // contact statistics of the update (not output)
+  std::vector<std::vector<hearth::ContactConductance>> wall_h_;  // per frame, per entry
+  std::vector<std::vector<hearth::ContactConductance>> pair_h_;
   long long step_;
   size_t next_;
-  int segment_;                       // the window being played (-1: the prefix)
+  int segment_;  // the window being played (-1: the prefix)
   const hearth::ContactFrame *last_positions_;
   std::vector<int32_t> tag_in_slot_;  // which particle replays slot i's history
   bool permute_due_ = false;          // a window ended: re-assign before the next update
   bool mixing_ = false, matching_ = false, stitching_ = false;
-  double spread_ = 0.0;               // stochastic stitching's kernel width [diameters]
+  double spread_ = 0.0;  // stochastic stitching's kernel width [diameters]
   // per window s, into it from the end of the window before:
   std::vector<Permutation> stitch_;               // the least-squares assignment
-  std::vector<std::vector<double> > stitch_cost_; // (distance / diameter)^2, slot end -> slot start
-  std::vector<double> slot_start_z_;  // standardised match keys at the window's start
+  std::vector<std::vector<double>> stitch_cost_;  // (distance / diameter)^2, slot end -> slot start
+  std::vector<double> slot_start_z_;              // standardised match keys at the window's start
   MatchKey match_key_ = SURFACE;
   Permutation slot_rank_order_;  // slots by recorded start temperature, hottest first
   std::mt19937_64 rng_;
-  // with cells (issue 18): per slot the node temperatures, the orientation
-  // and the network; the pair flows per surface cell of the update
-  int ncells_ = 0, nodes_ = 0;
-  long long last_conduct_ = 0;
-  std::unique_ptr<hearth::SphereCells> geometry_;
-  std::vector<hearth::OrientedProperties> oprops_;   // per kind of particle
-  std::vector<int> oprop_of_;                        // per slot
-  std::vector<double> cellT_, q_, cell_pp_solid_, cell_pp_gas_;
-  std::vector<hearth::CellContact> contacts_;
-  hearth::CellScratch cell_scratch_;
-  std::vector<double> loss_share_;   // per slot, this update [W/K]
+  std::vector<double> loss_share_;  // per slot, this update [W/K]
 };
 
 // A row of the deck's ledger (fix ave/time: step, t_min, mean T, then the

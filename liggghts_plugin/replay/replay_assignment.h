@@ -25,8 +25,7 @@ inline Permutation identity(size_t N) {
 // Slots ordered by descending key (stable: equal keys keep slot order).
 inline Permutation by_descending(const std::vector<double> &key) {
   Permutation order = identity(key.size());
-  std::stable_sort(order.begin(), order.end(),
-                   [&](size_t a, size_t b) { return key[a] > key[b]; });
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return key[a] > key[b]; });
   return order;
 }
 

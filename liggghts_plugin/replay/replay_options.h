@@ -20,14 +20,15 @@ struct Options {
   std::string match_state;  // non-empty: rank-matched places at each window start
   std::string match_on = "surface";
   bool stitch = false;
-  double spread = 0.0;      // > 0: stochastic stitching, kernel width [diameters]
+  double spread = 0.0;  // > 0: stochastic stitching, kernel width [diameters]
   long long seed = 1;
-  long long cycle = 1;      // how many of the last --contacts files form the window
+  long long cycle = 1;  // how many of the last --contacts files form the window
   bool have_alpha = false, have_ambient = false, have_lambda_gas = false;
   double alpha_A = 0.0, T_ambient = 0.0, lambda_gas = 0.0;
   std::string conductance, pp;
   std::string loss_share;   // empty: as recorded
-  bool flat_walls = false;  // eq. 7 with every wall flat (r_eff = 2 r), as before issue 15
+  bool flat_walls = false;  // eq. 7 with every wall flat (r_eff = 2 r): the curvature switched off
+                            // on the same mechanics
 };
 
 static const char kUsage[] =
@@ -42,7 +43,7 @@ static const char kUsage[] =
     "                       plays every window once in the order given (not with --match)\n"
     "  --state FILE         shell state to start from (PREFIX.start.state or .end.state)\n"
     "  --until STEP         last time step to reach (> the state's step)\n"
-    "  --out DIR            dumps go to DIR/dump/particles.<step>.txt\n"
+    "  --out DIR            dumps go to DIR/dump/particles.<step>.txt (created if missing)\n"
     "  --ledger FILE        ledger rows (default DIR/ledger.replay.txt)\n"
     "  --dump-every N       dump interval [steps] (0: none; default 0)\n"
     "  --ledger-every N     ledger interval [steps] (default: one row per window)\n"
@@ -57,7 +58,8 @@ static const char kUsage[] =
     "                       made with heat_loss_share exposed (it holds the exposure)\n"
     "  --flat-walls yes     eq. 7 with every wall flat, r_eff = 2 r (default: each\n"
     "                       wall's recorded curvature)\n"
-    "  --mix SEED           at every window start (the first included), the particles take each other's\n"
+    "  --mix SEED           at every window start (the first included), the particles take each "
+    "other's\n"
     "                       recorded histories in a random permutation (seeded);\n"
     "                       default: each particle replays its own history\n"
     "  --match STATE        at every window start, the particle with the k-th highest\n"
@@ -109,36 +111,48 @@ inline Options parse(int argc, char **argv) {
     }
     if (i + 1 >= argc) usage_error(key + " needs a value");
     const char *v = argv[++i];
-    if (key == "--contacts") o.contacts.push_back(v);
-    else if (key == "--window") o.windows.push_back(v);
-    else if (key == "--state") o.state = v;
-    else if (key == "--out") o.out = v;
-    else if (key == "--ledger") o.ledger = v;
-    else if (key == "--fix-id") o.fix_id = v;
-    else if (key == "--until") o.until = steps("--until", v, 1);
-    else if (key == "--dump-every") o.dump_every = steps("--dump-every", v, 0);
-    else if (key == "--ledger-every") o.ledger_every = steps("--ledger-every", v, 1);
-    else if (key == "--progress-every") o.progress_every = steps("--progress-every", v, 1);
-    else if (key == "--mix") o.mix_seed = steps("--mix", v, 0);
-    else if (key == "--cycle") o.cycle = steps("--cycle", v, 1);
-    else if (key == "--match") o.match_state = v;
+    if (key == "--contacts")
+      o.contacts.push_back(v);
+    else if (key == "--window")
+      o.windows.push_back(v);
+    else if (key == "--state")
+      o.state = v;
+    else if (key == "--out")
+      o.out = v;
+    else if (key == "--ledger")
+      o.ledger = v;
+    else if (key == "--fix-id")
+      o.fix_id = v;
+    else if (key == "--until")
+      o.until = steps("--until", v, 1);
+    else if (key == "--dump-every")
+      o.dump_every = steps("--dump-every", v, 0);
+    else if (key == "--ledger-every")
+      o.ledger_every = steps("--ledger-every", v, 1);
+    else if (key == "--progress-every")
+      o.progress_every = steps("--progress-every", v, 1);
+    else if (key == "--mix")
+      o.mix_seed = steps("--mix", v, 0);
+    else if (key == "--cycle")
+      o.cycle = steps("--cycle", v, 1);
+    else if (key == "--match")
+      o.match_state = v;
     else if (key == "--spread") {
       char *end = NULL;
       o.spread = std::strtod(v, &end);
       if (!end || *end || !(o.spread > 0.0) || o.spread > 100.0)
-        usage_error(std::string("--spread must be a width in diameters in (0, 100], got '") + v + "'");
-    }
-    else if (key == "--seed") o.seed = steps("--seed", v, 0);
+        usage_error(std::string("--spread must be a width in diameters in (0, 100], got '") + v +
+                    "'");
+    } else if (key == "--seed")
+      o.seed = steps("--seed", v, 0);
     else if (key == "--stitch") {
       if (std::string(v) != "yes") usage_error(std::string("--stitch takes yes, got '") + v + "'");
       o.stitch = true;
-    }
-    else if (key == "--match-on") {
+    } else if (key == "--match-on") {
       o.match_on = v;
       if (o.match_on != "surface" && o.match_on != "mean")
         usage_error(std::string("--match-on must be surface or mean, got '") + v + "'");
-    }
-    else if (key == "--alpha-A") {
+    } else if (key == "--alpha-A") {
       o.alpha_A = number("--alpha-A", v, 0.0, "a bed-wide alpha*A >= 0 W/K");
       o.have_alpha = true;
     } else if (key == "--ambient") {
@@ -160,7 +174,8 @@ inline Options parse(int argc, char **argv) {
       if (o.loss_share != "all" && o.loss_share != "exposed")
         usage_error(std::string("--loss-share must be all or exposed, got '") + v + "'");
     } else if (key == "--flat-walls") {
-      if (std::string(v) != "yes") usage_error(std::string("--flat-walls takes yes, got '") + v + "'");
+      if (std::string(v) != "yes")
+        usage_error(std::string("--flat-walls takes yes, got '") + v + "'");
       o.flat_walls = true;
     } else {
       usage_error("unknown option '" + key + "'");
@@ -174,13 +189,13 @@ inline Options parse(int argc, char **argv) {
   if (o.mix_seed >= 0 && (!o.match_state.empty() || o.stitch))
     usage_error("--mix excludes --match and --stitch");
   if (!o.windows.empty() && !o.match_state.empty())
-    usage_error("--match ranks by the temperatures at the window's start, which only the "
-                "replay's own window has: it excludes --window");
+    usage_error(
+        "--match ranks by the temperatures at the window's start, which only the "
+        "replay's own window has: it excludes --window");
   if (o.spread > 0.0 && (!o.stitch || !o.match_state.empty()))
     usage_error("--spread needs --stitch yes and excludes --match");
   return o;
 }
-
 
 }  // namespace hearth_replay
 

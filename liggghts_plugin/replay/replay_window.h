@@ -58,7 +58,7 @@ struct Window {
       next = g.begin;
       while (next < g.end && frames[next].step - g.start <= phase) next++;
       if ((next == g.begin ? 0 : frames[next - 1].step - g.start) != phase) between(step);
-      if (next == g.end) {      // exactly at this window's end: the next one begins
+      if (next == g.end) {  // exactly at this window's end: the next one begins
         s = (s + 1) % segments.size();
         next = segments[s].begin;
       }
@@ -86,22 +86,22 @@ inline long long read_recording(const std::string &path, Window &w, const std::s
     const hearth::ContactsHeader &a = w.header;
     bool same = h.particles.size() == a.particles.size();
     for (size_t i = 0; same && i < h.particles.size(); i++)
-      same = h.particles[i].tag == a.particles[i].tag && h.particles[i].type == a.particles[i].type &&
+      same = h.particles[i].tag == a.particles[i].tag &&
+             h.particles[i].type == a.particles[i].type &&
              h.particles[i].radius == a.particles[i].radius &&
              h.particles[i].mass == a.particles[i].mass;
     if (!same) throw RecordError(path + ": other particles than " + *like);
-    if (h.ncells != a.ncells || h.ncell_shells != a.ncell_shells ||
-        h.conduct_interval != a.conduct_interval || h.timestep != a.timestep ||
-        h.model.walls.size() != a.model.walls.size() || h.model.nshells != a.model.nshells ||
-        h.model.loss_exposed_only != a.model.loss_exposed_only)
-      throw RecordError(path + ": recorded with another model (cells, shells, walls, time step "
-                        "or loss share) than " + *like);
+    if (!h.same_model(a))
+      throw RecordError(path +
+                        ": recorded with another model (cells, shells, walls, time step "
+                        "or loss share) than " +
+                        *like);
   }
   hearth::ContactFrame fr;
   const size_t natoms = h.particles.size();
   long long prev = h.window_start_step;
   const size_t before = w.frames.size();
-  while (hearth::read_frame(f, natoms, h.ncells > 0, h.model.loss_exposed_only, fr)) {
+  while (hearth::read_frame(f, natoms, h.directions(), h.model.loss_exposed_only, fr)) {
     if (fr.step <= prev) throw RecordError(path + ": frames out of order");
     w.prev_step.push_back(prev);
     prev = fr.step;
@@ -127,14 +127,15 @@ inline Window read_window(const std::vector<std::string> &paths, size_t cycled,
     const long long start = read_recording(paths[k], w, k == 0 ? NULL : &paths[0]);
     if (k > 0 && start != w.frames[before - 1].step)
       throw RecordError(paths[k] + ": starts at step " + std::to_string(start) +
-                        ", the recording before ends at " + std::to_string(w.frames[before - 1].step));
+                        ", the recording before ends at " +
+                        std::to_string(w.frames[before - 1].step));
     if (k + cycled == paths.size()) {
-      w.cycle_begin = before;       // the first of the cycled recordings
+      w.cycle_begin = before;  // the first of the cycled recordings
       w.start = start;
     }
   }
-  w.segments.push_back(Segment{paths.back(), w.cycle_begin, w.frames.size(), w.start,
-                               w.frames.back().step});
+  w.segments.push_back(
+      Segment{paths.back(), w.cycle_begin, w.frames.size(), w.start, w.frames.back().step});
   for (size_t k = 0; k < others.size(); k++) {
     const size_t before = w.frames.size();
     const long long start = read_recording(others[k], w, &paths[0]);

@@ -23,8 +23,7 @@ FixCheckNatoms::FixCheckNatoms(LAMMPS *lmp, int narg, char **arg)
   nevery = force->inumeric(FLERR, arg[3]);
   if (nevery < 1) {
     char msg[200];
-    std::snprintf(msg, sizeof(msg),
-                  "interval N must be >= 1 step, got '%s'", arg[3]);
+    std::snprintf(msg, sizeof(msg), "interval N must be >= 1 step, got '%s'", arg[3]);
     error->fix_error(FLERR, this, msg);
   }
   int iarg = 4;
@@ -35,14 +34,12 @@ FixCheckNatoms::FixCheckNatoms(LAMMPS *lmp, int narg, char **arg)
       expected_ = force->inumeric(FLERR, arg[iarg + 1]);
       if (expected_ < 0) {
         char msg[200];
-        std::snprintf(msg, sizeof(msg),
-                      "keyword 'expect' must be an atom count >= 0, got '%s'",
+        std::snprintf(msg, sizeof(msg), "keyword 'expect' must be an atom count >= 0, got '%s'",
                       arg[iarg + 1]);
         error->fix_error(FLERR, this, msg);
       }
       iarg += 2;
-    } else if (std::strcmp(arg[iarg], "hold_up") == 0 ||
-               std::strcmp(arg[iarg], "inserted") == 0) {
+    } else if (std::strcmp(arg[iarg], "hold_up") == 0 || std::strcmp(arg[iarg], "inserted") == 0) {
       if (iarg + 2 > narg) {
         char msg[200];
         std::snprintf(msg, sizeof(msg), "keyword '%s' needs a fix ID", arg[iarg]);
@@ -52,8 +49,8 @@ FixCheckNatoms::FixCheckNatoms(LAMMPS *lmp, int narg, char **arg)
       iarg += 2;
     } else {
       char msg[200];
-      std::snprintf(msg, sizeof(msg),
-                    "unknown keyword '%s' (accepted: expect, hold_up, inserted)", arg[iarg]);
+      std::snprintf(msg, sizeof(msg), "unknown keyword '%s' (accepted: expect, hold_up, inserted)",
+                    arg[iarg]);
       error->fix_error(FLERR, this, msg);
     }
   }
@@ -117,7 +114,8 @@ void FixCheckNatoms::check(const char *when) {
   if (heat_) {
     if (t.gone > t.discharged) {
       std::snprintf(msg, sizeof(msg),
-                    "%s step " BIGINT_FORMAT ": %.0f particle(s) left the group without "
+                    "%s step " BIGINT_FORMAT
+                    ": %.0f particle(s) left the group without "
                     "passing the discharge height of fix heat/shells '%s' (lost through a "
                     "wall or out of the box)",
                     when, update->ntimestep, t.gone - t.discharged, heat_id_.c_str());
@@ -125,7 +123,8 @@ void FixCheckNatoms::check(const char *when) {
     }
     if (insert_ && t.charged != insert_->compute_vector(0)) {
       std::snprintf(msg, sizeof(msg),
-                    "%s step " BIGINT_FORMAT ": fix heat/shells '%s' saw %.0f particle(s) "
+                    "%s step " BIGINT_FORMAT
+                    ": fix heat/shells '%s' saw %.0f particle(s) "
                     "join, fix '%s' inserted %.0f",
                     when, update->ntimestep, heat_id_.c_str(), t.charged, insert_id_.c_str(),
                     insert_->compute_vector(0));

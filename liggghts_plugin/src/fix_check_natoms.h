@@ -28,9 +28,9 @@ class FixCheckNatoms : public Fix {
   bigint count_group() const;
   void check(const char *when);
 
-  bigint expected_;   // -1: take the count at the first setup
+  bigint expected_;  // -1: take the count at the first setup
   bigint last_count_;
-  std::string heat_id_, insert_id_;   // hold_up, inserted (empty: not given)
+  std::string heat_id_, insert_id_;  // hold_up, inserted (empty: not given)
   class FixHeatShells *heat_;
   class Fix *insert_;
 };

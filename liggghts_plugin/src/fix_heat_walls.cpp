@@ -36,8 +36,13 @@ const FixHeatWalls::Curvature *FixHeatWalls::Tables::curvature(const std::string
   return NULL;
 }
 
-void FixHeatWalls::Tables::merge(const Tables &more, Error *error, Fix *owner,
-                                 const char *where) {
+bool FixHeatWalls::Tables::is_adiabatic(const std::string &id) const {
+  for (size_t k = 0; k < adiabatic.size(); k++)
+    if (adiabatic[k] == id) return true;
+  return false;
+}
+
+void FixHeatWalls::Tables::merge(const Tables &more, Error *error, Fix *owner, const char *where) {
   char msg[512];
   for (size_t k = 0; k < more.primitives.size(); k++) {
     if (table(more.primitives[k].fix_id)) {
@@ -58,16 +63,25 @@ void FixHeatWalls::Tables::merge(const Tables &more, Error *error, Fix *owner,
     }
     curvatures.push_back(more.curvatures[k]);
   }
+  for (size_t k = 0; k < more.adiabatic.size(); k++) {
+    if (is_adiabatic(more.adiabatic[k])) {
+      std::snprintf(msg, sizeof(msg),
+                    "keyword 'wall_adiabatic' must be given once per wall, got '%s' twice (%s)",
+                    more.adiabatic[k].c_str(), where);
+      error->fix_error(FLERR, owner, msg);
+    }
+    adiabatic.push_back(more.adiabatic[k]);
+  }
 }
 
 int FixHeatWalls::parse_keyword(LAMMPS *lmp, Fix *owner, int iarg, int narg, char **arg,
                                 Tables &t) {
   const char *key = arg[iarg];
   const bool temperature = is_word(key, "wall_temperature"), zones = is_word(key, "wall_zones"),
-             curvature = is_word(key, "wall_curvature");
-  if (!temperature && !zones && !curvature) return 0;
+             curvature = is_word(key, "wall_curvature"), adiabatic = is_word(key, "wall_adiabatic");
+  if (!temperature && !zones && !curvature && !adiabatic) return 0;
   char msg[512];
-  int nvalues = 2;
+  int nvalues = adiabatic ? 1 : 2;
   if (zones) {
     // ID N T_1 z_1 T_2 ... z_{N-1} T_N: the count depends on N
     if (iarg + 2 >= narg)
@@ -84,7 +98,9 @@ int FixHeatWalls::parse_keyword(LAMMPS *lmp, Fix *owner, int iarg, int narg, cha
   }
   const char *id = arg[iarg + 1];
   Tables one;
-  if (curvature) {
+  if (adiabatic) {
+    one.adiabatic.push_back(id);
+  } else if (curvature) {
     Curvature c;
     c.id = id;
     const char *a = arg[iarg + 2];
@@ -128,6 +144,7 @@ FixHeatWalls::FixHeatWalls(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, a
     iarg += used;
   }
   if (iarg == 3)
-    error->fix_error(FLERR, this, "needs at least one wall keyword (wall_temperature, "
-                                  "wall_zones or wall_curvature)");
+    error->fix_error(FLERR, this,
+                     "needs at least one wall keyword (wall_temperature, "
+                     "wall_zones, wall_curvature or wall_adiabatic)");
 }

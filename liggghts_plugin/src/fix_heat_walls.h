@@ -2,10 +2,10 @@
 //
 // The walls' thermal data for every fix heat/shells of the deck, stated once:
 // the temperatures of primitive walls (wall_temperature, wall_zones by the
-// height of the contact point) and the curvature of any wall in eq. 7
-// (wall_curvature).  The same keywords are accepted by fix heat/shells
-// itself; a wall may get its data from one place only.  Does nothing per
-// step.  Syntax: liggghts_plugin/README.md.
+// height of the contact point), the curvature of any wall in eq. 7
+// (wall_curvature) and the walls meant to be adiabatic (wall_adiabatic).  The same keywords are
+// accepted by fix heat/shells itself; a wall may get its data from one place only.  Does nothing
+// per step.  Syntax: liggghts_plugin/README.md.
 #ifndef LMP_FIX_HEAT_WALLS_H
 #define LMP_FIX_HEAT_WALLS_H
 
@@ -33,8 +33,10 @@ class FixHeatWalls : public Fix {
   struct Tables {
     std::vector<PrimitiveTable> primitives;
     std::vector<Curvature> curvatures;
+    std::vector<std::string> adiabatic;  // walls declared adiabatic (mesh or primitive fix IDs)
     const PrimitiveTable *table(const std::string &fix_id) const;
     const Curvature *curvature(const std::string &id) const;
+    bool is_adiabatic(const std::string &id) const;
     // Adds `more`, refusing a wall given twice (`where` names the source).
     void merge(const Tables &more, class Error *error, Fix *owner, const char *where);
   };
@@ -48,7 +50,9 @@ class FixHeatWalls : public Fix {
   // are reported for `owner`.
   static int parse_keyword(class LAMMPS *lmp, Fix *owner, int iarg, int narg, char **arg,
                            Tables &t);
-  static const char *keyword_list() { return "wall_temperature, wall_zones, wall_curvature"; }
+  static const char *keyword_list() {
+    return "wall_temperature, wall_zones, wall_curvature, wall_adiabatic";
+  }
   // Stops with "keyword 'K' must be RANGE, got 'GIVEN'" for `owner` (also
   // fix heat/shells' form of that error).
   static void value_error(class LAMMPS *lmp, Fix *owner, const char *keyword, const char *range,

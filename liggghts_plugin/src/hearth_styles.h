@@ -7,9 +7,9 @@
 #include "fix_heat_shells.h"
 #include "fix_heat_walls.h"
 
-#define HEARTH_FIX_STYLES \
+#define HEARTH_FIX_STYLES                                     \
   HEARTH_FIX_STYLE("check/natoms", LAMMPS_NS::FixCheckNatoms) \
-  HEARTH_FIX_STYLE("heat/shells", LAMMPS_NS::FixHeatShells) \
+  HEARTH_FIX_STYLE("heat/shells", LAMMPS_NS::FixHeatShells)   \
   HEARTH_FIX_STYLE("heat/walls", LAMMPS_NS::FixHeatWalls)
 
 #endif

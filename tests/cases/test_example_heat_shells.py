@@ -1,5 +1,4 @@
 """The example deck runs as documented and its ledger closes."""
-from pathlib import Path
 
 from tests.conftest import REPO, run_deck
 

@@ -1,4 +1,4 @@
-"""A fed floor through cases.run (issue 19): the real deck with its opening,
+"""A fed floor through cases.run: the real deck with its opening,
 charge and discharge; the ledger and the hold-up monitor on the way."""
 from __future__ import annotations
 
@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from cases import parameters as p
+from postprocess.case import read_case
 from postprocess.discharge import read_discharge_log
 from postprocess.ledger import read_ledger
 from tests.cases.conftest import FAST
 from tests.conftest import REPO, run_case
-from postprocess.case import read_case
 
 FEED = 20.0            # particles/s
 
@@ -79,4 +79,4 @@ def test_charge_discharge_and_the_ledger(fed):
 ])
 def test_fed_options_are_checked(tmp_path, args, message):
     proc = run_case(*FAST, "--minutes", "0.01", *args, "--out", str(tmp_path / "x"))
-    assert proc.returncode == 2 and message in proc.stderr, proc.stderr
+    assert proc.returncode == 1 and message in proc.stderr, proc.stderr

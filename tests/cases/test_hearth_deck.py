@@ -8,12 +8,12 @@ import sys
 import numpy as np
 import pytest
 
+from cases import casedir
+from postprocess.case import GEOMETRY, PARAMS, read_case, read_geometry
+from postprocess.dumps import read_dump
 from postprocess.ledger import energy_balance, read_ledger
 from postprocess.summary import dump_files
-from postprocess.dumps import read_dump
 from tests.conftest import REPO, run_case
-from cases import casedir
-from postprocess.case import PARAMS, read_case, read_geometry
 
 SHORT = ["--settle-time", "0.02", "--dump-seconds", "0.06", "--vtk-seconds", "0.12",
          "--restart-seconds", "0.06", "--thermo-steps", "1000", "--quiet"]
@@ -58,7 +58,7 @@ def test_outputs_complete(short_case):
     assert {"particles_0.vtk", "particles_4000.vtk"} <= \
         {p.name for p in (short_case / "vtk").glob("particles_*.vtk")}
     assert list((short_case / "vtk").glob("mesh_*.vtk"))
-    assert (short_case / "geometry" / "geometry.json").exists()
+    assert (short_case / "geometry" / GEOMETRY).exists()
     # the run read its own copy of the deck, so editing the source cannot derail it
     assert (short_case / "in.hearth").read_text() == (REPO / "cases/hearth/in.hearth").read_text()
     cmd = casedir.deck_command(short_case, read_case(short_case))
@@ -111,20 +111,20 @@ def test_bad_input_keeps_earlier_results(tmp_path):
     out.mkdir()
     (out / "summary.json").write_text("{}")
     proc = run_case("--angle", "95", "--mode", "loss", "--alpha-A", "1", "--out", str(out))
-    assert proc.returncode == 2
+    assert proc.returncode == 1
     assert (out / "summary.json").exists()
 
 
 def test_bad_case_options_are_named():
     proc = run_case("--angle", "45", "--mode", "hot", "--minutes", "1")
-    assert proc.returncode == 2 and "--mode must be one of adiabatic, loss, got 'hot'" in proc.stderr
+    assert proc.returncode == 1 and "--mode must be one of adiabatic, loss, got 'hot'" in proc.stderr
     proc = run_case("--angle", "120", "--mode", "loss", "--alpha-A", "1", "--minutes", "1")
-    assert proc.returncode == 2 and "--angle must be a blade angle in [0, 90] deg, got 120.0" \
+    assert proc.returncode == 1 and "--angle must be a blade angle in [0, 90] deg, got 120.0" \
         in proc.stderr
     proc = run_case("--angle", "45", "--minutes", "1", "--rig", "blade_hight=0.1")
-    assert proc.returncode == 2 and "--rig expects NAME=VALUE" in proc.stderr and "blade_hight" in proc.stderr
+    assert proc.returncode == 1 and "--rig expects NAME=VALUE" in proc.stderr and "blade_hight" in proc.stderr
     proc = run_case("--angle", "45", "--minutes", "1", "--rig", "blade_height=-1")
-    assert proc.returncode == 2 and "parameter 'blade_height' must be > 0" in proc.stderr
+    assert proc.returncode == 1 and "parameter 'blade_height' must be > 0" in proc.stderr
 
 
 def stop_mid_run(out, *args):
@@ -214,7 +214,7 @@ def test_bad_option_is_refused_before_anything_is_written(tmp_path, option, valu
     else:
         args += [option, value]
     proc = run_case(*args, "--out", str(tmp_path / "x"))
-    assert proc.returncode == 2 and message in proc.stderr, proc.stderr
+    assert proc.returncode == 1 and message in proc.stderr, proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr      # one line, no traceback
     assert not (tmp_path / "x").exists()
 
@@ -226,7 +226,7 @@ def test_a_damaged_record_on_resume_is_one_line_naming_the_file(short_case, tmp_
     record = out / PARAMS
     record.write_text(record.read_text()[:-40])          # cut short: no longer JSON
     proc = run_case("--angle", "45", "--minutes", "1", "--resume", "--out", str(out))
-    assert proc.returncode == 2
+    assert proc.returncode == 1
     assert proc.stderr.strip().splitlines() == [proc.stderr.strip()]
     assert str(record) in proc.stderr and "not valid JSON" in proc.stderr
 
@@ -310,7 +310,7 @@ def test_two_layer_bed_runs_with_every_particle(tmp_path):
 
 
 def test_larger_floor_with_two_arms_and_smaller_particles(tmp_path):
-    """A larger rig (issue 19): an 0.8 m floor, two arms of four blades,
+    """A larger rig: an 0.8 m floor, two arms of four blades,
     10 mm spheres; the deck takes the count and diameter, the stiffnesses
     follow the mass (k_n of a pair: 1/8 of the 20 mm pair's, same collision
     time), the floor heats them."""

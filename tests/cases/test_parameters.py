@@ -30,7 +30,7 @@ def test_pair_matrix_symmetric():
 def test_include_scales_only_particle_conductivity():
     base = p.materials_include()
     x1000 = p.materials_include(1000.0)
-    line = [l for l in x1000.splitlines() if "thermalConductivity" in l][0]
+    line = [row for row in x1000.splitlines() if "thermalConductivity" in row][0]
     assert line.split()[-4:] == ["292", "237", "50", "50"]
     assert len(base.splitlines()) == len(x1000.splitlines())
 

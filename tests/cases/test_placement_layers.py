@@ -1,4 +1,4 @@
-"""Multilayer batch beds (issue 19): placement of 1, 2, 3 layers."""
+"""Multilayer batch beds: placement of 1, 2, 3 layers."""
 from __future__ import annotations
 
 import numpy as np

@@ -10,12 +10,12 @@ import sys
 import numpy as np
 import pytest
 
+from postprocess.case import read_case
 from postprocess.dumps import read_dump
 from postprocess.ledger import energy_balance, read_ledger
 from postprocess.summary import dump_files
 from tests.cases.conftest import FAST, P
 from tests.conftest import REPO, run_case
-from postprocess.case import read_case
 
 
 def test_stages_and_outputs(replayed):
@@ -51,7 +51,7 @@ def test_replay_follows_the_coupled_twin(replayed, twin):
         worst = max(worst, abs(T_r.mean() - T_c.mean()))
     rise = T_c.mean() - read_dump(twin / "dump" / f"particles.{3 * P}.txt")[0]["f_Temp"].mean()
     assert rise > 2.0              # heating goes on over the compared time
-    assert worst < 0.3             # K, the replay's requirement (issue #6)
+    assert worst < 0.3             # K, the replay's requirement
 
 
 def test_windows_of_other_beds(tmp_path):
@@ -91,14 +91,14 @@ def test_replay_options_are_checked(tmp_path):
                          (["--steady-tolerance", "2"], "--steady-tolerance must be in (0, 1)"),
                          (["--max-revolutions", "1"], "--max-revolutions must be >= --min-revolutions")):
         proc = run_case(*FAST, "--minutes", "1", "--replay", *bad, "--out", str(tmp_path / "x"))
-        assert proc.returncode == 2 and message in proc.stderr, proc.stderr
+        assert proc.returncode == 1 and message in proc.stderr, proc.stderr
         assert not (tmp_path / "x").exists()
     proc = run_case(*FAST, "--minutes", "1", "--rpm", "100", "--out", str(tmp_path / "x"))
-    assert proc.returncode == 2 and "--rpm must be in (0, 60] revolutions per minute, got 100.0" \
+    assert proc.returncode == 1 and "--rpm must be in (0, 60] revolutions per minute, got 100.0" \
         in proc.stderr
     for ranks in ("0", "-2", "65"):
         proc = run_case(*FAST, "--minutes", "1", "--mpi", ranks, "--out", str(tmp_path / "x"))
-        assert proc.returncode == 2, proc.stdout
+        assert proc.returncode == 1, proc.stdout
         assert f"--mpi must be an integer number of MPI ranks in [1, 64], got {ranks}" in proc.stderr
         assert not (tmp_path / "x").exists()
 
@@ -132,12 +132,12 @@ def test_adiabatic_variant_from_the_recordings(replayed, tmp_path):
     bad = subprocess.run([sys.executable, "-m", "cases.replay", "--from", str(tmp_path),
                           "--mode", "adiabatic", "--out", str(tmp_path / "x")],
                          cwd=REPO, capture_output=True, text=True)
-    assert bad.returncode == 2 and "not a finished replayed case" in bad.stderr
+    assert bad.returncode == 1 and "not a finished replayed case" in bad.stderr
     no_exposure = subprocess.run([sys.executable, "-m", "cases.replay", "--from", str(replayed),
                                   "--mode", "loss", "--loss-share", "exposed",
                                   "--out", str(tmp_path / "y")],
                                  cwd=REPO, capture_output=True, text=True)
-    assert no_exposure.returncode == 2 and "hold no exposure" in no_exposure.stderr
+    assert no_exposure.returncode == 1 and "hold no exposure" in no_exposure.stderr
     assert not (tmp_path / "y").exists()
 
 
@@ -170,12 +170,12 @@ def test_loss_variant_repeats_the_case_and_other_assignments_differ(replayed, tm
     bad = subprocess.run([sys.executable, "-m", "cases.replay", "--from", str(replayed),
                           "--mode", "loss", "--assignment", "nearest", "--out", str(tmp_path / "x")],
                          cwd=REPO, capture_output=True, text=True)
-    assert bad.returncode == 2 and "--assignment must be one of spread, matched" in bad.stderr
+    assert bad.returncode == 1 and "--assignment must be one of spread, matched" in bad.stderr
     assert not (tmp_path / "x").exists()
 
 
 def test_replayed_case_with_cells_and_its_report(tmp_path):
-    """Orientation-resolved particles through the whole pipeline (issue 18):
+    """Orientation-resolved particles through the whole pipeline:
     the coupled phase and the window record the cells, the replay carries
     them on (its dumps have the surface cells and orientations, and the
     rotations go on), and the report adds the camera-facing curve and figures."""

@@ -12,9 +12,9 @@ from geometry.build import build_rig
 from geometry.meshing import read_stl, surface_area, triangle_normals
 from geometry.passages import connected_components, measure_passages
 from geometry.rig import GeometryError, RigParameters
+from postprocess.case import read_geometry
 from tests.conftest import REPO, run_deck
 from tests.liggghts_plugin import heat_decks as hd
-from postprocess.case import read_geometry
 
 ANGLES = [0, 15, 30, 45, 60, 75, 90]
 MM = 1e-3
@@ -217,7 +217,7 @@ def cli(*args, cwd=None):
 def test_bad_input_writes_nothing(tmp_path, args, message):
     out = tmp_path / "out"
     proc = cli(*args, "--out", str(out))
-    assert proc.returncode == 2
+    assert proc.returncode == 1
     assert message in proc.stderr
     assert not out.exists()
 
@@ -268,7 +268,7 @@ def test_meshes_load_in_liggghts(rigs, tmp_path, angle):
 
 
 def test_several_arms(tmp_path):
-    """arm_count 3 (issue 19, larger floors): three copies of the arm, 120 deg
+    """arm_count 3 (larger floors): three copies of the arm, 120 deg
     apart: nine closed blades of the single arm's total volume three times,
     each copy the first turned about the axis; passages measured on the first
     arm as for one; too many arms for the inner blades are refused."""

@@ -12,8 +12,8 @@ namespace {
 // Table 1 of the paper (POM, aluminium) and conventions.md section 3.
 const double E_pom = 3.2e9, nu_pom = 0.44, lambda_pom = 0.292;
 const double E_al = 7.0e10, lambda_al = 237.0, lambda_air = 0.0262;
-const double r_p = 0.010;                     // 20 mm sphere
-const double F_weight = 0.05835;              // m g of one sphere [N]
+const double r_p = 0.010;         // 20 mm sphere
+const double F_weight = 0.05835;  // m g of one sphere [N]
 
 double rel(double a, double b) { return std::fabs(a - b) / std::fabs(b); }
 }  // namespace
@@ -28,7 +28,7 @@ TEST(PairMeans, HarmonicForms) {
   EXPECT_NEAR(harmonic_conductivity(lambda_pom, lambda_al), 0.583281358, 1e-9);
 }
 
-// Eq. 7 with a wall of signed radius R_w (issue 15): shaft R_w = 25 mm,
+// Eq. 7 with a wall of signed radius R_w (a curved wall changes r_eff): shaft R_w = 25 mm,
 // 2*10*25/35 = 14.2857 mm; blade end 5 mm, 2*10*5/15 = 6.6667 mm; the outer
 // wall from inside, R_w = -275 mm, 2*10*275/265 = 20.7547 mm; 0 is flat.
 TEST(PairMeans, CurvedWalls) {
@@ -46,8 +46,7 @@ TEST(VargasMcCarthy, SphereOnFloorCheckValues) {
   const double E_eff = effective_modulus(E_pom, E_al);
   const double r_eff = effective_radius_wall(r_p);
   const ContactConductance h = contact_conductance(
-      F_weight, nu_pom, r_eff, E_eff, harmonic_conductivity(lambda_pom, lambda_al),
-      lambda_air);
+      F_weight, nu_pom, r_eff, E_eff, harmonic_conductivity(lambda_pom, lambda_al), lambda_air);
   EXPECT_LT(rel(contact_radius(F_weight, nu_pom, r_eff, E_eff), 6.133e-5), 1e-4);
   EXPECT_LT(rel(h.solid, 7.154e-5), 2e-4);
   EXPECT_LT(rel(h.gas, 1.529e-2), 5e-4);
@@ -76,8 +75,8 @@ TEST(VargasMcCarthy, EqualSpheres) {
 TEST(VargasMcCarthy, ThousandfoldConductivity) {
   const double lh = harmonic_conductivity(1000 * lambda_pom, lambda_al);
   EXPECT_NEAR(lh, 261.6408, 1e-4);
-  const ContactConductance h = contact_conductance(
-      F_weight, nu_pom, 0.02, effective_modulus(E_pom, E_al), lh, lambda_air);
+  const ContactConductance h =
+      contact_conductance(F_weight, nu_pom, 0.02, effective_modulus(E_pom, E_al), lh, lambda_air);
   EXPECT_LT(rel(h.solid, 3.20911e-2), 1e-5);
   EXPECT_GT(h.solid / h.total(), 0.6);
 }
@@ -86,8 +85,8 @@ TEST(VargasMcCarthy, NoForceNoSolidContact) {
   EXPECT_EQ(contact_radius(0.0, nu_pom, 0.02, 1e9), 0.0);
   EXPECT_EQ(contact_radius(-1.0, nu_pom, 0.02, 1e9), 0.0);
   // a_c = 0: H_g = lambda_g 2 pi r^2 / (r (1 - pi/4)) = 2 pi lambda_g r / 0.2146018
-  EXPECT_NEAR(gas_conductance(lambda_air, 0.02, 0.0),
-              2 * kPi * lambda_air * 0.02 / (1 - kPi / 4), 1e-15);
+  EXPECT_NEAR(gas_conductance(lambda_air, 0.02, 0.0), 2 * kPi * lambda_air * 0.02 / (1 - kPi / 4),
+              1e-15);
 }
 
 TEST(HeatLoss, SharedByTheBed) {
@@ -128,8 +127,8 @@ TEST(Shells, ImplicitStepConservesEnergyAndIsStable) {
   for (int step = 0; step < 20; step++) {
     double E0 = 0;
     for (int k = 0; k < n; k++) E0 += C[k] * T[k];
-    shell_implicit_step(n, dt, C.data(), G.data(), G_ext, G_ext * T_w, Q_expl,
-                        T.data(), work.data());
+    shell_implicit_step(n, dt, C.data(), G.data(), G_ext, G_ext * T_w, Q_expl, T.data(),
+                        work.data());
     double E1 = 0;
     for (int k = 0; k < n; k++) E1 += C[k] * T[k];
     const double in = dt * (G_ext * (T_w - T[n - 1]) + Q_expl);
@@ -141,8 +140,8 @@ TEST(Shells, ImplicitStepConservesEnergyAndIsStable) {
   }
   // Steady state of the implicit scheme: uniform at T_w + Q/G_ext.
   for (int step = 0; step < 2000; step++)
-    shell_implicit_step(n, 1e4, C.data(), G.data(), G_ext, G_ext * T_w, Q_expl,
-                        T.data(), work.data());
+    shell_implicit_step(n, 1e4, C.data(), G.data(), G_ext, G_ext * T_w, Q_expl, T.data(),
+                        work.data());
   for (int k = 0; k < n; k++) EXPECT_NEAR(T[k], T_w + Q_expl / G_ext, 1e-6);
 }
 

@@ -1,4 +1,4 @@
-"""fix heat/shells heat_loss_share (issue 19): the bed-wide alpha*A over
+"""fix heat/shells heat_loss_share: the bed-wide alpha*A over
 every particle, or over the particles no other particle covers, coupled and
 replayed."""
 from __future__ import annotations

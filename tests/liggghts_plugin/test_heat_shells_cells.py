@@ -1,4 +1,4 @@
-"""fix heat/shells ... cells N: orientation-resolved particles (issue 18) in
+"""fix heat/shells ... cells N: orientation-resolved particles in
 real LIGGGHTS runs, against the independent axisymmetric solution."""
 from __future__ import annotations
 

@@ -20,8 +20,8 @@ run 10
 
 def replace_line(word, new):
     def edit(text):
-        lines = [new if word in l.split() else l for l in text.splitlines()]
-        return "\n".join(l for l in lines if l is not None)
+        lines = [new if word in line.split() else line for line in text.splitlines()]
+        return "\n".join(line for line in lines if line is not None)
     return edit
 
 

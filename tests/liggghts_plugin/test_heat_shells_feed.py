@@ -1,4 +1,4 @@
-"""Particles that join and leave fix heat/shells' group (issue 19): charged by
+"""Particles that join and leave fix heat/shells' group: charged by
 LIGGGHTS' fix insert/rate/region, discharged by fix massflow/mesh ...
 delete_atoms yes.
 
@@ -33,7 +33,7 @@ NWALL = 1                         # the plate (the outlet mesh is no wall)
 # then the ledger columns
 WALL, STORED, CLOSURE, CHARGED, GONE, N_CHARGED, N_GONE = (1, NWALL + 5, NWALL + 6, NWALL + 8,
                                                            NWALL + 9, NWALL + 10, NWALL + 11)
-THERMO = (f"thermo_style custom step atoms f_ins[1] f_out[6] "
+THERMO = ("thermo_style custom step atoms f_ins[1] f_out[6] "
           + " ".join(f"f_heat[{k}]" for k in (WALL, STORED, CLOSURE, CHARGED, GONE, N_CHARGED,
                                                N_GONE))
           + "\nthermo_modify format float %.15g lost ignore norm no\n")

@@ -1,8 +1,6 @@
 """Pair conduction, energy ledger, MPI and restart of fix heat/shells."""
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
@@ -136,7 +134,7 @@ fix heat all heat/shells {HEAT} every 10 heat_loss {heat_loss} {p.AMBIENT_TEMPER
 """
     if not read_restart:
         deck += hot_half()
-    deck += f"""
+    deck += """
 variable vx atom vx
 compute vmax all reduce max v_vx
 """
@@ -214,7 +212,7 @@ def test_ledger_closes_with_moving_contacts(tmp_path):
     assert run.returncode == 0, run.output
     row = run.thermo_rows()[-1]
     # columns: step atoms Tmean E_floor E_wx0 (x4: E_wx0..wy1 = f_heat[2..5])
-    e_floor, e_wx0 = row[3], row[4]
+    e_floor = row[3]
     e_solid, e_gas, e_loss, e_pp, e_stored, closure, gross = row[5:12]
     assert row[1] == 30
     assert e_floor > 0.5                          # heat came from the floor

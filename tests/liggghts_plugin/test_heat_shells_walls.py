@@ -126,7 +126,7 @@ def test_zones_curvature_and_ledger_of_primitive_walls(tmp_path, walls_fix):
     Hc, Hg = conductance(F_n, p.STEEL, R_SHAFT)
     assert flows["f_heat_flows[10]"][4] == pytest.approx(Hg * (313.15 - T0), rel=1e-4)
     flat = conductance(F_n, p.STEEL)[1]
-    assert flat / Hg > 1.3                   # the flat form would overstate H_g (issue 15)
+    assert flat / Hg > 1.3                   # the flat form would overstate H_g
     # ledger: one entry per wall, closing
     row = run.thermo_rows()[-1]
     dt = 1e-3

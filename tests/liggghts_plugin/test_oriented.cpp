@@ -1,4 +1,4 @@
-// Orientation-resolved particles (issue 18): quaternions and the cell step.
+// Orientation-resolved particles: quaternions and the cell step.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -36,7 +36,7 @@ TEST(Quaternion, RollingOneCircumferenceReturns) {
   const double q0[4] = {q[0], q[1], q[2], q[3]};
   const double v = 0.1, dt = 3e-5;
   const int steps = static_cast<int>(std::round(2 * kPi * kR / v / dt));
-  const double omega[3] = {0, 2 * kPi / (steps * dt), 0};   // exactly one turn in `steps`
+  const double omega[3] = {0, 2 * kPi / (steps * dt), 0};  // exactly one turn in `steps`
   for (int s = 0; s < steps; s++) quat_advance(q, omega, dt);
   // q and -q are the same orientation: one full turn gives -q0
   double dot = 0.0;
@@ -54,7 +54,7 @@ TEST(OrientedStep, UniformCellsAreTheRadialModel) {
   std::vector<double> C(n_r), G(n_r - 1);
   for (int k = 0; k < n_r; k++) C[k] = kMass * kCp * shell_volume_fraction(k, n_r);
   for (int k = 0; k < n_r - 1; k++) G[k] = shell_conductance(k, n_r, kR, kLambda);
-  const double H = 0.02, T_f = 343.15, dt = 0.003;     // 0.02 W/K over the whole surface
+  const double H = 0.02, T_f = 343.15, dt = 0.003;  // 0.02 W/K over the whole surface
   SurfaceSources src;
   src.reset(n_c);
   for (int c = 0; c < n_c; c++) {
@@ -62,7 +62,7 @@ TEST(OrientedStep, UniformCellsAreTheRadialModel) {
     src.s[c] = H / n_c * T_f;
   }
   double E = 0.0;
-  for (int s = 0; s < 20000; s++) {       // 60 s
+  for (int s = 0; s < 20000; s++) {  // 60 s
     double hg, hq;
     std::vector<double> T_dt(n_c, 0.0);
     oriented_step(p, src, dt, T.data(), work.data(), T_dt.data());
@@ -73,7 +73,7 @@ TEST(OrientedStep, UniformCellsAreTheRadialModel) {
   double stored = 0.0;
   for (int k = 0; k < n_r; k++) {
     for (int c = 0; c < n_c; c++) {
-      EXPECT_NEAR(T[k * n_c + c], T[k * n_c], 1e-9);      // stays uniform
+      EXPECT_NEAR(T[k * n_c + c], T[k * n_c], 1e-9);  // stays uniform
       stored += p.C[k] * (T[k * n_c + c] - 298.15);
     }
     // forward against backward Euler: O(dt) apart
@@ -98,7 +98,7 @@ TEST(OrientedStep, OneCellHeatedSpreadsAndConserves) {
     const int hot = cells.cell_of(0, 0, -1);
     src.g[hot] = 0.02;
     src.s[hot] = 0.02 * 343.15;
-    src.q[5] = 1e-3;                        // and an explicit 1 mW elsewhere
+    src.q[5] = 1e-3;  // and an explicit 1 mW elsewhere
     const double dt = 0.003;
     EXPECT_EQ(oriented_substeps(p, dt) > 1, factor > 1.0);
     double E = 0.0;
@@ -120,9 +120,9 @@ TEST(OrientedStep, OneCellHeatedSpreadsAndConserves) {
     EXPECT_LE(hi, 343.15);
     const double *top = T.data() + (n_r - 1) * n_c;
     if (factor == 1.0) {
-      EXPECT_GT(top[hot] - top[cells.cell_of(0, 0, 1)], 10.0);   // POM: the far side stays cold
+      EXPECT_GT(top[hot] - top[cells.cell_of(0, 0, 1)], 10.0);  // POM: the far side stays cold
     } else {
-      EXPECT_LT(hi - lo, 1.0);                                   // lambda x 1000: nearly uniform
+      EXPECT_LT(hi - lo, 1.0);  // lambda x 1000: nearly uniform
     }
   }
 }
@@ -150,7 +150,8 @@ TEST(OrientedStep, CellsInTheOuterShellsOnly) {
       src.s[c] = H / n_c * T_f;
     }
     for (int s = 0; s < 20000; s++) oriented_step(p, src, dt, T.data(), work.data(), T_dt.data());
-    for (int k = 0; k < n_r; k++) EXPECT_NEAR(shell_mean(p, T.data(), k), Tr[k], 2e-3) << n_cs << " " << k;
+    for (int k = 0; k < n_r; k++)
+      EXPECT_NEAR(shell_mean(p, T.data(), k), Tr[k], 2e-3) << n_cs << " " << k;
     // a hot spot: the heat that entered is what is stored
     std::vector<double> U(p.nodes(), 298.15);
     src.reset(n_c);
@@ -167,7 +168,8 @@ TEST(OrientedStep, CellsInTheOuterShellsOnly) {
     }
     EXPECT_NEAR(oriented_energy(p, U.data()) - E0, heat, 1e-9 * heat);
     EXPECT_GT(U[p.surface(7)] - U[p.surface(cells.cell_of(-cells.centre(7)[0], -cells.centre(7)[1],
-                                                          -cells.centre(7)[2]))], 5.0);
+                                                          -cells.centre(7)[2]))],
+              5.0);
   }
 }
 
@@ -189,7 +191,7 @@ TEST(OrientedStep, ConductionEveryTenStepsFollowsEveryStep) {
   const double dt = 0.003;
   std::vector<double> A(p.nodes(), 298.15), B(p.nodes(), 298.15), work(p.nodes()), T_dt(n_c);
   double heat = 0.0, worst = 0.0;
-  for (int s = 1; s <= 200000; s++) {        // 600 s
+  for (int s = 1; s <= 200000; s++) {  // 600 s
     oriented_step(p, src, dt, A.data(), work.data(), T_dt.data());
     std::fill(T_dt.begin(), T_dt.end(), 0.0);
     oriented_source_step(p, src, dt, B.data(), T_dt.data());
@@ -198,11 +200,13 @@ TEST(OrientedStep, ConductionEveryTenStepsFollowsEveryStep) {
     heat += hg + hq;
     if (s % 10 == 0) {
       oriented_conduct(p, 10 * dt, B.data(), work.data());
-      for (int c : {hot, top}) worst = std::fmax(worst, std::fabs(A[p.surface(c)] - B[p.surface(c)]));
+      for (int c : {hot, top})
+        worst = std::fmax(worst, std::fabs(A[p.surface(c)] - B[p.surface(c)]));
     }
   }
-  EXPECT_LT(worst, 0.1);       // measured 0.057 K (the contact cell)
-  EXPECT_NEAR(oriented_energy(p, B.data()) - oriented_energy(p, std::vector<double>(p.nodes(), 298.15).data()),
+  EXPECT_LT(worst, 0.1);  // measured 0.057 K (the contact cell)
+  EXPECT_NEAR(oriented_energy(p, B.data()) -
+                  oriented_energy(p, std::vector<double>(p.nodes(), 298.15).data()),
               heat, 1e-9 * heat);
   EXPECT_GT(A[p.surface(hot)] - A[p.surface(top)], 20.0);
 }

@@ -145,8 +145,8 @@ run 2000
 
     # ledger at 3000: the fix's vector (thermo) and the replay's row agree
     thermo = [r for r in run.thermo_rows() if int(r[0]) == 3000][-1]
-    rows = [l.split() for l in (out / "ledger.replay.txt").read_text().splitlines()
-            if l.strip() and not l.startswith("#")]
+    rows = [line.split() for line in (out / "ledger.replay.txt").read_text().splitlines()
+            if line.strip() and not line.startswith("#")]
     last = np.array(rows[-1], dtype=float)
     assert int(last[0]) == 3000
     assert last[2] == pytest.approx(thermo[1], abs=1e-9)       # mean surface T
@@ -201,7 +201,7 @@ run 2000
 
 
 def test_windows_of_other_recordings_are_cycled_in_turn(tmp_path):
-    """--window: windows cycled one after the other (issue 16's windows from
+    """--window: windows cycled one after the other (the windows from
     several realisations).  Two consecutive recordings given as two windows
     (--contacts rec1 --window rec2) play exactly as the one window they make
     together (--contacts rec1 --contacts rec2 --cycle 2): the coupled run to
@@ -376,7 +376,7 @@ ORIENTATION = " ".join(f"f_heat_orientation[{k}]" for k in range(1, 5))
 
 @pytest.mark.parametrize("nprocs", [1, 2])
 def test_replay_with_cells_is_the_coupled_run(tmp_path, nprocs):
-    """Orientation-resolved particles (issue 18): the recording carries every
+    """Orientation-resolved particles: the recording carries every
     contact's direction and every particle's rotation, the states the cells
     and orientations; replaying the recorded window from its start state
     gives the fix's surface cells, orientations and shells (conduction every
@@ -415,8 +415,8 @@ run 2000
     q = np.column_stack([c[k] for k in ORIENTATION.split()])
     assert np.abs(q[:, 0]).min() < 0.99                      # the spheres turned (> 16 deg)
     thermo = [r for r in run.thermo_rows() if int(r[0]) == 3000][-1]
-    rows = [l.split() for l in (out / "ledger.replay.txt").read_text().splitlines()
-            if l.strip() and not l.startswith("#")]
+    rows = [line.split() for line in (out / "ledger.replay.txt").read_text().splitlines()
+            if line.strip() and not line.startswith("#")]
     last = np.array(rows[-1], dtype=float)
     assert last[3] == pytest.approx(thermo[2], rel=1e-7)       # from the floor
     assert last[9] == pytest.approx(thermo[8], rel=1e-7)       # stored

@@ -1,4 +1,4 @@
-// The equal-area partition of a particle's surface (issue 18).
+// The equal-area partition of a particle's surface (orientation-resolved particles).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -40,8 +40,10 @@ TEST(SphereCells, EqualAreasAndZones) {
     // every zone holds a whole number of cells of area 4 pi / n
     for (size_t z = 0; z + 1 < lim.size(); z++) {
       ASSERT_LT(lim[z], lim[z + 1]);
-      const double cells_in_zone = 2.0 * kPi * (std::cos(lim[z]) - std::cos(lim[z + 1])) / cells.solid_angle();
-      EXPECT_NEAR(cells_in_zone, std::floor(cells_in_zone + 0.5), 1e-9) << "n " << n << " zone " << z;
+      const double cells_in_zone =
+          2.0 * kPi * (std::cos(lim[z]) - std::cos(lim[z + 1])) / cells.solid_angle();
+      EXPECT_NEAR(cells_in_zone, std::floor(cells_in_zone + 0.5), 1e-9)
+          << "n " << n << " zone " << z;
     }
   }
 }
@@ -59,7 +61,7 @@ TEST(SphereCells, DirectionsFindTheirCell) {
       const double *p = cells.centre(c);
       EXPECT_NEAR(p[0] * p[0] + p[1] * p[1] + p[2] * p[2], 1.0, 1e-12);
       EXPECT_EQ(cells.cell_of(p[0], p[1], p[2]), c) << "n " << n;
-      EXPECT_EQ(cells.cell_of(3 * p[0], 3 * p[1], 3 * p[2]), c);     // any length
+      EXPECT_EQ(cells.cell_of(3 * p[0], 3 * p[1], 3 * p[2]), c);  // any length
     }
     // random directions: counted per cell, equal areas give equal counts
     std::vector<int> hits(n, 0);

@@ -6,9 +6,19 @@ import math
 import numpy as np
 import pytest
 
-from postprocess.camera import (BLADE, FLOOR, PARTICLE, SHAFT, SURROUNDINGS, WALL, Camera, Scene,
-                                SceneError, render)
-from postprocess.rfsa import Rig
+from postprocess.camera import (
+    BLADE,
+    FLOOR,
+    PARTICLE,
+    SHAFT,
+    SURROUNDINGS,
+    WALL,
+    Camera,
+    Scene,
+    SceneError,
+    render,
+)
+from postprocess.rig import Rig
 
 H = 1.0
 RIG = Rig(floor_radius=0.275, shaft_radius=0.025, blade_centres=(0.15,),

@@ -7,17 +7,16 @@ tests/data/run_beta45: `python -m cases.run --angle 45 --mode loss --minutes 0.0
 from __future__ import annotations
 
 import csv
-import json
 import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from geometry.build import build_rig
 from geometry.rig import RigParameters
+from postprocess.case import PARAMS, read_geometry
 from postprocess.dumps import read_dump
 from tests.conftest import REPO
 
@@ -29,7 +28,7 @@ SYNTHETIC = REPO / "postprocess" / "data" / "example_measured_curve_SYNTHETIC.cs
 def run(tmp_path):
     out = tmp_path / "run_beta45"
     shutil.copytree(DATA, out)
-    meta = json.loads((out / "geometry" / "geometry.json").read_text())
+    meta = read_geometry(out / "geometry")
     params = dict(meta["parameters"])
     params["zone_heights"] = tuple(params["zone_heights"])
     build_rig(RigParameters(**params), out / "geometry")
@@ -89,7 +88,7 @@ def test_rfsa_resolution_converged(run):
 def test_energy_topview_parity_report(run):
     proc = cli("energy", run)
     assert proc.returncode == 0, proc.stderr
-    bal = dict(l.split(",") for l in proc.stdout.splitlines())
+    bal = dict(line.split(",") for line in proc.stdout.splitlines())
     assert float(bal["closure_relative"]) < 1e-6
     proc = cli("topview", run)
     assert proc.returncode == 0, proc.stderr
@@ -139,7 +138,7 @@ def test_rfsa_with_a_camera(run):
     fa0 = [float(p.stdout.split("FA_0 = ")[1].split(" %")[0]) for p in (top, cam)]
     assert 18.0 < fa0[0] < 19.0 and fa0[1] < fa0[0] - 2.0
     low = cli("rfsa", run, "--camera-height", 0.1)
-    assert low.returncode == 2
+    assert low.returncode == 1
     assert "camera_height must be above the highest body" in low.stderr and "got 0.1" in low.stderr
 
 
@@ -147,12 +146,12 @@ def test_rfsa_with_a_camera(run):
     (lambda d: (d / "dump" / "particles.5000.txt").write_text(
         (d / "dump" / "particles.5000.txt").read_text()[:5000]), "truncated frame"),
     (lambda d: shutil.rmtree(d / "dump"), "no particle dumps"),
-    (lambda d: (d / "params.json").unlink(), "params.json: missing"),
+    (lambda d: (d / PARAMS).unlink(), f"{PARAMS}: missing"),
 ])
 def test_bad_run_directory_is_named(run, mutate, message):
     mutate(run)
     proc = cli("temperatures", run)
-    assert proc.returncode == 2
+    assert proc.returncode == 1
     assert message in proc.stderr and str(run) in proc.stderr
 
 
@@ -160,7 +159,7 @@ def test_measured_csv_with_wrong_columns(run, tmp_path):
     bad = tmp_path / "m.csv"
     bad.write_text("t,T\n0,298\n")
     proc = cli("parity", run, bad)
-    assert proc.returncode == 2
+    assert proc.returncode == 1
     assert str(bad) in proc.stderr and "missing column(s) time_s, temperature_K" in proc.stderr
 
 
@@ -191,7 +190,7 @@ def test_thermogram(run):
     proc = cli("thermogram", run, "--resolution", "160by128")
     assert proc.returncode == 2 and "--resolution must be COLUMNSxROWS" in proc.stderr
     proc = cli("thermogram", run, "--arm-angle", "90", "--quiet")
-    assert proc.returncode == 2 and "no dump with the arm within 5 deg of 90 deg" in proc.stderr
+    assert proc.returncode == 1 and "no dump with the arm within 5 deg of 90 deg" in proc.stderr
 
 
 def test_camera_figures(run, tmp_path):
@@ -212,4 +211,4 @@ def test_camera_figures(run, tmp_path):
     assert row["facing_minus_all_largest_K"] == "nan"
     assert (out / "camera_curves.png").stat().st_size > 0
     proc = cli("camera-figures", tmp_path, "--out", out)
-    assert proc.returncode == 2 and "missing (run python -m postprocess thermogram" in proc.stderr
+    assert proc.returncode == 1 and "missing (run python -m postprocess thermogram" in proc.stderr

@@ -4,8 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from postprocess.contact_stats import (COLUMNS, read_contact_stats, revolution_means,
-                                       steady_state)
+from postprocess.contact_stats import COLUMNS, read_contact_stats, revolution_means, steady_state
 from postprocess.dumps import DumpFormatError
 
 P = 100          # steps per revolution in these synthetic files

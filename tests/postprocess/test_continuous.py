@@ -1,4 +1,4 @@
-"""A fed floor's discharge log and its steady-state averages (issue 19),
+"""A fed floor's discharge log and its steady-state averages,
 against queues whose hold-up and residence times are known by construction."""
 from __future__ import annotations
 

@@ -33,7 +33,8 @@ def test_printed_form_alone_fails():
 
 
 def test_cli_prints_csv():
-    import subprocess, sys
+    import subprocess
+    import sys
     out = subprocess.run([sys.executable, "-m", "postprocess", "heat-loss"], capture_output=True,
                          text=True, check=True).stdout.splitlines()
     assert out[0] == "angle_deg,alpha_A_W_per_K"
@@ -41,10 +42,11 @@ def test_cli_prints_csv():
 
 
 def test_bad_table_named(tmp_path):
-    import subprocess, sys
+    import subprocess
+    import sys
     bad = tmp_path / "t.csv"
     bad.write_text("angle,rfsa\n0,2.5\n")
     proc = subprocess.run([sys.executable, "-m", "postprocess", "heat-loss", "--table", str(bad)],
                           capture_output=True, text=True)
-    assert proc.returncode == 2
+    assert proc.returncode == 1
     assert str(bad) in proc.stderr and "missing column(s) angle_deg" in proc.stderr

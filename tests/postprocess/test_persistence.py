@@ -39,3 +39,13 @@ def test_off_floor_percent_counts_the_upper_layers():
     assert off_floor_percent(z, np.full(5, r)) == pytest.approx(40.0)
     with pytest.raises(ValueError, match="no particles"):
         off_floor_percent(np.array([]), r)
+
+
+def test_off_floor_is_one_test_for_summary_and_rfsa():
+    """A centre at or above 1.2 radii is off the floor, for the summary's count
+    and the RFSA's heap share alike."""
+    from postprocess.persistence import FLOOR_CONTACT_RADII, off_floor, off_floor_percent
+    r = 0.01
+    z = np.array([r, 1.19 * r, FLOOR_CONTACT_RADII * r, 2 * r])
+    assert off_floor(z, r).tolist() == [False, False, True, True]
+    assert off_floor_percent(z, r) == 50.0

@@ -6,8 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from postprocess.radiometry import (BOLTZMANN, LIGHT_SPEED, PLANCK, Radiometer, RadiometryError,
-                                    band_radiance)
+from postprocess.radiometry import BOLTZMANN, LIGHT_SPEED, PLANCK, Radiometer, RadiometryError, band_radiance
 
 STEFAN_BOLTZMANN = 5.670374419e-8   # W/(m^2 K^4), CODATA
 

@@ -4,7 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from postprocess.rfsa import Rig, free_area, rfsa
+from postprocess.rfsa import free_area, rfsa
+from postprocess.rig import Rig
 
 R_FLOOR, R_SHAFT = 0.275, 0.025
 ANNULUS = math.pi * (R_FLOOR ** 2 - R_SHAFT ** 2)

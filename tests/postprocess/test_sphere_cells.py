@@ -6,8 +6,14 @@ import math
 import numpy as np
 import pytest
 
-from postprocess.sphere_cells import (CellsError, SphereCells, body_to_space, centroids,
-                                      space_to_body, upward_mean)
+from postprocess.sphere_cells import (
+    CellsError,
+    SphereCells,
+    body_to_space,
+    centroids,
+    space_to_body,
+    upward_mean,
+)
 
 
 @pytest.mark.parametrize("n", [1, 2, 4, 12, 48, 192])

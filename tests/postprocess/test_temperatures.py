@@ -3,9 +3,15 @@ import numpy as np
 import pytest
 
 from postprocess.dumps import DumpFormatError, DumpFrame, read_dump
-from postprocess.temperatures import (count_peaks, facing_temperature, frequency_distribution,
-                                      has_cells, surface_temperature, temperature_series,
-                                      volume_mean_temperature)
+from postprocess.temperatures import (
+    count_peaks,
+    facing_temperature,
+    frequency_distribution,
+    has_cells,
+    surface_temperature,
+    temperature_series,
+    volume_mean_temperature,
+)
 
 
 def test_sigma_and_density_of_known_sample():
@@ -64,6 +70,7 @@ def test_camera_facing_temperature_follows_the_orientation():
     90 deg about y the upward hemisphere holds half of each (the cells whose
     centroid points up, counted by hand from the centroids)."""
     import math
+
     from postprocess.sphere_cells import SphereCells, body_to_space, centroids
     n = 12
     c = centroids(SphereCells.of(n))

@@ -9,8 +9,7 @@ import pytest
 
 from postprocess.camera import Camera
 from postprocess.radiometry import Radiometer
-from postprocess.thermogram import (MeasuringPoints, arm_offset_deg, evaluate,
-                                    heating_deviation)
+from postprocess.thermogram import MeasuringPoints, arm_offset_deg, evaluate, heating_deviation
 from tests.postprocess.test_camera import RIG, SCENE
 
 POINTS = MeasuringPoints()

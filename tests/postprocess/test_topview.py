@@ -4,9 +4,9 @@ import math
 import numpy as np
 import pytest
 
-from postprocess.rfsa import CameraError, Rig, free_area
-from postprocess.topview import (Grid, paint_discs, paint_prism_shadows, paint_sphere_shadows,
-                                 paint_stadiums)
+from postprocess.rfsa import CameraError, free_area
+from postprocess.rig import Rig
+from postprocess.topview import Grid, paint_discs, paint_prism_shadows, paint_sphere_shadows, paint_stadiums
 
 PIXEL = 2.5e-4
 GRID = Grid(0.3, PIXEL)

@@ -1,4 +1,4 @@
-"""The independent axisymmetric conduction reference (issue 18)."""
+"""The independent axisymmetric conduction reference."""
 from __future__ import annotations
 
 import math

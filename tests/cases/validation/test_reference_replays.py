@@ -20,8 +20,8 @@ def test_windows_are_cut_from_the_reference_itself(places, monkeypatch):
     carries to 0.002 K within 4000 steps."""
     a = places("replays")
     monkeypatch.setattr(reference_data, "WINDOW_START_MINUTES", 0.004)      # step 8000
-    monkeypatch.setattr(reference_replays, "steps_per_revolution",
-                        lambda params: STEPS_PER_REVOLUTION)
+    monkeypatch.setattr(reference_replays, "revolution_steps",
+                        lambda spec: STEPS_PER_REVOLUTION)
     args = [*TINY, "--segment-minutes", "0.004", "--minutes", "0.01"]       # 8000-step segments
     assert reference.main(["run", *args]) == 0                              # to step 20000
     assert (a / "data" / "state" / "beta45_member0" / reference_data.WINDOW_START_RESTART).exists()

@@ -2,16 +2,14 @@
 replay fixture (tests/cases/conftest.py)."""
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
 
-from cases.validation.replay_runs import (MEMBER_KICK_VELOCITY, coupled_twin,
-                                          perturbation_include)
+from cases.validation.replay_runs import MEMBER_KICK_VELOCITY, coupled_twin, perturbation_include
+from postprocess.case import read_case
 from postprocess.dumps import read_dump
 from tests.cases.conftest import FAST, P
 from tests.conftest import run_case
-from postprocess.case import read_case
 
 
 def test_ensemble_member_is_another_realisation(replayed, twin, tmp_path):

@@ -1,15 +1,6 @@
-// fix heat/shells: particles that join the group (charged, e.g. by fix
-// insert/rate/region) and leave it (discharged, e.g. deleted by fix
-// massflow/mesh ... delete_atoms yes, or lost).  A joining particle starts
-// at the feed temperature in every shell; the heat content of the joining
-// and the leaving particles enters the ledger (CHARGED, GONE), so that it
-// still closes; a particle falling below the discharge height is written
-// once to the discharge log, with its residence time and temperatures.
-//
-// Who left is measured, not told: every atom carries its heat content of the
-// last update (property ID_feed, restarted and migrated with it), so the
-// content that left is the group's total then minus what the atoms still
-// present carried.  Whoever deletes atoms, the ledger sees them go.
+// fix heat/shells: particles that join and leave the group (heat_feed.h).
+#include "heat_feed.h"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -22,6 +13,7 @@
 #include "error.h"
 #include "fix_heat_shells.h"
 #include "fix_property_atom.h"
+#include "heat_particle_model.h"
 #include "update.h"
 
 using namespace LAMMPS_NS;
@@ -35,29 +27,48 @@ const int kSeen = 0, kContent = 1, kLogged = 2, kFeedColumns = 3;
 const int kLogValues = 5;
 }  // namespace
 
-void FixHeatShells::feed_post_create() {
-  feed_id_ = std::string(id) + "_feed";
-  std::vector<std::string> defaults(kFeedColumns, "0");
-  defaults[kSeen] = "-1";
-  fix_feed_ = add_property_atom(feed_id_, true, defaults, true, false);
+HeatFeed::HeatFeed(FixHeatShells *fix, const FeedOptions &o, double T0)
+    : Pointers(fix->lammps()),
+      fix_(fix),
+      o_(o),
+      T0_(T0),
+      discharge_fp_(NULL),
+      fix_feed_(NULL),
+      feed_(NULL),
+      started_(false),
+      content_total_(0.0),
+      count_total_(0.0),
+      discharged_(0.0) {}
+
+HeatFeed::~HeatFeed() {
+  if (discharge_fp_) std::fclose(discharge_fp_);
 }
 
-double FixHeatShells::heat_content(int i) {
-  const hearth::Material &mat = model_.material[atom->type[i]];
-  if (ncells_ == 0)
-    return hearth::shell_heat_content(model_.nshells, atom->rmass[i], mat.cp, shells_[i], T0_);
-  cells_properties(i);
-  return hearth::oriented_energy(oprops_, cellT_[i]) - atom->rmass[i] * mat.cp * T0_;
+void HeatFeed::update_pointers() { feed_ = fix_feed_->array_atom; }
+
+// The group's content and count are measured at every setup, so a restart
+// carries only these two.
+void HeatFeed::restore(bool started, double discharged) {
+  started_ = started;
+  discharged_ = discharged;
 }
+
+void HeatFeed::post_create() {
+  std::vector<std::string> defaults(kFeedColumns, "0");
+  defaults[kSeen] = "-1";
+  fix_feed_ = fix_->add_property_atom(std::string(fix_->id) + "_feed", true, defaults, true, false);
+}
+
+double HeatFeed::heat_content(int i) { return fix_->particles().heat_content(i, T0_); }
 
 // At every setup: the contents of the atoms known, measured anew (a `set`
 // between two runs is outside the ledger); at the first, every atom present
 // is the initial bed.  Atoms not seen yet after the first setup are charged
 // at the next update.
-void FixHeatShells::feed_setup() {
+void HeatFeed::setup() {
   double local[2] = {0.0, 0.0}, total[2];
   for (int i = 0; i < atom->nlocal; i++) {
-    if (!(atom->mask[i] & groupbit)) continue;
+    if (!(atom->mask[i] & fix_->groupbit)) continue;
     if (!started_) {
       feed_[i][kSeen] = static_cast<double>(update->ntimestep);
       feed_[i][kLogged] = 0.0;
@@ -77,18 +88,17 @@ void FixHeatShells::feed_setup() {
 // Before an update: who is gone since the last one (its content then), who
 // joined (at the feed temperature).  Booked on rank 0: the ledger's local
 // parts are summed over the ranks.
-void FixHeatShells::feed_before_update() {
+void HeatFeed::before_update(hearth::EnergyLedger &ledger) {
   double local[4] = {0.0, 0.0, 0.0, 0.0}, total[4];
-  const int n = model_.nshells, nodes = cell_nodes();
+  HeatParticleModel &model = fix_->particles();
   for (int i = 0; i < atom->nlocal; i++) {
-    if (!(atom->mask[i] & groupbit)) continue;
+    if (!(atom->mask[i] & fix_->groupbit)) continue;
     if (feed_[i][kSeen] >= 0.0) {
       local[0] += feed_[i][kContent];
       local[1] += 1.0;
       continue;
     }
-    for (int k = 0; k < n; k++) shells_[i][k] = T_feed_;
-    for (int k = 0; k < nodes; k++) cellT_[i][k] = T_feed_;
+    model.set_temperature(i, o_.T_feed);
     feed_[i][kSeen] = static_cast<double>(update->ntimestep);
     feed_[i][kLogged] = 0.0;
     feed_[i][kContent] = heat_content(i);
@@ -101,32 +111,30 @@ void FixHeatShells::feed_before_update() {
   const double gone = gone_n > 0.0 ? content_total_ - total[0] : 0.0;
   if (comm->me == 0) {
     typedef hearth::EnergyLedger E;
-    ledger_.slot[E::CHARGED] += total[2];
-    ledger_.slot[E::N_CHARGED] += total[3];
-    ledger_.slot[E::GONE] += gone;
-    ledger_.slot[E::N_GONE] += gone_n;
-    ledger_.slot[E::STORED] += total[2] - gone;
+    ledger.slot[E::CHARGED] += total[2];
+    ledger.slot[E::N_CHARGED] += total[3];
+    ledger.slot[E::GONE] += gone;
+    ledger.slot[E::N_GONE] += gone_n;
+    ledger.slot[E::STORED] += total[2] - gone;
   }
-  ledger_dirty_ = true;
 }
 
 // After an update: every atom's content, the group's total; the particles
 // that fell below the discharge height into the log.
-void FixHeatShells::feed_after_update() {
-  const int n = model_.nshells;
-  const bool log = !discharge_path_.empty();
+void HeatFeed::after_update() {
+  const HeatParticleModel &model = fix_->particles();
+  const bool log = !o_.discharge_path.empty();
   std::vector<double> rows;
   double local[3] = {0.0, 0.0, 0.0}, total[3];
   for (int i = 0; i < atom->nlocal; i++) {
-    if (!(atom->mask[i] & groupbit)) continue;
+    if (!(atom->mask[i] & fix_->groupbit)) continue;
     feed_[i][kContent] = heat_content(i);
     local[0] += feed_[i][kContent];
     local[1] += 1.0;
-    if (log && feed_[i][kLogged] == 0.0 && atom->x[i][2] < discharge_z_) {
+    if (log && feed_[i][kLogged] == 0.0 && atom->x[i][2] < o_.discharge_z) {
       feed_[i][kLogged] = 1.0;
       const double row[kLogValues] = {static_cast<double>(atom->tag[i]), feed_[i][kSeen],
-                                      shells_[i][n - 1],
-                                      hearth::shell_mean_temperature(n, shells_[i]),
+                                      model.surface_temperature(i), model.mean_temperature(i),
                                       atom->rmass[i]};
       rows.insert(rows.end(), row, row + kLogValues);
       local[2] += 1.0;
@@ -146,8 +154,8 @@ void FixHeatShells::feed_after_update() {
     for (int r = 1; r < comm->nprocs; r++) offsets[r] = offsets[r - 1] + counts[r - 1];
     all.resize(offsets.back() + counts.back());
   }
-  MPI_Gatherv(rows.data(), mine, MPI_DOUBLE, all.data(), counts.data(), offsets.data(),
-              MPI_DOUBLE, 0, world);
+  MPI_Gatherv(rows.data(), mine, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE,
+              0, world);
   if (comm->me != 0) return;
   const double dt = update->dt;
   const bigint now = update->ntimestep;
@@ -161,11 +169,11 @@ void FixHeatShells::feed_after_update() {
 
 // The discharge log (rank 0): new at step 0, else continued, without the
 // rows after this run's first step (a resumed run writes them again).
-void FixHeatShells::open_discharge_log() {
-  if (discharge_path_.empty() || comm->me != 0 || discharge_fp_) return;
+void HeatFeed::open_discharge_log() {
+  if (o_.discharge_path.empty() || comm->me != 0 || discharge_fp_) return;
   const bigint now = update->ntimestep;
   std::string kept;
-  std::ifstream in(discharge_path_.c_str());
+  std::ifstream in(o_.discharge_path.c_str());
   if (now > 0 && in) {
     std::string line;
     while (std::getline(in, line)) {
@@ -178,11 +186,11 @@ void FixHeatShells::open_discharge_log() {
     }
   }
   in.close();
-  discharge_fp_ = std::fopen(discharge_path_.c_str(), "w");
+  discharge_fp_ = std::fopen(o_.discharge_path.c_str(), "w");
   if (!discharge_fp_) {
     char msg[512];
     std::snprintf(msg, sizeof(msg), "keyword 'discharge_log': cannot write '%s' (%s)",
-                  discharge_path_.c_str(), std::strerror(errno));
+                  o_.discharge_path.c_str(), std::strerror(errno));
     error->one(FLERR, msg);
   }
   if (kept.empty())
@@ -190,15 +198,7 @@ void FixHeatShells::open_discharge_log() {
                  "# fix heat/shells %s: each particle once, when its centre first fell below "
                  "z = %g m\n# step time_s tag step_seen residence_s T_surface_K T_mean_K "
                  "mass_kg\n",
-                 id, discharge_z_);
+                 fix_->id, o_.discharge_z);
   std::fputs(kept.c_str(), discharge_fp_);
   std::fflush(discharge_fp_);
-}
-
-FixHeatShells::Turnover FixHeatShells::turnover() {
-  const std::vector<double> &total = ledger_totals();
-  const int nwall = static_cast<int>(walls_.size());
-  typedef hearth::EnergyLedger E;
-  Turnover t = {total[nwall + E::N_CHARGED], total[nwall + E::N_GONE], discharged_};
-  return t;
 }

@@ -1,0 +1,73 @@
+# The validation campaigns: how the project checks itself (cases/validation/,
+# VALIDATION.md). Included by the top-level Makefile, so every target runs from
+# the repository root with its variables (PY, RUN, MPI, CASE_ARGS, setup):
+#   make -j2 replay-validation | replay-ensemble | walls-validation | references
+#   make bench
+# Their results stay through `make clean`; `make clean-validation` removes them.
+
+.PHONY: bench replay-validation replay-ensemble walls-validation references clean-validation
+
+# Replay vs fully coupled (scaled heat capacity), recorded in cases/validation/VALIDATION.md.
+VALIDATION_DIR ?= results/replay_validation
+VALIDATION_ANGLES ?= 0 45 90
+VALIDATION_CASES := $(foreach a,$(VALIDATION_ANGLES),$(VALIDATION_DIR)/beta$(a)_coupled/summary.json)
+replay-validation: setup $(VALIDATION_CASES)
+	$(PY) -m cases.validation.replay table $(VALIDATION_DIR)
+$(VALIDATION_DIR)/beta%_coupled/summary.json: | setup
+	$(PY) -m cases.validation.replay run --angle $* --out $(VALIDATION_DIR)
+# More coupled realisations (seeds: primes > 10000) and the replay's own draws,
+# then both tables: make -j2 replay-ensemble [ENSEMBLE_SEEDS="10007 10009"]
+ENSEMBLE_SEEDS ?= 10007 10009 10037
+ENSEMBLE_DRAWS ?= 12
+ENSEMBLE_CASES := $(foreach a,$(VALIDATION_ANGLES),$(foreach s,$(ENSEMBLE_SEEDS),\
+	$(VALIDATION_DIR)/beta$(a)_member$(s)/summary.json))
+replay-ensemble: setup $(VALIDATION_CASES) $(ENSEMBLE_CASES)
+	for a in $(VALIDATION_ANGLES); do \
+	    $(PY) -m cases.validation.replay draws --angle $$a --count $(ENSEMBLE_DRAWS) \
+	        --out $(VALIDATION_DIR) || exit 1; done
+	$(PY) -m cases.validation.replay table $(VALIDATION_DIR)
+$(ENSEMBLE_CASES): $(VALIDATION_DIR)/beta%/summary.json: | $(VALIDATION_CASES)
+	$(PY) -m cases.validation.replay member --angle $(word 1,$(subst _member, ,$*)) \
+	    --seed $(word 2,$(subst _member, ,$*)) --out $(VALIDATION_DIR)
+
+# Fast walls against mesh walls: 10 revolutions at 45 and 90 deg with
+# each deck, then results/walls/walls_comparison.csv (use -j2).
+WALLS_ANGLES ?= 45 90
+WALLS_CASES := $(foreach a,$(WALLS_ANGLES),$(foreach w,fast mesh,results/walls/$(w)_beta$(a)/summary.json))
+walls-validation: setup $(WALLS_CASES)
+	$(PY) -m cases.validation.walls table
+results/walls/%/summary.json: | setup
+	$(PY) -m cases.validation.walls run --walls $(word 1,$(subst _beta, ,$*)) \
+	    --angle $(word 2,$(subst _beta, ,$*))
+
+BENCH_ARGS ?=
+bench: setup
+	$(PY) -m cases.validation.bench $(BENCH_ARGS)
+
+# Fully coupled references at the real heat capacity, committed as
+# statistics in cases/validation/reference (resumable: each run continues from
+# its committed state), their replays from their own mechanics, the table:
+# make -j2 references [REF_ANGLES="0 45 90"] [REF_MEMBERS="0 1 2"] [REF_MINUTES=10]
+REF_ANGLES  ?= 0 45 90
+REF_MEMBERS ?= 0 1 2
+REF_MINUTES ?= 10
+REF_RUNS    := $(foreach a,$(REF_ANGLES),$(foreach k,$(REF_MEMBERS),ref-beta$(a)-member$(k)))
+.PHONY: $(REF_RUNS)
+references: setup $(REF_RUNS)
+	$(PY) -m cases.validation.reference table --until $(REF_MINUTES)
+$(REF_RUNS): ref-beta%: setup
+	$(PY) -m cases.validation.reference run --angle $(word 1,$(subst -member, ,$*)) \
+	    --member $(word 2,$(subst -member, ,$*)) --minutes $(REF_MINUTES)
+	$(PY) -m cases.validation.reference replays --angle $(word 1,$(subst -member, ,$*)) \
+	    --member $(word 2,$(subst -member, ,$*)) --minutes $(REF_MINUTES)
+
+# Where the campaigns write (their modules' defaults): the replay validation and
+# its ensemble, the walls, the bench, the references (runs, their replays, the
+# table and the figure), the orientation convergence (python -m
+# cases.validation.orientation). `make clean` keeps these paths, this removes them.
+VALIDATION_RESULTS := $(VALIDATION_DIR) results/walls results/bench results/reference \
+	results/reference_replay results/reference_validation.csv \
+	results/reference_distributions.png results/orientation
+clean-validation:
+	rm -rf $(VALIDATION_RESULTS)
+	@rmdir results 2>/dev/null || true

@@ -1,0 +1,263 @@
+// One thermal update of the whole bed, shared by fix heat/shells (contacts
+// from the LIGGGHTS mechanics) and hearth-replay (contacts from a
+// recording): the particle pairs' explicit flows, then every particle's step
+// with its wall contacts, the energy ledger and the contact statistics.  The
+// particle model (radial shells or orientation-resolved cells) is a
+// ParticleStep; the callers only list the contacts.  No LIGGGHTS types here.
+#ifndef HEARTH_BED_STEP_H
+#define HEARTH_BED_STEP_H
+
+#include <memory>
+#include <vector>
+
+#include "hearth_oriented_update.h"
+#include "hearth_sphere_cells.h"
+#include "hearth_thermal_step.h"
+
+namespace hearth {
+
+// A particle as the bed step reads and writes it: its kind and views into
+// the caller's storage.  shells: n_r temperatures (with cells the shell
+// means); nodes, q: with cells the node temperatures and the orientation
+// quaternion (body to space); row: its flow columns (local particles only).
+struct BedParticle {
+  int type;
+  double radius, mass;
+  double *shells, *nodes, *q, *row;
+};
+
+// A pair in contact: particles i and j (indices into the bed's particles),
+// `both` false when j's owner adds j's side itself (a ghost partner), its
+// conductance, and the direction from i towards j in space (any length).
+struct BedPair {
+  int i, j;
+  bool both;
+  ContactConductance h;
+  double u[3];
+};
+
+// A wall contact of particle i: the wall, its conductance and the direction
+// from the particle's centre towards the contact point in space (any length).
+struct BedWallContact {
+  int i, wall;
+  ContactConductance h;
+  double u[3];
+};
+
+// One particle model's part of the bed step.
+class ParticleStep {
+ public:
+  explicit ParticleStep(const ThermalModel &m) : m_(&m) {}
+  virtual ~ParticleStep() {}
+  // Starts an update of nlocal particles at time step `step` (of `timestep` s).
+  virtual void begin(size_t nlocal, long long step, double timestep) = 0;
+  // The explicit flow of pair p into a's and (both) b's sources; returns |H dT| [W].
+  virtual double pair_flow(const BedPair &p, const BedParticle &a, const BedParticle &b) = 0;
+  // Particle i's step over dt [s] with its nc wall contacts c, their sums per
+  // wall g_solid/g_gas [W/K] and its loss conductance g_loss [W/K].
+  virtual void particle_step(size_t i, const BedParticle &p, double dt, const BedWallContact *c,
+                             size_t nc, const double *g_solid, const double *g_gas, double g_loss,
+                             EnergyLedger &ledger) = 0;
+  // Heat content of the particle relative to T_ref [J].
+  virtual double heat_content(const BedParticle &p, double T_ref) = 0;
+  PairFlows flows;  // of this update, per local particle
+
+ protected:
+  const ThermalModel *m_;
+};
+
+// The radial model: n_r shells, all contact heat through the surface shell
+// (particle_update of hearth_thermal_step.h).
+class RadialStep : public ParticleStep {
+ public:
+  explicit RadialStep(const ThermalModel &m) : ParticleStep(m) {}
+  void begin(size_t nlocal, long long, double) { flows.reset(nlocal); }
+  double pair_flow(const BedPair &p, const BedParticle &a, const BedParticle &b) {
+    const int n = m_->nshells;
+    return add_pair_flow(p.h, a.shells[n - 1], b.shells[n - 1], p.i, p.j, p.both, flows);
+  }
+  void particle_step(size_t i, const BedParticle &p, double dt, const BedWallContact *, size_t nc,
+                     const double *g_solid, const double *g_gas, double g_loss,
+                     EnergyLedger &ledger) {
+    ShellProperties &shell = properties(p);
+    work_.resize(m_->nshells);
+    particle_update(*m_, dt, shell, g_solid, g_gas, flows.solid[i], flows.gas[i], g_loss,
+                    static_cast<int>(nc), flows.count[i], p.shells, p.row, ledger, work_.data());
+  }
+  double heat_content(const BedParticle &p, double T_ref) {
+    return shell_heat_content(m_->nshells, p.mass, m_->material[p.type].cp, p.shells, T_ref);
+  }
+
+ private:
+  // The shell properties of p's kind (type, radius, mass), kept per kind.
+  struct Kind {
+    int type;
+    double radius, mass;
+    ShellProperties shell;
+  };
+  ShellProperties &properties(const BedParticle &p) {
+    for (size_t k = 0; k < kinds_.size(); k++)
+      if (kinds_[k].type == p.type && kinds_[k].radius == p.radius && kinds_[k].mass == p.mass &&
+          static_cast<int>(kinds_[k].shell.C.size()) == m_->nshells)
+        return kinds_[k].shell;
+    if (kinds_.size() >= kMaxKinds) kinds_.pop_back();
+    Kind k;
+    k.type = p.type;
+    k.radius = p.radius;
+    k.mass = p.mass;
+    kinds_.push_back(k);
+    shell_properties(*m_, p.type, p.radius, p.mass, kinds_.back().shell);
+    return kinds_.back().shell;
+  }
+  static const size_t kMaxKinds = 64;
+  std::vector<Kind> kinds_;
+  std::vector<double> work_;
+};
+
+// Orientation-resolved particles: each of the outer n_cs shells in n_c
+// cells fixed in the body frame (hearth_oriented.h), the contacts' heat into
+// the surface cells under them, the conduction inside every `interval`
+// steps (cells_particle_update of hearth_oriented_update.h).
+class CellStep : public ParticleStep {
+ public:
+  CellStep(const ThermalModel &m, int n_c, int n_cs)
+      : ParticleStep(m),
+        interval(0),
+        last_conduct(0),
+        cells_(new SphereCells(n_c)),
+        n_c_(n_c),
+        n_cs_(n_cs),
+        conduct_dt_(0.0) {}
+  // node temperatures per particle, and the first surface cell among them
+  int nodes() const { return (m_->nshells - n_cs_) + n_cs_ * n_c_; }
+  int surface() const { return (m_->nshells - n_cs_) + (n_cs_ - 1) * n_c_; }
+  int cells() const { return n_c_; }
+  int cell_shells() const { return n_cs_; }
+  const SphereCells &geometry() const { return *cells_; }
+
+  void begin(size_t nlocal, long long step, double timestep) {
+    flows.reset(nlocal);
+    cell_pp_solid_.assign(nlocal * n_c_, 0.0);
+    cell_pp_gas_.assign(nlocal * n_c_, 0.0);
+    conduct_dt_ = conduction_due(step, last_conduct, interval, timestep);
+  }
+  // each side's surface cell under the contact point, from its own body frame
+  double pair_flow(const BedPair &p, const BedParticle &a, const BedParticle &b) {
+    const double v[3] = {-p.u[0], -p.u[1], -p.u[2]};
+    const int ci = contact_cell_of(*cells_, a.q, p.u), cj = contact_cell_of(*cells_, b.q, v);
+    const int s = surface();
+    return add_cell_pair_flow(p.h, a.nodes[s + ci], b.nodes[s + cj], p.i, ci, p.j, cj, p.both, n_c_,
+                              cell_pp_solid_.data(), cell_pp_gas_.data(), flows);
+  }
+  void particle_step(size_t i, const BedParticle &p, double dt, const BedWallContact *c, size_t nc,
+                     const double *, const double *, double g_loss, EnergyLedger &ledger) {
+    const OrientedProperties &props = properties(p);
+    contacts_.clear();
+    for (size_t k = 0; k < nc; k++) {
+      const CellContact cc = {contact_cell_of(*cells_, p.q, c[k].u), c[k].wall, c[k].h.solid,
+                              c[k].h.gas};
+      contacts_.push_back(cc);
+    }
+    cells_particle_update(*m_, props, dt, conduct_dt_, contacts_, &cell_pp_solid_[i * n_c_],
+                          &cell_pp_gas_[i * n_c_], flows.solid[i], flows.gas[i], flows.count[i],
+                          g_loss, p.nodes, p.shells, p.row, ledger, scratch_);
+  }
+  double heat_content(const BedParticle &p, double T_ref) {
+    return oriented_energy(properties(p), p.nodes) - p.mass * m_->material[p.type].cp * T_ref;
+  }
+
+  long long interval;      // steps between the conduction steps inside the particles
+  long long last_conduct;  // time step of the last conduction step
+
+ private:
+  // The network of p's kind (type, radius, mass), kept per kind.
+  struct Kind {
+    int type;
+    double radius, mass;
+    OrientedProperties props;
+  };
+  const OrientedProperties &properties(const BedParticle &p) {
+    for (size_t k = 0; k < kinds_.size(); k++)
+      if (kinds_[k].type == p.type && kinds_[k].radius == p.radius && kinds_[k].mass == p.mass)
+        return kinds_[k].props;
+    if (kinds_.size() >= kMaxKinds) kinds_.pop_back();
+    Kind k;
+    k.type = p.type;
+    k.radius = p.radius;
+    k.mass = p.mass;
+    kinds_.push_back(k);
+    const Material &mat = m_->material[p.type];
+    oriented_properties(*cells_, m_->nshells, n_cs_, p.radius, p.mass, mat.cp, mat.lambda,
+                        kinds_.back().props);
+    return kinds_.back().props;
+  }
+  static const size_t kMaxKinds = 64;
+  std::unique_ptr<SphereCells> cells_;
+  int n_c_, n_cs_;
+  double conduct_dt_;  // of this update [s] (0: no conduction step)
+  std::vector<Kind> kinds_;
+  std::vector<CellContact> contacts_;
+  std::vector<double> cell_pp_solid_, cell_pp_gas_;  // per local particle and cell [W]
+  CellScratch scratch_;
+};
+
+// The contacts of one update: the pairs in the order their flows are added,
+// the wall contacts grouped by particle in the order of `members`.
+struct BedContacts {
+  std::vector<BedPair> pairs;
+  std::vector<BedWallContact> walls;
+  void clear() {
+    pairs.clear();
+    walls.clear();
+  }
+};
+
+// One thermal update over dt [s] of the particles `members` (indices into
+// `particles`, which also holds every pair partner): the pair flows (with
+// particle_particle on), then each member's step with its wall contacts and
+// loss conductance loss_share[i].  Adds the gross pair exchange to the
+// ledger and the contact statistics (hearth_outputs.def) to `stats`; returns
+// how many wall contacts belonged to the members in order (the caller checks
+// that it is all of them).  g: scratch.
+inline size_t bed_step(const ThermalModel &m, ParticleStep &model, double dt,
+                       const std::vector<BedParticle> &particles, const std::vector<int> &members,
+                       const BedContacts &contacts, const std::vector<double> &loss_share,
+                       EnergyLedger &ledger, double *stats, std::vector<double> &g) {
+  double gross = 0.0;
+  if (m.particle_particle)
+    for (size_t k = 0; k < contacts.pairs.size(); k++) {
+      const BedPair &p = contacts.pairs[k];
+      const double q = model.pair_flow(p, particles[p.i], particles[p.j]);
+      const double share = p.both ? 1.0 : 0.5;  // a ghost pair is seen twice
+      stats[STAT_PAIR_CONDUCTANCE] += share * p.h.total();
+      stats[STAT_PAIR_CONTACTS] += share;
+      double gk = 0.5 * q * dt;
+      if (p.both) gk *= 2.0;
+      gross += gk;
+    }
+  ledger.slot[EnergyLedger::PP_GROSS] += gross;
+
+  const int nwall = static_cast<int>(m.walls.size());
+  g.assign(2 * nwall, 0.0);
+  double *g_solid = g.data(), *g_gas = g.data() + nwall;
+  const std::vector<BedWallContact> &walls = contacts.walls;
+  size_t e = 0;
+  for (size_t k = 0; k < members.size(); k++) {
+    const int i = members[k];
+    for (int w = 0; w < nwall; w++) g_solid[w] = g_gas[w] = 0.0;
+    const size_t first = e;
+    for (; e < walls.size() && walls[e].i == i; e++) {
+      g_solid[walls[e].wall] += walls[e].h.solid;
+      g_gas[walls[e].wall] += walls[e].h.gas;
+    }
+    for (int w = 0; w < nwall; w++) stats[STAT_WALL_CONDUCTANCE] += g_solid[w] + g_gas[w];
+    stats[STAT_WALL_CONTACTS] += static_cast<double>(e - first);
+    model.particle_step(i, particles[i], dt, walls.data() + first, e - first, g_solid, g_gas,
+                        loss_share[i], ledger);
+  }
+  return e;
+}
+
+}  // namespace hearth
+
+#endif

@@ -1,0 +1,139 @@
+// A particle model as a LIGGGHTS-free caller (hearth-replay) holds it: its
+// part of the bed step (hearth::ParticleStep, hearth_bed_step.h) and what it
+// keeps per particle beside the shells, which the caller holds.  Two models,
+// chosen once from a recording's header in ModelState::create:
+//   RadialState  radial shells: nothing beside the shells
+//   CellState    orientation-resolved cells: node temperatures and the
+//                orientation quaternion per particle
+// Everything the replay does that depends on the model is here: the state's
+// values taken over, the contact directions, the recorded rotations, a
+// re-assignment moving a particle's own values, and the model's dump columns
+// (the MODEL group of hearth_outputs.def's HEARTH_DUMP entries).
+#ifndef HEARTH_MODEL_STATE_H
+#define HEARTH_MODEL_STATE_H
+
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hearth_bed_step.h"
+#include "hearth_oriented.h"
+#include "hearth_record.h"
+
+namespace hearth {
+
+class ModelState {
+ public:
+  // The model of a recording's header `h`, with the values of state `s`
+  // beside the shells (refused when they do not belong to that model).
+  static ModelState *create(const ThermalModel &m, const ContactsHeader &h, const ShellState &s);
+  virtual ~ModelState() {}
+
+  ParticleStep &step() { return *step_; }
+  // whether the bed step reads the contacts' directions (then recorded)
+  virtual bool directions() const { return false; }
+  // slot i's values beside the shells into p (nodes, q)
+  virtual void views(size_t, BedParticle &p) { p.nodes = p.q = NULL; }
+  // every slot turned by the frame's recorded rotation
+  virtual void turn(const ContactFrame &) {}
+  // slot i's own values move to slot perm[i]
+  virtual void permute(const std::vector<size_t> &) {}
+
+  // The dump columns of the model: the shells f_ID_shells[1..N] (core
+  // first), then the model's own; and their values for a particle.
+  void dump_header(FILE *fp, const std::string &fix_id, int nshells) const {
+    for (int k = 1; k <= nshells; k++) std::fprintf(fp, " f_%s_shells[%d]", fix_id.c_str(), k);
+    own_header(fp, fix_id);
+  }
+  void dump_values(FILE *fp, size_t i, const double *shells, int nshells) const {
+    for (int k = 0; k < nshells; k++) std::fprintf(fp, " %.15g", shells[k]);
+    own_values(fp, i);
+  }
+
+ protected:
+  explicit ModelState(ParticleStep *step) : step_(step) {}
+  virtual void own_header(FILE *, const std::string &) const {}
+  virtual void own_values(FILE *, size_t) const {}
+  std::unique_ptr<ParticleStep> step_;
+};
+
+// Radial shells: the shells are all the state.
+class RadialState : public ModelState {
+ public:
+  RadialState(const ThermalModel &m, const ShellState &s) : ModelState(new RadialStep(m)) {
+    if (s.nodes > 0) throw RecordError("the state has cells, the recording has none");
+  }
+};
+
+// Orientation-resolved cells: per slot the node temperatures and the
+// orientation (body to space); the conduction inside at the recorded interval.
+class CellState : public ModelState {
+ public:
+  CellState(const ThermalModel &m, const ContactsHeader &h, const ShellState &s)
+      : ModelState(new CellStep(m, h.ncells, h.ncell_shells)) {
+    nodes_ = cells().nodes();
+    if (s.nodes != nodes_)
+      throw RecordError("the state has " + std::to_string(s.nodes) +
+                        " nodes per particle, the "
+                        "recording's cells " +
+                        std::to_string(nodes_));
+    cellT_ = s.cellT;
+    q_ = s.q;
+    cells().interval = h.conduct_interval;
+    cells().last_conduct = s.last_conduct_step;
+  }
+  bool directions() const { return true; }
+  void views(size_t i, BedParticle &p) {
+    p.nodes = &cellT_[i * nodes_];
+    p.q = &q_[4 * i];
+  }
+  void turn(const ContactFrame &fr) {
+    const size_t N = q_.size() / 4;
+    for (size_t i = 0; i < N; i++) {
+      const double turn[3] = {fr.turn[3 * i], fr.turn[3 * i + 1], fr.turn[3 * i + 2]};
+      quat_advance(&q_[4 * i], turn, 1.0);
+    }
+  }
+  // a particle's cells and orientation are its own
+  void permute(const std::vector<size_t> &perm) {
+    std::vector<double> cellT(cellT_.size()), q(q_.size());
+    for (size_t i = 0; i < perm.size(); i++) {
+      std::copy(&cellT_[i * nodes_], &cellT_[i * nodes_] + nodes_, &cellT[perm[i] * nodes_]);
+      std::copy(&q_[4 * i], &q_[4 * i] + 4, &q[4 * perm[i]]);
+    }
+    cellT_.swap(cellT);
+    q_.swap(q);
+  }
+
+ protected:
+  // the surface shell's cells and the quaternion (postprocess/layout.py
+  // cell_columns, as the deck dumps them)
+  void own_header(FILE *fp, const std::string &fix_id) const {
+    const int surface = cells().surface();
+    for (int c = 0; c < cells().cells(); c++)
+      std::fprintf(fp, " f_%s_cells[%d]", fix_id.c_str(), surface + c + 1);
+    for (int k = 1; k <= 4; k++) std::fprintf(fp, " f_%s_orientation[%d]", fix_id.c_str(), k);
+  }
+  void own_values(FILE *fp, size_t i) const {
+    const double *cell = &cellT_[i * nodes_ + cells().surface()];
+    for (int c = 0; c < cells().cells(); c++) std::fprintf(fp, " %.15g", cell[c]);
+    for (int k = 0; k < 4; k++) std::fprintf(fp, " %.15g", q_[4 * i + k]);
+  }
+
+ private:
+  CellStep &cells() const { return static_cast<CellStep &>(*step_); }
+  int nodes_;
+  std::vector<double> cellT_, q_;  // per slot: nodes_ temperatures, 4 quaternion values
+};
+
+inline ModelState *ModelState::create(const ThermalModel &m, const ContactsHeader &h,
+                                      const ShellState &s) {
+  if (h.ncells > 0) return new CellState(m, h, s);
+  return new RadialState(m, s);
+}
+
+}  // namespace hearth
+
+#endif

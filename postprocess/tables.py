@@ -1,0 +1,53 @@
+"""CSV tables: reading named numeric columns, writing a header and rows."""
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from postprocess.errors import HearthError
+
+
+class TableFormatError(HearthError, ValueError):
+    """A table file lacks a column or a value."""
+
+
+def read_table(path: str | Path, columns: list[str]) -> dict[str, np.ndarray]:
+    """The named numeric columns of a CSV file (lines starting with # skipped)."""
+    path = Path(path)
+    if not path.is_file():
+        raise TableFormatError(f"{path}: no such file")
+    with open(path) as fh:
+        reader = csv.DictReader(line for line in fh if not line.startswith("#"))
+        missing = [c for c in columns if c not in (reader.fieldnames or [])]
+        if missing:
+            raise TableFormatError(f"{path}: missing column(s) {', '.join(missing)} "
+                                   f"(has {', '.join(reader.fieldnames or [])})")
+        rows = list(reader)
+    out = {}
+    for c in columns:
+        try:
+            out[c] = np.array([float(r[c]) for r in rows])
+        except (TypeError, ValueError):
+            bad = next(r[c] for r in rows if not _is_number(r[c]))
+            raise TableFormatError(f"{path}: column {c}: non-numeric value {bad!r}") from None
+    return out
+
+
+def _is_number(text) -> bool:
+    try:
+        float(text)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
+def write_csv(path: Path, header: list[str], rows) -> Path:
+    """``header`` and ``rows`` to ``path`` (its folder made if missing)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        w.writerows(rows)
+    return path

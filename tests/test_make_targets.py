@@ -1,0 +1,145 @@
+"""The Makefile's clean targets: `make clean` removes build/ and the
+product's results but keeps the validation campaigns' (hours of runs);
+`make clean-validation` removes those.
+
+Each test copies the Makefile and the make files it includes into a temporary
+directory, fills a fake results/ tree there and runs the real `make` in it.
+"""
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+
+pytestmark = pytest.mark.skipif(shutil.which("make") is None, reason="needs GNU make")
+
+# Where the validation campaigns write (cases/validation/validation.mk):
+# replay-validation and replay-ensemble, walls-validation, bench, references
+# (runs, their replays, the table, the figure), the orientation convergence.
+VALIDATION = [
+    "results/replay_validation/beta45_coupled/summary.json",
+    "results/replay_validation/beta45_member10007/summary.json",
+    "results/walls/fast_beta45/summary.json",
+    "results/walls/walls_comparison.csv",
+    "results/bench/ratios.csv",
+    "results/reference/beta0_member0/log.liggghts",
+    "results/reference_replay/beta0_member0_w4/summary.json",
+    "results/reference_validation.csv",
+    "results/reference_distributions.png",
+    "results/orientation/convergence.csv",
+]
+# What the product's targets write (make case, demo, study, rfsa, continuous,
+# multilayer, python -m geometry), and the build.
+PRODUCT = [
+    "results/beta45_loss/summary.json",
+    "results/demo/summary.txt",
+    "results/study/beta45_loss/summary.json",
+    "results/study/study_table.csv",
+    "results/rfsa/beta45/summary.json",
+    "results/continuous/beta45_feed5/continuous.csv",
+    "results/multilayer/beta45_layers2_all/layers.csv",
+    "results/geometry/45/floor.stl",
+    "results/reference_like_but_not_validation/x",
+    "build/liggghts-hearth",
+    "build/CMakeFiles/x.o",
+    ".pytest_cache/v/cache/lastfailed",
+]
+
+
+def validation_defaults() -> list[str]:
+    """The default output paths under results/ that cases/validation's modules
+    name (`REPO / "results" / "walls"`), so a new campaign's folder is kept too."""
+    found = set()
+    for source in (REPO / "cases" / "validation").glob("*.py"):
+        text = source.read_text(encoding="utf-8")
+        found.update(re.findall(r'REPO\s*/\s*"results"\s*/\s*"([^"]+)"', text))
+    return sorted(f"results/{name}" for name in found)
+
+
+def copy_makefiles(dest: Path) -> None:
+    """The Makefile and every file it includes, at the same relative paths."""
+    shutil.copy(REPO / "Makefile", dest / "Makefile")
+    text = (REPO / "Makefile").read_text(encoding="utf-8")
+    for included in re.findall(r"^-?include\s+(.+)$", text, flags=re.MULTILINE):
+        for name in included.split():
+            target = dest / name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy(REPO / name, target)
+
+
+def make(tree: Path, *args: str) -> subprocess.CompletedProcess:
+    # not the jobserver or flags of a make that runs this test (make test)
+    env = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL")}
+    return subprocess.run(["make", "--no-print-directory", *args], cwd=tree, env=env,
+                          capture_output=True, text=True, timeout=60)
+
+
+def fill(tree: Path, paths: list[str]) -> None:
+    for rel in paths:
+        path = tree / rel
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text("x\n")
+
+
+@pytest.fixture
+def tree(tmp_path: Path) -> Path:
+    copy_makefiles(tmp_path)
+    fill(tmp_path, VALIDATION + PRODUCT)
+    for rel in validation_defaults():
+        if not (tmp_path / rel).exists():
+            fill(tmp_path, [rel + "/x"])
+    (tmp_path / "cases" / "__pycache__").mkdir(parents=True)
+    return tmp_path
+
+
+def test_the_validation_defaults_are_the_known_folders():
+    """Every default output the validation modules name is one this file knows."""
+    known = {"/".join(Path(p).parts[:2]) for p in VALIDATION}
+    assert set(validation_defaults()) <= known
+
+
+def test_clean_keeps_validation_results(tree: Path):
+    done = make(tree, "clean")
+    assert done.returncode == 0, done.stderr
+    kept = [p for p in VALIDATION + validation_defaults() if not (tree / p).exists()]
+    assert not kept, f"make clean removed validation results: {kept}"
+    left = [p for p in PRODUCT if (tree / p).exists()]
+    assert not left, f"make clean left: {left}"
+    assert not (tree / "build").exists()
+    assert not (tree / "cases" / "__pycache__").exists()
+    assert sorted(p.name for p in (tree / "results").iterdir()) == sorted(
+        {Path(p).parts[1] for p in VALIDATION + validation_defaults()})
+
+
+def test_clean_validation_removes_them_and_nothing_else(tree: Path):
+    done = make(tree, "clean-validation")
+    assert done.returncode == 0, done.stderr
+    left = [p for p in VALIDATION + validation_defaults() if (tree / p).exists()]
+    assert not left, f"make clean-validation left: {left}"
+    gone = [p for p in PRODUCT if not (tree / p).exists()]
+    assert not gone, f"make clean-validation removed: {gone}"
+
+
+def test_clean_then_clean_validation_removes_results(tree: Path):
+    assert make(tree, "clean").returncode == 0
+    assert make(tree, "clean-validation").returncode == 0
+    assert not (tree / "results").exists()
+    # and both are quiet no-ops on a clean tree
+    assert make(tree, "clean").returncode == 0
+    assert make(tree, "clean-validation").returncode == 0
+
+
+def test_make_test_runs_the_lint():
+    """`make test` runs `make lint` (ruff, pyproject.toml) before the tests."""
+    env = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL")}
+    done = subprocess.run(["make", "-n", "--no-print-directory", "test"], cwd=REPO, env=env,
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert "ruff check" in done.stdout
+    assert "lint test-cpp test-python" in done.stdout
