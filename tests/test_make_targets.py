@@ -136,10 +136,12 @@ def test_clean_then_clean_validation_removes_results(tree: Path):
 
 
 def test_make_test_runs_the_lint():
-    """`make test` runs `make lint` (ruff, pyproject.toml) before the tests."""
+    """`make test` runs `make lint` (ruff, pyproject.toml) and `make format-check`
+    (clang-format, .clang-format) before the tests."""
     env = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL")}
     done = subprocess.run(["make", "-n", "--no-print-directory", "test"], cwd=REPO, env=env,
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
     assert "ruff check" in done.stdout
-    assert "lint test-cpp test-python" in done.stdout
+    assert "clang-format --dry-run --Werror" in done.stdout
+    assert "lint format-check test-cpp test-python" in done.stdout
