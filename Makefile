@@ -40,7 +40,7 @@ help:
 	@echo "make setup   install Debian packages, create .venv, build $(LAUNCHER)"
 	@echo "make test    setup if needed, then lint (ruff, clang-format), C++ unit tests (ctest) and pytest"
 	@echo "make lint    ruff over the Python sources (pyproject.toml [tool.ruff])"
-	@echo "make format-check   clang-format --dry-run --Werror over liggghts_plugin (.clang-format)"
+	@echo "make format-check   clang-format-14 --dry-run --Werror over liggghts_plugin and its C++ tests (.clang-format)"
 	@echo "make demo    the main job: a default case with summary and plots in results/demo"
 	@echo "make case ANGLE=45 MODE=loss MINUTES=100 [MPI=n]   one run in results/beta<ANGLE>_<MODE>"
 	@echo "make study   all angles x both modes, 100 min, replay (use -j2); make rfsa: RFSA sweep + table"
@@ -86,10 +86,10 @@ RUFF := $(VENV)/bin/ruff
 lint: venv
 	$(RUFF) check
 
-# C++ format: the style of .clang-format; clang-format comes from
-# tools/system-packages.txt.
-CLANG_FORMAT ?= clang-format
-FORMAT_SOURCES = $(shell find liggghts_plugin -name '*.h' -o -name '*.cpp' | LC_ALL=C sort)
+# C++ format: the style of .clang-format, with the clang-format major version
+# of tools/system-packages.txt (another version formats otherwise).
+CLANG_FORMAT ?= clang-format-14
+FORMAT_SOURCES = $(shell find liggghts_plugin tests/liggghts_plugin -name '*.h' -o -name '*.cpp' | LC_ALL=C sort)
 format-check: system-packages
 	@test -f .clang-format || { echo "format-check: no .clang-format at the top level"; exit 1; }
 	$(CLANG_FORMAT) --dry-run --Werror $(FORMAT_SOURCES)

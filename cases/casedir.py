@@ -28,9 +28,10 @@ from cases import parameters as p
 from postprocess.case import CaseSpec
 from postprocess.discharge import DISCHARGE_LOG
 from postprocess.errors import HearthError
-from postprocess.heat_loss import TABLE_2, read_table
+from postprocess.heat_loss import TABLE_2
 from postprocess.layout import cell_columns, dump_columns, shell_columns
-from postprocess.summary import file_step
+from postprocess.runfiles import file_step
+from postprocess.tables import read_table
 
 REPO = Path(__file__).resolve().parents[1]
 CASES = REPO / "cases"
@@ -224,8 +225,12 @@ def deck_command(out: Path, spec: CaseSpec, *, ranks: int = 1, include: str | No
     return launcher_command(args, ranks)
 
 
-def run_liggghts(cmd: list[str], out: Path, minutes: float, quiet: bool) -> int:
-    """Run, keep the screen output in out/screen.txt, report progress."""
+def run_liggghts(cmd: list[str], out: Path, minutes: float, quiet: bool,
+                 progress=None, label: str | None = None) -> int:
+    """Run, keep the screen output in out/screen.txt, report progress: with
+    ``progress`` (a function of the simulated minutes reached that returns
+    the time left of the whole case) that time left instead of this run's,
+    under ``label`` (default the case's name)."""
     env = dict(os.environ, **MPI_ENV)
     t0 = time.time()
     columns: list[str] = []        # header of the heating run's thermo table
@@ -248,9 +253,10 @@ def run_liggghts(cmd: list[str], out: Path, minutes: float, quiet: bool) -> int:
                 frac = t_min / minutes if minutes else 0
                 eta = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
                 temp = next((f", T_mean {row[c]:.2f} K" for c in ("heat", "gran_heat") if c in row), "")
-                print(f"[{out.name}] t = {t_min:7.2f} of {minutes:g} min, rev "
+                left = progress(t_min) if progress else f"left ~{eta / 60:6.1f} min"
+                print(f"[{label or out.name}] t = {t_min:7.2f} of {minutes:g} min, rev "
                       f"{row['rev']:7.1f}{temp}, elapsed {elapsed / 60:6.1f} min, "
-                      f"left ~{eta / 60:6.1f} min", flush=True)
+                      f"{left}", flush=True)
             elif line.startswith("ERROR") and not quiet:
                 print(f"[{out.name}] {line.rstrip()}", file=sys.stderr, flush=True)
         return proc.wait()

@@ -33,6 +33,7 @@ that ``--resume`` continues with the first that is not:
 """
 from __future__ import annotations
 
+import re
 import shutil
 import subprocess
 import sys
@@ -42,11 +43,11 @@ from pathlib import Path
 from cases import casedir
 from cases import parameters as p
 from cases.casedir import LOSS_SHARES, MODES, REPLAY, CaseError, paper_heat_loss_parameter
-from cases.stages import RunOptions, prepare_case
+from cases.stages import CaseClock, RunOptions, prepare_case
 from postprocess.case import CaseSpec, ReplayRecord, is_case, read_case, write_case
 from postprocess.contact_stats import read_contact_stats, revolution_means, steady_state
 from postprocess.errors import HearthError, report
-from postprocess.summary import file_step
+from postprocess.runfiles import file_step
 
 WINDOW = "window"
 WINDOW_PREFIX = f"replay/{WINDOW}"
@@ -131,7 +132,7 @@ def realisation_windows(out: Path, spec: CaseSpec) -> list[Path]:
 
 
 def record_realisation(out: Path, spec: CaseSpec, options: RunOptions, k: int, start: int,
-                       end: int) -> Path:
+                       end: int, clock: CaseClock | None = None, label: str | None = None) -> Path:
     """Bed k (placement seed + k) through the coupled deck to step ``end``,
     recording (start, end] as the case's own window: its contacts."""
     sub = out / "replay" / f"{REALISATION}{k}"
@@ -156,7 +157,8 @@ def record_realisation(out: Path, spec: CaseSpec, options: RunOptions, k: int, s
         sub_dir, sub_spec, ranks=options.ranks, thermo_steps=options.thermo_steps,
         heat_keywords=f"record {sub_dir / WINDOW_PREFIX} {start} {end} "
                       f"record_positions {spec.every}"),
-        sub_dir, sub_spec.minutes, True)
+        sub_dir, sub_spec.minutes, options.quiet or clock is None,
+        progress=clock_of(clock, "bed", 0, spec.time_step_s), label=label)
     if rc != 0 or casedir.heating_end(sub_dir / "screen.txt") != (end, end):
         raise CaseError(f"bed {k} of --window-realisations: the coupled run to step {end} "
                         f"failed (exit {rc}); see {sub_dir / 'log.liggghts'}")
@@ -181,8 +183,22 @@ def _log(out: Path, quiet: bool, message: str) -> None:
         print(line, flush=True)
 
 
+def clock_of(clock: CaseClock | None, stage: str, first_step: int, dt: float):
+    """run_liggghts' progress function of a coupled run that starts at heating
+    step ``first_step``: the steps booked on ``clock``, the stage and the
+    case's time left."""
+    if clock is None:
+        return None
+    clock.start("coupled")
+
+    def progress(t_min: float) -> str:
+        clock.advanced(round(t_min * 60 / dt) - first_step)
+        return clock.left()
+    return progress
+
+
 def coupled_segment(out: Path, spec: CaseSpec, options: RunOptions, end_step: int,
-                    record: str | None = SEGMENT) -> int:
+                    record: str | None = SEGMENT, clock: CaseClock | None = None) -> int:
     """Run (or continue) the coupled deck up to ``end_step``, recording the
     contacts of the segment under replay/<record>.<first step> (the window:
     replay/window); an exit code."""
@@ -201,7 +217,10 @@ def coupled_segment(out: Path, spec: CaseSpec, options: RunOptions, end_step: in
     offset = casedir.screen_size(out / "screen.txt")
     cmd = casedir.deck_command(out, seg, ranks=options.ranks, include=options.include,
                                thermo_steps=options.thermo_steps, heat_keywords=keywords)
-    rc = casedir.run_liggghts(cmd, out, seg.minutes, options.quiet)
+    stage = "window" if record == WINDOW else "warm-up"
+    rc = casedir.run_liggghts(cmd, out, seg.minutes, options.quiet,
+                              progress=clock_of(clock, stage, first, spec.time_step_s),
+                              label=f"{out.name}: {stage}" if clock else None)
     casedir.merge_resumed(out)
     end = casedir.heating_end(out / "screen.txt", offset)
     if rc != 0 or end != (end_step, end_step):
@@ -222,7 +241,8 @@ def window_done(out: Path, spec: CaseSpec) -> bool:
     return bool(spec.replay and spec.replay.window) and all(f.exists() for f in files)
 
 
-def window_stage(out: Path, spec: CaseSpec, options: RunOptions) -> tuple[int, CaseSpec | None]:
+def window_stage(out: Path, spec: CaseSpec, options: RunOptions,
+                 clock: CaseClock | None = None) -> tuple[int, CaseSpec | None]:
     """Coupled revolutions until the contact statistics settle, then the
     recorded window: (exit code, the record with its replay part; None when
     the heating ended within the coupled revolutions, summary.json written)."""
@@ -237,9 +257,12 @@ def window_stage(out: Path, spec: CaseSpec, options: RunOptions) -> tuple[int, C
         if (k + W) * P >= total:
             _log(out, options.quiet, f"the heating ends within {k + W} revolutions: "
                                      f"fully coupled to the end")
-            return _finish(out, t0, coupled_segment(out, spec, options, total, record=None)), None
+            if clock:
+                clock.plan(coupled_steps=total - done * P, replay_steps=0)
+            return _finish(out, t0, coupled_segment(out, spec, options, total, record=None,
+                                                    clock=clock)), None
         if k * P > done * P:
-            rc = coupled_segment(out, spec, options, k * P)
+            rc = coupled_segment(out, spec, options, k * P, clock=clock)
             if rc:
                 return rc, spec
             done = k
@@ -261,7 +284,10 @@ def window_stage(out: Path, spec: CaseSpec, options: RunOptions) -> tuple[int, C
     start, end = k * P, (k + W) * P
     _log(out, options.quiet, f"recording the window: steps {start}..{end} "
                              f"(revolutions {k}..{k + W})")
-    rc = coupled_segment(out, spec, options, end, record=WINDOW)
+    if clock:       # now known: the window's end, for this bed and the others
+        clock.plan(coupled_steps=W * P + (settings.window_realisations - 1) * end,
+                   replay_steps=total - end)
+    rc = coupled_segment(out, spec, options, end, record=WINDOW, clock=clock)
     if rc:
         return rc, spec
     info = ReplayRecord(window=[start, end], window_revolutions=W,
@@ -285,7 +311,8 @@ def beds_done(spec: CaseSpec) -> bool:
     return len(info.realisation_windows or []) + 1 >= (info.realisations or 1)
 
 
-def beds_stage(out: Path, spec: CaseSpec, options: RunOptions) -> None:
+def beds_stage(out: Path, spec: CaseSpec, options: RunOptions,
+               clock: CaseClock | None = None) -> None:
     """The other beds' windows, one by one, each booked in the record as it ends."""
     info = spec.replay
     start, end = info.window
@@ -295,12 +322,18 @@ def beds_stage(out: Path, spec: CaseSpec, options: RunOptions) -> None:
     for k in range(len(info.realisation_windows) + 1, R):
         _log(out, options.quiet, f"bed {k} of {R - 1} more (seed {spec.seed + k}): "
                                  f"recording steps {start}..{end}")
-        window = record_realisation(out, spec, options, k, start, end)
+        window = record_realisation(out, spec, options, k, start, end, clock=clock,
+                                    label=f"{out.name}: bed {k} of {R - 1}")
         info.realisation_windows.append(str(window.relative_to(out)))
         write_case(out, spec)
 
 
-def replay_stage(out: Path, spec: CaseSpec, options: RunOptions) -> int:
+#: hearth-replay's progress line: the step reached.
+REPLAY_PROGRESS = re.compile(r"^hearth-replay: step (\d+) \(t = ([\d.]+) min\), T_mean ([\d.]+) K")
+
+
+def replay_stage(out: Path, spec: CaseSpec, options: RunOptions,
+                 clock: CaseClock | None = None) -> int:
     """hearth-replay from the window's end to the end of the heating, then the
     ledger spliced and summary.json: an exit code."""
     t0 = time.time()
@@ -316,8 +349,22 @@ def replay_stage(out: Path, spec: CaseSpec, options: RunOptions) -> int:
                          progress_every=max(P, (total - end) // 20 // P * P),
                          options=assignment_options(settings.assignment, out / WINDOW_PREFIX))
     _log(out, options.quiet, "replaying: " + " ".join(cmd))
+    if clock:
+        clock.plan(coupled_steps=0, replay_steps=total - end)
+        clock.start("replay")
     with open(out / "replay.log", "a") as log:
-        rc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT).returncode
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                errors="replace")
+        for line in proc.stdout:
+            log.write(line)
+            found = REPLAY_PROGRESS.match(line)
+            if found and clock:
+                clock.advanced(int(found.group(1)) - end)
+                if not options.quiet:
+                    print(f"[{out.name}: replay] t = {float(found.group(2)):7.2f} of "
+                          f"{spec.minutes:g} min, T_mean {float(found.group(3)):.2f} K, elapsed "
+                          f"{(time.time() - t0) / 60:6.1f} min, {clock.left()}", flush=True)
+        rc = proc.wait()
     if rc != 0:
         print(f"python -m cases.run: hearth-replay failed (exit {rc}); see {out / 'replay.log'}",
               file=sys.stderr)
@@ -343,14 +390,37 @@ def run_replayed(out: Path, spec: CaseSpec, options: RunOptions) -> int:
     (out / "replay").mkdir(exist_ok=True)
     casedir.merge_resumed(out)               # --resume set them aside for a deck run
     t0 = time.time()
+    clock = case_clock(out, spec, options)
     if not (options.resume and window_done(out, spec)):
-        rc, spec = window_stage(out, spec, options)
+        rc, spec = window_stage(out, spec, options, clock)
         if rc or spec is None:
             return rc
     if not beds_done(spec):
-        beds_stage(out, spec, options)
-    rc = replay_stage(out, spec, options)
+        beds_stage(out, spec, options, clock)
+    rc = replay_stage(out, spec, options, clock)
+    if rc == 0:
+        _log(out, options.quiet, f"replayed to {spec.minutes:g} min in "
+                                 f"{(time.time() - t0) / 60:.1f} min")
     return _finish(out, t0, rc)
+
+
+def case_clock(out: Path, spec: CaseSpec, options: RunOptions) -> CaseClock:
+    """What the replayed case still has to run, as far as its record and
+    directory tell: the coupled steps of the beds to their windows' ends
+    (at least --min-revolutions + --window-revolutions), then the replay."""
+    settings, P, total = options.replay, spec.steps_per_revolution, spec.total_steps
+    info = spec.replay
+    if info and info.window:
+        end = info.window[1]
+        recorded = 1 + len(info.realisation_windows or [])
+        coupled = (settings.window_realisations - recorded) * end
+    else:
+        end = min(total, (settings.min_revolutions + settings.window_revolutions) * P)
+        restart = casedir.latest_restart(out) if options.resume else None
+        done = file_step(restart) if restart else 0
+        coupled = end - done + (settings.window_realisations - 1) * end if end < total \
+            else total - done
+    return CaseClock(coupled, max(total - end, 0), spec.bed.particles, options.ranks)
 
 
 def windows_for(assignment: str, windows: list[Path]) -> list[Path]:
@@ -472,7 +542,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return replay_variant(Path(args.source), Path(args.out), args.mode, args.alpha_A,
                               args.quiet, args.assignment, args.flat_walls, args.loss_share)
-    except HearthError as exc:
+    except (HearthError, OSError) as exc:
         return report("python -m cases.replay", exc)
 
 

@@ -21,17 +21,14 @@ from cases.replay import (
     MIN_REVOLUTIONS,
     WINDOW_REALISATIONS,
     WINDOW_REVOLUTIONS,
+    case_clock,
     run_replayed,
 )
-from cases.stages import ReplaySettings, RunOptions, coupled_stage, prepare_case
+from cases.stages import REFERENCE_STEPS_PER_SECOND, ReplaySettings, RunOptions, coupled_stage, prepare_case
 from geometry.rig import RigParameters
 from postprocess.case import PARAMS, Bed, CaseSpec, Conditions, Feed, is_case, read_case, run_name
 from postprocess.errors import HearthError, report
 
-#: Steps per second of the default deck (fast walls, fix heat/shells) measured
-#: by `make bench` on the 2-core reference machine (cases/validation/VALIDATION.md):
-#: one rank, two ranks.  Only for the start-up estimate.
-REFERENCE_STEPS_PER_SECOND = {1: 9700.0, 2: 14500.0}
 #: Fastest arm accepted [rpm], a range check at 7.5 times the paper's 8 rpm:
 #: the contact parameters (Table A1) were not chosen for faster blades.
 MAX_RPM = 60.0
@@ -331,7 +328,7 @@ def main(argv: list[str] | None = None) -> int:
         if options.replay:
             return run_replayed(out, spec, options)
         return coupled_stage(out, spec, options)
-    except HearthError as exc:
+    except (HearthError, OSError) as exc:
         return report("python -m cases.run", exc)
 
 
@@ -343,13 +340,12 @@ def start_estimate(spec: CaseSpec, options: RunOptions) -> str:
         return (f"{steps:.3g} coupled steps; about {steps / rate / 3600:.2g} h at the reference "
                 f"machine's {rate:.0f} steps/s ({options.ranks} rank(s))")
     r = options.replay
-    per_bed = (r.min_revolutions + r.window_revolutions) * spec.steps_per_revolution
-    steps = spec.total_steps if per_bed >= spec.total_steps else r.window_realisations * per_bed
-    return (f"{spec.minutes:g} min replayed: about {steps:.3g} coupled steps "
+    clock = case_clock(options.out, spec, options)
+    return (f"{spec.minutes:g} min replayed: about {clock.coupled_left:.3g} coupled steps "
             f"({r.window_realisations} bed(s) of at least {r.min_revolutions} + "
-            f"{r.window_revolutions} revolutions), about {steps / rate / 60:.2g} min at the "
-            f"reference machine's {rate:.0f} steps/s ({options.ranks} rank(s)), then the replay")
-
+            f"{r.window_revolutions} revolutions), then the replay of {clock.replay_left:.3g} "
+            f"steps; about {clock.left_seconds() / 60:.2g} min at the reference machine's rates "
+            f"({rate:.0f} coupled steps/s on {options.ranks} rank(s))")
 
 if __name__ == "__main__":
     raise SystemExit(main())

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import shutil
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 from cases import casedir
@@ -52,7 +52,70 @@ class RunOptions:
     resume: bool = False
     quiet: bool = False
     replay: ReplaySettings | None = None
-    extra: dict = field(default_factory=dict)   # more deck variables (the bench)
+
+
+#: Steps per second of the default deck (fast walls, fix heat/shells) measured
+#: by `make bench` on the 2-core reference machine (cases/validation/VALIDATION.md):
+#: one rank, two ranks.  Only for estimates, until a run has measured its own.
+REFERENCE_STEPS_PER_SECOND = {1: 9700.0, 2: 14500.0}
+#: Particle-steps per second of hearth-replay on the reference machine: the
+#: demo's replay advanced 606 particles by 1.97e8 steps in about 140 s
+#: (results/demo/replay.log of `make demo`).  Only for estimates, until the
+#: replay reports its own rate.
+REFERENCE_REPLAY_PARTICLE_STEPS_PER_SECOND = 8.5e8
+
+
+class CaseClock:
+    """The time left of a whole case: the coupled steps still to run (the
+    warm-up, the window, every other bed) at the coupled rate measured so far,
+    plus the replay's steps at its rate, each the reference machine's until
+    measured.  Stages book what they have run with :meth:`ran`."""
+
+    def __init__(self, coupled_steps: int, replay_steps: int, particles: int, ranks: int):
+        self.coupled_left, self.replay_left = int(coupled_steps), int(replay_steps)
+        self.coupled_rate = REFERENCE_STEPS_PER_SECOND.get(ranks, REFERENCE_STEPS_PER_SECOND[2])
+        self.replay_rate = REFERENCE_REPLAY_PARTICLE_STEPS_PER_SECOND / max(particles, 1)
+        self._mark = None           # (kind, steps reported at the start of the running part, time)
+
+    def start(self, kind: str) -> None:
+        """A coupled part or the replay begins (kind 'coupled' or 'replay')."""
+        self._mark = (kind, 0, None, 0)
+
+    def advanced(self, steps: int) -> None:
+        """The running part has advanced ``steps`` since it began: the steps
+        booked, the rate measured from its first report on (start-up and
+        settling are not the rate of the steps to come)."""
+        kind, booked, t_first, s_first = self._mark
+        now = time.time()
+        if steps > booked:
+            if kind == "coupled":
+                self.coupled_left -= steps - booked
+            else:
+                self.replay_left -= steps - booked
+        if t_first is None:
+            t_first, s_first = now, steps
+        elif now > t_first and steps > s_first:
+            rate = (steps - s_first) / (now - t_first)
+            if kind == "coupled":
+                self.coupled_rate = rate
+            else:
+                self.replay_rate = rate
+        self._mark = (kind, max(steps, booked), t_first, s_first)
+
+    def plan(self, coupled_steps: int | None = None, replay_steps: int | None = None) -> None:
+        """What is still to run, known better now (the window starts when the
+        bed is steady)."""
+        if coupled_steps is not None:
+            self.coupled_left = int(coupled_steps)
+        if replay_steps is not None:
+            self.replay_left = int(replay_steps)
+
+    def left_seconds(self) -> float:
+        return max(self.coupled_left, 0) / self.coupled_rate + \
+            max(self.replay_left, 0) / self.replay_rate
+
+    def left(self) -> str:
+        return f"case left ~{self.left_seconds() / 60:6.1f} min"
 
 
 def rig_of(spec: CaseSpec) -> RigParameters:
@@ -137,7 +200,7 @@ def coupled_stage(out: Path, spec: CaseSpec, options: RunOptions) -> int:
     t0 = time.time()
     offset = casedir.screen_size(out / "screen.txt")
     cmd = casedir.deck_command(out, spec, ranks=options.ranks, include=options.include,
-                               thermo_steps=options.thermo_steps, extra_variables=options.extra)
+                               thermo_steps=options.thermo_steps)
     rc = casedir.run_liggghts(cmd, out, spec.minutes, options.quiet)
     if rc != 0:
         print(f"python -m cases.run: LIGGGHTS failed (exit {rc}); see {out / 'log.liggghts'}; "

@@ -25,8 +25,8 @@ from postprocess.errors import HearthError
 PARAMS = "params.json"
 GEOMETRY = "geometry.json"
 SCHEMA_VERSION = 2
-#: Blade inclination and walls a run was prepared with when params.json did
-#: not say (files of version 1 written before the key existed).
+#: The walls a run was prepared with when params.json does not say (files of
+#: version 1 written before the key existed: every part a mesh).
 _V1_WALLS = "mesh"
 
 
@@ -51,7 +51,7 @@ def _check(path: Path, key: str, value: Any, types: tuple, optional: bool = Fals
 _NUMBER = (int, float)
 
 
-def _from_dict(cls, data: dict, path: Path, where: str, defaults: dict | None = None):
+def _from_dict(cls, data: dict, path: Path, where: str):
     """A dataclass from a JSON object: required keys present, types checked,
     unknown keys refused (naming the nearest known one)."""
     if not isinstance(data, dict):
@@ -63,8 +63,7 @@ def _from_dict(cls, data: dict, path: Path, where: str, defaults: dict | None = 
         near = difflib.get_close_matches(unknown[0], names, n=1)
         hint = f" (did you mean '{near[0]}'?)" if near else ""
         raise CaseRecordError(f"{path}: unknown key '{where + '.' if where else ''}{unknown[0]}'{hint}")
-    values = dict(defaults or {})
-    values.update(data)
+    values = dict(data)
     kwargs = {}
     for f in fields(cls):
         key = f"{where}.{f.name}" if where else f.name
@@ -232,10 +231,6 @@ class CaseSpec:
     def steps_per_revolution(self) -> int:
         return self.steps_of(self.rotation_period_s)
 
-    @property
-    def particle_count(self) -> int:
-        return self.bed.particles
-
     def replace(self, **changes) -> "CaseSpec":
         """A copy with ``changes`` (dataclasses.replace)."""
         return dataclasses.replace(self, **changes)
@@ -374,7 +369,8 @@ def write_case(run_dir: str | Path, spec: CaseSpec) -> Path:
     never leaves half a record)."""
     path = Path(run_dir) / PARAMS
     tmp = path.with_name(PARAMS + ".tmp")
-    tmp.write_text(json.dumps(spec.to_dict(), indent=2) + "\n")
+    # written in this version's layout, whatever version it was read from
+    tmp.write_text(json.dumps(spec.replace(schema_version=SCHEMA_VERSION).to_dict(), indent=2) + "\n")
     tmp.replace(path)
     return path
 

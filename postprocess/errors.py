@@ -29,8 +29,9 @@ def report(prog: str, exc: BaseException | str) -> int:
 
 
 def command_line(prog: str, main, argv: list[str] | None = None) -> int:
-    """``main(argv)``, with a HearthError reported as one line (:func:`report`)."""
+    """``main(argv)``, with a HearthError or an unreadable file reported as one
+    line (:func:`report`)."""
     try:
         return main(argv)
-    except HearthError as exc:
+    except (HearthError, OSError) as exc:
         return report(prog, exc)

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 # read_table and TableFormatError moved to tables.py; still importable from here
-from postprocess.tables import TableFormatError, read_table  # noqa: F401
+from postprocess.tables import TableFormatError, read_table
 
 DATA = Path(__file__).with_name("data")
 TABLE_A2 = DATA / "paper_table_A2.csv"

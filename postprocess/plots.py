@@ -9,8 +9,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-# write_csv moved to tables.py; still importable from here
-from postprocess.tables import write_csv  # noqa: E402,F401
+from postprocess.tables import write_csv  # noqa: E402
 
 
 def save_figure(fig, png: Path, header: list[str], rows,

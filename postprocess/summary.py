@@ -12,7 +12,7 @@ from postprocess.ledger import energy_balance, read_ledger
 from postprocess.persistence import off_floor
 
 # dump_files and file_step moved to runfiles.py; still importable from here
-from postprocess.runfiles import dump_files, file_step  # noqa: F401
+from postprocess.runfiles import dump_files
 
 
 def write_summary(out: str | Path, wall_seconds: float | None = None) -> dict:

@@ -143,5 +143,5 @@ def test_make_test_runs_the_lint():
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
     assert "ruff check" in done.stdout
-    assert "clang-format --dry-run --Werror" in done.stdout
+    assert "clang-format-14 --dry-run --Werror" in done.stdout
     assert "lint format-check test-cpp test-python" in done.stdout

@@ -28,7 +28,7 @@ from cases.run import parser as run_parser
 from cases.run import prepare
 from cases.stages import RunOptions
 from postprocess.case import CaseSpec
-from postprocess.plots import write_csv
+from postprocess.tables import write_csv
 
 LOOP = re.compile(r"Loop time of ([\d.eE+-]+) on (\d+) procs for (\d+) steps")
 VARIANTS = [  # name, thermal_model, ranks, walls, deck variables
@@ -113,7 +113,7 @@ def time_thermogram(case: Path, repetitions: int) -> float:
     from postprocess.camera import Camera, Scene
     from postprocess.dumps import read_dump
     from postprocess.radiometry import Radiometer
-    from postprocess.summary import dump_files
+    from postprocess.runfiles import dump_files
     from postprocess.temperatures import surface_temperature
     from postprocess.thermogram import MeasuringPoints, evaluate
     frame = read_dump(dump_files(case)[0])[0]

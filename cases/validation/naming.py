@@ -12,12 +12,12 @@ import re
 from pathlib import Path
 
 from cases.casedir import SUMMARY
+from postprocess.case import run_name, run_prefix
 
 
 def run_dir(base: Path, angle: float | str, label: str) -> Path:
     """``base/beta<A>_<label>``."""
-    a = f"{angle:g}" if isinstance(angle, (int, float)) else angle
-    return Path(base) / f"beta{a}_{label}"
+    return Path(base) / run_name(angle, label)
 
 
 #: Names of the longer-window recordings of `extend` (betaA_longer, betaA_longer8).
@@ -30,7 +30,7 @@ def is_extension(run: Path) -> bool:
 
 
 def extensions(base: Path, angle: str) -> list[Path]:
-    return [run for run in sorted(base.glob(f"beta{angle}_longer*")) if is_extension(run)]
+    return [run for run in sorted(base.glob(run_prefix(angle) + "longer*")) if is_extension(run)]
 
 
 def _label(run_name: str) -> str:
@@ -46,8 +46,8 @@ def coupled_realisations(base: Path, angle: str) -> dict[str, Path]:
     """The finished fully coupled runs of one angle from the same state at the
     window's end: the twin, the sister and the members, by name."""
     runs = {}
-    for run in sorted(base.glob(f"beta{angle}_*")):
-        label = run.name[len(f"beta{angle}_"):]
+    for run in sorted(base.glob(run_prefix(angle) + "*")):
+        label = run.name[len(run_prefix(angle)):]
         if (label in ("coupled", "sister") or label.startswith("member")) and \
                 (run / SUMMARY).exists():
             runs[label] = run

@@ -122,7 +122,7 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("--seconds", type=float, default=600.0)
     c.add_argument("--out", default=str(OUT))
     a = ap.parse_args(argv)
-    from postprocess.plots import write_csv
+    from postprocess.tables import write_csv
     rows = []
     print(f"{'shells':>6} {'cells':>5} {'in':>3} {'cap':>6}  largest difference [K]: contact / "
           f"top / mean   at the end, model (reference) [K]")

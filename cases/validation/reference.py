@@ -59,7 +59,7 @@ from cases.validation.reference_data import (
     state_dir,
     temperature_rows,
 )
-from postprocess.case import read_case, write_case
+from postprocess.case import read_case, run_name, write_case
 from postprocess.contact_stats import read_contact_stats, revolution_means
 from postprocess.errors import HearthError, report
 
@@ -201,14 +201,14 @@ def cmd_ensemble(a) -> int:
     runs = rr.ensemble(a.angle, a.members, a.minutes, a.window_revolutions, a.assignment)
     for m in a.members:
         rr.collect(a.angle, m)
-    print(f"[beta{a.angle:g}] committed: {', '.join(r.name for r in runs)}")
+    print(f"[{run_name(a.angle)}] committed: {', '.join(r.name for r in runs)}")
     return 0
 
 
 def cmd_table(a) -> int:
     """Every committed replay variant against the references of its angle."""
     from cases.validation.reference_tables import summarise
-    from postprocess.plots import write_csv
+    from postprocess.tables import write_csv
     rows = summarise(DATA, a.until)
     if not rows:
         print(f"{DATA}: no replay with at least 2 references of its angle", file=sys.stderr)
@@ -252,9 +252,9 @@ def cmd_figure(a) -> int:
     the committed replays of --variants; the paper's sigma in the titles."""
     from cases.validation.reference_tables import density, find_runs, read_series
     from postprocess.dumps import read_dump
-    from postprocess.heat_loss import read_table
     from postprocess.plots import plot_distribution_grid
-    from postprocess.summary import dump_files
+    from postprocess.runfiles import dump_files
+    from postprocess.tables import read_table
     from postprocess.temperatures import frequency_distribution, surface_temperature
     paper = read_table(REPO / "postprocess" / "data" / "paper_sigma.csv",
                        ["time_min", "sigma_0_K", "sigma_45_K", "sigma_90_K"])
@@ -263,7 +263,7 @@ def cmd_figure(a) -> int:
     for angle in a.angles:
         key = f"{angle:g}"
         references = [read_series(b) for b in refs.get(key, [])]
-        study = Path(a.study) / f"beta{key}_loss" if a.study else None
+        study = Path(a.study) / run_name(angle, "loss") if a.study else None
         for t in a.times:
             series, sig = {}, []
             have = [r for r in references if np.any(np.abs(r.t_min - t) < 1e-6)]

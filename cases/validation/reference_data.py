@@ -16,8 +16,9 @@ import numpy as np
 from cases import parameters as p
 from cases.casedir import REPO, CaseError
 from cases.replay import MIN_REVOLUTIONS
+from postprocess.case import run_name
 from postprocess.dumps import read_dump
-from postprocess.summary import dump_files
+from postprocess.runfiles import dump_files
 from postprocess.temperatures import surface_temperature
 
 DATA = REPO / "cases" / "validation" / "reference"
@@ -48,7 +49,7 @@ TEMPERATURE_COLUMNS = ["t_min", "step", "mean_K", "sigma_K", "min_K", "max_K",
 
 
 def name(angle: float, member: int) -> str:
-    return f"beta{angle:g}_member{member}"
+    return run_name(angle, f"member{member}")
 
 
 def run_dir(angle: float, member: int) -> Path:

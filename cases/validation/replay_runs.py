@@ -28,7 +28,7 @@ from cases.casedir import REPO, steps_of
 from cases.replay import ASSIGNMENTS, STITCH_SPREAD_DIAMETERS, assignment_options, replay_command
 from cases.validation.naming import EXTENSION_NAME, extensions, run_dir
 from postprocess.case import read_case, write_case
-from postprocess.summary import dump_files, file_step
+from postprocess.runfiles import dump_files, file_step
 
 #: The replayed run uses the default assignment; these are replayed besides.
 OTHER_ASSIGNMENTS = ASSIGNMENTS[1:]

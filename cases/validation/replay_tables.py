@@ -13,10 +13,10 @@ import numpy as np
 from cases import parameters as p
 from cases.casedir import SUMMARY
 from cases.validation.naming import _label, coupled_realisations, extensions, is_extension, run_dir
-from postprocess.case import is_case, read_case
+from postprocess.case import is_case, read_case, run_name, run_prefix
 from postprocess.dumps import read_dump
-from postprocess.plots import write_csv
-from postprocess.summary import dump_files, file_step
+from postprocess.runfiles import dump_files, file_step
+from postprocess.tables import write_csv
 
 #: 0.3 K: the agreement asked of the replay at every output time, against one
 #: coupled run and against the ensemble of coupled realisations.
@@ -28,7 +28,7 @@ def persistence(args) -> None:
     the twin, the sister and every replay of one angle (after the window)."""
     from postprocess.persistence import floor_contact_autocorrelation, heights
     base = Path(args.out)
-    name = f"beta{args.angle:g}"
+    name = run_name(args.angle)
     spec = read_case(run_dir(base, args.angle, "replay"))
     end = spec.replay.window[1]
     per_rev = spec.rotation_period_s / spec.dump_seconds
@@ -132,7 +132,7 @@ def table(base: Path) -> list[dict]:
         coupled = run_dir(base, angle, "coupled")
         if not (coupled / SUMMARY).exists():
             continue
-        prefix = f"beta{angle}_"
+        prefix = run_prefix(angle)
         own_info = read_case(replayed).replay
         variants = [(own_info.assignment or "matched", replayed)]
         for run in sorted(base.glob(prefix + "*")):
@@ -190,12 +190,12 @@ def ensemble_table(base: Path) -> list[dict]:
         if len(realisations) < 2:
             continue
         own = read_case(replayed).replay
-        end = own["window"][1]
+        end = own.window[1]
         stats = {name: _stats(run, end) for name, run in realisations.items()}
         ens = ensemble(stats)
         candidates = [(own.assignment or "matched", own.window_revolutions, replayed)]
-        for run in sorted(base.glob(f"beta{angle}_*")):
-            name = run.name[len(f"beta{angle}_"):]
+        for run in sorted(base.glob(run_prefix(angle) + "*")):
+            name = run.name[len(run_prefix(angle)):]
             if name == "replay" or name in realisations or is_extension(run) or \
                     not is_case(run):
                 continue

@@ -30,16 +30,16 @@ import numpy as np
 
 from cases import parameters as p
 from cases.casedir import REPO, WALLS
-from postprocess.case import read_case
+from postprocess.case import read_case, run_name
 from postprocess.contact_stats import COLUMNS, read_contact_stats, revolution_means
-from postprocess.plots import write_csv
+from postprocess.tables import write_csv
 
 ROOT = REPO / "results" / "walls"
 STATS = COLUMNS[2:]                     # wall/pair conductance, wall/pair contacts
 
 
 def run_dir(walls: str, angle: float, seed: int = 1) -> Path:
-    return ROOT / (f"{walls}_beta{angle:g}" + (f"_seed{seed}" if seed != 1 else ""))
+    return ROOT / (f"{walls}_{run_name(angle)}" + (f"_seed{seed}" if seed != 1 else ""))
 
 
 def cmd_run(a) -> int:

@@ -59,7 +59,7 @@ inline int flow_column(int nwall, FlowColumn c) { return 2 * nwall + c; }
 
 // The columns of f_ID_flows in the dump's FLOWS group, 1-based: the first
 // wall's H_c and H_g, then every FlowColumn (postprocess/layout.py
-// dump_flow_columns, the deck's dump_flows).
+// dump_flow_columns, which outputs.in's dump_columns ends with).
 inline std::vector<int> dump_flow_columns(int nwall) {
   std::vector<int> cols;
   cols.push_back(1);

@@ -12,7 +12,7 @@ from cases import casedir
 from postprocess.case import GEOMETRY, PARAMS, read_case, read_geometry
 from postprocess.dumps import read_dump
 from postprocess.ledger import energy_balance, read_ledger
-from postprocess.summary import dump_files
+from postprocess.runfiles import dump_files
 from tests.conftest import REPO, run_case
 
 SHORT = ["--settle-time", "0.02", "--dump-seconds", "0.06", "--vtk-seconds", "0.12",

@@ -13,7 +13,7 @@ import pytest
 from postprocess.case import read_case
 from postprocess.dumps import read_dump
 from postprocess.ledger import energy_balance, read_ledger
-from postprocess.summary import dump_files
+from postprocess.runfiles import dump_files
 from tests.cases.conftest import FAST, P
 from tests.conftest import REPO, run_case
 
@@ -54,15 +54,35 @@ def test_replay_follows_the_coupled_twin(replayed, twin):
     assert worst < 0.3             # K, the replay's requirement
 
 
+def check_stage_progress(stdout: str, name: str, stages: list[str]) -> None:
+    """Every stage of a replayed case prints progress lines with the whole
+    case's time left, in order, and the time left falls from the first to the
+    last line (the start line estimates the whole case)."""
+    import re
+    first = stdout.splitlines()[0]
+    assert first.startswith(f"[{name}] ") and "coupled steps" in first
+    assert "then the replay of" in first and "min at the reference machine's rates" in first
+    found = [(m.group(1), float(m.group(2))) for m in
+             re.finditer(rf"^\[{name}: ([^\]]+)\] t = .* case left ~\s*([\d.]+) min$", stdout, re.M)]
+    seen = [stage for stage, _ in found]
+    assert [s for s in stages if s in seen] == stages, seen
+    order = [seen.index(s) for s in stages]
+    assert order == sorted(order), seen
+    left = [value for _, value in found]
+    assert left[0] > left[-1] and left[-1] < 0.5 * left[0] + 1e-9, left
+
+
 def test_windows_of_other_beds(tmp_path):
     """--window-realisations 2: a second bed (seed + 1) records the same
     revolutions; the replay cycles both windows; a variant plays them too,
     the matched assignment only its own."""
     out = tmp_path / "beds"
-    proc = run_case(*FAST, "--minutes", "0.1", "--replay", "--min-revolutions", "2",
+    loud = [a for a in FAST if a != "--quiet"]          # its progress is checked below
+    proc = run_case(*loud, "--minutes", "0.1", "--replay", "--min-revolutions", "2",
                     "--window-revolutions", "1", "--steady-tolerance", "0.99",
                     "--pair-tolerance", "0.99", "--window-realisations", "2", "--out", str(out))
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    check_stage_progress(proc.stdout, "beds", ["warm-up", "window", "bed 1 of 1", "replay"])
     info = read_case(out).to_dict()["replay"]
     assert info["realisations"] == 2
     assert info["realisation_windows"] == ["replay/realisation1/replay/window.contacts"]

@@ -21,7 +21,7 @@ REFERENCE_STATE = REPO / "cases" / "validation" / "reference" / "state"
 def _current_record() -> dict:
     """A record as cases.run writes it today (every key, in its order)."""
     spec = read_case(REFERENCE_STATE / "beta45_member0")
-    return spec.to_dict()
+    return spec.replace(schema_version=case.SCHEMA_VERSION).to_dict()
 
 
 def test_a_record_round_trips_key_for_key(tmp_path):
@@ -45,10 +45,13 @@ def test_old_records_are_read_with_the_defaults_of_their_time():
         assert read_case(state).walls == "fast"
 
 
-def test_a_new_record_carries_its_schema_version(tmp_path):
-    spec = read_case(DATA).replace(schema_version=case.SCHEMA_VERSION)
+def test_an_old_record_written_again_is_of_this_version(tmp_path):
+    spec = read_case(DATA)
+    assert spec.schema_version == 1
     write_case(tmp_path, spec)
     assert json.loads((tmp_path / case.PARAMS).read_text())["schema_version"] == case.SCHEMA_VERSION
+    again = read_case(tmp_path)
+    assert again.schema_version == case.SCHEMA_VERSION and again.walls == "mesh"   # v1's default, now explicit
 
 
 @pytest.mark.parametrize("damage, message", [
