@@ -7,9 +7,11 @@
 #ifndef HEARTH_BED_STEP_H
 #define HEARTH_BED_STEP_H
 
+#include <cmath>
 #include <memory>
 #include <vector>
 
+#include "hearth_footprint.h"
 #include "hearth_oriented_update.h"
 #include "hearth_sphere_cells.h"
 #include "hearth_thermal_step.h"
@@ -125,6 +127,7 @@ class CellStep : public ParticleStep {
         interval(0),
         last_conduct(0),
         cells_(new SphereCells(n_c)),
+        footprint_(new Footprint(*cells_)),
         n_c_(n_c),
         n_cs_(n_cs),
         conduct_dt_(0.0) {}
@@ -141,24 +144,49 @@ class CellStep : public ParticleStep {
     cell_pp_gas_.assign(nlocal * n_c_, 0.0);
     conduct_dt_ = conduction_due(step, last_conduct, interval, timestep);
   }
-  // each side's surface cell under the contact point, from its own body frame
+  // each side's surface cell under the contact point and its gas footprint,
+  // from its own body frame (the partner's curvature r_i / r_j)
   double pair_flow(const BedPair &p, const BedParticle &a, const BedParticle &b) {
     const double v[3] = {-p.u[0], -p.u[1], -p.u[2]};
     const int ci = contact_cell_of(*cells_, a.q, p.u), cj = contact_cell_of(*cells_, b.q, v);
     const int s = surface();
-    return add_cell_pair_flow(p.h, a.nodes[s + ci], b.nodes[s + cj], p.i, ci, p.j, cj, p.both, n_c_,
-                              cell_pp_solid_.data(), cell_pp_gas_.data(), flows);
+    share_a_.resize(n_c_);
+    share_b_.resize(n_c_);
+    if (p.h.gas != 0.0) {
+      shares(a.q, p.u, p.h.a_c / a.radius, a.radius / b.radius, share_a_.data());
+      shares(b.q, v, p.h.a_c / b.radius, b.radius / a.radius, share_b_.data());
+    }
+    return add_cell_pair_flow(p.h, a.nodes + s, b.nodes + s, share_a_.data(), share_b_.data(), p.i,
+                              ci, p.j, cj, p.both, n_c_, cell_pp_solid_.data(),
+                              cell_pp_gas_.data(), flows);
+  }
+  // The gas footprint's shares (n_c) of a contact in the space direction u
+  // of a particle with orientation q: sin theta_c = a_c / r, kappa = r / R_partner.
+  void shares(const double *q, const double *u, double sin_theta_c, double kappa, double *w) {
+    double body[3];
+    space_to_body(q, u, body);
+    const double n = std::sqrt(body[0] * body[0] + body[1] * body[1] + body[2] * body[2]);
+    for (int d = 0; d < 3; d++) body[d] /= n;
+    footprint_->weights(body, sin_theta_c, kappa, w);
   }
   void particle_step(size_t i, const BedParticle &p, double dt, const BedWallContact *c, size_t nc,
                      const double *, const double *, double g_loss, EnergyLedger &ledger) {
     const OrientedProperties &props = properties(p);
     contacts_.clear();
+    wall_shares_.clear();
     for (size_t k = 0; k < nc; k++) {
       const CellContact cc = {contact_cell_of(*cells_, p.q, c[k].u), c[k].wall, c[k].h.solid,
-                              c[k].h.gas};
+                              c[k].h.gas, wall_shares_.size()};
       contacts_.push_back(cc);
+      if (c[k].h.gas == 0.0) continue;
+      wall_shares_.resize(wall_shares_.size() + n_c_);
+      // the wall's curvature (eq. 7's signed radius, 0 flat): kappa = r / R_w
+      const double R_w = m_->walls[c[k].wall].radius;
+      shares(p.q, c[k].u, c[k].h.a_c / p.radius, R_w == 0.0 ? 0.0 : p.radius / R_w,
+             &wall_shares_[cc.shares]);
     }
-    cells_particle_update(*m_, props, dt, conduct_dt_, contacts_, &cell_pp_solid_[i * n_c_],
+    cells_particle_update(*m_, props, dt, conduct_dt_, contacts_, wall_shares_.data(),
+                          &cell_pp_solid_[i * n_c_],
                           &cell_pp_gas_[i * n_c_], flows.solid[i], flows.gas[i], flows.count[i],
                           g_loss, p.nodes, p.shells, p.row, ledger, scratch_);
   }
@@ -193,11 +221,13 @@ class CellStep : public ParticleStep {
   }
   static const size_t kMaxKinds = 64;
   std::unique_ptr<SphereCells> cells_;
+  std::unique_ptr<Footprint> footprint_;
   int n_c_, n_cs_;
   double conduct_dt_;  // of this update [s] (0: no conduction step)
   std::vector<Kind> kinds_;
   std::vector<CellContact> contacts_;
   std::vector<double> cell_pp_solid_, cell_pp_gas_;  // per local particle and cell [W]
+  std::vector<double> wall_shares_, share_a_, share_b_;  // gas footprints (n_c per contact)
   CellScratch scratch_;
 };
 

@@ -77,6 +77,7 @@ inline double gas_conductance(double lambda_gas, double r, double a_c) {
 struct ContactConductance {
   double solid;  // H_c
   double gas;    // H_g
+  double a_c;    // the contact radius of eq. 5 [m] (the gas layer's inner edge, hearth_footprint.h)
   double total() const { return solid + gas; }
 };
 
@@ -88,6 +89,7 @@ inline ContactConductance contact_conductance(double F_n, double nu, double r_ef
   ContactConductance h;
   h.solid = solid_conductance(lambda_harm, a_c);
   h.gas = gas_conductance(lambda_gas, r_eff, a_c);
+  h.a_c = a_c;
   return h;
 }
 

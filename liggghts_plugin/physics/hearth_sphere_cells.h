@@ -45,6 +45,11 @@ class SphereCells {
   const double *centre(int c) const { return &centre_[3 * c]; }
   // Colatitude limits [rad] of the zones (0 .. pi), zone z from limit[z] to limit[z+1].
   const std::vector<double> &zone_limits() const { return limit_; }
+  // Per zone: its number of cells, its first cell, and the azimuth of its
+  // first sector's western boundary [rad] (sector s spans offset + s 2 pi / m).
+  const std::vector<int> &zone_cells() const { return zone_cells_; }
+  const std::vector<int> &zone_first() const { return zone_first_; }
+  const std::vector<double> &zone_offsets() const { return offset_; }
 
   // The cell containing the body-frame direction (x, y, z) (need not be unit).
   int cell_of(double x, double y, double z) const {

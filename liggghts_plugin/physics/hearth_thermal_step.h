@@ -59,7 +59,7 @@ struct ThermalModel {
   // Eq. (3)-(11) for a particle of type ti, radius r [m] on wall w pressed
   // with the elastic normal force F_n [N]; zero for an adiabatic wall.
   ContactConductance wall_contact(int ti, double r, int w, double F_n) const {
-    ContactConductance h = {0.0, 0.0};
+    ContactConductance h = {0.0, 0.0, 0.0};
     const ThermalWall &wall = walls[w];
     if (!wall.heated) return h;
     const Material &p = material[ti], &q = material[wall.type];

@@ -1,0 +1,369 @@
+// The footprint of a contact's gas layer on an orientation-resolved
+// particle (hearth_sphere_cells.h): how the gas-layer conductance H_g of
+// eqs. 9-11 is shared among the surface cells.  No LIGGGHTS types.
+//
+// Physics.  The gas layer spans the side of the particle facing the contact
+// (A_g ~ 2 pi r^2, eq. 10).  Heat crosses it along the contact axis, in flux
+// tubes parallel to it (the picture behind eqs. 9-11): at the distance rho
+// from the axis the gap between the two surfaces, measured along the axis, is
+//   h(rho) = r_i (1 - cos theta) + (1 - sqrt(1 - kappa^2 sin^2 theta)) / kappa * r_i,
+// theta the angle on particle i from the contact point (rho = r_i sin theta),
+// kappa = r_i / R_j the signed curvature ratio of the partner (a particle of
+// radius R_j = r_j; a wall of signed radius R_w, > 0 convex, < 0 concave as
+// in eq. 7; 0 flat).  Flat wall: h = r (1 - cos theta); two equal spheres:
+// twice that.  A tube carries lambda_g / h per projected area dA cos theta, so
+// per unit surface of particle i the density is
+//   f(theta) ~ cos theta / h(theta),   theta_c < theta < theta_max,
+// cut off inside the contact circle, sin theta_c = a_c / r_i (eq. 5; the solid
+// contact H_c of eq. 4 enters the cell under the contact), and outside where
+// no surface faces it: theta_max = pi/2, or asin(1/kappa) when the partner is
+// smaller (kappa > 1).  The distribution is normalised: the cells' shares sum
+// to 1 and the contact's H_g stays eqs. 9-11's.  With x = 1 - cos theta, the
+// share of the band x1 < x < x2 is Phi(x2) - Phi(x1) over Phi(x_max),
+//   Phi(x) = ln(x / x_c) - (x - x_c)        (flat wall, equal spheres: q const)
+// and in general (1/q0)(ln(x/x_c) - (x - x_c)) + Psi(x) - Psi(x_c), with
+// q = h / (r_i x) = 1 + kappa (2 - x) / (1 + sqrt(1 - kappa^2 x (2 - x))),
+// q0 = 1 + kappa = 2 r_i / r_eff, and Psi the smooth remainder, tabulated
+// once per kappa (cubic Hermite with its exact derivative).
+//
+// A cell's share, exactly.  Phi is axisymmetric about the contact direction
+// u: f = Laplacian of F on the unit sphere with sin theta F' = Phi.  By the
+// divergence theorem a cell's share is the flux of grad F out of its edges,
+//   w_c = (1 / 2 pi Phi_max) sum over edges of  int -(nu . u) Phi(x) / (x (2 - x)) ds,
+// nu the edge's outward normal (plus 2 pi Phi_max for the cell holding -u).
+// The edges are arcs of latitude circles and meridians of the body frame:
+// Gauss-Legendre (8 points) on pieces split at the points nearest u and -u and
+// where an edge crosses the contact circle, graded geometrically (ratio 3)
+// from the end nearest u or -u.  Each edge is integrated once and enters its
+// two cells with opposite signs, so the shares telescope; they are divided by
+// their computed sum (1 to round-off).  Cells entirely beyond theta_max get
+// nothing and their shared edges are skipped.  Accuracy against brute-force
+// integration: tests/liggghts_plugin/test_footprint.cpp.
+#ifndef HEARTH_FOOTPRINT_H
+#define HEARTH_FOOTPRINT_H
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "hearth_heat_kernels.h"
+#include "hearth_sphere_cells.h"
+
+namespace hearth {
+
+// The radial profile of the gas layer's footprint for a curvature ratio
+// kappa and a cutoff x_c = 1 - cos theta_c: Phi(x), the share (unnormalised)
+// within x of the contact.
+class FootprintShape {
+ public:
+  explicit FootprintShape(double kappa) : kappa_(kappa) {
+    x_max_ = kappa > 1.0 ? 1.0 - std::sqrt(1.0 - 1.0 / (kappa * kappa)) : 1.0;
+    q0_ = 1.0 + kappa;
+    exact_ = kappa == 0.0 || kappa == 1.0;  // q constant: Psi = 0
+    if (!exact_) tabulate();
+  }
+  double kappa() const { return kappa_; }
+  double x_max() const { return x_max_; }
+  // q(x) = h / (r_i x)
+  double q(double x) const {
+    if (kappa_ == 0.0) return 1.0;
+    const double s2 = x * (2.0 - x);
+    return 1.0 + kappa_ * (2.0 - x) / (1.0 + std::sqrt(std::max(0.0, 1.0 - kappa_ * kappa_ * s2)));
+  }
+  // the density per dx: (1 - x) / (x q)
+  double density(double x) const { return (1.0 - x) / (x * q(x)); }
+  // Phi(x) for the cutoff x_c (0 inside, constant beyond x_max)
+  double phi(double x, double x_c) const {
+    if (x <= x_c) return 0.0;
+    if (x > x_max_) x = x_max_;
+    double v = (std::log(x / x_c) - (x - x_c)) / q0_;
+    if (!exact_) v += psi(x) - psi(x_c);
+    return v;
+  }
+
+ private:
+  static const int kTable = 4096;
+  double kappa_, x_max_, q0_;
+  bool exact_;
+  std::vector<double> psi_, dpsi_;
+  // Psi' = (1 - x)/x (1/q - 1/q0), smooth (-> a constant at 0)
+  double dpsi(double x) const {
+    if (x < 1e-12) x = 1e-12;
+    return (1.0 - x) / x * (1.0 / q(x) - 1.0 / q0_);
+  }
+  void tabulate() {
+    psi_.assign(kTable + 1, 0.0);
+    dpsi_.assign(kTable + 1, 0.0);
+    const double h = x_max_ / kTable;
+    static const double gx[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
+                                 0.8611363115940526};
+    static const double gw[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
+                                 0.3478548451374538};
+    for (int k = 0; k <= kTable; k++) dpsi_[k] = dpsi(k * h);
+    for (int k = 0; k < kTable; k++) {
+      double s = 0.0;
+      for (int g = 0; g < 4; g++) s += gw[g] * dpsi((k + 0.5 + 0.5 * gx[g]) * h);
+      psi_[k + 1] = psi_[k] + 0.5 * h * s;
+    }
+  }
+  double psi(double x) const {  // cubic Hermite with the exact derivative
+    const double h = x_max_ / kTable;
+    const double t = std::min(std::max(x / h, 0.0), static_cast<double>(kTable));
+    int k = static_cast<int>(t);
+    if (k >= kTable) k = kTable - 1;
+    const double s = t - k, s2 = s * s, s3 = s2 * s;
+    return (2 * s3 - 3 * s2 + 1) * psi_[k] + (s3 - 2 * s2 + s) * h * dpsi_[k] +
+           (-2 * s3 + 3 * s2) * psi_[k + 1] + (s3 - s2) * h * dpsi_[k + 1];
+  }
+};
+
+// The edges of a cell set, each once: an arc of the latitude circle theta
+// (phi from t0 to t1) between cell a (north, smaller theta) and b, or a
+// meridian phi (theta from t0 to t1) between a (west) and b (east).
+struct CellEdge {
+  bool latitude;
+  double fixed, t0, t1;
+  int a, b;
+};
+
+inline std::vector<CellEdge> cell_edges(const SphereCells &cells) {
+  std::vector<CellEdge> edges;
+  const std::vector<double> &lim = cells.zone_limits();
+  const std::vector<int> &m = cells.zone_cells(), &first = cells.zone_first();
+  const std::vector<double> &off = cells.zone_offsets();
+  const int zones = static_cast<int>(m.size());
+  const double two_pi = 2.0 * kPi;
+  for (int z = 0; z < zones; z++) {
+    if (m[z] > 1) {
+      const double w = two_pi / m[z];
+      for (int s = 0; s < m[z]; s++) {
+        const CellEdge e = {false, off[z] + s * w, lim[z], lim[z + 1],
+                            first[z] + (s + m[z] - 1) % m[z], first[z] + s};
+        edges.push_back(e);
+      }
+    }
+    if (z + 1 == zones) continue;
+    // the circle between zones z and z+1: the pieces between both zones' sector boundaries
+    std::vector<double> cut;
+    for (int y = z; y <= z + 1; y++)
+      if (m[y] > 1)
+        for (int s = 0; s < m[y]; s++) {
+          double p = off[y] + s * two_pi / m[y];
+          p -= two_pi * std::floor(p / two_pi);
+          cut.push_back(p);
+        }
+    std::sort(cut.begin(), cut.end());
+    if (cut.empty()) cut.push_back(0.0);
+    const size_t n = cut.size();
+    for (size_t k = 0; k < n; k++) {
+      const double p0 = cut[k], p1 = k + 1 < n ? cut[k + 1] : cut[0] + two_pi;
+      if (p1 - p0 < 1e-12) continue;
+      const double mid = 0.5 * (p0 + p1), theta = lim[z + 1];
+      const double north = 0.5 * (lim[z] + theta), south = 0.5 * (theta + lim[z + 2]);
+      const int a = cells.cell_of(std::sin(north) * std::cos(mid), std::sin(north) * std::sin(mid),
+                                  std::cos(north));
+      const int b = cells.cell_of(std::sin(south) * std::cos(mid), std::sin(south) * std::sin(mid),
+                                  std::cos(south));
+      const CellEdge e = {true, theta, p0, p1, a, b};
+      edges.push_back(e);
+    }
+  }
+  return edges;
+}
+
+// The footprint of a cell set: each contact's gas-layer shares of the cells.
+class Footprint {
+ public:
+  explicit Footprint(const SphereCells &cells)
+      : cells_(&cells), edges_(cell_edges(cells)), n_c_(cells.size()) {}
+  int cells() const { return n_c_; }
+  const std::vector<CellEdge> &edges() const { return edges_; }
+
+  // The shares w[0..n_c) (sum 1) of a contact in the body-frame unit
+  // direction u, contact radius a_c over the particle radius (sin theta_c),
+  // partner curvature ratio kappa (r_i / R_j, 0 flat).
+  void weights(const double *u, double sin_theta_c, double kappa, double *w) {
+    if (n_c_ == 1) {
+      w[0] = 1.0;
+      return;
+    }
+    const FootprintShape &shape = this->shape(kappa);
+    const double sc = std::min(std::max(sin_theta_c, 1e-6), 1.0);
+    const double x_c = sc * sc / (1.0 + std::sqrt(std::max(0.0, 1.0 - sc * sc)));  // 1 - cos
+    const double x_c_used = std::min(x_c, 0.5 * shape.x_max());
+    const double cos_max = 1.0 - shape.x_max();
+    // cells beyond theta_max: nothing (their min distance from u over their edges)
+    near_.assign(n_c_, 0);
+    near_[cells_->cell_of(u[0], u[1], u[2])] = 1;
+    for (size_t k = 0; k < edges_.size(); k++) {
+      const CellEdge &e = edges_[k];
+      if (near_[e.a] && near_[e.b]) continue;
+      if (max_dot(e, u) > cos_max - 1e-12) near_[e.a] = near_[e.b] = 1;
+    }
+    for (int c = 0; c < n_c_; c++) w[c] = 0.0;
+    for (size_t k = 0; k < edges_.size(); k++) {
+      const CellEdge &e = edges_[k];
+      if (!near_[e.a] && !near_[e.b]) continue;
+      const double flux = edge_flux(e, u, shape, x_c_used);
+      w[e.a] += flux;
+      w[e.b] -= flux;
+    }
+    const int anti = cells_->cell_of(-u[0], -u[1], -u[2]);
+    if (near_[anti]) w[anti] += 2.0 * kPi * shape.phi(shape.x_max(), x_c_used);
+    double sum = 0.0;
+    for (int c = 0; c < n_c_; c++) {
+      if (!near_[c]) w[c] = 0.0;
+      sum += w[c];
+    }
+    for (int c = 0; c < n_c_; c++) w[c] /= sum;
+  }
+
+  // The shape of kappa, kept (a bed has few kinds of contact).
+  const FootprintShape &shape(double kappa) {
+    for (size_t k = 0; k < shapes_.size(); k++)
+      if (shapes_[k].kappa() == kappa) return shapes_[k];
+    if (shapes_.size() >= 32) shapes_.erase(shapes_.begin());
+    shapes_.push_back(FootprintShape(kappa));
+    return shapes_.back();
+  }
+
+ private:
+  const SphereCells *cells_;
+  std::vector<CellEdge> edges_;
+  int n_c_;
+  std::vector<FootprintShape> shapes_;
+  std::vector<char> near_;
+
+  // the point of edge e at parameter t, and its normal from a to b
+  static void point(const CellEdge &e, double t, double *n, double *nu) {
+    if (e.latitude) {
+      const double st = std::sin(e.fixed), ct = std::cos(e.fixed);
+      const double cp = std::cos(t), sp = std::sin(t);
+      n[0] = st * cp;
+      n[1] = st * sp;
+      n[2] = ct;
+      nu[0] = ct * cp;
+      nu[1] = ct * sp;
+      nu[2] = -st;
+    } else {
+      const double cp = std::cos(e.fixed), sp = std::sin(e.fixed);
+      const double st = std::sin(t), ct = std::cos(t);
+      n[0] = st * cp;
+      n[1] = st * sp;
+      n[2] = ct;
+      nu[0] = -sp;
+      nu[1] = cp;
+      nu[2] = 0.0;
+    }
+  }
+  static double dot(const double *a, const double *b) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  }
+  // u . n(t) = A cos(t - t_u) + B: the extremes along the edge's parameter
+  static void along(const CellEdge &e, const double *u, double &amp, double &t_u, double &base) {
+    if (e.latitude) {
+      const double st = std::sin(e.fixed), ct = std::cos(e.fixed);
+      amp = st * std::sqrt(u[0] * u[0] + u[1] * u[1]);
+      t_u = std::atan2(u[1], u[0]);
+      base = ct * u[2];
+    } else {
+      const double A = u[0] * std::cos(e.fixed) + u[1] * std::sin(e.fixed);  // times sin t
+      amp = std::sqrt(A * A + u[2] * u[2]);
+      t_u = std::atan2(A, u[2]);
+      base = 0.0;
+    }
+  }
+  // t_u + 2 pi k nearest inside [t0, t1], or the nearer end
+  static double nearest(double t_u, double t0, double t1) {
+    const double two_pi = 2.0 * kPi;
+    double t = t_u - two_pi * std::floor((t_u - t0) / two_pi);  // in [t0, t0 + 2 pi)
+    if (t <= t1) return t;
+    // outside: the end closer in angle
+    const double d0 = two_pi - (t - t0), d1 = t - t1;
+    return d0 < d1 ? t0 : t1;
+  }
+  static double max_dot(const CellEdge &e, const double *u) {
+    double amp, t_u, base;
+    along(e, u, amp, t_u, base);
+    const double t = nearest(t_u, e.t0, e.t1);
+    return amp * std::cos(t - t_u) + base;
+  }
+
+  double edge_flux(const CellEdge &e, const double *u, const FootprintShape &shape,
+                   double x_c) const {
+    double amp, t_u, base;
+    along(e, u, amp, t_u, base);
+    const double scale = e.latitude ? std::sin(e.fixed) : 1.0;  // ds / dt
+    // the splits: the nearest points to u and -u, the crossings of the contact
+    // circle and of the layer's outer edge (a kink where kappa > 1)
+    double split[8];
+    int ns = 0;
+    split[ns++] = e.t0;
+    split[ns++] = e.t1;
+    const double t_near = nearest(t_u, e.t0, e.t1), t_far = nearest(t_u + kPi, e.t0, e.t1);
+    split[ns++] = t_near;
+    split[ns++] = t_far;
+    const double circles[2] = {x_c, shape.x_max() < 1.0 ? shape.x_max() : -1.0};
+    for (int k = 0; k < 2 && amp > 0.0; k++) {
+      if (circles[k] < 0.0) continue;
+      const double c = (1.0 - circles[k] - base) / amp;  // cos(t - t_u) on the circle
+      if (c > -1.0 && c < 1.0) {
+        const double d = std::acos(c);
+        split[ns++] = nearest(t_u + d, e.t0, e.t1);
+        split[ns++] = nearest(t_u - d, e.t0, e.t1);
+      }
+    }
+    std::sort(split, split + ns);
+    double total = 0.0;
+    for (int k = 0; k + 1 < ns; k++) {
+      const double a = split[k], b = split[k + 1];
+      if (b - a < 1e-15) continue;
+      // inside the contact circle the density is 0
+      if (1.0 - (amp * std::cos(0.5 * (a + b) - t_u) + base) <= x_c) continue;
+      // grade from the end nearer u or -u, by its angular distance
+      const double da = end_distance(amp * std::cos(a - t_u) + base);
+      const double db = end_distance(amp * std::cos(b - t_u) + base);
+      const bool from_a = da <= db;
+      const double h0 = std::max(std::min(da, db), 1e-12) / scale;
+      const double L = b - a;
+      double s0 = 0.0, s1 = std::min(h0, L);
+      while (true) {
+        const double lo = from_a ? a + s0 : b - s1, hi = from_a ? a + s1 : b - s0;
+        total += gauss(e, u, shape, x_c, lo, hi);
+        if (s1 >= L) break;
+        s0 = s1;
+        s1 = std::min(3.0 * s1, L);
+        if (L - s1 < 0.5 * (s1 - s0)) s1 = L;
+      }
+    }
+    return total * scale;
+  }
+  static double end_distance(double cos_u) {
+    const double c = std::min(std::fabs(cos_u), 1.0);
+    return std::sqrt(std::max(0.0, 2.0 * (1.0 - c)));  // ~ the angle, to first order
+  }
+  double gauss(const CellEdge &e, const double *u, const FootprintShape &shape, double x_c,
+               double lo, double hi) const {
+    static const double gx[8] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
+                                 -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
+                                 0.7966664774136267,  0.9602898564975363};
+    static const double gw[8] = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
+                                 0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
+                                 0.2223810344533745, 0.1012285362903763};
+    const double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+    double s = 0.0;
+    for (int g = 0; g < 8; g++) {
+      double n[3], nu[3];
+      point(e, mid + half * gx[g], n, nu);
+      const double x = 1.0 - dot(u, n);
+      const double two_minus_x = 2.0 - x;
+      if (x <= x_c || two_minus_x <= 1e-300) continue;
+      s -= gw[g] * dot(nu, u) * shape.phi(x, x_c) / (x * two_minus_x);
+    }
+    return s * half;
+  }
+};
+
+}  // namespace hearth
+
+#endif

@@ -1,0 +1,223 @@
+// The gas layer's footprint on the surface cells (physics/hearth_footprint.h):
+// shares summing to 1, the analytic band shares, against brute-force
+// integration over the sphere, and the totals of eqs. 9-11 kept.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "hearth_bed_step.h"
+#include "hearth_footprint.h"
+
+using namespace hearth;
+
+namespace {
+
+void random_direction(std::mt19937 &rng, double *u) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  double len = 0.0;
+  for (int d = 0; d < 3; d++) {
+    u[d] = n(rng);
+    len += u[d] * u[d];
+  }
+  for (int d = 0; d < 3; d++) u[d] /= std::sqrt(len);
+}
+
+// The density per dx, (1 - x) / (x q), q = h / (r x) written out again from
+// the gap h / r = x + (1 - sqrt(1 - kappa^2 sin^2 theta)) / kappa.
+double brute_density(double x, double kappa) {
+  const double s2 = x * (2.0 - x);
+  const double gap = kappa == 0.0 ? x : x + (1.0 - std::sqrt(1.0 - kappa * kappa * s2)) / kappa;
+  return (1.0 - x) / gap;
+}
+
+// Brute force: rings about u, uniform in ln x from x_c to x_max (midpoints),
+// each sampled at n_phi azimuths (midpoints), every sample looked up.
+std::vector<double> brute_force(const SphereCells &cells, const double *u, double sin_c,
+                                double kappa, int n_ring, int n_phi) {
+  const double x_c = 1.0 - std::sqrt(1.0 - sin_c * sin_c);
+  const double x_max = kappa > 1.0 ? 1.0 - std::sqrt(1.0 - 1.0 / (kappa * kappa)) : 1.0;
+  // an orthonormal frame (e1, e2, u)
+  double e1[3] = {1.0, 0.0, 0.0};
+  if (std::fabs(u[0]) > 0.9) e1[0] = 0.0, e1[1] = 1.0;
+  const double d = e1[0] * u[0] + e1[1] * u[1] + e1[2] * u[2];
+  double n1 = 0.0;
+  for (int k = 0; k < 3; k++) e1[k] -= d * u[k], n1 += e1[k] * e1[k];
+  for (int k = 0; k < 3; k++) e1[k] /= std::sqrt(n1);
+  const double e2[3] = {u[1] * e1[2] - u[2] * e1[1], u[2] * e1[0] - u[0] * e1[2],
+                        u[0] * e1[1] - u[1] * e1[0]};
+  std::vector<double> w(cells.size(), 0.0);
+  const double y0 = std::log(x_c), y1 = std::log(x_max), dy = (y1 - y0) / n_ring;
+  double total = 0.0;
+  for (int r = 0; r < n_ring; r++) {
+    const double x = std::exp(y0 + (r + 0.5) * dy);
+    const double ring = brute_density(x, kappa) * x * dy;  // dPhi = f dx = f x dy
+    const double ct = 1.0 - x, st = std::sqrt(x * (2.0 - x));
+    for (int k = 0; k < n_phi; k++) {
+      const double phi = 2.0 * kPi * (k + 0.5) / n_phi;
+      const double a = st * std::cos(phi), b = st * std::sin(phi);
+      const int c = cells.cell_of(a * e1[0] + b * e2[0] + ct * u[0],
+                                  a * e1[1] + b * e2[1] + ct * u[1],
+                                  a * e1[2] + b * e2[2] + ct * u[2]);
+      w[c] += ring;
+    }
+    total += ring * n_phi;
+  }
+  for (size_t c = 0; c < w.size(); c++) w[c] /= total;
+  return w;
+}
+
+}  // namespace
+
+TEST(Footprint, SharesSumToOne) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const int counts[] = {2, 4, 5, 12, 48, 192, 768};
+  const double kappas[] = {0.0, 1.0, -0.0364, 0.4, 0.7, 2.0};
+  for (int n : counts) {
+    const SphereCells cells(n);
+    Footprint fp(cells);
+    std::vector<double> w(n);
+    for (int trial = 0; trial < 40; trial++) {
+      double u[3];
+      random_direction(rng, u);
+      const double sin_c = std::pow(10.0, -5.0 + 4.0 * unit(rng));
+      const double kappa = kappas[trial % 6];
+      fp.weights(u, sin_c, kappa, w.data());
+      double sum = 0.0, lowest = 0.0;
+      for (int c = 0; c < n; c++) sum += w[c], lowest = std::fmin(lowest, w[c]);
+      EXPECT_NEAR(sum, 1.0, 1e-12) << n << " cells";
+      EXPECT_GT(lowest, -1e-9) << n << " cells";
+    }
+  }
+}
+
+// Contact at the body's pole (+z): a zone's cells take (Phi(x_b) - Phi(x_a)) /
+// Phi(1) between, equally; Phi(x) = ln(x / x_c) - (x - x_c) on a flat wall
+// and between equal spheres.
+TEST(Footprint, BandSharesAreTheAnalyticLogFormula) {
+  for (int n : {12, 48, 192}) {
+    const SphereCells cells(n);
+    Footprint fp(cells);
+    std::vector<double> w(n);
+    const double u[3] = {0.0, 0.0, 1.0};
+    for (double sin_c : {6.133e-3, 1e-3, 0.05}) {
+      for (double kappa : {0.0, 1.0}) {
+        fp.weights(u, sin_c, kappa, w.data());
+        const double x_c = 1.0 - std::sqrt(1.0 - sin_c * sin_c);
+        const double Phi1 = std::log(1.0 / x_c) - (1.0 - x_c);
+        const std::vector<double> &lim = cells.zone_limits();
+        for (size_t z = 0; z + 1 < lim.size(); z++) {
+          const double xa = std::fmin(1.0, std::fmax(x_c, 1.0 - std::cos(lim[z])));
+          const double xb = std::fmin(1.0, std::fmax(x_c, 1.0 - std::cos(lim[z + 1])));
+          const double band = (std::log(xb / xa) - (xb - xa)) / Phi1;
+          const int m = cells.zone_cells()[z], first = cells.zone_first()[z];
+          for (int s = 0; s < m; s++) EXPECT_NEAR(w[first + s], band / m, 1e-10) << n << " " << z;
+        }
+      }
+    }
+  }
+}
+
+// Against brute force for random directions, flat and curved walls, a
+// smaller partner (kappa 2).  The brute force at 2000 x 3000 samples is itself
+// within 2.4e-6 / 3.2e-6 of one at 4000 x 12000 (kappa 0 / 2), and the
+// footprint within 0.8e-6 / 0.95e-6 of the finer one: the footprint's edge
+// quadrature is better than 1e-6; the bound here is the coarse brute force's.
+TEST(Footprint, SharesAgainstBruteForceIntegration) {
+  std::mt19937 rng(11);
+  const double kappas[] = {0.0, -0.0364, 0.4, 2.0};
+  double worst = 0.0;
+  for (int n : {12, 48}) {
+    const SphereCells cells(n);
+    Footprint fp(cells);
+    std::vector<double> w(n);
+    for (int trial = 0; trial < 4; trial++) {
+      double u[3];
+      random_direction(rng, u);
+      const double sin_c = trial % 2 ? 6.133e-3 : 2e-2, kappa = kappas[trial];
+      fp.weights(u, sin_c, kappa, w.data());
+      const std::vector<double> ref = brute_force(cells, u, sin_c, kappa, 2000, 3000);
+      for (int c = 0; c < n; c++) {
+        EXPECT_NEAR(w[c], ref[c], 1e-5) << n << " cells, cell " << c << ", kappa " << kappa;
+        worst = std::fmax(worst, std::fabs(w[c] - ref[c]));
+      }
+    }
+  }
+  std::printf("largest difference against brute force: %.2e\n", worst);
+}
+
+// A contact either side of a cell vertex: the shares change continuously
+// (in proportion to the distance, no jump).
+TEST(Footprint, ContinuousAcrossCellEdges) {
+  const SphereCells cells(48);
+  Footprint fp(cells);
+  std::vector<double> a(48), b(48);
+  const double theta = cells.zone_limits()[2], phi = cells.zone_offsets()[2];
+  for (double eps : {1e-9, 1e-6, 1e-4}) {
+    const double u1[3] = {std::sin(theta - eps) * std::cos(phi + eps),
+                          std::sin(theta - eps) * std::sin(phi + eps), std::cos(theta - eps)};
+    const double u2[3] = {std::sin(theta + eps) * std::cos(phi - eps),
+                          std::sin(theta + eps) * std::sin(phi - eps), std::cos(theta + eps)};
+    fp.weights(u1, 6.133e-3, 0.0, a.data());
+    fp.weights(u2, 6.133e-3, 0.0, b.data());
+    for (int c = 0; c < 48; c++) EXPECT_NEAR(a[c], b[c], 50 * eps + 1e-9) << eps << " " << c;
+  }
+}
+
+// All cells at one temperature: the wall's heat into the particle is the
+// one-cell (radial) model's, H_c + H_g of eqs. 9-11, to O(dt); the pair's
+// flow exactly H (T_j - T_i).
+TEST(Footprint, TotalsAreTheOneCellModels) {
+  ThermalModel m;
+  m.nshells = 10;
+  m.lambda_gas = 0.0262;
+  m.material.assign(3, Material());
+  const Material pom = {0.292, 1465.0, 3.2e9, 0.44}, al = {236.0, 900.0, 70e9, 0.33};
+  m.material[1] = pom;
+  m.material[2] = al;
+  const ThermalWall floor = {2, true, 343.15, 0.0};
+  m.walls.push_back(floor);
+  const double r = 0.01, mass = 5.948e-3;
+  const ContactConductance h = m.wall_contact(1, r, 0, mass * 9.81);
+  ASSERT_GT(h.a_c, 5e-5);
+  CellStep step(m, 48, 10);
+  step.interval = 1000000;
+  std::vector<double> nodes(step.nodes(), 298.15), shells(10, 298.15);
+  std::vector<double> row(flow_columns(1), 0.0);
+  double q[4] = {0.9, 0.1, -0.3, 0.2};
+  const double qn = std::sqrt(0.81 + 0.01 + 0.09 + 0.04);
+  for (int k = 0; k < 4; k++) q[k] /= qn;
+  const BedParticle p = {1, r, mass, shells.data(), nodes.data(), q, row.data()};
+  const BedWallContact c = {0, 0, h, {0.2, -0.1, -1.0}};
+  EnergyLedger ledger(1);
+  step.begin(1, 1, 1e-6);
+  const double dt = 1e-6;
+  step.particle_step(0, p, dt, &c, 1, NULL, NULL, 0.0, ledger);
+  const double expected = h.total() * (343.15 - 298.15) * dt;
+  EXPECT_NEAR(ledger.wall[0] / expected, 1.0, 1e-6);
+  EXPECT_NEAR(ledger.slot[EnergyLedger::WALL_GAS] / (h.gas * 45.0 * dt), 1.0, 1e-6);
+  EXPECT_NEAR(ledger.slot[EnergyLedger::STORED], ledger.wall[0], 1e-12);  // round-off of C T
+  // the gas part spread: no cell takes it all, the contact cell the most
+  int hot = 0;
+  for (int k = 1; k < 48; k++)
+    if (nodes[step.surface() + k] > nodes[step.surface() + hot]) hot = k;
+  EXPECT_EQ(hot, contact_cell_of(step.geometry(), q, c.u));
+
+  // a pair of equal spheres, each uniform
+  std::vector<double> n2(step.nodes(), 310.0), s2(10, 310.0), row2(flow_columns(1), 0.0);
+  double q2[4] = {1.0, 0.0, 0.0, 0.0};
+  const BedParticle p2 = {1, r, mass, s2.data(), n2.data(), q2, row2.data()};
+  const ContactConductance hp = m.pair_contact(1, 1, r, r, 0.05);
+  const BedPair pair = {0, 1, true, hp, {0.3, 0.2, 0.9}};
+  step.begin(2, 2, 1e-6);
+  step.pair_flow(pair, p, p2);
+  double mean_i = 0.0;
+  std::vector<double> wi(48);
+  step.shares(q, pair.u, hp.a_c / r, 1.0, wi.data());
+  for (int k = 0; k < 48; k++) mean_i += wi[k] * nodes[step.surface() + k];
+  EXPECT_NEAR(step.flows.gas[0], hp.gas * (310.0 - mean_i), 1e-15);
+  EXPECT_NEAR(step.flows.gas[1], -step.flows.gas[0], 1e-18);
+  EXPECT_NEAR(step.flows.solid[0], -step.flows.solid[1], 1e-18);
+}
