@@ -3,8 +3,10 @@ transient conduction in a sphere heated through a polar cap, axisymmetric.
 
 A sphere of radius R at T_0 rests on a floor at T_f.  The contact's
 conductance H [W/K] (Vargas-McCarthy, as in the DEM) is spread evenly over a
-polar cap of half-angle θ_f around the contact point: per unit area
-h = H / A_cap, the local flux h (T_f − T_s(θ)); a bed-wide loss share
+polar cap of half-angle θ_f around the contact point (`cap_heating`): per
+unit area h = H / A_cap, the local flux h (T_f − T_s(θ)); or, as the DEM's
+cells do, the gas layer by its footprint, analytic per band
+(`gas_layer_heating`, `gas_layer_shares`); a bed-wide loss share
 g_loss [W/K] may act likewise over the whole surface against T_amb.
 Inside, ρ c ∂T/∂t = λ ∇²T in (r, θ), θ = 0 at the contact.
 
@@ -52,6 +54,7 @@ class CapHeating:
     heat_in_J: np.ndarray
     stored_J: np.ndarray
     probes_K: np.ndarray         # (times, probes): volume means over the probes' regions
+    contact_heat_J: np.ndarray   # heat delivered by the contact alone so far [J]
 
 
 def cap_heating(sphere: Sphere, H: float, T_floor: float, cap_half_angle: float,
@@ -64,6 +67,62 @@ def cap_heating(sphere: Sphere, H: float, T_floor: float, cap_half_angle: float,
     contact) whose volume-mean temperature is reported."""
     if not 0 < cap_half_angle <= math.pi:
         raise ValueError(f"cap half-angle must be in (0, pi] rad, got {cap_half_angle}")
+    th = np.linspace(0.0, math.pi, n_theta + 1)
+    cap_hi = np.clip(np.cos(th[:-1]), math.cos(cap_half_angle), 1.0)
+    cap_lo = np.clip(np.cos(th[1:]), math.cos(cap_half_angle), 1.0)
+    R = sphere.radius
+    in_cap = 2 * math.pi * R * R * (cap_hi - cap_lo)
+    A_cap = in_cap.sum()
+    dr = R / n_r
+    # H spread evenly over the cap, h = H / A_cap per m^2, in series with
+    # the half cell from the surface to the outer cell centre
+    g_cap = in_cap / (A_cap / H + dr / (2 * sphere.conductivity))
+    return _heating(sphere, g_cap, T_floor, seconds, dt, n_r, n_theta, g_loss, T_ambient,
+                    every, probes)
+
+
+def gas_layer_shares(theta_faces: np.ndarray, sin_theta_c: float) -> np.ndarray:
+    """The gas layer's share of each band between the polar faces
+    ``theta_faces`` [rad] (θ from the contact), the footprint of the DEM's
+    cells (liggghts_plugin/physics/hearth_footprint.h, a flat floor): flux
+    tubes along the contact axis through the gap h = r (1 − cos θ), λ_g / h
+    per projected area, so per unit surface ∝ cos θ / (1 − cos θ) between the
+    contact circle (sin θ_c = a_c / r) and the rim θ = π/2; with x = 1 − cos θ
+    the share within x is Φ(x) = ln(x / x_c) − (x − x_c), normalised by Φ(1)."""
+    cos_c = math.sqrt(1.0 - sin_theta_c ** 2)
+    x_c = sin_theta_c ** 2 / (1.0 + cos_c)
+    x = np.clip(1.0 - np.cos(theta_faces), x_c, 1.0)
+    phi = np.log(x / x_c) - (x - x_c)
+    return np.diff(phi) / (math.log(1.0 / x_c) - (1.0 - x_c))
+
+
+def gas_layer_heating(sphere: Sphere, H_solid: float, H_gas: float, sin_theta_c: float,
+                      T_floor: float, seconds: float, dt: float, n_r: int = 60,
+                      n_theta: int = 180, g_loss: float = 0.0, T_ambient: float | None = None,
+                      every: int = 1, probes=()) -> CapHeating:
+    """The sphere on a flat floor at T_floor [K] with the footprint of the DEM's
+    cells: the solid contact H_solid [W/K] (eq. 4) evenly over the contact
+    circle (sin θ_c = a_c / r), the gas layer H_gas [W/K] (eqs. 9-11) by
+    :func:`gas_layer_shares`; each band's share in series with its half cell."""
+    R = sphere.radius
+    th = np.linspace(0.0, math.pi, n_theta + 1)
+    area = 2 * math.pi * R * R * (np.cos(th[:-1]) - np.cos(th[1:]))
+    theta_c = math.asin(sin_theta_c)
+    disc = np.clip(np.cos(th[:-1]), math.cos(theta_c), 1) - np.clip(np.cos(th[1:]),
+                                                                   math.cos(theta_c), 1)
+    h = H_solid * disc / disc.sum() + H_gas * gas_layer_shares(th, sin_theta_c)
+    dr = R / n_r
+    g = np.where(h > 0, 1.0 / (1.0 / np.where(h > 0, h, 1.0) + dr / (2 * sphere.conductivity * area)),
+                 0.0)
+    return _heating(sphere, g, T_floor, seconds, dt, n_r, n_theta, g_loss, T_ambient, every,
+                    probes)
+
+
+def _heating(sphere: Sphere, g_cap: np.ndarray, T_floor: float, seconds: float, dt: float,
+             n_r: int, n_theta: int, g_loss: float, T_ambient: float | None, every: int,
+             probes) -> CapHeating:
+    """The solve: per outer band the contact's conductance g_cap [W/K] to
+    T_floor (the half cell included), the loss over the whole surface."""
     R, lam = sphere.radius, sphere.conductivity
     rho_c = sphere.density * sphere.heat_capacity
     T_amb = sphere.T_initial if T_ambient is None else T_ambient
@@ -94,16 +153,8 @@ def cap_heating(sphere: Sphere, H: float, T_floor: float, cap_half_angle: float,
             couple(idx[i, j], idx[i, j + 1], g_t[i, j])
     K = sparse.csr_matrix((vals, (rows, cols)), shape=(idx.size, idx.size))
 
-    # the cap: outer-face area of each outer cell inside it
     area = 2 * math.pi * R * R * band
-    cap_hi = np.clip(np.cos(th[:-1]), math.cos(cap_half_angle), 1.0)
-    cap_lo = np.clip(np.cos(th[1:]), math.cos(cap_half_angle), 1.0)
-    in_cap = 2 * math.pi * R * R * (cap_hi - cap_lo)
-    A_cap = in_cap.sum()
     outer = idx[-1]
-    # the contact: H spread evenly over the cap, h = H / A_cap per m^2, in series with
-    # the half cell from the surface to the outer cell centre
-    g_cap = in_cap / (A_cap / H + dr / (2 * lam))
     # the loss: g_loss spread evenly over the whole surface, likewise
     g_area = g_loss / (4 * math.pi * R * R)
     g_loss_cell = area / (1 / g_area + dr / (2 * lam)) if g_loss > 0 else np.zeros(n_theta)
@@ -123,8 +174,9 @@ def cap_heating(sphere: Sphere, H: float, T_floor: float, cap_half_angle: float,
     T = np.full(idx.size, sphere.T_initial)
     E0 = float((C.ravel() * T).sum())
     steps = int(round(seconds / dt))
-    out = {k: [] for k in ("t", "contact", "top", "surface", "volume", "heat", "stored", "probes")}
-    heat = 0.0
+    out = {k: [] for k in ("t", "contact", "top", "surface", "volume", "heat", "stored", "probes",
+                           "contact_heat")}
+    heat = contact_heat = 0.0
 
     def record(t):
         Tc = T.reshape(n_r, n_theta)
@@ -139,13 +191,15 @@ def cap_heating(sphere: Sphere, H: float, T_floor: float, cap_half_angle: float,
         out["heat"].append(heat)
         out["stored"].append(float((C.ravel() * T).sum()) - E0)
         out["probes"].append([float(wgt @ T) for wgt in weights])
+        out["contact_heat"].append(contact_heat)
 
     record(0.0)
     for n in range(1, steps + 1):
         T = lu.solve(C.ravel() / dt * T + src)
         Tc = T.reshape(n_r, n_theta)
         heat += float((g_cap * (T_floor - Tc[-1]) - g_loss_cell * (Tc[-1] - T_amb)).sum()) * dt
+        contact_heat += float((g_cap * (T_floor - Tc[-1])).sum()) * dt
         if n % every == 0 or n == steps:
             record(n * dt)
     return CapHeating(*(np.array(out[k]) for k in ("t", "contact", "top", "surface", "volume",
-                                                   "heat", "stored", "probes")))
+                                                   "heat", "stored", "probes", "contact_heat")))

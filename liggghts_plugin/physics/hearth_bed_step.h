@@ -157,8 +157,8 @@ class CellStep : public ParticleStep {
       shares(b.q, v, p.h.a_c / b.radius, b.radius / a.radius, share_b_.data());
     }
     return add_cell_pair_flow(p.h, a.nodes + s, b.nodes + s, share_a_.data(), share_b_.data(), p.i,
-                              ci, p.j, cj, p.both, n_c_, cell_pp_solid_.data(),
-                              cell_pp_gas_.data(), flows);
+                              ci, p.j, cj, p.both, n_c_, cell_pp_solid_.data(), cell_pp_gas_.data(),
+                              flows);
   }
   // The gas footprint's shares (n_c) of a contact in the space direction u
   // of a particle with orientation q: sin theta_c = a_c / r, kappa = r / R_partner.
@@ -186,9 +186,9 @@ class CellStep : public ParticleStep {
              &wall_shares_[cc.shares]);
     }
     cells_particle_update(*m_, props, dt, conduct_dt_, contacts_, wall_shares_.data(),
-                          &cell_pp_solid_[i * n_c_],
-                          &cell_pp_gas_[i * n_c_], flows.solid[i], flows.gas[i], flows.count[i],
-                          g_loss, p.nodes, p.shells, p.row, ledger, scratch_);
+                          &cell_pp_solid_[i * n_c_], &cell_pp_gas_[i * n_c_], flows.solid[i],
+                          flows.gas[i], flows.count[i], g_loss, p.nodes, p.shells, p.row, ledger,
+                          scratch_);
   }
   double heat_content(const BedParticle &p, double T_ref) {
     return oriented_energy(properties(p), p.nodes) - p.mass * m_->material[p.type].cp * T_ref;
@@ -226,7 +226,7 @@ class CellStep : public ParticleStep {
   double conduct_dt_;  // of this update [s] (0: no conduction step)
   std::vector<Kind> kinds_;
   std::vector<CellContact> contacts_;
-  std::vector<double> cell_pp_solid_, cell_pp_gas_;  // per local particle and cell [W]
+  std::vector<double> cell_pp_solid_, cell_pp_gas_;      // per local particle and cell [W]
   std::vector<double> wall_shares_, share_a_, share_b_;  // gas footprints (n_c per contact)
   CellScratch scratch_;
 };

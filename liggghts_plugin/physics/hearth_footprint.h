@@ -137,8 +137,9 @@ inline std::vector<CellEdge> cell_edges(const SphereCells &cells) {
     if (m[z] > 1) {
       const double w = two_pi / m[z];
       for (int s = 0; s < m[z]; s++) {
-        const CellEdge e = {false, off[z] + s * w, lim[z], lim[z + 1],
-                            first[z] + (s + m[z] - 1) % m[z], first[z] + s};
+        const CellEdge e = {
+            false,       off[z] + s * w, lim[z], lim[z + 1], first[z] + (s + m[z] - 1) % m[z],
+            first[z] + s};
         edges.push_back(e);
       }
     }

@@ -97,6 +97,9 @@ struct OrientedProperties {
   std::vector<double> G_r;  // per shell k < n_r - 1: to shell k+1, per node of the outer one [W/K]
   std::vector<double> G_t;  // per shell: lambda dr [W/K], times e/d of each face
   double limit_internal;    // min over nodes of C / sum of internal G [s]
+  // a surface cell's resistance from the surface to its node at the shell's
+  // mid radius m, n_c (1/m - 1/R) / (4 pi lambda) [K/W], in series with its sources
+  double R_half;
   // the network as a flat list of links a-b with conductance g [W/K], and 1/C per node
   std::vector<int> link_a, link_b;
   std::vector<double> link_g, inv_C;
@@ -117,6 +120,7 @@ inline void oriented_properties(const SphereCells &cells, int n_r, int n_cs, dou
   p.G_r.assign(n_r > 1 ? n_r - 1 : 1, 0.0);
   p.G_t.assign(n_r, 0.0);
   const double dr = radius / n_r;
+  p.R_half = n_c * (1.0 / ((n_r - 0.5) * dr) - 1.0 / radius) / (4.0 * kPi * lambda);
   for (int k = 0; k < n_r; k++) {
     p.C[k] = mass * cp * shell_volume_fraction(k, n_r) / (k < p.k0 ? 1 : n_c);
     p.G_t[k] = k < p.k0 ? 0.0 : lambda * dr;

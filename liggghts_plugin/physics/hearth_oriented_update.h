@@ -90,7 +90,7 @@ inline double conduction_due(long long now, long long &last, long long interval,
 // Scratch of cells_particle_update, reused between particles.
 struct CellScratch {
   SurfaceSources src;
-  std::vector<double> work, T_dt;
+  std::vector<double> work, T_dt, scale;
 };
 
 // The update of one particle over dt [s] with node temperatures T
@@ -102,10 +102,10 @@ struct CellScratch {
 // (n_r) to shells and the flows (flow_columns) to row; books the ledger.
 inline void cells_particle_update(const ThermalModel &m, const OrientedProperties &p, double dt,
                                   double conduct_dt, const std::vector<CellContact> &contacts,
-                                  const double *shares, const double *pp_solid, const double *pp_gas,
-                                  double pp_solid_total, double pp_gas_total, int n_pair_contacts,
-                                  double g_loss, double *T, double *shells, double *row,
-                                  EnergyLedger &ledger, CellScratch &s) {
+                                  const double *shares, const double *pp_solid,
+                                  const double *pp_gas, double pp_solid_total, double pp_gas_total,
+                                  int n_pair_contacts, double g_loss, double *T, double *shells,
+                                  double *row, EnergyLedger &ledger, CellScratch &s) {
   typedef EnergyLedger E;
   const int N = p.n_c, n = p.n_r;
   const int nwall = static_cast<int>(m.walls.size());
@@ -131,6 +131,15 @@ inline void cells_particle_update(const ThermalModel &m, const OrientedPropertie
     s.src.s[c] += g_loss_cell * m.T_ambient;
     s.src.q[c] = pp_solid[c] + pp_gas[c];
   }
+  // each cell's implicit sources in series with the half cell from the surface to
+  // its node (R_half): every source of the cell scaled by 1 / (1 + G R_half),
+  // G the cell's total; the surface temperature T_s = T + flux R_half
+  s.scale.resize(N);
+  for (int c = 0; c < N; c++) {
+    s.scale[c] = 1.0 / (1.0 + s.src.g[c] * p.R_half);
+    s.src.g[c] *= s.scale[c];
+    s.src.s[c] *= s.scale[c];
+  }
   // the stored heat before and after, over the nodes the step changes
   const double E_old = conduct_dt > 0.0 ? oriented_energy(p, T) : surface_energy(p, T);
   oriented_source_step(p, s.src, dt, T, s.T_dt.data());
@@ -142,11 +151,11 @@ inline void cells_particle_update(const ThermalModel &m, const OrientedPropertie
   for (size_t k = 0; k < contacts.size(); k++) {
     const CellContact &c = contacts[k];
     const double Tw_dt = m.walls[c.wall].temperature * dt;
-    const double solid = c.solid * (Tw_dt - s.T_dt[c.cell]);  // [J]
+    const double solid = c.solid * s.scale[c.cell] * (Tw_dt - s.T_dt[c.cell]);  // [J]
     double gas = 0.0;
     if (c.gas != 0.0) {
       const double *w = shares + c.shares;
-      for (int j = 0; j < N; j++) gas += w[j] * (Tw_dt - s.T_dt[j]);
+      for (int j = 0; j < N; j++) gas += w[j] * s.scale[j] * (Tw_dt - s.T_dt[j]);
       gas *= c.gas;
     }
     ledger.wall[c.wall] += solid + gas;
@@ -157,7 +166,7 @@ inline void cells_particle_update(const ThermalModel &m, const OrientedPropertie
   }
   double loss = 0.0, pp = 0.0;
   for (int c = 0; c < N; c++) {
-    loss += g_loss_cell * (s.T_dt[c] - m.T_ambient * dt);
+    loss += g_loss_cell * s.scale[c] * (s.T_dt[c] - m.T_ambient * dt);
     pp += s.src.q[c] * dt;
   }
   ledger.slot[E::LOSS] += loss;

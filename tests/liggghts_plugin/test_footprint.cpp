@@ -57,9 +57,9 @@ std::vector<double> brute_force(const SphereCells &cells, const double *u, doubl
     for (int k = 0; k < n_phi; k++) {
       const double phi = 2.0 * kPi * (k + 0.5) / n_phi;
       const double a = st * std::cos(phi), b = st * std::sin(phi);
-      const int c = cells.cell_of(a * e1[0] + b * e2[0] + ct * u[0],
-                                  a * e1[1] + b * e2[1] + ct * u[1],
-                                  a * e1[2] + b * e2[2] + ct * u[2]);
+      const int c =
+          cells.cell_of(a * e1[0] + b * e2[0] + ct * u[0], a * e1[1] + b * e2[1] + ct * u[1],
+                        a * e1[2] + b * e2[2] + ct * u[2]);
       w[c] += ring;
     }
     total += ring * n_phi;
@@ -167,14 +167,16 @@ TEST(Footprint, ContinuousAcrossCellEdges) {
 }
 
 // All cells at one temperature: the wall's heat into the particle is the
-// one-cell (radial) model's, H_c + H_g of eqs. 9-11, to O(dt); the pair's
-// flow exactly H (T_j - T_i).
+// one-cell (radial) model's, H_c + H_g of eqs. 9-11, to O(dt), once the half
+// cell between the surface and the nodes (R_half, in series with the sources)
+// vanishes (a conductive particle; with it the surface temperature
+// T_s = T + q R_half sees H exactly); the pair's flow exactly H (T_j - T_i).
 TEST(Footprint, TotalsAreTheOneCellModels) {
   ThermalModel m;
   m.nshells = 10;
   m.lambda_gas = 0.0262;
   m.material.assign(3, Material());
-  const Material pom = {0.292, 1465.0, 3.2e9, 0.44}, al = {236.0, 900.0, 70e9, 0.33};
+  const Material pom = {0.292e6, 1465.0, 3.2e9, 0.44}, al = {236.0, 900.0, 70e9, 0.33};
   m.material[1] = pom;
   m.material[2] = al;
   const ThermalWall floor = {2, true, 343.15, 0.0};
@@ -192,12 +194,13 @@ TEST(Footprint, TotalsAreTheOneCellModels) {
   const BedParticle p = {1, r, mass, shells.data(), nodes.data(), q, row.data()};
   const BedWallContact c = {0, 0, h, {0.2, -0.1, -1.0}};
   EnergyLedger ledger(1);
-  step.begin(1, 1, 1e-6);
-  const double dt = 1e-6;
+  step.begin(1, 1, 1e-7);
+  const double dt = 1e-7;
   step.particle_step(0, p, dt, &c, 1, NULL, NULL, 0.0, ledger);
   const double expected = h.total() * (343.15 - 298.15) * dt;
-  EXPECT_NEAR(ledger.wall[0] / expected, 1.0, 1e-6);
-  EXPECT_NEAR(ledger.slot[EnergyLedger::WALL_GAS] / (h.gas * 45.0 * dt), 1.0, 1e-6);
+  // to the series factor 1 / (1 + G R_half), 1 - 4e-6 at the contact cell here
+  EXPECT_NEAR(ledger.wall[0] / expected, 1.0, 1e-5);
+  EXPECT_NEAR(ledger.slot[EnergyLedger::WALL_GAS] / (h.gas * 45.0 * dt), 1.0, 1e-5);
   EXPECT_NEAR(ledger.slot[EnergyLedger::STORED], ledger.wall[0], 1e-12);  // round-off of C T
   // the gas part spread: no cell takes it all, the contact cell the most
   int hot = 0;
