@@ -22,8 +22,9 @@ N_SHELLS = p.SHELLS
 
 @pytest.mark.parametrize("cells", [12, 48])
 def test_sphere_at_rest_on_the_floor_against_axisymmetric_conduction(tmp_path, cells):
-    """The floor's conductance enters the cell under the contact (the lower
-    polar cap); the reference spreads it over that cap.  Compared over 600 s:
+    """The floor's H_c enters the cell under the contact (the lower polar
+    cap), its gas layer H_g the cells by its footprint; the reference spreads
+    the same footprint.  Compared over 600 s:
     the contact cell, the top cell and the mean of the surface shell, each as
     the volume mean over the same region of the fine reference
     (cases/validation/orientation.py, which also tabulates more resolutions)."""
@@ -36,12 +37,13 @@ def test_sphere_at_rest_on_the_floor_against_axisymmetric_conduction(tmp_path, c
           ", ".join(f"{k} {v:.3f}" for k, v in err.items()))
     assert row["contact_model_end_K"] - row["top_model_end_K"] > 10.0   # POM: hot below, cold on top
     assert row["contact_model_end_K"] < p.FLOOR_TEMPERATURE
-    # measured (python -m cases.validation.orientation convergence): 12 cells 5.98 / 0.48 /
-    # 1.53 K, 48 cells 7.62 / 0.19 / 0.62 K.  The contact cell, 1 mm deep with 10 shells,
-    # carries the whole contact: the model's own discretisation error there.  Heat in the
-    # wrong cell would miss by ~40 K; no tangential conduction would leave the top at 298 K.
-    bound = {12: {"contact": 7.0, "top": 1.0, "mean": 2.0},
-             48: {"contact": 9.0, "top": 0.4, "mean": 1.0}}[cells]
+    # measured (python -m cases.validation.orientation convergence, with the bed's loss
+    # share): 12 cells 11.9 / 1.99 / 2.98 K, 48 cells 7.81 / 0.61 / 0.95 K, 192 cells
+    # 2.39 / 0.17 / 0.28 K against the reference with the same gas-layer footprint (issue
+    # #28: the footprint no longer shrinks with the cells; the coarse cells' error is their
+    # resolution of the hot spot near the contact, where most of H_g enters).
+    bound = {12: {"contact": 14.0, "top": 2.6, "mean": 3.6},
+             48: {"contact": 9.5, "top": 0.9, "mean": 1.4}}[cells]
     for k, v in err.items():
         assert v < bound[k], k
 
