@@ -66,7 +66,7 @@ class FootprintShape {
   double x_max() const { return x_max_; }
   // q(x) = h / (r_i x)
   double q(double x) const {
-    if (kappa_ == 0.0) return 1.0;
+    if (exact_) return q0_;  // kappa 0 or 1: q constant
     const double s2 = x * (2.0 - x);
     return 1.0 + kappa_ * (2.0 - x) / (1.0 + std::sqrt(std::max(0.0, 1.0 - kappa_ * kappa_ * s2)));
   }
@@ -124,6 +124,7 @@ struct CellEdge {
   bool latitude;
   double fixed, t0, t1;
   int a, b;
+  double sin_fixed, cos_fixed;
 };
 
 inline std::vector<CellEdge> cell_edges(const SphereCells &cells) {
@@ -137,9 +138,10 @@ inline std::vector<CellEdge> cell_edges(const SphereCells &cells) {
     if (m[z] > 1) {
       const double w = two_pi / m[z];
       for (int s = 0; s < m[z]; s++) {
+        const double p = off[z] + s * w;
         const CellEdge e = {
-            false,       off[z] + s * w, lim[z], lim[z + 1], first[z] + (s + m[z] - 1) % m[z],
-            first[z] + s};
+            false,        p,           lim[z],     lim[z + 1], first[z] + (s + m[z] - 1) % m[z],
+            first[z] + s, std::sin(p), std::cos(p)};
         edges.push_back(e);
       }
     }
@@ -165,7 +167,7 @@ inline std::vector<CellEdge> cell_edges(const SphereCells &cells) {
                                   std::cos(north));
       const int b = cells.cell_of(std::sin(south) * std::cos(mid), std::sin(south) * std::sin(mid),
                                   std::cos(south));
-      const CellEdge e = {true, theta, p0, p1, a, b};
+      const CellEdge e = {true, theta, p0, p1, a, b, std::sin(theta), std::cos(theta)};
       edges.push_back(e);
     }
   }
@@ -176,14 +178,110 @@ inline std::vector<CellEdge> cell_edges(const SphereCells &cells) {
 class Footprint {
  public:
   explicit Footprint(const SphereCells &cells)
-      : cells_(&cells), edges_(cell_edges(cells)), n_c_(cells.size()) {}
+      : cells_(&cells), edges_(cell_edges(cells)), n_c_(cells.size()) {
+    prepare_cells();
+  }
   int cells() const { return n_c_; }
   const std::vector<CellEdge> &edges() const { return edges_; }
 
   // The shares w[0..n_c) (sum 1) of a contact in the body-frame unit
   // direction u, contact radius a_c over the particle radius (sin theta_c),
-  // partner curvature ratio kappa (r_i / R_j, 0 flat).
+  // partner curvature ratio kappa (r_i / R_j, 0 flat); the near/far split
+  // (the cells near the contact exact, the rest by per-cell quadrature).
   void weights(const double *u, double sin_theta_c, double kappa, double *w) {
+    if (n_c_ < kFastCells) {
+      exact_weights(u, sin_theta_c, kappa, w);
+      return;
+    }
+    const FootprintShape &shape = this->shape(kappa);
+    const double sc = std::min(std::max(sin_theta_c, 1e-6), 1.0);
+    const double x_c = sc * sc / (1.0 + std::sqrt(std::max(0.0, 1.0 - sc * sc)));  // 1 - cos
+    const double x_c_used = std::min(x_c, 0.5 * shape.x_max());
+    const double x_max = shape.x_max();
+    const double theta_c = std::acos(1.0 - x_c_used), theta_max = std::acos(1.0 - x_max);
+    // near: the cell comes within theta_near of u (then it also holds or
+    // crosses the contact circle), or straddles the layer's outer edge where
+    // the density jumps there (kappa > 1)
+    const double theta_near = std::max(near_contact() * theta_c, near_cells() * scale_);
+    const double cn = std::cos(theta_near), sn = std::sin(theta_near);
+    const double theta_mid = std::max(theta_near, mid_cells() * scale_);
+    const double cd = std::cos(theta_mid), sd = std::sin(theta_mid);
+    const double cm = std::cos(theta_max), sm = std::sin(theta_max);
+    const bool jump = x_max < 1.0;
+    const double total = 2.0 * kPi * shape.phi(x_max, x_c_used);
+    ++stamp_;
+    if (stamp_ == 0) {
+      std::fill(edge_stamp_.begin(), edge_stamp_.end(), 0u);
+      stamp_ = 1;
+    }
+    double near_sum = 0.0, far_sum = 0.0;
+    const int anti = cells_->cell_of(-u[0], -u[1], -u[2]);
+    far_.clear();
+    for (int c = 0; c < n_c_; c++) {
+      const double *m = cells_->centre(c);
+      const double d = u[0] * m[0] + u[1] * m[1] + u[2] * m[2];  // cos of the centre's angle
+      const double cr = cos_radius_[c], sr = sin_radius_[c];
+      // beyond theta_max: angle - radius > theta_max
+      if (theta_max + radius_[c] < kPi && d < cm * cr - sm * sr) {
+        w[c] = 0.0;
+        continue;
+      }
+      bool near = theta_near + radius_[c] >= kPi || d >= cn * cr - sn * sr;
+      if (!near && jump) {
+        // straddles theta_max: angle + radius > theta_max as well
+        near = theta_max - radius_[c] <= 0.0 || d <= cm * cr + sm * sr;
+      }
+      if (near) {
+        double s = 0.0;
+        const int *e = &cell_edge_[cell_edge_first_[c]];
+        const int ne = cell_edge_first_[c + 1] - cell_edge_first_[c];
+        for (int k = 0; k < ne; k++) {
+          const int idx = e[k] >> 1;
+          if (edge_stamp_[idx] != stamp_) {
+            edge_stamp_[idx] = stamp_;
+            edge_value_[idx] = edge_flux(edges_[idx], u, shape, x_c_used, 3.0, false);
+          }
+          s += (e[k] & 1) ? -edge_value_[idx] : edge_value_[idx];
+        }
+        if (c == anti) s += total;
+        w[c] = std::max(s / total, 0.0);  // a share >= 0 (round-off of the 4-point rule)
+        near_sum += w[c];
+      } else {
+        // within theta_mid: the fine rule
+        const bool mid = theta_mid + radius_[c] >= kPi || d >= cd * cr - sd * sr;
+        const Rule &r = mid ? fine_ : coarse_;
+        const double *p = &r.point[3 * r.first[c]];
+        const double *a = &r.weight[r.first[c]];
+        const int np = r.first[c + 1] - r.first[c];
+        double s = 0.0;
+        for (int k = 0; k < np; k++, p += 3) {
+          const double x = 1.0 - (u[0] * p[0] + u[1] * p[1] + u[2] * p[2]);
+          if (x <= x_c_used || x >= x_max) continue;
+          s += a[k] * shape.density(x);
+        }
+        w[c] = s;
+        far_sum += s;
+        far_.push_back(c);
+      }
+    }
+    // the far cells take what the near ones leave (the exact total), in
+    // proportion to their quadratures
+    const double rest = 1.0 - near_sum;
+    if (!far_.empty() && far_sum > 0.0) {
+      const double f = rest / far_sum;
+      for (size_t k = 0; k < far_.size(); k++) w[far_[k]] *= f;
+    } else if (!far_.empty() && std::fabs(rest) > 1e-9) {
+      exact_weights(u, sin_theta_c, kappa, w);
+      return;
+    }
+    double sum = 0.0;
+    for (int c = 0; c < n_c_; c++) sum += w[c];
+    for (int c = 0; c < n_c_; c++) w[c] /= sum;
+  }
+
+  // The shares by edge integration over every cell of the facing hemisphere
+  // (the reference of weights(), and its near cells).
+  void exact_weights(const double *u, double sin_theta_c, double kappa, double *w) {
     if (n_c_ == 1) {
       w[0] = 1.0;
       return;
@@ -234,11 +332,129 @@ class Footprint {
   int n_c_;
   std::vector<FootprintShape> shapes_;
   std::vector<char> near_;
+  // the near/far split: below kFastCells cells all exact; near within
+  // max(near_contact() theta_c, near_cells() sqrt(4 pi / n_c)) of the contact
+  static const int kFastCells = 24;
+  static double near_contact() { return 3.0; }  // theta_c
+  static double near_cells() { return 0.15; }   // sqrt(4 pi / n_c)
+  static double mid_cells() { return 0.75; }    // sqrt(4 pi / n_c)
+  static const int kQuad = 4;                   // Gauss points per direction in a far cell
+  double scale_ = 0.0;                          // sqrt(4 pi / n_c) [rad]
+  std::vector<double> radius_, cos_radius_, sin_radius_;  // angular radius about the centre
+  std::vector<int> cell_edge_first_, cell_edge_;          // per cell: 2 edge + (1 where it is b)
+  std::vector<unsigned> edge_stamp_;
+  std::vector<double> edge_value_;
+  unsigned stamp_ = 0;
+  // a per-cell quadrature: points (body frame) and weights [sr], cell c's from first[c]
+  struct Rule {
+    std::vector<int> first;
+    std::vector<double> point, weight;
+  };
+  Rule coarse_, fine_;  // kQuad and 8 Gauss points per direction
+  std::vector<int> far_;
+
+  // n Gauss points in cos theta from z0 to z1, n in phi over a sector from p0
+  // of width wd (2 n equally spaced for a cap), appended as the next cell's
+  static void add_rule(Rule &r, int n, const double *gx, const double *gw, double z0, double z1,
+                       bool sector, double p0, double wd) {
+    const int nph = sector ? n : 2 * n;
+    for (int i = 0; i < n; i++) {
+      const double zz = 0.5 * (z0 + z1) + 0.5 * (z1 - z0) * gx[i];
+      const double st = std::sqrt(std::max(0.0, 1.0 - zz * zz));
+      for (int j = 0; j < nph; j++) {
+        double ph, wp;
+        if (sector) {
+          ph = p0 + 0.5 * wd + 0.5 * wd * gx[j];
+          wp = 0.5 * wd * gw[j];
+        } else {
+          ph = wd * (j + 0.5) / nph;
+          wp = wd / nph;
+        }
+        r.point.push_back(st * std::cos(ph));
+        r.point.push_back(st * std::sin(ph));
+        r.point.push_back(zz);
+        r.weight.push_back(0.5 * (z1 - z0) * gw[i] * wp);
+      }
+    }
+    r.first.push_back(static_cast<int>(r.weight.size()));
+  }
+
+  void prepare_cells() {
+    scale_ = std::sqrt(4.0 * kPi / n_c_);
+    // edges per cell
+    std::vector<std::vector<int>> per(n_c_);
+    for (size_t k = 0; k < edges_.size(); k++) {
+      per[edges_[k].a].push_back(2 * static_cast<int>(k));
+      per[edges_[k].b].push_back(2 * static_cast<int>(k) + 1);
+    }
+    cell_edge_first_.assign(1, 0);
+    for (int c = 0; c < n_c_; c++) {
+      cell_edge_.insert(cell_edge_.end(), per[c].begin(), per[c].end());
+      cell_edge_first_.push_back(static_cast<int>(cell_edge_.size()));
+    }
+    edge_stamp_.assign(edges_.size(), 0u);
+    edge_value_.assign(edges_.size(), 0.0);
+    // per cell: its angular radius about the centre (boundary sampled) and
+    // a Gauss rule in (cos theta, phi) (area element d cos theta d phi)
+    static const double g2[2] = {-0.5773502691896258, 0.5773502691896258};
+    static const double w2[2] = {1.0, 1.0};
+    static const double g3[3] = {-0.7745966692414834, 0.0, 0.7745966692414834};
+    static const double w3[3] = {0.5555555555555556, 0.8888888888888888, 0.5555555555555556};
+    static const double g4[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
+                                 0.8611363115940526};
+    static const double w4[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
+                                 0.3478548451374538};
+    const double *gx = kQuad == 2 ? g2 : kQuad == 3 ? g3 : g4;
+    const double *gw = kQuad == 2 ? w2 : kQuad == 3 ? w3 : w4;
+    static const double g8x[8] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
+                                  -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
+                                  0.7966664774136267,  0.9602898564975363};
+    static const double g8w[8] = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
+                                  0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
+                                  0.2223810344533745, 0.1012285362903763};
+    const std::vector<double> &lim = cells_->zone_limits();
+    const std::vector<int> &m = cells_->zone_cells(), &first = cells_->zone_first();
+    const std::vector<double> &off = cells_->zone_offsets();
+    radius_.assign(n_c_, 0.0);
+    coarse_.first.assign(1, 0);
+    fine_.first.assign(1, 0);
+    for (size_t z = 0; z < m.size(); z++) {
+      const double t0 = lim[z], t1 = lim[z + 1];
+      const double z0 = std::cos(t1), z1 = std::cos(t0);
+      for (int s = 0; s < m[z]; s++) {
+        const int c = first[z] + s;
+        const double wd = 2.0 * kPi / m[z];
+        const double p0 = m[z] > 1 ? off[z] + s * wd : 0.0, p1 = p0 + wd;
+        const double *ce = cells_->centre(c);
+        double r = 0.0;
+        const int ns = 64;
+        for (int i = 0; i <= ns; i++) {
+          const double f = static_cast<double>(i) / ns;
+          const double th[4] = {t0, t1, t0 + f * (t1 - t0), t0 + f * (t1 - t0)};
+          const double ph[4] = {p0 + f * wd, p0 + f * wd, p0, p1};
+          for (int j = 0; j < 4; j++) {
+            const double n[3] = {std::sin(th[j]) * std::cos(ph[j]),
+                                 std::sin(th[j]) * std::sin(ph[j]), std::cos(th[j])};
+            r = std::max(r, std::acos(std::max(-1.0, std::min(1.0, dot(n, ce)))));
+          }
+        }
+        radius_[c] = r * (1.0 + 1e-3) + 1e-9;  // the sampled boundary, with a margin
+        add_rule(coarse_, kQuad, gx, gw, z0, z1, m[z] > 1, p0, wd);
+        add_rule(fine_, 8, g8x, g8w, z0, z1, m[z] > 1, p0, wd);
+      }
+    }
+    cos_radius_.resize(n_c_);
+    sin_radius_.resize(n_c_);
+    for (int c = 0; c < n_c_; c++) {
+      cos_radius_[c] = std::cos(radius_[c]);
+      sin_radius_[c] = std::sin(radius_[c]);
+    }
+  }
 
   // the point of edge e at parameter t, and its normal from a to b
   static void point(const CellEdge &e, double t, double *n, double *nu) {
     if (e.latitude) {
-      const double st = std::sin(e.fixed), ct = std::cos(e.fixed);
+      const double st = e.sin_fixed, ct = e.cos_fixed;
       const double cp = std::cos(t), sp = std::sin(t);
       n[0] = st * cp;
       n[1] = st * sp;
@@ -247,7 +463,7 @@ class Footprint {
       nu[1] = ct * sp;
       nu[2] = -st;
     } else {
-      const double cp = std::cos(e.fixed), sp = std::sin(e.fixed);
+      const double cp = e.cos_fixed, sp = e.sin_fixed;
       const double st = std::sin(t), ct = std::cos(t);
       n[0] = st * cp;
       n[1] = st * sp;
@@ -263,12 +479,12 @@ class Footprint {
   // u . n(t) = A cos(t - t_u) + B: the extremes along the edge's parameter
   static void along(const CellEdge &e, const double *u, double &amp, double &t_u, double &base) {
     if (e.latitude) {
-      const double st = std::sin(e.fixed), ct = std::cos(e.fixed);
+      const double st = e.sin_fixed, ct = e.cos_fixed;
       amp = st * std::sqrt(u[0] * u[0] + u[1] * u[1]);
       t_u = std::atan2(u[1], u[0]);
       base = ct * u[2];
     } else {
-      const double A = u[0] * std::cos(e.fixed) + u[1] * std::sin(e.fixed);  // times sin t
+      const double A = u[0] * e.cos_fixed + u[1] * e.sin_fixed;  // times sin t
       amp = std::sqrt(A * A + u[2] * u[2]);
       t_u = std::atan2(A, u[2]);
       base = 0.0;
@@ -290,11 +506,11 @@ class Footprint {
     return amp * std::cos(t - t_u) + base;
   }
 
-  double edge_flux(const CellEdge &e, const double *u, const FootprintShape &shape,
-                   double x_c) const {
+  double edge_flux(const CellEdge &e, const double *u, const FootprintShape &shape, double x_c,
+                   double grade = 3.0, bool fine = true) const {
     double amp, t_u, base;
     along(e, u, amp, t_u, base);
-    const double scale = e.latitude ? std::sin(e.fixed) : 1.0;  // ds / dt
+    const double scale = e.latitude ? e.sin_fixed : 1.0;  // ds / dt
     // the splits: the nearest points to u and -u, the crossings of the contact
     // circle and of the layer's outer edge (a kink where kappa > 1)
     double split[8];
@@ -330,10 +546,10 @@ class Footprint {
       double s0 = 0.0, s1 = std::min(h0, L);
       while (true) {
         const double lo = from_a ? a + s0 : b - s1, hi = from_a ? a + s1 : b - s0;
-        total += gauss(e, u, shape, x_c, lo, hi);
+        total += gauss(e, u, shape, x_c, lo, hi, fine);
         if (s1 >= L) break;
         s0 = s1;
-        s1 = std::min(3.0 * s1, L);
+        s1 = std::min(grade * s1, L);
         if (L - s1 < 0.5 * (s1 - s0)) s1 = L;
       }
     }
@@ -344,22 +560,28 @@ class Footprint {
     return std::sqrt(std::max(0.0, 2.0 * (1.0 - c)));  // ~ the angle, to first order
   }
   double gauss(const CellEdge &e, const double *u, const FootprintShape &shape, double x_c,
-               double lo, double hi) const {
+               double lo, double hi, bool fine) const {
     static const double gx[8] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
                                  -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
                                  0.7966664774136267,  0.9602898564975363};
     static const double gw[8] = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
                                  0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
                                  0.2223810344533745, 0.1012285362903763};
+    static const double hx[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
+                                 0.8611363115940526};
+    static const double hw[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
+                                 0.3478548451374538};
+    const double *px = fine ? gx : hx, *pw = fine ? gw : hw;
+    const int ng = fine ? 8 : 4;
     const double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
     double s = 0.0;
-    for (int g = 0; g < 8; g++) {
+    for (int g = 0; g < ng; g++) {
       double n[3], nu[3];
-      point(e, mid + half * gx[g], n, nu);
+      point(e, mid + half * px[g], n, nu);
       const double x = 1.0 - dot(u, n);
       const double two_minus_x = 2.0 - x;
       if (x <= x_c || two_minus_x <= 1e-300) continue;
-      s -= gw[g] * dot(nu, u) * shape.phi(x, x_c) / (x * two_minus_x);
+      s -= pw[g] * dot(nu, u) * shape.phi(x, x_c) / (x * two_minus_x);
     }
     return s * half;
   }

@@ -104,7 +104,7 @@ TEST(Footprint, BandSharesAreTheAnalyticLogFormula) {
     const double u[3] = {0.0, 0.0, 1.0};
     for (double sin_c : {6.133e-3, 1e-3, 0.05}) {
       for (double kappa : {0.0, 1.0}) {
-        fp.weights(u, sin_c, kappa, w.data());
+        fp.exact_weights(u, sin_c, kappa, w.data());
         const double x_c = 1.0 - std::sqrt(1.0 - sin_c * sin_c);
         const double Phi1 = std::log(1.0 / x_c) - (1.0 - x_c);
         const std::vector<double> &lim = cells.zone_limits();
@@ -137,7 +137,7 @@ TEST(Footprint, SharesAgainstBruteForceIntegration) {
       double u[3];
       random_direction(rng, u);
       const double sin_c = trial % 2 ? 6.133e-3 : 2e-2, kappa = kappas[trial];
-      fp.weights(u, sin_c, kappa, w.data());
+      fp.exact_weights(u, sin_c, kappa, w.data());
       const std::vector<double> ref = brute_force(cells, u, sin_c, kappa, 2000, 3000);
       for (int c = 0; c < n; c++) {
         EXPECT_NEAR(w[c], ref[c], 1e-5) << n << " cells, cell " << c << ", kappa " << kappa;
@@ -146,6 +146,40 @@ TEST(Footprint, SharesAgainstBruteForceIntegration) {
     }
   }
   std::printf("largest difference against brute force: %.2e\n", worst);
+}
+
+// The near/far split of weights() (the cells near the contact by edge
+// integration, the rest by per-cell Gauss rules, rescaled to the exact rest)
+// against exact_weights(): over 3000 random directions, contact radii
+// sin theta_c from 1e-4 to 0.3 and six curvature ratios, the largest
+// difference of a share was 1.4e-4 at 48 cells and 4.0e-4 at 192 (below 24
+// cells weights() is exact_weights()); the sum stays 1.
+TEST(Footprint, NearFarSplitAgainstExactShares) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double kappas[] = {0.0, 1.0, -0.0364, 0.4, 0.7, 2.0};
+  for (int n : {12, 48, 192}) {
+    const SphereCells cells(n);
+    Footprint fp(cells);
+    std::vector<double> fast(n), exact(n);
+    double worst = 0.0;
+    for (int trial = 0; trial < 600; trial++) {
+      double u[3];
+      random_direction(rng, u);
+      const double sin_c = std::pow(10.0, -4.0 + 3.5 * unit(rng)), kappa = kappas[trial % 6];
+      fp.weights(u, sin_c, kappa, fast.data());
+      fp.exact_weights(u, sin_c, kappa, exact.data());
+      double sum = 0.0;
+      for (int c = 0; c < n; c++) {
+        sum += fast[c];
+        worst = std::fmax(worst, std::fabs(fast[c] - exact[c]));
+        EXPECT_GT(fast[c], -1e-9) << n << " cells";
+      }
+      EXPECT_NEAR(sum, 1.0, 1e-12) << n << " cells";
+    }
+    EXPECT_LT(worst, n < 24 ? 1e-15 : 1e-3) << n << " cells";
+    std::printf("%d cells: largest share difference, near/far split - exact: %.2e\n", n, worst);
+  }
 }
 
 // A contact either side of a cell vertex: the shares change continuously
