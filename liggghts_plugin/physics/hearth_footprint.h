@@ -38,7 +38,26 @@
 // two cells with opposite signs, so the shares telescope; they are divided by
 // their computed sum (1 to round-off).  Cells entirely beyond theta_max get
 // nothing and their shared edges are skipped.  Accuracy against brute-force
-// integration: tests/liggghts_plugin/test_footprint.cpp.
+// integration: tests/liggghts_plugin/test_footprint.cpp.  This is
+// Footprint::exact_weights.
+//
+// The near/far split (Footprint::weights, the one the updates use, from 24
+// cells; fewer take exact_weights).  Only the cells near the contact need the
+// edge integrals: those coming within max(3 theta_c, 0.15 s) of u (s =
+// sqrt(4 pi / n_c), the cell size; so also every cell the contact circle
+// crosses) and, for kappa > 1, those straddling theta_max, where the density
+// jumps.  Their edges are integrated as above with the 4-point rule (each
+// edge once per call) and their shares are exact to ~1e-5.  Every other cell
+// of the facing hemisphere is integrated by a Gauss rule in (cos theta, phi)
+// precomputed per cell in the body frame: 8 x 8 points within 0.75 s of u,
+// 4 x 4 beyond (a cap: 8 or 16 equally spaced azimuths), the density
+// (1 - x) / (x q) at each point (a dot product and q, no transcendental for
+// kappa 0 or 1); cells entirely beyond theta_max are skipped by their
+// precomputed angular radius.  The far cells then take what the near ones
+// leave of the whole, in proportion to their rules, so the shares sum to 1
+// and the contact's H_g stays eqs. 9-11's.  Against exact_weights (3000 random
+// directions, sin theta_c 1e-4 to 0.3, six kappas): at most 1.4e-4 of a share
+// at 48 cells, 4.0e-4 at 192; about 6 (48) and 9 (192) times faster per call.
 #ifndef HEARTH_FOOTPRINT_H
 #define HEARTH_FOOTPRINT_H
 
