@@ -532,7 +532,7 @@ class Footprint {
     const double scale = e.latitude ? e.sin_fixed : 1.0;  // ds / dt
     // the splits: the nearest points to u and -u, the crossings of the contact
     // circle and of the layer's outer edge (a kink where kappa > 1)
-    double split[8];
+    double split[16];  // at most 8 (16: no false -Warray-bounds from std::sort)
     int ns = 0;
     split[ns++] = e.t0;
     split[ns++] = e.t1;
