@@ -55,9 +55,10 @@
 // kappa 0 or 1); cells entirely beyond theta_max are skipped by their
 // precomputed angular radius.  The far cells then take what the near ones
 // leave of the whole, in proportion to their rules, so the shares sum to 1
-// and the contact's H_g stays eqs. 9-11's.  Against exact_weights (3000 random
-// directions, sin theta_c 1e-4 to 0.3, six kappas): at most 1.4e-4 of a share
-// at 48 cells, 4.0e-4 at 192; about 6 (48) and 9 (192) times faster per call.
+// and the contact's H_g stays eqs. 9-11's.  Against exact_weights (43,000
+// random directions, sin theta_c 1e-4 to 0.3, six kappas): at most 5.2e-4 of
+// a share at 48 cells, 5.0e-4 at 192 (the test's bound: 1e-3); about 6 (48)
+// and 9 (192) times faster per call.
 #ifndef HEARTH_FOOTPRINT_H
 #define HEARTH_FOOTPRINT_H
 

@@ -150,10 +150,10 @@ TEST(Footprint, SharesAgainstBruteForceIntegration) {
 
 // The near/far split of weights() (the cells near the contact by edge
 // integration, the rest by per-cell Gauss rules, rescaled to the exact rest)
-// against exact_weights(): over 3000 random directions, contact radii
+// against exact_weights(): over 43,000 random directions, contact radii
 // sin theta_c from 1e-4 to 0.3 and six curvature ratios, the largest
-// difference of a share was 1.4e-4 at 48 cells and 4.0e-4 at 192 (below 24
-// cells weights() is exact_weights()); the sum stays 1.
+// difference of a share was 5.2e-4 at 48 cells and 5.0e-4 at 192 (here, 600:
+// 3.5e-4 / 1.2e-4; below 24 cells weights() is exact_weights()); the sum stays 1.
 TEST(Footprint, NearFarSplitAgainstExactShares) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
