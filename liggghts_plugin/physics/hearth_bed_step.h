@@ -46,6 +46,38 @@ struct BedWallContact {
   double u[3];
 };
 
+// A model's properties per particle kind (type, radius, mass), made once per
+// kind and kept: a bed holds a few kinds.  get(p, fresh, make): the kind's
+// properties, made by make(props) when the kind is new or fresh(props) fails.
+template <class Props>
+class KindCache {
+ public:
+  template <class Fresh, class Make>
+  Props &get(const BedParticle &p, Fresh fresh, Make make) {
+    for (size_t k = 0; k < kinds_.size(); k++)
+      if (kinds_[k].type == p.type && kinds_[k].radius == p.radius && kinds_[k].mass == p.mass &&
+          fresh(kinds_[k].props))
+        return kinds_[k].props;
+    if (kinds_.size() >= kMaxKinds) kinds_.pop_back();
+    Kind k;
+    k.type = p.type;
+    k.radius = p.radius;
+    k.mass = p.mass;
+    kinds_.push_back(k);
+    make(kinds_.back().props);
+    return kinds_.back().props;
+  }
+
+ private:
+  struct Kind {
+    int type;
+    double radius, mass;
+    Props props;
+  };
+  static const size_t kMaxKinds = 64;
+  std::vector<Kind> kinds_;
+};
+
 // One particle model's part of the bed step.
 class ParticleStep {
  public:
@@ -91,28 +123,14 @@ class RadialStep : public ParticleStep {
   }
 
  private:
-  // The shell properties of p's kind (type, radius, mass), kept per kind.
-  struct Kind {
-    int type;
-    double radius, mass;
-    ShellProperties shell;
-  };
+  // The shell properties of p's kind (made again if the shell count changed).
   ShellProperties &properties(const BedParticle &p) {
-    for (size_t k = 0; k < kinds_.size(); k++)
-      if (kinds_[k].type == p.type && kinds_[k].radius == p.radius && kinds_[k].mass == p.mass &&
-          static_cast<int>(kinds_[k].shell.C.size()) == m_->nshells)
-        return kinds_[k].shell;
-    if (kinds_.size() >= kMaxKinds) kinds_.pop_back();
-    Kind k;
-    k.type = p.type;
-    k.radius = p.radius;
-    k.mass = p.mass;
-    kinds_.push_back(k);
-    shell_properties(*m_, p.type, p.radius, p.mass, kinds_.back().shell);
-    return kinds_.back().shell;
+    const ThermalModel &m = *m_;
+    return kinds_.get(
+        p, [&m](const ShellProperties &s) { return static_cast<int>(s.C.size()) == m.nshells; },
+        [&m, &p](ShellProperties &s) { shell_properties(m, p.type, p.radius, p.mass, s); });
   }
-  static const size_t kMaxKinds = 64;
-  std::vector<Kind> kinds_;
+  KindCache<ShellProperties> kinds_;
   std::vector<double> work_;
 };
 
@@ -198,33 +216,21 @@ class CellStep : public ParticleStep {
   long long last_conduct;  // time step of the last conduction step
 
  private:
-  // The network of p's kind (type, radius, mass), kept per kind.
-  struct Kind {
-    int type;
-    double radius, mass;
-    OrientedProperties props;
-  };
+  // The conduction network of p's kind.
   const OrientedProperties &properties(const BedParticle &p) {
-    for (size_t k = 0; k < kinds_.size(); k++)
-      if (kinds_[k].type == p.type && kinds_[k].radius == p.radius && kinds_[k].mass == p.mass)
-        return kinds_[k].props;
-    if (kinds_.size() >= kMaxKinds) kinds_.pop_back();
-    Kind k;
-    k.type = p.type;
-    k.radius = p.radius;
-    k.mass = p.mass;
-    kinds_.push_back(k);
-    const Material &mat = m_->material[p.type];
-    oriented_properties(*cells_, m_->nshells, n_cs_, p.radius, p.mass, mat.cp, mat.lambda,
-                        kinds_.back().props);
-    return kinds_.back().props;
+    return kinds_.get(
+        p, [](const OrientedProperties &) { return true; },
+        [this, &p](OrientedProperties &props) {
+          const Material &mat = m_->material[p.type];
+          oriented_properties(*cells_, m_->nshells, n_cs_, p.radius, p.mass, mat.cp, mat.lambda,
+                              props);
+        });
   }
-  static const size_t kMaxKinds = 64;
   std::unique_ptr<SphereCells> cells_;
   std::unique_ptr<Footprint> footprint_;
   int n_c_, n_cs_;
   double conduct_dt_;  // of this update [s] (0: no conduction step)
-  std::vector<Kind> kinds_;
+  KindCache<OrientedProperties> kinds_;
   std::vector<CellContact> contacts_;
   std::vector<double> cell_pp_solid_, cell_pp_gas_;      // per local particle and cell [W]
   std::vector<double> wall_shares_, share_a_, share_b_;  // gas footprints (n_c per contact)
