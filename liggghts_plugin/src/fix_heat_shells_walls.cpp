@@ -157,8 +157,8 @@ void FixHeatShells::check_adiabatic(const char *kind, const std::string &id, boo
   error->warning(FLERR, msg);
 }
 
-// The keywords wall_temperature, wall_zones and wall_curvature name walls
-// that exist, of the kind they apply to.
+// The keywords wall_temperature, wall_zones, wall_adiabatic and
+// wall_curvature name walls that exist, of the kind they apply to.
 void FixHeatShells::check_wall_keywords(const std::vector<Wall> &found) const {
   std::string primitives, meshes;
   for (size_t w = 0; w < found.size(); w++) {
@@ -188,28 +188,18 @@ void FixHeatShells::check_wall_keywords(const std::vector<Wall> &found) const {
                     id.c_str(), primitives.c_str());
     error->fix_error(FLERR, const_cast<FixHeatShells *>(this), msg);
   }
-  for (size_t k = 0; k < wall_tables_.adiabatic.size(); k++) {
-    const std::string &id = wall_tables_.adiabatic[k];
-    bool ok = false;
+  // a wall keyword that names any wall, mesh or primitive
+  auto require_wall = [&](const char *keyword, const std::string &id) {
     for (size_t w = 0; w < found.size(); w++)
-      ok = ok || (found[w].mesh ? id == found[w].name : id == found[w].primitive->id);
-    if (ok) continue;
-    std::snprintf(msg, sizeof(msg),
-                  "keyword wall_adiabatic: no wall '%s' (meshes:%s; primitive walls:%s)",
-                  id.c_str(), meshes.c_str(), primitives.c_str());
+      if (found[w].mesh ? id == found[w].name : id == found[w].primitive->id) return;
+    std::snprintf(msg, sizeof(msg), "keyword %s: no wall '%s' (meshes:%s; primitive walls:%s)",
+                  keyword, id.c_str(), meshes.c_str(), primitives.c_str());
     error->fix_error(FLERR, const_cast<FixHeatShells *>(this), msg);
-  }
-  for (size_t k = 0; k < wall_tables_.curvatures.size(); k++) {
-    const std::string &id = wall_tables_.curvatures[k].id;
-    bool ok = false;
-    for (size_t w = 0; w < found.size(); w++)
-      ok = ok || (found[w].mesh ? id == found[w].name : id == found[w].primitive->id);
-    if (ok) continue;
-    std::snprintf(msg, sizeof(msg),
-                  "keyword wall_curvature: no wall '%s' (meshes:%s; primitive walls:%s)",
-                  id.c_str(), meshes.c_str(), primitives.c_str());
-    error->fix_error(FLERR, const_cast<FixHeatShells *>(this), msg);
-  }
+  };
+  for (size_t k = 0; k < wall_tables_.adiabatic.size(); k++)
+    require_wall("wall_adiabatic", wall_tables_.adiabatic[k]);
+  for (size_t k = 0; k < wall_tables_.curvatures.size(); k++)
+    require_wall("wall_curvature", wall_tables_.curvatures[k].id);
 }
 
 // Signed radius of eq. 7 for wall w: keyword wall_curvature, else flat for a
