@@ -71,6 +71,39 @@
 
 namespace hearth {
 
+// Gauss-Legendre rule of n points on [-1, 1] (n = 2, 3, 4 or 8): nodes x,
+// weights w.  The footprint's one table of them.
+struct GaussRule {
+  int n;
+  const double *x, *w;
+};
+inline GaussRule gauss_legendre(int n) {
+  static const double x2[2] = {-0.5773502691896258, 0.5773502691896258};
+  static const double w2[2] = {1.0, 1.0};
+  static const double x3[3] = {-0.7745966692414834, 0.0, 0.7745966692414834};
+  static const double w3[3] = {0.5555555555555556, 0.8888888888888888, 0.5555555555555556};
+  static const double x4[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
+                               0.8611363115940526};
+  static const double w4[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
+                               0.3478548451374538};
+  static const double x8[8] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
+                               -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
+                               0.7966664774136267,  0.9602898564975363};
+  static const double w8[8] = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
+                               0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
+                               0.2223810344533745, 0.1012285362903763};
+  switch (n) {
+    case 2:
+      return {2, x2, w2};
+    case 3:
+      return {3, x3, w3};
+    case 8:
+      return {8, x8, w8};
+    default:
+      return {4, x4, w4};
+  }
+}
+
 // The radial profile of the gas layer's footprint for a curvature ratio
 // kappa and a cutoff x_c = 1 - cos theta_c: Phi(x), the share (unnormalised)
 // within x of the contact.
@@ -115,14 +148,11 @@ class FootprintShape {
     psi_.assign(kTable + 1, 0.0);
     dpsi_.assign(kTable + 1, 0.0);
     const double h = x_max_ / kTable;
-    static const double gx[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
-                                 0.8611363115940526};
-    static const double gw[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
-                                 0.3478548451374538};
+    const GaussRule r = gauss_legendre(4);
     for (int k = 0; k <= kTable; k++) dpsi_[k] = dpsi(k * h);
     for (int k = 0; k < kTable; k++) {
       double s = 0.0;
-      for (int g = 0; g < 4; g++) s += gw[g] * dpsi((k + 0.5 + 0.5 * gx[g]) * h);
+      for (int g = 0; g < r.n; g++) s += r.w[g] * dpsi((k + 0.5 + 0.5 * r.x[g]) * h);
       psi_[k + 1] = psi_[k] + 0.5 * h * s;
     }
   }
@@ -416,22 +446,7 @@ class Footprint {
     edge_value_.assign(edges_.size(), 0.0);
     // per cell: its angular radius about the centre (boundary sampled) and
     // a Gauss rule in (cos theta, phi) (area element d cos theta d phi)
-    static const double g2[2] = {-0.5773502691896258, 0.5773502691896258};
-    static const double w2[2] = {1.0, 1.0};
-    static const double g3[3] = {-0.7745966692414834, 0.0, 0.7745966692414834};
-    static const double w3[3] = {0.5555555555555556, 0.8888888888888888, 0.5555555555555556};
-    static const double g4[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
-                                 0.8611363115940526};
-    static const double w4[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
-                                 0.3478548451374538};
-    const double *gx = kQuad == 2 ? g2 : kQuad == 3 ? g3 : g4;
-    const double *gw = kQuad == 2 ? w2 : kQuad == 3 ? w3 : w4;
-    static const double g8x[8] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
-                                  -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
-                                  0.7966664774136267,  0.9602898564975363};
-    static const double g8w[8] = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
-                                  0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
-                                  0.2223810344533745, 0.1012285362903763};
+    const GaussRule coarse = gauss_legendre(kQuad), fine = gauss_legendre(8);
     const std::vector<double> &lim = cells_->zone_limits();
     const std::vector<int> &m = cells_->zone_cells(), &first = cells_->zone_first();
     const std::vector<double> &off = cells_->zone_offsets();
@@ -459,8 +474,8 @@ class Footprint {
           }
         }
         radius_[c] = r * (1.0 + 1e-3) + 1e-9;  // the sampled boundary, with a margin
-        add_rule(coarse_, kQuad, gx, gw, z0, z1, m[z] > 1, p0, wd);
-        add_rule(fine_, 8, g8x, g8w, z0, z1, m[z] > 1, p0, wd);
+        add_rule(coarse_, coarse.n, coarse.x, coarse.w, z0, z1, m[z] > 1, p0, wd);
+        add_rule(fine_, fine.n, fine.x, fine.w, z0, z1, m[z] > 1, p0, wd);
       }
     }
     cos_radius_.resize(n_c_);
@@ -581,18 +596,9 @@ class Footprint {
   }
   double gauss(const CellEdge &e, const double *u, const FootprintShape &shape, double x_c,
                double lo, double hi, bool fine) const {
-    static const double gx[8] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
-                                 -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
-                                 0.7966664774136267,  0.9602898564975363};
-    static const double gw[8] = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
-                                 0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
-                                 0.2223810344533745, 0.1012285362903763};
-    static const double hx[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
-                                 0.8611363115940526};
-    static const double hw[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
-                                 0.3478548451374538};
-    const double *px = fine ? gx : hx, *pw = fine ? gw : hw;
-    const int ng = fine ? 8 : 4;
+    const GaussRule r = gauss_legendre(fine ? 8 : 4);
+    const double *px = r.x, *pw = r.w;
+    const int ng = r.n;
     const double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
     double s = 0.0;
     for (int g = 0; g < ng; g++) {
