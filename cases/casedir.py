@@ -164,6 +164,11 @@ def deck_copy(out: Path) -> Path:
 BOX_BOTTOM_MARGIN = 0.01
 
 
+def particle_diameter(spec: CaseSpec) -> float:
+    """The case's particle diameter [m]; records from before the option: the paper's."""
+    return spec.bed.particle_diameter_m or p.PARTICLE_DIAMETER
+
+
 def deck_command(out: Path, spec: CaseSpec, *, ranks: int = 1, include: str | None = None,
                  thermo_steps: int = DEFAULT_THERMO_STEPS, heat_keywords: str | None = None,
                  extra_variables: dict | None = None) -> list[str]:
@@ -188,7 +193,7 @@ def deck_command(out: Path, spec: CaseSpec, *, ranks: int = 1, include: str | No
     if g:                                      # the box around the rig
         variables["box_xy"] = f"{g['floor_diameter'] / 2 + BOX_MARGIN:.6g}"
         variables["box_top"] = f"{g['wall_height'] + BOX_TOP_MARGIN:.6g}"
-    diameter = spec.bed.particle_diameter_m or p.PARTICLE_DIAMETER
+    diameter = particle_diameter(spec)
     if diameter != p.PARTICLE_DIAMETER:        # ... and the paper's diameter
         variables["particle_diameter"] = diameter
     cells = spec.cells

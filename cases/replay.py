@@ -145,13 +145,7 @@ def record_realisation(out: Path, spec: CaseSpec, options: RunOptions, k: int, s
                        resumed_from=None)
     bed_options = RunOptions(out=sub, ranks=options.ranks, include=options.include,
                              thermo_steps=options.thermo_steps, quiet=True)
-    import dataclasses
-
-    from cases.stages import placement_of
-    placement = placement_of(bed)
-    bed = bed.replace(bed=dataclasses.replace(bed.bed, lattice_sites=placement.sites,
-                                              second_layer=placement.upper_layer))
-    sub_dir, sub_spec = prepare_case(bed, bed_options, placement)
+    sub_dir, sub_spec = prepare_case(bed, bed_options)
     (sub_dir / "replay").mkdir(exist_ok=True)
     rc = casedir.run_liggghts(casedir.deck_command(
         sub_dir, sub_spec, ranks=options.ranks, thermo_steps=options.thermo_steps,

@@ -13,6 +13,7 @@ directory and knows from them whether it is done.
 """
 from __future__ import annotations
 
+import dataclasses
 import shutil
 import time
 from dataclasses import dataclass
@@ -122,15 +123,13 @@ def rig_of(spec: CaseSpec) -> RigParameters:
     return RigParameters(**spec.geometry)
 
 
-def particle_radius(spec: CaseSpec) -> float:
-    return (spec.bed.particle_diameter_m or p.PARTICLE_DIAMETER) / 2
 
 
 def placement_of(spec: CaseSpec) -> Placement:
     """The bed's start positions: a pure function of rig, count, layers and seed."""
     layers = spec.bed.layers or 1
     return place_layers(rig_of(spec), spec.bed.particles // layers, layers,
-                        particle_radius(spec), spec.seed)
+                        casedir.particle_diameter(spec) / 2, spec.seed)
 
 
 # ------------------------------------------------------------------ stages
@@ -162,7 +161,7 @@ def bed_stage(out: Path, spec: CaseSpec, placement: Placement | None = None) -> 
     (out / "bed.in").write_text(create_atoms_include(placement))
     (out / "materials.in").write_text(p.materials_include(
         spec.lambda_factor, spec.heat_capacity_factor,
-        spec.bed.particle_diameter_m or p.PARTICLE_DIAMETER))
+        casedir.particle_diameter(spec)))
 
 
 def prepare_case(spec: CaseSpec, options: RunOptions,
@@ -184,6 +183,11 @@ def prepare_case(spec: CaseSpec, options: RunOptions,
     if resume:
         casedir.set_aside_resumed(out)
     else:
+        # the record's lattice from the placement that is written (another
+        # seed lays another lattice)
+        placement = placement or placement_of(spec)
+        spec = spec.replace(bed=dataclasses.replace(spec.bed, lattice_sites=placement.sites,
+                                                    second_layer=placement.upper_layer))
         geometry_stage(out, spec)
         bed_stage(out, spec, placement)
     if resume and (out / "geometry" / GEOMETRY).is_file():
