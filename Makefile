@@ -16,7 +16,7 @@ export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMPI_MCA_rmaps_base_oversubscribe := 1
 
 .PHONY: setup system-packages venv build test test-cpp test-python lint format-check clean help \
-        case study rfsa rfsa-table demo continuous multilayer
+        case study submit-study rfsa rfsa-table demo continuous multilayer
 
 # One case: make case ANGLE=45 MODE=loss MINUTES=100 [MPI=1] [CASE_ARGS=...]
 ANGLE   ?= 45
@@ -44,6 +44,7 @@ help:
 	@echo "make demo    the main job: a default case with summary and plots in results/demo"
 	@echo "make case ANGLE=45 MODE=loss MINUTES=100 [MPI=n]   one run in results/beta<ANGLE>_<MODE>"
 	@echo "make study   all angles x both modes, 100 min, replay (use -j2); make rfsa: RFSA sweep + table"
+	@echo "make submit-study [SUBMIT_ARGS=--dry-run]   the study as a SLURM job array (cases/submit.py)"
 	@echo "make replay-validation   replay vs fully coupled at 0, 45, 90 deg (use -j2)"
 	@echo "make replay-ensemble     more coupled realisations and replay draws, vs their mean"
 	@echo "make bench   wall and thermal-model cost ratios on the real deck (results/bench)"
@@ -122,6 +123,13 @@ $(STUDY_DIR)/beta%_loss_matched/summary.json: $(STUDY_DIR)/beta%_loss/summary.js
 $(STUDY_DIR)/beta%_adiabatic/summary.json: $(STUDY_DIR)/beta%_loss/summary.json
 	$(PY) -m cases.replay --from $(STUDY_DIR)/beta$*_loss --mode adiabatic --quiet \
 	    --out $(STUDY_DIR)/beta$*_adiabatic
+
+# The study on a cluster: one SLURM job array task per angle, each making that
+# angle's three files above, then `make study` for the table (cases/submit.py;
+# SUBMIT_ARGS="--dry-run" writes the job scripts and prints what it would submit).
+SUBMIT_ARGS ?=
+submit-study: venv
+	$(PY) -m cases.submit --study-dir $(STUDY_DIR) --mpi $(MPI) --angles $(ANGLES) $(SUBMIT_ARGS)
 
 RFSA_CASES := $(foreach a,$(ANGLES),$(RFSA_DIR)/beta$(a)/summary.json)
 rfsa: setup $(RFSA_CASES)

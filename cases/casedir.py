@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import os
 import re
+import shlex
 import shutil
 import subprocess
 import sys
@@ -139,14 +140,35 @@ def merge_resumed(out: Path) -> None:
 BOX_MARGIN, BOX_TOP_MARGIN = 0.010, 0.005
 
 
+#: The environment variable that names the MPI launcher of multi-rank runs:
+#: its words, with {ranks} where the rank count goes (a scheduler's own, e.g.
+#: "srun -n {ranks}" inside a SLURM job).  Unset or empty: DEFAULT_MPI_LAUNCHER.
+MPI_LAUNCHER_VARIABLE = "HEARTH_MPI_LAUNCHER"
+DEFAULT_MPI_LAUNCHER = "mpirun --allow-run-as-root --oversubscribe -np {ranks}"
+
+
+def mpi_launcher(ranks: int) -> list[str]:
+    """The words that start ``ranks`` MPI ranks (HEARTH_MPI_LAUNCHER or the default)."""
+    text = os.environ.get(MPI_LAUNCHER_VARIABLE, "").strip() or DEFAULT_MPI_LAUNCHER
+    words = shlex.split(text)
+    if not words or not any("{ranks}" in w for w in words):
+        raise CaseError(f"{MPI_LAUNCHER_VARIABLE} must be a command with {{ranks}} where the "
+                        f"number of MPI ranks goes (e.g. 'srun -n {{ranks}}'), got {text!r}")
+    try:
+        return [w.format(ranks=ranks) for w in words]
+    except (KeyError, IndexError, ValueError) as exc:
+        raise CaseError(f"{MPI_LAUNCHER_VARIABLE}: only {{ranks}} may stand in braces, got "
+                        f"{text!r} ({exc})") from None
+
+
 def launcher_command(args: list[str], ranks: int = 1, program: Path = LAUNCHER) -> list[str]:
-    """``program ARGS``, under ``mpirun -np RANKS`` when RANKS > 1 (run with
-    :data:`MPI_ENV` in the environment)."""
+    """``program ARGS``, under the MPI launcher (:func:`mpi_launcher`) when
+    RANKS > 1 (run with :data:`MPI_ENV` in the environment)."""
     if ranks < 1:
         raise CaseError(f"MPI ranks must be an integer >= 1, got {ranks}")
     cmd = [str(program), *map(str, args)]
     if ranks > 1:
-        cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks)] + cmd
+        cmd = mpi_launcher(ranks) + cmd
     return cmd
 
 
@@ -286,6 +308,38 @@ def heating_end(screen: Path, offset: int = 0) -> tuple[int, int] | None:
         f.seek(offset)
         found = END_LINE.findall(f.read().decode(errors="replace"))
     return (int(found[-1][0]), int(found[-1][1])) if found else None
+
+
+#: Largest random velocity added to each particle, per horizontal component,
+#: to start another realisation of a bed from the same state [m/s]: against
+#: the particles' own ~0.1 m/s mechanically nothing, but the bed's chaotic
+#: mechanics carry it to another realisation within revolutions (the
+#: branched beds of cases/replay.py, the replay validation's members).
+#: (displace_atoms refuses to run after a restart with per-atom data;
+#: LIGGGHTS' velocity has no create.)
+MEMBER_KICK_VELOCITY = 1e-9
+
+
+def check_member_seed(seed: int) -> None:
+    """LIGGGHTS' random(lo,hi,seed) wants a prime above 10000."""
+    if seed <= 10000 or any(seed % k == 0 for k in range(2, int(seed ** 0.5) + 1)):
+        raise CaseError(f"the kick's seed must be a prime above 10000 (LIGGGHTS' random()), "
+                        f"got {seed}")
+
+
+def perturbation_include(path: Path, seed: int, include: str | None = None) -> Path:
+    """A LIGGGHTS include adding uniform random velocities in
+    [-MEMBER_KICK_VELOCITY, MEMBER_KICK_VELOCITY] to vx and vy of every
+    particle (atom-style variables, LIGGGHTS' random(lo,hi,seed)), after
+    ``include`` (a run's own include file) if given."""
+    check_member_seed(seed)
+    v = f"{MEMBER_KICK_VELOCITY:g}"
+    own = f"include {Path(include).resolve()}\n" if include else ""
+    path.write_text("# another realisation: a mechanically negligible perturbation\n" + own +
+                    f"variable member_kick_x atom random(-{v},{v},{seed})\n"
+                    f"variable member_kick_y atom random(-{v},{v},{seed})\n"
+                    "velocity all set v_member_kick_x v_member_kick_y NULL sum yes units box\n")
+    return path
 
 
 def finish(out: Path, t0: float) -> int:

@@ -10,7 +10,7 @@ other assignments of particles to recorded histories (cases/replay.py).
 
 The coupled mechanics are chaotic: one coupled run is one realisation.
 `sister` (other MPI ranks) and `member --seed S` (velocities kicked by at most
-MEMBER_KICK_VELOCITY) are more realisations from the same state at the
+casedir.MEMBER_KICK_VELOCITY) are more realisations from the same state at the
 window's end; `draws` replays the window with other seeds of the default
 assignment's draw; `extend` records a longer window.
 """
@@ -24,7 +24,7 @@ from pathlib import Path
 
 from cases import casedir
 from cases import parameters as p
-from cases.casedir import REPO, steps_of
+from cases.casedir import REPO, check_member_seed, perturbation_include, steps_of
 from cases.replay import ASSIGNMENTS, STITCH_SPREAD_DIAMETERS, assignment_options, replay_command
 from cases.validation.naming import EXTENSION_NAME, extensions, run_dir
 from postprocess.case import read_case, write_case
@@ -151,36 +151,9 @@ def _coupled_from_window_end(args, label: str, extra) -> None:
     _cases_run(*common, *extra(run), "--resume", "--out", str(run))
 
 
-#: Largest random velocity added to each particle, per horizontal component,
-#: to seed an ensemble member [m/s]: against the particles' own ~0.1 m/s
-#: mechanically nothing, but the bed's chaotic mechanics carry it to another
-#: realisation within revolutions.  (displace_atoms refuses to run after a
-#: restart with per-atom data; LIGGGHTS' velocity has no create.)
-MEMBER_KICK_VELOCITY = 1e-9
-
-
-def check_member_seed(seed: int) -> None:
-    if seed <= 10000 or any(seed % k == 0 for k in range(2, int(seed ** 0.5) + 1)):
-        raise SystemExit(f"member: --seed must be a prime above 10000 (LIGGGHTS' random()), "
-                         f"got {seed}")
-
-
-def perturbation_include(path: Path, seed: int) -> Path:
-    """A LIGGGHTS include adding uniform random velocities in
-    [-MEMBER_KICK_VELOCITY, MEMBER_KICK_VELOCITY] to vx and vy of every
-    particle (atom-style variables, LIGGGHTS' random(lo,hi,seed))."""
-    check_member_seed(seed)
-    v = f"{MEMBER_KICK_VELOCITY:g}"
-    path.write_text("# ensemble member: a mechanically negligible perturbation\n"
-                    f"variable member_kick_x atom random(-{v},{v},{seed})\n"
-                    f"variable member_kick_y atom random(-{v},{v},{seed})\n"
-                    "velocity all set v_member_kick_x v_member_kick_y NULL sum yes units box\n")
-    return path
-
-
 def member(args) -> None:
     """Another coupled realisation from the window's end (betaA_memberSEED):
-    the velocities there kicked at random by up to 1e-9 m/s (MEMBER_KICK_VELOCITY), then the
+    the velocities there kicked at random by up to 1e-9 m/s (casedir.MEMBER_KICK_VELOCITY), then the
     coupled deck on one rank.  Twin, sister and members form the ensemble
     that `table` compares the replay with."""
     check_member_seed(args.seed)                 # before anything is copied

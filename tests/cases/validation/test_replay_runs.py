@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cases.validation.replay_runs import MEMBER_KICK_VELOCITY, coupled_twin, perturbation_include
+from cases.casedir import MEMBER_KICK_VELOCITY, CaseError, perturbation_include
+from cases.validation.replay_runs import coupled_twin
 from postprocess.case import read_case
 from postprocess.dumps import read_dump
 from tests.cases.conftest import FAST, P
@@ -31,5 +32,5 @@ def test_ensemble_member_is_another_realisation(replayed, twin, tmp_path):
     assert np.max(moved) > 1e-4                   # m: the kick has grown, chaos
     assert abs(end["f_Temp"].mean() - ref["f_Temp"].mean()) < 0.3
     for bad in (11, 10001):                       # not above 10000; 73 x 137
-        with pytest.raises(SystemExit, match=f"--seed must be a prime above 10000 .*got {bad}"):
+        with pytest.raises(CaseError, match=f"seed must be a prime above 10000 .*got {bad}"):
             perturbation_include(tmp_path / "x.in", bad)
