@@ -162,6 +162,65 @@ def record_realisation(out: Path, spec: CaseSpec, options: RunOptions, k: int, s
     return contacts
 
 
+#: Seeds of the branched beds' velocity kicks (casedir.perturbation_include;
+#: primes above 10000, one per bed k = 1 .. MAX_WINDOW_REALISATIONS - 1).
+BRANCH_SEEDS = (10007, 10009, 10037, 10039, 10061, 10067, 10069)
+
+
+def branch_window(start: int, branch_revolutions: int, window_revolutions: int,
+                  steps_per_revolution: int) -> tuple[int, int]:
+    """The steps (first, last] a branched bed records: it leaves the case's
+    state at the window start ``start``, runs ``branch_revolutions``
+    unrecorded, then records ``window_revolutions``."""
+    first = start + branch_revolutions * steps_per_revolution
+    return first, first + window_revolutions * steps_per_revolution
+
+
+def record_branch(out: Path, spec: CaseSpec, options: RunOptions, k: int, start: int,
+                  branch_revolutions: int, clock: CaseClock | None = None,
+                  label: str | None = None) -> Path:
+    """Bed k branched from the case's own state at its window start: the
+    restart there, every velocity kicked by at most casedir.MEMBER_KICK_VELOCITY
+    (seed BRANCH_SEEDS[k - 1]), the coupled deck for ``branch_revolutions``
+    (the chaos carries it to another realisation), then its window of the
+    case's length recorded: its contacts."""
+    P, W = spec.steps_per_revolution, spec.replay.window_revolutions
+    first, end = branch_window(start, branch_revolutions, W, P)
+    sub = out / "replay" / f"{REALISATION}{k}"
+    contacts = sub / f"{WINDOW_PREFIX}.contacts"
+    if (sub / f"{WINDOW_PREFIX}.end.state").exists():
+        return contacts                            # recorded before a resume
+    restart = out / "restart" / f"hearth.{start}.restart"
+    if not restart.exists():
+        raise CaseError(f"bed {k} of --window-realisations: the case's restart at its window "
+                        f"start ({restart}) is missing; run the case again without --resume")
+    if sub.exists():                               # a branch cut short: start it again
+        shutil.rmtree(sub)
+    for part in ("dump", "vtk", "restart", "replay"):
+        (sub / part).mkdir(parents=True)
+    shutil.copytree(out / "geometry", sub / "geometry")
+    for f in ("bed.in", "materials.in"):
+        shutil.copy(out / f, sub / f)
+    kick = casedir.perturbation_include(sub / "branch.in", BRANCH_SEEDS[k - 1], options.include)
+    bed = spec.replace(case=sub.name, minutes=end * p.TIME_STEP / 60, vtk_seconds=1e9,
+                       restart_seconds=2 * spec.minutes * 60, replay=None,
+                       resumed_from=str(restart.resolve()))
+    write_case(sub, bed)
+    rc = casedir.run_liggghts(casedir.deck_command(
+        sub.resolve(), bed, ranks=options.ranks, include=str(kick),
+        thermo_steps=options.thermo_steps,
+        heat_keywords=f"record {(sub / WINDOW_PREFIX).resolve()} {first} {end} "
+                      f"record_positions {spec.every}"),
+        sub, bed.minutes, options.quiet or clock is None,
+        progress=clock_of(clock, "bed", start, spec.time_step_s), label=label)
+    if rc != 0 or casedir.heating_end(sub / "screen.txt") != (end, end):
+        raise CaseError(f"bed {k} of --window-realisations (branched): the coupled run to step "
+                        f"{end} failed (exit {rc}); see {sub / 'log.liggghts'}")
+    for junk in ("dump", "vtk", "restart"):
+        shutil.rmtree(sub / junk, ignore_errors=True)
+    return contacts
+
+
 def recordings(out: Path) -> list[Path]:
     """The contact recordings of a replayed case in time order, window last."""
     segments = sorted((out / "replay").glob(f"{SEGMENT}.*.contacts"),
@@ -279,7 +338,7 @@ def window_stage(out: Path, spec: CaseSpec, options: RunOptions,
     _log(out, options.quiet, f"recording the window: steps {start}..{end} "
                              f"(revolutions {k}..{k + W})")
     if clock:       # now known: the window's end, for this bed and the others
-        clock.plan(coupled_steps=W * P + (settings.window_realisations - 1) * end,
+        clock.plan(coupled_steps=W * P + other_beds_steps(settings, end, P),
                    replay_steps=total - end)
     rc = coupled_segment(out, spec, options, end, record=WINDOW, clock=clock)
     if rc:
@@ -287,6 +346,7 @@ def window_stage(out: Path, spec: CaseSpec, options: RunOptions,
     info = ReplayRecord(window=[start, end], window_revolutions=W,
                         realisations=settings.window_realisations, realisation_windows=[],
                         assignment=settings.assignment,
+                        branch_revolutions=settings.branch_revolutions,
                         recordings=[str(f.relative_to(out)) for f in recordings(out)],
                         steady=bool(verdict.steady), steady_revolution=k,
                         wall_conductance_change=verdict.wall_change,
@@ -313,11 +373,21 @@ def beds_stage(out: Path, spec: CaseSpec, options: RunOptions,
     R = info.realisations or 1
     if info.realisation_windows is None:        # a record from before the other beds
         info.realisation_windows = []
+    D = info.branch_revolutions
     for k in range(len(info.realisation_windows) + 1, R):
-        _log(out, options.quiet, f"bed {k} of {R - 1} more (seed {spec.seed + k}): "
-                                 f"recording steps {start}..{end}")
-        window = record_realisation(out, spec, options, k, start, end, clock=clock,
-                                    label=f"{out.name}: bed {k} of {R - 1}")
+        label = f"{out.name}: bed {k} of {R - 1}"
+        if D is None:
+            _log(out, options.quiet, f"bed {k} of {R - 1} more (seed {spec.seed + k}): "
+                                     f"recording steps {start}..{end}")
+            window = record_realisation(out, spec, options, k, start, end, clock=clock,
+                                        label=label)
+        else:
+            first, last = branch_window(start, D, info.window_revolutions,
+                                        spec.steps_per_revolution)
+            _log(out, options.quiet, f"bed {k} of {R - 1} more, branched at step {start} "
+                                     f"(kick seed {BRANCH_SEEDS[k - 1]}): {D} revolutions, then "
+                                     f"recording steps {first}..{last}")
+            window = record_branch(out, spec, options, k, start, D, clock=clock, label=label)
         info.realisation_windows.append(str(window.relative_to(out)))
         write_case(out, spec)
 
@@ -406,15 +476,25 @@ def case_clock(out: Path, spec: CaseSpec, options: RunOptions) -> CaseClock:
     info = spec.replay
     if info and info.window:
         end = info.window[1]
-        recorded = 1 + len(info.realisation_windows or [])
-        coupled = (settings.window_realisations - recorded) * end
+        recorded = len(info.realisation_windows or [])
+        coupled = other_beds_steps(settings, end, P, recorded)
     else:
         end = min(total, (settings.min_revolutions + settings.window_revolutions) * P)
         restart = casedir.latest_restart(out) if options.resume else None
         done = file_step(restart) if restart else 0
-        coupled = end - done + (settings.window_realisations - 1) * end if end < total \
+        coupled = end - done + other_beds_steps(settings, end, P) if end < total \
             else total - done
     return CaseClock(coupled, max(total - end, 0), spec.bed.particles, options.ranks)
+
+
+def other_beds_steps(settings, end: int, P: int, recorded: int = 0) -> int:
+    """Coupled steps of the other beds still to record (``recorded`` done):
+    each from t = 0 to the window's end ``end``, or, branched, its
+    --branch-revolutions and its window."""
+    beds = max(settings.window_realisations - 1 - recorded, 0)
+    if settings.branch_revolutions is None:
+        return beds * end
+    return beds * (settings.branch_revolutions + settings.window_revolutions) * P
 
 
 def windows_for(assignment: str, windows: list[Path]) -> list[Path]:

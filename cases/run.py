@@ -126,6 +126,9 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
     if args.replay:
         if args.window_revolutions < 1:
             raise CaseError(f"--window-revolutions must be >= 1, got {args.window_revolutions}")
+        if args.branch_revolutions is not None and not 0 <= args.branch_revolutions <= 100:
+            raise CaseError(f"--branch-revolutions must be an integer in [0, 100] (revolutions "
+                            f"a branched bed runs before its window), got {args.branch_revolutions}")
         if args.min_revolutions < 1:
             raise CaseError(f"--min-revolutions must be >= 1, got {args.min_revolutions}")
         if not 1 <= args.window_realisations <= MAX_WINDOW_REALISATIONS:
@@ -141,7 +144,8 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
                 raise CaseError(f"{name} must be in (0, 1) (relative change), got {value}")
         replay = ReplaySettings(args.replay_assignment, args.window_revolutions,
                                 args.window_realisations, args.min_revolutions,
-                                args.max_revolutions, args.steady_tolerance, args.pair_tolerance)
+                                args.max_revolutions, args.steady_tolerance, args.pair_tolerance,
+                                args.branch_revolutions)
     options = RunOptions(out=out, ranks=args.mpi, include=args.include,
                          thermo_steps=args.thermo_steps, resume=args.resume, quiet=args.quiet,
                          replay=replay)
@@ -292,6 +296,10 @@ def parser() -> argparse.ArgumentParser:
                     help=f"--replay: beds (placement seeds SEED, SEED+1, ...) whose recorded "
                          f"windows the replay cycles in turn (default {WINDOW_REALISATIONS}; "
                          f"cases/replay.py)")
+    ap.add_argument("--branch-revolutions", type=int, metavar="D",
+                    help="--replay: the other beds branch from the first bed's state at its "
+                         "window start (velocities kicked by 1e-9 m/s), run D revolutions, then "
+                         "record their windows; default: each bed from its own placement")
     ap.add_argument("--min-revolutions", type=int, default=MIN_REVOLUTIONS,
                     help=f"--replay: coupled revolutions before the steady-state test "
                          f"(default {MIN_REVOLUTIONS})")

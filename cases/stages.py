@@ -40,6 +40,7 @@ class ReplaySettings:
     max_revolutions: int
     steady_tolerance: float
     pair_tolerance: float
+    branch_revolutions: int | None = None   # the other beds branch from the first (cases/replay.py)
 
 
 @dataclass

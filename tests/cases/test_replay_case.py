@@ -106,6 +106,41 @@ def test_windows_of_other_beds(tmp_path):
         assert (variant / "replay.log").read_text().count("--window ") == windows
 
 
+def test_branched_beds(tmp_path):
+    """--branch-revolutions 1: the second bed leaves the case's own state at
+    its window start with velocities kicked by 1e-9 m/s, runs one revolution
+    and records one: another realisation of the same bed (the same particles
+    in other places), replayed after the case's own window."""
+    out = tmp_path / "branched"
+    loud = [a for a in FAST if a != "--quiet"]
+    proc = run_case(*loud, "--minutes", "0.1", "--replay", "--min-revolutions", "2",
+                    "--window-revolutions", "1", "--steady-tolerance", "0.99",
+                    "--pair-tolerance", "0.99", "--window-realisations", "2",
+                    "--branch-revolutions", "1", "--out", str(out))
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    check_stage_progress(proc.stdout, "branched", ["warm-up", "window", "bed 1 of 1", "replay"])
+    info = read_case(out).to_dict()["replay"]
+    assert info["window"] == [2 * P, 3 * P] and info["branch_revolutions"] == 1
+    bed = out / "replay" / "realisation1"
+    spec = read_case(bed).to_dict()
+    assert spec["seed"] == read_case(out).to_dict()["seed"]          # the same placement
+    assert spec["resumed_from"].endswith(f"hearth.{2 * P}.restart")
+    assert "random(-1e-09,1e-09,10007)" in (bed / "branch.in").read_text()
+    log = (out / "replay.log").read_text()
+    assert f"branched at step {2 * P} (kick seed 10007): 1 revolutions, then recording " \
+           f"steps {3 * P}..{4 * P}" in log
+    # its window, on its own mechanics
+    own = (out / "replay" / "window.contacts").read_bytes()
+    theirs = (bed / "replay" / "window.contacts").read_bytes()
+    assert own[:16] == theirs[:16] and own != theirs
+    assert "--window " + str(bed / "replay" / "window.contacts") in log
+    bad = run_case(*FAST, "--minutes", "1", "--replay", "--branch-revolutions", "-1",
+                   "--out", str(tmp_path / "x"))
+    assert bad.returncode == 1 and "--branch-revolutions must be an integer in [0, 100]" \
+        in bad.stderr and "got -1" in bad.stderr
+    assert not (tmp_path / "x").exists()
+
+
 def test_replay_options_are_checked(tmp_path):
     for bad, message in ((["--window-revolutions", "0"], "--window-revolutions must be >= 1, got 0"),
                          (["--steady-tolerance", "2"], "--steady-tolerance must be in (0, 1)"),
