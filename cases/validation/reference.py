@@ -8,6 +8,7 @@ across sessions and machines from what is committed.
     python -m cases.validation.reference ensemble --angle A [--members 0 1 2] [--minutes M]
     python -m cases.validation.reference table [--until T]
     python -m cases.validation.reference single [--after T] [--until T]
+    python -m cases.validation.reference pipeline --angle A --member K [replay settings]
 
 A reference is a fully coupled loss-mode case of the default deck (fast
 walls, αA of Table 2, no replay) from t = 0, member K placed with seed K + 1,
@@ -44,7 +45,7 @@ import numpy as np
 from cases import casedir
 from cases import parameters as p
 from cases.casedir import REPO
-from cases.replay import ASSIGNMENTS
+from cases.replay import ASSIGNMENTS, MIN_REVOLUTIONS, WINDOW_REALISATIONS, WINDOW_REVOLUTIONS
 from cases.stages import RunOptions, prepare_case
 from cases.validation import reference_data
 from cases.validation.reference_data import (
@@ -205,6 +206,15 @@ def cmd_ensemble(a) -> int:
     return 0
 
 
+def cmd_pipeline(a) -> int:
+    """A replay setting through the whole cases.run --replay pipeline, committed."""
+    from cases.validation import reference_pipeline as rp
+    variant = rp.run(a.angle, a.member, a.minutes, a.min_revolutions, a.window_revolutions,
+                     a.window_realisations, a.branch_revolutions)
+    print(f"[{run_name(a.angle)}] committed: {variant}")
+    return 0
+
+
 def cmd_table(a) -> int:
     """Every committed replay variant against the references of its angle."""
     from cases.validation.reference_tables import summarise
@@ -336,6 +346,17 @@ def main(argv: list[str] | None = None) -> int:
                    choices=[x for x in ASSIGNMENTS if x != "matched"],
                    help="matched ranks by the window's own start temperatures: one window only")
     e.set_defaults(func=cmd_ensemble)
+    pl = sub.add_parser("pipeline", help="the reference's case through cases.run --replay with "
+                                         "other replay settings, from t = 0; committed")
+    pl.add_argument("--angle", type=float, required=True)
+    pl.add_argument("--member", type=int, default=0)
+    pl.add_argument("--minutes", type=float, default=10.0)
+    pl.add_argument("--min-revolutions", type=int, default=MIN_REVOLUTIONS)
+    pl.add_argument("--window-revolutions", type=int, default=WINDOW_REVOLUTIONS)
+    pl.add_argument("--window-realisations", type=int, default=WINDOW_REALISATIONS)
+    pl.add_argument("--branch-revolutions", type=int,
+                    help="the other beds branch from the first (cases.run --branch-revolutions)")
+    pl.set_defaults(func=cmd_pipeline)
     t = sub.add_parser("table", help="the committed replays against the committed references")
     t.add_argument("--until", type=float, help="compare up to this time [min] (default: the "
                                                "last time all runs of an angle reached)")

@@ -15,7 +15,6 @@ import numpy as np
 
 from cases import parameters as p
 from cases.casedir import REPO, CaseError
-from cases.replay import MIN_REVOLUTIONS
 from postprocess.case import run_name
 from postprocess.dumps import read_dump
 from postprocess.runfiles import dump_files
@@ -26,11 +25,14 @@ DATA = REPO / "cases" / "validation" / "reference"
 ROOT = REPO / "results" / "reference"
 #: Output interval of the references [s]: the issue asks for 0.5 min or finer.
 DUMP_SECONDS = 30.0
-#: The replays' windows start at the reference's first restart [min], after
-#: the replay's default coupled phase (MIN_REVOLUTIONS, 8 revolutions = 1 min,
-#: past the contact statistics' steady state at revolution 2-5); that restart
-#: is kept in the committed state as WINDOW_START_RESTART.
-WINDOW_START_MINUTES = MIN_REVOLUTIONS * p.ROTATION_PERIOD / 60.0
+#: The replays cut from a reference (reference_replays.py) start their
+#: windows at its first restart, after 8 revolutions (1 min): the replay's
+#: default coupled phase until issue #29 (past the contact statistics'
+#: steady state at revolution 2-5); that restart is kept in the committed
+#: state as WINDOW_START_RESTART.  Settings with other warm-ups are judged
+#: through the whole pipeline instead (reference_pipeline.py).
+WINDOW_START_REVOLUTIONS = 8
+WINDOW_START_MINUTES = WINDOW_START_REVOLUTIONS * p.ROTATION_PERIOD / 60.0
 WINDOW_START_RESTART = "window_start.restart.gz"
 #: Histogram bins of the surface temperature [K]: 0.1 K keeps the binning's
 #: share of a Wasserstein distance below 0.05 K (it compares bin centres).

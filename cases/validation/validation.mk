@@ -72,11 +72,14 @@ packed-bed: setup
 # Where the campaigns write (their modules' defaults): the replay validation and
 # its ensemble, the walls, the bench, the references (runs, their replays, the
 # table and the figure), the orientation convergence (python -m
-# cases.validation.orientation), the packed bed. `make clean` keeps these
-# paths, this removes them.
+# cases.validation.orientation), the packed bed, the replay settings through the
+# whole pipeline (reference pipeline) and the branched beds' decorrelation
+# (python -m cases.validation.branching). `make clean` keeps these paths, this
+# removes them.
 VALIDATION_RESULTS := $(VALIDATION_DIR) results/walls results/bench results/reference \
 	results/reference_replay results/reference_validation.csv \
-	results/reference_distributions.png results/orientation results/packed_bed
+	results/reference_distributions.png results/orientation results/packed_bed \
+	results/reference_pipeline results/branching
 clean-validation:
 	rm -rf $(VALIDATION_RESULTS)
 	@rmdir results 2>/dev/null || true
