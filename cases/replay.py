@@ -335,6 +335,7 @@ def window_stage(out: Path, spec: CaseSpec, options: RunOptions,
         _log(out, options.quiet, f"WARNING: not steady after --max-revolutions "
                                  f"{settings.max_revolutions}; recording the window anyway")
     start, end = k * P, (k + W) * P
+    t_window = time.time()
     _log(out, options.quiet, f"recording the window: steps {start}..{end} "
                              f"(revolutions {k}..{k + W})")
     if clock:       # now known: the window's end, for this bed and the others
@@ -343,6 +344,7 @@ def window_stage(out: Path, spec: CaseSpec, options: RunOptions,
     rc = coupled_segment(out, spec, options, end, record=WINDOW, clock=clock)
     if rc:
         return rc, spec
+    now = time.time()
     info = ReplayRecord(window=[start, end], window_revolutions=W,
                         realisations=settings.window_realisations, realisation_windows=[],
                         assignment=settings.assignment,
@@ -353,7 +355,8 @@ def window_stage(out: Path, spec: CaseSpec, options: RunOptions,
                         pair_conductance_change=verdict.pair_change,
                         tolerance=settings.steady_tolerance,
                         pair_tolerance=settings.pair_tolerance,
-                        coupled_seconds=time.time() - t0)
+                        coupled_seconds=now - t0, warmup_seconds=t_window - t0,
+                        window_seconds=now - t_window)
     spec = spec.replace(replay=info)
     write_case(out, spec)
     return 0, spec
@@ -375,6 +378,7 @@ def beds_stage(out: Path, spec: CaseSpec, options: RunOptions,
         info.realisation_windows = []
     D = info.branch_revolutions
     for k in range(len(info.realisation_windows) + 1, R):
+        t0 = time.time()
         label = f"{out.name}: bed {k} of {R - 1}"
         if D is None:
             _log(out, options.quiet, f"bed {k} of {R - 1} more (seed {spec.seed + k}): "
@@ -389,6 +393,7 @@ def beds_stage(out: Path, spec: CaseSpec, options: RunOptions,
                                      f"recording steps {first}..{last}")
             window = record_branch(out, spec, options, k, start, D, clock=clock, label=label)
         info.realisation_windows.append(str(window.relative_to(out)))
+        info.beds_seconds = (info.beds_seconds or 0.0) + time.time() - t0
         write_case(out, spec)
 
 

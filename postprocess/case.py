@@ -165,6 +165,9 @@ class ReplayRecord:
     other_windows: list | None = None          # a reference's replay: the other members' windows
     recorded_from: str | None = None           # a reference's window: the reference run
     branch_revolutions: int | None = None      # the other beds branched from the first's window start
+    warmup_seconds: float | None = None        # wall time of the coupled revolutions before the window
+    window_seconds: float | None = None        # ... of the recorded window
+    beds_seconds: float | None = None          # ... of the other beds' windows
 
     def to_dict(self) -> dict:
         return _to_dict(self, omit_none=tuple(f.name for f in fields(self)))
@@ -333,7 +336,8 @@ _TYPES: dict[str, dict[str, tuple]] = {
     "Feed": {"rate_per_s": (_NUMBER,), "temperature_K": (_NUMBER,), "discharge_z_m": (_NUMBER,)},
     "ReplayRecord": {f.name: (t, True) for f, t in zip(fields(ReplayRecord), (
         _LIST, _INT, _INT, _LIST, _STR, _LIST, _BOOL, _INT, _NUMBER, _NUMBER, _NUMBER, _NUMBER,
-        _NUMBER, _NUMBER, _STR, _BOOL, _LIST, _STR, _INT), strict=True)},
+        _NUMBER, _NUMBER, _STR, _BOOL, _LIST, _STR, _INT, _NUMBER, _NUMBER, _NUMBER),
+        strict=True)},
 }
 
 

@@ -71,6 +71,37 @@ def study_rows(study_dir: str | Path, times=STUDY_TIMES_MIN) -> list[StudyRow]:
     return sorted(rows, key=lambda r: (r.mode, r.assignment, r.angle_deg, r.t_min))
 
 
+#: The stages a study's wall time is split into (study_times).
+TIME_STAGES = ("warm-up", "window", "other beds", "replay", "variants", "other")
+
+
+def study_times(study_dir: str | Path) -> dict[str, float]:
+    """Wall seconds of a study's finished cases by stage, summed over the
+    cases: the coupled revolutions before the window, the window, the other
+    beds, the loss cases' replays, the replayed variants (adiabatic,
+    matched: their whole run), and the rest of the loss cases (geometry,
+    bed, summary).  Stages a record does not hold (older cases) count 0."""
+    import json
+    total = dict.fromkeys(TIME_STAGES, 0.0)
+    for run in sorted(Path(study_dir).glob("beta*")):
+        summary = run / "summary.json"
+        if not summary.exists():
+            continue
+        wall = json.loads(summary.read_text()).get("wall_seconds") or 0.0
+        info = read_case(run).replay
+        if info and info.variant_of:
+            total["variants"] += wall
+            continue
+        parts = {"warm-up": info.warmup_seconds, "window": info.window_seconds,
+                 "other beds": info.beds_seconds, "replay": info.replay_seconds} if info else {}
+        booked = 0.0
+        for stage, seconds in parts.items():
+            total[stage] += seconds or 0.0
+            booked += seconds or 0.0
+        total["other"] += max(wall - booked, 0.0)
+    return total
+
+
 def study_table(study_dir: str | Path, out: str | Path | None = None) -> Path:
     """make study's table: STUDY_DIR/study_table.csv (or ``out``), printed as
     a fixed-width table, then its path."""
@@ -90,5 +121,11 @@ def study_table(study_dir: str | Path, out: str | Path | None = None) -> Path:
         pt = "" if math.isnan(r.paper_temperature_K) else f"{r.paper_temperature_K:.2f}"
         print(f"{r.mode:>9} {r.assignment:>10} {r.angle_deg:5g} {r.t_min:6g} "
               f"{r.mean_surface_temperature_K:9.2f} {r.sigma_K:8.2f} {ps:>11} {pt:>8}")
+    times = study_times(study_dir)
+    whole = sum(times.values())
+    write_csv(path.with_name("study_times.csv"), ["stage", "wall_seconds"], list(times.items()))
+    print("wall time of the cases by stage (summed over cases; with make -j2 two run at once): " +
+          ", ".join(f"{k} {v / 60:.1f} min" for k, v in times.items()) +
+          f"; in all {whole / 60:.1f} min")
     print(path)
     return path

@@ -168,6 +168,21 @@ def test_study_table_marks_replayed_times(replayed):
     assert np.isnan(rows[1].paper_sigma_K) and rows[1].mode == "loss"
 
 
+def test_study_times_split_the_stages(replayed):
+    """The record books the warm-up, the window and the replay; the rest of
+    the case's wall time is the geometry, the bed and the summary."""
+    from postprocess.study import study_times
+    info = read_case(replayed).replay
+    wall = json.loads((replayed / "summary.json").read_text())["wall_seconds"]
+    assert info.warmup_seconds > 0 and info.window_seconds > 0 and info.replay_seconds > 0
+    assert info.warmup_seconds + info.window_seconds == pytest.approx(info.coupled_seconds, rel=1e-6)
+    times = study_times(replayed.parent)
+    assert times["warm-up"] == pytest.approx(info.warmup_seconds)
+    assert times["replay"] == pytest.approx(info.replay_seconds)
+    assert times["other beds"] == 0.0 and times["variants"] == 0.0
+    assert sum(times.values()) == pytest.approx(wall, rel=1e-9)
+
+
 def test_adiabatic_variant_from_the_recordings(replayed, tmp_path):
     """python -m cases.replay: the same mechanics, no loss term, from t = 0."""
     out = tmp_path / "beta45_adiabatic"
