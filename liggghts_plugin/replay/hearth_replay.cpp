@@ -54,7 +54,7 @@ int main(int argc, char **argv) {
   try {
     writable_directory(o.out, "--out");
     if (o.dump_every > 0) writable_directory(o.out + "/dump", "--out (its dumps)");
-    Window w = read_window(o.contacts, static_cast<size_t>(o.cycle), o.windows);
+    Window w = read_window(o.contacts, static_cast<size_t>(o.cycle), o.windows, o.window_end);
     hearth::ShellState state = hearth::read_state(o.state);
     if (o.radial) {  // the cells' recording by the radial model: the shells (their means) only
       if (!w.header.directions())

@@ -23,6 +23,7 @@ struct Options {
   double spread = 0.0;  // > 0: stochastic stitching, kernel width [diameters]
   long long seed = 1;
   long long cycle = 1;  // how many of the last --contacts files form the window
+  long long window_end = -1;  // >= 0: the window ends at this recorded step (shorter)
   bool have_alpha = false, have_ambient = false, have_lambda_gas = false;
   double alpha_A = 0.0, T_ambient = 0.0, lambda_gas = 0.0;
   std::string conductance, pp;
@@ -39,6 +40,9 @@ static const char kUsage[] =
     "                       repeat for consecutive recordings: all but the last are\n"
     "                       played once, the last (the window) cyclically\n"
     "  --cycle N            the last N --contacts files form the window (default 1)\n"
+    "  --window-end STEP    the window ends at this recorded thermal update: the\n"
+    "                       last --contacts file's frames after it are left out\n"
+    "                       (a shorter window of the same mechanics; not with --window)\n"
     "  --window FILE        a further window: a recording of the same particles and\n"
     "                       model from another realisation of the bed, played after\n"
     "                       the window of --contacts; repeat for more, each cycle\n"
@@ -142,6 +146,8 @@ inline Options parse(int argc, char **argv) {
       o.mix_seed = steps("--mix", v, 0);
     else if (key == "--cycle")
       o.cycle = steps("--cycle", v, 1);
+    else if (key == "--window-end")
+      o.window_end = steps("--window-end", v, 1);
     else if (key == "--match")
       o.match_state = v;
     else if (key == "--spread") {
@@ -204,6 +210,8 @@ inline Options parse(int argc, char **argv) {
     usage_error(
         "--match ranks by the temperatures at the window's start, which only the "
         "replay's own window has: it excludes --window");
+  if (o.window_end >= 0 && !o.windows.empty())
+    usage_error("--window-end shortens the window of --contacts only: it excludes --window");
   if (o.spread > 0.0 && (!o.stitch || !o.match_state.empty()))
     usage_error("--spread needs --stitch yes and excludes --match");
   return o;

@@ -116,8 +116,11 @@ inline long long read_recording(const std::string &path, Window &w, const std::s
 // Consecutive recordings of the same particles (`paths`, the last `cycled`
 // of them the window), then `others`: one window each, of the same particles
 // and model, from other realisations of the bed.
+// window_end >= 0: the window ends at that recorded step, the last
+// recording's later frames left out (a shorter window of the same mechanics).
 inline Window read_window(const std::vector<std::string> &paths, size_t cycled,
-                          const std::vector<std::string> &others = std::vector<std::string>()) {
+                          const std::vector<std::string> &others = std::vector<std::string>(),
+                          long long window_end = -1) {
   if (cycled < 1 || cycled > paths.size())
     usage_error("--cycle must be between 1 and the number of --contacts files (" +
                 std::to_string(paths.size()) + "), got " + std::to_string(cycled));
@@ -133,6 +136,19 @@ inline Window read_window(const std::vector<std::string> &paths, size_t cycled,
       w.cycle_begin = before;  // the first of the cycled recordings
       w.start = start;
     }
+  }
+  if (window_end >= 0) {
+    size_t keep = w.frames.size();
+    while (keep > w.cycle_begin && w.frames[keep - 1].step > window_end) keep--;
+    if (keep == w.cycle_begin || w.frames[keep - 1].step != window_end)
+      throw RecordError("--window-end " + std::to_string(window_end) + ": not a recorded thermal "
+                        "update of the window (steps " + std::to_string(w.start) + " to " +
+                        std::to_string(w.frames.back().step) + ")");
+    if (w.frames[keep - 1].x.empty())
+      throw RecordError("--window-end " + std::to_string(window_end) +
+                        ": that update has no positions (record_positions)");
+    w.frames.resize(keep);
+    w.prev_step.resize(keep);
   }
   w.segments.push_back(
       Segment{paths.back(), w.cycle_begin, w.frames.size(), w.start, w.frames.back().step});

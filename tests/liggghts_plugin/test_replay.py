@@ -211,6 +211,7 @@ def test_windows_of_other_recordings_are_cycled_in_turn(tmp_path):
 fix heat all heat/shells {HEAT} every 10 record rec1 1000 2000 record_positions 500
 fix heat_b all heat/shells {HEAT} every 10 export_temp no record rec2 2000 3000 record_positions 500
 fix heat_c all heat/shells {HEAT} every 10 export_temp no cells 12 record rec3 2000 3000 record_positions 500
+fix heat_d all heat/shells {HEAT} every 10 export_temp no record rec4 1000 3000 record_positions 500
 {dump_cmd('heat', 500, 'coupled')}
 run 2000
 """
@@ -256,10 +257,28 @@ run 2000
     b, _ = frame(two / "dump" / "particles.3500.txt", "heat")
     assert np.allclose(a["z"], b["z"], rtol=0, atol=1e-12)
 
+    # --window-end: the first half of a longer recording is the shorter window
+    _, short = play("window_end", "rec1.start.state", "--contacts", tmp_path / "rec4.contacts",
+                    "--window-end", 2000)
+    _, alone = play("rec1_alone", "rec1.start.state", "--contacts", tmp_path / "rec1.contacts")
+    for step in (1500, 2000, 2500, 3000, 4000, 5000):
+        a, a_shells = frame(short / "dump" / f"particles.{step}.txt", "heat")
+        b, b_shells = frame(alone / "dump" / f"particles.{step}.txt", "heat")
+        assert np.allclose(a["x"], b["x"], rtol=0, atol=1e-12), step
+        assert np.max(np.abs(a_shells - b_shells)) < 1e-10, step
+    a, _ = frame(short / "dump" / "particles.1500.txt", "heat")
+    b, _ = frame(short / "dump" / "particles.2500.txt", "heat")   # one window (1000 steps) later
+    assert np.allclose(a["z"], b["z"], rtol=0, atol=1e-12)
+
     for extra, message in (
+            (["--window-end", 1750], "that update has no positions"),
+            (["--window-end", 2005], "--window-end 2005: not a recorded thermal update"),
+            (["--window-end", 2000, "--window", tmp_path / "rec2.contacts"],
+             "--window-end shortens the window of --contacts only"),
             (["--window", tmp_path / "rec3.contacts"], "recorded with another model"),
             (["--window", tmp_path / "rec2.contacts", "--match", "self"], "excludes --window")):
-        res = replay("--contacts", tmp_path / "rec1.contacts", *extra, "--state",
+        contacts = "rec4.contacts" if extra[0] == "--window-end" else "rec1.contacts"
+        res = replay("--contacts", tmp_path / contacts, *extra, "--state",
                      tmp_path / "rec1.start.state", "--until", 5000, "--out", tmp_path)
         assert res.returncode in (1, 2) and message in res.stderr, res.stderr
 
