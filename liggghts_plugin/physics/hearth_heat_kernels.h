@@ -223,12 +223,14 @@ inline double shell_conductance(int k, int n, double R, double lambda) {
 // boundary terms (shell_solve).
 
 // c_prime[k], inv_denom[k] (k < n-1): the modified super-diagonal and the
-// inverse pivots of rows 0..n-2.
+// inverse pivots of rows 0..n-2; c_dt[k] (k < n) = C[k] / dt, so that a step
+// divides once (its last pivot), not once per shell.
 inline void shell_factor(int n, double dt, const double *C, const double *G, double *c_prime,
-                         double *inv_denom) {
+                         double *inv_denom, double *c_dt) {
+  for (int k = 0; k < n; k++) c_dt[k] = C[k] / dt;
   for (int k = 0; k < n - 1; k++) {
     const double g_lo = k > 0 ? G[k - 1] : 0.0;
-    const double diag = C[k] / dt + g_lo + G[k];
+    const double diag = c_dt[k] + g_lo + G[k];
     const double denom = k == 0 ? diag : diag - (-g_lo) * c_prime[k - 1];
     inv_denom[k] = 1.0 / denom;
     c_prime[k] = -G[k] * inv_denom[k];
@@ -237,26 +239,26 @@ inline void shell_factor(int n, double dt, const double *C, const double *G, dou
 
 // The step itself with the factors of shell_factor; d_prime: n doubles of
 // scratch.  T is overwritten.
-inline void shell_solve(int n, double dt, const double *C, const double *G, const double *c_prime,
+inline void shell_solve(int n, const double *c_dt, const double *G, const double *c_prime,
                         const double *inv_denom, double G_ext, double S, double Q_expl, double *T,
                         double *d_prime) {
   for (int k = 0; k < n - 1; k++) {
-    const double rhs = C[k] / dt * T[k];
+    const double rhs = c_dt[k] * T[k];
     d_prime[k] = k == 0 ? rhs * inv_denom[0] : (rhs + G[k - 1] * d_prime[k - 1]) * inv_denom[k];
   }
   const int k = n - 1;
   const double g_lo = k > 0 ? G[k - 1] : 0.0;
-  const double diag = C[k] / dt + g_lo + G_ext;
-  const double rhs = C[k] / dt * T[k] + S + Q_expl;
+  const double diag = c_dt[k] + g_lo + G_ext;
+  const double rhs = c_dt[k] * T[k] + S + Q_expl;
   T[k] = k == 0 ? rhs / diag : (rhs + g_lo * d_prime[k - 1]) / (diag + g_lo * c_prime[k - 1]);
   for (int j = n - 2; j >= 0; j--) T[j] = d_prime[j] - c_prime[j] * T[j + 1];
 }
 
-// Both parts at once; work[] needs 3n doubles.
+// Both parts at once; work[] needs 4n doubles.
 inline void shell_implicit_step(int n, double dt, const double *C, const double *G, double G_ext,
                                 double S, double Q_expl, double *T, double *work) {
-  shell_factor(n, dt, C, G, work, work + n);
-  shell_solve(n, dt, C, G, work, work + n, G_ext, S, Q_expl, T, work + 2 * n);
+  shell_factor(n, dt, C, G, work, work + n, work + 3 * n);
+  shell_solve(n, work + 3 * n, G, work, work + n, G_ext, S, Q_expl, T, work + 2 * n);
 }
 
 }  // namespace hearth

@@ -243,7 +243,7 @@ inline double add_pair_flow(const ContactConductance &h, double T_i, double T_j,
 // G[k] [W/K] between shells k and k+1 (hearth_heat_kernels.h), and their
 // elimination factors for the step dt (shell_factor), kept while dt stays.
 struct ShellProperties {
-  std::vector<double> C, G, c_prime, inv_denom;
+  std::vector<double> C, G, c_prime, inv_denom, c_dt;
   double factored_dt;
   ShellProperties() : factored_dt(-1.0) {}
 };
@@ -259,6 +259,7 @@ inline void shell_properties(const ThermalModel &m, int ti, double radius, doubl
   for (int k = 0; k < n - 1; k++) p.G[k] = shell_conductance(k, n, radius, mat.lambda);
   p.c_prime.resize(n);
   p.inv_denom.resize(n);
+  p.c_dt.resize(n);
   p.factored_dt = -1.0;
 }
 
@@ -284,13 +285,14 @@ inline void particle_update(const ThermalModel &m, double dt, ShellProperties &s
   const double Q_expl = q_pp_solid + q_pp_gas;
   const double *C = shell.C.data();
   if (shell.factored_dt != dt) {
-    shell_factor(n, dt, C, shell.G.data(), shell.c_prime.data(), shell.inv_denom.data());
+    shell_factor(n, dt, C, shell.G.data(), shell.c_prime.data(), shell.inv_denom.data(),
+                 shell.c_dt.data());
     shell.factored_dt = dt;
   }
   double E_old = 0.0;
   for (int k = 0; k < n; k++) E_old += C[k] * T[k];
-  shell_solve(n, dt, C, shell.G.data(), shell.c_prime.data(), shell.inv_denom.data(), G_ext, S,
-              Q_expl, T, work);
+  shell_solve(n, shell.c_dt.data(), shell.G.data(), shell.c_prime.data(), shell.inv_denom.data(),
+              G_ext, S, Q_expl, T, work);
   double E_new = 0.0;
   for (int k = 0; k < n; k++) E_new += C[k] * T[k];
 

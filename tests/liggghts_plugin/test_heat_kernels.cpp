@@ -110,7 +110,7 @@ TEST(Shells, VolumesAndConductances) {
 
 TEST(Shells, SingleShellStepIsLumpedBackwardEuler) {
   // n = 1: T' = (C/dt T + S) / (C/dt + G_ext)
-  double C = 8.7, T = 300.0, work[3];
+  double C = 8.7, T = 300.0, work[4];
   const double G_ext = 0.015, T_w = 343.15, dt = 7.0;
   shell_implicit_step(1, dt, &C, nullptr, G_ext, G_ext * T_w, 0.0, &T, work);
   EXPECT_NEAR(T, (C / dt * 300.0 + G_ext * T_w) / (C / dt + G_ext), 1e-12);
@@ -119,7 +119,7 @@ TEST(Shells, SingleShellStepIsLumpedBackwardEuler) {
 TEST(Shells, ImplicitStepConservesEnergyAndIsStable) {
   const int n = 10;
   const double R = 0.01, rho_cp = 1420 * 1460, dt = 50.0;
-  std::vector<double> C(n), G(n - 1), T(n, 298.15), work(3 * n);
+  std::vector<double> C(n), G(n - 1), T(n, 298.15), work(4 * n);
   const double V = 4.0 / 3.0 * kPi * R * R * R;
   for (int k = 0; k < n; k++) C[k] = rho_cp * V * shell_volume_fraction(k, n);
   // metal-like conductivity: explicit stability would need dt < ~C/G ~ 1e-3 s

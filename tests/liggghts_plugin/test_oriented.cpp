@@ -50,7 +50,7 @@ TEST(OrientedStep, UniformCellsAreTheRadialModel) {
   SphereCells cells(n_c);
   OrientedProperties p;
   oriented_properties(cells, n_r, n_r, kR, kMass, kCp, kLambda, p);
-  std::vector<double> T(n_r * n_c, 298.15), work(n_r * n_c), Tr(n_r, 298.15), rw(3 * n_r);
+  std::vector<double> T(n_r * n_c, 298.15), work(n_r * n_c), Tr(n_r, 298.15), rw(4 * n_r);
   std::vector<double> C(n_r), G(n_r - 1);
   for (int k = 0; k < n_r; k++) C[k] = kMass * kCp * shell_volume_fraction(k, n_r);
   for (int k = 0; k < n_r - 1; k++) G[k] = shell_conductance(k, n_r, kR, kLambda);
@@ -133,7 +133,7 @@ TEST(OrientedStep, CellsInTheOuterShellsOnly) {
   const int n_r = 10, n_c = 48;
   SphereCells cells(n_c);
   const double H = 0.02, T_f = 343.15, dt = 0.003;
-  std::vector<double> C(n_r), G(n_r - 1), Tr(n_r, 298.15), rw(3 * n_r);
+  std::vector<double> C(n_r), G(n_r - 1), Tr(n_r, 298.15), rw(4 * n_r);
   for (int k = 0; k < n_r; k++) C[k] = kMass * kCp * shell_volume_fraction(k, n_r);
   for (int k = 0; k < n_r - 1; k++) G[k] = shell_conductance(k, n_r, kR, kLambda);
   for (int s = 0; s < 20000; s++)
