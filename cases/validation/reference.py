@@ -209,8 +209,12 @@ def cmd_ensemble(a) -> int:
 def cmd_pipeline(a) -> int:
     """A replay setting through the whole cases.run --replay pipeline, committed."""
     from cases.validation import reference_pipeline as rp
-    variant = rp.run(a.angle, a.member, a.minutes, a.min_revolutions, a.window_revolutions,
-                     a.window_realisations, a.branch_revolutions)
+    if a.shorten_to is not None:
+        variant = rp.shorten(a.angle, a.member, a.min_revolutions, a.window_revolutions,
+                             a.shorten_to, a.minutes)
+    else:
+        variant = rp.run(a.angle, a.member, a.minutes, a.min_revolutions, a.window_revolutions,
+                         a.window_realisations, a.branch_revolutions)
     print(f"[{run_name(a.angle)}] committed: {variant}")
     return 0
 
@@ -356,6 +360,9 @@ def main(argv: list[str] | None = None) -> int:
     pl.add_argument("--window-realisations", type=int, default=WINDOW_REALISATIONS)
     pl.add_argument("--branch-revolutions", type=int,
                     help="the other beds branch from the first (cases.run --branch-revolutions)")
+    pl.add_argument("--shorten-to", type=int, metavar="W2",
+                    help="after a run of one bed: the same case with the window's first W2 "
+                         "revolutions as its window (no new mechanics; hearth-replay --window-end)")
     pl.set_defaults(func=cmd_pipeline)
     t = sub.add_parser("table", help="the committed replays against the committed references")
     t.add_argument("--until", type=float, help="compare up to this time [min] (default: the "

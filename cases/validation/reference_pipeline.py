@@ -3,7 +3,7 @@ pipeline of ``python -m cases.run --replay`` from t = 0.
 
     python -m cases.validation.reference pipeline --angle A --member K \
         [--minutes M] [--min-revolutions N] [--window-revolutions W] \
-        [--window-realisations R] [--branch-revolutions D]
+        [--window-realisations R] [--branch-revolutions D] [--shorten-to W2]
 
 The replays of reference_replays.py cut their windows from a reference's own
 trajectory at 1 min; a default that warms up for fewer revolutions, or
@@ -18,9 +18,18 @@ replay) committed as the replay variant ``<variant>`` of that reference
 trajectory shares the reference's placement only: it is another realisation,
 the harder test.  The variant's name states its settings:
 ``case_m<N>_w<W>_r<R>`` (and ``_b<D>`` with branched beds).
+
+``--shorten-to W2`` (after the run of W, one bed): the same case with a
+window of W2 < W revolutions, without running the mechanics again: the
+first W2 revolutions of the recorded window are the coupled mechanics a
+W2 case records (one LIGGGHTS run from the same restart, cut earlier), so
+hearth-replay plays them from the window's start state (``--window-end``;
+its first cycle is the coupled run, to round-off) and cyclically on; the
+dumps before the window are the run's own.
 """
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -71,6 +80,47 @@ def run(angle: float, member: int, minutes: float, min_revolutions: int,
     if subprocess.run(cmd, cwd=REPO).returncode != 0:
         raise CaseError(f"{out}: the case failed; see {out / 'log.liggghts'} and "
                         f"{out / 'replay.log'}")
+    collect(out, angle, member, variant)
+    return variant
+
+
+def shorten(angle: float, member: int, min_revolutions: int, window_revolutions: int,
+            shorter: int, minutes: float) -> str:
+    """The pipeline run of a W-revolution window (one bed) replayed with its
+    first ``shorter`` revolutions as the window; committed; its variant name."""
+    from cases import casedir
+    from cases.replay import SPREAD_SEED, STITCH_SPREAD_DIAMETERS
+    from postprocess.case import read_case
+    from postprocess.runfiles import dump_files, file_step
+    source = run_dir(variant_name(min_revolutions, window_revolutions, 1), angle, member)
+    if not (source / casedir.SUMMARY).exists():
+        raise CaseError(f"{source}: not run yet (pipeline with --window-revolutions "
+                        f"{window_revolutions} --window-realisations 1 first)")
+    if not 1 <= shorter < window_revolutions:
+        raise CaseError(f"--shorten-to must be in [1, {window_revolutions - 1}] revolutions, "
+                        f"got {shorter}")
+    spec = read_case(source)
+    start = spec.replay.window[0]
+    end = start + shorter * spec.steps_per_revolution
+    variant = variant_name(min_revolutions, shorter, 1)
+    out = run_dir(variant, angle, member)
+    if out.exists():
+        shutil.rmtree(out)
+    (out / "dump").mkdir(parents=True)
+    for f in dump_files(source):
+        if file_step(f) <= start:
+            shutil.copy(f, out / "dump" / f.name)
+    window = source / "replay" / "window"
+    cmd = casedir.launcher_command(
+        ["--contacts", window.with_suffix(".contacts"), "--window-end", end,
+         "--state", window.with_suffix(".start.state"),
+         "--until", casedir.steps_of(minutes * 60), "--out", out,
+         "--dump-every", spec.steps_of(spec.dump_seconds), "--ledger", out / "ledger.txt",
+         "--stitch", "yes", "--spread", STITCH_SPREAD_DIAMETERS, "--seed", SPREAD_SEED],
+        program=casedir.REPLAY)
+    with open(out / "replay.log", "w") as log:
+        if subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT).returncode != 0:
+            raise CaseError(f"{out}: hearth-replay failed; see {out / 'replay.log'}")
     collect(out, angle, member, variant)
     return variant
 
