@@ -22,7 +22,7 @@ struct Options {
   bool stitch = false;
   double spread = 0.0;  // > 0: stochastic stitching, kernel width [diameters]
   long long seed = 1;
-  long long cycle = 1;  // how many of the last --contacts files form the window
+  long long cycle = 1;        // how many of the last --contacts files form the window
   long long window_end = -1;  // >= 0: the window ends at this recorded step (shorter)
   bool have_alpha = false, have_ambient = false, have_lambda_gas = false;
   double alpha_A = 0.0, T_ambient = 0.0, lambda_gas = 0.0;

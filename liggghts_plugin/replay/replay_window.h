@@ -141,9 +141,11 @@ inline Window read_window(const std::vector<std::string> &paths, size_t cycled,
     size_t keep = w.frames.size();
     while (keep > w.cycle_begin && w.frames[keep - 1].step > window_end) keep--;
     if (keep == w.cycle_begin || w.frames[keep - 1].step != window_end)
-      throw RecordError("--window-end " + std::to_string(window_end) + ": not a recorded thermal "
-                        "update of the window (steps " + std::to_string(w.start) + " to " +
-                        std::to_string(w.frames.back().step) + ")");
+      throw RecordError("--window-end " + std::to_string(window_end) +
+                        ": not a recorded thermal "
+                        "update of the window (steps " +
+                        std::to_string(w.start) + " to " + std::to_string(w.frames.back().step) +
+                        ")");
     if (w.frames[keep - 1].x.empty())
       throw RecordError("--window-end " + std::to_string(window_end) +
                         ": that update has no positions (record_positions)");
