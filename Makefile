@@ -108,10 +108,15 @@ case: setup
 # waits for setup (| setup): with -j2 it would otherwise start before the build.
 STUDY_DIR  ?= results/study
 STUDY_CASES := $(foreach m,$(MODES),$(foreach a,$(ANGLES),$(STUDY_DIR)/beta$(a)_$(m)/summary.json))
-# ... and each loss case again with the rank-matched assignment of particles to
-# recorded histories: how much sigma depends on that modelling choice
-# (cases/validation/VALIDATION.md), about 100 s each.
+# ... and with STUDY_MATCHED=1 each loss case again with the rank-matched
+# assignment of particles to recorded histories: how much sigma depends on
+# that modelling choice (settled against the coupled references: matched
+# freezes exposures, sigma 2-3 times too large; cases/validation/VALIDATION.md),
+# one more 100-minute replay per angle.
+STUDY_MATCHED ?= 0
+ifeq ($(STUDY_MATCHED),1)
 STUDY_CASES += $(foreach a,$(ANGLES),$(STUDY_DIR)/beta$(a)_loss_matched/summary.json)
+endif
 study: setup $(STUDY_CASES)
 	$(PY) -m postprocess study-table $(STUDY_DIR)
 $(STUDY_DIR)/beta%_loss/summary.json: | setup

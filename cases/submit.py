@@ -2,11 +2,12 @@
 task per blade angle, and the table after it.
 
     python -m cases.submit [--dry-run] [--study-dir DIR] [--angles A ...] [--mpi N]
-                           [--sbatch-option OPTION ...] [--make-args ARGS]
+                           [--sbatch-option OPTION ...] [--make-args ARGS] [--matched]
 
 make stays the one definition of a case: array task i runs ``make`` for the
-three files of angle ANGLES[i] (``beta<A>_loss``, ``beta<A>_adiabatic``,
-``beta<A>_loss_matched``, each a summary.json target of the Makefile), and
+files of angle ANGLES[i] (``beta<A>_loss``, ``beta<A>_adiabatic`` and,
+with ``--matched``, ``beta<A>_loss_matched``, each a summary.json target of
+the Makefile), and
 the last job, started once every task has ended well
 (``--dependency=afterok``), runs ``make study``, which finds every case done
 and writes the table.  With ``--mpi N`` > 1 each task asks for N tasks and
@@ -31,16 +32,21 @@ from postprocess.errors import HearthError, report
 #: The paper's blade angles [deg], the Makefile's ANGLES.
 ANGLES = (0, 15, 30, 45, 60, 75, 90)
 #: The files one angle's task makes (Makefile targets under the study directory).
-TARGETS = ("beta{a}_loss", "beta{a}_adiabatic", "beta{a}_loss_matched")
+TARGETS = ("beta{a}_loss", "beta{a}_adiabatic")
+MATCHED_TARGET = "beta{a}_loss_matched"     # make study STUDY_MATCHED=1
 SRUN_LAUNCHER = "srun -n {ranks}"
 
 
-def task_targets(study_dir: str, angle: int) -> list[str]:
-    return [f"{study_dir}/{t.format(a=angle)}/summary.json" for t in TARGETS]
+def targets(matched: bool) -> tuple[str, ...]:
+    return TARGETS + ((MATCHED_TARGET,) if matched else ())
+
+
+def task_targets(study_dir: str, angle: int, matched: bool = False) -> list[str]:
+    return [f"{study_dir}/{t.format(a=angle)}/summary.json" for t in targets(matched)]
 
 
 def array_script(study_dir: str, angles: list[int], mpi: int, make_args: str,
-                 options: list[str]) -> str:
+                 options: list[str], matched: bool = False) -> str:
     """The job array's script: task i makes angle ``angles[i]``'s files."""
     lines = ["#!/bin/bash", "#SBATCH --job-name=hearth-study", f"#SBATCH --ntasks={mpi}",
              f"#SBATCH --output={study_dir}/submit/case-%a.out"]
@@ -50,10 +56,10 @@ def array_script(study_dir: str, angles: list[int], mpi: int, make_args: str,
               'angle=${angles[$SLURM_ARRAY_TASK_ID]}']
     if mpi > 1:
         lines.append(f"export {MPI_LAUNCHER_VARIABLE}={shlex.quote(SRUN_LAUNCHER)}")
-    targets = " ".join(t.replace("{a}", "${angle}") for t in
-                       (f"{study_dir}/{x}/summary.json" for x in TARGETS))
+    files = " ".join(t.replace("{a}", "${angle}") for t in
+                     (f"{study_dir}/{x}/summary.json" for x in targets(matched)))
     lines.append(f"${{MAKE:-make}} STUDY_DIR={shlex.quote(study_dir)} MPI={mpi} {make_args} "
-                 f"{targets}".replace("  ", " "))
+                 f"{files}".replace("  ", " "))
     return "\n".join(lines) + "\n"
 
 
@@ -69,7 +75,7 @@ def table_script(study_dir: str, make_args: str, options: list[str]) -> str:
 
 
 def submit(study_dir: str, angles: list[int], mpi: int, options: list[str], make_args: str,
-           dry_run: bool) -> list[list[str]]:
+           dry_run: bool, matched: bool = False) -> list[list[str]]:
     """Write the scripts, then submit them (or print what would be): the
     sbatch commands, in order."""
     bad = [a for a in angles if a not in ANGLES]
@@ -85,7 +91,9 @@ def submit(study_dir: str, angles: list[int], mpi: int, options: list[str], make
         else Path(study_dir) / "submit"
     folder.mkdir(parents=True, exist_ok=True)
     cases, table = folder / "cases.sbatch", folder / "table.sbatch"
-    cases.write_text(array_script(study_dir, angles, mpi, make_args, options))
+    if matched:
+        make_args = f"STUDY_MATCHED=1 {make_args}".strip()
+    cases.write_text(array_script(study_dir, angles, mpi, make_args, options, matched))
     table.write_text(table_script(study_dir, make_args, options))
     first = ["sbatch", "--parsable", f"--array=0-{len(angles) - 1}", str(cases)]
     if dry_run:
@@ -95,7 +103,7 @@ def submit(study_dir: str, angles: list[int], mpi: int, options: list[str], make
             print("  " + " ".join(cmd))
         for a_index, angle in enumerate(angles):
             print(f"  task {a_index}: angle {angle} deg -> "
-                  f"{' '.join(task_targets(study_dir, angle))}")
+                  f"{' '.join(task_targets(study_dir, angle, matched))}")
         return [first, second]
     job = subprocess.run(first, capture_output=True, text=True)
     if job.returncode != 0:
@@ -120,9 +128,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--sbatch-option", action="append", default=[], metavar="OPTION",
                     help="a #SBATCH line of both scripts, e.g. --sbatch-option=--time=02:00:00")
     ap.add_argument("--make-args", default="", help="more make variables, e.g. 'MINUTES=30'")
+    ap.add_argument("--matched", action="store_true",
+                    help="also the rank-matched replays (make study STUDY_MATCHED=1)")
     a = ap.parse_args(argv)
     try:
-        submit(a.study_dir, a.angles, a.mpi, a.sbatch_option, a.make_args, a.dry_run)
+        submit(a.study_dir, a.angles, a.mpi, a.sbatch_option, a.make_args, a.dry_run, a.matched)
         return 0
     except HearthError as exc:
         return report("python -m cases.submit", exc)

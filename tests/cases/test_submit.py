@@ -45,10 +45,15 @@ def test_dry_run_scripts_make_each_angle(tmp_path):
             in plan
         assert f"--out {study}/beta{angle}_loss" in plan
         assert f"cases.replay --from {study}/beta{angle}_loss --mode adiabatic" in plan
-        assert f"--out {study}/beta{angle}_loss_matched" in plan
+        assert "_loss_matched" not in plan                   # make study STUDY_MATCHED=1 only
         others = {0, 45, 90} - {angle}
         assert not any(f"--angle {a} " in plan for a in others)
     assert "postprocess study-table " + str(study) in make_dry(study / "submit" / "table.sbatch")
+    proc = submit("--dry-run", "--study-dir", str(study), "--matched", "--angles", "45")
+    assert proc.returncode == 0, proc.stderr
+    plan = make_dry(study / "submit" / "cases.sbatch", 0)
+    assert f"--mode loss --assignment matched --quiet --out {study}/beta45_loss_matched" in \
+        " ".join(plan.replace("\\\n", " ").split())
 
 
 def test_submission_chains_the_table_to_the_array(tmp_path):
