@@ -68,14 +68,16 @@ $(VENV)/.installed: requirements.lock
 	$(PY) -m pip install -q --disable-pip-version-check -r requirements.lock
 	@touch $@
 
+# The product's programs only; the C++ unit tests are built by test-cpp.
 build: system-packages
 	@test -f $(BUILD)/build.ninja || cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release > /dev/null
-	@cmake --build $(BUILD) --parallel $(NPROC)
+	@cmake --build $(BUILD) --parallel $(NPROC) --target liggghts-hearth hearth-replay
 
 test: setup
 	$(MAKE) --no-print-directory lint format-check test-cpp test-python
 
-test-cpp:
+test-cpp: build
+	@cmake --build $(BUILD) --parallel $(NPROC) --target hearth_unit_tests
 	cd $(BUILD) && ctest --output-on-failure
 
 test-python:

@@ -191,6 +191,13 @@ def particle_diameter(spec: CaseSpec) -> float:
     return spec.bed.particle_diameter_m or p.PARTICLE_DIAMETER
 
 
+#: LIGGGHTS' processor grid by rank count, where it beats LIGGGHTS' own
+#: choice on the hearth deck: on 2 ranks a cut across x is 6 % faster than
+#: LIGGGHTS' cut across y (make bench --explore, cases/validation/VALIDATION.md,
+#: "Cost of the walls and of the thermal models").  Other counts: LIGGGHTS' grid.
+PROCESSOR_GRIDS = {2: "2 1 1"}
+
+
 def deck_command(out: Path, spec: CaseSpec, *, ranks: int = 1, include: str | None = None,
                  thermo_steps: int = DEFAULT_THERMO_STEPS, heat_keywords: str | None = None,
                  extra_variables: dict | None = None) -> list[str]:
@@ -247,6 +254,8 @@ def deck_command(out: Path, spec: CaseSpec, *, ranks: int = 1, include: str | No
     if spec.resumed_from:
         variables["resuming"] = 1
         variables["resume"] = spec.resumed_from
+    if ranks in PROCESSOR_GRIDS:
+        variables["processor_grid"] = PROCESSOR_GRIDS[ranks]
     variables.update(extra_variables or {})
     args = ["-in", deck_copy(out), "-log", out / "log.liggghts", "-echo", "none"]
     for k, v in variables.items():

@@ -67,24 +67,25 @@ MIX_SEED = 12345
 #: particle (measured in cases/validation/VALIDATION.md, "spread").
 STITCH_SPREAD_DIAMETERS = 0.5
 SPREAD_SEED = 7
-#: Revolutions of the recorded window by default: the shortest of 2, 4 and 8
-#: with which the default assignment meets the ensemble criterion against
-#: the fully coupled real-time references at 0, 45 and 90 deg (2 misses at
-#: 90 deg on sigma; cases/validation/VALIDATION.md, "Fully coupled references").
-WINDOW_REVOLUTIONS = 4
-#: Coupled revolutions before the window at the earliest, by default: 8
-#: (1 min at 8 rpm), where the real-time references' replays start their
-#: windows (cases/validation/reference_data.py WINDOW_START_MINUTES), the
-#: configuration held to them; the contact statistics settle by revolution
-#: 2-5 already, but windows from there gave sigma at 10 min a quarter below
-#: the references' (cases/validation/VALIDATION.md).
-MIN_REVOLUTIONS = 8
-#: Beds whose windows the replay cycles, by default: the case's own and two
-#: more placements.  One window samples the exposures of one realisation of
-#: the bed; at 90 deg one 4-revolution window missed the references' sigma,
-#: three (one per realisation) meet it at 0, 45 and 90 deg
-#: (cases/validation/VALIDATION.md, "Windows from several realisations").
-WINDOW_REALISATIONS = 3
+#: The default replay (issue #29, measured in cases/validation/VALIDATION.md,
+#: "The study's coupled cost"): one bed, coupled from MIN_REVOLUTIONS on until
+#: its contact statistics settle (revolution 2-4), then one recorded window of
+#: WINDOW_REVOLUTIONS.  Run through the whole pipeline against the fully
+#: coupled references (python -m cases.validation.reference pipeline), windows
+#: of 8, 10, 11 and 12 revolutions from one bed met the ensemble criterion at
+#: 0, 45 and 90 deg to 10 min, and at 45 deg to 30 min, as well as the former
+#: default (8 coupled revolutions, then three beds' 4-revolution windows:
+#: 36 coupled revolutions a case); 8 is the cheapest, about 11 coupled
+#: revolutions a case.  Branching the other beds from the first does not pay:
+#: a branch's floor exposure stays correlated with the first bed's as long as
+#: the bed's own memory lasts (rho 0.25 after 6 revolutions at 90 deg,
+#: python -m cases.validation.branching).
+WINDOW_REVOLUTIONS = 8
+MIN_REVOLUTIONS = 2
+#: Beds whose windows the replay cycles, by default (--window-realisations):
+#: one window of WINDOW_REVOLUTIONS from the case's own bed.  More beds
+#: (placement seeds + 1, ...) or branches (--branch-revolutions) remain options.
+WINDOW_REALISATIONS = 1
 MAX_WINDOW_REALISATIONS = 8
 REALISATION = "realisation"   # replay/realisation<k>: the other beds
 

@@ -4,7 +4,8 @@ In one invocation, on one prepared case (45 deg, loss mode), the heating run
 of cases/hearth/in.hearth is timed for: the old deck's mechanics (every wall a
 mesh, --walls mesh), the default deck's mechanics (analytic floor, shaft,
 outer wall and lid, --walls fast), mechanics + fix heat/shells at its default
-sub-cycling on the default deck, the same with 2 MPI ranks, LIGGGHTS'
+sub-cycling on the default deck, the same with 2 MPI ranks (the grid of
+casedir.PROCESSOR_GRIDS), LIGGGHTS'
 heat/gran/conduction on the mesh deck (it takes heat from meshes only), and
 the orientation-resolved particles (cells 48) and the near contacts
 (near_contact 0.4) on the default deck; and
@@ -48,6 +49,7 @@ VARIANTS = [  # name, thermal_model, ranks, walls, deck variables
 ]
 # --explore: what LIGGGHTS offers for a small bed, on the default deck
 EXPLORE = [
+    ("heat_shells_2ranks_grid_liggghts", 1, 2, "fast", {"processor_grid": "* * *"}),
     ("heat_shells_2ranks_grid_2x1x1", 1, 2, "fast", {"processor_grid": "2 1 1"}),
     ("heat_shells_2ranks_grid_1x2x1", 1, 2, "fast", {"processor_grid": "1 2 1"}),
     ("heat_shells_skin_2mm", 1, 1, "fast", {"neighbor_skin": "0.002"}),
@@ -77,6 +79,7 @@ INDUSTRIAL = ["--rig", "floor_diameter=2.0", "--rig", "shaft_diameter=0.2",
               "--particle-diameter", "0.01", "--particles", "30000"]
 INDUSTRIAL_RANKS = (1, 2)
 EXPLORE_RATIOS = [
+    ("1 rank / 2 ranks, LIGGGHTS' own grid", "heat_shells", "heat_shells_2ranks_grid_liggghts"),
     ("1 rank / 2 ranks, grid 2x1x1", "heat_shells", "heat_shells_2ranks_grid_2x1x1"),
     ("1 rank / 2 ranks, grid 1x2x1", "heat_shells", "heat_shells_2ranks_grid_1x2x1"),
     ("skin 3 mm / skin 2 mm (1 rank)", "heat_shells", "heat_shells_skin_2mm"),
@@ -96,10 +99,8 @@ def case_args(seconds: float, out: Path) -> list[str]:
 def time_variant(out: Path, spec: CaseSpec, options: RunOptions, model: int, ranks: int,
                  walls: str, variables: dict) -> tuple[float, int]:
     cmd = casedir.deck_command(out, spec.replace(walls=walls), ranks=ranks,
-                               thermo_steps=options.thermo_steps) + [
-        "-var", "thermal_model", str(model)]
-    for name, value in variables.items():
-        cmd += ["-var", name, value]
+                               thermo_steps=options.thermo_steps,
+                               extra_variables={"thermal_model": str(model), **variables})
     proc = subprocess.run(cmd, cwd=out, capture_output=True, text=True, errors="replace",
                           env=dict(os.environ, **MPI_ENV))
     log = (out / "log.liggghts").read_text(errors="replace")
