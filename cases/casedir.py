@@ -319,6 +319,21 @@ def heating_end(screen: Path, offset: int = 0) -> tuple[int, int] | None:
     return (int(found[-1][0]), int(found[-1][1])) if found else None
 
 
+def continuation_dir(source: Path, out: Path) -> Path:
+    """A new case directory ``out`` for a deck run that continues the case
+    ``source`` from one of its restarts: empty dump/, vtk/, restart/ and
+    replay/, and the source's geometry, bed and materials (an ``out`` there
+    before is removed).  The caller writes its record."""
+    if out.exists():
+        shutil.rmtree(out)
+    for part in ("dump", "vtk", "restart", "replay"):
+        (out / part).mkdir(parents=True)
+    shutil.copytree(source / "geometry", out / "geometry")
+    for f in ("bed.in", "materials.in"):
+        shutil.copy(source / f, out / f)
+    return out
+
+
 #: Largest random velocity added to each particle, per horizontal component,
 #: to start another realisation of a bed from the same state [m/s]: against
 #: the particles' own ~0.1 m/s mechanically nothing, but the bed's chaotic

@@ -148,19 +148,29 @@ def record_realisation(out: Path, spec: CaseSpec, options: RunOptions, k: int, s
                              thermo_steps=options.thermo_steps, quiet=True)
     sub_dir, sub_spec = prepare_case(bed, bed_options)
     (sub_dir / "replay").mkdir(exist_ok=True)
+    return record_bed(sub_dir, sub_spec, options, start, end, spec.every, clock, label,
+                      first_step=0, what=f"bed {k} of --window-realisations")
+
+
+def record_bed(sub: Path, bed: CaseSpec, options: RunOptions, first: int, end: int, every: int,
+               clock: CaseClock | None, label: str | None, first_step: int, what: str,
+               include: str | None = None) -> Path:
+    """The coupled deck of another bed (its directory ``sub``, record ``bed``)
+    to step ``end``, recording (first, end] as its window; only the
+    recording is kept: its contacts."""
     rc = casedir.run_liggghts(casedir.deck_command(
-        sub_dir, sub_spec, ranks=options.ranks, thermo_steps=options.thermo_steps,
-        heat_keywords=f"record {sub_dir / WINDOW_PREFIX} {start} {end} "
-                      f"record_positions {spec.every}"),
-        sub_dir, sub_spec.minutes, options.quiet or clock is None,
-        progress=clock_of(clock, "bed", 0, spec.time_step_s), label=label)
-    if rc != 0 or casedir.heating_end(sub_dir / "screen.txt") != (end, end):
-        raise CaseError(f"bed {k} of --window-realisations: the coupled run to step {end} "
-                        f"failed (exit {rc}); see {sub_dir / 'log.liggghts'}")
-    # only the recording is needed: the dumps and restarts of bed k go
-    for junk in ("dump", "vtk", "restart"):
-        shutil.rmtree(sub_dir / junk, ignore_errors=True)
-    return contacts
+        sub.resolve(), bed, ranks=options.ranks, include=include,
+        thermo_steps=options.thermo_steps,
+        heat_keywords=f"record {(sub / WINDOW_PREFIX).resolve()} {first} {end} "
+                      f"record_positions {every}"),
+        sub, bed.minutes, options.quiet or clock is None,
+        progress=clock_of(clock, "bed", first_step, bed.time_step_s), label=label)
+    if rc != 0 or casedir.heating_end(sub / "screen.txt") != (end, end):
+        raise CaseError(f"{what}: the coupled run to step {end} failed (exit {rc}); "
+                        f"see {sub / 'log.liggghts'}")
+    for junk in ("dump", "vtk", "restart"):       # only the recording is needed
+        shutil.rmtree(sub / junk, ignore_errors=True)
+    return sub / f"{WINDOW_PREFIX}.contacts"
 
 
 #: Seeds of the branched beds' velocity kicks (casedir.perturbation_include;
@@ -195,31 +205,14 @@ def record_branch(out: Path, spec: CaseSpec, options: RunOptions, k: int, start:
     if not restart.exists():
         raise CaseError(f"bed {k} of --window-realisations: the case's restart at its window "
                         f"start ({restart}) is missing; run the case again without --resume")
-    if sub.exists():                               # a branch cut short: start it again
-        shutil.rmtree(sub)
-    for part in ("dump", "vtk", "restart", "replay"):
-        (sub / part).mkdir(parents=True)
-    shutil.copytree(out / "geometry", sub / "geometry")
-    for f in ("bed.in", "materials.in"):
-        shutil.copy(out / f, sub / f)
+    casedir.continuation_dir(out, sub)             # a branch cut short starts again
     kick = casedir.perturbation_include(sub / "branch.in", BRANCH_SEEDS[k - 1], options.include)
     bed = spec.replace(case=sub.name, minutes=end * p.TIME_STEP / 60, vtk_seconds=1e9,
                        restart_seconds=2 * spec.minutes * 60, replay=None,
                        resumed_from=str(restart.resolve()))
     write_case(sub, bed)
-    rc = casedir.run_liggghts(casedir.deck_command(
-        sub.resolve(), bed, ranks=options.ranks, include=str(kick),
-        thermo_steps=options.thermo_steps,
-        heat_keywords=f"record {(sub / WINDOW_PREFIX).resolve()} {first} {end} "
-                      f"record_positions {spec.every}"),
-        sub, bed.minutes, options.quiet or clock is None,
-        progress=clock_of(clock, "bed", start, spec.time_step_s), label=label)
-    if rc != 0 or casedir.heating_end(sub / "screen.txt") != (end, end):
-        raise CaseError(f"bed {k} of --window-realisations (branched): the coupled run to step "
-                        f"{end} failed (exit {rc}); see {sub / 'log.liggghts'}")
-    for junk in ("dump", "vtk", "restart"):
-        shutil.rmtree(sub / junk, ignore_errors=True)
-    return contacts
+    return record_bed(sub, bed, options, first, end, spec.every, clock, label, first_step=start,
+                      what=f"bed {k} of --window-realisations (branched)", include=str(kick))
 
 
 def recordings(out: Path) -> list[Path]:

@@ -24,7 +24,6 @@ no more than the bed remembers itself.
 from __future__ import annotations
 
 import argparse
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -55,13 +54,7 @@ def continue_case(source: Path, out: Path, revolutions: int, dump_seconds: float
     spec = read_case(source)
     start = file_step(restart)
     end = start + revolutions * spec.steps_per_revolution
-    if out.exists():
-        shutil.rmtree(out)
-    for part in ("dump", "vtk", "restart", "replay"):
-        (out / part).mkdir(parents=True)
-    shutil.copytree(source / "geometry", out / "geometry")
-    for f in ("bed.in", "materials.in"):
-        shutil.copy(source / f, out / f)
+    casedir.continuation_dir(source, out)
     include = (str(casedir.perturbation_include(out / "branch.in", kick_seed))
                if kick_seed is not None else None)
     run = spec.replace(case=out.name, minutes=end * p.TIME_STEP / 60, dump_seconds=dump_seconds,

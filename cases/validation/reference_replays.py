@@ -82,14 +82,7 @@ def record_window(angle: float, member: int, revolutions: int) -> Path:
         raise CaseError(f"{src}: missing; `python -m cases.validation.reference run --angle "
                         f"{angle:g} --member {member}` restores it from the committed state")
     spec = read_case(src)
-    out = base_dir(angle, member) / f"window{revolutions}"
-    if out.exists():
-        shutil.rmtree(out)
-    for sub in ("dump", "vtk", "replay", "restart"):
-        (out / sub).mkdir(parents=True)
-    shutil.copytree(src / "geometry", out / "geometry")
-    for f in ("bed.in", "materials.in"):
-        shutil.copy(src / f, out / f)
+    out = casedir.continuation_dir(src, base_dir(angle, member) / f"window{revolutions}")
     start = steps_of(ref.WINDOW_START_MINUTES * 60)
     end = start + revolutions * revolution_steps(spec)
     restart = window_start_restart(angle, member, out / "restart")
