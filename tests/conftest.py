@@ -26,18 +26,23 @@ class DeckRun:
     workdir: Path
 
     def thermo_rows(self) -> list[list[float]]:
-        """Numeric rows of every thermo table in the screen output."""
-        rows, in_table = [], False
+        """Numeric rows of every thermo table in the screen output: from its
+        "Step" header to its "Loop time" line, rows of the header's width.
+        A line another MPI rank wrote into the table (a warning) is skipped,
+        not taken for the table's end."""
+        rows, width = [], 0
         for line in self.output.splitlines():
             words = line.split()
             if words and words[0] == "Step":
-                in_table = True
+                width = len(words)
                 continue
-            if in_table:
+            if line.startswith("Loop time"):
+                width = 0
+            if width and len(words) == width:
                 try:
                     rows.append([float(w) for w in words])
                 except ValueError:
-                    in_table = False
+                    pass
         return rows
 
 
