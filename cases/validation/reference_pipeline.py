@@ -89,7 +89,7 @@ def shorten(angle: float, member: int, min_revolutions: int, window_revolutions:
     """The pipeline run of a W-revolution window (one bed) replayed with its
     first ``shorter`` revolutions as the window; committed; its variant name."""
     from cases import casedir
-    from cases.replay import SPREAD_SEED, STITCH_SPREAD_DIAMETERS
+    from cases.replay import assignment_options, replay_command
     from postprocess.case import read_case
     from postprocess.runfiles import dump_files, file_step
     source = run_dir(variant_name(min_revolutions, window_revolutions, 1), angle, member)
@@ -111,13 +111,11 @@ def shorten(angle: float, member: int, min_revolutions: int, window_revolutions:
         if file_step(f) <= start:
             shutil.copy(f, out / "dump" / f.name)
     window = source / "replay" / "window"
-    cmd = casedir.launcher_command(
-        ["--contacts", window.with_suffix(".contacts"), "--window-end", end,
-         "--state", window.with_suffix(".start.state"),
-         "--until", casedir.steps_of(minutes * 60), "--out", out,
-         "--dump-every", spec.steps_of(spec.dump_seconds), "--ledger", out / "ledger.txt",
-         "--stitch", "yes", "--spread", STITCH_SPREAD_DIAMETERS, "--seed", SPREAD_SEED],
-        program=casedir.REPLAY)
+    cmd = replay_command([window.with_suffix(".contacts")], window.with_suffix(".start.state"),
+                         casedir.steps_of(minutes * 60), out,
+                         dump_every=spec.steps_of(spec.dump_seconds), ledger=out / "ledger.txt",
+                         options=["--window-end", str(end),
+                                  *assignment_options("spread", window)])
     with open(out / "replay.log", "w") as log:
         if subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT).returncode != 0:
             raise CaseError(f"{out}: hearth-replay failed; see {out / 'replay.log'}")
