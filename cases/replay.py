@@ -88,6 +88,19 @@ MIN_REVOLUTIONS = 2
 WINDOW_REALISATIONS = 1
 MAX_WINDOW_REALISATIONS = 8
 REALISATION = "realisation"   # replay/realisation<k>: the other beds
+#: How long a run of recorded thermal updates hearth-replay plays as one step
+#: (--merge-updates) by default [s], at the real heat capacity: 20 updates of
+#: 100 steps of 3e-5 s.  Each contact's conductance is averaged over the run,
+#: one implicit step over its time.  Against the update-by-update replay of
+#: the study's windows at 0, 45 and 90 deg (same assignments), the mean
+#: surface temperature moved by at most 0.8 mK, sigma by 0.1 mK and no
+#: particle by more than 1.7 mK over 100 min, at a tenth of the time
+#: (cases/validation/VALIDATION.md, "Merged thermal updates").  The error
+#: grows with the run over the particles' thermal time scales, which scale
+#: with the heat capacity: the default run shrinks with --heat-capacity-factor.
+MERGED_RUN_SECONDS = 0.06
+#: The longest run hearth-replay accepts (its kMaxMergedUpdates, replay_options.h).
+MAX_MERGED_UPDATES = 1000
 
 
 def assignment_options(assignment: str, prefix: Path) -> list[str]:
@@ -103,13 +116,34 @@ def assignment_options(assignment: str, prefix: Path) -> list[str]:
     return []
 
 
+def default_merged_updates(spec: CaseSpec) -> int:
+    """Recorded updates per replayed step for ``spec`` by default: as many as
+    fit in MERGED_RUN_SECONDS times the heat-capacity factor, at least 1."""
+    update_seconds = spec.every * spec.time_step_s
+    runs = int(MERGED_RUN_SECONDS * spec.heat_capacity_factor / update_seconds + 1e-9)
+    return max(1, min(MAX_MERGED_UPDATES, runs))
+
+
+def merged_updates_for(spec: CaseSpec, requested: int | None, radial: bool = False) -> int:
+    """The runs of updates a replay of ``spec`` merges: ``requested`` (None:
+    default_merged_updates) for the radial model, 1 for a recording with
+    cells played by the cells (their contacts' directions change within a run)."""
+    if requested is None:
+        requested = default_merged_updates(spec)
+    if not 1 <= requested <= MAX_MERGED_UPDATES:
+        raise CaseError(f"--merge-updates must be an integer in [1, {MAX_MERGED_UPDATES}] "
+                        f"(recorded thermal updates per replayed step), got {requested}")
+    return 1 if spec.cells and not radial else requested
+
+
 def replay_command(contacts: list[Path], state: Path, until: int, out: Path, *,
                    dump_every: int, ledger: Path, options: list[str] = (), cycle: int = 1,
                    ledger_every: int | None = None, progress_every: int | None = None,
-                   windows: list[Path] = ()) -> list[str]:
+                   windows: list[Path] = (), merged_updates: int = 1) -> list[str]:
     """The hearth-replay command line: ``contacts`` in time order (the last
     ``cycle`` of them form the window), then ``windows`` (recordings of other
-    realisations, cycled after it in turn), from ``state`` to step ``until``."""
+    realisations, cycled after it in turn), from ``state`` to step ``until``,
+    ``merged_updates`` recorded updates per step (merged_updates_for)."""
     cmd = []
     for f in contacts:
         cmd += ["--contacts", str(f)]
@@ -123,6 +157,8 @@ def replay_command(contacts: list[Path], state: Path, until: int, out: Path, *,
         cmd += ["--ledger-every", str(ledger_every)]
     if progress_every:
         cmd += ["--progress-every", str(progress_every)]
+    if merged_updates != 1:
+        cmd += ["--merge-updates", str(merged_updates)]
     return casedir.launcher_command(cmd + list(options), program=REPLAY)
 
 
@@ -343,6 +379,7 @@ def window_stage(out: Path, spec: CaseSpec, options: RunOptions,
                         realisations=settings.window_realisations, realisation_windows=[],
                         assignment=settings.assignment,
                         branch_revolutions=settings.branch_revolutions,
+                        merged_updates=merged_updates_for(spec, settings.merged_updates),
                         recordings=[str(f.relative_to(out)) for f in recordings(out)],
                         steady=bool(verdict.steady), steady_revolution=k,
                         wall_conductance_change=verdict.wall_change,
@@ -410,6 +447,7 @@ def replay_stage(out: Path, spec: CaseSpec, options: RunOptions,
                          ledger_every=options.thermo_steps,
                          windows=windows_for(settings.assignment, realisation_windows(out, spec)),
                          progress_every=max(P, (total - end) // 20 // P * P),
+                         merged_updates=info.merged_updates or 1,
                          options=assignment_options(settings.assignment, out / WINDOW_PREFIX))
     _log(out, options.quiet, "replaying: " + " ".join(cmd))
     if clock:
@@ -511,7 +549,8 @@ def _finish(out: Path, t0: float, rc: int) -> int:
 def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = None,
                    quiet: bool = False, assignment: str | None = None,
                    flat_walls: bool = False, loss_share: str | None = None,
-                   near_contact: float | None = None, radial: bool = False) -> int:
+                   near_contact: float | None = None, radial: bool = False,
+                   merged_updates: int | None = None) -> int:
     """Another thermal mode of a finished replayed case, from its recordings.
 
     The recordings cover the coupled phase from t = 0 (segments) and the
@@ -559,6 +598,8 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
         near_contact = spec.near_contact
     if radial and not spec.cells:
         raise CaseError(f"--radial: {source} was run with the radial model already (no --cells)")
+    merged_updates = merged_updates_for(
+        spec, merged_updates if merged_updates is not None else info.merged_updates, radial)
     if mode == "adiabatic":
         alpha_A = 0.0
     elif alpha_A is None:
@@ -577,6 +618,7 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
                         f"{', '.join(str(w) for w in windows if not w.exists())}")
     cmd = replay_command(files, first, total, out, dump_every=dump_steps, ledger=out / "ledger.txt",
                          ledger_every=casedir.DEFAULT_THERMO_STEPS, windows=windows,
+                         merged_updates=merged_updates,
                          progress_every=max(P, total // 20 // P * P),
                          options=["--alpha-A", str(alpha_A), "--ambient", str(p.AMBIENT_TEMPERATURE),
                                   "--loss-share", loss_share,
@@ -591,7 +633,7 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
                            **({"cells": 0, "cell_shells": None} if radial else {}),
                            replay=dataclasses.replace(
                                info, variant_of=str(source), assignment=assignment,
-                               flat_walls=flat_walls,
+                               flat_walls=flat_walls, merged_updates=merged_updates,
                                realisation_windows=[str(w) for w in windows]))
     write_case(out, variant)
     t0 = time.time()
@@ -631,12 +673,17 @@ def main(argv: list[str] | None = None) -> int:
                          "touching contacts only, on the same mechanics)")
     ap.add_argument("--radial", action="store_true",
                     help="a case run with --cells, played by the radial model (the same mechanics)")
+    ap.add_argument("--merge-updates", type=int, metavar="K",
+                    help="recorded thermal updates played as one step, each contact's "
+                         "conductance averaged over them (default: as the source, else "
+                         f"those of {MERGED_RUN_SECONDS:g} s times the heat-capacity factor; "
+                         "1: update by update)")
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
     try:
         return replay_variant(Path(args.source), Path(args.out), args.mode, args.alpha_A,
                               args.quiet, args.assignment, args.flat_walls, args.loss_share,
-                              args.near_contact, args.radial)
+                              args.near_contact, args.radial, args.merge_updates)
     except (HearthError, OSError) as exc:
         return report("python -m cases.replay", exc)
 

@@ -17,7 +17,9 @@ from cases.casedir import DEFAULT_THERMO_STEPS, MODES, REPO, WALLS, CaseError, p
 from cases.placement import Placement, place_layers
 from cases.replay import (
     ASSIGNMENTS,
+    MAX_MERGED_UPDATES,
     MAX_WINDOW_REALISATIONS,
+    MERGED_RUN_SECONDS,
     MIN_REVOLUTIONS,
     WINDOW_REALISATIONS,
     WINDOW_REVOLUTIONS,
@@ -142,10 +144,13 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
                             ("--pair-tolerance", args.pair_tolerance)):
             if not 0 < value < 1:
                 raise CaseError(f"{name} must be in (0, 1) (relative change), got {value}")
+        if args.merge_updates is not None and not 1 <= args.merge_updates <= MAX_MERGED_UPDATES:
+            raise CaseError(f"--merge-updates must be an integer in [1, {MAX_MERGED_UPDATES}] "
+                            f"(recorded thermal updates per replayed step), got {args.merge_updates}")
         replay = ReplaySettings(args.replay_assignment, args.window_revolutions,
                                 args.window_realisations, args.min_revolutions,
                                 args.max_revolutions, args.steady_tolerance, args.pair_tolerance,
-                                args.branch_revolutions)
+                                args.branch_revolutions, args.merge_updates)
     options = RunOptions(out=out, ranks=args.mpi, include=args.include,
                          thermo_steps=args.thermo_steps, resume=args.resume, quiet=args.quiet,
                          replay=replay)
@@ -300,6 +305,11 @@ def parser() -> argparse.ArgumentParser:
                     help="--replay: the other beds branch from the first bed's state at its "
                          "window start (velocities kicked by 1e-9 m/s), run D revolutions, then "
                          "record their windows; default: each bed from its own placement")
+    ap.add_argument("--merge-updates", type=int, metavar="K",
+                    help=f"--replay: recorded thermal updates the replay plays as one step, each "
+                         f"contact's conductance averaged over them (default: those of "
+                         f"{MERGED_RUN_SECONDS:g} s times --heat-capacity-factor, 20 at the "
+                         f"defaults; 1: update by update; the cell model plays every update)")
     ap.add_argument("--min-revolutions", type=int, default=MIN_REVOLUTIONS,
                     help=f"--replay: coupled revolutions before the steady-state test "
                          f"(default {MIN_REVOLUTIONS})")

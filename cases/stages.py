@@ -41,6 +41,7 @@ class ReplaySettings:
     steady_tolerance: float
     pair_tolerance: float
     branch_revolutions: int | None = None   # the other beds branch from the first (cases/replay.py)
+    merged_updates: int | None = None       # recorded updates per replayed step (None: by the case)
 
 
 @dataclass

@@ -168,6 +168,7 @@ class ReplayRecord:
     warmup_seconds: float | None = None        # wall time of the coupled revolutions before the window
     window_seconds: float | None = None        # ... of the recorded window
     beds_seconds: float | None = None          # ... of the other beds' windows
+    merged_updates: int | None = None          # recorded updates per replayed step (None: 1)
 
     def to_dict(self) -> dict:
         return _to_dict(self, omit_none=tuple(f.name for f in fields(self)))
@@ -336,7 +337,7 @@ _TYPES: dict[str, dict[str, tuple]] = {
     "Feed": {"rate_per_s": (_NUMBER,), "temperature_K": (_NUMBER,), "discharge_z_m": (_NUMBER,)},
     "ReplayRecord": {f.name: (t, True) for f, t in zip(fields(ReplayRecord), (
         _LIST, _INT, _INT, _LIST, _STR, _LIST, _BOOL, _INT, _NUMBER, _NUMBER, _NUMBER, _NUMBER,
-        _NUMBER, _NUMBER, _STR, _BOOL, _LIST, _STR, _INT, _NUMBER, _NUMBER, _NUMBER),
+        _NUMBER, _NUMBER, _STR, _BOOL, _LIST, _STR, _INT, _NUMBER, _NUMBER, _NUMBER, _INT),
         strict=True)},
 }
 

@@ -114,6 +114,7 @@ def shorten(angle: float, member: int, min_revolutions: int, window_revolutions:
     cmd = replay_command([window.with_suffix(".contacts")], window.with_suffix(".start.state"),
                          casedir.steps_of(minutes * 60), out,
                          dump_every=spec.steps_of(spec.dump_seconds), ledger=out / "ledger.txt",
+                         merged_updates=spec.replay.merged_updates or 1,   # as the case replayed
                          options=["--window-end", str(end),
                                   *assignment_options("spread", window)])
     with open(out / "replay.log", "w") as log:

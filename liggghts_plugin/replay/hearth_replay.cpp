@@ -18,10 +18,12 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <string>
 
 #include "replay.h"
@@ -103,6 +105,7 @@ int main(int argc, char **argv) {
       replay.enable_matching(&start);
     }
     replay.begin();
+    replay.merge_updates(static_cast<int>(o.merge_updates));
     const long long window = w.cycle_length();
     const long long ledger_every = o.ledger_every > 0 ? o.ledger_every : window;
     const long long progress_every = o.progress_every > 0 ? o.progress_every : window;
@@ -126,8 +129,15 @@ int main(int argc, char **argv) {
     const auto t0 = std::chrono::steady_clock::now();
     const long long first = state.step;
     long long next_progress = first + progress_every;
+    // a merged run ends at or before the next step an output is due at
+    const auto next_multiple = [](long long s, long long every) {
+      return every > 0 ? (s / every + 1) * every : std::numeric_limits<long long>::max();
+    };
     while (replay.step() < o.until) {
-      const long long s = replay.advance();
+      const long long now = replay.step();
+      const long long horizon = std::min(
+          o.until, std::min(next_multiple(now, o.dump_every), next_multiple(now, ledger_every)));
+      const long long s = replay.advance(horizon);
       if (o.dump_every > 0 && s % o.dump_every == 0) replay.write_dump(dumps, o.fix_id);
       if (s % ledger_every == 0 || s >= o.until)
         write_ledger_row(ledger, s, w.header.timestep, replay.mean_surface_temperature(),

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
@@ -92,6 +93,28 @@ class Replay {
   }
 
   long long step() const { return step_; }
+
+  // Runs of up to K consecutive recorded updates played as one thermal
+  // step over their summed dt: each contact's conductance (per slot and
+  // wall, per pair of slots) and each slot's loss conductance averaged over
+  // the run, a contact absent from an update counting 0 there.  The heat of
+  // a run is then exact as long as the surface temperatures hold still over it
+  // (their time scale is seconds, a run's K x 3 ms); the implicit step is
+  // the fix's own.  Runs start at the prefix's and every window's first
+  // update and never cross a window's end, so the assignments at window
+  // starts are those of the update-by-update replay.  The radial model only:
+  // the cells take each contact where it was.
+  void merge_updates(int K) {
+    if (K <= 1) return;
+    if (particle_model_->directions())
+      throw RecordError(
+          "--merge-updates: the recording has cells (the contacts' directions "
+          "change within a run); play it with --radial yes or --merge-updates 1");
+    run_at_.assign(w_.frames.size(), -1);
+    make_runs(0, w_.cycle_begin, K);
+    for (size_t s = 0; s < w_.segments.size(); s++)
+      make_runs(w_.segments[s].begin, w_.segments[s].end, K);
+  }
 
   // Particles change places: the one replaying slot i's history moves to
   // slot perm[i] for the next window (all particles must be alike).
@@ -189,20 +212,31 @@ class Replay {
   }
   const hearth::EnergyLedger &ledger() const { return ledger_; }
 
-  // One recorded thermal update; returns the step reached.
-  long long advance() {
+  // One recorded thermal update, or a merged run of them (merge_updates)
+  // when one starts here and ends at or before `horizon` (the next step an
+  // output is due at); returns the step reached.
+  long long advance(long long horizon = std::numeric_limits<long long>::max()) {
     // the draw for this cycle, due since the last one ended: outputs at a
     // window boundary (dumps) show each particle where its history ended
     if (permute_due_) {
       permute();
       permute_due_ = false;
     }
-    const hearth::ContactFrame &fr = w_.frames[next_];
-    const long long prev = w_.prev_step[next_];
-    play(fr, step_ + (fr.step - prev));
-    if (!fr.x.empty()) last_positions_ = &fr;
-    step_ += fr.step - prev;
-    next_++;
+    const int r = run_at_.empty() ? -1 : run_at_[next_];
+    if (r >= 0 && step_ + runs_[r].steps <= horizon) {
+      const MergedRun &run = runs_[r];
+      play_run(run, step_ + run.steps);
+      if (run.positions) last_positions_ = run.positions;
+      step_ += run.steps;
+      next_ = run.end;
+    } else {
+      const hearth::ContactFrame &fr = w_.frames[next_];
+      const long long prev = w_.prev_step[next_];
+      play(fr, step_ + (fr.step - prev));
+      if (!fr.x.empty()) last_positions_ = &fr;
+      step_ += fr.step - prev;
+      next_++;
+    }
     if (segment_ < 0) {
       if (next_ < w_.cycle_begin) return step_;
       segment_ = 0;                                               // the prefix reached the window
@@ -395,20 +429,9 @@ class Replay {
   // recorded contacts into the bed step (hearth::bed_step, the fix's own).
   // step_new: the step it reaches.
   void play(const hearth::ContactFrame &fr, long long step_new) {
-    const std::vector<hearth::RecordedParticle> &P = w_.header.particles;
-    const size_t N = P.size();
     const bool directions = particle_model_->directions();
     particle_model_->turn(fr);
-    hearth::ParticleStep &step_model = particle_model_->step();
-    step_model.begin(N, step_new, w_.header.timestep);
-    const int cols = hearth::flow_columns(nwall_);
-    bed_.resize(N);
-    for (size_t i = 0; i < N; i++) {
-      hearth::BedParticle b = {P[i].type, P[i].radius, P[i].mass,        &T_[i * n_],
-                               NULL,      NULL,        &flows_[i * cols]};
-      particle_model_->views(i, b);
-      bed_[i] = b;
-    }
+    hearth::ParticleStep &step_model = begin_update(step_new);
     contacts_.clear();
     if (m_.particle_particle) {
       const std::vector<hearth::ContactConductance> &H = pair_h_[next_];
@@ -431,6 +454,149 @@ class Replay {
     if (used != fr.walls.size())
       throw RecordError("wall contacts of a particle not in the recording (frame at step " +
                         std::to_string(fr.step) + ")");
+  }
+
+  // A merged run of recorded updates [begin, end): its contacts with their
+  // conductances averaged over the run, the slots' loss conductances, and
+  // the last frame in it with positions (or NULL).
+  struct MergedRun {
+    size_t begin, end;
+    long long steps;
+    double dt;
+    hearth::BedContacts contacts;
+    std::vector<double> loss;
+    const hearth::ContactFrame *positions;
+  };
+
+  // The runs of frames [begin, end), K at a time (the last may be shorter).
+  void make_runs(size_t begin, size_t end, int K) {
+    const size_t N = w_.header.particles.size();
+    for (size_t b = begin; b < end; b += K) {
+      MergedRun run;
+      run.begin = b;
+      run.end = std::min(end, b + K);
+      run.steps = 0;
+      run.dt = 0.0;
+      run.positions = NULL;
+      run.loss.assign(N, 0.0);
+      std::vector<TimedContact> walls, pairs;
+      for (size_t f = run.begin; f < run.end; f++) {
+        const hearth::ContactFrame &fr = w_.frames[f];
+        run.steps += fr.step - w_.prev_step[f];
+        run.dt += fr.dt;
+        if (!fr.x.empty()) run.positions = &fr;
+        loss_shares(fr);
+        for (size_t i = 0; i < N; i++) run.loss[i] += loss_share_[i] * fr.dt;
+        for (size_t e = 0; e < fr.walls.size(); e++) {
+          const hearth::ContactConductance &h = wall_h_[f][e];
+          const long long slot = lookup(fr.walls[e].tag);
+          const TimedContact c = {((slot * nwall_ + fr.walls[e].wall) << 1) | (h.near() ? 1 : 0), h,
+                                  fr.dt};
+          walls.push_back(c);
+        }
+        if (!m_.particle_particle) continue;
+        for_each_pair(fr, [&](size_t k, int i, int j) {
+          const hearth::ContactConductance &h = pair_h_[f][k];
+          const long long lo = std::min(i, j), hi = std::max(i, j);
+          const TimedContact c = {((lo * static_cast<long long>(N) + hi) << 1) | (h.near() ? 1 : 0),
+                                  h, fr.dt};
+          pairs.push_back(c);
+        });
+      }
+      for (size_t i = 0; i < N; i++) run.loss[i] /= run.dt;
+      merge_keyed(walls, run.dt);
+      merge_keyed(pairs, run.dt);
+      // the wall contacts grouped by slot in ascending order (members_), as bed_step takes them
+      for (size_t k = 0; k < walls.size(); k++) {
+        const long long slot_wall = walls[k].key >> 1;
+        hearth::BedWallContact c = {static_cast<int>(slot_wall / nwall_),
+                                    static_cast<int>(slot_wall % nwall_),
+                                    walls[k].h,
+                                    {0.0, 0.0, 0.0}};
+        run.contacts.walls.push_back(c);
+      }
+      for (size_t k = 0; k < pairs.size(); k++) {
+        const long long ij = pairs[k].key >> 1;
+        hearth::BedPair p = {static_cast<int>(ij / static_cast<long long>(N)),
+                             static_cast<int>(ij % static_cast<long long>(N)),
+                             true,
+                             pairs[k].h,
+                             {0.0, 0.0, 0.0}};
+        run.contacts.pairs.push_back(p);
+      }
+      run_at_[b] = static_cast<int>(runs_.size());
+      runs_.push_back(std::move(run));
+    }
+  }
+
+  // A contact's conductance over one update of dt [s], keyed by its slot and
+  // wall or its pair of slots (and whether it is a near contact).
+  struct TimedContact {
+    long long key;
+    hearth::ContactConductance h;
+    double dt;
+    bool operator<(const TimedContact &o) const { return key < o.key; }
+  };
+
+  // Sorts by key and merges equal keys: the conductances become their means
+  // over the run of length dt [s]; the contact radius and the near gaps
+  // their means over the updates the contact was there.
+  static void merge_keyed(std::vector<TimedContact> &v, double dt) {
+    std::stable_sort(v.begin(), v.end());
+    size_t out = 0;
+    for (size_t k = 0; k < v.size();) {
+      hearth::ContactConductance h = {0.0, 0.0, 0.0, 0.0, 0.0};
+      double present = 0.0;
+      size_t l = k;
+      for (; l < v.size() && v[l].key == v[k].key; l++) {
+        const hearth::ContactConductance &c = v[l].h;
+        const double t = v[l].dt;
+        h.solid += c.solid * t;
+        h.gas += c.gas * t;
+        h.a_c += c.a_c * t;
+        h.gap_inner += c.gap_inner * t;
+        h.gap_outer += c.gap_outer * t;
+        present += t;
+      }
+      h.solid /= dt;
+      h.gas /= dt;
+      h.a_c /= present;
+      h.gap_inner /= present;
+      h.gap_outer /= present;
+      v[out].key = v[k].key;
+      v[out].h = h;
+      out++;
+      k = l;
+    }
+    v.resize(out);
+  }
+
+  // The particle model's step begun for an update reaching step_new, and
+  // bed_ pointing at every slot's values.
+  hearth::ParticleStep &begin_update(long long step_new) {
+    const std::vector<hearth::RecordedParticle> &P = w_.header.particles;
+    const size_t N = P.size();
+    hearth::ParticleStep &step_model = particle_model_->step();
+    step_model.begin(N, step_new, w_.header.timestep);
+    const int cols = hearth::flow_columns(nwall_);
+    bed_.resize(N);
+    for (size_t i = 0; i < N; i++) {
+      hearth::BedParticle b = {P[i].type, P[i].radius, P[i].mass,        &T_[i * n_],
+                               NULL,      NULL,        &flows_[i * cols]};
+      particle_model_->views(i, b);
+      bed_[i] = b;
+    }
+    return step_model;
+  }
+
+  // A merged run (merge_updates) as one update over its dt.
+  void play_run(const MergedRun &run, long long step_new) {
+    hearth::ParticleStep &step_model = begin_update(step_new);
+    for (int k = 0; k < hearth::CONTACT_STATS; k++) stats_[k] = 0.0;
+    const size_t used = hearth::bed_step(m_, step_model, run.dt, bed_, members_, run.contacts,
+                                         run.loss, ledger_, stats_, g_);
+    if (used != run.contacts.walls.size())
+      throw RecordError("merged wall contacts out of slot order (a bug)");
   }
 
   int lookup(int32_t tag) const {
@@ -471,6 +637,8 @@ class Replay {
   Permutation slot_rank_order_;  // slots by recorded start temperature, hottest first
   std::mt19937_64 rng_;
   std::vector<double> loss_share_;  // per slot, this update [W/K]
+  std::vector<MergedRun> runs_;     // merge_updates: the runs of updates played as one
+  std::vector<int> run_at_;         // per frame: the run starting there, or -1
 };
 
 // A row of the deck's ledger (fix ave/time: step, t_min, mean T, then the

@@ -27,12 +27,18 @@ struct Options {
   bool have_alpha = false, have_ambient = false, have_lambda_gas = false;
   double alpha_A = 0.0, T_ambient = 0.0, lambda_gas = 0.0;
   std::string conductance, pp;
-  std::string loss_share;      // empty: as recorded
-  double near_contact = -1.0;  // < 0: as recorded
-  bool radial = false;         // a recording with cells played with the radial model
+  std::string loss_share;       // empty: as recorded
+  double near_contact = -1.0;   // < 0: as recorded
+  bool radial = false;          // a recording with cells played with the radial model
+  long long merge_updates = 1;  // recorded updates played as one thermal step
   bool flat_walls = false;  // eq. 7 with every wall flat (r_eff = 2 r): the curvature switched off
                             // on the same mechanics
 };
+
+// The longest run of recorded updates --merge-updates plays as one step: at
+// the recording's 100-step interval, 1000 updates are 3 s of the bed, the
+// surface shell's own time scale (cases/validation/VALIDATION.md).
+static const long long kMaxMergedUpdates = 1000;
 
 static const char kUsage[] =
     "usage: hearth-replay --contacts FILE --state FILE --until STEP --out DIR [options]\n"
@@ -53,6 +59,9 @@ static const char kUsage[] =
     "  --ledger FILE        ledger rows (default DIR/ledger.replay.txt)\n"
     "  --dump-every N       dump interval [steps] (0: none; default 0)\n"
     "  --ledger-every N     ledger interval [steps] (default: one row per window)\n"
+    "  --merge-updates K    play runs of K recorded updates as one thermal step over\n"
+    "                       their summed time, each contact's conductance averaged\n"
+    "                       over the run; 1 <= K <= 1000, the radial model (default 1)\n"
     "  --fix-id ID          column names of the dump, f_ID_shells[k] (default heat)\n"
     "  --alpha-A W/K        bed-wide heat-loss parameter (default: as recorded)\n"
     "  --ambient K          ambient temperature of the loss term (default: as recorded)\n"
@@ -148,7 +157,14 @@ inline Options parse(int argc, char **argv) {
       o.cycle = steps("--cycle", v, 1);
     else if (key == "--window-end")
       o.window_end = steps("--window-end", v, 1);
-    else if (key == "--match")
+    else if (key == "--merge-updates") {
+      char *end = NULL;
+      errno = 0;
+      o.merge_updates = std::strtoll(v, &end, 10);
+      if (errno || end == v || *end || o.merge_updates < 1 || o.merge_updates > kMaxMergedUpdates)
+        usage_error("--merge-updates must be an integer from 1 to " +
+                    std::to_string(kMaxMergedUpdates) + " (recorded updates), got '" + v + "'");
+    } else if (key == "--match")
       o.match_state = v;
     else if (key == "--spread") {
       char *end = NULL;

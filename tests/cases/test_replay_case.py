@@ -282,3 +282,26 @@ def test_replayed_case_with_cells_and_its_report(tmp_path):
 def run_case_report(run):
     return subprocess.run([sys.executable, "-m", "postprocess", "report", str(run)],
                           capture_output=True, text=True)
+
+
+def test_merged_updates_follow_the_heat_capacity(replayed):
+    """The replay's runs of merged updates: MERGED_RUN_SECONDS (0.06 s) of
+    recorded updates at the real heat capacity, 20 of 100 steps of 3e-5 s;
+    fewer as the heat capacity (and with it every thermal time scale)
+    shrinks; none with cells; the fixture case (factor 0.01) plays every
+    update, as its record says."""
+    from cases.casedir import CaseError
+    from cases.replay import default_merged_updates, merged_updates_for
+    spec = read_case(replayed)
+    assert spec.replay.merged_updates == 1 and spec.heat_capacity_factor == 0.01
+    real = spec.replace(heat_capacity_factor=1.0)
+    assert spec.every == 100 and spec.time_step_s == pytest.approx(3e-5)
+    assert default_merged_updates(real) == 20
+    assert default_merged_updates(real.replace(every=50)) == 40
+    assert default_merged_updates(real.replace(heat_capacity_factor=0.1)) == 2
+    assert default_merged_updates(spec) == 1
+    assert merged_updates_for(real, None) == 20 and merged_updates_for(real, 7) == 7
+    assert merged_updates_for(real.replace(cells=48), None) == 1
+    assert merged_updates_for(real.replace(cells=48), None, radial=True) == 20
+    with pytest.raises(CaseError, match=r"--merge-updates must be an integer in \[1, 1000\].*got 0"):
+        merged_updates_for(real, 0)

@@ -32,10 +32,11 @@ THERMO_LEDGER = (f"thermo_style custom step f_heat {' '.join(f'f_heat[{k}]' for 
                  "thermo_modify format float %.15g\nthermo 2000")
 
 
-def bed_deck(tmp: Path, wiggle: bool, settle_steps: int = 1000) -> str:
+def bed_deck(tmp: Path, wiggle: bool, settle_steps: int = 1000, top: bool = False) -> str:
     """2 x 2 spheres squeezed into a square box a little under 4R wide: pressed against
     each other and the walls, the bed comes to rest with floor, wall and
-    pair contacts.  Heated floor, adiabatic box walls."""
+    pair contacts.  Heated floor, adiabatic box walls.  top: a fifth sphere
+    in the pocket on top, heated through its four pair contacts only."""
     hd.write_rectangle_stl(tmp / "floor.stl", -2 * R, 2 * R, -2 * R, 2 * R, nx=2)
     h, s = 0.05, 2 * R * 0.999   # squeezed: contacts stay firmly closed
     hd.write_quads_stl(tmp / "box.stl", [
@@ -44,6 +45,8 @@ def bed_deck(tmp: Path, wiggle: bool, settle_steps: int = 1000) -> str:
         [(s, s, 0), (-s, s, 0), (-s, s, h), (s, s, h)],
         [(-s, s, 0), (-s, -s, 0), (-s, -s, h), (-s, s, h)]])
     atoms = [(sx * R * 0.999, sy * R * 0.999, R * 1.001) for sx in (-1, 1) for sy in (-1, 1)]
+    if top:   # touching the four: (0.999 sqrt(2) R)^2 + dz^2 = (2 R)^2
+        atoms.append((0.0, 0.0, R * 1.001 + R * np.sqrt(4.0 - 2.0 * 0.999 ** 2) * 1.0005))
     create = "\n".join(f"create_atoms 1 single {x:.9g} {y:.9g} {z:.9g} units box"
                        for x, y, z in atoms)
     motion = ("fix shake all move/mesh mesh floor wiggle amplitude 0 0 5e-5 period 0.01\n"
@@ -341,6 +344,51 @@ run 2000
     assert abs(closure) < 1e-9 * max(1.0, abs(stored))
 
 
+def test_merged_updates_are_the_coupled_fix_at_the_longer_step(tmp_path):
+    """--merge-updates K: a bed at rest, recorded every 10 steps, replayed K = 5
+    updates at a time, is the coupled fix updating every 50 steps on the same
+    contacts (one implicit step over the runs' summed time, the pair flows
+    explicit at its start); update by update it is the fix every 10.  The two
+    steps differ far beyond the tolerance, so the merge is what makes the
+    match.  Outputs due inside a run split it: dumps every 30 steps exist."""
+    S, W = 20000, 1000            # settled at rest; the window (S, S + W] from T0
+    deck = bed_deck(tmp_path, wiggle=False, settle_steps=S, top=True) + f"""
+fix heat all heat/shells {HEAT} every 10 record rec {S} {S + W}
+fix heat50 all heat/shells {HEAT} every 50 export_temp no
+{dump_cmd('heat', W, 'every10')}
+{dump_cmd('heat50', W, 'every50')}
+run {W}
+"""
+    run = run_deck(deck, tmp_path)
+    assert run.returncode == 0, run.output
+    _, every10 = frame(tmp_path / f"every10.{S + W}.dump", "heat")
+    _, every50 = frame(tmp_path / f"every50.{S + W}.dump", "heat50")
+    results = {}
+    for K in (1, 5):
+        out = tmp_path / f"merged{K}"
+        res = replay("--contacts", tmp_path / "rec.contacts", "--state",
+                     tmp_path / "rec.start.state", "--until", S + W, "--out", out,
+                     "--dump-every", W, "--merge-updates", K)
+        assert res.returncode == 0, res.stdout + res.stderr
+        _, results[K] = frame(out / "dump" / f"particles.{S + W}.txt", "heat")
+        closure, stored = (float(x) for x in
+                           res.stdout.split("closure ")[1].split(" J stored")[0].split(" J of "))
+        assert abs(closure) < 1e-9 * abs(stored)
+    assert every10[-1, -1] - p.PARTICLE_INITIAL_TEMPERATURE > 1.0   # the top one, by its pairs
+    # measured: 0.10 K between the steps; 5e-10 and 7e-7 K (the bed still
+    # settles a little: the merged conductances are means of 5 updates')
+    assert np.max(np.abs(every10 - every50)) > 0.05            # the step length shows [K]
+    assert np.max(np.abs(results[1] - every10)) < 1e-8
+    assert np.max(np.abs(results[5] - every50)) < 1e-5
+    # dumps due inside a run (every 30 steps, runs of 50): each one written
+    out = tmp_path / "merged_dumps"
+    res = replay("--contacts", tmp_path / "rec.contacts", "--state", tmp_path / "rec.start.state",
+                 "--until", S + W, "--out", out, "--dump-every", 30, "--merge-updates", 5)
+    assert res.returncode == 0, res.stdout + res.stderr
+    steps = sorted(int(f.name.split(".")[1]) for f in (out / "dump").glob("particles.*.txt"))
+    assert steps == list(range(S + 30 - S % 30, S + W + 1, 30))
+
+
 def test_record_and_replay_errors(tmp_path):
     for keywords, extra, message in (("record rec 1005 1500", "", "multiples of 'every' (10)"),
                                      ("record rec 500 1500", "run 100",
@@ -386,6 +434,12 @@ run 200
                  "--stitch", "yes", "--spread", "0")
     assert res.returncode == 2 and "--spread must be a width in diameters in (0, 100], got '0'" \
         in res.stderr
+    for value in ("0", "1001", "ten"):
+        res = replay("--contacts", tmp_path / "cut.contacts.part", "--state",
+                     tmp_path / "cut.start.state", "--until", 2000, "--out", tmp_path,
+                     "--merge-updates", value)
+        assert res.returncode == 2 and ("--merge-updates must be an integer from 1 to 1000 "
+                                        f"(recorded updates), got '{value}'") in res.stderr
 
 
 CELLS = 12
@@ -440,6 +494,10 @@ run 2000
     assert last[3] == pytest.approx(thermo[2], rel=1e-7)       # from the floor
     assert last[9] == pytest.approx(thermo[8], rel=1e-7)       # stored
     assert abs(last[10]) < 1e-9 * abs(last[9])                 # closure
+    # the cells take each contact where it was: no merged runs
+    res = replay("--contacts", tmp_path / "rec.contacts", "--state", tmp_path / "rec.start.state",
+                 "--until", 3000, "--out", out, "--merge-updates", 5)
+    assert res.returncode == 1 and "--merge-updates: the recording has cells" in res.stderr
 
 
 def test_radial_replay_of_a_cells_recording_is_the_radial_run(tmp_path):
