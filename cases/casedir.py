@@ -216,6 +216,8 @@ def deck_command(out: Path, spec: CaseSpec, *, ranks: int = 1, include: str | No
         "rolling_torsion": spec.rolling_torsion,
         "walls": spec.walls,
     }
+    if spec.time_step_s != p.TIME_STEP:          # ... and Table A1's t_n / 20
+        variables["dt"] = spec.time_step_s
     if spec.bed.particles != p.PARTICLE_COUNT:   # conditions.in has the paper's count
         variables["particle_count"] = spec.bed.particles
     g = spec.geometry

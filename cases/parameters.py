@@ -63,6 +63,78 @@ SPHERE_BLADE_SHAFT = ContactParameters(0.75, COLLISION_TIME, 0.25, 0.02)
 PAIR_CONTACT = {(1, 1): SPHERE_SPHERE, (1, 2): SPHERE_FLOOR,
                 (1, 3): SPHERE_OUTER_WALL, (1, 4): SPHERE_BLADE_SHAFT}
 
+#: Named groups of the contact pairs of Table A1, for changing one input of
+#: the mechanics (cases.run --contact GROUP.FIELD=VALUE): the type pairs each
+#: group covers.
+CONTACT_GROUPS = {
+    "sphere_sphere": ((1, 1),),
+    "sphere_floor": ((1, 2),),
+    "sphere_outer_wall": ((1, 3),),
+    "sphere_blade_shaft": ((1, 4),),
+    "sphere_walls": ((1, 2), (1, 3), (1, 4)),
+    "all": ((1, 1), (1, 2), (1, 3), (1, 4)),
+}
+#: The fields of ContactParameters such a change may set, with the accepted
+#: range (open at 0 unless stated) and its unit.
+CONTACT_FIELD_RANGES = {
+    "restitution": (0.0, 1.0, "-"),           # e_n in (0, 1): ln e_n of eqs. A2-A3
+    "collision_time": (0.0, 1.0, "s"),
+    "sliding_friction": (0.0, 10.0, "-"),
+    "rolling_friction": (0.0, 1.0, "-"),
+}
+#: The time step is this fraction of the shortest collision time (conventions:
+#: t_n / 20, TIME_STEP below).
+TIME_STEP_PER_COLLISION_TIME = 1.0 / 20.0
+
+
+class ContactOverrideError(ValueError):
+    """A --contact GROUP.FIELD=VALUE that names no group or field, or a value
+    out of range."""
+
+
+def parse_contact_override(text: str) -> tuple[str, str, float]:
+    """``GROUP.FIELD=VALUE`` (e.g. ``sphere_sphere.sliding_friction=0.5``) as
+    (group, field, value), checked against CONTACT_GROUPS and
+    CONTACT_FIELD_RANGES."""
+    name, sep, value_text = text.partition("=")
+    group, dot, field = name.partition(".")
+    if not sep or not dot:
+        raise ContactOverrideError(f"--contact takes GROUP.FIELD=VALUE, got '{text}'")
+    if group not in CONTACT_GROUPS:
+        raise ContactOverrideError(f"--contact {text}: no contact group '{group}' (one of "
+                                   f"{', '.join(CONTACT_GROUPS)})")
+    if field not in CONTACT_FIELD_RANGES:
+        raise ContactOverrideError(f"--contact {text}: no field '{field}' (one of "
+                                   f"{', '.join(CONTACT_FIELD_RANGES)})")
+    lo, hi, unit = CONTACT_FIELD_RANGES[field]
+    try:
+        value = float(value_text)
+    except ValueError:
+        value = math.nan
+    if not lo < value < hi:
+        raise ContactOverrideError(f"--contact {text}: {field} must be in ({lo:g}, {hi:g}) "
+                                   f"{unit}, got '{value_text}'")
+    return group, field, value
+
+
+def pair_contacts(overrides: tuple[str, ...] | list[str] = ()) -> dict:
+    """Table A1's contact parameters per type pair with ``overrides``
+    (GROUP.FIELD=VALUE, applied in order) replacing single values."""
+    pairs = dict(PAIR_CONTACT)
+    for text in overrides:
+        group, field, value = parse_contact_override(text)
+        for pair in CONTACT_GROUPS[group]:
+            pairs[pair] = dataclasses.replace(pairs[pair], **{field: value})
+    return pairs
+
+
+def time_step_for(overrides: tuple[str, ...] | list[str] = ()) -> float:
+    """The DEM time step [s] of a mechanics with ``overrides``: TIME_STEP, or
+    shorter where a collision time falls below Table A1's."""
+    shortest = min(c.collision_time for c in pair_contacts(overrides).values())
+    return min(TIME_STEP, shortest * TIME_STEP_PER_COLLISION_TIME)
+
+
 #: Thermal boundary conditions [K], conventions 4.
 FLOOR_TEMPERATURE = 343.15
 WALL_ZONE_TEMPERATURES = (338.15, 328.15, 318.15, 308.15)  # zones 1..4, bottom up
@@ -87,7 +159,7 @@ DISCHARGE_DEPTH_DIAMETERS = 1.0
 ROTATION_RPM = 8.0
 ROTATION_PERIOD = 60.0 / ROTATION_RPM          # s
 #: Time step: t_n / 20 resolves a collision of t_n = 6e-4 s in 20 steps.
-TIME_STEP = COLLISION_TIME / 20.0              # s
+TIME_STEP = COLLISION_TIME * TIME_STEP_PER_COLLISION_TIME   # s
 #: Revolutions after which the paper reads the steady-state RFSA (section 4.1).
 STEADY_STATE_REVOLUTIONS = 35
 
@@ -129,10 +201,12 @@ def spring_dashpot(contact: ContactParameters, m_eff: float, kappa: float) -> Sp
 
 
 def pair_spring_dashpot(type_i: int, type_j: int,
-                        diameter: float = PARTICLE_DIAMETER) -> SpringDashpot:
+                        diameter: float = PARTICLE_DIAMETER,
+                        contacts: dict | None = None) -> SpringDashpot:
     """Spring-dashpot of a particle (type 1) of ``diameter`` [m] with a
     particle or a wall type: the same collision time and restitution for any
-    size (Table A1), so the stiffness follows the mass."""
+    size (Table A1), so the stiffness follows the mass.  ``contacts``: the
+    contact parameters per type pair (pair_contacts; default Table A1)."""
     if type_i > type_j:
         type_i, type_j = type_j, type_i
     if type_i != ATOM_TYPES["particle"]:
@@ -141,12 +215,13 @@ def pair_spring_dashpot(type_i: int, type_j: int,
     m = sphere_mass(diameter)
     m_eff = effective_mass(m, m if type_j == 1 else None)
     kappa = stiffness_ratio(TYPE_MATERIAL[type_i], TYPE_MATERIAL[type_j])
-    return spring_dashpot(PAIR_CONTACT[(type_i, type_j)], m_eff, kappa)
+    return spring_dashpot((contacts or PAIR_CONTACT)[(type_i, type_j)], m_eff, kappa)
 
 
-def _pair_contact(type_i: int, type_j: int) -> ContactParameters:
+def _pair_contact(type_i: int, type_j: int, contacts: dict | None = None) -> ContactParameters:
     a, b = sorted((type_i, type_j))
-    return PAIR_CONTACT[(1, b)] if a != 1 else PAIR_CONTACT[(a, b)]
+    contacts = contacts or PAIR_CONTACT
+    return contacts[(1, b)] if a != 1 else contacts[(a, b)]
 
 
 def property_commands(materials: list[Material],
@@ -188,7 +263,8 @@ def property_commands(materials: list[Material],
 
 def materials_include(thermal_conductivity_factor: float = 1.0,
                       heat_capacity_factor: float = 1.0,
-                      particle_diameter: float = PARTICLE_DIAMETER) -> str:
+                      particle_diameter: float = PARTICLE_DIAMETER,
+                      contact_overrides: tuple[str, ...] | list[str] = ()) -> str:
     """LIGGGHTS commands defining every material and contact property.
 
     ``thermal_conductivity_factor`` scales the particle conductivity (the
@@ -197,16 +273,19 @@ def materials_include(thermal_conductivity_factor: float = 1.0,
     short, affordable run, used to validate the steady-state replay).
     Nothing else changes; the mechanics never see either.
     ``particle_diameter`` [m] sets the stiffnesses (same collision time).
+    ``contact_overrides``: GROUP.FIELD=VALUE changes of Table A1 (pair_contacts).
     """
     particle = TYPE_MATERIAL[1]
     materials = [dataclasses.replace(
         particle, thermal_conductivity=particle.thermal_conductivity * thermal_conductivity_factor,
         heat_capacity=particle.heat_capacity * heat_capacity_factor)]
     materials += [TYPE_MATERIAL[t] for t in range(2, len(TYPE_MATERIAL) + 1)]
+    contacts = pair_contacts(contact_overrides)
     lines = ["# generated by cases/parameters.py (Table 1, Table A1, conventions 2)",
+             *[f"# changed: {text}" for text in contact_overrides],
              *property_commands(materials,
-                                lambda i, j: pair_spring_dashpot(i, j, particle_diameter),
-                                _pair_contact)]
+                                lambda i, j: pair_spring_dashpot(i, j, particle_diameter, contacts),
+                                lambda i, j: _pair_contact(i, j, contacts))]
     return "\n".join(lines) + "\n"
 
 

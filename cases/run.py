@@ -59,6 +59,8 @@ def case_name(args: argparse.Namespace) -> str:
         labels.append(f"cp{args.heat_capacity_factor:g}")
     if args.rolling_torsion == "on":
         labels.append("torsion")
+    for text in args.contact or []:
+        labels.append(text.replace(".", "_").replace("=", ""))
     if args.walls != WALLS[0]:
         labels.append(f"{args.walls}walls")
     if args.replay:
@@ -195,11 +197,19 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
         if spec is None:
             raise CaseError(f"--resume: {out} holds no case record ({PARAMS})")
         spec = spec.replace(minutes=args.minutes)
+        if args.contact is not None:
+            spec = spec.replace(contact_overrides=contact_overrides(args.contact) or None)
+            if p.time_step_for(spec.contact_overrides or ()) != spec.time_step_s:
+                raise CaseError(f"--contact {' '.join(args.contact)}: a collision time below "
+                                f"Table A1's shortens the time step to "
+                                f"{p.time_step_for(spec.contact_overrides):g} s; a resumed run "
+                                f"keeps its {spec.time_step_s:g} s: run it from t = 0")
         if args.rolling_torsion is not None:
             spec = spec.replace(rolling_torsion=args.rolling_torsion)
         if args.include:
             spec = spec.replace(include_on_resume=str(Path(args.include).resolve()))
         return spec, options, None
+    contacts = contact_overrides(args.contact or [])
     placement = place_layers(rig, args.particles, args.layers, args.particle_diameter / 2,
                              args.seed)
     spec = CaseSpec(
@@ -219,15 +229,27 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
                 particle_diameter_m=args.particle_diameter, lattice_sites=placement.sites,
                 second_layer=placement.upper_layer),
         geometry=rig.to_dict(),
-        conditions=Conditions(time_step_s=p.TIME_STEP, rotation_period_s=60.0 / args.rpm,
+        conditions=Conditions(time_step_s=p.time_step_for(contacts),
+                              rotation_period_s=60.0 / args.rpm,
                               rotation_rpm=args.rpm, T_floor_K=p.FLOOR_TEMPERATURE,
                               T_wall_zones_K=list(p.WALL_ZONE_TEMPERATURES),
                               T_blades_shaft_K=p.BLADE_SHAFT_TEMPERATURE,
                               T_initial_K=p.PARTICLE_INITIAL_TEMPERATURE,
                               T_ambient_K=p.AMBIENT_TEMPERATURE,
                               lambda_gas_W_per_mK=p.AIR_THERMAL_CONDUCTIVITY),
-        rolling_torsion=args.rolling_torsion or "off")
+        rolling_torsion=args.rolling_torsion or "off", contact_overrides=contacts or None)
     return spec, options, placement
+
+
+def contact_overrides(texts: list[str]) -> list[str]:
+    """The --contact GROUP.FIELD=VALUE options, each checked
+    (cases/parameters.py parse_contact_override)."""
+    for text in texts:
+        try:
+            p.parse_contact_override(text)
+        except p.ContactOverrideError as exc:
+            raise CaseError(str(exc)) from None
+    return list(texts)
 
 
 def prepare(args: argparse.Namespace) -> tuple[Path, CaseSpec, RunOptions]:
@@ -323,6 +345,12 @@ def parser() -> argparse.ArgumentParser:
                     help="--replay: the same for the pair conductance (looser: particle-particle "
                          "conduction carries < 0.01 %% of the heat for POM, paper 4.2, and its "
                          "revolution means scatter more)")
+    ap.add_argument("--contact", action="append", metavar="GROUP.FIELD=VALUE",
+                    help="change one input of Table A1's contacts, e.g. "
+                         "sphere_sphere.sliding_friction=0.5 (groups: "
+                         f"{', '.join(p.CONTACT_GROUPS)}; fields: "
+                         f"{', '.join(p.CONTACT_FIELD_RANGES)}); repeat for more; with "
+                         "--resume from the restart on (not a shorter collision time)")
     ap.add_argument("--rolling-torsion", choices=["on", "off"],
                     help="rolling friction also about the contact normal (eq. A8 as printed); "
                          "default off (LIGGGHTS' cdt); on --resume: switch it from the restart on")

@@ -163,7 +163,7 @@ def bed_stage(out: Path, spec: CaseSpec, placement: Placement | None = None) -> 
     (out / "bed.in").write_text(create_atoms_include(placement))
     (out / "materials.in").write_text(p.materials_include(
         spec.lambda_factor, spec.heat_capacity_factor,
-        casedir.particle_diameter(spec)))
+        casedir.particle_diameter(spec), spec.contact_overrides or ()))
 
 
 def prepare_case(spec: CaseSpec, options: RunOptions,
@@ -184,6 +184,11 @@ def prepare_case(spec: CaseSpec, options: RunOptions,
     (out / SUMMARY).unlink(missing_ok=True)    # a run is complete only when this exists
     if resume:
         casedir.set_aside_resumed(out)
+        # the record's mechanics (a resumed run may change a contact input):
+        # fix property/global is not restored from a restart file
+        (out / "materials.in").write_text(p.materials_include(
+            spec.lambda_factor, spec.heat_capacity_factor,
+            casedir.particle_diameter(spec), spec.contact_overrides or ()))
     else:
         # the record's lattice from the placement that is written (another
         # seed lays another lattice)
