@@ -61,11 +61,13 @@ class RunOptions:
 #: by `make bench` on the 2-core reference machine (cases/validation/VALIDATION.md):
 #: one rank, two ranks.  Only for estimates, until a run has measured its own.
 REFERENCE_STEPS_PER_SECOND = {1: 9700.0, 2: 14500.0}
-#: Particle-steps per second of hearth-replay on the reference machine: the
-#: demo's replay advanced 606 particles by 1.97e8 steps in about 140 s
-#: (results/demo/replay.log of `make demo`).  Only for estimates, until the
-#: replay reports its own rate.
-REFERENCE_REPLAY_PARTICLE_STEPS_PER_SECOND = 8.5e8
+#: Particle-steps per second of hearth-replay with the default merged updates
+#: (cases/replay.py MERGED_RUN_SECONDS): the demo's replay advanced 606
+#: particles by 1.975e8 steps in 19.3 s (results/demo/replay.log of `make
+#: demo`, on a machine 1.7 times slower than the reference machine; update by
+#: update it was 8.5e8 on the reference machine).  Only for estimates, until
+#: the replay reports its own rate.
+REFERENCE_REPLAY_PARTICLE_STEPS_PER_SECOND = 6.2e9
 
 
 class CaseClock:

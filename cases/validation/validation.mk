@@ -6,7 +6,7 @@
 # Their results stay through `make clean`; `make clean-validation` removes them.
 
 .PHONY: bench replay-validation replay-ensemble walls-validation references packed-bed \
-	clean-validation
+	sensitivity sensitivity-points clean-validation
 
 # Replay vs fully coupled (scaled heat capacity), recorded in cases/validation/VALIDATION.md.
 VALIDATION_DIR ?= results/replay_validation
@@ -69,17 +69,32 @@ PACKED_BED_ARGS ?=
 packed-bed: setup
 	$(PY) -m cases.validation.packed_bed table $(PACKED_BED_ARGS)
 
+# The mechanics' sensitivity (issue #30, cases/validation/sensitivity.py): every
+# point (angle x input x value, and each angle's control) not committed yet in
+# cases/validation/sensitivity/, then the table: make -j2 sensitivity
+# [SENSITIVITY_ANGLES="45 60 90"].  The point list comes from the module, once
+# the venv exists (hence the second make).
+SENSITIVITY_ANGLES ?= 45 60 90
+SENSITIVITY_ROWS := cases/validation/sensitivity
+sensitivity: setup
+	$(MAKE) --no-print-directory sensitivity-points
+	$(PY) -m cases.validation.sensitivity table
+sensitivity-points: $(foreach pt,$(shell $(PY) -m cases.validation.sensitivity plan \
+	--angles $(SENSITIVITY_ANGLES) 2>/dev/null),$(SENSITIVITY_ROWS)/$(pt).json)
+$(SENSITIVITY_ROWS)/%.json: | setup
+	$(PY) -m cases.validation.sensitivity point $*
+
 # Where the campaigns write (their modules' defaults): the replay validation and
 # its ensemble, the walls, the bench, the references (runs, their replays, the
 # table and the figure), the orientation convergence (python -m
 # cases.validation.orientation), the packed bed, the replay settings through the
 # whole pipeline (reference pipeline) and the branched beds' decorrelation
-# (python -m cases.validation.branching). `make clean` keeps these paths, this
+# (python -m cases.validation.branching), the sensitivity's runs. `make clean` keeps these paths, this
 # removes them.
 VALIDATION_RESULTS := $(VALIDATION_DIR) results/walls results/bench results/reference \
 	results/reference_replay results/reference_validation.csv \
 	results/reference_distributions.png results/orientation results/packed_bed \
-	results/reference_pipeline results/branching
+	results/reference_pipeline results/branching results/sensitivity
 clean-validation:
 	rm -rf $(VALIDATION_RESULTS)
 	@rmdir results 2>/dev/null || true

@@ -1,0 +1,385 @@
+"""How the heaps answer the mechanics' uncertain inputs (issue #30): RFSA
+(straight top view and through the camera reading) and heap persistence,
+one input at a time, from steady beds.
+
+    python -m cases.validation.sensitivity plan [--angles A ...]
+    python -m cases.validation.sensitivity point ID        # e.g. beta45_sliding_sphere_sphere_x1.67
+    python -m cases.validation.sensitivity table [--out CSV]
+    make -j2 sensitivity [SENSITIVITY_ANGLES="45 60 90"]   # every point not committed yet, then the table
+
+A *base* per angle is the default bed (Table A1, adiabatic) coupled for
+BASE_REVOLUTIONS from t = 0 with a restart at its end.  A point changes one
+input and continues the base from that restart for SETTLE_REVOLUTIONS, then
+MEASURE_REVOLUTIONS with dumps every 1/DUMPS_PER_REVOLUTION revolution; the
+*control* continues it unchanged.  Inputs that cannot change on a restart
+(the rig; a collision time below Table A1's, which shortens the time step)
+run from t = 0 instead and are measured over the same number of revolutions
+after SCRATCH_WARMUP_REVOLUTIONS.  Per measured revolution a point records
+the mean RFSA of its dumps in the straight view (no opening) and through the
+camera reading (a pinhole at postprocess.camera.CAMERA_HEIGHT, CAMERA_OPENING
+opening: the reading of cases/validation/VALIDATION.md's RFSA section), and
+the share of particles off the floor; over the measured window the lengths
+of the particles' completed stays off and on the floor [revolutions] (heap
+persistence; a stay cut by the window's ends is not counted).  Each point's
+numbers are committed as one JSON file in cases/validation/sensitivity/
+(small, so a campaign longer than a session resumes from the repository);
+the runs themselves stay in results/sensitivity/.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from cases import casedir
+from cases import parameters as p
+from cases.casedir import REPO, CaseError
+from postprocess.camera import CAMERA_HEIGHT
+from postprocess.case import read_case, write_case
+from postprocess.dumps import read_dump
+from postprocess.errors import HearthError, report
+from postprocess.persistence import off_floor
+from postprocess.rfsa import rfsa_of_run_openings
+from postprocess.runfiles import dump_files, file_step
+from postprocess.tables import write_csv
+
+ROOT = REPO / "results" / "sensitivity"
+ROWS = Path(__file__).with_name("sensitivity")
+ANGLES = (45, 60, 90)
+#: The default bed is steady after 2-3 revolutions (VALIDATION.md, RFSA section).
+BASE_REVOLUTIONS = 4
+SETTLE_REVOLUTIONS = 2
+MEASURE_REVOLUTIONS = 4
+SCRATCH_WARMUP_REVOLUTIONS = 3
+DUMPS_PER_REVOLUTION = 8
+#: The camera reading's narrowest gap counted as free floor: a 2 mm opening
+#: radius (VALIDATION.md, RFSA section).
+CAMERA_OPENING = 0.002
+
+
+@dataclasses.dataclass(frozen=True)
+class Input:
+    """One uncertain input of the mechanics and its plausible range.
+
+    ``contact``: GROUP.FIELD of cases/parameters.py CONTACT_GROUPS, the
+    values factors on Table A1's value of each pair in the group (``factor``)
+    or the value every pair in it takes; ``rig``: a RigParameters field or
+    ``inclination``."""
+    name: str
+    what: str
+    values: tuple
+    contact: str | None = None
+    rig: str | None = None
+    factor: bool = True
+
+    def label(self, value) -> str:
+        return f"x{value:g}" if self.contact and self.factor else f"{value}"
+
+
+INPUTS = (
+    Input("sliding_sphere_sphere", "sliding friction sphere-sphere (Table A1 0.3)", (0.2, 0.5),
+          contact="sphere_sphere.sliding_friction", factor=False),
+    Input("sliding_sphere_walls", "sliding friction sphere-walls, every wall (Table A1 0.3 / "
+          "0.3 / 0.25)", (0.2, 0.5), contact="sphere_walls.sliding_friction", factor=False),
+    Input("rolling_all", "rolling friction, every pair (Table A1 0.015 / 0.02)", (0.5, 2.0),
+          contact="all.rolling_friction"),
+    Input("restitution_all", "restitution, every pair (Table A1 0.85 / 0.75)", (0.8, 1.1),
+          contact="all.restitution"),
+    Input("collision_time_all", "collision time, every pair (Table A1 6e-4 s)", (0.5, 2.0),
+          contact="all.collision_time"),
+    Input("blade_clearance", "blade-floor clearance [m] (assumed 0.002)", (0.0005, 0.005),
+          rig="blade_clearance"),
+    Input("blade_height", "blade height [m] (assumed 0.06)", (0.03, 0.1), rig="blade_height"),
+    Input("inclination", "inclination sense (assumed inward)", ("outward",), rig="inclination"),
+)
+CONTROL = "control"
+
+
+def point_ids(angles=ANGLES) -> list[str]:
+    """Every point of the campaign: per angle the control, then each input's values."""
+    ids = []
+    for a in angles:
+        ids.append(f"beta{a:g}_{CONTROL}")
+        ids += [f"beta{a:g}_{i.name}_{i.label(v)}" for i in INPUTS for v in i.values]
+    return ids
+
+
+def parse_id(point: str) -> tuple[float, Input | None, object]:
+    """(angle, input or None for the control, value) of a point id."""
+    for angle in ANGLES + tuple(range(0, 91, 15)):
+        prefix = f"beta{angle:g}_"
+        if not point.startswith(prefix):
+            continue
+        rest = point[len(prefix):]
+        if rest == CONTROL:
+            return float(angle), None, None
+        for i in INPUTS:
+            for v in i.values:
+                if rest == f"{i.name}_{i.label(v)}":
+                    return float(angle), i, v
+    raise CaseError(f"no sensitivity point '{point}' (python -m cases.validation.sensitivity plan "
+                    f"lists them, e.g. {point_ids()[1]})")
+
+
+def contact_overrides(i: Input, value: float) -> list[str]:
+    """GROUP.FIELD=VALUE for each pair of the input's group: Table A1 x value
+    (a factor) or the value itself."""
+    group, field = i.contact.split(".")
+    pairs = p.CONTACT_GROUPS[group]
+    names = {pair: name for name, members in p.CONTACT_GROUPS.items()
+             if len(members) == 1 for pair in members}
+    return [f"{names[pair]}.{field}="
+            f"{getattr(p.PAIR_CONTACT[pair], field) * value if i.factor else value:.6g}"
+            for pair in pairs]
+
+
+def restartable(i: Input | None, value) -> bool:
+    """Whether the change can be made on the base's restart."""
+    if i is None:
+        return True
+    if i.rig:
+        return False
+    return p.time_step_for(contact_overrides(i, value)) == p.TIME_STEP
+
+
+def _run(cmd: list[str], what: str) -> None:
+    print(f"[sensitivity] {what}: {' '.join(cmd)}", flush=True)
+    if subprocess.run(cmd, cwd=REPO).returncode != 0:
+        raise CaseError(f"{what} failed: {' '.join(cmd)}")
+
+
+def base(angle: float) -> Path:
+    """The angle's steady base bed (made if missing; points run side by side
+    by make -j2 wait for the one that makes it)."""
+    import fcntl
+    out = ROOT / "base" / f"beta{angle:g}"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with open(out.parent / f".beta{angle:g}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if (out / casedir.SUMMARY).exists():
+            return out
+        T = p.ROTATION_PERIOD
+        _run([sys.executable, "-m", "cases.run", "--angle", f"{angle:g}", "--mode", "adiabatic",
+              "--minutes", f"{BASE_REVOLUTIONS * T / 60:.10g}", "--dump-seconds", f"{T:g}",
+              "--vtk-seconds", "1e9", "--restart-seconds", f"{BASE_REVOLUTIONS * T:g}",
+              "--quiet", "--out", str(out)], f"base {out.name}")
+    return out
+
+
+def continue_base(source: Path, out: Path, overrides: list[str]) -> int:
+    """The base continued from its restart with ``overrides`` for the settle
+    and measured revolutions; returns the step the measurement starts after."""
+    restart = casedir.latest_restart(source)
+    if restart is None:
+        raise CaseError(f"{source}: no restart file")
+    spec = read_case(source)
+    P = spec.steps_per_revolution
+    start = file_step(restart)
+    end = start + (SETTLE_REVOLUTIONS + MEASURE_REVOLUTIONS) * P
+    casedir.continuation_dir(source, out)
+    shutil.copy(source / "dump" / "particles.0.txt", out / "dump")    # FA_0 of RFSA
+    run = spec.replace(case=out.name, minutes=end * spec.time_step_s / 60,
+                       dump_seconds=spec.rotation_period_s / DUMPS_PER_REVOLUTION,
+                       vtk_seconds=1e9, restart_seconds=1e9, contact_overrides=overrides or None,
+                       resumed_from=str(restart.resolve()))
+    (out / "materials.in").write_text(p.materials_include(
+        run.lambda_factor, run.heat_capacity_factor, casedir.particle_diameter(run), overrides))
+    write_case(out, run)
+    print(f"[sensitivity] {out.name}: from step {start} of {source.name} to {end}", flush=True)
+    rc = casedir.run_liggghts(casedir.deck_command(out.resolve(), run), out, run.minutes, True)
+    if rc != 0 or casedir.heating_end(out / "screen.txt") != (end, end):
+        raise CaseError(f"{out}: the continued run failed (exit {rc}); see {out / 'log.liggghts'}")
+    return start + SETTLE_REVOLUTIONS * P
+
+
+def from_scratch(angle: float, i: Input, value, out: Path) -> int:
+    """The point run from t = 0; returns the step its measurement starts after."""
+    T = p.ROTATION_PERIOD
+    extra = []
+    if i.rig == "inclination":
+        extra = ["--inclination", str(value)]
+    elif i.rig:
+        extra = ["--rig", f"{i.rig}={value}"]
+    else:
+        for text in contact_overrides(i, value):
+            extra += ["--contact", text]
+    revolutions = SCRATCH_WARMUP_REVOLUTIONS + MEASURE_REVOLUTIONS
+    _run([sys.executable, "-m", "cases.run", "--angle", f"{angle:g}", "--mode", "adiabatic",
+          "--minutes", f"{revolutions * T / 60:.10g}",
+          "--dump-seconds", f"{T / DUMPS_PER_REVOLUTION:.10g}", "--vtk-seconds", "1e9",
+          "--restart-seconds", "1e9", "--quiet", "--out", str(out), *extra], out.name)
+    spec = read_case(out)
+    return SCRATCH_WARMUP_REVOLUTIONS * spec.steps_per_revolution
+
+
+def stays(off: np.ndarray) -> tuple[list[int], list[int]]:
+    """Completed stays off and on the floor [dumps] of (dumps, particles)
+    booleans: runs of equal values bounded by a change at both ends."""
+    off_runs, on_runs = [], []
+    for column in off.T:
+        change = np.flatnonzero(column[1:] != column[:-1]) + 1
+        for a, b in zip(change[:-1], change[1:], strict=True):
+            (off_runs if column[a] else on_runs).append(int(b - a))
+    return off_runs, on_runs
+
+
+def stay_summary(runs: list[int], dumps_per_revolution: int) -> dict:
+    r = np.asarray(runs, dtype=float) / dumps_per_revolution
+    if r.size == 0:
+        return {"count": 0, "mean": None, "median": None, "p90": None}
+    return {"count": int(r.size), "mean": float(r.mean()), "median": float(np.median(r)),
+            "p90": float(np.percentile(r, 90))}
+
+
+def measure(run: Path, after_step: int) -> dict:
+    """Per measured revolution RFSA (straight, camera reading) and the share
+    off the floor; the stays off and on the floor over the window."""
+    spec = read_case(run)
+    P, dt = spec.steps_per_revolution, spec.time_step_s
+    straight = rfsa_of_run_openings(run, (0.0,), last_revolutions=MEASURE_REVOLUTIONS)[0.0]
+    camera = rfsa_of_run_openings(run, (CAMERA_OPENING,), camera_height=CAMERA_HEIGHT,
+                                  last_revolutions=MEASURE_REVOLUTIONS)[CAMERA_OPENING]
+    steps = np.rint(straight.t_s / dt).astype(int)
+    sel = steps > after_step
+    rev = (steps[sel] - after_step - 1) // P
+    per_rev = {"rfsa_straight_percent": straight.rfsa_percent[sel],
+               "rfsa_camera_percent": camera.rfsa_percent[sel],
+               "off_floor_percent": straight.off_floor_percent[sel]}
+    revolutions = sorted(set(rev.tolist()))
+    if len(revolutions) != MEASURE_REVOLUTIONS:
+        raise CaseError(f"{run}: {len(revolutions)} measured revolutions in the dumps, "
+                        f"expected {MEASURE_REVOLUTIONS}")
+    frames = [read_dump(f)[0].sorted_by_id() for f in dump_files(run) if file_step(f) > after_step]
+    off = np.array([off_floor(f["z"], f["radius"]) for f in frames])
+    off_runs, on_runs = stays(off)
+    return {
+        "revolutions": [int(r) + 1 for r in revolutions],
+        **{k: [float(np.mean(v[rev == r])) for r in revolutions] for k, v in per_rev.items()},
+        "dumps_per_revolution": DUMPS_PER_REVOLUTION,
+        "stays_off_floor_revolutions": stay_summary(off_runs, DUMPS_PER_REVOLUTION),
+        "stays_on_floor_revolutions": stay_summary(on_runs, DUMPS_PER_REVOLUTION),
+        "never_on_floor_percent": float(100.0 * np.mean(off.all(axis=0))),
+    }
+
+
+def point(point_id: str) -> Path:
+    """Run one point and commit its numbers: cases/validation/sensitivity/ID.json."""
+    angle, i, value = parse_id(point_id)
+    row = ROWS / f"{point_id}.json"
+    out = ROOT / point_id
+    t0 = time.time()
+    overrides = contact_overrides(i, value) if i and i.contact else []
+    if restartable(i, value):
+        source = base(angle)
+        after = continue_base(source, out, overrides)
+        how = f"continued from {source.relative_to(REPO)} after {BASE_REVOLUTIONS} revolutions"
+    else:
+        after = from_scratch(angle, i, value, out)
+        how = f"from t = 0, measured after {SCRATCH_WARMUP_REVOLUTIONS} revolutions"
+    result = {"point": point_id, "angle_deg": angle, "input": i.name if i else CONTROL,
+              "what": i.what if i else "Table A1 and the assumed rig, unchanged",
+              "value": value, "contact_overrides": overrides, "how": how,
+              "settle_revolutions": SETTLE_REVOLUTIONS if restartable(i, value) else
+              SCRATCH_WARMUP_REVOLUTIONS, "camera_height_m": CAMERA_HEIGHT,
+              "camera_opening_m": CAMERA_OPENING, **measure(out, after),
+              "wall_seconds": time.time() - t0,
+              "command": f"python -m cases.validation.sensitivity point {point_id}"}
+    ROWS.mkdir(exist_ok=True)
+    part = row.with_suffix(".json.part")
+    part.write_text(json.dumps(result, indent=1) + "\n")
+    part.rename(row)
+    print(f"[sensitivity] {point_id}: RFSA {np.mean(result['rfsa_straight_percent']):.2f} % "
+          f"straight, {np.mean(result['rfsa_camera_percent']):.2f} % camera -> {row}", flush=True)
+    return row
+
+
+def read_points(rows: Path = ROWS) -> list[dict]:
+    return [json.loads(f.read_text()) for f in sorted(rows.glob("*.json"))]
+
+
+TABLE_COLUMNS = ["angle_deg", "input", "value", "rfsa_straight_percent", "rfsa_straight_sd",
+                 "rfsa_camera_percent", "rfsa_camera_sd", "camera_minus_control_pp",
+                 "off_floor_percent", "stay_off_mean_rev", "stay_off_p90_rev",
+                 "stay_on_mean_rev", "never_on_floor_percent"]
+
+
+def table_rows(points: list[dict]) -> list[list]:
+    """Per point: the means over its measured revolutions and their
+    revolution-to-revolution standard deviations, the camera reading's change
+    against the angle's control, the stays."""
+    controls = {q["angle_deg"]: float(np.mean(q["rfsa_camera_percent"]))
+                for q in points if q["input"] == CONTROL}
+    rows = []
+    for q in sorted(points, key=lambda q: (q["angle_deg"], q["input"] != CONTROL, q["input"],
+                                           str(q["value"]))):
+        cam = float(np.mean(q["rfsa_camera_percent"]))
+        control = controls.get(q["angle_deg"])
+        rows.append([q["angle_deg"], q["input"], q["value"],
+                     float(np.mean(q["rfsa_straight_percent"])),
+                     float(np.std(q["rfsa_straight_percent"])), cam,
+                     float(np.std(q["rfsa_camera_percent"])),
+                     cam - control if control is not None else None,
+                     float(np.mean(q["off_floor_percent"])),
+                     q["stays_off_floor_revolutions"]["mean"],
+                     q["stays_off_floor_revolutions"]["p90"],
+                     q["stays_on_floor_revolutions"]["mean"], q["never_on_floor_percent"]])
+    return rows
+
+
+def cmd_table(a) -> int:
+    points = read_points()
+    if not points:
+        raise CaseError(f"{ROWS}: no sensitivity points committed yet")
+    rows = table_rows(points)
+    out = Path(a.out) if a.out else ROOT / "sensitivity_table.csv"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_csv(out, TABLE_COLUMNS, rows)
+
+    def f(x, d=2):
+        return "–" if x is None else (f"{x:.{d}f}" if isinstance(x, float) else str(x))
+    print("| β | input | value | RFSA straight [%] | camera reading [%] | camera − control [pp] "
+          "| off floor [%] | stay off: mean / p90 [rev] | stay on: mean [rev] | never on [%] |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r[0]:g}° | {r[1]} | {r[2] if r[2] is not None else '–'} | {f(r[3])} ± {f(r[4])} "
+              f"| {f(r[5])} ± {f(r[6])} | {f(r[7])} | {f(r[8], 1)} | {f(r[9])} / {f(r[10])} "
+              f"| {f(r[11])} | {f(r[12], 1)} |")
+    print(f"-> {out}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m cases.validation.sensitivity",
+                                 description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+    pl = sub.add_parser("plan", help="every point id (those committed marked)")
+    pl.add_argument("--angles", type=float, nargs="+", default=list(ANGLES))
+    pl.add_argument("--missing", action="store_true", help="only points not committed yet")
+    pt = sub.add_parser("point", help="run one point and commit its numbers")
+    pt.add_argument("id")
+    tb = sub.add_parser("table", help="the table of the committed points")
+    tb.add_argument("--out", help=f"CSV (default {ROOT / 'sensitivity_table.csv'})")
+    a = ap.parse_args(argv)
+    try:
+        if a.command == "plan":
+            for pid in point_ids(tuple(a.angles)):
+                if not (a.missing and (ROWS / f"{pid}.json").exists()):
+                    print(pid)
+            return 0
+        if a.command == "point":
+            point(a.id)
+            return 0
+        return cmd_table(a)
+    except HearthError as exc:
+        return report("python -m cases.validation.sensitivity", exc)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,68 @@
+"""The sensitivity campaign's bookkeeping (cases/validation/sensitivity.py):
+its points, the changes they make, the stays on and off the floor, the table."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cases import parameters as p
+from cases.casedir import CaseError
+from cases.validation import sensitivity as s
+
+
+def test_points_and_their_changes():
+    ids = s.point_ids((45,))
+    assert ids[0] == "beta45_control" and len(ids) == 1 + sum(len(i.values) for i in s.INPUTS)
+    assert len(set(ids)) == len(ids)
+    angle, i, v = s.parse_id("beta45_sliding_sphere_walls_0.5")
+    assert angle == 45 and i.name == "sliding_sphere_walls" and v == 0.5
+    assert s.contact_overrides(i, v) == ["sphere_floor.sliding_friction=0.5",
+                                         "sphere_outer_wall.sliding_friction=0.5",
+                                         "sphere_blade_shaft.sliding_friction=0.5"]
+    _, i, v = s.parse_id("beta90_rolling_all_x2")                # a factor on Table A1
+    assert s.contact_overrides(i, v) == ["sphere_sphere.rolling_friction=0.03",
+                                         "sphere_floor.rolling_friction=0.04",
+                                         "sphere_outer_wall.rolling_friction=0.04",
+                                         "sphere_blade_shaft.rolling_friction=0.04"]
+    assert s.restartable(i, v)
+    # a shorter collision time shortens the time step, the rig is built at t = 0
+    assert not s.restartable(*s.parse_id("beta45_collision_time_all_x0.5")[1:])
+    assert s.restartable(*s.parse_id("beta45_collision_time_all_x2")[1:])
+    assert not s.restartable(*s.parse_id("beta60_blade_height_0.1")[1:])
+    assert s.restartable(None, None)
+    for i in s.INPUTS:                     # every change is one cases.run accepts
+        for v in i.values:
+            if i.contact:
+                p.pair_contacts(s.contact_overrides(i, v))
+    with pytest.raises(CaseError, match="no sensitivity point 'beta45_friction_0.5'"):
+        s.parse_id("beta45_friction_0.5")
+
+
+def test_stays_count_completed_runs_only():
+    # 3 particles x 8 dumps; True = off the floor
+    off = np.array([[0, 1, 1, 1, 0, 0, 1, 0],
+                    [1, 1, 0, 0, 0, 0, 0, 1],
+                    [0, 0, 0, 0, 0, 0, 0, 0]], dtype=bool).T
+    off_runs, on_runs = s.stays(off)
+    # particle 0: off 3 (dumps 1-3), on 2 (4-5), off 1 (6); the first and
+    # last runs touch the window's ends; particle 1: on 5 (2-6); particle 2 none
+    assert sorted(off_runs) == [1, 3] and sorted(on_runs) == [2, 5]
+    summary = s.stay_summary(off_runs, 4)
+    assert summary == {"count": 2, "mean": 0.5, "median": 0.5, "p90": pytest.approx(0.7)}
+    assert s.stay_summary([], 4)["mean"] is None
+
+
+def test_table_gives_the_change_against_the_control():
+    def point(inp, value, camera):
+        return {"angle_deg": 45.0, "input": inp, "value": value,
+                "rfsa_straight_percent": [9.0, 10.0, 11.0, 10.0],
+                "rfsa_camera_percent": camera, "off_floor_percent": [16.0] * 4,
+                "stays_off_floor_revolutions": {"mean": 1.5, "p90": 3.0},
+                "stays_on_floor_revolutions": {"mean": 0.8}, "never_on_floor_percent": 2.0}
+    rows = s.table_rows([point("sliding_sphere_sphere", 0.5, [15.0, 16.0, 17.0, 16.0]),
+                         point(s.CONTROL, None, [13.0, 13.0, 13.0, 13.0])])
+    assert rows[0][1] == s.CONTROL and rows[0][7] == 0.0
+    r = dict(zip(s.TABLE_COLUMNS, rows[1], strict=True))
+    assert r["rfsa_straight_percent"] == 10.0
+    assert r["rfsa_straight_sd"] == pytest.approx(np.sqrt(0.5))
+    assert r["camera_minus_control_pp"] == pytest.approx(3.0)
