@@ -304,7 +304,7 @@ def cmd_figure(a) -> int:
             row = np.flatnonzero(np.abs(paper["time_min"] - t) < 1e-9)
             if col in paper and row.size:
                 sig.append(f"paper {paper[col][row[0]]:.1f}")
-            panels[f"β = {key}°, t = {t:g} min; σ [K]: {', '.join(sig)}"] = series
+            panels[f"β = {key}°, t = {t:g} min\nσ [K]: {', '.join(sig)}"] = series
     if not panels:
         print("no reference or study output at the times asked", file=sys.stderr)
         return 1
