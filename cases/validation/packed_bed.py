@@ -37,14 +37,15 @@ import numpy as np
 
 from cases import parameters as p
 from cases.casedir import MPI_ENV, REPO, launcher_command
+from cases.materials import LIBRARY
 from postprocess.dumps import read_dump
 from postprocess.errors import HearthError
 from postprocess.tables import write_csv
 
 ROOT = REPO / "results" / "packed_bed"
 
-#: Soda-lime glass beads, handbook values (assumed: no source in the paper).
-GLASS = p.Material("glass", 2500.0, 840.0, 1.0, 6.3e10, 0.22)
+#: Soda-lime glass beads (cases/materials.py's library, handbook values).
+GLASS = LIBRARY["glass"].material
 MATERIALS = {"glass": GLASS, "steel": p.STEEL}
 #: The plates: steel (their conductivity hardly matters: they are isothermal).
 PLATE = p.STEEL
