@@ -36,6 +36,7 @@ VALIDATION = [
     "results/orientation/convergence.csv",
     "results/packed_bed/packed_bed.csv",
     "results/reference_pipeline/case_m2_w12_r1/beta0_member0/summary.json",
+    "results/sensitivity/beta45_control/summary.json",
     "results/branching/beta45_loss/decorrelation.csv",
 ]
 # What the product's targets write (make case, demo, study, rfsa, continuous,
