@@ -86,8 +86,10 @@ FixHeatShells::FixHeatShells(LAMMPS *lmp, int narg, char **arg)
       ledger_dirty_(true),
       fix_flows_(NULL),
       fix_temp_(NULL),
+      fix_mean_(NULL),
       flows_(NULL),
       temp_(NULL),
+      mean_(NULL),
       nflow_cols_(0) {
   nevery = kDefaultEvery;
   for (int k = 0; k < hearth::CONTACT_STATS; k++) stats_[k] = 0.0;
@@ -369,6 +371,10 @@ void FixHeatShells::post_create() {
   // Heat flows of the last thermal update: not restarted, not communicated.
   fix_flows_ = add_property_atom(std::string(id) + "_flows", true,
                                  std::vector<std::string>(nflow_cols_, "0"), false, false);
+  // Each particle's volume-mean temperature (its heat content), for dumps:
+  // recomputed from the shells at setup and every update, so not restarted.
+  fix_mean_ = add_property_atom(std::string(id) + "_mean", false, std::vector<std::string>(1, t0),
+                                false, false);
   // A mesh with a temperature switches on fix wall/gran's own (overlap-area)
   // wall heat flux, which then requires the per-atom properties Temp and
   // heatFlux.  Nothing integrates that heatFlux; this fix computes the wall
@@ -433,6 +439,7 @@ void FixHeatShells::update_pointers() {
   particles_->update_pointers();
   flows_ = fix_flows_->array_atom;
   temp_ = export_temp_ ? fix_temp_->vector_atom : NULL;
+  mean_ = fix_mean_->vector_atom;
   feed_->update_pointers();
 }
 
@@ -453,6 +460,8 @@ void FixHeatShells::setup(int) {
 }
 
 void FixHeatShells::export_temperature() {
+  for (int i = 0; i < atom->nlocal; i++)
+    if (atom->mask[i] & groupbit) mean_[i] = particles_->mean_temperature(i);
   if (!temp_) return;
   for (int i = 0; i < atom->nlocal; i++)
     if (atom->mask[i] & groupbit) temp_[i] = particles_->surface_temperature(i);

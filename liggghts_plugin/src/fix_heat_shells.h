@@ -137,9 +137,9 @@ class FixHeatShells : public Fix {
 
   // per-atom storage, owned by internal fix property/atom instances (the
   // model owns the temperatures)
-  class FixPropertyAtom *fix_flows_, *fix_temp_;
+  class FixPropertyAtom *fix_flows_, *fix_temp_, *fix_mean_;
   double **flows_;
-  double *temp_;
+  double *temp_, *mean_;  // Temp (when exported) and ID_mean, the volume-mean temperature
   int nflow_cols_;
 
   // one update: the bed's particles (local, then ghosts), the local group

@@ -185,3 +185,30 @@ def test_deck_dump_is_the_defined_layout():
     expected = layout.dump_columns(layout.shell_columns(p.SHELLS))
     assert f'variable dump_columns index "{expected}"' in outputs
     assert expected.split()[:7] == ["id", "type", "x", "y", "z", "radius", "f_Temp"]
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_volume_mean_temperature_is_dumped(tmp_path, nprocs):
+    """f_heat_mean, per atom: the volume-mean temperature of the shells,
+    sum over k of ((k^3 - (k-1)^3) / N^3) T_k, at setup and after every
+    update; it lies between core and surface while the floor heats a particle."""
+    import numpy as np
+
+    from postprocess.dumps import read_dump
+    from tests.liggghts_plugin import heat_decks as hd
+    n = ledger_tests.N_SHELLS
+    deck = ledger_tests.bed_deck(tmp_path, 200, extra_fix=(
+        f"dump m all custom 100 mean.*.dump id f_heat_mean {hd.shell_columns('heat', n)}\n"
+        f"dump_modify m format {hd.precise_format(1 + n)}"))
+    run = run_deck(deck, tmp_path, nprocs=nprocs)
+    assert run.returncode == 0, run.output
+    weights = np.array([(k ** 3 - (k - 1) ** 3) / n ** 3 for k in range(1, n + 1)])
+    spread = 0.0
+    for step in (0, 100, 200):
+        f = read_dump(tmp_path / f"mean.{step}.dump")[0]
+        shells = np.column_stack([f[f"f_heat_shells[{k}]"] for k in range(1, n + 1)])
+        assert np.max(np.abs(f["f_heat_mean"] - shells @ weights)) < 1e-9
+        lo, hi = np.minimum(shells[:, 0], shells[:, -1]), np.maximum(shells[:, 0], shells[:, -1])
+        assert np.all(f["f_heat_mean"] >= lo - 1e-12) and np.all(f["f_heat_mean"] <= hi + 1e-12)
+        spread = max(spread, float(np.max(hi - lo)))
+    assert spread > 1e-3                              # the shells differ: the test can tell
