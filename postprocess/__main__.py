@@ -100,6 +100,23 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("measured", help="CSV time_s,temperature_K")
     p.add_argument("--out")
     p.set_defaults(func=lambda a: temperatures.parity_figure(a.run, a.measured, a.out))
+    p = sub.add_parser("compare", help="measured probe curves against runs, probe by probe "
+                                       "(camera points, thermocouple volumes): bias, RMSE, "
+                                       "largest deviation, curves and parity")
+    p.add_argument("runs", nargs="+")
+    p.add_argument("--measured", required=True,
+                   help="CSV: t_min or t_s, then PROBE_K or PROBE_degC per probe")
+    p.add_argument("--probes", required=True, help="probes file (TOML, postprocess/probes.py)")
+    p.add_argument("--arm-angle", type=float, default=0.0,
+                   help="the arm's angle of the camera frames [deg from +x at t = 0]")
+    p.add_argument("--arm-tolerance", type=float,
+                   help="frames with the arm within this many deg (default: thermogram's)")
+    p.add_argument("--out", help="directory (default: the first run's compare/)")
+
+    def _compare(a):
+        from postprocess.compare import compare
+        return compare(a.runs, a.measured, a.probes, a.arm_angle, a.arm_tolerance, a.out)
+    p.set_defaults(func=_compare)
     p = sub.add_parser("subcycling", help="compare thermal sub-cycling intervals of one run")
     p.add_argument("run")
     p.set_defaults(func=lambda a: temperatures.subcycling_table(a.run))

@@ -331,3 +331,58 @@ def plot_curve_grid(panels: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]],
     for ax in axes[:, 0]:
         ax.set_ylabel(ylabel, fontsize=8)
     return save_figure(fig, png, ["panel", "curve", "x", "y"], rows)
+
+
+def plot_compare_curves(curves: dict[str, tuple[np.ndarray, np.ndarray]], png: Path) -> Path:
+    """Simulated probe curves (lines) over the measured ones (markers), per
+    probe and run (postprocess/compare.py)."""
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    rows = []
+    for label, (t, T) in curves.items():
+        measured = label.startswith("measured")
+        ax.plot(t, T, "o" if measured else "-", ms=3, lw=1.2, label=label)
+        rows += [(label, float(a), float(b)) for a, b in zip(t, T)]
+    ax.set_xlabel("t [min]")
+    ax.set_ylabel("T [K]")
+    ax.legend(fontsize=6, ncol=2)
+    return save_figure(fig, png, ["label", "t_min", "T_K"], rows)
+
+
+def plot_parity_groups(groups: dict[str, tuple[np.ndarray, np.ndarray]], png: Path) -> Path:
+    """Fig. 10 style for several runs: simulated over measured, every probe
+    and time of each run one series."""
+    fig, ax = plt.subplots(figsize=(4.8, 4.8))
+    rows = []
+    finite = [np.concatenate([m[np.isfinite(m) & np.isfinite(s)], s[np.isfinite(m) & np.isfinite(s)]])
+              for m, s in groups.values()]
+    allv = np.concatenate(finite) if finite else np.array([0.0, 1.0])
+    lo, hi = (float(allv.min()) - 1, float(allv.max()) + 1) if allv.size else (0.0, 1.0)
+    ax.plot([lo, hi], [lo, hi], "k--", lw=1)
+    for label, (m, s) in groups.items():
+        ok = np.isfinite(m) & np.isfinite(s)
+        ax.plot(m[ok], s[ok], "o", ms=3, label=label)
+        rows += [(label, float(a), float(b)) for a, b in zip(m[ok], s[ok])]
+    ax.set_xlabel("measured T [K]")
+    ax.set_ylabel("simulated T [K]")
+    ax.set_xlim(lo, hi)
+    ax.set_ylim(lo, hi)
+    ax.legend(fontsize=7)
+    return save_figure(fig, png, ["run", "measured_K", "simulated_K"], rows)
+
+
+def plot_compare_metrics(rows: list[list], png: Path) -> Path:
+    """Bias and RMSE per run and probe (and pooled) as bars; the CSV is the
+    metrics table (postprocess/compare.py METRIC_COLUMNS)."""
+    labels = [f"{r[0]}: {r[1]}" for r in rows]
+    bias = [r[3] for r in rows]
+    rmse = [r[4] for r in rows]
+    fig, ax = plt.subplots(figsize=(max(5.0, 0.45 * len(rows) + 2), 4))
+    x = np.arange(len(rows))
+    ax.bar(x - 0.2, bias, 0.4, label="bias (simulated − measured)")
+    ax.bar(x + 0.2, rmse, 0.4, label="RMSE")
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set_xticks(x, labels, rotation=60, ha="right", fontsize=7)
+    ax.set_ylabel("K")
+    ax.legend(fontsize=8)
+    return save_figure(fig, png, ["run", "probe", "n", "bias_K", "rmse_K", "largest_deviation_K",
+                                  "t_largest_min"], rows)
