@@ -47,6 +47,11 @@ LOSS_SHARES = ("all", "exposed")
 #: The hearth deck's wall models (cases/hearth/in.hearth, variable walls):
 #: analytic floor, outer wall and lid (the default), or every part a mesh.
 WALLS = ("fast", "mesh")
+#: LIGGGHTS' rolling friction models the deck takes between spheres (deck
+#: variable rolling_model): cdt, the default (eq. A8 in LIGGGHTS' form), and
+#: epsd2 (the same coefficient); the walls keep cdt (Debian's LIGGGHTS 3.8 has
+#: no epsd2 wall model: "Invalid model specified").
+ROLLING_MODELS = ("cdt", "epsd2")
 #: Ledger and progress interval [steps] (--thermo-steps).
 DEFAULT_THERMO_STEPS = 10000
 #: Open MPI refuses to start as root without these (CI and the machines here run as root).
@@ -214,6 +219,7 @@ def deck_command(out: Path, spec: CaseSpec, *, ranks: int = 1, include: str | No
         "restart_seconds": spec.restart_seconds, "thermo_steps": thermo_steps,
         "rotation_period": spec.rotation_period_s,
         "rolling_torsion": spec.rolling_torsion,
+        "rolling_model": spec.rolling_model,
         "walls": spec.walls,
     }
     if spec.time_step_s != p.TIME_STEP:          # ... and Table A1's t_n / 20

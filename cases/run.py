@@ -13,7 +13,15 @@ from pathlib import Path
 
 from cases import casedir
 from cases import parameters as p
-from cases.casedir import DEFAULT_THERMO_STEPS, MODES, REPO, WALLS, CaseError, paper_heat_loss_parameter
+from cases.casedir import (
+    DEFAULT_THERMO_STEPS,
+    MODES,
+    REPO,
+    ROLLING_MODELS,
+    WALLS,
+    CaseError,
+    paper_heat_loss_parameter,
+)
 from cases.placement import Placement, place_layers
 from cases.replay import (
     ASSIGNMENTS,
@@ -59,6 +67,8 @@ def case_name(args: argparse.Namespace) -> str:
         labels.append(f"cp{args.heat_capacity_factor:g}")
     if args.rolling_torsion == "on":
         labels.append("torsion")
+    if args.rolling_model not in (None, ROLLING_MODELS[0]):
+        labels.append(args.rolling_model)
     for text in args.contact or []:
         labels.append(text.replace(".", "_").replace("=", ""))
     if args.walls != WALLS[0]:
@@ -206,6 +216,10 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
                                 f"keeps its {spec.time_step_s:g} s: run it from t = 0")
         if args.rolling_torsion is not None:
             spec = spec.replace(rolling_torsion=args.rolling_torsion)
+        if args.rolling_model not in (None, spec.rolling_model):
+            raise CaseError(f"--rolling-model {args.rolling_model}: {out} runs with "
+                            f"{spec.rolling_model}; a restart's contact histories belong to its "
+                            f"model: run it from t = 0")
         if args.include:
             spec = spec.replace(include_on_resume=str(Path(args.include).resolve()))
         return spec, options, None
@@ -237,7 +251,9 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
                               T_initial_K=p.PARTICLE_INITIAL_TEMPERATURE,
                               T_ambient_K=p.AMBIENT_TEMPERATURE,
                               lambda_gas_W_per_mK=p.AIR_THERMAL_CONDUCTIVITY),
-        rolling_torsion=args.rolling_torsion or "off", contact_overrides=contacts or None)
+        rolling_torsion=args.rolling_torsion or "off",
+        rolling_model=args.rolling_model or ROLLING_MODELS[0],
+        contact_overrides=contacts or None)
     return spec, options, placement
 
 
@@ -351,6 +367,11 @@ def parser() -> argparse.ArgumentParser:
                          f"{', '.join(p.CONTACT_GROUPS)}; fields: "
                          f"{', '.join(p.CONTACT_FIELD_RANGES)}); repeat for more; with "
                          "--resume from the restart on (not a shorter collision time)")
+    ap.add_argument("--rolling-model", choices=ROLLING_MODELS,
+                    help="LIGGGHTS' rolling friction model between spheres: cdt (the default, "
+                         "eq. A8) or epsd2 (elastic-plastic spring-dashpot, the same "
+                         "coefficient; the walls keep cdt); set at t = 0 (a restart's contact "
+                         "histories belong to its model)")
     ap.add_argument("--rolling-torsion", choices=["on", "off"],
                     help="rolling friction also about the contact normal (eq. A8 as printed); "
                          "default off (LIGGGHTS' cdt); on --resume: switch it from the restart on")

@@ -12,7 +12,8 @@ BASE_REVOLUTIONS from t = 0 with a restart at its end.  A point changes one
 input and continues the base from that restart for SETTLE_REVOLUTIONS, then
 MEASURE_REVOLUTIONS with dumps every 1/DUMPS_PER_REVOLUTION revolution; the
 *control* continues it unchanged.  Inputs that cannot change on a restart
-(the rig; a collision time below Table A1's, which shortens the time step)
+(the rig, the rolling model; a collision time below Table A1's, which
+shortens the time step)
 run from t = 0 instead and are measured over the same number of revolutions
 after SCRATCH_WARMUP_REVOLUTIONS.  Per measured revolution a point records
 the mean RFSA of its dumps in the straight view (no opening) and through the
@@ -78,6 +79,7 @@ class Input:
     contact: str | None = None
     rig: str | None = None
     factor: bool = True
+    option: str | None = None       # a cases.run option set at t = 0
 
     def label(self, value) -> str:
         return f"x{value:g}" if self.contact and self.factor else f"{value}"
@@ -90,6 +92,9 @@ INPUTS = (
           "0.3 / 0.25)", (0.2, 0.5), contact="sphere_walls.sliding_friction", factor=False),
     Input("rolling_all", "rolling friction, every pair (Table A1 0.015 / 0.02)", (0.5, 2.0),
           contact="all.rolling_friction"),
+    Input("rolling_model", "rolling friction model between spheres (LIGGGHTS cdt, the "
+          "default; epsd2 with the same coefficient, the walls keep cdt)", ("epsd2",),
+          option="--rolling-model"),
     Input("restitution_all", "restitution, every pair (Table A1 0.85 / 0.75)", (0.8, 1.1),
           contact="all.restitution"),
     Input("collision_time_all", "collision time, every pair (Table A1 6e-4 s)", (0.5, 2.0),
@@ -144,7 +149,7 @@ def restartable(i: Input | None, value) -> bool:
     """Whether the change can be made on the base's restart."""
     if i is None:
         return True
-    if i.rig:
+    if i.rig or i.option:
         return False
     return p.time_step_for(contact_overrides(i, value)) == p.TIME_STEP
 
@@ -203,7 +208,9 @@ def from_scratch(angle: float, i: Input, value, out: Path) -> int:
     """The point run from t = 0; returns the step its measurement starts after."""
     T = p.ROTATION_PERIOD
     extra = []
-    if i.rig == "inclination":
+    if i.option:
+        extra = [i.option, str(value)]
+    elif i.rig == "inclination":
         extra = ["--inclination", str(value)]
     elif i.rig:
         extra = ["--rig", f"{i.rig}={value}"]

@@ -48,3 +48,32 @@ def test_torsion_on_brakes_a_spinning_sphere_as_eq_A8(tmp_path):
 
 def test_torsion_off_leaves_the_spin(tmp_path):
     assert final_spin(tmp_path, "off") == pytest.approx(SPIN, rel=1e-3)
+
+
+def test_rolling_model_reaches_the_deck_and_stays_with_a_restart(tmp_path):
+    """--rolling-model epsd2: in the record and as the deck's rolling_model
+    variable (the pair style's; the walls keep cdt); a resumed case keeps its
+    model (its contact histories belong to it) and says so."""
+    import shutil
+    import subprocess
+    import sys
+
+    from cases import casedir
+    from postprocess.case import read_case
+    from tests.conftest import REPO
+    run = tmp_path / "case"
+    shutil.copytree(REPO / "tests" / "data" / "run_beta45", run)
+    spec = read_case(run)
+    assert spec.rolling_model == "cdt"                        # a record from before the option
+    cmd = casedir.deck_command(run, spec.replace(rolling_model="epsd2"))
+    assert cmd[cmd.index("rolling_model") - 1] == "-var" and \
+        cmd[cmd.index("rolling_model") + 1] == "epsd2"
+    deck = (REPO / "cases" / "hearth" / "in.hearth").read_text()
+    assert "rolling_friction ${rolling_model} torsionTorque" in deck
+    assert 'wall_model string "model hooke/stiffness tangential history rolling_friction cdt"' \
+        in deck
+    out = subprocess.run([sys.executable, "-m", "cases.run", "--angle", "45", "--mode", "loss",
+                          "--minutes", "1", "--resume", "--rolling-model", "epsd2",
+                          "--out", str(run)], cwd=REPO, capture_output=True, text=True)
+    assert out.returncode != 0
+    assert "--rolling-model epsd2" in out.stderr and "runs with cdt" in out.stderr

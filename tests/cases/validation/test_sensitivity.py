@@ -29,6 +29,7 @@ def test_points_and_their_changes():
     assert not s.restartable(*s.parse_id("beta45_collision_time_all_x0.5")[1:])
     assert s.restartable(*s.parse_id("beta45_collision_time_all_x2")[1:])
     assert not s.restartable(*s.parse_id("beta60_blade_height_0.1")[1:])
+    assert not s.restartable(*s.parse_id("beta45_rolling_model_epsd2")[1:])
     assert s.restartable(None, None)
     for i in s.INPUTS:                     # every change is one cases.run accepts
         for v in i.values:
