@@ -386,3 +386,34 @@ def plot_compare_metrics(rows: list[list], png: Path) -> Path:
     ax.legend(fontsize=8)
     return save_figure(fig, png, ["run", "probe", "n", "bias_K", "rmse_K", "largest_deviation_K",
                                   "t_largest_min"], rows)
+
+
+def plot_sensitivity(points: dict, png: Path, targets: dict | None = None) -> Path:
+    """The mechanics' sensitivity (cases/validation/sensitivity.py): per angle
+    one panel, per input and value the camera reading's RFSA [%] with its
+    revolution-to-revolution standard deviation, the control as a band and
+    Table A2's value as a line (``targets``: angle -> percent).
+    ``points``: angle -> list of (label, mean, sd), the control first."""
+    angles = sorted(points)
+    fig, axes = plt.subplots(1, len(angles), figsize=(4.2 * len(angles), 4.6), squeeze=False)
+    rows = []
+    for ax, angle in zip(axes[0], angles):
+        entries = points[angle]
+        labels = [e[0] for e in entries]
+        y = np.arange(len(entries))
+        means = [e[1] for e in entries]
+        sds = [e[2] for e in entries]
+        control = next((e for e in entries if e[0] == "control"), None)
+        if control is not None:
+            ax.axvspan(control[1] - control[2], control[1] + control[2], color="0.85",
+                       label="control ± sd")
+        ax.errorbar(means, y, xerr=sds, fmt="o", ms=4, capsize=2, color="C0")
+        if targets and angle in targets:
+            ax.axvline(targets[angle], color="C3", ls="--", label=f"Table A2 {targets[angle]:g} %")
+        ax.set_yticks(y, labels, fontsize=7)
+        ax.invert_yaxis()
+        ax.set_xlabel("RFSA, camera reading [%]")
+        ax.set_title(f"β = {angle:g}°")
+        ax.legend(fontsize=7, loc="lower right")
+        rows += [(angle, lab, m, s) for lab, m, s in entries]
+    return save_figure(fig, png, ["angle_deg", "point", "rfsa_camera_percent", "sd_percent"], rows)

@@ -5,6 +5,7 @@ one input at a time, from steady beds.
     python -m cases.validation.sensitivity plan [--angles A ...]
     python -m cases.validation.sensitivity point ID        # e.g. beta45_sliding_sphere_sphere_x1.67
     python -m cases.validation.sensitivity table [--out CSV]
+    python -m cases.validation.sensitivity figure [--out PNG]
     make -j2 sensitivity [SENSITIVITY_ANGLES="45 60 90"]   # every point not committed yet, then the table
 
 A *base* per angle is the default bed (Table A1, adiabatic) coupled for
@@ -362,6 +363,27 @@ def cmd_table(a) -> int:
     return 0
 
 
+def cmd_figure(a) -> int:
+    """RFSA through the camera reading per point, per angle, beside the control
+    and Table A2."""
+    from postprocess.heat_loss import TABLE_A2
+    from postprocess.plots import plot_sensitivity
+    from postprocess.tables import read_table
+    points = read_points()
+    if not points:
+        raise CaseError(f"{ROWS}: no sensitivity points committed yet")
+    by_angle: dict = {}
+    for r in table_rows(points):
+        label = r[1] if r[2] is None else f"{r[1]} {r[2]}"
+        by_angle.setdefault(r[0], []).append((label, r[5], r[6]))
+    t = read_table(TABLE_A2, ["angle_deg", "rfsa_percent"])
+    targets = {float(a): float(v) for a, v in zip(t["angle_deg"], t["rfsa_percent"], strict=True)}
+    out = Path(a.out) if a.out else ROOT / "sensitivity.png"
+    plot_sensitivity(by_angle, out, targets)
+    print(out)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cases.validation.sensitivity",
                                  description=__doc__.splitlines()[0])
@@ -373,6 +395,8 @@ def main(argv: list[str] | None = None) -> int:
     pt.add_argument("id")
     tb = sub.add_parser("table", help="the table of the committed points")
     tb.add_argument("--out", help=f"CSV (default {ROOT / 'sensitivity_table.csv'})")
+    fg = sub.add_parser("figure", help="RFSA through the camera reading per point and angle")
+    fg.add_argument("--out", help=f"PNG (default {ROOT / 'sensitivity.png'})")
     a = ap.parse_args(argv)
     try:
         if a.command == "plan":
@@ -383,6 +407,8 @@ def main(argv: list[str] | None = None) -> int:
         if a.command == "point":
             point(a.id)
             return 0
+        if a.command == "figure":
+            return cmd_figure(a)
         return cmd_table(a)
     except HearthError as exc:
         return report("python -m cases.validation.sensitivity", exc)

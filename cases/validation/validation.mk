@@ -79,6 +79,7 @@ SENSITIVITY_ROWS := cases/validation/sensitivity
 sensitivity: setup
 	$(MAKE) --no-print-directory sensitivity-points
 	$(PY) -m cases.validation.sensitivity table
+	$(PY) -m cases.validation.sensitivity figure
 sensitivity-points: $(foreach pt,$(shell $(PY) -m cases.validation.sensitivity plan \
 	--angles $(SENSITIVITY_ANGLES) 2>/dev/null),$(SENSITIVITY_ROWS)/$(pt).json)
 $(SENSITIVITY_ROWS)/%.json: | setup

@@ -67,3 +67,12 @@ def test_table_gives_the_change_against_the_control():
     assert r["rfsa_straight_percent"] == 10.0
     assert r["rfsa_straight_sd"] == pytest.approx(np.sqrt(0.5))
     assert r["camera_minus_control_pp"] == pytest.approx(3.0)
+
+
+def test_figure_shows_each_point_beside_the_control(tmp_path):
+    from postprocess.plots import plot_sensitivity
+    png = plot_sensitivity({45.0: [("control", 13.8, 0.5), ("sliding 0.5", 17.4, 1.1)]},
+                           tmp_path / "s.png", {45.0: 16.8})
+    rows = png.with_suffix(".csv").read_text().splitlines()
+    assert rows[0] == "angle_deg,point,rfsa_camera_percent,sd_percent"
+    assert rows[1:] == ["45.0,control,13.8,0.5", "45.0,sliding 0.5,17.4,1.1"]
