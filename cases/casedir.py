@@ -224,6 +224,15 @@ def deck_command(out: Path, spec: CaseSpec, *, ranks: int = 1, include: str | No
     }
     if spec.time_step_s != p.TIME_STEP:          # ... and Table A1's t_n / 20
         variables["dt"] = spec.time_step_s
+    c = spec.conditions                          # ... and conventions 4's temperatures
+    for name, value, default in (("T_floor", c.T_floor_K, p.FLOOR_TEMPERATURE),
+                                 ("T_blades", c.T_blades_shaft_K, p.BLADE_SHAFT_TEMPERATURE),
+                                 ("T_initial", c.T_initial_K, p.PARTICLE_INITIAL_TEMPERATURE),
+                                 ("T_ambient", c.T_ambient_K, p.AMBIENT_TEMPERATURE),
+                                 *[(f"T_zone{k}", t, d) for k, (t, d) in enumerate(
+                                     zip(c.T_wall_zones_K, p.WALL_ZONE_TEMPERATURES), start=1)]):
+        if value != default:
+            variables[name] = value
     if spec.bed.particles != p.PARTICLE_COUNT:   # conditions.in has the paper's count
         variables["particle_count"] = spec.bed.particles
     g = spec.geometry

@@ -620,7 +620,7 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
                          ledger_every=casedir.DEFAULT_THERMO_STEPS, windows=windows,
                          merged_updates=merged_updates,
                          progress_every=max(P, total // 20 // P * P),
-                         options=["--alpha-A", str(alpha_A), "--ambient", str(p.AMBIENT_TEMPERATURE),
+                         options=["--alpha-A", str(alpha_A), "--ambient", str(spec.conditions.T_ambient_K),
                                   "--loss-share", loss_share,
                                   *assignment_options(assignment, Path("self")),
                                   *(["--flat-walls", "yes"] if flat_walls else []),

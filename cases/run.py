@@ -129,6 +129,7 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
     if args.minutes <= 0:
         raise CaseError(f"--minutes must be > 0 (simulated minutes), got {args.minutes}")
     check_options(args)
+    check_temperatures(args)
     if not 1 <= args.mpi <= MAX_RANKS:
         raise CaseError(f"--mpi must be an integer number of MPI ranks in [1, {MAX_RANKS}], "
                         f"got {args.mpi}")
@@ -207,6 +208,11 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
         if spec is None:
             raise CaseError(f"--resume: {out} holds no case record ({PARAMS})")
         spec = spec.replace(minutes=args.minutes)
+        given = [f"--{o.replace('_', '-')}" for o in TEMPERATURE_OPTIONS
+                 if getattr(args, o) is not None]
+        if given:
+            raise CaseError(f"{' '.join(given)}: a resumed run keeps the temperatures of its "
+                            f"record ({out / PARAMS}); run the change from t = 0")
         if args.contact is not None:
             spec = spec.replace(contact_overrides=contact_overrides(args.contact) or None)
             if p.time_step_for(spec.contact_overrides or ()) != spec.time_step_s:
@@ -245,16 +251,42 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
         geometry=rig.to_dict(),
         conditions=Conditions(time_step_s=p.time_step_for(contacts),
                               rotation_period_s=60.0 / args.rpm,
-                              rotation_rpm=args.rpm, T_floor_K=p.FLOOR_TEMPERATURE,
-                              T_wall_zones_K=list(p.WALL_ZONE_TEMPERATURES),
-                              T_blades_shaft_K=p.BLADE_SHAFT_TEMPERATURE,
-                              T_initial_K=p.PARTICLE_INITIAL_TEMPERATURE,
-                              T_ambient_K=p.AMBIENT_TEMPERATURE,
+                              rotation_rpm=args.rpm, **temperatures(args),
                               lambda_gas_W_per_mK=p.AIR_THERMAL_CONDUCTIVITY),
         rolling_torsion=args.rolling_torsion or "off",
         rolling_model=args.rolling_model or ROLLING_MODELS[0],
         contact_overrides=contacts or None)
     return spec, options, placement
+
+
+#: The conditions' temperature options: record field, default (conventions 4).
+TEMPERATURE_OPTIONS = {
+    "floor_temperature": ("T_floor_K", p.FLOOR_TEMPERATURE),
+    "wall_zone_temperatures": ("T_wall_zones_K", list(p.WALL_ZONE_TEMPERATURES)),
+    "blades_temperature": ("T_blades_shaft_K", p.BLADE_SHAFT_TEMPERATURE),
+    "initial_temperature": ("T_initial_K", p.PARTICLE_INITIAL_TEMPERATURE),
+    "ambient_temperature": ("T_ambient_K", p.AMBIENT_TEMPERATURE),
+}
+MAX_TEMPERATURE = 2000.0   # K: the options' upper bound (the models know no melting)
+
+
+def temperatures(args: argparse.Namespace) -> dict:
+    """The conditions' temperatures [K] from the options (defaults where not given)."""
+    out = {}
+    for option, (field, default) in TEMPERATURE_OPTIONS.items():
+        value = getattr(args, option)
+        out[field] = (list(value) if isinstance(default, list) else value) \
+            if value is not None else default
+    return out
+
+
+def check_temperatures(args: argparse.Namespace) -> None:
+    for option in TEMPERATURE_OPTIONS:
+        value = getattr(args, option)
+        for v in (value if isinstance(value, list) else [value]):
+            if v is not None and not 0 < v < MAX_TEMPERATURE:
+                raise CaseError(f"--{option.replace('_', '-')} must be in (0, "
+                                f"{MAX_TEMPERATURE:g}) K, got {v:g}")
 
 
 def contact_overrides(texts: list[str]) -> list[str]:
@@ -306,6 +338,17 @@ def parser() -> argparse.ArgumentParser:
                     help="continuous operation: particles charged per second "
                          f"(0: the batch floor); the floor gets an opening of --rig "
                          f"discharge_gap (default {p.DISCHARGE_GAP} m)")
+    ap.add_argument("--floor-temperature", type=float, metavar="K",
+                    help=f"the floor's temperature (default {p.FLOOR_TEMPERATURE}, conventions 4)")
+    ap.add_argument("--wall-zone-temperatures", type=float, nargs=len(p.WALL_ZONE_TEMPERATURES),
+                    metavar="K", help="the outer wall's zones, bottom up (default "
+                    f"{' '.join(f'{t:g}' for t in p.WALL_ZONE_TEMPERATURES)})")
+    ap.add_argument("--blades-temperature", type=float, metavar="K",
+                    help=f"blades and shaft (default {p.BLADE_SHAFT_TEMPERATURE})")
+    ap.add_argument("--initial-temperature", type=float, metavar="K",
+                    help=f"every particle at t = 0 (default {p.PARTICLE_INITIAL_TEMPERATURE})")
+    ap.add_argument("--ambient-temperature", type=float, metavar="K",
+                    help=f"T_P0 of the loss term, eq. 12 (default {p.AMBIENT_TEMPERATURE})")
     ap.add_argument("--feed-temperature", type=float, default=p.PARTICLE_INITIAL_TEMPERATURE,
                     help=f"[K] of the charged particles (default {p.PARTICLE_INITIAL_TEMPERATURE})")
     ap.add_argument("--loss-share", default="all", choices=casedir.LOSS_SHARES,
