@@ -42,7 +42,7 @@ help:
 	@echo "make lint    ruff over the Python sources (pyproject.toml [tool.ruff])"
 	@echo "make format-check   clang-format-14 --dry-run --Werror over liggghts_plugin and its C++ tests (.clang-format)"
 	@echo "make demo    the main job: a default case with summary and plots in results/demo"
-	@echo "make case ANGLE=45 MODE=loss MINUTES=100 [MPI=n]   one run in results/beta<ANGLE>_<MODE>"
+	@echo "make case ANGLE=45 MODE=loss MINUTES=100 [MPI=n]   one run in results/beta<ANGLE>_<MODE>; make case CASE=FILE.toml: a case file"
 	@echo "make study   all angles x both modes, 100 min, replay (use -j2); make rfsa: RFSA sweep + table"
 	@echo "make submit-study [SUBMIT_ARGS=--dry-run]   the study as a SLURM job array (cases/submit.py)"
 	@echo "make replay-validation   replay vs fully coupled at 0, 45, 90 deg (use -j2)"
@@ -99,8 +99,11 @@ format-check: system-packages
 	@test -f .clang-format || { echo "format-check: no .clang-format at the top level"; exit 1; }
 	$(CLANG_FORMAT) --dry-run --Werror $(FORMAT_SOURCES)
 
+# make case [ANGLE=45 MODE=loss MINUTES=100 MPI=1], or make case CASE=FILE.toml (a
+# case file, cases/casefile.py: its values, then CASE_ARGS over them)
+CASE ?=
 case: setup
-	$(RUN) --angle $(ANGLE) --mode $(MODE) --minutes $(MINUTES) --mpi $(MPI) $(CASE_ARGS)
+	$(if $(CASE),$(RUN) --case $(CASE) $(CASE_ARGS),$(RUN) --angle $(ANGLE) --mode $(MODE) --minutes $(MINUTES) --mpi $(MPI) $(CASE_ARGS))
 
 # The paper's study, 7 angles x 2 modes x 100 min, with the steady-state
 # replay (cases/replay.py): each angle's loss case runs the mechanics (coupled
@@ -151,7 +154,7 @@ rfsa-table:
 	    --out $(RFSA_DIR)/rfsa_table$(if $(RFSA_CAMERA),_camera$(RFSA_CAMERA)).csv
 
 # The paper's main case over its full 100 minutes, with the steady-state replay.
-DEMO_ARGS ?= --angle 45 --mode loss --minutes 100 --mpi 2 --replay --dump-seconds 60 --vtk-seconds 3.75
+DEMO_ARGS ?= --case cases/paper.toml --mpi 2 --vtk-seconds 3.75
 demo: setup
 	$(RUN) $(DEMO_ARGS) --out results/demo
 	$(PY) -m postprocess report results/demo

@@ -9,6 +9,7 @@ with every input and, only once the run has finished, ``summary.json``.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from cases import casedir
@@ -312,6 +313,9 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--angle", type=float, required=True, help="blade angle beta [deg], 0..90")
     ap.add_argument("--inclination", default="inward", choices=["inward", "outward"],
                     help="blade inclination sense (assumed; see geometry/README.md)")
+    ap.add_argument("--case", metavar="FILE.toml",
+                    help="a case file (cases/casefile.py; cases/paper.toml is the paper's floor): "
+                         "its values first, the other options override them")
     ap.add_argument("--rig", action="append", metavar="NAME=VALUE",
                     help="override a geometry parameter (python -m geometry --help), e.g. "
                          "--rig blade_height=0.1; repeatable")
@@ -436,7 +440,28 @@ def parser() -> argparse.ArgumentParser:
     return ap
 
 
+def expand_case_file(argv: list[str]) -> list[str]:
+    """``--case FILE`` replaced by the options the case file stands for
+    (cases/casefile.py), put first so that the other options override it."""
+    from cases.casefile import case_arguments
+    argv = list(argv)
+    for k, word in enumerate(argv):
+        if word == "--case" or word.startswith("--case="):
+            if word == "--case":
+                if k + 1 >= len(argv):
+                    raise CaseError("--case needs a case file (TOML), e.g. cases/paper.toml")
+                path, rest = argv[k + 1], argv[:k] + argv[k + 2:]
+            else:
+                path, rest = word.split("=", 1)[1], argv[:k] + argv[k + 1:]
+            return case_arguments(path) + expand_case_file(rest)
+    return argv
+
+
 def main(argv: list[str] | None = None) -> int:
+    try:
+        argv = expand_case_file(sys.argv[1:] if argv is None else argv)
+    except HearthError as exc:
+        return report("python -m cases.run", exc)
     args = parser().parse_args(argv)
     try:
         out, spec, options = prepare(args)

@@ -1,0 +1,181 @@
+"""A case in one file: a TOML description of a floor and its run, read into
+the options of ``python -m cases.run`` (so every value passes the same checks
+and lands in the same record, postprocess/case.py CaseSpec).
+
+    python -m cases.run --case cases/paper.toml [OPTIONS]   # options after it override the file
+    make case CASE=cases/paper.toml
+
+Sections and keys (units as the options' help says; every key optional
+but ``rig.blade_angle``):
+
+- ``[rig]``: every field of geometry/rig.py RigParameters (floor and shaft
+  diameters, wall height, arms, the blades' count, length, thickness, height,
+  clearance, spacing, angle and inclination, ...).
+- ``[particles]``: ``count`` (per layer), ``diameter``, ``layers``, ``seed``,
+  ``material`` (POM: the other materials of cases/materials.py's library
+  need the mixtures of issue #31, not built yet).
+- ``[walls]``: ``floor_temperature``, ``wall_zone_temperatures`` (four,
+  bottom up), ``blades_temperature``, ``kind`` (fast or mesh).
+- ``[operation]``: ``rpm``, ``feed_rate``, ``feed_temperature``.
+- ``[heat]``: ``mode``, ``alpha_A`` (W/K; absent: Table 2 by eq. 13),
+  ``loss_share``, ``initial_temperature``, ``ambient_temperature``,
+  ``shells``, ``cells``, ``cell_shells``, ``every``, ``conductance``,
+  ``particle_particle``, ``near_contact``, ``lambda_factor``,
+  ``heat_capacity_factor``.
+- ``[mechanics]``: ``contacts`` (a list of GROUP.FIELD=VALUE),
+  ``rolling_model``, ``rolling_torsion``, ``settle_time``.
+- ``[run]``: ``minutes``, ``mpi``, ``dump_seconds``, ``vtk_seconds``,
+  ``restart_seconds``, ``thermo_steps``.
+- ``[replay]``: ``enabled``, ``assignment``, ``window_revolutions``,
+  ``window_realisations``, ``min_revolutions``, ``max_revolutions``,
+  ``steady_tolerance``, ``pair_tolerance``, ``merge_updates``,
+  ``branch_revolutions``.
+
+``cases/paper.toml`` is the paper's floor with today's defaults written out.
+An unknown section or key is refused with the nearest known one; a value of
+the wrong type names its key, the type and the value.
+"""
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import tomllib
+from pathlib import Path
+
+from postprocess.errors import HearthError
+
+#: section -> key -> (cases.run option, kind): kind "value", "flag" (a bool
+#: switching the option on), "list" (the option repeated per item), "values"
+#: (one option, several values), "rig" (--rig KEY=VALUE)
+RIG_OPTIONS = {"blade_angle": ("--angle", float), "inclination": ("--inclination", str)}
+
+
+def _rig_fields() -> dict:
+    from geometry.rig import RigParameters
+    out = {}
+    for f in dataclasses.fields(RigParameters):
+        if f.name in RIG_OPTIONS:
+            out[f.name] = (RIG_OPTIONS[f.name][0], "value", RIG_OPTIONS[f.name][1])
+        elif f.type in ("float", "int", "str", float, int, str):
+            kind = {"float": float, "int": int, "str": str}.get(f.type, f.type)
+            out[f.name] = ("--rig", "rig", kind)
+    return out
+
+
+SECTIONS = {
+    "particles": {"count": ("--particles", "value", int),
+                  "diameter": ("--particle-diameter", "value", float),
+                  "layers": ("--layers", "value", int), "seed": ("--seed", "value", int),
+                  "material": (None, "material", str)},
+    "walls": {"floor_temperature": ("--floor-temperature", "value", float),
+              "wall_zone_temperatures": ("--wall-zone-temperatures", "values", float),
+              "blades_temperature": ("--blades-temperature", "value", float),
+              "kind": ("--walls", "value", str)},
+    "operation": {"rpm": ("--rpm", "value", float), "feed_rate": ("--feed-rate", "value", float),
+                  "feed_temperature": ("--feed-temperature", "value", float)},
+    "heat": {"mode": ("--mode", "value", str), "alpha_A": ("--alpha-A", "value", float),
+             "loss_share": ("--loss-share", "value", str),
+             "initial_temperature": ("--initial-temperature", "value", float),
+             "ambient_temperature": ("--ambient-temperature", "value", float),
+             "shells": ("--shells", "value", int), "cells": ("--cells", "value", int),
+             "cell_shells": ("--cell-shells", "value", int), "every": ("--every", "value", int),
+             "conductance": ("--conductance", "value", str),
+             "particle_particle": ("--pp", "value", str),
+             "near_contact": ("--near-contact", "value", float),
+             "lambda_factor": ("--lambda-factor", "value", float),
+             "heat_capacity_factor": ("--heat-capacity-factor", "value", float)},
+    "mechanics": {"contacts": ("--contact", "list", str),
+                  "rolling_model": ("--rolling-model", "value", str),
+                  "rolling_torsion": ("--rolling-torsion", "value", str),
+                  "settle_time": ("--settle-time", "value", float)},
+    "run": {"minutes": ("--minutes", "value", float), "mpi": ("--mpi", "value", int),
+            "dump_seconds": ("--dump-seconds", "value", float),
+            "vtk_seconds": ("--vtk-seconds", "value", float),
+            "restart_seconds": ("--restart-seconds", "value", float),
+            "thermo_steps": ("--thermo-steps", "value", int)},
+    "replay": {"enabled": ("--replay", "flag", bool),
+               "assignment": ("--replay-assignment", "value", str),
+               "window_revolutions": ("--window-revolutions", "value", int),
+               "window_realisations": ("--window-realisations", "value", int),
+               "min_revolutions": ("--min-revolutions", "value", int),
+               "max_revolutions": ("--max-revolutions", "value", int),
+               "steady_tolerance": ("--steady-tolerance", "value", float),
+               "pair_tolerance": ("--pair-tolerance", "value", float),
+               "merge_updates": ("--merge-updates", "value", int),
+               "branch_revolutions": ("--branch-revolutions", "value", int)},
+}
+#: The particle materials a case file takes today.
+PARTICLE_MATERIALS = ("POM",)
+
+
+class CaseFileError(HearthError):
+    """A case file that cannot be read: names the file, the section and key,
+    what is accepted and the value given."""
+
+
+def _nearest(word: str, known) -> str:
+    near = difflib.get_close_matches(word, list(known), n=1)
+    return f" (did you mean '{near[0]}'?)" if near else f" (known: {', '.join(known)})"
+
+
+def _typed(where: str, value, kind: type):
+    if kind is float and isinstance(value, int | float) and not isinstance(value, bool):
+        return float(value)
+    if kind is int and isinstance(value, int) and not isinstance(value, bool):
+        return value
+    if kind is str and isinstance(value, str):
+        return value
+    if kind is bool and isinstance(value, bool):
+        return value
+    raise CaseFileError(f"{where} must be {'a number' if kind is float else kind.__name__}, "
+                        f"got {value!r}")
+
+
+def case_arguments(path: str | Path) -> list[str]:
+    """The cases.run options a case file stands for."""
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except OSError as exc:
+        raise CaseFileError(f"--case {path}: {exc.strerror or exc}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseFileError(f"--case {path}: not TOML: {exc}") from None
+    sections = {"rig": _rig_fields(), **SECTIONS}
+    args: list[str] = []
+    for section, table in data.items():
+        if section not in sections:
+            raise CaseFileError(f"{path}: unknown section [{section}]{_nearest(section, sections)}")
+        if not isinstance(table, dict):
+            raise CaseFileError(f"{path}: [{section}] must be a table of keys, got {table!r}")
+        for key, value in table.items():
+            where = f"{path}: [{section}] {key}"
+            if key not in sections[section]:
+                raise CaseFileError(f"{path}: [{section}] unknown key '{key}'"
+                                    f"{_nearest(key, sections[section])}")
+            option, how, kind = sections[section][key]
+            if how == "values" or how == "list":
+                if not isinstance(value, list):
+                    raise CaseFileError(f"{where} must be a list, got {value!r}")
+                items = [_typed(f"{where}[{k}]", v, kind) for k, v in enumerate(value)]
+                if how == "values":
+                    args += [option, *map(str, items)]
+                else:
+                    for v in items:
+                        args += [option, str(v)]
+            elif how == "flag":
+                if _typed(where, value, bool):
+                    args.append(option)
+            elif how == "rig":
+                args += [option, f"{key}={_typed(where, value, kind)}"]
+            elif how == "material":
+                v = _typed(where, value, str)
+                if v not in PARTICLE_MATERIALS:
+                    raise CaseFileError(f"{where}: '{v}': the hearth deck takes "
+                                        f"{', '.join(PARTICLE_MATERIALS)} particles today "
+                                        f"(other materials with the mixtures, issue #31)")
+            else:
+                args += [option, str(_typed(where, value, kind))]
+    if "--angle" not in args:
+        raise CaseFileError(f"{path}: [rig] blade_angle is required (deg, 0 tangential .. 90 "
+                            f"radial)")
+    return args

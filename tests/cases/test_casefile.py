@@ -1,0 +1,67 @@
+"""Case files (cases/casefile.py): cases/paper.toml is today's defaults, key
+by key; bad files are refused with their section, key and value."""
+from __future__ import annotations
+
+import pytest
+
+from cases import run
+from cases.casefile import CaseFileError, case_arguments
+from tests.conftest import REPO, run_case
+
+PAPER = REPO / "cases" / "paper.toml"
+
+
+def record(argv: list[str]) -> dict:
+    args = run.parser().parse_args(run.expand_case_file(argv))
+    spec, options, _ = run.case_from_args(args)
+    return {"spec": spec.to_dict(), "ranks": options.ranks, "replay": options.replay}
+
+
+def test_the_paper_file_is_todays_defaults(tmp_path):
+    """The demo's case from the file and from the options alone: the same
+    record, field by field (geometry, bed and placement, conditions,
+    mechanics, thermal model, run and replay settings)."""
+    out = ["--out", str(tmp_path / "beta45_loss")]
+    plain = record(["--angle", "45", "--mode", "loss", "--minutes", "100", "--mpi", "2",
+                    "--replay", "--dump-seconds", "60", "--vtk-seconds", "3.75", *out])
+    from_file = record(["--case", str(PAPER), "--mpi", "2", "--vtk-seconds", "3.75", *out])
+    assert from_file == plain
+    # the options after --case override the file
+    other = record(["--case", str(PAPER), "--angle", "90", "--floor-temperature", "350", *out])
+    assert other["spec"]["angle_deg"] == 90.0
+    assert other["spec"]["conditions"]["T_floor_K"] == 350.0
+
+
+@pytest.mark.parametrize("text,message", [
+    ("[rigg]\nblade_angle = 45.0\n", "unknown section [rigg] (did you mean 'rig'?)"),
+    ("[rig]\nblade_angle = 45.0\nblade_hight = 0.1\n",
+     "[rig] unknown key 'blade_hight' (did you mean 'blade_height'?)"),
+    ("[rig]\nblade_angle = \"steep\"\n", "[rig] blade_angle must be a number, got 'steep'"),
+    ("[rig]\nblade_angle = 45.0\n[particles]\ncount = 606.5\n",
+     "[particles] count must be int, got 606.5"),
+    ("[rig]\nblade_angle = 45.0\n[walls]\nwall_zone_temperatures = 330.0\n",
+     "[walls] wall_zone_temperatures must be a list, got 330.0"),
+    ("[rig]\nblade_angle = 45.0\n[particles]\nmaterial = \"glass\"\n",
+     "the hearth deck takes POM particles today"),
+    ("[particles]\ncount = 606\n", "[rig] blade_angle is required"),
+    ("[rig\nblade_angle = 45.0\n", "not TOML"),
+])
+def test_bad_case_files_name_section_key_and_value(tmp_path, text, message):
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    with pytest.raises(CaseFileError) as err:
+        case_arguments(f)
+    assert message in str(err.value) and str(f) in str(err.value)
+
+
+def test_values_out_of_range_are_refused_before_anything_is_written(tmp_path):
+    """A value the file reads but cases.run refuses (a blade that does not
+    fit the floor): the same message as the option's, nothing written."""
+    f = tmp_path / "floor.toml"
+    f.write_text(PAPER.read_text().replace("floor_diameter = 0.550", "floor_diameter = 0.100"))
+    out = tmp_path / "case"
+    res = run_case("--case", f, "--out", out, timeout=60)
+    assert res.returncode != 0 and "the outer blade cuts the outer wall" in res.stderr
+    assert not out.exists()
+    missing = run_case("--case", tmp_path / "nowhere.toml", "--out", out)
+    assert missing.returncode != 0 and "nowhere.toml" in missing.stderr
