@@ -355,8 +355,15 @@ def cmd_table(a) -> int:
     print("| β | input | value | RFSA straight [%] | camera reading [%] | camera − control [pp] "
           "| off floor [%] | stay off: mean / p90 [rev] | stay on: mean [rev] | never on [%] |")
     print("|---|---|---|---|---|---|---|---|---|---|")
+    inputs = {i.name: i for i in INPUTS}
+
+    def shown(name, value):
+        if value is None:
+            return "–"
+        i = inputs.get(name)
+        return f"×{value:g}" if i is not None and i.contact and i.factor else f"{value}"
     for r in rows:
-        print(f"| {r[0]:g}° | {r[1]} | {r[2] if r[2] is not None else '–'} | {f(r[3])} ± {f(r[4])} "
+        print(f"| {r[0]:g}° | {r[1]} | {shown(r[1], r[2])} | {f(r[3])} ± {f(r[4])} "
               f"| {f(r[5])} ± {f(r[6])} | {f(r[7])} | {f(r[8], 1)} | {f(r[9])} / {f(r[10])} "
               f"| {f(r[11])} | {f(r[12], 1)} |")
     print(f"-> {out}")
