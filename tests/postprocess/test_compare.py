@@ -11,6 +11,7 @@ import pytest
 
 from postprocess import compare as cp
 from postprocess import probes as pr
+from postprocess.case import PARAMS
 from postprocess.thermogram import MeasuringPoints, evaluate_run
 from tests.conftest import REPO
 
@@ -42,7 +43,7 @@ def hand_made_run(tmp_path):
     at 350 K (read by neither)."""
     run = tmp_path / "run"
     (run / "dump").mkdir(parents=True)
-    shutil.copy(DATA / "params.json", run)
+    shutil.copy(DATA / PARAMS, run)
     shutil.copytree(DATA / "geometry", run / "geometry")
     cols = " ".join(f"f_heat_shells[{k}]" for k in range(1, 11))
     for step in (0, 20000, 40000):
