@@ -395,7 +395,7 @@ def plot_sensitivity(points: dict, png: Path, targets: dict | None = None) -> Pa
     Table A2's value as a line (``targets``: angle -> percent).
     ``points``: angle -> list of (label, mean, sd), the control first."""
     angles = sorted(points)
-    fig, axes = plt.subplots(1, len(angles), figsize=(4.2 * len(angles), 4.6), squeeze=False)
+    fig, axes = plt.subplots(1, len(angles), figsize=(4.2 * len(angles), 5.0), squeeze=False)
     rows = []
     for ax, angle in zip(axes[0], angles):
         entries = points[angle]
@@ -414,6 +414,6 @@ def plot_sensitivity(points: dict, png: Path, targets: dict | None = None) -> Pa
         ax.invert_yaxis()
         ax.set_xlabel("RFSA, camera reading [%]")
         ax.set_title(f"β = {angle:g}°")
-        ax.legend(fontsize=7, loc="lower right")
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2)
         rows += [(angle, lab, m, s) for lab, m, s in entries]
     return save_figure(fig, png, ["angle_deg", "point", "rfsa_camera_percent", "sd_percent"], rows)

@@ -380,8 +380,10 @@ def cmd_figure(a) -> int:
     if not points:
         raise CaseError(f"{ROWS}: no sensitivity points committed yet")
     by_angle: dict = {}
+    inputs = {i.name: i for i in INPUTS}
     for r in table_rows(points):
-        label = r[1] if r[2] is None else f"{r[1]} {r[2]}"
+        i = inputs.get(r[1])
+        label = r[1] if r[2] is None else f"{r[1]} {i.label(r[2]) if i else r[2]}"
         by_angle.setdefault(r[0], []).append((label, r[5], r[6]))
     t = read_table(TABLE_A2, ["angle_deg", "rfsa_percent"])
     targets = {float(a): float(v) for a, v in zip(t["angle_deg"], t["rfsa_percent"], strict=True)}
