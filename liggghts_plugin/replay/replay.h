@@ -431,7 +431,6 @@ class Replay {
   void play(const hearth::ContactFrame &fr, long long step_new) {
     const bool directions = particle_model_->directions();
     particle_model_->turn(fr);
-    hearth::ParticleStep &step_model = begin_update(step_new);
     contacts_.clear();
     if (m_.particle_particle) {
       const std::vector<hearth::ContactConductance> &H = pair_h_[next_];
@@ -448,10 +447,7 @@ class Replay {
       for (int d = 0; directions && d < 3; d++) c.u[d] = fr.wall_u[3 * e + d];
       contacts_.walls.push_back(c);
     }
-    for (int k = 0; k < hearth::CONTACT_STATS; k++) stats_[k] = 0.0;
-    const size_t used = hearth::bed_step(m_, step_model, fr.dt, bed_, members_, contacts_,
-                                         loss_share_, ledger_, stats_, g_);
-    if (used != fr.walls.size())
+    if (!update_bed(step_new, fr.dt, contacts_, loss_share_))
       throw RecordError("wall contacts of a particle not in the recording (frame at step " +
                         std::to_string(fr.step) + ")");
   }
@@ -571,9 +567,11 @@ class Replay {
     v.resize(out);
   }
 
-  // The particle model's step begun for an update reaching step_new, and
-  // bed_ pointing at every slot's values.
-  hearth::ParticleStep &begin_update(long long step_new) {
+  // One bed step over dt [s] reaching step_new (hearth::bed_step, the fix's
+  // own) with these contacts and each slot's loss conductance; false if a
+  // wall contact fell out of the slots' order.
+  bool update_bed(long long step_new, double dt, const hearth::BedContacts &contacts,
+                  const std::vector<double> &loss) {
     const std::vector<hearth::RecordedParticle> &P = w_.header.particles;
     const size_t N = P.size();
     hearth::ParticleStep &step_model = particle_model_->step();
@@ -586,16 +584,14 @@ class Replay {
       particle_model_->views(i, b);
       bed_[i] = b;
     }
-    return step_model;
+    for (int k = 0; k < hearth::CONTACT_STATS; k++) stats_[k] = 0.0;
+    return hearth::bed_step(m_, step_model, dt, bed_, members_, contacts, loss, ledger_, stats_,
+                            g_) == contacts.walls.size();
   }
 
   // A merged run (merge_updates) as one update over its dt.
   void play_run(const MergedRun &run, long long step_new) {
-    hearth::ParticleStep &step_model = begin_update(step_new);
-    for (int k = 0; k < hearth::CONTACT_STATS; k++) stats_[k] = 0.0;
-    const size_t used = hearth::bed_step(m_, step_model, run.dt, bed_, members_, run.contacts,
-                                         run.loss, ledger_, stats_, g_);
-    if (used != run.contacts.walls.size())
+    if (!update_bed(step_new, run.dt, run.contacts, run.loss))
       throw RecordError("merged wall contacts out of slot order (a bug)");
   }
 
