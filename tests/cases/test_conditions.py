@@ -35,17 +35,20 @@ def test_the_floor_temperature_drives_the_floor_heat(tmp_path):
 
 
 def test_temperatures_reach_the_deck_and_are_checked(tmp_path):
-    spec = read_case(REPO / "tests" / "data" / "run_beta45")
+    import shutil
+    case = tmp_path / "case"                  # deck_command copies the deck into its case
+    shutil.copytree(REPO / "tests" / "data" / "run_beta45", case)
+    spec = read_case(case)
     c = spec.conditions
     hot = spec.replace(conditions=type(c)(**{**c.__dict__, "T_floor_K": 353.15,
                                              "T_wall_zones_K": [340.0, 330.0, 320.0, 310.0],
                                              "T_ambient_K": 293.15}))
-    cmd = casedir.deck_command(REPO / "tests" / "data" / "run_beta45", hot)
+    cmd = casedir.deck_command(case, hot)
     pairs = {cmd[k + 1]: cmd[k + 2] for k in range(len(cmd) - 2) if cmd[k] == "-var"}
     assert pairs["T_floor"] == "353.15" and pairs["T_ambient"] == "293.15"
     assert [pairs[f"T_zone{k}"] for k in range(1, 5)] == ["340.0", "330.0", "320.0", "310.0"]
     assert "T_blades" not in pairs and "T_initial" not in pairs   # the defaults: conditions.in's
-    assert "T_floor" not in casedir.deck_command(REPO / "tests" / "data" / "run_beta45", spec)
+    assert "T_floor" not in casedir.deck_command(case, spec)
     bad = run_case(*SHORT, "--floor-temperature", "-5", "--out", tmp_path / "bad")
     assert bad.returncode != 0 and "--floor-temperature must be in (0, 2000) K, got -5" in bad.stderr
     assert not (tmp_path / "bad").exists()
