@@ -124,15 +124,20 @@ def default_merged_updates(spec: CaseSpec) -> int:
     return max(1, min(MAX_MERGED_UPDATES, runs))
 
 
+def check_merged_updates(requested: int) -> int:
+    """--merge-updates K within [1, MAX_MERGED_UPDATES], else a CaseError."""
+    if not 1 <= requested <= MAX_MERGED_UPDATES:
+        raise CaseError(f"--merge-updates must be an integer in [1, {MAX_MERGED_UPDATES}] "
+                        f"(recorded thermal updates per replayed step), got {requested}")
+    return requested
+
+
 def merged_updates_for(spec: CaseSpec, requested: int | None, radial: bool = False) -> int:
     """The runs of updates a replay of ``spec`` merges: ``requested`` (None:
     default_merged_updates) for the radial model, 1 for a recording with
     cells played by the cells (their contacts' directions change within a run)."""
-    if requested is None:
-        requested = default_merged_updates(spec)
-    if not 1 <= requested <= MAX_MERGED_UPDATES:
-        raise CaseError(f"--merge-updates must be an integer in [1, {MAX_MERGED_UPDATES}] "
-                        f"(recorded thermal updates per replayed step), got {requested}")
+    requested = check_merged_updates(
+        default_merged_updates(spec) if requested is None else requested)
     return 1 if spec.cells and not radial else requested
 
 

@@ -26,13 +26,13 @@ from cases.casedir import (
 from cases.placement import Placement, place_layers
 from cases.replay import (
     ASSIGNMENTS,
-    MAX_MERGED_UPDATES,
     MAX_WINDOW_REALISATIONS,
     MERGED_RUN_SECONDS,
     MIN_REVOLUTIONS,
     WINDOW_REALISATIONS,
     WINDOW_REVOLUTIONS,
     case_clock,
+    check_merged_updates,
     run_replayed,
 )
 from cases.stages import REFERENCE_STEPS_PER_SECOND, ReplaySettings, RunOptions, coupled_stage, prepare_case
@@ -158,9 +158,8 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
                             ("--pair-tolerance", args.pair_tolerance)):
             if not 0 < value < 1:
                 raise CaseError(f"{name} must be in (0, 1) (relative change), got {value}")
-        if args.merge_updates is not None and not 1 <= args.merge_updates <= MAX_MERGED_UPDATES:
-            raise CaseError(f"--merge-updates must be an integer in [1, {MAX_MERGED_UPDATES}] "
-                            f"(recorded thermal updates per replayed step), got {args.merge_updates}")
+        if args.merge_updates is not None:
+            check_merged_updates(args.merge_updates)
         replay = ReplaySettings(args.replay_assignment, args.window_revolutions,
                                 args.window_realisations, args.min_revolutions,
                                 args.max_revolutions, args.steady_tolerance, args.pair_tolerance,

@@ -43,6 +43,7 @@ import numpy as np
 from cases import casedir
 from cases import parameters as p
 from cases.casedir import REPO, CaseError
+from cases.stages import write_materials
 from postprocess.camera import CAMERA_HEIGHT
 from postprocess.case import read_case, write_case
 from postprocess.dumps import read_dump
@@ -195,8 +196,7 @@ def continue_base(source: Path, out: Path, overrides: list[str]) -> int:
                        dump_seconds=spec.rotation_period_s / DUMPS_PER_REVOLUTION,
                        vtk_seconds=1e9, restart_seconds=1e9, contact_overrides=overrides or None,
                        resumed_from=str(restart.resolve()))
-    (out / "materials.in").write_text(p.materials_include(
-        run.lambda_factor, run.heat_capacity_factor, casedir.particle_diameter(run), overrides))
+    write_materials(out, run)
     write_case(out, run)
     print(f"[sensitivity] {out.name}: from step {start} of {source.name} to {end}", flush=True)
     rc = casedir.run_liggghts(casedir.deck_command(out.resolve(), run), out, run.minutes, True)
