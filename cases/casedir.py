@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from cases import parameters as p
-from postprocess.case import CaseSpec
+from postprocess.case import CaseSpec, read_case, write_case
 from postprocess.discharge import DISCHARGE_LOG
 from postprocess.errors import HearthError
 from postprocess.heat_loss import TABLE_2
@@ -349,6 +349,42 @@ def continuation_dir(source: Path, out: Path) -> Path:
     for f in ("bed.in", "materials.in"):
         shutil.copy(source / f, out / f)
     return out
+
+
+def write_materials(out: Path, spec: CaseSpec) -> None:
+    """``materials.in`` of the record: its conductivity and heat-capacity
+    factors, particle diameter and contact changes (cases/parameters.py)."""
+    (out / "materials.in").write_text(p.materials_include(
+        spec.lambda_factor, spec.heat_capacity_factor,
+        particle_diameter(spec), spec.contact_overrides or ()))
+
+
+def continue_case(source: Path, out: Path, revolutions: int, dump_seconds: float,
+                  kick_seed: int | None = None, **changes) -> tuple[CaseSpec, int, int]:
+    """The case ``source`` continued from its latest restart for
+    ``revolutions`` into ``out`` (continuation_dir) on one rank, with dumps
+    every ``dump_seconds``, no VTK and no restarts, velocities kicked with
+    ``kick_seed`` (unless None) and the record's ``changes`` (materials.in
+    written from it).  Returns (its record, the restart's step, the end step)."""
+    restart = latest_restart(source)
+    if restart is None:
+        raise CaseError(f"{source}: no restart file to continue from")
+    spec = read_case(source)
+    start = file_step(restart)
+    end = start + revolutions * spec.steps_per_revolution
+    continuation_dir(source, out)
+    include = (str(perturbation_include(out / "branch.in", kick_seed))
+               if kick_seed is not None else None)
+    run = spec.replace(**{"case": out.name, "minutes": end * spec.time_step_s / 60,
+                          "dump_seconds": dump_seconds, "vtk_seconds": 1e9,
+                          "restart_seconds": 1e9, "replay": None,
+                          "resumed_from": str(restart.resolve()), **changes})
+    write_materials(out, run)
+    write_case(out, run)
+    rc = run_liggghts(deck_command(out.resolve(), run, include=include), out, run.minutes, True)
+    if rc != 0 or heating_end(out / "screen.txt") != (end, end):
+        raise CaseError(f"{out}: the continued run failed (exit {rc}); see {out / 'log.liggghts'}")
+    return run, start, end
 
 
 #: Largest random velocity added to each particle, per horizontal component,

@@ -20,7 +20,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from cases import casedir
-from cases import parameters as p
 from cases.casedir import DEFAULT_THERMO_STEPS, SUMMARY, CaseError
 from cases.placement import Placement, create_atoms_include, place_layers
 from geometry.analytic_walls import WALLS_INCLUDE, analytic_walls_include
@@ -157,21 +156,13 @@ def bed_done(out: Path) -> bool:
     return (out / "bed.in").is_file() and (out / "materials.in").is_file()
 
 
-def write_materials(out: Path, spec: CaseSpec) -> None:
-    """``materials.in`` of the record: its conductivity and heat-capacity
-    factors, particle diameter and contact changes (cases/parameters.py)."""
-    (out / "materials.in").write_text(p.materials_include(
-        spec.lambda_factor, spec.heat_capacity_factor,
-        casedir.particle_diameter(spec), spec.contact_overrides or ()))
-
-
 def bed_stage(out: Path, spec: CaseSpec, placement: Placement | None = None) -> None:
     """``bed.in`` (create_atoms at the placement) and ``materials.in``."""
     if bed_done(out):
         return
     placement = placement or placement_of(spec)
     (out / "bed.in").write_text(create_atoms_include(placement))
-    write_materials(out, spec)
+    casedir.write_materials(out, spec)
 
 
 def prepare_case(spec: CaseSpec, options: RunOptions,
@@ -194,7 +185,7 @@ def prepare_case(spec: CaseSpec, options: RunOptions,
         casedir.set_aside_resumed(out)
         # the record's mechanics (a resumed run may change a contact input):
         # fix property/global is not restored from a restart file
-        write_materials(out, spec)
+        casedir.write_materials(out, spec)
     else:
         # the record's lattice from the placement that is written (another
         # seed lays another lattice)

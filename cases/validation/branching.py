@@ -29,10 +29,9 @@ from pathlib import Path
 import numpy as np
 
 from cases import casedir
-from cases import parameters as p
-from cases.casedir import REPO, CaseError
+from cases.casedir import REPO
 from cases.replay import BRANCH_SEEDS
-from postprocess.case import read_case, write_case
+from postprocess.case import read_case
 from postprocess.dumps import read_dump
 from postprocess.errors import HearthError, report
 from postprocess.persistence import off_floor
@@ -48,23 +47,7 @@ def continue_case(source: Path, out: Path, revolutions: int, dump_seconds: float
     """The case ``source`` continued from its latest restart for
     ``revolutions`` into ``out`` with dumps every ``dump_seconds`` (kicked
     with ``kick_seed``, unless None)."""
-    restart = casedir.latest_restart(source)
-    if restart is None:
-        raise CaseError(f"--from {source}: no restart file to branch from")
-    spec = read_case(source)
-    start = file_step(restart)
-    end = start + revolutions * spec.steps_per_revolution
-    casedir.continuation_dir(source, out)
-    include = (str(casedir.perturbation_include(out / "branch.in", kick_seed))
-               if kick_seed is not None else None)
-    run = spec.replace(case=out.name, minutes=end * p.TIME_STEP / 60, dump_seconds=dump_seconds,
-                       vtk_seconds=1e9, restart_seconds=1e9, replay=None,
-                       resumed_from=str(restart.resolve()))
-    write_case(out, run)
-    rc = casedir.run_liggghts(casedir.deck_command(out.resolve(), run, include=include),
-                              out, run.minutes, True)
-    if rc != 0 or casedir.heating_end(out / "screen.txt") != (end, end):
-        raise CaseError(f"{out}: the continued run failed (exit {rc}); see {out / 'log.liggghts'}")
+    casedir.continue_case(source, out, revolutions, dump_seconds, kick_seed)
     return out
 
 

@@ -43,9 +43,8 @@ import numpy as np
 from cases import casedir
 from cases import parameters as p
 from cases.casedir import REPO, CaseError
-from cases.stages import write_materials
 from postprocess.camera import CAMERA_HEIGHT
-from postprocess.case import read_case, write_case
+from postprocess.case import read_case
 from postprocess.dumps import read_dump
 from postprocess.errors import HearthError, report
 from postprocess.persistence import off_floor
@@ -183,26 +182,14 @@ def base(angle: float) -> Path:
 def continue_base(source: Path, out: Path, overrides: list[str]) -> int:
     """The base continued from its restart with ``overrides`` for the settle
     and measured revolutions; returns the step the measurement starts after."""
-    restart = casedir.latest_restart(source)
-    if restart is None:
-        raise CaseError(f"{source}: no restart file")
     spec = read_case(source)
-    P = spec.steps_per_revolution
-    start = file_step(restart)
-    end = start + (SETTLE_REVOLUTIONS + MEASURE_REVOLUTIONS) * P
-    casedir.continuation_dir(source, out)
+    print(f"[sensitivity] {out.name}: {SETTLE_REVOLUTIONS + MEASURE_REVOLUTIONS} revolutions "
+          f"from the restart of {source.name}", flush=True)
+    _, start, _ = casedir.continue_case(
+        source, out, SETTLE_REVOLUTIONS + MEASURE_REVOLUTIONS,
+        spec.rotation_period_s / DUMPS_PER_REVOLUTION, contact_overrides=overrides or None)
     shutil.copy(source / "dump" / "particles.0.txt", out / "dump")    # FA_0 of RFSA
-    run = spec.replace(case=out.name, minutes=end * spec.time_step_s / 60,
-                       dump_seconds=spec.rotation_period_s / DUMPS_PER_REVOLUTION,
-                       vtk_seconds=1e9, restart_seconds=1e9, contact_overrides=overrides or None,
-                       resumed_from=str(restart.resolve()))
-    write_materials(out, run)
-    write_case(out, run)
-    print(f"[sensitivity] {out.name}: from step {start} of {source.name} to {end}", flush=True)
-    rc = casedir.run_liggghts(casedir.deck_command(out.resolve(), run), out, run.minutes, True)
-    if rc != 0 or casedir.heating_end(out / "screen.txt") != (end, end):
-        raise CaseError(f"{out}: the continued run failed (exit {rc}); see {out / 'log.liggghts'}")
-    return start + SETTLE_REVOLUTIONS * P
+    return start + SETTLE_REVOLUTIONS * spec.steps_per_revolution
 
 
 def from_scratch(angle: float, i: Input, value, out: Path) -> int:
