@@ -38,11 +38,10 @@ the wrong type names its key, the type and the value.
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import tomllib
 from pathlib import Path
 
-from postprocess.errors import HearthError
+from postprocess.errors import HearthError, did_you_mean
 
 #: section -> key -> (cases.run option, kind): kind "value", "flag" (a bool
 #: switching the option on), "list" (the option repeated per item), "values"
@@ -113,20 +112,11 @@ class CaseFileError(HearthError):
     what is accepted and the value given."""
 
 
-def _nearest(word: str, known) -> str:
-    near = difflib.get_close_matches(word, list(known), n=1)
-    return f" (did you mean '{near[0]}'?)" if near else f" (known: {', '.join(known)})"
-
-
 def _typed(where: str, value, kind: type):
-    if kind is float and isinstance(value, int | float) and not isinstance(value, bool):
-        return float(value)
-    if kind is int and isinstance(value, int) and not isinstance(value, bool):
-        return value
-    if kind is str and isinstance(value, str):
-        return value
-    if kind is bool and isinstance(value, bool):
-        return value
+    """``value`` as ``kind`` (an int is a float too; a bool is only a bool)."""
+    accepted = (int, float) if kind is float else kind
+    if isinstance(value, accepted) and (kind is bool) == isinstance(value, bool):
+        return float(value) if kind is float else value
     raise CaseFileError(f"{where} must be {'a number' if kind is float else kind.__name__}, "
                         f"got {value!r}")
 
@@ -144,14 +134,15 @@ def case_arguments(path: str | Path) -> list[str]:
     args: list[str] = []
     for section, table in data.items():
         if section not in sections:
-            raise CaseFileError(f"{path}: unknown section [{section}]{_nearest(section, sections)}")
+            raise CaseFileError(f"{path}: unknown section [{section}]"
+                                f"{did_you_mean(section, sections, list_known=True)}")
         if not isinstance(table, dict):
             raise CaseFileError(f"{path}: [{section}] must be a table of keys, got {table!r}")
         for key, value in table.items():
             where = f"{path}: [{section}] {key}"
             if key not in sections[section]:
                 raise CaseFileError(f"{path}: [{section}] unknown key '{key}'"
-                                    f"{_nearest(key, sections[section])}")
+                                    f"{did_you_mean(key, sections[section], list_known=True)}")
             option, how, kind = sections[section][key]
             if how == "values" or how == "list":
                 if not isinstance(value, list):

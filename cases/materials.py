@@ -36,14 +36,13 @@ particle type with the second wall.  The writer is cases/parameters.py
 from __future__ import annotations
 
 import argparse
-import difflib
 import sys
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 from cases import parameters as p
-from postprocess.errors import HearthError, report
+from postprocess.errors import HearthError, did_you_mean, report
 
 #: Hertzian impact duration t = HERTZ_DURATION (m_eff^2 / (R_eff E*^2 v))^(1/5)
 #: (Johnson, Contact Mechanics, 1985, eq. 11.24).
@@ -132,9 +131,8 @@ def hertz_collision_time(a: p.Material, b: p.Material, d_a: float, d_b: float | 
 def _check_keys(where: str, table: dict, allowed) -> None:
     for key in table:
         if key not in allowed:
-            near = difflib.get_close_matches(key, list(allowed), n=1)
-            hint = f" (did you mean '{near[0]}'?)" if near else f" (known: {', '.join(allowed)})"
-            raise MaterialsFileError(f"{where}: unknown key '{key}'{hint}")
+            raise MaterialsFileError(f"{where}: unknown key '{key}'"
+                                     f"{did_you_mean(key, allowed, list_known=True)}")
 
 
 def _number(where: str, table: dict, key: str, lo: float, hi: float, unit: str,
@@ -181,10 +179,8 @@ def load(path: str | Path) -> MaterialSet:
             materials.append(LIBRARY[name].material)
         else:
             known = sorted(set(own) | set(LIBRARY))
-            near = difflib.get_close_matches(str(name), known, n=1)
             raise MaterialsFileError(f"{where}: no material '{name}'"
-                                     + (f" (did you mean '{near[0]}'?)" if near else
-                                        f" (known: {', '.join(known)})"))
+                                     f"{did_you_mean(name, known, list_known=True)}")
         diameters.append(_number(where, t, "diameter", 0, 10, "m", required=False))
     if all(d is None for d in diameters):
         raise MaterialsFileError(f"{path}: no particle type (a [[types]] entry with a diameter)")

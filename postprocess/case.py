@@ -20,7 +20,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
-from postprocess.errors import HearthError
+from postprocess.errors import HearthError, did_you_mean
 
 PARAMS = "params.json"
 GEOMETRY = "geometry.json"
@@ -59,9 +59,7 @@ def _from_dict(cls, data: dict, path: Path, where: str):
     names = [f.name for f in fields(cls)]
     unknown = [k for k in data if k not in names]
     if unknown:
-        import difflib
-        near = difflib.get_close_matches(unknown[0], names, n=1)
-        hint = f" (did you mean '{near[0]}'?)" if near else ""
+        hint = did_you_mean(unknown[0], names)
         raise CaseRecordError(f"{path}: unknown key '{where + '.' if where else ''}{unknown[0]}'{hint}")
     values = dict(data)
     kwargs = {}
@@ -299,10 +297,8 @@ def _scalars(data: dict, path: Path) -> dict:
     names = [f.name for f in fields(CaseSpec) if f.name not in _PARTS]
     for key in data:
         if key not in names:
-            import difflib
-            near = difflib.get_close_matches(key, names + list(_PARTS), n=1)
-            hint = f" (did you mean '{near[0]}'?)" if near else ""
-            raise CaseRecordError(f"{path}: unknown key '{key}'{hint}")
+            raise CaseRecordError(f"{path}: unknown key '{key}'"
+                                  f"{did_you_mean(key, names + list(_PARTS))}")
     out = {}
     for f in fields(CaseSpec):
         if f.name in _PARTS:

@@ -9,6 +9,18 @@ class HearthError(Exception):
     it applies the key or column and the value."""
 
 
+def did_you_mean(word: str, known, list_known: bool = False) -> str:
+    """`` (did you mean 'X'?)`` with the known name nearest ``word``; without
+    one, `` (known: A, B, ...)`` if ``list_known``, else nothing.  For the
+    message of an unknown key or name."""
+    import difflib
+    known = list(known)
+    near = difflib.get_close_matches(str(word), known, n=1)
+    if near:
+        return f" (did you mean '{near[0]}'?)"
+    return f" (known: {', '.join(known)})" if list_known else ""
+
+
 #: Exit status of a command line stopped by a HearthError or an unreadable
 #: file (argparse's usage errors keep their own, 2).
 EXIT_ERROR = 1

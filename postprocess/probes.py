@@ -26,7 +26,6 @@ mean over the particles inside (NaN when none is).
 """
 from __future__ import annotations
 
-import difflib
 import math
 import tomllib
 from dataclasses import dataclass
@@ -36,7 +35,7 @@ import numpy as np
 
 from postprocess.case import read_case, read_geometry
 from postprocess.dumps import DumpFormatError, read_dump
-from postprocess.errors import HearthError
+from postprocess.errors import HearthError, did_you_mean
 from postprocess.runfiles import dump_files
 from postprocess.temperatures import surface_temperature, volume_mean_temperature
 
@@ -107,9 +106,8 @@ def read_probes(path: str | Path, floor_radius: float | None = None) -> list:
             raise ProbeError(f"{where}: kind must be one of {', '.join(_KEYS)}, got {kind!r}")
         for key in d:
             if key not in _KEYS[kind]:
-                near = difflib.get_close_matches(key, _KEYS[kind], n=1)
                 raise ProbeError(f"{where}: unknown key '{key}' for a {kind} probe"
-                                 + (f" (did you mean '{near[0]}'?)" if near else ""))
+                                 f"{did_you_mean(key, _KEYS[kind])}")
         name = d.get("name")
         if not isinstance(name, str) or not name or name in names:
             raise ProbeError(f"{where}: name must be a new non-empty string, got {name!r}")
