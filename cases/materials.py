@@ -42,7 +42,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from cases import parameters as p
-from postprocess.errors import HearthError, did_you_mean, report
+from postprocess.errors import HearthError, did_you_mean, report, table_number
 
 #: Hertzian impact duration t = HERTZ_DURATION (m_eff^2 / (R_eff E*^2 v))^(1/5)
 #: (Johnson, Contact Mechanics, 1985, eq. 11.24).
@@ -137,15 +137,7 @@ def _check_keys(where: str, table: dict, allowed) -> None:
 
 def _number(where: str, table: dict, key: str, lo: float, hi: float, unit: str,
             required: bool = True) -> float | None:
-    if key not in table:
-        if required:
-            raise MaterialsFileError(f"{where}: '{key}' is missing ({unit}, in ({lo:g}, {hi:g}))")
-        return None
-    value = table[key]
-    if isinstance(value, bool) or not isinstance(value, int | float) or not lo < value < hi:
-        raise MaterialsFileError(f"{where}: {key} must be a number in ({lo:g}, {hi:g}) {unit}, "
-                                 f"got {value!r}")
-    return float(value)
+    return table_number(where, table, key, lo, hi, unit, MaterialsFileError, required=required)
 
 
 def load(path: str | Path) -> MaterialSet:

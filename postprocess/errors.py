@@ -21,6 +21,26 @@ def did_you_mean(word: str, known, list_known: bool = False) -> str:
     return f" (known: {', '.join(known)})" if list_known else ""
 
 
+def table_number(where: str, table: dict, key: str, lo: float, hi: float, unit: str,
+                 error: type = HearthError, closed: bool = False,
+                 required: bool = True) -> float | None:
+    """``table[key]`` (a TOML table, say) as a float within (lo, hi), or
+    [lo, hi] if ``closed``; otherwise ``error`` naming ``where``, the key, the
+    range with its unit and the value.  Absent: None, or the error if
+    ``required``."""
+    bounds = f"[{lo:g}, {hi:g}]" if closed else f"({lo:g}, {hi:g})"
+    if key not in table:
+        if required:
+            raise error(f"{where}: '{key}' is missing ({unit}, in {bounds})")
+        return None
+    v = table[key]
+    inside = (lo <= v <= hi if closed else lo < v < hi) \
+        if isinstance(v, int | float) and not isinstance(v, bool) else False
+    if not inside:
+        raise error(f"{where}: {key} must be a number in {bounds} {unit}, got {v!r}")
+    return float(v)
+
+
 #: Exit status of a command line stopped by a HearthError or an unreadable
 #: file (argparse's usage errors keep their own, 2).
 EXIT_ERROR = 1

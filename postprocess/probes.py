@@ -35,7 +35,7 @@ import numpy as np
 
 from postprocess.case import read_case, read_geometry
 from postprocess.dumps import DumpFormatError, read_dump
-from postprocess.errors import HearthError, did_you_mean
+from postprocess.errors import HearthError, did_you_mean, table_number
 from postprocess.runfiles import dump_files
 from postprocess.temperatures import surface_temperature, volume_mean_temperature
 
@@ -78,12 +78,7 @@ def paper_camera_probes() -> list[CameraProbe]:
 
 
 def _number(where: str, d: dict, key: str, lo: float, hi: float, unit: str) -> float:
-    if key not in d:
-        raise ProbeError(f"{where}: '{key}' is missing ({unit})")
-    v = d[key]
-    if isinstance(v, bool) or not isinstance(v, int | float) or not lo <= v <= hi:
-        raise ProbeError(f"{where}: {key} must be a number in [{lo:g}, {hi:g}] {unit}, got {v!r}")
-    return float(v)
+    return table_number(where, d, key, lo, hi, unit, ProbeError, closed=True)
 
 
 def read_probes(path: str | Path, floor_radius: float | None = None) -> list:
