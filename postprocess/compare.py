@@ -107,30 +107,32 @@ def deviation(t_min: np.ndarray, simulated: np.ndarray, measured: np.ndarray) ->
                      float(d[k]), float(np.asarray(t_min)[k]))
 
 
+def at_times(t: np.ndarray, v: np.ndarray, t_min: np.ndarray) -> np.ndarray:
+    """A reading series (t [min], v [K], NaN where nothing was read) at the
+    times t_min: linear between its finite values, NaN outside them."""
+    ok = np.isfinite(v)
+    at = np.full(len(t_min), math.nan)
+    if ok.sum() >= 2:
+        inside = (t_min >= t[ok][0] - 1e-9) & (t_min <= t[ok][-1] + 1e-9)
+        at[inside] = np.interp(t_min[inside], t[ok], v[ok])
+    elif ok.sum() == 1:
+        at[np.abs(t_min - t[ok][0]) < 1e-9] = v[ok][0]
+    return at
+
+
 def simulated_at(run: str | Path, probes: list, t_min: np.ndarray, arm_angle_deg: float,
                  arm_tolerance_deg: float | None = None) -> dict:
     """Each probe's simulated reading at the measured times [K] (NaN outside
     the run or where the probe reads nothing)."""
     out = {}
-    groups = ((camera_series, [p for p in probes if isinstance(p, CameraProbe)]),
-              (volume_series, [p for p in probes if isinstance(p, VolumeProbe)]))
-    for series, group in groups:
-        if not group:
-            continue
-        if series is camera_series:
-            t, values = camera_series(run, group, arm_angle_deg, arm_tolerance_deg)
-        else:
-            t, values = volume_series(run, group)
-        for p in group:
-            v = values[p.name]
-            ok = np.isfinite(v)
-            at = np.full(len(t_min), math.nan)
-            if ok.sum() >= 2:
-                inside = (t_min >= t[ok][0] - 1e-9) & (t_min <= t[ok][-1] + 1e-9)
-                at[inside] = np.interp(t_min[inside], t[ok], v[ok])
-            elif ok.sum() == 1:
-                at[np.abs(t_min - t[ok][0]) < 1e-9] = v[ok][0]
-            out[p.name] = at
+    camera = [p for p in probes if isinstance(p, CameraProbe)]
+    volume = [p for p in probes if isinstance(p, VolumeProbe)]
+    if camera:
+        t, values = camera_series(run, camera, arm_angle_deg, arm_tolerance_deg)
+        out.update({p.name: at_times(t, values[p.name], t_min) for p in camera})
+    if volume:
+        t, values = volume_series(run, volume)
+        out.update({p.name: at_times(t, values[p.name], t_min) for p in volume})
     return out
 
 
