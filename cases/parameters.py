@@ -13,6 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from postprocess import layout
+from postprocess.errors import HearthError
 
 GRAVITY = 9.81  # m/s^2
 
@@ -87,7 +88,7 @@ CONTACT_FIELD_RANGES = {
 TIME_STEP_PER_COLLISION_TIME = 1.0 / 20.0
 
 
-class ContactOverrideError(ValueError):
+class ContactOverrideError(HearthError, ValueError):
     """A --contact GROUP.FIELD=VALUE that names no group or field, or a value
     out of range."""
 

@@ -293,10 +293,7 @@ def contact_overrides(texts: list[str]) -> list[str]:
     """The --contact GROUP.FIELD=VALUE options, each checked
     (cases/parameters.py parse_contact_override)."""
     for text in texts:
-        try:
-            p.parse_contact_override(text)
-        except p.ContactOverrideError as exc:
-            raise CaseError(str(exc)) from None
+        p.parse_contact_override(text)
     return list(texts)
 
 
