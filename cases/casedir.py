@@ -47,6 +47,10 @@ LOSS_SHARES = ("all", "exposed")
 #: The hearth deck's wall models (cases/hearth/in.hearth, variable walls):
 #: analytic floor, outer wall and lid (the default), or every part a mesh.
 WALLS = ("fast", "mesh")
+#: The deck's temperature variables (cases/conditions.in) and the record's
+#: conditions field each comes from (the wall zones: T_zone1.. from T_wall_zones_K).
+DECK_TEMPERATURES = {"T_floor": "T_floor_K", "T_blades": "T_blades_shaft_K",
+                     "T_initial": "T_initial_K", "T_ambient": "T_ambient_K"}
 #: LIGGGHTS' rolling friction models the deck takes between spheres (deck
 #: variable rolling_model): cdt, the default (eq. A8 in LIGGGHTS' form), and
 #: epsd2 (the same coefficient); the walls keep cdt (Debian's LIGGGHTS 3.8 has
@@ -225,14 +229,12 @@ def deck_command(out: Path, spec: CaseSpec, *, ranks: int = 1, include: str | No
     if spec.time_step_s != p.TIME_STEP:          # ... and Table A1's t_n / 20
         variables["dt"] = spec.time_step_s
     c = spec.conditions                          # ... and conventions 4's temperatures
-    for name, value, default in (("T_floor", c.T_floor_K, p.FLOOR_TEMPERATURE),
-                                 ("T_blades", c.T_blades_shaft_K, p.BLADE_SHAFT_TEMPERATURE),
-                                 ("T_initial", c.T_initial_K, p.PARTICLE_INITIAL_TEMPERATURE),
-                                 ("T_ambient", c.T_ambient_K, p.AMBIENT_TEMPERATURE),
-                                 *[(f"T_zone{k}", t, d) for k, (t, d) in enumerate(
-                                     zip(c.T_wall_zones_K, p.WALL_ZONE_TEMPERATURES), start=1)]):
-        if value != default:
-            variables[name] = value
+    for name, field in DECK_TEMPERATURES.items():
+        if getattr(c, field) != p.CONDITION_TEMPERATURES[field]:
+            variables[name] = getattr(c, field)
+    for k, (t, default) in enumerate(zip(c.T_wall_zones_K, p.WALL_ZONE_TEMPERATURES), start=1):
+        if t != default:
+            variables[f"T_zone{k}"] = t
     if spec.bed.particles != p.PARTICLE_COUNT:   # conditions.in has the paper's count
         variables["particle_count"] = spec.bed.particles
     g = spec.geometry

@@ -142,6 +142,13 @@ WALL_ZONE_TEMPERATURES = (338.15, 328.15, 318.15, 308.15)  # zones 1..4, bottom 
 BLADE_SHAFT_TEMPERATURE = 313.15
 PARTICLE_INITIAL_TEMPERATURE = 298.15
 AMBIENT_TEMPERATURE = 298.15   # T_P0 of eq. 12
+#: The case record's temperature fields (postprocess.case.Conditions) at the
+#: values above: cases.run's defaults, and what the deck has without -var.
+CONDITION_TEMPERATURES = {
+    "T_floor_K": FLOOR_TEMPERATURE, "T_wall_zones_K": list(WALL_ZONE_TEMPERATURES),
+    "T_blades_shaft_K": BLADE_SHAFT_TEMPERATURE, "T_initial_K": PARTICLE_INITIAL_TEMPERATURE,
+    "T_ambient_K": AMBIENT_TEMPERATURE,
+}
 
 #: Radial shells per particle (section 2.2: 10 shells of 1 mm).
 SHELLS = 10

@@ -259,13 +259,12 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
     return spec, options, placement
 
 
-#: The conditions' temperature options: record field, default (conventions 4).
+#: The conditions' temperature options and the record field each sets
+#: (defaults: cases/parameters.py CONDITION_TEMPERATURES, conventions 4).
 TEMPERATURE_OPTIONS = {
-    "floor_temperature": ("T_floor_K", p.FLOOR_TEMPERATURE),
-    "wall_zone_temperatures": ("T_wall_zones_K", list(p.WALL_ZONE_TEMPERATURES)),
-    "blades_temperature": ("T_blades_shaft_K", p.BLADE_SHAFT_TEMPERATURE),
-    "initial_temperature": ("T_initial_K", p.PARTICLE_INITIAL_TEMPERATURE),
-    "ambient_temperature": ("T_ambient_K", p.AMBIENT_TEMPERATURE),
+    "floor_temperature": "T_floor_K", "wall_zone_temperatures": "T_wall_zones_K",
+    "blades_temperature": "T_blades_shaft_K", "initial_temperature": "T_initial_K",
+    "ambient_temperature": "T_ambient_K",
 }
 MAX_TEMPERATURE = 2000.0   # K: the options' upper bound (the models know no melting)
 
@@ -273,10 +272,10 @@ MAX_TEMPERATURE = 2000.0   # K: the options' upper bound (the models know no mel
 def temperatures(args: argparse.Namespace) -> dict:
     """The conditions' temperatures [K] from the options (defaults where not given)."""
     out = {}
-    for option, (field, default) in TEMPERATURE_OPTIONS.items():
+    for option, field in TEMPERATURE_OPTIONS.items():
         value = getattr(args, option)
-        out[field] = (list(value) if isinstance(default, list) else value) \
-            if value is not None else default
+        value = p.CONDITION_TEMPERATURES[field] if value is None else value
+        out[field] = list(value) if isinstance(value, list) else value   # not the module's list
     return out
 
 
