@@ -22,7 +22,8 @@ but ``rig.blade_angle``):
   ``shells``, ``cells``, ``cell_shells``, ``every``, ``conductance``,
   ``particle_particle``, ``near_contact``, ``lambda_factor``,
   ``heat_capacity_factor``.
-- ``[mechanics]``: ``contacts`` (a list of GROUP.FIELD=VALUE),
+- ``[mechanics]``: ``variant`` (paper or calibrated, cases/parameters.py
+  MECHANICS), ``contacts`` (a list of GROUP.FIELD=VALUE),
   ``rolling_model``, ``rolling_torsion``, ``settle_time``.
 - ``[run]``: ``minutes``, ``mpi``, ``dump_seconds``, ``vtk_seconds``,
   ``restart_seconds``, ``thermo_steps``.
@@ -83,7 +84,8 @@ SECTIONS = {
              "near_contact": ("--near-contact", "value", float),
              "lambda_factor": ("--lambda-factor", "value", float),
              "heat_capacity_factor": ("--heat-capacity-factor", "value", float)},
-    "mechanics": {"contacts": ("--contact", "list", str),
+    "mechanics": {"variant": ("--mechanics", "value", str),
+                  "contacts": ("--contact", "list", str),
                   "rolling_model": ("--rolling-model", "value", str),
                   "rolling_torsion": ("--rolling-torsion", "value", str),
                   "settle_time": ("--settle-time", "value", float)},

@@ -136,6 +136,20 @@ def time_step_for(overrides: tuple[str, ...] | list[str] = ()) -> float:
     return min(TIME_STEP, shortest * TIME_STEP_PER_COLLISION_TIME)
 
 
+#: Issue #30's one calibrated input: the sphere-sphere sliding friction that
+#: brings RFSA through the camera reading closest to Table A2 over the angles
+#: of the sensitivity study (least squares, piecewise linear between its
+#: points, on a 0.05 grid: python -m cases.validation.sensitivity calibrate;
+#: cases/validation/VALIDATION.md). Ours, not the paper's: Table A1 says 0.3.
+CALIBRATED_SPHERE_SPHERE_SLIDING_FRICTION = 0.4
+#: Named variants of the mechanics (cases.run --mechanics NAME): changes of
+#: Table A1 as GROUP.FIELD=VALUE. "paper", the default, is Table A1 as stated.
+MECHANICS = {
+    "paper": (),
+    "calibrated": (f"sphere_sphere.sliding_friction={CALIBRATED_SPHERE_SPHERE_SLIDING_FRICTION:g}",),
+}
+
+
 #: Thermal boundary conditions [K], conventions 4.
 FLOOR_TEMPERATURE = 343.15
 WALL_ZONE_TEMPERATURES = (338.15, 328.15, 318.15, 308.15)  # zones 1..4, bottom up

@@ -70,6 +70,8 @@ def case_name(args: argparse.Namespace) -> str:
         labels.append("torsion")
     if args.rolling_model not in (None, ROLLING_MODELS[0]):
         labels.append(args.rolling_model)
+    if args.mechanics not in (None, MECHANICS_DEFAULT):
+        labels.append(args.mechanics)
     for text in args.contact or []:
         labels.append(text.replace(".", "_").replace("=", ""))
     if args.walls != WALLS[0]:
@@ -213,10 +215,12 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
         if given:
             raise CaseError(f"{' '.join(given)}: a resumed run keeps the temperatures of its "
                             f"record ({out / PARAMS}); run the change from t = 0")
-        if args.contact is not None:
-            spec = spec.replace(contact_overrides=contact_overrides(args.contact) or None)
+        if args.contact is not None or args.mechanics is not None:
+            mechanics = args.mechanics or spec.mechanics
+            spec = spec.replace(mechanics=mechanics, contact_overrides=mechanics_overrides(
+                mechanics, args.contact or []) or None)
             if p.time_step_for(spec.contact_overrides or ()) != spec.time_step_s:
-                raise CaseError(f"--contact {' '.join(args.contact)}: a collision time below "
+                raise CaseError(f"--contact {' '.join(spec.contact_overrides)}: a collision time below "
                                 f"Table A1's shortens the time step to "
                                 f"{p.time_step_for(spec.contact_overrides):g} s; a resumed run "
                                 f"keeps its {spec.time_step_s:g} s: run it from t = 0")
@@ -229,7 +233,7 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
         if args.include:
             spec = spec.replace(include_on_resume=str(Path(args.include).resolve()))
         return spec, options, None
-    contacts = contact_overrides(args.contact or [])
+    contacts = mechanics_overrides(args.mechanics or MECHANICS_DEFAULT, args.contact or [])
     placement = place_layers(rig, args.particles, args.layers, args.particle_diameter / 2,
                              args.seed)
     spec = CaseSpec(
@@ -255,7 +259,7 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
                               lambda_gas_W_per_mK=p.AIR_THERMAL_CONDUCTIVITY),
         rolling_torsion=args.rolling_torsion or "off",
         rolling_model=args.rolling_model or ROLLING_MODELS[0],
-        contact_overrides=contacts or None)
+        mechanics=args.mechanics or MECHANICS_DEFAULT, contact_overrides=contacts or None)
     return spec, options, placement
 
 
@@ -288,12 +292,20 @@ def check_temperatures(args: argparse.Namespace) -> None:
                                 f"{MAX_TEMPERATURE:g}) K, got {v:g}")
 
 
-def contact_overrides(texts: list[str]) -> list[str]:
-    """The --contact GROUP.FIELD=VALUE options, each checked
-    (cases/parameters.py parse_contact_override)."""
-    for text in texts:
+#: The mechanics without --mechanics: Table A1 as stated.
+MECHANICS_DEFAULT = "paper"
+
+
+def mechanics_overrides(mechanics: str, texts: list[str]) -> list[str]:
+    """The changes of Table A1 of the variant ``mechanics`` (cases/parameters.py
+    MECHANICS) followed by the --contact GROUP.FIELD=VALUE options (a later
+    change of the same value wins), each checked (parse_contact_override)."""
+    if mechanics not in p.MECHANICS:
+        raise CaseError(f"--mechanics must be one of {', '.join(p.MECHANICS)}, got '{mechanics}'")
+    changes = [*p.MECHANICS[mechanics], *texts]
+    for text in changes:
         p.parse_contact_override(text)
-    return list(texts)
+    return changes
 
 
 def prepare(args: argparse.Namespace) -> tuple[Path, CaseSpec, RunOptions]:
@@ -409,6 +421,14 @@ def parser() -> argparse.ArgumentParser:
                          f"{', '.join(p.CONTACT_GROUPS)}; fields: "
                          f"{', '.join(p.CONTACT_FIELD_RANGES)}); repeat for more; with "
                          "--resume from the restart on (not a shorter collision time)")
+    ap.add_argument("--mechanics", choices=list(p.MECHANICS),
+                    help="a named variant of the mechanics (cases/parameters.py MECHANICS): "
+                         "paper (the default, Table A1 as stated) or calibrated (issue #30: "
+                         "sphere-sphere sliding friction "
+                         f"{p.CALIBRATED_SPHERE_SPHERE_SLIDING_FRICTION:g} instead of "
+                         f"{p.SPHERE_SPHERE.sliding_friction:g}, fitted "
+                         "on Table A2's RFSA); --contact changes apply on top; with --resume "
+                         "from the restart on")
     ap.add_argument("--rolling-model", choices=ROLLING_MODELS,
                     help="LIGGGHTS' rolling friction model between spheres: cdt (the default, "
                          "eq. A8) or epsd2 (elastic-plastic spring-dashpot, the same "

@@ -209,6 +209,7 @@ class CaseSpec:
     feed: Feed | None = None
     rolling_torsion: str = "off"
     rolling_model: str = "cdt"                   # LIGGGHTS' rolling friction model
+    mechanics: str = "paper"                     # the named variant (cases/parameters.py MECHANICS)
     contact_overrides: list | None = None       # GROUP.FIELD=VALUE changes of Table A1
     include_on_resume: str | None = None
     resumed_from: str | None = None
@@ -247,8 +248,8 @@ class CaseSpec:
               "conductance",
               "particle_particle", "lambda_factor", "heat_capacity_factor", "seed", "mpi_ranks",
               "include", "dump_seconds", "vtk_seconds", "restart_seconds", "walls", "feed",
-              "bed", "geometry", "conditions", "rolling_torsion", "rolling_model", "contact_overrides",
-              "include_on_resume", "resumed_from", "replay", "coupled_twin_of", "schema_version")
+              "bed", "geometry", "conditions", "rolling_torsion", "rolling_model", "mechanics",
+              "contact_overrides", "include_on_resume", "resumed_from", "replay", "coupled_twin_of", "schema_version")
     _OPTIONAL = ("contact_overrides", "include_on_resume", "replay", "coupled_twin_of")
 
     def to_dict(self) -> dict:
@@ -322,7 +323,8 @@ _TYPES: dict[str, dict[str, tuple]] = {
         "restart_seconds": (_NUMBER,), "cells": (_INT,), "cell_shells": (_INT, True),
         "loss_share": (_STR,), "near_contact": (_NUMBER,), "heat_capacity_factor": (_NUMBER,),
         "walls": (_STR,),
-        "rolling_torsion": (_STR,), "rolling_model": (_STR, True), "contact_overrides": (_LIST, True),
+        "rolling_torsion": (_STR,), "rolling_model": (_STR, True), "mechanics": (_STR,),
+        "contact_overrides": (_LIST, True),
         "include_on_resume": (_STR, True),
         "resumed_from": (_STR, True), "coupled_twin_of": (_STR, True), "schema_version": (_INT,),
     },

@@ -32,6 +32,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import math
 import shutil
 import subprocess
 import sys
@@ -106,15 +107,22 @@ INPUTS = (
     Input("inclination", "inclination sense (assumed inward)", ("outward",), rig="inclination"),
 )
 CONTROL = "control"
+#: The calibrated variant's check (issue #30): RFSA at every angle of Table A2,
+#: from t = 0 like the inputs that cannot change on a restart.
+CALIBRATED = Input("mechanics", "the calibrated variant of the mechanics (cases.run --mechanics "
+                   "calibrated, cases/parameters.py MECHANICS)", ("calibrated",),
+                   option="--mechanics")
+CALIBRATED_ANGLES = (0, 15, 30, 45, 60, 75, 90)
 
 
 def point_ids(angles=ANGLES) -> list[str]:
-    """Every point of the campaign: per angle the control, then each input's values."""
+    """Every point of the campaign: per angle the control, then each input's
+    values; then the calibrated variant at each of CALIBRATED_ANGLES."""
     ids = []
     for a in angles:
         ids.append(f"beta{a:g}_{CONTROL}")
         ids += [f"beta{a:g}_{i.name}_{i.label(v)}" for i in INPUTS for v in i.values]
-    return ids
+    return ids + [f"beta{a:g}_{CALIBRATED.name}_{CALIBRATED.values[0]}" for a in CALIBRATED_ANGLES]
 
 
 def parse_id(point: str) -> tuple[float, Input | None, object]:
@@ -126,7 +134,7 @@ def parse_id(point: str) -> tuple[float, Input | None, object]:
         rest = point[len(prefix):]
         if rest == CONTROL:
             return float(angle), None, None
-        for i in INPUTS:
+        for i in (*INPUTS, CALIBRATED):
             for v in i.values:
                 if rest == f"{i.name}_{i.label(v)}":
                     return float(angle), i, v
@@ -328,6 +336,72 @@ def table_rows(points: list[dict]) -> list[list]:
     return rows
 
 
+#: The input calibrated (issue #30: the strongest at plausible values) and
+#: the grid its value is fitted on (finer than the points do not resolve).
+CALIBRATED_INPUT = "sliding_sphere_sphere"
+CALIBRATION_GRID = 0.05
+
+
+@dataclasses.dataclass(frozen=True)
+class Calibration:
+    value: float                      # the fitted input
+    angles: tuple[float, ...]         # the angles fitted on
+    predicted: tuple[float, ...]      # RFSA through the camera reading at ``value`` [%]
+    targets: tuple[float, ...]        # Table A2 [%]
+
+
+def calibrate(points: list[dict], targets: dict[float, float],
+              name: str = CALIBRATED_INPUT, grid: float = CALIBRATION_GRID) -> Calibration:
+    """The value of input ``name`` on a ``grid`` inside the range measured at
+    every angle that minimises the squared deviations of RFSA through the
+    camera reading from ``targets`` (angle -> %), piecewise linear between an
+    angle's points (its control at Table A1's value among them)."""
+    i = {x.name: x for x in INPUTS}[name]
+    group, field = i.contact.split(".")
+    values = {getattr(p.PAIR_CONTACT[pair], field) for pair in p.CONTACT_GROUPS[group]}
+    if i.factor or len(values) != 1:
+        raise CaseError(f"{name}: only an input that sets one Table A1 value can be fitted")
+    table_a1 = values.pop()
+    curves = {}
+    for q in points:
+        if q["input"] == name or q["input"] == CONTROL:
+            x = table_a1 if q["input"] == CONTROL else float(q["value"])
+            curves.setdefault(q["angle_deg"], {})[x] = float(np.mean(q["rfsa_camera_percent"]))
+    curves = {a: c for a, c in curves.items() if len(c) >= 3 and a in targets}
+    if not curves:
+        raise CaseError(f"{ROWS}: no angle has the control and two values of {name} committed "
+                        f"(python -m cases.validation.sensitivity plan --missing)")
+    lo = max(min(c) for c in curves.values())
+    hi = min(max(c) for c in curves.values())
+    angles = sorted(curves)
+    best = None
+    for k in range(math.ceil(lo / grid - 1e-9), math.floor(hi / grid + 1e-9) + 1):
+        x = k * grid
+        pred = [float(np.interp(x, sorted(curves[a]), [curves[a][v] for v in sorted(curves[a])]))
+                for a in angles]
+        cost = sum((y - targets[a]) ** 2 for y, a in zip(pred, angles, strict=True))
+        if best is None or cost < best[0] - 1e-12:
+            best = (cost, round(x, 10), pred)
+    return Calibration(best[1], tuple(angles), tuple(best[2]), tuple(targets[a] for a in angles))
+
+
+def table_a2_rfsa() -> dict[float, float]:
+    from postprocess.heat_loss import TABLE_A2
+    from postprocess.tables import read_table
+    t = read_table(TABLE_A2, ["angle_deg", "rfsa_percent"])
+    return {float(a): float(v) for a, v in zip(t["angle_deg"], t["rfsa_percent"], strict=True)}
+
+
+def cmd_calibrate(a) -> int:
+    c = calibrate(read_points(), table_a2_rfsa())
+    print(f"{CALIBRATED_INPUT} fitted on Table A2 through the camera reading at "
+          f"{', '.join(f'{x:g}' for x in c.angles)} deg: {c.value:g} "
+          f"(cases/parameters.py has {p.CALIBRATED_SPHERE_SPHERE_SLIDING_FRICTION:g})")
+    for angle, y, t in zip(c.angles, c.predicted, c.targets, strict=True):
+        print(f"  {angle:g} deg: {y:.2f} % (Table A2 {t:g} %, {y - t:+.2f} pp)")
+    return 0
+
+
 def cmd_table(a) -> int:
     points = read_points()
     if not points:
@@ -360,9 +434,7 @@ def cmd_table(a) -> int:
 def cmd_figure(a) -> int:
     """RFSA through the camera reading per point, per angle, beside the control
     and Table A2."""
-    from postprocess.heat_loss import TABLE_A2
     from postprocess.plots import plot_sensitivity
-    from postprocess.tables import read_table
     points = read_points()
     if not points:
         raise CaseError(f"{ROWS}: no sensitivity points committed yet")
@@ -372,8 +444,7 @@ def cmd_figure(a) -> int:
         i = inputs.get(r[1])
         label = r[1] if r[2] is None else f"{r[1]} {i.label(r[2]) if i else r[2]}"
         by_angle.setdefault(r[0], []).append((label, r[5], r[6]))
-    t = read_table(TABLE_A2, ["angle_deg", "rfsa_percent"])
-    targets = {float(a): float(v) for a, v in zip(t["angle_deg"], t["rfsa_percent"], strict=True)}
+    targets = table_a2_rfsa()
     out = Path(a.out) if a.out else ROOT / "sensitivity.png"
     plot_sensitivity(by_angle, out, targets)
     print(out)
@@ -393,6 +464,7 @@ def main(argv: list[str] | None = None) -> int:
     tb.add_argument("--out", help=f"CSV (default {ROOT / 'sensitivity_table.csv'})")
     fg = sub.add_parser("figure", help="RFSA through the camera reading per point and angle")
     fg.add_argument("--out", help=f"PNG (default {ROOT / 'sensitivity.png'})")
+    sub.add_parser("calibrate", help=f"fit {CALIBRATED_INPUT} on Table A2 (camera reading)")
     a = ap.parse_args(argv)
     try:
         if a.command == "plan":
@@ -403,6 +475,8 @@ def main(argv: list[str] | None = None) -> int:
         if a.command == "point":
             point(a.id)
             return 0
+        if a.command == "calibrate":
+            return cmd_calibrate(a)
         if a.command == "figure":
             return cmd_figure(a)
         return cmd_table(a)

@@ -32,6 +32,28 @@ def test_the_paper_file_is_todays_defaults(tmp_path):
     assert other["spec"]["conditions"]["T_floor_K"] == 350.0
 
 
+def test_the_calibrated_mechanics_is_table_a1_with_its_one_change(tmp_path):
+    """--mechanics calibrated (or [mechanics] variant) records the variant and
+    its change; --contact changes apply on top, the later winning."""
+    from cases import parameters as p
+    out = ["--out", str(tmp_path / "beta45_adiabatic_calibrated")]
+    spec = record(["--angle", "45", "--mode", "adiabatic", "--mechanics", "calibrated", *out])["spec"]
+    change = f"sphere_sphere.sliding_friction={p.CALIBRATED_SPHERE_SPHERE_SLIDING_FRICTION:g}"
+    assert spec["mechanics"] == "calibrated" and spec["contact_overrides"] == [change]
+    pairs = p.pair_contacts(spec["contact_overrides"])
+    assert pairs[(1, 1)].sliding_friction == p.CALIBRATED_SPHERE_SPHERE_SLIDING_FRICTION != 0.3
+    assert [pairs[k] for k in ((1, 2), (1, 3), (1, 4))] == [p.PAIR_CONTACT[k] for k in
+                                                             ((1, 2), (1, 3), (1, 4))]
+    toml = tmp_path / "calibrated.toml"
+    toml.write_text(PAPER.read_text().replace('variant = "paper"', 'variant = "calibrated"'))
+    from_file = record(["--case", str(toml), "--contact", "sphere_sphere.sliding_friction=0.35",
+                        *out])["spec"]
+    assert from_file["contact_overrides"] == [change, "sphere_sphere.sliding_friction=0.35"]
+    assert p.pair_contacts(from_file["contact_overrides"])[(1, 1)].sliding_friction == 0.35
+    paper = record(["--angle", "45", *out])["spec"]
+    assert paper["mechanics"] == "paper" and "contact_overrides" not in paper
+
+
 @pytest.mark.parametrize("text,message", [
     ("[rigg]\nblade_angle = 45.0\n", "unknown section [rigg] (did you mean 'rig'?)"),
     ("[rig]\nblade_angle = 45.0\nblade_hight = 0.1\n",

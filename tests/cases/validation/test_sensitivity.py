@@ -12,8 +12,12 @@ from cases.validation import sensitivity as s
 
 def test_points_and_their_changes():
     ids = s.point_ids((45,))
-    assert ids[0] == "beta45_control" and len(ids) == 1 + sum(len(i.values) for i in s.INPUTS)
+    calibrated = [f"beta{a}_mechanics_calibrated" for a in (0, 15, 30, 45, 60, 75, 90)]
+    assert ids[0] == "beta45_control" and ids[-7:] == calibrated
+    assert len(ids) == 1 + sum(len(i.values) for i in s.INPUTS) + 7
     assert len(set(ids)) == len(ids)
+    angle, i, v = s.parse_id("beta15_mechanics_calibrated")     # run from t = 0
+    assert angle == 15 and i.option == "--mechanics" and not s.restartable(i, v)
     angle, i, v = s.parse_id("beta45_sliding_sphere_walls_0.5")
     assert angle == 45 and i.name == "sliding_sphere_walls" and v == 0.5
     assert s.contact_overrides(i, v) == ["sphere_floor.sliding_friction=0.5",
@@ -76,3 +80,29 @@ def test_figure_shows_each_point_beside_the_control(tmp_path):
     rows = png.with_suffix(".csv").read_text().splitlines()
     assert rows[0] == "angle_deg,point,rfsa_camera_percent,sd_percent"
     assert rows[1:] == ["45.0,control,13.8,0.5", "45.0,sliding 0.5,17.4,1.1"]
+
+
+def _camera_point(angle, inp, value, camera):
+    return {"angle_deg": angle, "input": inp, "value": value, "rfsa_camera_percent": [camera] * 4}
+
+
+def test_calibration_fits_one_value_for_all_angles():
+    """Piecewise linear between the points (Table A1's 0.3 is the control's):
+    at 0.35 the deviations are -1 and -0.2 pp (cost 1.04), at 0.40 0 and
+    +0.8 pp (0.64), at 0.45 +1 and +1.8 pp: 0.40 with 16 and 31 %."""
+    points = [_camera_point(45.0, s.CONTROL, None, 14.0), _camera_point(90.0, s.CONTROL, None, 29.0)]
+    for mu, a, b in ((0.2, 10.0, 25.0), (0.5, 18.0, 33.0)):
+        points += [_camera_point(45.0, "sliding_sphere_sphere", mu, a),
+                   _camera_point(90.0, "sliding_sphere_sphere", mu, b)]
+    points.append(_camera_point(60.0, s.CONTROL, None, 20.0))   # no values at 60: not fitted
+    c = s.calibrate(points, {45.0: 16.0, 60.0: 25.1, 90.0: 30.2})
+    assert c.value == pytest.approx(0.4) and c.angles == (45.0, 90.0)
+    assert c.predicted == pytest.approx((16.0, 31.0)) and c.targets == (16.0, 30.2)
+    with pytest.raises(CaseError, match="no angle has the control and two values"):
+        s.calibrate(points[:3], {45.0: 16.0})
+
+
+def test_the_calibrated_variant_is_the_fit_of_the_committed_points():
+    c = s.calibrate(s.read_points(), s.table_a2_rfsa())
+    assert p.CALIBRATED_SPHERE_SPHERE_SLIDING_FRICTION == pytest.approx(c.value)
+    assert p.MECHANICS["calibrated"] == (f"sphere_sphere.sliding_friction={c.value:g}",)
