@@ -28,6 +28,12 @@ from there:
 
 Rows already committed are kept when a resumed run adds more (a new machine
 has no earlier dumps).
+
+Every command takes ``--mechanics NAME`` (cases/parameters.py MECHANICS):
+``paper`` (the default, Table A1) as above; ``calibrated`` (issue #30) runs
+the same cases with that variant in ``results/reference_calibrated/`` and
+commits them to ``cases/validation/reference_calibrated/``, same layout, and
+its replays and pipeline variants are held to those references.
 """
 from __future__ import annotations
 
@@ -49,11 +55,12 @@ from cases.replay import ASSIGNMENTS, MIN_REVOLUTIONS, WINDOW_REALISATIONS, WIND
 from cases.stages import RunOptions, prepare_case
 from cases.validation import reference_data
 from cases.validation.reference_data import (
-    DATA,
     DUMP_SECONDS,
+    PAPER_MECHANICS,
     HISTOGRAM_COLUMNS,
     TEMPERATURE_COLUMNS,
     WINDOW_START_RESTART,
+    data_dir,
     merge_csv,
     name,
     run_dir,
@@ -69,11 +76,12 @@ RESTART_SECONDS = 60.0
 
 
 def case_args(angle: float, member: int, minutes: float, dump_seconds: float = DUMP_SECONDS,
-              restart_seconds: float = RESTART_SECONDS) -> list[str]:
+              restart_seconds: float = RESTART_SECONDS,
+              mechanics: str = PAPER_MECHANICS) -> list[str]:
     return ["--angle", f"{angle:g}", "--mode", "loss", "--minutes", f"{minutes:.10g}",
             "--seed", str(member + 1), "--dump-seconds", f"{dump_seconds:g}",
             "--vtk-seconds", "600", "--restart-seconds", f"{restart_seconds:g}", "--quiet",
-            "--out", str(run_dir(angle, member))]
+            "--mechanics", mechanics, "--out", str(run_dir(angle, member, mechanics))]
 
 
 def reached_minutes(out: Path) -> float:
@@ -82,11 +90,11 @@ def reached_minutes(out: Path) -> float:
     return 0.0 if restart is None else casedir.file_step(restart) * p.TIME_STEP / 60.0
 
 
-def restore(angle: float, member: int) -> bool:
+def restore(angle: float, member: int, mechanics: str = PAPER_MECHANICS) -> bool:
     """Re-create the case directory from the committed state (geometry and
     bed are rebuilt from params.json's seed and angle); True if restored."""
-    state = state_dir(angle, member)
-    out = run_dir(angle, member)
+    state = state_dir(angle, member, mechanics)
+    out = run_dir(angle, member, mechanics)
     if casedir.latest_restart(out) is not None or not (state / "restart.gz").exists():
         return False
     spec = read_case(state)
@@ -100,13 +108,13 @@ def restore(angle: float, member: int) -> bool:
     return True
 
 
-def checkpoint(angle: float, member: int) -> None:
+def checkpoint(angle: float, member: int, mechanics: str = PAPER_MECHANICS) -> None:
     """Keep the latest restart (compressed) and params.json in the committed state."""
-    out = run_dir(angle, member)
+    out = run_dir(angle, member, mechanics)
     restart = casedir.latest_restart(out)
     if restart is None:
         return
-    state = state_dir(angle, member)
+    state = state_dir(angle, member, mechanics)
     state.mkdir(parents=True, exist_ok=True)
     tmp = state / "restart.gz.part"
     # mtime=0: the same restart compresses to the same bytes (no churn in git)
@@ -125,11 +133,12 @@ def checkpoint(angle: float, member: int) -> None:
     write_case(state, read_case(out))
 
 
-def collect(angle: float, member: int) -> None:
-    out = run_dir(angle, member)
-    DATA.mkdir(parents=True, exist_ok=True)
+def collect(angle: float, member: int, mechanics: str = PAPER_MECHANICS) -> None:
+    out = run_dir(angle, member, mechanics)
+    data = data_dir(mechanics)
+    data.mkdir(parents=True, exist_ok=True)
     stats, hist = temperature_rows(out)
-    base = DATA / name(angle, member)
+    base = data / name(angle, member)
     merge_csv(base.with_name(base.name + ".temperatures.csv"), TEMPERATURE_COLUMNS, stats)
     merge_csv(base.with_name(base.name + ".histogram.csv"), HISTOGRAM_COLUMNS, hist)
     if (out / "contact_stats.txt").exists():
@@ -140,40 +149,41 @@ def collect(angle: float, member: int) -> None:
                    "wall_contacts", "pair_contacts"],
                   [[m.revolution, m.wall_conductance_W_per_K, m.pair_conductance_W_per_K,
                     m.wall_contacts, m.pair_contacts] for m in means])
-    checkpoint(angle, member)
+    checkpoint(angle, member, mechanics)
 
 
 def cmd_run(a) -> int:
-    out = run_dir(a.angle, a.member)
+    out = run_dir(a.angle, a.member, a.mechanics)
     if a.from_start:
         if out.exists():
             shutil.rmtree(out)
     else:
-        restore(a.angle, a.member)
+        restore(a.angle, a.member, a.mechanics)
     while True:
         done = reached_minutes(out)
         if done >= a.minutes - 1e-9:
             print(f"[{out.name}] at {done:g} of {a.minutes:g} min: done", flush=True)
-            collect(a.angle, a.member)
+            collect(a.angle, a.member, a.mechanics)
             return 0
         target = min(a.minutes, (np.floor(done / a.segment_minutes + 1e-9) + 1) * a.segment_minutes)
-        args = case_args(a.angle, a.member, target, a.dump_seconds, a.restart_seconds)
+        args = case_args(a.angle, a.member, target, a.dump_seconds, a.restart_seconds,
+                         a.mechanics)
         if done > 0:
             args.append("--resume")
         print(f"[{out.name}] {done:g} -> {target:g} min", flush=True)
         rc = subprocess.call([sys.executable, "-m", "cases.run", *args], cwd=REPO)
         if rc != 0:
             return rc
-        collect(a.angle, a.member)
+        collect(a.angle, a.member, a.mechanics)
 
 
 def cmd_collect(a) -> int:
-    collect(a.angle, a.member)
+    collect(a.angle, a.member, a.mechanics)
     return 0
 
 
 def cmd_status(a) -> int:
-    for path in sorted(DATA.glob("*.temperatures.csv")):
+    for path in sorted(data_dir(a.mechanics).glob("*.temperatures.csv")):
         with open(path) as f:
             rows = list(csv.reader(f))[1:]
         last = rows[-1] if rows else None
@@ -186,11 +196,12 @@ def cmd_status(a) -> int:
 def cmd_replays(a) -> int:
     """Replays of one reference from its own mechanics, committed (reference_replays)."""
     from cases.validation import reference_replays as rr
-    for w, n, diff in rr.make(a.angle, a.member, a.minutes):
+    for w, n, diff in rr.make(a.angle, a.member, a.minutes, a.mechanics):
         print(f"[{name(a.angle, a.member)}] window of {w} revolutions recorded from the "
               f"reference's restart at {reference_data.WINDOW_START_MINUTES:g} min: {n} dumps "
               f"shared with the reference, largest difference {diff:.3g} K", flush=True)
-    print(f"[{name(a.angle, a.member)}] committed: {', '.join(rr.collect(a.angle, a.member))}")
+    print(f"[{name(a.angle, a.member)}] committed: "
+          f"{', '.join(rr.collect(a.angle, a.member, a.mechanics))}")
     return 0
 
 
@@ -198,10 +209,11 @@ def cmd_ensemble(a) -> int:
     """Replays with the windows of every realisation of an angle, committed."""
     from cases.validation import reference_replays as rr
     for m in a.members:         # a new machine: the references' directories from their state
-        restore(a.angle, m)
-    runs = rr.ensemble(a.angle, a.members, a.minutes, a.window_revolutions, a.assignment)
+        restore(a.angle, m, a.mechanics)
+    runs = rr.ensemble(a.angle, a.members, a.minutes, a.window_revolutions, a.assignment,
+                       a.mechanics)
     for m in a.members:
-        rr.collect(a.angle, m)
+        rr.collect(a.angle, m, a.mechanics)
     print(f"[{run_name(a.angle)}] committed: {', '.join(r.name for r in runs)}")
     return 0
 
@@ -211,10 +223,10 @@ def cmd_pipeline(a) -> int:
     from cases.validation import reference_pipeline as rp
     if a.shorten_to is not None:
         variant = rp.shorten(a.angle, a.member, a.min_revolutions, a.window_revolutions,
-                             a.shorten_to, a.minutes)
+                             a.shorten_to, a.minutes, a.mechanics)
     else:
         variant = rp.run(a.angle, a.member, a.minutes, a.min_revolutions, a.window_revolutions,
-                         a.window_realisations, a.branch_revolutions)
+                         a.window_realisations, a.branch_revolutions, a.mechanics)
     print(f"[{run_name(a.angle)}] committed: {variant}")
     return 0
 
@@ -223,9 +235,9 @@ def cmd_table(a) -> int:
     """Every committed replay variant against the references of its angle."""
     from cases.validation.reference_tables import summarise
     from postprocess.tables import write_csv
-    rows = summarise(DATA, a.until)
+    rows = summarise(data_dir(a.mechanics), a.until)
     if not rows:
-        print(f"{DATA}: no replay with at least 2 references of its angle", file=sys.stderr)
+        print(f"{data_dir(a.mechanics)}: no replay with at least 2 references of its angle", file=sys.stderr)
         return 1
     print(f"{'beta':>4} {'variant':>14} {'n':>3} {'t':>5}   mean dev/scale/excess   "
           f"sigma dev/scale/excess   p5 dev  p95 dev  W1/scale   pass")
@@ -235,7 +247,8 @@ def cmd_table(a) -> int:
               f"{r['sigma_K_worst']:5.2f} {r['sigma_K_scale']:5.2f} {r['sigma_K_excess']:+6.2f}    "
               f"{r['p5_K_worst']:5.2f}  {r['p95_K_worst']:5.2f}   {r['w1_worst_K']:4.2f}/"
               f"{r['w1_scale_K']:4.2f}   {'yes' if r['passes'] else 'no'}")
-    out = REPO / "results" / "reference_validation.csv"
+    out = REPO / "results" / ("reference_validation.csv" if a.mechanics == PAPER_MECHANICS
+                              else f"reference_validation_{a.mechanics}.csv")
     out.parent.mkdir(parents=True, exist_ok=True)
     write_csv(out, list(rows[0]), [list(r.values()) for r in rows])
     print(f"-> {out}")
@@ -245,9 +258,9 @@ def cmd_table(a) -> int:
 def cmd_single(a) -> int:
     """Beyond the times two realisations reach: each replay against its own reference."""
     from cases.validation.reference_tables import summarise_single
-    rows = summarise_single(DATA, a.after, a.until)
+    rows = summarise_single(data_dir(a.mechanics), a.after, a.until)
     if not rows:
-        print(f"{DATA}: no replay reaches past {a.after:g} min beside its reference",
+        print(f"{data_dir(a.mechanics)}: no replay reaches past {a.after:g} min beside its reference",
               file=sys.stderr)
         return 1
     print(f"{'beta':>4} {'variant':>14} {'K':>2} {'t':>11}   mean dev   sigma dev   p5 dev  "
@@ -272,7 +285,7 @@ def cmd_figure(a) -> int:
     from postprocess.temperatures import frequency_distribution, surface_temperature
     paper = read_table(REPO / "postprocess" / "data" / "paper_sigma.csv",
                        ["time_min", "sigma_0_K", "sigma_45_K", "sigma_90_K"])
-    refs, replays = find_runs(DATA)
+    refs, replays = find_runs(data_dir(a.mechanics))
     panels = {}
     for angle in a.angles:
         key = f"{angle:g}"
@@ -380,6 +393,11 @@ def main(argv: list[str] | None = None) -> int:
     g.add_argument("--variants", nargs="*", default=[], help="committed replays, e.g. spread_w4")
     g.add_argument("--out", default=str(REPO / "results" / "reference_distributions.png"))
     g.set_defaults(func=cmd_figure)
+    for parser in sub.choices.values():
+        parser.add_argument("--mechanics", default=PAPER_MECHANICS, choices=list(p.MECHANICS),
+                            help="the references' mechanics (cases/parameters.py MECHANICS): "
+                                 "paper (Table A1, cases/validation/reference/) or calibrated "
+                                 "(cases/validation/reference_calibrated/)")
     a = ap.parse_args(argv)
     try:
         return a.func(a)

@@ -23,6 +23,10 @@ from postprocess.temperatures import surface_temperature
 DATA = REPO / "cases" / "validation" / "reference"
 #: Where the references run (not committed).
 ROOT = REPO / "results" / "reference"
+#: The mechanics of the references (cases/parameters.py MECHANICS): the
+#: paper's Table A1 in DATA and ROOT, every other variant beside them in
+#: ``reference_<variant>`` (issue #30's calibrated references).
+PAPER_MECHANICS = "paper"
 #: Output interval of the references [s]: the issue asks for 0.5 min or finer.
 DUMP_SECONDS = 30.0
 #: The replays cut from a reference (reference_replays.py) start their
@@ -54,13 +58,30 @@ def name(angle: float, member: int) -> str:
     return run_name(angle, f"member{member}")
 
 
-def run_dir(angle: float, member: int) -> Path:
-    return ROOT / name(angle, member)
+def data_dir(mechanics: str = PAPER_MECHANICS) -> Path:
+    """The committed statistics and states of the references of ``mechanics``."""
+    check_mechanics(mechanics)
+    return DATA if mechanics == PAPER_MECHANICS else DATA.with_name(f"{DATA.name}_{mechanics}")
 
 
-def state_dir(angle: float, member: int) -> Path:
+def root_dir(mechanics: str = PAPER_MECHANICS) -> Path:
+    """Where the references of ``mechanics`` run (not committed)."""
+    check_mechanics(mechanics)
+    return ROOT if mechanics == PAPER_MECHANICS else ROOT.with_name(f"{ROOT.name}_{mechanics}")
+
+
+def check_mechanics(mechanics: str) -> None:
+    if mechanics not in p.MECHANICS:
+        raise CaseError(f"--mechanics must be one of {', '.join(p.MECHANICS)}, got '{mechanics}'")
+
+
+def run_dir(angle: float, member: int, mechanics: str = PAPER_MECHANICS) -> Path:
+    return root_dir(mechanics) / name(angle, member)
+
+
+def state_dir(angle: float, member: int, mechanics: str = PAPER_MECHANICS) -> Path:
     """The committed state of a reference: what resuming and replaying need."""
-    return DATA / "state" / name(angle, member)
+    return data_dir(mechanics) / "state" / name(angle, member)
 
 
 def merge_csv(path: Path, header: list[str], rows: list[list], key: int = 0) -> None:

@@ -48,51 +48,56 @@ def variant_name(min_revolutions: int, window_revolutions: int, realisations: in
     return name if branch_revolutions is None else f"{name}_b{branch_revolutions}"
 
 
-def run_dir(variant: str, angle: float, member: int) -> Path:
-    return ROOT / variant / ref.name(angle, member)
+PAPER = ref.PAPER_MECHANICS
+
+
+def run_dir(variant: str, angle: float, member: int, mechanics: str = PAPER) -> Path:
+    root = ROOT if mechanics == PAPER else ROOT.with_name(f"{ROOT.name}_{mechanics}")
+    return root / variant / ref.name(angle, member)
 
 
 def case_command(angle: float, member: int, minutes: float, out: Path,
-                 settings: list[str]) -> list[str]:
+                 settings: list[str], mechanics: str = PAPER) -> list[str]:
     """The cases.run command of the reference's case with replay ``settings``."""
     return [sys.executable, "-m", "cases.run", "--angle", f"{angle:g}", "--mode", "loss",
             "--minutes", f"{minutes:g}", "--seed", str(member + 1),
             "--dump-seconds", f"{ref.DUMP_SECONDS:g}", "--vtk-seconds", "600", "--quiet",
-            "--replay", *settings, "--out", str(out)]
+            "--mechanics", mechanics, "--replay", *settings, "--out", str(out)]
 
 
 def run(angle: float, member: int, minutes: float, min_revolutions: int,
         window_revolutions: int, realisations: int,
-        branch_revolutions: int | None = None) -> str:
+        branch_revolutions: int | None = None, mechanics: str = PAPER) -> str:
     """Run (or resume) one pipeline variant of one reference and commit its
     statistics; returns the variant's name."""
     variant = variant_name(min_revolutions, window_revolutions, realisations, branch_revolutions)
-    out = run_dir(variant, angle, member)
+    out = run_dir(variant, angle, member, mechanics)
     settings = ["--min-revolutions", str(min_revolutions),
                 "--window-revolutions", str(window_revolutions),
                 "--window-realisations", str(realisations)]
     if branch_revolutions is not None:
         settings += ["--branch-revolutions", str(branch_revolutions)]
-    cmd = case_command(angle, member, minutes, out, settings)
+    cmd = case_command(angle, member, minutes, out, settings, mechanics)
     if is_case(out):
         cmd.append("--resume")
     print("+", " ".join(cmd), flush=True)
     if subprocess.run(cmd, cwd=REPO).returncode != 0:
         raise CaseError(f"{out}: the case failed; see {out / 'log.liggghts'} and "
                         f"{out / 'replay.log'}")
-    collect(out, angle, member, variant)
+    collect(out, angle, member, variant, mechanics)
     return variant
 
 
 def shorten(angle: float, member: int, min_revolutions: int, window_revolutions: int,
-            shorter: int, minutes: float) -> str:
+            shorter: int, minutes: float, mechanics: str = PAPER) -> str:
     """The pipeline run of a W-revolution window (one bed) replayed with its
     first ``shorter`` revolutions as the window; committed; its variant name."""
     from cases import casedir
     from cases.replay import assignment_options, replay_command
     from postprocess.case import read_case
     from postprocess.runfiles import dump_files, file_step
-    source = run_dir(variant_name(min_revolutions, window_revolutions, 1), angle, member)
+    source = run_dir(variant_name(min_revolutions, window_revolutions, 1), angle, member,
+                     mechanics)
     if not (source / casedir.SUMMARY).exists():
         raise CaseError(f"{source}: not run yet (pipeline with --window-revolutions "
                         f"{window_revolutions} --window-realisations 1 first)")
@@ -103,7 +108,7 @@ def shorten(angle: float, member: int, min_revolutions: int, window_revolutions:
     start = spec.replay.window[0]
     end = start + shorter * spec.steps_per_revolution
     variant = variant_name(min_revolutions, shorter, 1)
-    out = run_dir(variant, angle, member)
+    out = run_dir(variant, angle, member, mechanics)
     if out.exists():
         shutil.rmtree(out)
     (out / "dump").mkdir(parents=True)
@@ -120,16 +125,16 @@ def shorten(angle: float, member: int, min_revolutions: int, window_revolutions:
     with open(out / "replay.log", "w") as log:
         if subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT).returncode != 0:
             raise CaseError(f"{out}: hearth-replay failed; see {out / 'replay.log'}")
-    collect(out, angle, member, variant)
+    collect(out, angle, member, variant, mechanics)
     return variant
 
 
-def collect(out: Path, angle: float, member: int, variant: str) -> None:
+def collect(out: Path, angle: float, member: int, variant: str, mechanics: str = PAPER) -> None:
     """Commit every dump's statistics of a pipeline run as a replay variant."""
     stats, hist = ref.temperature_rows(out)
     if not stats:
         raise CaseError(f"{out}: no particle dumps to commit")
-    base = ref.DATA / "replay" / f"{ref.name(angle, member)}_{variant}"
+    base = ref.data_dir(mechanics) / "replay" / f"{ref.name(angle, member)}_{variant}"
     base.parent.mkdir(parents=True, exist_ok=True)
     ref.merge_csv(base.with_name(base.name + ".temperatures.csv"), ref.TEMPERATURE_COLUMNS, stats)
     ref.merge_csv(base.with_name(base.name + ".histogram.csv"), ref.HISTOGRAM_COLUMNS, hist)

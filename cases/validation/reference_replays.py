@@ -41,22 +41,26 @@ WINDOW_REVOLUTIONS = (2, 4, 8)
 WINDOW_PREFIX = "replay/window"
 
 
-def base_dir(angle: float, member: int) -> Path:
-    return ROOT / ref.name(angle, member)
+PAPER = ref.PAPER_MECHANICS
 
 
-def replay_data(angle: float, member: int, variant: str) -> Path:
-    return ref.DATA / "replay" / f"{ref.name(angle, member)}_{variant}"
+def base_dir(angle: float, member: int, mechanics: str = PAPER) -> Path:
+    root = ROOT if mechanics == PAPER else ROOT.with_name(f"{ROOT.name}_{mechanics}")
+    return root / ref.name(angle, member)
 
 
-def window_start_restart(angle: float, member: int, into: Path) -> Path:
+def replay_data(angle: float, member: int, variant: str, mechanics: str = PAPER) -> Path:
+    return ref.data_dir(mechanics) / "replay" / f"{ref.name(angle, member)}_{variant}"
+
+
+def window_start_restart(angle: float, member: int, into: Path, mechanics: str = PAPER) -> Path:
     """The reference's restart at the window start: in its run directory, or
     unpacked from its committed state into ``into``."""
     step = steps_of(ref.WINDOW_START_MINUTES * 60)
-    local = ref.run_dir(angle, member) / "restart" / f"hearth.{step}.restart"
+    local = ref.run_dir(angle, member, mechanics) / "restart" / f"hearth.{step}.restart"
     if local.exists():
         return local
-    packed = ref.state_dir(angle, member) / ref.WINDOW_START_RESTART
+    packed = ref.state_dir(angle, member, mechanics) / ref.WINDOW_START_RESTART
     packed_step = (json.loads(packed.with_suffix(".json").read_text())["step"]
                    if packed.with_suffix(".json").exists() else None)
     if packed_step != step:
@@ -74,18 +78,19 @@ def revolution_steps(spec) -> int:
     return spec.steps_per_revolution
 
 
-def record_window(angle: float, member: int, revolutions: int) -> Path:
+def record_window(angle: float, member: int, revolutions: int, mechanics: str = PAPER) -> Path:
     """The reference continued from the window start for ``revolutions``,
     recorded: betaA_memberK/window<W> with replay/window.{contacts,start.state,end.state}."""
-    src = ref.run_dir(angle, member)
+    src = ref.run_dir(angle, member, mechanics)
     if not is_case(src):     # a new machine: `run` rebuilds it from the state
         raise CaseError(f"{src}: missing; `python -m cases.validation.reference run --angle "
-                        f"{angle:g} --member {member}` restores it from the committed state")
+                        f"{angle:g} --member {member} --mechanics {mechanics}` restores it from "
+                        f"the committed state")
     spec = read_case(src)
-    out = casedir.continuation_dir(src, base_dir(angle, member) / f"window{revolutions}")
+    out = casedir.continuation_dir(src, base_dir(angle, member, mechanics) / f"window{revolutions}")
     start = steps_of(ref.WINDOW_START_MINUTES * 60)
     end = start + revolutions * revolution_steps(spec)
-    restart = window_start_restart(angle, member, out / "restart")
+    restart = window_start_restart(angle, member, out / "restart", mechanics)
     prefix = (out / WINDOW_PREFIX).resolve()
     seg = spec.replace(minutes=end * p.TIME_STEP / 60, resumed_from=str(restart.resolve()))
     info = ReplayRecord(window=[start, end], window_revolutions=revolutions,
@@ -100,13 +105,14 @@ def record_window(angle: float, member: int, revolutions: int) -> Path:
     return out
 
 
-def own_mechanics(angle: float, member: int, recording: Path) -> tuple[int, float]:
+def own_mechanics(angle: float, member: int, recording: Path,
+                  mechanics: str = PAPER) -> tuple[int, float]:
     """Dumps of the recording run after the window start that the reference
     also has, and the largest difference of any statistic there [K]: 0 when
     the recording is the reference's own trajectory."""
     start = steps_of(ref.WINDOW_START_MINUTES * 60)
     mine = {r[1]: r for r in ref.temperature_rows(recording)[0] if r[1] > start}
-    path = ref.DATA / f"{ref.name(angle, member)}.temperatures.csv"
+    path = ref.data_dir(mechanics) / f"{ref.name(angle, member)}.temperatures.csv"
     rows = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2) if path.exists() else np.empty((0, 11))
     theirs = {int(r[1]): r for r in rows}
     common = sorted(set(mine) & set(theirs))
@@ -142,14 +148,15 @@ def replay_window(recording: Path, assignment: str, until_step: int,
     return out
 
 
-def make(angle: float, member: int, minutes: float) -> list[tuple[int, int, float]]:
+def make(angle: float, member: int, minutes: float,
+         mechanics: str = PAPER) -> list[tuple[int, int, float]]:
     """Every window length recorded from the reference and replayed with
     every assignment to ``minutes``; returns (W, shared dumps, largest
     difference [K]) of each recording against the reference."""
     checks = []
     for w in WINDOW_REVOLUTIONS:
-        rec = record_window(angle, member, w)
-        checks.append((w, *own_mechanics(angle, member, rec)))
+        rec = record_window(angle, member, w, mechanics)
+        checks.append((w, *own_mechanics(angle, member, rec, mechanics)))
         for assignment in ASSIGNMENTS:
             replay_window(rec, assignment, steps_of(minutes * 60))
     return checks
@@ -160,23 +167,23 @@ def make(angle: float, member: int, minutes: float) -> list[tuple[int, int, floa
 CONTACTS_MAGIC = b"HEARTH-CONTACTS4"
 
 
-def recording(angle: float, member: int, revolutions: int) -> Path:
+def recording(angle: float, member: int, revolutions: int, mechanics: str = PAPER) -> Path:
     """The window of ``revolutions`` recorded from one reference: the one
     already there if this build reads it, else recorded now (on a new
     machine the reference's directory must be restored first: reference.restore)."""
-    rec = base_dir(angle, member) / f"window{revolutions}"
+    rec = base_dir(angle, member, mechanics) / f"window{revolutions}"
     window = rec / WINDOW_PREFIX
     if window.with_suffix(".end.state").exists():
         with open(window.with_suffix(".contacts"), "rb") as f:
             if f.read(len(CONTACTS_MAGIC)) == CONTACTS_MAGIC:
                 return rec
-    return record_window(angle, member, revolutions)
+    return record_window(angle, member, revolutions, mechanics)
 
 
 def ensemble(angle: float, members: list[int], minutes: float, revolutions: int,
-             assignment: str) -> list[Path]:
+             assignment: str, mechanics: str = PAPER) -> list[Path]:
     """Each member's window replayed with the others' windows cycled after it."""
-    recs = {m: recording(angle, m, revolutions) for m in members}
+    recs = {m: recording(angle, m, revolutions, mechanics) for m in members}
     out = []
     for k, m in enumerate(members):
         others = [recs[o] for o in members[k + 1:] + members[:k]]
@@ -184,17 +191,17 @@ def ensemble(angle: float, members: list[int], minutes: float, revolutions: int,
     return out
 
 
-def collect(angle: float, member: int) -> list[str]:
+def collect(angle: float, member: int, mechanics: str = PAPER) -> list[str]:
     """Commit the statistics of every replay of one reference (from its window's end)."""
-    (ref.DATA / "replay").mkdir(parents=True, exist_ok=True)
+    (ref.data_dir(mechanics) / "replay").mkdir(parents=True, exist_ok=True)
     names = []
-    for run in sorted(base_dir(angle, member).glob("window*_*")):
+    for run in sorted(base_dir(angle, member, mechanics).glob("window*_*")):
         info = read_case(run).replay
         variant = f"{info.assignment}_w{info.window_revolutions}"
         if info.realisations:
             variant += f"_r{info.realisations}"
         stats, hist = ref.temperature_rows(run)      # its dumps start after the window's end
-        base = replay_data(angle, member, variant)
+        base = replay_data(angle, member, variant, mechanics)
         ref.merge_csv(base.with_name(base.name + ".temperatures.csv"), ref.TEMPERATURE_COLUMNS, stats)
         ref.merge_csv(base.with_name(base.name + ".histogram.csv"), ref.HISTOGRAM_COLUMNS, hist)
         names.append(variant)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from cases.validation import reference, reference_data, reference_replays
+from cases.validation import reference_data, reference_replays
 
 
 @pytest.fixture
@@ -13,7 +13,6 @@ def places(tmp_path, monkeypatch):
     def use(label):
         monkeypatch.setattr(reference_data, "ROOT", tmp_path / label / "results")
         monkeypatch.setattr(reference_replays, "ROOT", tmp_path / label / "replays")
-        for module in (reference, reference_data):
-            monkeypatch.setattr(module, "DATA", tmp_path / label / "data")
+        monkeypatch.setattr(reference_data, "DATA", tmp_path / label / "data")
         return tmp_path / label
     return use

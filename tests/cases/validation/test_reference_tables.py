@@ -172,7 +172,7 @@ def test_figure_of_committed_files(tmp_path, monkeypatch):
     for k, m in enumerate([310.0, 310.4]):
         write(tmp_path, f"beta45_member{k}", series("", [10.0], [m], [1.0], [3 + 4 * k]))
     write(tmp_path / "replay", "beta45_member0_spread_w2", series("", [10.0], [310.1], [1.0], [5]))
-    monkeypatch.setattr(reference, "DATA", tmp_path)
+    monkeypatch.setattr(ref, "DATA", tmp_path)
     png = tmp_path / "dist.png"
     assert reference.main(["figure", "--angles", "45", "--times", "10", "15",
                            "--variants", "spread_w2", "--out", str(png)]) == 0
