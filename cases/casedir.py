@@ -244,6 +244,9 @@ def deck_command(out: Path, spec: CaseSpec, *, ranks: int = 1, include: str | No
     diameter = particle_diameter(spec)
     if diameter != p.PARTICLE_DIAMETER:        # ... and the paper's diameter
         variables["particle_diameter"] = diameter
+    if spec.bed.types:                         # a mixture: bed.in sets the sizes
+        variables["mixture"] = 1
+        variables["atom_types"] = max(len(p.ATOM_TYPES), *(t.atom_type for t in spec.bed.types))
     cells = spec.cells
     if spec.shells != p.SHELLS or cells:       # outputs.in has the default's columns
         variables["dump_columns"] = dump_columns(shell_columns(spec.shells) + (
@@ -356,9 +359,14 @@ def continuation_dir(source: Path, out: Path) -> Path:
 def write_materials(out: Path, spec: CaseSpec) -> None:
     """``materials.in`` of the record: its conductivity and heat-capacity
     factors, particle diameter and contact changes (cases/parameters.py)."""
-    (out / "materials.in").write_text(p.materials_include(
-        spec.lambda_factor, spec.heat_capacity_factor,
-        particle_diameter(spec), spec.contact_overrides or ()))
+    if spec.bed.types:
+        from cases.mixture import materials_include
+        text = materials_include(spec.bed.types, spec.lambda_factor, spec.heat_capacity_factor,
+                                 spec.contact_overrides or ())
+    else:
+        text = p.materials_include(spec.lambda_factor, spec.heat_capacity_factor,
+                                   particle_diameter(spec), spec.contact_overrides or ())
+    (out / "materials.in").write_text(text)
 
 
 def continue_case(source: Path, out: Path, revolutions: int, dump_seconds: float,

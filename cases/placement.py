@@ -102,13 +102,21 @@ def place_bed(rig: RigParameters, count: int, particle_radius: float, seed: int)
     return Placement(np.vstack(pos), max(extra, 0), sites, seed)
 
 
-def create_atoms_include(placement: Placement, atom_type: int = 1) -> str:
-    """LIGGGHTS commands creating the bed, one sphere per line."""
-    lines = [f"# {len(placement.positions)} particles, seed {placement.seed}, "
+def create_atoms_include(placement: Placement, atom_type: int = 1,
+                         atom_types: np.ndarray | None = None,
+                         after: list[str] = ()) -> str:
+    """LIGGGHTS commands creating the bed, one sphere per line, of
+    ``atom_type`` or each of its own (``atom_types``, a mixture), then the
+    commands ``after`` (a mixture's sizes)."""
+    n = len(placement.positions)
+    types = np.full(n, atom_type) if atom_types is None else np.asarray(atom_types)
+    if types.shape != (n,):
+        raise PlacementError(f"{len(types)} atom types for {n} placed particles")
+    lines = [f"# {n} particles, seed {placement.seed}, "
              f"{placement.sites} lattice sites, {placement.upper_layer} in a second layer"]
-    lines += [f"create_atoms {atom_type} single {x:.9f} {y:.9f} {z:.9f} units box"
-              for x, y, z in placement.positions]
-    return "\n".join(lines) + "\n"
+    lines += [f"create_atoms {t} single {x:.9f} {y:.9f} {z:.9f} units box"
+              for t, (x, y, z) in zip(types, placement.positions, strict=True)]
+    return "\n".join([*lines, *after]) + "\n"
 
 
 #: Vertical gap between stacked layers at placement [m]: each layer lies a

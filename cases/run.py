@@ -12,7 +12,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from cases import casedir
+from cases import casedir, mixture
 from cases import parameters as p
 from cases.casedir import (
     DEFAULT_THERMO_STEPS,
@@ -234,8 +234,11 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
             spec = spec.replace(include_on_resume=str(Path(args.include).resolve()))
         return spec, options, None
     contacts = mechanics_overrides(args.mechanics or MECHANICS_DEFAULT, args.contact or [])
-    placement = place_layers(rig, args.particles, args.layers, args.particle_diameter / 2,
-                             args.seed)
+    types = particle_types(args)
+    diameter = args.particle_diameter if types is None else types[0].diameter_m
+    placement = place_layers(rig, args.particles, args.layers,
+                             (args.particle_diameter if types is None
+                              else mixture.largest_diameter(types)) / 2, args.seed)
     spec = CaseSpec(
         case=out.name, angle_deg=args.angle, mode=args.mode, minutes=args.minutes,
         alpha_A_W_per_K=alpha_A, settle_time_s=args.settle_time,
@@ -250,8 +253,8 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
                    discharge_z_m=-p.DISCHARGE_DEPTH_DIAMETERS * args.particle_diameter)
               if args.feed_rate > 0 else None),
         bed=Bed(particles=len(placement.positions), layers=args.layers,
-                particle_diameter_m=args.particle_diameter, lattice_sites=placement.sites,
-                second_layer=placement.upper_layer),
+                particle_diameter_m=diameter, lattice_sites=placement.sites,
+                second_layer=placement.upper_layer, types=types),
         geometry=rig.to_dict(),
         conditions=Conditions(time_step_s=p.time_step_for(contacts),
                               rotation_period_s=60.0 / args.rpm,
@@ -290,6 +293,24 @@ def check_temperatures(args: argparse.Namespace) -> None:
             if v is not None and not 0 < v < MAX_TEMPERATURE:
                 raise CaseError(f"--{option.replace('_', '-')} must be in (0, "
                                 f"{MAX_TEMPERATURE:g}) K, got {v:g}")
+
+
+def particle_types(args: argparse.Namespace) -> list | None:
+    """The bed's particle types of --particle-type (None: one type, POM of
+    --particle-diameter), checked against the options they exclude."""
+    if not args.particle_type:
+        return None
+    if args.particle_diameter != p.PARTICLE_DIAMETER:
+        raise CaseError(f"--particle-diameter {args.particle_diameter:g} with --particle-type: "
+                        f"give each type's diameter in --particle-type MATERIAL:DIAMETER:SHARE")
+    if args.replay:
+        raise CaseError("--particle-type: the replay plays the recorded histories of one particle "
+                        "type; run a mixture or another material fully coupled (without --replay; "
+                        "a case file: [replay] enabled = false)")
+    if args.feed_rate > 0:
+        raise CaseError("--particle-type with --feed-rate: the feed charges the paper's POM spheres "
+                        "only; run a mixture as a batch floor")
+    return mixture.particle_types(args.particle_type, args.particles * args.layers)
 
 
 #: The mechanics without --mechanics: Table A1 as stated.
@@ -345,6 +366,12 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--particle-diameter", type=float, default=p.PARTICLE_DIAMETER,
                     help=f"[m] (paper: {p.PARTICLE_DIAMETER:g}); the stiffnesses follow the mass "
                          f"(the same collision time, so the same time step)")
+    ap.add_argument("--particle-type", action="append", metavar="MATERIAL:DIAMETER:SHARE",
+                    help="a particle type of the bed (repeat for a mixture; cases/mixture.py): a "
+                         "material of python -m cases.materials --library, its diameter [m] and "
+                         "its share of the particles (the shares sum to 1), e.g. "
+                         "POM:0.02:0.7 --particle-type alumina:0.014:0.3; default: POM of "
+                         "--particle-diameter; coupled only (no --replay)")
     ap.add_argument("--feed-rate", type=float, default=0.0,
                     help="continuous operation: particles charged per second "
                          f"(0: the batch floor); the floor gets an opening of --rig "

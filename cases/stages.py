@@ -19,7 +19,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from cases import casedir
+from cases import casedir, mixture
 from cases.casedir import DEFAULT_THERMO_STEPS, SUMMARY, CaseError
 from cases.placement import Placement, create_atoms_include, place_layers
 from geometry.analytic_walls import WALLS_INCLUDE, analytic_walls_include
@@ -129,10 +129,22 @@ def rig_of(spec: CaseSpec) -> RigParameters:
 
 
 def placement_of(spec: CaseSpec) -> Placement:
-    """The bed's start positions: a pure function of rig, count, layers and seed."""
+    """The bed's start positions: a pure function of rig, count, layers and
+    seed (a mixture's lattice for its largest diameter)."""
     layers = spec.bed.layers or 1
-    return place_layers(rig_of(spec), spec.bed.particles // layers, layers,
-                        casedir.particle_diameter(spec) / 2, spec.seed)
+    diameter = (mixture.largest_diameter(spec.bed.types) if spec.bed.types
+                else casedir.particle_diameter(spec))
+    return place_layers(rig_of(spec), spec.bed.particles // layers, layers, diameter / 2,
+                        spec.seed)
+
+
+def bed_include(spec: CaseSpec, placement: Placement) -> str:
+    """``bed.in``: create_atoms at the placement; a mixture's particles get
+    their drawn types, then each type its size and density."""
+    if not spec.bed.types:
+        return create_atoms_include(placement)
+    return create_atoms_include(placement, atom_types=mixture.draw_types(spec.bed.types, spec.seed),
+                                after=mixture.size_commands(spec.bed.types))
 
 
 # ------------------------------------------------------------------ stages
@@ -161,7 +173,7 @@ def bed_stage(out: Path, spec: CaseSpec, placement: Placement | None = None) -> 
     if bed_done(out):
         return
     placement = placement or placement_of(spec)
-    (out / "bed.in").write_text(create_atoms_include(placement))
+    (out / "bed.in").write_text(bed_include(spec, placement))
     casedir.write_materials(out, spec)
 
 

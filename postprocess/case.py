@@ -111,13 +111,28 @@ class Conditions:
 
 
 @dataclass
+class ParticleType:
+    """One particle type of a mixture: its LIGGGHTS atom type, material (the
+    library of cases/materials.py), diameter and how many of the bed's."""
+    atom_type: int
+    material: str
+    diameter_m: float
+    count: int
+
+    def to_dict(self) -> dict:
+        return _to_dict(self)
+
+
+@dataclass
 class Bed:
-    """The particles: how many, in how many layers, how large."""
+    """The particles: how many, in how many layers, how large; a mixture
+    lists its particle types (``types``; absent: one type, POM)."""
     particles: int
     lattice_sites: int
     second_layer: int
     layers: int | None = None               # version 1 files before multilayer beds: one
     particle_diameter_m: float | None = None  # ... before the diameter option: the paper's
+    types: list[ParticleType] | None = None
 
     def to_dict(self) -> dict:
         out = {"particles": self.particles}
@@ -127,6 +142,8 @@ class Bed:
             out["particle_diameter_m"] = self.particle_diameter_m
         out["lattice_sites"] = self.lattice_sites
         out["second_layer"] = self.second_layer
+        if self.types is not None:
+            out["types"] = [t.to_dict() for t in self.types]
         return out
 
 
@@ -276,6 +293,9 @@ class CaseSpec:
             if key not in top:
                 raise CaseRecordError(f"{path}: required key '{key}' is missing")
             parts[key] = _from_dict(part_cls, top.pop(key), path, key)
+        if parts["bed"].types is not None:
+            parts["bed"].types = [_from_dict(ParticleType, t, path, f"bed.types[{k}]")
+                                  for k, t in enumerate(parts["bed"].types)]
         feed = top.pop("feed", None)
         parts["feed"] = None if feed is None else _from_dict(Feed, feed, path, "feed")
         replay = top.pop("replay", None)
@@ -329,7 +349,10 @@ _TYPES: dict[str, dict[str, tuple]] = {
         "resumed_from": (_STR, True), "coupled_twin_of": (_STR, True), "schema_version": (_INT,),
     },
     "Bed": {"particles": (_INT,), "lattice_sites": (_INT,), "second_layer": (_INT,),
-            "layers": (_INT, True), "particle_diameter_m": (_NUMBER, True)},
+            "layers": (_INT, True), "particle_diameter_m": (_NUMBER, True),
+            "types": (_LIST, True)},
+    "ParticleType": {"atom_type": (_INT,), "material": (_STR,), "diameter_m": (_NUMBER,),
+                     "count": (_INT,)},
     "Conditions": {"time_step_s": (_NUMBER,), "rotation_period_s": (_NUMBER,),
                    "T_floor_K": (_NUMBER,), "T_wall_zones_K": (_LIST,),
                    "T_blades_shaft_K": (_NUMBER,), "T_initial_K": (_NUMBER,),

@@ -83,15 +83,22 @@ class TemperatureRow:
     facing_sigma_K: float = float("nan")
 
 
-def temperature_series(frames: list[DumpFrame], dt: float) -> list[TemperatureRow]:
+def temperature_series(frames: list[DumpFrame], dt: float,
+                       atom_type: int | None = None) -> list[TemperatureRow]:
+    """Per frame the statistics of every particle, or of those of
+    ``atom_type`` (a mixture's type)."""
     rows = []
     for f in frames:
-        ts = surface_temperature(f)
-        vm = volume_mean_temperature(f) if shell_columns(f) else ts
+        sel = slice(None) if atom_type is None else f["type"] == atom_type
+        ts = surface_temperature(f)[sel]
+        if ts.size == 0:
+            raise DumpFormatError(f"{f.where}: no particle of atom type {atom_type}")
+        vm = volume_mean_temperature(f)[sel] if shell_columns(f) else ts
         row = TemperatureRow(f.timestep * dt / 60, float(ts.mean()), float(vm.mean()),
                              float(ts.min()), float(ts.max()), float(ts.std()))
         tf = _facing_or_none(f)
         if tf is not None:
+            tf = tf[sel]
             row.facing_mean_K, row.facing_sigma_K = float(tf.mean()), float(tf.std())
         rows.append(row)
     return rows

@@ -38,17 +38,15 @@ def test_reference_resumes_from_committed_state(places):
 def test_calibrated_references_run_beside_the_papers(places):
     """--mechanics calibrated: its own run and committed directories, the
     variant's change in the record and in the deck's materials."""
-    import json
-
     from cases import parameters as p
+    from postprocess.case import read_case
     a = places("calibrated")
     assert reference.main(["run", *TINY, "--minutes", "0.002", "--mechanics", "calibrated"]) == 0
     assert not (a / "data").exists() and not (a / "results").exists()
     assert rows(a / "data_calibrated" / "beta45_member0.temperatures.csv")[1][1] == "0"
-    record = json.loads((a / "data_calibrated" / "state" / "beta45_member0" / "params.json")
-                        .read_text())
-    assert record["mechanics"] == "calibrated"
-    assert record["contact_overrides"] == list(p.MECHANICS["calibrated"])
+    record = read_case(a / "data_calibrated" / "state" / "beta45_member0")
+    assert record.mechanics == "calibrated"
+    assert record.contact_overrides == list(p.MECHANICS["calibrated"])
     materials = (a / "results_calibrated" / "beta45_member0" / "materials.in").read_text()
     friction = [line for line in materials.splitlines() if "coefficientFriction" in line][0]
     assert friction.split()[-16] == f"{p.CALIBRATED_SPHERE_SPHERE_SLIDING_FRICTION:g}"
