@@ -12,8 +12,10 @@ but ``rig.blade_angle``):
   diameters, wall height, arms, the blades' count, length, thickness, height,
   clearance, spacing, angle and inclination, ...).
 - ``[particles]``: ``count`` (per layer), ``diameter``, ``layers``, ``seed``,
-  ``material`` (POM: the other materials of cases/materials.py's library
-  need the mixtures of issue #31, not built yet).
+  ``material`` (one of cases/materials.py's library; POM the default), or a
+  mixture as ``[[particles.types]]`` entries, each with ``material``,
+  ``diameter`` [m] and ``share`` (cases/mixture.py; then no ``diameter`` or
+  ``material`` of their own in ``[particles]``).
 - ``[walls]``: ``floor_temperature``, ``wall_zone_temperatures`` (four,
   bottom up), ``blades_temperature``, ``kind`` (fast or mesh).
 - ``[operation]``: ``rpm``, ``feed_rate``, ``feed_temperature``.
@@ -66,7 +68,8 @@ SECTIONS = {
     "particles": {"count": ("--particles", "value", int),
                   "diameter": ("--particle-diameter", "value", float),
                   "layers": ("--layers", "value", int), "seed": ("--seed", "value", int),
-                  "material": (None, "material", str)},
+                  "material": (None, "material", str),
+                  "types": ("--particle-type", "types", None)},
     "walls": {"floor_temperature": ("--floor-temperature", "value", float),
               "wall_zone_temperatures": ("--wall-zone-temperatures", "values", float),
               "blades_temperature": ("--blades-temperature", "value", float),
@@ -105,8 +108,8 @@ SECTIONS = {
                "merge_updates": ("--merge-updates", "value", int),
                "branch_revolutions": ("--branch-revolutions", "value", int)},
 }
-#: The particle materials a case file takes today.
-PARTICLE_MATERIALS = ("POM",)
+#: The keys of a [[particles.types]] entry: (kind, unit).
+TYPE_KEYS = {"material": (str, "-"), "diameter": (float, "m"), "share": (float, "-")}
 
 
 class CaseFileError(HearthError):
@@ -123,6 +126,45 @@ def _typed(where: str, value, kind: type):
                         f"got {value!r}")
 
 
+def _particle_types(path: Path, entries, particles: dict) -> list[str]:
+    """--particle-type options of the [[particles.types]] entries."""
+    where = f"{path}: [[particles.types]]"
+    if not isinstance(entries, list) or not entries or not all(isinstance(e, dict) for e in entries):
+        raise CaseFileError(f"{where} must be one or more tables ([[particles.types]] entries), "
+                            f"got {entries!r}")
+    for own in ("diameter", "material"):
+        if own in particles:
+            raise CaseFileError(f"{path}: [particles] {own} and [[particles.types]]: give each "
+                                f"type's {own} in its entry")
+    args = []
+    for k, entry in enumerate(entries, start=1):
+        for key in entry:
+            if key not in TYPE_KEYS:
+                raise CaseFileError(f"{where} {k}: unknown key '{key}'"
+                                    f"{did_you_mean(key, TYPE_KEYS, list_known=True)}")
+        missing = [key for key in TYPE_KEYS if key not in entry]
+        if missing:
+            raise CaseFileError(f"{where} {k}: needs {', '.join(missing)} (of "
+                                f"{', '.join(f'{n} [{u}]' for n, (_, u) in TYPE_KEYS.items())})")
+        values = [_typed(f"{where} {k} {key}", entry[key], kind)
+                  for key, (kind, _) in TYPE_KEYS.items()]
+        args += ["--particle-type", ":".join(map(str, values))]
+    return args
+
+
+def _without(args: list[str], option: str) -> list[str]:
+    """``args`` without ``option`` and its value."""
+    out, skip = [], False
+    for a in args:
+        if skip:
+            skip = False
+        elif a == option:
+            skip = True
+        else:
+            out.append(a)
+    return out
+
+
 def case_arguments(path: str | Path) -> list[str]:
     """The cases.run options a case file stands for."""
     path = Path(path)
@@ -134,6 +176,8 @@ def case_arguments(path: str | Path) -> list[str]:
         raise CaseFileError(f"--case {path}: not TOML: {exc}") from None
     sections = {"rig": _rig_fields(), **SECTIONS}
     args: list[str] = []
+    particles = data.get("particles", {})
+    material = particles.get("material", "POM") if isinstance(particles, dict) else "POM"
     for section, table in data.items():
         if section not in sections:
             raise CaseFileError(f"{path}: unknown section [{section}]"
@@ -161,13 +205,18 @@ def case_arguments(path: str | Path) -> list[str]:
             elif how == "rig":
                 args += [option, f"{key}={_typed(where, value, kind)}"]
             elif how == "material":
-                v = _typed(where, value, str)
-                if v not in PARTICLE_MATERIALS:
-                    raise CaseFileError(f"{where}: '{v}': the hearth deck takes "
-                                        f"{', '.join(PARTICLE_MATERIALS)} particles today "
-                                        f"(other materials with the mixtures, issue #31)")
+                _typed(where, value, str)           # one type: --particle-type below
+            elif how == "types":
+                args += _particle_types(path, value, particles)
             else:
                 args += [option, str(_typed(where, value, kind))]
+    if material != "POM" and "types" not in particles:      # one type of another material
+        diameter = particles.get("diameter")
+        if diameter is None:
+            raise CaseFileError(f"{path}: [particles] material = '{material}' needs its diameter "
+                                f"(m)")
+        args = _without(args, "--particle-diameter")
+        args += ["--particle-type", f"{material}:{diameter}:1"]
     if "--angle" not in args:
         raise CaseFileError(f"{path}: [rig] blade_angle is required (deg, 0 tangential .. 90 "
                             f"radial)")

@@ -93,19 +93,25 @@ class MaterialSet:
     diameters: list            # per type [m], None for a wall type
     pairs: dict                # (i, j), i a particle type, i <= j -> ContactParameters
 
-    def contact(self, i: int, j: int) -> p.ContactParameters:
+    def particle_first(self, i: int, j: int) -> tuple[int, int]:
+        """(particle type, other type) of a pair; two walls never touch, so
+        LIGGGHTS only needs an entry: the first particle type's with the second."""
         a, b = sorted((i, j))
-        if self.diameters[a - 1] is None:         # two walls: never touch
-            a = self.first_particle_type()
+        if self.diameters[a - 1] is None:
+            if self.diameters[b - 1] is not None:
+                return b, a
+            return self.first_particle_type(), b
+        return a, b
+
+    def contact(self, i: int, j: int) -> p.ContactParameters:
+        a, b = self.particle_first(i, j)
         return self.pairs[(a, b)] if (a, b) in self.pairs else self.pairs[(b, a)]
 
     def first_particle_type(self) -> int:
         return next(k + 1 for k, d in enumerate(self.diameters) if d is not None)
 
     def spring(self, i: int, j: int) -> p.SpringDashpot:
-        a, b = sorted((i, j))
-        if self.diameters[a - 1] is None:
-            a = self.first_particle_type()
+        a, b = self.particle_first(i, j)
         da, db = self.diameters[a - 1], self.diameters[b - 1]
         ma = p.sphere_mass(da, self.materials[a - 1])
         mb = None if db is None else p.sphere_mass(db, self.materials[b - 1])
@@ -186,9 +192,11 @@ def load(path: str | Path) -> MaterialSet:
             raise MaterialsFileError(f"{where}: types must be two type numbers in [1, "
                                      f"{len(types)}], got {ij!r}")
         a, b = sorted(ij)
-        if diameters[a - 1] is None:
+        if diameters[a - 1] is None and diameters[b - 1] is None:
             raise MaterialsFileError(f"{where}: types {ij}: two wall types never touch; "
                                      f"give the pairs of particle types")
+        if diameters[a - 1] is None:               # the particle type first
+            a, b = b, a
         e_n = _number(where, pair, "restitution", 0, 1, "-")
         t_n = _number(where, pair, "collision_time", 0, 1, "s", required=False)
         v = _number(where, pair, "impact_velocity", 0, 1e3, "m/s", required=False)

@@ -14,6 +14,7 @@ from postprocess.temperatures import (
     load_run,
     temperature_series,
     topview_figure,
+    type_temperatures,
     write_temperatures,
 )
 from postprocess.thermogram import thermogram_of_run
@@ -64,15 +65,7 @@ def report(run_dir: str | Path) -> list[str]:
             "figures: mean_temperature.png, distributions.png, rfsa.png, topview_final.png, "
             + ("distributions_facing.png, topview_facing_final.png, " if cells else "")
             + "thermogram/ (camera images and curves)"]
-    per_type = []
-    for t in spec.bed.types or []:          # a mixture: each type's own statistics
-        own = temperature_series(frames, dt, t.atom_type)
-        print(write_temperatures(run / f"temperatures_type{t.atom_type}.csv", own, spec))
-        per_type.append(f"type {t.atom_type} ({t.count} {t.material}, {t.diameter_m * 1e3:g} mm): "
-                        f"mean surface temperature {own[-1].mean_surface_K:.3f} K, sigma "
-                        f"{own[-1].sigma_K:.3f} K, volume mean {own[-1].volume_mean_K:.3f} K "
-                        f"(temperatures_type{t.atom_type}.csv)")
-    text[3:3] = per_type
+    text[3:3] = type_temperatures(run, frames, spec)      # a mixture: each type's own
     replay = spec.replay
     if replay:
         start, end = replay.window

@@ -176,6 +176,21 @@ def write_temperatures(out: Path, rows: list[TemperatureRow], spec: CaseSpec) ->
     return out
 
 
+def type_temperatures(run: Path, frames: list[DumpFrame], spec: CaseSpec) -> list[str]:
+    """A mixture's RUN/temperatures_type<T>.csv per particle type (as
+    temperatures.csv, of that type's particles); returns the summary line of
+    each type at the last frame (none for one type)."""
+    lines = []
+    for t in spec.bed.types or []:
+        rows = temperature_series(frames, spec.time_step_s, t.atom_type)
+        name = f"temperatures_type{t.atom_type}.csv"
+        print(write_temperatures(Path(run) / name, rows, spec))
+        lines.append(f"type {t.atom_type} ({t.count} {t.material}, {t.diameter_m * 1e3:g} mm): "
+                     f"mean surface temperature {rows[-1].mean_surface_K:.3f} K, sigma "
+                     f"{rows[-1].sigma_K:.3f} K, volume mean {rows[-1].volume_mean_K:.3f} K ({name})")
+    return lines
+
+
 def temperatures_csv(run: str | Path, out: str | Path | None = None) -> Path:
     """Mean, volume mean, min, max and sigma over time: RUN/temperatures.csv
     (or ``out``); prints its path."""

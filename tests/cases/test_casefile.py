@@ -64,7 +64,16 @@ def test_the_calibrated_mechanics_is_table_a1_with_its_one_change(tmp_path):
     ("[rig]\nblade_angle = 45.0\n[walls]\nwall_zone_temperatures = 330.0\n",
      "[walls] wall_zone_temperatures must be a list, got 330.0"),
     ("[rig]\nblade_angle = 45.0\n[particles]\nmaterial = \"glass\"\n",
-     "the hearth deck takes POM particles today"),
+     "[particles] material = 'glass' needs its diameter (m)"),
+    ("[rig]\nblade_angle = 45.0\n[particles]\ndiameter = 0.02\n[[particles.types]]\n"
+     "material = \"POM\"\ndiameter = 0.02\nshare = 1.0\n",
+     "[particles] diameter and [[particles.types]]: give each type's diameter in its entry"),
+    ("[rig]\nblade_angle = 45.0\n[[particles.types]]\nmaterial = \"POM\"\ndiameter = 0.02\n",
+     "[[particles.types]] 1: needs share (of material [-], diameter [m], share [-])"),
+    ("[rig]\nblade_angle = 45.0\n[[particles.types]]\nmaterial = \"POM\"\ndiametre = 0.02\n",
+     "[[particles.types]] 1: unknown key 'diametre' (did you mean 'diameter'?"),
+    ("[rig]\nblade_angle = 45.0\n[[particles.types]]\nmaterial = \"POM\"\ndiameter = \"2 cm\"\n"
+     "share = 1.0\n", "[[particles.types]] 1 diameter must be a number, got '2 cm'"),
     ("[particles]\ncount = 606\n", "[rig] blade_angle is required"),
     ("[rig\nblade_angle = 45.0\n", "not TOML"),
 ])
@@ -87,3 +96,34 @@ def test_values_out_of_range_are_refused_before_anything_is_written(tmp_path):
     assert not out.exists()
     missing = run_case("--case", tmp_path / "nowhere.toml", "--out", out)
     assert missing.returncode != 0 and "nowhere.toml" in missing.stderr
+
+
+def test_the_industrial_floor_runs_end_to_end(tmp_path):
+    """cases/examples/industrial_floor.toml, not the paper's floor: 1 m, two
+    arms of six blades, 1500 alumina pellets of two sizes, a graded wall; two
+    revolutions of a faster arm (40 rpm) as a smoke run."""
+    from postprocess.case import read_case
+    from postprocess.dumps import read_dump
+    from postprocess.ledger import energy_balance, read_ledger
+    from postprocess.runfiles import dump_files
+    from postprocess.temperatures import load_run, type_temperatures
+    example = REPO / "cases" / "examples" / "industrial_floor.toml"
+    out = tmp_path / "industrial"
+    res = run_case("--case", example, "--rpm", "40", "--minutes", "0.05", "--settle-time", "0.05",
+                   "--dump-seconds", "0.75", "--vtk-seconds", "1e9", "--restart-seconds", "1e9",
+                   "--quiet", "--out", out)
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
+    spec = read_case(out)
+    assert spec.geometry["arm_count"] == 2 and spec.geometry["floor_diameter"] == 1.0
+    assert [(t.material, t.diameter_m, t.count) for t in spec.bed.types] == \
+        [("alumina", 0.02, 900), ("alumina", 0.012, 600)]
+    assert spec.conditions.T_wall_zones_K == [413.15, 393.15, 373.15, 353.15]
+    frame = read_dump(dump_files(out)[-1])[0]
+    assert frame.timestep == spec.total_steps and len(frame["id"]) == 1500
+    for t in spec.bed.types:
+        assert (frame["type"] == t.atom_type).sum() == t.count
+    T = frame["f_Temp"]
+    assert T.min() >= 298.15 - 1e-6 and T.max() > 299.0      # the floor at 423 K heats them
+    assert energy_balance(read_ledger(out / "ledger.txt"))["closure_relative"] < 1e-6
+    frames, _ = load_run(out)
+    assert len(type_temperatures(out, frames, spec)) == 2

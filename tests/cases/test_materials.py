@@ -61,6 +61,16 @@ def test_hertz_collision_time_by_hand(tmp_path):
     k_n = m * (math.pi ** 2 + math.log(0.9) ** 2) / ms.contact(1, 2).collision_time ** 2   # eq. A3
     assert ms.spring(1, 2).k_n == pytest.approx(k_n, rel=1e-12)
     assert ms.contact(1, 2).collision_time == pytest.approx(7.0445e-5, rel=1e-4)
+    # the same with the wall listed first: the particle is still the pair's sphere
+    f.write_text('[[types]]\nmaterial = "steel"\n[[types]]\nmaterial = "steel"\ndiameter = 0.02\n'
+                 "[[pairs]]\ntypes = [2, 1]\nrestitution = 0.9\nimpact_velocity = 1.0\n"
+                 "sliding_friction = 0.2\nrolling_friction = 0.01\n"
+                 "[[pairs]]\ntypes = [2, 2]\nrestitution = 0.9\ncollision_time = 1e-4\n"
+                 "sliding_friction = 0.2\nrolling_friction = 0.01\n")
+    flipped = mt.load(f)
+    assert flipped.contact(1, 2).collision_time == pytest.approx(7.0445e-5, rel=1e-4)
+    assert flipped.spring(2, 1).k_n == pytest.approx(k_n, rel=1e-12)
+    assert flipped.spring(1, 1) == flipped.spring(2, 1)        # two walls: an entry only
 
 
 @pytest.mark.parametrize("text,message", [
