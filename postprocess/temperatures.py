@@ -180,14 +180,19 @@ def type_temperatures(run: Path, frames: list[DumpFrame], spec: CaseSpec) -> lis
     """A mixture's RUN/temperatures_type<T>.csv per particle type (as
     temperatures.csv, of that type's particles); returns the summary line of
     each type at the last frame (none for one type)."""
+    from postprocess.persistence import off_floor_percent
     lines = []
+    last = frames[-1]
     for t in spec.bed.types or []:
         rows = temperature_series(frames, spec.time_step_s, t.atom_type)
         name = f"temperatures_type{t.atom_type}.csv"
         print(write_temperatures(Path(run) / name, rows, spec))
+        own = last["type"] == t.atom_type
         lines.append(f"type {t.atom_type} ({t.count} {t.material}, {t.diameter_m * 1e3:g} mm): "
                      f"mean surface temperature {rows[-1].mean_surface_K:.3f} K, sigma "
-                     f"{rows[-1].sigma_K:.3f} K, volume mean {rows[-1].volume_mean_K:.3f} K ({name})")
+                     f"{rows[-1].sigma_K:.3f} K, volume mean {rows[-1].volume_mean_K:.3f} K, "
+                     f"{off_floor_percent(last['z'][own], last['radius'][own]):.1f} % off the "
+                     f"floor ({name})")
     return lines
 
 
@@ -222,22 +227,30 @@ def mean_temperature_figure(runs, out: str | Path | None = None) -> Path:
 def distributions_figure(runs, times=DEFAULT_TIMES, bin_width: float = 0.25,
                          out: str | Path | None = None, facing: bool = False) -> Path:
     """Fig. 12 style: frequency distributions of several runs at ``times``
-    [min], of the surface or (``facing``) camera-facing temperature; prints
-    sigma and the peak count of each, then the figure's path."""
+    [min], of the surface or (``facing``) camera-facing temperature (a
+    mixture: the bed's and each type's); prints sigma and the peak count of
+    each, then the figure's path."""
     from postprocess.plots import plot_distributions
     dists = {}
     temperature = facing_temperature if facing else surface_temperature
     for run in runs:
         frames, spec = load_run(run)
         dt = spec.time_step_s
-        entries = []
-        for f in nearest_frames(frames, dt, times):
-            T = temperature(f)
-            c, d = frequency_distribution(T, bin_width)
-            entries.append((round(f.timestep * dt / 60, 3), c, d, float(T.std())))
-            print(f"{spec.case}: t = {f.timestep * dt / 60:.2f} min, sigma = {T.std():.3f} K, "
-                  f"peaks = {count_peaks(d)} (bins {bin_width} K)")
-        dists[spec.case] = entries
+        groups = {spec.case: None}
+        for t in spec.bed.types if spec.bed.types and len(spec.bed.types) > 1 else []:
+            groups[f"{spec.case}, type {t.atom_type} ({t.material}, "
+                   f"{t.diameter_m * 1e3:g} mm)"] = t.atom_type
+        for label, atom_type in groups.items():
+            entries = []
+            for f in nearest_frames(frames, dt, times):
+                T = temperature(f)
+                if atom_type is not None:
+                    T = T[f["type"] == atom_type]
+                c, d = frequency_distribution(T, bin_width)
+                entries.append((round(f.timestep * dt / 60, 3), c, d, float(T.std())))
+                print(f"{label}: t = {f.timestep * dt / 60:.2f} min, sigma = {T.std():.3f} K, "
+                      f"peaks = {count_peaks(d)} (bins {bin_width} K)")
+            dists[label] = entries
     path = Path(out or Path(runs[0]) / ("distributions_facing.png" if facing
                                         else "distributions.png"))
     plot_distributions(dists, path)

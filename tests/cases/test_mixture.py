@@ -16,7 +16,12 @@ from postprocess.dumps import read_dump
 from postprocess.ledger import energy_balance, read_ledger
 from postprocess.runfiles import dump_files
 from postprocess.tables import read_table
-from postprocess.temperatures import load_run, type_temperatures, volume_mean_temperature
+from postprocess.temperatures import (
+    distributions_figure,
+    load_run,
+    type_temperatures,
+    volume_mean_temperature,
+)
 from tests.conftest import run_case
 
 
@@ -66,7 +71,7 @@ def test_each_pair_takes_its_own_masses():
     assert [line for line in single.splitlines() if line.startswith("fix")] == commands
 
 
-def test_a_mixed_bed_on_the_deck_by_hand(tmp_path):
+def test_a_mixed_bed_on_the_deck_by_hand(tmp_path, capsys):
     """Five spheres, 3 POM of 20 mm and 2 alumina of 14 mm, on a floor at
     423.15 K for 0.6 s: the dump has each type's count and radius, the
     per-type statistics are the dump's, and the heat the ledger stores is
@@ -105,3 +110,11 @@ def test_a_mixed_bed_on_the_deck_by_hand(tmp_path):
         assert rows["mean_surface_temperature_K"][-1] == pytest.approx(
             frame["f_Temp"][kind == t].mean(), abs=1e-9)
     assert lines[1].startswith("type 5 (2 alumina, 14 mm): mean surface temperature")
+    assert lines[1].endswith("0.0 % off the floor (temperatures_type5.csv)")
+    # the distributions: the bed's and each type's, with each one's sigma
+    capsys.readouterr()
+    distributions_figure([out], [0.01], 0.25, out=tmp_path / "d.png")
+    printed = capsys.readouterr().out
+    for t, label in ((1, "type 1 (POM, 20 mm)"), (5, "type 5 (alumina, 14 mm)")):
+        assert f"mixed, {label}: t = 0.01 min, sigma = {frame['f_Temp'][kind == t].std():.3f} K" \
+            in printed
