@@ -35,6 +35,10 @@ but ``rig.blade_angle``):
   ``branch_revolutions``.
 
 ``cases/paper.toml`` is the paper's floor with today's defaults written out.
+- ``[[probes]]``: camera points and thermocouple-like volumes, as in a
+  probes file (postprocess/probes.py): checked against the floor, kept as
+  RUN/probes.toml, read by ``python -m postprocess compare RUN --measured CSV``.
+
 An unknown section or key is refused with the nearest known one; a value of
 the wrong type names its key, the type and the value.
 """
@@ -179,9 +183,12 @@ def case_arguments(path: str | Path) -> list[str]:
     particles = data.get("particles", {})
     material = particles.get("material", "POM") if isinstance(particles, dict) else "POM"
     for section, table in data.items():
+        if section == "probes":              # [[probes]]: postprocess/probes.py reads them
+            args += ["--probes", str(path)]
+            continue
         if section not in sections:
             raise CaseFileError(f"{path}: unknown section [{section}]"
-                                f"{did_you_mean(section, sections, list_known=True)}")
+                                f"{did_you_mean(section, [*sections, 'probes'], list_known=True)}")
         if not isinstance(table, dict):
             raise CaseFileError(f"{path}: [{section}] must be a table of keys, got {table!r}")
         for key, value in table.items():

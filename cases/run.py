@@ -24,6 +24,7 @@ from cases.casedir import (
     paper_heat_loss_parameter,
 )
 from cases.placement import Placement, place_layers
+from postprocess.probes import RUN_PROBES, probes_toml, read_probes
 from cases.replay import (
     ASSIGNMENTS,
     MAX_WINDOW_REALISATIONS,
@@ -332,7 +333,12 @@ def mechanics_overrides(mechanics: str, texts: list[str]) -> list[str]:
 def prepare(args: argparse.Namespace) -> tuple[Path, CaseSpec, RunOptions]:
     """The case directory of the command line: (out, record, run options)."""
     spec, options, placement = case_from_args(args)
+    probes = None
+    if args.probes:              # checked against the floor before anything is written
+        probes = read_probes(args.probes, spec.geometry["floor_diameter"] / 2)
     out, spec = prepare_case(spec, options, placement)
+    if probes:
+        (out / RUN_PROBES).write_text(probes_toml(probes))
     return out, spec, options
 
 
@@ -366,6 +372,11 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--particle-diameter", type=float, default=p.PARTICLE_DIAMETER,
                     help=f"[m] (paper: {p.PARTICLE_DIAMETER:g}); the stiffnesses follow the mass "
                          f"(the same collision time, so the same time step)")
+    ap.add_argument("--probes", metavar="FILE",
+                    help="the probes of the case ([[probes]] of a TOML file, "
+                         "postprocess/probes.py; a case file's own): checked against the floor "
+                         "before anything is written, kept as RUN/probes.toml for "
+                         "python -m postprocess compare")
     ap.add_argument("--particle-type", action="append", metavar="MATERIAL:DIAMETER:SHARE",
                     help="a particle type of the bed (repeat for a mixture; cases/mixture.py): a "
                          "material of python -m cases.materials --library, its diameter [m] and "

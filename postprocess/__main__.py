@@ -106,7 +106,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("runs", nargs="+")
     p.add_argument("--measured", required=True,
                    help="CSV: t_min or t_s, then PROBE_K or PROBE_degC per probe")
-    p.add_argument("--probes", required=True, help="probes file (TOML, postprocess/probes.py)")
+    p.add_argument("--probes", help="probes file (TOML, postprocess/probes.py; default: the "
+                                    "first run's own probes.toml, from cases.run --probes or a "
+                                    "case file's [[probes]])")
     p.add_argument("--arm-angle", type=float, default=0.0,
                    help="the arm's angle of the camera frames [deg from +x at t = 0]")
     p.add_argument("--arm-tolerance", type=float,

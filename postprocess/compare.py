@@ -25,6 +25,7 @@ import numpy as np
 
 from postprocess.errors import HearthError
 from postprocess.probes import (
+    RUN_PROBES,
     CameraProbe,
     ProbeError,
     VolumeProbe,
@@ -140,7 +141,7 @@ METRIC_COLUMNS = ["run", "probe", "n", "bias_K", "rmse_K", "largest_deviation_K"
                   "t_largest_min"]
 
 
-def compare(runs: list[str | Path], measured: str | Path, probes_file: str | Path,
+def compare(runs: list[str | Path], measured: str | Path, probes_file: str | Path | None,
             arm_angle_deg: float = 0.0, arm_tolerance_deg: float | None = None,
             out: str | Path | None = None) -> Path:
     """The comparison of every run with the measured table; returns the
@@ -148,6 +149,11 @@ def compare(runs: list[str | Path], measured: str | Path, probes_file: str | Pat
     from postprocess.plots import plot_compare_curves, plot_compare_metrics, plot_parity_groups
     runs = [Path(r) for r in runs]
     meas = read_measured(measured)
+    if probes_file is None:                 # the probes the first run was given
+        probes_file = runs[0] / RUN_PROBES
+        if not probes_file.is_file():
+            raise ProbeError(f"{probes_file}: missing; give --probes FILE (or run the case with "
+                             f"its probes: cases.run --probes, a case file's [[probes]])")
     probes = read_probes(probes_file, floor_radius_of(runs[0]))
     by_name = {p.name: p for p in probes}
     missing = [n for n in meas.temperature_K if n not in by_name]

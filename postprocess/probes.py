@@ -126,6 +126,23 @@ def read_probes(path: str | Path, floor_radius: float | None = None) -> list:
     return probes
 
 
+#: The probes a run keeps (cases.run --probes): compare reads them when
+#: --probes is not given.
+RUN_PROBES = "probes.toml"
+
+
+def probes_toml(probes: list) -> str:
+    """The probes as a probes file (read_probes reads it back to the same)."""
+    lines = ["# the probes of this run (postprocess/probes.py); written by cases.run --probes"]
+    for pr in probes:
+        kind = "camera" if isinstance(pr, CameraProbe) else "volume"
+        lines += ["", "[[probes]]", f'name = "{pr.name}"', f'kind = "{kind}"']
+        for key in _KEYS[kind][2:]:
+            value = getattr(pr, key)
+            lines.append(f'{key} = "{value}"' if isinstance(value, str) else f"{key} = {value!r}")
+    return "\n".join(lines) + "\n"
+
+
 class CameraPoints:
     """Camera probes as the camera evaluation reads them (the interface of
     thermogram.MeasuringPoints: names, positions, discs), each with its own

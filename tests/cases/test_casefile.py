@@ -2,6 +2,7 @@
 by key; bad files are refused with their section, key and value."""
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from cases import run
@@ -85,6 +86,16 @@ def test_bad_case_files_name_section_key_and_value(tmp_path, text, message):
     assert message in str(err.value) and str(f) in str(err.value)
 
 
+def test_a_probe_outside_the_floor_is_refused_before_anything_is_written(tmp_path):
+    f = tmp_path / "probes.toml"
+    f.write_text(PAPER.read_text() + '\n[[probes]]\nname = "TC9"\nkind = "volume"\nx = 0.2\n'
+                 'y = 0.2\nz = 0.01\nradius = 0.02\n')
+    out = tmp_path / "case"
+    res = run_case("--case", f, "--out", out, timeout=60)
+    assert res.returncode != 0 and not out.exists()
+    assert "probe 'TC9': (x, y) = (0.2, 0.2) m lies outside the floor (radius 0.275 m)" in res.stderr
+
+
 def test_values_out_of_range_are_refused_before_anything_is_written(tmp_path):
     """A value the file reads but cases.run refuses (a blade that does not
     fit the floor): the same message as the option's, nothing written."""
@@ -127,3 +138,15 @@ def test_the_industrial_floor_runs_end_to_end(tmp_path):
     assert energy_balance(read_ledger(out / "ledger.txt"))["closure_relative"] < 1e-6
     frames, _ = load_run(out)
     assert len(type_temperatures(out, frames, spec)) == 2
+    # the file's probes are the run's: compare finds them without --probes
+    from postprocess.compare import compare
+    from postprocess.probes import RUN_PROBES, read_probes, volume_series
+    from postprocess.tables import read_table
+    assert read_probes(out / RUN_PROBES) == read_probes(example)
+    t, series = volume_series(out, [p for p in read_probes(example) if p.name == "TC1"])
+    assert np.isfinite(series["TC1"][-1])
+    measured = tmp_path / "measured.csv"
+    measured.write_text(f"t_min,TC1_K\n{t[-1]:.6f},300.0\n")
+    metrics = read_table(compare([out], measured, None, out=tmp_path / "compare"),
+                         ["bias_K"])
+    assert metrics["bias_K"][0] == pytest.approx(series["TC1"][-1] - 300.0, abs=1e-5)
