@@ -108,9 +108,10 @@ INPUTS = (
 )
 CONTROL = "control"
 #: The calibrated variant's check (issue #30): RFSA at every angle of Table A2,
-#: from t = 0 like the inputs that cannot change on a restart.
-CALIBRATED = Input("mechanics", "the calibrated variant of the mechanics (cases.run --mechanics "
-                   "calibrated, cases/parameters.py MECHANICS)", ("calibrated",),
+#: the default (paper) and the calibrated mechanics alike from t = 0, like the
+#: inputs that cannot change on a restart.
+CALIBRATED = Input("mechanics", "the named variants of the mechanics (cases.run --mechanics, "
+                   "cases/parameters.py MECHANICS)", ("paper", "calibrated"),
                    option="--mechanics")
 CALIBRATED_ANGLES = (0, 15, 30, 45, 60, 75, 90)
 
@@ -122,7 +123,8 @@ def point_ids(angles=ANGLES) -> list[str]:
     for a in angles:
         ids.append(f"beta{a:g}_{CONTROL}")
         ids += [f"beta{a:g}_{i.name}_{i.label(v)}" for i in INPUTS for v in i.values]
-    return ids + [f"beta{a:g}_{CALIBRATED.name}_{CALIBRATED.values[0]}" for a in CALIBRATED_ANGLES]
+    return ids + [f"beta{a:g}_{CALIBRATED.name}_{v}" for v in reversed(CALIBRATED.values)
+                  for a in CALIBRATED_ANGLES]
 
 
 def parse_id(point: str) -> tuple[float, Input | None, object]:
@@ -402,6 +404,48 @@ def cmd_calibrate(a) -> int:
     return 0
 
 
+CALIBRATION_COLUMNS = ["angle_deg", "table_a2_percent", "paper_straight_percent",
+                       "paper_camera_percent", "calibrated_straight_percent",
+                       "calibrated_camera_percent", "paper_camera_minus_a2_pp",
+                       "calibrated_camera_minus_a2_pp"]
+
+
+def calibration_rows(points: list[dict], targets: dict[float, float]) -> list[list]:
+    """Per angle of CALIBRATED_ANGLES with both variants committed: Table A2,
+    each variant's RFSA straight and through the camera reading, and the
+    camera reading's deviation from Table A2."""
+    got = {(q["angle_deg"], q["value"]): q for q in points if q["input"] == CALIBRATED.name}
+    rows = []
+    for angle in map(float, CALIBRATED_ANGLES):
+        pair = [got.get((angle, v)) for v in ("paper", "calibrated")]
+        if None in pair:
+            continue
+        (ps, pc), (cs, cc) = [(float(np.mean(q["rfsa_straight_percent"])),
+                               float(np.mean(q["rfsa_camera_percent"]))) for q in pair]
+        rows.append([angle, targets[angle], ps, pc, cs, cc, pc - targets[angle],
+                     cc - targets[angle]])
+    return rows
+
+
+def cmd_calibrated(a) -> int:
+    rows = calibration_rows(read_points(), table_a2_rfsa())
+    if not rows:
+        raise CaseError(f"{ROWS}: no angle has both mechanics variants committed yet")
+    out = ROOT / "calibration_table.csv"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_csv(out, CALIBRATION_COLUMNS, rows)
+    print("| β | Table A2 [%] | paper: straight / camera [%] | calibrated: straight / camera [%] "
+          "| camera − Table A2: paper / calibrated [pp] |")
+    print("|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r[0]:g}° | {r[1]:g} | {r[2]:.2f} / {r[3]:.2f} | {r[4]:.2f} / {r[5]:.2f} "
+              f"| {r[6]:+.2f} / {r[7]:+.2f} |")
+    worst = max(abs(r[7]) for r in rows)
+    print(f"largest deviation of the calibrated camera reading: {worst:.2f} pp "
+          f"({len(rows)} of {len(CALIBRATED_ANGLES)} angles) -> {out}")
+    return 0
+
+
 def cmd_table(a) -> int:
     points = read_points()
     if not points:
@@ -465,6 +509,7 @@ def main(argv: list[str] | None = None) -> int:
     fg = sub.add_parser("figure", help="RFSA through the camera reading per point and angle")
     fg.add_argument("--out", help=f"PNG (default {ROOT / 'sensitivity.png'})")
     sub.add_parser("calibrate", help=f"fit {CALIBRATED_INPUT} on Table A2 (camera reading)")
+    sub.add_parser("calibrated", help="both mechanics variants at every angle beside Table A2")
     a = ap.parse_args(argv)
     try:
         if a.command == "plan":
@@ -477,6 +522,8 @@ def main(argv: list[str] | None = None) -> int:
             return 0
         if a.command == "calibrate":
             return cmd_calibrate(a)
+        if a.command == "calibrated":
+            return cmd_calibrated(a)
         if a.command == "figure":
             return cmd_figure(a)
         return cmd_table(a)

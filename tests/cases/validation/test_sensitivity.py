@@ -12,9 +12,10 @@ from cases.validation import sensitivity as s
 
 def test_points_and_their_changes():
     ids = s.point_ids((45,))
-    calibrated = [f"beta{a}_mechanics_calibrated" for a in (0, 15, 30, 45, 60, 75, 90)]
-    assert ids[0] == "beta45_control" and ids[-7:] == calibrated
-    assert len(ids) == 1 + sum(len(i.values) for i in s.INPUTS) + 7
+    calibrated = [f"beta{a}_mechanics_{v}" for v in ("calibrated", "paper")
+                  for a in (0, 15, 30, 45, 60, 75, 90)]
+    assert ids[0] == "beta45_control" and ids[-14:] == calibrated
+    assert len(ids) == 1 + sum(len(i.values) for i in s.INPUTS) + 14
     assert len(set(ids)) == len(ids)
     angle, i, v = s.parse_id("beta15_mechanics_calibrated")     # run from t = 0
     assert angle == 15 and i.option == "--mechanics" and not s.restartable(i, v)
@@ -106,3 +107,13 @@ def test_the_calibrated_variant_is_the_fit_of_the_committed_points():
     c = s.calibrate(s.read_points(), s.table_a2_rfsa())
     assert p.CALIBRATED_SPHERE_SPHERE_SLIDING_FRICTION == pytest.approx(c.value)
     assert p.MECHANICS["calibrated"] == (f"sphere_sphere.sliding_friction={c.value:g}",)
+
+
+def test_the_calibration_table_puts_both_variants_beside_table_a2():
+    def point(angle, value, straight, camera):
+        return {"angle_deg": angle, "input": "mechanics", "value": value,
+                "rfsa_straight_percent": [straight] * 4, "rfsa_camera_percent": [camera] * 4}
+    rows = s.calibration_rows([point(45.0, "paper", 9.0, 13.0), point(45.0, "calibrated", 12.0, 16.0),
+                               point(0.0, "calibrated", 2.0, 4.0)],          # 0: no paper yet
+                              {0.0: 2.5, 45.0: 16.8})
+    assert rows == [[45.0, 16.8, 9.0, 13.0, 12.0, 16.0, pytest.approx(-3.8), pytest.approx(-0.8)]]
