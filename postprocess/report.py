@@ -7,7 +7,9 @@ from pathlib import Path
 import numpy as np
 
 from postprocess.ledger import energy_balance, read_ledger
-from postprocess.rfsa import rfsa_of_run_openings
+from postprocess.case import read_geometry
+from postprocess.rfsa import floor_hidden_by_type, rfsa_of_run_openings
+from postprocess.rig import Rig
 from postprocess.temperatures import (
     DEFAULT_TIMES,
     distributions_figure,
@@ -66,6 +68,14 @@ def report(run_dir: str | Path) -> list[str]:
             + ("distributions_facing.png, topview_facing_final.png, " if cells else "")
             + "thermogram/ (camera images and curves)"]
     text[3:3] = type_temperatures(run, frames, spec)      # a mixture: each type's own
+    if spec.bed.types and len(spec.bed.types) > 1:
+        last_frame = frames[-1]
+        hidden = floor_hidden_by_type(
+            Rig.from_geometry(read_geometry(run), period), last_frame["x"], last_frame["y"],
+            last_frame["radius"], last_frame["type"].astype(int),
+            [t.atom_type for t in spec.bed.types])
+        text.insert(3 + len(spec.bed.types), "floor hidden at the end (straight view): " + ", ".join(
+            f"type {t.atom_type} {h:.2f} %" for t, h in zip(spec.bed.types, hidden, strict=True)))
     replay = spec.replay
     if replay:
         start, end = replay.window

@@ -81,6 +81,23 @@ def free_floor_mask(rig: Rig, t: float, x: np.ndarray, y: np.ndarray, radius: np
     return open_gaps(floor & ~covered, pixel, opening_radius), grid
 
 
+def floor_hidden_by_type(rig: Rig, x: np.ndarray, y: np.ndarray, radius: np.ndarray,
+                         particle_types: np.ndarray, atom_types: list[int],
+                         pixel: float = PIXEL_SIZE) -> list[float]:
+    """A mixture in the straight top view: the share of the floor [%] that the
+    footprints of each of ``atom_types`` hide (``particle_types``: each
+    particle's type; a pixel under two types counts for both)."""
+    grid = Grid(rig.floor_radius * 1.01, pixel)
+    floor = annulus_mask(grid, rig.shaft_radius, rig.floor_radius)
+    out = []
+    for t in atom_types:
+        own = particle_types == t
+        covered = np.zeros_like(floor)
+        paint_discs(covered, grid, x[own], y[own], radius[own])
+        out.append(100.0 * float((covered & floor).sum()) / float(floor.sum()))
+    return out
+
+
 def open_gaps(free: np.ndarray, pixel: float, opening_radius: float) -> np.ndarray:
     """Drop free-floor gaps narrower than 2 * opening_radius (0: keep all)."""
     if opening_radius <= 0:

@@ -146,6 +146,18 @@ def evaluate(camera: Camera, scene: Scene, radiometer: Radiometer, points: Measu
                        if field is not None else math.nan)
 
 
+def type_pixel_means(frame: CameraFrame, particle_types: np.ndarray,
+                     atom_types: list[int]) -> list[float]:
+    """A mixture's camera reading per particle type [K]: the mean over the
+    particle pixels showing a particle of each of ``atom_types``
+    (``particle_types``: each particle's atom type; NaN where none shows)."""
+    th = frame.thermogram
+    on = th.kind == PARTICLE
+    shown = np.where(on, particle_types[np.clip(th.particle, 0, None)], -1)
+    return [float(frame.reading[shown == t].mean()) if (shown == t).any() else math.nan
+            for t in atom_types]
+
+
 def arm_offset_deg(arm_angle: float, reference_deg: float) -> float:
     """Smallest angle between the arm and a reference position [deg]."""
     d = (math.degrees(arm_angle) - reference_deg + 180.0) % 360.0 - 180.0
@@ -229,6 +241,10 @@ def evaluate_run(run_dir: str | Path, camera: Camera, radiometer: Radiometer,
         raise DumpFormatError(f"{run_dir / 'dump'}: no particle dumps")
     rows, kept, skipped = [], {}, 0
     chosen = []
+    # a mixture: the particle pixels' reading per type too (every particle at
+    # the radiometer's one emissivity)
+    mixture = [t.atom_type for t in spec.bed.types] if spec.bed.types and \
+        len(spec.bed.types) > 1 else []
     for f in files:
         step = file_step(f)
         arm = scene.rig.angular_velocity * step * dt
@@ -250,12 +266,14 @@ def evaluate_run(run_dir: str | Path, camera: Camera, radiometer: Radiometer,
         frame = evaluate(camera, scene, radiometer, points, fr.timestep * dt, fr["x"], fr["y"],
                          fr["z"], fr["radius"], surface_temperature(fr), metal_emissivity,
                          surface_field(fr))
-        rows.append(curve_row(t_min, frame, points))
+        rows.append(curve_row(t_min, frame, points)
+                    + (type_pixel_means(frame, fr["type"].astype(int), mixture) if mixture else []))
         if k in wanted:
             kept[round(t_min, 4)] = frame
         if progress:
             progress(k + 1, len(chosen), t_min)
-    return RunEvaluation(CURVE_COLUMNS + points.names, rows, kept, skipped)
+    return RunEvaluation(CURVE_COLUMNS + points.names
+                         + [f"particle_pixels_mean_type{t}_K" for t in mixture], rows, kept, skipped)
 
 
 def thermogram_of_run(run_dir: str | Path, times=DEFAULT_TIMES, camera_height: float = CAMERA_HEIGHT,

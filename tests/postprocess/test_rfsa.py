@@ -89,3 +89,24 @@ def test_two_arms_hide_twice_the_blades():
     assert axes[3:] == pytest.approx(-axes[:3], abs=1e-12)
     fa = free_area(two, 0.0, [], [], [])
     assert fa == pytest.approx(ANNULUS - 6 * STADIUM, rel=2e-3)
+
+
+def test_a_mixture_hides_the_floor_type_by_type():
+    """Two 20 mm discs of type 1 and one 12 mm disc of type 5, apart, and a
+    12 mm disc of type 5 half on the shaft: each type's share of the annulus
+    (blades do not count)."""
+    from postprocess.rfsa import floor_hidden_by_type
+    x = np.array([0.05, -0.1, 0.0, R_SHAFT])
+    y = np.array([0.05, 0.0, -0.2, 0.0])
+    r = np.array([0.01, 0.01, 0.006, 0.006])
+    types = np.array([1, 1, 5, 5])
+    hidden = floor_hidden_by_type(rig(), x, y, r, types, [1, 5], pixel=2.5e-4)
+    assert hidden[0] == pytest.approx(100 * 2 * math.pi * 0.01 ** 2 / ANNULUS, rel=1e-2)
+    # the disc on the shaft's edge: the part outside the shaft circle (lens area)
+    d, a, b = R_SHAFT, R_SHAFT, 0.006
+    lens = (a ** 2 * math.acos((d ** 2 + a ** 2 - b ** 2) / (2 * d * a))
+            + b ** 2 * math.acos((d ** 2 + b ** 2 - a ** 2) / (2 * d * b))
+            - 0.5 * math.sqrt((-d + a + b) * (d + a - b) * (d - a + b) * (d + a + b)))
+    outside = math.pi * b ** 2 - lens
+    assert hidden[1] == pytest.approx(100 * (math.pi * b ** 2 + outside) / ANNULUS, rel=1e-2)
+    assert hidden[1] < 0.95 * 100 * 2 * math.pi * b ** 2 / ANNULUS      # the shaft hides its part

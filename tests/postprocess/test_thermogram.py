@@ -66,3 +66,21 @@ def test_arm_offset_and_heating_deviation():
     dev, at, end = heating_deviation(t, np.array([298, 310, 318, 328.1]),
                                      np.array([298, 314, 319, 328.6]))
     assert (dev, at, end) == pytest.approx((-4.0, 5.0, -0.5))
+
+
+def test_a_mixtures_camera_reads_each_type_over_its_own_pixels():
+    """Per type, the mean reading over the particle pixels showing a particle
+    of that type; a type no pixel shows is NaN."""
+    from types import SimpleNamespace
+
+    from postprocess.camera import PARTICLE
+    from postprocess.thermogram import type_pixel_means
+    kind = np.array([[PARTICLE, PARTICLE, 0], [PARTICLE, 0, PARTICLE]])
+    particle = np.array([[0, 1, -1], [1, -1, 2]])
+    reading = np.array([[300.0, 310.0, 999.0], [320.0, 999.0, 330.0]])
+    frame = SimpleNamespace(thermogram=SimpleNamespace(kind=kind, particle=particle),
+                            reading=reading)
+    types = np.array([1, 5, 5])                     # particle 0: type 1, particles 1, 2: type 5
+    means = type_pixel_means(frame, types, [1, 5, 6])
+    assert means[:2] == [300.0, pytest.approx((310.0 + 320.0 + 330.0) / 3)]
+    assert np.isnan(means[2])
