@@ -446,8 +446,13 @@ def cmd_calibrated(a) -> int:
     return 0
 
 
+def input_points() -> list[dict]:
+    """The committed points of the inputs (the mechanics variants' check apart)."""
+    return [q for q in read_points() if q["input"] != CALIBRATED.name]
+
+
 def cmd_table(a) -> int:
-    points = read_points()
+    points = input_points()
     if not points:
         raise CaseError(f"{ROWS}: no sensitivity points committed yet")
     rows = table_rows(points)
@@ -479,7 +484,7 @@ def cmd_figure(a) -> int:
     """RFSA through the camera reading per point, per angle, beside the control
     and Table A2."""
     from postprocess.plots import plot_sensitivity
-    points = read_points()
+    points = input_points()
     if not points:
         raise CaseError(f"{ROWS}: no sensitivity points committed yet")
     by_angle: dict = {}
