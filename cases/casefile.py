@@ -19,7 +19,9 @@ but ``rig.blade_angle``):
 - ``[walls]``: ``floor_temperature``, ``wall_zone_temperatures`` (four,
   bottom up), ``blades_temperature``, ``kind`` (fast or mesh).
 - ``[operation]``: ``rpm``, ``feed_rate``, ``feed_temperature``.
-- ``[heat]``: ``mode``, ``alpha_A`` (W/K; absent: Table 2 by eq. 13),
+- ``[heat]``: ``mode``, ``alpha_A`` (W/K; absent: Table 2 by eq. 13), or
+  ``alpha_A_eq13`` = [alpha*A_0 (W/K), RFSA (%), T_i (K), T_0 (K)] (eq. 13 for
+  a rig of one's own),
   ``loss_share``, ``initial_temperature``, ``ambient_temperature``,
   ``shells``, ``cells``, ``cell_shells``, ``every``, ``conductance``,
   ``particle_particle``, ``near_contact``, ``lambda_factor``,
@@ -81,6 +83,7 @@ SECTIONS = {
     "operation": {"rpm": ("--rpm", "value", float), "feed_rate": ("--feed-rate", "value", float),
                   "feed_temperature": ("--feed-temperature", "value", float)},
     "heat": {"mode": ("--mode", "value", str), "alpha_A": ("--alpha-A", "value", float),
+             "alpha_A_eq13": ("--alpha-A-eq13", "values", float),
              "loss_share": ("--loss-share", "value", str),
              "initial_temperature": ("--initial-temperature", "value", float),
              "ambient_temperature": ("--ambient-temperature", "value", float),

@@ -115,6 +115,8 @@ def check_options(args: argparse.Namespace) -> None:
     if not args.lambda_factor > 0:
         raise CaseError(f"--lambda-factor must be > 0 (scales the particle conductivity), "
                         f"got {args.lambda_factor}")
+    if args.alpha_A is not None and args.alpha_A_eq13:
+        raise CaseError("--alpha-A and --alpha-A-eq13: give one (alpha*A itself or eq. 13's inputs)")
     if args.alpha_A is not None and not args.alpha_A >= 0:
         raise CaseError(f"--alpha-A must be >= 0 W/K, got {args.alpha_A}")
     for name in ("dump_seconds", "vtk_seconds", "restart_seconds"):
@@ -172,7 +174,9 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
                          replay=replay)
     alpha_A = 0.0
     if args.mode == "loss":
-        alpha_A = args.alpha_A if args.alpha_A is not None else paper_heat_loss_parameter(args.angle)
+        alpha_A = (args.alpha_A if args.alpha_A is not None
+                   else eq13_heat_loss(args.alpha_A_eq13) if args.alpha_A_eq13
+                   else paper_heat_loss_parameter(args.angle))
     overrides = {}
     for item in args.rig or []:
         name, _, value = item.partition("=")
@@ -296,6 +300,25 @@ def check_temperatures(args: argparse.Namespace) -> None:
                                 f"{MAX_TEMPERATURE:g}) K, got {v:g}")
 
 
+def eq13_heat_loss(values: list[float]) -> float:
+    """alpha*A [W/K] by eq. 13 (postprocess/heat_loss.py, its coefficient k)
+    from --alpha-A-eq13 ALPHA_A_0 RFSA T_I T_0, each checked."""
+    from postprocess.heat_loss import heat_loss_parameter
+    alpha_0, rfsa, T_i, T_0 = values
+    for name, value, lo, hi, unit in (("ALPHA_A_0", alpha_0, 0, 1e4, "W/K"),
+                                      ("RFSA", rfsa, 0, 100, "%"),
+                                      ("T_I", T_i, 0, MAX_TEMPERATURE, "K"),
+                                      ("T_0", T_0, 0, MAX_TEMPERATURE, "K")):
+        if not lo <= value <= hi or (name != "RFSA" and value == 0):
+            raise CaseError(f"--alpha-A-eq13 {name} must be in ({lo:g}, {hi:g}] {unit}, "
+                            f"got {value:g}")
+    alpha = float(heat_loss_parameter(rfsa, T_i, T_0, alpha_0))
+    if not alpha >= 0:
+        raise CaseError(f"--alpha-A-eq13 {' '.join(f'{v:g}' for v in values)}: eq. 13 gives "
+                        f"alpha*A = {alpha:.4g} W/K < 0; give --alpha-A")
+    return alpha
+
+
 def particle_types(args: argparse.Namespace) -> list | None:
     """The bed's particle types of --particle-type (None: one type, POM of
     --particle-diameter), checked against the options they exclude."""
@@ -359,6 +382,12 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--mpi", type=int, default=1,
                     help=f"MPI ranks for this case, 1..{MAX_RANKS}")
     ap.add_argument("--alpha-A", type=float, help="override bed-wide alpha*A [W/K] in loss mode")
+    ap.add_argument("--alpha-A-eq13", type=float, nargs=4,
+                    metavar=("ALPHA_A_0", "RFSA", "T_I", "T_0"),
+                    help="loss mode: alpha*A by the paper's eq. 13 (postprocess/heat_loss.py, "
+                         "k = 0.1 W/(K %%)) from the rig's reference alpha*A_0 [W/K], its RFSA "
+                         "[%%] at this angle, the quasi-adiabatic temperature T_i and the "
+                         "reference's T_0 [K]; default: Table 2 for the paper's angles")
     ap.add_argument("--every", type=int, default=100, help="thermal sub-cycling interval [steps]")
     ap.add_argument("--shells", type=int, default=p.SHELLS, help="radial shells per particle")
     ap.add_argument("--cells", type=int, default=0,

@@ -150,3 +150,23 @@ def test_the_industrial_floor_runs_end_to_end(tmp_path):
     metrics = read_table(compare([out], measured, None, out=tmp_path / "compare"),
                          ["bias_K"])
     assert metrics["bias_K"][0] == pytest.approx(series["TC1"][-1] - 300.0, abs=1e-5)
+
+
+def test_alpha_A_by_eq_13_from_the_rigs_own_numbers(tmp_path):
+    """[heat] alpha_A_eq13 = [alpha*A_0, RFSA, T_i, T_0]: at the paper's 45 deg
+    (Table A2: 16.8 %, 341.85 K; T_0 343.15 K, alpha*A_0 4.04 W/K) by hand
+    4.04 - 0.1 (1 - 10 * 1.3 / 70) 16.8 = 2.6720 W/K, Table 2's 2.66 within
+    its 0.022 W/K; an eq. 13 below zero is refused."""
+    f = tmp_path / "eq13.toml"
+    f.write_text(PAPER.read_text().replace(
+        'mode = "loss"', 'mode = "loss"\nalpha_A_eq13 = [4.04, 16.8, 341.85, 343.15]'))
+    spec = record(["--case", str(f), "--out", str(tmp_path / "c")])["spec"]
+    assert spec["alpha_A_W_per_K"] == pytest.approx(4.04 - 0.1 * (1 - 10 * 1.3 / 70) * 16.8,
+                                                    rel=1e-9)
+    assert abs(spec["alpha_A_W_per_K"] - 2.66) < 0.022
+    with pytest.raises(run.CaseError, match=r"eq. 13 gives alpha\*A = -.* W/K < 0"):
+        record(["--angle", "45", "--alpha-A-eq13", "1.0", "90", "343", "343.15",
+                "--out", str(tmp_path / "d")])
+    with pytest.raises(run.CaseError, match="RFSA must be in"):
+        record(["--angle", "45", "--alpha-A-eq13", "4.04", "120", "341", "343.15",
+                "--out", str(tmp_path / "e")])
