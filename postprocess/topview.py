@@ -72,10 +72,15 @@ def in_stadium(rx: np.ndarray, ry: np.ndarray, ux: float, uy: float, half_length
 
 def paint_stadiums(mask: np.ndarray, grid: Grid, centres: np.ndarray, axis: np.ndarray,
                    half_length: float, radius: float) -> np.ndarray:
-    """Set the pixels covered by blade footprints (stadiums) seen from above."""
-    X, Y = grid.centres()
+    """Set the pixels covered by blade footprints (stadiums) seen from above
+    (each tested within its bounding box only)."""
     for (cx, cy), (ux, uy) in zip(centres, axis):
-        mask |= in_stadium(X - cx, Y - cy, ux, uy, half_length, radius)
+        ex, ey = half_length * abs(ux) + radius, half_length * abs(uy) + radius
+        win = grid.window(cx - ex, cx + ex, cy - ey, cy + ey)
+        if win is None:
+            continue
+        box, X, Y = win
+        mask[box] |= in_stadium(X - cx, Y - cy, ux, uy, half_length, radius)
     return mask
 
 

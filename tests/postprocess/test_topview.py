@@ -111,3 +111,24 @@ def test_camera_hides_the_floor_around_the_shaft():
     cam = free_area(rig, 0.0, [], [], [], pixel=PIXEL, z=[], camera_height=1.0)
     r_shadow = 0.025 / 0.85
     assert top - cam == pytest.approx(math.pi * (r_shadow ** 2 - 0.025 ** 2), rel=0.02)
+
+
+def test_blades_painted_in_their_boxes_are_the_full_grid_test():
+    """paint_stadiums tests each blade within its bounding box only: the same
+    pixels as testing every pixel of the grid, blades at any angle, on the
+    edge of the grid too."""
+    import math
+
+    from postprocess.topview import Grid, in_stadium, paint_stadiums
+    grid = Grid(0.28, 0.0005)
+    X, Y = grid.centres()
+    rng = np.random.default_rng(1)
+    for _ in range(10):
+        centres = rng.uniform(-0.29, 0.29, (3, 2))
+        angles = rng.uniform(0, 2 * math.pi, 3)
+        axis = np.column_stack([np.cos(angles), np.sin(angles)])
+        full = np.zeros((grid.n, grid.n), bool)
+        for (cx, cy), (ux, uy) in zip(centres, axis):
+            full |= in_stadium(X - cx, Y - cy, ux, uy, 0.025, 0.005)
+        painted = paint_stadiums(np.zeros((grid.n, grid.n), bool), grid, centres, axis, 0.025, 0.005)
+        assert full.any() and np.array_equal(painted, full)
