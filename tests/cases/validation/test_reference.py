@@ -41,9 +41,11 @@ def test_calibrated_references_run_beside_the_papers(places):
     from cases import parameters as p
     from postprocess.case import read_case
     a = places("calibrated")
-    assert reference.main(["run", *TINY, "--minutes", "0.002", "--mechanics", "calibrated"]) == 0
+    # two segments: the second resumes the first with the variant again
+    assert reference.main(["run", *TINY, "--minutes", "0.004", "--mechanics", "calibrated"]) == 0
     assert not (a / "data").exists() and not (a / "results").exists()
-    assert rows(a / "data_calibrated" / "beta45_member0.temperatures.csv")[1][1] == "0"
+    steps = [int(r[1]) for r in rows(a / "data_calibrated" / "beta45_member0.temperatures.csv")[1:]]
+    assert steps == list(range(0, 8001, 1000))
     record = read_case(a / "data_calibrated" / "state" / "beta45_member0")
     assert record.mechanics == "calibrated"
     assert record.contact_overrides == list(p.MECHANICS["calibrated"])
