@@ -238,6 +238,8 @@ def deck_command(out: Path, spec: CaseSpec, *, ranks: int = 1, include: str | No
     if spec.bed.particles != p.PARTICLE_COUNT:   # conditions.in has the paper's count
         variables["particle_count"] = spec.bed.particles
     g = spec.geometry
+    if g and g.get("rotation", "clockwise") != "clockwise":   # in.hearth's default: clockwise
+        variables["rotation_axis_z"] = 1
     if g:                                      # the box around the rig
         variables["box_xy"] = f"{g['floor_diameter'] / 2 + BOX_MARGIN:.6g}"
         variables["box_top"] = f"{g['wall_height'] + BOX_TOP_MARGIN:.6g}"

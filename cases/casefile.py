@@ -18,7 +18,8 @@ but ``rig.blade_angle``):
   ``material`` of their own in ``[particles]``).
 - ``[walls]``: ``floor_temperature``, ``wall_zone_temperatures`` (four,
   bottom up), ``blades_temperature``, ``kind`` (fast or mesh).
-- ``[operation]``: ``rpm``, ``feed_rate``, ``feed_temperature``.
+- ``[operation]``: ``rpm``, ``rotation`` (clockwise or counterclockwise seen
+  from above), ``feed_rate``, ``feed_temperature``.
 - ``[heat]``: ``mode``, ``alpha_A`` (W/K; absent: Table 2 by eq. 13), or
   ``alpha_A_eq13`` = [alpha*A_0 (W/K), RFSA (%), T_i (K), T_0 (K)] (eq. 13 for
   a rig of one's own),
@@ -56,12 +57,16 @@ from postprocess.errors import HearthError, did_you_mean
 #: switching the option on), "list" (the option repeated per item), "values"
 #: (one option, several values), "rig" (--rig KEY=VALUE)
 RIG_OPTIONS = {"blade_angle": ("--angle", float), "inclination": ("--inclination", str)}
+#: RigParameters fields a case file gives in another section ([operation] rotation).
+RIG_ELSEWHERE = ("rotation",)
 
 
 def _rig_fields() -> dict:
     from geometry.rig import RigParameters
     out = {}
     for f in dataclasses.fields(RigParameters):
+        if f.name in RIG_ELSEWHERE:
+            continue
         if f.name in RIG_OPTIONS:
             out[f.name] = (RIG_OPTIONS[f.name][0], "value", RIG_OPTIONS[f.name][1])
         elif f.type in ("float", "int", "str", float, int, str):
@@ -80,7 +85,9 @@ SECTIONS = {
               "wall_zone_temperatures": ("--wall-zone-temperatures", "values", float),
               "blades_temperature": ("--blades-temperature", "value", float),
               "kind": ("--walls", "value", str)},
-    "operation": {"rpm": ("--rpm", "value", float), "feed_rate": ("--feed-rate", "value", float),
+    "operation": {"rpm": ("--rpm", "value", float),
+                  "rotation": ("--rotation", "value", str),
+                  "feed_rate": ("--feed-rate", "value", float),
                   "feed_temperature": ("--feed-temperature", "value", float)},
     "heat": {"mode": ("--mode", "value", str), "alpha_A": ("--alpha-A", "value", float),
              "alpha_A_eq13": ("--alpha-A-eq13", "values", float),

@@ -37,7 +37,7 @@ from cases.replay import (
     run_replayed,
 )
 from cases.stages import REFERENCE_STEPS_PER_SECOND, ReplaySettings, RunOptions, coupled_stage, prepare_case
-from geometry.rig import RigParameters
+from geometry.rig import ROTATIONS, RigParameters
 from postprocess.case import PARAMS, Bed, CaseSpec, Conditions, Feed, is_case, read_case, run_name
 from postprocess.errors import HearthError, report
 
@@ -63,6 +63,8 @@ def case_name(args: argparse.Namespace) -> str:
         labels.append(f"lambda{args.lambda_factor:g}")
     if args.inclination != "inward":
         labels.append(args.inclination)
+    if args.rotation != "clockwise":
+        labels.append("ccw")
     if args.rpm != p.ROTATION_RPM:
         labels.append(f"rpm{args.rpm:g}")
     if args.heat_capacity_factor != 1.0:
@@ -180,7 +182,8 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
     overrides = {}
     for item in args.rig or []:
         name, _, value = item.partition("=")
-        settable = [n for n in RigParameters.field_names() if n not in ("blade_angle", "inclination")]
+        settable = [n for n in RigParameters.field_names()
+                    if n not in ("blade_angle", "inclination", "rotation")]
         if name not in settable or not value:
             raise CaseError(f"--rig expects NAME=VALUE with NAME one of {', '.join(settable)}; "
                             f"got '{item}'")
@@ -204,7 +207,8 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
                             "fed floor fully coupled (without --replay)")
     elif overrides.get("discharge_gap", 0) > 0:
         raise CaseError("--rig discharge_gap > 0 opens the floor: give --feed-rate too")
-    rig = RigParameters(blade_angle=args.angle, inclination=args.inclination, **overrides).validate()
+    rig = RigParameters(blade_angle=args.angle, inclination=args.inclination,
+                        rotation=args.rotation, **overrides).validate()
     if rig.fed and rig.discharge_gap <= args.particle_diameter:
         raise CaseError(f"--rig discharge_gap must be wider than a particle "
                         f"({args.particle_diameter} m), got {rig.discharge_gap} m")
@@ -370,6 +374,9 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--angle", type=float, required=True, help="blade angle beta [deg], 0..90")
     ap.add_argument("--inclination", default="inward", choices=["inward", "outward"],
                     help="blade inclination sense (assumed; see geometry/README.md)")
+    ap.add_argument("--rotation", default="clockwise", choices=list(ROTATIONS),
+                    help="the arm's sense seen from above (the paper's rig: clockwise); a "
+                         "counterclockwise arm is the clockwise rig's mirror image")
     ap.add_argument("--case", metavar="FILE.toml",
                     help="a case file (cases/casefile.py; cases/paper.toml is the paper's floor): "
                          "its values first, the other options override them")

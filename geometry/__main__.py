@@ -6,10 +6,11 @@ import json
 from dataclasses import fields
 
 from geometry.build import build_rig
-from geometry.rig import RigParameters
+from geometry.rig import ROTATIONS, RigParameters
 from postprocess.errors import HearthError, report
 
-UNITS = {"blade_angle": "deg", "blade_count": "-", "arm_count": "-", "inclination": "-"}
+UNITS = {"blade_angle": "deg", "blade_count": "-", "arm_count": "-", "inclination": "-",
+         "rotation": "-"}
 HELP = {
     "floor_diameter": "floor diameter d_f", "shaft_diameter": "shaft diameter d_s",
     "blade_length": "blade length L, end to end", "blade_thickness": "blade thickness B",
@@ -22,6 +23,7 @@ HELP = {
     "zone_heights": "upper limits of outer-wall zones 1..3 (assumed)",
     "shaft_height": "shaft height (assumed)",
     "inclination": "inward: trailing blade end is the inner end; or outward",
+    "rotation": "the arm's sense seen from above: clockwise or counterclockwise (the mirror image)",
     "chordal_tolerance": "max distance of a facet from the curved surface",
     "discharge_gap": "width of a fed floor's opening, at the shaft (inward) or the rim "
                      "(outward); 0: the batch floor",
@@ -53,6 +55,8 @@ def parser() -> argparse.ArgumentParser:
             kw.update(type=int)
         elif f.name == "inclination":
             kw.update(choices=["inward", "outward"])
+        elif f.name == "rotation":
+            kw.update(choices=list(ROTATIONS))
         else:
             kw.update(type=float)
         ap.add_argument("--" + f.name.replace("_", "-"), **kw)

@@ -11,6 +11,10 @@ class GeometryError(HearthError, ValueError):
     """Parameters that describe no buildable rig (names the parameter and range)."""
 
 
+#: The arm's senses of rotation seen from above.
+ROTATIONS = ("clockwise", "counterclockwise")
+
+
 @dataclass(frozen=True)
 class RigParameters:
     """Rig dimensions [m, degrees]; defaults from conventions.md section 1.
@@ -32,6 +36,7 @@ class RigParameters:
     zone_heights: tuple[float, ...] = (0.020, 0.040, 0.060)  # wall zone limits, assumed (conventions 4)
     shaft_height: float = 0.150         # assumed equal to the wall height
     inclination: str = "inward"         # trailing blade end is the inner end (assumed)
+    rotation: str = "clockwise"         # the arm's sense seen from above (the paper's rig: clockwise)
     # continuous operation: an annular opening of this width in the
     # floor, at the shaft for an inward-conveying floor, at the rim for an
     # outward one, where particles fall through (0: the batch floor, no opening)
@@ -101,12 +106,20 @@ class RigParameters:
     def blade_axis(self) -> tuple[float, float]:
         """Unit vector of a blade's long axis, pointing to its trailing end.
 
-        The arm lies along +x and turns clockwise seen from above, so at t = 0
-        a blade moves toward -y and its trailing end is on the +y side.
+        The arm lies along +x; turning clockwise seen from above, at t = 0 a
+        blade moves toward -y and its trailing end is on the +y side.  A
+        counterclockwise arm is its mirror image in the x axis: the trailing
+        end on the -y side, the same inclination sense.
         """
         beta = math.radians(self.blade_angle)
         sx = -math.sin(beta) if self.inclination == "inward" else math.sin(beta)
-        return (sx, math.cos(beta))
+        return (sx, math.cos(beta) if self.rotation == "clockwise" else -math.cos(beta))
+
+    @property
+    def rotation_sign(self) -> int:
+        """+1 counterclockwise, -1 clockwise seen from above (the sign of the
+        angular velocity about +z)."""
+        return 1 if self.rotation == "counterclockwise" else -1
 
     def radial_half_extent(self) -> float:
         """Half of a blade's extent along the arm: (L - B)/2 sin(beta) + B/2."""
@@ -155,6 +168,7 @@ class RigParameters:
         need(isinstance(self.arm_count, int) and 1 <= self.arm_count <= 12, "arm_count",
              "an integer in [1, 12]", "")
         need(self.inclination in ("inward", "outward"), "inclination", "'inward' or 'outward'", "")
+        need(self.rotation in ROTATIONS, "rotation", " or ".join(f"'{r}'" for r in ROTATIONS), "")
         need(self.blade_length >= self.blade_thickness, "blade_length",
              f">= blade_thickness ({self.blade_thickness} m)")
         need(self.shaft_diameter < self.floor_diameter, "shaft_diameter",

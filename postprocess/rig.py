@@ -32,7 +32,8 @@ class Rig:
         return cls(g["floor_diameter"] / 2, g["shaft_diameter"] / 2,
                    tuple(d["blade_centres"]), tuple(d["blade_axis_to_trailing_end"]),
                    (g["blade_length"] - g["blade_thickness"]) / 2, g["blade_thickness"] / 2,
-                   -2 * math.pi / rotation_period, g["blade_clearance"],
+                   (1 if g.get("rotation", "clockwise") == "counterclockwise" else -1)
+                   * 2 * math.pi / rotation_period, g["blade_clearance"],
                    g["blade_clearance"] + g["blade_height"], g["shaft_height"],
                    int(g.get("arm_count", 1)))
 

@@ -318,6 +318,8 @@ def topview_figure(run: str | Path, time: float | None = None, out: str | Path |
     path = Path(out or Path(run) / f"topview{'_facing' if facing else ''}_{t / 60:.2f}min.png")
     render_bed_top_view(f["x"], f["y"], f["z"], f["radius"],
                         facing_temperature(f) if facing else surface_temperature(f),
-                        Path(run) / "geometry", -2 * math.pi * t / period, path)
+                        Path(run) / "geometry",
+                        (1 if spec.geometry.get("rotation", "clockwise") == "counterclockwise"
+                         else -1) * 2 * math.pi * t / period, path)
     print(path)
     return path
