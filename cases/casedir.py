@@ -263,6 +263,9 @@ def deck_command(out: Path, spec: CaseSpec, *, ranks: int = 1, include: str | No
         keywords.append(f"cells {cells} cell_shells {spec.cell_shells or spec.shells}")
     if spec.loss_share != "all":
         keywords.append(f"heat_loss_share {spec.loss_share}")
+    if spec.bed.types:
+        from cases.mixture import heat_keywords as type_keywords
+        keywords += type_keywords(spec.bed.types)
     if spec.near_contact > 0:
         keywords.append(f"near_contact {spec.near_contact:g}")
     feed = spec.feed

@@ -14,7 +14,8 @@ but ``rig.blade_angle``):
 - ``[particles]``: ``count`` (per layer), ``diameter``, ``layers``, ``seed``,
   ``material`` (one of cases/materials.py's library; POM the default), or a
   mixture as ``[[particles.types]]`` entries, each with ``material``,
-  ``diameter`` [m] and ``share`` (cases/mixture.py; then no ``diameter`` or
+  ``diameter`` [m], ``share`` and optionally ``initial_temperature`` [K]
+  (cases/mixture.py; then no ``diameter`` or
   ``material`` of their own in ``[particles]``).
 - ``[walls]``: ``floor_temperature``, ``wall_zone_temperatures`` (four,
   bottom up), ``blades_temperature``, ``kind`` (fast or mesh).
@@ -123,7 +124,10 @@ SECTIONS = {
                "branch_revolutions": ("--branch-revolutions", "value", int)},
 }
 #: The keys of a [[particles.types]] entry: (kind, unit).
-TYPE_KEYS = {"material": (str, "-"), "diameter": (float, "m"), "share": (float, "-")}
+TYPE_KEYS = {"material": (str, "-"), "diameter": (float, "m"), "share": (float, "-"),
+             "initial_temperature": (float, "K")}
+#: ... of which these may be left out.
+TYPE_OPTIONAL = ("initial_temperature",)
 
 
 class CaseFileError(HearthError):
@@ -156,12 +160,13 @@ def _particle_types(path: Path, entries, particles: dict) -> list[str]:
             if key not in TYPE_KEYS:
                 raise CaseFileError(f"{where} {k}: unknown key '{key}'"
                                     f"{did_you_mean(key, TYPE_KEYS, list_known=True)}")
-        missing = [key for key in TYPE_KEYS if key not in entry]
+        required = [key for key in TYPE_KEYS if key not in TYPE_OPTIONAL]
+        missing = [key for key in required if key not in entry]
         if missing:
             raise CaseFileError(f"{where} {k}: needs {', '.join(missing)} (of "
-                                f"{', '.join(f'{n} [{u}]' for n, (_, u) in TYPE_KEYS.items())})")
+                                f"{', '.join(f'{n} [{TYPE_KEYS[n][1]}]' for n in required)})")
         values = [_typed(f"{where} {k} {key}", entry[key], kind)
-                  for key, (kind, _) in TYPE_KEYS.items()]
+                  for key, (kind, _) in TYPE_KEYS.items() if key in entry]
         args += ["--particle-type", ":".join(map(str, values))]
     return args
 

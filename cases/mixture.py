@@ -1,11 +1,14 @@
 """Particle mixtures: several particle types in one bed (sizes, materials).
 
-    python -m cases.run --particle-type POM:0.02:0.7 --particle-type alumina:0.014:0.3 ...
+    python -m cases.run --particle-type POM:0.02:0.7 --particle-type alumina:0.014:0.3:350 ...
     [[particles.types]] in a case file (cases/casefile.py): material, diameter, share
+                        [, initial_temperature]
 
-Each type is MATERIAL:DIAMETER:SHARE, the material one of cases/materials.py's
-library, the diameter in metres, the share of the bed's particles (the shares
-sum to 1; counts by the largest remainder, each type at least one). The first
+Each type is MATERIAL:DIAMETER:SHARE[:T0], the material one of
+cases/materials.py's library, the diameter in metres, the share of the bed's
+particles (the shares sum to 1; counts by the largest remainder, each type at
+least one) and the type's own initial temperature [K] (fix heat/shells
+type_temperature; absent: the case's --initial-temperature). The first
 type is LIGGGHTS atom type 1, every further one takes a type after the walls
 (5, 6, ...: cases/parameters.py ATOM_TYPES keeps 1-4). The bed's lattice is
 laid for the largest diameter and the types are drawn onto its sites at
@@ -46,13 +49,28 @@ def atom_type(k: int) -> int:
     return p.ATOM_TYPES["particle"] if k == 0 else len(p.ATOM_TYPES) + k
 
 
-def parse(text: str) -> tuple[str, float, float]:
-    """MATERIAL:DIAMETER:SHARE as (material, diameter [m], share), checked."""
+#: Accepted initial temperatures of a type [K].
+TEMPERATURE_RANGE = (0.0, 2000.0)
+
+
+def parse(text: str) -> tuple[str, float, float, float | None]:
+    """MATERIAL:DIAMETER:SHARE[:T0] as (material, diameter [m], share,
+    initial temperature [K] or None), checked."""
     parts = text.split(":")
-    if len(parts) != 3:
-        raise MixtureError(f"--particle-type takes MATERIAL:DIAMETER:SHARE (e.g. POM:0.02:0.7), "
-                           f"got '{text}'")
-    material, diameter_text, share_text = parts
+    if len(parts) not in (3, 4):
+        raise MixtureError(f"--particle-type takes MATERIAL:DIAMETER:SHARE[:T0] (e.g. "
+                           f"POM:0.02:0.7), got '{text}'")
+    material, diameter_text, share_text = parts[:3]
+    T0 = None
+    if len(parts) == 4:
+        try:
+            T0 = float(parts[3])
+        except ValueError:
+            T0 = math.nan
+        lo, hi = TEMPERATURE_RANGE
+        if not lo < T0 < hi:
+            raise MixtureError(f"--particle-type {text}: T0 must be in ({lo:g}, {hi:g}) K, got "
+                               f"'{parts[3]}'")
     if material not in LIBRARY:
         raise MixtureError(f"--particle-type {text}: no material '{material}' in the library"
                            f"{did_you_mean(material, LIBRARY, list_known=True)} "
@@ -68,7 +86,7 @@ def parse(text: str) -> tuple[str, float, float]:
                            f"got {diameter_text}")
     if not 0 < share <= 1:
         raise MixtureError(f"--particle-type {text}: share must be in (0, 1], got {share_text}")
-    return material, diameter, share
+    return material, diameter, share, T0
 
 
 def counts_of(shares: list[float], total: int) -> list[int]:
@@ -86,7 +104,7 @@ def particle_types(texts: list[str], total: int) -> list[ParticleType]:
     if not 1 <= len(texts) <= MAX_TYPES:
         raise MixtureError(f"--particle-type: 1 to {MAX_TYPES} types, got {len(texts)}")
     parsed = [parse(t) for t in texts]
-    shares = [s for _, _, s in parsed]
+    shares = [s for _, _, s, _ in parsed]
     if abs(sum(shares) - 1.0) > SHARE_TOLERANCE:
         raise MixtureError(f"--particle-type: the shares must sum to 1, got "
                            f"{' + '.join(f'{s:g}' for s in shares)} = {sum(shares):g}")
@@ -95,8 +113,14 @@ def particle_types(texts: list[str], total: int) -> list[ParticleType]:
         if n < 1:
             raise MixtureError(f"--particle-type {text}: no particle of this type in a bed of "
                                f"{total}; give a larger share or more particles")
-    return [ParticleType(atom_type(k), m, d, n)
-            for k, ((m, d, _), n) in enumerate(zip(parsed, counts, strict=True))]
+    return [ParticleType(atom_type(k), m, d, n, T0)
+            for k, ((m, d, _, T0), n) in enumerate(zip(parsed, counts, strict=True))]
+
+
+def heat_keywords(types: list[ParticleType]) -> list[str]:
+    """fix heat/shells keywords of the types with their own initial temperature."""
+    return [f"type_temperature {t.atom_type} {t.initial_temperature_K:.10g}"
+            for t in types if t.initial_temperature_K is not None]
 
 
 def largest_diameter(types: list[ParticleType]) -> float:

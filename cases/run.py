@@ -24,7 +24,6 @@ from cases.casedir import (
     paper_heat_loss_parameter,
 )
 from cases.placement import Placement, place_layers
-from postprocess.probes import RUN_PROBES, probes_toml, read_probes
 from cases.replay import (
     ASSIGNMENTS,
     MAX_WINDOW_REALISATIONS,
@@ -40,6 +39,7 @@ from cases.stages import REFERENCE_STEPS_PER_SECOND, ReplaySettings, RunOptions,
 from geometry.rig import ROTATIONS, RigParameters
 from postprocess.case import PARAMS, Bed, CaseSpec, Conditions, Feed, is_case, read_case, run_name
 from postprocess.errors import HearthError, report
+from postprocess.probes import RUN_PROBES, probes_toml, read_probes
 
 #: Fastest arm accepted [rpm], a range check at 7.5 times the paper's 8 rpm:
 #: the contact parameters (Table A1) were not chosen for faster blades.

@@ -118,9 +118,10 @@ class ParticleType:
     material: str
     diameter_m: float
     count: int
+    initial_temperature_K: float | None = None    # None: the case's T_initial
 
     def to_dict(self) -> dict:
-        return _to_dict(self)
+        return _to_dict(self, omit_none=("initial_temperature_K",))
 
 
 @dataclass
@@ -266,7 +267,8 @@ class CaseSpec:
               "particle_particle", "lambda_factor", "heat_capacity_factor", "seed", "mpi_ranks",
               "include", "dump_seconds", "vtk_seconds", "restart_seconds", "walls", "feed",
               "bed", "geometry", "conditions", "rolling_torsion", "rolling_model", "mechanics",
-              "contact_overrides", "include_on_resume", "resumed_from", "replay", "coupled_twin_of", "schema_version")
+              "contact_overrides", "include_on_resume", "resumed_from", "replay", "coupled_twin_of",
+              "schema_version")
     _OPTIONAL = ("contact_overrides", "include_on_resume", "replay", "coupled_twin_of")
 
     def to_dict(self) -> dict:
@@ -352,7 +354,7 @@ _TYPES: dict[str, dict[str, tuple]] = {
             "layers": (_INT, True), "particle_diameter_m": (_NUMBER, True),
             "types": (_LIST, True)},
     "ParticleType": {"atom_type": (_INT,), "material": (_STR,), "diameter_m": (_NUMBER,),
-                     "count": (_INT,)},
+                     "count": (_INT,), "initial_temperature_K": (_NUMBER, True)},
     "Conditions": {"time_step_s": (_NUMBER,), "rotation_period_s": (_NUMBER,),
                    "T_floor_K": (_NUMBER,), "T_wall_zones_K": (_LIST,),
                    "T_blades_shaft_K": (_NUMBER,), "T_initial_K": (_NUMBER,),

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from postprocess.ledger import energy_balance, read_ledger
 from postprocess.case import read_geometry
+from postprocess.ledger import energy_balance, read_ledger
 from postprocess.rfsa import floor_hidden_by_type, rfsa_of_run_openings
 from postprocess.rig import Rig
 from postprocess.temperatures import (

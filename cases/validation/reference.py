@@ -56,8 +56,8 @@ from cases.stages import RunOptions, prepare_case
 from cases.validation import reference_data
 from cases.validation.reference_data import (
     DUMP_SECONDS,
-    PAPER_MECHANICS,
     HISTOGRAM_COLUMNS,
+    PAPER_MECHANICS,
     TEMPERATURE_COLUMNS,
     WINDOW_START_RESTART,
     data_dir,

@@ -44,6 +44,7 @@ struct Keyword {
   int values;
 };
 const Keyword kKeywords[] = {{"initial_temperature", 1},
+                             {"type_temperature", 2},
                              {"gas_conductivity", 1},
                              {"shells", 1},
                              {"every", 1},
@@ -192,6 +193,18 @@ bool FixHeatShells::parse_thermal(const char *key, char **v) {
   if (is_word(key, "initial_temperature")) {
     T0_ = force->numeric(FLERR, v[0]);
     if (!(T0_ > 0.0)) value_error(key, "a temperature > 0 K", v[0]);
+  } else if (is_word(key, "type_temperature")) {
+    const int t = force->inumeric(FLERR, v[0]);
+    if (t < 1 || t > atom->ntypes) {
+      char range[64];
+      std::snprintf(range, sizeof(range), "an atom type in [1, %d] (first value)", atom->ntypes);
+      value_error(key, range, v[0]);
+    }
+    const double T = force->numeric(FLERR, v[1]);
+    if (!(T > 0.0)) value_error(key, "a temperature > 0 K (second value)", v[1]);
+    for (size_t k = 0; k < type_T0_.size(); k++)
+      if (type_T0_[k].first == t) value_error(key, "each atom type once", v[0]);
+    type_T0_.push_back(std::make_pair(t, T));
   } else if (is_word(key, "gas_conductivity")) {
     model_.lambda_gas = force->numeric(FLERR, v[0]);
     if (!(model_.lambda_gas >= 0.0)) value_error(key, "a conductivity >= 0 W/(m K)", v[0]);
@@ -454,9 +467,21 @@ void FixHeatShells::setup(int) {
   if (last_update_step_ < 0 || last_update_step_ > update->ntimestep)
     last_update_step_ = update->ntimestep;
   particles_->setup(nevery, update->dt, last_update_step_);
+  if (!feed_->started()) start_type_temperatures();  // a fresh start, not a restart
   feed_->setup();
   export_temperature();
   recorder_->setup();
+}
+
+// The types of keyword type_temperature start at their own temperature, in
+// every shell and cell, at the first setup (before the ledger's contents are
+// measured, so that it books only what happens from t = 0 on).
+void FixHeatShells::start_type_temperatures() {
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit)) continue;
+    for (size_t k = 0; k < type_T0_.size(); k++)
+      if (atom->type[i] == type_T0_[k].first) particles_->set_temperature(i, type_T0_[k].second);
+  }
 }
 
 void FixHeatShells::export_temperature() {

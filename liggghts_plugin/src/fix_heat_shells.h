@@ -18,6 +18,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "fix.h"
@@ -115,6 +116,9 @@ class FixHeatShells : public Fix {
   // thermal data
   hearth::ThermalModel model_;
   double T0_;  // initial temperature [K]
+  // keyword type_temperature: atom types that start elsewhere (type, T [K])
+  std::vector<std::pair<int, double>> type_T0_;
+  void start_type_temperatures();
   bool export_temp_;
   ParticleModelOptions model_options_;
   RecordOptions record_options_;

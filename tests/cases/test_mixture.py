@@ -38,7 +38,7 @@ def test_a_bed_is_split_by_the_largest_remainder():
 
 
 @pytest.mark.parametrize("texts,total,message", [
-    (["POM:0.02"], 10, "takes MATERIAL:DIAMETER:SHARE (e.g. POM:0.02:0.7), got 'POM:0.02'"),
+    (["POM:0.02"], 10, "takes MATERIAL:DIAMETER:SHARE[:T0] (e.g. POM:0.02:0.7), got 'POM:0.02'"),
     (["glas:0.02:1"], 10, "no material 'glas' in the library (did you mean 'glass'?"),
     (["POM:0.2:1"], 10, "diameter must be in [0.002, 0.1] m, got 0.2"),
     (["POM:0.02:0"], 10, "share must be in (0, 1], got 0"),
@@ -118,3 +118,50 @@ def test_a_mixed_bed_on_the_deck_by_hand(tmp_path, capsys):
     for t, label in ((1, "type 1 (POM, 20 mm)"), (5, "type 5 (alumina, 14 mm)")):
         assert f"mixed, {label}: t = 0.01 min, sigma = {frame['f_Temp'][kind == t].std():.3f} K" \
             in printed
+
+
+def _bed(out, minutes, resume=False):
+    bed = ["--resume"] if resume else [
+        "--particles", "5", "--floor-temperature", "423.15", "--particle-type", "POM:0.02:0.6",
+        "--particle-type", "alumina:0.014:0.4:350"]
+    return run_case("--angle", "45", "--mode", "adiabatic", "--minutes", minutes,
+                    "--dump-seconds", "0.15", "--vtk-seconds", "1e9", "--restart-seconds", "0.3",
+                    "--thermo-steps", "1000", "--quiet", *bed, "--out", out)
+
+
+def test_a_type_starts_at_its_own_temperature_and_a_restart_keeps_it(tmp_path):
+    """alumina:0.014:0.4:350 (fix heat/shells type_temperature): at t = 0 the
+    alumina's every shell is at 350 K, the POM's at 298.15 K; the ledger
+    books only what happens from then on (stored = sum m c (volume mean -
+    own start), by hand to 0.5 %); resumed from its restart half way, the
+    run ends exactly as the one run straight through (the restart does not
+    start the types again)."""
+    straight = tmp_path / "straight"
+    assert _bed(straight, "0.01").returncode == 0
+    spec = read_case(straight)
+    assert [t.initial_temperature_K for t in spec.bed.types] == [None, 350.0]
+    first = read_dump(dump_files(straight)[0])[0].sorted_by_id()
+    kind = first["type"].astype(int)
+    shells = np.array([first[c] for c in first.columns if c.startswith("f_heat_shells[")]).T
+    assert np.all(shells[kind == 5] == 350.0) and np.all(shells[kind == 1] == 298.15)
+    last = read_dump(dump_files(straight)[-1])[0].sorted_by_id()
+    start = np.where(kind == 5, 350.0, 298.15)
+    rho_c = np.where(kind == 5, 3970.0 * 765.0, 1420.0 * 1460.0)
+    by_hand = float(np.sum(rho_c * math.pi / 6 * (2 * last["radius"]) ** 3
+                           * (volume_mean_temperature(last) - start)))
+    balance = energy_balance(read_ledger(straight / "ledger.txt"))
+    assert abs(by_hand) > 0.5 and balance["E_stored_J"] == pytest.approx(by_hand, rel=5e-3)
+    assert abs(balance["closure_relative"]) < 1e-8
+    resumed = tmp_path / "resumed"
+    assert _bed(resumed, "0.005").returncode == 0
+    run = _bed(resumed, "0.01", resume=True)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    assert (resumed / "dump" / dump_files(straight)[-1].name).read_bytes() == \
+        dump_files(straight)[-1].read_bytes()
+
+
+def test_a_types_temperature_is_checked():
+    with pytest.raises(mixture.MixtureError, match=r"T0 must be in \(0, 2000\) K, got 'hot'"):
+        mixture.particle_types(["POM:0.02:1:hot"], 5)
+    types = mixture.particle_types(["POM:0.02:0.6", "glass:0.01:0.4:320"], 5)
+    assert mixture.heat_keywords(types) == ["type_temperature 5 320"]

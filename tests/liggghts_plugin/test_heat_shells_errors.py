@@ -51,6 +51,12 @@ CASES = {
         "near_contact 0.4 needs LIGGGHTS' contact distance factor >= 1.4 so that the "
         "neighbour lists hold every near pair, but it is 1.2 (neigh_modify "
         "contact_distance_factor lowered it: remove that, or set it >= 1.4)"),
+    "type_temperature of no type": (
+        deck(GOOD + " type_temperature 9 350"),
+        "keyword 'type_temperature' must be an atom type in [1, 4] (first value), got '9'"),
+    "type_temperature twice": (
+        deck(GOOD + " type_temperature 1 350 type_temperature 1 360"),
+        "keyword 'type_temperature' must be each atom type once, got '1'"),
     "every < 1": (deck(GOOD + " every 0"),
                   "keyword 'every' must be an integer interval >= 1 time step, got '0'"),
     "negative gas conductivity": (
