@@ -364,10 +364,13 @@ def continuation_dir(source: Path, out: Path) -> Path:
 def write_materials(out: Path, spec: CaseSpec) -> None:
     """``materials.in`` of the record: its conductivity and heat-capacity
     factors, particle diameter and contact changes (cases/parameters.py)."""
-    if spec.bed.types:
+    if spec.bed.types or spec.wall_materials:
         from cases.mixture import materials_include
-        text = materials_include(spec.bed.types, spec.lambda_factor, spec.heat_capacity_factor,
-                                 spec.contact_overrides or ())
+        from postprocess.case import ParticleType
+        types = spec.bed.types or [ParticleType(p.ATOM_TYPES["particle"], p.POM.name,
+                                                particle_diameter(spec), spec.bed.particles)]
+        text = materials_include(types, spec.lambda_factor, spec.heat_capacity_factor,
+                                 spec.contact_overrides or (), spec.wall_materials)
     else:
         text = p.materials_include(spec.lambda_factor, spec.heat_capacity_factor,
                                    particle_diameter(spec), spec.contact_overrides or ())

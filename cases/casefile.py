@@ -18,7 +18,9 @@ but ``rig.blade_angle``):
   (cases/mixture.py; then no ``diameter`` or
   ``material`` of their own in ``[particles]``).
 - ``[walls]``: ``floor_temperature``, ``wall_zone_temperatures`` (four,
-  bottom up), ``blades_temperature``, ``kind`` (fast or mesh).
+  bottom up), ``blades_temperature``, ``kind`` (fast or mesh), and the
+  materials ``floor_material``, ``outer_wall_material``, ``blades_material``
+  (the library's; default Table 1's aluminium and steel).
 - ``[operation]``: ``rpm``, ``rotation`` (clockwise or counterclockwise seen
   from above), ``feed_rate``, ``feed_temperature``.
 - ``[heat]``: ``mode``, ``alpha_A`` (W/K; absent: Table 2 by eq. 13), or
@@ -83,6 +85,9 @@ SECTIONS = {
                   "material": (None, "material", str),
                   "types": ("--particle-type", "types", None)},
     "walls": {"floor_temperature": ("--floor-temperature", "value", float),
+              "floor_material": ("--wall-material", "part", "floor"),
+              "outer_wall_material": ("--wall-material", "part", "outer_wall"),
+              "blades_material": ("--wall-material", "part", "blade_shaft"),
               "wall_zone_temperatures": ("--wall-zone-temperatures", "values", float),
               "blades_temperature": ("--blades-temperature", "value", float),
               "kind": ("--walls", "value", str)},
@@ -228,6 +233,8 @@ def case_arguments(path: str | Path) -> list[str]:
                 args += [option, f"{key}={_typed(where, value, kind)}"]
             elif how == "material":
                 _typed(where, value, str)           # one type: --particle-type below
+            elif how == "part":                       # a wall part's material
+                args += [option, f"{kind}={_typed(where, value, str)}"]
             elif how == "types":
                 args += _particle_types(path, value, particles)
             else:

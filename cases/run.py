@@ -38,7 +38,7 @@ from cases.replay import (
 from cases.stages import REFERENCE_STEPS_PER_SECOND, ReplaySettings, RunOptions, coupled_stage, prepare_case
 from geometry.rig import ROTATIONS, RigParameters
 from postprocess.case import PARAMS, Bed, CaseSpec, Conditions, Feed, is_case, read_case, run_name
-from postprocess.errors import HearthError, report
+from postprocess.errors import HearthError, did_you_mean, report
 from postprocess.probes import RUN_PROBES, probes_toml, read_probes
 
 #: Fastest arm accepted [rpm], a range check at 7.5 times the paper's 8 rpm:
@@ -271,7 +271,8 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
                               lambda_gas_W_per_mK=p.AIR_THERMAL_CONDUCTIVITY),
         rolling_torsion=args.rolling_torsion or "off",
         rolling_model=args.rolling_model or ROLLING_MODELS[0],
-        mechanics=args.mechanics or MECHANICS_DEFAULT, contact_overrides=contacts or None)
+        mechanics=args.mechanics or MECHANICS_DEFAULT, contact_overrides=contacts or None,
+        wall_materials=wall_materials(args.wall_material))
     return spec, options, placement
 
 
@@ -302,6 +303,26 @@ def check_temperatures(args: argparse.Namespace) -> None:
             if v is not None and not 0 < v < MAX_TEMPERATURE:
                 raise CaseError(f"--{option.replace('_', '-')} must be in (0, "
                                 f"{MAX_TEMPERATURE:g}) K, got {v:g}")
+
+
+#: The wall parts whose material a case may change (cases/parameters.py ATOM_TYPES).
+WALL_PARTS = tuple(part for part in p.ATOM_TYPES if part != "particle")
+
+
+def wall_materials(texts: list[str] | None) -> dict | None:
+    """--wall-material PART=MATERIAL as {part: material}, checked (None: Table 1's)."""
+    from cases.materials import LIBRARY
+    out = {}
+    for text in texts or []:
+        part, sep, name = text.partition("=")
+        if not sep or part not in WALL_PARTS:
+            raise CaseError(f"--wall-material takes PART=MATERIAL with PART one of "
+                            f"{', '.join(WALL_PARTS)}, got '{text}'")
+        if name not in LIBRARY:
+            raise CaseError(f"--wall-material {text}: no material '{name}' in the library"
+                            f"{did_you_mean(name, LIBRARY, list_known=True)}")
+        out[part] = name
+    return out or None
 
 
 def eq13_heat_loss(values: list[float]) -> float:
@@ -408,6 +429,10 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--particle-diameter", type=float, default=p.PARTICLE_DIAMETER,
                     help=f"[m] (paper: {p.PARTICLE_DIAMETER:g}); the stiffnesses follow the mass "
                          f"(the same collision time, so the same time step)")
+    ap.add_argument("--wall-material", action="append", metavar="PART=MATERIAL",
+                    help="a wall part's material from python -m cases.materials --library "
+                         f"(parts: {', '.join(WALL_PARTS)}; default Table 1's: aluminium floor, "
+                         "steel walls, blades and shaft), e.g. floor=alumina; repeat per part")
     ap.add_argument("--probes", metavar="FILE",
                     help="the probes of the case ([[probes]] of a TOML file, "
                          "postprocess/probes.py; a case file's own): checked against the floor "

@@ -228,6 +228,7 @@ class CaseSpec:
     rolling_torsion: str = "off"
     rolling_model: str = "cdt"                   # LIGGGHTS' rolling friction model
     mechanics: str = "paper"                     # the named variant (cases/parameters.py MECHANICS)
+    wall_materials: dict | None = None          # part -> library material (default Table 1's)
     contact_overrides: list | None = None       # GROUP.FIELD=VALUE changes of Table A1
     include_on_resume: str | None = None
     resumed_from: str | None = None
@@ -267,9 +268,10 @@ class CaseSpec:
               "particle_particle", "lambda_factor", "heat_capacity_factor", "seed", "mpi_ranks",
               "include", "dump_seconds", "vtk_seconds", "restart_seconds", "walls", "feed",
               "bed", "geometry", "conditions", "rolling_torsion", "rolling_model", "mechanics",
-              "contact_overrides", "include_on_resume", "resumed_from", "replay", "coupled_twin_of",
+              "wall_materials", "contact_overrides", "include_on_resume", "resumed_from", "replay", "coupled_twin_of",
               "schema_version")
-    _OPTIONAL = ("contact_overrides", "include_on_resume", "replay", "coupled_twin_of")
+    _OPTIONAL = ("contact_overrides", "wall_materials", "include_on_resume", "replay",
+                 "coupled_twin_of")
 
     def to_dict(self) -> dict:
         out = {}
@@ -346,6 +348,7 @@ _TYPES: dict[str, dict[str, tuple]] = {
         "loss_share": (_STR,), "near_contact": (_NUMBER,), "heat_capacity_factor": (_NUMBER,),
         "walls": (_STR,),
         "rolling_torsion": (_STR,), "rolling_model": (_STR, True), "mechanics": (_STR,),
+        "wall_materials": (dict, True),
         "contact_overrides": (_LIST, True),
         "include_on_resume": (_STR, True),
         "resumed_from": (_STR, True), "coupled_twin_of": (_STR, True), "schema_version": (_INT,),

@@ -170,3 +170,36 @@ def test_alpha_A_by_eq_13_from_the_rigs_own_numbers(tmp_path):
     with pytest.raises(run.CaseError, match="RFSA must be in"):
         record(["--angle", "45", "--alpha-A-eq13", "4.04", "120", "341", "343.15",
                 "--out", str(tmp_path / "e")])
+
+
+def test_a_wall_of_another_material(tmp_path):
+    """[walls] floor_material = "alumina": the record names it, materials.in
+    gives the floor type (2) alumina's E, nu, lambda and c_p and keeps the
+    particles' and the other walls'; a part or a material that does not
+    exist is refused with the accepted ones."""
+    from cases import parameters as p
+    from cases.materials import LIBRARY
+    f = tmp_path / "floor.toml"
+    f.write_text(PAPER.read_text().replace("[walls]", '[walls]\nfloor_material = "alumina"'))
+    out = tmp_path / "alumina_floor"
+    res = run_case("--case", f, "--mode", "adiabatic", "--minutes", "0.001",
+                   "--dump-seconds", "0.03", "--vtk-seconds", "1e9", "--restart-seconds", "1e9",
+                   "--settle-time", "0.01", "--quiet", "--out", out)
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
+    from postprocess.case import read_case
+    assert read_case(out).wall_materials == {"floor": "alumina"}
+    text = (out / "materials.in").read_text()
+    al = LIBRARY["alumina"].material
+
+    def column(name):
+        line = [ln for ln in text.splitlines() if f" {name} peratomtype " in ln][0]
+        return [float(v) for v in line.split()[-4:]]
+    assert column("youngsModulus") == [p.POM.youngs_modulus, al.youngs_modulus,
+                                       p.STEEL.youngs_modulus, p.STEEL.youngs_modulus]
+    assert column("thermalConductivity") == [p.POM.thermal_conductivity, al.thermal_conductivity,
+                                             p.STEEL.thermal_conductivity, p.STEEL.thermal_conductivity]
+    assert column("thermalCapacity")[1] == al.heat_capacity
+    for bad, message in (("ceiling=steel", "PART one of floor, outer_wall, blade_shaft"),
+                         ("floor=alumnia", "no material 'alumnia' in the library")):
+        with pytest.raises(run.CaseError, match=message):
+            record(["--angle", "45", "--wall-material", bad, "--out", str(tmp_path / "y")])
