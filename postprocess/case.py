@@ -268,8 +268,8 @@ class CaseSpec:
               "particle_particle", "lambda_factor", "heat_capacity_factor", "seed", "mpi_ranks",
               "include", "dump_seconds", "vtk_seconds", "restart_seconds", "walls", "feed",
               "bed", "geometry", "conditions", "rolling_torsion", "rolling_model", "mechanics",
-              "wall_materials", "contact_overrides", "include_on_resume", "resumed_from", "replay", "coupled_twin_of",
-              "schema_version")
+              "wall_materials", "contact_overrides", "include_on_resume", "resumed_from", "replay",
+              "coupled_twin_of", "schema_version")
     _OPTIONAL = ("contact_overrides", "wall_materials", "include_on_resume", "replay",
                  "coupled_twin_of")
 
