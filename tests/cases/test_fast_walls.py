@@ -32,8 +32,8 @@ variable particle_diameter index {2 * R}
 variable shaft_radius index {R_SHAFT}
 variable type_blade_shaft index {p.ATOM_TYPES['blade_shaft']}
 variable rolling_torsion index off
-{deck_lines('variable wall_model', 'variable wall_settings', 'variable omega', 'variable shaft_omega',
-            'group turning')}
+{deck_lines('variable wall_model', 'variable wall_settings', 'variable rotation_axis_z',
+            'variable omega', 'variable shaft_omega', 'group turning')}
 {deck_lines('fix shaft', containing="wall/gran")}
 create_atoms 1 single {R_SHAFT + R - 1e-5} 0 0.05 units box
 set group all diameter {2 * R} density {p.POM.density}
