@@ -31,6 +31,7 @@ from postprocess.discharge import DISCHARGE_LOG
 from postprocess.errors import HearthError
 from postprocess.heat_loss import TABLE_2
 from postprocess.layout import cell_columns, dump_columns, shell_columns
+from postprocess.rig import rotation_sign
 from postprocess.runfiles import file_step
 from postprocess.tables import read_table
 
@@ -238,7 +239,7 @@ def deck_command(out: Path, spec: CaseSpec, *, ranks: int = 1, include: str | No
     if spec.bed.particles != p.PARTICLE_COUNT:   # conditions.in has the paper's count
         variables["particle_count"] = spec.bed.particles
     g = spec.geometry
-    if g and g.get("rotation", "clockwise") != "clockwise":   # in.hearth's default: clockwise
+    if g and rotation_sign(g) > 0:             # in.hearth's default: clockwise
         variables["rotation_axis_z"] = 1
     if g:                                      # the box around the rig
         variables["box_xy"] = f"{g['floor_diameter'] / 2 + BOX_MARGIN:.6g}"

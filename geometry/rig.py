@@ -115,11 +115,6 @@ class RigParameters:
         sx = -math.sin(beta) if self.inclination == "inward" else math.sin(beta)
         return (sx, math.cos(beta) if self.rotation == "clockwise" else -math.cos(beta))
 
-    @property
-    def rotation_sign(self) -> int:
-        """+1 counterclockwise, -1 clockwise seen from above (the sign of the
-        angular velocity about +z)."""
-        return 1 if self.rotation == "counterclockwise" else -1
 
     def radial_half_extent(self) -> float:
         """Half of a blade's extent along the arm: (L - B)/2 sin(beta) + B/2."""

@@ -9,6 +9,13 @@ from typing import Mapping
 import numpy as np
 
 
+def rotation_sign(parameters: Mapping) -> int:
+    """The sign of the arm's angular velocity about +z from the rig's
+    parameters: -1 clockwise seen from above (also records from before the
+    option), +1 counterclockwise."""
+    return 1 if parameters.get("rotation", "clockwise") == "counterclockwise" else -1
+
+
 @dataclass(frozen=True)
 class Rig:
     """What the top view needs of the geometry [m, rad/s]."""
@@ -32,8 +39,7 @@ class Rig:
         return cls(g["floor_diameter"] / 2, g["shaft_diameter"] / 2,
                    tuple(d["blade_centres"]), tuple(d["blade_axis_to_trailing_end"]),
                    (g["blade_length"] - g["blade_thickness"]) / 2, g["blade_thickness"] / 2,
-                   (1 if g.get("rotation", "clockwise") == "counterclockwise" else -1)
-                   * 2 * math.pi / rotation_period, g["blade_clearance"],
+                   rotation_sign(g) * 2 * math.pi / rotation_period, g["blade_clearance"],
                    g["blade_clearance"] + g["blade_height"], g["shaft_height"],
                    int(g.get("arm_count", 1)))
 

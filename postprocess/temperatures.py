@@ -9,6 +9,7 @@ import numpy as np
 
 from postprocess.case import PARAMS, CaseSpec, is_case, read_case
 from postprocess.dumps import DumpFormatError, DumpFrame, read_dump
+from postprocess.rig import rotation_sign
 from postprocess.runfiles import dump_files
 from postprocess.tables import read_table, write_csv
 
@@ -319,7 +320,6 @@ def topview_figure(run: str | Path, time: float | None = None, out: str | Path |
     render_bed_top_view(f["x"], f["y"], f["z"], f["radius"],
                         facing_temperature(f) if facing else surface_temperature(f),
                         Path(run) / "geometry",
-                        (1 if spec.geometry.get("rotation", "clockwise") == "counterclockwise"
-                         else -1) * 2 * math.pi * t / period, path)
+                        rotation_sign(spec.geometry) * 2 * math.pi * t / period, path)
     print(path)
     return path
