@@ -73,7 +73,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <unordered_map>
 #include <vector>
 
 #include "hearth_heat_kernels.h"
@@ -136,6 +135,7 @@ class FootprintShape {
   }
   double kappa() const { return kappa_; }
   double x_max() const { return x_max_; }
+  double q0() const { return q0_; }
   // q(x) = h / (r_i x)
   double q(double x) const {
     if (exact_) return q0_;  // kappa 0 or 1: q constant
@@ -256,8 +256,9 @@ inline std::vector<CellEdge> cell_edges(const SphereCells &cells) {
 // The footprint of a cell set: each contact's gas-layer shares of the cells.
 class Footprint {
  public:
-  explicit Footprint(const SphereCells &cells)
-      : cells_(&cells), edges_(cell_edges(cells)), n_c_(cells.size()) {
+  // memo_bytes: the most touching_weights keeps of memoised shares
+  explicit Footprint(const SphereCells &cells, size_t memo_bytes = kMemoBytes)
+      : cells_(&cells), edges_(cell_edges(cells)), n_c_(cells.size()), memo_bytes_(memo_bytes) {
     prepare_cells();
   }
   int cells() const { return n_c_; }
@@ -361,17 +362,22 @@ class Footprint {
 
   // The shares of a touching contact as the updates use them: weights() for
   // the direction u snapped to the centre of its bin of a cube-map grid
-  // (kSnapBins per face edge: bins of at most 2 / kSnapBins = 7.8e-3 rad, so
-  // the footprint sits within 5.5e-3 rad of the contact, 0.055 mm on a 20 mm
-  // sphere), memoised.  Outside the
-  // contact circle the density does not depend on a_c; a_c moves the total
-  // 2 pi Phi(x_max) and what the cell holding the circle keeps.  So each
-  // (kappa, bin) is integrated once (at a vanishing a_c) and every later
-  // contact in the bin takes those shares rescaled to its own total, the
-  // circle's cell the rest: exact for the snapped direction while the circle
-  // lies inside that cell, else (a circle across a cell edge) weights() of
-  // the snapped direction in full.  A pure function of its arguments: the
-  // same shares on every rank, in the replay and after a restart.
+  // (kSnapBins per face edge, odd so that the faces' centres, a resting
+  // contact's poles, are bins' centres: bins of at most 2 / kSnapBins =
+  // 21 mrad, so the footprint sits within 15 mrad of the contact, 0.15 mm on
+  // a 20 mm sphere, less than a resting POM sphere's contact radius a_c),
+  // memoised.  Outside the contact circle the density does not depend on
+  // a_c; a_c moves the total 2 pi Phi(x_max) and what the cell holding the
+  // circle keeps.  So each (kappa, bin) is integrated once (at a vanishing
+  // a_c), kept in a table of every bin (single precision, at most memo_bytes,
+  // the oldest bin dropped first), and every later contact in the bin takes
+  // those shares rescaled to its own total, the circle's cell the rest.  A
+  // circle across one of that cell's edges (no vertex inside it) takes from
+  // the cell beyond the part of the vanishing a_c's footprint that now lies
+  // inside the circle there (segment_integral, exact); a circle holding a
+  // vertex, or wider than a quarter of a cell, takes weights() of the snapped
+  // direction in full.  A pure function of its arguments: the same shares on
+  // every rank, in the replay and after a restart.
   void touching_weights(const double *u, double sin_theta_c, double kappa, double *w) {
     if (n_c_ == 1) {
       w[0] = 1.0;
@@ -379,27 +385,78 @@ class Footprint {
     }
     const size_t kind = shape_index(kappa);
     double snapped[3];
-    const uint64_t key = (snap(u, snapped) << 6) | kind;
-    const Memo &m = memo(key, snapped, kappa);
+    const size_t bin = snap(u, snapped);
+    const Memo &m = memo(kind, bin, snapped, kappa);
     const FootprintShape &shape = shapes_[kind];
     const double sc = std::min(std::max(sin_theta_c, 1e-6), 1.0);
     const double theta_c = std::asin(sc);
     const double x_c = one_minus_cos(sc);
-    if (!(theta_c < m.edge_distance) || x_c >= 0.5 * shape.x_max()) {
+    if (!(theta_c < m.reach) || x_c >= 0.5 * shape.x_max()) {
       weights(snapped, sin_theta_c, kappa, w);
       return;
     }
-    const double f = m.total / shape.phi(shape.x_max(), x_c, LensGap());
-    const double *d = &memo_shares_[m.slot * static_cast<size_t>(n_c_)];
+    const double phi_c = shape.phi(shape.x_max(), x_c, LensGap());
+    const double f = m.total / phi_c;
+    const float *d = &memo_shares_[m.slot * static_cast<size_t>(n_c_)];
+    for (int c = 0; c < n_c_; c++) w[c] = d[c] * f;
+    for (int k = 0; k < m.edges && m.distance[k] < theta_c; k++)
+      w[m.beyond[k]] -=
+          segment_integral(edges_[m.edge[k]], snapped, m.distance[k], theta_c, shape) /
+          (2.0 * kPi * phi_c);
     double rest = 1.0;
     for (int c = 0; c < n_c_; c++) {
-      w[c] = d[c] * f;
-      if (c != m.cell) rest -= w[c];
+      if (c == m.cell) continue;
+      w[c] = std::max(w[c], 0.0);
+      rest -= w[c];
     }
     w[m.cell] = rest;
   }
   // memoised bins (for tests)
-  size_t memo_size() const { return memo_index_.size(); }
+  size_t memo_size() const { return memo_filled_; }
+
+  // The part of a touching footprint's integral I = int (1 - x) / (x q) dOmega
+  // (sr) about the direction u that lies between the circles theta_s < theta_c
+  // and beyond the edge e, d from u (the circle holds no vertex of e).  The
+  // circle of radius theta about u crosses e's circle n . a = b (a great
+  // circle for a meridian, a latitude circle) at the polar angles +-phi_e,
+  //   cos phi_e = (b - A cos theta) / (B sin theta),  A = u . a,  B = -+sqrt(1 - A^2),
+  // so I = int 2 phi_e(theta) dPhi, from theta = max(d, theta_s) to theta_c:
+  // in ln theta the density dPhi / d ln theta = (1 - x) / (x q) sin theta
+  // theta is smooth (-> 2 / q0), and with ln theta = ln max(d, theta_s) + T s^2
+  // phi_e's square root at theta = d is too: Gauss-Legendre on two halves of s.
+  double segment_integral(const CellEdge &e, const double *u, double d, double theta_c,
+                          const FootprintShape &shape) const {
+    const double theta_s = std::asin(kSmallSin);
+    const double d0 = std::max(d, theta_s);
+    if (d0 >= theta_c) return 0.0;
+    double a[3], b;
+    if (e.latitude) {
+      a[0] = a[1] = 0.0;
+      a[2] = 1.0;
+      b = e.cos_fixed;
+    } else {
+      a[0] = -e.sin_fixed;
+      a[1] = e.cos_fixed;
+      a[2] = 0.0;
+      b = 0.0;
+    }
+    const double A = dot(u, a);
+    const double B = (A > b ? -1.0 : 1.0) * std::sqrt(std::max(0.0, 1.0 - A * A));
+    const double T = std::log(theta_c / d0);
+    const GaussRule r = gauss_legendre(8);
+    double sum = 0.0;
+    for (int half = 0; half < 2; half++)
+      for (int k = 0; k < r.n; k++) {
+        const double sv = 0.25 * (1.0 + r.x[k]) + 0.5 * half;
+        const double theta = d0 * std::exp(T * sv * sv);
+        const double st = std::sin(theta), h = std::sin(0.5 * theta), x = 2.0 * h * h;
+        const double c = B != 0.0 ? (b - A * std::cos(theta)) / (B * st) : 1.0;
+        const double phi_e = std::acos(std::min(1.0, std::max(-1.0, c)));
+        const double density = shape.density(x, LensGap()) * st * theta;
+        sum += 0.25 * r.w[k] * 2.0 * phi_e * density * 2.0 * T * sv;
+      }
+    return sum;
+  }
 
   // The shares by edge integration over every cell of the facing hemisphere
   // (the reference of weights(), and its near cells).
@@ -448,8 +505,12 @@ class Footprint {
     return sin_theta * sin_theta / (1.0 + std::sqrt(std::max(0.0, 1.0 - sin_theta * sin_theta)));
   }
 
-  // The cube-map bins per face edge of touching_weights.
-  static const int kSnapBins = 256;
+  // The cube-map bins per face edge of touching_weights, and the most bytes
+  // of shares it keeps by default (512 MiB; 10.8 MiB per curvature at 48
+  // cells, 43 MiB at 192, 173 MiB at 768: a hearth's four curvatures fit up
+  // to 192 cells).
+  static const int kSnapBins = 97;
+  static const size_t kMemoBytes = size_t(512) << 20;
 
  private:
   const SphereCells *cells_;
@@ -467,28 +528,42 @@ class Footprint {
     shapes_.push_back(FootprintShape(kappa));
     return shapes_.size() - 1;
   }
-  // touching_weights' memo: per (bin, shape) the shares at a vanishing a_c,
-  // the cell holding the snapped direction, the angular distance from it to
-  // that cell's edges and the total 2 pi Phi(x_max) they were normalised by;
-  // at most kMemo bins, the oldest dropped first
+  // the vanishing a_c of the memo (sin theta_s)
+  static constexpr double kSmallSin = 1e-6;
+  // touching_weights' memo: per (shape, bin) the shares at a vanishing a_c,
+  // the cell holding the snapped direction, its nearest edges (the angular
+  // distance to each, the cell beyond it), the reach of the segment rule
+  // (the nearest vertex, the next edge, a quarter of a cell) and the total
+  // Phi(x_max) they were normalised by; at most kMemoBytes of shares, the
+  // oldest bin dropped first
+  static const int kMemoEdges = 4;
   struct Memo {
     size_t slot;
-    int cell;
-    double edge_distance, total;
+    int cell, edges;
+    int beyond[kMemoEdges], edge[kMemoEdges];
+    double distance[kMemoEdges];
+    double reach, total;
   };
-  static const size_t kMemo = 1 << 14;
-  std::unordered_map<uint64_t, Memo> memo_index_;
-  std::vector<uint64_t> memo_order_;  // keys by slot (ring)
-  std::vector<double> memo_shares_;
-  size_t memo_next_ = 0;
+  std::vector<std::vector<int32_t>> bin_slot_;  // per shape, per bin: its slot or -1
+  std::vector<Memo> memo_;                      // per slot
+  std::vector<size_t> memo_owner_;              // per slot: shape * bins + bin
+  std::vector<double> memo_work_;
+  std::vector<float> memo_shares_;  // single precision: the shares to 1e-7, the rest exact
+  size_t memo_filled_ = 0, memo_next_ = 0;
+  static size_t bins() { return 6 * static_cast<size_t>(kSnapBins) * kSnapBins; }
+  size_t memo_bytes_;
+  size_t memo_capacity() const {
+    return std::max<size_t>(1, memo_bytes_ / (sizeof(float) * static_cast<size_t>(n_c_)));
+  }
   void clear_memo() {
-    memo_index_.clear();
-    memo_order_.clear();
+    bin_slot_.clear();
+    memo_.clear();
+    memo_owner_.clear();
     memo_shares_.clear();
-    memo_next_ = 0;
+    memo_filled_ = memo_next_ = 0;
   }
   // the bin of u (face, i, j) and its centre direction
-  static uint64_t snap(const double *u, double *centre) {
+  static size_t snap(const double *u, double *centre) {
     const double ax = std::fabs(u[0]), ay = std::fabs(u[1]), az = std::fabs(u[2]);
     const int axis = ax >= ay && ax >= az ? 0 : ay >= az ? 1 : 2;
     const int p = (axis + 1) % 3, q = (axis + 2) % 3;
@@ -505,37 +580,66 @@ class Footprint {
     c[q] = -1.0 + (j + 0.5) * 2.0 / n;
     const double len = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
     for (int d = 0; d < 3; d++) centre[d] = c[d] / len;
-    return (static_cast<uint64_t>(face) * n + i) * n + j;
+    return (static_cast<size_t>(face) * n + i) * n + j;
   }
-  const Memo &memo(uint64_t key, const double *snapped, double kappa) {
-    const auto found = memo_index_.find(key);
-    if (found != memo_index_.end()) return found->second;
+  const Memo &memo(size_t kind, size_t bin, const double *snapped, double kappa) {
+    if (bin_slot_.size() <= kind) bin_slot_.resize(kind + 1);
+    std::vector<int32_t> &slots = bin_slot_[kind];
+    if (slots.empty()) slots.assign(bins(), -1);
+    if (slots[bin] >= 0) return memo_[slots[bin]];
     const size_t nc = static_cast<size_t>(n_c_);
     size_t slot;
-    if (memo_order_.size() < kMemo) {
-      slot = memo_order_.size();
-      memo_order_.push_back(key);
-      memo_shares_.resize(memo_order_.size() * nc);
+    if (memo_filled_ < memo_capacity()) {
+      slot = memo_filled_++;
+      memo_.resize(memo_filled_);
+      memo_owner_.resize(memo_filled_);
+      memo_shares_.resize(memo_filled_ * nc);
     } else {  // the oldest bin makes room
       slot = memo_next_;
-      memo_index_.erase(memo_order_[slot]);
-      memo_order_[slot] = key;
-      memo_next_ = (memo_next_ + 1) % kMemo;
+      memo_next_ = (memo_next_ + 1) % memo_filled_;
+      bin_slot_[memo_owner_[slot] / bins()][memo_owner_[slot] % bins()] = -1;
     }
-    Memo m;
+    memo_owner_[slot] = kind * bins() + bin;
+    slots[bin] = static_cast<int32_t>(slot);
+    Memo &m = memo_[slot];
     m.slot = slot;
     m.cell = cells_->cell_of(snapped[0], snapped[1], snapped[2]);
-    // the snapped direction's angular distance to its cell's edges
-    double closest = 1.0;
-    for (int k = cell_edge_first_[m.cell]; k < cell_edge_first_[m.cell + 1]; k++)
-      closest = std::min(closest, 1.0 - max_dot(edges_[cell_edge_[k] >> 1], snapped));
-    m.edge_distance = n_c_ > 1 ? std::acos(std::max(-1.0, 1.0 - closest)) : kPi;
-    const double sin_small = 1e-6;
-    weights(snapped, sin_small, kappa, &memo_shares_[slot * nc]);
+    // the snapped direction's nearest edges of its cell, and the reach of the
+    // segment rule: no vertex, no further edge and no more than a quarter of
+    // a cell within it
+    struct Near {
+      double distance;
+      int beyond, edge;
+    };
+    std::vector<Near> near;
+    double vertex = kPi;
+    for (int k = cell_edge_first_[m.cell]; k < cell_edge_first_[m.cell + 1]; k++) {
+      const CellEdge &e = edges_[cell_edge_[k] >> 1];
+      const double d = std::acos(std::min(1.0, max_dot(e, snapped)));
+      near.push_back({d, (cell_edge_[k] & 1) ? e.a : e.b, cell_edge_[k] >> 1});
+      double n0[3], n1[3], nu[3];
+      point(e, e.t0, n0, nu);
+      point(e, e.t1, n1, nu);
+      vertex =
+          std::min(vertex, std::acos(std::min(1.0, std::max(dot(n0, snapped), dot(n1, snapped)))));
+    }
+    std::sort(near.begin(), near.end(),
+              [](const Near &a, const Near &b) { return a.distance < b.distance; });
+    m.edges = std::min(static_cast<int>(near.size()), kMemoEdges);
+    for (int k = 0; k < m.edges; k++) {
+      m.distance[k] = near[k].distance;
+      m.beyond[k] = near[k].beyond;
+      m.edge[k] = near[k].edge;
+    }
+    m.reach = std::min(vertex, 0.25 * scale_);
+    if (static_cast<int>(near.size()) > kMemoEdges)
+      m.reach = std::min(m.reach, near[kMemoEdges].distance);
+    memo_work_.resize(nc);
+    weights(snapped, kSmallSin, kappa, memo_work_.data());
+    for (size_t c = 0; c < nc; c++) memo_shares_[slot * nc + c] = static_cast<float>(memo_work_[c]);
     const FootprintShape &shape = this->shape(kappa);
-    const double x_small = one_minus_cos(sin_small);
-    m.total = shape.phi(shape.x_max(), x_small, LensGap());
-    return memo_index_[key] = m;
+    m.total = shape.phi(shape.x_max(), one_minus_cos(kSmallSin), LensGap());
+    return m;
   }
   std::vector<char> near_;
   // the near/far split: below kFastCells cells all exact; near within

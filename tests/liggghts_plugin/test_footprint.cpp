@@ -322,11 +322,12 @@ TEST(Footprint, NearContactLensAgainstBruteForce) {
 }
 
 // The memoised touching footprint (touching_weights): the shares of the
-// snapped direction, rescaled to the contact's own a_c, against the exact
+// snapped direction, rescaled to the contact's own a_c (and, where the contact
+// circle crosses a cell edge, less the segment beyond it), against the exact
 // shares there (the near/far split's bound), and against the exact shares
 // of the true direction (the snapping's own error, measured); sums 1; the
 // same values from a fresh footprint (a pure function: ranks and replays
-// agree).
+// agree).  Contacts up to sin theta_c = 0.1, so that many circles cross an edge.
 TEST(Footprint, MemoisedTouchingSharesAgainstExact) {
   std::mt19937 rng(31);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -336,10 +337,10 @@ TEST(Footprint, MemoisedTouchingSharesAgainstExact) {
     Footprint fp(cells), fresh(cells);
     std::vector<double> memo(n), again(n), exact(n), snapped(n);
     double worst_snap = 0.0, worst_true = 0.0;
-    for (int trial = 0; trial < 300; trial++) {
+    for (int trial = 0; trial < 600; trial++) {
       double u[3];
       random_direction(rng, u);
-      const double sin_c = std::pow(10.0, -3.5 + 2.0 * unit(rng)), kappa = kappas[trial % 3];
+      const double sin_c = std::pow(10.0, -3.5 + 2.5 * unit(rng)), kappa = kappas[trial % 3];
       fp.touching_weights(u, sin_c, kappa, memo.data());
       fp.touching_weights(u, sin_c * 1.3, kappa, again.data());  // a memo hit, another a_c
       fp.touching_weights(u, sin_c, kappa, again.data());
@@ -364,7 +365,8 @@ TEST(Footprint, MemoisedTouchingSharesAgainstExact) {
           std::sqrt(centre[0] * centre[0] + centre[1] * centre[1] + centre[2] * centre[2]);
       for (int d = 0; d < 3; d++) centre[d] /= len;
       const double best = u[0] * centre[0] + u[1] * centre[1] + u[2] * centre[2];
-      EXPECT_LT(std::acos(std::fmin(1.0, best)), 5.6e-3);  // within half a bin's diagonal
+      // within half a bin's diagonal (largest at a face's centre)
+      EXPECT_LT(std::acos(std::fmin(1.0, best)), std::atan(std::sqrt(2.0) / N) + 1e-12);
       fp.exact_weights(centre, sin_c, kappa, snapped.data());
       fp.exact_weights(u, sin_c, kappa, exact.data());
       for (int c = 0; c < n; c++) {
@@ -374,31 +376,94 @@ TEST(Footprint, MemoisedTouchingSharesAgainstExact) {
       fresh.touching_weights(u, sin_c, kappa, again.data());
       for (int c = 0; c < n; c++) EXPECT_EQ(memo[c], again[c]) << n << " " << trial;
     }
+    // measured 1.5e-7 / 3.0e-4 / 8.4e-5 (12 cells: weights() is exact_weights)
     EXPECT_LT(worst_snap, 1e-3) << n;
-    // measured 4.2e-2 / 3.4e-2 / 6.3e-2: a contact within 5.5e-3 rad of a cell
-    // edge moves that much of its concentrated footprint to the next cell
-    EXPECT_LT(worst_true, 0.1) << n;
+    // measured 0.27 / 0.18 / 0.34: a small contact (sin theta_c down to 3e-4)
+    // within 15 mrad of a cell edge moves that much of its concentrated
+    // footprint to the next cell
+    EXPECT_LT(worst_true, 0.45) << n;
     std::printf("%d cells: memoised shares - exact at the bin's centre %.2e, at the contact %.2e\n",
                 n, worst_snap, worst_true);
   }
+}
+
+// The segment of a contact circle beyond a cell edge (touching_weights'
+// correction where the circle crosses an edge) against a brute-force sum
+// over the sphere in (ln theta, phi) about the contact, for a meridian and a
+// latitude circle (from inside and outside), three curvatures.
+TEST(Footprint, SegmentBeyondAnEdgeAgainstBruteForce) {
+  const SphereCells cells(48);
+  const Footprint fp(cells);
+  const double theta_s = std::asin(1e-6);
+  double worst = 0.0;
+  for (double kappa : {0.0, 1.0, -0.0364}) {
+    const FootprintShape shape(kappa);
+    for (int kind = 0; kind < 3; kind++)
+      for (double d : {1e-4, 3e-3, 0.03})
+        for (double theta_c : {0.02, 0.1}) {
+          if (d >= theta_c) continue;
+          // the edge and the contact u at distance d from it; e1 towards it
+          const double t_k = 0.5857;  // a latitude circle near a cap
+          CellEdge e;
+          double u[3], e1[3];
+          if (kind == 0) {  // the meridian at azimuth 0, u east of it
+            e = {false, 0.0, 0.3, 2.8, 0, 1, 0.0, 1.0};
+            u[0] = std::cos(d), u[1] = std::sin(d), u[2] = 0.0;
+            e1[0] = std::sin(d), e1[1] = -std::cos(d), e1[2] = 0.0;
+          } else {  // the latitude circle t_k, u north (kind 1) or south (2) of it
+            e = {true, t_k, -1.0, 1.0, 0, 1, std::sin(t_k), std::cos(t_k)};
+            const double t_u = kind == 1 ? t_k - d : t_k + d, sg = kind == 1 ? 1.0 : -1.0;
+            u[0] = std::sin(t_u), u[1] = 0.0, u[2] = std::cos(t_u);
+            e1[0] = sg * std::cos(t_u), e1[1] = 0.0, e1[2] = -sg * std::sin(t_u);
+          }
+          const double e2[3] = {u[1] * e1[2] - u[2] * e1[1], u[2] * e1[0] - u[0] * e1[2],
+                                u[0] * e1[1] - u[1] * e1[0]};
+          const int n_t = 2000, n_p = 2000;
+          const double l0 = std::log(theta_s), l1 = std::log(theta_c);
+          double brute = 0.0;
+          for (int i = 0; i < n_t; i++) {
+            const double th = std::exp(l0 + (l1 - l0) * (i + 0.5) / n_t);
+            const double x = 1.0 - std::cos(th);
+            const double w =
+                brute_density(x, kappa) * std::sin(th) * th * (l1 - l0) / n_t * 2.0 * kPi / n_p;
+            for (int j = 0; j < n_p; j++) {
+              const double ph = 2.0 * kPi * (j + 0.5) / n_p;
+              double n[3];
+              for (int k = 0; k < 3; k++)
+                n[k] = std::cos(th) * u[k] +
+                       std::sin(th) * (std::cos(ph) * e1[k] + std::sin(ph) * e2[k]);
+              const bool beyond = kind == 0   ? n[1] < 0.0
+                                  : kind == 1 ? n[2] < e.cos_fixed
+                                              : n[2] > e.cos_fixed;
+              if (beyond) brute += w;
+            }
+          }
+          const double seg = fp.segment_integral(e, u, d, theta_c, shape);
+          const double rel = std::fabs(seg - brute) / brute;
+          worst = std::fmax(worst, rel);
+          EXPECT_LT(rel, 3e-4) << kappa << " " << kind << " " << d << " " << theta_c;
+        }
+  }
+  std::printf("segment beyond an edge: largest relative difference against brute force %.2e\n",
+              worst);
 }
 
 // More bins than the memo holds: the oldest make room, the values stay those
 // of a fresh footprint.
 TEST(Footprint, MemoOverflowKeepsTheValues) {
   const SphereCells cells(48);
-  Footprint fp(cells);
+  Footprint fp(cells, 1000 * 48 * sizeof(float));  // room for 1,000 bins
   std::mt19937 rng(37);
   std::vector<double> w(48), ref(48);
   double first[3];
   random_direction(rng, first);
   fp.touching_weights(first, 6e-3, 0.0, ref.data());
-  for (int k = 0; k < 20000; k++) {
+  for (int k = 0; k < 5000; k++) {
     double u[3];
     random_direction(rng, u);
     fp.touching_weights(u, 6e-3, 0.0, w.data());
   }
-  EXPECT_LE(fp.memo_size(), size_t(1) << 14);
+  EXPECT_EQ(fp.memo_size(), size_t(1000));
   fp.touching_weights(first, 6e-3, 0.0, w.data());  // dropped long ago: integrated again
   for (int c = 0; c < 48; c++) EXPECT_EQ(w[c], ref[c]);
 }
