@@ -163,11 +163,22 @@ def main(argv: list[str] | None = None) -> int:
                     help="simulated heating time of the industrial runs [s]")
     ap.add_argument("--explore", action="store_true",
                     help="also MPI processor grids and neighbour skins on the default deck")
+    ap.add_argument("--variants", default="",
+                    help="only these variants, comma-separated (e.g. mechanics,heat_shells_cells48); "
+                         "the ratios between them")
     a = ap.parse_args(argv)
     out = Path(a.out)
+    variants = VARIANTS + (EXPLORE if a.explore else [])
+    if a.variants:
+        names = [v[0] for v in variants]
+        wanted = [w for w in a.variants.split(",") if w]
+        unknown = [w for w in wanted if w not in names]
+        if unknown:
+            ap.error(f"--variants: unknown variant(s) {', '.join(unknown)}; "
+                     f"known: {', '.join(names)}")
+        variants = [v for v in variants if v[0] in wanted]
     base = case_args(a.seconds, out / "case")
     case, spec, options = prepare(run_parser().parse_args(base))
-    variants = VARIANTS + (EXPLORE if a.explore else [])
     rows = []
     for rep in range(a.repetitions):
         for name, model, ranks, walls, variables in variants:
@@ -181,17 +192,20 @@ def main(argv: list[str] | None = None) -> int:
     ratio_rows = []
     print(f"\n{'ratio':48s} median    min     max  (per repetition)")
     for label, num, den in RATIOS + (EXPLORE_RATIOS if a.explore else []):
+        if num not in by or den not in by:
+            continue
         per_rep = [x / y for x, y in zip(by[num], by[den])]
         med = statistics.median(per_rep)
         ratio_rows.append([label, f"{med:.4f}", f"{min(per_rep):.4f}", f"{max(per_rep):.4f}"])
         print(f"{label:48s} {med:6.3f} {min(per_rep):7.3f} {max(per_rep):7.3f}")
-    frame_s = time_thermogram(case, a.repetitions)
-    steps_per_s = statistics.median(r[4] for r in rows if r[0] == "heat_shells")
-    revolution_s = spec.steps_per_revolution / steps_per_s
-    label = "thermogram frame (640x512) / one revolution (heat_shells)"
-    ratio_rows.append([label, f"{frame_s / revolution_s:.4f}", "", ""])
-    print(f"{label:48s} {frame_s / revolution_s:6.3f}   ({frame_s:.3f} s per frame, "
-          f"{revolution_s:.1f} s per revolution)")
+    if "heat_shells" in by:
+        frame_s = time_thermogram(case, a.repetitions)
+        steps_per_s = statistics.median(r[4] for r in rows if r[0] == "heat_shells")
+        revolution_s = spec.steps_per_revolution / steps_per_s
+        label = "thermogram frame (640x512) / one revolution (heat_shells)"
+        ratio_rows.append([label, f"{frame_s / revolution_s:.4f}", "", ""])
+        print(f"{label:48s} {frame_s / revolution_s:6.3f}   ({frame_s:.3f} s per frame, "
+              f"{revolution_s:.1f} s per revolution)")
     if a.industrial:
         rows_i = time_industrial(out, a.repetitions, a.industrial_seconds)
         write_csv(out / "industrial.csv", ["ranks", "repetition", "loop_seconds", "steps",
