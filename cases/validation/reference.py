@@ -9,6 +9,8 @@ across sessions and machines from what is committed.
     python -m cases.validation.reference table [--until T]
     python -m cases.validation.reference single [--after T] [--until T]
     python -m cases.validation.reference pipeline --angle A --member K [replay settings]
+    python -m cases.validation.reference figure [--mechanics M ...] [--study [M=]DIR ...]
+    python -m cases.validation.reference spread [--mechanics M ...] [--study [M=]DIR ...]
 
 A reference is a fully coupled loss-mode case of the default deck (fast
 walls, αA of Table 2, no replay) from t = 0, member K placed with seed K + 1,
@@ -276,41 +278,40 @@ def cmd_single(a) -> int:
 def cmd_figure(a) -> int:
     """Fig. 12 style: per angle and time the study's distribution (its default
     replay), the pooled coupled references where they reach that time and
-    the committed replays of --variants; the paper's sigma in the titles."""
+    the committed replays of --variants, for each of --mechanics (labels
+    prefixed by it when there are several); the paper's sigma in the titles."""
     from cases.validation.reference_tables import density, find_runs, read_series
-    from postprocess.dumps import read_dump
     from postprocess.plots import plot_distribution_grid
-    from postprocess.runfiles import dump_files
     from postprocess.tables import read_table
-    from postprocess.temperatures import frequency_distribution, surface_temperature
+    from postprocess.temperatures import frequency_distribution
     paper = read_table(REPO / "postprocess" / "data" / "paper_sigma.csv",
                        ["time_min", "sigma_0_K", "sigma_45_K", "sigma_90_K"])
-    refs, replays = find_runs(data_dir(a.mechanics))
+    studies = studies_by_mechanics(a.study, a.mechanics)
+    runs = {m: find_runs(data_dir(m)) for m in a.mechanics}
     panels = {}
     for angle in a.angles:
         key = f"{angle:g}"
-        references = [read_series(b) for b in refs.get(key, [])]
-        study = Path(a.study) / run_name(angle, "loss") if a.study else None
         for t in a.times:
             series, sig = {}, []
-            have = [r for r in references if np.any(np.abs(r.t_min - t) < 1e-6)]
-            if len(have) >= 1:
-                c, d = density(have, t)
-                sd = float(np.mean([r.stats["sigma_K"][np.abs(r.t_min - t) < 1e-6][0] for r in have]))
-                series[f"coupled, {len(have)} realisations"] = (c, d)
-                sig.append(f"coupled {sd:.2f}")
-            for variant in a.variants:
-                reps = [read_series(b) for b in replays.get((key, variant), [])]
-                reps = [r for r in reps if np.any(np.abs(r.t_min - t) < 1e-6)]
-                if reps:
-                    series[f"replay {variant}, {len(reps)}"] = density(reps, t)
-            if study is not None and study.is_dir():
-                frames = {round(read_dump(f)[0].timestep * p.TIME_STEP / 60, 6): f
-                          for f in dump_files(study)}
-                if round(t, 6) in frames:
-                    T = surface_temperature(read_dump(frames[round(t, 6)])[0])
-                    series["make study"] = frequency_distribution(T, 0.5)
-                    sig.append(f"study {T.std():.2f}")
+            for mech in a.mechanics:
+                tag = f"{mech}: " if len(a.mechanics) > 1 else ""
+                refs, replays = runs[mech]
+                have = [read_series(b) for b in refs.get(key, [])]
+                have = [r for r in have if np.any(np.abs(r.t_min - t) < 1e-6)]
+                if have:
+                    sd = float(np.mean([r.stats["sigma_K"][np.abs(r.t_min - t) < 1e-6][0]
+                                        for r in have]))
+                    series[f"{tag}coupled, {len(have)} realisations"] = density(have, t)
+                    sig.append(f"{tag}coupled {sd:.2f}")
+                for variant in a.variants:
+                    reps = [read_series(b) for b in replays.get((key, variant), [])]
+                    reps = [r for r in reps if np.any(np.abs(r.t_min - t) < 1e-6)]
+                    if reps:
+                        series[f"{tag}replay {variant}, {len(reps)}"] = density(reps, t)
+                T = study_surface_temperatures(studies[mech], angle, t) if mech in studies else None
+                if T is not None:
+                    series[f"{tag}make study"] = frequency_distribution(T, 0.5)
+                    sig.append(f"{tag}study {T.std():.2f}")
             if not series:
                 continue
             col = f"sigma_{key}_K"
@@ -324,6 +325,79 @@ def cmd_figure(a) -> int:
     out = Path(a.out)
     plot_distribution_grid(panels, out, columns=len(a.times))
     print(out)
+    return 0
+
+
+def study_surface_temperatures(study: Path, angle: float, t_min: float) -> np.ndarray | None:
+    """The surface temperatures [K] of make study's loss case at ``angle`` at
+    the dump of ``t_min``, or None where the study has none."""
+    from postprocess.dumps import read_dump
+    from postprocess.runfiles import dump_files
+    from postprocess.temperatures import surface_temperature
+    case = study / run_name(angle, "loss")
+    if not case.is_dir():
+        return None
+    frames = {round(read_dump(f)[0].timestep * p.TIME_STEP / 60, 6): f for f in dump_files(case)}
+    if round(t_min, 6) not in frames:
+        return None
+    return surface_temperature(read_dump(frames[round(t_min, 6)])[0])
+
+
+def studies_by_mechanics(given: list[str], mechanics: list[str]) -> dict[str, Path]:
+    """--study values MECHANICS=DIR (or a bare DIR, for the first mechanics)."""
+    out = {}
+    for item in given:
+        mech, sep, path = item.partition("=")
+        if not sep:
+            mech, path = mechanics[0], item
+        if mech not in mechanics:
+            raise HearthError(f"--study {item}: mechanics '{mech}' is not among --mechanics "
+                              f"({', '.join(mechanics)})")
+        out[mech] = Path(path)
+    return out
+
+
+def cmd_spread(a) -> int:
+    """Issue #30's table: sigma per angle and time, paper / each mechanics'
+    references and study, the peaks, the share of the gap closed."""
+    from cases.validation.reference_tables import spread_rows
+    from postprocess.tables import read_table, write_csv
+    from postprocess.temperatures import count_peaks, frequency_distribution
+    paper = read_table(REPO / "postprocess" / "data" / "paper_sigma.csv",
+                       ["time_min", "sigma_0_K", "sigma_45_K", "sigma_90_K"])
+    paper_sigma = {}
+    for angle in a.angles:
+        col = f"sigma_{angle:g}_K"
+        for t in a.times:
+            row = np.flatnonzero(np.abs(paper["time_min"] - t) < 1e-9)
+            if col in paper and row.size:
+                paper_sigma[(f"{angle:g}", t)] = float(paper[col][row[0]])
+    studies = studies_by_mechanics(a.study, a.mechanics)
+    study_sigma = {}
+    for mech, study in studies.items():
+        for angle in a.angles:
+            for t in a.times:
+                T = study_surface_temperatures(study, angle, t)
+                if T is not None:
+                    _, d = frequency_distribution(T, 0.5)
+                    study_sigma[(mech, f"{angle:g}", t)] = (float(T.std()), count_peaks(d))
+    rows = spread_rows({m: data_dir(m) for m in a.mechanics}, a.angles, a.times, paper_sigma,
+                       study_sigma)
+
+    def f(x: float, fmt: str = "{:.2f}") -> str:
+        return fmt.format(x) if np.isfinite(x) else "-"
+    print("| β | t [min] | mechanics | paper σ | references σ (n, range) | peaks | study σ | peaks "
+          "| gap closed |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        refs = (f"{f(r['ref_sigma_K'])} ({r['references']}, {f(r['ref_sigma_min_K'])}–"
+                f"{f(r['ref_sigma_max_K'])})" if r["references"] else "-")
+        print(f"| {r['angle']:g}° | {r['t_min']:g} | {r['mechanics']} | {f(r['paper_sigma_K'], '{:.1f}')} "
+              f"| {refs} | {r['ref_peaks'] or '-'} | {f(r['study_sigma_K'])} | {r['study_peaks'] or '-'} "
+              f"| {f(100 * r['gap_closed'], '{:.0f} %')} |")
+    out = Path(a.out)
+    write_csv(out, list(rows[0]), [list(r.values()) for r in rows])
+    print(f"-> {out}")
     return 0
 
 
@@ -387,13 +461,26 @@ def main(argv: list[str] | None = None) -> int:
     s1.add_argument("--until", type=float, help="[min] (default: the last common time)")
     s1.set_defaults(func=cmd_single)
     g = sub.add_parser("figure", help="distributions: the study, the references, the replays")
-    g.add_argument("--study", help="directory of make study's cases (betaA_loss)")
-    g.add_argument("--angles", type=float, nargs="+", default=[0.0, 45.0, 90.0])
-    g.add_argument("--times", type=float, nargs="+", default=[10.0, 15.0, 30.0, 100.0])
+    sp = sub.add_parser("spread", help="issue #30: sigma per angle and time, the paper, each "
+                                       "mechanics' references and study, their peaks")
+    for parser in (g, sp):
+        parser.add_argument("--study", action="append", default=[], metavar="[MECHANICS=]DIR",
+                            help="directory of make study's cases (betaA_loss) run with that "
+                                 "mechanics (bare DIR: the first of --mechanics); repeatable")
+        parser.add_argument("--angles", type=float, nargs="+", default=[0.0, 45.0, 90.0])
+        parser.add_argument("--times", type=float, nargs="+", default=[10.0, 15.0, 30.0, 100.0])
+        parser.add_argument("--mechanics", nargs="+", default=[PAPER_MECHANICS],
+                            choices=list(p.MECHANICS),
+                            help="the references' mechanics, several side by side "
+                                 "(cases/parameters.py MECHANICS)")
     g.add_argument("--variants", nargs="*", default=[], help="committed replays, e.g. spread_w4")
     g.add_argument("--out", default=str(REPO / "results" / "reference_distributions.png"))
     g.set_defaults(func=cmd_figure)
-    for parser in sub.choices.values():
+    sp.add_argument("--out", default=str(REPO / "results" / "spread.csv"))
+    sp.set_defaults(func=cmd_spread)
+    for command, parser in sub.choices.items():
+        if command in ("figure", "spread"):
+            continue
         parser.add_argument("--mechanics", default=PAPER_MECHANICS, choices=list(p.MECHANICS),
                             help="the references' mechanics (cases/parameters.py MECHANICS): "
                                  "paper (Table A1, cases/validation/reference/) or calibrated "

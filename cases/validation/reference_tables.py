@@ -291,3 +291,50 @@ def summarise_single(data: Path, after_min: float, until_min: float | None = Non
             row["passes"] = all(row[f"{q}_excess"] <= 1e-12 for q in DECIDING)
             rows.append(row)
     return rows
+
+
+def spread_rows(data: dict[str, Path], angles: list[float], times: list[float],
+                paper_sigma: dict[tuple[str, float], float],
+                study_sigma: dict[tuple[str, str, float], tuple[float, int]] | None = None,
+                bin_width: float = 0.5) -> list[dict]:
+    """Issue #30's spread test: per angle, time and mechanics (``data``: the
+    committed references' directory of each variant), the coupled
+    references' σ (mean, least and largest over the realisations that reach
+    that time) and the peak count of their pooled distribution, the study's
+    σ and peak count where given (``study_sigma[(mechanics, angle, t)]``), the
+    paper's σ (``paper_sigma[(angle, t)]``); and, for every mechanics but the
+    first, the share of the first's gap to the paper it closes,
+    (σ - σ_first) / (σ_paper - σ_first), from the references where both
+    have them, else from the studies."""
+    study_sigma = study_sigma or {}
+    rows = []
+    for angle in angles:
+        key = f"{angle:g}"
+        by_mech = {m: [read_series(b) for b in find_runs(d)[0].get(key, [])] for m, d in data.items()}
+        for t in times:
+            first = None
+            for mech, refs in by_mech.items():
+                have = [r for r in refs if np.any(np.abs(r.t_min - t) < 1e-6)]
+                sig = [float(r.stats["sigma_K"][_index(r.t_min, t, r.name)]) for r in have]
+                row = {"angle": angle, "t_min": t, "mechanics": mech, "references": len(have),
+                       "ref_sigma_K": float(np.mean(sig)) if sig else float("nan"),
+                       "ref_sigma_min_K": min(sig) if sig else float("nan"),
+                       "ref_sigma_max_K": max(sig) if sig else float("nan"),
+                       "ref_peaks": peak_count(have, t, bin_width) if have else 0,
+                       "study_sigma_K": float("nan"), "study_peaks": 0,
+                       "paper_sigma_K": paper_sigma.get((key, t), float("nan")),
+                       "gap_closed": float("nan")}
+                if (mech, key, t) in study_sigma:
+                    row["study_sigma_K"], row["study_peaks"] = study_sigma[(mech, key, t)]
+                if first is None:
+                    first = row
+                else:
+                    for col in ("ref_sigma_K", "study_sigma_K"):
+                        base, own, target = first[col], row[col], row["paper_sigma_K"]
+                        if np.isfinite(base) and np.isfinite(own) and np.isfinite(target) \
+                                and abs(target - base) > 1e-9:
+                            row["gap_closed"] = (own - base) / (target - base)
+                            break
+                rows.append(row)
+    return rows
+

@@ -181,3 +181,35 @@ def test_figure_of_committed_files(tmp_path, monkeypatch):
     panels = {r[0] for r in rows}
     assert len(panels) == 1 and "paper 2.8" in next(iter(panels))   # no output at 15 min: no panel
     assert {r[1] for r in rows} == {"coupled, 2 realisations", "replay spread_w2, 1"}
+
+
+def test_spread_rows_of_two_mechanics(tmp_path):
+    """σ per mechanics from the committed references reaching each time, the
+    pooled peaks (two heaps of particles 2 K apart: bimodal), the share of
+    the first mechanics' gap to the paper the second closes."""
+    paper_dir, cal_dir = tmp_path / "paper", tmp_path / "calibrated"
+    paper_dir.mkdir()
+    cal_dir.mkdir()
+    t = [5.0, 10.0]
+    for k, sig in enumerate([0.9, 1.1]):
+        write(paper_dir, f"beta45_member{k}", series("", t, [320.0] * 2, [1.2, sig]))
+    # calibrated: one reference, two heaps 2 K apart at t = 10 (bins 0 and 20)
+    two = series("", t, [321.0] * 2, [1.4, 2.0], bins_at=[0, 0])
+    two.counts[1, 20] = 10
+    write(cal_dir, "beta45_member0", two)
+    write(cal_dir, "beta45_member1", series("", t[:1], [321.0], [1.6]))   # only to 5 min
+    rows = rt.spread_rows({"paper": paper_dir, "calibrated": cal_dir}, [45.0], t,
+                          {("45", 10.0): 2.8}, {("calibrated", "45", 10.0): (1.9, 2)})
+    by = {(r["mechanics"], r["t_min"]): r for r in rows}
+    assert by[("paper", 10.0)]["ref_sigma_K"] == pytest.approx(1.0)
+    assert (by[("paper", 10.0)]["ref_sigma_min_K"], by[("paper", 10.0)]["ref_sigma_max_K"]) == (0.9, 1.1)
+    assert by[("paper", 10.0)]["ref_peaks"] == 1
+    assert by[("calibrated", 5.0)]["references"] == 2
+    assert by[("calibrated", 5.0)]["ref_sigma_K"] == pytest.approx(1.5)
+    assert by[("calibrated", 10.0)]["references"] == 1
+    assert by[("calibrated", 10.0)]["ref_peaks"] == 2
+    assert by[("calibrated", 10.0)]["study_sigma_K"] == 1.9
+    # (2.0 - 1.0) / (2.8 - 1.0) of the gap, from the references
+    assert by[("calibrated", 10.0)]["gap_closed"] == pytest.approx(1.0 / 1.8)
+    assert np.isnan(by[("paper", 10.0)]["gap_closed"])
+    assert np.isnan(by[("calibrated", 5.0)]["gap_closed"])   # no paper σ at 5 min
