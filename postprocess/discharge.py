@@ -13,9 +13,13 @@ from postprocess.errors import HearthError
 
 #: A fed case's discharge log in its directory (cases/casedir.py passes it).
 DISCHARGE_LOG = "discharged.txt"
-#: The log's columns, in the order fix heat/shells writes them.
+#: The log's columns, in the order fix heat/shells writes them; then radius_m,
+#: type, n and the particle's thermal state T_1 ... T_n (shells, core first,
+#: then the cells' nodes; logs of older builds end at mass_kg).
 COLUMNS = ("step", "time_s", "tag", "step_seen", "residence_s", "T_surface_K", "T_mean_K",
            "mass_kg")
+#: Columns after COLUMNS before the state (n: the state's length).
+STATE_HEAD = ("radius_m", "type", "n")
 
 
 class DischargeLogError(HearthError, ValueError):
@@ -33,12 +37,27 @@ class DischargeLog:
     T_surface_K: np.ndarray
     T_mean_K: np.ndarray
     mass_kg: np.ndarray
+    #: per particle [m], atom type, and thermal state [K] (n per particle;
+    #: NaN, -1 and no columns for a log of an older build)
+    radius_m: np.ndarray | None = None
+    type: np.ndarray | None = None
+    state_K: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        n = self.tag.size
+        if self.radius_m is None:
+            self.radius_m = np.full(n, np.nan)
+        if self.type is None:
+            self.type = np.full(n, -1, dtype=int)
+        if self.state_K is None:
+            self.state_K = np.zeros((n, 0))
 
     def __len__(self) -> int:
         return int(self.tag.size)
 
     def select(self, keep: np.ndarray) -> "DischargeLog":
-        return DischargeLog(*(getattr(self, c)[keep] for c in COLUMNS))
+        return DischargeLog(*(getattr(self, c)[keep] for c in COLUMNS), radius_m=self.radius_m[keep],
+                            type=self.type[keep], state_K=self.state_K[keep])
 
 
 def read_discharge_log(path: str | Path) -> DischargeLog:
@@ -48,22 +67,33 @@ def read_discharge_log(path: str | Path) -> DischargeLog:
     path = Path(path)
     if not path.is_file():
         raise DischargeLogError(f"{path}: no such discharge log")
-    rows = []
+    rows, width = [], None
+    head = len(COLUMNS) + len(STATE_HEAD)
     for k, line in enumerate(path.read_text().splitlines(), start=1):
         if not line.strip() or line.startswith("#"):
             continue
         words = line.split()
-        if len(words) != len(COLUMNS):
-            raise DischargeLogError(f"{path}:{k}: {len(words)} columns, expected "
-                                    f"{len(COLUMNS)} ({', '.join(COLUMNS)})")
         try:
-            rows.append([float(w) for w in words])
+            values = [float(w) for w in words]
         except ValueError:
             raise DischargeLogError(f"{path}:{k}: not a number in {line!r}") from None
-    data = np.array(rows, dtype=float).reshape(-1, len(COLUMNS))
+        expected = len(COLUMNS)
+        if len(values) > len(COLUMNS):
+            expected = head + (int(values[head - 1]) if len(values) >= head else 0)
+        if len(values) != expected or (width is not None and expected != width):
+            raise DischargeLogError(
+                f"{path}:{k}: {len(values)} columns, expected {width or expected} "
+                f"({', '.join(COLUMNS)}[, {', '.join(STATE_HEAD)}, T_1 ... T_n])")
+        width = expected
+        rows.append(values)
+    data = np.array(rows, dtype=float).reshape(-1, width or len(COLUMNS))
     _, last = np.unique(data[::-1, 2], return_index=True)      # the last row of each tag
     data = data[np.sort(data.shape[0] - 1 - last)]
     data = data[np.argsort(data[:, 0], kind="stable")]
     cols = [data[:, k] for k in range(len(COLUMNS))]
     cols[2] = cols[2].astype(int)
-    return DischargeLog(*cols)
+    if data.shape[1] == len(COLUMNS):
+        return DischargeLog(*cols)
+    n = len(COLUMNS)
+    return DischargeLog(*cols, radius_m=data[:, n], type=data[:, n + 1].astype(int),
+                        state_K=data[:, head:])

@@ -60,10 +60,13 @@ const Keyword kKeywords[] = {{"initial_temperature", 1},
                              {"cell_every", 1},
                              {"heat_loss_share", 1},
                              {"feed_temperature", 1},
+                             {"feed_stream", 1},
                              {"discharge_log", 2}};
 
 // Restart layouts, told apart by the first value:
-//   4 (written now): as 3 with the near-contact slots of the ledger;
+//   5 (written now): as 4, the turnover state ending with the feed stream's
+//     rows taken;
+//   4: as 3 with the near-contact slots of the ledger;
 //   3: kLayoutMark - 3, the wall count, the model's tag (the
 //     shell count, negative with cells), the last update's step, the model's
 //     values, the ledger (EnergyLedger::flat), then the turnover state
@@ -73,7 +76,7 @@ const Keyword kKeywords[] = {{"initial_temperature", 1},
 //   1 (before the turnover): walls >= 0, then as 2 without the turnover
 //     slots of the ledger and the turnover state; its atoms are the initial bed.
 const double kLayoutMark = -1.0e9;
-const int kLayout = 4;
+const int kLayout = 5;
 
 }  // namespace
 
@@ -301,6 +304,8 @@ bool FixHeatShells::parse_output(const char *key, char **v) {
     feed_options_.T_feed = force->numeric(FLERR, v[0]);
     if (!(feed_options_.T_feed > 0.0))
       value_error(key, "a temperature > 0 K of the particles that join", v[0]);
+  } else if (is_word(key, "feed_stream")) {
+    feed_options_.stream_path = v[0];
   } else if (is_word(key, "discharge_log")) {
     feed_options_.discharge_path = v[0];
     feed_options_.discharge_z = force->numeric(FLERR, v[1]);
@@ -326,6 +331,10 @@ bool FixHeatShells::parse_output(const char *key, char **v) {
 void FixHeatShells::check_arguments() {
   const RecordOptions &r = record_options_;
   if (T0_ < 0.0) error->fix_error(FLERR, this, "keyword 'initial_temperature' (K) is required");
+  if (feed_options_.T_feed > 0.0 && !feed_options_.stream_path.empty())
+    error->fix_error(FLERR, this,
+                     "keywords 'feed_temperature' and 'feed_stream' both name what a joining "
+                     "particle starts with; give one");
   if (feed_options_.T_feed < 0.0) feed_options_.T_feed = T0_;  // as the initial bed
   if (r.start >= 0 && (r.start % nevery || r.end % nevery)) {
     char msg[256];
@@ -528,6 +537,7 @@ void FixHeatShells::write_restart(FILE *fp) {
   list.insert(list.end(), total.begin(), total.begin() + hearth::EnergyLedger::size(nwalls()));
   list.push_back(feed_->started() ? 1.0 : 0.0);
   list.push_back(feed_->discharged());
+  list.push_back(static_cast<double>(feed_->stream_taken()));
   const int size = static_cast<int>(list.size() * sizeof(double));
   fwrite(&size, sizeof(int), 1, fp);
   fwrite(list.data(), sizeof(double), list.size(), fp);
@@ -576,8 +586,8 @@ void FixHeatShells::restart(char *buf) {
   // the turnover state (layout 2 also held the group's content and count,
   // which setup measures again)
   const double *t = ledger + nwall + nslots;
-  if (layout >= 3) feed_->restore(t[0] != 0.0, t[1]);
-  if (layout == 2) feed_->restore(t[0] != 0.0, t[3]);
+  if (layout >= 3) feed_->restore(t[0] != 0.0, t[1], layout >= 5 ? static_cast<long>(t[2]) : 0);
+  if (layout == 2) feed_->restore(t[0] != 0.0, t[3], 0);
 }
 
 int FixHeatShells::pack_comm(int n, int *list, double *buf, int, int *) {

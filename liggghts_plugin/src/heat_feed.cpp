@@ -1,11 +1,13 @@
 // fix heat/shells: particles that join and leave the group (heat_feed.h).
 #include "heat_feed.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "atom.h"
@@ -23,8 +25,12 @@ namespace {
 // atom (-1: not yet), its heat content at the last update relative to the
 // initial temperature [J], and 1 once it is in the discharge log.
 const int kSeen = 0, kContent = 1, kLogged = 2, kFeedColumns = 3;
-// Values per discharge-log row gathered to rank 0.
-const int kLogValues = 5;
+// Values per discharge-log row gathered to rank 0 before the thermal state:
+// tag, step seen, surface and mean temperature, mass, radius, type.
+const int kLogValues = 7;
+// The log's columns before the state (step, time, tag, seen, residence,
+// T_surface, T_mean, mass, radius, type, state size).
+const int kLogColumns = 11;
 }  // namespace
 
 HeatFeed::HeatFeed(FixHeatShells *fix, const FeedOptions &o, double T0)
@@ -38,7 +44,9 @@ HeatFeed::HeatFeed(FixHeatShells *fix, const FeedOptions &o, double T0)
       started_(false),
       content_total_(0.0),
       count_total_(0.0),
-      discharged_(0.0) {}
+      discharged_(0.0),
+      stream_read_(false),
+      stream_taken_(0) {}
 
 HeatFeed::~HeatFeed() {
   if (discharge_fp_) std::fclose(discharge_fp_);
@@ -48,9 +56,10 @@ void HeatFeed::update_pointers() { feed_ = fix_feed_->array_atom; }
 
 // The group's content and count are measured at every setup, so a restart
 // carries only these two.
-void HeatFeed::restore(bool started, double discharged) {
+void HeatFeed::restore(bool started, double discharged, long stream_taken) {
   started_ = started;
   discharged_ = discharged;
+  stream_taken_ = stream_taken;
 }
 
 void HeatFeed::post_create() {
@@ -83,6 +92,110 @@ void HeatFeed::setup() {
   count_total_ = total[1];
   started_ = true;
   open_discharge_log();
+  if (!o_.stream_path.empty() && !stream_read_) read_stream();
+}
+
+// feed_stream: every rank reads the whole log (a floor's discharge, small
+// beside the particles' dumps).  A particle written twice (its floor resumed
+// from before its discharge) counts once, as last written; rows in step
+// order, the file's order within a step.
+void HeatFeed::read_stream() {
+  std::ifstream in(o_.stream_path.c_str());
+  char msg[640];
+  if (!in) {
+    std::snprintf(msg, sizeof(msg), "keyword 'feed_stream': cannot read '%s' (%s)",
+                  o_.stream_path.c_str(), std::strerror(errno));
+    error->all(FLERR, msg);
+  }
+  std::vector<StreamRow> rows;
+  std::map<int, size_t> last;
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    number++;
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream words(line);
+    double v[kLogColumns];
+    int k = 0;
+    while (k < kLogColumns && (words >> v[k])) k++;
+    const int size = k == kLogColumns ? static_cast<int>(v[kLogColumns - 1]) : -1;
+    StreamRow r;
+    r.state.resize(size > 0 ? size : 0);
+    int got = 0;
+    while (size > 0 && got < size && (words >> r.state[got])) got++;
+    std::string more;
+    if (k < kLogColumns || size < 1 || got < size || (words >> more)) {
+      std::snprintf(msg, sizeof(msg),
+                    "keyword 'feed_stream': %s:%d is no discharge-log row with a thermal "
+                    "state (step time_s tag step_seen residence_s T_surface_K T_mean_K mass_kg "
+                    "radius_m type n T_1 ... T_n; a log of an older build has no state)",
+                    o_.stream_path.c_str(), number);
+      error->all(FLERR, msg);
+    }
+    r.step = static_cast<long>(v[0]);
+    r.tag = static_cast<int>(v[2]);
+    r.radius = v[8];
+    r.type = static_cast<int>(v[9]);
+    last[r.tag] = rows.size();
+    rows.push_back(r);
+  }
+  for (size_t k = 0; k < rows.size(); k++)
+    if (last[rows[k].tag] == k) stream_.push_back(rows[k]);
+  std::stable_sort(stream_.begin(), stream_.end(),
+                   [](const StreamRow &a, const StreamRow &b) { return a.step < b.step; });
+  stream_read_ = true;
+}
+
+// The particles joining at this update take the stream's next rows, in
+// the order of their tags over all ranks (so 1 and N ranks agree).
+void HeatFeed::charge_from_stream(const std::vector<int> &joining) {
+  int mine = static_cast<int>(joining.size());
+  std::vector<int> counts(comm->nprocs), offsets(comm->nprocs, 0), tags;
+  MPI_Allgather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
+  for (int r = 1; r < comm->nprocs; r++) offsets[r] = offsets[r - 1] + counts[r - 1];
+  const int n = offsets.back() + counts.back();
+  if (n == 0) return;
+  std::vector<int> local_tags(mine);
+  for (int k = 0; k < mine; k++) local_tags[k] = atom->tag[joining[k]];
+  tags.resize(n);
+  MPI_Allgatherv(local_tags.data(), mine, MPI_INT, tags.data(), counts.data(), offsets.data(),
+                 MPI_INT, world);
+  std::sort(tags.begin(), tags.end());
+  char msg[640];
+  if (stream_taken_ + n > static_cast<long>(stream_.size())) {
+    std::snprintf(msg, sizeof(msg),
+                  "keyword 'feed_stream': '%s' holds %ld particle(s); %ld were taken and %d "
+                  "more join now (step " BIGINT_FORMAT "): the stream ran out",
+                  o_.stream_path.c_str(), static_cast<long>(stream_.size()), stream_taken_, n,
+                  update->ntimestep);
+    error->all(FLERR, msg);
+  }
+  HeatParticleModel &model = fix_->particles();
+  const int size = model.nshells() + model.nodes();
+  for (int k = 0; k < mine; k++) {
+    const int i = joining[k];
+    const long pos = std::lower_bound(tags.begin(), tags.end(), atom->tag[i]) - tags.begin();
+    const StreamRow &r = stream_[stream_taken_ + pos];
+    const char *what = NULL;
+    if (static_cast<int>(r.state.size()) != size)
+      what = "a thermal state of another size (shells, cells)";
+    else if (r.type != atom->type[i])
+      what = "another atom type";
+    else if (std::fabs(r.radius - atom->radius[i]) > 1e-9 * atom->radius[i])
+      what = "another radius";
+    if (what) {
+      std::snprintf(msg, sizeof(msg),
+                    "keyword 'feed_stream': particle %d of '%s' (tag %d there: type %d, radius "
+                    "%.9g m, %d values) has %s than the particle joining here (tag %d: type %d, "
+                    "radius %.9g m, %d values)",
+                    static_cast<int>(stream_taken_ + pos + 1), o_.stream_path.c_str(), r.tag,
+                    r.type, r.radius, static_cast<int>(r.state.size()), what, atom->tag[i],
+                    atom->type[i], atom->radius[i], size);
+      error->one(FLERR, msg);
+    }
+    model.set_thermal_state(i, r.state.data());
+  }
+  stream_taken_ += n;
 }
 
 // Before an update: who is gone since the last one (its content then), who
@@ -91,6 +204,10 @@ void HeatFeed::setup() {
 void HeatFeed::before_update(hearth::EnergyLedger &ledger) {
   double local[4] = {0.0, 0.0, 0.0, 0.0}, total[4];
   HeatParticleModel &model = fix_->particles();
+  std::vector<int> joining;
+  for (int i = 0; i < atom->nlocal; i++)
+    if ((atom->mask[i] & fix_->groupbit) && feed_[i][kSeen] < 0.0) joining.push_back(i);
+  if (!o_.stream_path.empty()) charge_from_stream(joining);
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & fix_->groupbit)) continue;
     if (feed_[i][kSeen] >= 0.0) {
@@ -98,7 +215,7 @@ void HeatFeed::before_update(hearth::EnergyLedger &ledger) {
       local[1] += 1.0;
       continue;
     }
-    model.set_temperature(i, o_.T_feed);
+    if (o_.stream_path.empty()) model.set_temperature(i, o_.T_feed);
     feed_[i][kSeen] = static_cast<double>(update->ntimestep);
     feed_[i][kLogged] = 0.0;
     feed_[i][kContent] = heat_content(i);
@@ -124,7 +241,8 @@ void HeatFeed::before_update(hearth::EnergyLedger &ledger) {
 void HeatFeed::after_update() {
   const HeatParticleModel &model = fix_->particles();
   const bool log = !o_.discharge_path.empty();
-  std::vector<double> rows;
+  const int size = model.nshells() + model.nodes(), per_row = kLogValues + size;
+  std::vector<double> rows, state(size);
   double local[3] = {0.0, 0.0, 0.0}, total[3];
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & fix_->groupbit)) continue;
@@ -133,10 +251,13 @@ void HeatFeed::after_update() {
     local[1] += 1.0;
     if (log && feed_[i][kLogged] == 0.0 && atom->x[i][2] < o_.discharge_z) {
       feed_[i][kLogged] = 1.0;
-      const double row[kLogValues] = {static_cast<double>(atom->tag[i]), feed_[i][kSeen],
-                                      model.surface_temperature(i), model.mean_temperature(i),
-                                      atom->rmass[i]};
+      const double row[kLogValues] = {
+          static_cast<double>(atom->tag[i]), feed_[i][kSeen], model.surface_temperature(i),
+          model.mean_temperature(i),         atom->rmass[i],  atom->radius[i],
+          static_cast<double>(atom->type[i])};
       rows.insert(rows.end(), row, row + kLogValues);
+      model.thermal_state(i, state.data());
+      rows.insert(rows.end(), state.begin(), state.end());
       local[2] += 1.0;
     }
   }
@@ -159,10 +280,14 @@ void HeatFeed::after_update() {
   if (comm->me != 0) return;
   const double dt = update->dt;
   const bigint now = update->ntimestep;
-  for (size_t k = 0; k < all.size(); k += kLogValues) {
+  for (size_t k = 0; k < all.size(); k += per_row) {
     const double *r = &all[k];
-    std::fprintf(discharge_fp_, BIGINT_FORMAT " %.10g %d %.0f %.10g %.15g %.15g %.17g\n", now,
-                 now * dt, static_cast<int>(r[0]), r[1], (now - r[1]) * dt, r[2], r[3], r[4]);
+    std::fprintf(discharge_fp_, BIGINT_FORMAT " %.10g %d %.0f %.10g %.15g %.15g %.17g %.17g %d %d",
+                 now, now * dt, static_cast<int>(r[0]), r[1], (now - r[1]) * dt, r[2], r[3], r[4],
+                 r[5], static_cast<int>(r[6]), size);
+    // the state to the last bit: a stream feeds it to another floor as it was
+    for (int v = 0; v < size; v++) std::fprintf(discharge_fp_, " %.17g", r[kLogValues + v]);
+    std::fputc('\n', discharge_fp_);
   }
   std::fflush(discharge_fp_);
 }
@@ -197,7 +322,8 @@ void HeatFeed::open_discharge_log() {
     std::fprintf(discharge_fp_,
                  "# fix heat/shells %s: each particle once, when its centre first fell below "
                  "z = %g m\n# step time_s tag step_seen residence_s T_surface_K T_mean_K "
-                 "mass_kg\n",
+                 "mass_kg radius_m type n T_1 ... T_n (the thermal state: shells, core first, "
+                 "then the cells' nodes)\n",
                  fix_->id, o_.discharge_z);
   std::fputs(kept.c_str(), discharge_fp_);
   std::fflush(discharge_fp_);

@@ -1,11 +1,14 @@
 // fix heat/shells: particles that join the group (charged, e.g. by fix
 // insert/rate/region) and leave it (discharged, e.g. deleted by fix
-// massflow/mesh ... delete_atoms yes, or lost): keywords feed_temperature
-// and discharge_log.  A joining particle starts at the feed temperature in
-// every shell and cell; the heat content of the joining and the leaving
-// particles enters the ledger (CHARGED, GONE), so that it still closes; a
-// particle falling below the discharge height is written once to the
-// discharge log, with its residence time and temperatures.
+// massflow/mesh ... delete_atoms yes, or lost): keywords feed_temperature,
+// feed_stream and discharge_log.  A joining particle starts at the feed
+// temperature in every shell and cell, or (feed_stream) with the whole
+// thermal state of the next particle of another floor's discharge log, in
+// the order that floor discharged them; the heat content of the joining and
+// the leaving particles enters the ledger (CHARGED, GONE), so that it still
+// closes; a particle falling below the discharge height is written once to
+// the discharge log, with its residence time, temperatures and whole
+// thermal state.
 //
 // Who left is measured, not told: every atom carries its heat content of the
 // last update (property ID_feed, restarted and migrated with it), so the
@@ -16,6 +19,7 @@
 
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "hearth_thermal_step.h"
 #include "pointers.h"
@@ -24,9 +28,10 @@ namespace LAMMPS_NS {
 
 class FixHeatShells;
 
-// The keywords feed_temperature T and discharge_log FILE Z.
+// The keywords feed_temperature T, feed_stream FILE and discharge_log FILE Z.
 struct FeedOptions {
   double T_feed;               // [K] of a particle that joins
+  std::string stream_path;     // another floor's discharge log: the joining particles' states
   std::string discharge_path;  // empty: no log
   double discharge_z;          // [m] a particle below it is written to the log
 };
@@ -43,12 +48,23 @@ class HeatFeed : protected Pointers {
   void before_update(hearth::EnergyLedger &ledger);
   void after_update();
   double discharged() const { return discharged_; }
-  // restart: whether the initial bed is known, the particles logged
+  // restart: whether the initial bed is known, the particles logged, the
+  // stream's rows taken
   bool started() const { return started_; }
-  void restore(bool started, double discharged);
+  long stream_taken() const { return stream_taken_; }
+  void restore(bool started, double discharged, long stream_taken);
 
  private:
+  // one particle of the feed stream: what it must match, its state
+  struct StreamRow {
+    long step;
+    int tag, type;
+    double radius;
+    std::vector<double> state;  // shells, core first, then the nodes
+  };
   void open_discharge_log();
+  void read_stream();
+  void charge_from_stream(const std::vector<int> &joining);
   double heat_content(int i);
 
   FixHeatShells *fix_;
@@ -57,10 +73,13 @@ class HeatFeed : protected Pointers {
   FILE *discharge_fp_;  // rank 0
   class FixPropertyAtom *fix_feed_;
   double **feed_;
-  bool started_;          // the initial bed is known (at the first setup)
-  double content_total_;  // the group's heat content after the last update [J]
-  double count_total_;    // the group's particles then
-  double discharged_;     // particles written to the discharge log
+  bool started_;                   // the initial bed is known (at the first setup)
+  double content_total_;           // the group's heat content after the last update [J]
+  double count_total_;             // the group's particles then
+  double discharged_;              // particles written to the discharge log
+  std::vector<StreamRow> stream_;  // feed_stream's rows, in the order of discharge
+  bool stream_read_;
+  long stream_taken_;  // rows given to joining particles so far
 };
 
 }  // namespace LAMMPS_NS

@@ -132,6 +132,12 @@ void OrientedCells::set_temperature(int i, double T) {
   for (int k = 0; k < nodes; k++) cellT_[i][k] = T;
 }
 
+// the cells' nodes in the body frame; the orientation stays the atom's own
+void OrientedCells::set_node_temperatures(int i, const double *T) {
+  const int nodes = this->nodes();
+  for (int k = 0; k < nodes; k++) cellT_[i][k] = T[k];
+}
+
 void OrientedCells::write_restart(std::vector<double> &list) const {
   list.push_back(cells().cells());
   list.push_back(cells().cell_shells());

@@ -29,6 +29,8 @@ class OrientedCells : public HeatParticleModel {
   int nodes() const { return cells().nodes(); }
   hearth::BedParticle particle(int i, double *row) const;
   void set_temperature(int i, double T);
+  const double *node_temperatures(int i) const { return cellT_[i]; }
+  void set_node_temperatures(int i, const double *T);
   int restart_tag() const { return -nshells_; }
   void write_restart(std::vector<double> &list) const;
   void read_restart(const double *values);

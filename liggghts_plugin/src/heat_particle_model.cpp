@@ -56,6 +56,17 @@ void HeatParticleModel::set_temperature(int i, double T) {
   for (int k = 0; k < nshells_; k++) shells_[i][k] = T;
 }
 
+void HeatParticleModel::thermal_state(int i, double *out) const {
+  for (int k = 0; k < nshells_; k++) out[k] = shells_[i][k];
+  const double *nodes = node_temperatures(i);
+  for (int k = 0; k < this->nodes(); k++) out[nshells_ + k] = nodes[k];
+}
+
+void HeatParticleModel::set_thermal_state(int i, const double *in) {
+  for (int k = 0; k < nshells_; k++) shells_[i][k] = in[k];
+  if (nodes() > 0) set_node_temperatures(i, in + nshells_);
+}
+
 // The layout of either model: the radial model writes nothing after the
 // step; the cell model marks itself by a negative shell count and writes its
 // cell count, cell shells and last conduction step.

@@ -53,8 +53,10 @@ class HeatParticleModel : protected Pointers {
   virtual void pack_comm(int n, const int *list, double *buf) const;
   virtual void unpack_comm(int n, int first, const double *buf);
 
-  // node temperatures per atom besides the shells (0: none)
+  // node temperatures per atom besides the shells (0: none), and atom i's
   virtual int nodes() const { return 0; }
+  virtual const double *node_temperatures(int i) const { return NULL; }
+  virtual void set_node_temperatures(int i, const double *T) {}
   // atom i as the bed step sees it (row: its flow columns)
   virtual hearth::BedParticle particle(int i, double *row) const;
   hearth::ParticleStep &step() { return *step_; }
@@ -63,6 +65,11 @@ class HeatParticleModel : protected Pointers {
   double mean_temperature(int i) const;
   // every shell and node of atom i at T (a joining particle)
   virtual void set_temperature(int i, double T);
+  // atom i's whole thermal state: the shells (core first), then the nodes
+  // (nshells() + nodes() values; a particle carried between floors)
+  int nshells() const { return nshells_; }
+  void thermal_state(int i, double *out) const;
+  void set_thermal_state(int i, const double *in);
   double heat_content(int i, double T_ref) { return step_->heat_content(particle(i, NULL), T_ref); }
 
   // restart: a tag (the shell count, negative with cells), then the

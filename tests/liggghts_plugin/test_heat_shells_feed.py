@@ -49,14 +49,15 @@ def geometry(tmp) -> None:
     hd.write_rectangle_stl(tmp / "outlet.stl", -0.1, 0.2, -0.1, 0.1, z=-0.05)
 
 
-def fixes(z_discharge: float = Z_DISCHARGE, heat_extra: str = "") -> str:
+def fixes(z_discharge: float = Z_DISCHARGE, heat_extra: str = "",
+          feed: str = f"feed_temperature {T_FEED}") -> str:
     """The plate, the outlet, the feed and fix heat/shells (after a restart too)."""
     return hd.mesh_wall("plate", "plate.stl", p.ATOM_TYPES["floor"], p.FLOOR_TEMPERATURE) + \
         hd.wall_gran(["plate"]) + f"""
 fix outlet all mesh/surface file outlet.stl type {p.ATOM_TYPES['floor']}
 fix grav all gravity 9.81 vector 0 0 -1
 fix integrate all nve/sphere
-fix heat all heat/shells initial_temperature {T0} gas_conductivity {p.AIR_THERMAL_CONDUCTIVITY} every 10 feed_temperature {T_FEED} discharge_log discharged.txt {z_discharge}{heat_extra}
+fix heat all heat/shells initial_temperature {T0} gas_conductivity {p.AIR_THERMAL_CONDUCTIVITY} every 10 {feed} discharge_log discharged.txt {z_discharge}{heat_extra}
 fix pts all particletemplate/sphere 15485863 atom_type 1 density constant {p.POM.density} radius constant {R}
 fix pdd all particledistribution/discrete 32452843 1 pts 1.0
 region feed block -0.055 -0.035 -0.012 0.012 0.042 0.062 units box
@@ -70,7 +71,8 @@ dump_modify d format {hd.precise_format(5 + N)}
 
 
 def fed_deck(tmp, steps: int = STEPS, restart_at: int | None = None,
-             z_discharge: float = Z_DISCHARGE, heat_extra: str = "", extra: str = "") -> str:
+             z_discharge: float = Z_DISCHARGE, heat_extra: str = "", extra: str = "",
+             feed: str = f"feed_temperature {T_FEED}") -> str:
     geometry(tmp)
     deck = hd.header(box="-0.08 0.2 -0.05 0.05 -0.07 0.12", dt=DT,
                      capacity_factor=CAPACITY_FACTOR) + f"""
@@ -79,7 +81,7 @@ create_atoms 1 single 0.01 0 {0.0083 + R * 1.05} units box
 set group all diameter {2 * R} density {p.POM.density}
 fix Temp all property/atom Temp scalar yes yes no {T0}
 fix heatFlux all property/atom heatFlux scalar no no no 0
-""" + fixes(z_discharge, heat_extra) + extra
+""" + fixes(z_discharge, heat_extra, feed) + extra
     if restart_at is None:
         return deck + f"run {steps}\n"
     return deck + f"run {restart_at}\nwrite_restart fed.restart\n"

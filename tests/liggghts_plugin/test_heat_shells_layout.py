@@ -18,7 +18,7 @@ N = 400                # steps before and after the restart
 # EnergyLedger: every slot, the slots before the near contacts (layouts 2, 3)
 # and before the turnover (layout 1)
 SLOTS, TURNOVER_SLOTS, BATCH_SLOTS = 12, 10, 6
-LAYOUT = 4
+LAYOUT = 5
 
 
 def fix_chunk(data: bytes) -> tuple[int, list[float]]:
@@ -36,12 +36,13 @@ def with_chunk(data: bytes, values: list[float]) -> bytes:
 
 
 def layouts(v: list[float], model_values: int) -> dict[str, list[float]]:
-    """The layout-4 chunk v as layouts 1, 2 and 3 wrote it, and as a future layout 5."""
+    """The layout-5 chunk v as layouts 1, 2, 3 and 4 wrote it, and as a future layout 6."""
     nwall, tag, step = int(v[1]), v[2], v[3]
     model = v[4:4 + model_values]
     ledger = v[4 + model_values:4 + model_values + nwall + SLOTS]
-    started, discharged = v[4 + model_values + nwall + SLOTS:]
+    started, discharged, stream_taken = v[4 + model_values + nwall + SLOTS:]
     assert len(ledger) == nwall + SLOTS and started == 1.0 and discharged == 0.0
+    assert stream_taken == 0.0            # no feed stream
     assert ledger[-2:] == [0.0, 0.0]      # no near contacts in this bed
     # layout 2 also held the group's content and count, which setup measures again:
     # values no run could use
@@ -51,14 +52,16 @@ def layouts(v: list[float], model_values: int) -> dict[str, list[float]]:
         "2": [-(nwall + 1), tag, step, *model, *ledger[:nwall + TURNOVER_SLOTS], started,
               1.0e300, -7.0, discharged],
         "1": [nwall, tag, step, *model, *ledger[:nwall + BATCH_SLOTS]],
-        "5": [MARK - 5, *v[1:]],
+        "4": [MARK - 4, *v[1:-1]],
+        "6": [MARK - 6, *v[1:]],
     }
 
 
 @pytest.mark.parametrize("model", ["shells", "cells"])
 def test_old_restart_layouts_restart_identically(tmp_path, model):
-    """A restart written in layout 1, 2 or 3 (before this one) continues exactly
-    as the same restart in the current layout; a later layout is refused by name."""
+    """A restart written in layout 1, 2, 3 or 4 (before this one) continues
+    exactly as the same restart in the current layout; a later layout is
+    refused by name."""
     def deck(workdir, **kw):
         d = ledger_tests.bed_deck(workdir, N, walls_kind="primitive", **kw)
         return d.replace(" every 10 ", " cells 8 cell_every 2 every 10 ") if model == "cells" else d
@@ -70,26 +73,26 @@ def test_old_restart_layouts_restart_identically(tmp_path, model):
     _, v = fix_chunk(data)
     assert int(v[1]) == 7 and int(v[2]) == (-10 if model == "cells" else 10)
     model_values = 3 if model == "cells" else 0
-    files = {"4": first / "bed.restart"}
+    files = {"5": first / "bed.restart"}
     for name, values in layouts(v, model_values).items():
         files[name] = first / f"layout{name}.restart"
         files[name].write_bytes(with_chunk(data, values))
 
     outputs = {}
-    for name in ("4", "3", "2", "1", "5"):
+    for name in ("5", "4", "3", "2", "1", "6"):
         work = tmp_path / f"from{name}"
         run = run_deck(deck(work, read_restart=str(files[name])), work)
-        if name == "5":
+        if name == "6":
             assert run.returncode != 0
-            assert ("restart file holds this fix's state in layout 5; this build reads "
-                    "layouts 1 to 4") in run.output
+            assert ("restart file holds this fix's state in layout 6; this build reads "
+                    "layouts 1 to 5") in run.output
             continue
         assert run.returncode == 0, run.output
         outputs[name] = ((work / "shells.dump").read_text(), run.thermo_rows())
-    assert outputs["4"][0].count("ITEM: TIMESTEP") == 2   # at the restart and N steps later
-    assert outputs["3"] == outputs["4"]   # byte for byte: dumps and thermo (ledger) rows
-    assert outputs["2"] == outputs["4"]
-    assert outputs["1"] == outputs["4"]   # a batch bed: its turnover slots were 0
+    assert outputs["5"][0].count("ITEM: TIMESTEP") == 2   # at the restart and N steps later
+    for older in ("4", "3", "2"):
+        assert outputs[older] == outputs["5"], older   # byte for byte: dumps and thermo rows
+    assert outputs["1"] == outputs["5"]   # a batch bed: its turnover slots were 0
 
 
 WARNING = "has no temperature (keyword wall_temperature or wall_zones); it is treated as adiabatic"
