@@ -411,8 +411,14 @@ class Footprint {
     }
     w[m.cell] = rest;
   }
-  // memoised bins (for tests)
+  // memoised bins, and the most the budget holds (for tests)
   size_t memo_size() const { return memo_filled_; }
+  size_t memo_capacity() const {
+    // per slot its shares, its Memo and its owner
+    const size_t per_slot =
+        sizeof(float) * static_cast<size_t>(n_c_) + sizeof(Memo) + sizeof(size_t);
+    return std::max<size_t>(1, memo_bytes_ / per_slot);
+  }
 
   // The part of a touching footprint's integral I = int (1 - x) / (x q) dOmega
   // (sr) about the direction u that lies between the circles theta_s < theta_c
@@ -552,9 +558,6 @@ class Footprint {
   size_t memo_filled_ = 0, memo_next_ = 0;
   static size_t bins() { return 6 * static_cast<size_t>(kSnapBins) * kSnapBins; }
   size_t memo_bytes_;
-  size_t memo_capacity() const {
-    return std::max<size_t>(1, memo_bytes_ / (sizeof(float) * static_cast<size_t>(n_c_)));
-  }
   void clear_memo() {
     bin_slot_.clear();
     memo_.clear();

@@ -335,6 +335,11 @@ void FixHeatShells::check_arguments() {
     error->fix_error(FLERR, this,
                      "keywords 'feed_temperature' and 'feed_stream' both name what a joining "
                      "particle starts with; give one");
+  if (!feed_options_.stream_path.empty() &&
+      feed_options_.stream_path == feed_options_.discharge_path)
+    error->fix_error(FLERR, this,
+                     "keywords 'feed_stream' and 'discharge_log' name the same file; a floor "
+                     "feeds from another floor's log");
   if (feed_options_.T_feed < 0.0) feed_options_.T_feed = T0_;  // as the initial bed
   if (r.start >= 0 && (r.start % nevery || r.end % nevery)) {
     char msg[256];

@@ -95,20 +95,40 @@ void HeatFeed::setup() {
   if (!o_.stream_path.empty() && !stream_read_) read_stream();
 }
 
-// feed_stream: every rank reads the whole log (a floor's discharge, small
-// beside the particles' dumps).  A particle written twice (its floor resumed
-// from before its discharge) counts once, as last written; rows in step
-// order, the file's order within a step.
+// feed_stream: rank 0 reads the whole log (a floor's discharge, small beside
+// the particles' dumps) and every rank parses the same text, so all stop
+// alike on a bad row.  A particle written twice (its floor resumed from
+// before its discharge) counts once, as last written; rows in the order of
+// (step, tag), whatever the rank count of the floor that wrote them.
 void HeatFeed::read_stream() {
-  std::ifstream in(o_.stream_path.c_str());
   char msg[640];
-  if (!in) {
+  std::string text;
+  int state[2] = {0, 0};  // readable, errno
+  if (comm->me == 0) {
+    std::ifstream in(o_.stream_path.c_str());
+    if (in) {
+      std::ostringstream all;
+      all << in.rdbuf();
+      text = all.str();
+      state[0] = 1;
+    } else {
+      state[1] = errno;
+    }
+  }
+  MPI_Bcast(state, 2, MPI_INT, 0, world);
+  if (!state[0]) {
     std::snprintf(msg, sizeof(msg), "keyword 'feed_stream': cannot read '%s' (%s)",
-                  o_.stream_path.c_str(), std::strerror(errno));
+                  o_.stream_path.c_str(), std::strerror(state[1]));
     error->all(FLERR, msg);
   }
+  long length = static_cast<long>(text.size());
+  MPI_Bcast(&length, 1, MPI_LONG, 0, world);
+  text.resize(length);
+  MPI_Bcast(&text[0], static_cast<int>(length), MPI_CHAR, 0, world);
+  std::istringstream in(text);
   std::vector<StreamRow> rows;
-  std::map<int, size_t> last;
+  std::vector<long> seen;
+  std::map<std::pair<int, long>, size_t> last;
   std::string line;
   int number = 0;
   while (std::getline(in, line)) {
@@ -136,13 +156,17 @@ void HeatFeed::read_stream() {
     r.tag = static_cast<int>(v[2]);
     r.radius = v[8];
     r.type = static_cast<int>(v[9]);
-    last[r.tag] = rows.size();
+    // a particle is its tag and the step it joined (LIGGGHTS may give a
+    // lost atom's tag to a new one)
+    last[std::make_pair(r.tag, static_cast<long>(v[3]))] = rows.size();
     rows.push_back(r);
+    seen.push_back(static_cast<long>(v[3]));
   }
   for (size_t k = 0; k < rows.size(); k++)
-    if (last[rows[k].tag] == k) stream_.push_back(rows[k]);
-  std::stable_sort(stream_.begin(), stream_.end(),
-                   [](const StreamRow &a, const StreamRow &b) { return a.step < b.step; });
+    if (last[std::make_pair(rows[k].tag, seen[k])] == k) stream_.push_back(rows[k]);
+  std::stable_sort(stream_.begin(), stream_.end(), [](const StreamRow &a, const StreamRow &b) {
+    return a.step < b.step || (a.step == b.step && a.tag < b.tag);
+  });
   stream_read_ = true;
 }
 
@@ -266,7 +290,7 @@ void HeatFeed::after_update() {
   count_total_ = total[1];
   discharged_ += total[2];
   if (total[2] == 0.0) return;
-  // the rows to rank 0, written in tag order of each rank's share
+  // the rows to rank 0, written rank by rank (a stream sorts them by tag)
   int mine = static_cast<int>(rows.size());
   std::vector<int> counts(comm->nprocs), offsets(comm->nprocs, 0);
   MPI_Gather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, world);

@@ -452,7 +452,7 @@ TEST(Footprint, SegmentBeyondAnEdgeAgainstBruteForce) {
 // of a fresh footprint.
 TEST(Footprint, MemoOverflowKeepsTheValues) {
   const SphereCells cells(48);
-  Footprint fp(cells, 1000 * 48 * sizeof(float));  // room for 1,000 bins
+  Footprint fp(cells, 1000 * 48 * sizeof(float));  // shares of 1,000 bins: fewer fit
   std::mt19937 rng(37);
   std::vector<double> w(48), ref(48);
   double first[3];
@@ -463,7 +463,8 @@ TEST(Footprint, MemoOverflowKeepsTheValues) {
     random_direction(rng, u);
     fp.touching_weights(u, 6e-3, 0.0, w.data());
   }
-  EXPECT_EQ(fp.memo_size(), size_t(1000));
+  EXPECT_LT(fp.memo_capacity(), size_t(1000));  // with each bin's bookkeeping
+  EXPECT_EQ(fp.memo_size(), fp.memo_capacity());
   fp.touching_weights(first, 6e-3, 0.0, w.data());  // dropped long ago: integrated again
   for (int c = 0; c < 48; c++) EXPECT_EQ(w[c], ref[c]);
 }

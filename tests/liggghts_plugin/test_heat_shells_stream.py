@@ -127,6 +127,21 @@ fix heatFlux all property/atom heatFlux scalar no no no 0
         assert c[tag][2] == pytest.approx(a[tag][2], rel=0, abs=1e-6), tag
 
 
+def test_rows_of_one_step_are_taken_in_tag_order(floor_1, tmp_path):
+    """Two particles discharged at one update are written rank by rank; the
+    stream takes them by (step, tag), so a floor run on N ranks feeds the
+    next as on one: floor 1's log with its rows reversed feeds the same."""
+    lines = (floor_1[0] / "discharged.txt").read_text().splitlines()
+    header, rows = lines[:2], lines[2:]
+    reversed_log = tmp_path / "reversed.txt"
+    reversed_log.write_text("\n".join(header + rows[::-1]) + "\n")
+    a = run_deck(fed_deck(tmp_path / "a", feed=f"feed_stream {floor_1[0] / 'discharged.txt'}"),
+                 tmp_path / "a")
+    b = run_deck(fed_deck(tmp_path / "b", feed=f"feed_stream {reversed_log}"), tmp_path / "b")
+    assert a.returncode == 0 and b.returncode == 0, (a.output + b.output)[-3000:]
+    assert thermo_rows(a)[-1][7] == thermo_rows(b)[-1][7]
+
+
 def test_stream_errors(floor_1, tmp_path):
     """Both feeds named; a stream shorter than the feed (named, with the
     counts); a log of an older build without states; a stream of another
@@ -135,6 +150,10 @@ def test_stream_errors(floor_1, tmp_path):
     both = run_deck(fed_deck(tmp_path / "both", feed=f"feed_temperature {T_FEED} feed_stream "
                              f"{log_path}", steps=10), tmp_path / "both")
     assert both.returncode != 0 and "'feed_temperature' and 'feed_stream' both" in both.output
+    itself = run_deck(fed_deck(tmp_path / "self", feed="feed_stream discharged.txt", steps=10),
+                      tmp_path / "self")
+    assert itself.returncode != 0
+    assert "'feed_stream' and 'discharge_log' name the same file" in itself.output
     lines = log_path.read_text().splitlines()
     short = tmp_path / "short.txt"
     short.write_text("\n".join(lines[:2 + 5]) + "\n")             # 2 header lines, 5 particles
