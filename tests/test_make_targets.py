@@ -38,6 +38,12 @@ VALIDATION = [
     "results/reference_pipeline/case_m2_w12_r1/beta0_member0/summary.json",
     "results/sensitivity/beta45_control/summary.json",
     "results/branching/beta45_loss/decorrelation.csv",
+    # the calibrated mechanics' references beside the paper's (issue #30), the spread table
+    "results/reference_calibrated/beta45_member0/log.liggghts",
+    "results/reference_replay_calibrated/beta45_member0_w4/summary.json",
+    "results/reference_pipeline_calibrated/case_m2_w8_r1/beta45_member0/summary.json",
+    "results/reference_validation_calibrated.csv",
+    "results/spread.csv",
 ]
 # What the product's targets write (make case, demo, study, rfsa, continuous,
 # multilayer, python -m geometry), and the build.

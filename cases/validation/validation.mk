@@ -95,7 +95,10 @@ $(SENSITIVITY_ROWS)/%.json: | setup
 VALIDATION_RESULTS := $(VALIDATION_DIR) results/walls results/bench results/reference \
 	results/reference_replay results/reference_validation.csv \
 	results/reference_distributions.png results/orientation results/packed_bed \
-	results/reference_pipeline results/branching results/sensitivity
+	results/reference_pipeline results/branching results/sensitivity \
+	results/reference_calibrated results/reference_replay_calibrated \
+	results/reference_pipeline_calibrated results/reference_validation_calibrated.csv \
+	results/spread.csv
 clean-validation:
 	rm -rf $(VALIDATION_RESULTS)
 	@rmdir results 2>/dev/null || true
