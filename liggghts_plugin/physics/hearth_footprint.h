@@ -387,6 +387,9 @@ class Footprint {
     double snapped[3];
     const size_t bin = snap(u, snapped);
     const Memo &m = memo(kind, bin, snapped, kappa);
+    const float *d = &memo_shares_[m.slot * static_cast<size_t>(n_c_)];
+    // the row is far in memory: fetch it while the contact's own numbers are made
+    for (int c = 0; c < n_c_; c += 16) __builtin_prefetch(d + c);
     const FootprintShape &shape = shapes_[kind];
     const double sc = std::min(std::max(sin_theta_c, 1e-6), 1.0);
     const double theta_c = std::asin(sc);
@@ -397,19 +400,21 @@ class Footprint {
     }
     const double phi_c = shape.phi(shape.x_max(), x_c, LensGap());
     const double f = m.total / phi_c;
-    const float *d = &memo_shares_[m.slot * static_cast<size_t>(n_c_)];
-    for (int c = 0; c < n_c_; c++) w[c] = d[c] * f;
-    for (int k = 0; k < m.edges && m.distance[k] < theta_c; k++)
-      w[m.beyond[k]] -=
-          segment_integral(edges_[m.edge[k]], snapped, m.distance[k], theta_c, shape) /
-          (2.0 * kPi * phi_c);
-    double rest = 1.0;
+    double sum = 0.0;  // of every share (all >= 0)
     for (int c = 0; c < n_c_; c++) {
-      if (c == m.cell) continue;
-      w[c] = std::max(w[c], 0.0);
-      rest -= w[c];
+      w[c] = d[c] * f;
+      sum += w[c];
     }
-    w[m.cell] = rest;
+    for (int k = 0; k < m.edges && m.distance[k] < theta_c; k++) {
+      double &beyond = w[m.beyond[k]];
+      const double before = beyond;
+      beyond = std::max(
+          before - segment_integral(edges_[m.edge[k]], snapped, m.distance[k], theta_c, shape) /
+                       (2.0 * kPi * phi_c),
+          0.0);
+      sum += beyond - before;
+    }
+    w[m.cell] = 1.0 - (sum - w[m.cell]);  // the circle's cell: the rest
   }
   // memoised bins, and the most the budget holds (for tests)
   size_t memo_size() const { return memo_filled_; }

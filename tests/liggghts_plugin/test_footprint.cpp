@@ -280,7 +280,8 @@ TEST(Footprint, TotalsAreTheOneCellModels) {
   std::vector<double> wi(48);
   step.shares(q, pair.u, hp, r, 1.0, wi.data());
   for (int k = 0; k < 48; k++) mean_i += wi[k] * nodes[step.surface() + k];
-  EXPECT_NEAR(step.flows.gas[0], hp.gas * (310.0 - mean_i), 1e-15);
+  // to the round-off of the shares' sum (1 within 1e-14) times H 310 K
+  EXPECT_NEAR(step.flows.gas[0], hp.gas * (310.0 - mean_i), hp.gas * 310.0 * 1e-14);
   EXPECT_NEAR(step.flows.gas[1], -step.flows.gas[0], 1e-18);
   EXPECT_NEAR(step.flows.solid[0], -step.flows.solid[1], 1e-18);
 }
