@@ -282,10 +282,8 @@ def cmd_figure(a) -> int:
     prefixed by it when there are several); the paper's sigma in the titles."""
     from cases.validation.reference_tables import density, find_runs, read_series
     from postprocess.plots import plot_distribution_grid
-    from postprocess.tables import read_table
+    from postprocess.study import paper_sigma
     from postprocess.temperatures import frequency_distribution
-    paper = read_table(REPO / "postprocess" / "data" / "paper_sigma.csv",
-                       ["time_min", "sigma_0_K", "sigma_45_K", "sigma_90_K"])
     studies = studies_by_mechanics(a.study, a.mechanics)
     runs = {m: find_runs(data_dir(m)) for m in a.mechanics}
     panels = {}
@@ -314,10 +312,8 @@ def cmd_figure(a) -> int:
                     sig.append(f"{tag}study {T.std():.2f}")
             if not series:
                 continue
-            col = f"sigma_{key}_K"
-            row = np.flatnonzero(np.abs(paper["time_min"] - t) < 1e-9)
-            if col in paper and row.size:
-                sig.append(f"paper {paper[col][row[0]]:.1f}")
+            if np.isfinite(paper_sigma(angle, t)):
+                sig.append(f"paper {paper_sigma(angle, t):.1f}")
             panels[f"β = {key}°, t = {t:g} min\nσ [K]: {', '.join(sig)}"] = series
     if not panels:
         print("no reference or study output at the times asked", file=sys.stderr)
@@ -361,17 +357,10 @@ def cmd_spread(a) -> int:
     """Issue #30's table: sigma per angle and time, paper / each mechanics'
     references and study, the peaks, the share of the gap closed."""
     from cases.validation.reference_tables import spread_rows
-    from postprocess.tables import read_table, write_csv
+    from postprocess.study import paper_sigma
+    from postprocess.tables import write_csv
     from postprocess.temperatures import count_peaks, frequency_distribution
-    paper = read_table(REPO / "postprocess" / "data" / "paper_sigma.csv",
-                       ["time_min", "sigma_0_K", "sigma_45_K", "sigma_90_K"])
-    paper_sigma = {}
-    for angle in a.angles:
-        col = f"sigma_{angle:g}_K"
-        for t in a.times:
-            row = np.flatnonzero(np.abs(paper["time_min"] - t) < 1e-9)
-            if col in paper and row.size:
-                paper_sigma[(f"{angle:g}", t)] = float(paper[col][row[0]])
+    papers = {(f"{angle:g}", t): paper_sigma(angle, t) for angle in a.angles for t in a.times}
     studies = studies_by_mechanics(a.study, a.mechanics)
     study_sigma = {}
     for mech, study in studies.items():
@@ -381,7 +370,7 @@ def cmd_spread(a) -> int:
                 if T is not None:
                     _, d = frequency_distribution(T, 0.5)
                     study_sigma[(mech, f"{angle:g}", t)] = (float(T.std()), count_peaks(d))
-    rows = spread_rows({m: data_dir(m) for m in a.mechanics}, a.angles, a.times, paper_sigma,
+    rows = spread_rows({m: data_dir(m) for m in a.mechanics}, a.angles, a.times, papers,
                        study_sigma)
 
     def f(x: float, fmt: str = "{:.2f}") -> str:
