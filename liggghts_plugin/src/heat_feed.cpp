@@ -127,7 +127,6 @@ void HeatFeed::read_stream() {
   MPI_Bcast(&text[0], static_cast<int>(length), MPI_CHAR, 0, world);
   std::istringstream in(text);
   std::vector<StreamRow> rows;
-  std::vector<long> seen;
   std::map<std::pair<int, long>, size_t> last;
   std::string line;
   int number = 0;
@@ -158,12 +157,12 @@ void HeatFeed::read_stream() {
     r.type = static_cast<int>(v[9]);
     // a particle is its tag and the step it joined (LIGGGHTS may give a
     // lost atom's tag to a new one)
-    last[std::make_pair(r.tag, static_cast<long>(v[3]))] = rows.size();
+    r.seen = static_cast<long>(v[3]);
+    last[std::make_pair(r.tag, r.seen)] = rows.size();
     rows.push_back(r);
-    seen.push_back(static_cast<long>(v[3]));
   }
   for (size_t k = 0; k < rows.size(); k++)
-    if (last[std::make_pair(rows[k].tag, seen[k])] == k) stream_.push_back(rows[k]);
+    if (last[std::make_pair(rows[k].tag, rows[k].seen)] == k) stream_.push_back(rows[k]);
   std::stable_sort(stream_.begin(), stream_.end(), [](const StreamRow &a, const StreamRow &b) {
     return a.step < b.step || (a.step == b.step && a.tag < b.tag);
   });
@@ -195,7 +194,7 @@ void HeatFeed::charge_from_stream(const std::vector<int> &joining) {
     error->all(FLERR, msg);
   }
   HeatParticleModel &model = fix_->particles();
-  const int size = model.nshells() + model.nodes();
+  const int size = model.state_size();
   for (int k = 0; k < mine; k++) {
     const int i = joining[k];
     const long pos = std::lower_bound(tags.begin(), tags.end(), atom->tag[i]) - tags.begin();
@@ -265,7 +264,7 @@ void HeatFeed::before_update(hearth::EnergyLedger &ledger) {
 void HeatFeed::after_update() {
   const HeatParticleModel &model = fix_->particles();
   const bool log = !o_.discharge_path.empty();
-  const int size = model.nshells() + model.nodes(), per_row = kLogValues + size;
+  const int size = model.state_size(), per_row = kLogValues + size;
   std::vector<double> rows, state(size);
   double local[3] = {0.0, 0.0, 0.0}, total[3];
   for (int i = 0; i < atom->nlocal; i++) {

@@ -57,7 +57,7 @@ class HeatFeed : protected Pointers {
  private:
   // one particle of the feed stream: what it must match, its state
   struct StreamRow {
-    long step;
+    long step, seen;  // discharged, joined its floor
     int tag, type;
     double radius;
     std::vector<double> state;  // shells, core first, then the nodes

@@ -66,8 +66,8 @@ class HeatParticleModel : protected Pointers {
   // every shell and node of atom i at T (a joining particle)
   virtual void set_temperature(int i, double T);
   // atom i's whole thermal state: the shells (core first), then the nodes
-  // (nshells() + nodes() values; a particle carried between floors)
-  int nshells() const { return nshells_; }
+  // (state_size() values; a particle carried between floors)
+  int state_size() const { return nshells_ + nodes(); }
   void thermal_state(int i, double *out) const;
   void set_thermal_state(int i, const double *in);
   double heat_content(int i, double T_ref) { return step_->heat_content(particle(i, NULL), T_ref); }
