@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from cases import parameters as p
+from geometry.analytic_walls import BLADE_END_FACETS
 from postprocess.case import CaseSpec, read_case, write_case
 from postprocess.discharge import DISCHARGE_LOG
 from postprocess.errors import HearthError
@@ -226,6 +227,9 @@ def deck_command(out: Path, spec: CaseSpec, *, ranks: int = 1, include: str | No
         "rolling_torsion": spec.rolling_torsion,
         "rolling_model": spec.rolling_model,
         "walls": spec.walls,
+        # the blades' rounded ends as a facet group of their own in eq. 7
+        "blade_end_facets": (out / "geometry" / BLADE_END_FACETS if spec.blade_ends == "curved"
+                             else "none"),
     }
     if spec.time_step_s != p.TIME_STEP:          # ... and Table A1's t_n / 20
         variables["dt"] = spec.time_step_s

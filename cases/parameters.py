@@ -38,6 +38,11 @@ POM = Material("POM", 1420.0, 1460.0, 0.292, 3.2e9, 0.44)
 ALUMINIUM = Material("aluminium", 2700.0, 900.0, 237.0, 7.0e10, 0.33)
 STEEL = Material("steel", 7700.0, 466.0, 50.0, 2.0e11, 0.27)
 AIR_THERMAL_CONDUCTIVITY = 0.0262  # W/(m K), Table 1
+#: Eq. 7 at the blades' rounded ends (issue #28): "curved", each end a convex
+#: cylinder of radius B/2 (RigParameters.blade_end_radius, conventions 1), or
+#: "flat" as the rest of the blades (the records before the option, and the
+#: committed coupled references).
+BLADE_ENDS = "curved"
 
 PARTICLE_DIAMETER = 0.020   # m, 20 mm POM spheres (section 1/4)
 PARTICLE_COUNT = 606        # section 4.1

@@ -239,6 +239,10 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
             raise CaseError(f"--rolling-model {args.rolling_model}: {out} runs with "
                             f"{spec.rolling_model}; a restart's contact histories belong to its "
                             f"model: run it from t = 0")
+        if args.blade_ends not in (None, spec.blade_ends):
+            raise CaseError(f"--blade-ends {args.blade_ends}: {out} runs with {spec.blade_ends} "
+                            f"blade ends (its record, {out / PARAMS}); a run keeps its thermal "
+                            f"model: run the change from t = 0")
         if args.include:
             spec = spec.replace(include_on_resume=str(Path(args.include).resolve()))
         return spec, options, None
@@ -271,6 +275,7 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
                               lambda_gas_W_per_mK=p.AIR_THERMAL_CONDUCTIVITY),
         rolling_torsion=args.rolling_torsion or "off",
         rolling_model=args.rolling_model or ROLLING_MODELS[0],
+        blade_ends=args.blade_ends or p.BLADE_ENDS,
         mechanics=args.mechanics or MECHANICS_DEFAULT, contact_overrides=contacts or None,
         wall_materials=wall_materials(args.wall_material))
     return spec, options, placement
@@ -533,6 +538,10 @@ def parser() -> argparse.ArgumentParser:
                          "eq. A8) or epsd2 (elastic-plastic spring-dashpot, the same "
                          "coefficient; the walls keep cdt); set at t = 0 (a restart's contact "
                          "histories belong to its model)")
+    ap.add_argument("--blade-ends", choices=["curved", "flat"],
+                    help=f"eq. 7 at the blades' rounded ends (half-cylinders of radius B/2): "
+                         f"curved, r_eff = 2 r R/(r + R), or flat like the rest of the blades "
+                         f"(default {p.BLADE_ENDS}; the committed references are flat)")
     ap.add_argument("--rolling-torsion", choices=["on", "off"],
                     help="rolling friction also about the contact normal (eq. A8 as printed); "
                          "default off (LIGGGHTS' cdt); on --resume: switch it from the restart on")

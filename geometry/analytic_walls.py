@@ -12,6 +12,9 @@ from __future__ import annotations
 from geometry.rig import RigParameters
 
 WALLS_INCLUDE = "walls.in"
+#: The blades' rounded ends as a fix heat/walls wall_facets file (their mesh,
+#: radius and facet indices; geometry/blades.py blade_end_facets).
+BLADE_END_FACETS = "blade_ends.facets"
 
 
 def analytic_walls_include(rig: RigParameters) -> str:

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import meshio
 
-from geometry.analytic_walls import WALLS_INCLUDE, analytic_walls_include
-from geometry.blades import blades_mesh
+from geometry.analytic_walls import BLADE_END_FACETS, WALLS_INCLUDE, analytic_walls_include
+from geometry.blades import blades_mesh, end_facets_text
 from geometry.floor import floor_mesh, outlet_mesh
 from geometry.lid import lid_mesh
 from geometry.meshing import write_stl
@@ -50,7 +50,8 @@ def build_rig(rig: RigParameters, out: str | Path) -> dict:
     for name, mesh in meshes.items():
         write_stl(mesh, out / f".{name}.tmp")
     (out / f".{WALLS_INCLUDE}.tmp").write_text(analytic_walls_include(rig))
-    for name in [*meshes, WALLS_INCLUDE]:
+    (out / f".{BLADE_END_FACETS}.tmp").write_text(end_facets_text(meshes[BLADES], rig))
+    for name in [*meshes, WALLS_INCLUDE, BLADE_END_FACETS]:
         (out / f".{name}.tmp").replace(out / name)
     meta = {
         "units": "m, deg",

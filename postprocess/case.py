@@ -228,6 +228,8 @@ class CaseSpec:
     rolling_torsion: str = "off"
     rolling_model: str = "cdt"                   # LIGGGHTS' rolling friction model
     mechanics: str = "paper"                     # the named variant (cases/parameters.py MECHANICS)
+    blade_ends: str = "flat"                     # eq. 7 at the blades' rounded ends: curved or
+    #                                              flat (the records before the key: flat)
     wall_materials: dict | None = None          # part -> library material (default Table 1's)
     contact_overrides: list | None = None       # GROUP.FIELD=VALUE changes of Table A1
     include_on_resume: str | None = None
@@ -268,6 +270,7 @@ class CaseSpec:
               "particle_particle", "lambda_factor", "heat_capacity_factor", "seed", "mpi_ranks",
               "include", "dump_seconds", "vtk_seconds", "restart_seconds", "walls", "feed",
               "bed", "geometry", "conditions", "rolling_torsion", "rolling_model", "mechanics",
+              "blade_ends",
               "wall_materials", "contact_overrides", "include_on_resume", "resumed_from", "replay",
               "coupled_twin_of", "schema_version")
     _OPTIONAL = ("contact_overrides", "wall_materials", "include_on_resume", "replay",
@@ -348,6 +351,7 @@ _TYPES: dict[str, dict[str, tuple]] = {
         "loss_share": (_STR,), "near_contact": (_NUMBER,), "heat_capacity_factor": (_NUMBER,),
         "walls": (_STR,),
         "rolling_torsion": (_STR,), "rolling_model": (_STR, True), "mechanics": (_STR,),
+        "blade_ends": (_STR,),
         "wall_materials": (dict, True),
         "contact_overrides": (_LIST, True),
         "include_on_resume": (_STR, True),

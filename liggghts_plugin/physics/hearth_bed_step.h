@@ -45,6 +45,7 @@ struct BedWallContact {
   int i, wall;
   ContactConductance h;
   double u[3];
+  int group;  // facet group of the wall (ThermalModel::facets), 0: the wall's own curvature
 };
 
 // A model's properties per particle kind (type, radius, mass), made once per
@@ -207,7 +208,7 @@ class CellStep : public ParticleStep {
       if (c[k].h.gas == 0.0) continue;
       wall_shares_.resize(wall_shares_.size() + n_c_);
       // the wall's curvature (eq. 7's signed radius, 0 flat): kappa = r / R_w
-      const double R_w = m_->walls[c[k].wall].radius;
+      const double R_w = m_->contact_radius(c[k].wall, c[k].group);
       shares(p.q, c[k].u, c[k].h, p.radius, R_w == 0.0 ? 0.0 : p.radius / R_w,
              &wall_shares_[cc.shares]);
     }

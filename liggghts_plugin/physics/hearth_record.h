@@ -3,15 +3,16 @@
 //
 // PREFIX.contacts: the thermal model, the particles and, for every thermal
 // update of the recorded window, each contact's normal force:
-//   magic "HEARTH-CONTACTS4" (16 bytes; version 1 lacked the wall radius,
-//   version 2 the cells, version 3 the near contacts: version 3 is read,
-//   without near contacts)
+//   magic "HEARTH-CONTACTS5" (16 bytes; version 1 lacked the wall radius,
+//   version 2 the cells, version 3 the near contacts, version 4 the facet
+//   groups: versions 3 and 4 are read, without what they lack)
 //   int32 ntypes, nwall, nshells
 //   double lambda_gas, alpha_A, T_ambient; int32 use_solid, use_gas, pp,
 //   loss_exposed_only; double near_cutoff (0: no near contacts)
 //   per type 1..ntypes: double lambda, cp, E, nu
 //   double kn[ntypes][ntypes]
 //   per wall: int32 type, heated; double temperature, radius (eq. 7, signed)
+//   int32 nfacet_groups; per group: int32 wall; double radius (wall_facets)
 //   double timestep [s]; int64 window_start_step
 //   int32 natoms; per atom in tag order: int32 tag, type; double radius, mass
 //   int32 ncells, ncell_shells (0 0: the radial model); int64 the conduction
@@ -20,6 +21,7 @@
 //     int64 step; double dt; int32 nwall_contacts, npairs, has_positions
 //     nwall_contacts x (int32 tag, int32 wall, double measure)
 //     npairs x (int32 tag_i, int32 tag_j, double measure)
+//     with facet groups: nwall_contacts x uint8 group (0: the wall's own radius)
 //     (measure >= 0: a touching contact's elastic normal force F_n [N];
 //     < 0: minus the gap [m] of a near contact, ThermalModel::*_recorded)
 //     has_positions: natoms x 3 doubles (tag order)
@@ -54,8 +56,10 @@
 
 namespace hearth {
 
-const char kContactsMagic[17] = "HEARTH-CONTACTS4";
+const char kContactsMagic[17] = "HEARTH-CONTACTS5";
 const char kStateMagic[17] = "HEARTH-STATE-V2";
+// Facet groups a recording may hold (one uint8 per wall contact names it).
+const int kMaxFacetGroups = 255;
 
 class RecordError : public std::runtime_error {
  public:
@@ -88,6 +92,7 @@ struct ContactFrame {
   // rotation of every particle (3 per particle in tag order)
   std::vector<float> wall_u, pair_u, turn;
   std::vector<uint8_t> covered;  // with loss_exposed_only: per particle in tag order
+  std::vector<uint8_t> wall_group;  // with facet groups: per wall contact (0: none)
 };
 
 struct ContactsHeader {
@@ -103,7 +108,8 @@ struct ContactsHeader {
   bool same_model(const ContactsHeader &o) const {
     return ncells == o.ncells && ncell_shells == o.ncell_shells &&
            conduct_interval == o.conduct_interval && timestep == o.timestep &&
-           model.walls.size() == o.model.walls.size() && model.nshells == o.model.nshells &&
+           model.walls.size() == o.model.walls.size() &&
+           model.facets.size() == o.model.facets.size() && model.nshells == o.model.nshells &&
            model.loss_exposed_only == o.model.loss_exposed_only;
   }
 };
@@ -221,6 +227,11 @@ inline void write_contacts_header(BinaryFile &f, const ContactsHeader &h) {
     f.put(m.walls[w].temperature);
     f.put(m.walls[w].radius);
   }
+  f.put<int32_t>(static_cast<int32_t>(m.facets.size()));
+  for (size_t g = 0; g < m.facets.size(); g++) {
+    f.put<int32_t>(m.facets[g].wall);
+    f.put(m.facets[g].radius);
+  }
   f.put(h.timestep);
   f.put(h.window_start_step);
   f.put<int32_t>(static_cast<int32_t>(h.particles.size()));
@@ -231,8 +242,10 @@ inline void write_contacts_header(BinaryFile &f, const ContactsHeader &h) {
 }
 
 inline ContactsHeader read_contacts_header(BinaryFile &f) {
-  // version 3 (before the near contacts) reads with near_cutoff 0
-  const bool v3 = check_magic(f, kContactsMagic, '3') == '3';
+  // version 3 (before the near contacts) reads with near_cutoff 0, versions
+  // 3 and 4 (before the facet groups) without groups
+  const char version = check_magic(f, kContactsMagic, '3');
+  const bool v3 = version == '3';
   ContactsHeader h;
   ThermalModel &m = h.model;
   const int ntypes = f.get<int32_t>();
@@ -262,6 +275,16 @@ inline ContactsHeader read_contacts_header(BinaryFile &f) {
     m.walls[w].temperature = f.get<double>();
     m.walls[w].radius = f.get<double>();
   }
+  const int ngroups = version >= '5' ? f.get<int32_t>() : 0;
+  if (ngroups < 0 || ngroups > kMaxFacetGroups)
+    throw RecordError(f.path() + ": corrupt header (facet groups)");
+  m.facets.resize(ngroups);
+  for (int g = 0; g < ngroups; g++) {
+    m.facets[g].wall = f.get<int32_t>();
+    m.facets[g].radius = f.get<double>();
+    if (m.facets[g].wall < 0 || m.facets[g].wall >= nwall)
+      throw RecordError(f.path() + ": corrupt header (facet group wall)");
+  }
   h.timestep = f.get<double>();
   h.window_start_step = f.get<int64_t>();
   const int natoms = f.get<int32_t>();
@@ -276,7 +299,19 @@ inline ContactsHeader read_contacts_header(BinaryFile &f) {
   return h;
 }
 
-inline void write_frame(BinaryFile &f, const ContactFrame &fr, bool cells, bool exposure) {
+// Frames of a header: whether they hold directions (cells), exposures and
+// facet groups.
+struct FrameLayout {
+  bool cells, exposure, groups;
+  FrameLayout() : cells(false), exposure(false), groups(false) {}
+  explicit FrameLayout(const ContactsHeader &h)
+      : cells(h.directions()),
+        exposure(h.model.loss_exposed_only),
+        groups(!h.model.facets.empty()) {}
+};
+
+inline void write_frame(BinaryFile &f, const ContactFrame &fr, const FrameLayout &layout) {
+  const bool cells = layout.cells, exposure = layout.exposure;
   f.put(fr.step);
   f.put(fr.dt);
   f.put<int32_t>(static_cast<int32_t>(fr.walls.size()));
@@ -286,6 +321,11 @@ inline void write_frame(BinaryFile &f, const ContactFrame &fr, bool cells, bool 
   f.put_vector(fr.pairs);
   f.put_vector(fr.x);
   if (exposure) f.put_vector(fr.covered);
+  if (layout.groups) {
+    if (fr.wall_group.size() != fr.walls.size())
+      throw RecordError(f.path() + ": facet groups do not match the wall contacts");
+    f.put_vector(fr.wall_group);
+  }
   if (!cells) return;
   if (fr.wall_u.size() != 3 * fr.walls.size() || fr.pair_u.size() != 3 * fr.pairs.size())
     throw RecordError(f.path() + ": contact directions do not match the contacts");
@@ -294,7 +334,8 @@ inline void write_frame(BinaryFile &f, const ContactFrame &fr, bool cells, bool 
   f.put_vector(fr.turn);
 }
 
-inline bool read_frame(BinaryFile &f, size_t natoms, bool cells, bool exposure, ContactFrame &fr) {
+inline bool read_frame(BinaryFile &f, size_t natoms, const FrameLayout &layout, ContactFrame &fr) {
+  const bool cells = layout.cells, exposure = layout.exposure;
   if (f.at_end()) return false;
   fr.step = f.get<int64_t>();
   fr.dt = f.get<double>();
@@ -304,6 +345,7 @@ inline bool read_frame(BinaryFile &f, size_t natoms, bool cells, bool exposure, 
   f.get_vector(fr.pairs, np);
   f.get_vector(fr.x, has_x ? 3 * natoms : 0);
   f.get_vector(fr.covered, exposure ? natoms : 0);
+  f.get_vector(fr.wall_group, layout.groups ? nw : 0);
   f.get_vector(fr.wall_u, cells ? 3 * nw : 0);
   f.get_vector(fr.pair_u, cells ? 3 * np : 0);
   f.get_vector(fr.turn, cells ? 3 * natoms : 0);

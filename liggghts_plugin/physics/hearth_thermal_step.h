@@ -35,6 +35,14 @@ struct ThermalWall {
   double radius;       // signed curvature radius of eq. 7 [m]: > 0 convex, < 0 concave, 0 flat
 };
 
+// Facets of a mesh wall curved unlike the rest of it (keyword wall_facets:
+// the blades' rounded ends): a contact there takes this radius in eq. 7.  The
+// heat still counts to the wall; contacts name their group, 0 the wall's own.
+struct FacetGroup {
+  int wall;       // index into ThermalModel::walls
+  double radius;  // signed radius of eq. 7 [m], as ThermalWall's
+};
+
 // near_contact: the largest cutoff gap over the smaller radius (beyond it the
 // neighbour lists grow by (2 + cutoff)^3 / 8 and the lens carries little).
 const double kNearCutoffMax = 1.0;
@@ -59,6 +67,7 @@ struct ThermalModel {
   std::vector<Material> material;       // per atom type, index 1..ntypes
   std::vector<std::vector<double>> kn;  // normal stiffness per type pair [N/m]
   std::vector<ThermalWall> walls;
+  std::vector<FacetGroup> facets;  // group g = 1.. is facets[g - 1]
 
   ThermalModel()
       : nshells(10),
@@ -71,14 +80,21 @@ struct ThermalModel {
         loss_exposed_only(false),
         near_cutoff(0.0) {}
 
-  // Eq. (3)-(11) for a particle of type ti, radius r [m] on wall w pressed
-  // with the elastic normal force F_n [N]; zero for an adiabatic wall.
-  ContactConductance wall_contact(int ti, double r, int w, double F_n) const {
+  // Eq. 7's signed radius of a contact with wall w in facet group `group`
+  // (0: the wall's own).
+  double contact_radius(int w, int group) const {
+    return group > 0 ? facets[group - 1].radius : walls[w].radius;
+  }
+
+  // Eq. (3)-(11) for a particle of type ti, radius r [m] on wall w (facet
+  // group `group`) pressed with the elastic normal force F_n [N]; zero for an
+  // adiabatic wall.
+  ContactConductance wall_contact(int ti, double r, int w, double F_n, int group = 0) const {
     ContactConductance h = {0.0, 0.0, 0.0, 0.0, 0.0};
     const ThermalWall &wall = walls[w];
     if (!wall.heated) return h;
     const Material &p = material[ti], &q = material[wall.type];
-    h = contact_conductance(F_n, p.nu, effective_radius_wall(r, wall.radius),
+    h = contact_conductance(F_n, p.nu, effective_radius_wall(r, contact_radius(w, group)),
                             effective_modulus(p.E, q.E), harmonic_conductivity(p.lambda, q.lambda),
                             lambda_gas);
     return switched(h);
@@ -102,11 +118,10 @@ struct ThermalModel {
   // A near contact's lens (hearth_heat_kernels.h, near_conductance) across the
   // gap s [m] to wall w, or between two particles; zero for an adiabatic wall
   // and beyond the cutoff.
-  ContactConductance wall_near(double r, int w, double s) const {
-    const ThermalWall &wall = walls[w];
+  ContactConductance wall_near(double r, int w, double s, int group = 0) const {
     const ContactConductance none = {0.0, 0.0, 0.0, 0.0, 0.0};
-    if (!wall.heated) return none;
-    return lens(effective_radius_wall(r, wall.radius), s, wall_near_cutoff(r));
+    if (!walls[w].heated) return none;
+    return lens(effective_radius_wall(r, contact_radius(w, group)), s, wall_near_cutoff(r));
   }
   ContactConductance pair_near(double ri, double rj, double s) const {
     return lens(effective_radius(ri, rj), s, pair_near_cutoff(ri, rj));
@@ -115,8 +130,9 @@ struct ThermalModel {
   // A recorded contact's conductance from its measure (hearth_record.h):
   // >= 0 the elastic normal force F_n [N] of a touching contact, < 0 minus
   // the gap [m] of a near one.
-  ContactConductance wall_recorded(int ti, double r, int w, double measure) const {
-    return measure < 0.0 ? wall_near(r, w, -measure) : wall_contact(ti, r, w, measure);
+  ContactConductance wall_recorded(int ti, double r, int w, double measure, int group = 0) const {
+    return measure < 0.0 ? wall_near(r, w, -measure, group)
+                         : wall_contact(ti, r, w, measure, group);
   }
   ContactConductance pair_recorded(int ti, int tj, double ri, double rj, double measure) const {
     return measure < 0.0 ? pair_near(ri, rj, -measure) : pair_contact(ti, tj, ri, rj, measure);

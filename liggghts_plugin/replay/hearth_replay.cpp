@@ -86,8 +86,10 @@ int main(int argc, char **argv) {
                   std::to_string(model.near_cutoff) +
                   " only (fix heat/shells near_contact); give at most that");
     if (o.near_contact >= 0.0) model.near_cutoff = o.near_contact;
-    if (o.flat_walls)
+    if (o.flat_walls == "yes")
       for (size_t w = 0; w < model.walls.size(); w++) model.walls[w].radius = 0.0;
+    if (!o.flat_walls.empty())
+      for (size_t g = 0; g < model.facets.size(); g++) model.facets[g].radius = 0.0;
     if (model.alpha_A > 0.0 && !(model.T_ambient > 0.0))
       usage_error("a loss term (alpha*A > 0) needs --ambient K (the recording has none)");
     if (o.until <= state.step)

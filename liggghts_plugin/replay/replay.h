@@ -80,8 +80,12 @@ class Replay {
       for (size_t k = 0; k < fr.walls.size(); k++) {
         const hearth::WallContactEntry &c = fr.walls[k];
         if (c.wall < 0 || c.wall >= nwall_) throw RecordError("wall index out of range");
+        const int group = fr.wall_group.empty() ? 0 : fr.wall_group[k];
+        if (group > static_cast<int>(m_.facets.size()) ||
+            (group > 0 && m_.facets[group - 1].wall != c.wall))
+          throw RecordError("facet group " + std::to_string(group) + " out of range");
         const hearth::RecordedParticle &q = P[lookup(c.tag)];
-        wall_h_[f].push_back(m_.wall_recorded(q.type, q.radius, c.wall, c.F_n));
+        wall_h_[f].push_back(m_.wall_recorded(q.type, q.radius, c.wall, c.F_n, group));
       }
       if (!m_.particle_particle) continue;
       for (size_t k = 0; k < fr.pairs.size(); k++) {
@@ -443,7 +447,9 @@ class Replay {
     loss_shares(fr);
     const std::vector<hearth::ContactConductance> &H = wall_h_[next_];
     for (size_t e = 0; e < fr.walls.size(); e++) {
-      hearth::BedWallContact c = {lookup(fr.walls[e].tag), fr.walls[e].wall, H[e], {0.0, 0.0, 0.0}};
+      const int group = fr.wall_group.empty() ? 0 : fr.wall_group[e];
+      hearth::BedWallContact c = {lookup(fr.walls[e].tag), fr.walls[e].wall, H[e], {0.0, 0.0, 0.0},
+                                  group};
       for (int d = 0; directions && d < 3; d++) c.u[d] = fr.wall_u[3 * e + d];
       contacts_.walls.push_back(c);
     }
@@ -508,7 +514,8 @@ class Replay {
         hearth::BedWallContact c = {static_cast<int>(slot_wall / nwall_),
                                     static_cast<int>(slot_wall % nwall_),
                                     walls[k].h,
-                                    {0.0, 0.0, 0.0}};
+                                    {0.0, 0.0, 0.0},
+                                    0};  // the radial model: the group's radius is in h
         run.contacts.walls.push_back(c);
       }
       for (size_t k = 0; k < pairs.size(); k++) {

@@ -31,8 +31,9 @@ struct Options {
   double near_contact = -1.0;   // < 0: as recorded
   bool radial = false;          // a recording with cells played with the radial model
   long long merge_updates = 1;  // recorded updates played as one thermal step
-  bool flat_walls = false;  // eq. 7 with every wall flat (r_eff = 2 r): the curvature switched off
-                            // on the same mechanics
+  // eq. 7 flat (r_eff = 2 r) on the same mechanics: "yes" every wall and
+  // facet group, "facets" the facet groups only (wall_facets); empty: as recorded
+  std::string flat_walls;
 };
 
 // The longest run of recorded updates --merge-updates plays as one step: at
@@ -71,8 +72,9 @@ static const char kUsage[] =
     "  --loss-share all|exposed   alpha*A over every particle or over the exposed\n"
     "                       ones (default: as recorded); exposed needs a recording\n"
     "                       made with heat_loss_share exposed (it holds the exposure)\n"
-    "  --flat-walls yes     eq. 7 with every wall flat, r_eff = 2 r (default: each\n"
-    "                       wall's recorded curvature)\n"
+    "  --flat-walls yes|facets   eq. 7 flat, r_eff = 2 r, at every wall (yes) or at\n"
+    "                       the facet groups only (fix heat/walls wall_facets; default:\n"
+    "                       each wall's and group's recorded curvature)\n"
     "  --radial yes         play a recording with cells by the radial model (its\n"
     "                       shells from the state's shell means; the same mechanics)\n"
     "  --near-contact F     the near contacts' cutoff gap over the smaller radius, in\n"
@@ -208,9 +210,9 @@ inline Options parse(int argc, char **argv) {
     } else if (key == "--near-contact") {
       o.near_contact = number("--near-contact", v, 0.0, "a cutoff gap over the radius >= 0");
     } else if (key == "--flat-walls") {
-      if (std::string(v) != "yes")
-        usage_error(std::string("--flat-walls takes yes, got '") + v + "'");
-      o.flat_walls = true;
+      if (std::string(v) != "yes" && std::string(v) != "facets")
+        usage_error(std::string("--flat-walls takes yes or facets, got '") + v + "'");
+      o.flat_walls = v;
     } else {
       usage_error("unknown option '" + key + "'");
     }

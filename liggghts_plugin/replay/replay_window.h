@@ -101,7 +101,7 @@ inline long long read_recording(const std::string &path, Window &w, const std::s
   const size_t natoms = h.particles.size();
   long long prev = h.window_start_step;
   const size_t before = w.frames.size();
-  while (hearth::read_frame(f, natoms, h.directions(), h.model.loss_exposed_only, fr)) {
+  while (hearth::read_frame(f, natoms, hearth::FrameLayout(h), fr)) {
     if (fr.step <= prev) throw RecordError(path + ": frames out of order");
     w.prev_step.push_back(prev);
     prev = fr.step;

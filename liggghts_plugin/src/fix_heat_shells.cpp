@@ -478,6 +478,7 @@ void FixHeatShells::setup(int) {
     error->fix_error(FLERR, this, msg);
   }
   check_concave_walls();
+  wall_facet_lookup();
   if (last_update_step_ < 0 || last_update_step_ > update->ntimestep)
     last_update_step_ = update->ntimestep;
   particles_->setup(nevery, update->dt, last_update_step_);

@@ -80,6 +80,9 @@ class FixHeatShells : public Fix {
     class FixWallGran *primitive;  // a primitive wall's fix, else NULL
     double z_low, z_high;          // contact-point heights of this zone [m]
     int zone;                      // zone index of a primitive (0: the first or only)
+    // a mesh's facet groups (wall_facets): per facet index the group of
+    // ThermalModel::facets, 0 none (empty: the mesh has no groups)
+    std::vector<uint8_t> facet_group;
   };
   // parsing (fix_heat_shells.cpp)
   void parse_arguments(int narg, char **arg);
@@ -101,7 +104,9 @@ class FixHeatShells : public Fix {
   void check_concave_walls();
   void sample_wall_contacts(int i);
   void sample_primitive_contact(int i, int first_wall);
-  void add_wall_contact(int i, int w, double dist, const double *to_contact);
+  void add_wall_contact(int i, int w, double dist, const double *to_contact, int group = 0);
+  void wall_facet_groups();
+  void wall_facet_lookup();
   // one thermal update (fix_heat_shells_update.cpp)
   void update_pointers();
   void thermal_update(double dt);

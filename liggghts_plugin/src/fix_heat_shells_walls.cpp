@@ -90,6 +90,63 @@ void FixHeatShells::collect_walls(bool at_init) {
   }
   walls_ = found;
   wall_thermal_data();
+  wall_facet_groups();
+}
+
+// The facet groups (keyword wall_facets) into model_.facets: each names a
+// mesh wall.  Their facets are checked and looked up at setup.
+void FixHeatShells::wall_facet_groups() {
+  model_.facets.clear();
+  const std::vector<FixHeatWalls::FacetGroup> &groups = wall_tables_.facet_groups;
+  if (groups.size() > static_cast<size_t>(hearth::kMaxFacetGroups))
+    error->fix_error(FLERR, this, "keyword wall_facets: at most 255 facet groups");
+  for (size_t g = 0; g < groups.size(); g++) {
+    int w = -1;
+    for (size_t k = 0; k < walls_.size(); k++)
+      if (walls_[k].mesh && walls_[k].name == groups[g].mesh) w = static_cast<int>(k);
+    if (w < 0) {
+      char msg[512];
+      std::snprintf(msg, sizeof(msg),
+                    "keyword wall_facets: '%s' is no mesh of a fix wall/gran defined before "
+                    "this fix",
+                    groups[g].mesh.c_str());
+      error->fix_error(FLERR, this, msg);
+    }
+    hearth::FacetGroup thermal = {w, groups[g].radius};
+    model_.facets.push_back(thermal);
+  }
+}
+
+// Each mesh's lookup of its facet groups by facet index, once the meshes are
+// set up: the facets exist (the mesh file's triangles, 0-based) and belong to
+// one group only.
+void FixHeatShells::wall_facet_lookup() {
+  for (size_t w = 0; w < walls_.size(); w++) walls_[w].facet_group.clear();
+  const std::vector<FixHeatWalls::FacetGroup> &groups = wall_tables_.facet_groups;
+  char msg[1024];
+  for (size_t g = 0; g < model_.facets.size(); g++) {
+    Wall &wall = walls_[model_.facets[g].wall];
+    const int nfacets = wall.mesh->triMesh()->sizeGlobal();
+    if (wall.facet_group.empty()) wall.facet_group.assign(nfacets, 0);
+    for (size_t k = 0; k < groups[g].facets.size(); k++) {
+      const int f = groups[g].facets[k];
+      if (f >= nfacets) {
+        std::snprintf(msg, sizeof(msg),
+                      "keyword wall_facets: %s lists facet %d; mesh '%s' has %d facets "
+                      "(0 to %d)",
+                      groups[g].file.c_str(), f, wall.name.c_str(), nfacets, nfacets - 1);
+        error->fix_error(FLERR, this, msg);
+      }
+      if (wall.facet_group[f] != 0) {
+        std::snprintf(msg, sizeof(msg),
+                      "keyword wall_facets: facet %d of mesh '%s' is in two groups (%s and %s)",
+                      f, wall.name.c_str(), groups[wall.facet_group[f] - 1].file.c_str(),
+                      groups[g].file.c_str());
+        error->fix_error(FLERR, this, msg);
+      }
+      wall.facet_group[f] = static_cast<uint8_t>(g + 1);
+    }
+  }
 }
 
 // Each wall's thermal data: its curvature, temperature (or none, adiabatic)
@@ -340,6 +397,19 @@ void FixHeatShells::check_concave_walls() {
       error->fix_error(FLERR, this, msg);
     }
   }
+  for (size_t g = 0; g < model_.facets.size(); g++) {
+    const double R = model_.facets[g].radius;
+    if (R < 0.0 && -R <= r_max) {
+      char msg[512];
+      std::snprintf(msg, sizeof(msg),
+                    "keyword wall_facets: the facets of %s on mesh '%s' are concave with radius "
+                    "%g m, not larger than the largest particle radius %g m (eq. 7 needs "
+                    "|R_w| > r_p)",
+                    wall_tables_.facet_groups[g].file.c_str(),
+                    walls_[model_.facets[g].wall].name.c_str(), -R, r_max);
+      error->fix_error(FLERR, this, msg);
+    }
+  }
 }
 
 // Particle i's current wall contacts, listed for the bed step (their
@@ -371,7 +441,8 @@ void FixHeatShells::sample_wall_contacts(int i) {
       int barysign;
       const double dist = mesh->resolveTriSphereContact(i, itri, r, xi, delta, barysign);
       if (dist >= model_.wall_near_cutoff(r)) continue;  // neither touching nor near
-      add_wall_contact(i, w, dist, delta);
+      const std::vector<uint8_t> &groups = walls_[w].facet_group;
+      add_wall_contact(i, w, dist, delta, groups.empty() ? 0 : groups[id_tri]);
     }
   }
 }
@@ -414,15 +485,18 @@ void FixHeatShells::sample_primitive_contact(int i, int first) {
 // (conventions 3), or near (near_contact) across the gap dist, recorded as
 // minus the gap (hearth_record.h).  to_contact: from the particle's centre
 // towards the contact point (LIGGGHTS' delta of both contact kinds), the
-// surface cell it enters with cells.
-void FixHeatShells::add_wall_contact(int i, int w, double dist, const double *to_contact) {
+// surface cell it enters with cells.  group: the facet group of a mesh
+// contact (wall_facets), its radius in eq. 7; 0 the wall's own.
+void FixHeatShells::add_wall_contact(int i, int w, double dist, const double *to_contact,
+                                     int group) {
   const double measure =
       hearth::recorded_measure(model_.kn[atom->type[i]][model_.walls[w].type], dist);
-  recorder_->wall_contact(atom->tag[i], w, measure, to_contact);
+  recorder_->wall_contact(atom->tag[i], w, measure, to_contact, group);
   hearth::BedWallContact c;
   c.i = i;
   c.wall = w;
-  c.h = model_.wall_recorded(atom->type[i], atom->radius[i], w, measure);
+  c.group = group;
+  c.h = model_.wall_recorded(atom->type[i], atom->radius[i], w, measure, group);
   for (int d = 0; d < 3; d++) c.u[d] = to_contact[d];
   contacts_.walls.push_back(c);
 }

@@ -3,7 +3,8 @@
 // The walls' thermal data for every fix heat/shells of the deck, stated once:
 // the temperatures of primitive walls (wall_temperature, wall_zones by the
 // height of the contact point), the curvature of any wall in eq. 7
-// (wall_curvature) and the walls meant to be adiabatic (wall_adiabatic).  The same keywords are
+// (wall_curvature) or of some facets of a mesh (wall_facets) and the walls
+// meant to be adiabatic (wall_adiabatic).  The same keywords are
 // accepted by fix heat/shells itself; a wall may get its data from one place only.  Does nothing
 // per step.  Syntax: liggghts_plugin/README.md.
 #ifndef LMP_FIX_HEAT_WALLS_H
@@ -30,9 +31,19 @@ class FixHeatWalls : public Fix {
     std::string id;  // mesh ID or primitive wall fix ID
     double radius;   // [m], > 0 convex, < 0 concave, 0 flat
   };
+  // Facets of a mesh with a radius of their own in eq. 7 (a facet group, one
+  // wall_facets file): the mesh file's triangles by their index, 0-based in
+  // the file's order.
+  struct FacetGroup {
+    std::string mesh;          // mesh ID (fix mesh/surface)
+    double radius;             // [m], signed as Curvature's
+    std::string file;          // where the indices were read
+    std::vector<int> facets;   // ascending, each once
+  };
   struct Tables {
     std::vector<PrimitiveTable> primitives;
     std::vector<Curvature> curvatures;
+    std::vector<FacetGroup> facet_groups;
     std::vector<std::string> adiabatic;  // walls declared adiabatic (mesh or primitive fix IDs)
     const PrimitiveTable *table(const std::string &fix_id) const;
     const Curvature *curvature(const std::string &id) const;
@@ -51,7 +62,7 @@ class FixHeatWalls : public Fix {
   static int parse_keyword(class LAMMPS *lmp, Fix *owner, int iarg, int narg, char **arg,
                            Tables &t);
   static const char *keyword_list() {
-    return "wall_temperature, wall_zones, wall_curvature, wall_adiabatic";
+    return "wall_temperature, wall_zones, wall_curvature, wall_facets, wall_adiabatic";
   }
   // Stops with "keyword 'K' must be RANGE, got 'GIVEN'" for `owner` (also
   // fix heat/shells' form of that error).

@@ -58,22 +58,27 @@ bool by_tag_particle(const hearth::RecordedParticle &a, const hearth::RecordedPa
 }  // namespace
 
 namespace {
-// The entries sorted by `less` and their 3-float directions (empty: none) in the same order.
+// The entries sorted by `less`, their 3-float directions and their facet
+// groups (each empty: none) in the same order.
 template <class T, class Less>
-void sort_with_directions(std::vector<T> &entries, std::vector<float> &u, Less less) {
+void sort_with_directions(std::vector<T> &entries, std::vector<float> &u, Less less,
+                          std::vector<uint8_t> *groups = NULL) {
   std::vector<size_t> order(entries.size());
   for (size_t k = 0; k < order.size(); k++) order[k] = k;
   std::stable_sort(order.begin(), order.end(),
                    [&](size_t a, size_t b) { return less(entries[a], entries[b]); });
   std::vector<T> sorted(entries.size());
   std::vector<float> su(u.size());
+  std::vector<uint8_t> sg(groups ? groups->size() : 0);
   for (size_t k = 0; k < order.size(); k++) {
     sorted[k] = entries[order[k]];
     if (!u.empty())
       for (int d = 0; d < 3; d++) su[3 * k + d] = u[3 * order[k] + d];
+    if (!sg.empty()) sg[k] = (*groups)[order[k]];
   }
   entries.swap(sorted);
   u.swap(su);
+  if (groups) groups->swap(sg);
 }
 }  // namespace
 
@@ -114,17 +119,20 @@ void HeatRecorder::setup() {
 void HeatRecorder::begin_update(bigint now) {
   recording_now_ = recording_now_ && now > o_.start && now <= o_.end;
   walls_.clear();
+  wall_groups_.clear();
   pairs_.clear();
   wall_u_.clear();
   pair_u_.clear();
   turns_.clear();
 }
 
-void HeatRecorder::wall_contact(int tag, int wall, double F_n, const double *to_contact) {
+void HeatRecorder::wall_contact(int tag, int wall, double F_n, const double *to_contact,
+                                int group) {
   if (!recording_now_) return;
   hearth::WallContactEntry e = {tag, static_cast<int32_t>(wall), F_n};
   walls_.push_back(e);
   if (directions_) push_direction(wall_u_, to_contact, 1.0);
+  if (layout_.groups) wall_groups_.push_back(static_cast<uint8_t>(group));
 }
 
 // each pair once, whatever the processes: the caller skips a ghost pair's
@@ -181,6 +189,7 @@ hearth::ShellState HeatRecorder::gather_state() {
 void HeatRecorder::gather_frame(hearth::ContactFrame &frame, bool positions) {
   const int groupbit = fix_->groupbit;
   frame.walls = gather_to_root(world, comm->me, comm->nprocs, walls_);
+  frame.wall_group = gather_to_root(world, comm->me, comm->nprocs, wall_groups_);
   frame.pairs = gather_to_root(world, comm->me, comm->nprocs, pairs_);
   if (directions_) {
     frame.wall_u = gather_to_root(world, comm->me, comm->nprocs, wall_u_);
@@ -206,7 +215,8 @@ void HeatRecorder::gather_frame(hearth::ContactFrame &frame, bool positions) {
               [](int32_t a, int32_t b) { return std::abs(a) < std::abs(b); });
     for (size_t k = 0; k < all.size(); k++) frame.covered.push_back(all[k] < 0 ? 1 : 0);
   }
-  sort_with_directions(frame.walls, frame.wall_u, by_tag_wall);
+  sort_with_directions(frame.walls, frame.wall_u, by_tag_wall,
+                       layout_.groups ? &frame.wall_group : NULL);
   sort_with_directions(frame.pairs, frame.pair_u, by_tags);
   frame.x.clear();
   if (!positions) return;
@@ -244,6 +254,7 @@ void HeatRecorder::record(bigint last) {
     fix_->particles().describe(header);
     header.particles = gather_to_root(world, comm->me, comm->nprocs, local);
     std::sort(header.particles.begin(), header.particles.end(), by_tag_particle);
+    layout_ = hearth::FrameLayout(header);
     hearth::ShellState start = gather_state();
     if (comm->me == 0) {
       try {
@@ -268,7 +279,7 @@ void HeatRecorder::record(bigint last) {
   if (closing) end = gather_state();
   if (comm->me == 0) {
     try {
-      hearth::write_frame(*file_, frame, directions_, fix_->thermal_model().loss_exposed_only);
+      hearth::write_frame(*file_, frame, layout_);
       if (closing) {
         file_->close();
         file_.reset();

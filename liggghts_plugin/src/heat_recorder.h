@@ -35,8 +35,9 @@ class HeatRecorder : protected Pointers {
   // the atoms' rotations of this update (cells), NULL when not recording
   std::vector<double> *turns() { return recording_now_ ? &turns_ : NULL; }
   // a contact of this update (only kept while recording): to_contact from
-  // the particle's centre towards the contact, ij from particle i towards j
-  void wall_contact(int tag, int wall, double F_n, const double *to_contact);
+  // the particle's centre towards the contact, ij from particle i towards j;
+  // group: the wall's facet group (0: its own curvature)
+  void wall_contact(int tag, int wall, double F_n, const double *to_contact, int group);
   void pair_contact(int tag_i, int tag_j, double F_n, const double *ij);
   // after every update (last: the step of the update before)
   void after_update(bigint last);
@@ -52,7 +53,9 @@ class HeatRecorder : protected Pointers {
   const RecordOptions o_;
   bool directions_;                              // the model records contact directions
   std::unique_ptr<hearth::BinaryFile> file_;     // rank 0 while recording
+  hearth::FrameLayout layout_;                   // of the open window's frames
   std::vector<hearth::WallContactEntry> walls_;  // this update, local
+  std::vector<uint8_t> wall_groups_;             // with facet groups: per entry of walls_
   std::vector<hearth::PairContactEntry> pairs_;
   // with directions: 3 each, in walls_/pairs_ order; each atom's rotation (tag, then 3)
   std::vector<float> wall_u_, pair_u_;

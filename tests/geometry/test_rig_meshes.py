@@ -201,6 +201,30 @@ def test_blade_flat_faces_are_two_triangles(rigs):
         assert len(t) == 3 * (2 * 8 * 2 + 2 * 2 + 2 * 16)
 
 
+@pytest.mark.parametrize("angle", [0, 45, 90])
+def test_blade_end_facets_are_the_half_cylinders(rigs, angle):
+    """The wall_facets file of the rounded ends (read back from blades.stl, the
+    order LIGGGHTS numbers the facets in): 8 chords of 2 triangles per end,
+    every vertex at B/2 from an end's axis, the area of the chord polygons'
+    sides (8 chords of 2 R sin(pi/16) per half circle, 60 mm high)."""
+    p, t = read_stl(rigs[angle] / "blades.stl")
+    lines = [ln.split("#")[0].split() for ln in (rigs[angle] / "blade_ends.facets").read_text().splitlines()]
+    lines = [ln for ln in lines if ln]
+    assert lines[0] == ["mesh", "blades"]
+    assert lines[1] == ["radius", "0.005"]
+    assert lines[2] == ["facets"]
+    facets = np.array([int(w) for ln in lines[3:] for w in ln])
+    assert len(facets) == 3 * 2 * 8 * 2 and len(set(facets)) == len(facets)
+    n = triangle_normals(p, t[facets])
+    assert np.all(np.abs(n[:, 2]) < 1e-12)
+    chords = 3 * 2 * 8 * 2 * 0.005 * math.sin(math.pi / 16) * 0.060
+    assert 0.5 * np.linalg.norm(n, axis=1).sum() == pytest.approx(chords, rel=1e-9)
+    rest = np.setdiff1d(np.arange(len(t)), facets)
+    n_rest = triangle_normals(p, t[rest])
+    flat_sides = np.abs(n_rest[:, 2]) < 1e-12 * np.linalg.norm(n_rest, axis=1)
+    assert flat_sides.sum() == 3 * 2 * 2                      # the blades' flat faces
+
+
 def cli(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "geometry", *args], cwd=cwd or REPO,
                           capture_output=True, text=True)

@@ -301,7 +301,7 @@ TEST(NearContact, ContinuousAtContactAndAtTheCutoff) {
   }
 }
 
-// ------------------------------------------------- recordings: format 3 read
+// ------------------------------------------- recordings: older formats read
 
 #include <cstdio>
 #include <fstream>
@@ -310,10 +310,9 @@ TEST(NearContact, ContinuousAtContactAndAtTheCutoff) {
 
 #include "hearth_record.h"
 
-// A recording of format 3 (before the near contacts) reads as format 4 with
-// near_cutoff 0: the same header written as 4, its near_cutoff cut out and
-// the magic's version set to 3.
-TEST(Record, FormatThreeReadsWithoutNearContacts) {
+namespace {
+
+ContactsHeader small_header() {
   ContactsHeader h;
   h.model.material.assign(2, Material());
   h.model.material[1] = {0.292, 1460.0, 3.2e9, 0.44};
@@ -325,29 +324,106 @@ TEST(Record, FormatThreeReadsWithoutNearContacts) {
   h.window_start_step = 100;
   RecordedParticle a = {7, 1, 0.01, 0.0059};
   h.particles.push_back(a);
-  const std::string v4 = testing::TempDir() + "rec4.contacts",
+  return h;
+}
+
+std::string file_bytes(const std::string &path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+// Recordings of format 4 (before the facet groups) read without groups, of
+// format 3 (before the near contacts) also with near_cutoff 0: the same
+// header written as 5 (no walls), the group count and then near_cutoff cut
+// out and the magic's version set back.
+TEST(Record, OlderFormatsReadWithoutWhatTheyLack) {
+  const ContactsHeader h = small_header();
+  const std::string v5 = testing::TempDir() + "rec5.contacts",
+                    v4 = testing::TempDir() + "rec4.contacts",
                     v3 = testing::TempDir() + "rec3.contacts";
   {
-    BinaryFile f(v4, "wb");
+    BinaryFile f(v5, "wb");
     write_contacts_header(f, h);
     f.close();
   }
-  std::ifstream in(v4, std::ios::binary);
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string bytes = file_bytes(v5);
   const size_t near_at = 16 + 3 * 4 + 3 * 8 + 4 * 4;  // after loss_exposed_only
-  std::string old = bytes.substr(0, near_at) + bytes.substr(near_at + 8);
-  old[15] = '3';
-  std::ofstream(v3, std::ios::binary) << old;
-  BinaryFile f4(v4, "rb"), f3(v3, "rb");
-  const ContactsHeader r4 = read_contacts_header(f4), r3 = read_contacts_header(f3);
+  const size_t groups_at = near_at + 8 + sizeof(Material) + 8;  // after kn (one type, no walls)
+  std::string four = bytes.substr(0, groups_at) + bytes.substr(groups_at + 4);
+  four[15] = '4';
+  std::ofstream(v4, std::ios::binary) << four;
+  std::string three = four.substr(0, near_at) + four.substr(near_at + 8);
+  three[15] = '3';
+  std::ofstream(v3, std::ios::binary) << three;
+  BinaryFile f5(v5, "rb"), f4(v4, "rb"), f3(v3, "rb");
+  const ContactsHeader r5 = read_contacts_header(f5), r4 = read_contacts_header(f4),
+                       r3 = read_contacts_header(f3);
+  EXPECT_EQ(r5.model.near_cutoff, 0.4);
   EXPECT_EQ(r4.model.near_cutoff, 0.4);
+  EXPECT_TRUE(r4.model.facets.empty());
+  EXPECT_EQ(r4.window_start_step, 100);
   EXPECT_EQ(r3.model.near_cutoff, 0.0);
   EXPECT_EQ(r3.model.lambda_gas, 0.0262);
   EXPECT_EQ(r3.window_start_step, 100);
   ASSERT_EQ(r3.particles.size(), 1u);
   EXPECT_EQ(r3.particles[0].tag, 7);
-  old[15] = '2';
-  std::ofstream(v3, std::ios::binary) << old;
+  three[15] = '2';
+  std::ofstream(v3, std::ios::binary) << three;
   BinaryFile f2(v3, "rb");
   EXPECT_THROW(read_contacts_header(f2), RecordError);
+}
+
+// Facet groups (wall_facets) survive the file: the header's groups, each
+// frame's group per wall contact, and a contact's conductance from its
+// group's radius (eq. 7 convex, r_eff = 2 r R / (r + R)).
+TEST(Record, FacetGroupsRoundTrip) {
+  ContactsHeader h = small_header();
+  ThermalWall blades = {1, true, 343.15, 0.0};
+  h.model.walls.push_back(blades);
+  FacetGroup ends = {0, 0.005};
+  h.model.facets.push_back(ends);
+  ContactFrame fr;
+  fr.step = 200;
+  fr.dt = 3e-3;
+  WallContactEntry face = {7, 0, 0.05}, end = {7, 0, 0.05};
+  fr.walls.push_back(face);
+  fr.walls.push_back(end);
+  fr.wall_group.push_back(0);
+  fr.wall_group.push_back(1);
+  const std::string path = testing::TempDir() + "groups.contacts";
+  {
+    BinaryFile f(path, "wb");
+    write_contacts_header(f, h);
+    write_frame(f, fr, FrameLayout(h));
+    f.close();
+  }
+  BinaryFile f(path, "rb");
+  const ContactsHeader r = read_contacts_header(f);
+  ASSERT_EQ(r.model.facets.size(), 1u);
+  EXPECT_EQ(r.model.facets[0].wall, 0);
+  EXPECT_EQ(r.model.facets[0].radius, 0.005);
+  ContactFrame back;
+  ASSERT_TRUE(read_frame(f, r.particles.size(), FrameLayout(r), back));
+  ASSERT_EQ(back.wall_group.size(), 2u);
+  EXPECT_EQ(back.wall_group[0], 0);
+  EXPECT_EQ(back.wall_group[1], 1);
+  EXPECT_FALSE(read_frame(f, r.particles.size(), FrameLayout(r), back));
+  // the end's conductance is that of a flat wall with r_eff = 2 r R/(r + R)
+  const double r_p = 0.01, R = 0.005, F = 0.05;
+  const ContactConductance at_end = r.model.wall_contact(1, r_p, 0, F, 1);
+  const ContactConductance at_face = r.model.wall_contact(1, r_p, 0, F, 0);
+  const Material &m = r.model.material[1];
+  const ContactConductance expect = contact_conductance(
+      F, m.nu, 2.0 * r_p * R / (r_p + R), effective_modulus(m.E, m.E),
+      harmonic_conductivity(m.lambda, m.lambda), r.model.lambda_gas);
+  EXPECT_NEAR(at_end.gas, expect.gas, 1e-12 * expect.gas);
+  EXPECT_NEAR(at_end.solid, expect.solid, 1e-12 * expect.solid);
+  EXPECT_LT(at_end.gas, 0.5 * at_face.gas);  // r_eff 6.7 mm against 20 mm
+  // a frame without its groups does not match the layout
+  fr.wall_group.pop_back();
+  BinaryFile g(path + ".bad", "wb");
+  write_contacts_header(g, h);
+  EXPECT_THROW(write_frame(g, fr, FrameLayout(h)), RecordError);
 }

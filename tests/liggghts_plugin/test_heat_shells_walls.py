@@ -223,3 +223,115 @@ run 200
 def shells_of(path) -> np.ndarray:
     f = read_dump(path)[-1].sorted_by_id()
     return np.column_stack([f[f"f_heat_shells[{k}]"] for k in range(1, p.SHELLS + 1)])
+
+
+# Two spheres resting on a mesh floor of two quads (triangles 0-1 at x < 0,
+# 2-3 at x > 0): the facets of the second quad are a facet group of radius
+# R_FACETS (keyword wall_facets), convex like a blade's rounded end.
+R_FACETS = 0.005
+FACET_ATOMS = [(-0.025, -0.02), (0.025, -0.02)]   # inside triangles 0 and 2
+
+
+def facets_file(path, facets="2 3", radius=f"{R_FACETS}", mesh="floor") -> str:
+    path.write_text(f"# a test group\nmesh {mesh}\nradius {radius}\nfacets\n{facets}\n")
+    return str(path)
+
+
+def facet_deck(wd, keywords: str, every: int = 1, steps: int = 2, record: str = "") -> str:
+    """steps: a mesh's contacts are in its contact history from the second step."""
+    hd.write_rectangle_stl(wd / "floor.stl", -0.05, 0.05, -0.05, 0.05, nx=2)
+    z0 = R - M * p.GRAVITY / p.pair_spring_dashpot(1, FLOOR).k_n     # at rest on the floor
+    atoms = "\n".join(f"create_atoms 1 single {x} {y} {z0:.12g} units box" for x, y in FACET_ATOMS)
+    return hd.header(dt=1e-3) + hd.mesh_wall("floor", "floor.stl", FLOOR, p.FLOOR_TEMPERATURE) + \
+        hd.wall_gran(["floor"]) + f"""
+{atoms}
+set group all diameter {2 * R} density {p.POM.density}
+fix heat all heat/shells {HEAT} every {every} {keywords} {record}
+thermo_style custom step f_heat[1]
+thermo_modify format float %.12g
+dump d all custom {steps} flows.dump id f_heat_flows[1] f_heat_flows[2]
+dump_modify d format {hd.precise_format(2)} sort id
+dump s all custom {steps} shells.*.dump id {hd.shell_columns('heat', p.SHELLS)}
+dump_modify s format {hd.precise_format(p.SHELLS)} sort id
+run {steps}
+"""
+
+
+def test_facet_group_takes_its_own_radius(tmp_path):
+    """The sphere on the group's facets gets H_c and H_g of eq. 7 with the
+    group's radius, the other the flat mesh's; both count to the one wall."""
+    group = facets_file(tmp_path / "ends.facets")
+    run = run_deck(facet_deck(tmp_path, f"wall_facets {group}"), tmp_path)
+    assert run.returncode == 0, run.output
+    flows = read_dump(tmp_path / "flows.dump")[-1].sorted_by_id()
+    F_n = M * p.GRAVITY
+    dT = p.FLOOR_TEMPERATURE - T0
+    for atom, R_w in ((0, 0.0), (1, R_FACETS)):
+        Hc, Hg = conductance(F_n, p.ALUMINIUM, R_w)
+        assert flows["f_heat_flows[1]"][atom] == pytest.approx(Hc * dT, rel=1e-4)
+        assert flows["f_heat_flows[2]"][atom] == pytest.approx(Hg * dT, rel=1e-4)
+    # r_eff = 2 r R/(r + R) = 6.7 mm against 20 mm: H_g well below the flat form
+    assert flows["f_heat_flows[2]"][1] < 0.5 * flows["f_heat_flows[2]"][0]
+    # the same deck without the group (none): both spheres flat
+    (tmp_path / "none").mkdir()
+    run = run_deck(facet_deck(tmp_path / "none", "wall_facets none"), tmp_path / "none")
+    assert run.returncode == 0, run.output
+    flat = read_dump(tmp_path / "none" / "flows.dump")[-1].sorted_by_id()
+    assert flat["f_heat_flows[2]"][1] == pytest.approx(flat["f_heat_flows[2]"][0], rel=1e-9)
+
+
+def test_facet_group_replays_and_flattens(tmp_path):
+    """Recorded with a facet group, the replay is the coupled run;
+    hearth-replay --flat-walls facets gives that sphere the flat form's heat
+    and leaves the other as it was."""
+    from tests.liggghts_plugin.test_replay import replay
+    group = facets_file(tmp_path / "ends.facets")
+    deck = facet_deck(tmp_path, f"wall_facets {group}", every=10, steps=200,
+                      record="record rec 0 200")
+    run = run_deck(deck, tmp_path)
+    assert run.returncode == 0, run.output
+    coupled = shells_of(tmp_path / "shells.200.dump")
+    results = {}
+    for name, extra in (("curved", []), ("flat", ["--flat-walls", "facets"])):
+        out = tmp_path / name
+        (out / "dump").mkdir(parents=True)
+        res = replay("--contacts", tmp_path / "rec.contacts", "--state", tmp_path / "rec.start.state",
+                     "--until", 200, "--out", out, "--dump-every", 200, *extra)
+        assert res.returncode == 0, res.stdout + res.stderr
+        results[name] = shells_of(out / "dump" / "particles.200.txt")
+    assert np.max(np.abs(results["curved"] - coupled)) < 1e-9
+    assert np.max(np.abs(results["flat"][0] - coupled[0])) < 1e-9
+    F_n = M * p.GRAVITY
+    ratio = sum(conductance(F_n, p.ALUMINIUM)) / sum(conductance(F_n, p.ALUMINIUM, R_FACETS))
+    gain = {k: v[1, -1] - T0 for k, v in results.items()}
+    assert gain["flat"] / gain["curved"] == pytest.approx(ratio, rel=2e-3)
+
+
+@pytest.mark.parametrize("name,file_args,message", [
+    ("out of range", {"facets": "2 7"},
+     "lists facet 7; mesh 'floor' has 4 facets (0 to 3)"),
+    ("no mesh", {"mesh": "blades"},
+     "keyword wall_facets: 'blades' is no mesh of a fix wall/gran defined before this fix"),
+    ("bad index", {"facets": "2 x"},
+     "facet indices must be integers >= 0 (0-based, in the mesh file's order), got 'x'"),
+    ("twice", {"facets": "2 2"}, "facet 2 is listed twice"),
+    ("bad radius", {"radius": "small"},
+     "radius must be a signed radius [m] (> 0 convex, < 0 concave) or flat, got 'small'"),
+    ("concave", {"radius": "-0.005"},
+     "are concave with radius 0.005 m, not larger than the largest particle radius 0.01 m"),
+])
+def test_facet_group_errors(tmp_path, name, file_args, message):
+    group = facets_file(tmp_path / "ends.facets", **file_args)
+    run = run_deck(facet_deck(tmp_path, f"wall_facets {group}"), tmp_path)
+    assert run.returncode != 0
+    assert message in run.output
+    assert "ends.facets" in run.output or name == "no mesh"
+
+
+def test_facet_groups_overlap_and_missing_file(tmp_path):
+    a = facets_file(tmp_path / "a.facets", facets="1 2")
+    b = facets_file(tmp_path / "b.facets", facets="2 3")
+    run = run_deck(facet_deck(tmp_path, f"wall_facets {a} wall_facets {b}"), tmp_path)
+    assert "facet 2 of mesh 'floor' is in two groups" in run.output
+    run = run_deck(facet_deck(tmp_path, f"wall_facets {tmp_path / 'gone.facets'}"), tmp_path)
+    assert "keyword 'wall_facets': cannot open" in run.output and "gone.facets" in run.output
