@@ -18,7 +18,8 @@ but ``rig.blade_angle``):
   (cases/mixture.py; then no ``diameter`` or
   ``material`` of their own in ``[particles]``).
 - ``[walls]``: ``floor_temperature``, ``wall_zone_temperatures`` (four,
-  bottom up), ``blades_temperature``, ``kind`` (fast or mesh), and the
+  bottom up), ``blades_temperature``, ``kind`` (fast or mesh), ``blade_ends``
+  (curved or flat in eq. 7), and the
   materials ``floor_material``, ``outer_wall_material``, ``blades_material``
   (the library's; default Table 1's aluminium and steel).
 - ``[operation]``: ``rpm``, ``rotation`` (clockwise or counterclockwise seen
@@ -90,7 +91,8 @@ SECTIONS = {
               "blades_material": ("--wall-material", "part", "blade_shaft"),
               "wall_zone_temperatures": ("--wall-zone-temperatures", "values", float),
               "blades_temperature": ("--blades-temperature", "value", float),
-              "kind": ("--walls", "value", str)},
+              "kind": ("--walls", "value", str),
+              "blade_ends": ("--blade-ends", "value", str)},
     "operation": {"rpm": ("--rpm", "value", float),
                   "rotation": ("--rotation", "value", str),
                   "feed_rate": ("--feed-rate", "value", float),

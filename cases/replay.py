@@ -555,7 +555,7 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
                    quiet: bool = False, assignment: str | None = None,
                    flat_walls: bool = False, loss_share: str | None = None,
                    near_contact: float | None = None, radial: bool = False,
-                   merged_updates: int | None = None) -> int:
+                   merged_updates: int | None = None, flat_blade_ends: bool = False) -> int:
     """Another thermal mode of a finished replayed case, from its recordings.
 
     The recordings cover the coupled phase from t = 0 (segments) and the
@@ -568,6 +568,8 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
     cutoff of a case run with --near-contact (0: touching contacts only, the
     same mechanics without the lens).  ``radial`` plays a case run with
     --cells by the radial model (cells − radial on the same mechanics).
+    ``flat_blade_ends``: the blades' rounded ends flat in eq. 7 (a source run
+    with curved ends), the rest as recorded.
     """
     from postprocess.summary import write_summary
 
@@ -578,6 +580,9 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
     if not (source / casedir.SUMMARY).exists() or not info:
         raise CaseError(f"--from {source}: not a finished replayed case "
                                f"(python -m cases.run ... --replay)")
+    if flat_blade_ends and spec.blade_ends != "curved":
+        raise CaseError(f"--flat-blade-ends: {source} was run with --blade-ends "
+                        f"{spec.blade_ends}; its blades' ends are flat already")
     files = [source / r for r in info.recordings or []]
     first = source / "replay" / f"{SEGMENT}.0.start.state"
     if not files or not all(f.exists() for f in files) or not first.exists():
@@ -628,13 +633,15 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
                          options=["--alpha-A", str(alpha_A), "--ambient", str(spec.conditions.T_ambient_K),
                                   "--loss-share", loss_share,
                                   *assignment_options(assignment, Path("self")),
-                                  *(["--flat-walls", "yes"] if flat_walls else []),
+                                  *(["--flat-walls", "yes"] if flat_walls else
+                                    ["--flat-walls", "facets"] if flat_blade_ends else []),
                                   *(["--near-contact", f"{near_contact:g}"]
                                     if near_contact != spec.near_contact else []),
                                   *(["--radial", "yes"] if radial else [])])
     import dataclasses
     variant = spec.replace(case=out.name, mode=mode, alpha_A_W_per_K=alpha_A, loss_share=loss_share,
                            near_contact=near_contact,
+                           blade_ends="flat" if flat_blade_ends or flat_walls else spec.blade_ends,
                            **({"cells": 0, "cell_shells": None} if radial else {}),
                            replay=dataclasses.replace(
                                info, variant_of=str(source), assignment=assignment,
@@ -670,6 +677,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--flat-walls", action="store_true",
                     help="eq. 7 with every wall flat (r_eff = 2 r), the form before the walls' "
                          "curvature counted: its effect on the same mechanics")
+    ap.add_argument("--flat-blade-ends", action="store_true",
+                    help="eq. 7 flat at the blades' rounded ends only (a source run with "
+                         "--blade-ends curved): their curvature's effect on the same mechanics")
     ap.add_argument("--loss-share", choices=LOSS_SHARES,
                     help="alpha*A over every particle (all) or the exposed ones (default: as "
                          "the source; exposed needs a source run with --loss-share exposed)")
@@ -688,7 +698,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return replay_variant(Path(args.source), Path(args.out), args.mode, args.alpha_A,
                               args.quiet, args.assignment, args.flat_walls, args.loss_share,
-                              args.near_contact, args.radial, args.merge_updates)
+                              args.near_contact, args.radial, args.merge_updates,
+                              args.flat_blade_ends)
     except (HearthError, OSError) as exc:
         return report("python -m cases.replay", exc)
 

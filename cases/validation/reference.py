@@ -83,7 +83,8 @@ def case_args(angle: float, member: int, minutes: float, dump_seconds: float = D
     return ["--angle", f"{angle:g}", "--mode", "loss", "--minutes", f"{minutes:.10g}",
             "--seed", str(member + 1), "--dump-seconds", f"{dump_seconds:g}",
             "--vtk-seconds", "600", "--restart-seconds", f"{restart_seconds:g}", "--quiet",
-            "--mechanics", mechanics, "--out", str(run_dir(angle, member, mechanics))]
+            "--mechanics", mechanics, "--blade-ends", reference_data.BLADE_ENDS,
+            "--out", str(run_dir(angle, member, mechanics))]
 
 
 def reached_minutes(out: Path) -> float:

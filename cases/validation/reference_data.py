@@ -38,6 +38,10 @@ DUMP_SECONDS = 30.0
 WINDOW_START_REVOLUTIONS = 8
 WINDOW_START_MINUTES = WINDOW_START_REVOLUTIONS * p.ROTATION_PERIOD / 60.0
 WINDOW_START_RESTART = "window_start.restart.gz"
+#: The references' blades: flat at their rounded ends in eq. 7, as every
+#: member was run before cases.run --blade-ends (issue #28); new members and
+#: the pipeline's cases keep it, so an ensemble is one model.
+BLADE_ENDS = "flat"
 #: Histogram bins of the surface temperature [K]: 0.1 K keeps the binning's
 #: share of a Wasserstein distance below 0.05 K (it compares bin centres).
 BIN_WIDTH, BIN_LOW, BIN_HIGH = 0.1, 298.0, 344.0

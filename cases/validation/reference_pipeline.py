@@ -62,7 +62,8 @@ def case_command(angle: float, member: int, minutes: float, out: Path,
     return [sys.executable, "-m", "cases.run", "--angle", f"{angle:g}", "--mode", "loss",
             "--minutes", f"{minutes:g}", "--seed", str(member + 1),
             "--dump-seconds", f"{ref.DUMP_SECONDS:g}", "--vtk-seconds", "600", "--quiet",
-            "--mechanics", mechanics, "--replay", *settings, "--out", str(out)]
+            "--mechanics", mechanics, "--blade-ends", ref.BLADE_ENDS, "--replay", *settings,
+            "--out", str(out)]
 
 
 def run(angle: float, member: int, minutes: float, min_revolutions: int,

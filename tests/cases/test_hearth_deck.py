@@ -104,6 +104,13 @@ def test_resume_continues_from_restart(short_case, tmp_path):
     assert led["E_floor_J"][-1] > read_ledger(short_case / "ledger.txt")["E_floor_J"][-1]
     assert energy_balance(led)["closure_relative"] < 1e-3
     assert read_case(out).to_dict()["resumed_from"].endswith("hearth.4000.restart")
+    # a run keeps its blade ends (eq. 7 at the rounded ends: curved by default)
+    assert read_case(out).blade_ends == "curved"
+    assert (out / "geometry" / "blade_ends.facets").is_file()
+    proc = run_case("--angle", "45", "--mode", "loss", "--minutes", "0.005", "--out", str(out),
+                    "--resume", "--blade-ends", "flat", *SHORT)
+    assert proc.returncode != 0
+    assert "--blade-ends flat:" in proc.stderr and "runs with curved blade ends" in proc.stderr
 
 
 def test_bad_input_keeps_earlier_results(tmp_path):

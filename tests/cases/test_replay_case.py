@@ -10,7 +10,7 @@ import sys
 import numpy as np
 import pytest
 
-from postprocess.case import read_case
+from postprocess.case import read_case, write_case
 from postprocess.dumps import read_dump
 from postprocess.ledger import energy_balance, read_ledger
 from postprocess.runfiles import dump_files
@@ -209,6 +209,32 @@ def test_adiabatic_variant_from_the_recordings(replayed, tmp_path):
                                  cwd=REPO, capture_output=True, text=True)
     assert no_exposure.returncode == 1 and "hold no exposure" in no_exposure.stderr
     assert not (tmp_path / "y").exists()
+
+
+def test_flat_blade_ends_variant(replayed, tmp_path):
+    """The case runs with curved blade ends (the default): its recordings hold
+    the ends' facet group, and --flat-blade-ends replays the same mechanics
+    with them flat: more heat through the blades (r_eff 20 mm instead of 6.7
+    mm at the ends), the floor's and the shaft's as they were."""
+    assert read_case(replayed).blade_ends == "curved"
+    out = tmp_path / "beta45_flat_ends"
+    proc = subprocess.run([sys.executable, "-m", "cases.replay", "--from", str(replayed),
+                           "--mode", "loss", "--flat-blade-ends", "--out", str(out), "--quiet"],
+                          cwd=REPO, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    assert read_case(out).blade_ends == "flat"
+    flat, curved = read_ledger(out / "ledger.txt"), read_ledger(replayed / "ledger.txt")
+    assert curved["E_blades_J"][-1] > 0.1                    # the ends were touched
+    assert flat["E_blades_J"][-1] > 1.1 * curved["E_blades_J"][-1]
+    assert flat["E_floor_J"][-1] == pytest.approx(curved["E_floor_J"][-1], rel=2e-3)
+    flat_case = tmp_path / "flat_case"           # a case run with flat ends
+    flat_case.mkdir()
+    write_case(flat_case, read_case(replayed).replace(blade_ends="flat"))
+    (flat_case / "summary.json").write_text((replayed / "summary.json").read_text())
+    again = subprocess.run([sys.executable, "-m", "cases.replay", "--from", str(flat_case),
+                            "--mode", "loss", "--flat-blade-ends", "--out", str(tmp_path / "x")],
+                           cwd=REPO, capture_output=True, text=True)
+    assert again.returncode == 1 and "its blades' ends are flat already" in again.stderr
 
 
 def test_loss_variant_repeats_the_case_and_other_assignments_differ(replayed, tmp_path):

@@ -41,8 +41,10 @@ def test_old_records_are_read_with_the_defaults_of_their_time():
     # derived step arithmetic: 7.5 s per revolution at dt = 3e-5 s
     assert spec.steps_per_revolution == 250000
     assert spec.total_steps == round(0.005 * 60 / 3e-5)
+    assert spec.blade_ends == "flat"            # before eq. 7 took the blades' rounded ends
     for state in sorted(REFERENCE_STATE.iterdir()):
         assert read_case(state).walls == "fast"
+        assert read_case(state).blade_ends == "flat"
 
 
 def test_an_old_record_written_again_is_of_this_version(tmp_path):
