@@ -91,7 +91,7 @@ struct ContactFrame {
   // with cells: contact directions (3 per wall contact, 3 per pair) and the
   // rotation of every particle (3 per particle in tag order)
   std::vector<float> wall_u, pair_u, turn;
-  std::vector<uint8_t> covered;  // with loss_exposed_only: per particle in tag order
+  std::vector<uint8_t> covered;     // with loss_exposed_only: per particle in tag order
   std::vector<uint8_t> wall_group;  // with facet groups: per wall contact (0: none)
 };
 

@@ -448,8 +448,8 @@ class Replay {
     const std::vector<hearth::ContactConductance> &H = wall_h_[next_];
     for (size_t e = 0; e < fr.walls.size(); e++) {
       const int group = fr.wall_group.empty() ? 0 : fr.wall_group[e];
-      hearth::BedWallContact c = {lookup(fr.walls[e].tag), fr.walls[e].wall, H[e], {0.0, 0.0, 0.0},
-                                  group};
+      hearth::BedWallContact c = {
+          lookup(fr.walls[e].tag), fr.walls[e].wall, H[e], {0.0, 0.0, 0.0}, group};
       for (int d = 0; directions && d < 3; d++) c.u[d] = fr.wall_u[3 * e + d];
       contacts_.walls.push_back(c);
     }

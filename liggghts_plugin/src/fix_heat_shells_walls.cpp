@@ -139,8 +139,8 @@ void FixHeatShells::wall_facet_lookup() {
       }
       if (wall.facet_group[f] != 0) {
         std::snprintf(msg, sizeof(msg),
-                      "keyword wall_facets: facet %d of mesh '%s' is in two groups (%s and %s)",
-                      f, wall.name.c_str(), groups[wall.facet_group[f] - 1].file.c_str(),
+                      "keyword wall_facets: facet %d of mesh '%s' is in two groups (%s and %s)", f,
+                      wall.name.c_str(), groups[wall.facet_group[f] - 1].file.c_str(),
                       groups[g].file.c_str());
         error->fix_error(FLERR, this, msg);
       }

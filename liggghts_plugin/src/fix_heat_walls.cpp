@@ -48,8 +48,10 @@ FixHeatWalls::FacetGroup read_facet_file(const std::string &path, std::string &e
         char *end = NULL;
         const long v = std::strtol(word.c_str(), &end, 10);
         if (*end != '\0' || v < 0 || v > 2000000000L) {
-          error = where.str() + "facet indices must be integers >= 0 (0-based, in the mesh "
-                  "file's order), got '" + word + "'";
+          error = where.str() +
+                  "facet indices must be integers >= 0 (0-based, in the mesh "
+                  "file's order), got '" +
+                  word + "'";
           return g;
         }
         g.facets.push_back(static_cast<int>(v));
@@ -64,14 +66,18 @@ FixHeatWalls::FacetGroup read_facet_file(const std::string &path, std::string &e
         char *end = NULL;
         g.radius = value == "flat" ? 0.0 : std::strtod(value.c_str(), &end);
         if (value != "flat" && (*end != '\0' || !std::isfinite(g.radius))) {
-          error = where.str() + "radius must be a signed radius [m] (> 0 convex, < 0 concave) "
-                  "or flat, got '" + value + "'";
+          error = where.str() +
+                  "radius must be a signed radius [m] (> 0 convex, < 0 concave) "
+                  "or flat, got '" +
+                  value + "'";
           return g;
         }
         have_radius = true;
       } else {
-        error = where.str() + "expected 'mesh ID', 'radius R' or 'facets' before the facet "
-                "indices, got '" + word + "'";
+        error = where.str() +
+                "expected 'mesh ID', 'radius R' or 'facets' before the facet "
+                "indices, got '" +
+                word + "'";
         return g;
       }
     }

@@ -35,10 +35,10 @@ class FixHeatWalls : public Fix {
   // wall_facets file): the mesh file's triangles by their index, 0-based in
   // the file's order.
   struct FacetGroup {
-    std::string mesh;          // mesh ID (fix mesh/surface)
-    double radius;             // [m], signed as Curvature's
-    std::string file;          // where the indices were read
-    std::vector<int> facets;   // ascending, each once
+    std::string mesh;         // mesh ID (fix mesh/surface)
+    double radius;            // [m], signed as Curvature's
+    std::string file;         // where the indices were read
+    std::vector<int> facets;  // ascending, each once
   };
   struct Tables {
     std::vector<PrimitiveTable> primitives;

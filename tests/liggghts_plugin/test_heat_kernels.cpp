@@ -349,7 +349,7 @@ TEST(Record, OlderFormatsReadWithoutWhatTheyLack) {
     f.close();
   }
   const std::string bytes = file_bytes(v5);
-  const size_t near_at = 16 + 3 * 4 + 3 * 8 + 4 * 4;  // after loss_exposed_only
+  const size_t near_at = 16 + 3 * 4 + 3 * 8 + 4 * 4;            // after loss_exposed_only
   const size_t groups_at = near_at + 8 + sizeof(Material) + 8;  // after kn (one type, no walls)
   std::string four = bytes.substr(0, groups_at) + bytes.substr(groups_at + 4);
   four[15] = '4';
@@ -415,9 +415,9 @@ TEST(Record, FacetGroupsRoundTrip) {
   const ContactConductance at_end = r.model.wall_contact(1, r_p, 0, F, 1);
   const ContactConductance at_face = r.model.wall_contact(1, r_p, 0, F, 0);
   const Material &m = r.model.material[1];
-  const ContactConductance expect = contact_conductance(
-      F, m.nu, 2.0 * r_p * R / (r_p + R), effective_modulus(m.E, m.E),
-      harmonic_conductivity(m.lambda, m.lambda), r.model.lambda_gas);
+  const ContactConductance expect =
+      contact_conductance(F, m.nu, 2.0 * r_p * R / (r_p + R), effective_modulus(m.E, m.E),
+                          harmonic_conductivity(m.lambda, m.lambda), r.model.lambda_gas);
   EXPECT_NEAR(at_end.gas, expect.gas, 1e-12 * expect.gas);
   EXPECT_NEAR(at_end.solid, expect.solid, 1e-12 * expect.solid);
   EXPECT_LT(at_end.gas, 0.5 * at_face.gas);  // r_eff 6.7 mm against 20 mm
