@@ -194,7 +194,6 @@ run 10
 def test_replay_keeps_the_wall_curvature(tmp_path):
     """Recorded with curved primitive walls, the replay is the coupled run;
     hearth-replay --flat-walls gives the shaft sphere the flat form's heat."""
-    from tests.liggghts_plugin.test_replay import replay
     deck = zone_deck().replace(f"fix heat all heat/shells {HEAT} every 1",
                                f"fix heat all heat/shells {HEAT} every 10 record rec 0 200")
     deck = deck.replace("run 1\n", f"""dump s all custom 200 shells.*.dump id {hd.shell_columns('heat', p.SHELLS)}
@@ -204,20 +203,28 @@ run 200
     run = run_deck(deck, tmp_path)
     assert run.returncode == 0, run.output
     coupled = shells_of(tmp_path / "shells.200.dump")
-    results = {}
-    for name, extra in (("curved", []), ("flat", ["--flat-walls", "yes"])):
-        out = tmp_path / name
-        (out / "dump").mkdir(parents=True)
-        res = replay("--contacts", tmp_path / "rec.contacts", "--state", tmp_path / "rec.start.state",
-                     "--until", 200, "--out", out, "--dump-every", 200, *extra)
-        assert res.returncode == 0, res.stdout + res.stderr
-        results[name] = shells_of(out / "dump" / "particles.200.txt")
+    results = replay_curved_and_flat(tmp_path, "yes")
     assert np.max(np.abs(results["curved"] - coupled)) < 1e-9
     # the shaft sphere (id 5): energy gained scales with H (first order in 0.2 s)
     F_n = p.pair_spring_dashpot(1, OUTER).k_n * OVERLAP
     ratio = sum(conductance(F_n, p.STEEL)) / sum(conductance(F_n, p.STEEL, R_SHAFT))
     gain = {k: v[4, -1] - T0 for k, v in results.items()}
     assert gain["flat"] / gain["curved"] == pytest.approx(ratio, rel=2e-3)
+
+
+def replay_curved_and_flat(tmp_path, flat: str) -> dict[str, np.ndarray]:
+    """The shells at step 200 of hearth-replay on tmp_path/rec.*, as recorded
+    ("curved") and with --flat-walls FLAT ("flat")."""
+    from tests.liggghts_plugin.test_replay import replay
+    results = {}
+    for name, extra in (("curved", []), ("flat", ["--flat-walls", flat])):
+        out = tmp_path / name
+        (out / "dump").mkdir(parents=True)
+        res = replay("--contacts", tmp_path / "rec.contacts", "--state", tmp_path / "rec.start.state",
+                     "--until", 200, "--out", out, "--dump-every", 200, *extra)
+        assert res.returncode == 0, res.stdout + res.stderr
+        results[name] = shells_of(out / "dump" / "particles.200.txt")
+    return results
 
 
 def shells_of(path) -> np.ndarray:
@@ -284,21 +291,13 @@ def test_facet_group_replays_and_flattens(tmp_path):
     """Recorded with a facet group, the replay is the coupled run;
     hearth-replay --flat-walls facets gives that sphere the flat form's heat
     and leaves the other as it was."""
-    from tests.liggghts_plugin.test_replay import replay
     group = facets_file(tmp_path / "ends.facets")
     deck = facet_deck(tmp_path, f"wall_facets {group}", every=10, steps=200,
                       record="record rec 0 200")
     run = run_deck(deck, tmp_path)
     assert run.returncode == 0, run.output
     coupled = shells_of(tmp_path / "shells.200.dump")
-    results = {}
-    for name, extra in (("curved", []), ("flat", ["--flat-walls", "facets"])):
-        out = tmp_path / name
-        (out / "dump").mkdir(parents=True)
-        res = replay("--contacts", tmp_path / "rec.contacts", "--state", tmp_path / "rec.start.state",
-                     "--until", 200, "--out", out, "--dump-every", 200, *extra)
-        assert res.returncode == 0, res.stdout + res.stderr
-        results[name] = shells_of(out / "dump" / "particles.200.txt")
+    results = replay_curved_and_flat(tmp_path, "facets")
     assert np.max(np.abs(results["curved"] - coupled)) < 1e-9
     assert np.max(np.abs(results["flat"][0] - coupled[0])) < 1e-9
     F_n = M * p.GRAVITY
