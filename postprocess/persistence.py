@@ -64,3 +64,42 @@ def floor_contact_autocorrelation(z: np.ndarray, radius: float, max_lag: int) ->
         raise ValueError("no particle changes its floor contact: the autocorrelation is undefined")
     n = z.shape[0]
     return np.array([np.mean(a[:n - k] * a[k:]) / var for k in range(max_lag + 1)])
+
+
+def revolution_exposures(off: np.ndarray, dumps_per_revolution: int) -> np.ndarray:
+    """(revolutions, particles) exposure: the share of each revolution's dumps
+    in which a particle touches the floor, from (dumps, particles) off-floor
+    booleans (:func:`off_floor`) of whole revolutions, oldest first."""
+    off = np.asarray(off, dtype=bool)
+    if off.ndim != 2 or dumps_per_revolution < 1 or off.shape[0] % dumps_per_revolution:
+        raise ValueError(f"off must be (dumps, particles) of whole revolutions of "
+                         f"{dumps_per_revolution} dumps, got shape {off.shape}")
+    on = (~off).astype(float)
+    return on.reshape(-1, dumps_per_revolution, off.shape[1]).mean(axis=1)
+
+
+def exposure_memory(exposures: np.ndarray) -> np.ndarray:
+    """How long the bed remembers which particles sit on the floor.
+
+    Parameters
+    ----------
+    exposures : (revolutions, particles), :func:`revolution_exposures`.
+
+    Returns
+    -------
+    rho[j - 1] for lags j = 1 .. revolutions - 1: the correlation over the
+    particles of their exposures in revolutions n and n + j, averaged over n
+    (1: the same particles on the floor, 0: a new draw; two unrelated beds of
+    N particles stay below about 2/sqrt(N)).  NaN where no particle's
+    exposure varies.
+    """
+    e = np.asarray(exposures, dtype=float)
+    if e.ndim != 2 or e.shape[0] < 2:
+        raise ValueError(f"exposures must be (revolutions >= 2, particles), got shape {e.shape}")
+
+    def rho(a, b):
+        if a.std() == 0 or b.std() == 0:
+            return np.nan
+        return float(np.corrcoef(a, b)[0, 1])
+    n = e.shape[0]
+    return np.array([np.mean([rho(e[k], e[k + j]) for k in range(n - j)]) for j in range(1, n)])

@@ -34,7 +34,7 @@ from cases.replay import BRANCH_SEEDS
 from postprocess.case import read_case
 from postprocess.dumps import read_dump
 from postprocess.errors import HearthError, report
-from postprocess.persistence import off_floor
+from postprocess.persistence import exposure_memory, off_floor
 from postprocess.runfiles import dump_files, file_step
 from postprocess.tables import write_csv
 
@@ -73,12 +73,12 @@ def decorrelation(continued: np.ndarray, branch: np.ndarray) -> list[dict]:
     """Per revolution n (1-based) after the branch: rho_branch(n), and the
     bed's own memory rho_self(j = n) averaged over the continued run."""
     n_rev, n_particles = continued.shape
+    memory = [1.0, *exposure_memory(continued)]
     rows = []
     for n in range(n_rev):
-        lags = [correlation(continued[k], continued[k + n]) for k in range(n_rev - n)] if n else [1.0]
         rows.append({"revolution": n + 1,
                      "rho_branch": correlation(continued[n], branch[n]),
-                     "rho_self_lag": float(np.mean(lags)),
+                     "rho_self_lag": float(memory[n]),
                      "unrelated_level": 2.0 / np.sqrt(n_particles)})
     return rows
 

@@ -6,6 +6,7 @@ one input at a time, from steady beds.
     python -m cases.validation.sensitivity point ID        # e.g. beta45_sliding_sphere_sphere_x1.67
     python -m cases.validation.sensitivity table [--out CSV]
     python -m cases.validation.sensitivity figure [--out PNG]
+    python -m cases.validation.sensitivity memory          # the exposure memory of points measured before it
     make -j2 sensitivity [SENSITIVITY_ANGLES="45 60 90"]   # every point not committed yet, then the table
 
 A *base* per angle is the default bed (Table A1, adiabatic) coupled for
@@ -22,7 +23,10 @@ camera reading (a pinhole at postprocess.camera.CAMERA_HEIGHT, CAMERA_OPENING
 opening: the reading of cases/validation/VALIDATION.md's RFSA section), and
 the share of particles off the floor; over the measured window the lengths
 of the particles' completed stays off and on the floor [revolutions] (heap
-persistence; a stay cut by the window's ends is not counted).  Each point's
+persistence; a stay cut by the window's ends is not counted) and the bed's
+exposure memory, the correlation of the particles' floor exposure 1, 2, 3
+revolutions apart (postprocess.persistence.exposure_memory: how long the bed
+keeps the same particles off the floor).  Each point's
 numbers are committed as one JSON file in cases/validation/sensitivity/
 (small, so a campaign longer than a session resumes from the repository);
 the runs themselves stay in results/sensitivity/.
@@ -45,10 +49,10 @@ from cases import casedir
 from cases import parameters as p
 from cases.casedir import REPO, CaseError
 from postprocess.camera import CAMERA_HEIGHT
-from postprocess.case import read_case
+from postprocess.case import PARAMS, read_case
 from postprocess.dumps import read_dump
 from postprocess.errors import HearthError, report
-from postprocess.persistence import off_floor
+from postprocess.persistence import exposure_memory, off_floor, revolution_exposures
 from postprocess.rfsa import rfsa_of_run_openings
 from postprocess.runfiles import dump_files, file_step
 from postprocess.tables import write_csv
@@ -261,8 +265,7 @@ def measure(run: Path, after_step: int) -> dict:
     if len(revolutions) != MEASURE_REVOLUTIONS:
         raise CaseError(f"{run}: {len(revolutions)} measured revolutions in the dumps, "
                         f"expected {MEASURE_REVOLUTIONS}")
-    frames = [read_dump(f)[0].sorted_by_id() for f in dump_files(run) if file_step(f) > after_step]
-    off = np.array([off_floor(f["z"], f["radius"]) for f in frames])
+    off = off_floor_of(run, after_step)
     off_runs, on_runs = stays(off)
     return {
         "revolutions": [int(r) + 1 for r in revolutions],
@@ -271,7 +274,44 @@ def measure(run: Path, after_step: int) -> dict:
         "stays_off_floor_revolutions": stay_summary(off_runs, DUMPS_PER_REVOLUTION),
         "stays_on_floor_revolutions": stay_summary(on_runs, DUMPS_PER_REVOLUTION),
         "never_on_floor_percent": float(100.0 * np.mean(off.all(axis=0))),
+        "exposure_memory": memory_of(off),
     }
+
+
+def off_floor_of(run: Path, after_step: int) -> np.ndarray:
+    """(dumps, particles) off-floor booleans of the dumps after ``after_step``."""
+    frames = [read_dump(f)[0].sorted_by_id() for f in dump_files(run) if file_step(f) > after_step]
+    return np.array([off_floor(f["z"], f["radius"]) for f in frames])
+
+
+def memory_of(off: np.ndarray) -> list[float]:
+    """The bed's exposure memory over the measured revolutions: the
+    correlation of the particles' floor exposure one, two, three revolutions
+    apart (postprocess.persistence.exposure_memory)."""
+    return [float(x) for x in exposure_memory(revolution_exposures(off, DUMPS_PER_REVOLUTION))]
+
+
+def backfill_memory(point_id: str) -> bool:
+    """Add the exposure memory to a committed point from its run's dumps
+    (points measured before it existed); False if the run is not here."""
+    row = ROWS / f"{point_id}.json"
+    q = json.loads(row.read_text())
+    run = ROOT / point_id
+    if "exposure_memory" in q:
+        return True
+    if not (run / PARAMS).exists():
+        return False
+    spec = read_case(run)
+    last = max(file_step(f) for f in dump_files(run))
+    after = last - MEASURE_REVOLUTIONS * spec.steps_per_revolution
+    if [int(r) for r in q["revolutions"]] != list(range(1, MEASURE_REVOLUTIONS + 1)):
+        raise CaseError(f"{row}: measured revolutions {q['revolutions']}, expected "
+                        f"1..{MEASURE_REVOLUTIONS}")
+    q["exposure_memory"] = memory_of(off_floor_of(run, after))
+    part = row.with_suffix(".json.part")
+    part.write_text(json.dumps(q, indent=1) + "\n")
+    part.rename(row)
+    return True
 
 
 def point(point_id: str) -> Path:
@@ -312,7 +352,8 @@ def read_points(rows: Path = ROWS) -> list[dict]:
 TABLE_COLUMNS = ["angle_deg", "input", "value", "rfsa_straight_percent", "rfsa_straight_sd",
                  "rfsa_camera_percent", "rfsa_camera_sd", "camera_minus_control_pp",
                  "off_floor_percent", "stay_off_mean_rev", "stay_off_p90_rev",
-                 "stay_on_mean_rev", "never_on_floor_percent"]
+                 "stay_on_mean_rev", "never_on_floor_percent", "exposure_memory_1rev",
+                 "exposure_memory_3rev"]
 
 
 def table_rows(points: list[dict]) -> list[list]:
@@ -334,7 +375,9 @@ def table_rows(points: list[dict]) -> list[list]:
                      float(np.mean(q["off_floor_percent"])),
                      q["stays_off_floor_revolutions"]["mean"],
                      q["stays_off_floor_revolutions"]["p90"],
-                     q["stays_on_floor_revolutions"]["mean"], q["never_on_floor_percent"]])
+                     q["stays_on_floor_revolutions"]["mean"], q["never_on_floor_percent"],
+                     *((q["exposure_memory"][0], q["exposure_memory"][2])
+                       if "exposure_memory" in q else (None, None))])
     return rows
 
 
@@ -463,8 +506,9 @@ def cmd_table(a) -> int:
     def f(x, d=2):
         return "–" if x is None else (f"{x:.{d}f}" if isinstance(x, float) else str(x))
     print("| β | input | value | RFSA straight [%] | camera reading [%] | camera − control [pp] "
-          "| off floor [%] | stay off: mean / p90 [rev] | stay on: mean [rev] | never on [%] |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+          "| off floor [%] | stay off: mean / p90 [rev] | stay on: mean [rev] | never on [%] "
+          "| memory after 1 / 3 rev |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     inputs = {i.name: i for i in INPUTS}
 
     def shown(name, value):
@@ -475,7 +519,7 @@ def cmd_table(a) -> int:
     for r in rows:
         print(f"| {r[0]:g}° | {r[1]} | {shown(r[1], r[2])} | {f(r[3])} ± {f(r[4])} "
               f"| {f(r[5])} ± {f(r[6])} | {f(r[7])} | {f(r[8], 1)} | {f(r[9])} / {f(r[10])} "
-              f"| {f(r[11])} | {f(r[12], 1)} |")
+              f"| {f(r[11])} | {f(r[12], 1)} | {f(r[13])} / {f(r[14])} |")
     print(f"-> {out}")
     return 0
 
@@ -500,6 +544,13 @@ def cmd_figure(a) -> int:
     return 0
 
 
+def cmd_memory(a) -> int:
+    missing = [q["point"] for q in read_points() if not backfill_memory(q["point"])]
+    for pid in missing:
+        print(f"[sensitivity] {pid}: no run in {ROOT} (run the point again for its memory)")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cases.validation.sensitivity",
                                  description=__doc__.splitlines()[0])
@@ -515,6 +566,8 @@ def main(argv: list[str] | None = None) -> int:
     fg.add_argument("--out", help=f"PNG (default {ROOT / 'sensitivity.png'})")
     sub.add_parser("calibrate", help=f"fit {CALIBRATED_INPUT} on Table A2 (camera reading)")
     sub.add_parser("calibrated", help="both mechanics variants at every angle beside Table A2")
+    sub.add_parser("memory", help="add the exposure memory to committed points measured "
+                                  "before it, from their runs in results/sensitivity")
     a = ap.parse_args(argv)
     try:
         if a.command == "plan":
@@ -531,6 +584,8 @@ def main(argv: list[str] | None = None) -> int:
             return cmd_calibrated(a)
         if a.command == "figure":
             return cmd_figure(a)
+        if a.command == "memory":
+            return cmd_memory(a)
         return cmd_table(a)
     except HearthError as exc:
         return report("python -m cases.validation.sensitivity", exc)

@@ -49,3 +49,29 @@ def test_off_floor_is_one_test_for_summary_and_rfsa():
     z = np.array([r, 1.19 * r, FLOOR_CONTACT_RADII * r, 2 * r])
     assert off_floor(z, r).tolist() == [False, False, True, True]
     assert off_floor_percent(z, r) == 50.0
+
+
+def test_exposure_memory_of_a_fixed_a_redrawn_and_a_swapping_bed():
+    """Revolution exposures from dumps, and their correlation at lags of whole
+    revolutions: a bed whose particles keep their places remembers them (1),
+    one redrawn every revolution does not (about 0, within 2/sqrt(N)), one
+    whose halves swap every revolution anticorrelates at odd lags."""
+    from postprocess.persistence import exposure_memory, revolution_exposures
+    rng = np.random.default_rng(3)
+    n, dumps = 4000, 4
+    # every particle touches the floor in a fixed share of its dumps
+    share = rng.integers(0, dumps + 1, n)
+    fixed = np.array([[d >= s for s in share] for d in range(dumps)] * 5)    # 5 revolutions
+    e = revolution_exposures(fixed, dumps)
+    assert e.shape == (5, n)
+    assert np.allclose(e, share / dumps)       # off from dump share on: share dumps on the floor
+    assert np.allclose(exposure_memory(e), 1.0)
+    redrawn = rng.random((5 * dumps, n)) < 0.3
+    assert np.all(np.abs(exposure_memory(revolution_exposures(redrawn, dumps))) < 2 / np.sqrt(n))
+    half = np.arange(n) < n // 2
+    swapping = np.array([half if (d // dumps) % 2 else ~half for d in range(4 * dumps)])
+    assert exposure_memory(revolution_exposures(swapping, dumps)) == pytest.approx([-1, 1, -1])
+    with pytest.raises(ValueError, match="whole revolutions of 4 dumps"):
+        revolution_exposures(fixed[:-1], dumps)
+    with pytest.raises(ValueError, match="revolutions >= 2"):
+        exposure_memory(e[:1])

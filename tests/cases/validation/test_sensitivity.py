@@ -65,13 +65,30 @@ def test_table_gives_the_change_against_the_control():
                 "rfsa_camera_percent": camera, "off_floor_percent": [16.0] * 4,
                 "stays_off_floor_revolutions": {"mean": 1.5, "p90": 3.0},
                 "stays_on_floor_revolutions": {"mean": 0.8}, "never_on_floor_percent": 2.0}
-    rows = s.table_rows([point("sliding_sphere_sphere", 0.5, [15.0, 16.0, 17.0, 16.0]),
-                         point(s.CONTROL, None, [13.0, 13.0, 13.0, 13.0])])
+    with_memory = point("sliding_sphere_sphere", 0.5, [15.0, 16.0, 17.0, 16.0])
+    with_memory["exposure_memory"] = [0.4, 0.25, 0.1]
+    rows = s.table_rows([with_memory, point(s.CONTROL, None, [13.0, 13.0, 13.0, 13.0])])
     assert rows[0][1] == s.CONTROL and rows[0][7] == 0.0
     r = dict(zip(s.TABLE_COLUMNS, rows[1], strict=True))
     assert r["rfsa_straight_percent"] == 10.0
     assert r["rfsa_straight_sd"] == pytest.approx(np.sqrt(0.5))
     assert r["camera_minus_control_pp"] == pytest.approx(3.0)
+    assert (r["exposure_memory_1rev"], r["exposure_memory_3rev"]) == (0.4, 0.1)
+    control = dict(zip(s.TABLE_COLUMNS, rows[0], strict=True))
+    assert control["exposure_memory_1rev"] is None          # a point measured before it
+
+
+def test_memory_of_the_measured_dumps():
+    """Per measured revolution of DUMPS_PER_REVOLUTION dumps the exposure, and
+    its correlation 1..3 revolutions apart: half the bed fixed on the floor,
+    half fixed off, stays remembered (1)."""
+    n = 10
+    off = np.zeros((s.MEASURE_REVOLUTIONS * s.DUMPS_PER_REVOLUTION, n), dtype=bool)
+    off[:, : n // 2] = True
+    off[::3, 0] = False                                  # one particle drifts a little
+    memory = s.memory_of(off)
+    assert len(memory) == s.MEASURE_REVOLUTIONS - 1
+    assert all(0.9 < m <= 1.0 for m in memory)
 
 
 def test_figure_shows_each_point_beside_the_control(tmp_path):
