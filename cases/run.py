@@ -240,9 +240,10 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
                             f"{spec.rolling_model}; a restart's contact histories belong to its "
                             f"model: run it from t = 0")
         if args.blade_ends not in (None, spec.blade_ends):
-            raise CaseError(f"--blade-ends {args.blade_ends}: {out} runs with {spec.blade_ends} "
-                            f"blade ends (its record, {out / PARAMS}); a run keeps its thermal "
-                            f"model: run the change from t = 0")
+            raise CaseError(f"--blade-ends {args.blade_ends} (the option or a case file's [walls] "
+                            f"blade_ends): {out} runs with {spec.blade_ends} blade ends (its "
+                            f"record, {out / PARAMS}); a run keeps its thermal model: run the "
+                            f"change from t = 0")
         if args.include:
             spec = spec.replace(include_on_resume=str(Path(args.include).resolve()))
         return spec, options, None

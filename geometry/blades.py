@@ -111,5 +111,6 @@ def end_facets_text(mesh: meshio.Mesh, rig: RigParameters, mesh_id: str = "blade
         "# half-cylinders of radius B/2, convex in eq. 7 (fix heat/walls wall_facets)",
         f"mesh {mesh_id}",
         f"radius {rig.blade_end_radius!r}",
-        f"facets  # {len(facets)} of {len(mesh.cells_dict['triangle'])}, 0-based in blades.stl",
+        f"triangles {len(mesh.cells_dict['triangle'])}  # in blades.stl, checked against the mesh",
+        f"facets  # {len(facets)}, 0-based in blades.stl's order",
         *rows]) + "\n"

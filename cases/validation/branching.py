@@ -73,7 +73,7 @@ def decorrelation(continued: np.ndarray, branch: np.ndarray) -> list[dict]:
     """Per revolution n (1-based) after the branch: rho_branch(n), and the
     bed's own memory rho_self(j = n) averaged over the continued run."""
     n_rev, n_particles = continued.shape
-    memory = [1.0, *exposure_memory(continued)]
+    memory = [1.0, *(exposure_memory(continued) if n_rev >= 2 else [])]
     rows = []
     for n in range(n_rev):
         rows.append({"revolution": n + 1,

@@ -162,9 +162,10 @@ def make(angle: float, member: int, minutes: float,
     return checks
 
 
-#: The contact recordings this build's hearth-replay reads
-#: (liggghts_plugin/physics/hearth_record.h kContactsMagic).
-CONTACTS_MAGIC = b"HEARTH-CONTACTS4"
+#: The contact recordings this build's hearth-replay reads: the magic's kind
+#: and its versions (liggghts_plugin/physics/hearth_record.h kContactsMagic,
+#: read_contacts_header).
+CONTACTS_KIND, CONTACTS_VERSIONS = b"HEARTH-CONTACTS", b"345"
 
 
 def recording(angle: float, member: int, revolutions: int, mechanics: str = PAPER) -> Path:
@@ -175,8 +176,9 @@ def recording(angle: float, member: int, revolutions: int, mechanics: str = PAPE
     window = rec / WINDOW_PREFIX
     if window.with_suffix(".end.state").exists():
         with open(window.with_suffix(".contacts"), "rb") as f:
-            if f.read(len(CONTACTS_MAGIC)) == CONTACTS_MAGIC:
-                return rec
+            magic = f.read(len(CONTACTS_KIND) + 1)
+        if magic[:-1] == CONTACTS_KIND and magic[-1:] in CONTACTS_VERSIONS:
+            return rec
     return record_window(angle, member, revolutions, mechanics)
 
 

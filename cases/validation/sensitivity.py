@@ -288,7 +288,10 @@ def memory_of(off: np.ndarray) -> list[float]:
     """The bed's exposure memory over the measured revolutions: the
     correlation of the particles' floor exposure one, two, three revolutions
     apart (postprocess.persistence.exposure_memory)."""
-    return [float(x) for x in exposure_memory(revolution_exposures(off, DUMPS_PER_REVOLUTION))]
+    try:
+        return [float(x) for x in exposure_memory(revolution_exposures(off, DUMPS_PER_REVOLUTION))]
+    except ValueError as exc:
+        raise CaseError(f"exposure memory: {exc}") from None
 
 
 def backfill_memory(point_id: str) -> bool:

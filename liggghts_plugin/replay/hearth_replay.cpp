@@ -88,6 +88,9 @@ int main(int argc, char **argv) {
     if (o.near_contact >= 0.0) model.near_cutoff = o.near_contact;
     if (o.flat_walls == "yes")
       for (size_t w = 0; w < model.walls.size(); w++) model.walls[w].radius = 0.0;
+    if (o.flat_walls == "facets" && model.facets.empty())
+      usage_error("--flat-walls facets: " + o.contacts[0] +
+                  " holds no facet groups (fix heat/walls wall_facets); nothing to flatten");
     if (!o.flat_walls.empty())
       for (size_t g = 0; g < model.facets.size(); g++) model.facets[g].radius = 0.0;
     if (model.alpha_A > 0.0 && !(model.T_ambient > 0.0))

@@ -93,8 +93,8 @@ inline long long read_recording(const std::string &path, Window &w, const std::s
     if (!same) throw RecordError(path + ": other particles than " + *like);
     if (!h.same_model(a))
       throw RecordError(path +
-                        ": recorded with another model (cells, shells, walls, time step "
-                        "or loss share) than " +
+                        ": recorded with another model (cells, shells, walls, facet groups "
+                        "(wall_facets), time step or loss share) than " +
                         *like);
   }
   hearth::ContactFrame fr;

@@ -88,6 +88,9 @@ void FixHeatShells::collect_walls(bool at_init) {
                   before.empty() ? " none" : before.c_str(), now.empty() ? " none" : now.c_str());
     error->fix_error(FLERR, this, msg);
   }
+  // an init without a setup after it (write_restart, run ... pre no) keeps
+  // the facet lookups built at the last setup
+  for (size_t w = 0; w < found.size(); w++) found[w].facet_group.swap(walls_[w].facet_group);
   walls_ = found;
   wall_thermal_data();
   wall_facet_groups();
@@ -127,6 +130,15 @@ void FixHeatShells::wall_facet_lookup() {
   for (size_t g = 0; g < model_.facets.size(); g++) {
     Wall &wall = walls_[model_.facets[g].wall];
     const int nfacets = wall.mesh->triMesh()->sizeGlobal();
+    if (groups[g].triangles >= 0 && groups[g].triangles != nfacets) {
+      // LIGGGHTS numbers the triangles it kept: one dropped (degenerate or a
+      // duplicate) shifts every later index
+      std::snprintf(msg, sizeof(msg),
+                    "keyword wall_facets: %s was written for %d triangles; mesh '%s' has %d "
+                    "(did fix mesh/surface drop degenerate or duplicate ones?)",
+                    groups[g].file.c_str(), groups[g].triangles, wall.name.c_str(), nfacets);
+      error->fix_error(FLERR, this, msg);
+    }
     if (wall.facet_group.empty()) wall.facet_group.assign(nfacets, 0);
     for (size_t k = 0; k < groups[g].facets.size(); k++) {
       const int f = groups[g].facets[k];

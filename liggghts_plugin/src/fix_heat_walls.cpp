@@ -22,13 +22,15 @@ namespace {
 bool is_word(const char *a, const char *b) { return std::strcmp(a, b) == 0; }
 
 // A wall_facets file (liggghts_plugin/README.md): lines "mesh ID" and
-// "radius R" (signed, [m], or flat), then "facets" and the facet indices,
+// "radius R" (signed, [m], or flat), optionally "triangles N" (the mesh
+// file's count, checked against the mesh), then "facets" and the facet indices,
 // non-negative integers separated by white space; '#' to the end of a line
 // is a comment.  Empty `error` on success, else what is wrong (file:line).
 FixHeatWalls::FacetGroup read_facet_file(const std::string &path, std::string &error) {
   FixHeatWalls::FacetGroup g;
   g.file = path;
   g.radius = 0.0;
+  g.triangles = -1;
   std::ifstream in(path.c_str());
   if (!in) {
     error = "cannot open '" + path + "' (" + std::strerror(errno) + ")";
@@ -62,6 +64,15 @@ FixHeatWalls::FacetGroup read_facet_file(const std::string &path, std::string &e
         in_facets = true;
       } else if (word == "mesh" && (words >> value)) {
         g.mesh = value;
+      } else if (word == "triangles" && (words >> value)) {
+        char *end = NULL;
+        const long n = std::strtol(value.c_str(), &end, 10);
+        if (*end != '\0' || n < 1 || n > 2000000000L) {
+          error = where.str() +
+                  "triangles must be the mesh file's count of triangles (> 0), got '" + value + "'";
+          return g;
+        }
+        g.triangles = static_cast<int>(n);
       } else if (word == "radius" && (words >> value)) {
         char *end = NULL;
         g.radius = value == "flat" ? 0.0 : std::strtod(value.c_str(), &end);
@@ -75,7 +86,7 @@ FixHeatWalls::FacetGroup read_facet_file(const std::string &path, std::string &e
         have_radius = true;
       } else {
         error = where.str() +
-                "expected 'mesh ID', 'radius R' or 'facets' before the facet "
+                "expected 'mesh ID', 'radius R', 'triangles N' or 'facets' before the facet "
                 "indices, got '" +
                 word + "'";
         return g;
@@ -111,6 +122,7 @@ FixHeatWalls::FacetGroup broadcast_facet_file(LAMMPS *lmp, const std::string &pa
   g.mesh.resize(sizes[2]);
   g.file = path;
   MPI_Bcast(&g.radius, 1, MPI_DOUBLE, 0, lmp->world);
+  MPI_Bcast(&g.triangles, 1, MPI_INT, 0, lmp->world);
   if (sizes[0] > 0) MPI_Bcast(g.facets.data(), sizes[0], MPI_INT, 0, lmp->world);
   if (sizes[1] > 0) MPI_Bcast(&error[0], sizes[1], MPI_CHAR, 0, lmp->world);
   if (sizes[2] > 0) MPI_Bcast(&g.mesh[0], sizes[2], MPI_CHAR, 0, lmp->world);

@@ -39,6 +39,7 @@ class FixHeatWalls : public Fix {
     double radius;            // [m], signed as Curvature's
     std::string file;         // where the indices were read
     std::vector<int> facets;  // ascending, each once
+    int triangles;            // the mesh file's triangles as the file states them (-1: not)
   };
   struct Tables {
     std::vector<PrimitiveTable> primitives;

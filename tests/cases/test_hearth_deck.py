@@ -110,7 +110,7 @@ def test_resume_continues_from_restart(short_case, tmp_path):
     proc = run_case("--angle", "45", "--mode", "loss", "--minutes", "0.005", "--out", str(out),
                     "--resume", "--blade-ends", "flat", *SHORT)
     assert proc.returncode != 0
-    assert "--blade-ends flat:" in proc.stderr and "runs with curved blade ends" in proc.stderr
+    assert "--blade-ends flat (the option" in proc.stderr and "runs with curved blade ends" in proc.stderr
 
 
 def test_bad_input_keeps_earlier_results(tmp_path):

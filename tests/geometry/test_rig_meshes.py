@@ -212,8 +212,9 @@ def test_blade_end_facets_are_the_half_cylinders(rigs, angle):
     lines = [ln for ln in lines if ln]
     assert lines[0] == ["mesh", "blades"]
     assert lines[1] == ["radius", "0.005"]
-    assert lines[2] == ["facets"]
-    facets = np.array([int(w) for ln in lines[3:] for w in ln])
+    assert lines[2] == ["triangles", str(len(t))]
+    assert lines[3] == ["facets"]
+    facets = np.array([int(w) for ln in lines[4:] for w in ln])
     assert len(facets) == 3 * 2 * 8 * 2 and len(set(facets)) == len(facets)
     n = triangle_normals(p, t[facets])
     assert np.all(np.abs(n[:, 2]) < 1e-12)

@@ -212,18 +212,18 @@ run 200
     assert gain["flat"] / gain["curved"] == pytest.approx(ratio, rel=2e-3)
 
 
-def replay_curved_and_flat(tmp_path, flat: str) -> dict[str, np.ndarray]:
-    """The shells at step 200 of hearth-replay on tmp_path/rec.*, as recorded
-    ("curved") and with --flat-walls FLAT ("flat")."""
+def replay_curved_and_flat(tmp_path, flat: str, until: int = 200) -> dict[str, np.ndarray]:
+    """The shells at step ``until`` of hearth-replay on tmp_path/rec.*, as
+    recorded ("curved") and with --flat-walls FLAT ("flat")."""
     from tests.liggghts_plugin.test_replay import replay
     results = {}
     for name, extra in (("curved", []), ("flat", ["--flat-walls", flat])):
         out = tmp_path / name
         (out / "dump").mkdir(parents=True)
         res = replay("--contacts", tmp_path / "rec.contacts", "--state", tmp_path / "rec.start.state",
-                     "--until", 200, "--out", out, "--dump-every", 200, *extra)
+                     "--until", until, "--out", out, "--dump-every", until, *extra)
         assert res.returncode == 0, res.stdout + res.stderr
-        results[name] = shells_of(out / "dump" / "particles.200.txt")
+        results[name] = shells_of(out / "dump" / f"particles.{until}.txt")
     return results
 
 
@@ -236,11 +236,12 @@ def shells_of(path) -> np.ndarray:
 # 2-3 at x > 0): the facets of the second quad are a facet group of radius
 # R_FACETS (keyword wall_facets), convex like a blade's rounded end.
 R_FACETS = 0.005
-FACET_ATOMS = [(-0.025, -0.02), (0.025, -0.02)]   # inside triangles 0 and 2
+FACET_ATOMS = [(-0.025, -0.02), (0.025, 0.02)]    # inside triangles 0 and 3 (2 ranks: apart)
 
 
-def facets_file(path, facets="2 3", radius=f"{R_FACETS}", mesh="floor") -> str:
-    path.write_text(f"# a test group\nmesh {mesh}\nradius {radius}\nfacets\n{facets}\n")
+def facets_file(path, facets="2 3", radius=f"{R_FACETS}", mesh="floor", triangles="4") -> str:
+    path.write_text(f"# a test group\nmesh {mesh}\nradius {radius}\ntriangles {triangles}\n"
+                    f"facets\n{facets}\n")
     return str(path)
 
 
@@ -287,6 +288,30 @@ def test_facet_group_takes_its_own_radius(tmp_path):
     assert flat["f_heat_flows[2]"][1] == pytest.approx(flat["f_heat_flows[2]"][0], rel=1e-9)
 
 
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_facet_group_kept_across_an_init_and_on_two_ranks(tmp_path, nprocs):
+    """An init without a setup (write_restart, then run ... pre no) keeps the
+    facet lookups; two ranks (the spheres on different ranks, the recording
+    gathered) record the same groups and the same heat as one."""
+    group = facets_file(tmp_path / "ends.facets")
+    deck = facet_deck(tmp_path, f"wall_facets {group}", every=10, steps=200,
+                      record="record rec 0 400").replace("run 200\n", """run 200
+write_restart mid.restart
+run 200 pre no
+""")
+    run = run_deck(deck, tmp_path, nprocs=nprocs)
+    assert run.returncode == 0, run.output
+    if nprocs == 2:         # LIGGGHTS cuts across y: one sphere on each rank
+        assert "1 by 2 by 1 MPI processor grid" in run.output
+    shells = shells_of(tmp_path / "shells.400.dump")
+    gain = shells[:, -1] - T0
+    F_n = M * p.GRAVITY
+    ratio = sum(conductance(F_n, p.ALUMINIUM)) / sum(conductance(F_n, p.ALUMINIUM, R_FACETS))
+    assert gain[0] / gain[1] == pytest.approx(ratio, rel=2e-3)     # the second stays curved
+    results = replay_curved_and_flat(tmp_path, "facets", until=400)
+    assert np.max(np.abs(results["curved"] - shells)) < 1e-9
+
+
 def test_facet_group_replays_and_flattens(tmp_path):
     """Recorded with a facet group, the replay is the coupled run;
     hearth-replay --flat-walls facets gives that sphere the flat form's heat
@@ -318,6 +343,8 @@ def test_facet_group_replays_and_flattens(tmp_path):
      "radius must be a signed radius [m] (> 0 convex, < 0 concave) or flat, got 'small'"),
     ("concave", {"radius": "-0.005"},
      "are concave with radius 0.005 m, not larger than the largest particle radius 0.01 m"),
+    ("triangles", {"triangles": "5"},
+     "was written for 5 triangles; mesh 'floor' has 4 (did fix mesh/surface drop degenerate"),
 ])
 def test_facet_group_errors(tmp_path, name, file_args, message):
     group = facets_file(tmp_path / "ends.facets", **file_args)

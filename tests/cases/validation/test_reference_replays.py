@@ -41,3 +41,17 @@ def test_windows_are_cut_from_the_reference_itself(places, monkeypatch):
     with pytest.raises(CaseError, match="no restart at"):
         monkeypatch.setattr(reference_data, "WINDOW_START_MINUTES", 0.05)
         reference_replays.make(45, 0, 0.01)
+
+
+@pytest.mark.parametrize("version,reused", [(b"3", True), (b"4", True), (b"5", True), (b"2", False)])
+def test_a_recorded_window_is_reused_if_this_build_reads_it(tmp_path, monkeypatch, version, reused):
+    """Windows of formats 3-5 (what hearth-replay reads) are kept; an older one
+    is recorded again."""
+    monkeypatch.setattr(reference_replays, "ROOT", tmp_path / "reference")
+    rec = reference_replays.base_dir(45, 0) / "window8"
+    window = rec / reference_replays.WINDOW_PREFIX
+    window.parent.mkdir(parents=True)
+    window.with_suffix(".end.state").write_bytes(b"")
+    window.with_suffix(".contacts").write_bytes(b"HEARTH-CONTACTS" + version + b"\0" * 8)
+    monkeypatch.setattr(reference_replays, "record_window", lambda *a: "recorded again")
+    assert reference_replays.recording(45, 0, 8) == (rec if reused else "recorded again")
