@@ -1,6 +1,7 @@
 """Figures (PNG) from analysed data; each also writes the CSV behind it."""
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import matplotlib
@@ -254,20 +255,30 @@ def write_animation(images: list[np.ndarray], gif: Path, clim: tuple[float, floa
     return gif
 
 
-def plot_distribution_grid(panels: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]],
-                           png: Path, columns: int, reference_prefix: str = "coupled") -> Path:
+def plot_distribution_grid(panels: dict[str, dict[str, tuple]], png: Path, columns: int,
+                           reference_marker: str = "coupled") -> Path:
     """Fig. 12 style on a grid: panel title -> {label: (bin centres [K],
-    density [1/K])}; labels starting with ``reference_prefix`` drawn black."""
+    density [1/K][, sigma [K]])}.  A label keeps its colour in every panel;
+    labels containing ``reference_marker`` are drawn thicker; a sigma goes
+    into the legend."""
     rows_n = max(1, -(-len(panels) // columns))
     fig, axes = plt.subplots(rows_n, columns, figsize=(3.6 * columns, 2.9 * rows_n),
                              squeeze=False)
     rows = []
+    colours: dict[str, str] = {}
+
+    def series_key(label: str) -> str:       # "coupled (3)" and "coupled (1)": one colour
+        return re.sub(r" \(\d+\)", "", label)
+    for series in panels.values():
+        for label in series:
+            colours.setdefault(series_key(label), f"C{len(colours) % 10}")
     for ax in axes.ravel()[len(panels):]:
         ax.set_visible(False)
     for ax, (title, series) in zip(axes.ravel(), panels.items()):
-        for k, (label, (c, d)) in enumerate(series.items()):
-            ref = label.startswith(reference_prefix)
-            ax.step(c, d, where="mid", label=label, color="k" if ref else f"C{k}",
+        for label, (c, d, *sigma) in series.items():
+            ref = reference_marker in label
+            shown = f"{label}, σ {sigma[0]:.2f} K" if sigma else label
+            ax.step(c, d, where="mid", label=shown, color=colours[series_key(label)],
                     lw=2.0 if ref else 1.2)
             rows += [(title, label, a, b) for a, b in zip(c, d)]
         ax.set_title(title, fontsize=9)

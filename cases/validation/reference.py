@@ -280,7 +280,8 @@ def cmd_figure(a) -> int:
     """Fig. 12 style: per angle and time the study's distribution (its default
     replay), the pooled coupled references where they reach that time and
     the committed replays of --variants, for each of --mechanics (labels
-    prefixed by it when there are several); the paper's sigma in the titles."""
+    prefixed by it when there are several); each sigma in its legend, the
+    paper's in the panel's title."""
     from cases.validation.reference_tables import density, find_runs, read_series
     from postprocess.plots import plot_distribution_grid
     from postprocess.study import paper_sigma
@@ -291,7 +292,7 @@ def cmd_figure(a) -> int:
     for angle in a.angles:
         key = f"{angle:g}"
         for t in a.times:
-            series, sig = {}, []
+            series = {}
             for mech in a.mechanics:
                 tag = f"{mech}: " if len(a.mechanics) > 1 else ""
                 refs, replays = runs[mech]
@@ -300,8 +301,7 @@ def cmd_figure(a) -> int:
                 if have:
                     sd = float(np.mean([r.stats["sigma_K"][np.abs(r.t_min - t) < 1e-6][0]
                                         for r in have]))
-                    series[f"{tag}coupled, {len(have)} realisations"] = density(have, t)
-                    sig.append(f"{tag}coupled {sd:.2f}")
+                    series[f"{tag}coupled ({len(have)})"] = (*density(have, t), sd)
                 for variant in a.variants:
                     reps = [read_series(b) for b in replays.get((key, variant), [])]
                     reps = [r for r in reps if np.any(np.abs(r.t_min - t) < 1e-6)]
@@ -309,13 +309,12 @@ def cmd_figure(a) -> int:
                         series[f"{tag}replay {variant}, {len(reps)}"] = density(reps, t)
                 T = study_surface_temperatures(studies[mech], angle, t) if mech in studies else None
                 if T is not None:
-                    series[f"{tag}make study"] = frequency_distribution(T, 0.5)
-                    sig.append(f"{tag}study {T.std():.2f}")
+                    series[f"{tag}make study"] = (*frequency_distribution(T, 0.5), float(T.std()))
             if not series:
                 continue
-            if np.isfinite(paper_sigma(angle, t)):
-                sig.append(f"paper {paper_sigma(angle, t):.1f}")
-            panels[f"β = {key}°, t = {t:g} min\nσ [K]: {', '.join(sig)}"] = series
+            paper = paper_sigma(angle, t)
+            panels[f"β = {key}°, t = {t:g} min" +
+                   (f" (paper: σ {paper:.1f} K)" if np.isfinite(paper) else "")] = series
     if not panels:
         print("no reference or study output at the times asked", file=sys.stderr)
         return 1

@@ -179,8 +179,8 @@ def test_figure_of_committed_files(tmp_path, monkeypatch):
     with open(png.with_suffix(".csv")) as f:
         rows = list(csv.reader(f))[1:]
     panels = {r[0] for r in rows}
-    assert len(panels) == 1 and "paper 2.8" in next(iter(panels))   # no output at 15 min: no panel
-    assert {r[1] for r in rows} == {"coupled, 2 realisations", "replay spread_w2, 1"}
+    assert len(panels) == 1 and "paper: σ 2.8 K" in next(iter(panels))   # no output at 15 min: no panel
+    assert {r[1] for r in rows} == {"coupled (2)", "replay spread_w2, 1"}
 
 
 def test_spread_rows_of_two_mechanics(tmp_path):
