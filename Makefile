@@ -62,11 +62,18 @@ setup: system-packages venv build
 system-packages:
 	@bash tools/setup-system.sh
 
-# The venv is rebuilt only when the lock file changes.
+# The venv is rebuilt only when the lock file changes. The lock is installed
+# by uv (pinned here, from PyPI into the venv): from its cache it takes a
+# second where pip takes most of a minute; pip installs it where uv cannot.
+UV_VERSION := 0.13.8
+UV         := $(VENV)/bin/uv
 venv: $(VENV)/.installed
 $(VENV)/.installed: requirements.lock
 	@test -x $(PY) || $(PYTHON_SYS) -m venv $(VENV)
-	$(PY) -m pip install -q --disable-pip-version-check -r requirements.lock
+	@if $(PY) -m pip install -q --disable-pip-version-check uv==$(UV_VERSION) && \
+	    $(UV) pip install -q --python $(PY) -r requirements.lock; then :; else \
+	    echo "venv: uv failed, installing requirements.lock with pip"; \
+	    $(PY) -m pip install -q --disable-pip-version-check -r requirements.lock; fi
 	@touch $@
 
 # The product's programs only; the C++ unit tests are built by test-cpp.
