@@ -7,10 +7,13 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 # A fresh clone rebuilds the same sources: ccache (tools/system-packages.txt)
-# hands back the objects of an earlier build of identical sources and flags.
+# hands back the objects of an earlier build of identical sources and flags,
+# wherever the clone is (CCACHE_BASEDIR: paths below the source tree are hashed
+# relative to it).
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR}
+      ${CCACHE_PROGRAM})
 endif()
 
 find_package(MPI REQUIRED COMPONENTS CXX)
