@@ -2,6 +2,8 @@
 and summary.txt, the few lines a person reads first."""
 from __future__ import annotations
 
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
@@ -25,9 +27,25 @@ from postprocess.thermogram import thermogram_of_run
 def report(run_dir: str | Path) -> list[str]:
     """temperatures.csv, mean_temperature.png, distributions.png, rfsa.png,
     topview_final.png (with cells also the camera-facing ones), thermogram/
-    and RUN/summary.txt; prints every path and the summary, returns its lines."""
-    from postprocess.plots import plot_mean_temperature, plot_rfsa_series
+    and RUN/summary.txt; prints every path and the summary, returns its lines.
+
+    The synthetic camera (thermogram/) is evaluated in a second process
+    while this one makes the rest: the two are independent and each about
+    half of the report's time. summary.txt is written last, after both."""
     run = Path(run_dir)
+    # spawn, not fork: the parent may hold VTK's and matplotlib's state
+    with ProcessPoolExecutor(1, mp_context=get_context("spawn")) as pool:
+        camera = pool.submit(thermogram_of_run, run, quiet=True)
+        text = _report_lines(run)
+        camera.result()            # its error, if any, is the report's
+    (run / "summary.txt").write_text("\n".join(text) + "\n")
+    print("\n".join(text))
+    return text
+
+
+def _report_lines(run: Path) -> list[str]:
+    """Everything of report() but the camera; returns summary.txt's lines."""
+    from postprocess.plots import plot_mean_temperature, plot_rfsa_series
     frames, spec = load_run(run)
     dt, period = spec.time_step_s, spec.rotation_period_s
     rows = temperature_series(frames, dt)
@@ -49,7 +67,6 @@ def report(run_dir: str | Path) -> list[str]:
     topview_figure(run, None, run / "topview_final.png")
     if cells:
         topview_figure(run, None, run / "topview_facing_final.png", facing=True)
-    thermogram_of_run(run, quiet=True)
     bal = energy_balance(read_ledger(run / "ledger.txt"))
     last = rows[-1]
     text = [f"case {spec.case}: beta = {spec.angle_deg:g} deg, mode {spec.mode}, "
@@ -83,6 +100,4 @@ def report(run_dir: str | Path) -> list[str]:
                        f"{replay.steady_revolution}, window of revolutions "
                        f"{round(start * dt / period)}-{round(end * dt / period)}), then replayed "
                        f"({replay.assignment or 'own'} assignment)")
-    (run / "summary.txt").write_text("\n".join(text) + "\n")
-    print("\n".join(text))
     return text
