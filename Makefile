@@ -160,8 +160,14 @@ rfsa-table:
 	    $(if $(RFSA_CAMERA),--camera-height $(RFSA_CAMERA)) \
 	    --out $(RFSA_DIR)/rfsa_table$(if $(RFSA_CAMERA),_camera$(RFSA_CAMERA)).csv
 
-# The paper's main case over its full 100 minutes, with the steady-state replay.
-DEMO_ARGS ?= --case cases/paper.toml --mpi 2 --vtk-seconds 3.75
+# The paper's main case over its full 100 minutes, with the steady-state replay
+# of a 6-revolution window: the shortest that meets the references' criterion at
+# 45 deg (to 10 min against the ensemble, to 30 min against member 0); the study
+# keeps cases/replay.py's 8, which 90 deg needs (cases/validation/VALIDATION.md,
+# "The study's coupled cost").
+DEMO_WINDOW_REVOLUTIONS := 6
+DEMO_ARGS ?= --case cases/paper.toml --mpi 2 --vtk-seconds 3.75 \
+    --window-revolutions $(DEMO_WINDOW_REVOLUTIONS)
 demo: setup
 	$(RUN) $(DEMO_ARGS) --out results/demo
 	$(PY) -m postprocess report results/demo
