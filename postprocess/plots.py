@@ -401,30 +401,40 @@ def plot_compare_metrics(rows: list[list], png: Path) -> Path:
 
 def plot_sensitivity(points: dict, png: Path, targets: dict | None = None) -> Path:
     """The mechanics' sensitivity (cases/validation/sensitivity.py): per angle
-    one panel, per input and value the camera reading's RFSA [%] with its
-    revolution-to-revolution standard deviation, the control as a band and
-    Table A2's value as a line (``targets``: angle -> percent).
-    ``points``: angle -> list of (label, mean, sd), the control first."""
+    one column; above, per input and value the camera reading's RFSA [%]
+    with its revolution-to-revolution standard deviation, the control as a
+    band and Table A2's value as a line (``targets``: angle -> percent);
+    below, the heap's persistence: the completed stays off the floor, mean
+    and 90th percentile [revolutions], the control's mean as a line.
+    ``points``: angle -> list of (label, mean, sd, stay_mean, stay_p90), the
+    control first."""
     angles = sorted(points)
-    fig, axes = plt.subplots(1, len(angles), figsize=(4.2 * len(angles), 5.0), squeeze=False)
+    fig, axes = plt.subplots(2, len(angles), figsize=(4.2 * len(angles), 9.0), squeeze=False,
+                             sharey="col", gridspec_kw={"height_ratios": [1.0, 1.0]})
     rows = []
-    for ax, angle in zip(axes[0], angles):
+    for k, angle in enumerate(angles):
+        ax, ax_stay = axes[0][k], axes[1][k]
         entries = points[angle]
         labels = [e[0] for e in entries]
         y = np.arange(len(entries))
-        means = [e[1] for e in entries]
-        sds = [e[2] for e in entries]
         control = next((e for e in entries if e[0] == "control"), None)
         if control is not None:
             ax.axvspan(control[1] - control[2], control[1] + control[2], color="0.85",
                        label="control ± sd")
-        ax.errorbar(means, y, xerr=sds, fmt="o", ms=4, capsize=2, color="C0")
+            ax_stay.axvline(control[3], color="0.6", label="control's mean")
+        ax.errorbar([e[1] for e in entries], y, xerr=[e[2] for e in entries], fmt="o", ms=4,
+                    capsize=2, color="C0")
         if targets and angle in targets:
             ax.axvline(targets[angle], color="C3", ls="--", label=f"Table A2 {targets[angle]:g} %")
-        ax.set_yticks(y, labels, fontsize=7)
+        ax_stay.plot([e[3] for e in entries], y, "o", ms=4, color="C1", label="mean")
+        ax_stay.plot([e[4] for e in entries], y, "x", ms=5, color="C2", label="90th percentile")
+        for a in (ax, ax_stay):
+            a.set_yticks(y, labels, fontsize=7)
+            a.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3)
         ax.invert_yaxis()
         ax.set_xlabel("RFSA, camera reading [%]")
         ax.set_title(f"β = {angle:g}°")
-        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2)
-        rows += [(angle, lab, m, s) for lab, m, s in entries]
-    return save_figure(fig, png, ["angle_deg", "point", "rfsa_camera_percent", "sd_percent"], rows)
+        ax_stay.set_xlabel("a stay off the floor [revolutions]")
+        rows += [(angle, *e) for e in entries]
+    return save_figure(fig, png, ["angle_deg", "point", "rfsa_camera_percent", "sd_percent",
+                                  "stay_off_floor_mean_rev", "stay_off_floor_p90_rev"], rows)

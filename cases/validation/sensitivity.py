@@ -529,7 +529,7 @@ def cmd_table(a) -> int:
 
 def cmd_figure(a) -> int:
     """RFSA through the camera reading per point, per angle, beside the control
-    and Table A2."""
+    and Table A2, and the stays off the floor (heap persistence)."""
     from postprocess.plots import plot_sensitivity
     points = input_points()
     if not points:
@@ -539,7 +539,7 @@ def cmd_figure(a) -> int:
     for r in table_rows(points):
         i = inputs.get(r[1])
         label = r[1] if r[2] is None else f"{r[1]} {i.label(r[2]) if i else r[2]}"
-        by_angle.setdefault(r[0], []).append((label, r[5], r[6]))
+        by_angle.setdefault(r[0], []).append((label, r[5], r[6], r[9], r[10]))
     targets = table_a2_rfsa()
     out = Path(a.out) if a.out else ROOT / "sensitivity.png"
     plot_sensitivity(by_angle, out, targets)

@@ -93,11 +93,13 @@ def test_memory_of_the_measured_dumps():
 
 def test_figure_shows_each_point_beside_the_control(tmp_path):
     from postprocess.plots import plot_sensitivity
-    png = plot_sensitivity({45.0: [("control", 13.8, 0.5), ("sliding 0.5", 17.4, 1.1)]},
+    png = plot_sensitivity({45.0: [("control", 13.8, 0.5, 0.47, 1.0),
+                                   ("sliding 0.5", 17.4, 1.1, 0.51, 1.12)]},
                            tmp_path / "s.png", {45.0: 16.8})
     rows = png.with_suffix(".csv").read_text().splitlines()
-    assert rows[0] == "angle_deg,point,rfsa_camera_percent,sd_percent"
-    assert rows[1:] == ["45.0,control,13.8,0.5", "45.0,sliding 0.5,17.4,1.1"]
+    assert rows[0] == ("angle_deg,point,rfsa_camera_percent,sd_percent,"
+                       "stay_off_floor_mean_rev,stay_off_floor_p90_rev")
+    assert rows[1:] == ["45.0,control,13.8,0.5,0.47,1.0", "45.0,sliding 0.5,17.4,1.1,0.51,1.12"]
 
 
 def _camera_point(angle, inp, value, camera):
