@@ -28,7 +28,7 @@ import numpy as np
 from cases import parameters as p
 from geometry.analytic_walls import BLADE_END_FACETS
 from postprocess.case import CaseSpec, read_case, write_case
-from postprocess.discharge import DISCHARGE_LOG
+from postprocess.discharge import DISCHARGE_LOG, FEED_STREAM
 from postprocess.errors import HearthError
 from postprocess.heat_loss import TABLE_2
 from postprocess.layout import cell_columns, dump_columns, shell_columns
@@ -275,8 +275,10 @@ def deck_command(out: Path, spec: CaseSpec, *, ranks: int = 1, include: str | No
         keywords.append(f"near_contact {spec.near_contact:g}")
     feed = spec.feed
     if feed:                                   # a fed floor: charge and discharge
-        keywords.append(f"feed_temperature {feed.temperature_K} discharge_log "
-                        f"{out / DISCHARGE_LOG} {feed.discharge_z_m}")   # postprocess.discharge
+        charge = (f"feed_stream {out / FEED_STREAM}" if feed.stream
+                  else f"feed_temperature {feed.temperature_K}")
+        keywords.append(f"{charge} discharge_log {out / DISCHARGE_LOG} "
+                        f"{feed.discharge_z_m}")                          # postprocess.discharge
         variables["feed_rate"] = feed.rate_per_s
         variables["box_bottom"] = f"{-g['outlet_depth'] - BOX_BOTTOM_MARGIN:.6g}"
     if keywords:

@@ -23,7 +23,8 @@ but ``rig.blade_angle``):
   materials ``floor_material``, ``outer_wall_material``, ``blades_material``
   (the library's; default Table 1's aluminium and steel).
 - ``[operation]``: ``rpm``, ``rotation`` (clockwise or counterclockwise seen
-  from above), ``feed_rate``, ``feed_temperature``.
+  from above), ``feed_rate``, ``feed_temperature`` or ``feed_stream``
+  (another floor's discharge log, a path as on the command line).
 - ``[heat]``: ``mode``, ``alpha_A`` (W/K; absent: Table 2 by eq. 13), or
   ``alpha_A_eq13`` = [alpha*A_0 (W/K), RFSA (%), T_i (K), T_0 (K)] (eq. 13 for
   a rig of one's own),
@@ -96,7 +97,8 @@ SECTIONS = {
     "operation": {"rpm": ("--rpm", "value", float),
                   "rotation": ("--rotation", "value", str),
                   "feed_rate": ("--feed-rate", "value", float),
-                  "feed_temperature": ("--feed-temperature", "value", float)},
+                  "feed_temperature": ("--feed-temperature", "value", float),
+                  "feed_stream": ("--feed-stream", "value", str)},
     "heat": {"mode": ("--mode", "value", str), "alpha_A": ("--alpha-A", "value", float),
              "alpha_A_eq13": ("--alpha-A-eq13", "values", float),
              "loss_share": ("--loss-share", "value", str),

@@ -9,6 +9,7 @@ with every input and, only once the run has finished, ``summary.json``.
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
 from pathlib import Path
 
@@ -38,6 +39,7 @@ from cases.replay import (
 from cases.stages import REFERENCE_STEPS_PER_SECOND, ReplaySettings, RunOptions, coupled_stage, prepare_case
 from geometry.rig import ROTATIONS, RigParameters
 from postprocess.case import PARAMS, Bed, CaseSpec, Conditions, Feed, is_case, read_case, run_name
+from postprocess.discharge import DISCHARGE_LOG, FEED_STREAM, DischargeLogError, read_discharge_log
 from postprocess.errors import HearthError, did_you_mean, report
 from postprocess.probes import RUN_PROBES, probes_toml, read_probes
 
@@ -197,6 +199,15 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
     if args.feed_temperature != p.PARTICLE_INITIAL_TEMPERATURE and args.feed_rate == 0:
         raise CaseError(f"--feed-temperature {args.feed_temperature:g} K: a batch floor charges "
                         f"nothing; give --feed-rate too (particles per second)")
+    if args.feed_stream is not None:
+        if args.feed_rate == 0:
+            raise CaseError(f"--feed-stream {args.feed_stream}: a batch floor charges nothing; "
+                            f"give --feed-rate too (particles per second)")
+        if args.feed_temperature != p.PARTICLE_INITIAL_TEMPERATURE:
+            raise CaseError(f"--feed-stream {args.feed_stream} and --feed-temperature "
+                            f"{args.feed_temperature:g} K: the stream sets every charged "
+                            f"particle's state; give one of the two")
+        check_feed_stream(Path(args.feed_stream), args)
     if args.feed_rate > 0:
         overrides.setdefault("discharge_gap", p.DISCHARGE_GAP)
         if not 0 < args.feed_temperature < 2000:
@@ -263,8 +274,10 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
         seed=args.seed, mpi_ranks=args.mpi, include=args.include,
         dump_seconds=args.dump_seconds, vtk_seconds=args.vtk_seconds,
         restart_seconds=args.restart_seconds, walls=args.walls,
-        feed=(Feed(rate_per_s=args.feed_rate, temperature_K=args.feed_temperature,
-                   discharge_z_m=-p.DISCHARGE_DEPTH_DIAMETERS * args.particle_diameter)
+        feed=(Feed(rate_per_s=args.feed_rate,
+                   temperature_K=None if args.feed_stream else args.feed_temperature,
+                   discharge_z_m=-p.DISCHARGE_DEPTH_DIAMETERS * args.particle_diameter,
+                   stream=str(Path(args.feed_stream).resolve()) if args.feed_stream else None)
               if args.feed_rate > 0 else None),
         bed=Bed(particles=len(placement.positions), layers=args.layers,
                 particle_diameter_m=diameter, lattice_sites=placement.sites,
@@ -384,6 +397,28 @@ def mechanics_overrides(mechanics: str, texts: list[str]) -> list[str]:
     return changes
 
 
+def check_feed_stream(path: Path, args: argparse.Namespace) -> None:
+    """Another floor's discharge log as this floor's charge, checked before
+    anything is written: readable, with the particles' states (a log of
+    this build), one row for every particle the run charges (fix
+    heat/shells stops a stream that runs out; better said here)."""
+    try:
+        log = read_discharge_log(path)
+    except DischargeLogError as exc:
+        raise CaseError(f"--feed-stream: {exc}") from None
+    if log.state_K.shape[1] == 0:
+        raise CaseError(f"--feed-stream {path}: a log without the particles' states (written "
+                        f"by an older build); run the upstream floor again")
+    # the first charge at step 0, then one every round(1/(rate dt)) steps (in.hearth)
+    dt = p.time_step_for(args.contact or ())
+    every = max(1, round(1.0 / (args.feed_rate * dt)))
+    charged = int(round(args.minutes * 60.0 / dt)) // every + 1
+    if len(log) < charged:
+        raise CaseError(f"--feed-stream {path}: {len(log)} particles discharged, the run charges "
+                        f"{charged} ({args.feed_rate:g} per second for {args.minutes:g} min): "
+                        f"run the upstream floor longer or this one shorter")
+
+
 def prepare(args: argparse.Namespace) -> tuple[Path, CaseSpec, RunOptions]:
     """The case directory of the command line: (out, record, run options)."""
     spec, options, placement = case_from_args(args)
@@ -393,6 +428,8 @@ def prepare(args: argparse.Namespace) -> tuple[Path, CaseSpec, RunOptions]:
     out, spec = prepare_case(spec, options, placement)
     if probes:
         (out / RUN_PROBES).write_text(probes_toml(probes))
+    if spec.feed and spec.feed.stream and not (out / FEED_STREAM).exists():
+        shutil.copyfile(spec.feed.stream, out / FEED_STREAM)    # the case keeps its charge
     return out, spec, options
 
 
@@ -467,6 +504,12 @@ def parser() -> argparse.ArgumentParser:
                     help=f"T_P0 of the loss term, eq. 12 (default {p.AMBIENT_TEMPERATURE})")
     ap.add_argument("--feed-temperature", type=float, default=p.PARTICLE_INITIAL_TEMPERATURE,
                     help=f"[K] of the charged particles (default {p.PARTICLE_INITIAL_TEMPERATURE})")
+    ap.add_argument("--feed-stream", metavar="LOG",
+                    help="charge the particles another floor discharged: each charged particle "
+                         "takes the whole thermal state of the next row of that floor's "
+                         f"discharge log (RUN/{DISCHARGE_LOG}), in its order (fix heat/shells "
+                         f"feed_stream; copied to RUN/{FEED_STREAM}); with --feed-rate, "
+                         "not with --feed-temperature")
     ap.add_argument("--loss-share", default="all", choices=casedir.LOSS_SHARES,
                     help="the bed-wide alpha*A over every particle (the paper's one layer) or "
                          "over those no other particle covers (fix heat/shells heat_loss_share)")

@@ -150,13 +150,17 @@ class Bed:
 
 @dataclass
 class Feed:
-    """A fed floor: the charge and where a particle counts as discharged."""
+    """A fed floor: the charge and where a particle counts as discharged.
+    ``stream``: another floor's discharge log the charged particles take
+    their thermal states from (fix heat/shells feed_stream; its copy is
+    RUN/FEED_STREAM); ``temperature_K`` is then None."""
     rate_per_s: float
-    temperature_K: float
+    temperature_K: float | None
     discharge_z_m: float
+    stream: str | None = None
 
     def to_dict(self) -> dict:
-        return _to_dict(self)
+        return _to_dict(self, omit_none=("stream",))
 
 
 @dataclass
@@ -367,7 +371,8 @@ _TYPES: dict[str, dict[str, tuple]] = {
                    "T_blades_shaft_K": (_NUMBER,), "T_initial_K": (_NUMBER,),
                    "T_ambient_K": (_NUMBER,), "lambda_gas_W_per_mK": (_NUMBER,),
                    "rotation_rpm": (_NUMBER, True)},
-    "Feed": {"rate_per_s": (_NUMBER,), "temperature_K": (_NUMBER,), "discharge_z_m": (_NUMBER,)},
+    "Feed": {"rate_per_s": (_NUMBER,), "temperature_K": (_NUMBER, True),
+             "discharge_z_m": (_NUMBER,), "stream": (_STR, True)},
     "ReplayRecord": {f.name: (t, True) for f, t in zip(fields(ReplayRecord), (
         _LIST, _INT, _INT, _LIST, _STR, _LIST, _BOOL, _INT, _NUMBER, _NUMBER, _NUMBER, _NUMBER,
         _NUMBER, _NUMBER, _STR, _BOOL, _LIST, _STR, _INT, _NUMBER, _NUMBER, _NUMBER, _INT),

@@ -13,6 +13,9 @@ from postprocess.errors import HearthError
 
 #: A fed case's discharge log in its directory (cases/casedir.py passes it).
 DISCHARGE_LOG = "discharged.txt"
+#: The copy of another floor's discharge log a fed case charges from
+#: (cases.run --feed-stream), in its directory.
+FEED_STREAM = "feed_stream.txt"
 #: The log's columns, in the order fix heat/shells writes them; then radius_m,
 #: type, n and the particle's thermal state T_1 ... T_n (shells, core first,
 #: then the cells' nodes; logs of older builds end at mass_kg).

@@ -80,3 +80,55 @@ def test_charge_discharge_and_the_ledger(fed):
 def test_fed_options_are_checked(tmp_path, args, message):
     proc = run_case(*FAST, "--minutes", "0.01", *args, "--out", str(tmp_path / "x"))
     assert proc.returncode == 1 and message in proc.stderr, proc.stderr
+
+
+def _stream_rows(log):
+    """The rows in the order fix heat/shells takes them: by (step, tag)."""
+    return log.select(np.lexsort((log.tag, log.step)))
+
+
+def test_a_second_floor_charges_what_the_first_discharged(fed, tmp_path):
+    """--feed-stream: floor 2 charges floor 1's discharged particles with
+    their states. The record names the stream and no feed temperature, the
+    case keeps a copy, and the heat charged is the content of the first
+    rows taken (m c (T_mean - T_0) each, by hand from the log), not that of
+    particles at the initial temperature."""
+    source = fed / "discharged.txt"
+    rate = 5.0
+    out = tmp_path / "floor2"
+    proc = run_case(*FAST, "--minutes", "0.02", "--feed-rate", str(rate),
+                    "--feed-stream", str(source), "--out", str(out))
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    feed = read_case(out).to_dict()["feed"]
+    assert feed["stream"] == str(source.resolve()) and feed["temperature_K"] is None
+    assert (out / "feed_stream.txt").read_bytes() == source.read_bytes()
+    ledger = read_ledger(out / "ledger.txt")
+    k = int(ledger["particles_charged"][-1])
+    assert k >= 6
+    rows = _stream_rows(read_discharge_log(source))
+    c = p.POM.heat_capacity * read_case(out).heat_capacity_factor
+    taken = np.sum(rows.mass_kg[:k] * c * (rows.T_mean_K[:k] - p.PARTICLE_INITIAL_TEMPERATURE))
+    assert taken > 0.0
+    assert ledger["E_charged_J"][-1] == pytest.approx(taken, rel=1e-5)    # ledger.txt: 6 digits
+    assert abs(ledger["E_closure_J"][-1]) < 1e-9 * abs(ledger["E_stored_J"][-1]) + 1e-9
+
+
+def test_a_feed_stream_is_checked_before_anything_is_written(fed, tmp_path):
+    source = str(fed / "discharged.txt")
+    n = len(read_discharge_log(source))
+    old = tmp_path / "old.txt"                              # a log of an older build: no states
+    old.write_text("1000 0.03 7 0 0.03 300.5 300.1 0.0059\n")
+    for args, message in [
+        (["--feed-stream", source], "a batch floor charges nothing; give --feed-rate too"),
+        (["--feed-rate", "5", "--feed-stream", source, "--feed-temperature", "310"],
+         "the stream sets every charged particle's state; give one of the two"),
+        (["--feed-rate", "500", "--feed-stream", source],
+         f"{n} particles discharged, the run charges"),
+        (["--feed-rate", "5", "--feed-stream", str(old)], "a log without the particles' states"),
+        (["--feed-rate", "5", "--feed-stream", str(tmp_path / "none.txt")],
+         "no such discharge log"),
+    ]:
+        out = tmp_path / "x"
+        proc = run_case(*FAST, "--minutes", "0.02", *args, "--out", str(out))
+        assert proc.returncode == 1 and message in proc.stderr, (args, proc.stderr)
+        assert not out.exists()
