@@ -66,7 +66,8 @@ class DischargeLog:
 def read_discharge_log(path: str | Path) -> DischargeLog:
     """The rows of ``path`` in time order; a particle written twice (a run
     resumed from before its discharge writes it again) counts once, as last
-    written."""
+    written. A particle is its tag and the step it joined, as fix
+    heat/shells keys it: LIGGGHTS may give a deleted atom's tag to a new one."""
     path = Path(path)
     if not path.is_file():
         raise DischargeLogError(f"{path}: no such discharge log")
@@ -90,7 +91,8 @@ def read_discharge_log(path: str | Path) -> DischargeLog:
         width = expected
         rows.append(values)
     data = np.array(rows, dtype=float).reshape(-1, width or len(COLUMNS))
-    _, last = np.unique(data[::-1, 2], return_index=True)      # the last row of each tag
+    # the last row of each particle (tag, step joined)
+    _, last = np.unique(data[::-1, 2:4], axis=0, return_index=True)
     data = data[np.sort(data.shape[0] - 1 - last)]
     data = data[np.argsort(data[:, 0], kind="stable")]
     cols = [data[:, k] for k in range(len(COLUMNS))]

@@ -82,15 +82,17 @@ def test_steady_window_must_lie_inside_the_run():
 
 def test_discharge_log_rows_and_errors(tmp_path):
     """A particle written twice (a run resumed from before its discharge)
-    counts once, as last written; a short row is named."""
+    counts once, as last written; a tag given again to a particle that
+    joined later is another particle; a short row is named."""
     path = tmp_path / "discharged.txt"
     path.write_text("# fix heat/shells heat: ...\n# step time_s tag ...\n"
                     "100 0.003 7 0 0.003 300 299 0.006\n"
                     "200 0.006 8 10 0.0057 301 300 0.006\n"
-                    "150 0.0045 7 0 0.0045 302 301 0.006\n")
+                    "150 0.0045 7 0 0.0045 302 301 0.006\n"
+                    "400 0.012 7 250 0.0045 303 302 0.006\n")
     log = read_discharge_log(path)
-    assert list(log.tag) == [7, 8] and list(log.step) == [150, 200]
-    assert log.T_surface_K[0] == 302
+    assert list(log.tag) == [7, 8, 7] and list(log.step) == [150, 200, 400]
+    assert list(log.T_surface_K) == [302, 301, 303]
     path.write_text("100 0.003 7 0 0.003 300 299\n")
     with pytest.raises(DischargeLogError, match=r"discharged.txt:1: 7 columns, expected 8"):
         read_discharge_log(path)
