@@ -79,7 +79,7 @@ def steady_state(ledger: dict[str, np.ndarray], log: DischargeLog, initial: int,
                  band: float = APPROACH_BAND) -> SteadyState:
     """Averages over (t0_s, t1_s] (t1: the ledger's last time); the approach:
     the first ledger time from which on, to t1, the hold-up stays within
-    ``band`` (relative) of its window mean."""
+    ``band`` (relative) of its window mean (NaN: outside it at t1)."""
     h = hold_up(ledger, initial)
     t1_s = float(h.t_s[-1]) if t1_s is None else t1_s
     if not (h.t_s[0] <= t0_s < t1_s <= h.t_s[-1] + 1e-9):
@@ -92,7 +92,12 @@ def steady_state(ledger: dict[str, np.ndarray], log: DischargeLog, initial: int,
     drift = float((ns[-1] - ns[0]) / L) if L > 0 else 0.0
     upto = h.t_s <= t1_s
     outside = np.flatnonzero(np.abs(h.particles[upto] - L) > band * L)
-    approach = float(h.t_s[outside[-1] + 1]) if outside.size else float(h.t_s[0])
+    if not outside.size:
+        approach = float(h.t_s[0])
+    elif outside[-1] + 1 < np.count_nonzero(upto):
+        approach = float(h.t_s[outside[-1] + 1])
+    else:                        # outside the band at the window's end: not settled
+        approach = float("nan")
     out = log.select((log.time_s > t0_s) & (log.time_s <= t1_s))
     T = t1_s - t0_s
     n = len(out)

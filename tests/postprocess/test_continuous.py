@@ -107,3 +107,13 @@ def test_density_by_hand():
     assert list(d) == pytest.approx([2 / 2.0, 1 / 2.0, 0.0, 1 / 2.0])   # counts / (4 * 0.5)
     assert np.sum(d) * 0.5 == pytest.approx(1.0)
     assert density(np.array([]), 1.0)[0].size == 0
+
+
+def test_a_hold_up_outside_its_band_at_the_end_has_not_settled():
+    """Charged once a second for 60 s, each staying 200 s: the hold-up still
+    rises at the window's end, so no time from which on it stays within
+    the band: the approach is NaN (no index past the last row)."""
+    ledger, log = queue(np.arange(0.0, 60.0), np.full(60, 200.0), t_end=60.0)
+    st = steady_state(ledger, log, initial=0, t0_s=30.0)
+    assert np.isnan(st.approach_s)
+    assert st.hold_up_drift == pytest.approx((60 - 31) / st.hold_up_mean)   # 31 at 30 s, 60 at 60 s
