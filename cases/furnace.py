@@ -1,0 +1,344 @@
+"""A multiple hearth furnace (issue #32): fed floors in series, the solids
+falling floor by floor, the gas rising against them.
+
+    python -m cases.furnace FURNACE.toml [--out DIR] [--dry-run]
+
+Floors are numbered from the top (0 .. N-1), as the solids meet them. Floor
+0 charges particles at the feed temperature; floor k >= 1 charges what
+floor k-1 discharged in its steady window, each particle with its whole
+thermal state (``cases.run --feed-stream``), resampled at steady state: the
+window's discharges in their order, repeated as often as floor k's run
+needs (each repeat a new particle with the same state: the window stands
+for the steady stream, its start-up does not). The blades convey inward and
+outward in turn, from ``first_inclination`` on.
+
+The gas (cases/gas_balance.py, its assumptions stated there) sets each
+floor's loss reference temperature (``--ambient-temperature``); the floors
+are run top-down at the gas temperatures of the last sweep, the balance
+swept bottom-up from their losses, until no gas temperature moves by more
+than the tolerance. A floor's mean solids temperature in the balance is
+the one its loss implies, T_g + loss / alpha*A, with the loss the ledger's
+over the steady window (exact for the fix's bed-wide loss term).
+
+Each floor run is ``python -m cases.run`` in DIR/sweep<i>/floor<k> (fully
+coupled; a replay of fed floors is issue #32's next part); a finished floor
+is not run again, so the furnace resumes floor by floor. The floors of one
+sweep run in series (each needs the one above); DIR/furnace.toml keeps the
+furnace a directory belongs to, and another is refused. The report,
+DIR/furnace.csv: per floor its gas and solids temperatures, the discharge
+temperatures, hold-up, residence time and Little's law, duty and loss; the
+overall residence time against the sum of the floors'.
+"""
+from __future__ import annotations
+
+import argparse
+import shutil
+import subprocess
+import sys
+import time
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from cases import parameters as p
+from cases.casedir import REPO, CaseError
+from cases.gas_balance import Gas, GasBalanceError, solve
+from postprocess.case import read_case
+from postprocess.continuous import SteadyState, read_run, steady_state
+from postprocess.discharge import DISCHARGE_LOG, read_discharge_log
+from postprocess.errors import did_you_mean, report
+from postprocess.tables import write_csv
+
+INCLINATIONS = ("inward", "outward")
+#: What a [[floor]] table may set, and the cases.run option it becomes.
+FLOOR_OPTIONS = {"angle": "--angle", "floor_temperature": "--floor-temperature",
+                 "blades_temperature": "--blades-temperature", "rpm": "--rpm",
+                 "alpha_A": "--alpha-A", "inclination": "--inclination",
+                 "wall_zone_temperatures": "--wall-zone-temperatures"}
+FURNACE_KEYS = ("floors", "feed_rate", "feed_temperature", "minutes", "steady_from_minutes",
+                "first_inclination")
+GAS_KEYS = ("mass_flow_kg_s", "heat_capacity_J_kgK", "inlet_temperature_K", "tolerance_K",
+            "relaxation", "max_iterations")
+RECORD = "furnace.toml"
+REPORT = "furnace.csv"
+STREAM = "stream.txt"
+
+
+class FurnaceError(CaseError):
+    """A furnace file or run that cannot go on (names the file, key or floor)."""
+
+
+@dataclass
+class FurnaceSpec:
+    """A furnace of ``floors`` fed floors (top first) and its gas."""
+    floors: int
+    feed_rate: float                  # particles/s, through every floor
+    feed_temperature: float           # K, into the top floor
+    minutes: float                    # simulated per floor run
+    steady_from_minutes: float        # each floor's steady window: from here to its end
+    first_inclination: str
+    gas: Gas
+    tolerance_K: float = 0.5
+    relaxation: float = 1.0
+    max_iterations: int = 5
+    floor_options: list[dict] = field(default_factory=list)   # per floor, [[floor]]
+    run_args: list[str] = field(default_factory=list)         # [run] args, every floor
+
+    def inclination(self, k: int) -> str:
+        given = self.floor_options[k].get("inclination")
+        if given:
+            return given
+        first = INCLINATIONS.index(self.first_inclination)
+        return INCLINATIONS[(first + k) % 2]
+
+    def angle(self, k: int) -> float:
+        return float(self.floor_options[k].get("angle", 45.0))
+
+
+def _need(ok: bool, path: Path, key: str, what: str, value) -> None:
+    if not ok:
+        raise FurnaceError(f"{path}: {key} must be {what}, got {value!r}")
+
+
+def read_furnace(path: str | Path) -> FurnaceSpec:
+    """The furnace of a TOML file: [furnace], [gas], [[floor]] (at most one
+    per floor, top first), [run] args; every value checked with its unit."""
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise FurnaceError(f"{path}: no such furnace file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise FurnaceError(f"{path}: not TOML ({exc})") from None
+    for table in data:
+        if table not in ("furnace", "gas", "floor", "run"):
+            raise FurnaceError(f"{path}: unknown table [{table}]"
+                               f"{did_you_mean(table, ('furnace', 'gas', 'floor', 'run'))}")
+    f, g = data.get("furnace", {}), data.get("gas", {})
+    for table, keys, name in ((f, FURNACE_KEYS, "furnace"), (g, GAS_KEYS, "gas")):
+        for key in table:
+            if key not in keys:
+                raise FurnaceError(f"{path}: unknown key [{name}] {key}{did_you_mean(key, keys)}")
+    floors = f.get("floors")
+    _need(isinstance(floors, int) and 1 <= floors <= 20, path, "[furnace] floors",
+          "an integer in [1, 20]", floors)
+    rate = f.get("feed_rate")
+    _need(isinstance(rate, (int, float)) and 0 < rate <= 500, path, "[furnace] feed_rate",
+          "in (0, 500] particles per second", rate)
+    T0 = f.get("feed_temperature", p.PARTICLE_INITIAL_TEMPERATURE)
+    _need(isinstance(T0, (int, float)) and 0 < T0 < 2000, path, "[furnace] feed_temperature",
+          "in (0, 2000) K", T0)
+    minutes = f.get("minutes")
+    _need(isinstance(minutes, (int, float)) and minutes > 0, path, "[furnace] minutes",
+          "> 0 min (simulated per floor)", minutes)
+    steady = f.get("steady_from_minutes", minutes / 2 if isinstance(minutes, (int, float)) else 0)
+    _need(isinstance(steady, (int, float)) and 0 <= steady < minutes, path,
+          "[furnace] steady_from_minutes", f"in [0, {minutes:g}) min", steady)
+    first = f.get("first_inclination", "inward")
+    _need(first in INCLINATIONS, path, "[furnace] first_inclination", "inward or outward", first)
+    try:
+        gas = Gas(float(g.get("mass_flow_kg_s", 0)), float(g.get("heat_capacity_J_kgK", 0)),
+                  float(g.get("inlet_temperature_K", 0)))
+    except (TypeError, ValueError, GasBalanceError) as exc:
+        raise FurnaceError(f"{path}: [gas] {exc}") from None
+    options = data.get("floor", [])
+    _need(isinstance(options, list) and len(options) <= floors, path, "[[floor]]",
+          f"at most {floors} tables (one per floor, top first)", len(options))
+    options = [dict(o) for o in options] + [{} for _ in range(floors - len(options))]
+    for k, o in enumerate(options):
+        for key, value in o.items():
+            if key not in FLOOR_OPTIONS:
+                raise FurnaceError(f"{path}: floor {k}: unknown key {key}"
+                                   f"{did_you_mean(key, tuple(FLOOR_OPTIONS))}")
+            if key == "inclination":
+                _need(value in INCLINATIONS, path, f"floor {k} inclination", "inward or outward",
+                      value)
+    run_args = data.get("run", {}).get("args", [])
+    _need(isinstance(run_args, list) and all(isinstance(a, str) for a in run_args), path,
+          "[run] args", "a list of cases.run options (strings)", run_args)
+    spec = FurnaceSpec(int(floors), float(rate), float(T0), float(minutes), float(steady), first,
+                       gas, floor_options=options, run_args=run_args)
+    for key in ("tolerance_K", "relaxation", "max_iterations"):
+        if key in g:
+            setattr(spec, key, g[key])
+    return spec
+
+
+def steady_stream(log_path: Path, from_s: float, count: int, out: Path) -> Path:
+    """The upstream floor's discharges after ``from_s`` [s] in the order fix
+    heat/shells takes them (step, tag), repeated until ``count`` rows: each
+    repeat shifted by the window's span in its step and joining step, so
+    that it is a new particle of the stream. Writes OUT (the log's format)."""
+    log = read_discharge_log(log_path)
+    keep = np.flatnonzero(log.time_s > from_s)
+    if keep.size == 0:
+        raise FurnaceError(f"{log_path}: no particle discharged after {from_s:g} s, the steady "
+                           f"window: run the floors longer or start the window earlier")
+    keep = keep[np.lexsort((log.tag[keep], log.step[keep]))]
+    span = int(log.step[keep[-1]] - log.step[keep[0]]) + 1
+    rows = []
+    for c in range(-(-count // keep.size)):
+        for i in keep:
+            shift = c * span
+            state = " ".join(f"{x:.17g}" for x in log.state_K[i])
+            rows.append(f"{int(log.step[i]) + shift} {log.time_s[i]:.17g} {int(log.tag[i])} "
+                        f"{int(log.step_seen[i]) + shift} {log.residence_s[i]:.17g} "
+                        f"{log.T_surface_K[i]:.17g} {log.T_mean_K[i]:.17g} {log.mass_kg[i]:.17g} "
+                        f"{log.radius_m[i]:.17g} {int(log.type[i])} {log.state_K.shape[1]} {state}")
+    part = out.with_name(out.name + ".part")
+    part.write_text("# the steady stream of " + str(log_path) + "\n" + "\n".join(rows[:count])
+                    + "\n")
+    part.rename(out)
+    return out
+
+
+def charged_count(spec: FurnaceSpec, time_step_s: float) -> int:
+    """Particles a floor run charges: one at step 0, then every round(1/(R dt))
+    steps (cases/hearth/in.hearth)."""
+    every = max(1, round(1.0 / (spec.feed_rate * time_step_s)))
+    return int(round(spec.minutes * 60.0 / time_step_s)) // every + 1
+
+
+def floor_command(spec: FurnaceSpec, k: int, gas_K: float, out: Path,
+                  stream: Path | None) -> list[str]:
+    """The cases.run command of floor k at the gas temperature above it."""
+    o = spec.floor_options[k]
+    cmd = [sys.executable, "-m", "cases.run", "--angle", f"{spec.angle(k):g}", "--mode", "loss",
+           "--minutes", f"{spec.minutes:g}", "--feed-rate", f"{spec.feed_rate:g}",
+           "--inclination", spec.inclination(k), "--ambient-temperature", f"{gas_K:.6f}",
+           "--quiet", "--out", str(out)]
+    cmd += ["--feed-stream", str(stream)] if stream else \
+        ["--feed-temperature", f"{spec.feed_temperature:g}"]
+    for key, value in o.items():
+        if key in ("angle", "inclination"):
+            continue
+        values = value if isinstance(value, list) else [value]
+        cmd += [FLOOR_OPTIONS[key], *(f"{v:g}" for v in values)]
+    return cmd + spec.run_args
+
+
+@dataclass
+class FloorResult:
+    run: Path
+    alpha_A_W_K: float
+    state: SteadyState
+
+
+def run_floors(spec: FurnaceSpec, out: Path, sweep: int, gas_K: np.ndarray,
+               dry_run: bool = False) -> list[FloorResult]:
+    """Every floor top-down at the gas temperatures ``gas_K``, each charged
+    by the one above; a finished floor is read, not run again."""
+    results, upstream = [], None
+    for k in range(spec.floors):
+        run = out / f"sweep{sweep}" / f"floor{k}"
+        stream = None
+        if k > 0:
+            stream = run.parent / f"floor{k}_{STREAM}"
+            if not dry_run and not stream.exists():
+                stream.parent.mkdir(parents=True, exist_ok=True)
+                dt = read_case(upstream.run).time_step_s
+                steady_stream(upstream.run / DISCHARGE_LOG, spec.steady_from_minutes * 60.0,
+                              charged_count(spec, dt), stream)
+        cmd = floor_command(spec, k, float(gas_K[k]), run, stream)
+        if dry_run:
+            print(" ".join(cmd))
+            continue
+        if not (run / "summary.json").exists():
+            t0 = time.time()
+            print(f"[furnace] sweep {sweep}, floor {k} of {spec.floors} ({spec.inclination(k)}, "
+                  f"{spec.angle(k):g} deg, gas {gas_K[k]:.2f} K)", flush=True)
+            if run.exists():
+                shutil.rmtree(run)                       # an unfinished floor starts again
+            proc = subprocess.run(cmd, cwd=REPO)
+            if proc.returncode != 0:
+                raise FurnaceError(f"floor {k} of sweep {sweep} failed: {' '.join(cmd)}")
+            print(f"[furnace] floor {k} done in {time.time() - t0:.0f} s", flush=True)
+        ledger, log, initial, case = read_run(run)
+        state = steady_state(ledger, log, initial, spec.steady_from_minutes * 60.0)
+        results.append(FloorResult(run, case.alpha_A_W_per_K, state))
+        upstream = results[-1]
+    return results
+
+
+def run_furnace(spec: FurnaceSpec, out: Path, source: Path, dry_run: bool = False) -> Path:
+    """The furnace to its gas fixed point, then its report (DIR/furnace.csv).
+    Sweep 0 runs at the inlet's gas temperature everywhere (it also gives
+    each floor's alpha*A, Table 2 by angle or given); the balance then
+    sweeps until converged, each sweep a run of every floor."""
+    if dry_run:
+        run_floors(spec, out, 0, np.full(spec.floors, spec.gas.inlet_temperature_K), True)
+        return out
+    out.mkdir(parents=True, exist_ok=True)
+    record = out / RECORD
+    text = source.read_text()
+    if record.exists() and record.read_text() != text:
+        raise FurnaceError(f"{out} belongs to another furnace ({record}); give another --out")
+    record.write_text(text)
+    sweeps = {"n": 0}
+    last: dict = {}
+
+    def solids(gas_K: np.ndarray) -> np.ndarray:
+        floors = run_floors(spec, out, sweeps["n"], gas_K)
+        sweeps["n"] += 1
+        last["floors"] = floors
+        return np.array([gas_K[k] + f.state.loss_W / f.alpha_A_W_K if f.alpha_A_W_K > 0
+                         else gas_K[k] for k, f in enumerate(floors)])
+
+    def progress(it: int, change: float) -> None:
+        print(f"[furnace] gas sweep {it}: largest change {change:.3g} K "
+              f"(tolerance {spec.tolerance_K:g} K)", flush=True)
+
+    inlet = np.full(spec.floors, spec.gas.inlet_temperature_K)
+    alpha = [f.alpha_A_W_K for f in run_floors(spec, out, 0, inlet)]
+    balance = solve(solids, alpha, spec.gas, start_K=inlet, tolerance_K=spec.tolerance_K,
+                    relaxation=spec.relaxation, max_iterations=spec.max_iterations,
+                    progress=progress)
+    return write_report(spec, out, last["floors"], balance)
+
+
+def write_report(spec: FurnaceSpec, out: Path, floors: list[FloorResult], balance) -> Path:
+    """DIR/furnace.csv: a row per floor, then the furnace's totals."""
+    rows = []
+    for k, f in enumerate(floors):
+        s = f.state
+        rows.append([k, spec.inclination(k), spec.angle(k), f.alpha_A_W_K,
+                     balance.gas_temperature_K[k], balance.solids_temperature_K[k],
+                     s.discharge_T_mean_mean_K, s.discharge_T_mean_sd_K, s.hold_up_mean,
+                     s.throughput_per_s, s.residence_mean_s, s.residence_se_s, s.little_s,
+                     s.littles_law_sigmas, s.heat_duty_W, s.loss_W, str(f.run.relative_to(out))])
+    header = ["floor", "inclination", "angle_deg", "alpha_A_W_K", "gas_K", "solids_K",
+              "discharge_T_mean_K", "discharge_T_mean_sd_K", "hold_up", "throughput_per_s",
+              "residence_mean_s", "residence_se_s", "little_s", "littles_law_sigmas",
+              "heat_duty_W", "loss_W", "run"]
+    path = write_csv(out / REPORT, header, rows)
+    W = sum(f.state.residence_mean_s for f in floors)
+    se = float(np.sqrt(sum(f.state.residence_se_s ** 2 for f in floors)))
+    print(f"[furnace] converged in {balance.iterations} gas sweeps (last change "
+          f"{balance.last_change_K:.3g} K); gas out {balance.outlet_temperature_K:.2f} K; "
+          f"solids out {floors[-1].state.discharge_T_mean_mean_K:.2f} K; residence "
+          f"{W:.1f} +- {se:.1f} s over {spec.floors} floors", flush=True)
+    print(path)
+    return path
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m cases.furnace", description=__doc__.splitlines()[0])
+    ap.add_argument("furnace", help="the furnace file (TOML: [furnace], [gas], [[floor]], [run])")
+    ap.add_argument("--out", help="its directory (default results/furnace/<file stem>)")
+    ap.add_argument("--dry-run", action="store_true",
+                    help="print the first sweep's floor commands and run nothing")
+    a = ap.parse_args(argv)
+    try:
+        source = Path(a.furnace)
+        spec = read_furnace(source)
+        out = Path(a.out) if a.out else REPO / "results" / "furnace" / source.stem
+        run_furnace(spec, out.resolve(), source, a.dry_run)
+    except (CaseError, GasBalanceError) as exc:
+        return report("python -m cases.furnace", exc)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,207 @@
+"""A furnace of fed floors in series (cases/furnace.py): the stream between
+floors, the gas balance over real floor runs, resuming, the file's errors."""
+from __future__ import annotations
+
+import csv
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from cases import furnace as fu
+from cases import parameters as p
+from cases.gas_balance import Gas, sweep
+from postprocess.case import read_case
+from postprocess.discharge import read_discharge_log
+from postprocess.ledger import read_ledger
+from tests.cases.conftest import FAST
+from tests.conftest import REPO
+
+#: Two floors of the fast arm; a gas of small capacity rate (0.02 kg/s of
+#: air-like gas: 20 W/K) so that the floors' losses move it measurably.
+FURNACE = """
+[furnace]
+floors = 2
+feed_rate = 20.0
+feed_temperature = 300.0
+minutes = 0.05
+steady_from_minutes = 0.025
+
+[gas]
+mass_flow_kg_s = 0.02
+heat_capacity_J_kgK = 1000.0
+inlet_temperature_K = 360.0
+tolerance_K = 50.0
+max_iterations = 3
+
+[[floor]]
+angle = 45
+floor_temperature = 343.15
+
+[[floor]]
+angle = 90
+
+[run]
+args = [{args}]
+"""
+RUN_ARGS = [a for a in FAST if a not in ("--angle", "45", "--mode", "loss", "--quiet")]
+
+
+def _furnace_file(tmp_path, text=None):
+    path = tmp_path / "two_floors.toml"
+    path.write_text(text if text is not None else
+                    FURNACE.format(args=", ".join(f'"{a}"' for a in RUN_ARGS)))
+    return path
+
+
+def _furnace(*args):
+    return subprocess.run([sys.executable, "-m", "cases.furnace", *map(str, args)], cwd=REPO,
+                          capture_output=True, text=True, timeout=1800)
+
+
+@pytest.fixture(scope="module")
+def furnace_run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("furnace")
+    path = _furnace_file(tmp)
+    out = tmp / "out"
+    proc = _furnace(path, "--out", out)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return path, out, proc.stdout
+
+
+def _rows(out):
+    with open(out / fu.REPORT) as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_the_floors_follow_each_other_and_the_gas_balance(furnace_run):
+    """Sweep 0 at the inlet's gas; the converged sweep (1) at the gas the
+    balance gives from sweep 0's losses (by hand: bottom-up, each floor
+    implicit in its own gas); each floor's loss reference is that gas; the
+    blades alternate inward, outward; floor 1 charges floor 0's steady
+    discharges with their heat."""
+    _, out, stdout = furnace_run
+    assert "converged in 1 gas sweeps" in stdout
+    rows = _rows(out)
+    assert [r["floor"] for r in rows] == ["0", "1"]
+    assert [r["inclination"] for r in rows] == ["inward", "outward"]
+    floors0 = [out / "sweep0" / f"floor{k}" for k in range(2)]
+    floors1 = [out / "sweep1" / f"floor{k}" for k in range(2)]
+    gas = Gas(0.02, 1000.0, 360.0)
+    alpha, solids0 = [], []
+    for k, run in enumerate(floors0):
+        spec = read_case(run)
+        assert spec.conditions.T_ambient_K == pytest.approx(360.0)
+        assert spec.geometry["inclination"] == ("inward", "outward")[k]
+        assert spec.angle_deg == (45, 90)[k]
+        ledger = read_ledger(run / "ledger.txt")
+        t = ledger["t_min"] * 60
+        loss = (np.interp(t[-1], t, ledger["E_loss_J"]) - np.interp(1.5, t, ledger["E_loss_J"])) \
+            / (t[-1] - 1.5)
+        alpha.append(spec.alpha_A_W_per_K)
+        solids0.append(360.0 + loss / spec.alpha_A_W_per_K)
+    assert alpha[0] != alpha[1]                     # Table 2 by angle: 45 and 90 deg
+    expected = sweep(np.array(solids0), alpha, gas)
+    assert abs(expected[0] - 360.0) > 0.05         # the losses moved the gas
+    for k, run in enumerate(floors1):
+        assert read_case(run).conditions.T_ambient_K == pytest.approx(expected[k], abs=1e-5)
+        assert float(rows[k]["gas_K"]) == pytest.approx(expected[k], abs=1e-9)
+    # floor 1 of the final sweep charged from floor 0's steady stream
+    stream = read_discharge_log(out / "sweep1" / "floor1_stream.txt")
+    upstream = read_discharge_log(floors1[0] / "discharged.txt")
+    assert np.all(np.isin(stream.T_mean_K, upstream.T_mean_K[upstream.time_s > 1.5]))
+    ledger = read_ledger(floors1[1] / "ledger.txt")
+    k = int(ledger["particles_charged"][-1])
+    c = p.POM.heat_capacity * read_case(floors1[1]).heat_capacity_factor
+    order = np.lexsort((stream.tag, stream.step))
+    taken = np.sum((stream.mass_kg * c * (stream.T_mean_K - p.PARTICLE_INITIAL_TEMPERATURE))
+                   [order][:k])
+    assert ledger["E_charged_J"][-1] == pytest.approx(taken, rel=1e-5)
+
+
+def test_a_finished_furnace_is_read_not_run_again(furnace_run):
+    path, out, _ = furnace_run
+    before = (out / fu.REPORT).read_text()
+    stamp = (out / "sweep1" / "floor1" / "summary.json").stat().st_mtime
+    proc = _furnace(path, "--out", out)
+    assert proc.returncode == 0, proc.stderr
+    assert "[furnace] sweep" not in proc.stdout          # no floor ran
+    assert (out / fu.REPORT).read_text() == before
+    assert (out / "sweep1" / "floor1" / "summary.json").stat().st_mtime == stamp
+    other = path.with_name("other.toml")
+    other.write_text(path.read_text().replace("inlet_temperature_K = 360.0",
+                                              "inlet_temperature_K = 370.0"))
+    proc = _furnace(other, "--out", out)
+    assert proc.returncode == 1 and "belongs to another furnace" in proc.stderr
+
+
+def test_the_steady_stream_by_hand(tmp_path):
+    """The rows after the window's start, by (step, tag), repeated with
+    steps and joining steps shifted by the span: 3 rows -> 7."""
+    log = tmp_path / "discharged.txt"
+    state = "0.01 1 2 301.0 302.0"
+    log.write_text(f"100 0.003 5 0 0.003 300 299 0.006 {state}\n"
+                   f"400 0.012 9 50 0.0105 303 302 0.006 {state}\n"
+                   f"300 0.009 7 40 0.0078 302 301 0.006 {state}\n"
+                   f"400 0.012 8 60 0.0102 304 303 0.006 {state}\n")
+    out = fu.steady_stream(log, 0.005, 7, tmp_path / "stream.txt")
+    s = read_discharge_log(out)
+    assert len(s) == 7
+    assert list(s.tag) == [7, 8, 9, 7, 8, 9, 7]
+    assert list(s.step) == [300, 400, 400, 401, 501, 501, 502]
+    assert list(s.step_seen) == [40, 60, 50, 141, 161, 151, 242]
+    assert list(s.T_mean_K) == [301, 303, 302, 301, 303, 302, 301]
+    assert np.all(s.state_K == [301.0, 302.0])
+    with pytest.raises(fu.FurnaceError, match="no particle discharged after 1 s"):
+        fu.steady_stream(log, 1.0, 7, tmp_path / "none.txt")
+
+
+def test_the_charged_count_is_the_decks():
+    """One at step 0, then every round(1/(R dt)) steps: 20/s, dt 3e-5 s,
+    3 s -> every 1667 steps, 100000 steps -> 60 + 1."""
+    spec = fu.FurnaceSpec(1, 20.0, 300.0, 0.05, 0.0, "inward", Gas(1, 1, 300))
+    assert fu.charged_count(spec, 3e-5) == 100000 // 1667 + 1 == 60
+
+
+@pytest.mark.parametrize("change,message", [
+    (("floors = 2", "floors = 0"), "[furnace] floors must be an integer in [1, 20], got 0"),
+    (("feed_rate = 20.0", "feed_rate = -1.0"),
+     "[furnace] feed_rate must be in (0, 500] particles per second, got -1.0"),
+    (("steady_from_minutes = 0.025", "steady_from_minutes = 0.05"),
+     "[furnace] steady_from_minutes must be in [0, 0.05) min, got 0.05"),
+    (("[[floor]]\nangle = 90", "[[floor]]\nangel = 90"), "floor 1: unknown key angel"),
+    (("mass_flow_kg_s = 0.02", "mass_flow_kg_s = 0.0"), "[gas] gas mass_flow_kg_s must be > 0"),
+    (("[run]", "[runs]"), "unknown table [runs]"),
+    (("minutes = 0.05\n", "minutes = 0.05\nfloor_count = 3\n"), "unknown key [furnace] floor_count"),
+])
+def test_a_bad_furnace_file_is_named(tmp_path, change, message):
+    text = _furnace_file(tmp_path).read_text().replace(*change)
+    path = _furnace_file(tmp_path, text)
+    proc = _furnace(path, "--out", tmp_path / "out")
+    assert proc.returncode == 1 and message in proc.stderr, proc.stderr
+    assert str(path) in proc.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_dry_run_prints_the_first_sweep(tmp_path):
+    path = _furnace_file(tmp_path)
+    proc = _furnace(path, "--out", tmp_path / "out", "--dry-run")
+    assert proc.returncode == 0, proc.stderr
+    lines = [ln for ln in proc.stdout.splitlines() if "cases.run" in ln]
+    assert len(lines) == 2
+    assert "--feed-temperature 300" in lines[0] and "--inclination inward" in lines[0]
+    assert "--feed-stream" in lines[1] and "--inclination outward" in lines[1]
+    assert "--ambient-temperature 360.000000" in lines[1]
+    assert not (tmp_path / "out").exists()                 # nothing written
+
+
+def test_the_example_furnace_reads():
+    """cases/examples/furnace_4floors.toml: four floors, inward and outward
+    in turn from the top, 45 and 90 deg, the floors hotter downward."""
+    spec = fu.read_furnace(REPO / "cases" / "examples" / "furnace_4floors.toml")
+    assert spec.floors == 4 and spec.feed_rate == 5.0
+    assert [spec.inclination(k) for k in range(4)] == ["inward", "outward"] * 2
+    assert [spec.angle(k) for k in range(4)] == [45, 90, 45, 90]
+    floor_T = [o["floor_temperature"] for o in spec.floor_options]
+    assert floor_T == sorted(floor_T) and len(set(floor_T)) == 4
