@@ -63,6 +63,7 @@ GAS_KEYS = ("mass_flow_kg_s", "heat_capacity_J_kgK", "inlet_temperature_K", "tol
             "relaxation", "max_iterations")
 RECORD = "furnace.toml"
 REPORT = "furnace.csv"
+FIGURE = "furnace_figure.png"       # and its data, furnace_figure.csv
 STREAM = "stream.txt"
 
 
@@ -299,26 +300,43 @@ def run_furnace(spec: FurnaceSpec, out: Path, source: Path, dry_run: bool = Fals
 
 
 def write_report(spec: FurnaceSpec, out: Path, floors: list[FloorResult], balance) -> Path:
-    """DIR/furnace.csv: a row per floor, then the furnace's totals."""
-    rows = []
-    for k, f in enumerate(floors):
-        s = f.state
-        rows.append([k, spec.inclination(k), spec.angle(k), f.alpha_A_W_K,
-                     balance.gas_temperature_K[k], balance.solids_temperature_K[k],
-                     s.discharge_T_mean_mean_K, s.discharge_T_mean_sd_K, s.hold_up_mean,
-                     s.throughput_per_s, s.residence_mean_s, s.residence_se_s, s.little_s,
-                     s.littles_law_sigmas, s.heat_duty_W, s.loss_W, str(f.run.relative_to(out))])
+    """DIR/furnace.csv (a row per floor) and DIR/furnace_figure.png (temperatures and
+    residence against the floor); prints the furnace's totals over the
+    floors' steady windows: the walls' duty, the loss to the gas, the
+    enthalpy the solids carry out less what they bring in, and the largest
+    ledger closure of a floor run (relative to its wall heat)."""
+    from postprocess.ledger import energy_balance, read_ledger
+    from postprocess.plots import plot_furnace
     header = ["floor", "inclination", "angle_deg", "alpha_A_W_K", "gas_K", "solids_K",
               "discharge_T_mean_K", "discharge_T_mean_sd_K", "hold_up", "throughput_per_s",
               "residence_mean_s", "residence_se_s", "little_s", "littles_law_sigmas",
-              "heat_duty_W", "loss_W", "run"]
-    path = write_csv(out / REPORT, header, rows)
+              "heat_duty_W", "loss_W", "enthalpy_out_minus_in_W", "ledger_closure_relative",
+              "run"]
+    rows = []
+    for k, f in enumerate(floors):
+        s = f.state
+        closure = energy_balance(read_ledger(f.run / "ledger.txt"))["closure_relative"]
+        rows.append(dict(zip(header, [
+            k, spec.inclination(k), spec.angle(k), f.alpha_A_W_K,
+            float(balance.gas_temperature_K[k]), float(balance.solids_temperature_K[k]),
+            s.discharge_T_mean_mean_K, s.discharge_T_mean_sd_K, s.hold_up_mean,
+            s.throughput_per_s, s.residence_mean_s, s.residence_se_s, s.little_s,
+            s.littles_law_sigmas, s.heat_duty_W, s.loss_W, s.enthalpy_out_minus_in_W, closure,
+            str(f.run.relative_to(out))])))
+    path = write_csv(out / REPORT, header, [list(r.values()) for r in rows])
+    plot_furnace(rows, out / FIGURE, f"{out.name}: {spec.floors} floors, "
+                 f"{spec.feed_rate:g} particles/s")
     W = sum(f.state.residence_mean_s for f in floors)
     se = float(np.sqrt(sum(f.state.residence_se_s ** 2 for f in floors)))
+    total = {c: sum(r[c] for r in rows) for c in ("heat_duty_W", "loss_W",
+                                                  "enthalpy_out_minus_in_W")}
     print(f"[furnace] converged in {balance.iterations} gas sweeps (last change "
           f"{balance.last_change_K:.3g} K); gas out {balance.outlet_temperature_K:.2f} K; "
           f"solids out {floors[-1].state.discharge_T_mean_mean_K:.2f} K; residence "
-          f"{W:.1f} +- {se:.1f} s over {spec.floors} floors", flush=True)
+          f"{W:.1f} +- {se:.1f} s over {spec.floors} floors (the floors' means summed); "
+          f"walls {total['heat_duty_W']:.1f} W, loss {total['loss_W']:.1f} W, enthalpy out - in "
+          f"{total['enthalpy_out_minus_in_W']:.1f} W; largest floor ledger closure "
+          f"{max(abs(r['ledger_closure_relative']) for r in rows):.1e}", flush=True)
     print(path)
     return path
 

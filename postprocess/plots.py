@@ -438,3 +438,30 @@ def plot_sensitivity(points: dict, png: Path, targets: dict | None = None) -> Pa
         rows += [(angle, *e) for e in entries]
     return save_figure(fig, png, ["angle_deg", "point", "rfsa_camera_percent", "sd_percent",
                                   "stay_off_floor_mean_rev", "stay_off_floor_p90_rev"], rows)
+
+
+def plot_furnace(floors: list[dict], png: Path, title: str = "") -> Path:
+    """A furnace at a glance (cases/furnace.py): per floor, top first, the
+    solids' discharge temperature (volume mean, ± its spread) beside the gas
+    above the floor [K], and the mean residence time (± its standard error)
+    [s]. ``floors``: dicts with floor, discharge_T_mean_K,
+    discharge_T_mean_sd_K, gas_K, residence_mean_s, residence_se_s."""
+    k = [f["floor"] for f in floors]
+    fig, (ax_t, ax_w) = plt.subplots(1, 2, figsize=(9, 4), sharey=True)
+    ax_t.errorbar([f["discharge_T_mean_K"] for f in floors], k,
+                  xerr=[f["discharge_T_mean_sd_K"] for f in floors], fmt="o-", capsize=3,
+                  label="solids leaving (mean ± sd)")
+    ax_t.plot([f["gas_K"] for f in floors], k, "s--", label="gas above the floor")
+    ax_t.set_xlabel("temperature [K]")
+    ax_t.set_ylabel("floor (top first)")
+    ax_t.invert_yaxis()
+    ax_t.set_yticks(k)
+    ax_t.legend(fontsize=8)
+    ax_w.errorbar([f["residence_mean_s"] for f in floors], k,
+                  xerr=[f["residence_se_s"] for f in floors], fmt="o-", capsize=3)
+    ax_w.set_xlabel("mean residence time [s]")
+    if title:
+        fig.suptitle(title)
+    keys = ["floor", "discharge_T_mean_K", "discharge_T_mean_sd_K", "gas_K", "residence_mean_s",
+            "residence_se_s"]
+    return save_figure(fig, png, keys, [[f[c] for c in keys] for f in floors])

@@ -86,6 +86,11 @@ def test_the_floors_follow_each_other_and_the_gas_balance(furnace_run):
     rows = _rows(out)
     assert [r["floor"] for r in rows] == ["0", "1"]
     assert [r["inclination"] for r in rows] == ["inward", "outward"]
+    assert all(abs(float(r["ledger_closure_relative"])) < 1e-6 for r in rows)
+    figure = out / fu.FIGURE
+    assert figure.is_file()
+    shown = figure.with_suffix(".csv").read_text().splitlines()
+    assert len(shown) == 3 and shown[0].startswith("floor,discharge_T_mean_K")
     floors0 = [out / "sweep0" / f"floor{k}" for k in range(2)]
     floors1 = [out / "sweep1" / f"floor{k}" for k in range(2)]
     gas = Gas(0.02, 1000.0, 360.0)
