@@ -14,6 +14,7 @@ the validation all know about it, stated once.
 """
 from __future__ import annotations
 
+import math
 import os
 import re
 import shlex
@@ -195,6 +196,22 @@ def deck_copy(out: Path) -> Path:
 
 #: The box reaches this far below a fed floor's outlet [m].
 BOX_BOTTOM_MARGIN = 0.01
+
+
+def feed_charge_bound(rate_per_s: float, time_step_s: float, minutes: float) -> int:
+    """The most particles a fed run charges (more with a chance below about
+    1e-6): fix insert/rate/region inserts at step 0 and every
+    E = round(1/(R dt)) steps (cases/hearth/in.hearth; LIGGGHTS' round,
+    half away from zero) over round(minutes 60 / dt) steps, int(n + u)
+    particles each time (LIGGGHTS 3.8 FixInsert, n = R dt E, u uniform in
+    [0, 1)): floor(n), and one more with the chance frac(n); bounded by
+    five standard deviations of that binomial count."""
+    every = max(1, math.floor(1.0 / (rate_per_s * time_step_s) + 0.5))
+    events = math.floor(minutes * 60.0 / time_step_s + 0.5) // every + 1
+    n = round(rate_per_s * time_step_s * every, 9)      # 1.0000000000000002 is 1
+    whole, f = math.floor(n), n - math.floor(n)
+    extra = events * f + 5.0 * math.sqrt(events * f * (1.0 - f))
+    return events * whole + math.ceil(extra - 1e-12)
 
 
 def particle_diameter(spec: CaseSpec) -> float:

@@ -26,8 +26,11 @@ is not run again, so the furnace resumes floor by floor. The floors of one
 sweep run in series (each needs the one above); DIR/furnace.toml keeps the
 furnace a directory belongs to, and another is refused. The report,
 DIR/furnace.csv: per floor its gas and solids temperatures, the discharge
-temperatures, hold-up, residence time and Little's law, duty and loss; the
-overall residence time against the sum of the floors'.
+temperatures, hold-up, residence time and Little's law, duty, loss and
+enthalpy, each floor run's ledger closure; the furnace's totals and the sum
+of the floors' mean residence times are printed. (The overall residence
+time of particles followed through every floor, against the convolution of
+the floors', needs the particles' identities across the streams: not yet.)
 """
 from __future__ import annotations
 
@@ -43,12 +46,12 @@ from pathlib import Path
 import numpy as np
 
 from cases import parameters as p
-from cases.casedir import REPO, CaseError
+from cases.casedir import REPO, CaseError, feed_charge_bound
 from cases.gas_balance import Gas, GasBalanceError, solve
 from postprocess.case import read_case
 from postprocess.continuous import SteadyState, read_run, steady_state
 from postprocess.discharge import DISCHARGE_LOG, read_discharge_log
-from postprocess.errors import did_you_mean, report
+from postprocess.errors import HearthError, did_you_mean, report
 from postprocess.tables import write_csv
 
 INCLINATIONS = ("inward", "outward")
@@ -61,6 +64,13 @@ FURNACE_KEYS = ("floors", "feed_rate", "feed_temperature", "minutes", "steady_fr
                 "first_inclination")
 GAS_KEYS = ("mass_flow_kg_s", "heat_capacity_J_kgK", "inlet_temperature_K", "tolerance_K",
             "relaxation", "max_iterations")
+#: cases.run options the furnace sets itself: refused in [run] args.
+FURNACE_SETS = ("--angle", "--mode", "--minutes", "--feed-rate", "--feed-temperature",
+                "--feed-stream", "--inclination", "--ambient-temperature", "--out", "--replay",
+                "--resume", "--case")
+#: [gas] keys that do not change the floors a furnace runs: a directory may
+#: go on with other values of them (a balance that did not converge).
+RESUMABLE_GAS_KEYS = ("tolerance_K", "max_iterations")
 RECORD = "furnace.toml"
 REPORT = "furnace.csv"
 FIGURE = "furnace_figure.png"       # and its data, furnace_figure.csv
@@ -156,22 +166,44 @@ def read_furnace(path: str | Path) -> FurnaceSpec:
             if key == "inclination":
                 _need(value in INCLINATIONS, path, f"floor {k} inclination", "inward or outward",
                       value)
+            elif key == "wall_zone_temperatures":
+                _need(isinstance(value, list) and len(value) == 4
+                      and all(_number(v) and v > 0 for v in value), path,
+                      f"floor {k} wall_zone_temperatures", "four temperatures > 0 K, bottom up",
+                      value)
+            else:
+                _need(_number(value) and value >= 0, path, f"floor {k} {key}",
+                      "a number >= 0 (K, deg, rpm or W/K)", value)
     run_args = data.get("run", {}).get("args", [])
     _need(isinstance(run_args, list) and all(isinstance(a, str) for a in run_args), path,
           "[run] args", "a list of cases.run options (strings)", run_args)
-    spec = FurnaceSpec(int(floors), float(rate), float(T0), float(minutes), float(steady), first,
-                       gas, floor_options=options, run_args=run_args)
-    for key in ("tolerance_K", "relaxation", "max_iterations"):
-        if key in g:
-            setattr(spec, key, g[key])
-    return spec
+    taken = [a for a in run_args if a.split("=")[0] in FURNACE_SETS]
+    _need(not taken, path, "[run] args", "free of the options the furnace sets itself ("
+          + ", ".join(FURNACE_SETS) + ")", taken)
+    tolerance = g.get("tolerance_K", 0.5)
+    _need(_number(tolerance) and tolerance > 0, path, "[gas] tolerance_K", "> 0 K", tolerance)
+    relaxation = g.get("relaxation", 1.0)
+    _need(_number(relaxation) and 0 < relaxation <= 1, path, "[gas] relaxation", "in (0, 1]",
+          relaxation)
+    iterations = g.get("max_iterations", 5)
+    _need(isinstance(iterations, int) and not isinstance(iterations, bool) and iterations >= 1,
+          path, "[gas] max_iterations", "an integer >= 1", iterations)
+    return FurnaceSpec(int(floors), float(rate), float(T0), float(minutes), float(steady), first,
+                       gas, float(tolerance), float(relaxation), iterations,
+                       floor_options=options, run_args=run_args)
 
 
-def steady_stream(log_path: Path, from_s: float, count: int, out: Path) -> Path:
+def _number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)
+
+
+def steady_stream(log_path: Path, from_s: float, count: int, out: Path,
+                  time_step_s: float = 0.0) -> Path:
     """The upstream floor's discharges after ``from_s`` [s] in the order fix
     heat/shells takes them (step, tag), repeated until ``count`` rows: each
-    repeat shifted by the window's span in its step and joining step, so
-    that it is a new particle of the stream. Writes OUT (the log's format)."""
+    repeat shifted by the window's span in its step and joining step (and
+    its time by span x ``time_step_s``), so that it is a new particle of the
+    stream. Writes OUT (the log's format)."""
     log = read_discharge_log(log_path)
     keep = np.flatnonzero(log.time_s > from_s)
     if keep.size == 0:
@@ -184,7 +216,8 @@ def steady_stream(log_path: Path, from_s: float, count: int, out: Path) -> Path:
         for i in keep:
             shift = c * span
             state = " ".join(f"{x:.17g}" for x in log.state_K[i])
-            rows.append(f"{int(log.step[i]) + shift} {log.time_s[i]:.17g} {int(log.tag[i])} "
+            rows.append(f"{int(log.step[i]) + shift} {log.time_s[i] + shift * time_step_s:.17g} "
+                        f"{int(log.tag[i])} "
                         f"{int(log.step_seen[i]) + shift} {log.residence_s[i]:.17g} "
                         f"{log.T_surface_K[i]:.17g} {log.T_mean_K[i]:.17g} {log.mass_kg[i]:.17g} "
                         f"{log.radius_m[i]:.17g} {int(log.type[i])} {log.state_K.shape[1]} {state}")
@@ -193,13 +226,6 @@ def steady_stream(log_path: Path, from_s: float, count: int, out: Path) -> Path:
                     + "\n")
     part.rename(out)
     return out
-
-
-def charged_count(spec: FurnaceSpec, time_step_s: float) -> int:
-    """Particles a floor run charges: one at step 0, then every round(1/(R dt))
-    steps (cases/hearth/in.hearth)."""
-    every = max(1, round(1.0 / (spec.feed_rate * time_step_s)))
-    return int(round(spec.minutes * 60.0 / time_step_s)) // every + 1
 
 
 def floor_command(spec: FurnaceSpec, k: int, gas_K: float, out: Path,
@@ -241,7 +267,7 @@ def run_floors(spec: FurnaceSpec, out: Path, sweep: int, gas_K: np.ndarray,
                 stream.parent.mkdir(parents=True, exist_ok=True)
                 dt = read_case(upstream.run).time_step_s
                 steady_stream(upstream.run / DISCHARGE_LOG, spec.steady_from_minutes * 60.0,
-                              charged_count(spec, dt), stream)
+                              feed_charge_bound(spec.feed_rate, dt, spec.minutes), stream, dt)
         cmd = floor_command(spec, k, float(gas_K[k]), run, stream)
         if dry_run:
             print(" ".join(cmd))
@@ -257,6 +283,10 @@ def run_floors(spec: FurnaceSpec, out: Path, sweep: int, gas_K: np.ndarray,
                 raise FurnaceError(f"floor {k} of sweep {sweep} failed: {' '.join(cmd)}")
             print(f"[furnace] floor {k} done in {time.time() - t0:.0f} s", flush=True)
         ledger, log, initial, case = read_run(run)
+        if abs(case.conditions.T_ambient_K - gas_K[k]) > 1e-5:
+            raise FurnaceError(f"{run} ran at the gas temperature {case.conditions.T_ambient_K:.6f} K"
+                               f", the balance gives {gas_K[k]:.6f} K here: the directory holds "
+                               f"another furnace's floors; give another --out")
         state = steady_state(ledger, log, initial, spec.steady_from_minutes * 60.0)
         results.append(FloorResult(run, case.alpha_A_W_per_K, state))
         upstream = results[-1]
@@ -274,8 +304,10 @@ def run_furnace(spec: FurnaceSpec, out: Path, source: Path, dry_run: bool = Fals
     out.mkdir(parents=True, exist_ok=True)
     record = out / RECORD
     text = source.read_text()
-    if record.exists() and record.read_text() != text:
-        raise FurnaceError(f"{out} belongs to another furnace ({record}); give another --out")
+    if record.exists() and _path_keys(tomllib.loads(record.read_text())) != \
+            _path_keys(tomllib.loads(text)):
+        raise FurnaceError(f"{out} belongs to another furnace ({record}); give another --out "
+                           f"(only [gas] {' and '.join(RESUMABLE_GAS_KEYS)} may change)")
     record.write_text(text)
     sweeps = {"n": 0}
     last: dict = {}
@@ -297,6 +329,13 @@ def run_furnace(spec: FurnaceSpec, out: Path, source: Path, dry_run: bool = Fals
                     relaxation=spec.relaxation, max_iterations=spec.max_iterations,
                     progress=progress)
     return write_report(spec, out, last["floors"], balance)
+
+
+def _path_keys(data: dict) -> dict:
+    """A furnace file's values that decide the floors it runs."""
+    data = dict(data)
+    data["gas"] = {k: v for k, v in data.get("gas", {}).items() if k not in RESUMABLE_GAS_KEYS}
+    return data
 
 
 def write_report(spec: FurnaceSpec, out: Path, floors: list[FloorResult], balance) -> Path:
@@ -330,7 +369,8 @@ def write_report(spec: FurnaceSpec, out: Path, floors: list[FloorResult], balanc
     se = float(np.sqrt(sum(f.state.residence_se_s ** 2 for f in floors)))
     total = {c: sum(r[c] for r in rows) for c in ("heat_duty_W", "loss_W",
                                                   "enthalpy_out_minus_in_W")}
-    print(f"[furnace] converged in {balance.iterations} gas sweeps (last change "
+    print(f"[furnace] converged after {balance.iterations} gas sweep(s) and "
+          f"{balance.iterations + 1} runs of the floors (last change "
           f"{balance.last_change_K:.3g} K); gas out {balance.outlet_temperature_K:.2f} K; "
           f"solids out {floors[-1].state.discharge_T_mean_mean_K:.2f} K; residence "
           f"{W:.1f} +- {se:.1f} s over {spec.floors} floors (the floors' means summed); "
@@ -353,7 +393,7 @@ def main(argv: list[str] | None = None) -> int:
         spec = read_furnace(source)
         out = Path(a.out) if a.out else REPO / "results" / "furnace" / source.stem
         run_furnace(spec, out.resolve(), source, a.dry_run)
-    except (CaseError, GasBalanceError) as exc:
+    except (HearthError, OSError) as exc:
         return report("python -m cases.furnace", exc)
     return 0
 

@@ -409,14 +409,13 @@ def check_feed_stream(path: Path, args: argparse.Namespace) -> None:
     if log.state_K.shape[1] == 0:
         raise CaseError(f"--feed-stream {path}: a log without the particles' states (written "
                         f"by an older build); run the upstream floor again")
-    # the first charge at step 0, then one every round(1/(rate dt)) steps (in.hearth)
-    dt = p.time_step_for(args.contact or ())
-    every = max(1, round(1.0 / (args.feed_rate * dt)))
-    charged = int(round(args.minutes * 60.0 / dt)) // every + 1
+    dt = p.time_step_for(mechanics_overrides(args.mechanics or MECHANICS_DEFAULT,
+                                             args.contact or []))
+    charged = casedir.feed_charge_bound(args.feed_rate, dt, args.minutes)
     if len(log) < charged:
         raise CaseError(f"--feed-stream {path}: {len(log)} particles discharged, the run charges "
-                        f"{charged} ({args.feed_rate:g} per second for {args.minutes:g} min): "
-                        f"run the upstream floor longer or this one shorter")
+                        f"up to {charged} ({args.feed_rate:g} per second for {args.minutes:g} "
+                        f"min): run the upstream floor longer or this one shorter")
 
 
 def prepare(args: argparse.Namespace) -> tuple[Path, CaseSpec, RunOptions]:

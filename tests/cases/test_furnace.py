@@ -82,7 +82,7 @@ def test_the_floors_follow_each_other_and_the_gas_balance(furnace_run):
     blades alternate inward, outward; floor 1 charges floor 0's steady
     discharges with their heat."""
     _, out, stdout = furnace_run
-    assert "converged in 1 gas sweeps" in stdout
+    assert "converged after 1 gas sweep(s) and 2 runs of the floors" in stdout
     rows = _rows(out)
     assert [r["floor"] for r in rows] == ["0", "1"]
     assert [r["inclination"] for r in rows] == ["inward", "outward"]
@@ -150,23 +150,29 @@ def test_the_steady_stream_by_hand(tmp_path):
                    f"400 0.012 9 50 0.0105 303 302 0.006 {state}\n"
                    f"300 0.009 7 40 0.0078 302 301 0.006 {state}\n"
                    f"400 0.012 8 60 0.0102 304 303 0.006 {state}\n")
-    out = fu.steady_stream(log, 0.005, 7, tmp_path / "stream.txt")
+    out = fu.steady_stream(log, 0.005, 7, tmp_path / "stream.txt", 3e-5)
     s = read_discharge_log(out)
     assert len(s) == 7
     assert list(s.tag) == [7, 8, 9, 7, 8, 9, 7]
     assert list(s.step) == [300, 400, 400, 401, 501, 501, 502]
     assert list(s.step_seen) == [40, 60, 50, 141, 161, 151, 242]
+    assert s.time_s[3] == pytest.approx(0.009 + 101 * 3e-5)
     assert list(s.T_mean_K) == [301, 303, 302, 301, 303, 302, 301]
     assert np.all(s.state_K == [301.0, 302.0])
     with pytest.raises(fu.FurnaceError, match="no particle discharged after 1 s"):
         fu.steady_stream(log, 1.0, 7, tmp_path / "none.txt")
 
 
-def test_the_charged_count_is_the_decks():
-    """One at step 0, then every round(1/(R dt)) steps: 20/s, dt 3e-5 s,
-    3 s -> every 1667 steps, 100000 steps -> 60 + 1."""
-    spec = fu.FurnaceSpec(1, 20.0, 300.0, 0.05, 0.0, "inward", Gas(1, 1, 300))
-    assert fu.charged_count(spec, 3e-5) == 100000 // 1667 + 1 == 60
+def test_the_charge_bound_is_the_decks():
+    """One insertion at step 0, then every round(1/(R dt)) steps, int(n + u)
+    particles each (n = R dt E): 20/s, dt 3e-5 s, 3 s -> E = 1667, 60
+    insertions, n = 1.0002: one more with 1.2e-2 expected and 5 sd of
+    0.11 on top -> 61; 5/s for 4 min: 1200 insertions, n = 1.00005 ->
+    1200 + ceil(0.06 + 1.22) = 1202."""
+    from cases.casedir import feed_charge_bound
+    assert feed_charge_bound(20.0, 3e-5, 0.05) == 61
+    assert feed_charge_bound(5.0, 3e-5, 4.0) == 1202
+    assert feed_charge_bound(1.0 / (3e-5 * 1000), 3e-5, 0.05) == 100 + 1   # n = 1 exactly
 
 
 @pytest.mark.parametrize("change,message", [
@@ -179,6 +185,15 @@ def test_the_charged_count_is_the_decks():
     (("mass_flow_kg_s = 0.02", "mass_flow_kg_s = 0.0"), "[gas] gas mass_flow_kg_s must be > 0"),
     (("[run]", "[runs]"), "unknown table [runs]"),
     (("minutes = 0.05\n", "minutes = 0.05\nfloor_count = 3\n"), "unknown key [furnace] floor_count"),
+    (("max_iterations = 3", "max_iterations = 3.0"),
+     "[gas] max_iterations must be an integer >= 1, got 3.0"),
+    (("tolerance_K = 50.0", 'tolerance_K = "50"'), "[gas] tolerance_K must be > 0 K, got '50'"),
+    (("[[floor]]\nangle = 90", '[[floor]]\nangle = "90"'),
+     "floor 1 angle must be a number >= 0 (K, deg, rpm or W/K), got '90'"),
+    (("[[floor]]\nangle = 90", "[[floor]]\nangle = 90\nwall_zone_temperatures = [330.0]"),
+     "floor 1 wall_zone_temperatures must be four temperatures > 0 K, bottom up"),
+    (("args = [", 'args = ["--minutes", "1", '),
+     "[run] args must be free of the options the furnace sets itself"),
 ])
 def test_a_bad_furnace_file_is_named(tmp_path, change, message):
     text = _furnace_file(tmp_path).read_text().replace(*change)
