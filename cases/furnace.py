@@ -198,7 +198,7 @@ def _number(v) -> bool:
 
 
 def steady_stream(log_path: Path, from_s: float, count: int, out: Path,
-                  time_step_s: float = 0.0) -> Path:
+                  time_step_s: float) -> Path:
     """The upstream floor's discharges after ``from_s`` [s] in the order fix
     heat/shells takes them (step, tag), repeated until ``count`` rows: each
     repeat shifted by the window's span in its step and joining step (and
@@ -309,13 +309,14 @@ def run_furnace(spec: FurnaceSpec, out: Path, source: Path, dry_run: bool = Fals
         raise FurnaceError(f"{out} belongs to another furnace ({record}); give another --out "
                            f"(only [gas] {' and '.join(RESUMABLE_GAS_KEYS)} may change)")
     record.write_text(text)
-    sweeps = {"n": 0}
-    last: dict = {}
+    inlet = np.full(spec.floors, spec.gas.inlet_temperature_K)
+    first = [run_floors(spec, out, 0, inlet)]      # solve's first call is at the inlet too
+    alpha = [f.alpha_A_W_K for f in first[0]]
+    swept: list[list[FloorResult]] = []
 
     def solids(gas_K: np.ndarray) -> np.ndarray:
-        floors = run_floors(spec, out, sweeps["n"], gas_K)
-        sweeps["n"] += 1
-        last["floors"] = floors
+        swept.append(first.pop() if first else run_floors(spec, out, len(swept), gas_K))
+        floors = swept[-1]
         return np.array([gas_K[k] + f.state.loss_W / f.alpha_A_W_K if f.alpha_A_W_K > 0
                          else gas_K[k] for k, f in enumerate(floors)])
 
@@ -323,12 +324,10 @@ def run_furnace(spec: FurnaceSpec, out: Path, source: Path, dry_run: bool = Fals
         print(f"[furnace] gas sweep {it}: largest change {change:.3g} K "
               f"(tolerance {spec.tolerance_K:g} K)", flush=True)
 
-    inlet = np.full(spec.floors, spec.gas.inlet_temperature_K)
-    alpha = [f.alpha_A_W_K for f in run_floors(spec, out, 0, inlet)]
     balance = solve(solids, alpha, spec.gas, start_K=inlet, tolerance_K=spec.tolerance_K,
                     relaxation=spec.relaxation, max_iterations=spec.max_iterations,
                     progress=progress)
-    return write_report(spec, out, last["floors"], balance)
+    return write_report(spec, out, swept[-1], balance)
 
 
 def _path_keys(data: dict) -> dict:

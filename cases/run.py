@@ -207,7 +207,6 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
             raise CaseError(f"--feed-stream {args.feed_stream} and --feed-temperature "
                             f"{args.feed_temperature:g} K: the stream sets every charged "
                             f"particle's state; give one of the two")
-        check_feed_stream(Path(args.feed_stream), args)
     if args.feed_rate > 0:
         overrides.setdefault("discharge_gap", p.DISCHARGE_GAP)
         if not 0 < args.feed_temperature < 2000:
@@ -292,6 +291,8 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
         blade_ends=args.blade_ends or p.BLADE_ENDS,
         mechanics=args.mechanics or MECHANICS_DEFAULT, contact_overrides=contacts or None,
         wall_materials=wall_materials(args.wall_material))
+    if args.feed_stream is not None:
+        check_feed_stream(Path(args.feed_stream), args.feed_rate, spec.time_step_s, args.minutes)
     return spec, options, placement
 
 
@@ -397,7 +398,7 @@ def mechanics_overrides(mechanics: str, texts: list[str]) -> list[str]:
     return changes
 
 
-def check_feed_stream(path: Path, args: argparse.Namespace) -> None:
+def check_feed_stream(path: Path, rate_per_s: float, time_step_s: float, minutes: float) -> None:
     """Another floor's discharge log as this floor's charge, checked before
     anything is written: readable, with the particles' states (a log of
     this build), one row for every particle the run charges (fix
@@ -409,13 +410,11 @@ def check_feed_stream(path: Path, args: argparse.Namespace) -> None:
     if log.state_K.shape[1] == 0:
         raise CaseError(f"--feed-stream {path}: a log without the particles' states (written "
                         f"by an older build); run the upstream floor again")
-    dt = p.time_step_for(mechanics_overrides(args.mechanics or MECHANICS_DEFAULT,
-                                             args.contact or []))
-    charged = casedir.feed_charge_bound(args.feed_rate, dt, args.minutes)
+    charged = casedir.feed_charge_bound(rate_per_s, time_step_s, minutes)
     if len(log) < charged:
         raise CaseError(f"--feed-stream {path}: {len(log)} particles discharged, the run charges "
-                        f"up to {charged} ({args.feed_rate:g} per second for {args.minutes:g} "
-                        f"min): run the upstream floor longer or this one shorter")
+                        f"up to {charged} ({rate_per_s:g} per second for {minutes:g} min): run "
+                        f"the upstream floor longer or this one shorter")
 
 
 def prepare(args: argparse.Namespace) -> tuple[Path, CaseSpec, RunOptions]:

@@ -160,7 +160,7 @@ def test_the_steady_stream_by_hand(tmp_path):
     assert list(s.T_mean_K) == [301, 303, 302, 301, 303, 302, 301]
     assert np.all(s.state_K == [301.0, 302.0])
     with pytest.raises(fu.FurnaceError, match="no particle discharged after 1 s"):
-        fu.steady_stream(log, 1.0, 7, tmp_path / "none.txt")
+        fu.steady_stream(log, 1.0, 7, tmp_path / "none.txt", 3e-5)
 
 
 def test_the_charge_bound_is_the_decks():
