@@ -165,7 +165,7 @@ def make(angle: float, member: int, minutes: float,
 #: The contact recordings this build's hearth-replay reads: the magic's kind
 #: and its versions (liggghts_plugin/physics/hearth_record.h kContactsMagic,
 #: read_contacts_header).
-CONTACTS_KIND, CONTACTS_VERSIONS = b"HEARTH-CONTACTS", b"345"
+CONTACTS_KIND, CONTACTS_VERSIONS = b"HEARTH-CONTACTS", b"3456"
 
 
 def recording(angle: float, member: int, revolutions: int, mechanics: str = PAPER) -> Path:

@@ -3,9 +3,10 @@
 //
 // PREFIX.contacts: the thermal model, the particles and, for every thermal
 // update of the recorded window, each contact's normal force:
-//   magic "HEARTH-CONTACTS5" (16 bytes; version 1 lacked the wall radius,
+//   magic "HEARTH-CONTACTS6" (16 bytes; version 1 lacked the wall radius,
 //   version 2 the cells, version 3 the near contacts, version 4 the facet
-//   groups: versions 3 and 4 are read, without what they lack)
+//   groups, version 5 the open recordings: versions 3 to 5 are read,
+//   without what they lack)
 //   int32 ntypes, nwall, nshells
 //   double lambda_gas, alpha_A, T_ambient; int32 use_solid, use_gas, pp,
 //   loss_exposed_only; double near_cutoff (0: no near contacts)
@@ -17,8 +18,18 @@
 //   int32 natoms; per atom in tag order: int32 tag, type; double radius, mass
 //   int32 ncells, ncell_shells (0 0: the radial model); int64 the conduction
 //   interval inside the particles [steps] (cells: every cell_every updates)
+//   int32 open (a fed floor: particles join and leave the group); if open:
+//   double T_feed [K] (< 0: fed from a stream), T_ref [K] (the ledger's
+//   reference, the initial temperature); natoms x 3 doubles, the positions
+//   of the particles present at the window's start (tag order)
 //   frames to the end of file:
 //     int64 step; double dt; int32 nwall_contacts, npairs, has_positions
+//     if open: int32 njoined, nleft, nlogged; njoined x (int32 tag, type;
+//     double radius, mass): the particles that joined at this update;
+//     nleft x int32 tag: those gone since the update before; nlogged x
+//     int32 tag: those written to the discharge log after this update.  The
+//     per-atom arrays below then hold the particles present at this update
+//     (those before, less the gone, with the joined) in tag order
 //     nwall_contacts x (int32 tag, int32 wall, double measure)
 //     npairs x (int32 tag_i, int32 tag_j, double measure)
 //     with facet groups: nwall_contacts x uint8 group (0: the wall's own radius)
@@ -32,13 +43,17 @@
 //     tag_j (3); per atom in tag order the rotation vector applied at this
 //     update, the sum of omega dt since the last one [rad] (3)
 // PREFIX.start.state / PREFIX.end.state: the shells at the window's ends:
-//   magic "HEARTH-STATE-V2\0"; int64 step; int32 nshells, natoms, nwall
+//   magic "HEARTH-STATE-V3\0" (version 2 lacked the open states, read as
+//   closed); int64 step; int32 nshells, natoms, nwall
 //   int32 nodes (cells: the nodes per particle, hearth_oriented.h; 0 radial)
-//   int64 last conduction step (cells)
+//   int64 last conduction step (cells); int32 open
 //   double ledger[nwall + 6] (the batch part of hearth::EnergyLedger::flat():
-//   a recording holds one fixed set of particles, none charged or gone)
+//   a closed recording holds one fixed set of particles, none charged or
+//   gone), open: the whole, double ledger[nwall + 12]
 //   per atom in tag order: int32 tag; double T[nshells] (core .. surface);
-//   with cells also double node T[nodes], quaternion[4] (w, x, y, z)
+//   with cells also double node T[nodes], quaternion[4] (w, x, y, z);
+//   open: int64 the step it joined (step_seen), int32 logged (1: in the
+//   discharge log already)
 // Both are written to NAME.part and renamed when complete, so a file under
 // its final name is never half-written.  Native byte order (same machine).
 #ifndef HEARTH_RECORD_H
@@ -56,8 +71,8 @@
 
 namespace hearth {
 
-const char kContactsMagic[17] = "HEARTH-CONTACTS5";
-const char kStateMagic[17] = "HEARTH-STATE-V2";
+const char kContactsMagic[17] = "HEARTH-CONTACTS6";
+const char kStateMagic[17] = "HEARTH-STATE-V3";
 // Facet groups a recording may hold (one uint8 per wall contact names it).
 const int kMaxFacetGroups = 255;
 
@@ -93,6 +108,10 @@ struct ContactFrame {
   std::vector<float> wall_u, pair_u, turn;
   std::vector<uint8_t> covered;     // with loss_exposed_only: per particle in tag order
   std::vector<uint8_t> wall_group;  // with facet groups: per wall contact (0: none)
+  // open recordings: who joined at this update, who left since the one
+  // before, who was written to the discharge log after it
+  std::vector<RecordedParticle> joined;
+  std::vector<int32_t> left, logged;
 };
 
 struct ContactsHeader {
@@ -102,11 +121,14 @@ struct ContactsHeader {
   std::vector<RecordedParticle> particles;  // tag order
   int32_t ncells = 0, ncell_shells = 0;     // the cell model (0: radial)
   int64_t conduct_interval = 0;             // [steps], with cells
+  bool open = false;                        // a fed floor: particles join and leave
+  double T_feed = -1.0, T_ref = 0.0;        // open: feed (< 0: a stream), ledger reference [K]
+  std::vector<double> x0;                   // open: the particles' positions at the start
   // whether the frames hold contact directions and rotations (the cell model)
   bool directions() const { return ncells > 0; }
   // recorded with the same model (cells, shells, walls, time step, loss share)
   bool same_model(const ContactsHeader &o) const {
-    return ncells == o.ncells && ncell_shells == o.ncell_shells &&
+    return ncells == o.ncells && ncell_shells == o.ncell_shells && open == o.open &&
            conduct_interval == o.conduct_interval && timestep == o.timestep &&
            model.walls.size() == o.model.walls.size() &&
            model.facets.size() == o.model.facets.size() && model.nshells == o.model.nshells &&
@@ -125,6 +147,9 @@ struct ShellState {
   int64_t last_conduct_step = 0;
   std::vector<double> cellT;  // natoms x nodes
   std::vector<double> q;      // natoms x 4
+  bool open = false;          // a fed floor's: the whole ledger, seen and logged
+  std::vector<int64_t> seen;  // open: the step each joined
+  std::vector<int32_t> logged;
 };
 
 // ------------------------------------------------------------ binary I/O
@@ -239,6 +264,13 @@ inline void write_contacts_header(BinaryFile &f, const ContactsHeader &h) {
   f.put(h.ncells);
   f.put(h.ncell_shells);
   f.put(h.conduct_interval);
+  f.put<int32_t>(h.open);
+  if (!h.open) return;
+  if (h.x0.size() != 3 * h.particles.size())
+    throw RecordError(f.path() + ": the start positions do not match the particles");
+  f.put(h.T_feed);
+  f.put(h.T_ref);
+  f.put_vector(h.x0);
 }
 
 inline ContactsHeader read_contacts_header(BinaryFile &f) {
@@ -288,7 +320,8 @@ inline ContactsHeader read_contacts_header(BinaryFile &f) {
   h.timestep = f.get<double>();
   h.window_start_step = f.get<int64_t>();
   const int natoms = f.get<int32_t>();
-  if (natoms < 1) throw RecordError(f.path() + ": corrupt header (no particles)");
+  if (natoms < 0 || (natoms < 1 && version < '6'))
+    throw RecordError(f.path() + ": corrupt header (no particles)");
   f.get_vector(h.particles, natoms);
   h.ncells = f.get<int32_t>();
   h.ncell_shells = f.get<int32_t>();
@@ -296,18 +329,24 @@ inline ContactsHeader read_contacts_header(BinaryFile &f) {
   if (h.ncells < 0 || h.ncell_shells < 0 || h.ncell_shells > m.nshells ||
       (h.ncells > 0 && (h.ncell_shells < 1 || h.conduct_interval < 1)))
     throw RecordError(f.path() + ": corrupt header (cells)");
+  h.open = version >= '6' && f.get<int32_t>() != 0;
+  if (!h.open) return h;
+  h.T_feed = f.get<double>();
+  h.T_ref = f.get<double>();
+  f.get_vector(h.x0, 3 * h.particles.size());
   return h;
 }
 
 // Frames of a header: whether they hold directions (cells), exposures and
 // facet groups.
 struct FrameLayout {
-  bool cells, exposure, groups;
-  FrameLayout() : cells(false), exposure(false), groups(false) {}
+  bool cells, exposure, groups, open;
+  FrameLayout() : cells(false), exposure(false), groups(false), open(false) {}
   explicit FrameLayout(const ContactsHeader &h)
       : cells(h.directions()),
         exposure(h.model.loss_exposed_only),
-        groups(!h.model.facets.empty()) {}
+        groups(!h.model.facets.empty()),
+        open(h.open) {}
 };
 
 inline void write_frame(BinaryFile &f, const ContactFrame &fr, const FrameLayout &layout) {
@@ -317,6 +356,14 @@ inline void write_frame(BinaryFile &f, const ContactFrame &fr, const FrameLayout
   f.put<int32_t>(static_cast<int32_t>(fr.walls.size()));
   f.put<int32_t>(static_cast<int32_t>(fr.pairs.size()));
   f.put<int32_t>(fr.x.empty() ? 0 : 1);
+  if (layout.open) {
+    f.put<int32_t>(static_cast<int32_t>(fr.joined.size()));
+    f.put<int32_t>(static_cast<int32_t>(fr.left.size()));
+    f.put<int32_t>(static_cast<int32_t>(fr.logged.size()));
+    f.put_vector(fr.joined);
+    f.put_vector(fr.left);
+    f.put_vector(fr.logged);
+  }
   f.put_vector(fr.walls);
   f.put_vector(fr.pairs);
   f.put_vector(fr.x);
@@ -334,13 +381,27 @@ inline void write_frame(BinaryFile &f, const ContactFrame &fr, const FrameLayout
   f.put_vector(fr.turn);
 }
 
-inline bool read_frame(BinaryFile &f, size_t natoms, const FrameLayout &layout, ContactFrame &fr) {
+// natoms: the particles present before the frame; an open frame's joined
+// and gone change it.
+inline bool read_frame(BinaryFile &f, size_t &natoms, const FrameLayout &layout, ContactFrame &fr) {
   const bool cells = layout.cells, exposure = layout.exposure;
   if (f.at_end()) return false;
   fr.step = f.get<int64_t>();
   fr.dt = f.get<double>();
   const int nw = f.get<int32_t>(), np = f.get<int32_t>(), has_x = f.get<int32_t>();
   if (nw < 0 || np < 0) throw RecordError(f.path() + ": corrupt frame");
+  fr.joined.clear();
+  fr.left.clear();
+  fr.logged.clear();
+  if (layout.open) {
+    const int nj = f.get<int32_t>(), nl = f.get<int32_t>(), ng = f.get<int32_t>();
+    if (nj < 0 || nl < 0 || ng < 0 || static_cast<size_t>(nl) > natoms)
+      throw RecordError(f.path() + ": corrupt frame (joined and gone)");
+    f.get_vector(fr.joined, nj);
+    f.get_vector(fr.left, nl);
+    f.get_vector(fr.logged, ng);
+    natoms = natoms - nl + nj;
+  }
   f.get_vector(fr.walls, nw);
   f.get_vector(fr.pairs, np);
   f.get_vector(fr.x, has_x ? 3 * natoms : 0);
@@ -365,13 +426,23 @@ inline void write_state(const std::string &path, const ShellState &s) {
     f.put<int32_t>(s.nwall);
     f.put<int32_t>(s.nodes);
     f.put(s.last_conduct_step);
+    f.put<int32_t>(s.open);
+    if (s.ledger.size() != static_cast<size_t>(s.open ? EnergyLedger::size(s.nwall)
+                                                      : EnergyLedger::batch_size(s.nwall)))
+      throw RecordError(part + ": the ledger does not match the state (open or closed)");
+    if (s.open && (s.seen.size() != s.tags.size() || s.logged.size() != s.tags.size()))
+      throw RecordError(part + ": the open state's steps seen do not match the particles");
     f.put_vector(s.ledger);
     for (size_t i = 0; i < s.tags.size(); i++) {
       f.put(s.tags[i]);
       f.write(&s.T[i * s.nshells], sizeof(double) * s.nshells);
-      if (s.nodes == 0) continue;
-      f.write(&s.cellT[i * s.nodes], sizeof(double) * s.nodes);
-      f.write(&s.q[i * 4], sizeof(double) * 4);
+      if (s.nodes > 0) {
+        f.write(&s.cellT[i * s.nodes], sizeof(double) * s.nodes);
+        f.write(&s.q[i * 4], sizeof(double) * 4);
+      }
+      if (!s.open) continue;
+      f.put(s.seen[i]);
+      f.put(s.logged[i]);
     }
     f.close();
   }
@@ -381,7 +452,17 @@ inline void write_state(const std::string &path, const ShellState &s) {
 
 inline ShellState read_state(const std::string &path) {
   BinaryFile f(path, "rb");
-  check_magic(f, kStateMagic);
+  // the version is the magic's 15th character ("HEARTH-STATE-V2", "-V3")
+  char magic[16];
+  f.read(magic, 16);
+  const char version = magic[14];
+  if (std::memcmp(magic, kStateMagic, 14) != 0 || magic[15] != 0)
+    throw RecordError(path + ": not a HEARTH-STATE file");
+  if (version < '2' || version > kStateMagic[14])
+    throw RecordError(path + ": state format version '" + std::string(1, version) +
+                      "', this program reads versions '2' to '" + std::string(1, kStateMagic[14]) +
+                      "'; record the window again with "
+                      "this build");
   ShellState s;
   s.step = f.get<int64_t>();
   s.nshells = f.get<int32_t>();
@@ -389,19 +470,28 @@ inline ShellState read_state(const std::string &path) {
   s.nwall = f.get<int32_t>();
   s.nodes = f.get<int32_t>();
   s.last_conduct_step = f.get<int64_t>();
-  if (s.nshells < 1 || natoms < 1 || s.nwall < 0 || s.nodes < 0)
+  s.open = version >= '3' && f.get<int32_t>() != 0;
+  if (s.nshells < 1 || natoms < (s.open ? 0 : 1) || s.nwall < 0 || s.nodes < 0)
     throw RecordError(path + ": corrupt header");
-  f.get_vector(s.ledger, EnergyLedger::batch_size(s.nwall));
+  f.get_vector(s.ledger, s.open ? EnergyLedger::size(s.nwall) : EnergyLedger::batch_size(s.nwall));
+  if (s.open) {
+    s.seen.resize(natoms);
+    s.logged.resize(natoms);
+  }
   s.tags.resize(natoms);
   s.T.resize(static_cast<size_t>(natoms) * s.nshells);
   for (int i = 0; i < natoms; i++) {
     s.tags[i] = f.get<int32_t>();
     f.read(&s.T[static_cast<size_t>(i) * s.nshells], sizeof(double) * s.nshells);
-    if (s.nodes == 0) continue;
-    s.cellT.resize(static_cast<size_t>(natoms) * s.nodes);
-    s.q.resize(static_cast<size_t>(natoms) * 4);
-    f.read(&s.cellT[static_cast<size_t>(i) * s.nodes], sizeof(double) * s.nodes);
-    f.read(&s.q[static_cast<size_t>(i) * 4], sizeof(double) * 4);
+    if (s.nodes > 0) {
+      s.cellT.resize(static_cast<size_t>(natoms) * s.nodes);
+      s.q.resize(static_cast<size_t>(natoms) * 4);
+      f.read(&s.cellT[static_cast<size_t>(i) * s.nodes], sizeof(double) * s.nodes);
+      f.read(&s.q[static_cast<size_t>(i) * 4], sizeof(double) * 4);
+    }
+    if (!s.open) continue;
+    s.seen[i] = f.get<int64_t>();
+    s.logged[i] = f.get<int32_t>();
   }
   return s;
 }

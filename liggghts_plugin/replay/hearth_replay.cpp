@@ -27,6 +27,7 @@
 #include <string>
 
 #include "replay.h"
+#include "replay_open.h"
 #include "replay_options.h"
 #include "replay_window.h"
 
@@ -49,6 +50,127 @@ void writable_directory(const std::string &path, const char *option) {
                       std::strerror(errno) + ")");
 }
 
+// The recorded model with the options that change it (loss, gas, walls,
+// near contacts), checked against what the recording holds.
+hearth::ThermalModel configured(hearth::ThermalModel model, const Options &o) {
+  if (o.have_alpha) model.alpha_A = o.alpha_A;
+  if (o.have_ambient) model.T_ambient = o.T_ambient;
+  if (o.have_lambda_gas) model.lambda_gas = o.lambda_gas;
+  if (!o.conductance.empty()) {
+    model.use_solid = o.conductance != "gas";
+    model.use_gas = o.conductance != "solid";
+  }
+  if (!o.pp.empty()) model.particle_particle = o.pp == "on";
+  if (o.loss_share == "exposed" && !model.loss_exposed_only)
+    usage_error("--loss-share exposed: " + o.contacts[0] +
+                " was recorded with heat_loss_share "
+                "all and holds no exposure; record with heat_loss_share exposed");
+  if (!o.loss_share.empty()) model.loss_exposed_only = o.loss_share == "exposed";
+  if (o.near_contact > model.near_cutoff)
+    usage_error("--near-contact " + std::to_string(o.near_contact) + ": " + o.contacts[0] +
+                " holds the near contacts up to a cutoff of " + std::to_string(model.near_cutoff) +
+                " only (fix heat/shells near_contact); give at most that");
+  if (o.near_contact >= 0.0) model.near_cutoff = o.near_contact;
+  if (o.flat_walls == "yes")
+    for (size_t w = 0; w < model.walls.size(); w++) model.walls[w].radius = 0.0;
+  if (o.flat_walls == "facets" && model.facets.empty())
+    usage_error("--flat-walls facets: " + o.contacts[0] +
+                " holds no facet groups (fix heat/walls wall_facets); nothing to flatten");
+  if (!o.flat_walls.empty())
+    for (size_t g = 0; g < model.facets.size(); g++) model.facets[g].radius = 0.0;
+  if (model.alpha_A > 0.0 && !(model.T_ambient > 0.0))
+    usage_error("a loss term (alpha*A > 0) needs --ambient K (the recording has none)");
+  return model;
+}
+
+// A fed floor's recordings (replay_open.h): played once, the last cyclically
+// from its end on; the discharge log, ledger rows and dumps as the deck's.
+int run_open(const Options &o) {
+  if (!o.windows.empty() || o.cycle != 1 || o.window_end >= 0 || o.mix_seed >= 0 ||
+      !o.match_state.empty() || o.stitch || o.radial || o.merge_updates != 1)
+    usage_error("a fed floor's recording (" + o.contacts[0] +
+                ") is played update by update, its window cycled with the particles moved to the "
+                "nearest slots of its start: --window, --cycle, --window-end, --mix, --match, "
+                "--stitch, --radial and --merge-updates do not apply");
+  const hearth::ShellState state = hearth::read_state(o.state);
+  if (!state.open)
+    usage_error("--state " + o.state + ": not a fed floor's state (record it with this build)");
+  const OpenWindow w = read_open_window(o.contacts, state.logged, o.cycle_from);
+  if (w.header.directions())
+    usage_error(o.contacts[0] +
+                ": a fed floor with cells; its replay is radial only (record "
+                "it without cells)");
+  const hearth::ThermalModel model = configured(w.header.model, o);
+  if (o.until <= state.step)
+    usage_error("--until " + std::to_string(o.until) + " must be after the state's step " +
+                std::to_string(state.step));
+  double T_feed = o.feed_temperature > 0.0 ? o.feed_temperature : w.header.T_feed;
+  if (o.feed_stream.empty() && !(T_feed > 0.0))
+    usage_error(o.contacts[0] +
+                " was fed from a stream (feed_stream): give --feed-stream FILE "
+                "or --feed-temperature K");
+  const std::vector<hearth::DischargeRow> stream = read_feed_stream(o.feed_stream);
+  OpenReplay replay(w, model, state, T_feed, stream, o.feed_stream);
+  const std::string log_path =
+      o.discharge_log.empty() ? o.out + "/discharge_log.txt" : o.discharge_log;
+  FILE *log = std::fopen((log_path + ".part").c_str(), "w");
+  if (!log) throw RecordError(log_path + ".part: cannot write (" + std::strerror(errno) + ")");
+  hearth::write_discharge_log_header(log, ("hearth-replay of " + o.contacts.back()).c_str(), 0.0);
+  const long long window = w.cycle_length();
+  const long long span = window > 0 ? window : o.until - state.step;
+  const long long ledger_every = o.ledger_every > 0 ? o.ledger_every : span;
+  const long long progress_every = o.progress_every > 0 ? o.progress_every : span;
+  FILE *ledger = std::fopen((o.ledger + ".part").c_str(), "w");
+  if (!ledger) throw RecordError(o.ledger + ".part: cannot write (" + std::strerror(errno) + ")");
+  std::fprintf(ledger, "# hearth-replay of the fed floor %s from %s (cycled steps %lld..%lld)\n",
+               o.contacts.back().c_str(), o.state.c_str(), w.start,
+               static_cast<long long>(w.frames.back().step));
+  std::printf(
+      "hearth-replay: a fed floor, %zu particle histories, %zu recorded updates played once, "
+      "then %zu of them (%lld steps, %zu particles at their ends) cyclically; from step %lld "
+      "to %lld\n",
+      w.slots.size(), w.frames.size(), w.cycles() ? w.frames.size() - w.cycle_begin : 0, window,
+      w.present.back().size(), static_cast<long long>(state.step), o.until);
+  std::fflush(stdout);
+  const auto t0 = std::chrono::steady_clock::now();
+  const long long first = state.step;
+  long long next_progress = first + progress_every, next_ledger = first + ledger_every;
+  const std::string dumps = o.out + "/dump";
+  while (replay.step() < o.until) {
+    const long long s = replay.advance(log);
+    if (o.dump_every > 0 && s % o.dump_every == 0) replay.write_dump(dumps, o.fix_id);
+    if (s >= next_ledger || s >= o.until) {
+      write_ledger_row(ledger, s, w.header.timestep, replay.mean_surface_temperature(),
+                       replay.ledger());
+      while (next_ledger <= s) next_ledger += ledger_every;
+    }
+    if (s >= next_progress || s >= o.until) {
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double frac = double(s - first) / double(o.until - first);
+      std::printf(
+          "hearth-replay: step %lld (t = %.2f min), %zu particles, T_mean %.3f K, %.0f%%, "
+          "elapsed %.1f s, left ~%.1f s\n",
+          s, s * w.header.timestep / 60.0, replay.present(), replay.mean_surface_temperature(),
+          100.0 * frac, elapsed, frac > 0 ? elapsed * (1.0 - frac) / frac : 0.0);
+      std::fflush(stdout);
+      while (next_progress <= s) next_progress += progress_every;
+    }
+  }
+  if (std::fclose(log) != 0) throw RecordError(log_path + ".part: write failed");
+  if (std::fclose(ledger) != 0) throw RecordError(o.ledger + ".part: write failed");
+  if (std::rename((log_path + ".part").c_str(), log_path.c_str()) != 0)
+    throw RecordError(log_path + ": cannot rename from .part");
+  if (std::rename((o.ledger + ".part").c_str(), o.ledger.c_str()) != 0)
+    throw RecordError(o.ledger + ": cannot rename from .part");
+  std::printf(
+      "hearth-replay: reached step %lld after %lld cycles, closure %.3g J of %.6g J "
+      "stored\n",
+      replay.step(), replay.cycles(), hearth::ledger_closure(replay.ledger()),
+      replay.ledger().slot[hearth::EnergyLedger::STORED]);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -56,6 +178,13 @@ int main(int argc, char **argv) {
   try {
     writable_directory(o.out, "--out");
     if (o.dump_every > 0) writable_directory(o.out + "/dump", "--out (its dumps)");
+    if (is_open_recording(o.contacts[0])) return run_open(o);
+    if (!o.feed_stream.empty() || o.feed_temperature > 0.0 || !o.discharge_log.empty() ||
+        o.cycle_from >= 0)
+      usage_error(
+          "--feed-stream, --feed-temperature, --discharge-log and --cycle-from are for a fed "
+          "floor's recording; " +
+          o.contacts[0] + " is a batch's");
     Window w = read_window(o.contacts, static_cast<size_t>(o.cycle), o.windows, o.window_end);
     hearth::ShellState state = hearth::read_state(o.state);
     if (o.radial) {  // the cells' recording by the radial model: the shells (their means) only
@@ -66,35 +195,7 @@ int main(int argc, char **argv) {
       state.cellT.clear();
       state.q.clear();
     }
-    hearth::ThermalModel model = w.header.model;
-    if (o.have_alpha) model.alpha_A = o.alpha_A;
-    if (o.have_ambient) model.T_ambient = o.T_ambient;
-    if (o.have_lambda_gas) model.lambda_gas = o.lambda_gas;
-    if (!o.conductance.empty()) {
-      model.use_solid = o.conductance != "gas";
-      model.use_gas = o.conductance != "solid";
-    }
-    if (!o.pp.empty()) model.particle_particle = o.pp == "on";
-    if (o.loss_share == "exposed" && !model.loss_exposed_only)
-      usage_error("--loss-share exposed: " + o.contacts[0] +
-                  " was recorded with heat_loss_share "
-                  "all and holds no exposure; record with heat_loss_share exposed");
-    if (!o.loss_share.empty()) model.loss_exposed_only = o.loss_share == "exposed";
-    if (o.near_contact > model.near_cutoff)
-      usage_error("--near-contact " + std::to_string(o.near_contact) + ": " + o.contacts[0] +
-                  " holds the near contacts up to a cutoff of " +
-                  std::to_string(model.near_cutoff) +
-                  " only (fix heat/shells near_contact); give at most that");
-    if (o.near_contact >= 0.0) model.near_cutoff = o.near_contact;
-    if (o.flat_walls == "yes")
-      for (size_t w = 0; w < model.walls.size(); w++) model.walls[w].radius = 0.0;
-    if (o.flat_walls == "facets" && model.facets.empty())
-      usage_error("--flat-walls facets: " + o.contacts[0] +
-                  " holds no facet groups (fix heat/walls wall_facets); nothing to flatten");
-    if (!o.flat_walls.empty())
-      for (size_t g = 0; g < model.facets.size(); g++) model.facets[g].radius = 0.0;
-    if (model.alpha_A > 0.0 && !(model.T_ambient > 0.0))
-      usage_error("a loss term (alpha*A > 0) needs --ambient K (the recording has none)");
+    const hearth::ThermalModel model = configured(w.header.model, o);
     if (o.until <= state.step)
       usage_error("--until " + std::to_string(o.until) + " must be after the state's step " +
                   std::to_string(state.step));

@@ -34,6 +34,10 @@ struct Options {
   // eq. 7 flat (r_eff = 2 r) on the same mechanics: "yes" every wall and
   // facet group, "facets" the facet groups only (wall_facets); empty: as recorded
   std::string flat_walls;
+  // a fed floor's recording: the feed (default: as recorded) and the log
+  std::string feed_stream, discharge_log;
+  double feed_temperature = -1.0;
+  long long cycle_from = -1;  // >= 0: the cycle starts at or after this step
 };
 
 // The longest run of recorded updates --merge-updates plays as one step: at
@@ -97,7 +101,17 @@ static const char kUsage[] =
     "  --spread L           with --stitch: draw the assignment anew at every window\n"
     "                       start, slot i's particle taking slot j's history with weight\n"
     "                       exp(-d^2/(2 L^2)), d the end-to-start distance in diameters\n"
-    "  --seed N             random seed of --spread (default 1)\n";
+    "  --seed N             random seed of --spread (default 1)\n"
+    "a fed floor's recording (particles join and leave; its window is cycled with\n"
+    "the particles at its end moved to the nearest slots at its start):\n"
+    "  --feed-temperature K the joining particles' temperature (default: as recorded)\n"
+    "  --feed-stream FILE   the joining particles take the states of another floor's\n"
+    "                       discharge log in its order (default: as recorded)\n"
+    "  --discharge-log FILE each particle once, when its recorded history fell below\n"
+    "                       the discharge height (default DIR/discharge_log.txt)\n"
+    "  --cycle-from STEP    the cycle starts at the first update at or after STEP\n"
+    "                       (inside the last recording) that holds as many particles\n"
+    "                       as the recording's end (default: from its start)\n";
 
 [[noreturn]] inline void usage_error(const std::string &what) {
   std::fprintf(stderr, "hearth-replay: error: %s\n%s", what.c_str(), kUsage);
@@ -213,6 +227,14 @@ inline Options parse(int argc, char **argv) {
       if (std::string(v) != "yes" && std::string(v) != "facets")
         usage_error(std::string("--flat-walls takes yes or facets, got '") + v + "'");
       o.flat_walls = v;
+    } else if (key == "--feed-temperature") {
+      o.feed_temperature = number("--feed-temperature", v, 1e-300, "a temperature > 0 K");
+    } else if (key == "--feed-stream") {
+      o.feed_stream = v;
+    } else if (key == "--discharge-log") {
+      o.discharge_log = v;
+    } else if (key == "--cycle-from") {
+      o.cycle_from = steps("--cycle-from", v, 0);
     } else {
       usage_error("unknown option '" + key + "'");
     }

@@ -97,8 +97,13 @@ inline long long read_recording(const std::string &path, Window &w, const std::s
                         "(wall_facets), time step or loss share) than " +
                         *like);
   }
+  if (h.open)
+    throw RecordError(path +
+                      ": a fed floor's recording (particles join and leave): "
+                      "hearth-replay plays it as an open floor (replay_open.h), not with "
+                      "other windows or a batch's");
   hearth::ContactFrame fr;
-  const size_t natoms = h.particles.size();
+  size_t natoms = h.particles.size();
   long long prev = h.window_start_step;
   const size_t before = w.frames.size();
   while (hearth::read_frame(f, natoms, hearth::FrameLayout(h), fr)) {

@@ -302,12 +302,15 @@ bool FixHeatShells::parse_output(const char *key, char **v) {
     if (r.positions < 0) value_error(key, "an interval >= 0 time steps (0: no positions)", v[0]);
   } else if (is_word(key, "feed_temperature")) {
     feed_options_.T_feed = force->numeric(FLERR, v[0]);
+    feed_options_.given = true;
     if (!(feed_options_.T_feed > 0.0))
       value_error(key, "a temperature > 0 K of the particles that join", v[0]);
   } else if (is_word(key, "feed_stream")) {
     feed_options_.stream_path = v[0];
+    feed_options_.given = true;
   } else if (is_word(key, "discharge_log")) {
     feed_options_.discharge_path = v[0];
+    feed_options_.given = true;
     feed_options_.discharge_z = force->numeric(FLERR, v[1]);
     if (!std::isfinite(feed_options_.discharge_z))
       value_error(key,

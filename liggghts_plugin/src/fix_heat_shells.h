@@ -69,6 +69,7 @@ class FixHeatShells : public Fix {
   double **shells() const { return particles_->shell_array(); }
   int nwalls() const { return static_cast<int>(walls_.size()); }
   const std::vector<char> &covered() const { return covered_; }
+  const HeatFeed &feed() const { return *feed_; }
   const std::vector<double> &ledger_totals();
 
  private:

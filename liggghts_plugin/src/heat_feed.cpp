@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <map>
 #include <sstream>
 
 #include "atom.h"
@@ -15,6 +14,7 @@
 #include "error.h"
 #include "fix_heat_shells.h"
 #include "fix_property_atom.h"
+#include "hearth_discharge_log.h"
 #include "heat_particle_model.h"
 #include "update.h"
 
@@ -28,9 +28,6 @@ const int kSeen = 0, kContent = 1, kLogged = 2, kFeedColumns = 3;
 // Values per discharge-log row gathered to rank 0 before the thermal state:
 // tag, step seen, surface and mean temperature, mass, radius, type.
 const int kLogValues = 7;
-// The log's columns before the state (step, time, tag, seen, residence,
-// T_surface, T_mean, mass, radius, type, state size).
-const int kLogColumns = 11;
 }  // namespace
 
 HeatFeed::HeatFeed(FixHeatShells *fix, const FeedOptions &o, double T0)
@@ -67,6 +64,9 @@ void HeatFeed::post_create() {
   defaults[kSeen] = "-1";
   fix_feed_ = fix_->add_property_atom(std::string(fix_->id) + "_feed", true, defaults, true, false);
 }
+
+long long HeatFeed::seen(int i) const { return static_cast<long long>(feed_[i][kSeen]); }
+bool HeatFeed::logged(int i) const { return feed_[i][kLogged] != 0.0; }
 
 double HeatFeed::heat_content(int i) { return fix_->particles().heat_content(i, T0_); }
 
@@ -125,47 +125,10 @@ void HeatFeed::read_stream() {
   MPI_Bcast(&length, 1, MPI_LONG, 0, world);
   text.resize(length);
   MPI_Bcast(&text[0], static_cast<int>(length), MPI_CHAR, 0, world);
-  std::istringstream in(text);
-  std::vector<StreamRow> rows;
-  std::map<std::pair<int, long>, size_t> last;
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    number++;
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream words(line);
-    double v[kLogColumns];
-    int k = 0;
-    while (k < kLogColumns && (words >> v[k])) k++;
-    const int size = k == kLogColumns ? static_cast<int>(v[kLogColumns - 1]) : -1;
-    StreamRow r;
-    r.state.resize(size > 0 ? size : 0);
-    int got = 0;
-    while (size > 0 && got < size && (words >> r.state[got])) got++;
-    std::string more;
-    if (k < kLogColumns || size < 1 || got < size || (words >> more)) {
-      std::snprintf(msg, sizeof(msg),
-                    "keyword 'feed_stream': %s:%d is no discharge-log row with a thermal "
-                    "state (step time_s tag step_seen residence_s T_surface_K T_mean_K mass_kg "
-                    "radius_m type n T_1 ... T_n; a log of an older build has no state)",
-                    o_.stream_path.c_str(), number);
-      error->all(FLERR, msg);
-    }
-    r.step = static_cast<long>(v[0]);
-    r.tag = static_cast<int>(v[2]);
-    r.radius = v[8];
-    r.type = static_cast<int>(v[9]);
-    // a particle is its tag and the step it joined (LIGGGHTS may give a
-    // lost atom's tag to a new one)
-    r.seen = static_cast<long>(v[3]);
-    last[std::make_pair(r.tag, r.seen)] = rows.size();
-    rows.push_back(r);
-  }
-  for (size_t k = 0; k < rows.size(); k++)
-    if (last[std::make_pair(rows[k].tag, rows[k].seen)] == k) stream_.push_back(rows[k]);
-  std::stable_sort(stream_.begin(), stream_.end(), [](const StreamRow &a, const StreamRow &b) {
-    return a.step < b.step || (a.step == b.step && a.tag < b.tag);
-  });
+  const int bad = hearth::parse_discharge_log(text, stream_);
+  if (bad)
+    error->all(FLERR,
+               hearth::discharge_row_error("keyword 'feed_stream'", o_.stream_path, bad).c_str());
   stream_read_ = true;
 }
 
@@ -198,7 +161,7 @@ void HeatFeed::charge_from_stream(const std::vector<int> &joining) {
   for (int k = 0; k < mine; k++) {
     const int i = joining[k];
     const long pos = std::lower_bound(tags.begin(), tags.end(), atom->tag[i]) - tags.begin();
-    const StreamRow &r = stream_[stream_taken_ + pos];
+    const hearth::DischargeRow &r = stream_[stream_taken_ + pos];
     const char *what = NULL;
     if (static_cast<int>(r.state.size()) != size)
       what = "a thermal state of another size (shells, cells)";
@@ -305,12 +268,9 @@ void HeatFeed::after_update() {
   const bigint now = update->ntimestep;
   for (size_t k = 0; k < all.size(); k += per_row) {
     const double *r = &all[k];
-    std::fprintf(discharge_fp_, BIGINT_FORMAT " %.10g %d %.0f %.10g %.15g %.15g %.17g %.17g %d %d",
-                 now, now * dt, static_cast<int>(r[0]), r[1], (now - r[1]) * dt, r[2], r[3], r[4],
-                 r[5], static_cast<int>(r[6]), size);
-    // the state to the last bit: a stream feeds it to another floor as it was
-    for (int v = 0; v < size; v++) std::fprintf(discharge_fp_, " %.17g", r[kLogValues + v]);
-    std::fputc('\n', discharge_fp_);
+    hearth::write_discharge_row(discharge_fp_, now, dt, static_cast<int>(r[0]),
+                                static_cast<long long>(r[1]), r[2], r[3], r[4], r[5],
+                                static_cast<int>(r[6]), r + kLogValues, size);
   }
   std::fflush(discharge_fp_);
 }
@@ -342,12 +302,8 @@ void HeatFeed::open_discharge_log() {
     error->one(FLERR, msg);
   }
   if (kept.empty())
-    std::fprintf(discharge_fp_,
-                 "# fix heat/shells %s: each particle once, when its centre first fell below "
-                 "z = %g m\n# step time_s tag step_seen residence_s T_surface_K T_mean_K "
-                 "mass_kg radius_m type n T_1 ... T_n (the thermal state: shells, core first, "
-                 "then the cells' nodes)\n",
-                 fix_->id, o_.discharge_z);
+    hearth::write_discharge_log_header(
+        discharge_fp_, ("fix heat/shells " + std::string(fix_->id)).c_str(), o_.discharge_z);
   std::fputs(kept.c_str(), discharge_fp_);
   std::fflush(discharge_fp_);
 }

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "hearth_discharge_log.h"
 #include "hearth_thermal_step.h"
 #include "pointers.h"
 
@@ -34,6 +35,7 @@ struct FeedOptions {
   std::string stream_path;     // another floor's discharge log: the joining particles' states
   std::string discharge_path;  // empty: no log
   double discharge_z;          // [m] a particle below it is written to the log
+  bool given = false;          // a feed keyword given: a fed floor (particles join and leave)
 };
 
 class HeatFeed : protected Pointers {
@@ -48,6 +50,14 @@ class HeatFeed : protected Pointers {
   void before_update(hearth::EnergyLedger &ledger);
   void after_update();
   double discharged() const { return discharged_; }
+  // keyword record: whether this is a fed floor, the feed temperature (< 0:
+  // a stream), the ledger's reference; atom i's step seen (-1: joining at
+  // the next update) and whether it is in the discharge log
+  bool fed() const { return o_.given; }
+  double feed_temperature() const { return o_.stream_path.empty() ? o_.T_feed : -1.0; }
+  double reference_temperature() const { return T0_; }
+  long long seen(int i) const;
+  bool logged(int i) const;
   // restart: whether the initial bed is known, the particles logged, the
   // stream's rows taken
   bool started() const { return started_; }
@@ -55,13 +65,6 @@ class HeatFeed : protected Pointers {
   void restore(bool started, double discharged, long stream_taken);
 
  private:
-  // one particle of the feed stream: what it must match, its state
-  struct StreamRow {
-    long step, seen;  // discharged, joined its floor
-    int tag, type;
-    double radius;
-    std::vector<double> state;  // shells, core first, then the nodes
-  };
   void open_discharge_log();
   void read_stream();
   void charge_from_stream(const std::vector<int> &joining);
@@ -73,11 +76,11 @@ class HeatFeed : protected Pointers {
   FILE *discharge_fp_;  // rank 0
   class FixPropertyAtom *fix_feed_;
   double **feed_;
-  bool started_;                   // the initial bed is known (at the first setup)
-  double content_total_;           // the group's heat content after the last update [J]
-  double count_total_;             // the group's particles then
-  double discharged_;              // particles written to the discharge log
-  std::vector<StreamRow> stream_;  // feed_stream's rows, in the order of discharge
+  bool started_;                              // the initial bed is known (at the first setup)
+  double content_total_;                      // the group's heat content after the last update [J]
+  double count_total_;                        // the group's particles then
+  double discharged_;                         // particles written to the discharge log
+  std::vector<hearth::DischargeRow> stream_;  // feed_stream's rows, in the order of discharge
   bool stream_read_;
   long stream_taken_;  // rows given to joining particles so far
 };

@@ -82,12 +82,68 @@ void sort_with_directions(std::vector<T> &entries, std::vector<float> &u, Less l
 }
 }  // namespace
 
+// A particle of the group as an open recording lists it (gathered as bytes).
+struct HeatRecorder::Member {
+  int32_t tag, type, logged, pad;
+  int64_t seen;
+  double radius, mass, x[3];
+};
+
 HeatRecorder::HeatRecorder(FixHeatShells *fix, const RecordOptions &o)
     : Pointers(fix->lammps()),
       fix_(fix),
       o_(o),
       directions_(fix->particles().records_directions()),
+      open_(false),
       recording_now_(false) {}
+
+std::vector<HeatRecorder::Member> HeatRecorder::gather_members() {
+  const HeatFeed &feed = fix_->feed();
+  std::vector<Member> local;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & fix_->groupbit)) continue;
+    Member m = {atom->tag[i],           atom->type[i],
+                feed.logged(i) ? 1 : 0, 0,
+                feed.seen(i),           atom->radius[i],
+                atom->rmass[i],         {atom->x[i][0], atom->x[i][1], atom->x[i][2]}};
+    local.push_back(m);
+  }
+  std::vector<Member> all = gather_to_root(world, comm->me, comm->nprocs, local);
+  std::sort(all.begin(), all.end(), [](const Member &a, const Member &b) { return a.tag < b.tag; });
+  return all;
+}
+
+// Rank 0: who is new since the last update (a tag with another step seen is
+// a new particle: LIGGGHTS may give a gone atom's tag to a new one), who
+// is gone, who entered the discharge log at this update.
+void HeatRecorder::membership(hearth::ContactFrame &frame) {
+  const std::vector<Member> now = gather_members();
+  if (comm->me != 0) return;
+  size_t k = 0;
+  for (size_t j = 0; j < now.size(); j++) {
+    while (k < member_tags_.size() && member_tags_[k] < now[j].tag)
+      frame.left.push_back(member_tags_[k++]);
+    const bool known =
+        k < member_tags_.size() && member_tags_[k] == now[j].tag && member_seen_[k] == now[j].seen;
+    if (k < member_tags_.size() && member_tags_[k] == now[j].tag && !known)
+      frame.left.push_back(member_tags_[k]);  // the tag's old particle went
+    if (!known) {
+      const hearth::RecordedParticle p = {now[j].tag, now[j].type, now[j].radius, now[j].mass};
+      frame.joined.push_back(p);
+    }
+    if (now[j].logged && !(known && member_logged_[k])) frame.logged.push_back(now[j].tag);
+    if (k < member_tags_.size() && member_tags_[k] == now[j].tag) k++;
+  }
+  while (k < member_tags_.size()) frame.left.push_back(member_tags_[k++]);
+  member_tags_.clear();
+  member_seen_.clear();
+  member_logged_.clear();
+  for (size_t j = 0; j < now.size(); j++) {
+    member_tags_.push_back(now[j].tag);
+    member_seen_.push_back(now[j].seen);
+    member_logged_.push_back(now[j].logged);
+  }
+}
 
 void HeatRecorder::record_error(const std::string &what) const {
   error->one(FLERR, ("fix heat/shells record: " + what).c_str());
@@ -152,7 +208,8 @@ void HeatRecorder::after_update(bigint last) { record(last); }
 hearth::ShellState HeatRecorder::gather_state() {
   const HeatParticleModel &model = fix_->particles();
   const int n = fix_->thermal_model().nshells;
-  const int width = 1 + n + model.state_values();  // tag, shells, the model's values
+  // tag, shells, the model's values; open: the step seen and the logged flag
+  const int width = 1 + n + model.state_values() + (open_ ? 2 : 0);
   const int groupbit = fix_->groupbit;
   std::vector<double> local;
   for (int i = 0; i < atom->nlocal; i++) {
@@ -160,6 +217,9 @@ hearth::ShellState HeatRecorder::gather_state() {
     local.push_back(atom->tag[i]);
     local.insert(local.end(), fix_->shells()[i], fix_->shells()[i] + n);
     model.state_row(i, local);
+    if (!open_) continue;
+    local.push_back(static_cast<double>(fix_->feed().seen(i)));
+    local.push_back(fix_->feed().logged(i) ? 1.0 : 0.0);
   }
   hearth::ShellState st;
   st.step = update->ntimestep;
@@ -167,7 +227,9 @@ hearth::ShellState HeatRecorder::gather_state() {
   st.nwall = fix_->nwalls();
   model.state_info(st);
   st.ledger = fix_->ledger_totals();
-  st.ledger.resize(hearth::EnergyLedger::batch_size(st.nwall));
+  st.open = open_;  // a fed floor's state: the whole ledger, who joined when
+  st.ledger.resize(open_ ? hearth::EnergyLedger::size(st.nwall)
+                         : hearth::EnergyLedger::batch_size(st.nwall));
   std::vector<double> all = gather_to_root(world, comm->me, comm->nprocs, local);
   if (comm->me != 0) return st;
   const size_t count = all.size() / width;
@@ -180,6 +242,9 @@ hearth::ShellState HeatRecorder::gather_state() {
     const double *row = &all[order[k].second * width + 1];
     st.T.insert(st.T.end(), row, row + n);
     model.state_from_row(row + n, st);
+    if (!open_) continue;
+    st.seen.push_back(static_cast<int64_t>(row[n + model.state_values()]));
+    st.logged.push_back(row[n + model.state_values() + 1] != 0.0 ? 1 : 0);
   }
   return st;
 }
@@ -247,7 +312,21 @@ void HeatRecorder::record(bigint last) {
       hearth::RecordedParticle p = {atom->tag[i], atom->type[i], atom->radius[i], atom->rmass[i]};
       local.push_back(p);
     }
+    open_ = fix_->feed().fed();
     hearth::ContactsHeader header;
+    if (open_) {  // a fed floor: its feed, the ledger's reference, where each particle starts
+      header.open = true;
+      header.T_feed = fix_->feed().feed_temperature();
+      header.T_ref = fix_->feed().reference_temperature();
+      hearth::ContactFrame none;
+      member_tags_.clear();
+      member_seen_.clear();
+      member_logged_.clear();
+      const std::vector<Member> members = gather_members();
+      membership(none);
+      for (size_t k = 0; k < members.size(); k++)
+        header.x0.insert(header.x0.end(), members[k].x, members[k].x + 3);
+    }
     header.model = fix_->thermal_model();
     header.timestep = update->dt;
     header.window_start_step = o_.start;
@@ -274,6 +353,7 @@ void HeatRecorder::record(bigint last) {
   frame.dt = static_cast<double>(now - last) * update->dt;
   const bool positions = now == o_.end || (o_.positions > 0 && now % o_.positions == 0);
   gather_frame(frame, positions);
+  if (open_) membership(frame);
   const bool closing = now == o_.end;
   hearth::ShellState end;
   if (closing) end = gather_state();

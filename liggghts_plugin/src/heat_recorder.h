@@ -45,13 +45,22 @@ class HeatRecorder : protected Pointers {
  private:
   void record(bigint last);
   void gather_frame(hearth::ContactFrame &frame, bool positions);
+  // open recordings: the group's particles now (rank 0, tag order) and the
+  // frame's joined, gone and logged against those of the update before
+  struct Member;
+  std::vector<Member> gather_members();
+  void membership(hearth::ContactFrame &frame);
   hearth::ShellState gather_state();
   void record_error(const std::string &what) const;
   static void push_direction(std::vector<float> &out, const double *v, double sign);
 
   FixHeatShells *fix_;
   const RecordOptions o_;
-  bool directions_;                              // the model records contact directions
+  bool directions_;  // the model records contact directions
+  bool open_;        // a fed floor: who joins and leaves is recorded
+  // rank 0, open: the particles at the last recorded update in tag order
+  std::vector<int32_t> member_tags_, member_logged_;
+  std::vector<int64_t> member_seen_;
   std::unique_ptr<hearth::BinaryFile> file_;     // rank 0 while recording
   hearth::FrameLayout layout_;                   // of the open window's frames
   std::vector<hearth::WallContactEntry> walls_;  // this update, local

@@ -348,7 +348,11 @@ TEST(Record, OlderFormatsReadWithoutWhatTheyLack) {
     write_contacts_header(f, h);
     f.close();
   }
-  const std::string bytes = file_bytes(v5);
+  // written as 6: its open flag (the last 4 bytes) cut out, read as 5
+  std::string bytes = file_bytes(v5);
+  bytes = bytes.substr(0, bytes.size() - 4);
+  bytes[15] = '5';
+  std::ofstream(v5, std::ios::binary) << bytes;
   const size_t near_at = 16 + 3 * 4 + 3 * 8 + 4 * 4;            // after loss_exposed_only
   const size_t groups_at = near_at + 8 + sizeof(Material) + 8;  // after kn (one type, no walls)
   std::string four = bytes.substr(0, groups_at) + bytes.substr(groups_at + 4);
@@ -373,6 +377,96 @@ TEST(Record, OlderFormatsReadWithoutWhatTheyLack) {
   std::ofstream(v3, std::ios::binary) << three;
   BinaryFile f2(v3, "rb");
   EXPECT_THROW(read_contacts_header(f2), RecordError);
+}
+
+// An open recording (a fed floor) survives the file: the header's feed,
+// reference and start positions; a frame's joined, gone and logged
+// particles, and its per-atom arrays sized by the particles present after
+// them.  Its states keep the whole ledger and each particle's step seen and
+// logged flag; a closed state of format 2 still reads.
+TEST(Record, OpenRecordingsRoundTrip) {
+  ContactsHeader h = small_header();
+  h.open = true;
+  h.T_feed = 320.0;
+  h.T_ref = 298.15;
+  h.x0 = {0.1, 0.2, 0.3};
+  ContactFrame fr;
+  fr.step = 200;
+  fr.dt = 3e-3;
+  RecordedParticle b = {9, 1, 0.01, 0.0059}, c = {11, 1, 0.01, 0.0059};
+  fr.joined = {b, c};
+  fr.left = {7};
+  fr.logged = {9};
+  fr.x = {1, 2, 3, 4, 5, 6};  // the two present: 9 and 11
+  WallContactEntry w = {9, 0, 0.05};
+  fr.walls.push_back(w);
+  ThermalWall floor = {1, true, 343.15, 0.0};
+  h.model.walls.push_back(floor);
+  const std::string path = testing::TempDir() + "open.contacts";
+  {
+    BinaryFile f(path, "wb");
+    write_contacts_header(f, h);
+    write_frame(f, fr, FrameLayout(h));
+    f.close();
+  }
+  BinaryFile f(path, "rb");
+  const ContactsHeader r = read_contacts_header(f);
+  EXPECT_TRUE(r.open);
+  EXPECT_EQ(r.T_feed, 320.0);
+  EXPECT_EQ(r.T_ref, 298.15);
+  ASSERT_EQ(r.x0.size(), 3u);
+  EXPECT_EQ(r.x0[2], 0.3);
+  ContactFrame back;
+  size_t natoms = r.particles.size();
+  ASSERT_TRUE(read_frame(f, natoms, FrameLayout(r), back));
+  EXPECT_EQ(natoms, 2u);
+  ASSERT_EQ(back.joined.size(), 2u);
+  EXPECT_EQ(back.joined[1].tag, 11);
+  ASSERT_EQ(back.left.size(), 1u);
+  EXPECT_EQ(back.left[0], 7);
+  ASSERT_EQ(back.logged.size(), 1u);
+  EXPECT_EQ(back.logged[0], 9);
+  ASSERT_EQ(back.x.size(), 6u);
+  EXPECT_EQ(back.x[5], 6.0);
+  ASSERT_EQ(back.walls.size(), 1u);
+  EXPECT_EQ(back.walls[0].tag, 9);
+
+  ShellState s;
+  s.step = 200;
+  s.nshells = 2;
+  s.nwall = 1;
+  s.open = true;
+  s.ledger.assign(EnergyLedger::size(1), 0.0);
+  s.ledger.back() = 5.0;
+  s.tags = {9, 11};
+  s.T = {300, 301, 302, 303};
+  s.seen = {150, 200};
+  s.logged = {1, 0};
+  const std::string state = testing::TempDir() + "open.state";
+  write_state(state, s);
+  const ShellState t = read_state(state);
+  EXPECT_TRUE(t.open);
+  ASSERT_EQ(t.ledger.size(), s.ledger.size());
+  EXPECT_EQ(t.ledger.back(), 5.0);
+  EXPECT_EQ(t.seen[1], 200);
+  EXPECT_EQ(t.logged[0], 1);
+  EXPECT_EQ(t.T[3], 303.0);
+  // a closed state of format 2: no open flag, the batch ledger
+  s.open = false;
+  s.ledger.assign(EnergyLedger::batch_size(1), 1.5);
+  write_state(state, s);
+  std::string bytes = file_bytes(state);
+  const size_t open_at = 16 + 8 + 4 * 4 + 8;
+  bytes = bytes.substr(0, open_at) + bytes.substr(open_at + 4);
+  bytes[14] = '2';
+  std::ofstream(state, std::ios::binary) << bytes;
+  const ShellState v2 = read_state(state);
+  EXPECT_FALSE(v2.open);
+  EXPECT_EQ(v2.ledger.size(), static_cast<size_t>(EnergyLedger::batch_size(1)));
+  EXPECT_EQ(v2.T[2], 302.0);
+  bytes[14] = '9';
+  std::ofstream(state, std::ios::binary) << bytes;
+  EXPECT_THROW(read_state(state), RecordError);
 }
 
 // Facet groups (wall_facets) survive the file: the header's groups, each
@@ -405,11 +499,12 @@ TEST(Record, FacetGroupsRoundTrip) {
   EXPECT_EQ(r.model.facets[0].wall, 0);
   EXPECT_EQ(r.model.facets[0].radius, 0.005);
   ContactFrame back;
-  ASSERT_TRUE(read_frame(f, r.particles.size(), FrameLayout(r), back));
+  size_t natoms = r.particles.size();
+  ASSERT_TRUE(read_frame(f, natoms, FrameLayout(r), back));
   ASSERT_EQ(back.wall_group.size(), 2u);
   EXPECT_EQ(back.wall_group[0], 0);
   EXPECT_EQ(back.wall_group[1], 1);
-  EXPECT_FALSE(read_frame(f, r.particles.size(), FrameLayout(r), back));
+  EXPECT_FALSE(read_frame(f, natoms, FrameLayout(r), back));
   // the end's conductance is that of a flat wall with r_eff = 2 r R/(r + R)
   const double r_p = 0.01, R = 0.005, F = 0.05;
   const ContactConductance at_end = r.model.wall_contact(1, r_p, 0, F, 1);
