@@ -66,7 +66,7 @@ GAS_KEYS = ("mass_flow_kg_s", "heat_capacity_J_kgK", "inlet_temperature_K", "tol
             "relaxation", "max_iterations")
 #: cases.run options the furnace sets itself: refused in [run] args.
 FURNACE_SETS = ("--angle", "--mode", "--minutes", "--feed-rate", "--feed-temperature",
-                "--feed-stream", "--inclination", "--ambient-temperature", "--out", "--replay",
+                "--feed-stream", "--inclination", "--ambient-temperature", "--out",
                 "--resume", "--case")
 #: [gas] keys that do not change the floors a furnace runs: a directory may
 #: go on with other values of them (a balance that did not converge).

@@ -212,9 +212,6 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
         if not 0 < args.feed_temperature < 2000:
             raise CaseError(f"--feed-temperature must be in (0, 2000) K, got "
                             f"{args.feed_temperature:g}")
-        if args.replay:
-            raise CaseError("--feed-rate: the replay needs one fixed set of particles; run a "
-                            "fed floor fully coupled (without --replay)")
     elif overrides.get("discharge_gap", 0) > 0:
         raise CaseError("--rig discharge_gap > 0 opens the floor: give --feed-rate too")
     rig = RigParameters(blade_angle=args.angle, inclination=args.inclination,
@@ -420,6 +417,9 @@ def check_feed_stream(path: Path, rate_per_s: float, time_step_s: float, minutes
 def prepare(args: argparse.Namespace) -> tuple[Path, CaseSpec, RunOptions]:
     """The case directory of the command line: (out, record, run options)."""
     spec, options, placement = case_from_args(args)
+    if spec.feed and options.replay:     # what the fed replay does not do, before anything is written
+        from cases.fed_replay import check_fed_replay
+        check_fed_replay(spec, options)
     probes = None
     if args.probes:              # checked against the floor before anything is written
         probes = read_probes(args.probes, spec.geometry["floor_diameter"] / 2)
@@ -632,6 +632,9 @@ def main(argv: list[str] | None = None) -> int:
         out, spec, options = prepare(args)
         if not args.quiet:
             print(f"[{out.name}] {start_estimate(spec, options)}; results in {out}", flush=True)
+        if options.replay and spec.feed:
+            from cases.fed_replay import run_fed_replayed
+            return run_fed_replayed(out, spec, options)
         if options.replay:
             return run_replayed(out, spec, options)
         return coupled_stage(out, spec, options)

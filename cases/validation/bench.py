@@ -8,9 +8,10 @@ sub-cycling on the default deck, the same with 2 MPI ranks (the grid of
 casedir.PROCESSOR_GRIDS), LIGGGHTS'
 heat/gran/conduction on the mesh deck (it takes heat from meshes only), and
 the orientation-resolved particles (cells 48) and the near contacts
-(near_contact 0.4) on the default deck; and
+(near_contact 0.4) on the default deck;
 fix heat/shells on a floor of industrial size (INDUSTRIAL) at 1 and 2 ranks,
-as particle-steps per second.
+as particle-steps per second; and the fed floor (FED) coupled with its
+recording against hearth-replay of that recording over the same steps.
 Variants are interleaved over the repetitions so drifts of the machine hit
 all alike; the time is LIGGGHTS' own "Loop time" of the heating run
 (settling excluded).  Ratios, not absolute times, are the result.
@@ -152,6 +153,50 @@ def time_industrial(out: Path, repetitions: int, seconds: float) -> list[tuple]:
     return rows
 
 
+#: The fed floor of the bench: the outward sweep's (cases/validation/VALIDATION.md,
+#: "Outward conveying"), 5 particles per second from the batch bed of 606.
+FED = ["--feed-rate", "5", "--inclination", "outward"]
+
+
+def time_fed_replay(out: Path, repetitions: int, seconds: float) -> list[tuple]:
+    """The fed floor coupled with its recording (fix heat/shells record, from
+    t = 0), then hearth-replay of that recording over the same steps:
+    (repetition, coupled loop seconds, replay seconds, steps) per repetition.
+    The replay's time includes reading the recording."""
+    import time
+
+    from cases.replay import REPLAY
+    base = case_args(seconds, out / "fed") + FED
+    case, spec, options = prepare(run_parser().parse_args(base))
+    total = spec.total_steps
+    prefix = case / "fed_record"
+    rows = []
+    for rep in range(repetitions):
+        cmd = casedir.deck_command(case, spec, thermo_steps=options.thermo_steps,
+                                   heat_keywords=f"record {prefix} 0 {total} "
+                                                 f"record_positions {spec.every}")
+        proc = subprocess.run(cmd, cwd=case, capture_output=True, text=True, errors="replace",
+                              env=dict(os.environ, **MPI_ENV))
+        loops = LOOP.findall((case / "log.liggghts").read_text(errors="replace"))
+        if proc.returncode != 0 or len(loops) < 2:
+            raise RuntimeError(f"benchmark run failed (the fed floor, recorded); see "
+                               f"{case / 'log.liggghts'}\n{proc.stdout[-1500:]}{proc.stderr[-1500:]}")
+        coupled_s, _, steps = loops[-1]
+        t0 = time.perf_counter()
+        replay = subprocess.run([str(REPLAY), "--contacts", f"{prefix}.contacts", "--state",
+                                 f"{prefix}.start.state", "--until", str(total), "--out",
+                                 str(case / "fed_replay")], capture_output=True, text=True)
+        replay_s = time.perf_counter() - t0
+        if replay.returncode != 0:
+            raise RuntimeError(f"benchmark replay failed: {replay.stdout[-1500:]}"
+                               f"{replay.stderr[-1500:]}")
+        rows.append((rep, float(coupled_s), replay_s, int(steps)))
+        print(f"rep {rep}: fed floor coupled {float(coupled_s):8.2f} s, its replay "
+              f"{replay_s:8.3f} s for {steps} steps ({float(coupled_s) / replay_s:.0f} x)",
+              flush=True)
+    return rows
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cases.validation.bench", description=__doc__.splitlines()[0])
     ap.add_argument("--repetitions", type=int, default=3)
@@ -161,6 +206,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="also the industrial-size floor (INDUSTRIAL) at 1 and 2 ranks")
     ap.add_argument("--industrial-seconds", type=float, default=0.03,
                     help="simulated heating time of the industrial runs [s]")
+    ap.add_argument("--fed", action=argparse.BooleanOptionalAction, default=True,
+                    help="also the fed floor coupled against its replay (FED)")
     ap.add_argument("--explore", action="store_true",
                     help="also MPI processor grids and neighbour skins on the default deck")
     ap.add_argument("--variants", default="",
@@ -216,6 +263,16 @@ def main(argv: list[str] | None = None) -> int:
         label = "industrial floor: 2 ranks / 1 rank (particle-steps per second)"
         ratio_rows.append([label, f"{rate[2] / rate[1]:.4f}", "", ""])
         print(f"{label:48s} {rate[2] / rate[1]:6.3f}")
+    if a.fed:
+        rows_f = time_fed_replay(out, a.repetitions, a.seconds)
+        write_csv(out / "fed_replay.csv", ["repetition", "coupled_loop_seconds",
+                                           "replay_seconds", "steps"], rows_f)
+        per_rep = [c / r for _, c, r, _ in rows_f]
+        label = "fed floor: coupled / replay (the same steps, from t = 0)"
+        ratio_rows.append([label, f"{statistics.median(per_rep):.4f}", f"{min(per_rep):.4f}",
+                           f"{max(per_rep):.4f}"])
+        print(f"{label:48s} {statistics.median(per_rep):6.1f} {min(per_rep):7.1f} "
+              f"{max(per_rep):7.1f}")
     write_csv(out / "ratios.csv", ["ratio", "median", "min", "max"], ratio_rows)
     print(f"\n{out / 'bench.csv'}\n{out / 'ratios.csv'}")
     return 0

@@ -132,6 +132,16 @@ int run_open(const Options &o) {
       w.slots.size(), w.frames.size(), w.cycles() ? w.frames.size() - w.cycle_begin : 0, window,
       w.present.back().size(), static_cast<long long>(state.step), o.until);
   std::fflush(stdout);
+  const long long window_steps = w.frames.back().step - w.frames[w.window_begin].step +
+                                 (w.frames[w.window_begin].step - w.prev_step[w.window_begin]);
+  if (w.cycles() && 2 * window > window_steps)
+    std::printf(
+        "hearth-replay: WARNING: the cycle covers only %lld of the window's %lld steps: its "
+        "end's %zu particles are held again only late in it (was the floor steady?)\n",
+        window, window_steps, w.present.back().size());
+  // the row of the start, as the deck's ledger has one
+  write_ledger_row(ledger, state.step, w.header.timestep, replay.mean_surface_temperature(),
+                   replay.ledger());
   const auto t0 = std::chrono::steady_clock::now();
   const long long first = state.step;
   long long next_progress = first + progress_every, next_ledger = first + ledger_every;
@@ -149,9 +159,9 @@ int run_open(const Options &o) {
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const double frac = double(s - first) / double(o.until - first);
       std::printf(
-          "hearth-replay: step %lld (t = %.2f min), %zu particles, T_mean %.3f K, %.0f%%, "
+          "hearth-replay: step %lld (t = %.2f min), T_mean %.3f K, %zu particles, %.0f%%, "
           "elapsed %.1f s, left ~%.1f s\n",
-          s, s * w.header.timestep / 60.0, replay.present(), replay.mean_surface_temperature(),
+          s, s * w.header.timestep / 60.0, replay.mean_surface_temperature(), replay.present(),
           100.0 * frac, elapsed, frac > 0 ? elapsed * (1.0 - frac) / frac : 0.0);
       std::fflush(stdout);
       while (next_progress <= s) next_progress += progress_every;

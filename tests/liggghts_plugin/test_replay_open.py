@@ -59,7 +59,7 @@ def test_replay_of_a_fed_floor_is_the_coupled_run(tmp_path, nprocs):
     thermo = fed.thermo_rows(run)
     rows = ledger_rows(out / "ledger.replay.txt")
     thermo = thermo[np.isin(thermo[:, 0], rows[:, 0])]
-    assert len(thermo) == len(rows) == fed.STEPS // EVERY
+    assert len(thermo) == len(rows) == fed.STEPS // EVERY + 1
     for r, c in ((R_NCHARGED, C_NCHARGED), (R_NGONE, C_NGONE)):
         assert np.array_equal(rows[:, r], thermo[:, c])
     for r, c in ((R_WALL, C_WALL), (R_STORED, C_STORED), (R_CHARGED, C_CHARGED),

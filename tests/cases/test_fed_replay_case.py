@@ -1,0 +1,91 @@
+"""A fed floor replayed through cases.run (--feed-rate R --replay,
+cases/fed_replay.py): coupled from t = 0 until steady and through the
+window, all recorded; hearth-replay from t = 0 to the end."""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from postprocess.case import read_case
+from postprocess.discharge import read_discharge_log
+from postprocess.ledger import read_ledger
+from tests.cases.conftest import FAST
+from tests.conftest import REPO, run_case
+
+FEED = 20.0            # particles/s
+ARGS = [*FAST, "--particles", "40", "--inclination", "outward", "--feed-rate", str(FEED),
+        "--feed-temperature", "300",
+        "--replay", "--min-revolutions", "2", "--max-revolutions", "3"]
+
+
+@pytest.fixture(scope="module")
+def replayed(tmp_path_factory):
+    out = tmp_path_factory.mktemp("fedreplay") / "beta45_fed_replayed"
+    proc = run_case(*ARGS, "--minutes", "0.15", "--window-revolutions", "2", "--out", str(out))
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return out
+
+
+def _by_particle(log) -> np.ndarray:
+    rows = np.column_stack([log.step, log.tag, log.step_seen, log.T_surface_K, log.T_mean_K])
+    return rows[np.lexsort((rows[:, 1], rows[:, 0]))]
+
+
+def test_the_replay_is_the_coupled_run_where_that_ran(replayed):
+    """To the window's end: the ledger as the coupled deck's (its file has 6
+    digits), the same particles discharged at the same steps with the same
+    temperatures; then the floor goes on, each particle once."""
+    spec = read_case(replayed)
+    info = spec.replay
+    start, end = info.window
+    assert info.steady and info.steady_revolution >= 2
+    assert info.assignment == "stitched" and info.recordings[-1] == "replay/window.contacts"
+    assert info.recordings[0] == "replay/segment.0.contacts"
+    coupled = read_ledger(replayed / "replay" / "coupled.ledger.txt")
+    ledger = read_ledger(replayed / "ledger.txt")
+    assert ledger["t_min"][-1] * 60 == pytest.approx(spec.minutes * 60)
+    n = len(coupled["t_min"])
+    assert np.allclose(ledger["t_min"][:n], coupled["t_min"])
+    for k in ("particles_charged", "particles_gone"):
+        assert np.array_equal(ledger[k][:n], coupled[k]), k
+    for k in ("E_walls_gas_J", "E_charged_J", "E_gone_J", "E_stored_J", "E_loss_J"):
+        # the deck's ledger file has 6 significant digits
+        assert np.allclose(ledger[k][:n], coupled[k], rtol=1e-5, atol=1e-9), k
+    assert np.max(np.abs(ledger["E_closure_J"])) < 1e-9 * np.max(np.abs(ledger["E_stored_J"]))
+    log = _by_particle(read_discharge_log(replayed / "discharged.txt"))
+    first = _by_particle(read_discharge_log(replayed / "replay" / "coupled.discharged.txt"))
+    assert len(first) >= 5
+    mine = log[log[:, 0] <= end]
+    assert np.array_equal(mine[:, :3], first[:, :3])
+    assert np.max(np.abs(mine[:, 3:] - first[:, 3:])) < 1e-9
+    later = log[log[:, 0] > end]
+    assert len(later) >= 3
+    pairs = {(int(t), int(s)) for t, s in log[:, 1:3]}
+    assert len(pairs) == len(log)                       # each particle once
+    charged = ledger["particles_charged"][-1]
+    assert charged == pytest.approx(FEED * spec.minutes * 60, abs=3)
+    assert (replayed / "summary.json").is_file()
+    proc = subprocess.run([sys.executable, "-m", "postprocess", "continuous", str(replayed),
+                           "--from-min", f"{end * spec.time_step_s / 60:.4f}"], cwd=REPO,
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    text = (replayed / "replay.log").read_text()
+    assert "replayed to" in text and "WARNING" not in text
+    # cycled, the floor holds what it held in the recorded window
+    steps = np.rint(ledger["t_min"] * 60 / spec.time_step_s)
+    held = spec.bed.particles + ledger["particles_charged"] - ledger["particles_gone"]
+    window = held[(steps > start) & (steps <= end)].mean()
+    assert held[steps > end].mean() == pytest.approx(window, rel=0.2)
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--cells", "12"], "the fed floor's replay is radial only"),
+    (["--window-realisations", "2"], "cycles its own window"),
+    (["--merge-updates", "5"], "plays update by update"),
+])
+def test_what_the_fed_replay_does_not_do_is_named(tmp_path, args, message):
+    proc = run_case(*ARGS, "--minutes", "0.15", *args, "--out", str(tmp_path / "bad"))
+    assert proc.returncode != 0 and message in proc.stderr, proc.stderr[-2000:]
