@@ -22,14 +22,18 @@ namespace hearth {
 // The columns before the state, the last of them its size n.
 const int kDischargeLogColumns = 11;
 
-// The log's two comment lines: where it cuts (z [m]) and its columns.
+// The log's two comment lines: where it cuts (z [m]; NaN: where the
+// recorded floor did, for a replay) and its columns.
 inline void write_discharge_log_header(FILE *fp, const char *writer, double z) {
+  if (z == z)
+    std::fprintf(fp, "# %s: each particle once, when its centre first fell below z = %g m\n",
+                 writer, z);
+  else
+    std::fprintf(fp, "# %s: each particle once, where its recorded history was logged\n", writer);
   std::fprintf(fp,
-               "# %s: each particle once, when its centre first fell below "
-               "z = %g m\n# step time_s tag step_seen residence_s T_surface_K T_mean_K "
-               "mass_kg radius_m type n T_1 ... T_n (the thermal state: shells, core first, "
-               "then the cells' nodes)\n",
-               writer, z);
+               "# step time_s tag step_seen residence_s T_surface_K T_mean_K mass_kg radius_m "
+               "type n T_1 ... T_n (the thermal state: shells, core first, then the cells' "
+               "nodes)\n");
 }
 
 // One row: discharged at `step` (of `timestep` s), joined its floor at `seen`.

@@ -330,6 +330,7 @@ inline ContactsHeader read_contacts_header(BinaryFile &f) {
       (h.ncells > 0 && (h.ncell_shells < 1 || h.conduct_interval < 1)))
     throw RecordError(f.path() + ": corrupt header (cells)");
   h.open = version >= '6' && f.get<int32_t>() != 0;
+  if (!h.open && natoms < 1) throw RecordError(f.path() + ": corrupt header (no particles)");
   if (!h.open) return h;
   h.T_feed = f.get<double>();
   h.T_ref = f.get<double>();

@@ -115,7 +115,9 @@ int run_open(const Options &o) {
       o.discharge_log.empty() ? o.out + "/discharge_log.txt" : o.discharge_log;
   FILE *log = std::fopen((log_path + ".part").c_str(), "w");
   if (!log) throw RecordError(log_path + ".part: cannot write (" + std::strerror(errno) + ")");
-  hearth::write_discharge_log_header(log, ("hearth-replay of " + o.contacts.back()).c_str(), 0.0);
+  hearth::write_discharge_log_header(  // NaN: where the recorded floor logged them
+      log, ("hearth-replay of " + o.contacts.back()).c_str(),
+      std::numeric_limits<double>::quiet_NaN());
   const long long window = w.cycle_length();
   const long long span = window > 0 ? window : o.until - state.step;
   const long long ledger_every = o.ledger_every > 0 ? o.ledger_every : span;
@@ -134,7 +136,7 @@ int run_open(const Options &o) {
   std::fflush(stdout);
   const long long window_steps = w.frames.back().step - w.frames[w.window_begin].step +
                                  (w.frames[w.window_begin].step - w.prev_step[w.window_begin]);
-  if (w.cycles() && 2 * window > window_steps)
+  if (w.cycles() && 2 * window < window_steps)
     std::printf(
         "hearth-replay: WARNING: the cycle covers only %lld of the window's %lld steps: its "
         "end's %zu particles are held again only late in it (was the floor steady?)\n",

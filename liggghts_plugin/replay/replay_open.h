@@ -113,8 +113,8 @@ inline OpenWindow read_open_window(const std::vector<std::string> &paths,
                           ": starts with other particles than the recording before "
                           "ends with");
     }
-    if (k + 1 == paths.size()) w.window_begin = w.frames.size();
-    if (k + 1 == paths.size() && h.particles.size() > 0) {  // the cycle may start here
+    if (k + 1 == paths.size()) {  // the window: the cycle may start at its start
+      w.window_begin = w.frames.size();
       window_x0 = h.x0;
       for (std::map<int32_t, int>::const_iterator it = slot_of.begin(); it != slot_of.end(); ++it)
         window_start.push_back(it->second);
@@ -182,13 +182,23 @@ inline OpenWindow read_open_window(const std::vector<std::string> &paths,
   if (!placed(w.frames.size() - 1))
     throw RecordError(paths.back() + ": the last frame has no positions (window not closed?)");
   // the cycle starts at the earliest update of the window with positions
-  // (or at its start) holding as many particles as its end
+  // (or at its start) holding the particles of its end: as many of each kind
+  // (type, radius), as many of them in the discharge log already
   const std::vector<int> &E = w.present.back();
+  const auto kinds = [&w](const std::vector<int> &slots, const std::vector<char> &flags) {
+    std::vector<std::pair<std::pair<int, double>, int>> k;
+    for (size_t j = 0; j < slots.size(); j++)
+      k.push_back(std::make_pair(std::make_pair(w.slots[slots[j]].type, w.slots[slots[j]].radius),
+                                 flags[slots[j]]));
+    std::sort(k.begin(), k.end());
+    return k;
+  };
+  const auto end_kinds = kinds(E, logged);
   if (cycle_from >= 0 && !(cycle_from >= window_step && cycle_from < w.frames.back().step))
     throw RecordError("--cycle-from " + std::to_string(cycle_from) +
                       ": not inside the window's steps [" + std::to_string(window_step) + ", " +
                       std::to_string(w.frames.back().step) + ")");
-  if (window_start.size() == E.size() && cycle_from <= window_step) {
+  if (cycle_from <= window_step && kinds(window_start, window_logged) == end_kinds) {
     w.cycle_begin = w.window_begin;
     w.start = window_step;
     w.start_present = window_start;
@@ -197,7 +207,9 @@ inline OpenWindow read_open_window(const std::vector<std::string> &paths,
       w.start_logged.push_back(window_logged[window_start[j]]);
   } else {
     for (size_t f = w.window_begin; f + 1 < w.frames.size(); f++) {
-      if (!placed(f) || w.present[f].size() != E.size() || w.frames[f].step < cycle_from) continue;
+      if (!placed(f) || w.present[f].size() != E.size() || w.frames[f].step < cycle_from ||
+          kinds(w.present[f], logged_after[f - w.window_begin]) != end_kinds)
+        continue;
       w.cycle_begin = f + 1;
       w.start = w.frames[f].step;
       w.start_present = w.present[f];
@@ -292,32 +304,6 @@ class OpenReplay {
                                        &b = w.slots[w.pair_slots[f][2 * k + 1]];
         pair_h_[f].push_back(m_.pair_recorded(a.type, b.type, a.radius, b.radius, fr.pairs[k].F_n));
       }
-    }
-    // at the window's end the particles present move to the cycle's first slots
-    const std::vector<int> &E = w.present.back(), &S0 = w.start_present;
-    const std::vector<double> &xe = w.frames.back().x;
-    const size_t N = w.cycles() ? S0.size() : 0;
-    std::vector<double> cost(N * N);
-    for (size_t i = 0; i < N; i++)
-      for (size_t j = 0; j < N; j++) {
-        double d2 = 0.0;
-        for (int c = 0; c < 3; c++) {
-          const double d = xe[3 * i + c] - w.start_x[3 * j + c];
-          d2 += d * d;
-        }
-        const double d = 2.0 * w.slots[S0[j]].radius;
-        // a logged particle to a slot logged already, and alike particles only
-        const bool alike = w.slots[E[i]].type == w.slots[S0[j]].type &&
-                           w.slots[E[i]].radius == w.slots[S0[j]].radius;
-        cost[i * N + j] = d2 / (d * d) + (w.end_logged[i] != w.start_logged[j] ? 1e6 : 0.0) +
-                          (alike ? 0.0 : 1e12);
-      }
-    const std::vector<size_t> col = hearth::min_cost_assignment(cost, N);
-    to_start_.resize(N);
-    for (size_t i = 0; i < N; i++) {
-      if (cost[i * N + col[i]] >= 1e12)
-        throw RecordError("the window's end holds other particles (type, radius) than its start");
-      to_start_[i] = S0[col[i]];
     }
     next_ = 0;
   }
@@ -520,6 +506,39 @@ class OpenReplay {
                                 p.mass, p.radius, p.type, T, n_);
   }
 
+  // Where the particles present at the window's end go: the cycle's first
+  // slots, one least-squares assignment of places (the kinds and the logged
+  // flags match by the choice of the cycle's start: only alike pairs allowed)
+  void assign_wrap() {
+    const std::vector<int> &E = w_.present.back(), &S0 = w_.start_present;
+    const std::vector<double> &xe = w_.frames.back().x;
+    const size_t N = S0.size();
+    std::vector<double> cost(N * N);
+    for (size_t i = 0; i < N; i++)
+      for (size_t j = 0; j < N; j++) {
+        double d2 = 0.0;
+        for (int c = 0; c < 3; c++) {
+          const double d = xe[3 * i + c] - w_.start_x[3 * j + c];
+          d2 += d * d;
+        }
+        const double d = 2.0 * w_.slots[S0[j]].radius;
+        const bool alike = w_.slots[E[i]].type == w_.slots[S0[j]].type &&
+                           w_.slots[E[i]].radius == w_.slots[S0[j]].radius &&
+                           w_.end_logged[i] == w_.start_logged[j];
+        cost[i * N + j] = d2 / (d * d) + (alike ? 0.0 : kUnlike);
+      }
+    const std::vector<size_t> col = hearth::min_cost_assignment(cost, N);
+    to_start_.resize(N);
+    for (size_t i = 0; i < N; i++) {
+      if (cost[i * N + col[i]] >= kUnlike)
+        throw RecordError(
+            "the window's end holds other particles (type, radius, logged) than "
+            "its cycle's start (a bug)");
+      to_start_[i] = S0[col[i]];
+    }
+  }
+  static constexpr double kUnlike = 1e12;
+
   // The window's end: its particles move to the slots of its start.
   void wrap() {
     if (!w_.cycles())
@@ -528,6 +547,7 @@ class OpenReplay {
                         " particle(s), and no update of the window with positions "
                         "(record_positions) holds as many: it cannot be cycled; record a "
                         "longer window of the steady floor, or replay only to its end");
+    if (to_start_.size() != w_.start_present.size()) assign_wrap();
     const std::vector<int> &E = w_.present.back();
     std::vector<double> T(E.size() * n_);
     std::vector<int> id(E.size());

@@ -70,6 +70,7 @@ class FixHeatShells : public Fix {
   int nwalls() const { return static_cast<int>(walls_.size()); }
   const std::vector<char> &covered() const { return covered_; }
   const HeatFeed &feed() const { return *feed_; }
+  bigint group_count() const;  // the group's particles (collective)
   const std::vector<double> &ledger_totals();
 
  private:
@@ -114,7 +115,6 @@ class FixHeatShells : public Fix {
   void list_pairs();
   void loss_shares();
   void count_exposed(bool exposure, long &n_particles, long &n_exposed) const;
-  bigint group_count() const;
   void export_temperature();
 
   // parameters: model_ holds shells, gas conductivity, loss, switches,

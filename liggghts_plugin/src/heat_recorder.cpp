@@ -101,7 +101,8 @@ std::vector<HeatRecorder::Member> HeatRecorder::gather_members() {
   const HeatFeed &feed = fix_->feed();
   std::vector<Member> local;
   for (int i = 0; i < atom->nlocal; i++) {
-    if (!(atom->mask[i] & fix_->groupbit)) continue;
+    // an atom not seen by an update yet joins at the next (it is charged there)
+    if (!(atom->mask[i] & fix_->groupbit) || feed.seen(i) < 0) continue;
     Member m = {atom->tag[i],           atom->type[i],
                 feed.logged(i) ? 1 : 0, 0,
                 feed.seen(i),           atom->radius[i],
@@ -213,7 +214,7 @@ hearth::ShellState HeatRecorder::gather_state() {
   const int groupbit = fix_->groupbit;
   std::vector<double> local;
   for (int i = 0; i < atom->nlocal; i++) {
-    if (!(atom->mask[i] & groupbit)) continue;
+    if (!(atom->mask[i] & groupbit) || (open_ && fix_->feed().seen(i) < 0)) continue;
     local.push_back(atom->tag[i]);
     local.insert(local.end(), fix_->shells()[i], fix_->shells()[i] + n);
     model.state_row(i, local);
@@ -306,13 +307,14 @@ void HeatRecorder::record(bigint last) {
   const std::string contacts = o_.prefix + ".contacts";
   const int groupbit = fix_->groupbit;
   if (now == o_.start && !recording_now_) {
+    open_ = fix_->feed().fed();
     std::vector<hearth::RecordedParticle> local;
     for (int i = 0; i < atom->nlocal; i++) {
-      if (!(atom->mask[i] & groupbit)) continue;
+      if (!(atom->mask[i] & groupbit) || (open_ && fix_->feed().seen(i) < 0)) continue;
       hearth::RecordedParticle p = {atom->tag[i], atom->type[i], atom->radius[i], atom->rmass[i]};
       local.push_back(p);
     }
-    open_ = fix_->feed().fed();
+    recorded_count_ = fix_->group_count();
     hearth::ContactsHeader header;
     if (open_) {  // a fed floor: its feed, the ledger's reference, where each particle starts
       header.open = true;
@@ -353,7 +355,18 @@ void HeatRecorder::record(bigint last) {
   frame.dt = static_cast<double>(now - last) * update->dt;
   const bool positions = now == o_.end || (o_.positions > 0 && now % o_.positions == 0);
   gather_frame(frame, positions);
-  if (open_) membership(frame);
+  if (open_) {
+    membership(frame);
+  } else if (fix_->group_count() != recorded_count_) {
+    char msg[320];
+    std::snprintf(msg, sizeof(msg),
+                  "%ld particle(s) in the group at step %ld, %ld at the window's start: "
+                  "particles joined or left a batch's recording; on a fed floor give a feed "
+                  "keyword (feed_temperature, feed_stream or discharge_log)",
+                  static_cast<long>(fix_->group_count()), static_cast<long>(now),
+                  static_cast<long>(recorded_count_));
+    record_error(msg);
+  }
   const bool closing = now == o_.end;
   hearth::ShellState end;
   if (closing) end = gather_state();

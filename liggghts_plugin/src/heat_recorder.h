@@ -61,8 +61,9 @@ class HeatRecorder : protected Pointers {
   // rank 0, open: the particles at the last recorded update in tag order
   std::vector<int32_t> member_tags_, member_logged_;
   std::vector<int64_t> member_seen_;
-  std::unique_ptr<hearth::BinaryFile> file_;     // rank 0 while recording
-  hearth::FrameLayout layout_;                   // of the open window's frames
+  bigint recorded_count_ = 0;                 // closed: the group's particles at the window's start
+  std::unique_ptr<hearth::BinaryFile> file_;  // rank 0 while recording
+  hearth::FrameLayout layout_;                // of the open window's frames
   std::vector<hearth::WallContactEntry> walls_;  // this update, local
   std::vector<uint8_t> wall_groups_;             // with facet groups: per entry of walls_
   std::vector<hearth::PairContactEntry> pairs_;

@@ -65,8 +65,14 @@ def test_the_replay_is_the_coupled_run_where_that_ran(replayed):
     assert len(later) >= 3
     pairs = {(int(t), int(s)) for t, s in log[:, 1:3]}
     assert len(pairs) == len(log)                       # each particle once
-    charged = ledger["particles_charged"][-1]
-    assert charged == pytest.approx(FEED * spec.minutes * 60, abs=3)
+    # the cycle charges at the recorded window's rate (LIGGGHTS' own, a little
+    # under the nominal FEED here)
+    steps = np.rint(ledger["t_min"] * 60 / spec.time_step_s)
+    charged = dict(zip(steps, ledger["particles_charged"]))
+    rate = (charged[end] - charged[start]) / (end - start)
+    replayed = charged[steps[-1]] - charged[end]
+    assert replayed == pytest.approx(rate * (steps[-1] - end), abs=3)
+    assert rate / spec.time_step_s == pytest.approx(FEED, rel=0.2)
     assert (replayed / "summary.json").is_file()
     proc = subprocess.run([sys.executable, "-m", "postprocess", "continuous", str(replayed),
                            "--from-min", f"{end * spec.time_step_s / 60:.4f}"], cwd=REPO,
@@ -75,7 +81,6 @@ def test_the_replay_is_the_coupled_run_where_that_ran(replayed):
     text = (replayed / "replay.log").read_text()
     assert "replayed to" in text and "WARNING" not in text
     # cycled, the floor holds what it held in the recorded window
-    steps = np.rint(ledger["t_min"] * 60 / spec.time_step_s)
     held = spec.bed.particles + ledger["particles_charged"] - ledger["particles_gone"]
     window = held[(steps > start) & (steps <= end)].mean()
     assert held[steps > end].mean() == pytest.approx(window, rel=0.2)
