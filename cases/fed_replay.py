@@ -220,6 +220,75 @@ def replay_stage(out: Path, spec: CaseSpec, options: RunOptions,
     return 0
 
 
+def fed_variant(source: Path, out: Path, ambient_K: float | None = None,
+                stream: Path | None = None, quiet: bool = True) -> int:
+    """Another thermal run of a replayed fed floor on its very mechanics: its
+    recordings from t = 0 played with the loss term's reference ``ambient_K``
+    and the charge from ``stream`` (another floor's discharge log, copied to
+    OUT/feed_stream.txt; None: the source's feed).  OUT gets the case record
+    (replay.variant_of: the source), ledger.txt, the discharge log, the dumps
+    and summary.json, as a run of its own; an exit code."""
+    import dataclasses
+
+    from postprocess.case import is_case, read_case
+    from postprocess.discharge import read_discharge_log as read_log
+    source, out = Path(source).resolve(), Path(out).resolve()
+    spec = read_case(source) if is_case(source) else None
+    if spec is None or not spec.feed or not spec.replay or not spec.replay.recordings or \
+            not (source / "summary.json").exists():
+        raise CaseError(f"{source}: not a finished replayed fed floor "
+                        f"(python -m cases.run --feed-rate R --replay)")
+    if stream is not None:
+        charged = int(read_ledger(source / "ledger.txt")["particles_charged"][-1])
+        rows = len(read_log(Path(stream)))
+        if rows < charged:
+            raise CaseError(f"{stream}: {rows} particles, the floor {source.name} charges "
+                            f"{charged} over its run: give a longer stream")
+    if out.exists():
+        shutil.rmtree(out)
+    (out / "dump").mkdir(parents=True)
+    shutil.copytree(source / "geometry", out / "geometry")
+    feed = spec.feed
+    if stream is not None:
+        shutil.copyfile(stream, out / FEED_STREAM)
+        feed = dataclasses.replace(feed, stream=str(Path(stream).resolve()), temperature_K=None)
+    elif feed.stream:
+        shutil.copyfile(source / FEED_STREAM, out / FEED_STREAM)
+    conditions = spec.conditions if ambient_K is None else \
+        dataclasses.replace(spec.conditions, T_ambient_K=float(ambient_K))
+    variant = spec.replace(case=out.name, conditions=conditions, feed=feed,
+                           replay=dataclasses.replace(spec.replay, variant_of=str(source)),
+                           resumed_from=None)
+    write_case(out, variant)
+    cmd = []
+    for f in spec.replay.recordings:
+        cmd += ["--contacts", str(source / f)]
+    P, total = spec.steps_per_revolution, spec.total_steps
+    cmd += ["--state", str(source / "replay" / f"{SEGMENT}.0.start.state"), "--until", str(total),
+            "--out", str(out), "--dump-every", str(spec.steps_of(spec.dump_seconds)),
+            "--ledger", str(out / "ledger.txt"),
+            "--ledger-every", str(casedir.DEFAULT_THERMO_STEPS),
+            "--discharge-log", str(out / DISCHARGE_LOG),
+            "--ambient", f"{conditions.T_ambient_K:.9g}",
+            "--progress-every", str(max(P, total // 20 // P * P))]
+    if feed.stream:
+        cmd += ["--feed-stream", str(out / FEED_STREAM)]
+    t0 = time.time()
+    with open(out / "replay.log", "w") as log:
+        log.write("replaying: " + " ".join(cmd) + "\n")
+        log.flush()
+        rc = subprocess.run(casedir.launcher_command(cmd, program=REPLAY), stdout=log,
+                            stderr=subprocess.STDOUT).returncode
+    if rc != 0:
+        print(f"hearth-replay failed (exit {rc}); see {out / 'replay.log'}", file=sys.stderr)
+        return rc
+    from postprocess.summary import write_summary
+    write_summary(out, wall_seconds=time.time() - t0)
+    if not quiet:
+        print(f"[{out.name}] done: {out / 'summary.json'}", flush=True)
+    return 0
+
+
 def run_fed_replayed(out: Path, spec: CaseSpec, options: RunOptions) -> int:
     """The stages in turn; an exit code (0: summary.json written)."""
     P = spec.steps_per_revolution

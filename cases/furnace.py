@@ -269,18 +269,29 @@ def run_floors(spec: FurnaceSpec, out: Path, sweep: int, gas_K: np.ndarray,
                 steady_stream(upstream.run / DISCHARGE_LOG, spec.steady_from_minutes * 60.0,
                               feed_charge_bound(spec.feed_rate, dt, spec.minutes), stream, dt)
         cmd = floor_command(spec, k, float(gas_K[k]), run, stream)
+        # replayed floors: sweep 0 runs each floor's mechanics, the sweeps
+        # after it replay them at their own gas temperature and charge
+        variant = sweep > 0 and "--replay" in spec.run_args
         if dry_run:
             print(" ".join(cmd))
             continue
         if not (run / "summary.json").exists():
             t0 = time.time()
             print(f"[furnace] sweep {sweep}, floor {k} of {spec.floors} ({spec.inclination(k)}, "
-                  f"{spec.angle(k):g} deg, gas {gas_K[k]:.2f} K)", flush=True)
+                  f"{spec.angle(k):g} deg, gas {gas_K[k]:.2f} K"
+                  f"{', replaying sweep 0' if variant else ''})", flush=True)
             if run.exists():
                 shutil.rmtree(run)                       # an unfinished floor starts again
-            proc = subprocess.run(cmd, cwd=REPO)
-            if proc.returncode != 0:
-                raise FurnaceError(f"floor {k} of sweep {sweep} failed: {' '.join(cmd)}")
+            if variant:
+                from cases.fed_replay import fed_variant
+                rc = fed_variant(out / "sweep0" / f"floor{k}", run, float(gas_K[k]), stream)
+                if rc != 0:
+                    raise FurnaceError(f"floor {k} of sweep {sweep}: its replay failed; see "
+                                       f"{run / 'replay.log'}")
+            else:
+                proc = subprocess.run(cmd, cwd=REPO)
+                if proc.returncode != 0:
+                    raise FurnaceError(f"floor {k} of sweep {sweep} failed: {' '.join(cmd)}")
             print(f"[furnace] floor {k} done in {time.time() - t0:.0f} s", flush=True)
         ledger, log, initial, case = read_run(run)
         if abs(case.conditions.T_ambient_K - gas_K[k]) > 1e-5:

@@ -21,6 +21,7 @@
 #include "hearth_record.h"
 #include "hearth_thermal_step.h"
 #include "replay_assignment.h"
+#include "replay_dump.h"
 #include "replay_window.h"
 
 namespace hearth_replay {
@@ -260,75 +261,17 @@ class Replay {
     return sum / static_cast<double>(N);
   }
 
-  // LIGGGHTS `dump custom` layout of cases/hearth/in.hearth: the
-  // HEARTH_DUMP columns of hearth_outputs.def (the deck's lists,
-  // cases/outputs.in, are generated from the same entries).
+  // DIR/particles.<step>.txt (replay_dump.h): every slot, at the recorded
+  // positions of the same phase.
   void write_dump(const std::string &dir, const std::string &fix_id) const {
-    const std::string path = dir + "/particles." + std::to_string(step_) + ".txt";
-    const std::string part = path + ".part";
-    FILE *fp = std::fopen(part.c_str(), "w");
-    if (!fp) throw RecordError(part + ": cannot write (" + std::strerror(errno) + ")");
     const std::vector<hearth::RecordedParticle> &P = w_.header.particles;
     const std::vector<double> &x = last_positions_->x;
-    std::fprintf(fp, "ITEM: TIMESTEP\n%lld\nITEM: NUMBER OF ATOMS\n%zu\n", step_, P.size());
-    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
-    for (size_t i = 0; i < P.size(); i++)
-      for (int d = 0; d < 3; d++) {
-        lo[d] = std::min(lo[d], x[3 * i + d] - P[i].radius);
-        hi[d] = std::max(hi[d], x[3 * i + d] + P[i].radius);
-      }
-    std::fprintf(fp, "ITEM: BOX BOUNDS ff ff ff\n");
-    for (int d = 0; d < 3; d++) std::fprintf(fp, "%.9g %.9g\n", lo[d], hi[d]);
-    const std::vector<int> flow_cols = hearth::dump_flow_columns(nwall_);
-    std::fprintf(fp, "ITEM: ATOMS");
-    for (int c = 0; c < hearth::DUMP_COLUMNS; c++) {
-      if (c == hearth::DUMP_MODEL) {
-        particle_model_->dump_header(fp, fix_id, n_);
-      } else if (c == hearth::DUMP_FLOWS) {
-        for (size_t k = 0; k < flow_cols.size(); k++)
-          std::fprintf(fp, " f_%s_flows[%d]", fix_id.c_str(), flow_cols[k]);
-      } else {
-        std::fprintf(fp, " %s", hearth::dump_column_name(c));
-      }
-    }
-    std::fprintf(fp, "\n");
     const int cols = hearth::flow_columns(nwall_);
-    for (size_t i = 0; i < P.size(); i++) {
-      const double *T = &T_[i * n_];
-      for (int c = 0; c < hearth::DUMP_COLUMNS; c++) {
-        const char *sep = c == 0 ? "" : " ";
-        switch (c) {
-          case hearth::DUMP_ID:
-            std::fprintf(fp, "%s%d", sep, tag_in_slot_[i]);
-            break;
-          case hearth::DUMP_TYPE:
-            std::fprintf(fp, "%s%d", sep, P[i].type);
-            break;
-          case hearth::DUMP_X:
-          case hearth::DUMP_Y:
-          case hearth::DUMP_Z:
-            std::fprintf(fp, "%s%.12g", sep, x[3 * i + (c - hearth::DUMP_X)]);
-            break;
-          case hearth::DUMP_RADIUS:
-            std::fprintf(fp, "%s%.9g", sep, P[i].radius);
-            break;
-          case hearth::DUMP_TEMP:
-            std::fprintf(fp, "%s%.15g", sep, T[n_ - 1]);
-            break;
-          case hearth::DUMP_MODEL:
-            particle_model_->dump_values(fp, i, T, n_);
-            break;
-          case hearth::DUMP_FLOWS:
-            for (size_t k = 0; k < flow_cols.size(); k++)
-              std::fprintf(fp, " %.9g", flows_[i * cols + flow_cols[k] - 1]);
-            break;
-        }
-      }
-      std::fprintf(fp, "\n");
-    }
-    if (std::fclose(fp) != 0) throw RecordError(part + ": write failed");
-    if (std::rename(part.c_str(), path.c_str()) != 0)
-      throw RecordError(path + ": cannot rename from " + part);
+    write_particle_dump(dir, step_, fix_id, n_, nwall_, *particle_model_, P.size(), [&](size_t i) {
+      const DumpParticle d = {tag_in_slot_[i], P[i].type,         &x[3 * i], P[i].radius,
+                              &T_[i * n_],     &flows_[i * cols], i};
+      return d;
+    });
   }
 
  public:

@@ -31,6 +31,7 @@
 #include "hearth_outputs.h"
 #include "hearth_record.h"
 #include "hearth_thermal_step.h"
+#include "replay_dump.h"
 #include "replay_options.h"
 
 namespace hearth_replay {
@@ -239,7 +240,8 @@ class OpenReplay {
         ledger_(nwall_),
         T_feed_(T_feed),
         stream_(stream),
-        stream_path_(stream_path) {
+        stream_path_(stream_path),
+        radial_(m_, s) {
     const size_t S = w.slots.size();
     if (!s.open) throw RecordError("the state is not a fed floor's (record it with this build)");
     if (s.nshells != n_ || s.nwall != nwall_ || s.nodes != 0)
@@ -263,7 +265,6 @@ class OpenReplay {
     flows_.assign(S * hearth::flow_columns(nwall_), 0.0);
     ledger_.assign(s.ledger.data(), nwall_);
     step_ = s.step;
-    step_model_.reset(new hearth::RadialStep(m_));
     bed_.resize(S);
     for (size_t i = 0; i < S; i++) {
       const hearth::RecordedParticle &p = w.slots[i];
@@ -359,10 +360,10 @@ class OpenReplay {
     loss_.assign(w_.slots.size(), 0.0);
     for (size_t i = 0; i < members.size(); i++)
       loss_[members[i]] = m_.loss_conductance(N, exposed, m_.loss_exposed_only && fr.covered[i]);
-    step_model_->begin(w_.slots.size(), step_new, w_.header.timestep);
+    radial_.step().begin(w_.slots.size(), step_new, w_.header.timestep);
     for (int k = 0; k < hearth::CONTACT_STATS; k++) stats_[k] = 0.0;
-    if (hearth::bed_step(m_, *step_model_, fr.dt, bed_, members, contacts_, loss_, ledger_, stats_,
-                         g_) != contacts_.walls.size())
+    if (hearth::bed_step(m_, radial_.step(), fr.dt, bed_, members, contacts_, loss_, ledger_,
+                         stats_, g_) != contacts_.walls.size())
       throw RecordError("wall contacts out of the particles' order (frame at step " +
                         std::to_string(fr.step) + ")");
     for (size_t i = 0; i < members.size(); i++) content_[members[i]] = content(members[i]);
@@ -386,81 +387,23 @@ class OpenReplay {
     return P.empty() ? 0.0 : sum / static_cast<double>(P.size());
   }
 
-  // LIGGGHTS `dump custom` layout (hearth_outputs.def) of the particles
-  // present, at an update with positions.
+  // DIR/particles.<step>.txt (replay_dump.h) of the particles present, at
+  // an update with positions.
   void write_dump(const std::string &dir, const std::string &fix_id) const {
     if (!positions_now()) return;
-    const std::string path = dir + "/particles." + std::to_string(step_) + ".txt";
-    const std::string part = path + ".part";
-    FILE *fp = std::fopen(part.c_str(), "w");
-    if (!fp) throw RecordError(part + ": cannot write (" + std::strerror(errno) + ")");
     const std::vector<int> &P = *last_present_;
     const std::vector<double> &x = last_->x;
-    std::fprintf(fp, "ITEM: TIMESTEP\n%lld\nITEM: NUMBER OF ATOMS\n%zu\n", step_, P.size());
-    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
-    for (size_t i = 0; i < P.size(); i++)
-      for (int d = 0; d < 3; d++) {
-        lo[d] = std::min(lo[d], x[3 * i + d] - w_.slots[P[i]].radius);
-        hi[d] = std::max(hi[d], x[3 * i + d] + w_.slots[P[i]].radius);
-      }
-    std::fprintf(fp, "ITEM: BOX BOUNDS ff ff ff\n");
-    for (int d = 0; d < 3; d++)
-      std::fprintf(fp, "%.9g %.9g\n", P.empty() ? 0.0 : lo[d], P.empty() ? 0.0 : hi[d]);
-    const std::vector<int> flow_cols = hearth::dump_flow_columns(nwall_);
-    std::fprintf(fp, "ITEM: ATOMS");
-    for (int c = 0; c < hearth::DUMP_COLUMNS; c++) {
-      if (c == hearth::DUMP_MODEL) {
-        for (int k = 1; k <= n_; k++) std::fprintf(fp, " f_%s_shells[%d]", fix_id.c_str(), k);
-      } else if (c == hearth::DUMP_FLOWS) {
-        for (size_t k = 0; k < flow_cols.size(); k++)
-          std::fprintf(fp, " f_%s_flows[%d]", fix_id.c_str(), flow_cols[k]);
-      } else {
-        std::fprintf(fp, " %s", hearth::dump_column_name(c));
-      }
-    }
-    std::fprintf(fp, "\n");
     const int cols = hearth::flow_columns(nwall_);
-    for (size_t i = 0; i < P.size(); i++) {
+    write_particle_dump(dir, step_, fix_id, n_, nwall_, radial_, P.size(), [&](size_t i) {
       const int k = P[i];
-      const double *T = &T_[k * n_];
-      for (int c = 0; c < hearth::DUMP_COLUMNS; c++) {
-        const char *sep = c == 0 ? "" : " ";
-        switch (c) {
-          case hearth::DUMP_ID:
-            std::fprintf(fp, "%s%d", sep, id_[k]);
-            break;
-          case hearth::DUMP_TYPE:
-            std::fprintf(fp, "%s%d", sep, w_.slots[k].type);
-            break;
-          case hearth::DUMP_X:
-          case hearth::DUMP_Y:
-          case hearth::DUMP_Z:
-            std::fprintf(fp, "%s%.12g", sep, x[3 * i + (c - hearth::DUMP_X)]);
-            break;
-          case hearth::DUMP_RADIUS:
-            std::fprintf(fp, "%s%.9g", sep, w_.slots[k].radius);
-            break;
-          case hearth::DUMP_TEMP:
-            std::fprintf(fp, "%s%.15g", sep, T[n_ - 1]);
-            break;
-          case hearth::DUMP_MODEL:
-            for (int s = 0; s < n_; s++) std::fprintf(fp, " %.15g", T[s]);
-            break;
-          case hearth::DUMP_FLOWS:
-            for (size_t q = 0; q < flow_cols.size(); q++)
-              std::fprintf(fp, " %.9g", flows_[k * cols + flow_cols[q] - 1]);
-            break;
-        }
-      }
-      std::fprintf(fp, "\n");
-    }
-    if (std::fclose(fp) != 0) throw RecordError(part + ": write failed");
-    if (std::rename(part.c_str(), path.c_str()) != 0)
-      throw RecordError(path + ": cannot rename from " + part);
+      const DumpParticle d = {id_[k],      w_.slots[k].type,  &x[3 * i], w_.slots[k].radius,
+                              &T_[k * n_], &flows_[k * cols], 0};
+      return d;
+    });
   }
 
  private:
-  double content(int k) { return step_model_->heat_content(bed_[k], w_.header.T_ref); }
+  double content(int k) { return radial_.step().heat_content(bed_[k], w_.header.T_ref); }
 
   // A particle joins slot k at step `step`: a new one (the recorded tag while
   // the recordings are played the first time), at the feed's state.
@@ -588,7 +531,7 @@ class OpenReplay {
   std::vector<long long> seen_;
   std::vector<char> logged_;
   int next_id_;
-  std::unique_ptr<hearth::ParticleStep> step_model_;
+  hearth::RadialState radial_;  // the particle model: its step, the dump's model columns
   std::vector<hearth::BedParticle> bed_;
   hearth::BedContacts contacts_;
   double stats_[hearth::CONTACT_STATS];

@@ -70,8 +70,8 @@ def test_the_replay_is_the_coupled_run_where_that_ran(replayed):
     steps = np.rint(ledger["t_min"] * 60 / spec.time_step_s)
     charged = dict(zip(steps, ledger["particles_charged"]))
     rate = (charged[end] - charged[start]) / (end - start)
-    replayed = charged[steps[-1]] - charged[end]
-    assert replayed == pytest.approx(rate * (steps[-1] - end), abs=3)
+    cycled = charged[steps[-1]] - charged[end]
+    assert cycled == pytest.approx(rate * (steps[-1] - end), abs=3)
     assert rate / spec.time_step_s == pytest.approx(FEED, rel=0.2)
     assert (replayed / "summary.json").is_file()
     proc = subprocess.run([sys.executable, "-m", "postprocess", "continuous", str(replayed),
@@ -94,3 +94,44 @@ def test_the_replay_is_the_coupled_run_where_that_ran(replayed):
 def test_what_the_fed_replay_does_not_do_is_named(tmp_path, args, message):
     proc = run_case(*ARGS, "--minutes", "0.15", *args, "--out", str(tmp_path / "bad"))
     assert proc.returncode != 0 and message in proc.stderr, proc.stderr[-2000:]
+
+
+def test_a_thermal_variant_on_the_same_mechanics(replayed, tmp_path):
+    """cases.fed_replay.fed_variant: the floor's recordings replayed at another
+    gas temperature and from a stream (the furnace's sweeps after the first):
+    the same particles charged and gone at every row, the loss term against
+    the new reference, the charged heat the stream's, the ledger closed; a
+    stream too short for the floor's charge is refused before anything runs."""
+    from cases import parameters as p
+    from cases.casedir import CaseError
+    from cases.fed_replay import fed_variant
+    spec = read_case(replayed)
+    base = read_ledger(replayed / "ledger.txt")
+    charged = int(base["particles_charged"][-1])
+    stream = tmp_path / "stream.txt"
+    T_in = 330.0
+    mass, radius = p.sphere_mass(), p.PARTICLE_DIAMETER / 2
+    with open(stream, "w") as f:
+        for k in range(charged + 5):
+            f.write(f"{k} 0 {k + 1} 0 0 {T_in} {T_in} {mass!r} {radius!r} 1 {spec.shells} "
+                    + " ".join([f"{T_in}"] * spec.shells) + "\n")
+    out = tmp_path / "variant"
+    assert fed_variant(replayed, out, ambient_K=320.0, stream=stream) == 0
+    v = read_case(out)
+    assert v.conditions.T_ambient_K == 320.0 and v.feed.stream and v.feed.temperature_K is None
+    assert v.replay.variant_of == str(replayed.resolve())
+    ledger = read_ledger(out / "ledger.txt")
+    for k in ("particles_charged", "particles_gone"):
+        assert np.array_equal(ledger[k], base[k]), k
+    c = mass * p.POM.heat_capacity * spec.heat_capacity_factor
+    initial_charged = 0.0                       # the initial bed is no charge
+    assert ledger["E_charged_J"][-1] == pytest.approx(
+        initial_charged + charged * c * (T_in - spec.conditions.T_initial_K), rel=1e-9)
+    assert ledger["E_loss_J"][-1] < base["E_loss_J"][-1]       # a warmer gas takes less
+    assert np.max(np.abs(ledger["E_closure_J"])) < 1e-9 * np.max(np.abs(ledger["E_stored_J"]))
+    assert (out / "summary.json").is_file()
+    short = tmp_path / "short.txt"
+    short.write_text("".join(stream.read_text().splitlines(keepends=True)[:5]))
+    with pytest.raises(CaseError, match="give a longer stream"):
+        fed_variant(replayed, tmp_path / "refused", stream=short)
+    assert not (tmp_path / "refused").exists()

@@ -1,0 +1,146 @@
+"""The hearth with orientation-resolved particles against the radial model on
+the same mechanics, and its synthetic camera against the paper (issue #28).
+
+    python -m cases.validation.cells_hearth table --cells RUN [RUN ...] --radial RUN [RUN ...]
+        [--out CSV]
+
+Each --cells run is a replayed loss case run with --cells C and evaluated
+by ``python -m postprocess thermogram RUN``; the --radial run at the same
+place in the list is ``python -m cases.replay --from RUN --mode loss --radial``
+of it: the very contacts, the radial model.  Per angle: the mean surface
+temperature with cells (every surface, and the camera-facing hemispheres)
+and radial at TIMES_MIN; cells - radial and facing - all, largest and at the
+end; the camera (the mean of P1-P8, each pixel coloured by its own cell)
+against the radial all-surface mean, which is what the paper compared its
+camera with; sigma at 10 and 100 min, both models.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+
+from postprocess.case import read_case
+from postprocess.errors import HearthError
+from postprocess.tables import write_csv
+from postprocess.thermogram import PAPER_CAMERA_DEVIATION_K
+
+#: The times of the table [min].
+TIMES_MIN = (2.0, 10.0, 30.0, 100.0)
+SIGMA_TIMES_MIN = (10.0, 100.0)
+
+
+class CellsHearthError(HearthError, ValueError):
+    """Runs that do not pair up."""
+
+
+def _camera(run: Path) -> dict[str, np.ndarray]:
+    path = run / "thermogram" / "camera_curves.csv"
+    if not path.is_file():
+        raise CellsHearthError(f"{path}: missing (python -m postprocess thermogram {run})")
+    with open(path) as fh:
+        rows = list(csv.DictReader(fh))
+    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+def _series(run: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    path = run / "summary.json"
+    if not path.is_file():
+        raise CellsHearthError(f"{path}: missing (the run has not finished)")
+    s = json.loads(path.read_text())["series"]
+    return (np.array([r["t_min"] for r in s]), np.array([r["mean_surface_temperature_K"] for r in s]),
+            np.array([r["sigma_K"] for r in s]))
+
+
+def _largest(t: np.ndarray, d: np.ndarray) -> tuple[float, float]:
+    """The signed difference of largest magnitude and its time [min]."""
+    k = int(np.argmax(np.abs(d)))
+    return float(d[k]), float(t[k])
+
+
+def row_of(cells: Path, radial: Path) -> list:
+    """One angle's row (cells run, its radial variant)."""
+    spec, rspec = read_case(cells), read_case(radial)
+    if not spec.cells or rspec.cells or spec.angle_deg != rspec.angle_deg:
+        raise CellsHearthError(f"{cells} (cells {spec.cells}, {spec.angle_deg:g} deg) and {radial} "
+                               f"(cells {rspec.cells}, {rspec.angle_deg:g} deg): not a cells run "
+                               f"and its radial variant")
+    cam = _camera(cells)
+    t = cam["t_min"]
+    tr, Tr, sr = _series(radial)
+    tc, _, sc = _series(cells)
+    radial_T = np.interp(t, tr, Tr)
+    at = lambda y, when: float(np.interp(when, t, y))  # noqa: E731
+    all_T, facing = cam["surface_mean_K"], cam["facing_surface_mean_K"]
+    d_cr, t_cr = _largest(t, all_T - radial_T)
+    d_fa, t_fa = _largest(t, facing - all_T)
+    heating = t <= 0.5 * t[-1]          # "during heating": the first half of the run
+    d_cam, t_cam = _largest(t[heating], (cam["points_mean_K"] - radial_T)[heating])
+    paper = PAPER_CAMERA_DEVIATION_K.get(round(spec.angle_deg), (None, None))
+    return [spec.angle_deg, spec.cells, cells.name,
+            *[at(all_T, m) for m in TIMES_MIN], *[at(facing, m) for m in TIMES_MIN],
+            *[float(np.interp(m, tr, Tr)) for m in TIMES_MIN],
+            d_cr, t_cr, float(all_T[-1] - radial_T[-1]), d_fa, t_fa, float(facing[-1] - all_T[-1]),
+            d_cam, t_cam, float(cam["points_mean_K"][-1] - radial_T[-1]),
+            *[float(np.interp(m, tc, sc)) for m in SIGMA_TIMES_MIN],
+            *[float(np.interp(m, tr, sr)) for m in SIGMA_TIMES_MIN],
+            "" if paper[0] is None else paper[0], "" if paper[1] is None else paper[1]]
+
+
+HEADER = (["angle_deg", "cells", "run"]
+          + [f"cells_all_{m:g}min_K" for m in TIMES_MIN]
+          + [f"cells_facing_{m:g}min_K" for m in TIMES_MIN]
+          + [f"radial_{m:g}min_K" for m in TIMES_MIN]
+          + ["cells_minus_radial_largest_K", "at_min", "cells_minus_radial_end_K",
+             "facing_minus_all_largest_K", "at_min", "facing_minus_all_end_K",
+             "camera_minus_radial_largest_heating_K", "at_min", "camera_minus_radial_end_K"]
+          + [f"sigma_cells_{m:g}min_K" for m in SIGMA_TIMES_MIN]
+          + [f"sigma_radial_{m:g}min_K" for m in SIGMA_TIMES_MIN]
+          + ["paper_camera_largest_K", "paper_camera_end_K"])
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m cases.validation.cells_hearth",
+                                 description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+    t = sub.add_parser("table", help="cells against radial, and the camera, per angle")
+    t.add_argument("--cells", nargs="+", required=True)
+    t.add_argument("--radial", nargs="+", required=True)
+    t.add_argument("--out")
+    a = ap.parse_args(argv)
+    if len(a.cells) != len(a.radial):
+        raise CellsHearthError(f"--cells names {len(a.cells)} run(s), --radial {len(a.radial)}: "
+                               f"one radial variant per cells run")
+    rows = [row_of(Path(c), Path(r)) for c, r in zip(a.cells, a.radial)]
+    if a.out:
+        write_csv(Path(a.out), HEADER, rows)
+    f = lambda v: f"{v:.2f}"  # noqa: E731
+    print("| β | cells | cells, all surfaces | cells, camera-facing | radial (same mechanics) | "
+          "cells − radial, largest / at end | facing − all, largest / at end | "
+          "camera − radial, largest during heating / at end | paper | σ cells / radial, 10 / 100 "
+          "min |")
+    print("|" + "---|" * 10)
+    n = len(TIMES_MIN)
+    for r in rows:
+        base = 3
+        cells_all = " / ".join(f(v) for v in r[base:base + n])
+        facing = " / ".join(f(v) for v in r[base + n:base + 2 * n])
+        radial = " / ".join(f(v) for v in r[base + 2 * n:base + 3 * n])
+        k = base + 3 * n
+        print(f"| {r[0]:g}° | {r[1]} | {cells_all} | {facing} | {radial} | "
+              f"{r[k]:+.2f} ({r[k + 1]:g} min) / {r[k + 2]:+.2f} | "
+              f"{r[k + 3]:+.2f} ({r[k + 4]:g} min) / {r[k + 5]:+.2f} | "
+              f"{r[k + 6]:+.2f} ({r[k + 7]:g} min) / {r[k + 8]:+.2f} | "
+              f"{r[-2] or '–'} / {r[-1] or '–'} | "
+              f"{f(r[k + 9])} / {f(r[k + 11])}, {f(r[k + 10])} / {f(r[k + 12])} |")
+    if a.out:
+        print(a.out)
+    return 0
+
+
+if __name__ == "__main__":
+    from postprocess.errors import command_line
+    raise SystemExit(command_line("python -m cases.validation.cells_hearth", main))
