@@ -220,6 +220,13 @@ def replay_stage(out: Path, spec: CaseSpec, options: RunOptions,
     return 0
 
 
+def _ledger_every(run: Path, spec: CaseSpec) -> int:
+    """The interval of a run's ledger rows [steps] (its first two rows)."""
+    t = read_ledger(run / "ledger.txt")["t_min"]
+    return max(1, int(round((t[1] - t[0]) * 60 / spec.time_step_s))) if len(t) > 1 \
+        else casedir.DEFAULT_THERMO_STEPS
+
+
 def fed_variant(source: Path, out: Path, ambient_K: float | None = None,
                 stream: Path | None = None, quiet: bool = True) -> int:
     """Another thermal run of a replayed fed floor on its very mechanics: its
@@ -267,7 +274,7 @@ def fed_variant(source: Path, out: Path, ambient_K: float | None = None,
     cmd += ["--state", str(source / "replay" / f"{SEGMENT}.0.start.state"), "--until", str(total),
             "--out", str(out), "--dump-every", str(spec.steps_of(spec.dump_seconds)),
             "--ledger", str(out / "ledger.txt"),
-            "--ledger-every", str(casedir.DEFAULT_THERMO_STEPS),
+            "--ledger-every", str(_ledger_every(source, spec)),
             "--discharge-log", str(out / DISCHARGE_LOG),
             "--ambient", f"{conditions.T_ambient_K:.9g}",
             "--progress-every", str(max(P, total // 20 // P * P))]

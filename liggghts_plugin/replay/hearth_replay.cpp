@@ -95,7 +95,7 @@ int run_open(const Options &o) {
   const hearth::ShellState state = hearth::read_state(o.state);
   if (!state.open)
     usage_error("--state " + o.state + ": not a fed floor's state (record it with this build)");
-  const OpenWindow w = read_open_window(o.contacts, state.logged, o.cycle_from);
+  const OpenWindow w = read_open_window(o.contacts, state.logged, o.cycle_from, o.until);
   if (w.header.directions())
     usage_error(o.contacts[0] +
                 ": a fed floor with cells; its replay is radial only (record "
@@ -134,8 +134,7 @@ int run_open(const Options &o) {
       w.slots.size(), w.frames.size(), w.cycles() ? w.frames.size() - w.cycle_begin : 0, window,
       w.present.back().size(), static_cast<long long>(state.step), o.until);
   std::fflush(stdout);
-  const long long window_steps = w.frames.back().step - w.frames[w.window_begin].step +
-                                 (w.frames[w.window_begin].step - w.prev_step[w.window_begin]);
+  const long long window_steps = w.window_steps;
   if (w.cycles() && 2 * window < window_steps)
     std::printf(
         "hearth-replay: WARNING: the cycle covers only %lld of the window's %lld steps: its "

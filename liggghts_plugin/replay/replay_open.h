@@ -3,13 +3,13 @@
 // slot; a replayed particle occupies a slot from the update it joins (at the
 // feed temperature, or with the next state of a feed stream) to the one it
 // is gone before, and is written to the discharge log where its slot was.
-// The recordings are played once as recorded; then the last of them (the
-// window) cyclically from the earliest of its updates with positions that
-// holds as many particles as its end (its start if that one does): at the
-// end the particles present move to the slots present there, the nearest in
-// place (least total squared distance, those in the discharge log already to
-// those that were), so each continues along a trajectory that starts where
-// it ends.
+// The recordings are played as recorded to the end of the cycle, the
+// longest stretch of the last recording (the window) between two of its
+// updates with positions that hold alike particles; then the cycle
+// repeats: at its end the particles present move to the slots present at
+// its start, the nearest in place (least total squared distance, those in
+// the discharge log already to those that were), so each continues along a
+// trajectory that starts where it ends.
 #ifndef HEARTH_REPLAY_OPEN_H
 #define HEARTH_REPLAY_OPEN_H
 
@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -63,6 +64,7 @@ struct OpenWindow {
   std::vector<int> start_present;              // the slots present then (tag order)
   std::vector<double> start_x;                 // and their positions
   std::vector<char> start_logged, end_logged;  // logged then, at the end
+  long long window_steps = 0;                  // the last recording's length [steps], all of it
   static const size_t npos = static_cast<size_t>(-1);
   bool cycles() const { return cycle_begin != npos; }
   long long cycle_length() const { return cycles() ? frames.back().step - start : 0; }
@@ -74,7 +76,8 @@ struct OpenWindow {
 // else at the window's start or after.
 inline OpenWindow read_open_window(const std::vector<std::string> &paths,
                                    const std::vector<int32_t> &initial_logged,
-                                   long long cycle_from = -1) {
+                                   long long cycle_from = -1,
+                                   long long until = std::numeric_limits<long long>::max()) {
   OpenWindow w;
   std::map<int32_t, int> slot_of;               // the particles present now, by tag
   std::vector<char> logged;                     // per slot: in the discharge log
@@ -182,24 +185,84 @@ inline OpenWindow read_open_window(const std::vector<std::string> &paths,
   const auto placed = [&w](size_t f) { return !w.frames[f].x.empty() || w.present[f].empty(); };
   if (!placed(w.frames.size() - 1))
     throw RecordError(paths.back() + ": the last frame has no positions (window not closed?)");
-  // the cycle starts at the earliest update of the window with positions
-  // (or at its start) holding the particles of its end: as many of each kind
-  // (type, radius), as many of them in the discharge log already
-  const std::vector<int> &E = w.present.back();
+  // The cycle: the longest stretch of the window between two of its updates
+  // with positions (the start may be the window's start) that hold the same
+  // particles: as many of each kind (type, radius), as many of them in the
+  // discharge log already.  The recordings are played to its end, then it
+  // is cycled; the frames after its end are left out.
+  if (cycle_from >= 0 && !(cycle_from >= window_step && cycle_from < w.frames.back().step))
+    throw RecordError("--cycle-from " + std::to_string(cycle_from) +
+                      ": not inside the window's steps [" + std::to_string(window_step) + ", " +
+                      std::to_string(w.frames.back().step) + ")");
+  w.window_steps = w.frames.back().step - window_step;
+  typedef std::vector<std::pair<std::pair<int, double>, int>> Kinds;
   const auto kinds = [&w](const std::vector<int> &slots, const std::vector<char> &flags) {
-    std::vector<std::pair<std::pair<int, double>, int>> k;
+    Kinds k;
     for (size_t j = 0; j < slots.size(); j++)
       k.push_back(std::make_pair(std::make_pair(w.slots[slots[j]].type, w.slots[slots[j]].radius),
                                  flags[slots[j]]));
     std::sort(k.begin(), k.end());
     return k;
   };
-  const auto end_kinds = kinds(E, logged);
-  if (cycle_from >= 0 && !(cycle_from >= window_step && cycle_from < w.frames.back().step))
-    throw RecordError("--cycle-from " + std::to_string(cycle_from) +
-                      ": not inside the window's steps [" + std::to_string(window_step) + ", " +
-                      std::to_string(w.frames.back().step) + ")");
-  if (cycle_from <= window_step && kinds(window_start, window_logged) == end_kinds) {
+  if (until <= w.frames.back().step) {  // no cycle needed: the recordings as recorded
+    for (size_t j = 0; j < w.present.back().size(); j++)
+      w.end_logged.push_back(logged[w.present.back()[j]]);
+    return w;
+  }
+  // per kinds: the earliest start (-1: the window's start) and the latest end
+  const long long none = -2;
+  std::map<Kinds, std::pair<long long, long long>> span;
+  const size_t window_frames = w.frames.size() - w.window_begin;
+  for (long long c = -1; c < static_cast<long long>(window_frames); c++) {
+    const size_t f = w.window_begin + static_cast<size_t>(c);
+    if (c >= 0 && !placed(f)) continue;
+    const Kinds k = c < 0 ? kinds(window_start, window_logged)
+                          : kinds(w.present[f], logged_after[static_cast<size_t>(c)]);
+    std::pair<long long, long long> &se =
+        span.insert(std::make_pair(k, std::make_pair(none, none))).first->second;
+    const long long step = c < 0 ? window_step : w.frames[f].step;
+    if (se.first == none && step >= cycle_from) se.first = c;
+    if (c >= 0) se.second = c;
+  }
+  long long best_start = none, best_end = none, best = 0;
+  const auto length = [&](long long s0, long long e) {
+    return w.frames[w.window_begin + e].step -
+           (s0 < 0 ? window_step : w.frames[w.window_begin + static_cast<size_t>(s0)].step);
+  };
+  for (std::map<Kinds, std::pair<long long, long long>>::const_iterator it = span.begin();
+       it != span.end(); ++it) {
+    const long long s0 = it->second.first, e = it->second.second;
+    if (s0 == none || e == none || e <= s0) continue;
+    if (length(s0, e) > best || (length(s0, e) == best && e > best_end)) {
+      best = length(s0, e);
+      best_start = s0;
+      best_end = e;
+    }
+  }
+  // the recordings' own end where its cycle is nearly as long: all of the
+  // coupled run is played
+  const long long last = static_cast<long long>(window_frames) - 1;
+  const std::pair<long long, long long> &at_end =
+      span[kinds(w.present.back(), logged_after[static_cast<size_t>(last)])];
+  if (at_end.first != none && at_end.first < last && 4 * length(at_end.first, last) >= 3 * best) {
+    best_start = at_end.first;
+    best_end = last;
+  }
+  if (best_end == none) {  // no cycle: the recordings end where no earlier update is alike
+    for (size_t j = 0; j < w.present.back().size(); j++)
+      w.end_logged.push_back(logged[w.present.back()[j]]);
+    return w;
+  }
+  const size_t keep = w.window_begin + static_cast<size_t>(best_end) + 1;
+  w.frames.resize(keep);
+  w.prev_step.resize(keep);
+  w.left.resize(keep);
+  w.joined.resize(keep);
+  w.logged.resize(keep);
+  w.present.resize(keep);
+  w.wall_slot.resize(keep);
+  w.pair_slots.resize(keep);
+  if (best_start < 0) {
     w.cycle_begin = w.window_begin;
     w.start = window_step;
     w.start_present = window_start;
@@ -207,21 +270,18 @@ inline OpenWindow read_open_window(const std::vector<std::string> &paths,
     for (size_t j = 0; j < window_start.size(); j++)
       w.start_logged.push_back(window_logged[window_start[j]]);
   } else {
-    for (size_t f = w.window_begin; f + 1 < w.frames.size(); f++) {
-      if (!placed(f) || w.present[f].size() != E.size() || w.frames[f].step < cycle_from ||
-          kinds(w.present[f], logged_after[f - w.window_begin]) != end_kinds)
-        continue;
-      w.cycle_begin = f + 1;
-      w.start = w.frames[f].step;
-      w.start_present = w.present[f];
-      w.start_x = w.frames[f].x;
-      const std::vector<char> &flags = logged_after[f - w.window_begin];
-      for (size_t j = 0; j < w.present[f].size(); j++)
-        w.start_logged.push_back(flags[w.present[f][j]]);
-      break;
-    }
+    const size_t f = w.window_begin + static_cast<size_t>(best_start);
+    w.cycle_begin = f + 1;
+    w.start = w.frames[f].step;
+    w.start_present = w.present[f];
+    w.start_x = w.frames[f].x;
+    const std::vector<char> &flags = logged_after[static_cast<size_t>(best_start)];
+    for (size_t j = 0; j < w.present[f].size(); j++)
+      w.start_logged.push_back(flags[w.present[f][j]]);
   }
-  for (size_t j = 0; j < E.size(); j++) w.end_logged.push_back(logged[E[j]]);
+  const std::vector<char> &end_flags = logged_after[static_cast<size_t>(best_end)];
+  for (size_t j = 0; j < w.present.back().size(); j++)
+    w.end_logged.push_back(end_flags[w.present.back()[j]]);
   return w;
 }
 

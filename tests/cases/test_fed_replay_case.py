@@ -3,6 +3,7 @@ cases/fed_replay.py): coupled from t = 0 until steady and through the
 window, all recorded; hearth-replay from t = 0 to the end."""
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 
@@ -40,14 +41,18 @@ def test_the_replay_is_the_coupled_run_where_that_ran(replayed):
     temperatures; then the floor goes on, each particle once."""
     spec = read_case(replayed)
     info = spec.replay
-    start, end = info.window
+    # the replay is the coupled run to the end of its cycle (the ledger's header)
+    header = (replayed / "ledger.txt").read_text().splitlines()[0]
+    start, end = map(int, re.search(r"cycled steps (\d+)\.\.(\d+)", header).groups())
+    assert info.window[0] <= start < end <= info.window[1]
     assert info.steady and info.steady_revolution >= 2
     assert info.assignment == "stitched" and info.recordings[-1] == "replay/window.contacts"
     assert info.recordings[0] == "replay/segment.0.contacts"
     coupled = read_ledger(replayed / "replay" / "coupled.ledger.txt")
     ledger = read_ledger(replayed / "ledger.txt")
     assert ledger["t_min"][-1] * 60 == pytest.approx(spec.minutes * 60)
-    n = len(coupled["t_min"])
+    n = int(np.sum(np.rint(coupled["t_min"] * 60 / spec.time_step_s) <= end))
+    coupled = {k: v[:n] for k, v in coupled.items()}
     assert np.allclose(ledger["t_min"][:n], coupled["t_min"])
     for k in ("particles_charged", "particles_gone"):
         assert np.array_equal(ledger[k][:n], coupled[k]), k
@@ -57,6 +62,7 @@ def test_the_replay_is_the_coupled_run_where_that_ran(replayed):
     assert np.max(np.abs(ledger["E_closure_J"])) < 1e-9 * np.max(np.abs(ledger["E_stored_J"]))
     log = _by_particle(read_discharge_log(replayed / "discharged.txt"))
     first = _by_particle(read_discharge_log(replayed / "replay" / "coupled.discharged.txt"))
+    first = first[first[:, 0] <= end]
     assert len(first) >= 5
     mine = log[log[:, 0] <= end]
     assert np.array_equal(mine[:, :3], first[:, :3])
@@ -127,9 +133,14 @@ def test_a_thermal_variant_on_the_same_mechanics(replayed, tmp_path):
     initial_charged = 0.0                       # the initial bed is no charge
     assert ledger["E_charged_J"][-1] == pytest.approx(
         initial_charged + charged * c * (T_in - spec.conditions.T_initial_K), rel=1e-9)
-    assert ledger["E_loss_J"][-1] < base["E_loss_J"][-1]       # a warmer gas takes less
     assert np.max(np.abs(ledger["E_closure_J"])) < 1e-9 * np.max(np.abs(ledger["E_stored_J"]))
     assert (out / "summary.json").is_file()
+    # the gas alone warmer: the same charge, less lost to it
+    warm = tmp_path / "warm"
+    assert fed_variant(replayed, warm, ambient_K=320.0) == 0
+    w = read_ledger(warm / "ledger.txt")
+    assert np.allclose(w["E_charged_J"], base["E_charged_J"], rtol=1e-5)
+    assert w["E_loss_J"][-1] < 0.8 * base["E_loss_J"][-1]
     short = tmp_path / "short.txt"
     short.write_text("".join(stream.read_text().splitlines(keepends=True)[:5]))
     with pytest.raises(CaseError, match="give a longer stream"):

@@ -104,10 +104,11 @@ def test_a_cycled_window_of_a_steady_fed_floor(tmp_path):
     header = (out / "ledger.replay.txt").read_text().splitlines()[0]
     start, end = map(int, re.search(r"cycled steps (\d+)\.\.(\d+)", header).groups())
     present0 = int(re.search(r"(\d+) particles at their ends", res.stdout).group(1))
-    # the recording is played once, then cycled from the earliest update that
-    # holds as many particles as its end
-    assert end == STEADY_STEPS and WINDOW_START <= start < WINDOW_START + (end - start) / 2
-    played = coupled[coupled[:, 0] > WINDOW_START]
+    # the recording is played to the end of the cycle, its longest stretch
+    # between two updates that hold alike particles, then that is cycled
+    assert WINDOW_START <= start < end <= STEADY_STEPS
+    assert end - start >= (STEADY_STEPS - WINDOW_START) / 2
+    played = coupled[(coupled[:, 0] > WINDOW_START) & (coupled[:, 0] <= end)]
     recorded = coupled[(coupled[:, 0] > start) & (coupled[:, 0] <= end)]
     assert len(recorded) >= 10 and present0 >= 3
     log = fed.discharge_log(out / "discharge_log.txt")
@@ -152,8 +153,9 @@ def test_a_cycled_window_of_a_steady_fed_floor(tmp_path):
     header = (tmp_path / "late" / "ledger.replay.txt").read_text().splitlines()[0]
     assert later_start <= int(re.search(r"cycled steps (\d+)\.\.", header).group(1)) < end
     res = replay("--contacts", tmp_path / "rec.contacts", "--state", tmp_path / "rec.start.state",
-                 "--until", end + 10 * EVERY, "--out", tmp_path / "late", "--cycle-from", end)
-    assert res.returncode == 1 and f"--cycle-from {end}: not inside the window" in res.stderr
+                 "--until", end + 10 * EVERY, "--out", tmp_path / "late", "--cycle-from",
+                 STEADY_STEPS)
+    assert res.returncode == 1 and f"--cycle-from {STEADY_STEPS}: not inside the window" in res.stderr
     # fed from a stream at 330 K: each charged particle brings C (330 K - T0)
     stream = tmp_path / "stream.txt"
     with open(stream, "w") as f:
