@@ -50,8 +50,10 @@ from postprocess.ledger import read_ledger
 from postprocess.runfiles import file_step
 
 #: The initial bed counts as gone when at most this share of the hold-up
-#: is still from it (particles seen at step 0 not yet in the discharge log).
-FED_INITIAL_LEFT = 0.05
+#: is still from it (particles seen at step 0 not yet in the discharge log):
+#: a few of the initial bed may stay for minutes (at 45 deg outward, 3 of
+#: 606 were still on the floor after 12 revolutions).
+FED_INITIAL_LEFT = 0.1
 #: The hold-up's revolution means may move by this many Poisson standard
 #: deviations of the count (or --steady-tolerance, the larger) when steady.
 FED_COUNT_SIGMAS = 3.0

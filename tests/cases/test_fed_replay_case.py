@@ -74,9 +74,10 @@ def test_the_replay_is_the_coupled_run_where_that_ran(replayed):
     # the cycle charges at the recorded window's rate (LIGGGHTS' own, a little
     # under the nominal FEED here)
     steps = np.rint(ledger["t_min"] * 60 / spec.time_step_s)
-    charged = dict(zip(steps, ledger["particles_charged"]))
-    rate = (charged[end] - charged[start]) / (end - start)
-    cycled = charged[steps[-1]] - charged[end]
+    def charged(step):
+        return float(np.interp(step, steps, ledger["particles_charged"]))
+    rate = (charged(end) - charged(start)) / (end - start)
+    cycled = charged(steps[-1]) - charged(end)
     assert cycled == pytest.approx(rate * (steps[-1] - end), abs=3)
     assert rate / spec.time_step_s == pytest.approx(FEED, rel=0.2)
     assert (replayed / "summary.json").is_file()
