@@ -109,9 +109,9 @@ static const char kUsage[] =
     "                       discharge log in its order (default: as recorded)\n"
     "  --discharge-log FILE each particle once, when its recorded history fell below\n"
     "                       the discharge height (default DIR/discharge_log.txt)\n"
-    "  --cycle-from STEP    the cycle starts at the first update at or after STEP\n"
-    "                       (inside the last recording) that holds as many particles\n"
-    "                       as the recording's end (default: from its start)\n";
+    "  --cycle-from STEP    the cycle (the last recording's longest stretch between\n"
+    "                       two updates holding alike particles) starts at or after\n"
+    "                       STEP (default: anywhere in the last recording)\n";
 
 [[noreturn]] inline void usage_error(const std::string &what) {
   std::fprintf(stderr, "hearth-replay: error: %s\n%s", what.c_str(), kUsage);
