@@ -72,7 +72,7 @@ def test_charge_discharge_and_the_ledger(fed):
 
 @pytest.mark.parametrize("args,message", [
     (["--feed-rate", "-1"], "--feed-rate must be in [0, 500] particles per second (0: batch), got -1"),
-    (["--feed-rate", "2", "--replay"], "--feed-rate: the replay needs one fixed set of particles"),
+    (["--feed-rate", "2", "--replay", "--cells", "12"], "the fed floor's replay is radial only"),
     (["--feed-rate", "2", "--rig", "discharge_gap=0.015"],
      "--rig discharge_gap must be wider than a particle (0.02 m), got 0.015 m"),
     (["--rig", "discharge_gap=0.03"], "--rig discharge_gap > 0 opens the floor: give --feed-rate"),
