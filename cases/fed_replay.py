@@ -176,7 +176,7 @@ def replay_command(out: Path, spec: CaseSpec, options: RunOptions) -> list[str]:
     cmd += ["--state", str(first), "--until", str(total), "--out", str(out),
             "--dump-every", str(spec.steps_of(spec.dump_seconds)),
             "--ledger", str(out / "ledger.txt"), "--ledger-every", str(options.thermo_steps),
-            "--discharge-log", str(out / DISCHARGE_LOG),
+            "--discharge-log", str(out / DISCHARGE_LOG), "--period", str(P),
             "--progress-every", str(max(P, total // 20 // P * P))]
     if spec.feed.stream:
         cmd += ["--feed-stream", str(out / FEED_STREAM)]
@@ -278,7 +278,7 @@ def fed_variant(source: Path, out: Path, ambient_K: float | None = None,
             "--ledger", str(out / "ledger.txt"),
             "--ledger-every", str(_ledger_every(source, spec)),
             "--discharge-log", str(out / DISCHARGE_LOG),
-            "--ambient", f"{conditions.T_ambient_K:.9g}",
+            "--ambient", f"{conditions.T_ambient_K:.9g}", "--period", str(P),
             "--progress-every", str(max(P, total // 20 // P * P))]
     if feed.stream:
         cmd += ["--feed-stream", str(out / FEED_STREAM)]

@@ -95,7 +95,7 @@ int run_open(const Options &o) {
   const hearth::ShellState state = hearth::read_state(o.state);
   if (!state.open)
     usage_error("--state " + o.state + ": not a fed floor's state (record it with this build)");
-  const OpenWindow w = read_open_window(o.contacts, state.logged, o.cycle_from, o.until);
+  const OpenWindow w = read_open_window(o.contacts, state.logged, o.cycle_from, o.until, o.period);
   if (w.header.directions())
     usage_error(o.contacts[0] +
                 ": a fed floor with cells; its replay is radial only (record "
@@ -191,9 +191,10 @@ int main(int argc, char **argv) {
     if (o.dump_every > 0) writable_directory(o.out + "/dump", "--out (its dumps)");
     if (is_open_recording(o.contacts[0])) return run_open(o);
     if (!o.feed_stream.empty() || o.feed_temperature > 0.0 || !o.discharge_log.empty() ||
-        o.cycle_from >= 0)
+        o.cycle_from >= 0 || o.period > 0)
       usage_error(
-          "--feed-stream, --feed-temperature, --discharge-log and --cycle-from are for a fed "
+          "--feed-stream, --feed-temperature, --discharge-log, --cycle-from and --period are "
+          "for a fed "
           "floor's recording; " +
           o.contacts[0] + " is a batch's");
     Window w = read_window(o.contacts, static_cast<size_t>(o.cycle), o.windows, o.window_end);

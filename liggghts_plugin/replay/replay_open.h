@@ -77,7 +77,8 @@ struct OpenWindow {
 inline OpenWindow read_open_window(const std::vector<std::string> &paths,
                                    const std::vector<int32_t> &initial_logged,
                                    long long cycle_from = -1,
-                                   long long until = std::numeric_limits<long long>::max()) {
+                                   long long until = std::numeric_limits<long long>::max(),
+                                   long long period = 0) {
   OpenWindow w;
   std::map<int32_t, int> slot_of;               // the particles present now, by tag
   std::vector<char> logged;                     // per slot: in the discharge log
@@ -188,8 +189,9 @@ inline OpenWindow read_open_window(const std::vector<std::string> &paths,
   // The cycle: the longest stretch of the window between two of its updates
   // with positions (the start may be the window's start) that hold the same
   // particles: as many of each kind (type, radius), as many of them in the
-  // discharge log already.  The recordings are played to its end, then it
-  // is cycled; the frames after its end are left out.
+  // discharge log already; with a period (the arm's revolution [steps]) a
+  // whole number of periods long, so that the arm is back where it was.  The recordings are played
+  // to its end, then it is cycled; the frames after its end are left out.
   if (cycle_from >= 0 && !(cycle_from >= window_step && cycle_from < w.frames.back().step))
     throw RecordError("--cycle-from " + std::to_string(cycle_from) +
                       ": not inside the window's steps [" + std::to_string(window_step) + ", " +
@@ -209,18 +211,21 @@ inline OpenWindow read_open_window(const std::vector<std::string> &paths,
       w.end_logged.push_back(logged[w.present.back()[j]]);
     return w;
   }
-  // per kinds: the earliest start (-1: the window's start) and the latest end
+  // per kinds (and, with a period, the phase of the step in it): the
+  // earliest start (-1: the window's start) and the latest end
   const long long none = -2;
-  std::map<Kinds, std::pair<long long, long long>> span;
+  typedef std::pair<Kinds, long long> Key;
+  const auto phase = [period](long long step) { return period > 0 ? step % period : 0; };
+  std::map<Key, std::pair<long long, long long>> span;
   const size_t window_frames = w.frames.size() - w.window_begin;
   for (long long c = -1; c < static_cast<long long>(window_frames); c++) {
     const size_t f = w.window_begin + static_cast<size_t>(c);
     if (c >= 0 && !placed(f)) continue;
     const Kinds k = c < 0 ? kinds(window_start, window_logged)
                           : kinds(w.present[f], logged_after[static_cast<size_t>(c)]);
-    std::pair<long long, long long> &se =
-        span.insert(std::make_pair(k, std::make_pair(none, none))).first->second;
     const long long step = c < 0 ? window_step : w.frames[f].step;
+    std::pair<long long, long long> &se =
+        span.insert(std::make_pair(Key(k, phase(step)), std::make_pair(none, none))).first->second;
     if (se.first == none && step >= cycle_from) se.first = c;
     if (c >= 0) se.second = c;
   }
@@ -229,7 +234,7 @@ inline OpenWindow read_open_window(const std::vector<std::string> &paths,
     return w.frames[w.window_begin + e].step -
            (s0 < 0 ? window_step : w.frames[w.window_begin + static_cast<size_t>(s0)].step);
   };
-  for (std::map<Kinds, std::pair<long long, long long>>::const_iterator it = span.begin();
+  for (std::map<Key, std::pair<long long, long long>>::const_iterator it = span.begin();
        it != span.end(); ++it) {
     const long long s0 = it->second.first, e = it->second.second;
     if (s0 == none || e == none || e <= s0) continue;
@@ -243,7 +248,8 @@ inline OpenWindow read_open_window(const std::vector<std::string> &paths,
   // coupled run is played
   const long long last = static_cast<long long>(window_frames) - 1;
   const std::pair<long long, long long> &at_end =
-      span[kinds(w.present.back(), logged_after[static_cast<size_t>(last)])];
+      span[Key(kinds(w.present.back(), logged_after[static_cast<size_t>(last)]),
+               phase(w.frames.back().step))];
   if (at_end.first != none && at_end.first < last && 4 * length(at_end.first, last) >= 3 * best) {
     best_start = at_end.first;
     best_end = last;

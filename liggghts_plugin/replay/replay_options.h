@@ -38,6 +38,7 @@ struct Options {
   std::string feed_stream, discharge_log;
   double feed_temperature = -1.0;
   long long cycle_from = -1;  // >= 0: the cycle starts at or after this step
+  long long period = 0;       // > 0: the cycle is a whole number of these [steps]
 };
 
 // The longest run of recorded updates --merge-updates plays as one step: at
@@ -111,7 +112,9 @@ static const char kUsage[] =
     "                       the discharge height (default DIR/discharge_log.txt)\n"
     "  --cycle-from STEP    the cycle (the last recording's longest stretch between\n"
     "                       two updates holding alike particles) starts at or after\n"
-    "                       STEP (default: anywhere in the last recording)\n";
+    "                       STEP (default: anywhere in the last recording)\n"
+    "  --period STEPS       the cycle is a whole number of STEPS long (the arm's\n"
+    "                       revolution: the arm is back where it was; default: any)\n";
 
 [[noreturn]] inline void usage_error(const std::string &what) {
   std::fprintf(stderr, "hearth-replay: error: %s\n%s", what.c_str(), kUsage);
@@ -235,6 +238,8 @@ inline Options parse(int argc, char **argv) {
       o.discharge_log = v;
     } else if (key == "--cycle-from") {
       o.cycle_from = steps("--cycle-from", v, 0);
+    } else if (key == "--period") {
+      o.period = steps("--period", v, 1);
     } else {
       usage_error("unknown option '" + key + "'");
     }

@@ -144,6 +144,13 @@ def test_a_cycled_window_of_a_steady_fed_floor(tmp_path):
     present = state0[1] + (rows[:, R_NCHARGED] - charged0) - (rows[:, R_NGONE] - gone0)
     assert np.all(present > 0) and np.ptp(present) <= 2 * present0     # steady, never empty
     assert np.max(np.abs(rows[:, R_CLOSURE])) < 1e-9 * np.max(np.abs(rows[:, R_WALL]))
+    # --period: the cycle a whole number of periods (a floor's arm back where it was)
+    res = replay("--contacts", tmp_path / "rec.contacts", "--state", tmp_path / "rec.start.state",
+                 "--until", end + 10 * EVERY, "--out", tmp_path / "periodic", "--period", 7000)
+    assert res.returncode == 0, res.stdout + res.stderr
+    header = (tmp_path / "periodic" / "ledger.replay.txt").read_text().splitlines()[0]
+    a, b = map(int, re.search(r"cycled steps (\d+)\.\.(\d+)", header).groups())
+    assert (b - a) % 7000 == 0 and b - a >= 7000
     # --cycle-from: the cycle starts at or after that step
     later_start = (start + end) // 2
     res = replay("--contacts", tmp_path / "rec.contacts", "--state", tmp_path / "rec.start.state",
