@@ -21,6 +21,7 @@
 #include "hearth_record.h"
 #include "hearth_thermal_step.h"
 #include "replay_assignment.h"
+#include "replay_contacts.h"
 #include "replay_dump.h"
 #include "replay_window.h"
 
@@ -78,22 +79,14 @@ class Replay {
     pair_h_.resize(w.frames.size());
     for (size_t f = 0; f < w.frames.size(); f++) {
       const hearth::ContactFrame &fr = w.frames[f];
-      for (size_t k = 0; k < fr.walls.size(); k++) {
-        const hearth::WallContactEntry &c = fr.walls[k];
-        if (c.wall < 0 || c.wall >= nwall_) throw RecordError("wall index out of range");
-        const int group = fr.wall_group.empty() ? 0 : fr.wall_group[k];
-        if (group > static_cast<int>(m_.facets.size()) ||
-            (group > 0 && m_.facets[group - 1].wall != c.wall))
-          throw RecordError("facet group " + std::to_string(group) + " out of range");
-        const hearth::RecordedParticle &q = P[lookup(c.tag)];
-        wall_h_[f].push_back(m_.wall_recorded(q.type, q.radius, c.wall, c.F_n, group));
-      }
-      if (!m_.particle_particle) continue;
-      for (size_t k = 0; k < fr.pairs.size(); k++) {
-        const hearth::PairContactEntry &e = fr.pairs[k];
-        const hearth::RecordedParticle &a = P[lookup(e.tag_i)], &b = P[lookup(e.tag_j)];
-        pair_h_[f].push_back(m_.pair_recorded(a.type, b.type, a.radius, b.radius, e.F_n));
-      }
+      frame_conductances(
+          m_, fr,
+          [&](size_t k) -> const hearth::RecordedParticle & { return P[lookup(fr.walls[k].tag)]; },
+          [&](size_t k, const hearth::RecordedParticle *&a, const hearth::RecordedParticle *&b) {
+            a = &P[lookup(fr.pairs[k].tag_i)];
+            b = &P[lookup(fr.pairs[k].tag_j)];
+          },
+          wall_h_[f], pair_h_[f]);
     }
   }
 

@@ -32,6 +32,7 @@
 #include "hearth_outputs.h"
 #include "hearth_record.h"
 #include "hearth_thermal_step.h"
+#include "replay_contacts.h"
 #include "replay_dump.h"
 #include "replay_options.h"
 
@@ -357,21 +358,15 @@ class OpenReplay {
     // the conductance of every recorded contact, once
     wall_h_.resize(w.frames.size());
     pair_h_.resize(w.frames.size());
-    for (size_t f = 0; f < w.frames.size(); f++) {
-      const hearth::ContactFrame &fr = w.frames[f];
-      for (size_t k = 0; k < fr.walls.size(); k++) {
-        const hearth::WallContactEntry &c = fr.walls[k];
-        if (c.wall < 0 || c.wall >= nwall_) throw RecordError("wall index out of range");
-        const int group = fr.wall_group.empty() ? 0 : fr.wall_group[k];
-        const hearth::RecordedParticle &q = w.slots[w.wall_slot[f][k]];
-        wall_h_[f].push_back(m_.wall_recorded(q.type, q.radius, c.wall, c.F_n, group));
-      }
-      for (size_t k = 0; m_.particle_particle && k < fr.pairs.size(); k++) {
-        const hearth::RecordedParticle &a = w.slots[w.pair_slots[f][2 * k]],
-                                       &b = w.slots[w.pair_slots[f][2 * k + 1]];
-        pair_h_[f].push_back(m_.pair_recorded(a.type, b.type, a.radius, b.radius, fr.pairs[k].F_n));
-      }
-    }
+    for (size_t f = 0; f < w.frames.size(); f++)
+      frame_conductances(
+          m_, w.frames[f],
+          [&](size_t k) -> const hearth::RecordedParticle & { return w.slots[w.wall_slot[f][k]]; },
+          [&](size_t k, const hearth::RecordedParticle *&a, const hearth::RecordedParticle *&b) {
+            a = &w.slots[w.pair_slots[f][2 * k]];
+            b = &w.slots[w.pair_slots[f][2 * k + 1]];
+          },
+          wall_h_[f], pair_h_[f]);
     next_ = 0;
   }
 

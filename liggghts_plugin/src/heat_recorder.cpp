@@ -117,8 +117,7 @@ std::vector<HeatRecorder::Member> HeatRecorder::gather_members() {
 // Rank 0: who is new since the last update (a tag with another step seen is
 // a new particle: LIGGGHTS may give a gone atom's tag to a new one), who
 // is gone, who entered the discharge log at this update.
-void HeatRecorder::membership(hearth::ContactFrame &frame) {
-  const std::vector<Member> now = gather_members();
+void HeatRecorder::membership(const std::vector<Member> &now, hearth::ContactFrame &frame) {
   if (comm->me != 0) return;
   size_t k = 0;
   for (size_t j = 0; j < now.size(); j++) {
@@ -325,7 +324,7 @@ void HeatRecorder::record(bigint last) {
       member_seen_.clear();
       member_logged_.clear();
       const std::vector<Member> members = gather_members();
-      membership(none);
+      membership(members, none);
       for (size_t k = 0; k < members.size(); k++)
         header.x0.insert(header.x0.end(), members[k].x, members[k].x + 3);
     }
@@ -356,7 +355,7 @@ void HeatRecorder::record(bigint last) {
   const bool positions = now == o_.end || (o_.positions > 0 && now % o_.positions == 0);
   gather_frame(frame, positions);
   if (open_) {
-    membership(frame);
+    membership(gather_members(), frame);
   } else if (fix_->group_count() != recorded_count_) {
     char msg[320];
     std::snprintf(msg, sizeof(msg),

@@ -49,7 +49,7 @@ class HeatRecorder : protected Pointers {
   // frame's joined, gone and logged against those of the update before
   struct Member;
   std::vector<Member> gather_members();
-  void membership(hearth::ContactFrame &frame);
+  void membership(const std::vector<Member> &now, hearth::ContactFrame &frame);
   hearth::ShellState gather_state();
   void record_error(const std::string &what) const;
   static void push_direction(std::vector<float> &out, const double *v, double sign);
