@@ -59,6 +59,8 @@ DECK_TEMPERATURES = {"T_floor": "T_floor_K", "T_blades": "T_blades_shaft_K",
 #: epsd2 (the same coefficient); the walls keep cdt (Debian's LIGGGHTS 3.8 has
 #: no epsd2 wall model: "Invalid model specified").
 ROLLING_MODELS = ("cdt", "epsd2")
+#: Most surface cells per shell (fix heat/shells cells; hearth_sphere_cells.h kMaxCells).
+MAX_CELLS = 10000
 #: Ledger and progress interval [steps] (--thermo-steps).
 DEFAULT_THERMO_STEPS = 10000
 #: Open MPI refuses to start as root without these (CI and the machines here run as root).
@@ -72,6 +74,16 @@ class CaseError(HearthError, ValueError):
 
 
 # ------------------------------------------------------------------ steps
+
+def check_cell_count(option: str, cells: int, radial_allowed: bool = False) -> None:
+    """A count of surface cells per shell the sphere partition takes: 1, 2 or
+    4..MAX_CELLS (0, the radial model, where ``radial_allowed``)."""
+    if (cells == 0 and radial_allowed) or cells in (1, 2) or 4 <= cells <= MAX_CELLS:
+        return
+    zero = "0 (the radial model), " if radial_allowed else ""
+    raise CaseError(f"{option} must be {zero}1, 2 or 4..{MAX_CELLS} surface cells per shell, "
+                    f"got {cells}")
+
 
 def steps_of(seconds: float) -> int:
     """Simulated seconds as time steps of the deck (conditions.in's dt)."""

@@ -555,7 +555,8 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
                    quiet: bool = False, assignment: str | None = None,
                    flat_walls: bool = False, loss_share: str | None = None,
                    near_contact: float | None = None, radial: bool = False,
-                   merged_updates: int | None = None, flat_blade_ends: bool = False) -> int:
+                   merged_updates: int | None = None, flat_blade_ends: bool = False,
+                   cells: int | None = None) -> int:
     """Another thermal mode of a finished replayed case, from its recordings.
 
     The recordings cover the coupled phase from t = 0 (segments) and the
@@ -567,8 +568,10 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
     update and so gives both.  ``near_contact`` lowers the near contacts'
     cutoff of a case run with --near-contact (0: touching contacts only, the
     same mechanics without the lens).  ``radial`` plays a case run with
-    --cells by the radial model (cells − radial on the same mechanics).
-    ``flat_blade_ends``: the blades' rounded ends flat in eq. 7 (a source run
+    --cells by the radial model (cells − radial on the same mechanics);
+    ``cells`` by another number of cells per shell (the resolution on the same
+    mechanics; the start at t = 0 is uniform over each shell, so it regrids
+    exactly).  ``flat_blade_ends``: the blades' rounded ends flat in eq. 7 (a source run
     with curved ends), the rest as recorded.
     """
     from postprocess.summary import write_summary
@@ -608,6 +611,13 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
         near_contact = spec.near_contact
     if radial and not spec.cells:
         raise CaseError(f"--radial: {source} was run with the radial model already (no --cells)")
+    if cells is not None:
+        if radial:
+            raise CaseError("--cells and --radial exclude each other")
+        if not spec.cells:
+            raise CaseError(f"--cells: {source} was run with the radial model (no --cells): "
+                            f"its recordings hold no orientations")
+        casedir.check_cell_count("--cells", cells)
     merged_updates = merged_updates_for(
         spec, merged_updates if merged_updates is not None else info.merged_updates, radial)
     if mode == "adiabatic":
@@ -637,12 +647,14 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
                                     ["--flat-walls", "facets"] if flat_blade_ends else []),
                                   *(["--near-contact", f"{near_contact:g}"]
                                     if near_contact != spec.near_contact else []),
-                                  *(["--radial", "yes"] if radial else [])])
+                                  *(["--radial", "yes"] if radial else []),
+                                  *(["--cells", str(cells)] if cells is not None else [])])
     import dataclasses
     variant = spec.replace(case=out.name, mode=mode, alpha_A_W_per_K=alpha_A, loss_share=loss_share,
                            near_contact=near_contact,
                            blade_ends="flat" if flat_blade_ends or flat_walls else spec.blade_ends,
-                           **({"cells": 0, "cell_shells": None} if radial else {}),
+                           **({"cells": 0, "cell_shells": None} if radial else
+                              {"cells": cells} if cells is not None else {}),
                            replay=dataclasses.replace(
                                info, variant_of=str(source), assignment=assignment,
                                flat_walls=flat_walls, merged_updates=merged_updates,
@@ -688,6 +700,9 @@ def main(argv: list[str] | None = None) -> int:
                          "touching contacts only, on the same mechanics)")
     ap.add_argument("--radial", action="store_true",
                     help="a case run with --cells, played by the radial model (the same mechanics)")
+    ap.add_argument("--cells", type=int, metavar="C",
+                    help="a case run with --cells, played by C cells per shell (the same "
+                         "mechanics: the resolution's effect)")
     ap.add_argument("--merge-updates", type=int, metavar="K",
                     help="recorded thermal updates played as one step, each contact's "
                          "conductance averaged over them (default: as the source, else "
@@ -699,7 +714,7 @@ def main(argv: list[str] | None = None) -> int:
         return replay_variant(Path(args.source), Path(args.out), args.mode, args.alpha_A,
                               args.quiet, args.assignment, args.flat_walls, args.loss_share,
                               args.near_contact, args.radial, args.merge_updates,
-                              args.flat_blade_ends)
+                              args.flat_blade_ends, args.cells)
     except (HearthError, OSError) as exc:
         return report("python -m cases.replay", exc)
 

@@ -95,9 +95,7 @@ def check_options(args: argparse.Namespace) -> None:
         raise CaseError(f"--every must be an integer in [1, 1000000] time steps, got {args.every}")
     if not 1 <= args.shells <= 1000:
         raise CaseError(f"--shells must be an integer in [1, 1000], got {args.shells}")
-    if args.cells < 0 or args.cells == 3 or args.cells > 10000:
-        raise CaseError(f"--cells must be 0 (the radial model), 1, 2 or 4..10000 surface cells "
-                        f"per shell, got {args.cells}")
+    casedir.check_cell_count("--cells", args.cells, radial_allowed=True)
     if not 0 <= args.near_contact <= 1:
         raise CaseError(f"--near-contact must be a cutoff gap over the smaller radius in [0, 1] "
                         f"(0: off), got {args.near_contact}")

@@ -128,6 +128,40 @@ class CellState : public ModelState {
   std::vector<double> cellT_, q_;  // per slot: nodes_ temperatures, 4 quaternion values
 };
 
+// The state's cells on another partition of the same shells with cells
+// (n_cs outer shells, n_old cells each, to n_new cells with the shell's
+// value).  Only a state uniform over every shell's cells (to 1e-9 K; a
+// case's start at t = 0) is taken, as only then is that exact: a hot spot
+// has no exact image on other cells.  `path` names the state in
+// the error.
+inline void regrid_cells(ShellState &s, int n_cs, int n_old, int n_new, const std::string &path) {
+  const int k0 = s.nshells - n_cs;
+  if (s.nodes != k0 + n_cs * n_old)
+    throw RecordError(path + ": " + std::to_string(s.nodes) + " nodes per particle, not the " +
+                      std::to_string(k0 + n_cs * n_old) + " of the recording's cells");
+  const int nodes = k0 + n_cs * n_new;
+  const size_t natoms = s.tags.size();
+  std::vector<double> T(natoms * nodes);
+  for (size_t i = 0; i < natoms; i++) {
+    const double *from = &s.cellT[i * s.nodes];
+    double *to = &T[i * nodes];
+    std::copy(from, from + k0, to);
+    for (int k = 0; k < n_cs; k++) {
+      const double *shell = from + k0 + k * n_old;
+      const auto range = std::minmax_element(shell, shell + n_old);
+      if (*range.second - *range.first > 1e-9)
+        throw RecordError(path + ": particle " + std::to_string(s.tags[i]) + ", shell " +
+                          std::to_string(k0 + k + 1) + " of " + std::to_string(s.nshells) +
+                          ": its cells differ by " + std::to_string(*range.second - *range.first) +
+                          " K; --cells regrids only a state uniform over each shell "
+                          "(a case's start at t = 0)");
+      std::fill(to + k0 + k * n_new, to + k0 + (k + 1) * n_new, shell[0]);
+    }
+  }
+  s.nodes = nodes;
+  s.cellT.swap(T);
+}
+
 inline ModelState *ModelState::create(const ThermalModel &m, const ContactsHeader &h,
                                       const ShellState &s) {
   if (h.ncells > 0) return new CellState(m, h, s);

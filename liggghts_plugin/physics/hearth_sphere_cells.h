@@ -21,6 +21,10 @@
 
 namespace hearth {
 
+// Most cells per shell a particle model takes (fix heat/shells cells,
+// hearth-replay --cells): 10,000 cells of 10 shells are 100,000 nodes a particle.
+const int kMaxCells = 10000;
+
 // One face between two cells: the other cell, the length of the shared edge
 // on the unit sphere [rad] and the distance of the two cells across it
 // [rad], normal to the edge (which keeps the two-point flux consistent):

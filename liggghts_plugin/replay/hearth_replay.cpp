@@ -87,11 +87,11 @@ hearth::ThermalModel configured(hearth::ThermalModel model, const Options &o) {
 // from its end on; the discharge log, ledger rows and dumps as the deck's.
 int run_open(const Options &o) {
   if (!o.windows.empty() || o.cycle != 1 || o.window_end >= 0 || o.mix_seed >= 0 ||
-      !o.match_state.empty() || o.stitch || o.radial || o.merge_updates != 1)
+      !o.match_state.empty() || o.stitch || o.radial || o.cells > 0 || o.merge_updates != 1)
     usage_error("a fed floor's recording (" + o.contacts[0] +
                 ") is played update by update, its window cycled with the particles moved to the "
                 "nearest slots of its start: --window, --cycle, --window-end, --mix, --match, "
-                "--stitch, --radial and --merge-updates do not apply");
+                "--stitch, --radial, --cells and --merge-updates do not apply");
   const hearth::ShellState state = hearth::read_state(o.state);
   if (!state.open)
     usage_error("--state " + o.state + ": not a fed floor's state (record it with this build)");
@@ -206,6 +206,18 @@ int main(int argc, char **argv) {
       state.nodes = 0;
       state.cellT.clear();
       state.q.clear();
+    }
+    if (o.cells > 0) {  // the same mechanics on another partition of the cells
+      if (o.radial) usage_error("--cells and --radial exclude each other");
+      if (!w.header.directions())
+        usage_error("--cells: " + o.contacts[0] +
+                    " was recorded by the radial model (no orientations to resolve)");
+      if (o.cells == 3 || o.cells > hearth::kMaxCells)
+        usage_error("--cells must be 1, 2 or 4 to " + std::to_string(hearth::kMaxCells) +
+                    " (cells per shell), got " + std::to_string(o.cells));
+      hearth::regrid_cells(state, w.header.ncell_shells, w.header.ncells,
+                           static_cast<int>(o.cells), o.state);
+      w.header.ncells = static_cast<int>(o.cells);
     }
     const hearth::ThermalModel model = configured(w.header.model, o);
     if (o.until <= state.step)

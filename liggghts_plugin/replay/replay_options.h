@@ -30,6 +30,7 @@ struct Options {
   std::string loss_share;       // empty: as recorded
   double near_contact = -1.0;   // < 0: as recorded
   bool radial = false;          // a recording with cells played with the radial model
+  long long cells = 0;          // > 0: a recording with cells played with this many cells
   long long merge_updates = 1;  // recorded updates played as one thermal step
   // eq. 7 flat (r_eff = 2 r) on the same mechanics: "yes" every wall and
   // facet group, "facets" the facet groups only (wall_facets); empty: as recorded
@@ -82,6 +83,10 @@ static const char kUsage[] =
     "                       each wall's and group's recorded curvature)\n"
     "  --radial yes         play a recording with cells by the radial model (its\n"
     "                       shells from the state's shell means; the same mechanics)\n"
+    "  --cells N            play a recording with cells by N cells per shell instead\n"
+    "                       (the same mechanics and shells with cells; N = 1, 2 or\n"
+    "                       >= 4); the state's cells must be uniform over each shell\n"
+    "                       (a case's start at t = 0), as they then regrid exactly\n"
     "  --near-contact F     the near contacts' cutoff gap over the smaller radius, in\n"
     "                       [0, the recorded one] (0: touching contacts only; default:\n"
     "                       as recorded, fix heat/shells near_contact)\n"
@@ -224,6 +229,8 @@ inline Options parse(int argc, char **argv) {
     } else if (key == "--radial") {
       if (std::string(v) != "yes") usage_error(std::string("--radial takes yes, got '") + v + "'");
       o.radial = true;
+    } else if (key == "--cells") {
+      o.cells = steps("--cells", v, 1);
     } else if (key == "--near-contact") {
       o.near_contact = number("--near-contact", v, 0.0, "a cutoff gap over the radius >= 0");
     } else if (key == "--flat-walls") {

@@ -267,8 +267,12 @@ bool FixHeatShells::parse_model(const char *key, char **v) {
       value_error(key, "an integer number of shells in [1, 1000]", v[0]);
   } else if (is_word(key, "cells")) {
     o.ncells = force->inumeric(FLERR, v[0]);
-    if (o.ncells < 0 || o.ncells == 3 || o.ncells > 10000)
-      value_error(key, "0 (the radial model), 1, 2 or 4..10000 surface cells per shell", v[0]);
+    if (o.ncells < 0 || o.ncells == 3 || o.ncells > hearth::kMaxCells)
+      value_error(key,
+                  ("0 (the radial model), 1, 2 or 4.." + std::to_string(hearth::kMaxCells) +
+                   " surface cells per shell")
+                      .c_str(),
+                  v[0]);
   } else if (is_word(key, "cell_shells")) {
     o.cell_shells = force->inumeric(FLERR, v[0]);
     if (o.cell_shells < 1 || o.cell_shells > 1000)
