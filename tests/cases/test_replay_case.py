@@ -209,6 +209,11 @@ def test_adiabatic_variant_from_the_recordings(replayed, tmp_path):
                                  cwd=REPO, capture_output=True, text=True)
     assert no_exposure.returncode == 1 and "hold no exposure" in no_exposure.stderr
     assert not (tmp_path / "y").exists()
+    no_cells = subprocess.run([sys.executable, "-m", "cases.replay", "--from", str(replayed),
+                               "--mode", "loss", "--cells", "48", "--out", str(tmp_path / "z")],
+                              cwd=REPO, capture_output=True, text=True)
+    assert no_cells.returncode == 1 and "its recordings hold no orientations" in no_cells.stderr
+    assert not (tmp_path / "z").exists()
 
 
 def test_flat_blade_ends_variant(replayed, tmp_path):
@@ -303,6 +308,24 @@ def test_replayed_case_with_cells_and_its_report(tmp_path):
     assert "camera-facing hemispheres: mean" in (out / "summary.txt").read_text()
     header = (out / "temperatures.csv").read_text().splitlines()[0]
     assert header.endswith("facing_mean_temperature_K,facing_sigma_K")
+    # the same mechanics by 48 cells (the resolution's effect): from t = 0
+    finer = tmp_path / "cells48"
+    proc = subprocess.run([sys.executable, "-m", "cases.replay", "--from", str(out), "--mode",
+                           "loss", "--cells", "48", "--out", str(finer), "--quiet"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    assert read_case(finer).cells == 48 and "--cells 48" in (finer / "replay.log").read_text()
+    again = read_dump(dump_files(finer)[-1])[0]
+    assert again.timestep == last.timestep and "f_heat_cells[480]" in again.columns
+    assert abs(surface_temperature(again).mean() - T_surf.mean()) > 1e-4   # another resolution
+    assert energy_balance(read_ledger(finer / "ledger.txt"))["closure_relative"] < 1e-6
+    for args, message in ((["--cells", "3"], "--cells must be 1, 2 or 4..10000 surface cells "
+                                             "per shell, got 3"),
+                          (["--cells", "48", "--radial"], "--cells and --radial exclude each other")):
+        bad = subprocess.run([sys.executable, "-m", "cases.replay", "--from", str(out), "--mode",
+                              "loss", *args, "--out", str(tmp_path / "bad")],
+                             capture_output=True, text=True)
+        assert bad.returncode != 0 and message in bad.stderr, bad.stderr
 
 
 def run_case_report(run):

@@ -500,20 +500,33 @@ run 2000
     assert res.returncode == 1 and "--merge-updates: the recording has cells" in res.stderr
 
 
-def test_radial_replay_of_a_cells_recording_is_the_radial_run(tmp_path):
+def test_a_cells_recording_by_the_radial_model_or_other_cells_is_that_run(tmp_path):
     """hearth-replay --radial yes plays a recording made with cells by the
-    radial model: from the recording's start (every particle at T0) it gives
-    the coupled radial run on the same mechanics (the thermal model does not
-    move the particles), shells to 1e-8 K; so cells - radial is measured on
+    radial model, --cells C by C cells: from the recording's start (every
+    particle at T0, so the cells regrid exactly) it gives the coupled run of
+    that model on the same mechanics (the thermal model does not move the
+    particles): shells to 1e-8 K radial; shells, surface cells and
+    orientations to 1e-6 K with cells (the recorded rotations are float32).
+    So cells - radial and one cell count against another are measured on
     the very same contacts."""
     dumps = {}
-    for name, model in (("cells", f" cells {CELLS} cell_every 20"), ("radial", "")):
+    finer = 48
+    finer_columns = [f"f_heat_cells[{(N - 1) * finer + c + 1}]" for c in range(finer)]
+    for name, model, extra in (("cells", f" cells {CELLS} cell_every 20", ""),
+                               ("finer", f" cells {finer} cell_every 20",
+                                " ".join(finer_columns) + " " + ORIENTATION),
+                               ("radial", "", "")):
         wd = tmp_path / name
         wd.mkdir()
+        dump = dump_cmd('heat', 1000, 'coupled')
+        if extra:
+            dump = (f"dump coupled all custom 1000 coupled.*.dump id x y z "
+                    f"{hd.shell_columns('heat', N)} {extra}\n"
+                    f"dump_modify coupled format {hd.precise_format(3 + N + finer + 4)}")
         deck = bed_deck(wd, wiggle=True) + f"""
 fix heat all heat/shells {HEAT} every 10{model} record rec 1000 3000
 fix turn all move/mesh mesh box rotate origin 0 0 0 axis 0 0 1 period 0.05
-{dump_cmd('heat', 1000, 'coupled')}
+{dump}
 run 2000
 """
         run = run_deck(deck, wd)
@@ -534,3 +547,31 @@ run 2000
                  dumps["radial"] / "rec.start.state", "--until", 3000, "--out", out,
                  "--radial", "yes")
     assert res.returncode != 0 and "recorded by the radial model already" in res.stderr
+
+    # the 12-cell recording by 48 cells is the coupled 48-cell run
+    out = tmp_path / "finer_replay"
+    (out / "dump").mkdir(parents=True)
+    res = replay("--contacts", cells / "rec.contacts", "--state", cells / "rec.start.state",
+                 "--until", 3000, "--out", out, "--dump-every", 1000, "--cells", finer)
+    assert res.returncode == 0, res.stdout + res.stderr
+    c = read_dump(dumps["finer"] / "coupled.3000.dump")[-1].sorted_by_id()
+    r = read_dump(out / "dump" / "particles.3000.txt")[-1].sorted_by_id()
+    assert np.array_equal(c["id"], r["id"])
+    for col in [f"f_heat_shells[{k}]" for k in range(1, N + 1)] + finer_columns + \
+            ORIENTATION.split():
+        assert np.max(np.abs(c[col] - r[col])) < 1e-6, col
+    coarse = read_dump(cells / "coupled.3000.dump")[-1].sorted_by_id()
+    assert np.max(np.abs(coarse["f_heat_shells[%d]" % N] - c["f_heat_shells[%d]" % N])) > 1e-3
+    # errors: a radial recording, a count the partition refuses, a state with hot spots
+    for args, message in (
+            (["--contacts", dumps["radial"] / "rec.contacts", "--state",
+              dumps["radial"] / "rec.start.state", "--cells", 48],
+             "was recorded by the radial model (no orientations to resolve)"),
+            (["--contacts", cells / "rec.contacts", "--state", cells / "rec.start.state",
+              "--cells", 3], "--cells must be 1, 2 or 4 to 10000 (cells per shell), got 3"),
+            (["--contacts", cells / "rec.contacts", "--state", cells / "rec.start.state",
+              "--cells", 48, "--radial", "yes"], "--cells and --radial exclude each other"),
+            (["--contacts", cells / "rec.contacts", "--state", cells / "rec.end.state",
+              "--cells", 48], "--cells regrids only a state uniform over each shell")):
+        res = replay(*args, "--until", 4000, "--out", out)
+        assert res.returncode != 0 and message in res.stderr, (message, res.stderr)
