@@ -215,8 +215,8 @@ int main(int argc, char **argv) {
       if (o.cells == 3 || o.cells > hearth::kMaxCells)
         usage_error("--cells must be 1, 2 or 4 to " + std::to_string(hearth::kMaxCells) +
                     " (cells per shell), got " + std::to_string(o.cells));
-      hearth::regrid_cells(state, w.header.ncell_shells, w.header.ncells,
-                           static_cast<int>(o.cells), o.state);
+      hearth::regrid_cells(state, w.header.ncell_shells, w.header.ncells, static_cast<int>(o.cells),
+                           o.state);
       w.header.ncells = static_cast<int>(o.cells);
     }
     const hearth::ThermalModel model = configured(w.header.model, o);
