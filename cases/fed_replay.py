@@ -45,7 +45,7 @@ from cases.replay import (
 )
 from cases.stages import CaseClock, RunOptions
 from postprocess.case import CaseSpec, ReplayRecord, write_case
-from postprocess.discharge import DISCHARGE_LOG, FEED_STREAM, read_discharge_log
+from postprocess.discharge import DISCHARGE_LOG, FEED_STREAM, JOIN_LOG, read_discharge_log
 from postprocess.ledger import read_ledger
 from postprocess.runfiles import file_step
 
@@ -176,7 +176,8 @@ def replay_command(out: Path, spec: CaseSpec, options: RunOptions) -> list[str]:
     cmd += ["--state", str(first), "--until", str(total), "--out", str(out),
             "--dump-every", str(spec.steps_of(spec.dump_seconds)),
             "--ledger", str(out / "ledger.txt"), "--ledger-every", str(options.thermo_steps),
-            "--discharge-log", str(out / DISCHARGE_LOG), "--period", str(P),
+            "--discharge-log", str(out / DISCHARGE_LOG), "--join-log", str(out / JOIN_LOG),
+            "--period", str(P),
             "--progress-every", str(max(P, total // 20 // P * P))]
     if spec.feed.stream:
         cmd += ["--feed-stream", str(out / FEED_STREAM)]
@@ -277,7 +278,7 @@ def fed_variant(source: Path, out: Path, ambient_K: float | None = None,
             "--out", str(out), "--dump-every", str(spec.steps_of(spec.dump_seconds)),
             "--ledger", str(out / "ledger.txt"),
             "--ledger-every", str(_ledger_every(source, spec)),
-            "--discharge-log", str(out / DISCHARGE_LOG),
+            "--discharge-log", str(out / DISCHARGE_LOG), "--join-log", str(out / JOIN_LOG),
             "--ambient", f"{conditions.T_ambient_K:.9g}", "--period", str(P),
             "--progress-every", str(max(P, total // 20 // P * P))]
     if feed.stream:

@@ -21,16 +21,23 @@ the one its loss implies, T_g + loss / alpha*A, with the loss the ledger's
 over the steady window (exact for the fix's bed-wide loss term).
 
 Each floor run is ``python -m cases.run`` in DIR/sweep<i>/floor<k> (fully
-coupled; a replay of fed floors is issue #32's next part); a finished floor
+coupled, or with ``--replay`` in [run] args coupled until steady and
+through a window, then replayed; the sweeps after the first then replay
+sweep 0's mechanics, cases/fed_replay.py fed_variant); a finished floor
 is not run again, so the furnace resumes floor by floor. The floors of one
 sweep run in series (each needs the one above); DIR/furnace.toml keeps the
 furnace a directory belongs to, and another is refused. The report,
 DIR/furnace.csv: per floor its gas and solids temperatures, the discharge
 temperatures, hold-up, residence time and Little's law, duty, loss and
 enthalpy, each floor run's ledger closure; the furnace's totals and the sum
-of the floors' mean residence times are printed. (The overall residence
-time of particles followed through every floor, against the convolution of
-the floors', needs the particles' identities across the streams: not yet.)
+of the floors' mean residence times are printed. DIR/furnace_ledger.csv:
+the whole furnace's energy ledger over the floor runs and its closure.
+With replayed floors ([run] args = ["--replay"]), each particle is followed
+from the top floor's charge to the bottom floor's discharge (the floors'
+join logs name the stream row each particle took): DIR/furnace_residence.csv
+and its figure, the time through the furnace against the floors' means
+summed and the convolution of their distributions. Sweep 0's coupled
+phases run in turn (each floor is charged by the one above).
 """
 from __future__ import annotations
 
@@ -50,7 +57,7 @@ from cases.casedir import REPO, CaseError, feed_charge_bound
 from cases.gas_balance import Gas, GasBalanceError, solve
 from postprocess.case import read_case
 from postprocess.continuous import SteadyState, read_run, steady_state
-from postprocess.discharge import DISCHARGE_LOG, read_discharge_log
+from postprocess.discharge import DISCHARGE_LOG, JOIN_LOG, DischargeLog, read_discharge_log, read_join_log
 from postprocess.errors import HearthError, did_you_mean, report
 from postprocess.tables import write_csv
 
@@ -75,6 +82,9 @@ RECORD = "furnace.toml"
 REPORT = "furnace.csv"
 FIGURE = "furnace_figure.png"       # and its data, furnace_figure.csv
 STREAM = "stream.txt"
+LEDGER_REPORT = "furnace_ledger.csv"
+RESIDENCE_REPORT = "furnace_residence.csv"
+RESIDENCE_FIGURE = "furnace_residence_figure.png"   # and its data, the .csv beside
 
 
 class FurnaceError(CaseError):
@@ -197,35 +207,133 @@ def _number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)
 
 
-def steady_stream(log_path: Path, from_s: float, count: int, out: Path,
-                  time_step_s: float) -> Path:
-    """The upstream floor's discharges after ``from_s`` [s] in the order fix
-    heat/shells takes them (step, tag), repeated until ``count`` rows: each
-    repeat shifted by the window's span in its step and joining step (and
-    its time by span x ``time_step_s``), so that it is a new particle of the
-    stream. Writes OUT (the log's format)."""
-    log = read_discharge_log(log_path)
+def stream_origins(log: DischargeLog, from_s: float, count: int,
+                   log_path: Path) -> tuple[np.ndarray, np.ndarray, int]:
+    """The upstream rows a steady stream of ``count`` particles repeats: the
+    discharges after ``from_s`` [s] in the order fix heat/shells takes them
+    (step, tag), over and over.  Per stream row the index into ``log`` and
+    its repeat c (its steps shifted by c x span), and the span [steps]."""
     keep = np.flatnonzero(log.time_s > from_s)
     if keep.size == 0:
         raise FurnaceError(f"{log_path}: no particle discharged after {from_s:g} s, the steady "
                            f"window: run the floors longer or start the window earlier")
     keep = keep[np.lexsort((log.tag[keep], log.step[keep]))]
     span = int(log.step[keep[-1]] - log.step[keep[0]]) + 1
+    row = np.arange(count)
+    return keep[row % keep.size], row // keep.size, span
+
+
+def steady_stream(log_path: Path, from_s: float, count: int, out: Path,
+                  time_step_s: float) -> Path:
+    """The upstream floor's discharges after ``from_s`` [s] in the order fix
+    heat/shells takes them (step, tag), repeated until ``count`` rows: each
+    repeat shifted by the window's span in its step and joining step (and
+    its time by span x ``time_step_s``), so that it is a new particle of the
+    stream (``stream_origins``). Writes OUT (the log's format)."""
+    log = read_discharge_log(log_path)
+    origin, repeat, span = stream_origins(log, from_s, count, log_path)
     rows = []
-    for c in range(-(-count // keep.size)):
-        for i in keep:
-            shift = c * span
-            state = " ".join(f"{x:.17g}" for x in log.state_K[i])
-            rows.append(f"{int(log.step[i]) + shift} {log.time_s[i] + shift * time_step_s:.17g} "
-                        f"{int(log.tag[i])} "
-                        f"{int(log.step_seen[i]) + shift} {log.residence_s[i]:.17g} "
-                        f"{log.T_surface_K[i]:.17g} {log.T_mean_K[i]:.17g} {log.mass_kg[i]:.17g} "
-                        f"{log.radius_m[i]:.17g} {int(log.type[i])} {log.state_K.shape[1]} {state}")
+    for i, c in zip(origin, repeat):
+        shift = int(c) * span
+        state = " ".join(f"{x:.17g}" for x in log.state_K[i])
+        rows.append(f"{int(log.step[i]) + shift} {log.time_s[i] + shift * time_step_s:.17g} "
+                    f"{int(log.tag[i])} "
+                    f"{int(log.step_seen[i]) + shift} {log.residence_s[i]:.17g} "
+                    f"{log.T_surface_K[i]:.17g} {log.T_mean_K[i]:.17g} {log.mass_kg[i]:.17g} "
+                    f"{log.radius_m[i]:.17g} {int(log.type[i])} {log.state_K.shape[1]} {state}")
     part = out.with_name(out.name + ".part")
-    part.write_text("# the steady stream of " + str(log_path) + "\n" + "\n".join(rows[:count])
-                    + "\n")
+    part.write_text("# the steady stream of " + str(log_path) + "\n" + "\n".join(rows) + "\n")
     part.rename(out)
     return out
+
+
+@dataclass
+class FurnaceResidence:
+    """The residence time through the whole furnace [s]: of every particle
+    discharged from the bottom floor in its steady window that was charged
+    at the top (followed floor by floor through the join logs and the
+    streams), against the floors' own steady residence times."""
+    through_s: np.ndarray                # per particle, top charge to bottom discharge
+    floors_mean_s: float                 # the floors' steady means summed
+    floors_se_s: float                   # its standard error
+    convolution_s: np.ndarray            # sums of one independent draw per floor
+
+    @property
+    def mean_s(self) -> float:
+        return float(self.through_s.mean())
+
+    @property
+    def se_s(self) -> float:
+        return float(self.through_s.std(ddof=1) / np.sqrt(self.through_s.size))
+
+    @property
+    def sigmas(self) -> float:
+        """(mean - the floors' means summed) in combined standard errors."""
+        return float((self.mean_s - self.floors_mean_s) / np.hypot(self.se_s, self.floors_se_s))
+
+
+#: Draws of the floors' convolution (one residence time per floor, summed).
+CONVOLUTION_DRAWS = 200_000
+#: Percentiles of the residence distributions the report compares.
+RESIDENCE_PERCENTILES = (10, 50, 90)
+
+
+def furnace_residence(spec: FurnaceSpec, floors: list["FloorResult"], seed: int = 1) \
+        -> FurnaceResidence:
+    """Each particle followed from the top floor's charge to the bottom
+    floor's discharge: floor k's join log (hearth-replay --join-log) names
+    the stream row each particle took, ``stream_origins`` the upstream
+    discharge that row repeats; a particle's time through is the sum of its
+    residence on every floor.  Particles of a floor's initial bed (no
+    charge) are left out, and so is whoever descends from one.  Replayed
+    floors only (the coupled fix writes no join log)."""
+    from_s = spec.steady_from_minutes * 60.0
+    through = None
+    upstream = None
+    for k, f in enumerate(floors):
+        log = read_discharge_log(f.run / DISCHARGE_LOG)
+        joins = read_join_log(f.run / JOIN_LOG)
+        row_of = {(int(t), int(s)): int(r) for t, s, r in
+                  zip(joins.tag, joins.step, joins.stream_row)}
+        before = np.full(len(log), np.nan)            # time spent above this floor
+        if k > 0:
+            stream_path = f.run.parent / f"floor{k}_{STREAM}"
+            stream = read_discharge_log(stream_path)
+            origin, _, _ = stream_origins(upstream, from_s, len(stream), floors[k - 1].run)
+            if not np.array_equal(stream.tag, upstream.tag[origin]) or \
+                    not np.array_equal(stream.T_mean_K, upstream.T_mean_K[origin]):
+                raise FurnaceError(f"{stream_path} is not the steady stream of "
+                                   f"{floors[k - 1].run} (another furnace's floors?)")
+        for j in range(len(log)):
+            if log.step_seen[j] == 0:
+                continue                               # the floor's initial bed
+            r = row_of.get((int(log.tag[j]), int(log.step_seen[j])))
+            if r is None:
+                raise FurnaceError(f"{f.run / JOIN_LOG}: particle {int(log.tag[j])} joining "
+                                   f"at step {int(log.step_seen[j])} is not in it")
+            if k == 0:
+                before[j] = 0.0
+            elif r > 0:
+                before[j] = through[origin[r - 1]]
+        through = before + log.residence_s
+        upstream = log
+    last = floors[-1].state
+    bottom = read_discharge_log(floors[-1].run / DISCHARGE_LOG)
+    window = (bottom.time_s > last.t0_s) & (bottom.time_s <= last.t1_s) & np.isfinite(through)
+    if np.count_nonzero(window) < 2:
+        raise FurnaceError(f"{floors[-1].run}: fewer than 2 particles charged at the top left it "
+                           f"in its steady window: run the floors longer")
+    rng = np.random.default_rng(seed)
+    draws = np.zeros(CONVOLUTION_DRAWS)
+    for f in floors:
+        log = read_discharge_log(f.run / DISCHARGE_LOG)
+        own = log.residence_s[(log.time_s > f.state.t0_s) & (log.time_s <= f.state.t1_s)]
+        draws += rng.choice(own, CONVOLUTION_DRAWS)
+    return FurnaceResidence(
+        through_s=through[window],
+        floors_mean_s=float(sum(f.state.residence_mean_s for f in floors)),
+        floors_se_s=float(np.sqrt(sum(f.state.residence_se_s ** 2 for f in floors))),
+        convolution_s=draws)
 
 
 def floor_command(spec: FurnaceSpec, k: int, gas_K: float, out: Path,
@@ -304,6 +412,33 @@ def run_floors(spec: FurnaceSpec, out: Path, sweep: int, gas_K: np.ndarray,
     return results
 
 
+def furnace_ledger(floors: list["FloorResult"]) -> dict[str, float]:
+    """The whole furnace's energy ledger over its floor runs [J]: the walls'
+    heat and the loss summed, the enthalpy charged at the top and gone at
+    the bottom, the streams' resampling (what each floor charged less what
+    the one above it let go over its run: the steady stream is the upstream
+    window's discharges repeated, not the same particles at the same time),
+    the change stored, and the pairs' net exchange (0 to round-off).  Its
+    closure, stored - (walls - loss + pairs + charged - gone + resampled),
+    is the floors' closures summed; relative to the wall heat."""
+    from postprocess.ledger import WALL_COLUMNS, read_ledger
+    led = [read_ledger(f.run / "ledger.txt") for f in floors]
+    last = [{c: float(v[-1]) for c, v in ledger.items()} for ledger in led]
+    walls = sum(sum(x[c] for c in WALL_COLUMNS) for x in last)
+    loss = sum(x["E_loss_J"] for x in last)
+    stored = sum(x["E_stored_J"] for x in last)
+    resampled = sum(last[k]["E_charged_J"] - last[k - 1]["E_gone_J"]
+                    for k in range(1, len(last)))
+    charged, gone = last[0]["E_charged_J"], last[-1]["E_gone_J"]
+    pairs = sum(x["E_particles_net_J"] for x in last)        # 0 to round-off
+    closure = stored - (walls - loss + pairs + charged - gone + resampled)   # as the floors'
+    return {"walls_J": walls, "loss_J": loss, "pairs_net_J": pairs, "charged_top_J": charged,
+            "gone_bottom_J": gone, "streams_resampled_J": resampled, "stored_J": stored,
+            "closure_J": closure,
+            "closure_relative": abs(closure) / abs(walls) if walls else 0.0,
+            "floors_closure_J": sum(x["E_closure_J"] for x in last)}
+
+
 def run_furnace(spec: FurnaceSpec, out: Path, source: Path, dry_run: bool = False) -> Path:
     """The furnace to its gas fixed point, then its report (DIR/furnace.csv).
     Sweep 0 runs at the inlet's gas temperature everywhere (it also gives
@@ -379,6 +514,34 @@ def write_report(spec: FurnaceSpec, out: Path, floors: list[FloorResult], balanc
     se = float(np.sqrt(sum(f.state.residence_se_s ** 2 for f in floors)))
     total = {c: sum(r[c] for r in rows) for c in ("heat_duty_W", "loss_W",
                                                   "enthalpy_out_minus_in_W")}
+    ledger = furnace_ledger(floors)
+    write_csv(out / LEDGER_REPORT, ["part", "J"], [[k, v] for k, v in ledger.items()])
+    print(f"[furnace] ledger over the floor runs: walls {ledger['walls_J']:.6g} J, loss "
+          f"{ledger['loss_J']:.6g} J, charged at the top {ledger['charged_top_J']:.6g} J, gone at "
+          f"the bottom {ledger['gone_bottom_J']:.6g} J, the streams' resampling "
+          f"{ledger['streams_resampled_J']:.6g} J, stored {ledger['stored_J']:.6g} J: closure "
+          f"{ledger['closure_J']:.3g} J ({ledger['closure_relative']:.1e} of the wall heat)",
+          flush=True)
+    if all((f.run / JOIN_LOG).exists() for f in floors):
+        res = furnace_residence(spec, floors)
+        header_r = ["quantity", "through_furnace_s", "floors_s"]
+        rows_r = [["mean", res.mean_s, res.floors_mean_s], ["se", res.se_s, res.floors_se_s],
+                  ["particles", res.through_s.size, float("nan")]]
+        rows_r += [[f"p{q}", float(np.percentile(res.through_s, q)),
+                    float(np.percentile(res.convolution_s, q))] for q in RESIDENCE_PERCENTILES]
+        write_csv(out / RESIDENCE_REPORT, header_r, rows_r)
+        from postprocess.plots import plot_furnace_residence
+        plot_furnace_residence(res.through_s, res.convolution_s, out / RESIDENCE_FIGURE,
+                               f"{out.name}: through {spec.floors} floors")
+        print(f"[furnace] through the furnace ({res.through_s.size} particles followed from the "
+              f"top): {res.mean_s:.1f} +- {res.se_s:.1f} s against the floors' means summed "
+              f"{res.floors_mean_s:.1f} +- {res.floors_se_s:.1f} s ({res.sigmas:+.2f} sigma); "
+              + ", ".join(f"p{q} {np.percentile(res.through_s, q):.1f} s (convolution "
+                          f"{np.percentile(res.convolution_s, q):.1f})"
+                          for q in RESIDENCE_PERCENTILES), flush=True)
+    else:
+        print("[furnace] through the furnace: not followed (coupled floors write no join log; "
+              "[run] args = [\"--replay\"] replays them)", flush=True)
     print(f"[furnace] converged after {balance.iterations} gas sweep(s) and "
           f"{balance.iterations + 1} runs of the floors (last change "
           f"{balance.last_change_K:.3g} K); gas out {balance.outlet_temperature_K:.2f} K; "

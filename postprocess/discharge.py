@@ -16,6 +16,9 @@ DISCHARGE_LOG = "discharged.txt"
 #: The copy of another floor's discharge log a fed case charges from
 #: (cases.run --feed-stream), in its directory.
 FEED_STREAM = "feed_stream.txt"
+#: A replayed fed floor's join log in its directory (hearth-replay --join-log):
+#: per joining particle its step, tag and the row of the feed stream it took.
+JOIN_LOG = "join_log.txt"
 #: The log's columns, in the order fix heat/shells writes them; then radius_m,
 #: type, n and the particle's thermal state T_1 ... T_n (shells, core first,
 #: then the cells' nodes; logs of older builds end at mass_kg).
@@ -102,3 +105,40 @@ def read_discharge_log(path: str | Path) -> DischargeLog:
     n = len(COLUMNS)
     return DischargeLog(*cols, radius_m=data[:, n], type=data[:, n + 1].astype(int),
                         state_K=data[:, head:])
+
+
+@dataclass
+class JoinLog:
+    """A replayed fed floor's joins, one entry per particle: the step it
+    joined (the discharge log's step_seen), its tag, and the feed stream's
+    row it took (1-based in the stream's order of (step, tag); 0: charged at
+    the feed temperature)."""
+    step: np.ndarray
+    tag: np.ndarray
+    stream_row: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.tag.size)
+
+
+def read_join_log(path: str | Path) -> JoinLog:
+    """The rows of a join log (hearth-replay --join-log), in its order."""
+    path = Path(path)
+    if not path.is_file():
+        raise DischargeLogError(f"{path}: no such join log (a fed floor replayed by this build "
+                                f"writes one)")
+    rows = []
+    for k, line in enumerate(path.read_text().splitlines(), start=1):
+        if not line.strip() or line.startswith("#"):
+            continue
+        words = line.split()
+        try:
+            values = [int(w) for w in words]
+        except ValueError:
+            raise DischargeLogError(f"{path}:{k}: not an integer in {line!r}") from None
+        if len(values) != 3 or values[2] < 0:
+            raise DischargeLogError(f"{path}:{k}: expected step tag stream_row (>= 0), "
+                                    f"got {line!r}")
+        rows.append(values)
+    data = np.array(rows, dtype=np.int64).reshape(-1, 3)
+    return JoinLog(step=data[:, 0], tag=data[:, 1], stream_row=data[:, 2])

@@ -465,3 +465,26 @@ def plot_furnace(floors: list[dict], png: Path, title: str = "") -> Path:
     keys = ["floor", "discharge_T_mean_K", "discharge_T_mean_sd_K", "gas_K", "residence_mean_s",
             "residence_se_s"]
     return save_figure(fig, png, keys, [[f[c] for c in keys] for f in floors])
+
+
+def plot_furnace_residence(through_s: np.ndarray, convolution_s: np.ndarray, png: Path,
+                           title: str = "") -> Path:
+    """The residence-time distribution through a furnace [s]: of the
+    particles followed from the top floor's charge to the bottom floor's
+    discharge, against the convolution of the floors' own distributions
+    (cases/furnace.py furnace_residence)."""
+    top = float(np.percentile(np.concatenate([through_s, convolution_s]), 99.5))
+    edges = np.linspace(0.0, top, 41)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    h_through, _ = np.histogram(through_s, edges, density=True)
+    h_conv, _ = np.histogram(convolution_s, edges, density=True)
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    ax.step(mid, h_through, where="mid", label=f"followed through ({through_s.size})")
+    ax.plot(mid, h_conv, "--", label="convolution of the floors'")
+    ax.set_xlabel("residence time through the furnace [s]")
+    ax.set_ylabel("density [1/s]")
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title)
+    keys = ["residence_s", "through_density_per_s", "convolution_density_per_s"]
+    return save_figure(fig, png, keys, [[m, a, b] for m, a, b in zip(mid, h_through, h_conv)])

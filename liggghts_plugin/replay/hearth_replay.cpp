@@ -118,6 +118,16 @@ int run_open(const Options &o) {
   hearth::write_discharge_log_header(  // NaN: where the recorded floor logged them
       log, ("hearth-replay of " + o.contacts.back()).c_str(),
       std::numeric_limits<double>::quiet_NaN());
+  const std::string join_path = o.join_log.empty() ? o.out + "/join_log.txt" : o.join_log;
+  FILE *joins = std::fopen((join_path + ".part").c_str(), "w");
+  if (!joins) throw RecordError(join_path + ".part: cannot write (" + std::strerror(errno) + ")");
+  std::fprintf(joins,
+               "# hearth-replay of %s: each joining particle once\n"
+               "# step tag stream_row (the row of %s it took, 1-based in its order (step, tag); "
+               "0: at the feed temperature)\n",
+               o.contacts.back().c_str(),
+               o.feed_stream.empty() ? "the feed stream" : o.feed_stream.c_str());
+  replay.set_join_log(joins);
   const long long window = w.cycle_length();
   const long long span = window > 0 ? window : o.until - state.step;
   const long long ledger_every = o.ledger_every > 0 ? o.ledger_every : span;
@@ -169,9 +179,12 @@ int run_open(const Options &o) {
     }
   }
   if (std::fclose(log) != 0) throw RecordError(log_path + ".part: write failed");
+  if (std::fclose(joins) != 0) throw RecordError(join_path + ".part: write failed");
   if (std::fclose(ledger) != 0) throw RecordError(o.ledger + ".part: write failed");
   if (std::rename((log_path + ".part").c_str(), log_path.c_str()) != 0)
     throw RecordError(log_path + ": cannot rename from .part");
+  if (std::rename((join_path + ".part").c_str(), join_path.c_str()) != 0)
+    throw RecordError(join_path + ": cannot rename from .part");
   if (std::rename((o.ledger + ".part").c_str(), o.ledger.c_str()) != 0)
     throw RecordError(o.ledger + ": cannot rename from .part");
   std::printf(
@@ -191,11 +204,10 @@ int main(int argc, char **argv) {
     if (o.dump_every > 0) writable_directory(o.out + "/dump", "--out (its dumps)");
     if (is_open_recording(o.contacts[0])) return run_open(o);
     if (!o.feed_stream.empty() || o.feed_temperature > 0.0 || !o.discharge_log.empty() ||
-        o.cycle_from >= 0 || o.period > 0)
+        !o.join_log.empty() || o.cycle_from >= 0 || o.period > 0)
       usage_error(
-          "--feed-stream, --feed-temperature, --discharge-log, --cycle-from and --period are "
-          "for a fed "
-          "floor's recording; " +
+          "--feed-stream, --feed-temperature, --discharge-log, --join-log, --cycle-from and "
+          "--period are for a fed floor's recording; " +
           o.contacts[0] + " is a batch's");
     Window w = read_window(o.contacts, static_cast<size_t>(o.cycle), o.windows, o.window_end);
     hearth::ShellState state = hearth::read_state(o.state);

@@ -295,6 +295,12 @@ inline OpenWindow read_open_window(const std::vector<std::string> &paths,
 // The replayed particles of a fed floor, slot by slot.
 class OpenReplay {
  public:
+  // Every joining particle from now on gets a row in fp: its step, its
+  // tag (the discharge log's: with the step, who it is) and the feed
+  // stream's row it took, 1-based in the stream's order (0: at T_feed).
+  // A particle is followed from floor to floor by it.
+  void set_join_log(FILE *fp) { joins_ = fp; }
+
   // The feed: every joining particle at T_feed [K], or (stream non-empty)
   // with the next state of another floor's discharge log.
   OpenReplay(const OpenWindow &w, const hearth::ThermalModel &model, const hearth::ShellState &s,
@@ -494,6 +500,9 @@ class OpenReplay {
     }
     id_[k] = cycles_ == 0 ? p.tag : next_id_++;
     seen_[k] = step;
+    if (joins_)  // the stream's row (1-based; 0: at the feed temperature)
+      std::fprintf(joins_, "%lld %d %zu\n", step, id_[k],
+                   stream_path_.empty() ? size_t(0) : stream_taken_);
     logged_[k] = 0;
     content_[k] = content(k);
     typedef hearth::EnergyLedger E;
@@ -586,6 +595,7 @@ class OpenReplay {
   const std::vector<hearth::DischargeRow> stream_;
   const std::string stream_path_;
   size_t stream_taken_ = 0;
+  FILE *joins_ = NULL;  // the join log (set_join_log), or none
   // per slot: shells, the particle's id (-1: empty), step seen, logged, content
   std::vector<double> T_, flows_, content_, loss_, g_;
   std::vector<int> id_;

@@ -36,7 +36,7 @@ struct Options {
   // facet group, "facets" the facet groups only (wall_facets); empty: as recorded
   std::string flat_walls;
   // a fed floor's recording: the feed (default: as recorded) and the log
-  std::string feed_stream, discharge_log;
+  std::string feed_stream, discharge_log, join_log;
   double feed_temperature = -1.0;
   long long cycle_from = -1;  // >= 0: the cycle starts at or after this step
   long long period = 0;       // > 0: the cycle is a whole number of these [steps]
@@ -115,6 +115,10 @@ static const char kUsage[] =
     "                       discharge log in its order (default: as recorded)\n"
     "  --discharge-log FILE each particle once, when its recorded history fell below\n"
     "                       the discharge height (default DIR/discharge_log.txt)\n"
+    "  --join-log FILE      each joining particle once: step, tag and the row of\n"
+    "                       --feed-stream it took (0: at the feed temperature), which\n"
+    "                       follows a particle from floor to floor (default\n"
+    "                       DIR/join_log.txt)\n"
     "  --cycle-from STEP    the cycle (the last recording's longest stretch between\n"
     "                       two updates holding alike particles) starts at or after\n"
     "                       STEP (default: anywhere in the last recording)\n"
@@ -243,6 +247,8 @@ inline Options parse(int argc, char **argv) {
       o.feed_stream = v;
     } else if (key == "--discharge-log") {
       o.discharge_log = v;
+    } else if (key == "--join-log") {
+      o.join_log = v;
     } else if (key == "--cycle-from") {
       o.cycle_from = steps("--cycle-from", v, 0);
     } else if (key == "--period") {

@@ -141,6 +141,73 @@ def test_a_finished_furnace_is_read_not_run_again(furnace_run):
     assert proc.returncode == 1 and "belongs to another furnace" in proc.stderr
 
 
+#: The same two floors replayed (cases/fed_replay.py), both conveying
+#: outward (the fast arm's inward floor of 40 is not steady in 0.15 min):
+#: each of sweep 0 coupled until steady and through a 2-revolution window,
+#: then replayed; sweep 1 replays their mechanics at its gas temperatures
+#: and charges.
+REPLAYED_ARGS = RUN_ARGS + ["--particles", "40", "--replay", "--min-revolutions", "2",
+                            "--max-revolutions", "3", "--window-revolutions", "2"]
+
+
+@pytest.fixture(scope="module")
+def replayed_furnace(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("furnace_replayed")
+    text = FURNACE.format(args=", ".join(f'"{a}"' for a in REPLAYED_ARGS)) \
+        .replace("minutes = 0.05", "minutes = 0.15") \
+        .replace("steady_from_minutes = 0.025", "steady_from_minutes = 0.075\n"
+                 "first_inclination = \"outward\"") \
+        .replace("[[floor]]\nangle = 90", "[[floor]]\nangle = 90\ninclination = \"outward\"")
+    path = _furnace_file(tmp, text)
+    out = tmp / "out"
+    proc = _furnace(path, "--out", out)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return out, proc.stdout
+
+
+def test_particles_are_followed_through_the_replayed_furnace(replayed_furnace):
+    """Through the furnace: a particle leaving the bottom floor joined it
+    from the stream row its join log names; that row carries its residence
+    on the floor above (the stream's first pass holds the upstream rows
+    themselves, so an upstream particle of the initial bed is known there).
+    The time through, by hand, against the report's; the furnace ledger
+    closes as the floors' ledgers do, with the streams' resampling named."""
+    from postprocess.discharge import read_join_log
+    out, stdout = replayed_furnace
+    assert "through the furnace (" in stdout
+    floor0, floor1 = (out / "sweep1" / f"floor{k}" for k in range(2))
+    stream = read_discharge_log(out / "sweep1" / "floor1_stream.txt")
+    upstream = read_discharge_log(floor0 / "discharged.txt")
+    n_keep = int(np.sum(upstream.time_s > 0.075 * 60))
+    joins = read_join_log(floor1 / "join_log.txt")
+    row = {(int(t), int(s)): int(r) for t, s, r in zip(joins.tag, joins.step, joins.stream_row)}
+    assert joins.stream_row.min() >= 1                       # floor 1 charges from the stream
+    assert not read_join_log(floor0 / "join_log.txt").stream_row.any()   # at the feed's T
+    log = read_discharge_log(floor1 / "discharged.txt")
+    t1 = read_ledger(floor1 / "ledger.txt")["t_min"][-1] * 60
+    through = []
+    for j in np.flatnonzero((log.time_s > 0.075 * 60) & (log.time_s <= t1 + 1e-9)):
+        if log.step_seen[j] == 0:
+            continue
+        r = row[(int(log.tag[j]), int(log.step_seen[j]))]
+        if stream.step_seen[(r - 1) % n_keep] == 0:
+            continue                                         # from floor 0's initial bed
+        through.append(stream.residence_s[r - 1] + log.residence_s[j])
+    assert len(through) >= 10
+    table = {r["quantity"]: r for r in csv.DictReader(open(out / fu.RESIDENCE_REPORT))}
+    assert float(table["particles"]["through_furnace_s"]) == len(through)
+    assert float(table["mean"]["through_furnace_s"]) == pytest.approx(np.mean(through), rel=1e-9)
+    floors = _rows(out)
+    assert float(table["mean"]["floors_s"]) == pytest.approx(
+        sum(float(r["residence_mean_s"]) for r in floors), rel=1e-9)
+    assert (out / fu.RESIDENCE_FIGURE).is_file()
+    ledger = {r["part"]: float(r["J"]) for r in csv.DictReader(open(out / fu.LEDGER_REPORT))}
+    assert abs(ledger["closure_J"]) < 1e-9 * ledger["walls_J"]
+    assert ledger["closure_J"] == pytest.approx(ledger["floors_closure_J"], abs=1e-9 * ledger["walls_J"])
+    assert ledger["streams_resampled_J"] != 0.0
+    assert ledger["charged_top_J"] > 0 and ledger["gone_bottom_J"] > 0
+
+
 def test_the_steady_stream_by_hand(tmp_path):
     """The rows after the window's start, by (step, tag), repeated with
     steps and joining steps shifted by the span: 3 rows -> 7."""

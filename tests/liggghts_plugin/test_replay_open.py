@@ -178,6 +178,23 @@ def test_a_cycled_window_of_a_steady_fed_floor(tmp_path):
     assert joined >= 10
     assert last[R_CHARGED] == pytest.approx(
         state0[C_CHARGED] + joined * fed.capacity(coupled[0, 7]) * (330.0 - fed.T0), rel=1e-9)
+    # the join log: every particle that joined, once, with the stream's rows in
+    # order; each discharged one that joined is in it (the floor-to-floor link)
+    joins = np.array([line.split() for line in
+                      (tmp_path / "streamed" / "join_log.txt").read_text().splitlines()
+                      if not line.startswith("#")], dtype=np.int64)
+    assert len(joins) == joined
+    assert np.array_equal(joins[:, 2], np.arange(1, len(joins) + 1))
+    assert np.all(np.diff(joins[:, 0]) >= 0) and joins[0, 0] > WINDOW_START
+    streamed = fed.discharge_log(tmp_path / "streamed" / "discharge_log.txt")
+    seen = {(int(t), int(s)) for s, t in joins[:, :2]}
+    charged = streamed[streamed[:, 3] > WINDOW_START]
+    assert len(charged) >= 3
+    assert all((int(r[2]), int(r[3])) in seen for r in charged)
+    # charged at the feed temperature: row 0
+    plain = np.array([line.split() for line in (out / "join_log.txt").read_text().splitlines()
+                      if not line.startswith("#")], dtype=np.int64)
+    assert len(plain) > len(joins) and not plain[:, 2].any()
 
 
 def test_open_replay_errors(tmp_path):
