@@ -1,12 +1,16 @@
 """The fed floor's replay against fully coupled fed runs (issue #32).
 
     python -m cases.validation.fed_replay table --coupled RUN RUN [...] --replayed RUN [...]
-        [--from-min T] [--out CSV]
+        [--from-min T] [--replayed-from-min T] [--out CSV]
 
 Each run is a fed case directory (python -m cases.run --feed-rate R, coupled;
 the replayed ones with --replay).  Over the steady window (T, end] each run
 gives the hold-up, the residence-time distribution (mean, p10, p50, p90) and
 the particles' discharge temperatures (volume mean: mean, sigma, p5, p95).
+The replayed runs may be read over a later window (--replayed-from-min):
+before their recordings' end a replay plays them as recorded, which is the
+coupled run itself, so a window that judges the cycled replay starts after
+it (refused otherwise).
 
 The criterion, in the spirit of the batch replay's: a replayed run passes a
 quantity when it is no farther from the coupled realisations' mean than the
@@ -56,10 +60,30 @@ class FloorWindow:
     discharged: int
 
 
-def floor_window(run: Path, from_min: float) -> FloorWindow:
-    """The QUANTITIES of ``run`` over (from_min, end]."""
+def cycled_from_s(run: Path) -> float:
+    """When a replayed fed run's replay starts cycling [s]: the end of the
+    stretch it cycles, up to which it played its recordings as recorded
+    (its ledger's header, "cycled steps a..b")."""
+    import re
+
+    from postprocess.case import read_case
+    header = (run / "ledger.txt").read_text().split("\n", 1)[0]
+    m = re.search(r"cycled steps (\d+)\.\.(\d+)", header)
+    if not m:
+        raise FedReplayError(f"{run / 'ledger.txt'}: not a replayed fed floor's ledger (no "
+                             f"'cycled steps' in its header)")
+    return int(m.group(2)) * read_case(run).time_step_s
+
+
+def floor_window(run: Path, from_min: float, replayed: bool = False) -> FloorWindow:
+    """The QUANTITIES of ``run`` over (from_min, end]; a ``replayed`` run's
+    window must start where its replay cycles."""
     ledger, log, initial, _ = read_run(run)
     t_end = float(ledger["t_min"][-1] * 60)
+    if replayed and from_min * 60 < cycled_from_s(run) - 1e-9:
+        raise FedReplayError(f"--replayed-from-min {from_min:g}: {run} plays its recordings as "
+                             f"recorded (the coupled run) up to {cycled_from_s(run) / 60:.3g} min; "
+                             f"start the window there or later")
     st = steady_state(ledger, log, initial, from_min * 60, t_end)
     out = log.select((log.time_s > from_min * 60) & (log.time_s <= t_end))
     n = len(out)
@@ -120,10 +144,14 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--replayed", nargs="+", required=True, help="fed runs with --replay")
     t.add_argument("--from-min", type=float, default=2.0,
                    help="the steady window starts here [min] (default 2)")
+    t.add_argument("--replayed-from-min", type=float,
+                   help="the replayed runs' steady window starts here [min], after their "
+                        "recordings' end (default: --from-min)")
     t.add_argument("--out", help="CSV of the table (default: printed only)")
     a = ap.parse_args(argv)
     coupled = [floor_window(Path(r), a.from_min) for r in a.coupled]
-    replayed = [floor_window(Path(r), a.from_min) for r in a.replayed]
+    later = a.from_min if a.replayed_from_min is None else a.replayed_from_min
+    replayed = [floor_window(Path(r), later, replayed=True) for r in a.replayed]
     rows = comparison_rows(coupled, replayed)
     header = ["quantity", *[f"coupled {w.run.name}" for w in coupled], "coupled mean",
               "coupled spread", "sampling error", "replayed", "value", "distance", "verdict"]

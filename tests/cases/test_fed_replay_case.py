@@ -147,3 +147,30 @@ def test_a_thermal_variant_on_the_same_mechanics(replayed, tmp_path):
     with pytest.raises(CaseError, match="give a longer stream"):
         fed_variant(replayed, tmp_path / "refused", stream=short)
     assert not (tmp_path / "refused").exists()
+
+
+def test_the_validation_table_judges_the_cycled_replay(replayed):
+    """cases.validation.fed_replay: a replayed run is read only where its
+    replay cycles (before, it is the coupled run itself); the criterion by
+    hand: coupled 10, 12, 13 (mean 11.667, spread 3): 14 passes (2.33),
+    15 fails (3.33)."""
+    from cases.validation import fed_replay as fv
+    info = read_case(replayed).replay
+    dt = read_case(replayed).time_step_s
+    cycled = fv.cycled_from_s(replayed)
+    assert info.window[0] * dt < cycled <= info.window[1] * dt + 1e-12
+    with pytest.raises(fv.FedReplayError, match="plays its recordings as recorded"):
+        fv.floor_window(replayed, 0.0, replayed=True)
+    later = fv.floor_window(replayed, cycled / 60, replayed=True)
+    assert later.discharged >= 10 and later.values["hold_up"] > 0
+    names = [q for q, _ in fv.QUANTITIES]
+
+    def window(value):
+        return fv.FloorWindow(replayed.with_name(f"v{value}"), dict.fromkeys(names, value),
+                              dict.fromkeys(names, 0.1), 100)
+    rows = fv.comparison_rows([window(10.0), window(12.0), window(13.0)],
+                              [window(14.0), window(15.0)])
+    first = [r for r in rows if r[0] == names[0]]
+    assert [r[-4] for r in first] == ["v14.0", "v15.0"]
+    assert [r[-1] for r in first] == ["pass", "fail"]
+    assert first[0][4] == "11.67" and first[0][5] == "3"
