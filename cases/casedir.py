@@ -29,7 +29,7 @@ import numpy as np
 from cases import parameters as p
 from geometry.analytic_walls import BLADE_END_FACETS
 from postprocess.case import CaseSpec, read_case, write_case
-from postprocess.discharge import DISCHARGE_LOG, FEED_STREAM
+from postprocess.discharge import DISCHARGE_LOG, FEED_STREAM, JOIN_LOG
 from postprocess.errors import HearthError
 from postprocess.heat_loss import TABLE_2
 from postprocess.layout import cell_columns, dump_columns, shell_columns
@@ -307,7 +307,7 @@ def deck_command(out: Path, spec: CaseSpec, *, ranks: int = 1, include: str | No
         charge = (f"feed_stream {out / FEED_STREAM}" if feed.stream
                   else f"feed_temperature {feed.temperature_K}")
         keywords.append(f"{charge} discharge_log {out / DISCHARGE_LOG} "
-                        f"{feed.discharge_z_m}")                          # postprocess.discharge
+                        f"{feed.discharge_z_m} join_log {out / JOIN_LOG}")   # postprocess.discharge
         variables["feed_rate"] = feed.rate_per_s
         variables["box_bottom"] = f"{-g['outlet_depth'] - BOX_BOTTOM_MARGIN:.6g}"
     if keywords:

@@ -162,7 +162,7 @@ def window_stage(out: Path, spec: CaseSpec, options: RunOptions,
 
 
 #: The coupled run's outputs the replay writes anew, kept under replay/coupled.<name>.
-COUPLED_OUTPUTS = ("ledger.txt", DISCHARGE_LOG)
+COUPLED_OUTPUTS = ("ledger.txt", DISCHARGE_LOG, JOIN_LOG)
 
 
 def replay_command(out: Path, spec: CaseSpec, options: RunOptions) -> list[str]:
@@ -192,7 +192,7 @@ def replay_stage(out: Path, spec: CaseSpec, options: RunOptions,
         raise CaseError(f"{REPLAY} missing: run `make build`")
     for name in COUPLED_OUTPUTS:                 # the coupled ones, kept once
         kept = out / "replay" / f"coupled.{name}"
-        if not kept.exists():
+        if not kept.exists() and (out / name).exists():   # (no join log before this build)
             shutil.copy(out / name, kept)
     cmd = replay_command(out, spec, options)
     _log(out, options.quiet, "replaying: " + " ".join(cmd))

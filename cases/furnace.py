@@ -32,9 +32,9 @@ temperatures, hold-up, residence time and Little's law, duty, loss and
 enthalpy, each floor run's ledger closure; the furnace's totals and the sum
 of the floors' mean residence times are printed. DIR/furnace_ledger.csv:
 the whole furnace's energy ledger over the floor runs and its closure.
-With replayed floors ([run] args = ["--replay"]), each particle is followed
-from the top floor's charge to the bottom floor's discharge (the floors'
-join logs name the stream row each particle took): DIR/furnace_residence.csv
+Each particle is followed from the top floor's charge to the bottom
+floor's discharge (the floors' join logs name the stream row each particle
+took, coupled or replayed): DIR/furnace_residence.csv
 and its figure, the time through the furnace against the floors' means
 summed and the convolution of their distributions. Sweep 0's coupled
 phases run in turn (each floor is charged by the one above).
@@ -279,14 +279,15 @@ RESIDENCE_PERCENTILES = (10, 50, 90)
 
 
 def furnace_residence(spec: FurnaceSpec, floors: list["FloorResult"], seed: int = 1) \
-        -> FurnaceResidence:
+        -> FurnaceResidence | None:
     """Each particle followed from the top floor's charge to the bottom
     floor's discharge: floor k's join log (hearth-replay --join-log) names
     the stream row each particle took, ``stream_origins`` the upstream
     discharge that row repeats; a particle's time through is the sum of its
     residence on every floor.  Particles of a floor's initial bed (no
-    charge) are left out, and so is whoever descends from one.  Replayed
-    floors only (the coupled fix writes no join log)."""
+    charge) are left out, and so is whoever descends from one.  None when
+    fewer than 2 particles charged at the top left the bottom floor in its
+    steady window."""
     from_s = spec.steady_from_minutes * 60.0
     through = None
     upstream = None
@@ -321,8 +322,7 @@ def furnace_residence(spec: FurnaceSpec, floors: list["FloorResult"], seed: int 
     bottom = read_discharge_log(floors[-1].run / DISCHARGE_LOG)
     window = (bottom.time_s > last.t0_s) & (bottom.time_s <= last.t1_s) & np.isfinite(through)
     if np.count_nonzero(window) < 2:
-        raise FurnaceError(f"{floors[-1].run}: fewer than 2 particles charged at the top left it "
-                           f"in its steady window: run the floors longer")
+        return None                                    # too short a furnace to follow anyone
     rng = np.random.default_rng(seed)
     draws = np.zeros(CONVOLUTION_DRAWS)
     for f in floors:
@@ -522,8 +522,9 @@ def write_report(spec: FurnaceSpec, out: Path, floors: list[FloorResult], balanc
           f"{ledger['streams_resampled_J']:.6g} J, stored {ledger['stored_J']:.6g} J: closure "
           f"{ledger['closure_J']:.3g} J ({ledger['closure_relative']:.1e} of the wall heat)",
           flush=True)
-    if all((f.run / JOIN_LOG).exists() for f in floors):
-        res = furnace_residence(spec, floors)
+    res = furnace_residence(spec, floors) if all((f.run / JOIN_LOG).exists() for f in floors) \
+        else None
+    if res is not None:
         header_r = ["quantity", "through_furnace_s", "floors_s"]
         rows_r = [["mean", res.mean_s, res.floors_mean_s], ["se", res.se_s, res.floors_se_s],
                   ["particles", res.through_s.size, float("nan")]]
@@ -540,8 +541,9 @@ def write_report(spec: FurnaceSpec, out: Path, floors: list[FloorResult], balanc
                           f"{np.percentile(res.convolution_s, q):.1f})"
                           for q in RESIDENCE_PERCENTILES), flush=True)
     else:
-        print("[furnace] through the furnace: not followed (coupled floors write no join log; "
-              "[run] args = [\"--replay\"] replays them)", flush=True)
+        print("[furnace] through the furnace: not followed (a floor run without a join log, of an "
+              "older build, or fewer than 2 particles charged at the top left the bottom floor in "
+              "its steady window)", flush=True)
     print(f"[furnace] converged after {balance.iterations} gas sweep(s) and "
           f"{balance.iterations + 1} runs of the floors (last change "
           f"{balance.last_change_K:.3g} K); gas out {balance.outlet_temperature_K:.2f} K; "

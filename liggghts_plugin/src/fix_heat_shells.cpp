@@ -61,7 +61,8 @@ const Keyword kKeywords[] = {{"initial_temperature", 1},
                              {"heat_loss_share", 1},
                              {"feed_temperature", 1},
                              {"feed_stream", 1},
-                             {"discharge_log", 2}};
+                             {"discharge_log", 2},
+                             {"join_log", 1}};
 
 // Restart layouts, told apart by the first value:
 //   5 (written now): as 4, the turnover state ending with the feed stream's
@@ -321,6 +322,9 @@ bool FixHeatShells::parse_output(const char *key, char **v) {
                   "a file, then a height [m] below which a particle is discharged "
                   "(second value)",
                   v[1]);
+  } else if (is_word(key, "join_log")) {
+    feed_options_.join_path = v[0];
+    feed_options_.given = true;
   } else if (is_word(key, "export_temp")) {
     if (is_word(v[0], "yes"))
       export_temp_ = true;
@@ -347,6 +351,11 @@ void FixHeatShells::check_arguments() {
     error->fix_error(FLERR, this,
                      "keywords 'feed_stream' and 'discharge_log' name the same file; a floor "
                      "feeds from another floor's log");
+  const std::string &join = feed_options_.join_path;
+  if (!join.empty() && (join == feed_options_.stream_path || join == feed_options_.discharge_path))
+    error->fix_error(FLERR, this,
+                     "keyword 'join_log' names the file of 'feed_stream' or 'discharge_log'; "
+                     "give it its own");
   if (feed_options_.T_feed < 0.0) feed_options_.T_feed = T0_;  // as the initial bed
   if (r.start >= 0 && (r.start % nevery || r.end % nevery)) {
     char msg[256];

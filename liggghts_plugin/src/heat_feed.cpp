@@ -36,6 +36,7 @@ HeatFeed::HeatFeed(FixHeatShells *fix, const FeedOptions &o, double T0)
       o_(o),
       T0_(T0),
       discharge_fp_(NULL),
+      join_fp_(NULL),
       fix_feed_(NULL),
       feed_(NULL),
       started_(false),
@@ -47,6 +48,7 @@ HeatFeed::HeatFeed(FixHeatShells *fix, const FeedOptions &o, double T0)
 
 HeatFeed::~HeatFeed() {
   if (discharge_fp_) std::fclose(discharge_fp_);
+  if (join_fp_) std::fclose(join_fp_);
 }
 
 void HeatFeed::update_pointers() { feed_ = fix_feed_->array_atom; }
@@ -92,6 +94,7 @@ void HeatFeed::setup() {
   count_total_ = total[1];
   started_ = true;
   open_discharge_log();
+  open_join_log();
   if (!o_.stream_path.empty() && !stream_read_) read_stream();
 }
 
@@ -132,21 +135,29 @@ void HeatFeed::read_stream() {
   stream_read_ = true;
 }
 
-// The particles joining at this update take the stream's next rows, in
-// the order of their tags over all ranks (so 1 and N ranks agree).
-void HeatFeed::charge_from_stream(const std::vector<int> &joining) {
+// The tags of the particles joining at this update over all ranks, sorted.
+std::vector<int> HeatFeed::joining_tags(const std::vector<int> &joining) {
   int mine = static_cast<int>(joining.size());
   std::vector<int> counts(comm->nprocs), offsets(comm->nprocs, 0), tags;
   MPI_Allgather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
   for (int r = 1; r < comm->nprocs; r++) offsets[r] = offsets[r - 1] + counts[r - 1];
   const int n = offsets.back() + counts.back();
-  if (n == 0) return;
+  if (n == 0) return tags;
   std::vector<int> local_tags(mine);
   for (int k = 0; k < mine; k++) local_tags[k] = atom->tag[joining[k]];
   tags.resize(n);
   MPI_Allgatherv(local_tags.data(), mine, MPI_INT, tags.data(), counts.data(), offsets.data(),
                  MPI_INT, world);
   std::sort(tags.begin(), tags.end());
+  return tags;
+}
+
+// The particles joining at this update take the stream's next rows, in
+// the order of their tags over all ranks (so 1 and N ranks agree).
+void HeatFeed::charge_from_stream(const std::vector<int> &joining, const std::vector<int> &tags) {
+  const int mine = static_cast<int>(joining.size());
+  const int n = static_cast<int>(tags.size());
+  if (n == 0) return;
   char msg[640];
   if (stream_taken_ + n > static_cast<long>(stream_.size())) {
     std::snprintf(msg, sizeof(msg),
@@ -193,7 +204,18 @@ void HeatFeed::before_update(hearth::EnergyLedger &ledger) {
   std::vector<int> joining;
   for (int i = 0; i < atom->nlocal; i++)
     if ((atom->mask[i] & fix_->groupbit) && feed_[i][kSeen] < 0.0) joining.push_back(i);
-  if (!o_.stream_path.empty()) charge_from_stream(joining);
+  const bool streamed = !o_.stream_path.empty();
+  if (streamed || !o_.join_path.empty()) {
+    const std::vector<int> tags = joining_tags(joining);
+    // the join log first: the rows the stream gives now start at its position
+    if (join_fp_ && !tags.empty()) {
+      for (size_t k = 0; k < tags.size(); k++)
+        std::fprintf(join_fp_, BIGINT_FORMAT " %d %ld\n", update->ntimestep, tags[k],
+                     streamed ? stream_taken_ + static_cast<long>(k) + 1 : 0L);
+      std::fflush(join_fp_);
+    }
+    if (streamed) charge_from_stream(joining, tags);
+  }
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & fix_->groupbit)) continue;
     if (feed_[i][kSeen] >= 0.0) {
@@ -275,13 +297,13 @@ void HeatFeed::after_update() {
   std::fflush(discharge_fp_);
 }
 
-// The discharge log (rank 0): new at step 0, else continued, without the
-// rows after this run's first step (a resumed run writes them again).
-void HeatFeed::open_discharge_log() {
-  if (o_.discharge_path.empty() || comm->me != 0 || discharge_fp_) return;
+// A log of rank 0 (discharge_log, join_log): new at step 0, else continued
+// without its rows after this run's first step (a resumed run writes them
+// again); `continued`: it held rows of an earlier run (no header due).
+FILE *HeatFeed::reopen_log(const std::string &path, const char *keyword, bool &continued) {
   const bigint now = update->ntimestep;
   std::string kept;
-  std::ifstream in(o_.discharge_path.c_str());
+  std::ifstream in(path.c_str());
   if (now > 0 && in) {
     std::string line;
     while (std::getline(in, line)) {
@@ -294,16 +316,40 @@ void HeatFeed::open_discharge_log() {
     }
   }
   in.close();
-  discharge_fp_ = std::fopen(o_.discharge_path.c_str(), "w");
-  if (!discharge_fp_) {
+  FILE *fp = std::fopen(path.c_str(), "w");
+  if (!fp) {
     char msg[512];
-    std::snprintf(msg, sizeof(msg), "keyword 'discharge_log': cannot write '%s' (%s)",
-                  o_.discharge_path.c_str(), std::strerror(errno));
+    std::snprintf(msg, sizeof(msg), "keyword '%s': cannot write '%s' (%s)", keyword, path.c_str(),
+                  std::strerror(errno));
     error->one(FLERR, msg);
   }
-  if (kept.empty())
+  std::fputs(kept.c_str(), fp);
+  continued = !kept.empty();
+  return fp;
+}
+
+void HeatFeed::open_discharge_log() {
+  if (o_.discharge_path.empty() || comm->me != 0 || discharge_fp_) return;
+  bool continued = false;
+  discharge_fp_ = reopen_log(o_.discharge_path, "discharge_log", continued);
+  if (!continued)
     hearth::write_discharge_log_header(
         discharge_fp_, ("fix heat/shells " + std::string(fix_->id)).c_str(), o_.discharge_z);
-  std::fputs(kept.c_str(), discharge_fp_);
   std::fflush(discharge_fp_);
+}
+
+// The join log (rank 0): each joining particle once, its step, tag and the
+// feed stream's row it took (1-based in the stream's order; 0: at the feed
+// temperature), as hearth-replay --join-log writes it.
+void HeatFeed::open_join_log() {
+  if (o_.join_path.empty() || comm->me != 0 || join_fp_) return;
+  bool continued = false;
+  join_fp_ = reopen_log(o_.join_path, "join_log", continued);
+  if (!continued)
+    std::fprintf(join_fp_,
+                 "# fix heat/shells %s: each joining particle once\n"
+                 "# step tag stream_row (the row of %s it took, 1-based in its order (step, "
+                 "tag); 0: at the feed temperature)\n",
+                 fix_->id, o_.stream_path.empty() ? "the feed stream" : o_.stream_path.c_str());
+  std::fflush(join_fp_);
 }

@@ -8,7 +8,8 @@
 // the leaving particles enters the ledger (CHARGED, GONE), so that it still
 // closes; a particle falling below the discharge height is written once to
 // the discharge log, with its residence time, temperatures and whole
-// thermal state.
+// thermal state; a joining one (join_log) once to the join log, with the
+// stream's row it took, which follows a particle from floor to floor.
 //
 // Who left is measured, not told: every atom carries its heat content of the
 // last update (property ID_feed, restarted and migrated with it), so the
@@ -29,11 +30,13 @@ namespace LAMMPS_NS {
 
 class FixHeatShells;
 
-// The keywords feed_temperature T, feed_stream FILE and discharge_log FILE Z.
+// The keywords feed_temperature T, feed_stream FILE, discharge_log FILE Z
+// and join_log FILE.
 struct FeedOptions {
   double T_feed;               // [K] of a particle that joins
   std::string stream_path;     // another floor's discharge log: the joining particles' states
   std::string discharge_path;  // empty: no log
+  std::string join_path;       // empty: no join log
   double discharge_z;          // [m] a particle below it is written to the log
   bool given = false;          // a feed keyword given: a fed floor (particles join and leave)
 };
@@ -65,15 +68,19 @@ class HeatFeed : protected Pointers {
   void restore(bool started, double discharged, long stream_taken);
 
  private:
+  FILE *reopen_log(const std::string &path, const char *keyword, bool &continued);
   void open_discharge_log();
+  void open_join_log();
   void read_stream();
-  void charge_from_stream(const std::vector<int> &joining);
+  std::vector<int> joining_tags(const std::vector<int> &joining);
+  void charge_from_stream(const std::vector<int> &joining, const std::vector<int> &tags);
   double heat_content(int i);
 
   FixHeatShells *fix_;
   const FeedOptions o_;
   const double T0_;     // the ledger's reference temperature [K]
   FILE *discharge_fp_;  // rank 0
+  FILE *join_fp_;       // rank 0
   class FixPropertyAtom *fix_feed_;
   double **feed_;
   bool started_;                              // the initial bed is known (at the first setup)

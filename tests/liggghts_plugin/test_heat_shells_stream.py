@@ -78,7 +78,7 @@ def test_a_particle_leaving_floor_1_enters_floor_2_with_its_state(floor_1, tmp_p
     one update in tag order; the charged heat of floor 2 is floor 1's gone
     heat of those particles, so the two floors' ledgers close together."""
     _, rows_1, log = floor_1
-    feed = f"feed_stream {floor_1[0] / 'discharged.txt'}"
+    feed = f"feed_stream {floor_1[0] / 'discharged.txt'} join_log joins.txt"
     run = run_deck(fed_deck(tmp_path, feed=feed), tmp_path)
     assert run.returncode == 0, run.output[-3000:]
     rows_2 = thermo_rows(run)
@@ -88,6 +88,15 @@ def test_a_particle_leaving_floor_1_enters_floor_2_with_its_state(floor_1, tmp_p
     expected = content(log.mass_kg[:INSERTED], log.state_K[:INSERTED])
     got = content(np.array([first[t][1] for t in order]), np.array([first[t][2] for t in order]))
     assert got == pytest.approx(expected, rel=1e-12)
+    # the join log names, per particle, the stream row it took: its very state
+    from postprocess.discharge import read_join_log
+    joins = read_join_log(tmp_path / "joins.txt")
+    assert sorted(joins.tag) == sorted(first) and list(joins.stream_row) == list(
+        range(1, INSERTED + 1))
+    for step, tag, row in zip(joins.step, joins.tag, joins.stream_row):
+        assert first[int(tag)][0] == step                         # f_heat_feed[1]: step seen
+        assert content(np.array([first[int(tag)][1]]), first[int(tag)][2][None, :])[0] == \
+            pytest.approx(expected[row - 1], rel=1e-12)
     # the states differ (the floor's history), so the order is tested
     assert np.ptp(expected) > 1e-3 * np.abs(expected).max()
     charged_2, gone_1 = rows_2[-1][7], rows_1[-1][8]
@@ -102,7 +111,7 @@ def test_a_particle_leaving_floor_1_enters_floor_2_with_its_state(floor_1, tmp_p
 def test_the_stream_on_two_ranks_and_across_a_restart(floor_1, tmp_path):
     """The same assignment of states on 2 ranks, and when floor 2 stops
     half-way and continues from its restart (the stream's position in it)."""
-    feed = f"feed_stream {floor_1[0] / 'discharged.txt'}"
+    feed = f"feed_stream {floor_1[0] / 'discharged.txt'} join_log joins.txt"
     one = run_deck(fed_deck(tmp_path / "one", feed=feed), tmp_path / "one")
     two = run_deck(fed_deck(tmp_path / "two", feed=feed), tmp_path / "two", nprocs=2)
     assert one.returncode == 0 and two.returncode == 0, (one.output + two.output)[-3000:]
@@ -125,6 +134,12 @@ fix heatFlux all property/atom heatFlux scalar no no no 0
     c = first_dumps(d)
     for tag in a:
         assert c[tag][2] == pytest.approx(a[tag][2], rel=0, abs=1e-6), tag
+    # the join log: the same on 2 ranks and across the restart (its rows
+    # after the restart's step written once)
+    joins = (tmp_path / "one" / "joins.txt").read_text()
+    assert len(joins.splitlines()) == 2 + INSERTED
+    assert (tmp_path / "two" / "joins.txt").read_text() == joins
+    assert (d / "joins.txt").read_text() == joins
 
 
 def test_rows_of_one_step_are_taken_in_tag_order(floor_1, tmp_path):
@@ -143,13 +158,17 @@ def test_rows_of_one_step_are_taken_in_tag_order(floor_1, tmp_path):
 
 
 def test_stream_errors(floor_1, tmp_path):
-    """Both feeds named; a stream shorter than the feed (named, with the
-    counts); a log of an older build without states; a stream of another
+    """Both feeds named; the join log on the stream's file; a stream
+    shorter than the feed (named, with the counts); a log of an older build without states; a stream of another
     model's state size."""
     log_path = floor_1[0] / "discharged.txt"
     both = run_deck(fed_deck(tmp_path / "both", feed=f"feed_temperature {T_FEED} feed_stream "
                              f"{log_path}", steps=10), tmp_path / "both")
     assert both.returncode != 0 and "'feed_temperature' and 'feed_stream' both" in both.output
+    joined = run_deck(fed_deck(tmp_path / "joined", feed=f"feed_stream {log_path} join_log "
+                               f"{log_path}", steps=10), tmp_path / "joined")
+    assert joined.returncode != 0
+    assert "'join_log' names the file of 'feed_stream' or 'discharge_log'" in joined.output
     itself = run_deck(fed_deck(tmp_path / "self", feed="feed_stream discharged.txt", steps=10),
                       tmp_path / "self")
     assert itself.returncode != 0

@@ -35,9 +35,11 @@ def ledger_rows(path) -> np.ndarray:
 @pytest.mark.parametrize("nprocs", [1, 2])
 def test_replay_of_a_fed_floor_is_the_coupled_run(tmp_path, nprocs):
     """The whole fed run recorded from step 0 and replayed: every discharge
-    row (tag, steps, residence, temperatures, state), the ledger at every
-    output and the shells in the dumps as the coupled fix's, 1e-9 K."""
-    deck = fed.fed_deck(tmp_path, heat_extra=f" record rec 0 {fed.STEPS} record_positions {EVERY}")
+    row (tag, steps, residence, temperatures, state), the join log, the
+    ledger at every output and the shells in the dumps as the coupled
+    fix's, 1e-9 K."""
+    deck = fed.fed_deck(tmp_path, heat_extra=f" record rec 0 {fed.STEPS} record_positions {EVERY}"
+                        f" join_log joins.txt")
     run = run_deck(deck, tmp_path, nprocs=nprocs)
     assert run.returncode == 0, run.output[-3000:]
     assert not list(tmp_path.glob("*.part"))
@@ -56,6 +58,10 @@ def test_replay_of_a_fed_floor_is_the_coupled_run(tmp_path, nprocs):
     assert np.max(np.abs(replayed[:, 5:7] - coupled[:, 5:7])) < 1e-9          # T_surface, T_mean
     assert np.max(np.abs(replayed[:, LOG_STATE:] - coupled[:, LOG_STATE:])) < 1e-9
     assert np.ptp(coupled[:, 6]) > 0.5                                        # they heated
+    # the join logs: the fix's and the replay's rows alike (who joined when)
+    joins = [[line for line in path.read_text().splitlines() if not line.startswith("#")]
+             for path in (tmp_path / "joins.txt", out / "join_log.txt")]
+    assert len(joins[0]) == fed.INSERTED and joins[1] == joins[0]
     thermo = fed.thermo_rows(run)
     rows = ledger_rows(out / "ledger.replay.txt")
     thermo = thermo[np.isin(thermo[:, 0], rows[:, 0])]
