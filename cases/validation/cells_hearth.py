@@ -3,6 +3,7 @@ the same mechanics, and its synthetic camera against the paper (issue #28).
 
     python -m cases.validation.cells_hearth table --cells RUN [RUN ...] --radial RUN [RUN ...]
         [--out CSV]
+    python -m cases.validation.cells_hearth resolution --coarse RUN --fine RUN [--out CSV]
 
 Each --cells run is a replayed loss case run with --cells C and evaluated
 by ``python -m postprocess thermogram RUN``; the --radial run at the same
@@ -13,12 +14,19 @@ and radial at TIMES_MIN; cells - radial and facing - all, largest and at the
 end; the camera (the mean of P1-P8, each pixel coloured by its own cell)
 against the radial all-surface mean, which is what the paper compared its
 camera with; sigma at 10 and 100 min, both models.
+
+``resolution``: one cell count against another on the very same mechanics
+(``python -m cases.replay --from RUN --mode loss --cells C``): the mean
+surface temperature (every surface, the camera-facing hemispheres) and
+sigma of both at every dump they share, fine - coarse; the fine run may be
+unfinished (its dumps so far; said so).
 """
 from __future__ import annotations
 
 import argparse
 import csv
 import json
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -102,6 +110,60 @@ HEADER = (["angle_deg", "cells", "run"]
           + ["paper_camera_largest_K", "paper_camera_end_K"])
 
 
+@dataclass
+class DumpSeries:
+    """A run's dumps: time [min], mean surface and camera-facing temperature
+    and sigma of the surface temperatures [K]."""
+    t_min: np.ndarray
+    surface_K: np.ndarray
+    facing_K: np.ndarray
+    sigma_K: np.ndarray
+    finished: bool
+
+
+def dump_series(run: Path) -> DumpSeries:
+    """Every dump of ``run`` (an unfinished one: those written so far)."""
+    from postprocess.dumps import read_dump
+    from postprocess.runfiles import dump_files, file_step
+    from postprocess.temperatures import facing_temperature, surface_temperature
+    spec = read_case(run)
+    rows = []
+    for path in dump_files(run):
+        frame = read_dump(path)[-1]
+        T = surface_temperature(frame)
+        rows.append((file_step(path) * spec.time_step_s / 60.0, T.mean(),
+                     facing_temperature(frame).mean(), T.std()))
+    if not rows:
+        raise CellsHearthError(f"{run}: no dumps")
+    a = np.array(rows)
+    return DumpSeries(a[:, 0], a[:, 1], a[:, 2], a[:, 3], (run / "summary.json").is_file())
+
+
+RESOLUTION_HEADER = ["t_min", "coarse_surface_K", "fine_surface_K", "fine_minus_coarse_K",
+                     "coarse_facing_K", "fine_facing_K", "coarse_sigma_K", "fine_sigma_K"]
+
+
+def resolution_rows(coarse: Path, fine: Path) -> tuple[list[list[float]], DumpSeries]:
+    """Per dump both runs have: the RESOLUTION_HEADER columns."""
+    a, b = read_case(coarse), read_case(fine)
+    if not a.cells or not b.cells or a.cells == b.cells or a.angle_deg != b.angle_deg or \
+            a.minutes != b.minutes:
+        raise CellsHearthError(f"{coarse} (cells {a.cells}, {a.angle_deg:g} deg) and {fine} "
+                               f"(cells {b.cells}, {b.angle_deg:g} deg): not two cell counts of "
+                               f"one case")
+    c, f = dump_series(coarse), dump_series(fine)
+    rows = []
+    for k, t in enumerate(f.t_min):
+        j = np.flatnonzero(np.isclose(c.t_min, t, rtol=0, atol=1e-9))
+        if j.size:
+            i = int(j[0])
+            rows.append([float(t), c.surface_K[i], f.surface_K[k], f.surface_K[k] - c.surface_K[i],
+                         c.facing_K[i], f.facing_K[k], c.sigma_K[i], f.sigma_K[k]])
+    if not rows:
+        raise CellsHearthError(f"{coarse} and {fine}: no dump at a common time")
+    return rows, f
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cases.validation.cells_hearth",
                                  description=__doc__.splitlines()[0])
@@ -110,7 +172,24 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--cells", nargs="+", required=True)
     t.add_argument("--radial", nargs="+", required=True)
     t.add_argument("--out")
+    r = sub.add_parser("resolution", help="one cell count against another, the same mechanics")
+    r.add_argument("--coarse", required=True)
+    r.add_argument("--fine", required=True)
+    r.add_argument("--out")
     a = ap.parse_args(argv)
+    if a.command == "resolution":
+        rows, fine = resolution_rows(Path(a.coarse), Path(a.fine))
+        if a.out:
+            write_csv(Path(a.out), RESOLUTION_HEADER, rows)
+        d = np.array([row[3] for row in rows])
+        k = int(np.argmax(np.abs(d)))
+        print(f"{Path(a.fine).name} - {Path(a.coarse).name}: mean surface temperature "
+              f"{d[k]:+.3f} K at most ({rows[k][0]:g} min), {d[-1]:+.3f} K at {rows[-1][0]:g} min"
+              + ("" if fine.finished else " (the fine run unfinished: its dumps so far)"))
+        for row in rows:
+            if any(abs(row[0] - m) < 1e-9 for m in (1, 2, 5, 10, 15, 20, 30, 45, 60, 80, 100)):
+                print("  " + ", ".join(f"{h} {v:.3f}" for h, v in zip(RESOLUTION_HEADER, row)))
+        return 0
     if len(a.cells) != len(a.radial):
         raise CellsHearthError(f"--cells names {len(a.cells)} run(s), --radial {len(a.radial)}: "
                                f"one radial variant per cells run")

@@ -319,6 +319,15 @@ def test_replayed_case_with_cells_and_its_report(tmp_path):
     assert again.timestep == last.timestep and "f_heat_cells[480]" in again.columns
     assert abs(surface_temperature(again).mean() - T_surf.mean()) > 1e-4   # another resolution
     assert energy_balance(read_ledger(finer / "ledger.txt"))["closure_relative"] < 1e-6
+    # the resolution's table: fine - coarse at every dump both have
+    from cases.validation.cells_hearth import CellsHearthError, resolution_rows
+    rows, series = resolution_rows(out, finer)
+    assert series.finished and len(rows) == len(dump_files(out))
+    assert rows[-1][3] == pytest.approx(surface_temperature(again).mean() - T_surf.mean(),
+                                        abs=1e-12)
+    assert rows[-1][5] == pytest.approx(facing_temperature(again).mean(), abs=1e-12)
+    with pytest.raises(CellsHearthError, match="not two cell counts of one case"):
+        resolution_rows(out, out)
     for args, message in ((["--cells", "3"], "--cells must be 1, 2 or 4..10000 surface cells "
                                              "per shell, got 3"),
                           (["--cells", "48", "--radial"], "--cells and --radial exclude each other")):
