@@ -254,7 +254,7 @@ class FurnaceResidence:
     at the top (followed floor by floor through the join logs and the
     streams), against the floors' own steady residence times."""
     through_s: np.ndarray                # per particle, top charge to bottom discharge
-    floors_mean_s: float                 # the floors' steady means summed
+    floors_mean_s: float                 # the floors' steady means (charged particles) summed
     floors_se_s: float                   # its standard error
     convolution_s: np.ndarray            # sums of one independent draw per floor
 
@@ -264,6 +264,9 @@ class FurnaceResidence:
 
     @property
     def se_s(self) -> float:
+        """As if the particles were independent: the streams repeat their
+        upstream window's discharges, so some share a past and this is a
+        lower bound."""
         return float(self.through_s.std(ddof=1) / np.sqrt(self.through_s.size))
 
     @property
@@ -285,7 +288,9 @@ def furnace_residence(spec: FurnaceSpec, floors: list["FloorResult"], seed: int 
     the stream row each particle took, ``stream_origins`` the upstream
     discharge that row repeats; a particle's time through is the sum of its
     residence on every floor.  Particles of a floor's initial bed (no
-    charge) are left out, and so is whoever descends from one.  None when
+    charge: their residence starts at t = 0) are left out, and so is whoever
+    descends from one; the floors' own means and distributions are of their
+    charged particles alike.  None when
     fewer than 2 particles charged at the top left the bottom floor in its
     steady window."""
     from_s = spec.steady_from_minutes * 60.0
@@ -323,17 +328,23 @@ def furnace_residence(spec: FurnaceSpec, floors: list["FloorResult"], seed: int 
     window = (bottom.time_s > last.t0_s) & (bottom.time_s <= last.t1_s) & np.isfinite(through)
     if np.count_nonzero(window) < 2:
         return None                                    # too short a furnace to follow anyone
+    # each floor's own charged particles (its initial bed left out, as above:
+    # their residences start at t = 0, not at a charge)
     rng = np.random.default_rng(seed)
     draws = np.zeros(CONVOLUTION_DRAWS)
+    mean, var = 0.0, 0.0
     for f in floors:
         log = read_discharge_log(f.run / DISCHARGE_LOG)
-        own = log.residence_s[(log.time_s > f.state.t0_s) & (log.time_s <= f.state.t1_s)]
+        own = log.residence_s[(log.time_s > f.state.t0_s) & (log.time_s <= f.state.t1_s) &
+                              (log.step_seen > 0)]
+        if own.size < 2:
+            raise FurnaceError(f"{f.run}: fewer than 2 charged particles left it in its steady "
+                               f"window: run the floors longer")
         draws += rng.choice(own, CONVOLUTION_DRAWS)
-    return FurnaceResidence(
-        through_s=through[window],
-        floors_mean_s=float(sum(f.state.residence_mean_s for f in floors)),
-        floors_se_s=float(np.sqrt(sum(f.state.residence_se_s ** 2 for f in floors))),
-        convolution_s=draws)
+        mean += float(own.mean())
+        var += float(own.var(ddof=1)) / own.size
+    return FurnaceResidence(through_s=through[window], floors_mean_s=mean,
+                            floors_se_s=float(np.sqrt(var)), convolution_s=draws)
 
 
 def floor_command(spec: FurnaceSpec, k: int, gas_K: float, out: Path,
@@ -496,6 +507,10 @@ def write_report(spec: FurnaceSpec, out: Path, floors: list[FloorResult], balanc
               "residence_mean_s", "residence_se_s", "little_s", "littles_law_sigmas",
               "heat_duty_W", "loss_W", "enthalpy_out_minus_in_W", "ledger_closure_relative",
               "run"]
+    # what can stop the report (a floor without its join log's rows, a stream
+    # of another furnace) before any of it is written
+    res = furnace_residence(spec, floors) if all((f.run / JOIN_LOG).exists() for f in floors) \
+        else None
     rows = []
     for k, f in enumerate(floors):
         s = f.state
@@ -522,8 +537,6 @@ def write_report(spec: FurnaceSpec, out: Path, floors: list[FloorResult], balanc
           f"{ledger['streams_resampled_J']:.6g} J, stored {ledger['stored_J']:.6g} J: closure "
           f"{ledger['closure_J']:.3g} J ({ledger['closure_relative']:.1e} of the wall heat)",
           flush=True)
-    res = furnace_residence(spec, floors) if all((f.run / JOIN_LOG).exists() for f in floors) \
-        else None
     if res is not None:
         header_r = ["quantity", "through_furnace_s", "floors_s"]
         rows_r = [["mean", res.mean_s, res.floors_mean_s], ["se", res.se_s, res.floors_se_s],
@@ -535,7 +548,8 @@ def write_report(spec: FurnaceSpec, out: Path, floors: list[FloorResult], balanc
         plot_furnace_residence(res.through_s, res.convolution_s, out / RESIDENCE_FIGURE,
                                f"{out.name}: through {spec.floors} floors")
         print(f"[furnace] through the furnace ({res.through_s.size} particles followed from the "
-              f"top): {res.mean_s:.1f} +- {res.se_s:.1f} s against the floors' means summed "
+              f"top): {res.mean_s:.1f} +- {res.se_s:.1f} s (as if independent) against the "
+              f"floors' means of their charged particles summed "
               f"{res.floors_mean_s:.1f} +- {res.floors_se_s:.1f} s ({res.sigmas:+.2f} sigma); "
               + ", ".join(f"p{q} {np.percentile(res.through_s, q):.1f} s (convolution "
                           f"{np.percentile(res.convolution_s, q):.1f})"

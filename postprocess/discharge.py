@@ -67,7 +67,8 @@ class DischargeLog:
 
 
 def read_discharge_log(path: str | Path) -> DischargeLog:
-    """The rows of ``path`` in time order; a particle written twice (a run
+    """The rows of ``path`` in the order a feed takes them, (step, tag); a
+    particle written twice (a run
     resumed from before its discharge writes it again) counts once, as last
     written. A particle is its tag and the step it joined, as fix
     heat/shells keys it: LIGGGHTS may give a deleted atom's tag to a new one."""
@@ -97,7 +98,7 @@ def read_discharge_log(path: str | Path) -> DischargeLog:
     # the last row of each particle (tag, step joined)
     _, last = np.unique(data[::-1, 2:4], axis=0, return_index=True)
     data = data[np.sort(data.shape[0] - 1 - last)]
-    data = data[np.argsort(data[:, 0], kind="stable")]
+    data = data[np.lexsort((data[:, 2], data[:, 0]))]      # (step, tag), as a feed takes them
     cols = [data[:, k] for k in range(len(COLUMNS))]
     cols[2] = cols[2].astype(int)
     if data.shape[1] == len(COLUMNS):

@@ -146,11 +146,16 @@ RESOLUTION_HEADER = ["t_min", "coarse_surface_K", "fine_surface_K", "fine_minus_
 def resolution_rows(coarse: Path, fine: Path) -> tuple[list[list[float]], DumpSeries]:
     """Per dump both runs have: the RESOLUTION_HEADER columns."""
     a, b = read_case(coarse), read_case(fine)
-    if not a.cells or not b.cells or a.cells == b.cells or a.angle_deg != b.angle_deg or \
-            a.minutes != b.minutes:
+
+    def source(run: Path, spec) -> str:            # the case whose recordings it plays
+        return str(Path(spec.replay.variant_of or run).resolve()) if spec.replay else ""
+    if not a.cells or not b.cells or a.cells >= b.cells or a.angle_deg != b.angle_deg or \
+            a.minutes != b.minutes or not source(coarse, a) or \
+            source(coarse, a) != source(fine, b):
         raise CellsHearthError(f"{coarse} (cells {a.cells}, {a.angle_deg:g} deg) and {fine} "
                                f"(cells {b.cells}, {b.angle_deg:g} deg): not two cell counts of "
-                               f"one case")
+                               f"one case, coarse then fine (python -m cases.replay --from "
+                               f"{coarse} --cells C)")
     c, f = dump_series(coarse), dump_series(fine)
     rows = []
     for k, t in enumerate(f.t_min):

@@ -82,7 +82,8 @@ def floor_window(run: Path, from_min: float, replayed: bool = False) -> FloorWin
     t_end = float(ledger["t_min"][-1] * 60)
     if replayed and from_min * 60 < cycled_from_s(run) - 1e-9:
         raise FedReplayError(f"--replayed-from-min {from_min:g}: {run} plays its recordings as "
-                             f"recorded (the coupled run) up to {cycled_from_s(run) / 60:.3g} min; "
+                             f"recorded (the coupled run) up to "
+                             f"{np.ceil(cycled_from_s(run) / 60 * 1000) / 1000:.3f} min; "
                              f"start the window there or later")
     st = steady_state(ledger, log, initial, from_min * 60, t_end)
     out = log.select((log.time_s > from_min * 60) & (log.time_s <= t_end))

@@ -113,12 +113,15 @@ int run_open(const Options &o) {
   OpenReplay replay(w, model, state, T_feed, stream, o.feed_stream);
   const std::string log_path =
       o.discharge_log.empty() ? o.out + "/discharge_log.txt" : o.discharge_log;
+  const std::string join_path = o.join_log.empty() ? o.out + "/join_log.txt" : o.join_log;
+  if (join_path == log_path || join_path == o.feed_stream)
+    usage_error("--join-log " + join_path +
+                " names the file of --discharge-log or --feed-stream; give it its own");
   FILE *log = std::fopen((log_path + ".part").c_str(), "w");
   if (!log) throw RecordError(log_path + ".part: cannot write (" + std::strerror(errno) + ")");
   hearth::write_discharge_log_header(  // NaN: where the recorded floor logged them
       log, ("hearth-replay of " + o.contacts.back()).c_str(),
       std::numeric_limits<double>::quiet_NaN());
-  const std::string join_path = o.join_log.empty() ? o.out + "/join_log.txt" : o.join_log;
   FILE *joins = std::fopen((join_path + ".part").c_str(), "w");
   if (!joins) throw RecordError(join_path + ".part: cannot write (" + std::strerror(errno) + ")");
   std::fprintf(joins,
@@ -227,8 +230,9 @@ int main(int argc, char **argv) {
       if (o.cells == 3 || o.cells > hearth::kMaxCells)
         usage_error("--cells must be 1, 2 or 4 to " + std::to_string(hearth::kMaxCells) +
                     " (cells per shell), got " + std::to_string(o.cells));
-      hearth::regrid_cells(state, w.header.ncell_shells, w.header.ncells, static_cast<int>(o.cells),
-                           o.state);
+      if (o.cells != w.header.ncells)  // the recorded count: nothing to regrid
+        hearth::regrid_cells(state, w.header.ncell_shells, w.header.ncells,
+                             static_cast<int>(o.cells), o.state);
       w.header.ncells = static_cast<int>(o.cells);
     }
     const hearth::ThermalModel model = configured(w.header.model, o);

@@ -324,7 +324,6 @@ bool FixHeatShells::parse_output(const char *key, char **v) {
                   v[1]);
   } else if (is_word(key, "join_log")) {
     feed_options_.join_path = v[0];
-    feed_options_.given = true;
   } else if (is_word(key, "export_temp")) {
     if (is_word(v[0], "yes"))
       export_temp_ = true;
@@ -352,6 +351,10 @@ void FixHeatShells::check_arguments() {
                      "keywords 'feed_stream' and 'discharge_log' name the same file; a floor "
                      "feeds from another floor's log");
   const std::string &join = feed_options_.join_path;
+  if (!join.empty() && !feed_options_.given)
+    error->fix_error(FLERR, this,
+                     "keyword 'join_log' belongs to a fed floor: give 'feed_temperature', "
+                     "'feed_stream' or 'discharge_log' too");
   if (!join.empty() && (join == feed_options_.stream_path || join == feed_options_.discharge_path))
     error->fix_error(FLERR, this,
                      "keyword 'join_log' names the file of 'feed_stream' or 'discharge_log'; "

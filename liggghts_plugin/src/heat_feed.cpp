@@ -207,14 +207,14 @@ void HeatFeed::before_update(hearth::EnergyLedger &ledger) {
   const bool streamed = !o_.stream_path.empty();
   if (streamed || !o_.join_path.empty()) {
     const std::vector<int> tags = joining_tags(joining);
-    // the join log first: the rows the stream gives now start at its position
-    if (join_fp_ && !tags.empty()) {
+    const long first_row = stream_taken_ + 1;  // the rows the stream gives now start here
+    if (streamed) charge_from_stream(joining, tags);
+    if (join_fp_ && !tags.empty()) {  // once they are charged
       for (size_t k = 0; k < tags.size(); k++)
         std::fprintf(join_fp_, BIGINT_FORMAT " %d %ld\n", update->ntimestep, tags[k],
-                     streamed ? stream_taken_ + static_cast<long>(k) + 1 : 0L);
+                     streamed ? first_row + static_cast<long>(k) : 0L);
       std::fflush(join_fp_);
     }
-    if (streamed) charge_from_stream(joining, tags);
   }
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & fix_->groupbit)) continue;

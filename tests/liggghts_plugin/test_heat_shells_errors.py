@@ -35,6 +35,9 @@ CASES = {
     "three cells": (deck(GOOD + " cells 3"),
                     "keyword 'cells' must be 0 (the radial model), 1, 2 or 4..10000 surface "
                     "cells per shell, got '3'"),
+    "join_log without a feed": (deck(GOOD + " join_log joins.txt"),
+                                "keyword 'join_log' belongs to a fed floor: give "
+                                "'feed_temperature', 'feed_stream' or 'discharge_log' too"),
     "heat_loss_share": (deck(GOOD + " heat_loss_share top"),
                         "keyword 'heat_loss_share' must be all (alpha*A over every particle) or "
                         "exposed (over the particles no other particle covers), got 'top'"),

@@ -205,7 +205,7 @@ def test_a_cycled_window_of_a_steady_fed_floor(tmp_path):
 
 def test_open_replay_errors(tmp_path):
     """A batch option on a fed floor's recording, a feed option on a batch's,
-    a stream that runs out: each named."""
+    a stream that runs out, a join log on the discharge log's file: each named."""
     deck = fed.fed_deck(tmp_path, steps=6000,
                         heat_extra=f" record rec 0 6000 record_positions {EVERY}")
     run = run_deck(deck, tmp_path)
@@ -229,3 +229,9 @@ def test_open_replay_errors(tmp_path):
     res = replay(*base, "--feed-stream", stream)
     assert res.returncode == 1 and "short.txt:1 is no discharge-log row" in res.stderr
     assert not (tmp_path / "r" / "discharge_log.txt").exists()
+    for part in (tmp_path / "r").glob("*.part"):      # of the failed runs above
+        part.unlink()
+    res = replay(*base, "--join-log", tmp_path / "r" / "discharge_log.txt")
+    assert res.returncode == 2 and "names the file of --discharge-log or --feed-stream" in res.stderr
+    assert not list((tmp_path / "r").glob("*.part"))          # refused before anything is written
+
