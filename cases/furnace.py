@@ -347,6 +347,21 @@ def furnace_residence(spec: FurnaceSpec, floors: list["FloorResult"], seed: int 
                             floors_se_s=float(np.sqrt(var)), convolution_s=draws)
 
 
+#: A replayed floor charges at the rate of the window it cycles, which may
+#: hold a particle more than the deck's insertion now and then (measured: a
+#: 90 deg outward floor took 1,203 of 1,202 rows 4 s before its 4 min end):
+#: its stream holds this share more than the deck could charge.
+STREAM_MARGIN = 0.1
+
+
+def stream_rows(spec: FurnaceSpec, time_step_s: float) -> int:
+    """How many rows a floor's steady stream holds: the most the deck can
+    charge over a floor run (cases/casedir.py feed_charge_bound) and
+    STREAM_MARGIN more for a replayed floor's cycle."""
+    bound = feed_charge_bound(spec.feed_rate, time_step_s, spec.minutes)
+    return bound + int(np.ceil(STREAM_MARGIN * bound))
+
+
 def floor_command(spec: FurnaceSpec, k: int, gas_K: float, out: Path,
                   stream: Path | None) -> list[str]:
     """The cases.run command of floor k at the gas temperature above it."""
@@ -386,7 +401,7 @@ def run_floors(spec: FurnaceSpec, out: Path, sweep: int, gas_K: np.ndarray,
                 stream.parent.mkdir(parents=True, exist_ok=True)
                 dt = read_case(upstream.run).time_step_s
                 steady_stream(upstream.run / DISCHARGE_LOG, spec.steady_from_minutes * 60.0,
-                              feed_charge_bound(spec.feed_rate, dt, spec.minutes), stream, dt)
+                              stream_rows(spec, dt), stream, dt)
         cmd = floor_command(spec, k, float(gas_K[k]), run, stream)
         # replayed floors: sweep 0 runs each floor's mechanics, the sweeps
         # after it replay them at their own gas temperature and charge

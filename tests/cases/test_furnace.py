@@ -240,6 +240,9 @@ def test_the_charge_bound_is_the_decks():
     assert feed_charge_bound(20.0, 3e-5, 0.05) == 61
     assert feed_charge_bound(5.0, 3e-5, 4.0) == 1202
     assert feed_charge_bound(1.0 / (3e-5 * 1000), 3e-5, 0.05) == 100 + 1   # n = 1 exactly
+    # a furnace's stream: 10 % more, for a replayed floor's cycle
+    spec = fu.read_furnace(REPO / "cases" / "examples" / "furnace_4floors.toml")
+    assert fu.stream_rows(spec, 3e-5) == 1202 + 121
 
 
 @pytest.mark.parametrize("change,message", [
