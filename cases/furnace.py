@@ -499,7 +499,24 @@ def run_furnace(spec: FurnaceSpec, out: Path, source: Path, dry_run: bool = Fals
     balance = solve(solids, alpha, spec.gas, start_K=inlet, tolerance_K=spec.tolerance_K,
                     relaxation=spec.relaxation, max_iterations=spec.max_iterations,
                     progress=progress)
-    return write_report(spec, out, swept[-1], balance)
+    report_path = write_report(spec, out, swept[-1], balance)
+    print_cost(out, len(swept))
+    return report_path
+
+
+def print_cost(out: Path, sweeps: int) -> float:
+    """The furnace's cost: the wall time of every floor run of its sweeps
+    (each run's summary.json), per sweep and in all [s]; returns the total."""
+    import json
+    per_sweep = []
+    for i in range(sweeps):
+        runs = sorted((out / f"sweep{i}").glob("floor*/summary.json"))
+        per_sweep.append(sum(json.loads(r.read_text()).get("wall_seconds", 0.0) for r in runs))
+    total = float(sum(per_sweep))
+    print(f"[furnace] cost: {total / 60:.1f} min of floor runs ("
+          + ", ".join(f"sweep {i} {w / 60:.1f} min" for i, w in enumerate(per_sweep)) + ")",
+          flush=True)
+    return total
 
 
 def _path_keys(data: dict) -> dict:

@@ -174,7 +174,7 @@ def test_particles_are_followed_through_the_replayed_furnace(replayed_furnace):
     closes as the floors' ledgers do, with the streams' resampling named."""
     from postprocess.discharge import read_join_log
     out, stdout = replayed_furnace
-    assert "through the furnace (" in stdout
+    assert "through the furnace (" in stdout and "[furnace] cost: " in stdout
     floor0, floor1 = (out / "sweep1" / f"floor{k}" for k in range(2))
     stream = read_discharge_log(out / "sweep1" / "floor1_stream.txt")
     upstream = read_discharge_log(floor0 / "discharged.txt")
