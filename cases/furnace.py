@@ -68,13 +68,13 @@ FLOOR_OPTIONS = {"angle": "--angle", "floor_temperature": "--floor-temperature",
                  "alpha_A": "--alpha-A", "inclination": "--inclination",
                  "wall_zone_temperatures": "--wall-zone-temperatures"}
 FURNACE_KEYS = ("floors", "feed_rate", "feed_temperature", "minutes", "steady_from_minutes",
-                "first_inclination")
+                "first_inclination", "seed")
 GAS_KEYS = ("mass_flow_kg_s", "heat_capacity_J_kgK", "inlet_temperature_K", "tolerance_K",
             "relaxation", "max_iterations")
 #: cases.run options the furnace sets itself: refused in [run] args.
 FURNACE_SETS = ("--angle", "--mode", "--minutes", "--feed-rate", "--feed-temperature",
                 "--feed-stream", "--inclination", "--ambient-temperature", "--out",
-                "--resume", "--case")
+                "--resume", "--case", "--seed")
 #: [gas] keys that do not change the floors a furnace runs: a directory may
 #: go on with other values of them (a balance that did not converge).
 RESUMABLE_GAS_KEYS = ("tolerance_K", "max_iterations")
@@ -101,6 +101,7 @@ class FurnaceSpec:
     steady_from_minutes: float        # each floor's steady window: from here to its end
     first_inclination: str
     gas: Gas
+    seed: int = 1                     # floor k's bed placement: seed + k (its own realisation)
     tolerance_K: float = 0.5
     relaxation: float = 1.0
     max_iterations: int = 5
@@ -159,6 +160,9 @@ def read_furnace(path: str | Path) -> FurnaceSpec:
           "[furnace] steady_from_minutes", f"in [0, {minutes:g}) min", steady)
     first = f.get("first_inclination", "inward")
     _need(first in INCLINATIONS, path, "[furnace] first_inclination", "inward or outward", first)
+    seed = f.get("seed", 1)
+    _need(isinstance(seed, int) and not isinstance(seed, bool) and seed >= 1, path,
+          "[furnace] seed", "an integer >= 1 (floor k's bed placement: seed + k)", seed)
     try:
         gas = Gas(float(g.get("mass_flow_kg_s", 0)), float(g.get("heat_capacity_J_kgK", 0)),
                   float(g.get("inlet_temperature_K", 0)))
@@ -199,7 +203,7 @@ def read_furnace(path: str | Path) -> FurnaceSpec:
     _need(isinstance(iterations, int) and not isinstance(iterations, bool) and iterations >= 1,
           path, "[gas] max_iterations", "an integer >= 1", iterations)
     return FurnaceSpec(int(floors), float(rate), float(T0), float(minutes), float(steady), first,
-                       gas, float(tolerance), float(relaxation), iterations,
+                       gas, seed, float(tolerance), float(relaxation), iterations,
                        floor_options=options, run_args=run_args)
 
 
@@ -364,12 +368,14 @@ def stream_rows(spec: FurnaceSpec, time_step_s: float) -> int:
 
 def floor_command(spec: FurnaceSpec, k: int, gas_K: float, out: Path,
                   stream: Path | None) -> list[str]:
-    """The cases.run command of floor k at the gas temperature above it."""
+    """The cases.run command of floor k at the gas temperature above it;
+    each floor its own bed placement (seed + k), so that alike floors are
+    independent realisations of their mechanics."""
     o = spec.floor_options[k]
     cmd = [sys.executable, "-m", "cases.run", "--angle", f"{spec.angle(k):g}", "--mode", "loss",
            "--minutes", f"{spec.minutes:g}", "--feed-rate", f"{spec.feed_rate:g}",
            "--inclination", spec.inclination(k), "--ambient-temperature", f"{gas_K:.6f}",
-           "--quiet", "--out", str(out)]
+           "--seed", str(spec.seed + k), "--quiet", "--out", str(out)]
     cmd += ["--feed-stream", str(stream)] if stream else \
         ["--feed-temperature", f"{spec.feed_temperature:g}"]
     for key, value in o.items():

@@ -255,6 +255,8 @@ def test_the_charge_bound_is_the_decks():
     (("mass_flow_kg_s = 0.02", "mass_flow_kg_s = 0.0"), "[gas] gas mass_flow_kg_s must be > 0"),
     (("[run]", "[runs]"), "unknown table [runs]"),
     (("minutes = 0.05\n", "minutes = 0.05\nfloor_count = 3\n"), "unknown key [furnace] floor_count"),
+    (("minutes = 0.05\n", "minutes = 0.05\nseed = 0\n"),
+     "[furnace] seed must be an integer >= 1 (floor k's bed placement: seed + k), got 0"),
     (("max_iterations = 3", "max_iterations = 3.0"),
      "[gas] max_iterations must be an integer >= 1, got 3.0"),
     (("tolerance_K = 50.0", 'tolerance_K = "50"'), "[gas] tolerance_K must be > 0 K, got '50'"),
@@ -283,6 +285,7 @@ def test_the_dry_run_prints_the_first_sweep(tmp_path):
     assert "--feed-temperature 300" in lines[0] and "--inclination inward" in lines[0]
     assert "--feed-stream" in lines[1] and "--inclination outward" in lines[1]
     assert "--ambient-temperature 360.000000" in lines[1]
+    assert "--seed 1 " in lines[0] and "--seed 2 " in lines[1]   # each floor its own bed
     assert not (tmp_path / "out").exists()                 # nothing written
 
 
