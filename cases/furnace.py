@@ -261,6 +261,7 @@ class FurnaceResidence:
     floors_mean_s: float                 # the floors' steady means (charged particles) summed
     floors_se_s: float                   # its standard error
     convolution_s: np.ndarray            # sums of one independent draw per floor
+    ancestor: np.ndarray | None = None   # per particle, the top floor's discharge it descends from
 
     @property
     def mean_s(self) -> float:
@@ -274,9 +275,23 @@ class FurnaceResidence:
         return float(self.through_s.std(ddof=1) / np.sqrt(self.through_s.size))
 
     @property
+    def clustered_se_s(self) -> float:
+        """The mean's standard error with the particles that descend from one
+        top-floor discharge as one cluster (they share their past: the
+        streams repeat their windows): sqrt(sum over clusters of their summed
+        deviations squared) / n."""
+        if self.ancestor is None:
+            return self.se_s
+        d = self.through_s - self.mean_s
+        _, cluster = np.unique(self.ancestor, return_inverse=True)
+        return float(np.sqrt(np.sum(np.bincount(cluster, weights=d) ** 2)) / d.size)
+
+    @property
     def sigmas(self) -> float:
-        """(mean - the floors' means summed) in combined standard errors."""
-        return float((self.mean_s - self.floors_mean_s) / np.hypot(self.se_s, self.floors_se_s))
+        """(mean - the floors' means summed) in combined standard errors
+        (the clustered one of the mean)."""
+        return float((self.mean_s - self.floors_mean_s) /
+                     np.hypot(self.clustered_se_s, self.floors_se_s))
 
 
 #: Draws of the floors' convolution (one residence time per floor, summed).
@@ -298,7 +313,7 @@ def furnace_residence(spec: FurnaceSpec, floors: list["FloorResult"], seed: int 
     fewer than 2 particles charged at the top left the bottom floor in its
     steady window."""
     from_s = spec.steady_from_minutes * 60.0
-    through = None
+    through = root = None
     upstream = None
     for k, f in enumerate(floors):
         log = read_discharge_log(f.run / DISCHARGE_LOG)
@@ -306,6 +321,7 @@ def furnace_residence(spec: FurnaceSpec, floors: list["FloorResult"], seed: int 
         row_of = {(int(t), int(s)): int(r) for t, s, r in
                   zip(joins.tag, joins.step, joins.stream_row)}
         before = np.full(len(log), np.nan)            # time spent above this floor
+        ancestor = np.full(len(log), -1)                # the top floor's row it descends from
         if k > 0:
             stream_path = f.run.parent / f"floor{k}_{STREAM}"
             stream = read_discharge_log(stream_path)
@@ -322,10 +338,11 @@ def furnace_residence(spec: FurnaceSpec, floors: list["FloorResult"], seed: int 
                 raise FurnaceError(f"{f.run / JOIN_LOG}: particle {int(log.tag[j])} joining "
                                    f"at step {int(log.step_seen[j])} is not in it")
             if k == 0:
-                before[j] = 0.0
+                before[j], ancestor[j] = 0.0, j
             elif r > 0:
-                before[j] = through[origin[r - 1]]
+                before[j], ancestor[j] = through[origin[r - 1]], root[origin[r - 1]]
         through = before + log.residence_s
+        root = ancestor
         upstream = log
     last = floors[-1].state
     bottom = read_discharge_log(floors[-1].run / DISCHARGE_LOG)
@@ -348,7 +365,8 @@ def furnace_residence(spec: FurnaceSpec, floors: list["FloorResult"], seed: int 
         mean += float(own.mean())
         var += float(own.var(ddof=1)) / own.size
     return FurnaceResidence(through_s=through[window], floors_mean_s=mean,
-                            floors_se_s=float(np.sqrt(var)), convolution_s=draws)
+                            floors_se_s=float(np.sqrt(var)), convolution_s=draws,
+                            ancestor=root[window])
 
 
 #: A replayed floor charges at the rate of the window it cycles, which may
@@ -578,6 +596,7 @@ def write_report(spec: FurnaceSpec, out: Path, floors: list[FloorResult], balanc
     if res is not None:
         header_r = ["quantity", "through_furnace_s", "floors_s"]
         rows_r = [["mean", res.mean_s, res.floors_mean_s], ["se", res.se_s, res.floors_se_s],
+                  ["se_clustered", res.clustered_se_s, res.floors_se_s],
                   ["particles", res.through_s.size, float("nan")]]
         rows_r += [[f"p{q}", float(np.percentile(res.through_s, q)),
                     float(np.percentile(res.convolution_s, q))] for q in RESIDENCE_PERCENTILES]
@@ -586,7 +605,8 @@ def write_report(spec: FurnaceSpec, out: Path, floors: list[FloorResult], balanc
         plot_furnace_residence(res.through_s, res.convolution_s, out / RESIDENCE_FIGURE,
                                f"{out.name}: through {spec.floors} floors")
         print(f"[furnace] through the furnace ({res.through_s.size} particles followed from the "
-              f"top): {res.mean_s:.1f} +- {res.se_s:.1f} s (as if independent) against the "
+              f"top): {res.mean_s:.1f} +- {res.clustered_se_s:.1f} s (those of one top-floor "
+              f"discharge as one cluster; {res.se_s:.1f} as if independent) against the "
               f"floors' means of their charged particles summed "
               f"{res.floors_mean_s:.1f} +- {res.floors_se_s:.1f} s ({res.sigmas:+.2f} sigma); "
               + ", ".join(f"p{q} {np.percentile(res.through_s, q):.1f} s (convolution "

@@ -185,7 +185,7 @@ def test_particles_are_followed_through_the_replayed_furnace(replayed_furnace):
     assert not read_join_log(floor0 / "join_log.txt").stream_row.any()   # at the feed's T
     log = read_discharge_log(floor1 / "discharged.txt")
     t1 = read_ledger(floor1 / "ledger.txt")["t_min"][-1] * 60
-    through = []
+    through, root = [], []
     for j in np.flatnonzero((log.time_s > 0.075 * 60) & (log.time_s <= t1 + 1e-9)):
         if log.step_seen[j] == 0:
             continue
@@ -193,10 +193,17 @@ def test_particles_are_followed_through_the_replayed_furnace(replayed_furnace):
         if stream.step_seen[(r - 1) % n_keep] == 0:
             continue                                         # from floor 0's initial bed
         through.append(stream.residence_s[r - 1] + log.residence_s[j])
+        root.append((r - 1) % n_keep)                        # its floor-0 discharge
     assert len(through) >= 10
     table = {r["quantity"]: r for r in csv.DictReader(open(out / fu.RESIDENCE_REPORT))}
     assert float(table["particles"]["through_furnace_s"]) == len(through)
     assert float(table["mean"]["through_furnace_s"]) == pytest.approx(np.mean(through), rel=1e-9)
+    # its error with the descendants of one floor-0 discharge as one cluster
+    d = np.array(through) - np.mean(through)
+    clusters = [d[np.array(root) == c].sum() for c in set(root)]
+    assert len(clusters) < len(through)                      # the stream repeats its window
+    assert float(table["se_clustered"]["through_furnace_s"]) == pytest.approx(
+        np.sqrt(np.sum(np.square(clusters))) / len(d), rel=1e-9)
     floors = _rows(out)
     assert float(table["mean"]["floors_s"]) == pytest.approx(
         sum(float(r["residence_mean_s"]) for r in floors), rel=1e-9)
