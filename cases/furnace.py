@@ -261,7 +261,7 @@ class FurnaceResidence:
     floors_mean_s: float                 # the floors' steady means (charged particles) summed
     floors_se_s: float                   # its standard error
     convolution_s: np.ndarray            # sums of one independent draw per floor
-    ancestor: np.ndarray | None = None   # per particle, the top floor's discharge it descends from
+    ancestor: np.ndarray                 # per particle, the top floor's discharge it descends from
 
     @property
     def mean_s(self) -> float:
@@ -280,8 +280,6 @@ class FurnaceResidence:
         top-floor discharge as one cluster (they share their past: the
         streams repeat their windows): sqrt(sum over clusters of their summed
         deviations squared) / n."""
-        if self.ancestor is None:
-            return self.se_s
         d = self.through_s - self.mean_s
         _, cluster = np.unique(self.ancestor, return_inverse=True)
         return float(np.sqrt(np.sum(np.bincount(cluster, weights=d) ** 2)) / d.size)
@@ -314,9 +312,8 @@ def furnace_residence(spec: FurnaceSpec, floors: list["FloorResult"], seed: int 
     steady window."""
     from_s = spec.steady_from_minutes * 60.0
     through = root = None
-    upstream = None
-    for k, f in enumerate(floors):
-        log = read_discharge_log(f.run / DISCHARGE_LOG)
+    logs = [read_discharge_log(f.run / DISCHARGE_LOG) for f in floors]
+    for k, (f, log) in enumerate(zip(floors, logs)):
         joins = read_join_log(f.run / JOIN_LOG)
         row_of = {(int(t), int(s)): int(r) for t, s, r in
                   zip(joins.tag, joins.step, joins.stream_row)}
@@ -325,6 +322,7 @@ def furnace_residence(spec: FurnaceSpec, floors: list["FloorResult"], seed: int 
         if k > 0:
             stream_path = f.run.parent / f"floor{k}_{STREAM}"
             stream = read_discharge_log(stream_path)
+            upstream = logs[k - 1]
             origin, _, _ = stream_origins(upstream, from_s, len(stream), floors[k - 1].run)
             if not np.array_equal(stream.tag, upstream.tag[origin]) or \
                     not np.array_equal(stream.T_mean_K, upstream.T_mean_K[origin]):
@@ -343,9 +341,7 @@ def furnace_residence(spec: FurnaceSpec, floors: list["FloorResult"], seed: int 
                 before[j], ancestor[j] = through[origin[r - 1]], root[origin[r - 1]]
         through = before + log.residence_s
         root = ancestor
-        upstream = log
-    last = floors[-1].state
-    bottom = read_discharge_log(floors[-1].run / DISCHARGE_LOG)
+    last, bottom = floors[-1].state, logs[-1]
     window = (bottom.time_s > last.t0_s) & (bottom.time_s <= last.t1_s) & np.isfinite(through)
     if np.count_nonzero(window) < 2:
         return None                                    # too short a furnace to follow anyone
@@ -354,8 +350,7 @@ def furnace_residence(spec: FurnaceSpec, floors: list["FloorResult"], seed: int 
     rng = np.random.default_rng(seed)
     draws = np.zeros(CONVOLUTION_DRAWS)
     mean, var = 0.0, 0.0
-    for f in floors:
-        log = read_discharge_log(f.run / DISCHARGE_LOG)
+    for f, log in zip(floors, logs):
         own = log.residence_s[(log.time_s > f.state.t0_s) & (log.time_s <= f.state.t1_s) &
                               (log.step_seen > 0)]
         if own.size < 2:
