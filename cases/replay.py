@@ -141,6 +141,24 @@ def merged_updates_for(spec: CaseSpec, requested: int | None, radial: bool = Fal
     return 1 if spec.cells and not radial else requested
 
 
+#: Simulated minutes between a replay's checkpoints (hearth-replay --checkpoint):
+#: a replay stopped (a session's end, a crash) continues from the last one with
+#: --resume, exactly as if it had run through.  At 192 cells a minute of the
+#: hearth costs about 2 min of wall here (VALIDATION.md), so this loses at most ~10 min.
+CHECKPOINT_MINUTES = 5.0
+#: The checkpoint of a replay in its case directory; removed when the replay is done.
+CHECKPOINT = "replay/replay.checkpoint"
+
+
+def checkpoint_options(out: Path, spec: CaseSpec, resume: bool) -> list[str]:
+    """hearth-replay's checkpoint options for the case in ``out``: every
+    CHECKPOINT_MINUTES, and --resume from the one there if ``resume``."""
+    checkpoint = out / CHECKPOINT
+    every = max(spec.steps_of(CHECKPOINT_MINUTES * 60), 1)
+    return (["--checkpoint", str(checkpoint), "--checkpoint-every", str(every)] +
+            (["--resume", str(checkpoint)] if resume else []))
+
+
 def replay_command(contacts: list[Path], state: Path, until: int, out: Path, *,
                    dump_every: int, ledger: Path, options: list[str] = (), cycle: int = 1,
                    ledger_every: int | None = None, progress_every: int | None = None,
@@ -447,13 +465,15 @@ def replay_stage(out: Path, spec: CaseSpec, options: RunOptions,
     if not REPLAY.exists():
         raise CaseError(f"{REPLAY} missing: run `make build`")
     dump_steps = spec.steps_of(spec.dump_seconds)
+    resume = options.resume and (out / CHECKPOINT).exists()   # else from the window's end
     cmd = replay_command([out / f"{WINDOW_PREFIX}.contacts"], out / f"{WINDOW_PREFIX}.end.state",
                          total, out, dump_every=dump_steps, ledger=out / "ledger.replay.txt",
                          ledger_every=options.thermo_steps,
                          windows=windows_for(settings.assignment, realisation_windows(out, spec)),
                          progress_every=max(P, (total - end) // 20 // P * P),
                          merged_updates=info.merged_updates or 1,
-                         options=assignment_options(settings.assignment, out / WINDOW_PREFIX))
+                         options=assignment_options(settings.assignment, out / WINDOW_PREFIX) +
+                         checkpoint_options(out, spec, resume))
     _log(out, options.quiet, "replaying: " + " ".join(cmd))
     if clock:
         clock.plan(coupled_steps=0, replay_steps=total - end)
@@ -475,7 +495,8 @@ def replay_stage(out: Path, spec: CaseSpec, options: RunOptions,
         print(f"python -m cases.run: hearth-replay failed (exit {rc}); see {out / 'replay.log'}",
               file=sys.stderr)
         return rc
-    info.replay_seconds = time.time() - t0
+    (out / CHECKPOINT).unlink(missing_ok=True)
+    info.replay_seconds = time.time() - t0          # resumed: the last part's
     info.assignment = settings.assignment
     write_case(out, spec)
     # ledger.txt = the coupled rows up to the window's end + the replay's rows
@@ -556,7 +577,7 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
                    flat_walls: bool = False, loss_share: str | None = None,
                    near_contact: float | None = None, radial: bool = False,
                    merged_updates: int | None = None, flat_blade_ends: bool = False,
-                   cells: int | None = None) -> int:
+                   cells: int | None = None, resume: bool = False) -> int:
     """Another thermal mode of a finished replayed case, from its recordings.
 
     The recordings cover the coupled phase from t = 0 (segments) and the
@@ -572,7 +593,9 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
     ``cells`` by another number of cells per shell (the resolution on the same
     mechanics; the start at t = 0 is uniform over each shell, so it regrids
     exactly).  ``flat_blade_ends``: the blades' rounded ends flat in eq. 7 (a source run
-    with curved ends), the rest as recorded.
+    with curved ends), the rest as recorded.  ``resume``: continue the variant
+    in ``out`` from its replay's last checkpoint (written every
+    CHECKPOINT_MINUTES), given the same arguments.
     """
     from postprocess.summary import write_summary
 
@@ -624,11 +647,18 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
         alpha_A = 0.0
     elif alpha_A is None:
         alpha_A = paper_heat_loss_parameter(spec.angle_deg)
-    if out.exists():
-        shutil.rmtree(out)
-    (out / "dump").mkdir(parents=True)
-    shutil.copytree(source / "geometry", out / "geometry")
-    shutil.copy(source / "dump" / "particles.0.txt", out / "dump")   # t = 0: same for all modes
+    if resume:
+        if not (out / CHECKPOINT).exists():
+            raise CaseError(f"--resume: {out / CHECKPOINT} is missing (the variant was not "
+                            f"started, finished, or ran before checkpoints); run it without "
+                            f"--resume")
+    else:
+        if out.exists():
+            shutil.rmtree(out)
+        (out / "replay").mkdir(parents=True)
+        (out / "dump").mkdir()
+        shutil.copytree(source / "geometry", out / "geometry")
+        shutil.copy(source / "dump" / "particles.0.txt", out / "dump")   # t = 0: same for all
     total = spec.total_steps
     dump_steps = spec.steps_of(spec.dump_seconds)
     P = spec.steps_per_revolution
@@ -648,7 +678,8 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
                                   *(["--near-contact", f"{near_contact:g}"]
                                     if near_contact != spec.near_contact else []),
                                   *(["--radial", "yes"] if radial else []),
-                                  *(["--cells", str(cells)] if cells is not None else [])])
+                                  *(["--cells", str(cells)] if cells is not None else []),
+                                  *checkpoint_options(out, spec, resume)])
     import dataclasses
     variant = spec.replace(case=out.name, mode=mode, alpha_A_W_per_K=alpha_A, loss_share=loss_share,
                            near_contact=near_contact,
@@ -659,20 +690,30 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
                                info, variant_of=str(source), assignment=assignment,
                                flat_walls=flat_walls, merged_updates=merged_updates,
                                realisation_windows=[str(w) for w in windows]))
+    if resume and _as_written(read_case(out)) != _as_written(variant):
+        raise CaseError(f"--resume: {out} holds a variant made with other arguments; give the "
+                        f"same ones, or run it anew without --resume")
     write_case(out, variant)
     t0 = time.time()
-    with open(out / "replay.log", "w") as log:
+    with open(out / "replay.log", "a" if resume else "w") as log:
         log.write("replaying: " + " ".join(cmd) + "\n")
         log.flush()
         rc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT).returncode
     if rc != 0:
-        print(f"python -m cases.replay: hearth-replay failed (exit {rc}); see {out / 'replay.log'}",
-              file=sys.stderr)
+        print(f"python -m cases.replay: hearth-replay failed (exit {rc}); see {out / 'replay.log'}"
+              f"; continue it with --resume", file=sys.stderr)
         return rc
+    (out / CHECKPOINT).unlink()
     write_summary(out, wall_seconds=time.time() - t0)
     if not quiet:
         print(f"[{out.name}] done: {out / 'summary.json'}", flush=True)
     return 0
+
+
+def _as_written(spec: CaseSpec) -> str:
+    """The record as params.json holds it (to compare a resumed variant's)."""
+    import json
+    return json.dumps(spec.replace(schema_version=None).to_dict(), sort_keys=True)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -708,13 +749,16 @@ def main(argv: list[str] | None = None) -> int:
                          "conductance averaged over them (default: as the source, else "
                          f"those of {MERGED_RUN_SECONDS:g} s times the heat-capacity factor; "
                          "1: update by update)")
+    ap.add_argument("--resume", action="store_true",
+                    help="continue the variant in --out from its replay's last checkpoint "
+                         f"(every {CHECKPOINT_MINUTES:g} simulated min), with the same arguments")
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
     try:
         return replay_variant(Path(args.source), Path(args.out), args.mode, args.alpha_A,
                               args.quiet, args.assignment, args.flat_walls, args.loss_share,
                               args.near_contact, args.radial, args.merge_updates,
-                              args.flat_blade_ends, args.cells)
+                              args.flat_blade_ends, args.cells, args.resume)
     except (HearthError, OSError) as exc:
         return report("python -m cases.replay", exc)
 

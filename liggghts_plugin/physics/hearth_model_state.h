@@ -40,6 +40,10 @@ class ModelState {
   virtual void turn(const ContactFrame &) {}
   // slot i's own values move to slot perm[i]
   virtual void permute(const std::vector<size_t> &) {}
+  // the model's own values, exactly, into a checkpoint and back (the same
+  // model and particles: the checkpoint's head says so)
+  virtual void save(BinaryFile &) const {}
+  virtual void load(BinaryFile &) {}
 
   // The dump columns of the model: the shells f_ID_shells[1..N] (core
   // first), then the model's own; and their values for a particle.
@@ -105,6 +109,16 @@ class CellState : public ModelState {
     }
     cellT_.swap(cellT);
     q_.swap(q);
+  }
+  void save(BinaryFile &f) const {
+    f.put<int64_t>(cells().last_conduct);
+    f.put_vector(cellT_);
+    f.put_vector(q_);
+  }
+  void load(BinaryFile &f) {
+    cells().last_conduct = f.get<int64_t>();
+    f.get_vector(cellT_, cellT_.size());
+    f.get_vector(q_, q_.size());
   }
 
  protected:

@@ -27,6 +27,7 @@
 #include <string>
 
 #include "replay.h"
+#include "replay_checkpoint.h"
 #include "replay_open.h"
 #include "replay_options.h"
 #include "replay_window.h"
@@ -83,9 +84,54 @@ hearth::ThermalModel configured(hearth::ThermalModel model, const Options &o) {
   return model;
 }
 
+// The ledger rows of the run a checkpoint continues: LEDGER.part (a stopped
+// run) or LEDGER (one that reached its --until), cut back to the rows written
+// by the checkpoint and opened to append.
+FILE *resumed_ledger(const std::string &ledger, int64_t bytes, const std::string &checkpoint) {
+  const std::string part = ledger + ".part";
+  struct stat st;
+  if (stat(part.c_str(), &st) != 0) {
+    if (stat(ledger.c_str(), &st) != 0)
+      throw RecordError("--resume " + checkpoint + ": neither " + part + " nor " + ledger +
+                        " is there to continue (give the --ledger of the run it checkpointed)");
+    if (std::rename(ledger.c_str(), part.c_str()) != 0)
+      throw RecordError(part + ": cannot rename from " + ledger);
+  }
+  if (st.st_size < bytes)
+    throw RecordError("--resume " + checkpoint + ": " + part + " holds " +
+                      std::to_string(st.st_size) + " bytes, fewer than the " +
+                      std::to_string(bytes) + " written by the checkpoint");
+  if (truncate(part.c_str(), bytes) != 0)
+    throw RecordError(part + ": cannot cut back (" + std::strerror(errno) + ")");
+  FILE *fp = std::fopen(part.c_str(), "a");
+  if (!fp) throw RecordError(part + ": cannot write (" + std::strerror(errno) + ")");
+  return fp;
+}
+
+// The replay's state with the ledger's length (its rows up to the checkpoint)
+// into FILE.part, then renamed.
+void write_checkpoint(const std::string &path, const std::vector<std::string> &definition,
+                      long ledger_bytes, const Replay &replay) {
+  CheckpointHead head;
+  head.definition = definition;
+  head.ledger_bytes = ledger_bytes;
+  const std::string part = path + ".part";
+  {
+    hearth::BinaryFile f(part, "wb");
+    write_checkpoint_head(f, head);
+    replay.save(f);
+    f.close();
+  }
+  if (std::rename(part.c_str(), path.c_str()) != 0)
+    throw RecordError(path + ": cannot rename from " + part);
+}
+
 // A fed floor's recordings (replay_open.h): played once, the last cyclically
 // from its end on; the discharge log, ledger rows and dumps as the deck's.
 int run_open(const Options &o) {
+  if (!o.checkpoint.empty() || !o.resume.empty())
+    usage_error("--checkpoint and --resume: not for a fed floor's recording (" + o.contacts[0] +
+                ") yet; its replay runs whole");
   if (!o.windows.empty() || o.cycle != 1 || o.window_end >= 0 || o.mix_seed >= 0 ||
       !o.match_state.empty() || o.stitch || o.radial || o.cells > 0 || o.merge_updates != 1)
     usage_error("a fed floor's recording (" + o.contacts[0] +
@@ -202,6 +248,7 @@ int run_open(const Options &o) {
 
 int main(int argc, char **argv) {
   const Options o = parse(argc, argv);
+  const std::vector<std::string> definition = replay_definition(argc, argv);
   try {
     writable_directory(o.out, "--out");
     if (o.dump_every > 0) writable_directory(o.out + "/dump", "--out (its dumps)");
@@ -256,13 +303,26 @@ int main(int argc, char **argv) {
     const long long ledger_every = o.ledger_every > 0 ? o.ledger_every : window;
     const long long progress_every = o.progress_every > 0 ? o.progress_every : window;
     const std::string dumps = o.out + "/dump";
-    FILE *ledger = std::fopen((o.ledger + ".part").c_str(), "w");
-    if (!ledger) throw RecordError(o.ledger + ".part: cannot write (" + std::strerror(errno) + ")");
-    std::fprintf(ledger, "# hearth-replay of %s from %s (window steps %lld..%lld",
-                 o.contacts.back().c_str(), o.state.c_str(), w.start, w.segments[0].stop);
-    for (size_t s = 1; s < w.segments.size(); s++)
-      std::fprintf(ledger, ", then %s", w.segments[s].path.c_str());
-    std::fprintf(ledger, ")\n");
+    FILE *ledger = NULL;
+    if (!o.resume.empty()) {  // where the checkpoint was, exactly
+      hearth::BinaryFile f(o.resume, "rb");
+      const CheckpointHead head = read_checkpoint_head(f, definition);
+      replay.load(f);
+      if (o.until <= replay.step())
+        usage_error("--until " + std::to_string(o.until) + " must be after the checkpoint's step " +
+                    std::to_string(replay.step()) + " (" + o.resume + ")");
+      ledger = resumed_ledger(o.ledger, head.ledger_bytes, o.resume);
+      std::printf("hearth-replay: resumed from %s at step %lld\n", o.resume.c_str(), replay.step());
+    } else {
+      ledger = std::fopen((o.ledger + ".part").c_str(), "w");
+      if (!ledger)
+        throw RecordError(o.ledger + ".part: cannot write (" + std::strerror(errno) + ")");
+      std::fprintf(ledger, "# hearth-replay of %s from %s (window steps %lld..%lld",
+                   o.contacts.back().c_str(), o.state.c_str(), w.start, w.segments[0].stop);
+      for (size_t s = 1; s < w.segments.size(); s++)
+        std::fprintf(ledger, ", then %s", w.segments[s].path.c_str());
+      std::fprintf(ledger, ")\n");
+    }
     const std::string windows = w.segments.size() == 1
                                     ? std::string("a window")
                                     : std::to_string(w.segments.size()) + " windows in turn,";
@@ -273,18 +333,25 @@ int main(int argc, char **argv) {
         window, static_cast<long long>(state.step), o.until);
     std::fflush(stdout);
     const auto t0 = std::chrono::steady_clock::now();
-    const long long first = state.step;
+    const long long first = replay.step();
     long long next_progress = first + progress_every;
     // a merged run ends at or before the next step an output is due at
     const auto next_multiple = [](long long s, long long every) {
       return every > 0 ? (s / every + 1) * every : std::numeric_limits<long long>::max();
     };
+    // checkpoints: at the first update at or after each multiple (they do not
+    // cut merged runs: the replay is the same with or without them)
+    long long next_checkpoint = next_multiple(first, o.checkpoint_every);
     while (replay.step() < o.until) {
       const long long now = replay.step();
       const long long horizon = std::min(
           o.until, std::min(next_multiple(now, o.dump_every), next_multiple(now, ledger_every)));
       const long long s = replay.advance(horizon);
       if (o.dump_every > 0 && s % o.dump_every == 0) replay.write_dump(dumps, o.fix_id);
+      // a row off the ledger's cadence (at --until) is not the checkpoint's: a
+      // resumed run continues the ledger as if it had run through
+      if (std::fflush(ledger) != 0) throw RecordError(o.ledger + ".part: write failed");
+      const long ledger_bytes = std::ftell(ledger);
       if (s % ledger_every == 0 || s >= o.until)
         write_ledger_row(ledger, s, w.header.timestep, replay.mean_surface_temperature(),
                          replay.ledger());
@@ -299,6 +366,15 @@ int main(int argc, char **argv) {
             elapsed, frac > 0 ? elapsed * (1.0 - frac) / frac : 0.0);
         std::fflush(stdout);
         next_progress += progress_every;
+      }
+      if (!o.checkpoint.empty() && (s >= next_checkpoint || s >= o.until)) {
+        if (s % ledger_every == 0) {
+          if (std::fflush(ledger) != 0) throw RecordError(o.ledger + ".part: write failed");
+          write_checkpoint(o.checkpoint, definition, std::ftell(ledger), replay);
+        } else {
+          write_checkpoint(o.checkpoint, definition, ledger_bytes, replay);
+        }
+        next_checkpoint = next_multiple(s, o.checkpoint_every);
       }
     }
     if (std::fclose(ledger) != 0) throw RecordError(o.ledger + ".part: write failed");

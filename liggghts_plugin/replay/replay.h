@@ -13,6 +13,7 @@
 #include <limits>
 #include <memory>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,7 @@
 #include "hearth_record.h"
 #include "hearth_thermal_step.h"
 #include "replay_assignment.h"
+#include "replay_checkpoint.h"
 #include "replay_contacts.h"
 #include "replay_dump.h"
 #include "replay_window.h"
@@ -245,6 +247,53 @@ class Replay {
       permute_due_ = strategy() != OWN;
     }
     return step_;
+  }
+
+  // Everything that changes between updates, exactly (replay_checkpoint.h):
+  // where the replay is in its recordings, who is in which slot, the shells
+  // and the model's own values, the ledger, the assignments' random state.
+  // What follows from the recordings and options is built again.
+  void save(hearth::BinaryFile &f) const {
+    f.put<int64_t>(step_);
+    f.put<uint64_t>(next_);
+    f.put<int32_t>(segment_);
+    f.put<int32_t>(permute_due_);
+    f.put<int64_t>(last_positions_ - w_.frames.data());
+    put_sized(f, tag_in_slot_);
+    put_sized(f, T_);
+    put_sized(f, flows_);
+    put_sized(f, ledger_.flat());
+    std::ostringstream rng;
+    rng << rng_;
+    put_string(f, rng.str());
+    put_sized(f, slot_start_z_);
+    put_sized(f, slot_rank_order_);
+    particle_model_->save(f);
+  }
+
+  void load(hearth::BinaryFile &f) {
+    step_ = f.get<int64_t>();
+    next_ = f.get<uint64_t>();
+    segment_ = f.get<int32_t>();
+    permute_due_ = f.get<int32_t>() != 0;
+    const int64_t positions = f.get<int64_t>();
+    if (next_ > w_.frames.size() || segment_ >= static_cast<int>(w_.segments.size()) ||
+        positions < 0 || positions >= static_cast<int64_t>(w_.frames.size()))
+      throw RecordError(f.path() + ": the checkpoint's place is not in these recordings");
+    last_positions_ = &w_.frames[positions];
+    const size_t N = w_.header.particles.size();
+    get_sized(f, tag_in_slot_, "slots", N);
+    get_sized(f, T_, "shells", T_.size());
+    get_sized(f, flows_, "flows", flows_.size());
+    std::vector<double> ledger;
+    get_sized(f, ledger, "ledger entries", ledger_.flat().size());
+    ledger_.assign(ledger.data(), nwall_);
+    std::istringstream rng(get_string(f));
+    rng >> rng_;
+    if (rng.fail()) throw RecordError(f.path() + ": corrupt checkpoint (the random state)");
+    get_sized(f, slot_start_z_, "match keys");
+    get_sized(f, slot_rank_order_, "match order");
+    particle_model_->load(f);
   }
 
   double mean_surface_temperature() const {

@@ -40,6 +40,10 @@ struct Options {
   double feed_temperature = -1.0;
   long long cycle_from = -1;  // >= 0: the cycle starts at or after this step
   long long period = 0;       // > 0: the cycle is a whole number of these [steps]
+  // checkpoints (replay_checkpoint.h): written every checkpoint_every steps
+  // and at --until; resume: continue from this one
+  std::string checkpoint, resume;
+  long long checkpoint_every = 0;
 };
 
 // The longest run of recorded updates --merge-updates plays as one step: at
@@ -108,6 +112,14 @@ static const char kUsage[] =
     "                       start, slot i's particle taking slot j's history with weight\n"
     "                       exp(-d^2/(2 L^2)), d the end-to-start distance in diameters\n"
     "  --seed N             random seed of --spread (default 1)\n"
+    "  --checkpoint FILE    write the replay's whole state to FILE (FILE.part, then\n"
+    "                       renamed) at the first update at or after every multiple\n"
+    "                       of --checkpoint-every and at --until (a batch's recording)\n"
+    "  --checkpoint-every N checkpoint interval [steps], N >= 1 (needs --checkpoint)\n"
+    "  --resume FILE        continue from that checkpoint, exactly: the same options\n"
+    "                       but --until (after the checkpoint's step), --progress-every\n"
+    "                       and the checkpoints'; the ledger file is cut back to the\n"
+    "                       checkpoint and continued, later dumps are written again\n"
     "a fed floor's recording (particles join and leave; its window is cycled with\n"
     "the particles at its end moved to the nearest slots at its start):\n"
     "  --feed-temperature K the joining particles' temperature (default: as recorded)\n"
@@ -253,6 +265,12 @@ inline Options parse(int argc, char **argv) {
       o.cycle_from = steps("--cycle-from", v, 0);
     } else if (key == "--period") {
       o.period = steps("--period", v, 1);
+    } else if (key == "--checkpoint") {
+      o.checkpoint = v;
+    } else if (key == "--checkpoint-every") {
+      o.checkpoint_every = steps("--checkpoint-every", v, 1);
+    } else if (key == "--resume") {
+      o.resume = v;
     } else {
       usage_error("unknown option '" + key + "'");
     }
@@ -270,6 +288,10 @@ inline Options parse(int argc, char **argv) {
         "replay's own window has: it excludes --window");
   if (o.window_end >= 0 && !o.windows.empty())
     usage_error("--window-end shortens the window of --contacts only: it excludes --window");
+  if (o.checkpoint_every > 0 && o.checkpoint.empty())
+    usage_error("--checkpoint-every needs --checkpoint FILE (where to write them)");
+  if (!o.checkpoint.empty() && o.checkpoint_every == 0)
+    usage_error("--checkpoint needs --checkpoint-every N (steps between checkpoints)");
   if (o.spread > 0.0 && (!o.stitch || !o.match_state.empty()))
     usage_error("--spread needs --stitch yes and excludes --match");
   return o;

@@ -363,3 +363,43 @@ def test_merged_updates_follow_the_heat_capacity(replayed):
     assert merged_updates_for(real.replace(cells=48), None, radial=True) == 20
     with pytest.raises(CaseError, match=r"--merge-updates must be an integer in \[1, 1000\].*got 0"):
         merged_updates_for(real, 0)
+
+
+def test_a_variant_stopped_at_a_checkpoint_resumes_exactly(replayed, tmp_path):
+    """python -m cases.replay --resume: a variant whose replay stopped (here at
+    a checkpoint halfway, by its own logged command with an earlier --until)
+    continues from there to the very dumps and ledger of the variant that ran
+    through; the checkpoint is gone when it is done."""
+    from cases.replay import CHECKPOINT
+
+    def variant(out, *extra):
+        return subprocess.run([sys.executable, "-m", "cases.replay", "--from", str(replayed),
+                               "--mode", "loss", "--out", str(out), "--quiet", *extra],
+                              cwd=REPO, capture_output=True, text=True, timeout=600)
+    through, stopped = tmp_path / "through", tmp_path / "stopped"
+    for out in (through, stopped):
+        proc = variant(out)
+        assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+        assert not (out / CHECKPOINT).exists()
+    # stop `stopped` halfway: its own command to an earlier step leaves the checkpoint there
+    cmd = (stopped / "replay.log").read_text().splitlines()[0].removeprefix("replaying: ").split()
+    until = cmd.index("--until") + 1
+    half = int(cmd[until]) // 2 // P * P
+    cmd[until] = str(half)
+    assert subprocess.run(cmd, capture_output=True).returncode == 0
+    assert (stopped / CHECKPOINT).exists()
+    (stopped / "summary.json").unlink()
+    proc = variant(stopped, "--resume")
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    assert f"resumed from {stopped / CHECKPOINT} at step {half}" in \
+        (stopped / "replay.log").read_text()
+    assert not (stopped / CHECKPOINT).exists() and (stopped / "summary.json").exists()
+    for f in dump_files(through):
+        assert (stopped / "dump" / f.name).read_bytes() == f.read_bytes(), f.name
+    assert (stopped / "ledger.txt").read_bytes() == (through / "ledger.txt").read_bytes()
+    # nothing to resume, or a variant of other arguments
+    proc = variant(through, "--resume")
+    assert proc.returncode == 1 and "replay.checkpoint is missing" in proc.stderr, proc.stderr
+    assert subprocess.run(cmd, capture_output=True).returncode == 0      # stopped again
+    proc = variant(stopped, "--resume", "--alpha-A", "1.5")
+    assert proc.returncode == 1 and "holds a variant made with other arguments" in proc.stderr
