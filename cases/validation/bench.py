@@ -44,6 +44,8 @@ VARIANTS = [  # name, thermal_model, ranks, walls, deck variables
     ("heat_gran_conduction_mesh_walls", 2, 1, "mesh", {}),
     # orientation-resolved particles at 48 cells per shell
     ("heat_shells_cells48", 1, 1, "fast", {"heat_keywords": "export_temp yes cells 48"}),
+    # and at 192, the count the resting sphere's convergence justifies (issue #28)
+    ("heat_shells_cells192", 1, 1, "fast", {"heat_keywords": "export_temp yes cells 192"}),
     # gas conduction across gaps (near_contact, 0.4 r)
     ("heat_shells_near", 1, 1, "fast",
      {"heat_keywords": f"export_temp yes near_contact {p.NEAR_CONTACT_CUTOFF:g}"}),
@@ -65,6 +67,7 @@ RATIOS = [  # label, numerator, denominator
      "mechanics_mesh_walls"),
     ("heat_shells cells 48 / mechanics (fast walls)", "heat_shells_cells48", "mechanics"),
     ("heat_shells cells 48 / heat_shells radial", "heat_shells_cells48", "heat_shells"),
+    ("heat_shells cells 192 / mechanics (fast walls)", "heat_shells_cells192", "mechanics"),
     ("heat_shells near_contact / heat_shells", "heat_shells_near", "heat_shells"),
     ("heat_shells near_contact / mechanics (fast walls)", "heat_shells_near", "mechanics"),
 ]
