@@ -453,6 +453,19 @@ def beds_stage(out: Path, spec: CaseSpec, options: RunOptions,
 
 #: hearth-replay's progress line: the step reached.
 REPLAY_PROGRESS = re.compile(r"^hearth-replay: step (\d+) \(t = ([\d.]+) min\), T_mean ([\d.]+) K")
+#: hearth-replay's last line: its wall time, over every part of a resumed replay.
+REPLAY_DONE = re.compile(r"^hearth-replay: reached step \d+, .*, wall ([\d.]+) s$")
+#: What a failed replay's message adds (a checkpoint may be there to continue from).
+RESUME_HINT = (f"continue it with --resume (from {CHECKPOINT}), or delete that file to "
+               f"replay from the start")
+
+
+def replay_wall_seconds(log: Path, fallback: float) -> float:
+    """The replay's wall time over all its parts, from its last line in
+    ``log`` (``fallback`` when that is missing)."""
+    found = [REPLAY_DONE.match(line) for line in log.read_text(errors="replace").splitlines()]
+    found = [m for m in found if m]
+    return float(found[-1].group(1)) if found else fallback
 
 
 def replay_stage(out: Path, spec: CaseSpec, options: RunOptions,
@@ -492,11 +505,11 @@ def replay_stage(out: Path, spec: CaseSpec, options: RunOptions,
                           f"{(time.time() - t0) / 60:6.1f} min, {clock.left()}", flush=True)
         rc = proc.wait()
     if rc != 0:
-        print(f"python -m cases.run: hearth-replay failed (exit {rc}); see {out / 'replay.log'}",
-              file=sys.stderr)
+        print(f"python -m cases.run: hearth-replay failed (exit {rc}); see {out / 'replay.log'}; "
+              f"{RESUME_HINT}", file=sys.stderr)
         return rc
     (out / CHECKPOINT).unlink(missing_ok=True)
-    info.replay_seconds = time.time() - t0          # resumed: the last part's
+    info.replay_seconds = replay_wall_seconds(out / "replay.log", time.time() - t0)
     info.assignment = settings.assignment
     write_case(out, spec)
     # ledger.txt = the coupled rows up to the window's end + the replay's rows
@@ -701,10 +714,10 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
         rc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT).returncode
     if rc != 0:
         print(f"python -m cases.replay: hearth-replay failed (exit {rc}); see {out / 'replay.log'}"
-              f"; continue it with --resume", file=sys.stderr)
+              f"; {RESUME_HINT}", file=sys.stderr)
         return rc
     (out / CHECKPOINT).unlink()
-    write_summary(out, wall_seconds=time.time() - t0)
+    write_summary(out, wall_seconds=replay_wall_seconds(out / "replay.log", time.time() - t0))
     if not quiet:
         print(f"[{out.name}] done: {out / 'summary.json'}", flush=True)
     return 0

@@ -108,13 +108,23 @@ FILE *resumed_ledger(const std::string &ledger, int64_t bytes, const std::string
   return fp;
 }
 
+// The rows written to the ledger so far [bytes].
+long ledger_length(FILE *ledger, const std::string &path) {
+  if (std::fflush(ledger) != 0) throw RecordError(path + ".part: write failed");
+  const long bytes = std::ftell(ledger);
+  if (bytes < 0)
+    throw RecordError(path + ".part: cannot tell its length (" + std::strerror(errno) + ")");
+  return bytes;
+}
+
 // The replay's state with the ledger's length (its rows up to the checkpoint)
 // into FILE.part, then renamed.
 void write_checkpoint(const std::string &path, const std::vector<std::string> &definition,
-                      long ledger_bytes, const Replay &replay) {
+                      long ledger_bytes, double wall_seconds, const Replay &replay) {
   CheckpointHead head;
   head.definition = definition;
   head.ledger_bytes = ledger_bytes;
+  head.wall_seconds = wall_seconds;
   const std::string part = path + ".part";
   {
     hearth::BinaryFile f(part, "wb");
@@ -304,15 +314,21 @@ int main(int argc, char **argv) {
     const long long progress_every = o.progress_every > 0 ? o.progress_every : window;
     const std::string dumps = o.out + "/dump";
     FILE *ledger = NULL;
-    if (!o.resume.empty()) {  // where the checkpoint was, exactly
+    double wall_before = 0.0;  // a resumed replay's wall time in its earlier parts [s]
+    if (!o.resume.empty()) {   // where the checkpoint was, exactly
       hearth::BinaryFile f(o.resume, "rb");
       const CheckpointHead head = read_checkpoint_head(f, definition);
       replay.load(f);
-      if (o.until <= replay.step())
-        usage_error("--until " + std::to_string(o.until) + " must be after the checkpoint's step " +
+      if (o.until < replay.step())
+        usage_error("--until " + std::to_string(o.until) + " is before the checkpoint's step " +
                     std::to_string(replay.step()) + " (" + o.resume + ")");
       ledger = resumed_ledger(o.ledger, head.ledger_bytes, o.resume);
+      wall_before = head.wall_seconds;
       std::printf("hearth-replay: resumed from %s at step %lld\n", o.resume.c_str(), replay.step());
+      // the checkpoint of a replay that reached this --until: its last row, if off the cadence
+      if (replay.step() == o.until && o.until % ledger_every != 0)
+        write_ledger_row(ledger, o.until, w.header.timestep, replay.mean_surface_temperature(),
+                         replay.ledger());
     } else {
       ledger = std::fopen((o.ledger + ".part").c_str(), "w");
       if (!ledger)
@@ -330,9 +346,13 @@ int main(int argc, char **argv) {
         "hearth-replay: %zu particles, %zu recorded updates played once, then %s of "
         "%zu updates (%lld steps) cyclically; from step %lld to %lld\n",
         w.header.particles.size(), w.cycle_begin, windows.c_str(), w.frames.size() - w.cycle_begin,
-        window, static_cast<long long>(state.step), o.until);
+        window, replay.step(), o.until);
     std::fflush(stdout);
     const auto t0 = std::chrono::steady_clock::now();
+    const auto wall = [&]() {
+      return wall_before +
+             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
     const long long first = replay.step();
     long long next_progress = first + progress_every;
     // a merged run ends at or before the next step an output is due at
@@ -340,49 +360,52 @@ int main(int argc, char **argv) {
       return every > 0 ? (s / every + 1) * every : std::numeric_limits<long long>::max();
     };
     // checkpoints: at the first update at or after each multiple (they do not
-    // cut merged runs: the replay is the same with or without them)
+    // cut merged runs: the replay is the same with or without them), and at
+    // --until, unless it cut a merged run there that a longer replay would
+    // play whole (off the dump and ledger steps)
     long long next_checkpoint = next_multiple(first, o.checkpoint_every);
+    const bool checkpoint_at_until =
+        o.merge_updates == 1 ||
+        (o.until % ledger_every == 0 && (o.dump_every == 0 || o.until % o.dump_every == 0));
     while (replay.step() < o.until) {
       const long long now = replay.step();
       const long long horizon = std::min(
           o.until, std::min(next_multiple(now, o.dump_every), next_multiple(now, ledger_every)));
       const long long s = replay.advance(horizon);
       if (o.dump_every > 0 && s % o.dump_every == 0) replay.write_dump(dumps, o.fix_id);
-      // a row off the ledger's cadence (at --until) is not the checkpoint's: a
-      // resumed run continues the ledger as if it had run through
-      if (std::fflush(ledger) != 0) throw RecordError(o.ledger + ".part: write failed");
-      const long ledger_bytes = std::ftell(ledger);
-      if (s % ledger_every == 0 || s >= o.until)
+      // the ledger's length before a row off its cadence (at --until): a resumed
+      // run continues the ledger as if it had run through
+      const bool checkpoint_due =
+          !o.checkpoint.empty() && (s >= next_checkpoint || (s >= o.until && checkpoint_at_until));
+      const long ledger_bytes = checkpoint_due ? ledger_length(ledger, o.ledger) : -1;
+      const bool on_cadence = s % ledger_every == 0;
+      if (on_cadence || s >= o.until)
         write_ledger_row(ledger, s, w.header.timestep, replay.mean_surface_temperature(),
                          replay.ledger());
       if (s >= next_progress || s >= o.until) {
-        const double elapsed =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double elapsed = wall() - wall_before;
         const double frac = double(s - first) / double(o.until - first);
         std::printf(
             "hearth-replay: step %lld (t = %.2f min), T_mean %.3f K, %.0f%%, "
             "elapsed %.1f s, left ~%.1f s\n",
             s, s * w.header.timestep / 60.0, replay.mean_surface_temperature(), 100.0 * frac,
-            elapsed, frac > 0 ? elapsed * (1.0 - frac) / frac : 0.0);
+            wall(), frac > 0 ? elapsed * (1.0 - frac) / frac : 0.0);
         std::fflush(stdout);
         next_progress += progress_every;
       }
-      if (!o.checkpoint.empty() && (s >= next_checkpoint || s >= o.until)) {
-        if (s % ledger_every == 0) {
-          if (std::fflush(ledger) != 0) throw RecordError(o.ledger + ".part: write failed");
-          write_checkpoint(o.checkpoint, definition, std::ftell(ledger), replay);
-        } else {
-          write_checkpoint(o.checkpoint, definition, ledger_bytes, replay);
-        }
+      if (checkpoint_due) {
+        write_checkpoint(o.checkpoint, definition,
+                         on_cadence ? ledger_length(ledger, o.ledger) : ledger_bytes, wall(),
+                         replay);
         next_checkpoint = next_multiple(s, o.checkpoint_every);
       }
     }
     if (std::fclose(ledger) != 0) throw RecordError(o.ledger + ".part: write failed");
     if (std::rename((o.ledger + ".part").c_str(), o.ledger.c_str()) != 0)
       throw RecordError(o.ledger + ": cannot rename from .part");
-    std::printf("hearth-replay: reached step %lld, closure %.3g J of %.6g J stored\n",
+    std::printf("hearth-replay: reached step %lld, closure %.3g J of %.6g J stored, wall %.1f s\n",
                 replay.step(), hearth::ledger_closure(replay.ledger()),
-                replay.ledger().slot[hearth::EnergyLedger::STORED]);
+                replay.ledger().slot[hearth::EnergyLedger::STORED], wall());
   } catch (const RecordError &e) {
     std::fprintf(stderr, "hearth-replay: error: %s\n", e.what());
     return 1;

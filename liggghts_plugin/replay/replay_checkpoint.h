@@ -6,12 +6,14 @@
 // The file: the magic, the command line that defines the replay (every option
 // but --until, --progress-every, the checkpoints' and --resume: a resume
 // with other recordings, another model or other outputs is refused, naming
-// the first option that differs), the length of the ledger file at the
-// checkpoint, then the replay's own state (Replay::save).  Written to
+// the first option that differs; input files with their sizes and times), the
+// length of the ledger file at the checkpoint and the wall time so far, then
+// the replay's own state (Replay::save).  Written to
 // FILE.part and renamed, so a checkpoint on disk is always whole.
 #ifndef HEARTH_REPLAY_CHECKPOINT_H
 #define HEARTH_REPLAY_CHECKPOINT_H
 
+#include <sys/stat.h>
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
@@ -23,7 +25,8 @@
 
 namespace hearth_replay {
 
-static const char kCheckpointMagic[16] = "HEARTH-RESUME-1";
+// the last character is the format version (check_magic)
+static const char kCheckpointMagic[17] = "HEARTH-RESUMEFM1";
 
 // The options a resume may change: where the run ends and how it reports.
 inline bool changes_on_resume(const std::string &option) {
@@ -32,11 +35,30 @@ inline bool changes_on_resume(const std::string &option) {
   return free.count(option) > 0;
 }
 
-// The command line's options that fix the replay, "--name value" each, in order.
+// The options naming input files: a checkpoint also holds their sizes and
+// modification times, so that a recording made again under the same name is
+// not continued.
+inline bool names_input(const std::string &option) {
+  static const std::set<std::string> inputs = {"--contacts", "--window", "--state", "--match",
+                                               "--feed-stream"};
+  return inputs.count(option) > 0;
+}
+
+// The command line's options that fix the replay, "--name value" each, in
+// order (an input file with its size and time), and the format of this build.
 inline std::vector<std::string> replay_definition(int argc, char **argv) {
   std::vector<std::string> out;
-  for (int i = 1; i + 1 < argc; i += 2)
-    if (!changes_on_resume(argv[i])) out.push_back(std::string(argv[i]) + " " + argv[i + 1]);
+  out.push_back(std::string("format ") + kCheckpointMagic + ", " + hearth::kContactsMagic + ", " +
+                hearth::kStateMagic);
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (changes_on_resume(argv[i])) continue;
+    std::string item = std::string(argv[i]) + " " + argv[i + 1];
+    struct stat st;
+    if (names_input(argv[i]) && stat(argv[i + 1], &st) == 0)
+      item += " (" + std::to_string(static_cast<long long>(st.st_size)) + " bytes, modified " +
+              std::to_string(static_cast<long long>(st.st_mtime)) + ")";
+    out.push_back(item);
+  }
   return out;
 }
 
@@ -77,6 +99,7 @@ void get_sized(hearth::BinaryFile &f, std::vector<T> &v, const char *what,
 struct CheckpointHead {
   std::vector<std::string> definition;
   int64_t ledger_bytes = 0;
+  double wall_seconds = 0.0;  // the replay's wall time up to the checkpoint, over its parts
 };
 
 inline void write_checkpoint_head(hearth::BinaryFile &f, const CheckpointHead &h) {
@@ -84,6 +107,7 @@ inline void write_checkpoint_head(hearth::BinaryFile &f, const CheckpointHead &h
   f.put<uint64_t>(h.definition.size());
   for (size_t k = 0; k < h.definition.size(); k++) put_string(f, h.definition[k]);
   f.put(h.ledger_bytes);
+  f.put(h.wall_seconds);
 }
 
 // Reads the head and refuses a checkpoint of another replay than `definition`.
@@ -95,6 +119,7 @@ inline CheckpointHead read_checkpoint_head(hearth::BinaryFile &f,
   if (n > 100000) throw hearth::RecordError(f.path() + ": corrupt checkpoint (its options)");
   for (uint64_t k = 0; k < n; k++) h.definition.push_back(get_string(f));
   h.ledger_bytes = f.get<int64_t>();
+  h.wall_seconds = f.get<double>();
   for (size_t k = 0; k < std::max(h.definition.size(), definition.size()); k++) {
     const std::string was = k < h.definition.size() ? h.definition[k] : "(nothing)";
     const std::string now = k < definition.size() ? definition[k] : "(nothing)";

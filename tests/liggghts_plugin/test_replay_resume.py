@@ -8,6 +8,8 @@ that a killed run left longer than its checkpoint.
 """
 from __future__ import annotations
 
+import os
+import re
 import shutil
 from pathlib import Path
 
@@ -74,6 +76,39 @@ def test_a_resumed_replay_is_the_replay_run_through(recording, tmp_path):
     assert (other / "dump" / name).read_bytes() != (straight / "dump" / name).read_bytes()
 
 
+def test_merged_updates_resume_exactly_past_an_until_off_their_grid(recording, tmp_path):
+    """--merge-updates: a run cut at an --until off the dump and ledger steps
+    plays its last merged run in pieces, which a longer replay plays whole;
+    so no checkpoint is kept there, and the last periodic one continues to
+    the very replay that ran through.  A checkpoint at its --until (on the
+    grid) resumed to that --until only closes the ledger."""
+    def radial(out, *extra):
+        (out / "dump").mkdir(parents=True, exist_ok=True)
+        res = replay("--contacts", recording / "rec.contacts", "--state",
+                     recording / "rec.end.state", "--out", out, "--dump-every", 500,
+                     "--ledger-every", 500, "--radial", "yes", "--merge-updates", 7, *extra)
+        assert res.returncode == 0, res.stdout + res.stderr
+        return res.stdout
+    straight, parts = tmp_path / "straight", tmp_path / "parts"
+    radial(straight, "--until", UNTIL)
+    checkpoint = parts / "ck"
+    radial(parts, "--until", 3730, "--checkpoint", checkpoint, "--checkpoint-every", EVERY)
+    out = radial(parts, "--until", UNTIL, "--resume", checkpoint)
+    at = int(re.search(r"resumed from .* at step (\d+)", out).group(1))
+    assert 3600 <= at < 3730                # the periodic one: the first update after 3 x 1200
+    for step in range(2500, UNTIL + 1, 500):
+        name = f"particles.{step}.txt"
+        assert (parts / "dump" / name).read_bytes() == (straight / "dump" / name).read_bytes()
+    assert (parts / "ledger.replay.txt").read_bytes() == \
+        (straight / "ledger.replay.txt").read_bytes()
+    # at --until on the grid the checkpoint is kept; resumed there, the ledger is closed as it was
+    done = tmp_path / "done"
+    radial(done, "--until", 5000, "--checkpoint", done / "ck", "--checkpoint-every", EVERY)
+    ledger = (done / "ledger.replay.txt").read_bytes()
+    out = radial(done, "--until", 5000, "--resume", done / "ck")
+    assert "at step 5000" in out and (done / "ledger.replay.txt").read_bytes() == ledger
+
+
 def test_resume_errors(recording, tmp_path):
     out = tmp_path / "run"
     checkpoint = out / "replay.checkpoint"
@@ -84,16 +119,26 @@ def test_resume_errors(recording, tmp_path):
     for args, message in (
             ([*base, "--seed", 4, "--until", UNTIL, "--resume", checkpoint],
              "the checkpoint is of another replay: '--seed 3' there, '--seed 4' here"),
-            ([*base, "--seed", 3, "--until", 2600, "--resume", checkpoint],
-             "--until 2600 must be after the checkpoint's step 2600"),
+            ([*base, "--seed", 3, "--until", 2500, "--resume", checkpoint],
+             "--until 2500 is before the checkpoint's step 2600"),
             ([*base, "--seed", 3, "--until", UNTIL, "--checkpoint", checkpoint],
              "--checkpoint needs --checkpoint-every N"),
             ([*base, "--seed", 3, "--until", UNTIL, "--checkpoint-every", 10],
              "--checkpoint-every needs --checkpoint FILE"),
             ([*base, "--seed", 3, "--until", UNTIL, "--resume", recording / "rec.end.state"],
-             "not a HEARTH-RESUME-1 file")):
+             "not a HEARTH-RESUMEFM file")):
         res = replay(*args)
         assert res.returncode in (1, 2) and message in res.stderr, (message, res.stderr)
+    # a recording made again under the same name is not continued
+    state = recording / "rec.end.state"
+    stat = state.stat()
+    os.utime(state, (stat.st_atime, stat.st_mtime + 10))
+    try:
+        res = replay(*base, "--seed", 3, "--until", UNTIL, "--resume", checkpoint)
+        assert res.returncode == 1 and "the checkpoint is of another replay" in res.stderr
+        assert "rec.end.state (" in res.stderr and "modified" in res.stderr, res.stderr
+    finally:
+        os.utime(state, (stat.st_atime, stat.st_mtime))
     (out / "ledger.replay.txt").unlink()
     res = replay(*base, "--seed", 3, "--until", UNTIL, "--resume", checkpoint)
     assert res.returncode == 1 and "nor" in res.stderr and "is there to continue" in res.stderr
