@@ -81,6 +81,13 @@ SPREAD_SEED = 7
 #: the bed's own memory lasts (rho 0.25 after 6 revolutions at 90 deg,
 #: python -m cases.validation.branching).
 WINDOW_REVOLUTIONS = 8
+#: A fed floor's window (cases/fed_replay.py): its hold-up wanders by about
+#: +-12 % over half-minutes, and a cycled stretch keeps the hold-up it was
+#: recorded with; 8 revolutions sampled one phase of it and failed the
+#: comparison with coupled fed runs, 16 brought the hold-up inside the coupled
+#: spread (cases/validation/VALIDATION.md, "The fed floor's replay with a
+#: longer window").
+FED_WINDOW_REVOLUTIONS = 16
 MIN_REVOLUTIONS = 2
 #: Beds whose windows the replay cycles, by default (--window-realisations):
 #: one window of WINDOW_REVOLUTIONS from the case's own bed.  More beds

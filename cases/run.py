@@ -27,6 +27,7 @@ from cases.casedir import (
 from cases.placement import Placement, place_layers
 from cases.replay import (
     ASSIGNMENTS,
+    FED_WINDOW_REVOLUTIONS,
     MAX_WINDOW_REALISATIONS,
     MERGED_RUN_SECONDS,
     MIN_REVOLUTIONS,
@@ -146,6 +147,8 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
     if not args.heat_capacity_factor > 0:
         raise CaseError(f"--heat-capacity-factor must be > 0, got {args.heat_capacity_factor}")
     replay = None
+    if args.window_revolutions is None:
+        args.window_revolutions = FED_WINDOW_REVOLUTIONS if args.feed_rate > 0 else WINDOW_REVOLUTIONS
     if args.replay:
         if args.window_revolutions < 1:
             raise CaseError(f"--window-revolutions must be >= 1, got {args.window_revolutions}")
@@ -531,8 +534,9 @@ def parser() -> argparse.ArgumentParser:
                     help="--replay: which recorded history each particle follows per cycle "
                          "(cases/replay.py; spread = stitched along the nearest recorded "
                          "trajectory, drawn anew each cycle)")
-    ap.add_argument("--window-revolutions", type=int, default=WINDOW_REVOLUTIONS,
-                    help=f"--replay: revolutions of the recorded window (default {WINDOW_REVOLUTIONS})")
+    ap.add_argument("--window-revolutions", type=int,
+                    help=f"--replay: revolutions of the recorded window (default "
+                         f"{WINDOW_REVOLUTIONS}, a fed floor's {FED_WINDOW_REVOLUTIONS})")
     ap.add_argument("--window-realisations", type=int, default=WINDOW_REALISATIONS,
                     help=f"--replay: beds (placement seeds SEED, SEED+1, ...) whose recorded "
                          f"windows the replay cycles in turn (default {WINDOW_REALISATIONS}; "

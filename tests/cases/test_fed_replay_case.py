@@ -174,3 +174,18 @@ def test_the_validation_table_judges_the_cycled_replay(replayed):
     assert [r[-4] for r in first] == ["v14.0", "v15.0"]
     assert [r[-1] for r in first] == ["pass", "fail"]
     assert first[0][4] == "11.67" and first[0][5] == "3"
+
+
+def test_a_fed_floor_records_a_longer_window_by_default(tmp_path):
+    """--window-revolutions defaults to FED_WINDOW_REVOLUTIONS on a fed floor
+    (its hold-up wanders; VALIDATION.md) and WINDOW_REVOLUTIONS on a batch
+    one; given, it is taken as given."""
+    from cases.replay import FED_WINDOW_REVOLUTIONS, WINDOW_REVOLUTIONS
+    from cases.run import case_from_args, parser
+    assert FED_WINDOW_REVOLUTIONS == 16 and WINDOW_REVOLUTIONS == 8
+    for extra, expected in ((["--feed-rate", "5"], FED_WINDOW_REVOLUTIONS), ([], WINDOW_REVOLUTIONS),
+                            (["--feed-rate", "5", "--window-revolutions", "3"], 3)):
+        args = parser().parse_args(["--angle", "45", "--mode", "loss", "--minutes", "1", "--replay",
+                                    "--out", str(tmp_path / "x"), *extra])
+        _, options, _ = case_from_args(args)
+        assert options.replay.window_revolutions == expected, extra
