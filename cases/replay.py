@@ -597,7 +597,8 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
                    flat_walls: bool = False, loss_share: str | None = None,
                    near_contact: float | None = None, radial: bool = False,
                    merged_updates: int | None = None, flat_blade_ends: bool = False,
-                   cells: int | None = None, resume: bool = False) -> int:
+                   cells: int | None = None, resume: bool = False,
+                   cell_shells: int | None = None) -> int:
     """Another thermal mode of a finished replayed case, from its recordings.
 
     The recordings cover the coupled phase from t = 0 (segments) and the
@@ -612,7 +613,8 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
     --cells by the radial model (cells − radial on the same mechanics);
     ``cells`` by another number of cells per shell (the resolution on the same
     mechanics; the start at t = 0 is uniform over each shell, so it regrids
-    exactly).  ``flat_blade_ends``: the blades' rounded ends flat in eq. 7 (a source run
+    exactly), ``cell_shells`` with cells in that many outer shells only (the
+    inner ones one node each).  ``flat_blade_ends``: the blades' rounded ends flat in eq. 7 (a source run
     with curved ends), the rest as recorded.  ``resume``: continue the variant
     in ``out`` from its replay's last checkpoint (written every
     CHECKPOINT_MINUTES), given the same arguments.
@@ -661,6 +663,14 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
             raise CaseError(f"--cells: {source} was run with the radial model (no --cells): "
                             f"its recordings hold no orientations")
         casedir.check_cell_count("--cells", cells)
+    if cell_shells is not None:
+        recorded = spec.cell_shells or spec.shells
+        if radial or not spec.cells:
+            raise CaseError(f"--cell-shells: {source} must be a case run with --cells, played "
+                            f"with cells (not --radial)")
+        if not 1 <= cell_shells <= recorded:
+            raise CaseError(f"--cell-shells must be in [1, {recorded}] (the shells with cells "
+                            f"{source} recorded), got {cell_shells}")
     merged_updates = merged_updates_for(
         spec, merged_updates if merged_updates is not None else info.merged_updates, radial)
     if mode == "adiabatic":
@@ -699,6 +709,8 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
                                     if near_contact != spec.near_contact else []),
                                   *(["--radial", "yes"] if radial else []),
                                   *(["--cells", str(cells)] if cells is not None else []),
+                                  *(["--cell-shells", str(cell_shells)]
+                                    if cell_shells is not None else []),
                                   *checkpoint_options(out, spec, resume)])
     import dataclasses
     variant = spec.replace(case=out.name, mode=mode, alpha_A_W_per_K=alpha_A, loss_share=loss_share,
@@ -706,6 +718,7 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
                            blade_ends="flat" if flat_blade_ends or flat_walls else spec.blade_ends,
                            **({"cells": 0, "cell_shells": None} if radial else
                               {"cells": cells} if cells is not None else {}),
+                           **({"cell_shells": cell_shells} if cell_shells is not None else {}),
                            replay=dataclasses.replace(
                                info, variant_of=str(source), assignment=assignment,
                                flat_walls=flat_walls, merged_updates=merged_updates,
@@ -769,6 +782,10 @@ def main(argv: list[str] | None = None) -> int:
                          "conductance averaged over them (default: as the source, else "
                          f"those of {MERGED_RUN_SECONDS:g} s times the heat-capacity factor; "
                          "1: update by update)")
+    ap.add_argument("--cell-shells", type=int, metavar="M",
+                    help="a case run with --cells, played with cells in the outer M shells only "
+                         "(the inner ones one node each; M = shells - 1 halves the conduction's "
+                         "cost at 192 cells)")
     ap.add_argument("--resume", action="store_true",
                     help="continue the variant in --out from its replay's last checkpoint "
                          f"(every {CHECKPOINT_MINUTES:g} simulated min), with the same arguments")
@@ -778,7 +795,7 @@ def main(argv: list[str] | None = None) -> int:
         return replay_variant(Path(args.source), Path(args.out), args.mode, args.alpha_A,
                               args.quiet, args.assignment, args.flat_walls, args.loss_share,
                               args.near_contact, args.radial, args.merge_updates,
-                              args.flat_blade_ends, args.cells, args.resume)
+                              args.flat_blade_ends, args.cells, args.resume, args.cell_shells)
     except (HearthError, OSError) as exc:
         return report("python -m cases.replay", exc)
 

@@ -142,34 +142,49 @@ class CellState : public ModelState {
   std::vector<double> cellT_, q_;  // per slot: nodes_ temperatures, 4 quaternion values
 };
 
-// The state's cells on another partition of the same shells with cells
-// (n_cs outer shells, n_old cells each, to n_new cells with the shell's
-// value).  Only a state uniform over every shell's cells (to 1e-9 K; a
-// case's start at t = 0) is taken, as only then is that exact: a hot spot
-// has no exact image on other cells.  `path` names the state in
-// the error.
-inline void regrid_cells(ShellState &s, int n_cs, int n_old, int n_new, const std::string &path) {
-  const int k0 = s.nshells - n_cs;
-  if (s.nodes != k0 + n_cs * n_old)
+// The state's cells on another partition: n_cs_old outer shells of n_old
+// cells each to n_cs_new <= n_cs_old outer shells of n_new cells, the inner
+// shells one node each.  A shell whose cells are regridded (another count) or
+// merged into one node (an inner shell now) takes its cells' value, so it
+// must be uniform over them (to 1e-9 K; a case's start at t = 0), as only
+// then is that exact: a hot spot has no exact image on other cells.  A shell
+// that keeps its cells keeps them as they are.  `path` names the state in
+// the error, `option` the option asking for it.
+inline void regrid_cells(ShellState &s, int n_cs_old, int n_old, int n_cs_new, int n_new,
+                         const std::string &path, const std::string &option = "--cells") {
+  const int n_r = s.nshells, k0_old = n_r - n_cs_old, k0_new = n_r - n_cs_new;
+  if (s.nodes != k0_old + n_cs_old * n_old)
     throw RecordError(path + ": " + std::to_string(s.nodes) + " nodes per particle, not the " +
-                      std::to_string(k0 + n_cs * n_old) + " of the recording's cells");
-  const int nodes = k0 + n_cs * n_new;
+                      std::to_string(k0_old + n_cs_old * n_old) + " of the recording's cells");
+  if (n_cs_new > n_cs_old || n_cs_new < 1)
+    throw RecordError(option + ": the shells with cells must be 1 to the recording's " +
+                      std::to_string(n_cs_old) + ", got " + std::to_string(n_cs_new));
+  const int nodes = k0_new + n_cs_new * n_new;
   const size_t natoms = s.tags.size();
   std::vector<double> T(natoms * nodes);
   for (size_t i = 0; i < natoms; i++) {
     const double *from = &s.cellT[i * s.nodes];
     double *to = &T[i * nodes];
-    std::copy(from, from + k0, to);
-    for (int k = 0; k < n_cs; k++) {
-      const double *shell = from + k0 + k * n_old;
+    for (int k = 0; k < n_r; k++) {
+      if (k < k0_old) {  // one node before and after
+        to[k] = from[k];
+        continue;
+      }
+      const double *shell = from + k0_old + (k - k0_old) * n_old;
+      double *into = k < k0_new ? to + k : to + k0_new + (k - k0_new) * n_new;
+      if (k >= k0_new && n_new == n_old) {  // keeps its cells
+        std::copy(shell, shell + n_old, into);
+        continue;
+      }
       const auto range = std::minmax_element(shell, shell + n_old);
       if (*range.second - *range.first > 1e-9)
         throw RecordError(path + ": particle " + std::to_string(s.tags[i]) + ", shell " +
-                          std::to_string(k0 + k + 1) + " of " + std::to_string(s.nshells) +
+                          std::to_string(k + 1) + " of " + std::to_string(n_r) +
                           ": its cells differ by " + std::to_string(*range.second - *range.first) +
-                          " K; --cells regrids only a state uniform over each shell "
+                          " K; " + option +
+                          " regrids only a state uniform over each shell "
                           "(a case's start at t = 0)");
-      std::fill(to + k0 + k * n_new, to + k0 + (k + 1) * n_new, shell[0]);
+      std::fill(into, into + (k < k0_new ? 1 : n_new), shell[0]);
     }
   }
   s.nodes = nodes;

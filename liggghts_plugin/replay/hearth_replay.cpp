@@ -143,11 +143,12 @@ int run_open(const Options &o) {
     usage_error("--checkpoint and --resume: not for a fed floor's recording (" + o.contacts[0] +
                 ") yet; its replay runs whole");
   if (!o.windows.empty() || o.cycle != 1 || o.window_end >= 0 || o.mix_seed >= 0 ||
-      !o.match_state.empty() || o.stitch || o.radial || o.cells > 0 || o.merge_updates != 1)
+      !o.match_state.empty() || o.stitch || o.radial || o.cells > 0 || o.cell_shells > 0 ||
+      o.merge_updates != 1)
     usage_error("a fed floor's recording (" + o.contacts[0] +
                 ") is played update by update, its window cycled with the particles moved to the "
                 "nearest slots of its start: --window, --cycle, --window-end, --mix, --match, "
-                "--stitch, --radial, --cells and --merge-updates do not apply");
+                "--stitch, --radial, --cells, --cell-shells and --merge-updates do not apply");
   const hearth::ShellState state = hearth::read_state(o.state);
   if (!state.open)
     usage_error("--state " + o.state + ": not a fed floor's state (record it with this build)");
@@ -279,18 +280,27 @@ int main(int argc, char **argv) {
       state.cellT.clear();
       state.q.clear();
     }
-    if (o.cells > 0) {  // the same mechanics on another partition of the cells
-      if (o.radial) usage_error("--cells and --radial exclude each other");
+    if (o.cells > 0 || o.cell_shells > 0) {  // the same mechanics on another partition
+      const char *option = o.cells > 0 ? "--cells" : "--cell-shells";
+      if (o.radial) usage_error(std::string(option) + " and --radial exclude each other");
       if (!w.header.directions())
-        usage_error("--cells: " + o.contacts[0] +
+        usage_error(std::string(option) + ": " + o.contacts[0] +
                     " was recorded by the radial model (no orientations to resolve)");
       if (o.cells == 3 || o.cells > hearth::kMaxCells)
         usage_error("--cells must be 1, 2 or 4 to " + std::to_string(hearth::kMaxCells) +
                     " (cells per shell), got " + std::to_string(o.cells));
-      if (o.cells != w.header.ncells)  // the recorded count: nothing to regrid
-        hearth::regrid_cells(state, w.header.ncell_shells, w.header.ncells,
-                             static_cast<int>(o.cells), o.state);
-      w.header.ncells = static_cast<int>(o.cells);
+      if (o.cell_shells > w.header.ncell_shells)
+        usage_error("--cell-shells must be 1 to the recording's " +
+                    std::to_string(w.header.ncell_shells) + " (shells with cells), got " +
+                    std::to_string(o.cell_shells));
+      const int cells = o.cells > 0 ? static_cast<int>(o.cells) : w.header.ncells;
+      const int cell_shells =
+          o.cell_shells > 0 ? static_cast<int>(o.cell_shells) : w.header.ncell_shells;
+      if (cells != w.header.ncells || cell_shells != w.header.ncell_shells)  // else as recorded
+        hearth::regrid_cells(state, w.header.ncell_shells, w.header.ncells, cell_shells, cells,
+                             o.state, option);
+      w.header.ncells = cells;
+      w.header.ncell_shells = cell_shells;
     }
     const hearth::ThermalModel model = configured(w.header.model, o);
     if (o.until <= state.step)

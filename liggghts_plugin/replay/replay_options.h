@@ -31,6 +31,7 @@ struct Options {
   double near_contact = -1.0;   // < 0: as recorded
   bool radial = false;          // a recording with cells played with the radial model
   long long cells = 0;          // > 0: a recording with cells played with this many cells
+  long long cell_shells = 0;    // > 0: ... with cells in this many outer shells only
   long long merge_updates = 1;  // recorded updates played as one thermal step
   // eq. 7 flat (r_eff = 2 r) on the same mechanics: "yes" every wall and
   // facet group, "facets" the facet groups only (wall_facets); empty: as recorded
@@ -91,6 +92,9 @@ static const char kUsage[] =
     "                       (the same mechanics and shells with cells; N = 1, 2 or\n"
     "                       >= 4); the state's cells must be uniform over each shell\n"
     "                       (a case's start at t = 0), as they then regrid exactly\n"
+    "  --cell-shells M      ... with cells in the outer M shells only, the inner ones\n"
+    "                       one node each (1 <= M <= the recorded; the merged shells\n"
+    "                       must be uniform, as for --cells)\n"
     "  --near-contact F     the near contacts' cutoff gap over the smaller radius, in\n"
     "                       [0, the recorded one] (0: touching contacts only; default:\n"
     "                       as recorded, fix heat/shells near_contact)\n"
@@ -247,6 +251,8 @@ inline Options parse(int argc, char **argv) {
       o.radial = true;
     } else if (key == "--cells") {
       o.cells = steps("--cells", v, 1);
+    } else if (key == "--cell-shells") {
+      o.cell_shells = steps("--cell-shells", v, 1);
     } else if (key == "--near-contact") {
       o.near_contact = number("--near-contact", v, 0.0, "a cutoff gap over the radius >= 0");
     } else if (key == "--flat-walls") {

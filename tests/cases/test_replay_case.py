@@ -319,6 +319,23 @@ def test_replayed_case_with_cells_and_its_report(tmp_path):
     assert again.timestep == last.timestep and "f_heat_cells[480]" in again.columns
     assert abs(surface_temperature(again).mean() - T_surf.mean()) > 1e-4   # another resolution
     assert energy_balance(read_ledger(finer / "ledger.txt"))["closure_relative"] < 1e-6
+    # ... with the innermost shell one node (--cell-shells): nearly the same answer, not the same
+    core = tmp_path / "cells48_core"
+    shells = read_case(out).shells
+    proc = subprocess.run([sys.executable, "-m", "cases.replay", "--from", str(out), "--mode",
+                           "loss", "--cells", "48", "--cell-shells", str(shells - 1), "--out",
+                           str(core), "--quiet"], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    assert read_case(core).cell_shells == shells - 1
+    assert f"--cell-shells {shells - 1}" in (core / "replay.log").read_text()
+    cored = read_dump(dump_files(core)[-1])[0]
+    delta = abs(surface_temperature(cored).mean() - surface_temperature(again).mean())
+    assert 0 < delta < 0.01, delta
+    assert energy_balance(read_ledger(core / "ledger.txt"))["closure_relative"] < 1e-6
+    bad = subprocess.run([sys.executable, "-m", "cases.replay", "--from", str(out), "--mode",
+                          "loss", "--cell-shells", str(shells + 1), "--out", str(tmp_path / "bad")],
+                         capture_output=True, text=True)
+    assert bad.returncode == 1 and f"--cell-shells must be in [1, {shells}]" in bad.stderr
     # the resolution's table: fine - coarse at every dump both have
     from cases.validation.cells_hearth import CellsHearthError, resolution_rows
     rows, series = resolution_rows(out, finer)

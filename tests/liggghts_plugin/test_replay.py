@@ -512,9 +512,13 @@ def test_a_cells_recording_by_the_radial_model_or_other_cells_is_that_run(tmp_pa
     dumps = {}
     finer = 48
     finer_columns = [f"f_heat_cells[{(N - 1) * finer + c + 1}]" for c in range(finer)]
+    # the innermost shell one node: the surface cells come one shell's cells earlier
+    core_columns = [f"f_heat_cells[{1 + (N - 2) * finer + c + 1}]" for c in range(finer)]
     for name, model, extra in (("cells", f" cells {CELLS} cell_every 20", ""),
                                ("finer", f" cells {finer} cell_every 20",
                                 " ".join(finer_columns) + " " + ORIENTATION),
+                               ("core", f" cells {finer} cell_shells {N - 1} cell_every 20",
+                                " ".join(core_columns) + " " + ORIENTATION),
                                ("radial", "", "")):
         wd = tmp_path / name
         wd.mkdir()
@@ -560,6 +564,19 @@ run 2000
     for col in [f"f_heat_shells[{k}]" for k in range(1, N + 1)] + finer_columns + \
             ORIENTATION.split():
         assert np.max(np.abs(c[col] - r[col])) < 1e-6, col
+    # ... and by 48 cells with the innermost shell one node (--cell-shells) the coupled run of that
+    out = tmp_path / "core_replay"
+    (out / "dump").mkdir(parents=True)
+    res = replay("--contacts", cells / "rec.contacts", "--state", cells / "rec.start.state",
+                 "--until", 3000, "--out", out, "--dump-every", 1000, "--cells", finer,
+                 "--cell-shells", N - 1)
+    assert res.returncode == 0, res.stdout + res.stderr
+    core = read_dump(dumps["core"] / "coupled.3000.dump")[-1].sorted_by_id()
+    r = read_dump(out / "dump" / "particles.3000.txt")[-1].sorted_by_id()
+    for col in [f"f_heat_shells[{k}]" for k in range(1, N + 1)] + core_columns + \
+            ORIENTATION.split():
+        assert np.max(np.abs(core[col] - r[col])) < 1e-6, col
+    assert np.max(np.abs(core[core_columns[0]] - c[finer_columns[0]])) > 1e-9   # another model
     coarse = read_dump(cells / "coupled.3000.dump")[-1].sorted_by_id()
     assert np.max(np.abs(coarse["f_heat_shells[%d]" % N] - c["f_heat_shells[%d]" % N])) > 1e-3
     # errors: a radial recording, a count the partition refuses, a state with hot spots
@@ -572,6 +589,11 @@ run 2000
             (["--contacts", cells / "rec.contacts", "--state", cells / "rec.start.state",
               "--cells", 48, "--radial", "yes"], "--cells and --radial exclude each other"),
             (["--contacts", cells / "rec.contacts", "--state", cells / "rec.end.state",
-              "--cells", 48], "--cells regrids only a state uniform over each shell")):
+              "--cells", 48], "--cells regrids only a state uniform over each shell"),
+            (["--contacts", cells / "rec.contacts", "--state", cells / "rec.end.state",
+              "--cell-shells", N - 1], "--cell-shells regrids only a state uniform over each shell"),
+            (["--contacts", cells / "rec.contacts", "--state", cells / "rec.start.state",
+              "--cell-shells", N + 1], f"--cell-shells must be 1 to the recording's {N} (shells "
+                                       f"with cells), got {N + 1}")):
         res = replay(*args, "--until", 4000, "--out", out)
         assert res.returncode != 0 and message in res.stderr, (message, res.stderr)
