@@ -1,7 +1,7 @@
 """A multiple hearth furnace (issue #32): fed floors in series, the solids
 falling floor by floor, the gas rising against them.
 
-    python -m cases.furnace FURNACE.toml [--out DIR] [--dry-run]
+    python -m cases.furnace FURNACE.toml [--out DIR] [--dry-run] [--jobs N]
 
 Floors are numbered from the top (0 .. N-1), as the solids meet them. Floor
 0 charges particles at the feed temperature; floor k >= 1 charges what
@@ -20,12 +20,15 @@ than the tolerance. A floor's mean solids temperature in the balance is
 the one its loss implies, T_g + loss / alpha*A, with the loss the ledger's
 over the steady window (exact for the fix's bed-wide loss term).
 
-Each floor run is ``python -m cases.run`` in DIR/sweep<i>/floor<k> (fully
-coupled, or with ``--replay`` in [run] args coupled until steady and
-through a window, then replayed; the sweeps after the first then replay
-sweep 0's mechanics, cases/fed_replay.py fed_variant); a finished floor
-is not run again, so the furnace resumes floor by floor. The floors of one
-sweep run in series (each needs the one above); DIR/furnace.toml keeps the
+Each floor run is ``python -m cases.run`` in DIR/sweep<i>/floor<k>, fully
+coupled; the floors of one sweep then run in series (each needs the one
+above's discharge). With ``--replay`` in [run] args every floor's mechanics
+is recorded once, DIR/mechanics/floor<k> (coupled until steady and through
+a window, charged at the feed temperature: the mechanics do not depend on
+what the charged particles carry), ``--jobs`` floors at once; every sweep,
+the first included, then replays them at its gas temperatures and charges
+(cases/fed_replay.py fed_variant, seconds a floor). A finished floor is not
+run again, so the furnace resumes floor by floor; DIR/furnace.toml keeps the
 furnace a directory belongs to, and another is refused. The report,
 DIR/furnace.csv: per floor its gas and solids temperatures, the discharge
 temperatures, hold-up, residence time and Little's law, duty, loss and
@@ -36,8 +39,7 @@ Each particle is followed from the top floor's charge to the bottom
 floor's discharge (the floors' join logs name the stream row each particle
 took, coupled or replayed): DIR/furnace_residence.csv
 and its figure, the time through the furnace against the floors' means
-summed and the convolution of their distributions. Sweep 0's coupled
-phases run in turn (each floor is charged by the one above).
+summed and the convolution of their distributions.
 """
 from __future__ import annotations
 
@@ -82,6 +84,8 @@ RECORD = "furnace.toml"
 REPORT = "furnace.csv"
 FIGURE = "furnace_figure.png"       # and its data, furnace_figure.csv
 STREAM = "stream.txt"
+#: Replayed floors' recorded mechanics: DIR/mechanics/floor<k> (record_mechanics).
+MECHANICS = "mechanics"
 LEDGER_REPORT = "furnace_ledger.csv"
 RESIDENCE_REPORT = "furnace_residence.csv"
 RESIDENCE_FIGURE = "furnace_residence_figure.png"   # and its data, the .csv beside
@@ -406,10 +410,61 @@ class FloorResult:
     state: SteadyState
 
 
+def replayed(spec: FurnaceSpec) -> bool:
+    """Whether the floors are replayed ([run] args --replay): their mechanics
+    are then recorded once (record_mechanics) and every sweep replays them."""
+    return "--replay" in spec.run_args
+
+
+def record_mechanics(spec: FurnaceSpec, out: Path, gas_K: np.ndarray, jobs: int = 1,
+                     dry_run: bool = False) -> list[Path]:
+    """Replayed floors: every floor's mechanics, DIR/mechanics/floor<k>, each
+    coupled until steady and through its window, then replayed, charged at
+    the feed temperature: a floor's mechanics do not depend on the states of
+    the particles it charges (the fix moves nothing by temperature), so no
+    floor waits for the one above and up to ``jobs`` run at once.  A
+    finished floor is kept; an unfinished one starts again."""
+    runs = [out / MECHANICS / f"floor{k}" for k in range(spec.floors)]
+    cmds = [floor_command(spec, k, float(gas_K[k]), runs[k], None) for k in range(spec.floors)]
+    if dry_run:
+        for cmd in cmds:
+            print(" ".join(cmd))
+        return runs
+    pending = [k for k in range(spec.floors) if not (runs[k] / "summary.json").exists()]
+    running: dict[int, tuple[subprocess.Popen, float]] = {}
+    try:
+        while pending or running:
+            while pending and len(running) < jobs:
+                k = pending.pop(0)
+                if runs[k].exists():
+                    shutil.rmtree(runs[k])
+                runs[k].parent.mkdir(parents=True, exist_ok=True)
+                print(f"[furnace] mechanics of floor {k} of {spec.floors} ({spec.inclination(k)}, "
+                      f"{spec.angle(k):g} deg){f', {len(running) + 1} at once' if jobs > 1 else ''}",
+                      flush=True)
+                running[k] = (subprocess.Popen(cmds[k], cwd=REPO), time.time())
+            time.sleep(0.2)
+            for k, (proc, t0) in list(running.items()):
+                if proc.poll() is None:
+                    continue
+                del running[k]
+                if proc.returncode != 0:
+                    raise FurnaceError(f"the mechanics of floor {k} failed: {' '.join(cmds[k])}")
+                print(f"[furnace] mechanics of floor {k} done in {time.time() - t0:.0f} s",
+                      flush=True)
+    finally:
+        for proc, _ in running.values():          # a failure stops the others
+            proc.terminate()
+            proc.wait()
+    return runs
+
+
 def run_floors(spec: FurnaceSpec, out: Path, sweep: int, gas_K: np.ndarray,
                dry_run: bool = False) -> list[FloorResult]:
     """Every floor top-down at the gas temperatures ``gas_K``, each charged
-    by the one above; a finished floor is read, not run again."""
+    by the one above; a finished floor is read, not run again.  Replayed
+    floors replay their recorded mechanics (record_mechanics) at their gas
+    temperature and charge, every sweep the first included."""
     results, upstream = [], None
     for k in range(spec.floors):
         run = out / f"sweep{sweep}" / f"floor{k}"
@@ -422,22 +477,23 @@ def run_floors(spec: FurnaceSpec, out: Path, sweep: int, gas_K: np.ndarray,
                 steady_stream(upstream.run / DISCHARGE_LOG, spec.steady_from_minutes * 60.0,
                               stream_rows(spec, dt), stream, dt)
         cmd = floor_command(spec, k, float(gas_K[k]), run, stream)
-        # replayed floors: sweep 0 runs each floor's mechanics, the sweeps
-        # after it replay them at their own gas temperature and charge
-        variant = sweep > 0 and "--replay" in spec.run_args
+        variant = replayed(spec)
         if dry_run:
-            print(" ".join(cmd))
+            print(f"then: floor {k} replayed from {out / MECHANICS / f'floor{k}'} at its gas "
+                  f"temperature" + (f" and {stream.name}" if stream else "") if variant
+                  else " ".join(cmd))
             continue
         if not (run / "summary.json").exists():
             t0 = time.time()
             print(f"[furnace] sweep {sweep}, floor {k} of {spec.floors} ({spec.inclination(k)}, "
                   f"{spec.angle(k):g} deg, gas {gas_K[k]:.2f} K"
-                  f"{', replaying sweep 0' if variant else ''})", flush=True)
+                  f"{', replaying its mechanics' if variant else ''})", flush=True)
             if run.exists():
                 shutil.rmtree(run)                       # an unfinished floor starts again
             if variant:
                 from cases.fed_replay import fed_variant
-                rc = fed_variant(out / "sweep0" / f"floor{k}", run, float(gas_K[k]), stream)
+                run.parent.mkdir(parents=True, exist_ok=True)
+                rc = fed_variant(out / MECHANICS / f"floor{k}", run, float(gas_K[k]), stream)
                 if rc != 0:
                     raise FurnaceError(f"floor {k} of sweep {sweep}: its replay failed; see "
                                        f"{run / 'replay.log'}")
@@ -484,13 +540,22 @@ def furnace_ledger(floors: list["FloorResult"]) -> dict[str, float]:
             "floors_closure_J": sum(x["E_closure_J"] for x in last)}
 
 
-def run_furnace(spec: FurnaceSpec, out: Path, source: Path, dry_run: bool = False) -> Path:
+def run_furnace(spec: FurnaceSpec, out: Path, source: Path, dry_run: bool = False,
+                jobs: int = 1) -> Path:
     """The furnace to its gas fixed point, then its report (DIR/furnace.csv).
     Sweep 0 runs at the inlet's gas temperature everywhere (it also gives
     each floor's alpha*A, Table 2 by angle or given); the balance then
-    sweeps until converged, each sweep a run of every floor."""
+    sweeps until converged, each sweep a run of every floor.  Replayed
+    floors first record their mechanics, ``jobs`` floors at once."""
+    if jobs < 1 or (jobs > 1 and not replayed(spec)):
+        raise FurnaceError(f"--jobs must be 1, or more with replayed floors ([run] args "
+                           f"--replay: their mechanics are recorded side by side; a coupled "
+                           f"floor needs the one above's discharge), got {jobs}")
+    inlet = np.full(spec.floors, spec.gas.inlet_temperature_K)
     if dry_run:
-        run_floors(spec, out, 0, np.full(spec.floors, spec.gas.inlet_temperature_K), True)
+        if replayed(spec):
+            record_mechanics(spec, out, inlet, jobs, True)
+        run_floors(spec, out, 0, inlet, True)
         return out
     out.mkdir(parents=True, exist_ok=True)
     record = out / RECORD
@@ -500,7 +565,8 @@ def run_furnace(spec: FurnaceSpec, out: Path, source: Path, dry_run: bool = Fals
         raise FurnaceError(f"{out} belongs to another furnace ({record}); give another --out "
                            f"(only [gas] {' and '.join(RESUMABLE_GAS_KEYS)} may change)")
     record.write_text(text)
-    inlet = np.full(spec.floors, spec.gas.inlet_temperature_K)
+    if replayed(spec):
+        record_mechanics(spec, out, inlet, jobs)
     first = [run_floors(spec, out, 0, inlet)]      # solve's first call is at the inlet too
     alpha = [f.alpha_A_W_K for f in first[0]]
     swept: list[list[FloorResult]] = []
@@ -527,12 +593,15 @@ def print_cost(out: Path, sweeps: int) -> float:
     """The furnace's cost: the wall time of every floor run of its sweeps
     (each run's summary.json), per sweep and in all [s]; returns the total."""
     import json
-    per_sweep = []
-    for i in range(sweeps):
-        runs = sorted((out / f"sweep{i}").glob("floor*/summary.json"))
-        per_sweep.append(sum(json.loads(r.read_text()).get("wall_seconds", 0.0) for r in runs))
-    total = float(sum(per_sweep))
+
+    def wall(directory: Path) -> float:
+        return sum(json.loads(r.read_text()).get("wall_seconds", 0.0)
+                   for r in sorted(directory.glob("floor*/summary.json")))
+    mechanics = wall(out / MECHANICS)
+    per_sweep = [wall(out / f"sweep{i}") for i in range(sweeps)]
+    total = float(mechanics + sum(per_sweep))
     print(f"[furnace] cost: {total / 60:.1f} min of floor runs ("
+          + (f"mechanics {mechanics / 60:.1f} min, " if mechanics else "")
           + ", ".join(f"sweep {i} {w / 60:.1f} min" for i, w in enumerate(per_sweep)) + ")",
           flush=True)
     return total
@@ -629,12 +698,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", help="its directory (default results/furnace/<file stem>)")
     ap.add_argument("--dry-run", action="store_true",
                     help="print the first sweep's floor commands and run nothing")
+    ap.add_argument("--jobs", type=int, default=1,
+                    help="replayed floors: how many floors' mechanics are recorded at once "
+                         "(default 1; each a core)")
     a = ap.parse_args(argv)
     try:
         source = Path(a.furnace)
         spec = read_furnace(source)
         out = Path(a.out) if a.out else REPO / "results" / "furnace" / source.stem
-        run_furnace(spec, out.resolve(), source, a.dry_run)
+        run_furnace(spec, out.resolve(), source, a.dry_run, a.jobs)
     except (HearthError, OSError) as exc:
         return report("python -m cases.furnace", exc)
     return 0

@@ -160,9 +160,35 @@ def replayed_furnace(tmp_path_factory):
         .replace("[[floor]]\nangle = 90", "[[floor]]\nangle = 90\ninclination = \"outward\"")
     path = _furnace_file(tmp, text)
     out = tmp / "out"
-    proc = _furnace(path, "--out", out)
+    proc = _furnace(path, "--out", out, "--jobs", 2)      # both floors' mechanics at once
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     return out, proc.stdout
+
+
+def test_replayed_floors_record_their_mechanics_side_by_side(replayed_furnace):
+    """With --replay the floors' mechanics are recorded once, both at once
+    (--jobs 2), charged at the feed temperature; every sweep, the first
+    included, replays them: floor 1 of sweep 0 charges floor 0's stream on
+    floor 1's very mechanics (its dumps' positions are the mechanics run's),
+    at the stream's heat, not at the feed temperature."""
+    out, stdout = replayed_furnace
+    assert "2 at once" in stdout
+    for k in range(2):
+        assert (out / fu.MECHANICS / f"floor{k}" / "summary.json").exists()
+        replay = read_case(out / "sweep0" / f"floor{k}").replay
+        assert replay.variant_of == str((out / fu.MECHANICS / f"floor{k}").resolve())
+    from postprocess.dumps import read_dump
+    from postprocess.runfiles import dump_files
+    mech, swept = out / fu.MECHANICS / "floor1", out / "sweep0" / "floor1"
+    last = dump_files(mech)[-1]
+    a = read_dump(last)[0].sorted_by_id()
+    b = read_dump(swept / "dump" / last.name)[0].sorted_by_id()
+    assert np.array_equal(a["id"], b["id"]) and np.allclose(a["x"], b["x"], rtol=0, atol=1e-12)
+    assert read_case(mech).feed.stream is None and read_case(swept).feed.stream
+    charged_mech = read_ledger(mech / "ledger.txt")["E_charged_J"][-1]
+    charged = read_ledger(swept / "ledger.txt")["E_charged_J"][-1]
+    assert abs(charged - charged_mech) > 1e-3 * abs(charged_mech)   # the stream's heat
+    assert "[furnace] cost:" in stdout and "mechanics" in stdout.split("[furnace] cost:")[-1]
 
 
 def test_particles_are_followed_through_the_replayed_furnace(replayed_furnace):
@@ -294,6 +320,23 @@ def test_the_dry_run_prints_the_first_sweep(tmp_path):
     assert "--ambient-temperature 360.000000" in lines[1]
     assert "--seed 1 " in lines[0] and "--seed 2 " in lines[1]   # each floor its own bed
     assert not (tmp_path / "out").exists()                 # nothing written
+
+
+def test_the_dry_run_of_replayed_floors_and_jobs(tmp_path):
+    """Replayed floors: the dry run prints every floor's mechanics command,
+    each charged at the feed temperature (none waits for the one above), then
+    what the first sweep replays; --jobs > 1 needs replayed floors."""
+    path = _furnace_file(tmp_path, FURNACE.format(args=", ".join(
+        f'"{a}"' for a in RUN_ARGS + ["--replay"])))
+    proc = _furnace(path, "--out", tmp_path / "out", "--dry-run", "--jobs", 2)
+    assert proc.returncode == 0, proc.stderr
+    lines = [ln for ln in proc.stdout.splitlines() if "cases.run" in ln]
+    assert len(lines) == 2 and all("--feed-temperature 300" in ln for ln in lines)
+    assert all(str(tmp_path / "out" / fu.MECHANICS) in ln for ln in lines)
+    assert "then: floor 1 replayed from" in proc.stdout and "floor1_stream.txt" in proc.stdout
+    assert not (tmp_path / "out").exists()
+    proc = _furnace(_furnace_file(tmp_path), "--out", tmp_path / "out", "--jobs", 2)
+    assert proc.returncode == 1 and "--jobs must be 1, or more with replayed floors" in proc.stderr
 
 
 def test_the_example_furnace_reads():
