@@ -44,7 +44,9 @@ summed and the convolution of their distributions.
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -442,7 +444,9 @@ def record_mechanics(spec: FurnaceSpec, out: Path, gas_K: np.ndarray, jobs: int 
                 print(f"[furnace] mechanics of floor {k} of {spec.floors} ({spec.inclination(k)}, "
                       f"{spec.angle(k):g} deg){f', {len(running) + 1} at once' if jobs > 1 else ''}",
                       flush=True)
-                running[k] = (subprocess.Popen(cmds[k], cwd=REPO), time.time())
+                # a session of its own: stopping it stops its LIGGGHTS and replay too
+                running[k] = (subprocess.Popen(cmds[k], cwd=REPO, start_new_session=True),
+                              time.time())
             time.sleep(0.2)
             for k, (proc, t0) in list(running.items()):
                 if proc.poll() is None:
@@ -450,11 +454,20 @@ def record_mechanics(spec: FurnaceSpec, out: Path, gas_K: np.ndarray, jobs: int 
                 del running[k]
                 if proc.returncode != 0:
                     raise FurnaceError(f"the mechanics of floor {k} failed: {' '.join(cmds[k])}")
+                info = read_case(runs[k]).replay
+                if not (info and info.window and (runs[k] / "replay").is_dir()):
+                    raise FurnaceError(f"floor {k}'s run ({runs[k]}) ended before its recorded "
+                                       f"window: the floor run's minutes ({spec.minutes:g}) must "
+                                       f"hold its coupled revolutions and the window "
+                                       f"(--window-revolutions); give more minutes")
                 print(f"[furnace] mechanics of floor {k} done in {time.time() - t0:.0f} s",
                       flush=True)
     finally:
-        for proc, _ in running.values():          # a failure stops the others
-            proc.terminate()
+        for proc, _ in running.values():          # a failure stops the others, whole
+            try:
+                os.killpg(proc.pid, signal.SIGTERM)
+            except ProcessLookupError:
+                pass
             proc.wait()
     return runs
 
@@ -503,6 +516,11 @@ def run_floors(spec: FurnaceSpec, out: Path, sweep: int, gas_K: np.ndarray,
                     raise FurnaceError(f"floor {k} of sweep {sweep} failed: {' '.join(cmd)}")
             print(f"[furnace] floor {k} done in {time.time() - t0:.0f} s", flush=True)
         ledger, log, initial, case = read_run(run)
+        if variant and (case.replay is None or not case.replay.variant_of or
+                        Path(case.replay.variant_of).parts[-2:] != (MECHANICS, f"floor{k}")):
+            raise FurnaceError(f"{run} is not a replay of {MECHANICS}/floor{k} (a furnace "
+                               f"directory from before the floors' mechanics were recorded "
+                               f"apart, session 22); give another --out")
         if abs(case.conditions.T_ambient_K - gas_K[k]) > 1e-5:
             raise FurnaceError(f"{run} ran at the gas temperature {case.conditions.T_ambient_K:.6f} K"
                                f", the balance gives {gas_K[k]:.6f} K here: the directory holds "

@@ -147,8 +147,10 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
     if not args.heat_capacity_factor > 0:
         raise CaseError(f"--heat-capacity-factor must be > 0, got {args.heat_capacity_factor}")
     replay = None
-    if args.window_revolutions is None:
-        args.window_revolutions = FED_WINDOW_REVOLUTIONS if args.feed_rate > 0 else WINDOW_REVOLUTIONS
+    if args.window_revolutions is None:      # a resumed case is fed as its record says
+        fed = (read_case(out).feed is not None) if args.resume and is_case(out) \
+            else args.feed_rate > 0
+        args.window_revolutions = FED_WINDOW_REVOLUTIONS if fed else WINDOW_REVOLUTIONS
     if args.replay:
         if args.window_revolutions < 1:
             raise CaseError(f"--window-revolutions must be >= 1, got {args.window_revolutions}")

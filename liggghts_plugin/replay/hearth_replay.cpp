@@ -281,7 +281,9 @@ int main(int argc, char **argv) {
       state.q.clear();
     }
     if (o.cells > 0 || o.cell_shells > 0) {  // the same mechanics on another partition
-      const char *option = o.cells > 0 ? "--cells" : "--cell-shells";
+      const char *option = o.cells > 0 && o.cell_shells > 0 ? "--cells/--cell-shells"
+                           : o.cells > 0                    ? "--cells"
+                                                            : "--cell-shells";
       if (o.radial) usage_error(std::string(option) + " and --radial exclude each other");
       if (!w.header.directions())
         usage_error(std::string(option) + ": " + o.contacts[0] +

@@ -176,10 +176,11 @@ def test_the_validation_table_judges_the_cycled_replay(replayed):
     assert first[0][4] == "11.67" and first[0][5] == "3"
 
 
-def test_a_fed_floor_records_a_longer_window_by_default(tmp_path):
+def test_a_fed_floor_records_a_longer_window_by_default(replayed, tmp_path):
     """--window-revolutions defaults to FED_WINDOW_REVOLUTIONS on a fed floor
     (its hold-up wanders; VALIDATION.md) and WINDOW_REVOLUTIONS on a batch
-    one; given, it is taken as given."""
+    one, also when a fed case is resumed (its record says it is fed, not
+    --feed-rate); given, it is taken as given."""
     from cases.replay import FED_WINDOW_REVOLUTIONS, WINDOW_REVOLUTIONS
     from cases.run import case_from_args, parser
     assert FED_WINDOW_REVOLUTIONS == 16 and WINDOW_REVOLUTIONS == 8
@@ -189,3 +190,7 @@ def test_a_fed_floor_records_a_longer_window_by_default(tmp_path):
                                     "--out", str(tmp_path / "x"), *extra])
         _, options, _ = case_from_args(args)
         assert options.replay.window_revolutions == expected, extra
+    args = parser().parse_args(["--angle", "45", "--mode", "loss", "--minutes", "0.15", "--replay",
+                                "--resume", "--out", str(replayed)])
+    _, options, _ = case_from_args(args)
+    assert options.replay.window_revolutions == FED_WINDOW_REVOLUTIONS

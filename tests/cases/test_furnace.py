@@ -191,6 +191,24 @@ def test_replayed_floors_record_their_mechanics_side_by_side(replayed_furnace):
     assert "[furnace] cost:" in stdout and "mechanics" in stdout.split("[furnace] cost:")[-1]
 
 
+def test_a_furnace_directory_of_the_old_layout_is_refused(replayed_furnace, tmp_path):
+    """Before the mechanics were recorded apart, sweep 0's floors were the
+    mechanics: such a directory is refused, not mixed with new mechanics."""
+    import json
+    import shutil
+    out, _ = replayed_furnace
+    copy = tmp_path / "old"
+    shutil.copytree(out, copy)
+    assert _furnace(copy / fu.RECORD, "--out", copy).returncode == 0   # moved: still read
+    params = copy / "sweep1" / "floor0" / "params.json"
+    record = json.loads(params.read_text())
+    record["replay"]["variant_of"] = str(copy / "sweep0" / "floor0")
+    params.write_text(json.dumps(record))
+    proc = _furnace(copy / fu.RECORD, "--out", copy)
+    assert proc.returncode == 1 and "is not a replay of mechanics/floor0" in proc.stderr, \
+        proc.stderr
+
+
 def test_particles_are_followed_through_the_replayed_furnace(replayed_furnace):
     """Through the furnace: a particle leaving the bottom floor joined it
     from the stream row its join log names; that row carries its residence
