@@ -18,7 +18,9 @@ coupled realisations are from each other (their largest pairwise distance),
 and it passes when it passes every quantity.  With two coupled realisations
 that distance is one draw of the spread, so the table also gives each
 quantity's own sampling error (the standard error of the mean over the
-window's particles) beside it.
+window's particles) beside it.  The table ends with the criterion's own
+calibration (independent_pass_rate): how often one more independent
+coupled realisation would pass a quantity, and all of them.
 """
 from __future__ import annotations
 
@@ -136,6 +138,22 @@ def comparison_rows(coupled: list[FloorWindow], replayed: list[FloorWindow]) -> 
     return rows
 
 
+def independent_pass_rate(coupled: int, samples: int = 1_000_000, seed: int = 1) -> float:
+    """The criterion's own calibration: the probability that a realisation
+    independent of ``coupled`` coupled ones, all drawn from one normal
+    distribution, passes one quantity (its distance from their mean within
+    their largest pairwise distance).  Monte Carlo, seeded; its standard
+    error is sqrt(p (1 - p) / samples), 4e-4 at the default.  A replay as good
+    as one more coupled realisation passes each quantity this often."""
+    if coupled < 2:
+        raise FedReplayError(f"the criterion needs at least two coupled realisations, "
+                             f"got {coupled}")
+    rng = np.random.default_rng(seed)
+    x = rng.standard_normal((samples, coupled + 1))
+    distance = np.abs(x[:, -1] - x[:, :-1].mean(axis=1))
+    return float(np.mean(distance <= np.ptp(x[:, :-1], axis=1)))
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cases.validation.fed_replay",
                                  description=__doc__.splitlines()[0])
@@ -167,6 +185,11 @@ def main(argv: list[str] | None = None) -> int:
         failed = [r[0] for r in mine if r[-1] == "fail"]
         print(f"{w.run.name}: {'passes' if not failed else 'fails ' + ', '.join(failed)} "
               f"({len(mine) - len(failed)} of {len(mine)} quantities)")
+    rate, k = independent_pass_rate(len(coupled)), len(QUANTITIES)
+    print(f"the criterion's calibration: one more independent realisation (normal quantities) "
+          f"passes a quantity with probability {rate:.3f} against {len(coupled)} coupled ones: "
+          f"{rate * k:.1f} of {k} expected, all {k} with probability {rate ** k:.3f} "
+          f"(if the quantities were independent)")
     return 0
 
 
