@@ -194,16 +194,18 @@ def test_replayed_floors_record_their_mechanics_side_by_side(replayed_furnace):
 def test_a_furnace_directory_of_the_old_layout_is_refused(replayed_furnace, tmp_path):
     """Before the mechanics were recorded apart, sweep 0's floors were the
     mechanics: such a directory is refused, not mixed with new mechanics."""
-    import json
+    import dataclasses
     import shutil
+
+    from postprocess.case import write_case
     out, _ = replayed_furnace
     copy = tmp_path / "old"
     shutil.copytree(out, copy)
     assert _furnace(copy / fu.RECORD, "--out", copy).returncode == 0   # moved: still read
-    params = copy / "sweep1" / "floor0" / "params.json"
-    record = json.loads(params.read_text())
-    record["replay"]["variant_of"] = str(copy / "sweep0" / "floor0")
-    params.write_text(json.dumps(record))
+    floor = copy / "sweep1" / "floor0"
+    spec = read_case(floor)
+    write_case(floor, spec.replace(replay=dataclasses.replace(
+        spec.replay, variant_of=str(copy / "sweep0" / "floor0"))))
     proc = _furnace(copy / fu.RECORD, "--out", copy)
     assert proc.returncode == 1 and "is not a replay of mechanics/floor0" in proc.stderr, \
         proc.stderr
