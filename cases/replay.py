@@ -688,7 +688,12 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
         (out / "replay").mkdir(parents=True)
         (out / "dump").mkdir()
         shutil.copytree(source / "geometry", out / "geometry")
-        shutil.copy(source / "dump" / "particles.0.txt", out / "dump")   # t = 0: same for all
+        zero = source / "dump" / "particles.0.txt"           # t = 0: the same for all modes
+        if cells is not None or cell_shells is not None:     # ... on the variant's cells
+            first_dump_on_cells(zero, out / "dump" / zero.name, spec.shells,
+                                cells or spec.cells, cell_shells or spec.cell_shells)
+        else:
+            shutil.copy(zero, out / "dump")
     total = spec.total_steps
     dump_steps = spec.steps_of(spec.dump_seconds)
     P = spec.steps_per_revolution
@@ -741,6 +746,36 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
     if not quiet:
         print(f"[{out.name}] done: {out / 'summary.json'}", flush=True)
     return 0
+
+
+def first_dump_on_cells(source: Path, out: Path, shells: int, cells: int,
+                        cell_shells: int | None, fix: str = "heat") -> None:
+    """The source's t = 0 dump with its surface cells on another partition
+    (``cells`` per shell, cells in ``cell_shells`` outer shells): every
+    particle's cells are one value at t = 0 (refused otherwise, naming the
+    particle), which each of the variant's cells takes, under the variant's
+    column names (postprocess/layout.py cell_columns)."""
+    from postprocess.layout import cell_columns
+    lines = source.read_text().splitlines()
+    at = next((i for i, ln in enumerate(lines) if ln.startswith("ITEM: ATOMS")), None)
+    if at is None:
+        raise CaseError(f"{source}: no ITEM: ATOMS line (not a LIGGGHTS dump)")
+    names = lines[at].split()[2:]
+    cols = [k for k, n in enumerate(names) if n.startswith(f"f_{fix}_cells[")]
+    if not cols or cols != list(range(cols[0], cols[-1] + 1)):
+        raise CaseError(f"{source}: no contiguous f_{fix}_cells[..] columns")
+    new = [n for n in cell_columns(shells, cells, fix, cell_shells).split()
+           if n.startswith(f"f_{fix}_cells[")]
+    head = lines[:at] + ["ITEM: ATOMS " + " ".join(names[:cols[0]] + new + names[cols[-1] + 1:])]
+    rows = []
+    for ln in lines[at + 1:]:
+        v = ln.split()
+        values = [float(x) for x in v[cols[0]:cols[-1] + 1]]
+        if max(values) - min(values) > 1e-9:
+            raise CaseError(f"{source}: particle {v[0]}'s surface cells differ by "
+                            f"{max(values) - min(values):.3g} K: only a uniform start regrids")
+        rows.append(" ".join(v[:cols[0]] + [v[cols[0]]] * len(new) + v[cols[-1] + 1:]))
+    out.write_text("\n".join(head + rows) + "\n")
 
 
 def _as_written(spec: CaseSpec) -> str:

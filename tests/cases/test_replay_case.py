@@ -327,6 +327,15 @@ def test_replayed_case_with_cells_and_its_report(tmp_path):
                            str(core), "--quiet"], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     assert read_case(core).cell_shells == shells - 1
+    # its t = 0 dump on its own cells, as its later dumps
+    from postprocess.layout import cell_columns
+    zero = read_dump(core / "dump" / "particles.0.txt")[0].sorted_by_id()
+    later = read_dump(dump_files(core)[-1])[0]
+    cols = [c for c in cell_columns(shells, 48, cell_shells=shells - 1).split() if "cells" in c]
+    assert all(c in zero.columns and c in later.columns for c in cols)
+    source_zero = read_dump(out / "dump" / "particles.0.txt")[0].sorted_by_id()
+    assert np.array_equal(zero[cols[0]], source_zero[f"f_heat_cells[{(shells - 1) * 12 + 1}]"])
+    assert np.array_equal(zero["x"], source_zero["x"])
     assert f"--cell-shells {shells - 1}" in (core / "replay.log").read_text()
     cored = read_dump(dump_files(core)[-1])[0]
     delta = abs(surface_temperature(cored).mean() - surface_temperature(again).mean())
