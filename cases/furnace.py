@@ -455,7 +455,7 @@ def record_mechanics(spec: FurnaceSpec, out: Path, gas_K: np.ndarray, jobs: int 
                 if proc.returncode != 0:
                     raise FurnaceError(f"the mechanics of floor {k} failed: {' '.join(cmds[k])}")
                 info = read_case(runs[k]).replay
-                if not (info and info.window and (runs[k] / "replay").is_dir()):
+                if not (info and info.window):
                     raise FurnaceError(f"floor {k}'s run ({runs[k]}) ended before its recorded "
                                        f"window: the floor run's minutes ({spec.minutes:g}) must "
                                        f"hold its coupled revolutions and the window "
@@ -505,7 +505,6 @@ def run_floors(spec: FurnaceSpec, out: Path, sweep: int, gas_K: np.ndarray,
                 shutil.rmtree(run)                       # an unfinished floor starts again
             if variant:
                 from cases.fed_replay import fed_variant
-                run.parent.mkdir(parents=True, exist_ok=True)
                 rc = fed_variant(out / MECHANICS / f"floor{k}", run, float(gas_K[k]), stream)
                 if rc != 0:
                     raise FurnaceError(f"floor {k} of sweep {sweep}: its replay failed; see "

@@ -385,13 +385,14 @@ int main(int argc, char **argv) {
           o.until, std::min(next_multiple(now, o.dump_every), next_multiple(now, ledger_every)));
       const long long s = replay.advance(horizon);
       if (o.dump_every > 0 && s % o.dump_every == 0) replay.write_dump(dumps, o.fix_id);
-      // the ledger's length before a row off its cadence (at --until): a resumed
-      // run continues the ledger as if it had run through
       const bool checkpoint_due =
           !o.checkpoint.empty() && (s >= next_checkpoint || (s >= o.until && checkpoint_at_until));
-      const long ledger_bytes = checkpoint_due ? ledger_length(ledger, o.ledger) : -1;
-      const bool on_cadence = s % ledger_every == 0;
-      if (on_cadence || s >= o.until)
+      // a row off the ledger's cadence (at --until) is not the checkpoint's: a
+      // resumed run continues the ledger as if it had run through
+      const bool off_cadence_row = s % ledger_every != 0 && s >= o.until;
+      const long rows_before =
+          checkpoint_due && off_cadence_row ? ledger_length(ledger, o.ledger) : -1;
+      if (s % ledger_every == 0 || off_cadence_row)
         write_ledger_row(ledger, s, w.header.timestep, replay.mean_surface_temperature(),
                          replay.ledger());
       if (s >= next_progress || s >= o.until) {
@@ -407,7 +408,7 @@ int main(int argc, char **argv) {
       }
       if (checkpoint_due) {
         write_checkpoint(o.checkpoint, definition,
-                         on_cadence ? ledger_length(ledger, o.ledger) : ledger_bytes, wall(),
+                         off_cadence_row ? rows_before : ledger_length(ledger, o.ledger), wall(),
                          replay);
         next_checkpoint = next_multiple(s, o.checkpoint_every);
       }
