@@ -460,19 +460,22 @@ def beds_stage(out: Path, spec: CaseSpec, options: RunOptions,
 
 #: hearth-replay's progress line: the step reached.
 REPLAY_PROGRESS = re.compile(r"^hearth-replay: step (\d+) \(t = ([\d.]+) min\), T_mean ([\d.]+) K")
-#: hearth-replay's last line: its wall time, over every part of a resumed replay.
-REPLAY_DONE = re.compile(r"^hearth-replay: reached step \d+, .*, wall ([\d.]+) s$")
+#: hearth-replay's line on resuming: the wall time of the replay's earlier parts.
+REPLAY_RESUMED = re.compile(r"^hearth-replay: resumed from .* at step \d+, after ([\d.]+) s of wall$")
 #: What a failed replay's message adds (a checkpoint may be there to continue from).
 RESUME_HINT = (f"continue it with --resume (from {CHECKPOINT}), or delete that file to "
                f"replay from the start")
 
 
-def replay_wall_seconds(log: Path, fallback: float) -> float:
-    """The replay's wall time over all its parts, from its last line in
-    ``log`` (``fallback`` when that is missing)."""
-    found = [REPLAY_DONE.match(line) for line in log.read_text(errors="replace").splitlines()]
+def earlier_parts_seconds(log: Path, resumed: bool) -> float:
+    """The wall time of a resumed replay's earlier parts, from its last
+    resume line in ``log`` (0 for a replay that did not resume); the caller
+    adds the part it timed itself, on the clock of the case's own wall time."""
+    if not resumed:
+        return 0.0
+    found = [REPLAY_RESUMED.match(line) for line in log.read_text(errors="replace").splitlines()]
     found = [m for m in found if m]
-    return float(found[-1].group(1)) if found else fallback
+    return float(found[-1].group(1)) if found else 0.0
 
 
 def replay_stage(out: Path, spec: CaseSpec, options: RunOptions,
@@ -516,7 +519,7 @@ def replay_stage(out: Path, spec: CaseSpec, options: RunOptions,
               f"{RESUME_HINT}", file=sys.stderr)
         return rc
     (out / CHECKPOINT).unlink(missing_ok=True)
-    info.replay_seconds = replay_wall_seconds(out / "replay.log", time.time() - t0)
+    info.replay_seconds = time.time() - t0 + earlier_parts_seconds(out / "replay.log", resume)
     info.assignment = settings.assignment
     write_case(out, spec)
     # ledger.txt = the coupled rows up to the window's end + the replay's rows
@@ -742,7 +745,8 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
               f"; {RESUME_HINT}", file=sys.stderr)
         return rc
     (out / CHECKPOINT).unlink()
-    write_summary(out, wall_seconds=replay_wall_seconds(out / "replay.log", time.time() - t0))
+    write_summary(out, wall_seconds=time.time() - t0 +
+                  earlier_parts_seconds(out / "replay.log", resume))
     if not quiet:
         print(f"[{out.name}] done: {out / 'summary.json'}", flush=True)
     return 0

@@ -336,7 +336,8 @@ int main(int argc, char **argv) {
                     std::to_string(replay.step()) + " (" + o.resume + ")");
       ledger = resumed_ledger(o.ledger, head.ledger_bytes, o.resume);
       wall_before = head.wall_seconds;
-      std::printf("hearth-replay: resumed from %s at step %lld\n", o.resume.c_str(), replay.step());
+      std::printf("hearth-replay: resumed from %s at step %lld, after %.3f s of wall\n",
+                  o.resume.c_str(), replay.step(), wall_before);
       // the checkpoint of a replay that reached this --until: its last row, if off the cadence
       if (replay.step() == o.until && o.until % ledger_every != 0)
         write_ledger_row(ledger, o.until, w.header.timestep, replay.mean_surface_temperature(),

@@ -420,6 +420,11 @@ def test_a_variant_stopped_at_a_checkpoint_resumes_exactly(replayed, tmp_path):
     assert f"resumed from {stopped / CHECKPOINT} at step {half}" in \
         (stopped / "replay.log").read_text()
     assert not (stopped / CHECKPOINT).exists() and (stopped / "summary.json").exists()
+    # its wall time: the earlier part's (carried by the checkpoint) and the resumed one's
+    import re
+    before = float(re.search(r"after ([\d.]+) s of wall", (stopped / "replay.log").read_text())[1])
+    assert before > 0
+    assert json.loads((stopped / "summary.json").read_text())["wall_seconds"] > before
     for f in dump_files(through):
         assert (stopped / "dump" / f.name).read_bytes() == f.read_bytes(), f.name
     assert (stopped / "ledger.txt").read_bytes() == (through / "ledger.txt").read_bytes()
