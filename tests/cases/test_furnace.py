@@ -288,14 +288,17 @@ def test_the_charge_bound_is_the_decks():
     particles each (n = R dt E): 20/s, dt 3e-5 s, 3 s -> E = 1667, 60
     insertions, n = 1.0002: one more with 1.2e-2 expected and 5 sd of
     0.11 on top -> 61; 5/s for 4 min: 1200 insertions, n = 1.00005 ->
-    1200 + ceil(0.06 + 1.22) = 1202."""
+    1200 + ceil(0.06 + 1.22) = 1202; for 5 min (the example furnace's
+    floor run): 1500 insertions -> 1500 + ceil(0.075 + 1.37) = 1502."""
     from cases.casedir import feed_charge_bound
     assert feed_charge_bound(20.0, 3e-5, 0.05) == 61
     assert feed_charge_bound(5.0, 3e-5, 4.0) == 1202
+    assert feed_charge_bound(5.0, 3e-5, 5.0) == 1502
     assert feed_charge_bound(1.0 / (3e-5 * 1000), 3e-5, 0.05) == 100 + 1   # n = 1 exactly
     # a furnace's stream: 10 % more, for a replayed floor's cycle
     spec = fu.read_furnace(REPO / "cases" / "examples" / "furnace_4floors.toml")
-    assert fu.stream_rows(spec, 3e-5) == 1202 + 121
+    assert spec.minutes == 5.0
+    assert fu.stream_rows(spec, 3e-5) == 1502 + 151
 
 
 @pytest.mark.parametrize("change,message", [
