@@ -209,6 +209,25 @@ class BinaryFile {
   FILE *fp_;
 };
 
+// Files are written as PATH.part and renamed when whole, so a file under its
+// own name is never half-written (a killed run leaves only .part files).
+inline void publish_part(const std::string &path) {
+  const std::string part = path + ".part";
+  if (std::rename(part.c_str(), path.c_str()) != 0)
+    throw RecordError(path + ": cannot rename from " + part + " (" + std::strerror(errno) + ")");
+}
+
+// PATH.part written by write(BinaryFile &), closed, then published as PATH.
+template <class Write>
+void write_whole(const std::string &path, Write write) {
+  {
+    BinaryFile f(path + ".part", "wb");
+    write(f);
+    f.close();
+  }
+  publish_part(path);
+}
+
 // The file's magic: this kind, of a version from `oldest` to the current one
 // (the magic's last character); returns the version read.
 inline char check_magic(BinaryFile &f, const char *magic, char oldest = 0) {
@@ -418,8 +437,7 @@ inline bool read_frame(BinaryFile &f, size_t &natoms, const FrameLayout &layout,
 
 inline void write_state(const std::string &path, const ShellState &s) {
   const std::string part = path + ".part";
-  {
-    BinaryFile f(part, "wb");
+  write_whole(path, [&](BinaryFile &f) {
     f.write(kStateMagic, 16);
     f.put(s.step);
     f.put<int32_t>(s.nshells);
@@ -445,10 +463,7 @@ inline void write_state(const std::string &path, const ShellState &s) {
       f.put(s.seen[i]);
       f.put(s.logged[i]);
     }
-    f.close();
-  }
-  if (std::rename(part.c_str(), path.c_str()) != 0)
-    throw RecordError(path + ": cannot rename from " + part);
+  });
 }
 
 inline ShellState read_state(const std::string &path) {

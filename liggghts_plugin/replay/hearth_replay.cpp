@@ -125,15 +125,10 @@ void write_checkpoint(const std::string &path, const std::vector<std::string> &d
   head.definition = definition;
   head.ledger_bytes = ledger_bytes;
   head.wall_seconds = wall_seconds;
-  const std::string part = path + ".part";
-  {
-    hearth::BinaryFile f(part, "wb");
+  hearth::write_whole(path, [&](hearth::BinaryFile &f) {
     write_checkpoint_head(f, head);
     replay.save(f);
-    f.close();
-  }
-  if (std::rename(part.c_str(), path.c_str()) != 0)
-    throw RecordError(path + ": cannot rename from " + part);
+  });
 }
 
 // A fed floor's recordings (replay_open.h): played once, the last cyclically
@@ -241,12 +236,9 @@ int run_open(const Options &o) {
   if (std::fclose(log) != 0) throw RecordError(log_path + ".part: write failed");
   if (std::fclose(joins) != 0) throw RecordError(join_path + ".part: write failed");
   if (std::fclose(ledger) != 0) throw RecordError(o.ledger + ".part: write failed");
-  if (std::rename((log_path + ".part").c_str(), log_path.c_str()) != 0)
-    throw RecordError(log_path + ": cannot rename from .part");
-  if (std::rename((join_path + ".part").c_str(), join_path.c_str()) != 0)
-    throw RecordError(join_path + ": cannot rename from .part");
-  if (std::rename((o.ledger + ".part").c_str(), o.ledger.c_str()) != 0)
-    throw RecordError(o.ledger + ": cannot rename from .part");
+  hearth::publish_part(log_path);
+  hearth::publish_part(join_path);
+  hearth::publish_part(o.ledger);
   std::printf(
       "hearth-replay: reached step %lld after %lld cycles, closure %.3g J of %.6g J "
       "stored\n",
@@ -415,8 +407,7 @@ int main(int argc, char **argv) {
       }
     }
     if (std::fclose(ledger) != 0) throw RecordError(o.ledger + ".part: write failed");
-    if (std::rename((o.ledger + ".part").c_str(), o.ledger.c_str()) != 0)
-      throw RecordError(o.ledger + ": cannot rename from .part");
+    hearth::publish_part(o.ledger);
     std::printf("hearth-replay: reached step %lld, closure %.3g J of %.6g J stored, wall %.1f s\n",
                 replay.step(), hearth::ledger_closure(replay.ledger()),
                 replay.ledger().slot[hearth::EnergyLedger::STORED], wall());

@@ -97,8 +97,7 @@ void write_particle_dump(const std::string &dir, long long step, const std::stri
     std::fprintf(fp, "\n");
   }
   if (std::fclose(fp) != 0) throw hearth::RecordError(part + ": write failed");
-  if (std::rename(part.c_str(), path.c_str()) != 0)
-    throw hearth::RecordError(path + ": cannot rename from " + part);
+  hearth::publish_part(path);
 }
 
 }  // namespace hearth_replay

@@ -375,8 +375,7 @@ void HeatRecorder::record(bigint last) {
       if (closing) {
         file_->close();
         file_.reset();
-        if (std::rename((contacts + ".part").c_str(), contacts.c_str()) != 0)
-          throw hearth::RecordError(contacts + ": cannot rename from .part");
+        hearth::publish_part(contacts);
         hearth::write_state(o_.prefix + ".end.state", end);
       }
     } catch (const hearth::RecordError &e) {
