@@ -368,3 +368,146 @@ run 0
     for k in range(1, p.SHELLS + 1):
         np.testing.assert_allclose(a[f"f_heat_shells[{k}]"], b[f"f_heat_shells[{k}]"],
                                    rtol=0, atol=1e-9)
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("cells", [0, 12])
+def test_near_contacts_agree_on_one_and_two_ranks(tmp_path, cells):
+    """The coupled near-contact bed on one rank and on two: the same shells,
+    cells and near parts of the ledger (a near pair split across the ranks
+    is booked once, from both sides alike)."""
+    cols = f"x y z {hd.shell_columns('heat', p.SHELLS)}"
+    if cells:
+        cols += " " + " ".join(f"f_heat_cells[{(p.SHELLS - 1) * cells + c + 1}]"
+                               for c in range(cells))
+    n_float = 3 + p.SHELLS + cells
+    frames, ledgers = {}, {}
+    for nprocs in (1, 2):
+        wd = tmp_path / f"np{nprocs}"
+        wd.mkdir()
+        deck = near_bed(wd, cells).replace(" record rec 1000 3000", "") + f"""
+run 3000
+dump d all custom 1000 end.dump id {cols}
+dump_modify d format {hd.precise_format(n_float)} sort id
+run 0
+{ledger_prints()}
+"""
+        run = run_deck(deck, wd, nprocs=nprocs)
+        assert run.returncode == 0, run.output
+        frames[nprocs] = read_dump(wd / "end.dump")[-1]
+        ledgers[nprocs] = read_ledger(run.output)
+    a, b = frames[1], frames[2]
+    assert np.max(np.abs(a["x"] - b["x"])) < 1e-12
+    heated = [c for c in a.columns if c.startswith(("f_heat_shells", "f_heat_cells"))]
+    assert len(heated) == p.SHELLS + cells
+    for col in heated:
+        np.testing.assert_allclose(a[col], b[col], rtol=0, atol=1e-9, err_msg=col)
+    assert np.max(a[f"f_heat_shells[{p.SHELLS}]"]) - T0 > 0.5       # the floor heats the bed
+    one, two = ledgers[1], ledgers[2]
+    assert one["near_pairs"] >= 4 and one["pp_near_gross"] > 0 and one["walls_near"] > 0
+    for key in ("walls_near", "walls_gas", "pp_near_gross", "pp_gross"):
+        assert two[key] == pytest.approx(one[key], rel=1e-9), key
+    assert two["near_pairs"] == one["near_pairs"]
+
+
+def test_near_contacts_with_cells_continue_across_a_restart(tmp_path):
+    """With cells (each near contact's heat over its footprint, orientations
+    turning on the wiggling floor): 2000 steps at once, and 1000, a restart,
+    1000 more, the same shells and surface cells."""
+    cells = 12
+    surface = " ".join(f"f_heat_cells[{(p.SHELLS - 1) * cells + c + 1}]" for c in range(cells))
+    cols = f"x y z {hd.shell_columns('heat', p.SHELLS)} {surface}"
+    fmt = hd.precise_format(3 + p.SHELLS + cells)
+    end_dump = f"""
+dump d all custom 1000 end.dump id {cols}
+dump_modify d format {fmt} sort id
+run 0
+"""
+    once, split, again = tmp_path / "once", tmp_path / "split", tmp_path / "split" / "again"
+    for d in (once, split, again):
+        d.mkdir()
+    base = near_bed(once, cells).replace(" record rec 1000 3000", "")
+    run = run_deck(base + "run 1000\nrun 1000\n" + end_dump, once)
+    assert run.returncode == 0, run.output
+    run = run_deck(near_bed(split, cells).replace(" record rec 1000 3000", "")
+                   + "run 1000\nwrite_restart bed.restart\n", split)
+    assert run.returncode == 0, run.output
+    hd.write_rectangle_stl(again / "floor.stl", -3 * R, 3 * R, -3 * R, 3 * R, nx=2)
+    from tests.liggghts_plugin.test_replay import CAPACITY_FACTOR, DT
+    second = hd.restart_header(str(split / "bed.restart"), DT,
+                               capacity_factor=CAPACITY_FACTOR) + hd.mesh_wall(
+        "floor", "floor.stl", FLOOR, T_FLOOR) + hd.wall_gran(["floor"]) + f"""
+fix Temp all property/atom Temp scalar yes yes no {T0}
+fix heatFlux all property/atom heatFlux scalar no no no 0
+fix grav all gravity 9.81 vector 0 0 -1
+fix integrate all nve/sphere
+fix shake all move/mesh mesh floor wiggle amplitude 0 0 3e-5 period 0.01
+fix heat all heat/shells initial_temperature {T0} gas_conductivity {LAMBDA} every 10 near_contact {CUT} cells {cells} cell_every 5
+run 1000
+""" + end_dump
+    run = run_deck(second, again)
+    assert run.returncode == 0, run.output
+    a = read_dump(once / "end.dump")[-1]
+    b = read_dump(again / "end.dump")[-1]
+    assert a.timestep == b.timestep == 2000
+    columns = [c for c in a.columns if c.startswith(("f_heat_shells", "f_heat_cells"))]
+    assert len(columns) == p.SHELLS + cells
+    for col in columns:
+        np.testing.assert_allclose(a[col], b[col], rtol=0, atol=1e-9, err_msg=col)
+    surface_cells = np.column_stack([a[f"f_heat_cells[{(p.SHELLS - 1) * cells + c + 1}]"]
+                                     for c in range(cells)])
+    assert np.ptp(surface_cells, axis=1).max() > 0.1       # hot spots that had to travel
+
+
+def test_a_fast_turn_over_a_near_floor_symmetrises(tmp_path):
+    """A sphere held 0.05 R above the hot floor (no contact: all its heat
+    crosses the gas lens), turned about the horizontal y axis through its
+    centre at 0.5 revolutions per second: the lens's footprint sweeps a
+    great circle, so the field becomes symmetric about the axis, and the
+    heat comes closer to what the radial model takes in than the held
+    sphere's, whose heat stays in the cap facing the floor."""
+    from postprocess.sphere_cells import SphereCells, centroids
+    cells, seconds, dt, every = 48, 60.0, 1e-3, 5
+    gap = 0.05 * R
+    surface_cols = [f"f_heat_cells[{(p.SHELLS - 1) * cells + c + 1}]" for c in range(cells)]
+    wall, keys = floor_plane()
+    steps = int(round(seconds / dt))
+    results = {}
+    for name, model, spin in (("turning", f" cells {cells}", True),
+                              ("held", f" cells {cells}", False),
+                              ("radial", "", True)):
+        wd = tmp_path / name
+        wd.mkdir()
+        columns = hd.shell_columns("heat", p.SHELLS) + (" " + " ".join(surface_cols) if model else "")
+        n_cols = p.SHELLS + (cells if model else 0)
+        turn = f"fix spin all move rotate 0 0 {R + gap!r} 0 1 0 2.0\n" if spin else ""
+        deck = hd.header(dt=dt, box="-0.05 0.05 -0.05 0.05 -0.01 0.1") + wall + f"""
+create_atoms 1 single 0.0 0.0 {R + gap!r} units box
+set group all diameter {2 * R} density {p.POM.density}
+fix heat all heat/shells initial_temperature {T0} gas_conductivity {LAMBDA} every {every} {keys} near_contact {CUT}{model}
+{turn}dump d all custom {steps} cells.dump id z {columns}
+dump_modify d format {hd.precise_format(1 + n_cols)}
+run {steps}
+{ledger_prints()}
+"""
+        run = run_deck(deck, wd)
+        assert run.returncode == 0, run.output
+        L = read_ledger(run.output)
+        assert L["walls_near"] == pytest.approx(L["walls_gas"], rel=1e-12) and L["walls_near"] > 0
+        assert L["wall_contacts"] == 0 and L["near_wall_contacts"] == 1
+        results[name] = read_dump(wd / "cells.dump")[-1]
+        assert results[name]["z"][0] == pytest.approx(R + gap, abs=1e-12)   # it never touched
+    mean = {k: v[f"f_heat_shells[{p.SHELLS}]"][0] for k, v in results.items()}
+    print("surface-shell mean after 60 s [K]:", {k: round(v, 3) for k, v in mean.items()})
+    assert mean["held"] < mean["turning"] < mean["radial"]
+    assert mean["radial"] - mean["turning"] < 0.6 * (mean["radial"] - mean["held"])
+    surface = np.array([results["turning"][c][0] for c in surface_cols])
+    y = np.abs(centroids(SphereCells.of(cells))[:, 1])
+
+    def rank(v):
+        return np.argsort(np.argsort(v))
+    assert np.corrcoef(rank(y), rank(surface))[0, 1] < -0.9
+    on_circle = surface[y < 0.1]
+    assert np.ptp(on_circle) < 0.15 * (on_circle.mean() - surface[y > 0.8].mean())
+    held = np.array([results["held"][c][0] for c in surface_cols])
+    assert np.ptp(held) > 3 * np.ptp(on_circle)          # held: one hot cap, not a band
