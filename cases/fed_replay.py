@@ -18,7 +18,9 @@ Stages (a resumed case skips what it has):
   2. the window: --window-revolutions recorded (window.contacts);
   3. the replay from t = 0 to --minutes: ledger.txt, the discharge log and
      the dumps are the replay's (the coupled ones are kept under
-     replay/coupled.*), then summary.json.
+     replay/coupled.*), then summary.json.  It is checkpointed every
+     CHECKPOINT_MINUTES (cases/replay.py) and a resumed case continues from
+     its checkpoint.
 """
 from __future__ import annotations
 
@@ -34,13 +36,18 @@ import numpy as np
 from cases import casedir
 from cases.casedir import REPLAY, CaseError
 from cases.replay import (
+    CHECKPOINT,
     REPLAY_PROGRESS,
+    RESUME_HINT,
     SEGMENT,
     WINDOW,
     WINDOW_PREFIX,
     _finish,
     _log,
+    checkpoint_options,
     coupled_segment,
+    earlier_parts_seconds,
+    record_text,
     recordings,
 )
 from cases.stages import CaseClock, RunOptions
@@ -165,8 +172,11 @@ def window_stage(out: Path, spec: CaseSpec, options: RunOptions,
 COUPLED_OUTPUTS = ("ledger.txt", DISCHARGE_LOG, JOIN_LOG)
 
 
-def replay_command(out: Path, spec: CaseSpec, options: RunOptions) -> list[str]:
-    """hearth-replay of the fed floor from t = 0 to the end of the heating."""
+def replay_command(out: Path, spec: CaseSpec, options: RunOptions,
+                   resume: bool = False) -> list[str]:
+    """hearth-replay of the fed floor from t = 0 to the end of the heating,
+    checkpointed (cases/replay.py CHECKPOINT_MINUTES); ``resume``: from the
+    checkpoint in ``out``."""
     info = spec.replay
     first = out / "replay" / f"{SEGMENT}.0.start.state"
     cmd = []
@@ -181,6 +191,7 @@ def replay_command(out: Path, spec: CaseSpec, options: RunOptions) -> list[str]:
             "--progress-every", str(max(P, total // 20 // P * P))]
     if spec.feed.stream:
         cmd += ["--feed-stream", str(out / FEED_STREAM)]
+    cmd += checkpoint_options(out, spec, resume)
     return casedir.launcher_command(cmd, program=REPLAY)
 
 
@@ -194,7 +205,8 @@ def replay_stage(out: Path, spec: CaseSpec, options: RunOptions,
         kept = out / "replay" / f"coupled.{name}"
         if not kept.exists() and (out / name).exists():   # (no join log before this build)
             shutil.copy(out / name, kept)
-    cmd = replay_command(out, spec, options)
+    resume = options.resume and (out / CHECKPOINT).exists()   # else from t = 0
+    cmd = replay_command(out, spec, options, resume)
     _log(out, options.quiet, "replaying: " + " ".join(cmd))
     if clock:
         clock.plan(coupled_steps=0, replay_steps=spec.total_steps)
@@ -215,10 +227,12 @@ def replay_stage(out: Path, spec: CaseSpec, options: RunOptions,
                           f"{clock.left()}", flush=True)
         rc = proc.wait()
     if rc != 0:
-        print(f"python -m cases.run: hearth-replay failed (exit {rc}); see {out / 'replay.log'}",
-              file=sys.stderr)
+        print(f"python -m cases.run: hearth-replay failed (exit {rc}); see {out / 'replay.log'}; "
+              f"{RESUME_HINT}", file=sys.stderr)
         return rc
-    spec.replay.replay_seconds = time.time() - t0
+    (out / CHECKPOINT).unlink(missing_ok=True)
+    spec.replay.replay_seconds = time.time() - t0 + earlier_parts_seconds(out / "replay.log",
+                                                                          resume)
     write_case(out, spec)
     return 0
 
@@ -231,14 +245,18 @@ def _ledger_every(run: Path, spec: CaseSpec) -> int:
 
 
 def fed_variant(source: Path, out: Path, ambient_K: float | None = None,
-                stream: Path | None = None, quiet: bool = True) -> int:
+                stream: Path | None = None, quiet: bool = True, resume: bool = False) -> int:
     """Another thermal run of a replayed fed floor on its very mechanics: its
     recordings from t = 0 played with the loss term's reference ``ambient_K``
     and the charge from ``stream`` (another floor's discharge log, copied to
     OUT/feed_stream.txt; None: the source's feed).  OUT gets the case record
     (replay.variant_of: the source), ledger.txt, the discharge log, the dumps
-    and summary.json, as a run of its own; an exit code."""
+    and summary.json, as a run of its own; an exit code.  The replay is
+    checkpointed (cases/replay.py CHECKPOINT_MINUTES); ``resume``: an
+    unfinished OUT of the same record and stream continues from its
+    checkpoint, any other OUT starts again."""
     import dataclasses
+    import filecmp
 
     from postprocess.case import is_case, read_case
     from postprocess.discharge import read_discharge_log as read_log
@@ -254,22 +272,27 @@ def fed_variant(source: Path, out: Path, ambient_K: float | None = None,
         if rows < charged:
             raise CaseError(f"{stream}: {rows} particles, the floor {source.name} charges "
                             f"{charged} over its run: give a longer stream")
-    if out.exists():
-        shutil.rmtree(out)
-    (out / "dump").mkdir(parents=True)
-    shutil.copytree(source / "geometry", out / "geometry")
     feed = spec.feed
     if stream is not None:
-        shutil.copyfile(stream, out / FEED_STREAM)
         feed = dataclasses.replace(feed, stream=str(Path(stream).resolve()), temperature_K=None)
-    elif feed.stream:
-        shutil.copyfile(source / FEED_STREAM, out / FEED_STREAM)
     conditions = spec.conditions if ambient_K is None else \
         dataclasses.replace(spec.conditions, T_ambient_K=float(ambient_K))
     variant = spec.replace(case=out.name, conditions=conditions, feed=feed,
                            replay=dataclasses.replace(spec.replay, variant_of=str(source)),
                            resumed_from=None)
-    write_case(out, variant)
+    feed_file = Path(stream) if stream is not None else source / FEED_STREAM
+    resume = (resume and (out / CHECKPOINT).exists() and is_case(out) and
+              record_text(read_case(out)) == record_text(variant) and
+              (not feed.stream or filecmp.cmp(feed_file, out / FEED_STREAM, shallow=False)))
+    if not resume:
+        if out.exists():
+            shutil.rmtree(out)
+        (out / "dump").mkdir(parents=True)
+        (out / CHECKPOINT).parent.mkdir()
+        shutil.copytree(source / "geometry", out / "geometry")
+        if feed.stream:
+            shutil.copyfile(feed_file, out / FEED_STREAM)
+        write_case(out, variant)
     cmd = []
     for f in spec.replay.recordings:
         cmd += ["--contacts", str(source / f)]
@@ -283,8 +306,9 @@ def fed_variant(source: Path, out: Path, ambient_K: float | None = None,
             "--progress-every", str(max(P, total // 20 // P * P))]
     if feed.stream:
         cmd += ["--feed-stream", str(out / FEED_STREAM)]
+    cmd += checkpoint_options(out, variant, resume)
     t0 = time.time()
-    with open(out / "replay.log", "w") as log:
+    with open(out / "replay.log", "a" if resume else "w") as log:
         log.write("replaying: " + " ".join(cmd) + "\n")
         log.flush()
         rc = subprocess.run(casedir.launcher_command(cmd, program=REPLAY), stdout=log,
@@ -292,8 +316,10 @@ def fed_variant(source: Path, out: Path, ambient_K: float | None = None,
     if rc != 0:
         print(f"hearth-replay failed (exit {rc}); see {out / 'replay.log'}", file=sys.stderr)
         return rc
+    (out / CHECKPOINT).unlink(missing_ok=True)
     from postprocess.summary import write_summary
-    write_summary(out, wall_seconds=time.time() - t0)
+    write_summary(out, wall_seconds=time.time() - t0 +
+                  earlier_parts_seconds(out / "replay.log", resume))
     if not quiet:
         print(f"[{out.name}] done: {out / 'summary.json'}", flush=True)
     return 0

@@ -28,7 +28,8 @@ a window, charged at the feed temperature: the mechanics do not depend on
 what the charged particles carry), ``--jobs`` floors at once; every sweep,
 the first included, then replays them at its gas temperatures and charges
 (cases/fed_replay.py fed_variant, seconds a floor). A finished floor is not
-run again, so the furnace resumes floor by floor; DIR/furnace.toml keeps the
+run again, so the furnace resumes floor by floor, and a replayed floor
+stopped midway continues from its replay's checkpoint; DIR/furnace.toml keeps the
 furnace a directory belongs to, and another is refused. The report,
 DIR/furnace.csv: per floor its gas and solids temperatures, the discharge
 temperatures, hold-up, residence time and Little's law, duty, loss and
@@ -501,11 +502,12 @@ def run_floors(spec: FurnaceSpec, out: Path, sweep: int, gas_K: np.ndarray,
             print(f"[furnace] sweep {sweep}, floor {k} of {spec.floors} ({spec.inclination(k)}, "
                   f"{spec.angle(k):g} deg, gas {gas_K[k]:.2f} K"
                   f"{', replaying its mechanics' if variant else ''})", flush=True)
-            if run.exists():
+            if run.exists() and not variant:
                 shutil.rmtree(run)                       # an unfinished floor starts again
-            if variant:
+            if variant:                                  # from its checkpoint, if it has one
                 from cases.fed_replay import fed_variant
-                rc = fed_variant(out / MECHANICS / f"floor{k}", run, float(gas_K[k]), stream)
+                rc = fed_variant(out / MECHANICS / f"floor{k}", run, float(gas_K[k]), stream,
+                                 resume=True)
                 if rc != 0:
                     raise FurnaceError(f"floor {k} of sweep {sweep}: its replay failed; see "
                                        f"{run / 'replay.log'}")

@@ -731,7 +731,7 @@ def replay_variant(source: Path, out: Path, mode: str, alpha_A: float | None = N
                                info, variant_of=str(source), assignment=assignment,
                                flat_walls=flat_walls, merged_updates=merged_updates,
                                realisation_windows=[str(w) for w in windows]))
-    if resume and _as_written(read_case(out)) != _as_written(variant):
+    if resume and record_text(read_case(out)) != record_text(variant):
         raise CaseError(f"--resume: {out} holds a variant made with other arguments; give the "
                         f"same ones, or run it anew without --resume")
     write_case(out, variant)
@@ -782,7 +782,7 @@ def first_dump_on_cells(source: Path, out: Path, shells: int, cells: int,
     out.write_text("\n".join(head + rows) + "\n")
 
 
-def _as_written(spec: CaseSpec) -> str:
+def record_text(spec: CaseSpec) -> str:
     """The record as params.json holds it (to compare a resumed variant's)."""
     import json
     return json.dumps(spec.replace(schema_version=None).to_dict(), sort_keys=True)

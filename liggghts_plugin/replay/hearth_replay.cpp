@@ -84,16 +84,17 @@ hearth::ThermalModel configured(hearth::ThermalModel model, const Options &o) {
   return model;
 }
 
-// The ledger rows of the run a checkpoint continues: LEDGER.part (a stopped
-// run) or LEDGER (one that reached its --until), cut back to the rows written
-// by the checkpoint and opened to append.
-FILE *resumed_ledger(const std::string &ledger, int64_t bytes, const std::string &checkpoint) {
+// A text output of the run a checkpoint continues (its ledger, a fed floor's
+// discharge and join logs): FILE.part (a stopped run) or FILE (one that
+// reached its --until), cut back to what was written by the checkpoint and
+// opened to append.
+FILE *resumed_output(const std::string &ledger, int64_t bytes, const std::string &checkpoint) {
   const std::string part = ledger + ".part";
   struct stat st;
   if (stat(part.c_str(), &st) != 0) {
     if (stat(ledger.c_str(), &st) != 0)
       throw RecordError("--resume " + checkpoint + ": neither " + part + " nor " + ledger +
-                        " is there to continue (give the --ledger of the run it checkpointed)");
+                        " is there to continue (give the outputs of the run it checkpointed)");
     if (std::rename(ledger.c_str(), part.c_str()) != 0)
       throw RecordError(part + ": cannot rename from " + ledger);
   }
@@ -119,24 +120,28 @@ long ledger_length(FILE *ledger, const std::string &path) {
 
 // The replay's state with the ledger's length (its rows up to the checkpoint)
 // into FILE.part, then renamed.
-void write_checkpoint(const std::string &path, const std::vector<std::string> &definition,
-                      long ledger_bytes, double wall_seconds, const Replay &replay) {
-  CheckpointHead head;
-  head.definition = definition;
-  head.ledger_bytes = ledger_bytes;
-  head.wall_seconds = wall_seconds;
+template <class AnyReplay>
+void write_checkpoint(const std::string &path, const CheckpointHead &head,
+                      const AnyReplay &replay) {
   hearth::write_whole(path, [&](hearth::BinaryFile &f) {
     write_checkpoint_head(f, head);
     replay.save(f);
   });
 }
 
+// A batch replay's head: its definition, the ledger's length, the wall time.
+CheckpointHead batch_head(const std::vector<std::string> &definition, long ledger_bytes,
+                          double wall_seconds) {
+  CheckpointHead head;
+  head.definition = definition;
+  head.ledger_bytes = ledger_bytes;
+  head.wall_seconds = wall_seconds;
+  return head;
+}
+
 // A fed floor's recordings (replay_open.h): played once, the last cyclically
 // from its end on; the discharge log, ledger rows and dumps as the deck's.
-int run_open(const Options &o) {
-  if (!o.checkpoint.empty() || !o.resume.empty())
-    usage_error("--checkpoint and --resume: not for a fed floor's recording (" + o.contacts[0] +
-                ") yet; its replay runs whole");
+int run_open(const Options &o, const std::vector<std::string> &definition) {
   if (!o.windows.empty() || o.cycle != 1 || o.window_end >= 0 || o.mix_seed >= 0 ||
       !o.match_state.empty() || o.stitch || o.radial || o.cells > 0 || o.cell_shells > 0 ||
       o.merge_updates != 1)
@@ -169,35 +174,57 @@ int run_open(const Options &o) {
   if (join_path == log_path || join_path == o.feed_stream)
     usage_error("--join-log " + join_path +
                 " names the file of --discharge-log or --feed-stream; give it its own");
-  FILE *log = std::fopen((log_path + ".part").c_str(), "w");
-  if (!log) throw RecordError(log_path + ".part: cannot write (" + std::strerror(errno) + ")");
-  hearth::write_discharge_log_header(  // NaN: where the recorded floor logged them
-      log, ("hearth-replay of " + o.contacts.back()).c_str(),
-      std::numeric_limits<double>::quiet_NaN());
-  FILE *joins = std::fopen((join_path + ".part").c_str(), "w");
-  if (!joins) throw RecordError(join_path + ".part: cannot write (" + std::strerror(errno) + ")");
-  std::fprintf(joins,
-               "# hearth-replay of %s: each joining particle once\n"
-               "# step tag stream_row (the row of %s it took, 1-based in its order (step, tag); "
-               "0: at the feed temperature)\n",
-               o.contacts.back().c_str(),
-               o.feed_stream.empty() ? "the feed stream" : o.feed_stream.c_str());
-  replay.set_join_log(joins);
   const long long window = w.cycle_length();
   const long long span = window > 0 ? window : o.until - state.step;
   const long long ledger_every = o.ledger_every > 0 ? o.ledger_every : span;
   const long long progress_every = o.progress_every > 0 ? o.progress_every : span;
-  FILE *ledger = std::fopen((o.ledger + ".part").c_str(), "w");
-  if (!ledger) throw RecordError(o.ledger + ".part: cannot write (" + std::strerror(errno) + ")");
-  std::fprintf(ledger, "# hearth-replay of the fed floor %s from %s (cycled steps %lld..%lld)\n",
-               o.contacts.back().c_str(), o.state.c_str(), w.start,
-               static_cast<long long>(w.frames.back().step));
+  FILE *log = NULL, *joins = NULL, *ledger = NULL;
+  double wall_before = 0.0;  // a resumed replay's wall time in its earlier parts [s]
+  bool until_row = false;    // the checkpoint's row at --until is to be written again
+  if (!o.resume.empty()) {   // where the checkpoint was, exactly
+    hearth::BinaryFile f(o.resume, "rb");
+    const CheckpointHead head = read_checkpoint_head(f, definition);
+    if (head.log_bytes.size() != 2)
+      throw RecordError("--resume " + o.resume + ": a batch replay's checkpoint; " + o.contacts[0] +
+                        " is a fed floor's recording");
+    replay.load(f);
+    if (o.until < replay.step())
+      usage_error("--until " + std::to_string(o.until) + " is before the checkpoint's step " +
+                  std::to_string(replay.step()) + " (" + o.resume + ")");
+    ledger = resumed_output(o.ledger, head.ledger_bytes, o.resume);
+    log = resumed_output(log_path, head.log_bytes[0], o.resume);
+    joins = resumed_output(join_path, head.log_bytes[1], o.resume);
+    wall_before = head.wall_seconds;
+    until_row = head.until_row && replay.step() >= o.until;
+    std::printf("hearth-replay: resumed from %s at step %lld, after %.3f s of wall\n",
+                o.resume.c_str(), replay.step(), wall_before);
+  } else {
+    log = std::fopen((log_path + ".part").c_str(), "w");
+    if (!log) throw RecordError(log_path + ".part: cannot write (" + std::strerror(errno) + ")");
+    hearth::write_discharge_log_header(  // NaN: where the recorded floor logged them
+        log, ("hearth-replay of " + o.contacts.back()).c_str(),
+        std::numeric_limits<double>::quiet_NaN());
+    joins = std::fopen((join_path + ".part").c_str(), "w");
+    if (!joins) throw RecordError(join_path + ".part: cannot write (" + std::strerror(errno) + ")");
+    std::fprintf(joins,
+                 "# hearth-replay of %s: each joining particle once\n"
+                 "# step tag stream_row (the row of %s it took, 1-based in its order (step, "
+                 "tag); 0: at the feed temperature)\n",
+                 o.contacts.back().c_str(),
+                 o.feed_stream.empty() ? "the feed stream" : o.feed_stream.c_str());
+    ledger = std::fopen((o.ledger + ".part").c_str(), "w");
+    if (!ledger) throw RecordError(o.ledger + ".part: cannot write (" + std::strerror(errno) + ")");
+    std::fprintf(ledger, "# hearth-replay of the fed floor %s from %s (cycled steps %lld..%lld)\n",
+                 o.contacts.back().c_str(), o.state.c_str(), w.start,
+                 static_cast<long long>(w.frames.back().step));
+  }
+  replay.set_join_log(joins);
   std::printf(
       "hearth-replay: a fed floor, %zu particle histories, %zu recorded updates played once, "
       "then %zu of them (%lld steps, %zu particles at their ends) cyclically; from step %lld "
       "to %lld\n",
       w.slots.size(), w.frames.size(), w.cycles() ? w.frames.size() - w.cycle_begin : 0, window,
-      w.present.back().size(), static_cast<long long>(state.step), o.until);
+      w.present.back().size(), replay.step(), o.until);
   std::fflush(stdout);
   const long long window_steps = w.window_steps;
   if (w.cycles() && 2 * window < window_steps)
@@ -205,32 +232,61 @@ int run_open(const Options &o) {
         "hearth-replay: WARNING: the cycle covers only %lld of the window's %lld steps: its "
         "end's %zu particles are held again only late in it (was the floor steady?)\n",
         window, window_steps, w.present.back().size());
-  // the row of the start, as the deck's ledger has one
-  write_ledger_row(ledger, state.step, w.header.timestep, replay.mean_surface_temperature(),
-                   replay.ledger());
+  // the row of the start, as the deck's ledger has one; a resumed run's rows
+  // and checkpoints continue the cadences of the run from the state
+  if (o.resume.empty())
+    write_ledger_row(ledger, state.step, w.header.timestep, replay.mean_surface_temperature(),
+                     replay.ledger());
+  if (until_row)
+    write_ledger_row(ledger, replay.step(), w.header.timestep, replay.mean_surface_temperature(),
+                     replay.ledger());
   const auto t0 = std::chrono::steady_clock::now();
-  const long long first = state.step;
-  long long next_progress = first + progress_every, next_ledger = first + ledger_every;
+  const auto wall = [&]() {
+    return wall_before +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  const long long first = replay.step();
+  const auto next_after = [](long long s, long long origin, long long every) {
+    return origin + ((s - origin) / every + 1) * every;
+  };
+  long long next_progress = next_after(first, state.step, progress_every),
+            next_ledger = next_after(first, state.step, ledger_every);
+  long long next_checkpoint = o.checkpoint_every > 0 ? next_after(first, 0, o.checkpoint_every)
+                                                     : std::numeric_limits<long long>::max();
   const std::string dumps = o.out + "/dump";
   while (replay.step() < o.until) {
     const long long s = replay.advance(log);
     if (o.dump_every > 0 && s % o.dump_every == 0) replay.write_dump(dumps, o.fix_id);
-    if (s >= next_ledger || s >= o.until) {
+    const bool on_cadence = s >= next_ledger;
+    const bool checkpoint_due = !o.checkpoint.empty() && (s >= next_checkpoint || s >= o.until);
+    CheckpointHead head;
+    if (checkpoint_due) {  // the lengths before a row off the cadence (at --until)
+      head.definition = definition;
+      head.ledger_bytes = ledger_length(ledger, o.ledger);
+      head.until_row = !on_cadence;
+    }
+    if (on_cadence || s >= o.until) {
       write_ledger_row(ledger, s, w.header.timestep, replay.mean_surface_temperature(),
                        replay.ledger());
       while (next_ledger <= s) next_ledger += ledger_every;
     }
     if (s >= next_progress || s >= o.until) {
-      const double elapsed =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const double frac = double(s - first) / double(o.until - first);
+      const double elapsed = wall() - wall_before;
       std::printf(
           "hearth-replay: step %lld (t = %.2f min), T_mean %.3f K, %zu particles, %.0f%%, "
           "elapsed %.1f s, left ~%.1f s\n",
           s, s * w.header.timestep / 60.0, replay.mean_surface_temperature(), replay.present(),
-          100.0 * frac, elapsed, frac > 0 ? elapsed * (1.0 - frac) / frac : 0.0);
+          100.0 * frac, wall(), frac > 0 ? elapsed * (1.0 - frac) / frac : 0.0);
       std::fflush(stdout);
       while (next_progress <= s) next_progress += progress_every;
+    }
+    if (checkpoint_due) {
+      if (on_cadence) head.ledger_bytes = ledger_length(ledger, o.ledger);
+      head.log_bytes = {ledger_length(log, log_path), ledger_length(joins, join_path)};
+      head.wall_seconds = wall();
+      write_checkpoint(o.checkpoint, head, replay);
+      next_checkpoint = next_after(s, 0, o.checkpoint_every);
     }
   }
   if (std::fclose(log) != 0) throw RecordError(log_path + ".part: write failed");
@@ -255,7 +311,7 @@ int main(int argc, char **argv) {
   try {
     writable_directory(o.out, "--out");
     if (o.dump_every > 0) writable_directory(o.out + "/dump", "--out (its dumps)");
-    if (is_open_recording(o.contacts[0])) return run_open(o);
+    if (is_open_recording(o.contacts[0])) return run_open(o, definition);
     if (!o.feed_stream.empty() || o.feed_temperature > 0.0 || !o.discharge_log.empty() ||
         !o.join_log.empty() || o.cycle_from >= 0 || o.period > 0)
       usage_error(
@@ -326,7 +382,7 @@ int main(int argc, char **argv) {
       if (o.until < replay.step())
         usage_error("--until " + std::to_string(o.until) + " is before the checkpoint's step " +
                     std::to_string(replay.step()) + " (" + o.resume + ")");
-      ledger = resumed_ledger(o.ledger, head.ledger_bytes, o.resume);
+      ledger = resumed_output(o.ledger, head.ledger_bytes, o.resume);
       wall_before = head.wall_seconds;
       std::printf("hearth-replay: resumed from %s at step %lld, after %.3f s of wall\n",
                   o.resume.c_str(), replay.step(), wall_before);
@@ -400,9 +456,11 @@ int main(int argc, char **argv) {
         next_progress += progress_every;
       }
       if (checkpoint_due) {
-        write_checkpoint(o.checkpoint, definition,
-                         off_cadence_row ? rows_before : ledger_length(ledger, o.ledger), wall(),
-                         replay);
+        write_checkpoint(
+            o.checkpoint,
+            batch_head(definition, off_cadence_row ? rows_before : ledger_length(ledger, o.ledger),
+                       wall()),
+            replay);
         next_checkpoint = next_multiple(s, o.checkpoint_every);
       }
     }

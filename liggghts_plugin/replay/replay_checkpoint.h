@@ -26,7 +26,7 @@
 namespace hearth_replay {
 
 // the last character is the format version (check_magic)
-static const char kCheckpointMagic[17] = "HEARTH-RESUMEFM1";
+static const char kCheckpointMagic[17] = "HEARTH-RESUMEFM2";
 
 // The options a resume may change: where the run ends and how it reports.
 inline bool changes_on_resume(const std::string &option) {
@@ -99,7 +99,11 @@ void get_sized(hearth::BinaryFile &f, std::vector<T> &v, const char *what,
 struct CheckpointHead {
   std::vector<std::string> definition;
   int64_t ledger_bytes = 0;
-  double wall_seconds = 0.0;  // the replay's wall time up to the checkpoint, over its parts
+  double wall_seconds = 0.0;       // the replay's wall time up to the checkpoint, over its parts
+  std::vector<int64_t> log_bytes;  // a fed floor's: its discharge log's and join log's lengths
+  // a fed floor's: the row at --until, off the ledger's cadence, is not in
+  // ledger_bytes (a longer replay has no row there; the same --until writes it again)
+  bool until_row = false;
 };
 
 inline void write_checkpoint_head(hearth::BinaryFile &f, const CheckpointHead &h) {
@@ -108,18 +112,24 @@ inline void write_checkpoint_head(hearth::BinaryFile &f, const CheckpointHead &h
   for (size_t k = 0; k < h.definition.size(); k++) put_string(f, h.definition[k]);
   f.put(h.ledger_bytes);
   f.put(h.wall_seconds);
+  put_sized(f, h.log_bytes);
+  f.put<int32_t>(h.until_row ? 1 : 0);
 }
 
 // Reads the head and refuses a checkpoint of another replay than `definition`.
 inline CheckpointHead read_checkpoint_head(hearth::BinaryFile &f,
                                            const std::vector<std::string> &definition) {
-  hearth::check_magic(f, kCheckpointMagic);
+  const char version = hearth::check_magic(f, kCheckpointMagic, '1');
   CheckpointHead h;
   const uint64_t n = f.get<uint64_t>();
   if (n > 100000) throw hearth::RecordError(f.path() + ": corrupt checkpoint (its options)");
   for (uint64_t k = 0; k < n; k++) h.definition.push_back(get_string(f));
   h.ledger_bytes = f.get<int64_t>();
   h.wall_seconds = f.get<double>();
+  if (version >= '2') {
+    get_sized(f, h.log_bytes, "log lengths");
+    h.until_row = f.get<int32_t>() != 0;
+  }
   for (size_t k = 0; k < std::max(h.definition.size(), definition.size()); k++) {
     const std::string was = k < h.definition.size() ? h.definition[k] : "(nothing)";
     const std::string now = k < definition.size() ? definition[k] : "(nothing)";

@@ -32,6 +32,7 @@
 #include "hearth_outputs.h"
 #include "hearth_record.h"
 #include "hearth_thermal_step.h"
+#include "replay_checkpoint.h"
 #include "replay_contacts.h"
 #include "replay_dump.h"
 #include "replay_options.h"
@@ -445,6 +446,72 @@ class OpenReplay {
     last_present_ = &members;
     next_ = f + 1;
     return step_;
+  }
+
+  // Everything that changes between two updates, for a checkpoint
+  // (replay_checkpoint.h): the step and the place in the recordings, the
+  // cycles and the stream's rows taken, every slot's particle and shells,
+  // the ledger; the conductances and the wrap's assignment follow from the
+  // recordings (the assignment is kept too: it is made once, at the first wrap).
+  void save(hearth::BinaryFile &f) const {
+    f.put<int64_t>(w_.cycles() ? w_.start : -1);  // the cycle the replay plays (see load)
+    f.put<uint64_t>(w_.frames.size());
+    f.put<int64_t>(step_);
+    f.put<uint64_t>(next_);
+    f.put<int64_t>(cycles_);
+    f.put<uint64_t>(stream_taken_);
+    f.put<int32_t>(next_id_);
+    f.put<int64_t>(last_ ? static_cast<int64_t>(last_ - w_.frames.data()) : -1);
+    put_sized(f, T_);
+    put_sized(f, flows_);
+    put_sized(f, content_);
+    put_sized(f, id_);
+    put_sized(f, seen_);
+    put_sized(f, logged_);
+    put_sized(f, to_start_);
+    put_sized(f, ledger_.flat());
+    radial_.save(f);
+  }
+
+  void load(hearth::BinaryFile &f) {
+    // the cycle follows from the recordings and --until: one within the
+    // recordings plays them as recorded, one past them cycles from the end
+    const int64_t cycle_start = f.get<int64_t>();
+    const uint64_t frames = f.get<uint64_t>();
+    const int64_t here = w_.cycles() ? w_.start : -1;
+    if (cycle_start != here || frames != w_.frames.size()) {
+      const auto said = [](int64_t start) {
+        return start < 0 ? std::string("the recordings as recorded")
+                         : "the cycle from step " + std::to_string(start);
+      };
+      throw RecordError(f.path() + ": the checkpoint's replay played " + said(cycle_start) +
+                        ", this one plays " + said(here) +
+                        " (an --until within the recordings and one past them differ): resume "
+                        "to an --until on the checkpoint's side, or replay from the start");
+    }
+    step_ = f.get<int64_t>();
+    next_ = f.get<uint64_t>();
+    cycles_ = f.get<int64_t>();
+    stream_taken_ = f.get<uint64_t>();
+    next_id_ = f.get<int32_t>();
+    const int64_t last = f.get<int64_t>();
+    if (next_ > w_.frames.size() || last < -1 || last >= static_cast<int64_t>(w_.frames.size()) ||
+        stream_taken_ > stream_.size())
+      throw RecordError(f.path() + ": the checkpoint's place is not in these recordings");
+    last_ = last < 0 ? NULL : &w_.frames[static_cast<size_t>(last)];
+    last_present_ = last < 0 ? NULL : &w_.present[static_cast<size_t>(last)];
+    const size_t S = w_.slots.size();
+    get_sized(f, T_, "shells", S * n_);
+    get_sized(f, flows_, "flows", flows_.size());
+    get_sized(f, content_, "contents", S);
+    get_sized(f, id_, "particles", S);
+    get_sized(f, seen_, "steps seen", S);
+    get_sized(f, logged_, "logged flags", S);
+    get_sized(f, to_start_, "wrap assignment");
+    std::vector<double> ledger;
+    get_sized(f, ledger, "ledger entries", ledger_.flat().size());
+    ledger_.assign(ledger.data(), nwall_);
+    radial_.load(f);
   }
 
   double mean_surface_temperature() const {

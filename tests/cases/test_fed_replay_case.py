@@ -194,3 +194,46 @@ def test_a_fed_floor_records_a_longer_window_by_default(replayed, tmp_path):
                                 "--resume", "--out", str(replayed)])
     _, options, _ = case_from_args(args)
     assert options.replay.window_revolutions == FED_WINDOW_REVOLUTIONS
+
+
+def test_a_variant_stopped_midway_resumes_from_its_checkpoint(replayed, tmp_path):
+    """fed_variant(resume=True), as the furnace calls it for an unfinished
+    floor: a variant whose replay stopped at a checkpoint (its own logged
+    command to an earlier --until) continues to the ledger, discharge log,
+    join log and dumps of the variant that ran through; another gas
+    temperature starts again."""
+    from cases.fed_replay import fed_variant
+    from cases.replay import CHECKPOINT
+    through, stopped = tmp_path / "through", tmp_path / "stopped"
+    for out in (through, stopped):
+        assert fed_variant(replayed, out, ambient_K=320.0) == 0
+        assert not (out / CHECKPOINT).exists()
+    cmd = (stopped / "replay.log").read_text().splitlines()[0].removeprefix("replaying: ").split()
+    until = cmd.index("--until") + 1
+    # past the recordings (their end: the window's), so that both parts cycle alike
+    spec = read_case(replayed)
+    half = (spec.replay.window[1] + int(cmd[until])) // 2 // spec.every * spec.every
+    assert spec.replay.window[1] < half < int(cmd[until])
+    cmd[until] = str(half)
+    from cases import casedir
+    from cases.casedir import REPLAY
+    assert subprocess.run(casedir.launcher_command(cmd, program=REPLAY),
+                          capture_output=True).returncode == 0
+    assert (stopped / CHECKPOINT).exists()
+    (stopped / "summary.json").unlink()
+    assert fed_variant(replayed, stopped, ambient_K=320.0, resume=True) == 0
+    assert "resumed from" in (stopped / "replay.log").read_text()
+    assert not (stopped / CHECKPOINT).exists() and (stopped / "summary.json").exists()
+    from postprocess.discharge import DISCHARGE_LOG, JOIN_LOG
+    for name in ("ledger.txt", DISCHARGE_LOG, JOIN_LOG):
+        assert (stopped / name).read_bytes() == (through / name).read_bytes(), name
+    dumps = sorted((through / "dump").glob("particles.*.txt"))
+    assert len(dumps) >= 2
+    for f in dumps:
+        assert (stopped / "dump" / f.name).read_bytes() == f.read_bytes(), f.name
+    # stopped again, then asked for another gas temperature: not continued
+    assert subprocess.run(casedir.launcher_command(cmd, program=REPLAY),
+                          capture_output=True).returncode == 0
+    assert fed_variant(replayed, stopped, ambient_K=321.0, resume=True) == 0
+    assert "resumed from" not in (stopped / "replay.log").read_text()
+    assert read_case(stopped).conditions.T_ambient_K == 321.0

@@ -142,3 +142,118 @@ def test_resume_errors(recording, tmp_path):
     (out / "ledger.replay.txt").unlink()
     res = replay(*base, "--seed", 3, "--until", UNTIL, "--resume", checkpoint)
     assert res.returncode == 1 and "nor" in res.stderr and "is there to continue" in res.stderr
+
+
+# ------------------------------------------------------------ a fed floor
+
+@pytest.fixture(scope="module")
+def fed_recording(tmp_path_factory) -> Path:
+    """The steadily fed plate of test_replay_open.py, its window recorded."""
+    from tests.liggghts_plugin import test_replay_open as op
+    wd = tmp_path_factory.mktemp("fed_resume")
+    rec = f" record rec {op.WINDOW_START} {op.STEADY_STEPS} record_positions {op.EVERY}"
+    run = run_deck(op.steady_deck(wd, rec), wd)
+    assert run.returncode == 0, run.output[-3000:]
+    # a feed stream at 330 K: the rows taken travel with the checkpoint too
+    from tests.liggghts_plugin import test_heat_shells_feed as fed
+    log = fed.discharge_log(wd / "discharged.txt")
+    with open(wd / "stream.txt", "w") as f:
+        for k in range(400):
+            f.write(f"{k} 0 {k + 1} 0 0 330 330 {float(log[0, 7])!r} {float(log[0, 8])!r} 1 "
+                    f"{fed.N} " + " ".join([f"{330 + 0.01 * k!r}"] * fed.N) + "\n")
+    return wd
+
+
+def play_fed(rec: Path, out: Path, *extra) -> str:
+    from tests.liggghts_plugin import test_replay_open as op
+    (out / "dump").mkdir(parents=True, exist_ok=True)
+    res = replay("--contacts", rec / "rec.contacts", "--state", rec / "rec.start.state",
+                 "--out", out, "--dump-every", op.EVERY, "--ledger-every", 2 * op.EVERY,
+                 "--feed-stream", rec / "stream.txt", *extra)
+    assert res.returncode == 0, res.stdout + res.stderr
+    return res.stdout
+
+
+FED_OUTPUTS = ("ledger.replay.txt", "discharge_log.txt", "join_log.txt")
+
+
+def test_a_resumed_fed_replay_is_the_replay_run_through(fed_recording, tmp_path):
+    """A fed floor's replay stopped in its second cycle (after a wrap, the
+    particles renumbered, stream rows taken) and continued: the discharge
+    log, join log, ledger and dumps byte for byte as the replay that ran
+    through, also when the killed run left its logs longer than its
+    checkpoint; continued to the same --until, the outputs of the part that
+    reached it."""
+    from tests.liggghts_plugin import test_replay_open as op
+    length = op.STEADY_STEPS - op.WINDOW_START
+    until, stop, every = op.WINDOW_START + 3 * length, op.WINDOW_START + length + 23_500, 9_000
+    straight = tmp_path / "straight"
+    out = play_fed(fed_recording, straight, "--until", until)
+    assert "cyclically" in out
+    cycles = int(re.search(r"after (\d+) cycles", out).group(1))
+    assert cycles >= 2
+    parts = tmp_path / "parts"
+    checkpoint = parts / "replay.checkpoint"
+    play_fed(fed_recording, parts, "--until", stop, "--checkpoint", checkpoint,
+             "--checkpoint-every", every)
+    assert checkpoint.exists()
+    # the same --until again: the part's outputs, its row at --until included
+    reached = {n: (parts / n).read_bytes() for n in FED_OUTPUTS}
+    again = play_fed(fed_recording, parts, "--until", stop, "--resume", checkpoint,
+                     "--checkpoint", checkpoint, "--checkpoint-every", every)
+    assert f"resumed from {checkpoint} at step" in again
+    assert {n: (parts / n).read_bytes() for n in FED_OUTPUTS} == reached
+    assert stop % (2 * op.EVERY) != 0        # that row is off the ledger's cadence
+    # as a killed run leaves it: every output still .part, each longer than the checkpoint
+    for name in FED_OUTPUTS:
+        (parts / name).rename(parts / f"{name}.part")
+        with open(parts / f"{name}.part", "a") as f:
+            f.write("999999 half a row\n")
+    out = play_fed(fed_recording, parts, "--until", until, "--resume", checkpoint,
+                   "--checkpoint", checkpoint, "--checkpoint-every", every)
+    assert "resumed from" in out and f"after {cycles} cycles" in out
+    for name in FED_OUTPUTS:
+        assert (parts / name).read_bytes() == (straight / name).read_bytes(), name
+    dumps = sorted(p.name for p in (straight / "dump").glob("particles.*.txt"))
+    later = [d for d in dumps if int(d.split(".")[1]) > stop]
+    assert len(later) > 10
+    for name in later:
+        assert (parts / "dump" / name).read_bytes() == (straight / "dump" / name).read_bytes(), \
+            name
+    # the stream's rows were taken on both sides of the stop
+    joins = [ln.split() for ln in (straight / "join_log.txt").read_text().splitlines()
+             if not ln.startswith("#")]
+    assert any(int(j[0]) < stop for j in joins) and any(int(j[0]) > stop for j in joins)
+
+
+def test_fed_and_batch_checkpoints_are_not_crossed(fed_recording, recording, tmp_path):
+    """A batch replay's checkpoint given to a fed floor's replay is refused,
+    naming what differs."""
+    batch = tmp_path / "batch"
+    play(recording, batch, "--until", 2500, "--checkpoint", batch / "c", "--checkpoint-every",
+         1000)
+    (tmp_path / "fed" / "dump").mkdir(parents=True)
+    res = replay("--contacts", fed_recording / "rec.contacts", "--state",
+                 fed_recording / "rec.start.state", "--out", tmp_path / "fed", "--until", 80000,
+                 "--resume", batch / "c")
+    assert res.returncode == 1
+    assert "the checkpoint is of another replay" in res.stderr
+
+
+def test_a_fed_checkpoint_within_the_recordings_does_not_continue_past_them(fed_recording,
+                                                                            tmp_path):
+    """A fed floor's replay to an --until within its recordings plays them as
+    recorded; one past them cycles from an earlier end: a checkpoint of the
+    first cannot continue as the second, and says so."""
+    from tests.liggghts_plugin import test_replay_open as op
+    out = tmp_path / "within"
+    checkpoint = out / "c"
+    play_fed(fed_recording, out, "--until", op.STEADY_STEPS - 5000, "--checkpoint", checkpoint,
+             "--checkpoint-every", 10000)
+    res = replay("--contacts", fed_recording / "rec.contacts", "--state",
+                 fed_recording / "rec.start.state", "--out", out, "--dump-every", op.EVERY,
+                 "--ledger-every", 2 * op.EVERY, "--feed-stream", fed_recording / "stream.txt",
+                 "--until", 2 * op.STEADY_STEPS, "--resume", checkpoint)
+    assert res.returncode == 1
+    assert "the checkpoint's replay played the recordings as recorded, this one plays the " \
+           "cycle from step" in res.stderr, res.stderr
