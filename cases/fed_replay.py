@@ -53,6 +53,7 @@ from cases.replay import (
 from cases.stages import CaseClock, RunOptions
 from postprocess.case import CaseSpec, ReplayRecord, write_case
 from postprocess.discharge import DISCHARGE_LOG, FEED_STREAM, JOIN_LOG, read_discharge_log
+from postprocess.errors import HearthError
 from postprocess.ledger import read_ledger
 from postprocess.runfiles import file_step
 
@@ -206,6 +207,8 @@ def replay_stage(out: Path, spec: CaseSpec, options: RunOptions,
         if not kept.exists() and (out / name).exists():   # (no join log before this build)
             shutil.copy(out / name, kept)
     resume = options.resume and (out / CHECKPOINT).exists()   # else from t = 0
+    if not resume:                       # an earlier replay's checkpoint is not this one's
+        (out / CHECKPOINT).unlink(missing_ok=True)
     cmd = replay_command(out, spec, options, resume)
     _log(out, options.quiet, "replaying: " + " ".join(cmd))
     if clock:
@@ -281,9 +284,12 @@ def fed_variant(source: Path, out: Path, ambient_K: float | None = None,
                            replay=dataclasses.replace(spec.replay, variant_of=str(source)),
                            resumed_from=None)
     feed_file = Path(stream) if stream is not None else source / FEED_STREAM
-    resume = (resume and (out / CHECKPOINT).exists() and is_case(out) and
-              record_text(read_case(out)) == record_text(variant) and
-              (not feed.stream or filecmp.cmp(feed_file, out / FEED_STREAM, shallow=False)))
+    try:
+        resume = (resume and (out / CHECKPOINT).exists() and is_case(out) and
+                  record_text(read_case(out)) == record_text(variant) and
+                  (not feed.stream or filecmp.cmp(feed_file, out / FEED_STREAM, shallow=False)))
+    except (OSError, HearthError):      # a record or stream not there, or unreadable
+        resume = False
     if not resume:
         if out.exists():
             shutil.rmtree(out)
@@ -313,6 +319,10 @@ def fed_variant(source: Path, out: Path, ambient_K: float | None = None,
         log.flush()
         rc = subprocess.run(casedir.launcher_command(cmd, program=REPLAY), stdout=log,
                             stderr=subprocess.STDOUT).returncode
+    if rc != 0 and resume:               # a checkpoint hearth-replay refused: from the start
+        print(f"hearth-replay did not continue {out} from its checkpoint (see "
+              f"{out / 'replay.log'}); replaying it from the start", file=sys.stderr)
+        return fed_variant(source, out, ambient_K, stream, quiet, resume=False)
     if rc != 0:
         print(f"hearth-replay failed (exit {rc}); see {out / 'replay.log'}", file=sys.stderr)
         return rc

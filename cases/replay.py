@@ -489,6 +489,8 @@ def replay_stage(out: Path, spec: CaseSpec, options: RunOptions,
         raise CaseError(f"{REPLAY} missing: run `make build`")
     dump_steps = spec.steps_of(spec.dump_seconds)
     resume = options.resume and (out / CHECKPOINT).exists()   # else from the window's end
+    if not resume:                       # an earlier replay's checkpoint is not this one's
+        (out / CHECKPOINT).unlink(missing_ok=True)
     cmd = replay_command([out / f"{WINDOW_PREFIX}.contacts"], out / f"{WINDOW_PREFIX}.end.state",
                          total, out, dump_every=dump_steps, ledger=out / "ledger.replay.txt",
                          ledger_every=options.thermo_steps,

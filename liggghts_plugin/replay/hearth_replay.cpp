@@ -88,24 +88,32 @@ hearth::ThermalModel configured(hearth::ThermalModel model, const Options &o) {
 // discharge and join logs): FILE.part (a stopped run) or FILE (one that
 // reached its --until), cut back to what was written by the checkpoint and
 // opened to append.
-FILE *resumed_output(const std::string &ledger, int64_t bytes, const std::string &checkpoint) {
-  const std::string part = ledger + ".part";
+// Checked first for every output (check_resumable), so that a refused
+// resume leaves them all as they were.
+void check_resumable(const std::string &output, int64_t bytes, const std::string &checkpoint) {
+  const std::string part = output + ".part";
   struct stat st;
-  if (stat(part.c_str(), &st) != 0) {
-    if (stat(ledger.c_str(), &st) != 0)
-      throw RecordError("--resume " + checkpoint + ": neither " + part + " nor " + ledger +
-                        " is there to continue (give the outputs of the run it checkpointed)");
-    if (std::rename(ledger.c_str(), part.c_str()) != 0)
-      throw RecordError(part + ": cannot rename from " + ledger);
-  }
+  if (stat(part.c_str(), &st) != 0 && stat(output.c_str(), &st) != 0)
+    throw RecordError("--resume " + checkpoint + ": neither " + part + " nor " + output +
+                      " is there to continue (give the outputs of the run it checkpointed)");
   if (st.st_size < bytes)
-    throw RecordError("--resume " + checkpoint + ": " + part + " holds " +
+    throw RecordError("--resume " + checkpoint + ": " + output + " holds " +
                       std::to_string(st.st_size) + " bytes, fewer than the " +
                       std::to_string(bytes) + " written by the checkpoint");
+}
+
+FILE *resumed_output(const std::string &output, int64_t bytes, const std::string &checkpoint) {
+  check_resumable(output, bytes, checkpoint);
+  const std::string part = output + ".part";
+  struct stat st;
+  if (stat(part.c_str(), &st) != 0 && std::rename(output.c_str(), part.c_str()) != 0)
+    throw RecordError(part + ": cannot rename from " + output + " (" + std::strerror(errno) + ")");
   if (truncate(part.c_str(), bytes) != 0)
     throw RecordError(part + ": cannot cut back (" + std::strerror(errno) + ")");
   FILE *fp = std::fopen(part.c_str(), "a");
   if (!fp) throw RecordError(part + ": cannot write (" + std::strerror(errno) + ")");
+  if (std::fseek(fp, 0, SEEK_END) != 0)  // ftell of the rows written: from the end
+    throw RecordError(part + ": cannot seek (" + std::strerror(errno) + ")");
   return fp;
 }
 
@@ -175,7 +183,8 @@ int run_open(const Options &o, const std::vector<std::string> &definition) {
     usage_error("--join-log " + join_path +
                 " names the file of --discharge-log or --feed-stream; give it its own");
   const long long window = w.cycle_length();
-  const long long span = window > 0 ? window : o.until - state.step;
+  // the default cadences: the cycle, or the recordings (not --until, which a resume may change)
+  const long long span = window > 0 ? window : w.frames.back().step - state.step;
   const long long ledger_every = o.ledger_every > 0 ? o.ledger_every : span;
   const long long progress_every = o.progress_every > 0 ? o.progress_every : span;
   FILE *log = NULL, *joins = NULL, *ledger = NULL;
@@ -191,6 +200,8 @@ int run_open(const Options &o, const std::vector<std::string> &definition) {
     if (o.until < replay.step())
       usage_error("--until " + std::to_string(o.until) + " is before the checkpoint's step " +
                   std::to_string(replay.step()) + " (" + o.resume + ")");
+    check_resumable(log_path, head.log_bytes[0], o.resume);
+    check_resumable(join_path, head.log_bytes[1], o.resume);
     ledger = resumed_output(o.ledger, head.ledger_bytes, o.resume);
     log = resumed_output(log_path, head.log_bytes[0], o.resume);
     joins = resumed_output(join_path, head.log_bytes[1], o.resume);

@@ -120,6 +120,12 @@ inline void write_checkpoint_head(hearth::BinaryFile &f, const CheckpointHead &h
 inline CheckpointHead read_checkpoint_head(hearth::BinaryFile &f,
                                            const std::vector<std::string> &definition) {
   const char version = hearth::check_magic(f, kCheckpointMagic, '1');
+  // the definition names the format: a version-1 checkpoint names its own
+  std::vector<std::string> expected = definition;
+  if (!expected.empty() && version != kCheckpointMagic[15]) {
+    const size_t at = expected[0].find(kCheckpointMagic);
+    if (at != std::string::npos) expected[0][at + 15] = version;
+  }
   CheckpointHead h;
   const uint64_t n = f.get<uint64_t>();
   if (n > 100000) throw hearth::RecordError(f.path() + ": corrupt checkpoint (its options)");
@@ -130,9 +136,9 @@ inline CheckpointHead read_checkpoint_head(hearth::BinaryFile &f,
     get_sized(f, h.log_bytes, "log lengths");
     h.until_row = f.get<int32_t>() != 0;
   }
-  for (size_t k = 0; k < std::max(h.definition.size(), definition.size()); k++) {
+  for (size_t k = 0; k < std::max(h.definition.size(), expected.size()); k++) {
     const std::string was = k < h.definition.size() ? h.definition[k] : "(nothing)";
-    const std::string now = k < definition.size() ? definition[k] : "(nothing)";
+    const std::string now = k < expected.size() ? expected[k] : "(nothing)";
     if (was != now)
       throw hearth::RecordError("--resume " + f.path() +
                                 ": the checkpoint is of another replay: '" + was + "' there, '" +

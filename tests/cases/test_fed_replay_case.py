@@ -231,6 +231,15 @@ def test_a_variant_stopped_midway_resumes_from_its_checkpoint(replayed, tmp_path
     assert len(dumps) >= 2
     for f in dumps:
         assert (stopped / "dump" / f.name).read_bytes() == f.read_bytes(), f.name
+    # stopped again with a checkpoint hearth-replay refuses (cut short): replayed anew
+    assert subprocess.run(casedir.launcher_command(cmd, program=REPLAY),
+                          capture_output=True).returncode == 0
+    (stopped / "summary.json").unlink()
+    (stopped / CHECKPOINT).write_bytes((stopped / CHECKPOINT).read_bytes()[:100])
+    assert fed_variant(replayed, stopped, ambient_K=320.0, resume=True) == 0
+    assert "resumed from" not in (stopped / "replay.log").read_text()
+    for name in ("ledger.txt", DISCHARGE_LOG):
+        assert (stopped / name).read_bytes() == (through / name).read_bytes(), name
     # stopped again, then asked for another gas temperature: not continued
     assert subprocess.run(casedir.launcher_command(cmd, program=REPLAY),
                           capture_output=True).returncode == 0

@@ -257,3 +257,24 @@ def test_a_fed_checkpoint_within_the_recordings_does_not_continue_past_them(fed_
     assert res.returncode == 1
     assert "the checkpoint's replay played the recordings as recorded, this one plays the " \
            "cycle from step" in res.stderr, res.stderr
+
+
+def test_a_fed_resume_within_the_recordings_keeps_the_default_cadence(fed_recording, tmp_path):
+    """No --ledger-every: the rows' default cadence is the recordings' (not
+    --until, which a resume may change), so a part to U1 continued to U2
+    has the rows of a replay straight to U2."""
+    from tests.liggghts_plugin import test_replay_open as op
+
+    def run(out, until, *extra):
+        res = replay("--contacts", fed_recording / "rec.contacts", "--state",
+                     fed_recording / "rec.start.state", "--out", out, "--until", until,
+                     "--feed-stream", fed_recording / "stream.txt", *extra)
+        assert res.returncode == 0, res.stdout + res.stderr
+    u1, u2 = op.WINDOW_START + 20_000, op.WINDOW_START + 45_000
+    run(tmp_path / "straight", u2)
+    parts = tmp_path / "parts"
+    run(parts, u1, "--checkpoint", parts / "c", "--checkpoint-every", 7_000)
+    run(parts, u2, "--resume", parts / "c", "--checkpoint", parts / "c", "--checkpoint-every",
+        7_000)
+    for name in FED_OUTPUTS:
+        assert (parts / name).read_bytes() == (tmp_path / "straight" / name).read_bytes(), name
