@@ -321,55 +321,6 @@ run 3000
     assert abs(last["E_closure_J"]) < 1e-9 * abs(last["E_stored_J"])
 
 
-def test_near_contacts_continue_across_a_restart(tmp_path):
-    """2000 steps at once, and 1000, a restart, 1000 more: the same shells."""
-    cols = f"x y z {hd.shell_columns('heat', p.SHELLS)}"
-    (tmp_path / "once").mkdir()
-    base = near_bed(tmp_path / "once").replace(" record rec 1000 3000", "")
-    once = base + f"""
-run 1000
-run 1000
-dump d all custom 1000 end.dump id {cols}
-dump_modify d format {hd.precise_format(3 + p.SHELLS)} sort id
-run 0
-"""
-    run = run_deck(once, tmp_path / "once")
-    assert run.returncode == 0, run.output
-    split = tmp_path / "split"
-    split.mkdir()
-    first = near_bed(split).replace(" record rec 1000 3000", "") + """
-run 1000
-write_restart bed.restart
-"""
-    run = run_deck(first, split)
-    assert run.returncode == 0, run.output
-    again = split / "again"
-    again.mkdir()
-    hd.write_rectangle_stl(again / "floor.stl", -3 * R, 3 * R, -3 * R, 3 * R, nx=2)
-    from tests.liggghts_plugin.test_replay import CAPACITY_FACTOR, DT
-    second = hd.restart_header(str(split / "bed.restart"), DT,
-                               capacity_factor=CAPACITY_FACTOR) + hd.mesh_wall(
-        "floor", "floor.stl", FLOOR, T_FLOOR) + hd.wall_gran(["floor"]) + f"""
-fix Temp all property/atom Temp scalar yes yes no {T0}
-fix heatFlux all property/atom heatFlux scalar no no no 0
-fix grav all gravity 9.81 vector 0 0 -1
-fix integrate all nve/sphere
-fix shake all move/mesh mesh floor wiggle amplitude 0 0 3e-5 period 0.01
-fix heat all heat/shells initial_temperature {T0} gas_conductivity {LAMBDA} every 10 near_contact {CUT}
-run 1000
-dump d all custom 1000 end.dump id {cols}
-dump_modify d format {hd.precise_format(3 + p.SHELLS)} sort id
-run 0
-"""
-    run = run_deck(second, again)
-    assert run.returncode == 0, run.output
-    a = read_dump(tmp_path / "once" / "end.dump")[-1]
-    b = read_dump(split / "again" / "end.dump")[-1]
-    for k in range(1, p.SHELLS + 1):
-        np.testing.assert_allclose(a[f"f_heat_shells[{k}]"], b[f"f_heat_shells[{k}]"],
-                                   rtol=0, atol=1e-9)
-
-
 @pytest.mark.mpi
 @pytest.mark.parametrize("cells", [0, 12])
 def test_near_contacts_agree_on_one_and_two_ranks(tmp_path, cells):
@@ -410,30 +361,30 @@ run 0
     assert two["near_pairs"] == one["near_pairs"]
 
 
-def test_near_contacts_with_cells_continue_across_a_restart(tmp_path):
-    """With cells (each near contact's heat over its footprint, orientations
-    turning on the wiggling floor): 2000 steps at once, and 1000, a restart,
-    1000 more, the same shells and surface cells."""
-    cells = 12
+@pytest.mark.parametrize("cells", [0, 12])
+def test_near_contacts_continue_across_a_restart(tmp_path, cells):
+    """2000 steps at once, and 1000, a restart, 1000 more: the same shells,
+    and with cells (each near contact's heat over its footprint,
+    orientations turning on the wiggling floor) the same surface cells."""
     surface = " ".join(f"f_heat_cells[{(p.SHELLS - 1) * cells + c + 1}]" for c in range(cells))
     cols = f"x y z {hd.shell_columns('heat', p.SHELLS)} {surface}"
-    fmt = hd.precise_format(3 + p.SHELLS + cells)
     end_dump = f"""
 dump d all custom 1000 end.dump id {cols}
-dump_modify d format {fmt} sort id
+dump_modify d format {hd.precise_format(3 + p.SHELLS + cells)} sort id
 run 0
 """
     once, split, again = tmp_path / "once", tmp_path / "split", tmp_path / "split" / "again"
     for d in (once, split, again):
         d.mkdir()
-    base = near_bed(once, cells).replace(" record rec 1000 3000", "")
-    run = run_deck(base + "run 1000\nrun 1000\n" + end_dump, once)
+    run = run_deck(near_bed(once, cells).replace(" record rec 1000 3000", "")
+                   + "run 1000\nrun 1000\n" + end_dump, once)
     assert run.returncode == 0, run.output
     run = run_deck(near_bed(split, cells).replace(" record rec 1000 3000", "")
                    + "run 1000\nwrite_restart bed.restart\n", split)
     assert run.returncode == 0, run.output
     hd.write_rectangle_stl(again / "floor.stl", -3 * R, 3 * R, -3 * R, 3 * R, nx=2)
     from tests.liggghts_plugin.test_replay import CAPACITY_FACTOR, DT
+    model = f" cells {cells} cell_every 5" if cells else ""
     second = hd.restart_header(str(split / "bed.restart"), DT,
                                capacity_factor=CAPACITY_FACTOR) + hd.mesh_wall(
         "floor", "floor.stl", FLOOR, T_FLOOR) + hd.wall_gran(["floor"]) + f"""
@@ -442,7 +393,7 @@ fix heatFlux all property/atom heatFlux scalar no no no 0
 fix grav all gravity 9.81 vector 0 0 -1
 fix integrate all nve/sphere
 fix shake all move/mesh mesh floor wiggle amplitude 0 0 3e-5 period 0.01
-fix heat all heat/shells initial_temperature {T0} gas_conductivity {LAMBDA} every 10 near_contact {CUT} cells {cells} cell_every 5
+fix heat all heat/shells initial_temperature {T0} gas_conductivity {LAMBDA} every 10 near_contact {CUT}{model}
 run 1000
 """ + end_dump
     run = run_deck(second, again)
@@ -454,9 +405,10 @@ run 1000
     assert len(columns) == p.SHELLS + cells
     for col in columns:
         np.testing.assert_allclose(a[col], b[col], rtol=0, atol=1e-9, err_msg=col)
-    surface_cells = np.column_stack([a[f"f_heat_cells[{(p.SHELLS - 1) * cells + c + 1}]"]
-                                     for c in range(cells)])
-    assert np.ptp(surface_cells, axis=1).max() > 0.1       # hot spots that had to travel
+    if cells:
+        surface_cells = np.column_stack([a[f"f_heat_cells[{(p.SHELLS - 1) * cells + c + 1}]"]
+                                         for c in range(cells)])
+        assert np.ptp(surface_cells, axis=1).max() > 0.1      # hot spots that had to travel
 
 
 def test_a_fast_turn_over_a_near_floor_symmetrises(tmp_path):
