@@ -246,3 +246,37 @@ def test_a_variant_stopped_midway_resumes_from_its_checkpoint(replayed, tmp_path
     assert fed_variant(replayed, stopped, ambient_K=321.0, resume=True) == 0
     assert "resumed from" not in (stopped / "replay.log").read_text()
     assert read_case(stopped).conditions.T_ambient_K == 321.0
+
+
+def test_a_fed_case_stopped_in_its_replay_resumes_from_the_checkpoint(replayed, tmp_path):
+    """python -m cases.run ... --feed-rate R --replay --resume: a case whose
+    replay stopped at a checkpoint (its own logged command, in a copy of the
+    case, to an --until past the recordings) continues from there to the
+    ledger, discharge log and join log of the case that ran through."""
+    import shutil
+
+    from cases.replay import CHECKPOINT
+    from postprocess.discharge import DISCHARGE_LOG, JOIN_LOG
+    copy = tmp_path / replayed.name
+    shutil.copytree(replayed, copy)             # the modification times kept
+    line = next(ln for ln in (copy / "replay.log").read_text().splitlines()
+                if "] replaying: " in ln)
+    cmd = line.split("] replaying: ", 1)[1].replace(str(replayed), str(copy)).split()
+    until = cmd.index("--until") + 1
+    spec = read_case(copy)
+    stop = (spec.replay.window[1] + int(cmd[until])) // 2 // spec.every * spec.every
+    assert spec.replay.window[1] < stop < int(cmd[until])
+    cmd[until] = str(stop)
+    assert subprocess.run(cmd, capture_output=True).returncode == 0
+    assert (copy / CHECKPOINT).exists()
+    (copy / "summary.json").unlink()
+    proc = run_case(*ARGS, "--minutes", "0.15", "--window-revolutions", "2", "--out", str(copy),
+                    "--resume")
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    assert f"resumed from {copy / CHECKPOINT} at step {stop}" in (copy / "replay.log").read_text()
+    assert not (copy / CHECKPOINT).exists() and (copy / "summary.json").exists()
+    def rows(path):            # the headers name the case's own paths
+        return [ln for ln in path.read_text().splitlines() if not ln.startswith("#")]
+    for name in ("ledger.txt", DISCHARGE_LOG, JOIN_LOG):
+        assert rows(copy / name) == rows(replayed / name), name
+        assert len(rows(copy / name)) > 5, name
