@@ -45,6 +45,7 @@ from cases.replay import (
     _finish,
     _log,
     checkpoint_options,
+    checkpoint_resumes,
     coupled_segment,
     earlier_parts_seconds,
     record_text,
@@ -206,9 +207,7 @@ def replay_stage(out: Path, spec: CaseSpec, options: RunOptions,
         kept = out / "replay" / f"coupled.{name}"
         if not kept.exists() and (out / name).exists():   # (no join log before this build)
             shutil.copy(out / name, kept)
-    resume = options.resume and (out / CHECKPOINT).exists()   # else from t = 0
-    if not resume:                       # an earlier replay's checkpoint is not this one's
-        (out / CHECKPOINT).unlink(missing_ok=True)
+    resume = checkpoint_resumes(out, options.resume)          # else from t = 0
     cmd = replay_command(out, spec, options, resume)
     _log(out, options.quiet, "replaying: " + " ".join(cmd))
     if clock:

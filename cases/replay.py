@@ -157,6 +157,16 @@ CHECKPOINT_MINUTES = 5.0
 CHECKPOINT = "replay/replay.checkpoint"
 
 
+def checkpoint_resumes(out: Path, resume: bool) -> bool:
+    """Whether the replay in ``out`` continues from its checkpoint (``resume``
+    asked and the checkpoint there); otherwise a checkpoint an earlier replay
+    left there is removed, as it is not this replay's."""
+    if resume and (out / CHECKPOINT).exists():
+        return True
+    (out / CHECKPOINT).unlink(missing_ok=True)
+    return False
+
+
 def checkpoint_options(out: Path, spec: CaseSpec, resume: bool) -> list[str]:
     """hearth-replay's checkpoint options for the case in ``out``: every
     CHECKPOINT_MINUTES, and --resume from the one there if ``resume``."""
@@ -488,9 +498,7 @@ def replay_stage(out: Path, spec: CaseSpec, options: RunOptions,
     if not REPLAY.exists():
         raise CaseError(f"{REPLAY} missing: run `make build`")
     dump_steps = spec.steps_of(spec.dump_seconds)
-    resume = options.resume and (out / CHECKPOINT).exists()   # else from the window's end
-    if not resume:                       # an earlier replay's checkpoint is not this one's
-        (out / CHECKPOINT).unlink(missing_ok=True)
+    resume = checkpoint_resumes(out, options.resume)          # else from the window's end
     cmd = replay_command([out / f"{WINDOW_PREFIX}.contacts"], out / f"{WINDOW_PREFIX}.end.state",
                          total, out, dump_every=dump_steps, ledger=out / "ledger.replay.txt",
                          ledger_every=options.thermo_steps,

@@ -126,6 +126,13 @@ long ledger_length(FILE *ledger, const std::string &path) {
   return bytes;
 }
 
+// The first step after s on the grid origin + k every (k whole); never, for
+// every <= 0 (an output not asked for).
+long long next_after(long long s, long long origin, long long every) {
+  return every > 0 ? origin + ((s - origin) / every + 1) * every
+                   : std::numeric_limits<long long>::max();
+}
+
 // The replay's state with the ledger's length (its rows up to the checkpoint)
 // into FILE.part, then renamed.
 template <class AnyReplay>
@@ -257,13 +264,9 @@ int run_open(const Options &o, const std::vector<std::string> &definition) {
            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
   const long long first = replay.step();
-  const auto next_after = [](long long s, long long origin, long long every) {
-    return origin + ((s - origin) / every + 1) * every;
-  };
   long long next_progress = next_after(first, state.step, progress_every),
             next_ledger = next_after(first, state.step, ledger_every);
-  long long next_checkpoint = o.checkpoint_every > 0 ? next_after(first, 0, o.checkpoint_every)
-                                                     : std::numeric_limits<long long>::max();
+  long long next_checkpoint = next_after(first, 0, o.checkpoint_every);
   const std::string dumps = o.out + "/dump";
   while (replay.step() < o.until) {
     const long long s = replay.advance(log);
@@ -427,22 +430,19 @@ int main(int argc, char **argv) {
     };
     const long long first = replay.step();
     long long next_progress = first + progress_every;
-    // a merged run ends at or before the next step an output is due at
-    const auto next_multiple = [](long long s, long long every) {
-      return every > 0 ? (s / every + 1) * every : std::numeric_limits<long long>::max();
-    };
     // checkpoints: at the first update at or after each multiple (they do not
     // cut merged runs: the replay is the same with or without them), and at
     // --until, unless it cut a merged run there that a longer replay would
     // play whole (off the dump and ledger steps)
-    long long next_checkpoint = next_multiple(first, o.checkpoint_every);
+    long long next_checkpoint = next_after(first, 0, o.checkpoint_every);
     const bool checkpoint_at_until =
         o.merge_updates == 1 ||
         (o.until % ledger_every == 0 && (o.dump_every == 0 || o.until % o.dump_every == 0));
     while (replay.step() < o.until) {
       const long long now = replay.step();
+      // a merged run ends at or before the next step an output is due at
       const long long horizon = std::min(
-          o.until, std::min(next_multiple(now, o.dump_every), next_multiple(now, ledger_every)));
+          o.until, std::min(next_after(now, 0, o.dump_every), next_after(now, 0, ledger_every)));
       const long long s = replay.advance(horizon);
       if (o.dump_every > 0 && s % o.dump_every == 0) replay.write_dump(dumps, o.fix_id);
       const bool checkpoint_due =
@@ -472,7 +472,7 @@ int main(int argc, char **argv) {
             batch_head(definition, off_cadence_row ? rows_before : ledger_length(ledger, o.ledger),
                        wall()),
             replay);
-        next_checkpoint = next_multiple(s, o.checkpoint_every);
+        next_checkpoint = next_after(s, 0, o.checkpoint_every);
       }
     }
     if (std::fclose(ledger) != 0) throw RecordError(o.ledger + ".part: write failed");
