@@ -219,6 +219,8 @@ ML_RUNS    := $(foreach l,$(ML_LAYERS),$(ML_DIR)/beta$(ML_ANGLE)_layers$(l))
 multilayer: setup $(foreach r,$(ML_RUNS),$(r)_exposed/layers.csv $(r)_all/layers.csv)
 	$(PY) -m postprocess layers-figure $(foreach r,$(ML_RUNS),$(r)_all $(r)_exposed) \
 	    --out $(ML_DIR)/multilayer_beta$(ML_ANGLE).png
+	$(PY) -m postprocess layers-table $(foreach r,$(ML_RUNS),$(r)_all $(r)_exposed) \
+	    --out $(ML_DIR)/multilayer_beta$(ML_ANGLE).csv
 $(ML_DIR)/beta$(ML_ANGLE)_layers%_exposed/summary.json: | setup
 	$(RUN) --angle $(ML_ANGLE) --mode loss --minutes $(ML_MINUTES) --replay --layers $* \
 	    --loss-share exposed --window-realisations $(ML_REALISATIONS) --quiet \

@@ -163,6 +163,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="the figure (.png); its data beside it (.csv)")
     p.add_argument("--columns", type=int, default=2, help="panels per row")
     p.set_defaults(func=lambda a: layers.layers_figure(a.runs, a.out, a.columns))
+    p = sub.add_parser("layers-table", help="the multilayer table of several runs (after layers)")
+    p.add_argument("runs", nargs="+")
+    p.add_argument("--out", help="the CSV (default: multilayer_table.csv beside the first run)")
+    p.set_defaults(func=lambda a: layers.layers_table(a.runs, a.out))
     p = sub.add_parser("continuous", help="fed floor: hold-up, residence times, discharge "
                                           "temperatures, heat duty, Little's law")
     p.add_argument("run")

@@ -132,3 +132,89 @@ def layers_figure(runs, out: str | Path, columns: int = 2) -> Path:
     plot_curve_grid(panels, Path(out), columns, "t [min]", "mean surface temperature [K]")
     print(out)
     return Path(out)
+
+
+#: The times of the multilayer table's mean and sigma columns [min] (the study's).
+TABLE_TIMES_MIN = (10.0, 15.0, 30.0, 100.0)
+#: The bands' split and the camera's offset are read from this time on [min]:
+#: the first minutes are the floor's start-up, not the bed's turnover.
+SETTLED_FROM_MIN = 2.0
+
+
+def layers_table_row(run_dir: str | Path, times=TABLE_TIMES_MIN) -> dict:
+    """One multilayer table row of a run with RUN/layers.csv (layers_csv) and
+    RUN/summary.json: mean surface temperature and sigma [K] at ``times``
+    [min], the bottom band minus the top one [K] at the first dump after t = 0
+    and its largest value from SETTLED_FROM_MIN on, the particles seen from
+    above minus all [K] where it is largest in size from SETTLED_FROM_MIN on
+    (signed), and the exposed / visible / all counts of the last frame."""
+    import csv
+    import json
+
+    from postprocess.case import read_case
+    from postprocess.tables import TableFormatError
+    run = Path(run_dir)
+    path, summary = run / "layers.csv", run / "summary.json"
+    for need, how in ((path, f"python -m postprocess layers {run}"),
+                      (summary, "the run did not finish")):
+        if not need.is_file():
+            raise TableFormatError(f"{need}: missing ({how})")
+    with open(path) as f:
+        table = list(csv.DictReader(f))
+    t = np.array([float(r["t_min"]) for r in table])
+    bands = sorted((k for k in table[0] if k.startswith("layer")), key=lambda k: int(k[5:-2]))
+    series = json.loads(summary.read_text())["series"]
+    ts = np.array([s["t_min"] for s in series])
+
+    def at(when: float, values, grid, what: str) -> float:
+        hit = np.flatnonzero(np.abs(grid - when) < 1e-6)
+        if not len(hit):
+            raise TableFormatError(f"{run}: no dump at {when:g} min for the {what}")
+        return float(values[hit[0]])
+
+    mean = [at(w, [s["mean_surface_temperature_K"] for s in series], ts, "mean") for w in times]
+    sigma = [at(w, [s["sigma_K"] for s in series], ts, "sigma") for w in times]
+    row = {"run": run.name, "layers": len(bands), "loss_share": read_case(run).loss_share,
+           **{f"mean_{w:g}min_K": v for w, v in zip(times, mean)},
+           **{f"sigma_{w:g}min_K": v for w, v in zip(times, sigma)}}
+    settled = t >= SETTLED_FROM_MIN - 1e-9
+    if len(bands) > 1:
+        split = np.array([float(r[bands[0]]) - float(r[bands[-1]]) for r in table])
+        first = np.flatnonzero(t > 0)[0]
+        row["bottom_minus_top_first_K"] = float(split[first])
+        row["bottom_minus_top_first_min"] = float(t[first])
+        row["bottom_minus_top_settled_max_K"] = float(split[settled].max())
+    seen = np.array([float(r["visible_from_above_K"]) - float(r["all_K"]) for r in table])
+    k = np.flatnonzero(settled)[np.argmax(np.abs(seen[settled]))]
+    row["visible_minus_all_K"] = float(seen[k])
+    row["visible_minus_all_min"] = float(t[k])
+    last = table[-1]
+    row.update(exposed=int(last["exposed_count"]), visible=int(last["visible_count"]),
+               particles=int(series[-1]["particles"]))
+    return row
+
+
+def layers_table(runs, out: str | Path | None = None, times=TABLE_TIMES_MIN) -> Path:
+    """The multilayer table (VALIDATION.md, "Multilayer beds") of several runs:
+    a CSV of layers_table_row per run (``out``, default beside the first
+    run: multilayer_table.csv), printed as markdown rows; prints its path."""
+    from postprocess.tables import write_csv
+    rows = [layers_table_row(r, times) for r in runs]
+    header = list(dict.fromkeys(k for r in rows for k in r))
+    path = Path(out or Path(runs[0]).parent / "multilayer_table.csv")
+    write_csv(path, header, [[r.get(k, "") for k in header] for r in rows])
+    print("| layers | loss over | mean T at " + " / ".join(f"{w:g}" for w in times) +
+          " min [K] | σ [K] | bottom − top first dump; largest after "
+          f"{SETTLED_FROM_MIN:g} min [K] | visible − all, largest after {SETTLED_FROM_MIN:g} min "
+          "[K] | exposed / visible / all (last frame) |")
+    print("|---|---|---|---|---|---|---|")
+    for r in rows:
+        means = " / ".join(f"{r[f'mean_{w:g}min_K']:.2f}" for w in times)
+        sigmas = " / ".join(f"{r[f'sigma_{w:g}min_K']:.2f}" for w in times)
+        split = (f"{r['bottom_minus_top_first_K']:.2f}; {r['bottom_minus_top_settled_max_K']:.2f}"
+                 if "bottom_minus_top_first_K" in r else "–")
+        print(f"| {r['layers']} | {r['loss_share']} | {means} | {sigmas} | {split} | "
+              f"{r['visible_minus_all_K']:+.2f} ({r['visible_minus_all_min']:.0f} min) | "
+              f"{r['exposed']:,} / {r['visible']:,} / {r['particles']:,} |")
+    print(path)
+    return path

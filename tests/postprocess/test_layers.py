@@ -39,3 +39,57 @@ def test_covered_by_the_plugins_rule():
     x, y, z = (np.array(v) for v in zip(*pts))
     got = covered(x, y, z, np.full(len(pts), R))
     assert list(got) == [True, False, False, False, True, False, False, False]
+
+
+def _table_run(tmp_path, loss_share="exposed"):
+    """A run directory with a 2-layer layers.csv and summary.json written by
+    hand: bands that part by 1.5 K at 1 min, 0.8 / 0.9 / 0.3 K later."""
+    import json
+
+    from postprocess.case import read_case, write_case
+    from postprocess.tables import write_csv
+    from tests.postprocess.test_case import REFERENCE_STATE
+    run = tmp_path / "beta45_layers2"
+    run.mkdir()
+    write_case(run, read_case(REFERENCE_STATE / "beta45_member0").replace(loss_share=loss_share))
+    t = [0.0, 1.0, 2.0, 10.0, 15.0, 30.0, 100.0]
+    bottom = [298.15, 303.0, 305.0, 314.0, 318.0, 325.0, 330.0]
+    split = [0.0, 1.5, 0.8, 0.9, 0.7, 0.5, 0.3]
+    seen = [0.0, -0.5, -0.02, -0.09, +0.04, 0.0, -0.01]      # visible - all; 1 min is too early
+    rows = [[ti, b, b - s, (b - s / 2) + v, b - s / 2, 601, 530, 500]
+            for ti, b, s, v in zip(t, bottom, split, seen)]
+    write_csv(run / "layers.csv", ["t_min", "layer1_K", "layer2_K", "visible_from_above_K", "all_K",
+                                   "visible_count", "exposed_count", "visible_and_exposed_count"], rows)
+    series = [{"t_min": ti, "mean_surface_temperature_K": b - s / 2, "sigma_K": 0.01 * ti,
+               "particles": 1212} for ti, b, s in zip(t, bottom, split)]
+    (run / "summary.json").write_text(json.dumps({"series": series}))
+    return run
+
+
+def test_the_multilayer_table_row_from_its_tables(tmp_path):
+    from postprocess.layers import layers_table_row
+    row = layers_table_row(_table_run(tmp_path))
+    assert row["layers"] == 2 and row["loss_share"] == "exposed"
+    assert [row[f"mean_{w}min_K"] for w in (10, 15, 30, 100)] == pytest.approx(
+        [313.55, 317.65, 324.75, 329.85])
+    assert [row[f"sigma_{w}min_K"] for w in (10, 15, 30, 100)] == pytest.approx([0.1, 0.15, 0.3, 1.0])
+    assert row["bottom_minus_top_first_K"] == pytest.approx(1.5)
+    assert row["bottom_minus_top_first_min"] == 1.0
+    assert row["bottom_minus_top_settled_max_K"] == pytest.approx(0.9)     # not 1.5 (1 min)
+    assert row["visible_minus_all_K"] == pytest.approx(-0.09)              # signed, the largest in size
+    assert row["visible_minus_all_min"] == 10.0
+    assert (row["exposed"], row["visible"], row["particles"]) == (530, 601, 1212)
+
+
+def test_the_multilayer_table_names_what_is_missing(tmp_path, capsys):
+    from postprocess.layers import layers_table, layers_table_row
+    from postprocess.tables import TableFormatError
+    run = _table_run(tmp_path)
+    out = layers_table([run], tmp_path / "t.csv")
+    assert out.read_text().splitlines()[0].startswith("run,layers,loss_share,mean_10min_K")
+    assert "| 2 | exposed | 313.55 / 317.65 / 324.75 / 329.85 |" in capsys.readouterr().out
+    with pytest.raises(TableFormatError, match="no dump at 20 min for the mean"):
+        layers_table_row(run, times=(20.0,))
+    (run / "layers.csv").unlink()
+    with pytest.raises(TableFormatError, match=r"layers\.csv: missing \(python -m postprocess layers"):
+        layers_table_row(run)
