@@ -46,6 +46,9 @@ VARIANTS = [  # name, thermal_model, ranks, walls, deck variables
     ("heat_shells_cells48", 1, 1, "fast", {"heat_keywords": "export_temp yes cells 48"}),
     # and at 192, the count the resting sphere's convergence justifies (issue #28)
     ("heat_shells_cells192", 1, 1, "fast", {"heat_keywords": "export_temp yes cells 192"}),
+    # ... with the innermost shell one node (half the conduction's sub-steps at 192)
+    ("heat_shells_cells192_cs9", 1, 1, "fast",
+     {"heat_keywords": "export_temp yes cells 192 cell_shells 9"}),
     # gas conduction across gaps (near_contact, 0.4 r)
     ("heat_shells_near", 1, 1, "fast",
      {"heat_keywords": f"export_temp yes near_contact {p.NEAR_CONTACT_CUTOFF:g}"}),
@@ -68,6 +71,8 @@ RATIOS = [  # label, numerator, denominator
     ("heat_shells cells 48 / mechanics (fast walls)", "heat_shells_cells48", "mechanics"),
     ("heat_shells cells 48 / heat_shells radial", "heat_shells_cells48", "heat_shells"),
     ("heat_shells cells 192 / mechanics (fast walls)", "heat_shells_cells192", "mechanics"),
+    ("heat_shells cells 192, cell_shells 9 / mechanics (fast walls)", "heat_shells_cells192_cs9",
+     "mechanics"),
     ("heat_shells near_contact / heat_shells", "heat_shells_near", "heat_shells"),
     ("heat_shells near_contact / mechanics (fast walls)", "heat_shells_near", "mechanics"),
 ]
@@ -91,20 +96,24 @@ EXPLORE_RATIOS = [
 ]
 
 
-def case_args(seconds: float, out: Path) -> list[str]:
-    """cases.run options of a timed case: 45 deg, loss mode, ``seconds`` of
-    heating after a short settling, no output worth writing."""
-    return ["--angle", "45", "--mode", "loss", "--minutes", f"{seconds / 60:.8f}",
+def case_args(seconds: float, out: Path, untimed: float = 0.0) -> list[str]:
+    """cases.run options of a timed case: 45 deg, loss mode, ``untimed`` and
+    then ``seconds`` of heating after a short settling, no output worth
+    writing."""
+    return ["--angle", "45", "--mode", "loss", "--minutes", f"{(untimed + seconds) / 60:.8f}",
             "--settle-time", "0.05", "--dump-seconds", "1000", "--vtk-seconds", "1000",
             "--restart-seconds", "1000", "--thermo-steps", "100000", "--quiet",
             "--out", str(out)]
 
 
 def time_variant(out: Path, spec: CaseSpec, options: RunOptions, model: int, ranks: int,
-                 walls: str, variables: dict) -> tuple[float, int]:
+                 walls: str, variables: dict, untimed_steps: int = 0) -> tuple[float, int]:
+    """Loop seconds and steps of the variant's timed run: the heating, or with
+    ``untimed_steps`` what follows that many steps of it (run apart)."""
     cmd = casedir.deck_command(out, spec.replace(walls=walls), ranks=ranks,
                                thermo_steps=options.thermo_steps,
-                               extra_variables={"thermal_model": str(model), **variables})
+                               extra_variables={"thermal_model": str(model),
+                                                "untimed_steps": str(untimed_steps), **variables})
     proc = subprocess.run(cmd, cwd=out, capture_output=True, text=True, errors="replace",
                           env=dict(os.environ, **MPI_ENV))
     log = (out / "log.liggghts").read_text(errors="replace")
@@ -204,6 +213,9 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cases.validation.bench", description=__doc__.splitlines()[0])
     ap.add_argument("--repetitions", type=int, default=3)
     ap.add_argument("--seconds", type=float, default=1.5, help="simulated heating time per run [s]")
+    ap.add_argument("--untimed-seconds", type=float, default=0.0,
+                    help="heating run before the timed one [s] (one-off costs such as the "
+                         "footprint tables' first fills out of the ratios; default 0)")
     ap.add_argument("--out", default=str(REPO / "results" / "bench"))
     ap.add_argument("--industrial", action=argparse.BooleanOptionalAction, default=True,
                     help="also the industrial-size floor (INDUSTRIAL) at 1 and 2 ranks")
@@ -227,12 +239,16 @@ def main(argv: list[str] | None = None) -> int:
             ap.error(f"--variants: unknown variant(s) {', '.join(unknown)}; "
                      f"known: {', '.join(names)}")
         variants = [v for v in variants if v[0] in wanted]
-    base = case_args(a.seconds, out / "case")
+    if a.untimed_seconds < 0:
+        ap.error(f"--untimed-seconds must be >= 0 s, got {a.untimed_seconds:g}")
+    base = case_args(a.seconds, out / "case", a.untimed_seconds)
     case, spec, options = prepare(run_parser().parse_args(base))
+    untimed_steps = spec.steps_of(a.untimed_seconds)
     rows = []
     for rep in range(a.repetitions):
         for name, model, ranks, walls, variables in variants:
-            seconds, steps = time_variant(case, spec, options, model, ranks, walls, variables)
+            seconds, steps = time_variant(case, spec, options, model, ranks, walls, variables,
+                                          untimed_steps)
             rows.append((name, rep, seconds, steps, steps / seconds))
             print(f"rep {rep}: {name:32s} {seconds:8.2f} s for {steps} steps "
                   f"({steps / seconds:7.0f} steps/s)", flush=True)
