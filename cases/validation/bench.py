@@ -35,6 +35,7 @@ from postprocess.case import CaseSpec
 from postprocess.tables import write_csv
 
 LOOP = re.compile(r"Loop time of ([\d.eE+-]+) on (\d+) procs for (\d+) steps")
+PAIR = re.compile(r"^Pair +time \(%\) = ([\d.eE+-]+)", re.M)
 VARIANTS = [  # name, thermal_model, ranks, walls, deck variables
     ("mechanics_mesh_walls", 0, 1, "mesh", {}),
     ("mechanics", 0, 1, "fast", {}),
@@ -107,9 +108,10 @@ def case_args(seconds: float, out: Path, untimed: float = 0.0) -> list[str]:
 
 
 def time_variant(out: Path, spec: CaseSpec, options: RunOptions, model: int, ranks: int,
-                 walls: str, variables: dict, untimed_steps: int = 0) -> tuple[float, int]:
-    """Loop seconds and steps of the variant's timed run: the heating, or with
-    ``untimed_steps`` what follows that many steps of it (run apart)."""
+                 walls: str, variables: dict, untimed_steps: int = 0) -> tuple[float, int, float]:
+    """Loop seconds, steps and LIGGGHTS' Pair seconds of the variant's timed
+    run: the heating, or with ``untimed_steps`` what follows that many steps
+    of it (run apart)."""
     cmd = casedir.deck_command(out, spec.replace(walls=walls), ranks=ranks,
                                thermo_steps=options.thermo_steps,
                                extra_variables={"thermal_model": str(model),
@@ -123,7 +125,8 @@ def time_variant(out: Path, spec: CaseSpec, options: RunOptions, model: int, ran
                            f"{walls} walls, {variables}); see {out / 'log.liggghts'}\n"
                            f"{proc.stdout[-1500:]}{proc.stderr[-1500:]}")
     seconds, _, steps = loops[-1]
-    return float(seconds), int(steps)
+    pairs = PAIR.findall(log)
+    return float(seconds), int(steps), float(pairs[-1]) if pairs else float("nan")
 
 
 def time_thermogram(case: Path, repetitions: int) -> float:
@@ -158,7 +161,7 @@ def time_industrial(out: Path, repetitions: int, seconds: float) -> list[tuple]:
     rows = []
     for rep in range(repetitions):
         for ranks in INDUSTRIAL_RANKS:
-            seconds_, steps = time_variant(case, spec, options, 1, ranks, "fast", {})
+            seconds_, steps, _ = time_variant(case, spec, options, 1, ranks, "fast", {})
             rows.append((ranks, rep, seconds_, steps, n, n * steps / seconds_))
             print(f"rep {rep}: industrial floor, {ranks} rank(s) {seconds_:8.2f} s for {steps} "
                   f"steps ({n * steps / seconds_:,.0f} particle-steps/s)", flush=True)
@@ -247,14 +250,19 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     for rep in range(a.repetitions):
         for name, model, ranks, walls, variables in variants:
-            seconds, steps = time_variant(case, spec, options, model, ranks, walls, variables,
-                                          untimed_steps)
-            rows.append((name, rep, seconds, steps, steps / seconds))
+            seconds, steps, pair = time_variant(case, spec, options, model, ranks, walls,
+                                                variables, untimed_steps)
+            rows.append((name, rep, seconds, steps, steps / seconds, pair))
             print(f"rep {rep}: {name:32s} {seconds:8.2f} s for {steps} steps "
                   f"({steps / seconds:7.0f} steps/s)", flush=True)
     write_csv(out / "bench.csv", ["variant", "repetition", "loop_seconds", "steps",
-                                  "steps_per_second"], rows)
+                                  "steps_per_second", "pair_seconds"], rows)
     by = {v[0]: [r[2] for r in rows if r[0] == v[0]] for v in variants}
+    # each run's loop time in units of its own Pair time: the particle pairs'
+    # forces are the same work in every variant of one rank count, so a
+    # machine that slows down for a whole run (a shared host) cancels
+    per_pair = {v[0]: [r[2] / r[5] for r in rows if r[0] == v[0]] for v in variants}
+    ranks = {v[0]: v[2] for v in variants}
     ratio_rows = []
     print(f"\n{'ratio':48s} median    min     max  (per repetition)")
     for label, num, den in RATIOS + (EXPLORE_RATIOS if a.explore else []):
@@ -262,6 +270,12 @@ def main(argv: list[str] | None = None) -> int:
             continue
         per_rep = [x / y for x, y in zip(by[num], by[den])]
         med = statistics.median(per_rep)
+        ratio_rows.append([label, f"{med:.4f}", f"{min(per_rep):.4f}", f"{max(per_rep):.4f}"])
+        print(f"{label:48s} {med:6.3f} {min(per_rep):7.3f} {max(per_rep):7.3f}")
+        if ranks[num] != ranks[den] or label.startswith("mesh walls"):
+            continue
+        per_rep = [x / y for x, y in zip(per_pair[num], per_pair[den])]
+        med, label = statistics.median(per_rep), f"{label}, in Pair time"
         ratio_rows.append([label, f"{med:.4f}", f"{min(per_rep):.4f}", f"{max(per_rep):.4f}"])
         print(f"{label:48s} {med:6.3f} {min(per_rep):7.3f} {max(per_rep):7.3f}")
     if "heat_shells" in by:

@@ -44,3 +44,4 @@ def test_the_untimed_heating_runs_apart_and_only_the_rest_is_timed(tmp_path):
     with open(tmp_path / "bench.csv") as fh:
         (row,) = list(csv.DictReader(fh))
     assert int(row["steps"]) == 500
+    assert 0 < float(row["pair_seconds"]) < float(row["loop_seconds"])   # LIGGGHTS' own section
