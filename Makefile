@@ -220,7 +220,7 @@ multilayer: setup $(foreach r,$(ML_RUNS),$(r)_exposed/layers.csv $(r)_all/layers
 	$(PY) -m postprocess layers-figure $(foreach r,$(ML_RUNS),$(r)_all $(r)_exposed) \
 	    --out $(ML_DIR)/multilayer_beta$(ML_ANGLE).png
 	$(PY) -m postprocess layers-table $(foreach r,$(ML_RUNS),$(r)_all $(r)_exposed) \
-	    --out $(ML_DIR)/multilayer_beta$(ML_ANGLE).csv
+	    --out $(ML_DIR)/multilayer_beta$(ML_ANGLE)_table.csv
 $(ML_DIR)/beta$(ML_ANGLE)_layers%_exposed/summary.json: | setup
 	$(RUN) --angle $(ML_ANGLE) --mode loss --minutes $(ML_MINUTES) --replay --layers $* \
 	    --loss-share exposed --window-realisations $(ML_REALISATIONS) --quiet \

@@ -147,7 +147,9 @@ def layers_table_row(run_dir: str | Path, times=TABLE_TIMES_MIN) -> dict:
     [min], the bottom band minus the top one [K] at the first dump after t = 0
     and its largest value from SETTLED_FROM_MIN on, the particles seen from
     above minus all [K] where it is largest in size from SETTLED_FROM_MIN on
-    (signed), and the exposed / visible / all counts of the last frame."""
+    (signed), and the exposed / visible / all counts of the last frame.
+    Frames without a value (an empty band, nothing in view) are skipped; a
+    table without the frames these need raises TableFormatError."""
     import csv
     import json
 
@@ -161,33 +163,54 @@ def layers_table_row(run_dir: str | Path, times=TABLE_TIMES_MIN) -> dict:
             raise TableFormatError(f"{need}: missing ({how})")
     with open(path) as f:
         table = list(csv.DictReader(f))
+    if not table:
+        raise TableFormatError(f"{path}: no rows")
+    spec = read_case(run)
+    minute_steps = 60.0 / spec.time_step_s
     t = np.array([float(r["t_min"]) for r in table])
     bands = sorted((k for k in table[0] if k.startswith("layer")), key=lambda k: int(k[5:-2]))
     series = json.loads(summary.read_text())["series"]
     ts = np.array([s["t_min"] for s in series])
 
-    def at(when: float, values, grid, what: str) -> float:
-        hit = np.flatnonzero(np.abs(grid - when) < 1e-6)
-        if not len(hit):
-            raise TableFormatError(f"{run}: no dump at {when:g} min for the {what}")
-        return float(values[hit[0]])
+    def same_step(a, b) -> np.ndarray:
+        return np.abs(np.asarray(a) - b) * minute_steps < 0.5
 
-    mean = [at(w, [s["mean_surface_temperature_K"] for s in series], ts, "mean") for w in times]
-    sigma = [at(w, [s["sigma_K"] for s in series], ts, "sigma") for w in times]
-    row = {"run": run.name, "layers": len(bands), "loss_share": read_case(run).loss_share,
-           **{f"mean_{w:g}min_K": v for w, v in zip(times, mean)},
-           **{f"sigma_{w:g}min_K": v for w, v in zip(times, sigma)}}
-    settled = t >= SETTLED_FROM_MIN - 1e-9
+    def at(when: float, key: str, what: str) -> float:
+        hit = np.flatnonzero(same_step(ts, when))
+        if not len(hit):
+            raise TableFormatError(f"{summary}: no dump at {when:g} min for the {what}")
+        return float(series[hit[0]][key])
+
+    def settled(values: np.ndarray, what: str) -> np.ndarray:
+        """Indices of the frames from SETTLED_FROM_MIN on that have a value."""
+        ok = np.flatnonzero((t >= SETTLED_FROM_MIN - 0.5 / minute_steps) & np.isfinite(values))
+        if not len(ok):
+            raise TableFormatError(f"{path}: no frame with a {what} from {SETTLED_FROM_MIN:g} "
+                                   f"min on")
+        return ok
+
+    row = {"run": run.name, "layers": len(bands), "loss_share": spec.loss_share,
+           **{f"mean_{w:g}min_K": at(w, "mean_surface_temperature_K", "mean") for w in times},
+           **{f"sigma_{w:g}min_K": at(w, "sigma_K", "sigma") for w in times},
+           "bottom_minus_top_first_K": "", "bottom_minus_top_first_min": "",
+           "bottom_minus_top_settled_max_K": ""}
     if len(bands) > 1:
         split = np.array([float(r[bands[0]]) - float(r[bands[-1]]) for r in table])
-        first = np.flatnonzero(t > 0)[0]
-        row["bottom_minus_top_first_K"] = float(split[first])
-        row["bottom_minus_top_first_min"] = float(t[first])
-        row["bottom_minus_top_settled_max_K"] = float(split[settled].max())
+        after = np.flatnonzero((t > 0) & np.isfinite(split))
+        if not len(after):
+            raise TableFormatError(f"{path}: no frame after t = 0 with a bottom and a top band")
+        row["bottom_minus_top_first_K"] = float(split[after[0]])
+        row["bottom_minus_top_first_min"] = float(t[after[0]])
+        row["bottom_minus_top_settled_max_K"] = float(
+            split[settled(split, "bottom and a top band")].max())
     seen = np.array([float(r["visible_from_above_K"]) - float(r["all_K"]) for r in table])
-    k = np.flatnonzero(settled)[np.argmax(np.abs(seen[settled]))]
+    ok = settled(seen, "particle in view")
+    k = int(ok[np.argmax(np.abs(seen[ok]))])       # the largest in size, signed
     row["visible_minus_all_K"] = float(seen[k])
     row["visible_minus_all_min"] = float(t[k])
+    if not same_step(t[-1], ts[-1]):
+        raise TableFormatError(f"{path} ends at {t[-1]:g} min, {summary} at {ts[-1]:g} min: "
+                               f"python -m postprocess layers {run} again")
     last = table[-1]
     row.update(exposed=int(last["exposed_count"]), visible=int(last["visible_count"]),
                particles=int(series[-1]["particles"]))
@@ -200,19 +223,19 @@ def layers_table(runs, out: str | Path | None = None, times=TABLE_TIMES_MIN) -> 
     run: multilayer_table.csv), printed as markdown rows; prints its path."""
     from postprocess.tables import write_csv
     rows = [layers_table_row(r, times) for r in runs]
-    header = list(dict.fromkeys(k for r in rows for k in r))
+    header = list(rows[0])                  # every row has the same keys
     path = Path(out or Path(runs[0]).parent / "multilayer_table.csv")
     write_csv(path, header, [[r.get(k, "") for k in header] for r in rows])
-    print("| layers | loss over | mean T at " + " / ".join(f"{w:g}" for w in times) +
-          " min [K] | σ [K] | bottom − top first dump; largest after "
-          f"{SETTLED_FROM_MIN:g} min [K] | visible − all, largest after {SETTLED_FROM_MIN:g} min "
-          "[K] | exposed / visible / all (last frame) |")
+    at = " / ".join(f"{w:g}" for w in times)
+    print(f"| layers | loss over | mean T at {at} min [K] | σ at {at} min [K] | bottom − top, "
+          f"first dump; largest from {SETTLED_FROM_MIN:g} min on [K] | visible − all, largest "
+          f"from {SETTLED_FROM_MIN:g} min on [K] | exposed / visible / all (last frame) |")
     print("|---|---|---|---|---|---|---|")
     for r in rows:
         means = " / ".join(f"{r[f'mean_{w:g}min_K']:.2f}" for w in times)
         sigmas = " / ".join(f"{r[f'sigma_{w:g}min_K']:.2f}" for w in times)
         split = (f"{r['bottom_minus_top_first_K']:.2f}; {r['bottom_minus_top_settled_max_K']:.2f}"
-                 if "bottom_minus_top_first_K" in r else "–")
+                 if r["layers"] > 1 else "–")
         print(f"| {r['layers']} | {r['loss_share']} | {means} | {sigmas} | {split} | "
               f"{r['visible_minus_all_K']:+.2f} ({r['visible_minus_all_min']:.0f} min) | "
               f"{r['exposed']:,} / {r['visible']:,} / {r['particles']:,} |")

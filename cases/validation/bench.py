@@ -97,6 +97,15 @@ EXPLORE_RATIOS = [
 ]
 
 
+def pair_work_of(variant: tuple) -> tuple:
+    """What decides a variant's LIGGGHTS Pair work: its rank count, its
+    neighbour lists' reach (skin, near contacts) and its processor grid.
+    Ratios in Pair-time units are given between variants alike in these."""
+    _, _, ranks, _, variables = variant
+    return (ranks, variables.get("neighbor_skin"), variables.get("processor_grid"),
+            "near_contact" in variables.get("heat_keywords", ""))
+
+
 def case_args(seconds: float, out: Path, untimed: float = 0.0) -> list[str]:
     """cases.run options of a timed case: 45 deg, loss mode, ``untimed`` and
     then ``seconds`` of heating after a short settling, no output worth
@@ -120,13 +129,18 @@ def time_variant(out: Path, spec: CaseSpec, options: RunOptions, model: int, ran
                           env=dict(os.environ, **MPI_ENV))
     log = (out / "log.liggghts").read_text(errors="replace")
     loops = LOOP.findall(log)
-    if proc.returncode != 0 or len(loops) < 2:
+    expected = spec.total_steps - untimed_steps       # settling, [untimed,] the timed run
+    if (proc.returncode != 0 or len(loops) < 2 + (untimed_steps > 0)
+            or int(loops[-1][2]) != expected):
         raise RuntimeError(f"benchmark run failed (thermal_model {model}, {ranks} ranks, "
-                           f"{walls} walls, {variables}); see {out / 'log.liggghts'}\n"
+                           f"{walls} walls, {variables}; expected a last run of {expected} "
+                           f"steps); see {out / 'log.liggghts'}\n"
                            f"{proc.stdout[-1500:]}{proc.stderr[-1500:]}")
     seconds, _, steps = loops[-1]
-    pairs = PAIR.findall(log)
-    return float(seconds), int(steps), float(pairs[-1]) if pairs else float("nan")
+    pair = PAIR.search(log, log.rfind("Loop time of"))     # the timed run's own section
+    if not pair or float(pair.group(1)) <= 0.0:
+        raise RuntimeError(f"{out / 'log.liggghts'}: no Pair time after the last loop")
+    return float(seconds), int(steps), float(pair.group(1))
 
 
 def time_thermogram(case: Path, repetitions: int) -> float:
@@ -262,7 +276,7 @@ def main(argv: list[str] | None = None) -> int:
     # forces are the same work in every variant of one rank count, so a
     # machine that slows down for a whole run (a shared host) cancels
     per_pair = {v[0]: [r[2] / r[5] for r in rows if r[0] == v[0]] for v in variants}
-    ranks = {v[0]: v[2] for v in variants}
+    pair_work = {v[0]: pair_work_of(v) for v in variants}
     ratio_rows = []
     print(f"\n{'ratio':48s} median    min     max  (per repetition)")
     for label, num, den in RATIOS + (EXPLORE_RATIOS if a.explore else []):
@@ -272,7 +286,7 @@ def main(argv: list[str] | None = None) -> int:
         med = statistics.median(per_rep)
         ratio_rows.append([label, f"{med:.4f}", f"{min(per_rep):.4f}", f"{max(per_rep):.4f}"])
         print(f"{label:48s} {med:6.3f} {min(per_rep):7.3f} {max(per_rep):7.3f}")
-        if ranks[num] != ranks[den] or label.startswith("mesh walls"):
+        if pair_work[num] != pair_work[den]:
             continue
         per_rep = [x / y for x, y in zip(per_pair[num], per_pair[den])]
         med, label = statistics.median(per_rep), f"{label}, in Pair time"

@@ -93,3 +93,28 @@ def test_the_multilayer_table_names_what_is_missing(tmp_path, capsys):
     (run / "layers.csv").unlink()
     with pytest.raises(TableFormatError, match=r"layers\.csv: missing \(python -m postprocess layers"):
         layers_table_row(run)
+
+
+def test_the_multilayer_table_skips_frames_without_a_value_and_refuses_short_tables(tmp_path):
+    import csv
+
+    from postprocess.layers import layers_table_row
+    from postprocess.tables import TableFormatError, write_csv
+    run = _table_run(tmp_path)
+    with open(run / "layers.csv") as fh:
+        rows = list(csv.reader(fh))
+    header, body = rows[0], rows[1:]
+    body[3][1] = body[3][3] = "nan"            # 10 min: an empty bottom band, nothing in view
+    write_csv(run / "layers.csv", header, body)
+    row = layers_table_row(run)
+    assert row["bottom_minus_top_settled_max_K"] == pytest.approx(0.8)   # 10 min (0.9) skipped
+    assert row["visible_minus_all_K"] == pytest.approx(+0.04)           # 10 min (-0.09) skipped
+    write_csv(run / "layers.csv", header, body[:2])                     # 0 and 1 min only
+    with pytest.raises(TableFormatError, match="no frame with a bottom and a top band from 2 min"):
+        layers_table_row(run, times=(1.0,))
+    write_csv(run / "layers.csv", header, body[:-1])                    # stale: ends at 30 min
+    with pytest.raises(TableFormatError, match="ends at 30 min.*at 100 min"):
+        layers_table_row(run)
+    write_csv(run / "layers.csv", header, [])
+    with pytest.raises(TableFormatError, match="layers.csv: no rows"):
+        layers_table_row(run)

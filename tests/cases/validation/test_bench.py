@@ -45,3 +45,11 @@ def test_the_untimed_heating_runs_apart_and_only_the_rest_is_timed(tmp_path):
         (row,) = list(csv.DictReader(fh))
     assert int(row["steps"]) == 500
     assert 0 < float(row["pair_seconds"]) < float(row["loop_seconds"])   # LIGGGHTS' own section
+
+
+def test_pair_time_ratios_only_between_variants_of_the_same_pair_work():
+    work = {v[0]: bench.pair_work_of(v) for v in bench.VARIANTS + bench.EXPLORE}
+    assert work["heat_shells_cells48"] == work["mechanics"] == work["mechanics_mesh_walls"]
+    assert work["heat_shells_near"] != work["heat_shells"]            # wider neighbour lists
+    assert work["heat_shells_skin_2mm"] != work["heat_shells"]
+    assert work["heat_shells_2ranks"] != work["heat_shells"]
