@@ -31,7 +31,7 @@ using namespace hearth;
 namespace {
 
 const int kContacts = 2700, kUpdates = 200;
-const double kTurn = 3e-3;                             // rad per update
+const double kTurn = 3e-3;                            // rad per update
 const double kKappas[4] = {0.0, 1.0, 0.0333, -0.05};  // floor, pair, outer wall, shaft
 
 struct Contact {
@@ -62,7 +62,8 @@ int main(int argc, char **argv) {
   Footprint fp(cells);
   std::mt19937_64 rng(7);
   std::normal_distribution<double> g(0.0, 1.0);
-  const double lo = argc > 2 ? std::atof(argv[2]) : 0.005, hi = argc > 3 ? std::atof(argv[3]) : 0.02;
+  const double lo = argc > 2 ? std::atof(argv[2]) : 0.005,
+               hi = argc > 3 ? std::atof(argv[3]) : 0.02;
   std::uniform_real_distribution<double> U(lo, hi);
   std::vector<Contact> contacts(kContacts);
   for (int i = 0; i < kContacts; i++) {
@@ -103,8 +104,8 @@ int main(int argc, char **argv) {
       for (Contact &c : contacts) turn(c, kTurn);
     }
     std::printf("%d cells, %-8s %7.3f us per contact (%d contacts x %d updates), table %zu bins\n",
-                n_c, modes[mode], 1e6 * seconds / (double(kContacts) * updates), kContacts,
-                updates, fp.memo_size());
+                n_c, modes[mode], 1e6 * seconds / (double(kContacts) * updates), kContacts, updates,
+                fp.memo_size());
   }
   std::printf("checksum %.6f\n", checksum);
   return 0;
