@@ -230,9 +230,10 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cases.validation.bench", description=__doc__.splitlines()[0])
     ap.add_argument("--repetitions", type=int, default=3)
     ap.add_argument("--seconds", type=float, default=1.5, help="simulated heating time per run [s]")
-    ap.add_argument("--untimed-seconds", type=float, default=0.0,
+    ap.add_argument("--untimed-seconds", type=float, default=1.5,
                     help="heating run before the timed one [s] (one-off costs such as the "
-                         "footprint tables' first fills out of the ratios; default 0)")
+                         "footprint tables' first fills out of the ratios; 0: time from the "
+                         "start of the heating)")
     ap.add_argument("--out", default=str(REPO / "results" / "bench"))
     ap.add_argument("--industrial", action=argparse.BooleanOptionalAction, default=True,
                     help="also the industrial-size floor (INDUSTRIAL) at 1 and 2 ranks")
