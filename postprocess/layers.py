@@ -150,25 +150,25 @@ def layers_table_row(run_dir: str | Path, times=TABLE_TIMES_MIN) -> dict:
     (signed), and the exposed / visible / all counts of the last frame.
     Frames without a value (an empty band, nothing in view) are skipped; a
     table without the frames these need raises TableFormatError."""
-    import csv
     import json
 
     from postprocess.case import read_case
-    from postprocess.tables import TableFormatError
+    from postprocess.tables import TableFormatError, read_table
     run = Path(run_dir)
     path, summary = run / "layers.csv", run / "summary.json"
     for need, how in ((path, f"python -m postprocess layers {run}"),
                       (summary, "the run did not finish")):
         if not need.is_file():
             raise TableFormatError(f"{need}: missing ({how})")
-    with open(path) as f:
-        table = list(csv.DictReader(f))
-    if not table:
+    header = path.read_text().partition("\n")[0].split(",")
+    bands = sorted((k for k in header if k.startswith("layer")), key=lambda k: int(k[5:-2]))
+    table = read_table(path, ["t_min", *bands, "visible_from_above_K", "all_K", "visible_count",
+                              "exposed_count"])
+    t = table["t_min"]
+    if not len(t):
         raise TableFormatError(f"{path}: no rows")
     spec = read_case(run)
     minute_steps = 60.0 / spec.time_step_s
-    t = np.array([float(r["t_min"]) for r in table])
-    bands = sorted((k for k in table[0] if k.startswith("layer")), key=lambda k: int(k[5:-2]))
     series = json.loads(summary.read_text())["series"]
     ts = np.array([s["t_min"] for s in series])
 
@@ -195,7 +195,7 @@ def layers_table_row(run_dir: str | Path, times=TABLE_TIMES_MIN) -> dict:
            "bottom_minus_top_first_K": "", "bottom_minus_top_first_min": "",
            "bottom_minus_top_settled_max_K": ""}
     if len(bands) > 1:
-        split = np.array([float(r[bands[0]]) - float(r[bands[-1]]) for r in table])
+        split = table[bands[0]] - table[bands[-1]]
         after = np.flatnonzero((t > 0) & np.isfinite(split))
         if not len(after):
             raise TableFormatError(f"{path}: no frame after t = 0 with a bottom and a top band")
@@ -203,7 +203,7 @@ def layers_table_row(run_dir: str | Path, times=TABLE_TIMES_MIN) -> dict:
         row["bottom_minus_top_first_min"] = float(t[after[0]])
         row["bottom_minus_top_settled_max_K"] = float(
             split[settled(split, "bottom and a top band")].max())
-    seen = np.array([float(r["visible_from_above_K"]) - float(r["all_K"]) for r in table])
+    seen = table["visible_from_above_K"] - table["all_K"]
     ok = settled(seen, "particle in view")
     k = int(ok[np.argmax(np.abs(seen[ok]))])       # the largest in size, signed
     row["visible_minus_all_K"] = float(seen[k])
@@ -211,8 +211,7 @@ def layers_table_row(run_dir: str | Path, times=TABLE_TIMES_MIN) -> dict:
     if not same_step(t[-1], ts[-1]):
         raise TableFormatError(f"{path} ends at {t[-1]:g} min, {summary} at {ts[-1]:g} min: "
                                f"python -m postprocess layers {run} again")
-    last = table[-1]
-    row.update(exposed=int(last["exposed_count"]), visible=int(last["visible_count"]),
+    row.update(exposed=int(table["exposed_count"][-1]), visible=int(table["visible_count"][-1]),
                particles=int(series[-1]["particles"]))
     return row
 
@@ -225,7 +224,7 @@ def layers_table(runs, out: str | Path | None = None, times=TABLE_TIMES_MIN) -> 
     rows = [layers_table_row(r, times) for r in runs]
     header = list(rows[0])                  # every row has the same keys
     path = Path(out or Path(runs[0]).parent / "multilayer_table.csv")
-    write_csv(path, header, [[r.get(k, "") for k in header] for r in rows])
+    write_csv(path, header, [[r[k] for k in header] for r in rows])
     at = " / ".join(f"{w:g}" for w in times)
     print(f"| layers | loss over | mean T at {at} min [K] | σ at {at} min [K] | bottom − top, "
           f"first dump; largest from {SETTLED_FROM_MIN:g} min on [K] | visible − all, largest "

@@ -128,16 +128,16 @@ def time_variant(out: Path, spec: CaseSpec, options: RunOptions, model: int, ran
     proc = subprocess.run(cmd, cwd=out, capture_output=True, text=True, errors="replace",
                           env=dict(os.environ, **MPI_ENV))
     log = (out / "log.liggghts").read_text(errors="replace")
-    loops = LOOP.findall(log)
+    loops = list(LOOP.finditer(log))
     expected = spec.total_steps - untimed_steps       # settling, [untimed,] the timed run
     if (proc.returncode != 0 or len(loops) < 2 + (untimed_steps > 0)
-            or int(loops[-1][2]) != expected):
+            or int(loops[-1].group(3)) != expected):
         raise RuntimeError(f"benchmark run failed (thermal_model {model}, {ranks} ranks, "
                            f"{walls} walls, {variables}; expected a last run of {expected} "
                            f"steps); see {out / 'log.liggghts'}\n"
                            f"{proc.stdout[-1500:]}{proc.stderr[-1500:]}")
-    seconds, _, steps = loops[-1]
-    pair = PAIR.search(log, log.rfind("Loop time of"))     # the timed run's own section
+    seconds, _, steps = loops[-1].groups()
+    pair = PAIR.search(log, loops[-1].end())              # the timed run's own section
     if not pair or float(pair.group(1)) <= 0.0:
         raise RuntimeError(f"{out / 'log.liggghts'}: no Pair time after the last loop")
     return float(seconds), int(steps), float(pair.group(1))
@@ -273,26 +273,26 @@ def main(argv: list[str] | None = None) -> int:
     write_csv(out / "bench.csv", ["variant", "repetition", "loop_seconds", "steps",
                                   "steps_per_second", "pair_seconds"], rows)
     by = {v[0]: [r[2] for r in rows if r[0] == v[0]] for v in variants}
-    # each run's loop time in units of its own Pair time: the particle pairs'
-    # forces are the same work in every variant of one rank count, so a
-    # machine that slows down for a whole run (a shared host) cancels
+    # each run's loop time in units of its own Pair time: between variants of
+    # the same pair work (pair_work_of) a machine that slows down for a whole
+    # run (a shared host) cancels
     per_pair = {v[0]: [r[2] / r[5] for r in rows if r[0] == v[0]] for v in variants}
     pair_work = {v[0]: pair_work_of(v) for v in variants}
     ratio_rows = []
+
+    def add_ratio(label: str, num: list[float], den: list[float]) -> None:
+        per_rep = [x / y for x, y in zip(num, den)]
+        med = statistics.median(per_rep)
+        ratio_rows.append([label, f"{med:.4f}", f"{min(per_rep):.4f}", f"{max(per_rep):.4f}"])
+        print(f"{label:48s} {med:6.3f} {min(per_rep):7.3f} {max(per_rep):7.3f}")
+
     print(f"\n{'ratio':48s} median    min     max  (per repetition)")
     for label, num, den in RATIOS + (EXPLORE_RATIOS if a.explore else []):
         if num not in by or den not in by:
             continue
-        per_rep = [x / y for x, y in zip(by[num], by[den])]
-        med = statistics.median(per_rep)
-        ratio_rows.append([label, f"{med:.4f}", f"{min(per_rep):.4f}", f"{max(per_rep):.4f}"])
-        print(f"{label:48s} {med:6.3f} {min(per_rep):7.3f} {max(per_rep):7.3f}")
-        if pair_work[num] != pair_work[den]:
-            continue
-        per_rep = [x / y for x, y in zip(per_pair[num], per_pair[den])]
-        med, label = statistics.median(per_rep), f"{label}, in Pair time"
-        ratio_rows.append([label, f"{med:.4f}", f"{min(per_rep):.4f}", f"{max(per_rep):.4f}"])
-        print(f"{label:48s} {med:6.3f} {min(per_rep):7.3f} {max(per_rep):7.3f}")
+        add_ratio(label, by[num], by[den])
+        if pair_work[num] == pair_work[den]:
+            add_ratio(f"{label}, in Pair time", per_pair[num], per_pair[den])
     if "heat_shells" in by:
         frame_s = time_thermogram(case, a.repetitions)
         steps_per_s = statistics.median(r[4] for r in rows if r[0] == "heat_shells")
