@@ -386,8 +386,10 @@ class Footprint {
     const size_t kind = shape_index(kappa);
     double snapped[3];
     const size_t bin = snap(u, snapped);
-    const Memo &m = memo(kind, bin, snapped, kappa);
-    const float *d = &memo_shares_[m.slot * static_cast<size_t>(n_c_)];
+    // the slot first, so that the row and its bookkeeping are fetched together
+    const size_t slot = memo(kind, bin, snapped, kappa);
+    const float *d = &memo_shares_[slot * static_cast<size_t>(n_c_)];
+    const Memo &m = memo_[slot];
     // the row is far in memory: fetch it while the contact's own numbers are made
     for (int c = 0; c < n_c_; c += 16) __builtin_prefetch(d + c);
     const FootprintShape &shape = shapes_[kind];
@@ -549,7 +551,6 @@ class Footprint {
   // oldest bin dropped first
   static const int kMemoEdges = 4;
   struct Memo {
-    size_t slot;
     int cell, edges;
     int beyond[kMemoEdges], edge[kMemoEdges];
     double distance[kMemoEdges];
@@ -590,11 +591,12 @@ class Footprint {
     for (int d = 0; d < 3; d++) centre[d] = c[d] / len;
     return (static_cast<size_t>(face) * n + i) * n + j;
   }
-  const Memo &memo(size_t kind, size_t bin, const double *snapped, double kappa) {
+  // the memo slot of (kind, bin), made if new
+  size_t memo(size_t kind, size_t bin, const double *snapped, double kappa) {
     if (bin_slot_.size() <= kind) bin_slot_.resize(kind + 1);
     std::vector<int32_t> &slots = bin_slot_[kind];
     if (slots.empty()) slots.assign(bins(), -1);
-    if (slots[bin] >= 0) return memo_[slots[bin]];
+    if (slots[bin] >= 0) return static_cast<size_t>(slots[bin]);
     const size_t nc = static_cast<size_t>(n_c_);
     size_t slot;
     if (memo_filled_ < memo_capacity()) {
@@ -610,7 +612,6 @@ class Footprint {
     memo_owner_[slot] = kind * bins() + bin;
     slots[bin] = static_cast<int32_t>(slot);
     Memo &m = memo_[slot];
-    m.slot = slot;
     m.cell = cells_->cell_of(snapped[0], snapped[1], snapped[2]);
     // the snapped direction's nearest edges of its cell, and the reach of the
     // segment rule: no vertex, no further edge and no more than a quarter of
@@ -647,7 +648,7 @@ class Footprint {
     for (size_t c = 0; c < nc; c++) memo_shares_[slot * nc + c] = static_cast<float>(memo_work_[c]);
     const FootprintShape &shape = this->shape(kappa);
     m.total = shape.phi(shape.x_max(), one_minus_cos(kSmallSin), LensGap());
-    return m;
+    return slot;
   }
   std::vector<char> near_;
   // the near/far split: below kFastCells cells all exact; near within
