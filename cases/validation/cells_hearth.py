@@ -2,7 +2,7 @@
 the same mechanics, and its synthetic camera against the paper (issue #28).
 
     python -m cases.validation.cells_hearth table --cells RUN [RUN ...] --radial RUN [RUN ...]
-        [--out CSV]
+        [--partial] [--out CSV]
     python -m cases.validation.cells_hearth resolution --coarse RUN --fine RUN [--out CSV]
 
 Each --cells run is a replayed loss case run with --cells C and evaluated
@@ -13,7 +13,11 @@ temperature with cells (every surface, and the camera-facing hemispheres)
 and radial at TIMES_MIN; cells - radial and facing - all, largest and at the
 end; the camera (the mean of P1-P8, each pixel coloured by its own cell)
 against the radial all-surface mean, which is what the paper compared its
-camera with; sigma at 10 and 100 min, both models.
+camera with; sigma at 10 and 100 min, both models.  "During heating" is the first half
+of the case.  ``--partial``: a cells run may be unfinished once its camera
+frames (``postprocess thermogram`` on it as it is) cover that half; its
+sigma then comes from its dumps, times past its last dump are empty, "at
+end" is at its last dump, and the row says to when.
 
 ``resolution``: one cell count against another on the very same mechanics
 (``python -m cases.replay --from RUN --mode loss --cells C``): the mean
@@ -69,8 +73,11 @@ def _largest(t: np.ndarray, d: np.ndarray) -> tuple[float, float]:
     return float(d[k]), float(t[k])
 
 
-def row_of(cells: Path, radial: Path) -> list:
-    """One angle's row (cells run, its radial variant)."""
+def row_of(cells: Path, radial: Path, partial: bool = False) -> list:
+    """One angle's row (cells run, its radial variant).  ``partial``: the
+    cells run may be unfinished once its dumps cover the heating (the first
+    half of the case); then its sigma comes from its dumps, values past its
+    last dump are NaN and "at end" is at its last dump (``last_min``)."""
     spec, rspec = read_case(cells), read_case(radial)
     if not spec.cells or rspec.cells or spec.angle_deg != rspec.angle_deg:
         raise CellsHearthError(f"{cells} (cells {spec.cells}, {spec.angle_deg:g} deg) and {radial} "
@@ -79,13 +86,22 @@ def row_of(cells: Path, radial: Path) -> list:
     cam = _camera(cells)
     t = cam["t_min"]
     tr, Tr, sr = _series(radial)
-    tc, _, sc = _series(cells)
+    if (cells / "summary.json").is_file() or not partial:
+        tc, _, sc = _series(cells)
+    else:
+        if t[-1] < 0.5 * spec.minutes:
+            raise CellsHearthError(f"{cells}: camera frames to {t[-1]:g} min, less than the heating "
+                                   f"(the first {0.5 * spec.minutes:g} of {spec.minutes:g} min)")
+        dumps = dump_series(cells)
+        tc, sc = dumps.t_min, dumps.sigma_K
     radial_T = np.interp(t, tr, Tr)
-    at = lambda y, when: float(np.interp(when, t, y))  # noqa: E731
+
+    def at(y, when, tt=t):            # NaN past the last frame (an unfinished run)
+        return float(np.interp(when, tt, y)) if when <= tt[-1] + 1e-9 else float("nan")
     all_T, facing = cam["surface_mean_K"], cam["facing_surface_mean_K"]
     d_cr, t_cr = _largest(t, all_T - radial_T)
     d_fa, t_fa = _largest(t, facing - all_T)
-    heating = t <= 0.5 * t[-1]          # "during heating": the first half of the run
+    heating = t <= 0.5 * spec.minutes   # "during heating": the first half of the case
     d_cam, t_cam = _largest(t[heating], (cam["points_mean_K"] - radial_T)[heating])
     paper = PAPER_CAMERA_DEVIATION_K.get(round(spec.angle_deg), (None, None))
     return [spec.angle_deg, spec.cells, cells.name,
@@ -93,9 +109,10 @@ def row_of(cells: Path, radial: Path) -> list:
             *[float(np.interp(m, tr, Tr)) for m in TIMES_MIN],
             d_cr, t_cr, float(all_T[-1] - radial_T[-1]), d_fa, t_fa, float(facing[-1] - all_T[-1]),
             d_cam, t_cam, float(cam["points_mean_K"][-1] - radial_T[-1]),
-            *[float(np.interp(m, tc, sc)) for m in SIGMA_TIMES_MIN],
+            *[at(sc, m, tc) for m in SIGMA_TIMES_MIN],
             *[float(np.interp(m, tr, sr)) for m in SIGMA_TIMES_MIN],
-            "" if paper[0] is None else paper[0], "" if paper[1] is None else paper[1]]
+            "" if paper[0] is None else paper[0], "" if paper[1] is None else paper[1],
+            float(t[-1])]
 
 
 HEADER = (["angle_deg", "cells", "run"]
@@ -107,7 +124,7 @@ HEADER = (["angle_deg", "cells", "run"]
              "camera_minus_radial_largest_heating_K", "at_min", "camera_minus_radial_end_K"]
           + [f"sigma_cells_{m:g}min_K" for m in SIGMA_TIMES_MIN]
           + [f"sigma_radial_{m:g}min_K" for m in SIGMA_TIMES_MIN]
-          + ["paper_camera_largest_K", "paper_camera_end_K"])
+          + ["paper_camera_largest_K", "paper_camera_end_K", "last_min"])
 
 
 @dataclass
@@ -176,6 +193,9 @@ def main(argv: list[str] | None = None) -> int:
     t = sub.add_parser("table", help="cells against radial, and the camera, per angle")
     t.add_argument("--cells", nargs="+", required=True)
     t.add_argument("--radial", nargs="+", required=True)
+    t.add_argument("--partial", action="store_true",
+                   help="cells runs may be unfinished once their dumps cover the heating half "
+                        "(thermogram them as they are); 'at end' is then at the last dump")
     t.add_argument("--out")
     r = sub.add_parser("resolution", help="one cell count against another, the same mechanics")
     r.add_argument("--coarse", required=True)
@@ -198,7 +218,7 @@ def main(argv: list[str] | None = None) -> int:
     if len(a.cells) != len(a.radial):
         raise CellsHearthError(f"--cells names {len(a.cells)} run(s), --radial {len(a.radial)}: "
                                f"one radial variant per cells run")
-    rows = [row_of(Path(c), Path(r)) for c, r in zip(a.cells, a.radial)]
+    rows = [row_of(Path(c), Path(r), a.partial) for c, r in zip(a.cells, a.radial)]
     if a.out:
         write_csv(Path(a.out), HEADER, rows)
     f = lambda v: f"{v:.2f}"  # noqa: E731
@@ -218,8 +238,9 @@ def main(argv: list[str] | None = None) -> int:
               f"{r[k]:+.2f} ({r[k + 1]:g} min) / {r[k + 2]:+.2f} | "
               f"{r[k + 3]:+.2f} ({r[k + 4]:g} min) / {r[k + 5]:+.2f} | "
               f"{r[k + 6]:+.2f} ({r[k + 7]:g} min) / {r[k + 8]:+.2f} | "
-              f"{r[-2] or '–'} / {r[-1] or '–'} | "
-              f"{f(r[k + 9])} / {f(r[k + 11])}, {f(r[k + 10])} / {f(r[k + 12])} |")
+              f"{r[-3] or '–'} / {r[-2] or '–'} | "
+              f"{f(r[k + 9])} / {f(r[k + 11])}, {f(r[k + 10])} / {f(r[k + 12])} |"
+              + ("" if r[-1] >= TIMES_MIN[-1] - 1e-9 else f" (to {r[-1]:g} min)"))
     if a.out:
         print(a.out)
     return 0

@@ -1,0 +1,77 @@
+"""The cells-against-radial table of the hearth (cases/validation/cells_hearth.py
+row_of), on run directories written by hand: a cells run's camera curves and
+its radial variant's series, with known differences."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from cases.validation import cells_hearth
+from cases.validation.cells_hearth import CellsHearthError, DumpSeries, row_of
+from postprocess.case import read_case, write_case
+from postprocess.tables import write_csv
+from tests.postprocess.test_case import REFERENCE_STATE
+
+CAMERA = ["t_min", "points_mean_K", "surface_mean_K", "facing_surface_mean_K"]
+
+
+def _run(path, cells, t, surface=None, camera=None, sigma=None, finished=True):
+    """A 100-minute 45 deg loss case with ``cells``: its summary series (when
+    finished) and, for a cells run, its camera curves."""
+    path.mkdir()
+    write_case(path, read_case(REFERENCE_STATE / "beta45_member0").replace(cells=cells,
+                                                                            minutes=100.0))
+    if finished:
+        series = [{"t_min": a, "mean_surface_temperature_K": b, "sigma_K": c}
+                  for a, b, c in zip(t, surface, sigma)]
+        (path / "summary.json").write_text(json.dumps({"series": series}))
+    if camera is not None:
+        (path / "thermogram").mkdir()
+        rows = [[a, p, s, s - 0.1] for a, p, s in zip(t, camera, surface)]
+        write_csv(path / "thermogram" / "camera_curves.csv", CAMERA, rows)
+    return path
+
+
+def test_the_camera_against_radial_during_the_first_half_of_the_case(tmp_path):
+    t = np.arange(0.0, 101.0, 1.0)
+    radial_T = 298.15 + 30 * (1 - np.exp(-t / 20))
+    cells_T = radial_T - 3.0 * np.exp(-((t - 15) / 10) ** 2) - 1.0
+    camera = cells_T - 0.5
+    camera[80] -= 9.0                     # after the heating half: not "during heating"
+    radial = _run(tmp_path / "radial", 0, t, radial_T, sigma=np.full(t.size, 0.5))
+    cells = _run(tmp_path / "cells", 48, t, cells_T, camera, sigma=np.full(t.size, 0.4))
+    r = row_of(cells, radial)
+    k = 3 + 3 * len(cells_hearth.TIMES_MIN)
+    assert r[k:k + 3] == pytest.approx([-4.0, 15.0, -1.0])          # cells - radial
+    assert r[k + 3:k + 6] == pytest.approx([-0.1, 0.0, -0.1])       # facing - all
+    assert r[k + 6:k + 9] == pytest.approx([-4.5, 15.0, -1.5])      # camera - radial
+    assert r[-1] == 100.0
+
+
+def test_an_unfinished_cells_run_once_its_dumps_cover_the_heating(tmp_path, monkeypatch):
+    t = np.arange(0.0, 61.0, 1.0)
+    radial_T = 298.15 + 30 * (1 - np.exp(-np.arange(0.0, 101.0) / 20))
+    radial = _run(tmp_path / "radial", 0, np.arange(0.0, 101.0), radial_T,
+                  sigma=np.full(101, 0.5))
+    cells_T = radial_T[:61] - 2.0
+    camera = cells_T - 1.0
+    camera[40] -= 5.0           # within the case's first half, past the frames' first half
+    cells = _run(tmp_path / "cells", 48, t, cells_T, camera, finished=False)
+    with pytest.raises(CellsHearthError, match="the run has not finished"):
+        row_of(cells, radial)                   # without --partial, as before
+    monkeypatch.setattr(cells_hearth, "dump_series", lambda run: DumpSeries(
+        t, cells_T, cells_T - 0.1, np.full(t.size, 0.3), False))
+    r = row_of(cells, radial, partial=True)
+    n = len(cells_hearth.TIMES_MIN)
+    assert r[3:3 + n][:3] == pytest.approx(list(np.interp([2, 10, 30], np.arange(0.0, 101.0),
+                                                          radial_T) - 2.0))
+    assert np.isnan(r[3 + n - 1])               # 100 min: past the last dump
+    k = 3 + 3 * n
+    assert r[k + 6:k + 9] == pytest.approx([-8.0, 40.0, -3.0])
+    assert r[k + 9] == pytest.approx(0.3) and np.isnan(r[k + 10])   # sigma at 10 / 100 min
+    assert r[-1] == 60.0
+    short = _run(tmp_path / "short", 48, t[:40], cells_T[:40], cells_T[:40], finished=False)
+    with pytest.raises(CellsHearthError, match="camera frames to 39 min, less than the heating"):
+        row_of(short, radial, partial=True)
