@@ -221,7 +221,7 @@ def main(argv: list[str] | None = None) -> int:
     rows = [row_of(Path(c), Path(r), a.partial) for c, r in zip(a.cells, a.radial)]
     if a.out:
         write_csv(Path(a.out), HEADER, rows)
-    f = lambda v: f"{v:.2f}"  # noqa: E731
+    f = lambda v: "–" if np.isnan(v) else f"{v:.2f}"  # noqa: E731  (– past an unfinished run)
     print("| β | cells | cells, all surfaces | cells, camera-facing | radial (same mechanics) | "
           "cells − radial, largest / at end | facing − all, largest / at end | "
           "camera − radial, largest during heating / at end | paper | σ cells / radial, 10 / 100 "
