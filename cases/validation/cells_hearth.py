@@ -14,10 +14,10 @@ and radial at TIMES_MIN; cells - radial and facing - all, largest and at the
 end; the camera (the mean of P1-P8, each pixel coloured by its own cell)
 against the radial all-surface mean, which is what the paper compared its
 camera with; sigma at 10 and 100 min, both models.  "During heating" is the first half
-of the case.  ``--partial``: a cells run may be unfinished once its camera
-frames (``postprocess thermogram`` on it as it is) cover that half; its
-sigma then comes from its dumps, times past its last dump are empty, "at
-end" is at its last dump, and the row says to when.
+of the case; the camera frames must cover it.  ``--partial``: a cells run
+may be unfinished (``postprocess thermogram`` on it as it is); its sigma
+then comes from its dumps, times past its last frame are empty, "at end"
+is at its last frame, and the row says to when.
 
 ``resolution``: one cell count against another on the very same mechanics
 (``python -m cases.replay --from RUN --mode loss --cells C``): the mean
@@ -74,10 +74,11 @@ def _largest(t: np.ndarray, d: np.ndarray) -> tuple[float, float]:
 
 
 def row_of(cells: Path, radial: Path, partial: bool = False) -> list:
-    """One angle's row (cells run, its radial variant).  ``partial``: the
-    cells run may be unfinished once its dumps cover the heating (the first
-    half of the case); then its sigma comes from its dumps, values past its
-    last dump are NaN and "at end" is at its last dump (``last_min``)."""
+    """One angle's row (cells run, its radial variant).  The camera frames
+    must cover the heating (the first half of the case).  ``partial``: the
+    cells run may be unfinished; then its sigma comes from its dumps, values
+    past its last camera frame are NaN and "at end" is at that frame
+    (``last_min``)."""
     spec, rspec = read_case(cells), read_case(radial)
     if not spec.cells or rspec.cells or spec.angle_deg != rspec.angle_deg:
         raise CellsHearthError(f"{cells} (cells {spec.cells}, {spec.angle_deg:g} deg) and {radial} "
@@ -85,19 +86,26 @@ def row_of(cells: Path, radial: Path, partial: bool = False) -> list:
                                f"and its radial variant")
     cam = _camera(cells)
     t = cam["t_min"]
+    if t[-1] < 0.5 * spec.minutes - 1e-9:
+        raise CellsHearthError(f"{cells / 'thermogram' / 'camera_curves.csv'}: frames to "
+                               f"{t[-1]:g} min; the heating needs frames to >= "
+                               f"{0.5 * spec.minutes:g} min (half of {spec.minutes:g}): python -m "
+                               f"postprocess thermogram {cells} again")
     tr, Tr, sr = _series(radial)
-    if (cells / "summary.json").is_file() or not partial:
-        tc, _, sc = _series(cells)
-    else:
-        if t[-1] < 0.5 * spec.minutes:
-            raise CellsHearthError(f"{cells}: camera frames to {t[-1]:g} min, less than the heating "
-                                   f"(the first {0.5 * spec.minutes:g} of {spec.minutes:g} min)")
+    unfinished = partial and not (cells / "summary.json").is_file()
+    if unfinished:
         dumps = dump_series(cells)
         tc, sc = dumps.t_min, dumps.sigma_K
+    elif not (cells / "summary.json").is_file():
+        raise CellsHearthError(f"{cells / 'summary.json'}: missing (the run has not finished; "
+                               f"--partial takes it as far as it got)")
+    else:
+        tc, _, sc = _series(cells)
     radial_T = np.interp(t, tr, Tr)
 
-    def at(y, when, tt=t):            # NaN past the last frame (an unfinished run)
-        return float(np.interp(when, tt, y)) if when <= tt[-1] + 1e-9 else float("nan")
+    def at(y, when, tt=t):            # an unfinished run: NaN past its last value
+        past = unfinished and when > tt[-1] + 1e-9
+        return float("nan") if past else float(np.interp(when, tt, y))
     all_T, facing = cam["surface_mean_K"], cam["facing_surface_mean_K"]
     d_cr, t_cr = _largest(t, all_T - radial_T)
     d_fa, t_fa = _largest(t, facing - all_T)
@@ -194,8 +202,8 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--cells", nargs="+", required=True)
     t.add_argument("--radial", nargs="+", required=True)
     t.add_argument("--partial", action="store_true",
-                   help="cells runs may be unfinished once their dumps cover the heating half "
-                        "(thermogram them as they are); 'at end' is then at the last dump")
+                   help="cells runs may be unfinished once their camera frames cover the heating "
+                        "half (thermogram them as they are); 'at end' is then at the last frame")
     t.add_argument("--out")
     r = sub.add_parser("resolution", help="one cell count against another, the same mechanics")
     r.add_argument("--coarse", required=True)
@@ -219,6 +227,7 @@ def main(argv: list[str] | None = None) -> int:
         raise CellsHearthError(f"--cells names {len(a.cells)} run(s), --radial {len(a.radial)}: "
                                f"one radial variant per cells run")
     rows = [row_of(Path(c), Path(r), a.partial) for c, r in zip(a.cells, a.radial)]
+    minutes = [read_case(Path(c)).minutes for c in a.cells]
     if a.out:
         write_csv(Path(a.out), HEADER, rows)
     f = lambda v: "–" if np.isnan(v) else f"{v:.2f}"  # noqa: E731  (– past an unfinished run)
@@ -228,7 +237,7 @@ def main(argv: list[str] | None = None) -> int:
           "min |")
     print("|" + "---|" * 10)
     n = len(TIMES_MIN)
-    for r in rows:
+    for r, case_minutes in zip(rows, minutes):
         base = 3
         cells_all = " / ".join(f(v) for v in r[base:base + n])
         facing = " / ".join(f(v) for v in r[base + n:base + 2 * n])
@@ -239,8 +248,8 @@ def main(argv: list[str] | None = None) -> int:
               f"{r[k + 3]:+.2f} ({r[k + 4]:g} min) / {r[k + 5]:+.2f} | "
               f"{r[k + 6]:+.2f} ({r[k + 7]:g} min) / {r[k + 8]:+.2f} | "
               f"{r[-3] or '–'} / {r[-2] or '–'} | "
-              f"{f(r[k + 9])} / {f(r[k + 11])}, {f(r[k + 10])} / {f(r[k + 12])} |"
-              + ("" if r[-1] >= TIMES_MIN[-1] - 1e-9 else f" (to {r[-1]:g} min)"))
+              f"{f(r[k + 9])} / {f(r[k + 11])}, {f(r[k + 10])} / {f(r[k + 12])}"
+              + ("" if r[-1] >= case_minutes - 1e-9 else f" (to {r[-1]:g} min)") + " |")
     if a.out:
         print(a.out)
     return 0

@@ -73,5 +73,31 @@ def test_an_unfinished_cells_run_once_its_dumps_cover_the_heating(tmp_path, monk
     assert r[k + 9] == pytest.approx(0.3) and np.isnan(r[k + 10])   # sigma at 10 / 100 min
     assert r[-1] == 60.0
     short = _run(tmp_path / "short", 48, t[:40], cells_T[:40], cells_T[:40], finished=False)
-    with pytest.raises(CellsHearthError, match="camera frames to 39 min, less than the heating"):
+    with pytest.raises(CellsHearthError, match=r"frames to 39 min; the heating needs frames to "
+                                               r">= 50 min \(half of 100\)"):
         row_of(short, radial, partial=True)
+
+
+def test_the_table_of_an_unfinished_run(tmp_path, monkeypatch, capsys):
+    """main table --partial: the CSV's header and row alike in length, the
+    printed row with – past the last frame and the run's reach in its last
+    cell."""
+    import csv
+    t = np.arange(0.0, 61.0, 1.0)
+    full = np.arange(0.0, 101.0)
+    radial = _run(tmp_path / "radial", 0, full, 310.0 + 0 * full, sigma=np.full(101, 0.5))
+    cells = _run(tmp_path / "cells", 48, t, 308.0 + 0 * t, 307.0 + 0 * t, finished=False)
+    monkeypatch.setattr(cells_hearth, "dump_series", lambda run: DumpSeries(
+        t, 308.0 + 0 * t, 307.9 + 0 * t, np.full(t.size, 0.3), False))
+    out = tmp_path / "table.csv"
+    assert cells_hearth.main(["table", "--cells", str(cells), "--radial", str(radial),
+                              "--partial", "--out", str(out)]) == 0
+    with open(out) as fh:
+        header, row = list(csv.reader(fh))
+    assert len(header) == len(row) == len(cells_hearth.HEADER) and header[-1] == "last_min"
+    line = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("| 45°")][0]
+    cols = [c.strip() for c in line.strip("|").split("|")]
+    assert len(cols) == 10
+    assert cols[2] == "308.00 / 308.00 / 308.00 / –"
+    assert cols[7] == "-3.00 (0 min) / -3.00" and cols[8] == "6.0 / 0.05"
+    assert cols[9] == "0.30 / 0.50, – / 0.50 (to 60 min)"
