@@ -20,7 +20,9 @@ then comes from its dumps, times past its last frame are empty, "at end"
 is at its last frame, and the row says to when.
 
 ``resolution``: one cell count against another on the very same mechanics
-(``python -m cases.replay --from RUN --mode loss --cells C``): the mean
+(``python -m cases.replay --from RUN --mode loss --cells C``, or two cases
+run from one deck with other --cells, whose particles must then lie at the
+same places at the shared dumps checked): the mean
 surface temperature (every surface, the camera-facing hemispheres) and
 sigma of both at every dump they share, fine - coarse; the fine run may be
 unfinished (its dumps so far; said so).
@@ -164,6 +166,51 @@ def dump_series(run: Path) -> DumpSeries:
     return DumpSeries(a[:, 0], a[:, 1], a[:, 2], a[:, 3], (run / "summary.json").is_file())
 
 
+#: What two cases of one deck may differ in (cases.run --cells, --cell-shells):
+#: the heat inside the particles, never the mechanics.
+CELL_FIELDS = ("case", "cells", "cell_shells", "resumed_from")
+#: Positions of two runs of one deck at a shared dump, largest difference [m]:
+#: the mechanics run bit for bit alike, so any difference means other contacts.
+SAME_POSITION_M = 1e-12
+
+
+def one_deck(a, b) -> bool:
+    """Two cases run by cases.run from one deck apart from CELL_FIELDS (not
+    variants replayed from a case)."""
+    if (a.replay and a.replay.variant_of) or (b.replay and b.replay.variant_of):
+        return False
+    da, db = a.to_dict(), b.to_dict()
+    for d in (da, db):
+        for k in CELL_FIELDS:
+            d.pop(k, None)
+        for k in [k for k in d.get("replay", {}) if k.endswith("_seconds")]:  # wall times
+            d["replay"].pop(k)
+    return da == db
+
+
+def same_positions(coarse: Path, fine: Path, c: "DumpSeries", f: "DumpSeries") -> None:
+    """Two cases of one deck: their particles at the last dump both have (and
+    the first after t = 0) lie within SAME_POSITION_M, else they did not see the
+    same contacts and are refused."""
+    from postprocess.dumps import read_dump
+    from postprocess.runfiles import dump_files
+    shared = sorted(set(np.round(c.t_min, 9)) & set(np.round(f.t_min, 9)))
+    if not shared:
+        raise CellsHearthError(f"{coarse} and {fine}: no dump at a common time")
+    for t in {shared[min(1, len(shared) - 1)], shared[-1]}:
+        frames = []
+        for run, series in ((coarse, c), (fine, f)):
+            k = int(np.flatnonzero(np.isclose(series.t_min, t, rtol=0, atol=1e-9))[0])
+            frames.append(read_dump(dump_files(run)[k])[-1].sorted_by_id())
+        p, q = (np.column_stack([fr[x] for x in "xyz"]) for fr in frames)
+        gap = float(np.abs(p - q).max()) if p.shape == q.shape else float("inf")
+        if gap > SAME_POSITION_M:
+            raise CellsHearthError(f"{coarse} and {fine}: positions differ by {gap:.3g} m at "
+                                   f"{t:g} min (allowed {SAME_POSITION_M:g} m): not the same "
+                                   f"mechanics (another build, rank count or machine?); replay "
+                                   f"one from the other with python -m cases.replay --cells C")
+
+
 RESOLUTION_HEADER = ["t_min", "coarse_surface_K", "fine_surface_K", "fine_minus_coarse_K",
                      "coarse_facing_K", "fine_facing_K", "coarse_sigma_K", "fine_sigma_K"]
 
@@ -174,14 +221,17 @@ def resolution_rows(coarse: Path, fine: Path) -> tuple[list[list[float]], DumpSe
 
     def source(run: Path, spec) -> str:            # the case whose recordings it plays
         return str(Path(spec.replay.variant_of or run).resolve()) if spec.replay else ""
+    one_case = bool(source(coarse, a)) and source(coarse, a) == source(fine, b)
     if not a.cells or not b.cells or a.cells >= b.cells or a.angle_deg != b.angle_deg or \
-            a.minutes != b.minutes or not source(coarse, a) or \
-            source(coarse, a) != source(fine, b):
+            a.minutes != b.minutes or not (one_case or one_deck(a, b)):
         raise CellsHearthError(f"{coarse} (cells {a.cells}, {a.angle_deg:g} deg) and {fine} "
                                f"(cells {b.cells}, {b.angle_deg:g} deg): not two cell counts of "
                                f"one case, coarse then fine (python -m cases.replay --from "
-                               f"{coarse} --cells C)")
+                               f"{coarse} --cells C), nor two cases of one deck apart from "
+                               f"--cells and --cell-shells")
     c, f = dump_series(coarse), dump_series(fine)
+    if not one_case:
+        same_positions(coarse, fine, c, f)
     rows = []
     for k, t in enumerate(f.t_min):
         j = np.flatnonzero(np.isclose(c.t_min, t, rtol=0, atol=1e-9))

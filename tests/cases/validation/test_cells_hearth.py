@@ -101,3 +101,42 @@ def test_the_table_of_an_unfinished_run(tmp_path, monkeypatch, capsys):
     assert cols[2] == "308.00 / 308.00 / 308.00 / –"
     assert cols[7] == "-3.00 (0 min) / -3.00" and cols[8] == "6.0 / 0.05"
     assert cols[9] == "0.30 / 0.50, – / 0.50 (to 60 min)"
+
+
+def _deck_run(path, cells, seed=None):
+    """A case of the recorded 45 deg deck (tests/data/run_beta45's dumps) with
+    ``cells``: cases.run's output, not a replayed variant."""
+    import shutil
+    from tests.postprocess.test_case import DATA
+    spec = read_case(DATA).replace(case=path.name, cells=cells)
+    path.mkdir()
+    write_case(path, spec if seed is None else spec.replace(seed=seed))
+    shutil.copytree(DATA / "dump", path / "dump")
+    return path
+
+
+def test_two_cases_of_one_deck_compare_when_their_particles_lie_alike(tmp_path, monkeypatch):
+    from postprocess.runfiles import dump_files, file_step
+
+    def series(run):                  # the radial dumps' times; temperatures by cell count
+        spec = read_case(run)
+        t = np.array([file_step(f) * spec.time_step_s / 60 for f in dump_files(run)])
+        T = np.full(t.size, 300.0 - spec.cells / 96)
+        return DumpSeries(t, T, T, np.full(t.size, 0.5), True)
+    monkeypatch.setattr(cells_hearth, "dump_series", series)
+    coarse, fine = _deck_run(tmp_path / "c48", 48), _deck_run(tmp_path / "c192", 192)
+    rows, series = cells_hearth.resolution_rows(coarse, fine)
+    assert [r[0] for r in rows] == pytest.approx(series.t_min) and len(rows) == 3
+    assert [r[3] for r in rows] == pytest.approx([-1.5] * 3)   # fine - coarse
+    last = fine / "dump" / "particles.10000.txt"
+    lines = last.read_text().splitlines()
+    at = next(i for i, ln in enumerate(lines) if ln.startswith("ITEM: ATOMS")) + 5
+    v = lines[at].split()
+    v[2] = repr(float(v[2]) + 2e-6)                            # one particle 2 um off in x
+    lines[at] = " ".join(v)
+    last.write_text("\n".join(lines) + "\n")
+    with pytest.raises(CellsHearthError, match=r"positions differ by 2e-06 m at [\d.]+ min"):
+        cells_hearth.resolution_rows(coarse, fine)
+    other = _deck_run(tmp_path / "seed", 192, seed=read_case(coarse).seed + 1)
+    with pytest.raises(CellsHearthError, match="nor two cases of one deck"):
+        cells_hearth.resolution_rows(coarse, other)
