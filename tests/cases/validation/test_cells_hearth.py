@@ -107,6 +107,7 @@ def _deck_run(path, cells, seed=None):
     """A case of the recorded 45 deg deck (tests/data/run_beta45's dumps) with
     ``cells``: cases.run's output, not a replayed variant."""
     import shutil
+
     from tests.postprocess.test_case import DATA
     spec = read_case(DATA).replace(case=path.name, cells=cells)
     path.mkdir()
