@@ -51,11 +51,12 @@ help:
 	@echo "make walls-validation    fast vs mesh walls: RFSA, contact statistics (use -j2)"
 	@echo "make continuous   fed floors: hold-up, residence times, discharge temperatures (use -j2)"
 	@echo "make multilayer   1-3 layer beds, loss over all / exposed particles, curves per layer"
+	@echo "make cells-hearth  the hearth at 48 and 192 cells against radial, the camera, 192 - 48 (use -j2; resumes)"
 	@echo "make references   coupled real-time references, their replays, the table (use -j2; resumes)"
 	@echo "make packed-bed   a packed bed's k_eff, touching-only vs near_contact, against ZBS (resumes)"
 	@echo "make sensitivity  the mechanics' inputs one at a time: RFSA and heap persistence (use -j2; resumes)"
 	@echo "make clean   remove build/ and the product's results; keeps the validation campaigns' results"
-	@echo "make clean-validation   remove the validation campaigns' results (results/replay_validation, walls, bench, reference*, orientation, packed_bed)"
+	@echo "make clean-validation   remove the validation campaigns' results (results/replay_validation, walls, bench, reference*, orientation, packed_bed, cells_study)"
 
 setup: system-packages venv build
 

@@ -44,6 +44,7 @@ VALIDATION = [
     "results/reference_pipeline_calibrated/case_m2_w8_r1/beta45_member0/summary.json",
     "results/reference_validation_calibrated.csv",
     "results/spread.csv",
+    "results/cells_study/beta45_loss_cells48/summary.json",
 ]
 # What the product's targets write (make case, demo, study, rfsa, continuous,
 # multilayer, python -m geometry), and the build.
@@ -156,3 +157,23 @@ def test_make_test_runs_the_lint():
     assert "ruff check" in done.stdout
     assert "clang-format-14 --dry-run --Werror" in done.stdout
     assert "lint format-check test-cpp test-python" in done.stdout
+
+
+def test_cells_hearth_runs_both_counts_and_resumes_a_started_case(tmp_path: Path):
+    """`make cells-hearth`: per angle the coarse and the fine case (the fine one
+    with the innermost shell one node), the radial variant, the cameras and
+    both tables; a case with a record but no summary continues (--resume)."""
+    copy_makefiles(tmp_path)
+    fill(tmp_path, ["requirements.lock", "results/cells_study/beta45_loss_cells192/params.json"])
+    done = make(tmp_path, "-n", "cells-hearth", "CELLS_ANGLES=0 45")
+    assert done.returncode == 0, done.stderr
+    runs = [ln for ln in done.stdout.splitlines() if "-m cases.run" in ln]
+    assert len(runs) == 4
+    assert sum("--cells 192" in ln for ln in runs) == 2 and sum("--cells 48" in ln for ln in runs) == 2
+    assert done.stdout.count("--cell-shells 9") == 2                # continuation lines
+    resumed = [ln for ln in runs if "--resume" in ln]
+    assert len(resumed) == 1 and "beta45_loss_cells192" in resumed[0]
+    assert done.stdout.count("-m cases.replay --from") == 2        # the radial variants
+    assert done.stdout.count("-m postprocess thermogram") == 4
+    assert "cells_hearth table" in done.stdout
+    assert done.stdout.count("beta${a}_loss_cells192") == 1       # resolution, per angle

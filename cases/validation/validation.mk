@@ -6,7 +6,7 @@
 # Their results stay through `make clean`; `make clean-validation` removes them.
 
 .PHONY: bench replay-validation replay-ensemble walls-validation references packed-bed \
-	sensitivity sensitivity-points clean-validation
+	sensitivity sensitivity-points cells-hearth clean-validation
 
 # Replay vs fully coupled (scaled heat capacity), recorded in cases/validation/VALIDATION.md.
 VALIDATION_DIR ?= results/replay_validation
@@ -40,6 +40,51 @@ walls-validation: setup $(WALLS_CASES)
 results/walls/%/summary.json: | setup
 	$(PY) -m cases.validation.walls run --walls $(word 1,$(subst _beta, ,$*)) \
 	    --angle $(word 2,$(subst _beta, ,$*))
+
+# The hearth with orientation-resolved particles (issue #28; VALIDATION.md, "The
+# hearth with the gas layer's footprint" and "The hearth at 192 cells"): per
+# angle the replayed loss case at CELLS_COARSE cells and at CELLS_FINE (cells
+# in CELLS_FINE_SHELLS outer shells, the innermost one node), each its own
+# coupled run of the same deck (the same mechanics: `cells_hearth resolution`
+# checks the particles' places), the radial model on the coarse case's
+# contacts, the camera of both, then the tables in $(CELLS_DIR):
+# make -j2 cells-hearth [CELLS_ANGLES="0 45 90"].  Resumable: a stopped case
+# continues from its replay's checkpoint when make runs again.  Cost here: the
+# coarse case about 65 min, the fine one about 2.7 h of one core.
+CELLS_DIR ?= results/cells_study
+CELLS_ANGLES ?= 0 45 90
+CELLS_COARSE ?= 48
+CELLS_FINE ?= 192
+CELLS_FINE_SHELLS ?= 9
+CELLS_CASE = $(RUN) --angle $(1) --mode loss --minutes 100 --replay --dump-seconds 60 --mpi 1 \
+	$(if $(wildcard $(2)/params.json),--resume) --quiet --out $(2) $(CASE_ARGS)
+CELLS_COARSE_RUNS := $(foreach a,$(CELLS_ANGLES),$(CELLS_DIR)/beta$(a)_loss_cells$(CELLS_COARSE))
+CELLS_FINE_RUNS := $(foreach a,$(CELLS_ANGLES),$(CELLS_DIR)/beta$(a)_loss_cells$(CELLS_FINE))
+cells-hearth: setup $(foreach r,$(CELLS_COARSE_RUNS) $(CELLS_FINE_RUNS),$(r)/thermogram/camera_curves.csv) \
+		$(addsuffix _radial/summary.json,$(CELLS_COARSE_RUNS))
+	$(PY) -m cases.validation.cells_hearth table \
+	    --cells $(foreach a,$(CELLS_ANGLES),$(CELLS_DIR)/beta$(a)_loss_cells$(CELLS_COARSE) \
+	        $(CELLS_DIR)/beta$(a)_loss_cells$(CELLS_FINE)) \
+	    --radial $(foreach a,$(CELLS_ANGLES),$(CELLS_DIR)/beta$(a)_loss_cells$(CELLS_COARSE)_radial \
+	        $(CELLS_DIR)/beta$(a)_loss_cells$(CELLS_COARSE)_radial) \
+	    --out $(CELLS_DIR)/cells_hearth_table.csv
+	for a in $(CELLS_ANGLES); do \
+	    $(PY) -m cases.validation.cells_hearth resolution \
+	        --coarse $(CELLS_DIR)/beta$${a}_loss_cells$(CELLS_COARSE) \
+	        --fine $(CELLS_DIR)/beta$${a}_loss_cells$(CELLS_FINE) \
+	        --out $(CELLS_DIR)/cells_resolution_beta$${a}.csv || exit 1; done
+$(CELLS_DIR)/beta%_loss_cells$(CELLS_COARSE)/summary.json: | setup
+	$(call CELLS_CASE,$*,$(CELLS_DIR)/beta$*_loss_cells$(CELLS_COARSE)) --cells $(CELLS_COARSE)
+$(CELLS_DIR)/beta%_loss_cells$(CELLS_FINE)/summary.json: | setup
+	$(call CELLS_CASE,$*,$(CELLS_DIR)/beta$*_loss_cells$(CELLS_FINE)) --cells $(CELLS_FINE) \
+	    --cell-shells $(CELLS_FINE_SHELLS)
+$(CELLS_DIR)/%_radial/summary.json: $(CELLS_DIR)/%/summary.json
+	$(PY) -m cases.replay --from $(CELLS_DIR)/$* --mode loss --radial --quiet \
+	    --out $(CELLS_DIR)/$*_radial
+$(CELLS_DIR)/%/thermogram/camera_curves.csv: $(CELLS_DIR)/%/summary.json
+	$(PY) -m postprocess thermogram $(CELLS_DIR)/$*
+.SECONDARY: $(foreach r,$(CELLS_COARSE_RUNS) $(CELLS_FINE_RUNS),$(r)/summary.json) \
+	$(addsuffix _radial/summary.json,$(CELLS_COARSE_RUNS))
 
 BENCH_ARGS ?=
 bench: setup
@@ -98,7 +143,7 @@ VALIDATION_RESULTS := $(VALIDATION_DIR) results/walls results/bench results/refe
 	results/reference_pipeline results/branching results/sensitivity \
 	results/reference_calibrated results/reference_replay_calibrated \
 	results/reference_pipeline_calibrated results/reference_validation_calibrated.csv \
-	results/spread.csv
+	results/spread.csv $(CELLS_DIR)
 clean-validation:
 	rm -rf $(VALIDATION_RESULTS)
 	@rmdir results 2>/dev/null || true
