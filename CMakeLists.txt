@@ -53,7 +53,9 @@ set_target_properties(liggghts-hearth PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAK
 add_executable(hearth-replay liggghts_plugin/replay/hearth_replay.cpp)
 target_include_directories(hearth-replay PRIVATE ${CMAKE_SOURCE_DIR}/liggghts_plugin/physics
   ${CMAKE_SOURCE_DIR}/liggghts_plugin/replay)
-target_compile_options(hearth-replay PRIVATE -Wall -Wextra -O2)
+# Optimised as the plugin is (the build type's -O3): the cells' loops vectorise;
+# the same results to the bit as -O2 (no value-changing flags).
+target_compile_options(hearth-replay PRIVATE -Wall -Wextra)
 set_target_properties(hearth-replay PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 enable_testing()

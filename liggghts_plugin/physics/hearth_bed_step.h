@@ -160,8 +160,19 @@ class CellStep : public ParticleStep {
 
   void begin(size_t nlocal, long long step, double timestep) {
     flows.reset(nlocal);
-    cell_pp_solid_.assign(nlocal * n_c_, 0.0);
-    cell_pp_gas_.assign(nlocal * n_c_, 0.0);
+    // zero only the rows the last update's pairs wrote: most particles touch
+    // no other, and the whole table is n_c doubles per particle twice
+    if (cell_pp_solid_.size() != nlocal * n_c_) {
+      cell_pp_solid_.assign(nlocal * n_c_, 0.0);
+      cell_pp_gas_.assign(nlocal * n_c_, 0.0);
+    } else {
+      for (size_t k = 0; k < pp_rows_.size(); k++) {
+        const size_t first = pp_rows_[k] * n_c_;
+        std::fill(&cell_pp_solid_[first], &cell_pp_solid_[first] + n_c_, 0.0);
+        std::fill(&cell_pp_gas_[first], &cell_pp_gas_[first] + n_c_, 0.0);
+      }
+    }
+    pp_rows_.clear();
     conduct_dt_ = conduction_due(step, last_conduct, interval, timestep);
   }
   // each side's surface cell under the contact point and its gas footprint,
@@ -170,6 +181,8 @@ class CellStep : public ParticleStep {
     const double v[3] = {-p.u[0], -p.u[1], -p.u[2]};
     const int ci = contact_cell_of(*cells_, a.q, p.u), cj = contact_cell_of(*cells_, b.q, v);
     const int s = surface();
+    pp_rows_.push_back(p.i);
+    if (p.both) pp_rows_.push_back(p.j);
     share_a_.resize(n_c_);
     share_b_.resize(n_c_);
     if (p.h.gas != 0.0) {
@@ -242,6 +255,7 @@ class CellStep : public ParticleStep {
   KindCache<OrientedProperties> kinds_;
   std::vector<CellContact> contacts_;
   std::vector<double> cell_pp_solid_, cell_pp_gas_;      // per local particle and cell [W]
+  std::vector<size_t> pp_rows_;                          // ... the rows written since begin()
   std::vector<double> wall_shares_, share_a_, share_b_;  // gas footprints (n_c per contact)
   CellScratch scratch_;
 };

@@ -103,6 +103,12 @@ struct OrientedProperties {
   // the network as a flat list of links a-b with conductance g [W/K], and 1/C per node
   std::vector<int> link_a, link_b;
   std::vector<double> link_g, inv_C;
+  // the same links seen from each node i, in the list's order: its partners
+  // in_other[in_first[i] .. in_first[i + 1]) with conductances in_g, so that
+  // the conduction gathers each node's flow (the sum in the list's order:
+  // the same sum, to the bit, as adding each link's flow to both ends)
+  std::vector<int> in_first, in_other;
+  std::vector<double> in_g;
 
   int nodes() const { return k0 + n_cs * n_c; }
   int node(int k, int c) const { return k < k0 ? k : k0 + (k - k0) * n_c + c; }
@@ -150,6 +156,23 @@ inline void oriented_properties(const SphereCells &cells, int n_r, int n_cs, dou
         p.link_g.push_back(p.G_t[k] * f[j].edge / f[j].distance);
       }
     }
+  }
+  // each node's links in the list's order (a counting sort by end)
+  p.in_first.assign(p.nodes() + 1, 0);
+  for (size_t l = 0; l < p.link_g.size(); l++) {
+    p.in_first[p.link_a[l] + 1]++;
+    p.in_first[p.link_b[l] + 1]++;
+  }
+  for (int i = 0; i < p.nodes(); i++) p.in_first[i + 1] += p.in_first[i];
+  p.in_other.assign(2 * p.link_g.size(), 0);
+  p.in_g.assign(2 * p.link_g.size(), 0.0);
+  std::vector<int> fill(p.in_first.begin(), p.in_first.end() - 1);
+  for (size_t l = 0; l < p.link_g.size(); l++) {
+    const int a = p.link_a[l], b = p.link_b[l];
+    p.in_other[fill[a]] = b;
+    p.in_g[fill[a]++] = p.link_g[l];
+    p.in_other[fill[b]] = a;
+    p.in_g[fill[b]++] = p.link_g[l];
   }
   p.inv_C.assign(p.nodes(), 0.0);
   for (int k = 0; k < n_r; k++)
@@ -204,21 +227,21 @@ inline void oriented_source_step(const OrientedProperties &p, const SurfaceSourc
 }
 
 // Conduction inside the particle over dt [s], no sources: explicit sub-steps
-// (oriented_substeps) over the flat list of links. work: p.nodes() doubles.
+// (oriented_substeps), each node gathering its links' flows g (T_other - T_i)
+// from the old temperatures, then all nodes advanced. work: p.nodes() doubles.
 inline void oriented_conduct(const OrientedProperties &p, double dt, double *T, double *work) {
   const int nodes = p.nodes();
   const int nsub = oriented_substeps(p, dt);
   const double h = dt / nsub;
   double *dQ = work;
-  const int nlink = static_cast<int>(p.link_g.size());
-  const int *la = p.link_a.data(), *lb = p.link_b.data();
-  const double *lg = p.link_g.data(), *inv_C = p.inv_C.data();
+  const int *first = p.in_first.data(), *other = p.in_other.data();
+  const double *g = p.in_g.data(), *inv_C = p.inv_C.data();
   for (int s = 0; s < nsub; s++) {
-    for (int i = 0; i < nodes; i++) dQ[i] = 0.0;
-    for (int l = 0; l < nlink; l++) {  // antisymmetric: what leaves a enters b
-      const double flow = lg[l] * (T[lb[l]] - T[la[l]]);
-      dQ[la[l]] += flow;
-      dQ[lb[l]] -= flow;
+    for (int i = 0; i < nodes; i++) {
+      const double Ti = T[i];
+      double q = 0.0;
+      for (int e = first[i]; e < first[i + 1]; e++) q += g[e] * (T[other[e]] - Ti);
+      dQ[i] = q;
     }
     for (int i = 0; i < nodes; i++) T[i] += h * inv_C[i] * dQ[i];
   }

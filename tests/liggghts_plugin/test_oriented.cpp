@@ -210,3 +210,49 @@ TEST(OrientedStep, ConductionEveryTenStepsFollowsEveryStep) {
               heat, 1e-9 * heat);
   EXPECT_GT(A[p.surface(hot)] - A[p.surface(top)], 20.0);
 }
+
+// The conduction gathers each node's links (in_first / in_other / in_g) in
+// the order of the link list: the very sums, to the bit, of adding each
+// link's flow to both its ends, for every cell count and split; and each
+// node's gathered conductance is its share of the list's.
+TEST(OrientedStep, GatheredConductionIsTheLinkListsToTheBit) {
+  const int n_r = 10;
+  for (int n_c : {12, 48, 192})
+    for (int n_cs : {1, 9, 10}) {
+      SphereCells cells(n_c);
+      OrientedProperties p;
+      oriented_properties(cells, n_r, n_cs, kR, kMass, kCp, kLambda, p);
+      ASSERT_EQ(p.in_first.back(), static_cast<int>(2 * p.link_g.size()));
+      std::vector<double> T(p.nodes()), ref(p.nodes()), work(p.nodes()), dQ(p.nodes());
+      unsigned state = 12345u;
+      for (int i = 0; i < p.nodes(); i++) {  // a rough field: every link carries heat
+        state = state * 1103515245u + 12345u;
+        T[i] = ref[i] = 298.15 + 40.0 * ((state >> 8) & 0xffff) / 65535.0;
+      }
+      const double dt = 0.03;
+      oriented_conduct(p, dt, T.data(), work.data());
+      // the reference: each link's flow added to one end and taken from the other
+      const int nsub = oriented_substeps(p, dt);
+      const double h = dt / nsub;
+      for (int s = 0; s < nsub; s++) {
+        std::fill(dQ.begin(), dQ.end(), 0.0);
+        for (size_t l = 0; l < p.link_g.size(); l++) {
+          const double flow = p.link_g[l] * (ref[p.link_b[l]] - ref[p.link_a[l]]);
+          dQ[p.link_a[l]] += flow;
+          dQ[p.link_b[l]] -= flow;
+        }
+        for (int i = 0; i < p.nodes(); i++) ref[i] += h * p.inv_C[i] * dQ[i];
+      }
+      int differ = 0;
+      for (int i = 0; i < p.nodes(); i++) differ += T[i] != ref[i];
+      EXPECT_EQ(differ, 0) << n_c << " cells, " << n_cs << " shells with cells";
+      std::vector<double> g_list(p.nodes(), 0.0), g_gathered(p.nodes(), 0.0);
+      for (size_t l = 0; l < p.link_g.size(); l++) {
+        g_list[p.link_a[l]] += p.link_g[l];
+        g_list[p.link_b[l]] += p.link_g[l];
+      }
+      for (int i = 0; i < p.nodes(); i++)
+        for (int e = p.in_first[i]; e < p.in_first[i + 1]; e++) g_gathered[i] += p.in_g[e];
+      for (int i = 0; i < p.nodes(); i++) EXPECT_EQ(g_gathered[i], g_list[i]) << i;
+    }
+}
