@@ -161,19 +161,35 @@ def test_make_test_runs_the_lint():
 
 def test_cells_hearth_runs_both_counts_and_resumes_a_started_case(tmp_path: Path):
     """`make cells-hearth`: per angle the coarse and the fine case (the fine one
-    with the innermost shell one node), the radial variant, the cameras and
-    both tables; a case with a record but no summary continues (--resume)."""
+    with the innermost shell one node), the radial variant of the coarse one,
+    the cameras, 192 - 48 (which checks the mechanics) before the table that
+    pairs the fine case with that radial variant; a case with a record but no
+    summary continues (--resume)."""
     copy_makefiles(tmp_path)
     fill(tmp_path, ["requirements.lock", "results/cells_study/beta45_loss_cells192/params.json"])
     done = make(tmp_path, "-n", "cells-hearth", "CELLS_ANGLES=0 45")
     assert done.returncode == 0, done.stderr
-    runs = [ln for ln in done.stdout.splitlines() if "-m cases.run" in ln]
-    assert len(runs) == 4
-    assert sum("--cells 192" in ln for ln in runs) == 2 and sum("--cells 48" in ln for ln in runs) == 2
-    assert done.stdout.count("--cell-shells 9") == 2                # continuation lines
-    resumed = [ln for ln in runs if "--resume" in ln]
-    assert len(resumed) == 1 and "beta45_loss_cells192" in resumed[0]
-    assert done.stdout.count("-m cases.replay --from") == 2        # the radial variants
-    assert done.stdout.count("-m postprocess thermogram") == 4
-    assert "cells_hearth table" in done.stdout
-    assert done.stdout.count("beta${a}_loss_cells192") == 1       # resolution, per angle
+    commands = done.stdout.replace("\\\n", " ").splitlines()      # continuation lines joined
+    runs = {re.search(r"--out (\S+)", c).group(1).split("/")[-1]: c
+            for c in commands if "-m cases.run " in c}
+    assert sorted(runs) == ["beta0_loss_cells192", "beta0_loss_cells48",
+                            "beta45_loss_cells192", "beta45_loss_cells48"]
+    for name, c in runs.items():
+        fine = name.endswith("192")
+        assert ("--cells 192" in c and "--cell-shells 9" in c) == fine, c
+        assert ("--cells 48" in c and "--cell-shells" not in c) == (not fine), c
+        assert ("--resume" in c) == (name == "beta45_loss_cells192"), c
+    radial = [c for c in commands if "-m cases.replay --from" in c]
+    assert sorted(re.search(r"--from (\S+)", c).group(1).split("/")[-1] for c in radial) == [
+        "beta0_loss_cells48", "beta45_loss_cells48"]
+    assert all("--radial" in c and re.search(r"--out \S+_cells48_radial", c) for c in radial)
+    assert sum("-m postprocess thermogram" in c for c in commands) == 4
+    table = next(k for k, c in enumerate(commands) if "cells_hearth table" in c)
+    resolution = next(k for k, c in enumerate(commands) if "cells_hearth resolution" in c)
+    assert resolution < table
+    cells = re.search(r"--cells (.*?) --radial", commands[table]).group(1).split()
+    radials = re.search(r"--radial (.*?) --out", commands[table]).group(1).split()
+    assert [p.split("/")[-1] for p in cells] == ["beta0_loss_cells48", "beta0_loss_cells192",
+                                                 "beta45_loss_cells48", "beta45_loss_cells192"]
+    assert [p.split("/")[-1] for p in radials] == ["beta0_loss_cells48_radial"] * 2 + [
+        "beta45_loss_cells48_radial"] * 2

@@ -189,21 +189,26 @@ def one_deck(a, b) -> bool:
 
 
 def same_positions(coarse: Path, fine: Path, c: "DumpSeries", f: "DumpSeries") -> None:
-    """Two cases of one deck: their particles at the last dump both have (and
-    the first after t = 0) lie within SAME_POSITION_M, else they did not see the
-    same contacts and are refused."""
+    """Two cases of one deck: their particles at the first shared dump after
+    t = 0 and at the last shared dump lie within SAME_POSITION_M, else they did
+    not see the same contacts and are refused."""
     from postprocess.dumps import read_dump
     from postprocess.runfiles import dump_files
     shared = sorted(set(np.round(c.t_min, 9)) & set(np.round(f.t_min, 9)))
-    if not shared:
-        raise CellsHearthError(f"{coarse} and {fine}: no dump at a common time")
-    for t in {shared[min(1, len(shared) - 1)], shared[-1]}:
+    moved = [t for t in shared if t > 0.0]
+    if not moved:
+        raise CellsHearthError(f"{coarse} and {fine}: no dump after t = 0 at a common time")
+    for t in sorted({moved[0], moved[-1]}):
         frames = []
         for run, series in ((coarse, c), (fine, f)):
             k = int(np.flatnonzero(np.isclose(series.t_min, t, rtol=0, atol=1e-9))[0])
             frames.append(read_dump(dump_files(run)[k])[-1].sorted_by_id())
+        if not np.array_equal(frames[0]["id"], frames[1]["id"]):
+            raise CellsHearthError(f"{frames[0].where} and {frames[1].where}: other particles "
+                                   f"({frames[0].natoms} and {frames[1].natoms}); not two runs "
+                                   f"of one bed")
         p, q = (np.column_stack([fr[x] for x in "xyz"]) for fr in frames)
-        gap = float(np.abs(p - q).max()) if p.shape == q.shape else float("inf")
+        gap = float(np.abs(p - q).max())
         if gap > SAME_POSITION_M:
             raise CellsHearthError(f"{coarse} and {fine}: positions differ by {gap:.3g} m at "
                                    f"{t:g} min (allowed {SAME_POSITION_M:g} m): not the same "

@@ -46,7 +46,8 @@ results/walls/%/summary.json: | setup
 # angle the replayed loss case at CELLS_COARSE cells and at CELLS_FINE (cells
 # in CELLS_FINE_SHELLS outer shells, the innermost one node), each its own
 # coupled run of the same deck (the same mechanics: `cells_hearth resolution`
-# checks the particles' places), the radial model on the coarse case's
+# checks the particles' places, before the table pairs the fine case with the
+# coarse one's radial variant), the radial model on the coarse case's
 # contacts, the camera of both, then the tables in $(CELLS_DIR):
 # make -j2 cells-hearth [CELLS_ANGLES="0 45 90"].  Resumable: a stopped case
 # continues from its replay's checkpoint when make runs again.  Cost here: the
@@ -62,17 +63,17 @@ CELLS_COARSE_RUNS := $(foreach a,$(CELLS_ANGLES),$(CELLS_DIR)/beta$(a)_loss_cell
 CELLS_FINE_RUNS := $(foreach a,$(CELLS_ANGLES),$(CELLS_DIR)/beta$(a)_loss_cells$(CELLS_FINE))
 cells-hearth: setup $(foreach r,$(CELLS_COARSE_RUNS) $(CELLS_FINE_RUNS),$(r)/thermogram/camera_curves.csv) \
 		$(addsuffix _radial/summary.json,$(CELLS_COARSE_RUNS))
+	for a in $(CELLS_ANGLES); do \
+	    $(PY) -m cases.validation.cells_hearth resolution \
+	        --coarse $(CELLS_DIR)/beta$${a}_loss_cells$(CELLS_COARSE) \
+	        --fine $(CELLS_DIR)/beta$${a}_loss_cells$(CELLS_FINE) \
+	        --out $(CELLS_DIR)/cells_resolution_beta$${a}.csv || exit 1; done
 	$(PY) -m cases.validation.cells_hearth table \
 	    --cells $(foreach a,$(CELLS_ANGLES),$(CELLS_DIR)/beta$(a)_loss_cells$(CELLS_COARSE) \
 	        $(CELLS_DIR)/beta$(a)_loss_cells$(CELLS_FINE)) \
 	    --radial $(foreach a,$(CELLS_ANGLES),$(CELLS_DIR)/beta$(a)_loss_cells$(CELLS_COARSE)_radial \
 	        $(CELLS_DIR)/beta$(a)_loss_cells$(CELLS_COARSE)_radial) \
 	    --out $(CELLS_DIR)/cells_hearth_table.csv
-	for a in $(CELLS_ANGLES); do \
-	    $(PY) -m cases.validation.cells_hearth resolution \
-	        --coarse $(CELLS_DIR)/beta$${a}_loss_cells$(CELLS_COARSE) \
-	        --fine $(CELLS_DIR)/beta$${a}_loss_cells$(CELLS_FINE) \
-	        --out $(CELLS_DIR)/cells_resolution_beta$${a}.csv || exit 1; done
 $(CELLS_DIR)/beta%_loss_cells$(CELLS_COARSE)/summary.json: | setup
 	$(call CELLS_CASE,$*,$(CELLS_DIR)/beta$*_loss_cells$(CELLS_COARSE)) --cells $(CELLS_COARSE)
 $(CELLS_DIR)/beta%_loss_cells$(CELLS_FINE)/summary.json: | setup

@@ -139,3 +139,52 @@ TEST(BedStep, LossImplicit) {
   EXPECT_NEAR(ledger.slot[EnergyLedger::LOSS], 0.05 * (T_new - 290.0) * kDt, 1e-14);
   EXPECT_NEAR(ledger_closure(ledger), 0.0, 1e-12);
 }
+
+// The cells' pair-flow table is zeroed row by row, only where the last
+// update's pairs wrote: an update whose pairs touch other particles than the
+// update before gives, to the bit, what a fresh CellStep gives from the same
+// state (no stale pair flow into particles without a pair now).
+TEST(BedStep, CellStepForgetsTheLastUpdatesPairs) {
+  ThermalModel m = one_shell_model();
+  m.nshells = 3;
+  const int n_c = 12, n = 4, cols = flow_columns(1);
+  CellStep first(m, n_c, m.nshells);
+  const int nodes = first.nodes();
+  std::vector<double> nodes_T(n * nodes), shells(n * m.nshells), rows(n * cols), q(4 * n, 0.0);
+  std::vector<BedParticle> particles;
+  for (int i = 0; i < n; i++) {
+    for (int k = 0; k < nodes; k++) nodes_T[i * nodes + k] = 300.0 + 5.0 * i + 0.01 * k;
+    q[4 * i] = 1.0;  // the body frame is the space frame
+    const BedParticle p = {
+        1, 0.01, kMass, &shells[i * m.nshells], &nodes_T[i * nodes], &q[4 * i], &rows[i * cols]};
+    particles.push_back(p);
+  }
+  const ContactConductance h = {0.01, 0.02, 2e-4, 0.0, 0.0};
+  const BedPair p01 = {0, 1, true, h, {1.0, 0.0, 0.0}}, p23 = {2, 3, true, h, {0.0, 1.0, 0.0}};
+  const BedPair p12 = {1, 2, true, h, {0.0, 0.0, 1.0}};
+  const std::vector<int> members{0, 1, 2, 3};
+  const std::vector<double> loss(n, 0.0);
+  double stats[CONTACT_STATS] = {0.0, 0.0, 0.0, 0.0};
+  std::vector<double> g;
+  EnergyLedger ledger(1);
+  BedContacts c;
+  c.pairs = {p01, p23};
+  first.begin(n, 1, kDt);
+  bed_step(m, first, kDt, particles, members, c, loss, ledger, stats, g);
+  const std::vector<double> after_first = nodes_T;
+  c.pairs = {p12};  // particles 0 and 3 have no pair now
+  first.begin(n, 2, kDt);
+  bed_step(m, first, kDt, particles, members, c, loss, ledger, stats, g);
+  const std::vector<double> reused = nodes_T;
+  nodes_T = after_first;
+  CellStep fresh(m, n_c, m.nshells);
+  fresh.last_conduct = 1;  // as `first` was before its second update
+  fresh.begin(n, 2, kDt);
+  bed_step(m, fresh, kDt, particles, members, c, loss, ledger, stats, g);
+  int differ = 0;
+  for (size_t k = 0; k < nodes_T.size(); k++) differ += nodes_T[k] != reused[k];
+  EXPECT_EQ(differ, 0);
+  // the first update heated particle 0's cell facing its partner (5 K hotter)
+  const int facing = first.surface() + first.geometry().cell_of(1.0, 0.0, 0.0);
+  EXPECT_GT(after_first[facing] - (300.0 + 0.01 * facing), 1e-4);
+}

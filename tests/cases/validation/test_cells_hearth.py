@@ -129,14 +129,27 @@ def test_two_cases_of_one_deck_compare_when_their_particles_lie_alike(tmp_path, 
     rows, series = cells_hearth.resolution_rows(coarse, fine)
     assert [r[0] for r in rows] == pytest.approx(series.t_min) and len(rows) == 3
     assert [r[3] for r in rows] == pytest.approx([-1.5] * 3)   # fine - coarse
-    last = fine / "dump" / "particles.10000.txt"
-    lines = last.read_text().splitlines()
-    at = next(i for i, ln in enumerate(lines) if ln.startswith("ITEM: ATOMS")) + 5
-    v = lines[at].split()
-    v[2] = repr(float(v[2]) + 2e-6)                            # one particle 2 um off in x
-    lines[at] = " ".join(v)
-    last.write_text("\n".join(lines) + "\n")
+
+    def edit(run, step, column, change):            # the 5th particle's column in one dump
+        path = run / "dump" / f"particles.{step}.txt"
+        lines = path.read_text().splitlines()
+        at = next(i for i, ln in enumerate(lines) if ln.startswith("ITEM: ATOMS")) + 5
+        v = lines[at].split()
+        v[column] = change(v[column])
+        lines[at] = " ".join(v)
+        path.write_text("\n".join(lines) + "\n")
+    t1 = read_case(fine).time_step_s * 5000 / 60
+    edit(fine, 10000, 2, lambda x: repr(float(x) + 2e-6))    # 2 um off in x at the last dump
     with pytest.raises(CellsHearthError, match=r"positions differ by 2e-06 m at [\d.]+ min"):
+        cells_hearth.resolution_rows(coarse, fine)
+    # an unfinished fine run (no last dump): its first dump after t = 0 is checked
+    (fine / "dump" / "particles.10000.txt").unlink()
+    assert len(cells_hearth.resolution_rows(coarse, fine)[0]) == 2
+    edit(fine, 5000, 4, lambda x: repr(float(x) - 3e-7))     # 0.3 um off in z
+    with pytest.raises(CellsHearthError, match=f"positions differ by 3e-07 m at {t1:g} min"):
+        cells_hearth.resolution_rows(coarse, fine)
+    edit(fine, 5000, 0, lambda x: "99999")                    # another particle
+    with pytest.raises(CellsHearthError, match=r"other particles \(606 and 606\)"):
         cells_hearth.resolution_rows(coarse, fine)
     other = _deck_run(tmp_path / "seed", 192, seed=read_case(coarse).seed + 1)
     with pytest.raises(CellsHearthError, match="nor two cases of one deck"):
