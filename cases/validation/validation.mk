@@ -50,8 +50,9 @@ results/walls/%/summary.json: | setup
 # coarse one's radial variant), the radial model on the coarse case's
 # contacts, the camera of both, then the tables in $(CELLS_DIR):
 # make -j2 cells-hearth [CELLS_ANGLES="0 45 90"].  Resumable: a stopped case
-# continues from its replay's checkpoint when make runs again.  Cost here: the
-# coarse case about 65 min, the fine one about 2.7 h of one core.
+# continues from its replay's checkpoint when make runs again.  Cost here
+# (session 26, beside one other run): the coarse case about 60 min, the fine
+# one about 100 min of one core.
 CELLS_DIR ?= results/cells_study
 CELLS_ANGLES ?= 0 45 90
 CELLS_COARSE ?= 48
