@@ -167,6 +167,15 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("runs", nargs="+")
     p.add_argument("--out", help="the CSV (default: multilayer_table.csv beside the first run)")
     p.set_defaults(func=lambda a: layers.layers_table(a.runs, a.out))
+    p = sub.add_parser("layers-against", help="layered runs minus a coupled reference (mean, "
+                                              "sigma, top view, bottom and top band)")
+    p.add_argument("coupled", help="the coupled run (after layers)")
+    p.add_argument("runs", nargs="+", help="replayed runs of the same bed (after layers)")
+    p.add_argument("--times", type=float, nargs="+", default=list(layers.AGAINST_TIMES_MIN),
+                   help="minutes (default: %(default)s)")
+    p.add_argument("--out", help="the CSV (default: layers_against_coupled.csv beside the "
+                                 "coupled run)")
+    p.set_defaults(func=lambda a: layers.layers_against(a.coupled, a.runs, a.out, a.times))
     p = sub.add_parser("continuous", help="fed floor: hold-up, residence times, discharge "
                                           "temperatures, heat duty, Little's law")
     p.add_argument("run")

@@ -240,3 +240,78 @@ def layers_table(runs, out: str | Path | None = None, times=TABLE_TIMES_MIN) -> 
               f"{r['exposed']:,} / {r['visible']:,} / {r['particles']:,} |")
     print(path)
     return path
+
+
+#: The minutes at which replayed layers are set against a coupled run
+#: (VALIDATION.md, "The replay of a 2-layer bed against the coupled run"):
+#: the coupled reference's dumps after the replay takes over.
+AGAINST_TIMES_MIN = (2.0, 3.0, 4.0, 5.0)
+AGAINST_QUANTITIES = ("mean", "sigma", "visible", "bottom", "top")
+
+
+def layer_values(run_dir: str | Path, times=AGAINST_TIMES_MIN) -> dict[str, list[float]]:
+    """A layered run's mean surface temperature and sigma (summary.json), the
+    particles seen from above, the bottom and the top band (layers.csv) [K]
+    at each of ``times`` [min] (the dump at that step; TableFormatError
+    naming the file and the time when there is none)."""
+    import json
+
+    from postprocess.case import read_case
+    from postprocess.tables import TableFormatError, read_table
+    run = Path(run_dir)
+    path, summary = run / "layers.csv", run / "summary.json"
+    for need, how in ((path, f"python -m postprocess layers {run}"),
+                      (summary, "the run did not finish")):
+        if not need.is_file():
+            raise TableFormatError(f"{need}: missing ({how})")
+    header = path.read_text().partition("\n")[0].split(",")
+    bands = sorted((k for k in header if k.startswith("layer")), key=lambda k: int(k[5:-2]))
+    if len(bands) < 2:
+        raise TableFormatError(f"{path}: {len(bands)} band(s); bottom and top need two")
+    table = read_table(path, ["t_min", *bands, "visible_from_above_K"])
+    series = json.loads(summary.read_text())["series"]
+    ts = np.array([s["t_min"] for s in series])
+    minute_steps = 60.0 / read_case(run).time_step_s
+    out = {q: [] for q in AGAINST_QUANTITIES}
+    for when in times:
+        k = np.flatnonzero(np.abs(table["t_min"] - when) * minute_steps < 0.5)
+        j = np.flatnonzero(np.abs(ts - when) * minute_steps < 0.5)
+        if not len(k) or not len(j):
+            raise TableFormatError(f"{path if not len(k) else summary}: no frame at {when:g} min")
+        k, j = int(k[0]), int(j[0])
+        out["mean"].append(float(series[j]["mean_surface_temperature_K"]))
+        out["sigma"].append(float(series[j]["sigma_K"]))
+        out["visible"].append(float(table["visible_from_above_K"][k]))
+        out["bottom"].append(float(table[bands[0]][k]))
+        out["top"].append(float(table[bands[-1]][k]))
+    return out
+
+
+def layers_against(coupled: str | Path, runs, out: str | Path | None = None,
+                   times=AGAINST_TIMES_MIN) -> Path:
+    """Replayed minus coupled (layer_values) of each of ``runs`` against the
+    ``coupled`` run at ``times`` [min]: a CSV (``out``, default
+    layers_against_coupled.csv beside the coupled run; one row per run and
+    time) and markdown rows; prints its path."""
+    from postprocess.tables import write_csv
+    ref = layer_values(coupled, times)
+    rows, lines = [], []
+    for run in runs:
+        v = layer_values(run, times)
+        d = {q: [a - b for a, b in zip(v[q], ref[q])] for q in AGAINST_QUANTITIES}
+        rows += [[Path(run).name, w, *(d[q][k] for q in AGAINST_QUANTITIES)]
+                 for k, w in enumerate(times)]
+        lines.append(f"| {Path(run).name} | " + " | ".join(
+            " / ".join(f"{x:+.2f}" for x in d[q]) for q in AGAINST_QUANTITIES) + " |")
+    path = Path(out or Path(coupled).parent / "layers_against_coupled.csv")
+    write_csv(path, ["run", "t_min", *(f"{q}_minus_coupled_K" for q in AGAINST_QUANTITIES)], rows)
+    at = " / ".join(f"{w:g}" for w in times)
+    print(f"replayed minus coupled ({Path(coupled).name}) at {at} min [K]")
+    print("| run | mean T | σ | visible from above | bottom band | top band |")
+    print("|---|---|---|---|---|---|")
+    for line in lines:
+        print(line)
+    print(f"(coupled at {times[-1]:g} min: mean {ref['mean'][-1]:.2f} K, σ {ref['sigma'][-1]:.2f} "
+          f"K, bottom {ref['bottom'][-1]:.2f} K, top {ref['top'][-1]:.2f} K)")
+    print(path)
+    return path

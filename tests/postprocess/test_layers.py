@@ -118,3 +118,47 @@ def test_the_multilayer_table_skips_frames_without_a_value_and_refuses_short_tab
     write_csv(run / "layers.csv", header, [])
     with pytest.raises(TableFormatError, match="layers.csv: no rows"):
         layers_table_row(run)
+
+
+def test_layered_runs_against_a_coupled_reference(tmp_path, capsys):
+    """layers-against: replayed minus coupled at the chosen minutes, by hand:
+    the replay's bands 0.2 K closer together and its mean 0.05 K below."""
+    import json
+
+    from postprocess.layers import layer_values, layers_against
+    from postprocess.tables import TableFormatError, read_table
+    (tmp_path / "c").mkdir()
+    coupled = _table_run(tmp_path / "c")
+    replay_dir = tmp_path / "r"
+    replay_dir.mkdir()
+    replayed = _table_run(replay_dir)
+    rows = (replayed / "layers.csv").read_text().splitlines()
+    edited = [rows[0]]
+    for line in rows[1:]:
+        v = [float(x) for x in line.split(",")]
+        if v[0] > 0:
+            v[1] -= 0.15            # bottom
+            v[2] += 0.05            # top
+            v[3] -= 0.05            # seen from above
+        edited.append(",".join(repr(x) for x in v))
+    (replayed / "layers.csv").write_text("\n".join(edited) + "\n")
+    summary = json.loads((replayed / "summary.json").read_text())
+    for s in summary["series"]:
+        s["mean_surface_temperature_K"] -= 0.05 if s["t_min"] > 0 else 0.0
+        s["sigma_K"] *= 2.0
+    (replayed / "summary.json").write_text(json.dumps(summary))
+    v = layer_values(coupled, (2.0, 10.0))
+    assert v["bottom"] == pytest.approx([305.0, 314.0]) and v["top"] == pytest.approx([304.2, 313.1])
+    path = layers_against(coupled, [replayed], times=(2.0, 10.0))
+    t = read_table(path, ["t_min", "mean_minus_coupled_K", "sigma_minus_coupled_K",
+                          "visible_minus_coupled_K", "bottom_minus_coupled_K",
+                          "top_minus_coupled_K"])
+    assert list(t["t_min"]) == [2.0, 10.0]
+    assert t["mean_minus_coupled_K"] == pytest.approx([-0.05, -0.05])
+    assert t["sigma_minus_coupled_K"] == pytest.approx([0.02, 0.1])
+    assert t["visible_minus_coupled_K"] == pytest.approx([-0.05, -0.05])
+    assert t["bottom_minus_coupled_K"] == pytest.approx([-0.15, -0.15])
+    assert t["top_minus_coupled_K"] == pytest.approx([0.05, 0.05])
+    assert "| beta45_layers2 | -0.05 / -0.05 | +0.02 / +0.10 |" in capsys.readouterr().out
+    with pytest.raises(TableFormatError, match=r"no frame at 7 min"):
+        layer_values(coupled, (7.0,))
