@@ -141,15 +141,11 @@ TABLE_TIMES_MIN = (10.0, 15.0, 30.0, 100.0)
 SETTLED_FROM_MIN = 2.0
 
 
-def layers_table_row(run_dir: str | Path, times=TABLE_TIMES_MIN) -> dict:
-    """One multilayer table row of a run with RUN/layers.csv (layers_csv) and
-    RUN/summary.json: mean surface temperature and sigma [K] at ``times``
-    [min], the bottom band minus the top one [K] at the first dump after t = 0
-    and its largest value from SETTLED_FROM_MIN on, the particles seen from
-    above minus all [K] where it is largest in size from SETTLED_FROM_MIN on
-    (signed), and the exposed / visible / all counts of the last frame.
-    Frames without a value (an empty band, nothing in view) are skipped; a
-    table without the frames these need raises TableFormatError."""
+def _layer_run(run_dir: str | Path, columns) -> tuple:
+    """A layered run's layers.csv (t_min, its bands bottom first, then
+    ``columns``) and summary.json series: (run, layers.csv path, summary path,
+    band names, table, series, the series' times [min], time steps per
+    minute); TableFormatError naming a missing file and how to make it."""
     import json
 
     from postprocess.case import read_case
@@ -162,15 +158,29 @@ def layers_table_row(run_dir: str | Path, times=TABLE_TIMES_MIN) -> dict:
             raise TableFormatError(f"{need}: missing ({how})")
     header = path.read_text().partition("\n")[0].split(",")
     bands = sorted((k for k in header if k.startswith("layer")), key=lambda k: int(k[5:-2]))
-    table = read_table(path, ["t_min", *bands, "visible_from_above_K", "all_K", "visible_count",
-                              "exposed_count"])
+    table = read_table(path, ["t_min", *bands, *columns])
+    series = json.loads(summary.read_text())["series"]
+    ts = np.array([s["t_min"] for s in series])
+    return run, path, summary, bands, table, series, ts, 60.0 / read_case(run).time_step_s
+
+
+def layers_table_row(run_dir: str | Path, times=TABLE_TIMES_MIN) -> dict:
+    """One multilayer table row of a run with RUN/layers.csv (layers_csv) and
+    RUN/summary.json: mean surface temperature and sigma [K] at ``times``
+    [min], the bottom band minus the top one [K] at the first dump after t = 0
+    and its largest value from SETTLED_FROM_MIN on, the particles seen from
+    above minus all [K] where it is largest in size from SETTLED_FROM_MIN on
+    (signed), and the exposed / visible / all counts of the last frame.
+    Frames without a value (an empty band, nothing in view) are skipped; a
+    table without the frames these need raises TableFormatError."""
+    from postprocess.case import read_case
+    from postprocess.tables import TableFormatError
+    run, path, summary, bands, table, series, ts, minute_steps = _layer_run(
+        run_dir, ["visible_from_above_K", "all_K", "visible_count", "exposed_count"])
     t = table["t_min"]
     if not len(t):
         raise TableFormatError(f"{path}: no rows")
     spec = read_case(run)
-    minute_steps = 60.0 / spec.time_step_s
-    series = json.loads(summary.read_text())["series"]
-    ts = np.array([s["t_min"] for s in series])
 
     def same_step(a, b) -> np.ndarray:
         return np.abs(np.asarray(a) - b) * minute_steps < 0.5
@@ -254,24 +264,11 @@ def layer_values(run_dir: str | Path, times=AGAINST_TIMES_MIN) -> dict[str, list
     particles seen from above, the bottom and the top band (layers.csv) [K]
     at each of ``times`` [min] (the dump at that step; TableFormatError
     naming the file and the time when there is none)."""
-    import json
-
-    from postprocess.case import read_case
-    from postprocess.tables import TableFormatError, read_table
-    run = Path(run_dir)
-    path, summary = run / "layers.csv", run / "summary.json"
-    for need, how in ((path, f"python -m postprocess layers {run}"),
-                      (summary, "the run did not finish")):
-        if not need.is_file():
-            raise TableFormatError(f"{need}: missing ({how})")
-    header = path.read_text().partition("\n")[0].split(",")
-    bands = sorted((k for k in header if k.startswith("layer")), key=lambda k: int(k[5:-2]))
+    from postprocess.tables import TableFormatError
+    _, path, summary, bands, table, series, ts, minute_steps = _layer_run(
+        run_dir, ["visible_from_above_K"])
     if len(bands) < 2:
         raise TableFormatError(f"{path}: {len(bands)} band(s); bottom and top need two")
-    table = read_table(path, ["t_min", *bands, "visible_from_above_K"])
-    series = json.loads(summary.read_text())["series"]
-    ts = np.array([s["t_min"] for s in series])
-    minute_steps = 60.0 / read_case(run).time_step_s
     out = {q: [] for q in AGAINST_QUANTITIES}
     for when in times:
         k = np.flatnonzero(np.abs(table["t_min"] - when) * minute_steps < 0.5)
