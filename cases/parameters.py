@@ -171,6 +171,22 @@ CONDITION_TEMPERATURES = {
 
 #: Radial shells per particle (section 2.2: 10 shells of 1 mm).
 SHELLS = 10
+#: Thermal sub-cycling interval [mechanical steps]: fix heat/shells samples
+#: the contacts and advances the particles every this many steps (our choice,
+#: measured: liggghts_plugin/README.md, "Sub-cycling"), 3 ms at the paper's
+#: time step.
+THERMAL_EVERY = 100
+#: ... with orientation-resolved particles (cells), whose update costs six
+#: times the radial one's: 15 ms, as accurate on the bed's quantities
+#: (cases/validation/VALIDATION.md, "Sub-cycling the cells", issue #28).
+THERMAL_EVERY_CELLS = 500
+
+
+def thermal_every(cells: int) -> int:
+    """The default sub-cycling interval of a particle model [steps]."""
+    return THERMAL_EVERY_CELLS if cells else THERMAL_EVERY
+
+
 #: The near contacts' cutoff gap over the smaller radius used by this
 #: project's studies (fix heat/shells near_contact; our choice, not the
 #: paper's: its model has no near contacts, the default stays off).

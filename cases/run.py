@@ -92,6 +92,8 @@ def check_options(args: argparse.Namespace) -> None:
     deck would refuse most of them only after the geometry and the bed)."""
     if not 0 <= args.angle <= 90:
         raise CaseError(f"--angle must be a blade angle in [0, 90] deg, got {args.angle}")
+    if args.every is None:                  # the model's own (parameters.thermal_every)
+        args.every = p.thermal_every(args.cells)
     if not 1 <= args.every <= 1_000_000:
         raise CaseError(f"--every must be an integer in [1, 1000000] time steps, got {args.every}")
     if not 1 <= args.shells <= 1000:
@@ -460,7 +462,9 @@ def parser() -> argparse.ArgumentParser:
                          "k = 0.1 W/(K %%)) from the rig's reference alpha*A_0 [W/K], its RFSA "
                          "[%%] at this angle, the quasi-adiabatic temperature T_i and the "
                          "reference's T_0 [K]; default: Table 2 for the paper's angles")
-    ap.add_argument("--every", type=int, default=100, help="thermal sub-cycling interval [steps]")
+    ap.add_argument("--every", type=int,
+                    help=f"thermal sub-cycling interval [steps] (default {p.THERMAL_EVERY}, "
+                         f"with --cells {p.THERMAL_EVERY_CELLS})")
     ap.add_argument("--shells", type=int, default=p.SHELLS, help="radial shells per particle")
     ap.add_argument("--cells", type=int, default=0,
                     help="orientation-resolved particles: cells per shell in the body frame "

@@ -122,6 +122,11 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("subcycling", help="compare thermal sub-cycling intervals of one run")
     p.add_argument("run")
     p.set_defaults(func=lambda a: temperatures.subcycling_table(a.run))
+    p = sub.add_parser("subcycling-cells", help="compare thermal sub-cycling intervals of "
+                                                "orientation-resolved particles (one run with "
+                                                "cases/subcycling_cells.in)")
+    p.add_argument("run")
+    p.set_defaults(func=lambda a: temperatures.subcycling_cells_table(a.run))
     p = sub.add_parser("thermogram", help="synthetic infrared camera: thermograms and the "
                                           "paper's P1-P8 evaluation (Fig. 6, 10)")
     p.add_argument("run")

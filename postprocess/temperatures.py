@@ -306,6 +306,72 @@ def subcycling_table(run: str | Path) -> float:
     return worst
 
 
+#: The instances of cases/subcycling_cells.in, updated every N steps.
+SUBCYCLING_CELLS_EVERY = (10, 100, 250, 1000)
+
+
+def subcycling_cells_table(run: str | Path) -> float:
+    """The orientation-resolved sub-cycling check of cases/subcycling_cells.in:
+    per dump and instance (fix heat at the run's every, and every 100, 250, 1000)
+    the bed's mean surface temperature, its sigma, the camera-facing mean and
+    the hottest cell, each minus the instance updated every 10 steps, and the
+    RMS over all surface cells of the difference [K].  Prints CSV; returns
+    fix heat's largest |difference| of any of these [K]."""
+    from postprocess.sphere_cells import SphereCells, surface_field, upward_mean
+    run = Path(run)
+    spec = read_case(run)
+    series = {e: dump_files(run, f"subcycling_e{e}") for e in SUBCYCLING_CELLS_EVERY}
+    if not series[10]:
+        raise DumpFormatError(f"{run / 'dump'}: no subcycling_e10.*.txt (run with --cells 48 "
+                              f"--include cases/subcycling_cells.in)")
+    own = {p.name.split(".")[1]: p for p in dump_files(run)}
+    print("t_s,instance,mean_K,sigma_K,facing_K,hottest_cell_K,"
+          "mean_minus_every10_K,sigma_minus_every10_K,facing_minus_every10_K,"
+          "hottest_minus_every10_K,cells_rms_minus_every10_K")
+    worst = 0.0
+    for ref_file in series[10]:
+        step = ref_file.name.split(".")[1]
+        if step not in own:
+            raise DumpFormatError(f"{ref_file}: no particle dump at step {step} beside it")
+        frame = read_dump(own[step])[0]
+        field = surface_field(frame)
+        if field is None:
+            raise DumpFormatError(f"{own[step]}: no surface cells (run with --cells 48)")
+        order = np.argsort(frame["id"])
+        q = field.orientation[order]
+        cells = SphereCells.of(field.temperatures.shape[1])
+        surfaces = {f"every {spec.every} (fix heat)": field.temperatures[order]}
+        for e in SUBCYCLING_CELLS_EVERY:
+            path = ref_file.with_name(f"subcycling_e{e}.{step}.txt")
+            if not path.exists():
+                raise DumpFormatError(f"{path}: missing beside {ref_file}")
+            f = read_dump(path)[0]
+            cols = sorted((c for c in f.columns if c.startswith(f"f_heat_e{e}_cells[")),
+                          key=lambda c: int(c.split("[")[1].rstrip("]")))
+            if len(cols) != cells.count:
+                raise DumpFormatError(f"{path}: {len(cols)} cell columns, the particle dump "
+                                      f"has {cells.count}")
+            if not np.array_equal(np.sort(f["id"]), frame["id"][order]):
+                raise DumpFormatError(f"{path}: other particles than {own[step]}")
+            surfaces[f"every {e}"] = np.column_stack([f[c] for c in cols])[np.argsort(f["id"])]
+        ref = surfaces["every 10"]
+
+        def stats(T):
+            per = T.mean(axis=1)
+            return per.mean(), per.std(), upward_mean(cells, q, T).mean(), T.max()
+        r = stats(ref)
+        t = int(step) * spec.time_step_s
+        for name, T in surfaces.items():
+            v = stats(T)
+            d = [a - b for a, b in zip(v, r)] + [float(np.sqrt(((T - ref) ** 2).mean()))]
+            print(f"{t:.3f},{name},{v[0]:.5f},{v[1]:.5f},{v[2]:.5f},{v[3]:.5f},"
+                  + ",".join(f"{x:+.5f}" for x in d))
+            if name.endswith("(fix heat)"):
+                worst = max([worst] + [abs(x) for x in d])
+    print(f"# largest |difference| of fix heat (every {spec.every}) from every 10: {worst:.5f} K")
+    return worst
+
+
 def topview_figure(run: str | Path, time: float | None = None, out: str | Path | None = None,
                    facing: bool = False) -> Path:
     """Fig. 5/6 style: the bed from above at the dump nearest ``time`` [min]

@@ -43,13 +43,19 @@ VARIANTS = [  # name, thermal_model, ranks, walls, deck variables
     ("heat_shells_2ranks", 1, 2, "fast", {}),
     ("mechanics_2ranks", 0, 2, "fast", {}),
     ("heat_gran_conduction_mesh_walls", 2, 1, "mesh", {}),
-    # orientation-resolved particles at 48 cells per shell
-    ("heat_shells_cells48", 1, 1, "fast", {"heat_keywords": "export_temp yes cells 48"}),
+    # orientation-resolved particles at 48 cells per shell, at their own
+    # sub-cycling interval (parameters.THERMAL_EVERY_CELLS) and at the radial one's
+    ("heat_shells_cells48", 1, 1, "fast", {"heat_keywords": "export_temp yes cells 48",
+                                           "every": str(p.THERMAL_EVERY_CELLS)}),
+    ("heat_shells_cells48_every100", 1, 1, "fast", {"heat_keywords": "export_temp yes cells 48",
+                                                    "every": str(p.THERMAL_EVERY)}),
     # and at 192, the count the resting sphere's convergence justifies (issue #28)
-    ("heat_shells_cells192", 1, 1, "fast", {"heat_keywords": "export_temp yes cells 192"}),
+    ("heat_shells_cells192", 1, 1, "fast", {"heat_keywords": "export_temp yes cells 192",
+                                            "every": str(p.THERMAL_EVERY_CELLS)}),
     # ... with the innermost shell one node (half the conduction's sub-steps at 192)
     ("heat_shells_cells192_cs9", 1, 1, "fast",
-     {"heat_keywords": "export_temp yes cells 192 cell_shells 9"}),
+     {"heat_keywords": "export_temp yes cells 192 cell_shells 9",
+      "every": str(p.THERMAL_EVERY_CELLS)}),
     # gas conduction across gaps (near_contact, 0.4 r)
     ("heat_shells_near", 1, 1, "fast",
      {"heat_keywords": f"export_temp yes near_contact {p.NEAR_CONTACT_CUTOFF:g}"}),
@@ -71,6 +77,8 @@ RATIOS = [  # label, numerator, denominator
      "mechanics_mesh_walls"),
     ("heat_shells cells 48 / mechanics (fast walls)", "heat_shells_cells48", "mechanics"),
     ("heat_shells cells 48 / heat_shells radial", "heat_shells_cells48", "heat_shells"),
+    (f"heat_shells cells 48 at every {p.THERMAL_EVERY} / mechanics (fast walls)",
+     "heat_shells_cells48_every100", "mechanics"),
     ("heat_shells cells 192 / mechanics (fast walls)", "heat_shells_cells192", "mechanics"),
     ("heat_shells cells 192, cell_shells 9 / mechanics (fast walls)", "heat_shells_cells192_cs9",
      "mechanics"),

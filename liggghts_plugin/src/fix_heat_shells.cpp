@@ -25,9 +25,12 @@ using namespace FixConst;
 
 namespace {
 
-// Default thermal sub-cycling interval in mechanical steps (see README.md,
-// "every": chosen from the measurement recorded there).
+// Default thermal sub-cycling intervals in mechanical steps (README.md,
+// "Sub-cycling": chosen from the measurements recorded there), and with cells,
+// whose update costs six times the radial one's (cases/validation/VALIDATION.md,
+// "Sub-cycling the cells"); the same as cases/parameters.py THERMAL_EVERY(_CELLS).
 const int kDefaultEvery = 100;
+const int kDefaultEveryCells = 500;
 const int kDefaultShells = 10;  // conventions.md 3: 10 shells of 1 mm
 
 bool is_word(const char *a, const char *b) { return std::strcmp(a, b) == 0; }
@@ -96,7 +99,7 @@ FixHeatShells::FixHeatShells(LAMMPS *lmp, int narg, char **arg)
       temp_(NULL),
       mean_(NULL),
       nflow_cols_(0) {
-  nevery = kDefaultEvery;
+  nevery = 0;  // not given: the model's default (check_arguments)
   for (int k = 0; k < hearth::CONTACT_STATS; k++) stats_[k] = 0.0;
   model_.nshells = kDefaultShells;
   model_.lambda_gas = -1.0;
@@ -340,6 +343,7 @@ bool FixHeatShells::parse_output(const char *key, char **v) {
 // What the keywords must state together; the defaults that depend on others.
 void FixHeatShells::check_arguments() {
   const RecordOptions &r = record_options_;
+  if (nevery == 0) nevery = model_options_.ncells > 0 ? kDefaultEveryCells : kDefaultEvery;
   if (T0_ < 0.0) error->fix_error(FLERR, this, "keyword 'initial_temperature' (K) is required");
   if (feed_options_.T_feed > 0.0 && !feed_options_.stream_path.empty())
     error->fix_error(FLERR, this,

@@ -68,13 +68,33 @@ void OrientedCells::setup(int nevery, double timestep, long long last_update_ste
 }
 
 // Every step: the rotation omega dt, summed (applied at the next update).
+// LAMMPS' per-atom 2-d arrays are one block each, so the loop runs over them
+// flat where they are (checked: the rows' addresses); it was a tenth of the
+// cells' cost at every 500 by row pointers.
 void OrientedCells::final_integrate() {
   update_pointers();
+  const int n = atom->nlocal;
+  if (n == 0) return;
   const double dt = update->dt;
   double **omega = atom->omega;
-  for (int i = 0; i < atom->nlocal; i++) {
-    if (!(atom->mask[i] & fix_->groupbit)) continue;
-    for (int d = 0; d < 3; d++) orient_[i][kTurn + d] += omega[i][d] * dt;
+  const int *mask = atom->mask;
+  const int bit = fix_->groupbit;
+  const bool flat = orient_[n - 1] == orient_[0] + (n - 1) * kOrientColumns &&
+                    omega[n - 1] == omega[0] + 3 * (n - 1);
+  if (!flat) {
+    for (int i = 0; i < n; i++) {
+      if (!(mask[i] & bit)) continue;
+      for (int d = 0; d < 3; d++) orient_[i][kTurn + d] += omega[i][d] * dt;
+    }
+    return;
+  }
+  const double *w = omega[0];
+  double *turn = orient_[0] + kTurn;
+  for (int i = 0; i < n; i++, turn += kOrientColumns, w += 3) {
+    if (!(mask[i] & bit)) continue;
+    turn[0] += w[0] * dt;
+    turn[1] += w[1] * dt;
+    turn[2] += w[2] * dt;
   }
 }
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from cases import parameters as p
 from cases import run
 from cases.casefile import CaseFileError, case_arguments
 from tests.conftest import REPO, run_case
@@ -203,3 +204,17 @@ def test_a_wall_of_another_material(tmp_path):
                          ("floor=alumnia", "no material 'alumnia' in the library")):
         with pytest.raises(run.CaseError, match=message):
             record(["--angle", "45", "--wall-material", bad, "--out", str(tmp_path / "y")])
+
+
+def test_the_sub_cycling_interval_is_the_models_own_unless_given(tmp_path):
+    """--every: parameters.THERMAL_EVERY for the radial model,
+    THERMAL_EVERY_CELLS with --cells, the given one otherwise (and a case
+    file's [thermal] every like the option)."""
+    base = ["--angle", "45", "--mode", "loss", "--minutes", "1", "--out", str(tmp_path / "x")]
+    assert record(base)["spec"]["every"] == p.THERMAL_EVERY == 100
+    assert record(base + ["--cells", "48"])["spec"]["every"] == p.THERMAL_EVERY_CELLS == 500
+    assert record(base + ["--cells", "48", "--every", "100"])["spec"]["every"] == 100
+    assert record(base + ["--every", "50"])["spec"]["every"] == 50
+    with pytest.raises(run.CaseError, match=r"--every must be an integer in \[1, 1000000\] "
+                                            r"time steps, got 0"):
+        record(base + ["--cells", "48", "--every", "0"])

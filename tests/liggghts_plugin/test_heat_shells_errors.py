@@ -62,6 +62,11 @@ CASES = {
         "keyword 'type_temperature' must be each atom type once, got '1'"),
     "every < 1": (deck(GOOD + " every 0"),
                   "keyword 'every' must be an integer interval >= 1 time step, got '0'"),
+    # the cells' own default interval (parameters.THERMAL_EVERY_CELLS), named
+    "record off the cells' default every": (
+        deck(GOOD + f" cells 12 record rec {p.THERMAL_EVERY} {10 * p.THERMAL_EVERY}"),
+        f"keyword 'record': window steps {p.THERMAL_EVERY} and {10 * p.THERMAL_EVERY} must be "
+        f"multiples of 'every' ({p.THERMAL_EVERY_CELLS})"),
     "negative gas conductivity": (
         deck("initial_temperature 298.15 gas_conductivity -0.1"),
         "keyword 'gas_conductivity' must be a conductivity >= 0 W/(m K), got '-0.1'"),
@@ -113,4 +118,13 @@ def test_second_instance_without_export_runs(deck_runner):
     text = deck(edit=lambda t: t.replace(
         "run 10", f"fix heat2 all heat/shells {GOOD} export_temp no shells 3\nrun 10"))
     run = deck_runner(text)
+    assert run.returncode == 0, run.output[-2000:]
+
+
+@pytest.mark.parametrize("model", ["", " cells 12 every 100"])
+def test_radial_default_and_a_given_every_take_a_window_of_hundreds(deck_runner, model):
+    """The window the cells' default refuses above: the radial model's
+    default interval (parameters.THERMAL_EVERY) and an explicit one take it."""
+    assert p.THERMAL_EVERY == 100 and p.THERMAL_EVERY % p.THERMAL_EVERY_CELLS   # refused above
+    run = deck_runner(deck(GOOD + model + f" record rec {p.THERMAL_EVERY} {10 * p.THERMAL_EVERY}"))
     assert run.returncode == 0, run.output[-2000:]
