@@ -122,6 +122,14 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("subcycling", help="compare thermal sub-cycling intervals of one run")
     p.add_argument("run")
     p.set_defaults(func=lambda a: temperatures.subcycling_table(a.run))
+    p = sub.add_parser("against", help="runs minus a reference run at chosen minutes: mean, "
+                                       "sigma, camera-facing mean, camera P1-P8")
+    p.add_argument("reference")
+    p.add_argument("runs", nargs="+")
+    p.add_argument("--times", type=float, nargs="+", default=temperatures.DEFAULT_TIMES,
+                   help="[min], each a dump of every run (default: the paper's)")
+    p.add_argument("--out", help="CSV (default: against_<reference>.csv beside the first run)")
+    p.set_defaults(func=lambda a: temperatures.runs_against(a.reference, a.runs, a.times, a.out))
     p = sub.add_parser("subcycling-cells", help="compare thermal sub-cycling intervals of "
                                                 "orientation-resolved particles (one run with "
                                                 "cases/subcycling_cells.in)")

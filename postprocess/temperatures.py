@@ -306,6 +306,67 @@ def subcycling_table(run: str | Path) -> float:
     return worst
 
 
+#: What ``runs_against`` compares: the bed's mean surface temperature, its
+#: sigma, the camera-facing mean (runs with cells) and the camera's P1-P8 mean
+#: (runs with postprocess thermogram's camera_curves.csv) [K].
+AGAINST_QUANTITIES = ("mean", "sigma", "facing", "camera")
+
+
+def run_values(run: str | Path, times) -> dict[str, list[float]]:
+    """AGAINST_QUANTITIES of a run at the dumps of ``times`` [min] (nan where
+    the run has no cells or no camera curves); a time without a dump is
+    refused, named."""
+    frames, spec = load_run(run)
+    dt = spec.time_step_s
+    t = np.array([f.timestep * dt / 60 for f in frames])
+    picked = []
+    for tm in times:
+        k = np.flatnonzero(np.isclose(t, tm, rtol=0, atol=1e-6))
+        if not k.size:
+            raise DumpFormatError(f"{Path(run) / 'dump'}: no particle dump at {tm:g} min "
+                                  f"(dumps from {t[0]:g} to {t[-1]:g} min)")
+        picked.append(frames[int(k[0])])
+    rows = temperature_series(picked, dt)
+    values = {"mean": [r.mean_surface_K for r in rows], "sigma": [r.sigma_K for r in rows],
+              "facing": [r.facing_mean_K for r in rows], "camera": [math.nan] * len(rows)}
+    curves = Path(run) / "thermogram" / "camera_curves.csv"
+    if curves.is_file():
+        cam = read_table(curves, ["t_min", "points_mean_K"])
+        for i, tm in enumerate(times):
+            k = np.flatnonzero(np.isclose(cam["t_min"], tm, rtol=0, atol=1e-6))
+            if k.size:
+                values["camera"][i] = float(cam["points_mean_K"][k[0]])
+    return values
+
+
+def runs_against(reference: str | Path, runs, times=DEFAULT_TIMES,
+                 out: str | Path | None = None) -> Path:
+    """Each of ``runs`` minus ``reference`` (run_values) at ``times`` [min]:
+    a CSV (``out``, default against_<reference>.csv beside the first run; one
+    row per run and time) and markdown rows (– where either lacks the
+    quantity); prints its path."""
+    ref = run_values(reference, times)
+    rows, lines = [], []
+    for run in runs:
+        v = run_values(run, times)
+        d = {q: [a - b for a, b in zip(v[q], ref[q])] for q in AGAINST_QUANTITIES}
+        rows += [[Path(run).name, tm, *(d[q][k] for q in AGAINST_QUANTITIES)]
+                 for k, tm in enumerate(times)]
+        lines.append(f"| {Path(run).name} | " + " | ".join(
+            " / ".join("–" if math.isnan(x) else f"{x:+.3f}" for x in d[q])
+            for q in AGAINST_QUANTITIES) + " |")
+    path = Path(out or Path(runs[0]).parent / f"against_{Path(reference).name}.csv")
+    write_csv(path, ["run", "t_min", *(f"{q}_minus_reference_K" for q in AGAINST_QUANTITIES)],
+              rows)
+    print(f"minus {reference} at {' / '.join(f'{tm:g}' for tm in times)} min [K]")
+    print("| run | mean surface T | σ | camera-facing mean | camera P1–P8 |")
+    print("|---|---|---|---|---|")
+    for line in lines:
+        print(line)
+    print(path)
+    return path
+
+
 #: The instances of cases/subcycling_cells.in, updated every N steps.
 SUBCYCLING_CELLS_EVERY = (10, 100, 250, 1000)
 

@@ -154,3 +154,45 @@ def test_subcycling_cells_table_against_hand_made_instances(tmp_path, capsys):
         f.unlink()
     with pytest.raises(DumpFormatError, match="no subcycling_e10"):
         subcycling_cells_table(run)
+
+
+def test_runs_against_a_reference_at_their_dumps(tmp_path, capsys):
+    """postprocess against: run B minus reference A at 1 min, on hand-written
+    radial runs of four particles: A at 300, 302, 304, 306 K, B 0.5 K warmer
+    and its last particle 1.5 K (mean +0.75 K, sigma by hand); the camera's
+    P1-P8 mean where both have camera curves, '–' for the facing mean of a
+    radial run; a time without a dump is named."""
+    import math
+
+    from postprocess.case import read_case, write_case
+    from postprocess.tables import read_table
+    from postprocess.temperatures import runs_against
+    from tests.postprocess.test_case import REFERENCE_STATE
+    spec = read_case(REFERENCE_STATE / "beta45_member0")
+    step_1min = round(60 / spec.time_step_s)
+    base = np.array([300.0, 302.0, 304.0, 306.0])
+    runs = {}
+    for name, extra in (("a", np.zeros(4)), ("b", np.array([0.5, 0.5, 0.5, 1.5]))):
+        run = tmp_path / name
+        (run / "dump").mkdir(parents=True)
+        write_case(run, spec)
+        for step, T in ((0, np.full(4, 298.15)), (step_1min, base + extra)):
+            _write_dump(run / "dump" / f"particles.{step}.txt", step,
+                        {"id": np.arange(1.0, 5.0), "f_Temp": T})
+        (run / "thermogram").mkdir()
+        camera = 301.0 if name == "a" else 301.25
+        (run / "thermogram" / "camera_curves.csv").write_text(
+            f"t_min,points_mean_K\n0.0,298.15\n1.0,{camera}\n")
+        runs[name] = run
+    path = runs_against(runs["a"], [runs["b"]], times=[1.0], out=tmp_path / "against.csv")
+    sigma_b = float(np.std(base + np.array([0.5, 0.5, 0.5, 1.5])))
+    t = read_table(path, ["t_min", "mean_minus_reference_K", "sigma_minus_reference_K",
+                          "facing_minus_reference_K", "camera_minus_reference_K"])
+    assert t["t_min"][0] == 1.0
+    assert t["mean_minus_reference_K"][0] == pytest.approx(0.75)
+    assert t["sigma_minus_reference_K"][0] == pytest.approx(sigma_b - math.sqrt(5.0))
+    assert math.isnan(t["facing_minus_reference_K"][0])
+    assert t["camera_minus_reference_K"][0] == pytest.approx(0.25)
+    assert "| b | +0.750 | " in capsys.readouterr().out
+    with pytest.raises(DumpFormatError, match=r"no particle dump at 2 min \(dumps from 0 to 1 min\)"):
+        runs_against(runs["a"], [runs["b"]], times=[2.0])
