@@ -290,16 +290,9 @@ def layers_against(coupled: str | Path, runs, out: str | Path | None = None,
     ``coupled`` run at ``times`` [min]: a CSV (``out``, default
     layers_against_coupled.csv beside the coupled run; one row per run and
     time) and markdown rows; prints its path."""
-    from postprocess.tables import write_csv
+    from postprocess.tables import differences, write_csv
     ref = layer_values(coupled, times)
-    rows, lines = [], []
-    for run in runs:
-        v = layer_values(run, times)
-        d = {q: [a - b for a, b in zip(v[q], ref[q])] for q in AGAINST_QUANTITIES}
-        rows += [[Path(run).name, w, *(d[q][k] for q in AGAINST_QUANTITIES)]
-                 for k, w in enumerate(times)]
-        lines.append(f"| {Path(run).name} | " + " | ".join(
-            " / ".join(f"{x:+.2f}" for x in d[q]) for q in AGAINST_QUANTITIES) + " |")
+    rows, lines = differences(ref, runs, layer_values, times, AGAINST_QUANTITIES)
     path = Path(out or Path(coupled).parent / "layers_against_coupled.csv")
     write_csv(path, ["run", "t_min", *(f"{q}_minus_coupled_K" for q in AGAINST_QUANTITIES)], rows)
     at = " / ".join(f"{w:g}" for w in times)

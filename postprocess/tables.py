@@ -79,3 +79,19 @@ def write_csv(path: Path, header: list[str], rows) -> Path:
         w.writerow(header)
         w.writerows(rows)
     return path
+
+
+def differences(reference: dict, runs, values_of, times, quantities, digits: int = 2):
+    """Each run's ``values_of(run, times)`` minus ``reference``'s, quantity by
+    quantity: CSV rows (run name, time, one difference per quantity) and one
+    markdown row per run ('a / b / ...' over the times, '–' for nan)."""
+    import math
+    rows, lines = [], []
+    for run in runs:
+        v = values_of(run, times)
+        d = {q: [a - b for a, b in zip(v[q], reference[q])] for q in quantities}
+        rows += [[Path(run).name, w, *(d[q][k] for q in quantities)] for k, w in enumerate(times)]
+        lines.append(f"| {Path(run).name} | " + " | ".join(
+            " / ".join("–" if math.isnan(x) else f"{x:+.{digits}f}" for x in d[q])
+            for q in quantities) + " |")
+    return rows, lines

@@ -11,7 +11,7 @@ from postprocess.case import PARAMS, CaseSpec, is_case, read_case
 from postprocess.dumps import DumpFormatError, DumpFrame, read_dump
 from postprocess.rig import rotation_sign
 from postprocess.runfiles import dump_files
-from postprocess.tables import read_table, write_csv
+from postprocess.tables import differences, read_table, write_csv
 
 SURFACE = "f_Temp"
 #: The paper's evaluation times [min] (Fig. 12, section 4.2).
@@ -346,15 +346,7 @@ def runs_against(reference: str | Path, runs, times=DEFAULT_TIMES,
     row per run and time) and markdown rows (– where either lacks the
     quantity); prints its path."""
     ref = run_values(reference, times)
-    rows, lines = [], []
-    for run in runs:
-        v = run_values(run, times)
-        d = {q: [a - b for a, b in zip(v[q], ref[q])] for q in AGAINST_QUANTITIES}
-        rows += [[Path(run).name, tm, *(d[q][k] for q in AGAINST_QUANTITIES)]
-                 for k, tm in enumerate(times)]
-        lines.append(f"| {Path(run).name} | " + " | ".join(
-            " / ".join("–" if math.isnan(x) else f"{x:+.3f}" for x in d[q])
-            for q in AGAINST_QUANTITIES) + " |")
+    rows, lines = differences(ref, runs, run_values, times, AGAINST_QUANTITIES, digits=3)
     path = Path(out or Path(runs[0]).parent / f"against_{Path(reference).name}.csv")
     write_csv(path, ["run", "t_min", *(f"{q}_minus_reference_K" for q in AGAINST_QUANTITIES)],
               rows)
