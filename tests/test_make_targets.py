@@ -193,3 +193,8 @@ def test_cells_hearth_runs_both_counts_and_resumes_a_started_case(tmp_path: Path
                                                  "beta45_loss_cells48", "beta45_loss_cells192"]
     assert [p.split("/")[-1] for p in radials] == ["beta0_loss_cells48_radial"] * 2 + [
         "beta45_loss_cells48_radial"] * 2
+    assert not any("--every" in c for c in runs.values())        # the cells' own default
+    pinned = make(tmp_path, "-n", "cells-hearth", "CELLS_ANGLES=0", "CELLS_EVERY=100")
+    assert pinned.returncode == 0, pinned.stderr
+    pinned_runs = [c for c in pinned.stdout.replace("\\\n", " ").splitlines() if "-m cases.run " in c]
+    assert len(pinned_runs) == 2 and all("--every 100 " in c for c in pinned_runs), pinned_runs

@@ -58,12 +58,12 @@ CELLS_ANGLES ?= 0 45 90
 CELLS_COARSE ?= 48
 CELLS_FINE ?= 192
 CELLS_FINE_SHELLS ?= 9
-# the sub-cycling the recorded campaign ran at (sessions 20-27; the cells'
-# default is parameters.THERMAL_EVERY_CELLS since session 27, VALIDATION.md
-# "Sub-cycling the cells"): the same to 0.003 K on the bed's means
-CELLS_EVERY ?= 100
+# the sub-cycling (empty: the cells' default, parameters.THERMAL_EVERY_CELLS;
+# the recorded 0 and 45 deg cases ran at CELLS_EVERY=100, VALIDATION.md
+# "Sub-cycling the cells": the same to hundredths of a kelvin)
+CELLS_EVERY ?=
 CELLS_CASE = $(RUN) --angle $(1) --mode loss --minutes 100 --replay --dump-seconds 60 --mpi 1 \
-	--every $(CELLS_EVERY) \
+	$(if $(CELLS_EVERY),--every $(CELLS_EVERY)) \
 	$(if $(wildcard $(2)/params.json),--resume) --quiet --out $(2) $(CASE_ARGS)
 CELLS_COARSE_RUNS := $(foreach a,$(CELLS_ANGLES),$(CELLS_DIR)/beta$(a)_loss_cells$(CELLS_COARSE))
 CELLS_FINE_RUNS := $(foreach a,$(CELLS_ANGLES),$(CELLS_DIR)/beta$(a)_loss_cells$(CELLS_FINE))
