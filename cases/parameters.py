@@ -176,8 +176,8 @@ SHELLS = 10
 #: measured: liggghts_plugin/README.md, "Sub-cycling"), 3 ms at the paper's
 #: time step.
 THERMAL_EVERY = 100
-#: ... with orientation-resolved particles (cells), whose update costs six
-#: times the radial one's: 15 ms, as accurate on the bed's quantities
+#: ... with orientation-resolved particles (cells), whose update costs about
+#: nine times the radial one's: 15 ms, as accurate on the bed's quantities
 #: (cases/validation/VALIDATION.md, "Sub-cycling the cells", issue #28).
 THERMAL_EVERY_CELLS = 500
 

@@ -92,9 +92,7 @@ def check_options(args: argparse.Namespace) -> None:
     deck would refuse most of them only after the geometry and the bed)."""
     if not 0 <= args.angle <= 90:
         raise CaseError(f"--angle must be a blade angle in [0, 90] deg, got {args.angle}")
-    if args.every is None:                  # the model's own (parameters.thermal_every)
-        args.every = p.thermal_every(args.cells)
-    if not 1 <= args.every <= 1_000_000:
+    if args.every is not None and not 1 <= args.every <= 1_000_000:
         raise CaseError(f"--every must be an integer in [1, 1000000] time steps, got {args.every}")
     if not 1 <= args.shells <= 1000:
         raise CaseError(f"--shells must be an integer in [1, 1000], got {args.shells}")
@@ -231,6 +229,10 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
         if spec is None:
             raise CaseError(f"--resume: {out} holds no case record ({PARAMS})")
         spec = spec.replace(minutes=args.minutes)
+        if args.every not in (None, spec.every):
+            raise CaseError(f"--every {args.every}: {out} runs with every {spec.every} steps "
+                            f"(its record, {out / PARAMS}); a resumed run keeps its "
+                            f"sub-cycling: run the change from t = 0")
         given = [f"--{o.replace('_', '-')}" for o in TEMPERATURE_OPTIONS
                  if getattr(args, o) is not None]
         if given:
@@ -268,7 +270,8 @@ def case_from_args(args: argparse.Namespace) -> tuple[CaseSpec, RunOptions, Plac
     spec = CaseSpec(
         case=out.name, angle_deg=args.angle, mode=args.mode, minutes=args.minutes,
         alpha_A_W_per_K=alpha_A, settle_time_s=args.settle_time,
-        every=args.every, shells=args.shells, cells=args.cells, cell_shells=args.cell_shells,
+        every=p.thermal_every(args.cells) if args.every is None else args.every,
+        shells=args.shells, cells=args.cells, cell_shells=args.cell_shells,
         loss_share=args.loss_share, near_contact=args.near_contact, conductance=args.conductance,
         particle_particle=args.pp, lambda_factor=args.lambda_factor,
         heat_capacity_factor=args.heat_capacity_factor,

@@ -373,6 +373,13 @@ def subcycling_cells_table(run: str | Path) -> float:
     from postprocess.sphere_cells import SphereCells, surface_field, upward_mean
     run = Path(run)
     spec = read_case(run)
+    if (spec.cells, spec.shells, spec.cell_shells or spec.shells, spec.near_contact,
+            spec.loss_share) != (48, 10, 10, 0.0, "all"):
+        raise DumpFormatError(f"{run}: cases/subcycling_cells.in's instances are 48 cells in "
+                              f"every one of 10 shells, loss shared by all, no near contacts; "
+                              f"the run has cells {spec.cells}, shells {spec.shells}, "
+                              f"cell_shells {spec.cell_shells}, near_contact "
+                              f"{spec.near_contact:g}, loss share {spec.loss_share}")
     series = {e: dump_files(run, f"subcycling_e{e}") for e in SUBCYCLING_CELLS_EVERY}
     if not series[10]:
         raise DumpFormatError(f"{run / 'dump'}: no subcycling_e10.*.txt (run with --cells 48 "

@@ -27,7 +27,7 @@ namespace {
 
 // Default thermal sub-cycling intervals in mechanical steps (README.md,
 // "Sub-cycling": chosen from the measurements recorded there), and with cells,
-// whose update costs six times the radial one's (cases/validation/VALIDATION.md,
+// whose update costs about nine times the radial one's (cases/validation/VALIDATION.md,
 // "Sub-cycling the cells"); the same as cases/parameters.py THERMAL_EVERY(_CELLS).
 const int kDefaultEvery = 100;
 const int kDefaultEveryCells = 500;

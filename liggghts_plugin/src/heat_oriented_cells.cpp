@@ -17,8 +17,8 @@ namespace {
 // rotation vector accumulated since the last thermal update [rad].
 const int kQuat = 0, kTurn = 4, kOrientColumns = 7;
 // By default the conduction inside a particle runs every as many thermal
-// updates as fit in 30 ms (the sources every update): 10 at the hearth
-// deck's every 100 x 3e-5 s, against the surface cell's own conduction time
+// updates as fit in 30 ms (the sources every update): 10 at every 100 and 2
+// at the cells' default every 500 (x 3e-5 s), against the surface cell's own conduction time
 // of about 10 s (hearth_oriented.h).
 const double kDefaultCellConductionInterval = 0.03;  // s
 }  // namespace
@@ -69,8 +69,7 @@ void OrientedCells::setup(int nevery, double timestep, long long last_update_ste
 
 // Every step: the rotation omega dt, summed (applied at the next update).
 // LAMMPS' per-atom 2-d arrays are one block each, so the loop runs over them
-// flat where they are (checked: the rows' addresses); it was a tenth of the
-// cells' cost at every 500 by row pointers.
+// flat where they are (checked: the rows' addresses), not by row pointers.
 void OrientedCells::final_integrate() {
   update_pointers();
   const int n = atom->nlocal;

@@ -208,8 +208,8 @@ def test_a_wall_of_another_material(tmp_path):
 
 def test_the_sub_cycling_interval_is_the_models_own_unless_given(tmp_path):
     """--every: parameters.THERMAL_EVERY for the radial model,
-    THERMAL_EVERY_CELLS with --cells, the given one otherwise (and a case
-    file's [thermal] every like the option)."""
+    THERMAL_EVERY_CELLS with --cells, the given one otherwise; a resumed case
+    keeps its record's and refuses another."""
     base = ["--angle", "45", "--mode", "loss", "--minutes", "1", "--out", str(tmp_path / "x")]
     assert record(base)["spec"]["every"] == p.THERMAL_EVERY == 100
     assert record(base + ["--cells", "48"])["spec"]["every"] == p.THERMAL_EVERY_CELLS == 500
@@ -218,3 +218,13 @@ def test_the_sub_cycling_interval_is_the_models_own_unless_given(tmp_path):
     with pytest.raises(run.CaseError, match=r"--every must be an integer in \[1, 1000000\] "
                                             r"time steps, got 0"):
         record(base + ["--cells", "48", "--every", "0"])
+    from postprocess.case import read_case, write_case
+    from tests.postprocess.test_case import REFERENCE_STATE
+    started = tmp_path / "started"
+    started.mkdir()
+    write_case(started, read_case(REFERENCE_STATE / "beta45_member0").replace(cells=48, every=500))
+    resumed = ["--angle", "45", "--mode", "loss", "--minutes", "1", "--resume", "--out", str(started)]
+    assert record(resumed)["spec"]["every"] == 500 == record(resumed + ["--every", "500"])["spec"]["every"]
+    with pytest.raises(run.CaseError, match=r"--every 100: .* runs with every 500 steps .*a "
+                                            r"resumed run keeps its sub-cycling"):
+        record(resumed + ["--every", "100"])

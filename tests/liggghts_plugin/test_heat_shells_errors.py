@@ -121,7 +121,7 @@ def test_second_instance_without_export_runs(deck_runner):
     assert run.returncode == 0, run.output[-2000:]
 
 
-@pytest.mark.parametrize("model", ["", " cells 12 every 100"])
+@pytest.mark.parametrize("model", ["", " cells 12 every 100", " every 100 cells 12"])
 def test_radial_default_and_a_given_every_take_a_window_of_hundreds(deck_runner, model):
     """The window the cells' default refuses above: the radial model's
     default interval (parameters.THERMAL_EVERY) and an explicit one take it."""

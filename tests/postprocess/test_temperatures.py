@@ -108,11 +108,12 @@ def _write_dump(path, step, columns: dict) -> None:
 
 def test_subcycling_cells_table_against_hand_made_instances(tmp_path, capsys):
     """cases/subcycling_cells.in's comparison on hand-written dumps: two
-    particles of 12 cells, upright; the every-10 instance 300 K with one
+    particles of 48 cells, upright; the every-10 instance 300 K with one
     312 K cell on particle 1; fix heat the same but 1.2 K more in an upward
     cell of particle 2; every 1000 all 0.5 K warmer. Differences by hand:
-    fix heat +0.05 K mean, -0.05 K sigma, +0.6/n_up K facing, 0 hottest,
-    1.2/sqrt(24) K RMS; every 1000 +0.5 K in all but sigma."""
+    fix heat +0.0125 K mean (1.2 / 48 / 2), -0.0125 K sigma (0.125 to
+    0.1125), +0.6/n_up K facing, 0 hottest, 1.2/sqrt(96) K RMS; every 1000
+    +0.5 K in all but sigma. A run of another model is refused."""
     import math
 
     from postprocess.case import read_case, write_case
@@ -121,38 +122,44 @@ def test_subcycling_cells_table_against_hand_made_instances(tmp_path, capsys):
     from tests.postprocess.test_case import REFERENCE_STATE
     run = tmp_path / "run"
     (run / "dump").mkdir(parents=True)
-    write_case(run, read_case(REFERENCE_STATE / "beta45_member0").replace(cells=12, every=500))
-    up = np.flatnonzero(centroids(SphereCells.of(12))[:, 2] > 0)
-    ref = np.full((2, 12), 300.0)
+    spec = read_case(REFERENCE_STATE / "beta45_member0").replace(cells=48, every=500)
+    write_case(run, spec)
+    up = np.flatnonzero(centroids(SphereCells.of(48))[:, 2] > 0)
+    ref = np.full((2, 48), 300.0)
     ref[0, 0] = 312.0
     own = ref.copy()
     own[1, up[0]] += 1.2
     for step in (0, 1000):
         cols = {"id": np.array([1.0, 2.0])}
-        cols.update({f"f_heat_cells[{108 + k + 1}]": own[:, k] for k in range(12)})
+        cols.update({f"f_heat_cells[{432 + k + 1}]": own[:, k] for k in range(48)})
         cols.update({f"f_heat_orientation[{k + 1}]": np.array([1.0, 1.0]) * (k == 0)
                      for k in range(4)})
         _write_dump(run / "dump" / f"particles.{step}.txt", step, cols)
         for e in SUBCYCLING_CELLS_EVERY:
             T = ref + (0.5 if e == 1000 else 0.0)
             cols = {"id": np.array([2.0, 1.0])}                   # another order: matched by id
-            cols.update({f"f_heat_e{e}_cells[{108 + k + 1}]": T[::-1, k] for k in range(12)})
+            cols.update({f"f_heat_e{e}_cells[{432 + k + 1}]": T[::-1, k] for k in range(48)})
             _write_dump(run / "dump" / f"subcycling_e{e}.{step}.txt", step, cols)
     worst = subcycling_cells_table(run)
-    assert worst == pytest.approx(1.2 / math.sqrt(24), abs=1e-9)
+    assert worst == pytest.approx(1.2 / math.sqrt(96), abs=1e-9)
     lines = [line.split(",") for line in capsys.readouterr().out.splitlines()
              if line.startswith("0.03")]                    # step 1000 at the record's dt
     fix = next(r for r in lines if r[1] == "every 500 (fix heat)")
     assert [float(v) for v in fix[6:]] == pytest.approx(
-        [0.05, -0.05, 0.6 / up.size, 0.0, 1.2 / math.sqrt(24)], abs=2e-5)
+        [0.0125, -0.0125, 0.6 / up.size, 0.0, 1.2 / math.sqrt(96)], abs=2e-5)
     slow = next(r for r in lines if r[1] == "every 1000")
     assert [float(v) for v in slow[6:]] == pytest.approx([0.5, 0.0, 0.5, 0.5, 0.5], abs=2e-5)
+    same = next(r for r in lines if r[1] == "every 100")
+    assert [float(v) for v in same[6:]] == pytest.approx([0.0] * 5, abs=2e-5)
     (run / "dump" / "subcycling_e250.1000.txt").unlink()
     with pytest.raises(DumpFormatError, match=r"subcycling_e250\.1000\.txt: missing beside"):
         subcycling_cells_table(run)
     for f in (run / "dump").glob("subcycling_e10.*"):
         f.unlink()
     with pytest.raises(DumpFormatError, match="no subcycling_e10"):
+        subcycling_cells_table(run)
+    write_case(run, spec.replace(shells=5))
+    with pytest.raises(DumpFormatError, match="48 cells in every one of 10 shells.*shells 5"):
         subcycling_cells_table(run)
 
 
