@@ -10,7 +10,7 @@ import numpy as np
 from postprocess.case import PARAMS, CaseSpec, is_case, read_case
 from postprocess.dumps import DumpFormatError, DumpFrame, read_dump
 from postprocess.rig import rotation_sign
-from postprocess.runfiles import dump_files
+from postprocess.runfiles import dump_files, file_step
 from postprocess.tables import differences, read_table, write_csv
 
 SURFACE = "f_Temp"
@@ -316,16 +316,20 @@ def run_values(run: str | Path, times) -> dict[str, list[float]]:
     """AGAINST_QUANTITIES of a run at the dumps of ``times`` [min] (nan where
     the run has no cells or no camera curves); a time without a dump is
     refused, named."""
-    frames, spec = load_run(run)
-    dt = spec.time_step_s
-    t = np.array([f.timestep * dt / 60 for f in frames])
+    if not is_case(run):
+        raise DumpFormatError(f"{Path(run) / PARAMS}: missing (not a run directory)")
+    dt = read_case(run).time_step_s
+    files = dump_files(run)
+    if not files:
+        raise DumpFormatError(f"{Path(run) / 'dump'}: no particle dumps")
+    t = np.array([file_step(f) * dt / 60 for f in files])
     picked = []
-    for tm in times:
+    for tm in times:                    # only the dumps asked for are read
         k = np.flatnonzero(np.isclose(t, tm, rtol=0, atol=1e-6))
         if not k.size:
             raise DumpFormatError(f"{Path(run) / 'dump'}: no particle dump at {tm:g} min "
                                   f"(dumps from {t[0]:g} to {t[-1]:g} min)")
-        picked.append(frames[int(k[0])])
+        picked.append(read_dump(files[int(k[0])])[0])
     rows = temperature_series(picked, dt)
     values = {"mean": [r.mean_surface_K for r in rows], "sigma": [r.sigma_K for r in rows],
               "facing": [r.facing_mean_K for r in rows], "camera": [math.nan] * len(rows)}
@@ -384,13 +388,13 @@ def subcycling_cells_table(run: str | Path) -> float:
     if not series[10]:
         raise DumpFormatError(f"{run / 'dump'}: no subcycling_e10.*.txt (run with --cells 48 "
                               f"--include cases/subcycling_cells.in)")
-    own = {p.name.split(".")[1]: p for p in dump_files(run)}
+    own = {file_step(p): p for p in dump_files(run)}
     print("t_s,instance,mean_K,sigma_K,facing_K,hottest_cell_K,"
           "mean_minus_every10_K,sigma_minus_every10_K,facing_minus_every10_K,"
           "hottest_minus_every10_K,cells_rms_minus_every10_K")
     worst = 0.0
     for ref_file in series[10]:
-        step = ref_file.name.split(".")[1]
+        step = file_step(ref_file)
         if step not in own:
             raise DumpFormatError(f"{ref_file}: no particle dump at step {step} beside it")
         frame = read_dump(own[step])[0]
@@ -420,7 +424,7 @@ def subcycling_cells_table(run: str | Path) -> float:
             per = T.mean(axis=1)
             return per.mean(), per.std(), upward_mean(cells, q, T).mean(), T.max()
         r = stats(ref)
-        t = int(step) * spec.time_step_s
+        t = step * spec.time_step_s
         for name, T in surfaces.items():
             v = stats(T)
             d = [a - b for a, b in zip(v, r)] + [float(np.sqrt(((T - ref) ** 2).mean()))]
