@@ -4,6 +4,7 @@
 #include "heat_oriented_cells.h"
 
 #include "atom.h"
+#include "error.h"
 #include "fix.h"
 #include "fix_heat_shells.h"
 #include "fix_property_atom.h"
@@ -69,7 +70,7 @@ void OrientedCells::setup(int nevery, double timestep, long long last_update_ste
 
 // Every step: the rotation omega dt, summed (applied at the next update).
 // LAMMPS' per-atom 2-d arrays are one block each, so the loop runs over them
-// flat where they are (checked: the rows' addresses), not by row pointers.
+// flat, not by row pointers (the rows' addresses checked).
 void OrientedCells::final_integrate() {
   update_pointers();
   const int n = atom->nlocal;
@@ -80,13 +81,9 @@ void OrientedCells::final_integrate() {
   const int bit = fix_->groupbit;
   const bool flat = orient_[n - 1] == orient_[0] + (n - 1) * kOrientColumns &&
                     omega[n - 1] == omega[0] + 3 * (n - 1);
-  if (!flat) {
-    for (int i = 0; i < n; i++) {
-      if (!(mask[i] & bit)) continue;
-      for (int d = 0; d < 3; d++) orient_[i][kTurn + d] += omega[i][d] * dt;
-    }
-    return;
-  }
+  if (!flat)  // memory->create/grow give one block; anything else is a bug here
+    error->one(FLERR,
+               "fix heat/shells cells: per-atom arrays omega/orientation are not one block each");
   const double *w = omega[0];
   double *turn = orient_[0] + kTurn;
   for (int i = 0; i < n; i++, turn += kOrientColumns, w += 3) {
