@@ -4,6 +4,7 @@ the same mechanics, and its synthetic camera against the paper (issue #28).
     python -m cases.validation.cells_hearth table --cells RUN [RUN ...] --radial RUN [RUN ...]
         [--partial] [--out CSV]
     python -m cases.validation.cells_hearth resolution --coarse RUN --fine RUN [--out CSV]
+    python -m cases.validation.cells_hearth refit --cells RUN --radial RUN
 
 Each --cells run is a replayed loss case run with --cells C and evaluated
 by ``python -m postprocess thermogram RUN``; the --radial run at the same
@@ -26,6 +27,16 @@ same places at the shared dumps checked): the mean
 surface temperature (every surface, the camera-facing hemispheres) and
 sigma of both at every dump they share, fine - coarse; the fine run may be
 unfinished (its dumps so far; said so).
+
+``refit``: the heat-loss parameter that would put a finished cells run's
+camera at its last frame on the radial variant's mean, which is what Table
+2's alpha*A was fitted to (the paper's simulated end against its camera).  A
+one-step estimate from the steady balance of eq. 12 with the floor as the
+one hot wall: the cells run's intake conductance G = alpha*A (T - T_P0) /
+(T_floor - T) at its end, then alpha*A' = G (T_floor - T') / (T' - T_P0) for
+the target mean T' (the radial end plus the cells run's mean - camera
+offset).  ``python -m cases.replay --from RUN --mode loss --alpha-A A'``
+then measures how near that lands.
 """
 from __future__ import annotations
 
@@ -37,6 +48,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cases.parameters import AMBIENT_TEMPERATURE, FLOOR_TEMPERATURE
 from postprocess.case import read_case
 from postprocess.errors import HearthError
 from postprocess.tables import write_csv
@@ -249,6 +261,45 @@ def resolution_rows(coarse: Path, fine: Path) -> tuple[list[list[float]], DumpSe
     return rows, f
 
 
+@dataclass(frozen=True)
+class Refit:
+    """``refit``'s estimate; temperatures [K], conductances [W/K]."""
+    alpha_A_W_per_K: float           # the cells run's (Table 2, or as run)
+    intake_W_per_K: float            # G of the cells run at its end
+    cells_mean_K: float              # the cells run's all-surface mean at its end
+    camera_K: float                  # its camera (P1-P8) at its end
+    target_mean_K: float             # T': the radial end + (mean - camera)
+    heat_loss_parameter_W_per_K: float   # alpha*A'
+
+
+def refit(cells: Path, radial: Path) -> Refit:
+    """The one-step alpha*A refit (module docstring) of a finished cells run
+    against its radial variant."""
+    spec, rspec = read_case(cells), read_case(radial)
+    if not spec.cells or rspec.cells or spec.angle_deg != rspec.angle_deg:
+        raise CellsHearthError(f"{cells} (cells {spec.cells}, {spec.angle_deg:g} deg) and {radial} "
+                               f"(cells {rspec.cells}, {rspec.angle_deg:g} deg): not a cells run "
+                               f"and its radial variant")
+    if spec.mode != "loss" or spec.alpha_A_W_per_K <= 0:
+        raise CellsHearthError(f"{cells}: mode {spec.mode}, alpha*A {spec.alpha_A_W_per_K:g} W/K; "
+                               f"the refit needs a loss case (alpha*A > 0)")
+    cam = _camera(cells)
+    if cam["t_min"][-1] < spec.minutes - 1e-9:
+        raise CellsHearthError(f"{cells / 'thermogram' / 'camera_curves.csv'}: frames to "
+                               f"{cam['t_min'][-1]:g} of {spec.minutes:g} min; the refit needs "
+                               f"the end")
+    _, Tr, _ = _series(radial)
+    T, camera = float(cam["surface_mean_K"][-1]), float(cam["points_mean_K"][-1])
+    Tw, Ta = FLOOR_TEMPERATURE, AMBIENT_TEMPERATURE
+    target = float(Tr[-1]) + T - camera
+    for name, v in (("the cells run's end", T), ("the target", target)):
+        if not Ta < v < Tw:
+            raise CellsHearthError(f"{cells}: {name} {v:.2f} K is outside ({Ta:g}, {Tw:g}) K, "
+                                   f"the ambient and the floor: no steady balance to fit")
+    G = spec.alpha_A_W_per_K * (T - Ta) / (Tw - T)
+    return Refit(spec.alpha_A_W_per_K, G, T, camera, target, G * (Tw - target) / (target - Ta))
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cases.validation.cells_hearth",
                                  description=__doc__.splitlines()[0])
@@ -264,7 +315,18 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--coarse", required=True)
     r.add_argument("--fine", required=True)
     r.add_argument("--out")
+    f = sub.add_parser("refit", help="the alpha*A that puts a cells run's camera on the radial "
+                                     "mean at the end (one-step estimate)")
+    f.add_argument("--cells", required=True)
+    f.add_argument("--radial", required=True)
     a = ap.parse_args(argv)
+    if a.command == "refit":
+        e = refit(Path(a.cells), Path(a.radial))
+        print(f"{Path(a.cells).name}: alpha*A {e.alpha_A_W_per_K:.3f} W/K, intake G "
+              f"{e.intake_W_per_K:.3f} W/K at the end (mean {e.cells_mean_K:.2f} K, camera "
+              f"{e.camera_K:.2f} K); for the mean {e.target_mean_K:.2f} K (the camera on "
+              f"{Path(a.radial).name}'s end): alpha*A' {e.heat_loss_parameter_W_per_K:.3f} W/K")
+        return 0
     if a.command == "resolution":
         rows, fine = resolution_rows(Path(a.coarse), Path(a.fine))
         if a.out:

@@ -154,3 +154,35 @@ def test_two_cases_of_one_deck_compare_when_their_particles_lie_alike(tmp_path, 
     other = _deck_run(tmp_path / "seed", 192, seed=read_case(coarse).seed + 1)
     with pytest.raises(CellsHearthError, match="nor two cases of one deck"):
         cells_hearth.resolution_rows(coarse, other)
+
+
+def test_refit_puts_the_camera_on_the_radial_end_by_hand(tmp_path, capsys):
+    """The end of a 45 deg cells run (Table 2's 2.66 W/K): mean 323.15 K
+    (25 K above the ambient, 20 K below the floor), camera 0.5 K below it;
+    the radial end 327.65 K.  By hand: G = 2.66 * 25 / 20 = 3.325 W/K, the
+    target mean 327.65 + 0.5 = 328.15 K (30 K above, 15 K below), alpha*A' =
+    3.325 * 15 / 30 = 1.6625 W/K."""
+    t = np.arange(0.0, 101.0, 1.0)
+    ramp = np.minimum(t / 50, 1.0)        # at the end exactly the values above
+    radial = _run(tmp_path / "radial", 0, t, 298.15 + 29.5 * ramp, sigma=np.full(t.size, 0.5))
+    cells_T = 298.15 + 25.0 * ramp
+    cells = _run(tmp_path / "cells", 48, t, cells_T, cells_T - 0.5, sigma=np.full(t.size, 0.4))
+    assert read_case(cells).alpha_A_W_per_K == pytest.approx(2.66)
+    e = cells_hearth.refit(cells, radial)
+    assert e.intake_W_per_K == pytest.approx(3.325, rel=1e-6)
+    assert e.target_mean_K == pytest.approx(328.15, abs=1e-6)
+    assert e.heat_loss_parameter_W_per_K == pytest.approx(1.6625, rel=1e-6)
+    assert cells_hearth.main(["refit", "--cells", str(cells), "--radial", str(radial)]) == 0
+    printed = capsys.readouterr().out.split("alpha*A' ")[1].split()[0]
+    assert float(printed) == pytest.approx(1.6625, abs=6e-4)
+    with pytest.raises(CellsHearthError, match="not a cells run and its radial variant"):
+        cells_hearth.refit(radial, cells)
+    short = _run(tmp_path / "short", 48, t[:61], cells_T[:61], cells_T[:61] - 0.5,
+                 sigma=np.full(61, 0.4))
+    with pytest.raises(CellsHearthError, match="frames to 60 of 100 min; the refit needs the end"):
+        cells_hearth.refit(short, radial)
+    hot = _run(tmp_path / "hot", 48, t, 298.15 + 50.0 * ramp, 298.15 + 50.0 * ramp,
+               sigma=np.full(t.size, 0.4))
+    with pytest.raises(CellsHearthError, match=r"the cells run's end 348.\d\d K is outside "
+                                               r"\(298.15, 343.15\) K"):
+        cells_hearth.refit(hot, radial)
