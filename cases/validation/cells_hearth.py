@@ -345,6 +345,11 @@ def main(argv: list[str] | None = None) -> int:
                                f"one radial variant per cells run")
     rows = [row_of(Path(c), Path(r), a.partial) for c, r in zip(a.cells, a.radial)]
     minutes = [read_case(Path(c)).minutes for c in a.cells]
+    labels = []                # a cells run at another alpha*A than its radial variant says so
+    for c, rr, row in zip(a.cells, a.radial, rows):
+        aa, ar = read_case(Path(c)).alpha_A_W_per_K, read_case(Path(rr)).alpha_A_W_per_K
+        labels.append(f"{row[1]}" if abs(aa - ar) < 1e-12 else
+                      f"{row[1]} (αA {aa:.3f} W/K, radial {ar:.3f})")
     if a.out:
         write_csv(Path(a.out), HEADER, rows)
     f = lambda v: "–" if np.isnan(v) else f"{v:.2f}"  # noqa: E731  (– past an unfinished run)
@@ -354,13 +359,13 @@ def main(argv: list[str] | None = None) -> int:
           "min |")
     print("|" + "---|" * 10)
     n = len(TIMES_MIN)
-    for r, case_minutes in zip(rows, minutes):
+    for r, case_minutes, label in zip(rows, minutes, labels):
         base = 3
         cells_all = " / ".join(f(v) for v in r[base:base + n])
         facing = " / ".join(f(v) for v in r[base + n:base + 2 * n])
         radial = " / ".join(f(v) for v in r[base + 2 * n:base + 3 * n])
         k = base + 3 * n
-        print(f"| {r[0]:g}° | {r[1]} | {cells_all} | {facing} | {radial} | "
+        print(f"| {r[0]:g}° | {label} | {cells_all} | {facing} | {radial} | "
               f"{r[k]:+.2f} ({r[k + 1]:g} min) / {r[k + 2]:+.2f} | "
               f"{r[k + 3]:+.2f} ({r[k + 4]:g} min) / {r[k + 5]:+.2f} | "
               f"{r[k + 6]:+.2f} ({r[k + 7]:g} min) / {r[k + 8]:+.2f} | "

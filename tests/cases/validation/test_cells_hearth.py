@@ -181,6 +181,16 @@ def test_refit_puts_the_camera_on_the_radial_end_by_hand(tmp_path, capsys):
                  sigma=np.full(61, 0.4))
     with pytest.raises(CellsHearthError, match="frames to 60 of 100 min; the refit needs the end"):
         cells_hearth.refit(short, radial)
+    refitted = tmp_path / "refitted"         # the table says a run's other alpha*A
+    refitted.mkdir()
+    (refitted / "thermogram").mkdir()
+    write_case(refitted, read_case(cells).replace(alpha_A_W_per_K=1.75))
+    for name in ("summary.json", "thermogram/camera_curves.csv"):
+        (refitted / name).write_bytes((cells / name).read_bytes())
+    assert cells_hearth.main(["table", "--cells", str(cells), str(refitted),
+                              "--radial", str(radial), str(radial)]) == 0
+    lines = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("| 45°")]
+    assert [ln.split("|")[2].strip() for ln in lines] == ["48", "48 (αA 1.750 W/K, radial 2.660)"]
     hot = _run(tmp_path / "hot", 48, t, 298.15 + 50.0 * ramp, 298.15 + 50.0 * ramp,
                sigma=np.full(t.size, 0.4))
     with pytest.raises(CellsHearthError, match=r"the cells run's end 348.\d\d K is outside "
