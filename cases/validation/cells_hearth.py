@@ -32,7 +32,8 @@ unfinished (its dumps so far; said so).
 camera at its last frame on the radial variant's mean, which is what Table
 2's alpha*A was fitted to (the paper's simulated end against its camera).  A
 one-step estimate from the steady balance of eq. 12 with the floor as the
-one hot wall: the cells run's intake conductance G = alpha*A (T - T_P0) /
+one hot wall (the floor's and the ambient's temperatures as the case
+ran them): the cells run's intake conductance G = alpha*A (T - T_P0) /
 (T_floor - T) at its end, then alpha*A' = G (T_floor - T') / (T' - T_P0) for
 the target mean T' (the radial end plus the cells run's mean - camera
 offset).  ``python -m cases.replay --from RUN --mode loss --alpha-A A'``
@@ -48,7 +49,6 @@ from pathlib import Path
 
 import numpy as np
 
-from cases.parameters import AMBIENT_TEMPERATURE, FLOOR_TEMPERATURE
 from postprocess.case import read_case
 from postprocess.errors import HearthError
 from postprocess.tables import write_csv
@@ -280,18 +280,22 @@ def refit(cells: Path, radial: Path) -> Refit:
         raise CellsHearthError(f"{cells} (cells {spec.cells}, {spec.angle_deg:g} deg) and {radial} "
                                f"(cells {rspec.cells}, {rspec.angle_deg:g} deg): not a cells run "
                                f"and its radial variant")
-    if spec.mode != "loss" or spec.alpha_A_W_per_K <= 0:
-        raise CellsHearthError(f"{cells}: mode {spec.mode}, alpha*A {spec.alpha_A_W_per_K:g} W/K; "
-                               f"the refit needs a loss case (alpha*A > 0)")
+    for run, sp in ((cells, spec), (radial, rspec)):
+        if sp.mode != "loss" or sp.alpha_A_W_per_K <= 0:
+            raise CellsHearthError(f"{run}: mode {sp.mode}, alpha*A {sp.alpha_A_W_per_K:g} W/K; "
+                                   f"the refit needs loss cases (alpha*A > 0)")
+    if abs(spec.minutes - rspec.minutes) > 1e-9:
+        raise CellsHearthError(f"{cells} ({spec.minutes:g} min) and {radial} "
+                               f"({rspec.minutes:g} min): not the same case length")
     cam = _camera(cells)
     if cam["t_min"][-1] < spec.minutes - 1e-9:
         raise CellsHearthError(f"{cells / 'thermogram' / 'camera_curves.csv'}: frames to "
                                f"{cam['t_min'][-1]:g} of {spec.minutes:g} min; the refit needs "
                                f"the end")
-    _, Tr, _ = _series(radial)
+    tr, Tr, _ = _series(radial)
     T, camera = float(cam["surface_mean_K"][-1]), float(cam["points_mean_K"][-1])
-    Tw, Ta = FLOOR_TEMPERATURE, AMBIENT_TEMPERATURE
-    target = float(Tr[-1]) + T - camera
+    Tw, Ta = spec.conditions.T_floor_K, spec.conditions.T_ambient_K
+    target = float(np.interp(cam["t_min"][-1], tr, Tr)) + T - camera   # as the table's "at end"
     for name, v in (("the cells run's end", T), ("the target", target)):
         if not Ta < v < Tw:
             raise CellsHearthError(f"{cells}: {name} {v:.2f} K is outside ({Ta:g}, {Tw:g}) K, "
@@ -345,13 +349,15 @@ def main(argv: list[str] | None = None) -> int:
                                f"one radial variant per cells run")
     rows = [row_of(Path(c), Path(r), a.partial) for c, r in zip(a.cells, a.radial)]
     minutes = [read_case(Path(c)).minutes for c in a.cells]
+    alphas = [[read_case(Path(c)).alpha_A_W_per_K, read_case(Path(rr)).alpha_A_W_per_K]
+              for c, rr in zip(a.cells, a.radial)]
     labels = []                # a cells run at another alpha*A than its radial variant says so
-    for c, rr, row in zip(a.cells, a.radial, rows):
-        aa, ar = read_case(Path(c)).alpha_A_W_per_K, read_case(Path(rr)).alpha_A_W_per_K
+    for (aa, ar), row in zip(alphas, rows):
         labels.append(f"{row[1]}" if abs(aa - ar) < 1e-12 else
                       f"{row[1]} (αA {aa:.3f} W/K, radial {ar:.3f})")
     if a.out:
-        write_csv(Path(a.out), HEADER, rows)
+        write_csv(Path(a.out), HEADER + ["alpha_A_W_per_K", "radial_alpha_A_W_per_K"],
+                  [row + al for row, al in zip(rows, alphas)])
     f = lambda v: "–" if np.isnan(v) else f"{v:.2f}"  # noqa: E731  (– past an unfinished run)
     print("| β | cells | cells, all surfaces | cells, camera-facing | radial (same mechanics) | "
           "cells − radial, largest / at end | facing − all, largest / at end | "

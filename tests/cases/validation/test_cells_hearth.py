@@ -94,7 +94,9 @@ def test_the_table_of_an_unfinished_run(tmp_path, monkeypatch, capsys):
                               "--partial", "--out", str(out)]) == 0
     with open(out) as fh:
         header, row = list(csv.reader(fh))
-    assert len(header) == len(row) == len(cells_hearth.HEADER) and header[-1] == "last_min"
+    assert len(header) == len(row) == len(cells_hearth.HEADER) + 2 and header[-3] == "last_min"
+    assert header[-2:] == ["alpha_A_W_per_K", "radial_alpha_A_W_per_K"]
+    assert [float(v) for v in row[-2:]] == [2.66, 2.66]
     line = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("| 45°")][0]
     cols = [c.strip() for c in line.strip("|").split("|")]
     assert len(cols) == 10
@@ -193,6 +195,16 @@ def test_refit_puts_the_camera_on_the_radial_end_by_hand(tmp_path, capsys):
     assert [ln.split("|")[2].strip() for ln in lines] == ["48", "48 (αA 1.750 W/K, radial 2.660)"]
     hot = _run(tmp_path / "hot", 48, t, 298.15 + 50.0 * ramp, 298.15 + 50.0 * ramp,
                sigma=np.full(t.size, 0.4))
-    with pytest.raises(CellsHearthError, match=r"the cells run's end 348.\d\d K is outside "
-                                               r"\(298.15, 343.15\) K"):
+    with pytest.raises(CellsHearthError, match=r"the cells run's end 348\.\d\d K is outside "
+                                               r"\(298\.15, 343\.15\) K"):
         cells_hearth.refit(hot, radial)
+    warm = _run(tmp_path / "warm", 0, t, 298.15 + 50.0 * ramp, sigma=np.full(t.size, 0.5))
+    with pytest.raises(CellsHearthError, match=r"the target 348\.65 K is outside"):
+        cells_hearth.refit(cells, warm)          # 348.15 + the camera's 0.5 K
+    adiabatic = tmp_path / "adiabatic"
+    adiabatic.mkdir()
+    write_case(adiabatic, read_case(radial).replace(mode="adiabatic", alpha_A_W_per_K=0.0))
+    (adiabatic / "summary.json").write_bytes((radial / "summary.json").read_bytes())
+    with pytest.raises(CellsHearthError, match=r"adiabatic: mode adiabatic, alpha\*A 0 W/K; the "
+                                               r"refit needs loss cases"):
+        cells_hearth.refit(cells, adiabatic)
