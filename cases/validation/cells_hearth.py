@@ -87,17 +87,24 @@ def _largest(t: np.ndarray, d: np.ndarray) -> tuple[float, float]:
     return float(d[k]), float(t[k])
 
 
+def _cells_and_radial(cells: Path, radial: Path):
+    """The two runs' case records, once they are a cells run and a radial run
+    of one angle."""
+    spec, rspec = read_case(cells), read_case(radial)
+    if not spec.cells or rspec.cells or spec.angle_deg != rspec.angle_deg:
+        raise CellsHearthError(f"{cells} (cells {spec.cells}, {spec.angle_deg:g} deg) and {radial} "
+                               f"(cells {rspec.cells}, {rspec.angle_deg:g} deg): not a cells run "
+                               f"and its radial variant")
+    return spec, rspec
+
+
 def row_of(cells: Path, radial: Path, partial: bool = False) -> list:
     """One angle's row (cells run, its radial variant).  The camera frames
     must cover the heating (the first half of the case).  ``partial``: the
     cells run may be unfinished; then its sigma comes from its dumps, values
     past its last camera frame are NaN and "at end" is at that frame
     (``last_min``)."""
-    spec, rspec = read_case(cells), read_case(radial)
-    if not spec.cells or rspec.cells or spec.angle_deg != rspec.angle_deg:
-        raise CellsHearthError(f"{cells} (cells {spec.cells}, {spec.angle_deg:g} deg) and {radial} "
-                               f"(cells {rspec.cells}, {rspec.angle_deg:g} deg): not a cells run "
-                               f"and its radial variant")
+    spec, rspec = _cells_and_radial(cells, radial)
     cam = _camera(cells)
     t = cam["t_min"]
     if t[-1] < 0.5 * spec.minutes - 1e-9:
@@ -275,11 +282,7 @@ class Refit:
 def refit(cells: Path, radial: Path) -> Refit:
     """The one-step alpha*A refit (module docstring) of a finished cells run
     against its radial variant."""
-    spec, rspec = read_case(cells), read_case(radial)
-    if not spec.cells or rspec.cells or spec.angle_deg != rspec.angle_deg:
-        raise CellsHearthError(f"{cells} (cells {spec.cells}, {spec.angle_deg:g} deg) and {radial} "
-                               f"(cells {rspec.cells}, {rspec.angle_deg:g} deg): not a cells run "
-                               f"and its radial variant")
+    spec, rspec = _cells_and_radial(cells, radial)
     for run, sp in ((cells, spec), (radial, rspec)):
         if sp.mode != "loss" or sp.alpha_A_W_per_K <= 0:
             raise CellsHearthError(f"{run}: mode {sp.mode}, alpha*A {sp.alpha_A_W_per_K:g} W/K; "
