@@ -139,15 +139,20 @@ def count_peaks(density: np.ndarray, min_prominence: float = 0.2) -> int:
     return kept
 
 
-def load_run(run_dir: str | Path) -> tuple[list[DumpFrame], CaseSpec]:
-    """The run's particle dumps in time order and its record."""
+def run_dump_files(run_dir: str | Path) -> tuple[list[Path], CaseSpec]:
+    """The run's particle dump files in time order (none read) and its record."""
     run_dir = Path(run_dir)
     if not is_case(run_dir):
         raise DumpFormatError(f"{run_dir / PARAMS}: missing (not a run directory)")
-    spec = read_case(run_dir)
     files = dump_files(run_dir)
     if not files:
         raise DumpFormatError(f"{run_dir / 'dump'}: no particle dumps")
+    return files, read_case(run_dir)
+
+
+def load_run(run_dir: str | Path) -> tuple[list[DumpFrame], CaseSpec]:
+    """The run's particle dumps in time order and its record."""
+    files, spec = run_dump_files(run_dir)
     return [read_dump(f)[0] for f in files], spec
 
 
@@ -316,12 +321,8 @@ def run_values(run: str | Path, times) -> dict[str, list[float]]:
     """AGAINST_QUANTITIES of a run at the dumps of ``times`` [min] (nan where
     the run has no cells or no camera curves); a time without a dump is
     refused, named."""
-    if not is_case(run):
-        raise DumpFormatError(f"{Path(run) / PARAMS}: missing (not a run directory)")
-    dt = read_case(run).time_step_s
-    files = dump_files(run)
-    if not files:
-        raise DumpFormatError(f"{Path(run) / 'dump'}: no particle dumps")
+    files, spec = run_dump_files(run)
+    dt = spec.time_step_s
     t = np.array([file_step(f) * dt / 60 for f in files])
     picked = []
     for tm in times:                    # only the dumps asked for are read

@@ -351,9 +351,9 @@ def main(argv: list[str] | None = None) -> int:
         raise CellsHearthError(f"--cells names {len(a.cells)} run(s), --radial {len(a.radial)}: "
                                f"one radial variant per cells run")
     rows = [row_of(Path(c), Path(r), a.partial) for c, r in zip(a.cells, a.radial)]
-    minutes = [read_case(Path(c)).minutes for c in a.cells]
-    alphas = [[read_case(Path(c)).alpha_A_W_per_K, read_case(Path(rr)).alpha_A_W_per_K]
-              for c, rr in zip(a.cells, a.radial)]
+    specs = [(read_case(Path(c)), read_case(Path(rr))) for c, rr in zip(a.cells, a.radial)]
+    minutes = [spec.minutes for spec, _ in specs]
+    alphas = [[spec.alpha_A_W_per_K, rspec.alpha_A_W_per_K] for spec, rspec in specs]
     labels = []                # a cells run at another alpha*A than its radial variant says so
     for (aa, ar), row in zip(alphas, rows):
         labels.append(f"{row[1]}" if abs(aa - ar) < 1e-12 else
